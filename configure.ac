@@ -1,0 +1,64 @@
+dnl configure.ac -- autoconf input for mrb, rigid bodies on resilient mounts
+AC_PREREQ([2.69])
+AC_INIT([mrb], [0.1.0], [], [mrb])
+AC_CONFIG_SRCDIR([src/mrb.h])
+AC_CONFIG_AUX_DIR([build-aux])
+AC_CONFIG_MACRO_DIR([m4])
+AM_INIT_AUTOMAKE([foreign subdir-objects -Wall -Werror parallel-tests color-tests])
+AM_SILENT_RULES([yes])
+AC_PROG_CC
+AM_PROG_AR
+LT_INIT([disable-shared])
+
+dnl ---- the language tools -------------------------------------------------
+AC_PROG_LEX([noyywrap])
+AS_IF([test "x$LEX" = "x:" || test "x$LEX" = "x"],
+      [AC_MSG_ERROR([flex not found: install the Debian package 'flex'])])
+AC_PROG_YACC
+AS_CASE([$YACC], [*bison*], [],
+        [AC_MSG_ERROR([bison not found: install the Debian package 'bison'])])
+
+dnl ---- sanitizers ---------------------------------------------------------
+AC_ARG_ENABLE([asan], [AS_HELP_STRING([--enable-asan], [build with AddressSanitizer])])
+AC_ARG_ENABLE([ubsan], [AS_HELP_STRING([--enable-ubsan], [build with UndefinedBehaviorSanitizer])])
+AS_IF([test "x$enable_asan" = "xyes"],
+      [CFLAGS="$CFLAGS -fsanitize=address -fno-omit-frame-pointer"; LDFLAGS="$LDFLAGS -fsanitize=address"])
+AS_IF([test "x$enable_ubsan" = "xyes"],
+      [CFLAGS="$CFLAGS -fsanitize=undefined -fno-sanitize-recover=undefined"; LDFLAGS="$LDFLAGS -fsanitize=undefined"])
+
+dnl ---- SuiteSparse: Debian keeps its headers in /usr/include/suitesparse ----
+AC_ARG_WITH([suitesparse-include],
+  [AS_HELP_STRING([--with-suitesparse-include=DIR], [SuiteSparse headers @<:@/usr/include/suitesparse@:>@])],
+  [ss_inc=$withval], [ss_inc=/usr/include/suitesparse])
+AS_IF([test -d "$ss_inc"], [CPPFLAGS="$CPPFLAGS -I$ss_inc"])
+AC_CHECK_HEADERS([cholmod.h umfpack.h klu.h], [],
+  [AC_MSG_ERROR([SuiteSparse header $ac_header missing: install the Debian package 'libsuitesparse-dev'])])
+AC_SEARCH_LIBS([cholmod_l_start], [cholmod], [],
+  [AC_MSG_ERROR([CHOLMOD library not found: install the Debian package 'libsuitesparse-dev'])])
+AC_SEARCH_LIBS([umfpack_zl_symbolic], [umfpack], [],
+  [AC_MSG_ERROR([UMFPACK library not found: install the Debian package 'libsuitesparse-dev'])])
+AC_SEARCH_LIBS([klu_analyze], [klu], [],
+  [AC_MSG_ERROR([KLU library not found: install the Debian package 'libsuitesparse-dev'])])
+
+dnl ---- SUNDIALS IDA with sparse matrices and the KLU linear solver ---------
+AC_CHECK_HEADERS([ida/ida.h sunmatrix/sunmatrix_sparse.h sunlinsol/sunlinsol_klu.h nvector/nvector_serial.h], [],
+  [AC_MSG_ERROR([SUNDIALS header $ac_header missing: install the Debian package 'libsundials-dev'])])
+AC_SEARCH_LIBS([IDACreate], [sundials_ida], [],
+  [AC_MSG_ERROR([SUNDIALS IDA not found: install the Debian package 'libsundials-dev'])])
+AC_SEARCH_LIBS([N_VNew_Serial], [sundials_nvecserial], [],
+  [AC_MSG_ERROR([SUNDIALS serial vector not found: install the Debian package 'libsundials-dev'])])
+AC_SEARCH_LIBS([SUNSparseMatrix], [sundials_sunmatrixsparse], [],
+  [AC_MSG_ERROR([SUNDIALS sparse matrix not found: install the Debian package 'libsundials-dev'])])
+AC_SEARCH_LIBS([SUNLinSol_KLU], [sundials_sunlinsolklu], [],
+  [AC_MSG_ERROR([SUNDIALS KLU linear solver not found: install the Debian package 'libsundials-dev'])])
+
+dnl ---- LAPACK (dense symmetric eigenproblems) ------------------------------
+AC_SEARCH_LIBS([dsygvd_], [lapack], [],
+  [AC_MSG_ERROR([LAPACK not found: install the Debian package 'liblapack-dev'])])
+AC_SEARCH_LIBS([dgemm_], [blas], [],
+  [AC_MSG_ERROR([BLAS not found: install the Debian package 'libblas-dev'])])
+AC_SEARCH_LIBS([sqrt], [m])
+
+AC_CONFIG_HEADERS([config.h])
+AC_CONFIG_FILES([Makefile])
+AC_OUTPUT

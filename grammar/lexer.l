@@ -1,0 +1,241 @@
+/* lexer.l -- the scanner of mrb's model language: reentrant, with locations.
+ * A unit suffix ("600 mm", "(1, 2, 3) N*s/m", "7850 kg/m^3") is one token,
+ * recognised only right after a number or ')' on the same line. */
+%{
+#include "config.h"
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include "ast.h"
+#include "units.h"
+#include "parser.h"
+#define YYSTYPE MRB_YYSTYPE
+#define YYLTYPE MRB_YYLTYPE
+
+#define PS ((mrb_pstate *)yyextra)
+#define YY_USER_ACTION advance(PS, yylloc, yytext, (int)yyleng);
+#define RET(t) do { PS->last_tok = (t); return (t); } while (0)
+/* Give back all but n characters of a match on one line. */
+#define BACK(n) do { PS->line = yylloc->first_line; PS->col = yylloc->first_column + (n); yyless(n); } while (0)
+
+static void advance(mrb_pstate *ps, YYLTYPE *l, const char *s, int n)
+{
+    l->first_line = ps->line;
+    l->first_column = ps->col;
+    for (int i = 0; i < n; i++) {
+        if (s[i] == '\n') {
+            ps->line++;
+            ps->col = 1;
+        } else
+            ps->col++;
+    }
+    l->last_line = ps->line;
+    l->last_column = ps->col - 1;
+}
+
+static mrb_loc here(mrb_pstate *ps, const YYLTYPE *l)
+{
+    mrb_loc r = { .src = ps->src, .line = l->first_line, .col = l->first_column,
+                  .eline = l->last_line, .ecol = l->last_column };
+    return r;
+}
+
+typedef struct { const char *word; int tok, kw; } keyword;
+static const keyword keywords[] = {
+    {"title", TITLE, -1}, {"let", LET, -1}, {"gravity", GRAVITY, -1},
+    {"analysis", ANALYSIS, K_ANALYSIS}, {"body", BODY, K_BODY}, {"mount", MOUNT, K_MOUNT},
+    {"load", LOAD, K_LOAD}, {"shape", SHAPE, -1}, {"density", DENSITY, -1},
+    {"mass", MASS, -1}, {"inertia", INERTIA, -1}, {"at", AT, -1}, {"place", PLACE, -1},
+    {"orient", ORIENT, -1}, {"point", POINT, -1}, {"connect", CONNECT, -1}, {"to", TO, -1},
+    {"stiffness", STIFFNESS, -1}, {"damping", DAMPING, -1}, {"rotational", ROTATIONAL, -1},
+    {"on", ON, -1}, {"force", FORCE, -1}, {"moment", MOMENT, -1},
+};
+
+/* End of input: close the last line with an EOL, then end. */
+static int at_eof(mrb_pstate *ps)
+{
+    if (ps->last_tok != EOL && ps->last_tok != 0) {
+        ps->last_tok = EOL;
+        return EOL;
+    }
+    ps->last_tok = 0;
+    return 0;
+}
+
+static const keyword *find_keyword(const char *s, size_t n)
+{
+    for (size_t i = 0; i < sizeof keywords / sizeof keywords[0]; i++)
+        if (strlen(keywords[i].word) == n && !strncmp(keywords[i].word, s, n))
+            return &keywords[i];
+    return NULL;
+}
+%}
+
+%option reentrant bison-bridge bison-locations
+%option noyywrap nounput noinput never-interactive
+%option prefix="mrb_yy" outfile="lex.yy.c"
+%option extra-type="void *"
+%option warn nodefault
+
+%x AFTER STR
+
+DIGIT   [0-9]
+EXP     [eE][+-]?{DIGIT}+
+NUM     {DIGIT}+(\.{DIGIT}*)?{EXP}?|\.{DIGIT}+{EXP}?
+IDENT   [A-Za-z_][A-Za-z0-9_]*
+FACTOR  [A-Za-z]+(\^-?{DIGIT}+)?
+UNITRUN {FACTOR}([*/]{FACTOR})*
+
+%%
+
+<AFTER>{
+[ \t]*{UNITRUN}\(?  {
+        /* A unit, unless the first word is a keyword or is not a unit at all;
+           a trailing word that opens '(' is a function, not a unit. */
+        int ws = 0;
+        while (yytext[ws] == ' ' || yytext[ws] == '\t')
+            ws++;
+        int len = (int)yyleng;
+        int w = ws;
+        while (w < len && ((yytext[w] >= 'a' && yytext[w] <= 'z') || (yytext[w] >= 'A' && yytext[w] <= 'Z')))
+            w++;
+        BEGIN(INITIAL);
+        if (find_keyword(yytext + ws, (size_t)(w - ws)) || !mrb_unit_known(yytext + ws, w - ws)) {
+            BACK(0);
+        } else {
+            int end = len;
+            if (yytext[len - 1] == '(') {
+                end = len - 1;
+                while (end > ws && yytext[end - 1] != '*' && yytext[end - 1] != '/')
+                    end--;
+                end = end > ws ? end - 1 : ws;
+            }
+            if (end <= ws)
+                BACK(0);
+            else {
+                if (end < len)
+                    BACK(end);
+                yylloc->first_column += ws;
+                yylval->str = mrb_arena_strdup(PS->arena, yytext + ws, (size_t)(end - ws));
+                RET(UNIT);
+            }
+        }
+    }
+.|\n    { BACK(0); BEGIN(INITIAL); }
+<<EOF>> { BEGIN(INITIAL); return at_eof(PS); }
+}
+
+[ \t\r]+        ;
+"#"[^\n]*       ;
+\n              { if (PS->paren == 0 && PS->last_tok != EOL) RET(EOL); }
+";"             { if (PS->last_tok != EOL) RET(EOL); }
+
+{NUM}   {
+        errno = 0;
+        double v = strtod(yytext, NULL);
+        if (errno == ERANGE && (v > 1 || v < -1)) {
+            mrb_error(PS->diag, here(PS, yylloc), "number '%.40s' is too large (largest is about 1.8e308)", yytext);
+            v = 0;
+        } else if (errno == ERANGE) {
+            v = 0;               /* underflow to zero is harmless */
+        }
+        yylval->num = v;
+        BEGIN(AFTER);
+        PS->ident_after_value = 0;
+        RET(NUMBER);
+    }
+
+{IDENT} {
+        const keyword *k = find_keyword(yytext, yyleng);
+        int after = PS->last_tok == NUMBER || PS->last_tok == ')';
+        if (k) {
+            if (k->kw >= 0)
+                PS->block_kw = k->kw;
+            RET(k->tok);
+        }
+        if (yyleng > 255) {
+            mrb_error(PS->diag, here(PS, yylloc), "name is %d characters long; at most 255 are allowed", (int)yyleng);
+            PS->badchar = 1;
+            RET(BADCHAR);
+        }
+        yylval->str = mrb_arena_strdup(PS->arena, yytext, yyleng);
+        PS->block_name = yylval->str;
+        PS->ident_after_value = after;
+        snprintf(PS->last_ident, sizeof PS->last_ident, "%.60s", yytext);
+        RET(IDENT);
+    }
+
+\"      { BEGIN(STR); PS->str.len = 0; mrb_buf_add(&PS->str, ""); PS->str_loc = here(PS, yylloc); }
+<STR>{
+[^"\\\n]+       { mrb_buf_addn(&PS->str, yytext, yyleng); }
+\\[^\n]         { char c = yytext[1] == 'n' ? '\n' : yytext[1] == 't' ? '\t' : yytext[1]; mrb_buf_addn(&PS->str, &c, 1); }
+\"      {
+        BEGIN(INITIAL);
+        yylval->str = mrb_arena_strdup(PS->arena, PS->str.s, PS->str.len);
+        yylloc->first_line = PS->str_loc.line;
+        yylloc->first_column = PS->str_loc.col;
+        RET(STRING);
+    }
+\\      { mrb_buf_add(&PS->str, "\\"); }
+\\?\n   {
+        BEGIN(INITIAL);
+        mrb_error(PS->diag, PS->str_loc, "unterminated string: '\"' expected before the end of the line");
+        PS->badchar = 1;
+        RET(BADCHAR);
+    }
+<<EOF>> {
+        BEGIN(INITIAL);
+        mrb_error(PS->diag, PS->str_loc, "unterminated string: '\"' expected before the end of the file");
+        PS->badchar = 1;
+        RET(BADCHAR);
+    }
+}
+
+"{"     {
+        PS->paren = 0;
+        if (PS->nopen < 64 && PS->block_kw >= 0) {
+            PS->open[PS->nopen].kw = PS->block_kw;
+            PS->open[PS->nopen].name = PS->block_name ? PS->block_name : "?";
+            PS->open[PS->nopen].loc = here(PS, yylloc);
+        }
+        PS->nopen++;
+        RET('{');
+    }
+"}"     { PS->paren = 0; if (PS->nopen > 0) PS->nopen--; RET('}'); }
+"("     { PS->paren++; RET('('); }
+")"     { if (PS->paren > 0) PS->paren--; BEGIN(AFTER); PS->ident_after_value = 0; RET(')'); }
+[-+*/^,=.]      { RET(yytext[0]); }
+
+.       {
+        unsigned char c = (unsigned char)yytext[0];
+        if (c >= 32 && c < 127)
+            mrb_error(PS->diag, here(PS, yylloc), "unexpected character '%c'", c);
+        else
+            mrb_error(PS->diag, here(PS, yylloc), "unexpected byte 0x%02x (is this a text file?)", c);
+        PS->badchar = 1;
+        RET(BADCHAR);
+    }
+
+<<EOF>> { return at_eof(PS); }
+
+%%
+
+int mrb_syntax(mrb_pstate *ps, const char *text, size_t len)
+{
+    yyscan_t sc;
+    if (mrb_yylex_init_extra(ps, &sc))
+        return 1;
+    ps->scanner = sc;
+    ps->line = ps->col = 1;
+    ps->last_tok = EOL;
+    ps->block_kw = -1;
+    YY_BUFFER_STATE b = mrb_yy_scan_bytes(text, (int)len, sc);
+    int before = mrb_diag_errors(ps->diag);
+    int rc = mrb_yyparse(sc, ps);
+    mrb_yy_delete_buffer(b, sc);
+    mrb_yylex_destroy(sc);
+    mrb_buf_free(&ps->str);
+    ps->scanner = NULL;
+    int errs = mrb_diag_errors(ps->diag) - before;
+    return rc && !errs ? 1 : errs;
+}

@@ -1,0 +1,306 @@
+/* parser.y -- the grammar of mrb's model language: a pure bison parser that
+ * builds the syntax tree of ast.h.  Statements end at a newline or ';'. */
+%code requires {
+#include "ast.h"
+}
+
+%code provides {
+int mrb_yylex(MRB_YYSTYPE *lval, MRB_YYLTYPE *lloc, void *scanner);
+mrb_loc mrb_yyloc(const mrb_pstate *ps, const MRB_YYLTYPE *l);
+}
+
+%code {
+#include "config.h"
+#include <string.h>
+#include "units.h"
+#define yylex mrb_yylex
+#define L(l) mrb_yyloc(ps, &(l))
+static void yyerror(YYLTYPE *lloc, void *scanner, mrb_pstate *ps, const char *msg);
+static mrb_node *bin(mrb_pstate *ps, int op, mrb_node *a, mrb_node *b, YYLTYPE l);
+static mrb_node *item(mrb_pstate *ps, int kw, mrb_node *a, mrb_node *b, YYLTYPE l);
+static void stmt(mrb_pstate *ps, mrb_node *n);
+}
+
+%define api.pure full
+%define api.prefix {mrb_yy}
+%define parse.error custom
+%locations
+%expect 0
+%param {void *scanner}
+%parse-param {mrb_pstate *ps}
+
+%union {
+    double num;
+    const char *str;
+    mrb_node *node;
+    int kw;
+}
+
+%token <num> NUMBER "number"
+%token <str> IDENT "name" STRING "string" UNIT "unit"
+%token EOL "end of line"
+%token BADCHAR "invalid character"
+%token TITLE "'title'" LET "'let'" GRAVITY "'gravity'" ANALYSIS "'analysis'"
+%token <kw> BODY "'body'" MOUNT "'mount'" LOAD "'load'"
+%token SHAPE "'shape'" DENSITY "'density'" MASS "'mass'" INERTIA "'inertia'"
+%token AT "'at'" PLACE "'place'" ORIENT "'orient'" POINT "'point'"
+%token CONNECT "'connect'" TO "'to'" STIFFNESS "'stiffness'" DAMPING "'damping'"
+%token ROTATIONAL "'rotational'" ON "'on'" FORCE "'force'" MOMENT "'moment'"
+
+%type <node> expr postfix primary args arglist arg exprlist item items block end
+%type <node> settings setting
+
+%left '+' '-'
+%left '*' '/'
+%precedence UMINUS
+%right '^'
+
+%%
+
+program
+    : %empty
+    | program line
+    ;
+
+line
+    : EOL
+    | statement EOL
+    | error EOL                         { yyerrok; }
+    ;
+
+statement
+    : TITLE STRING                      { mrb_node *n = mrb_node_new(ps, N_TITLE, L(@2)); n->s = $2; stmt(ps, n); }
+    | LET IDENT '=' expr                { mrb_node *n = mrb_node_new(ps, N_LET, L(@2)); n->s = $2; n->a = $4; stmt(ps, n); }
+    | GRAVITY expr                      { mrb_node *n = mrb_node_new(ps, N_GRAVITY, L(@1)); n->a = $2; stmt(ps, n); }
+    | BODY IDENT block                  { $3->op = K_BODY; $3->s = $2; $3->loc = L(@2); stmt(ps, $3); }
+    | MOUNT IDENT block                 { $3->op = K_MOUNT; $3->s = $2; $3->loc = L(@2); stmt(ps, $3); }
+    | LOAD IDENT block                  { $3->op = K_LOAD; $3->s = $2; $3->loc = L(@2); stmt(ps, $3); }
+    | ANALYSIS IDENT                    { mrb_node *n = mrb_node_new(ps, N_BLOCK, L(@2)); n->op = K_ANALYSIS; n->s = $2; stmt(ps, n); }
+    | ANALYSIS IDENT '{' settings '}'   { $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); stmt(ps, $4); }
+    | ANALYSIS IDENT '{' settings setting '}'
+                                        { mrb_node_append($4, $5); $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); stmt(ps, $4); }
+    ;
+
+block
+    : '{' items '}'                     { $$ = $2; $$->loc2 = L(@1); }
+    | '{' items item '}'                { $$ = mrb_node_append($2, $3); $$->loc2 = L(@1); }
+    ;
+
+items
+    : %empty                            { $$ = mrb_node_new(ps, N_BLOCK, L(@$)); }
+    | items EOL                         { $$ = $1; }
+    | items item EOL                    { $$ = mrb_node_append($1, $2); }
+    | items error EOL                   { $$ = $1; yyerrok; }
+    ;
+
+item
+    : SHAPE expr                        { $$ = item(ps, K_SHAPE, $2, NULL, @1); }
+    | DENSITY expr                      { $$ = item(ps, K_DENSITY, $2, NULL, @1); }
+    | MASS expr                         { $$ = item(ps, K_MASS, $2, NULL, @1); }
+    | INERTIA expr                      { $$ = item(ps, K_INERTIA, $2, NULL, @1); }
+    | AT expr                           { $$ = item(ps, K_AT, $2, NULL, @1); }
+    | PLACE expr AT expr                { $$ = item(ps, K_PLACE, $2, $4, @1); }
+    | ORIENT expr                       { $$ = item(ps, K_ORIENT, $2, NULL, @1); }
+    | POINT IDENT AT expr               { $$ = item(ps, K_POINT, $4, NULL, @1); $$->s = $2; $$->loc = L(@2); }
+    | STIFFNESS expr                    { $$ = item(ps, K_STIFFNESS, $2, NULL, @1); }
+    | DAMPING expr                      { $$ = item(ps, K_DAMPING, $2, NULL, @1); }
+    | ROTATIONAL STIFFNESS expr         { $$ = item(ps, K_RSTIFFNESS, $3, NULL, @1); }
+    | ROTATIONAL DAMPING expr           { $$ = item(ps, K_RDAMPING, $3, NULL, @1); }
+    | ON IDENT                          { $$ = item(ps, K_ON, NULL, NULL, @2); $$->s = $2; }
+    | ON IDENT AT expr                  { $$ = item(ps, K_ON, $4, NULL, @2); $$->s = $2; }
+    | FORCE expr                        { $$ = item(ps, K_FORCE, $2, NULL, @1); }
+    | MOMENT expr                       { $$ = item(ps, K_MOMENT, $2, NULL, @1); }
+    | CONNECT end TO end                { $$ = mrb_node_new(ps, N_CONNECT, L(@1)); $$->a = $2; $$->b = $4; }
+    ;
+
+end
+    : IDENT                             { $$ = mrb_node_new(ps, N_END, L(@1)); $$->s = $1; }
+    | IDENT AT expr                     { $$ = mrb_node_new(ps, N_END, L(@1)); $$->s = $1; $$->a = $3; }
+    ;
+
+settings
+    : %empty                            { $$ = mrb_node_new(ps, N_BLOCK, L(@$)); }
+    | settings EOL                      { $$ = $1; }
+    | settings ','                      { $$ = $1; }
+    | settings setting EOL              { $$ = mrb_node_append($1, $2); }
+    | settings setting ','              { $$ = mrb_node_append($1, $2); }
+    | settings error EOL                { $$ = $1; yyerrok; }
+    ;
+
+setting
+    : IDENT                             { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; }
+    | IDENT expr                        { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; }
+    | TO expr                           { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = "to"; $$->a = $2; }
+    | AT expr                           { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = "at"; $$->a = $2; }
+    ;
+
+expr
+    : postfix
+    | expr '+' expr                     { $$ = bin(ps, '+', $1, $3, @2); }
+    | expr '-' expr                     { $$ = bin(ps, '-', $1, $3, @2); }
+    | expr '*' expr                     { $$ = bin(ps, '*', $1, $3, @2); }
+    | expr '/' expr                     { $$ = bin(ps, '/', $1, $3, @2); }
+    | expr '^' expr                     { $$ = bin(ps, '^', $1, $3, @2); }
+    | '-' expr %prec UMINUS             { $$ = mrb_node_new(ps, N_NEG, L(@1)); $$->a = $2; }
+    | '+' expr %prec UMINUS             { $$ = $2; }
+    ;
+
+postfix
+    : primary
+    | primary UNIT                      { $$ = mrb_node_new(ps, N_UNIT, $1->loc); $$->a = $1; $$->s = $2; $$->loc2 = L(@2); }
+    ;
+
+primary
+    : NUMBER                            { $$ = mrb_node_new(ps, N_NUM, L(@1)); $$->x = $1; }
+    | STRING                            { $$ = mrb_node_new(ps, N_STRING, L(@1)); $$->s = $1; }
+    | IDENT                             { $$ = mrb_node_new(ps, N_ID, L(@1)); $$->s = $1; }
+    | IDENT '(' args ')'                { $$ = $3; $$->kind = N_CALL; $$->s = $1; $$->loc = L(@1); }
+    | '(' expr ')'                      { $$ = $2; }
+    | '(' expr ',' exprlist ')'         { $$ = $4; $$->kind = N_TUPLE; $$->loc = L(@1);
+                                          $2->next = $4->list; $4->list = $2; $4->n++; if (!$4->tail) $4->tail = $2; }
+    | primary '.' IDENT                 { $$ = mrb_node_new(ps, N_MEMBER, L(@3)); $$->a = $1; $$->s = $3; }
+    | primary '.' IDENT '(' args ')'    { $$ = $5; $$->kind = N_MEMBER; $$->a = $1; $$->s = $3; $$->loc = L(@3); $$->op = 1; }
+    ;
+
+exprlist
+    : expr                              { $$ = mrb_node_append(mrb_node_new(ps, N_TUPLE, L(@1)), $1); }
+    | exprlist ',' expr                 { $$ = mrb_node_append($1, $3); }
+    ;
+
+args
+    : %empty                            { $$ = mrb_node_new(ps, N_CALL, L(@$)); }
+    | arglist
+    ;
+
+arglist
+    : arg                               { $$ = mrb_node_append(mrb_node_new(ps, N_CALL, L(@1)), $1); }
+    | arglist ',' arg                   { $$ = mrb_node_append($1, $3); }
+    ;
+
+arg
+    : expr
+    | IDENT '=' expr                    { $$ = mrb_node_new(ps, N_ARG, L(@1)); $$->s = $1; $$->a = $3; }
+    ;
+
+%%
+
+mrb_node *mrb_node_new(mrb_pstate *ps, int kind, mrb_loc loc)
+{
+    mrb_node *n = mrb_arena_alloc(ps->arena, sizeof *n);
+    n->kind = kind;
+    n->loc = n->loc2 = loc;
+    return n;
+}
+
+mrb_node *mrb_node_append(mrb_node *p, mrb_node *x)
+{
+    if (p->tail)
+        p->tail->next = x;
+    else
+        p->list = x;
+    p->tail = x;
+    x->next = NULL;
+    p->n++;
+    return p;
+}
+
+mrb_loc mrb_yyloc(const mrb_pstate *ps, const MRB_YYLTYPE *l)
+{
+    mrb_loc r = { .src = ps->src, .line = l->first_line, .col = l->first_column,
+                  .eline = l->last_line, .ecol = l->last_column };
+    return r;
+}
+
+static mrb_node *bin(mrb_pstate *ps, int op, mrb_node *a, mrb_node *b, YYLTYPE l)
+{
+    mrb_node *n = mrb_node_new(ps, N_BIN, L(l));
+    n->op = op;
+    n->a = a;
+    n->b = b;
+    return n;
+}
+
+static mrb_node *item(mrb_pstate *ps, int kw, mrb_node *a, mrb_node *b, YYLTYPE l)
+{
+    mrb_node *n = mrb_node_new(ps, N_ITEM, L(l));
+    n->op = kw;
+    n->a = a;
+    n->b = b;
+    return n;
+}
+
+static void stmt(mrb_pstate *ps, mrb_node *n)
+{
+    if (ps->last)
+        ps->last->next = n;
+    else
+        ps->first = n;
+    ps->last = n;
+}
+
+static void yyerror(YYLTYPE *lloc, void *scanner, mrb_pstate *ps, const char *msg)
+{
+    (void)scanner;
+    mrb_error(ps->diag, L(*lloc), "%s", msg);
+}
+
+/* Token names as a user reads them: a name, a number, 'body'. */
+static const char *tokname(yysymbol_kind_t k)
+{
+    const char *s = yysymbol_name(k);
+    if (k == YYSYMBOL_YYEOF)
+        return "end of file";
+    return s;
+}
+
+static int is_statement_start(yysymbol_kind_t k)
+{
+    return k == YYSYMBOL_BODY || k == YYSYMBOL_MOUNT || k == YYSYMBOL_LOAD ||
+           k == YYSYMBOL_ANALYSIS || k == YYSYMBOL_LET || k == YYSYMBOL_TITLE ||
+           k == YYSYMBOL_GRAVITY || k == YYSYMBOL_YYEOF;
+}
+
+static const char *const block_word[] = { "body", "mount", "load", "analysis" };
+
+static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pstate *ps)
+{
+    (void)scanner;
+    yysymbol_kind_t look = yypcontext_token(ctx);
+    mrb_loc loc = L(*yypcontext_location(ctx));
+    if (look == YYSYMBOL_BADCHAR || ps->badchar) {
+        ps->badchar = 0;     /* the scanner said what was wrong */
+        return 0;
+    }
+    yysymbol_kind_t exp[12];
+    int n = yypcontext_expected_tokens(ctx, exp, 12);
+    if (ps->nopen > 0 && is_statement_start(look)) {
+        int k = ps->nopen - 1;
+        mrb_error(ps->diag, loc, "'}' expected to close '%s %s' opened at line %d",
+                  block_word[ps->open[k].kw], ps->open[k].name, ps->open[k].loc.line);
+        return 0;
+    }
+    if (look == YYSYMBOL_YYEOF && ps->nopen == 0 && n == 1 && exp[0] == YYSYMBOL_EOL)
+        return 0;            /* cannot happen: the scanner ends with EOL */
+    if (look == YYSYMBOL_IDENT && ps->ident_after_value) {
+        const char *hint = mrb_unit_hint(ps->last_ident);
+        if (hint)
+            mrb_error(ps->diag, loc, "unknown unit '%s' (did you mean '%s'?)", ps->last_ident, hint);
+        else
+            mrb_error(ps->diag, loc, "unknown unit '%s' after a value (write '*' to multiply by a name)",
+                      ps->last_ident);
+        return 0;
+    }
+    mrb_buf b = { 0 };
+    mrb_buf_printf(&b, "unexpected %s", tokname(look));
+    if (n > 0 && n <= 6) {
+        mrb_buf_add(&b, ", expected ");
+        for (int i = 0; i < n; i++) {
+            if (i)
+                mrb_buf_add(&b, i == n - 1 ? " or " : ", ");
+            mrb_buf_add(&b, tokname(exp[i]));
+        }
+    }
+    mrb_error(ps->diag, loc, "%s", b.s);
+    mrb_buf_free(&b);
+    return 0;
+}

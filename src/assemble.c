@@ -1,0 +1,166 @@
+/* assemble.c -- the global sparse M, C and K from bodies and the pair
+ * contributions of every mount, summed by CHOLMOD from triplets. */
+#include "config.h"
+#include "mrb.h"
+#include "linalg.h"
+
+#include <cholmod.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Triplets of the upper triangle only: i <= j is stored (stype = 1). */
+static void add(cholmod_triplet *T, long i, long j, double x)
+{
+    if (x == 0 || i > j)
+        return;
+    SuiteSparse_long k = (SuiteSparse_long)T->nnz++;
+    ((SuiteSparse_long *)T->i)[k] = i;
+    ((SuiteSparse_long *)T->j)[k] = j;
+    ((double *)T->x)[k] = x;
+}
+
+static void add_block(cholmod_triplet *T, const long *dof, int nb, const double *B)
+{
+    for (int a = 0; a < nb; a++)
+        for (int b = 0; b < nb; b++)
+            add(T, dof[a], dof[b], B[a * nb + b]);
+}
+
+static void mount_into(cholmod_triplet *T, const mrb_model *m, const mrb_mount *mt,
+                       const double d[3], const double dr[3])
+{
+    double k3[9], kr3[9], ri[3] = {0, 0, 0}, rj[3], B[144];
+    int nb, gi = mt->body[0] == MRB_GROUND, any = 0;
+    for (int i = 0; i < 3; i++)
+        any |= d[i] != 0 || dr[i] != 0;
+    if (!any)
+        return;
+    mrb_axes_matrix(mt->T, d, k3);
+    mrb_axes_matrix(mt->T, dr, kr3);
+    const mrb_body *bj = &m->body[mt->body[1]];
+    for (int i = 0; i < 3; i++)
+        rj[i] = mt->p[1][i] - bj->c[i];
+    if (!gi) {
+        const mrb_body *bi = &m->body[mt->body[0]];
+        for (int i = 0; i < 3; i++)
+            ri[i] = mt->p[0][i] - bi->c[i];
+    }
+    mrb_mount_block(k3, kr3, gi, ri, rj, B, &nb);
+    long dof[12];
+    for (int a = 0; a < 6; a++) {
+        if (gi)
+            dof[a] = 6L * mt->body[1] + a;
+        else {
+            dof[a] = 6L * mt->body[0] + a;
+            dof[6 + a] = 6L * mt->body[1] + a;
+        }
+    }
+    add_block(T, dof, nb, B);
+}
+
+/* Convert once; the conversion sums the duplicates of shared DOFs. */
+static cholmod_sparse *finish(cholmod_triplet **T, cholmod_common *cc)
+{
+    cholmod_sparse *A = cholmod_l_triplet_to_sparse(*T, (size_t)(*T)->nnz, cc);
+    cholmod_l_free_triplet(T, cc);
+    return A;
+}
+
+int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
+{
+    memset(sys, 0, sizeof *sys);
+    long n = 6L * m->nbody;
+    sys->n = n;
+    sys->cc = malloc(sizeof(cholmod_common));
+    if (!sys->cc) {
+        mrb_error(d, mrb_noloc, "out of memory");
+        return -1;
+    }
+    cholmod_common *cc = sys->cc;
+    cholmod_l_start(cc);
+    cc->print = 0;
+    size_t nzm = 12 * (size_t)m->nbody, nzk = 24 * (size_t)m->nbody;
+    for (int i = 0; i < m->nmount; i++)
+        nzk += m->mount[i].body[0] == MRB_GROUND ? 21 : 78;
+    cholmod_triplet *TM = cholmod_l_allocate_triplet((size_t)n, (size_t)n, nzm, 1, CHOLMOD_REAL, cc);
+    cholmod_triplet *TK = cholmod_l_allocate_triplet((size_t)n, (size_t)n, nzk, 1, CHOLMOD_REAL, cc);
+    cholmod_triplet *TC = cholmod_l_allocate_triplet((size_t)n, (size_t)n, nzk, 1, CHOLMOD_REAL, cc);
+    if (!TM || !TK || !TC) {
+        cholmod_l_free_triplet(&TM, cc);
+        cholmod_l_free_triplet(&TK, cc);
+        cholmod_l_free_triplet(&TC, cc);
+        mrb_error(d, mrb_noloc, "out of memory assembling %ld DOFs", n);
+        mrb_system_free(sys);
+        return -1;
+    }
+    for (int b = 0; b < m->nbody; b++) {
+        const mrb_body *bd = &m->body[b];
+        long o = 6L * b;
+        for (int i = 0; i < 3; i++)
+            add(TM, o + i, o + i, bd->mass);
+        for (int i = 0; i < 3; i++)
+            for (int j = i; j < 3; j++)
+                add(TM, o + 3 + i, o + 3 + j, bd->J[3 * i + j]);
+    }
+    for (int i = 0; i < m->nmount; i++) {
+        const mrb_mount *mt = &m->mount[i];
+        mount_into(TK, m, mt, mt->k, mt->kr);
+        mount_into(TC, m, mt, mt->c, mt->cr);
+    }
+    sys->M = finish(&TM, cc);
+    sys->K = finish(&TK, cc);
+    sys->C = finish(&TC, cc);
+    if (!sys->M || !sys->K || !sys->C) {
+        mrb_error(d, mrb_noloc, "out of memory assembling %ld DOFs", n);
+        mrb_system_free(sys);
+        return -1;
+    }
+    return 0;
+}
+
+void mrb_system_free(mrb_system *sys)
+{
+    if (sys->cc) {
+        cholmod_l_free_sparse(&sys->M, sys->cc);
+        cholmod_l_free_sparse(&sys->C, sys->cc);
+        cholmod_l_free_sparse(&sys->K, sys->cc);
+        cholmod_l_finish(sys->cc);
+        free(sys->cc);
+    }
+    memset(sys, 0, sizeof *sys);
+}
+
+void mrb_load_vector(const mrb_model *m, double t, int with_gravity, double *f)
+{
+    memset(f, 0, (size_t)(6L * m->nbody) * sizeof *f);
+    for (int l = 0; l < m->nload; l++) {
+        const mrb_load *ld = &m->load[l];
+        const mrb_body *b = &m->body[ld->body];
+        double r[3], F[3], M[3];
+        for (int i = 0; i < 3; i++)
+            r[i] = ld->p[i] - b->c[i];
+        double *q = f + 6L * ld->body;
+        for (int k = 0; k < ld->nterm; k++) {
+            const mrb_term *tm = &ld->term[k];
+            double s = mrb_tfunc_eval(&tm->f, t);
+            if (s == 0)
+                continue;
+            for (int i = 0; i < 3; i++)
+                F[i] = s * tm->amp[i];
+            if (tm->what == MRB_LOAD_MOMENT) {
+                for (int i = 0; i < 3; i++)
+                    q[3 + i] += F[i];
+                continue;
+            }
+            mrb_cross(r, F, M);               /* G(r)^T F = (F, r x F) */
+            for (int i = 0; i < 3; i++) {
+                q[i] += F[i];
+                q[3 + i] += M[i];
+            }
+        }
+    }
+    if (with_gravity && m->has_gravity)
+        for (int b = 0; b < m->nbody; b++)
+            for (int i = 0; i < 3; i++)
+                f[6L * b + i] += m->body[b].mass * m->gravity[i];
+}

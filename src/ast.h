@@ -1,0 +1,67 @@
+/* ast.h -- the syntax tree the parser builds and the evaluator walks
+ * (internal).  Nodes live in an arena owned by the parse, so error recovery
+ * never leaks and nothing needs a bison %destructor. */
+#ifndef MRB_AST_H
+#define MRB_AST_H
+
+#include "mrb.h"
+#include "util.h"
+
+enum {
+    /* expressions */
+    N_NUM, N_ID, N_CALL, N_MEMBER, N_BIN, N_NEG, N_TUPLE, N_UNIT, N_ARG, N_STRING,
+    /* statements and block items */
+    N_TITLE, N_LET, N_GRAVITY, N_BLOCK, N_ITEM, N_CONNECT, N_END, N_SETTING
+};
+
+/* Block kinds and item keywords (n->op for N_BLOCK and N_ITEM). */
+enum {
+    K_BODY, K_MOUNT, K_LOAD, K_ANALYSIS,
+    K_SHAPE, K_DENSITY, K_MASS, K_INERTIA, K_AT, K_PLACE, K_ORIENT, K_POINT,
+    K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_ON, K_FORCE, K_MOMENT
+};
+extern const char *const mrb_keyword_name[];
+
+typedef struct mrb_node {
+    int kind, op;
+    mrb_loc loc;             /* the whole construct (N_BLOCK: its name) */
+    mrb_loc loc2;            /* N_UNIT: the unit; N_BLOCK: its '{' */
+    const char *s;           /* name, unit text, string */
+    double x;                /* N_NUM */
+    struct mrb_node *a, *b;  /* operands, item values */
+    struct mrb_node *list;   /* arguments, tuple elements, block items */
+    struct mrb_node *next;   /* sibling in a list */
+    struct mrb_node *tail;   /* last of list, for appending */
+    int n;                   /* list length */
+} mrb_node;
+
+/* Parser state shared by the scanner and the parser. */
+typedef struct mrb_pstate {
+    void *scanner;
+    mrb_diag *diag;
+    mrb_arena *arena;
+    int src;
+    mrb_node *first, *last;  /* top-level statements */
+    /* scanner state */
+    int line, col;
+    int paren;               /* () depth: newlines inside are not EOL */
+    int last_tok;            /* last token returned, to add a final EOL */
+    int block_kw;            /* last block keyword seen (K_*), -1 none */
+    const char *block_name;
+    struct { int kw; const char *name; mrb_loc loc; } open[64];
+    int nopen;
+    int badchar;             /* the scanner already reported this token */
+    int ident_after_value;   /* the last name came right after a value */
+    char last_ident[64];
+    mrb_buf str;             /* the string being scanned */
+    mrb_loc str_loc;
+} mrb_pstate;
+
+mrb_node *mrb_node_new(mrb_pstate *ps, int kind, mrb_loc loc);
+/* Append x to the list of parent; returns parent. */
+mrb_node *mrb_node_append(mrb_node *parent, mrb_node *x);
+
+/* Parse text into ps->first.  Returns the number of syntax errors. */
+int mrb_syntax(mrb_pstate *ps, const char *text, size_t len);
+
+#endif

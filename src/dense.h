@@ -1,0 +1,16 @@
+/* dense.h -- dense copies of the sparse system and the LAPACK kernels the
+ * small-model analyses use (internal). */
+#ifndef MRB_DENSE_H
+#define MRB_DENSE_H
+
+#include "mrb.h"
+
+/* Full n x n column-major copy of a symmetric CHOLMOD matrix (upper stored). */
+double *mrb_dense_sym(const struct cholmod_sparse_struct *A, long n);
+/* y = A x for a symmetric CHOLMOD matrix. */
+void mrb_sym_mult(const struct cholmod_sparse_struct *A, const double *x, double *y);
+/* Generalised symmetric eigenproblem K v = lambda M v (LAPACK dsygvd):
+ * w ascending, V (n x n) M-orthonormal.  Returns LAPACK's info. */
+int mrb_dense_geneig(long n, double *K, double *M, double *w);
+
+#endif

@@ -1,0 +1,165 @@
+/* diag.c -- owns source texts and formats every diagnostic as
+ * file:line:col: error: what, then the source line and a caret. */
+#include "config.h"
+#include "mrb.h"
+#include "util.h"
+
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct source {
+    char *name;
+    char *text;
+    size_t len;
+} source;
+
+struct mrb_diag {
+    FILE *out;
+    source *src;
+    int nsrc;
+    int errors, max_errors, suppressed;
+    mrb_buf buf;
+};
+
+const mrb_loc mrb_noloc = { -1, 0, 0, 0, 0 };
+
+mrb_diag *mrb_diag_new(FILE *out)
+{
+    mrb_diag *d = mrb_xcalloc(1, sizeof *d);
+    d->out = out;
+    d->max_errors = 20;
+    return d;
+}
+
+void mrb_diag_free(mrb_diag **dp)
+{
+    mrb_diag *d = *dp;
+    if (!d)
+        return;
+    for (int i = 0; i < d->nsrc; i++) {
+        free(d->src[i].name);
+        free(d->src[i].text);
+    }
+    free(d->src);
+    mrb_buf_free(&d->buf);
+    free(d);
+    *dp = NULL;
+}
+
+void mrb_diag_set_max_errors(mrb_diag *d, int n) { d->max_errors = n; }
+
+int mrb_diag_add_source(mrb_diag *d, const char *name, const char *text, size_t len)
+{
+    d->src = mrb_xrealloc(d->src, (size_t)(d->nsrc + 1) * sizeof *d->src);
+    source *s = &d->src[d->nsrc];
+    s->name = mrb_xstrdup(name);
+    s->text = mrb_xmalloc(len + 1);
+    memcpy(s->text, text, len);
+    s->text[len] = '\0';
+    s->len = len;
+    return d->nsrc++;
+}
+
+const char *mrb_diag_source_name(const mrb_diag *d, int src)
+{
+    return (src >= 0 && src < d->nsrc) ? d->src[src].name : "mrb";
+}
+
+int mrb_diag_errors(const mrb_diag *d) { return d->errors; }
+const char *mrb_diag_text(const mrb_diag *d) { return d->buf.s ? d->buf.s : ""; }
+
+/* Append the source line of loc and a caret line under its columns. */
+static void show_line(mrb_diag *d, mrb_loc loc)
+{
+    const source *s = &d->src[loc.src];
+    const char *p = s->text, *end = s->text + s->len;
+    for (int l = 1; l < loc.line && p < end; l++) {
+        const char *nl = memchr(p, '\n', (size_t)(end - p));
+        if (!nl)
+            return;
+        p = nl + 1;
+    }
+    const char *e = memchr(p, '\n', (size_t)(end - p));
+    if (!e)
+        e = end;
+    size_t n = (size_t)(e - p);
+    int cut = 0;
+    if (n > 200) {           /* very long lines: show the part with the caret */
+        n = 200;
+        cut = 1;
+    }
+    if (loc.col > 200)
+        return;
+    mrb_buf_add(&d->buf, "  ");
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)p[i];
+        char ch = (c == '\t' || (c >= 32 && c < 127)) ? (char)c : '?';
+        mrb_buf_addn(&d->buf, &ch, 1);
+    }
+    mrb_buf_add(&d->buf, cut ? " ...\n  " : "\n  ");
+    for (int i = 1; i < loc.col && (size_t)i <= n; i++)
+        mrb_buf_add(&d->buf, p[i - 1] == '\t' ? "\t" : " ");
+    mrb_buf_add(&d->buf, "^");
+    int last = (loc.eline == loc.line && loc.ecol > loc.col) ? loc.ecol : loc.col;
+    if (last > 200)
+        last = 200;
+    for (int i = loc.col + 1; i <= last && (size_t)i <= n; i++)
+        mrb_buf_add(&d->buf, "~");
+    mrb_buf_add(&d->buf, "\n");
+}
+
+static void emit(mrb_diag *d, mrb_loc loc, const char *kind, const char *fmt, va_list ap)
+{
+    size_t start = d->buf.len;
+    if (loc.src >= 0 && loc.src < d->nsrc && loc.line > 0)
+        mrb_buf_printf(&d->buf, "%s:%d:%d: %s: ", d->src[loc.src].name, loc.line,
+                       loc.col, kind);
+    else if (loc.src >= 0 && loc.src < d->nsrc)
+        mrb_buf_printf(&d->buf, "%s: %s: ", d->src[loc.src].name, kind);
+    else
+        mrb_buf_printf(&d->buf, "mrb: %s: ", kind);
+    mrb_buf_vprintf(&d->buf, fmt, ap);
+    mrb_buf_add(&d->buf, "\n");
+    if (loc.src >= 0 && loc.src < d->nsrc && loc.line > 0)
+        show_line(d, loc);
+    if (d->out) {
+        fputs(d->buf.s + start, d->out);
+        fflush(d->out);
+    }
+}
+
+void mrb_error(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
+{
+    d->errors++;
+    if (d->errors > d->max_errors) {
+        if (!d->suppressed++) {
+            mrb_buf_printf(&d->buf, "mrb: too many errors, stopping\n");
+            if (d->out)
+                fprintf(d->out, "mrb: too many errors, stopping\n");
+        }
+        return;
+    }
+    va_list ap;
+    va_start(ap, fmt);
+    emit(d, loc, "error", fmt, ap);
+    va_end(ap);
+}
+
+void mrb_warning(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    emit(d, loc, "warning", fmt, ap);
+    va_end(ap);
+}
+
+void mrb_note(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
+{
+    if (d->errors > d->max_errors)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    emit(d, loc, "note", fmt, ap);
+    va_end(ap);
+}

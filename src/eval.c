@@ -1,0 +1,1766 @@
+/* eval.c -- evaluates the syntax tree into an mrb_model: values with
+ * dimensions, parameters, bodies, mounts, loads and analyses, reporting every
+ * semantic error at the location of the construct that caused it. */
+#include "config.h"
+#include "ast.h"
+#include "linalg.h"
+#include "units.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *const mrb_keyword_name[] = {
+    "body", "mount", "load", "analysis", "shape", "density", "mass", "inertia", "at",
+    "place", "orient", "point", "stiffness", "damping", "rotational stiffness",
+    "rotational damping", "on", "force", "moment",
+};
+
+/* ---- values ------------------------------------------------------------ */
+
+enum { V_NUM, V_TUPLE, V_TFUNC, V_SIGNAL, V_STRING, V_ERR };
+
+typedef struct value value;
+typedef struct sterm {
+    value *amp;              /* V_NUM or V_TUPLE */
+    const mrb_tfunc *f;      /* NULL: constant */
+} sterm;
+
+struct value {
+    int k;
+    double x;
+    mrb_dim d;
+    int free;                /* a plain number: SI, fits any dimension */
+    int n;                   /* tuple length / signal terms */
+    value *it;               /* tuple items */
+    sterm *t;                /* signal terms */
+    const mrb_tfunc *f;
+    const char *s;
+};
+
+typedef struct ev {
+    mrb_diag *d;
+    mrb_model *m;
+    mrb_arena tmp;           /* values of one statement */
+    mrb_arena perm;          /* let values and time functions */
+    mrb_tab lets, bodies, mounts, loads, failed;
+    int nlet, caplet;
+    const char **letname;
+    value *letval;
+    mrb_loc *letloc;
+    int capbody, capmount, capload, capan;
+    mrb_define *defs;
+    int ndefs;
+    int title_seen;
+    mrb_loc gravity_loc;
+    int cur_body;            /* body being built (shape points), -1 none */
+    const mrb_body *building;
+} ev;
+
+static const value err_value = { V_ERR, 0, {{0, 0, 0}}, 0, 0, NULL, NULL, NULL, NULL };
+
+static value *vnew(ev *e, int k)
+{
+    value *v = mrb_arena_alloc(&e->tmp, sizeof *v);
+    v->k = k;
+    return v;
+}
+
+static value num(double x, mrb_dim d)
+{
+    value v = err_value;
+    v.k = V_NUM;
+    v.x = x;
+    v.d = d;
+    return v;
+}
+
+/* A plain number, in SI: it takes whatever dimension its use needs. */
+static value numw(double x)
+{
+    value v = num(x, mrb_dim_none);
+    v.free = 1;
+    return v;
+}
+
+static int dim_ok(const value *v, mrb_dim d)
+{
+    return v->free || mrb_dim_eq(v->d, d);
+}
+
+static const char *kind_name(const value *v)
+{
+    switch (v->k) {
+    case V_NUM: return "a number";
+    case V_TUPLE: return "a vector";
+    case V_TFUNC: return "a time function";
+    case V_SIGNAL: return "a load history";
+    case V_STRING: return "a string";
+    default: return "an invalid value";
+    }
+}
+
+static const char *dstr(mrb_dim d, char *buf)
+{
+    return mrb_dim_str(d, buf, 48);
+}
+
+/* Deep copy into an arena (let values must outlive their statement). */
+static value copy_value(mrb_arena *a, const value *v)
+{
+    value r = *v;
+    if (v->k == V_TUPLE) {
+        r.it = mrb_arena_alloc(a, (size_t)v->n * sizeof *r.it);
+        for (int i = 0; i < v->n; i++)
+            r.it[i] = copy_value(a, &v->it[i]);
+    } else if (v->k == V_SIGNAL) {
+        r.t = mrb_arena_alloc(a, (size_t)v->n * sizeof *r.t);
+        for (int i = 0; i < v->n; i++) {
+            r.t[i].f = v->t[i].f;
+            r.t[i].amp = mrb_arena_alloc(a, sizeof *r.t[i].amp);
+            *r.t[i].amp = copy_value(a, v->t[i].amp);
+        }
+    }
+    return r;
+}
+
+static value eval(ev *e, const mrb_node *n);
+
+/* ---- arithmetic ---------------------------------------------------------- */
+
+static value signal_of(ev *e, const value *v)
+{
+    value r = err_value;
+    r.k = V_SIGNAL;
+    if (v->k == V_SIGNAL)
+        return *v;
+    r.n = 1;
+    r.t = mrb_arena_alloc(&e->tmp, sizeof *r.t);
+    if (v->k == V_TFUNC) {
+        r.t[0].amp = vnew(e, V_NUM);
+        *r.t[0].amp = num(1, mrb_dim_none);
+        r.t[0].f = v->f;
+    } else {
+        r.t[0].amp = vnew(e, V_NUM);
+        *r.t[0].amp = *v;
+    }
+    return r;
+}
+
+static value arith(ev *e, int op, value a, value b, mrb_loc loc);
+
+static value map2(ev *e, int op, const value *a, const value *b, mrb_loc loc)
+{
+    /* tuple (op) tuple elementwise, tuple (op) number broadcast */
+    int n = a->k == V_TUPLE ? a->n : b->n;
+    if (a->k == V_TUPLE && b->k == V_TUPLE && a->n != b->n) {
+        mrb_error(e->d, loc, "vectors of different lengths (%d and %d)", a->n, b->n);
+        return err_value;
+    }
+    value r = err_value;
+    r.k = V_TUPLE;
+    r.n = n;
+    r.it = mrb_arena_alloc(&e->tmp, (size_t)n * sizeof *r.it);
+    for (int i = 0; i < n; i++) {
+        r.it[i] = arith(e, op, a->k == V_TUPLE ? a->it[i] : *a, b->k == V_TUPLE ? b->it[i] : *b, loc);
+        if (r.it[i].k == V_ERR)
+            return err_value;
+    }
+    return r;
+}
+
+static value arith(ev *e, int op, value a, value b, mrb_loc loc)
+{
+    char b1[48], b2[48];
+    if (a.k == V_ERR || b.k == V_ERR)
+        return err_value;
+    if (a.k == V_STRING || b.k == V_STRING) {
+        mrb_error(e->d, loc, "'%c' cannot be applied to a string", op);
+        return err_value;
+    }
+    if (a.k == V_NUM && b.k == V_NUM) {
+        value r;
+        switch (op) {
+        case '+': case '-':
+            if (!a.free && !b.free && !mrb_dim_eq(a.d, b.d)) {
+                mrb_error(e->d, loc, "cannot %s %s and %s", op == '+' ? "add" : "subtract",
+                          dstr(a.d, b1), dstr(b.d, b2));
+                return err_value;
+            }
+            r = num(op == '+' ? a.x + b.x : a.x - b.x, a.free ? b.d : a.d);
+            r.free = a.free && b.free;
+            return r;
+        case '*':
+            r = num(a.x * b.x, mrb_dim_mul(a.d, b.d));
+            r.free = a.free && b.free;
+            return r;
+        case '/':
+            if (b.x == 0) {
+                mrb_error(e->d, loc, "division by zero");
+                return err_value;
+            }
+            r = num(a.x / b.x, mrb_dim_div(a.d, b.d));
+            r.free = a.free && b.free;
+            return r;
+        case '^': {
+            if (!dim_ok(&b, mrb_dim_none)) {
+                mrb_error(e->d, loc, "an exponent must be dimensionless, got %s", dstr(b.d, b1));
+                return err_value;
+            }
+            mrb_dim d = a.d;
+            if (!mrb_dim_eq(a.d, mrb_dim_none)) {
+                if (b.x != floor(b.x) || fabs(b.x) > 9) {
+                    mrb_error(e->d, loc, "a quantity with dimension %s can only be raised to a whole power",
+                              dstr(a.d, b1));
+                    return err_value;
+                }
+                for (int i = 0; i < 3; i++)
+                    d.e[i] = (signed char)(d.e[i] * (int)b.x);
+            }
+            double p = pow(a.x, b.x);
+            if (!isfinite(p)) {
+                mrb_error(e->d, loc, "the power is not a finite number");
+                return err_value;
+            }
+            r = num(p, d);
+            r.free = a.free;
+            return r;
+        }
+        }
+    }
+    if ((a.k == V_TUPLE || a.k == V_NUM) && (b.k == V_TUPLE || b.k == V_NUM)) {
+        if ((op == '*' || op == '/') && a.k == V_TUPLE && b.k == V_TUPLE) {
+            mrb_error(e->d, loc, "'%c' of two vectors is not defined: use dot(a, b) or cross(a, b)", op);
+            return err_value;
+        }
+        if ((op == '+' || op == '-') && (a.k != b.k)) {
+            mrb_error(e->d, loc, "cannot %s a number and a vector", op == '+' ? "add" : "subtract");
+            return err_value;
+        }
+        if (op == '^' || (op == '/' && a.k == V_NUM)) {
+            mrb_error(e->d, loc, "'%c' is not defined for a vector", op);
+            return err_value;
+        }
+        return map2(e, op, &a, &b, loc);
+    }
+    /* time functions and load histories */
+    if (op == '*' && (a.k == V_TFUNC || b.k == V_TFUNC)) {
+        value *amp = a.k == V_TFUNC ? &b : &a, *f = a.k == V_TFUNC ? &a : &b;
+        if (amp->k != V_NUM && amp->k != V_TUPLE) {
+            mrb_error(e->d, loc, "cannot multiply a time function by %s", kind_name(amp));
+            return err_value;
+        }
+        value r = signal_of(e, f);
+        r.t[0].amp = vnew(e, V_NUM);
+        *r.t[0].amp = *amp;
+        return r;
+    }
+    if ((op == '*' || op == '/') && (a.k == V_SIGNAL || b.k == V_SIGNAL)) {
+        value *s = a.k == V_SIGNAL ? &a : &b, *k = a.k == V_SIGNAL ? &b : &a;
+        if (k->k != V_NUM || (op == '/' && s != &a)) {
+            mrb_error(e->d, loc, "a load history can only be scaled by a number");
+            return err_value;
+        }
+        value r = *s;
+        r.t = mrb_arena_alloc(&e->tmp, (size_t)r.n * sizeof *r.t);
+        for (int i = 0; i < r.n; i++) {
+            r.t[i].f = s->t[i].f;
+            r.t[i].amp = vnew(e, V_NUM);
+            *r.t[i].amp = arith(e, op, *s->t[i].amp, *k, loc);
+            if (r.t[i].amp->k == V_ERR)
+                return err_value;
+        }
+        return r;
+    }
+    if ((op == '+' || op == '-') &&
+        (a.k == V_SIGNAL || b.k == V_SIGNAL || a.k == V_TFUNC || b.k == V_TFUNC)) {
+        if (a.k == V_TFUNC || b.k == V_TFUNC) {
+            mrb_error(e->d, loc, "a time function must be multiplied by an amplitude before it is added");
+            return err_value;
+        }
+        value sa = signal_of(e, &a), sb = signal_of(e, &b);
+        value r = sa;
+        r.n = sa.n + sb.n;
+        r.t = mrb_arena_alloc(&e->tmp, (size_t)r.n * sizeof *r.t);
+        memcpy(r.t, sa.t, (size_t)sa.n * sizeof *r.t);
+        for (int i = 0; i < sb.n; i++) {
+            r.t[sa.n + i] = sb.t[i];
+            if (op == '-') {
+                r.t[sa.n + i].amp = vnew(e, V_NUM);
+                *r.t[sa.n + i].amp = arith(e, '*', *sb.t[i].amp, numw(-1), loc);
+            }
+        }
+        return r;
+    }
+    mrb_error(e->d, loc, "'%c' cannot combine %s and %s", op, kind_name(&a), kind_name(&b));
+    return err_value;
+}
+
+/* ---- names ---------------------------------------------------------------- */
+
+static const char *const functions[] = {
+    "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sqrt", "abs", "exp", "log",
+    "min", "max", "hypot", "norm", "dot", "cross",
+    "rect", "step", "ramp", "halfsine", "sine", "table",
+};
+#define NFUNC (sizeof functions / sizeof functions[0])
+
+static int find_body(ev *e, const char *name) { return mrb_tab_get(&e->bodies, name); }
+
+/* A body whose definition failed: later uses are errors already reported. */
+static int failed_body(ev *e, const char *name) { return mrb_tab_get(&e->failed, name) >= 0; }
+
+static void unknown_name(ev *e, const char *name, mrb_loc loc, const char *what)
+{
+    size_t n = (size_t)e->nlet + 1;
+    const char **cand = mrb_xmalloc((n + NFUNC) * sizeof *cand);
+    size_t k = 0;
+    for (int i = 0; i < e->nlet; i++)
+        cand[k++] = e->letname[i];
+    cand[k++] = "pi";
+    const char *hint = mrb_suggest(name, cand, k);
+    if (hint)
+        mrb_error(e->d, loc, "unknown %s '%s' (did you mean '%s'?)", what, name, hint);
+    else
+        mrb_error(e->d, loc, "unknown %s '%s'", what, name);
+    free(cand);
+}
+
+static void unknown_body(ev *e, const char *name, mrb_loc loc)
+{
+    if (failed_body(e, name)) {
+        mrb_error(e->d, loc, "body '%s' has errors (reported above)", name);
+        return;
+    }
+    int n = e->m->nbody < 5000 ? e->m->nbody : 5000;
+    const char **cand = mrb_xmalloc((size_t)(n + 1) * sizeof *cand);
+    for (int i = 0; i < n; i++)
+        cand[i] = e->m->body[i].name;
+    const char *hint = mrb_suggest(name, cand, (size_t)n);
+    if (hint)
+        mrb_error(e->d, loc, "unknown body '%s' (did you mean '%s'?)", name, hint);
+    else if (e->m->nbody == 0)
+        mrb_error(e->d, loc, "unknown body '%s' (no body is defined before this line)", name);
+    else
+        mrb_error(e->d, loc, "unknown body '%s'", name);
+    free(cand);
+}
+
+/* ---- calls ------------------------------------------------------------------ */
+
+typedef struct param {
+    const char *name;
+    mrb_dim dim;
+    int required;
+    double def;
+} param;
+
+/* Bind the arguments of call n to params (positional, then by name). */
+static int bind(ev *e, const mrb_node *n, const char *fname, const param *p, int np, double *out)
+{
+    int set[8] = {0}, pos = 0, ok = 1;
+    char b1[48], b2[48];
+    for (const mrb_node *a = n->list; a; a = a->next) {
+        int idx;
+        const mrb_node *vx = a;
+        if (a->kind == N_ARG) {
+            idx = -1;
+            for (int i = 0; i < np; i++)
+                if (!strcmp(p[i].name, a->s))
+                    idx = i;
+            if (idx < 0) {
+                const char *cand[8];
+                for (int i = 0; i < np; i++)
+                    cand[i] = p[i].name;
+                const char *hint = mrb_suggest(a->s, cand, (size_t)np);
+                mrb_error(e->d, a->loc, "%s() has no parameter '%s'%s%s%s", fname, a->s,
+                          hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
+                ok = 0;
+                continue;
+            }
+            vx = a->a;
+        } else {
+            idx = pos++;
+            if (idx >= np) {
+                mrb_error(e->d, a->loc, "%s() takes at most %d argument%s", fname, np, np == 1 ? "" : "s");
+                return 0;
+            }
+        }
+        if (set[idx]) {
+            mrb_error(e->d, a->loc, "%s(): '%s' is given twice", fname, p[idx].name);
+            ok = 0;
+            continue;
+        }
+        value v = eval(e, vx);
+        if (v.k == V_ERR) {
+            ok = 0;
+            continue;
+        }
+        if (v.k != V_NUM) {
+            mrb_error(e->d, vx->loc, "%s(): '%s' expects a number in %s, got %s", fname, p[idx].name,
+                      dstr(p[idx].dim, b1), kind_name(&v));
+            ok = 0;
+            continue;
+        }
+        if (!dim_ok(&v, p[idx].dim)) {
+            mrb_error(e->d, vx->loc, "%s(): '%s' expects %s, got %s", fname, p[idx].name,
+                      dstr(p[idx].dim, b1), dstr(v.d, b2));
+            ok = 0;
+            continue;
+        }
+        set[idx] = 1;
+        out[idx] = v.x;
+    }
+    for (int i = 0; i < np; i++)
+        if (!set[i]) {
+            if (p[i].required && ok) {
+                mrb_error(e->d, n->loc, "%s() needs '%s' (%s)", fname, p[i].name, dstr(p[i].dim, b1));
+                ok = 0;
+            }
+            out[i] = p[i].def;
+        }
+    return ok;
+}
+
+static value tfunc_value(ev *e, mrb_tfunc f)
+{
+    mrb_tfunc *p = mrb_arena_alloc(&e->perm, sizeof *p);
+    *p = f;
+    value v = err_value;
+    v.k = V_TFUNC;
+    v.f = p;
+    return v;
+}
+
+static value call_tfunc(ev *e, const mrb_node *n)
+{
+    const mrb_dim S = mrb_dim_time;
+    double a[4];
+    mrb_tfunc f;
+    memset(&f, 0, sizeof f);
+    const char *s = n->s;
+    if (!strcmp(s, "rect") || !strcmp(s, "halfsine")) {
+        static const param p[] = {{"start", {{0, 0, 1}}, 0, 0}, {"width", {{0, 0, 1}}, 1, 0}};
+        if (!bind(e, n, s, p, 2, a))
+            return err_value;
+        if (a[1] <= 0) {
+            mrb_error(e->d, n->loc, "%s(): 'width' must be positive", s);
+            return err_value;
+        }
+        f.kind = s[0] == 'r' ? MRB_TF_RECT : MRB_TF_HALFSINE;
+        f.start = a[0];
+        f.width = a[1];
+    } else if (!strcmp(s, "step")) {
+        static const param p[] = {{"start", {{0, 0, 1}}, 0, 0}};
+        if (!bind(e, n, s, p, 1, a))
+            return err_value;
+        f.kind = MRB_TF_STEP;
+        f.start = a[0];
+    } else if (!strcmp(s, "ramp")) {
+        static const param p[] = {{"start", {{0, 0, 1}}, 0, 0}, {"duration", {{0, 0, 1}}, 1, 0}};
+        if (!bind(e, n, s, p, 2, a))
+            return err_value;
+        if (a[1] <= 0) {
+            mrb_error(e->d, n->loc, "ramp(): 'duration' must be positive");
+            return err_value;
+        }
+        f.kind = MRB_TF_RAMP;
+        f.start = a[0];
+        f.width = a[1];
+    } else if (!strcmp(s, "sine")) {
+        static const param p[] = {{"freq", {{0, 0, -1}}, 1, 0}, {"phase", {{0, 0, 0}}, 0, 0},
+                                  {"start", {{0, 0, 1}}, 0, -INFINITY}};
+        if (!bind(e, n, s, p, 3, a))
+            return err_value;
+        if (a[0] <= 0) {
+            mrb_error(e->d, n->loc, "sine(): 'freq' must be positive");
+            return err_value;
+        }
+        f.kind = MRB_TF_SINE;
+        f.freq = a[0];
+        f.phase = a[1];
+        f.start = a[2];
+    } else {                                        /* table((t, v), ...) */
+        f.kind = MRB_TF_TABLE;
+        f.n = n->n;
+        if (f.n < 2) {
+            mrb_error(e->d, n->loc, "table() needs at least two points (t, value)");
+            return err_value;
+        }
+        f.t = mrb_arena_alloc(&e->perm, (size_t)f.n * sizeof *f.t);
+        f.v = mrb_arena_alloc(&e->perm, (size_t)f.n * sizeof *f.v);
+        int i = 0;
+        char b1[48];
+        for (const mrb_node *a1 = n->list; a1; a1 = a1->next, i++) {
+            value v = eval(e, a1);
+            if (v.k == V_ERR)
+                return err_value;
+            if (v.k != V_TUPLE || v.n != 2 || v.it[0].k != V_NUM || v.it[1].k != V_NUM) {
+                mrb_error(e->d, a1->loc, "table() point %d must be (time, value)", i + 1);
+                return err_value;
+            }
+            if (!dim_ok(&v.it[0], S)) {
+                mrb_error(e->d, a1->loc, "table() point %d: time expects s, got %s", i + 1, dstr(v.it[0].d, b1));
+                return err_value;
+            }
+            if (!dim_ok(&v.it[1], mrb_dim_none)) {
+                mrb_error(e->d, a1->loc, "table() point %d: the value is a dimensionless factor, got %s "
+                          "(put the unit on the amplitude)", i + 1, dstr(v.it[1].d, b1));
+                return err_value;
+            }
+            f.t[i] = v.it[0].x;
+            f.v[i] = v.it[1].x;
+            if (i > 0 && !(f.t[i] > f.t[i - 1])) {
+                mrb_error(e->d, a1->loc, "table() times must increase: point %d is not after point %d", i + 1, i);
+                return err_value;
+            }
+        }
+    }
+    return tfunc_value(e, f);
+}
+
+static int want_num(ev *e, const mrb_node *n, const value *v, mrb_dim d, const char *what)
+{
+    char b1[48], b2[48];
+    if (v->k == V_ERR)
+        return 0;
+    if (v->k != V_NUM) {
+        mrb_error(e->d, n->loc, "%s expects a number, got %s", what, kind_name(v));
+        return 0;
+    }
+    if (!dim_ok(v, d)) {
+        mrb_error(e->d, n->loc, "%s expects %s, got %s", what, dstr(d, b1), dstr(v->d, b2));
+        return 0;
+    }
+    return 1;
+}
+
+static value call_math(ev *e, const mrb_node *n)
+{
+    const char *s = n->s;
+    value arg[3];
+    int na = 0;
+    char b1[48], b2[48];
+    for (const mrb_node *a = n->list; a; a = a->next) {
+        if (a->kind == N_ARG) {
+            mrb_error(e->d, a->loc, "%s() takes no named arguments", s);
+            return err_value;
+        }
+        if (na == 3) {
+            mrb_error(e->d, a->loc, "too many arguments to %s()", s);
+            return err_value;
+        }
+        arg[na] = eval(e, a);
+        if (arg[na].k == V_ERR)
+            return err_value;
+        na++;
+    }
+    int want = (!strcmp(s, "atan2") || !strcmp(s, "min") || !strcmp(s, "max") || !strcmp(s, "hypot") ||
+                !strcmp(s, "dot") || !strcmp(s, "cross")) ? 2 : 1;
+    if (na != want) {
+        mrb_error(e->d, n->loc, "%s() takes %d argument%s, got %d", s, want, want == 1 ? "" : "s", na);
+        return err_value;
+    }
+    if (!strcmp(s, "norm") || !strcmp(s, "dot") || !strcmp(s, "cross")) {
+        for (int i = 0; i < na; i++)
+            if (arg[i].k != V_TUPLE || arg[i].n != 3) {
+                mrb_error(e->d, n->loc, "%s() expects 3-vectors", s);
+                return err_value;
+            }
+        mrb_dim vd[2] = {mrb_dim_none, mrb_dim_none};
+        int allfree = 1;
+        for (int i = 0; i < na; i++) {
+            int have = 0;
+            for (int j = 0; j < 3; j++) {
+                const value *c = &arg[i].it[j];
+                if (c->k != V_NUM) {
+                    mrb_error(e->d, n->loc, "%s() expects vectors of numbers", s);
+                    return err_value;
+                }
+                if (c->free)
+                    continue;
+                allfree = 0;
+                if (have && !mrb_dim_eq(c->d, vd[i])) {
+                    mrb_error(e->d, n->loc, "%s(): the components of a vector must share one unit", s);
+                    return err_value;
+                }
+                vd[i] = c->d;
+                have = 1;
+            }
+        }
+        double a[3], b[3];
+        for (int j = 0; j < 3; j++) {
+            a[j] = arg[0].it[j].x;
+            b[j] = na > 1 ? arg[1].it[j].x : 0;
+        }
+        mrb_dim d = na > 1 ? mrb_dim_mul(vd[0], vd[1]) : vd[0];
+        value res;
+        if (s[0] == 'n' || s[0] == 'd') {
+            res = num(s[0] == 'n' ? sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+                                  : a[0] * b[0] + a[1] * b[1] + a[2] * b[2], d);
+            res.free = allfree;
+            return res;
+        }
+        double c[3];
+        mrb_cross(a, b, c);
+        value r = err_value;
+        r.k = V_TUPLE;
+        r.n = 3;
+        r.it = mrb_arena_alloc(&e->tmp, 3 * sizeof *r.it);
+        for (int j = 0; j < 3; j++) {
+            r.it[j] = num(c[j], d);
+            r.it[j].free = allfree;
+        }
+        return r;
+    }
+    for (int i = 0; i < na; i++)
+        if (arg[i].k != V_NUM) {
+            mrb_error(e->d, n->loc, "%s() expects numbers, got %s", s, kind_name(&arg[i]));
+            return err_value;
+        }
+    double x = arg[0].x, r;
+    value res;
+    if (want == 2) {
+        if (!arg[0].free && !arg[1].free && !mrb_dim_eq(arg[0].d, arg[1].d)) {
+            mrb_error(e->d, n->loc, "%s(): both arguments need the same unit, got %s and %s", s,
+                      dstr(arg[0].d, b1), dstr(arg[1].d, b2));
+            return err_value;
+        }
+        double y = arg[1].x;
+        mrb_dim d = arg[0].free ? arg[1].d : arg[0].d;
+        if (!strcmp(s, "atan2"))
+            res = num(atan2(x, y), mrb_dim_none);
+        else
+            res = num(!strcmp(s, "min") ? fmin(x, y) : !strcmp(s, "max") ? fmax(x, y) : hypot(x, y), d);
+        res.free = arg[0].free && arg[1].free;
+        return res;
+    }
+    if (!strcmp(s, "abs")) {
+        res = arg[0];
+        res.x = fabs(x);
+        return res;
+    }
+    if (!strcmp(s, "sqrt")) {
+        mrb_dim d = mrb_dim_none;
+        for (int i = 0; i < 3; i++)
+            if (arg[0].d.e[i] % 2) {
+                mrb_error(e->d, n->loc, "sqrt() of %s has no whole dimension", dstr(arg[0].d, b1));
+                return err_value;
+            }
+        if (x < 0) {
+            mrb_error(e->d, n->loc, "sqrt() of a negative number");
+            return err_value;
+        }
+        for (int i = 0; i < 3; i++)
+            d.e[i] = (signed char)(arg[0].d.e[i] / 2);
+        res = num(sqrt(x), d);
+        res.free = arg[0].free;
+        return res;
+    }
+    if (!dim_ok(&arg[0], mrb_dim_none)) {
+        mrb_error(e->d, n->loc, "%s() expects a dimensionless argument (an angle in rad or deg), got %s",
+                  s, dstr(arg[0].d, b1));
+        return err_value;
+    }
+    if ((!strcmp(s, "asin") || !strcmp(s, "acos")) && fabs(x) > 1) {
+        mrb_error(e->d, n->loc, "%s() of a number outside [-1, 1]", s);
+        return err_value;
+    }
+    if (!strcmp(s, "log") && x <= 0) {
+        mrb_error(e->d, n->loc, "log() of a number that is not positive");
+        return err_value;
+    }
+    r = !strcmp(s, "sin") ? sin(x) : !strcmp(s, "cos") ? cos(x) : !strcmp(s, "tan") ? tan(x)
+      : !strcmp(s, "asin") ? asin(x) : !strcmp(s, "acos") ? acos(x) : !strcmp(s, "atan") ? atan(x)
+      : !strcmp(s, "exp") ? exp(x) : log(x);
+    if (!isfinite(r)) {
+        mrb_error(e->d, n->loc, "%s() is not a finite number here", s);
+        return err_value;
+    }
+    res = num(r, mrb_dim_none);
+    res.free = arg[0].free;
+    return res;
+}
+
+static value call(ev *e, const mrb_node *n)
+{
+    const char *s = n->s;
+    if (!strcmp(s, "rect") || !strcmp(s, "step") || !strcmp(s, "ramp") || !strcmp(s, "halfsine") ||
+        !strcmp(s, "sine") || !strcmp(s, "table"))
+        return call_tfunc(e, n);
+    for (size_t i = 0; i < 17; i++)
+        if (!strcmp(s, functions[i]))
+            return call_math(e, n);
+    if (mrb_euler_valid(s)) {
+        mrb_error(e->d, n->loc, "'%s(...)' is an orientation: use it after 'orient'", s);
+        return err_value;
+    }
+    const char *hint = mrb_suggest(s, functions, NFUNC);
+    if (hint)
+        mrb_error(e->d, n->loc, "unknown function '%s' (did you mean '%s'?)", s, hint);
+    else
+        mrb_error(e->d, n->loc, "unknown function '%s'", s);
+    return err_value;
+}
+
+/* ---- points of bodies ------------------------------------------------------------- */
+
+static value vec3(ev *e, const double p[3], mrb_dim d)
+{
+    value r = err_value;
+    r.k = V_TUPLE;
+    r.n = 3;
+    r.it = mrb_arena_alloc(&e->tmp, 3 * sizeof *r.it);
+    for (int i = 0; i < 3; i++)
+        r.it[i] = num(p[i], d);
+    return r;
+}
+
+static int int_args(ev *e, const mrb_node *n, int want, double *out, mrb_dim d)
+{
+    int i = 0;
+    if (n->n != want) {
+        mrb_error(e->d, n->loc, "'%s' takes %d argument%s, got %d", n->s, want, want == 1 ? "" : "s", n->n);
+        return 0;
+    }
+    for (const mrb_node *a = n->list; a; a = a->next, i++) {
+        value v = eval(e, a);
+        if (!want_num(e, a, &v, d, n->s))
+            return 0;
+        out[i] = v.x;
+    }
+    return 1;
+}
+
+/* Local coordinates of a named point of body b's shape; n is N_ID, N_CALL
+ * or N_MEMBER naming it.  Returns 0 after an error. */
+static int shape_point(ev *e, const mrb_body *b, const mrb_node *n, int has_args, double out[3])
+{
+    const char *s = n->s;
+    double a[3];
+    int box = b->shape == MRB_SHAPE_BOX || b->shape == MRB_SHAPE_PARALLELEPIPED;
+    int cyl = b->shape == MRB_SHAPE_CYLINDER;
+    double u[3] = {0.5, 0.5, 0.5};
+    int ok = 0;
+    if (!strcmp(s, "center") && !has_args) {
+        if (cyl) {
+            out[0] = out[1] = 0;
+            out[2] = b->E[1] / 2;
+            return 1;
+        }
+        if (!box) {
+            out[0] = out[1] = out[2] = 0;   /* mass-only body: frame origin is the CoM */
+            return 1;
+        }
+        ok = 1;
+    } else if ((!strcmp(s, "top") || !strcmp(s, "bottom")) && !has_args && (box || cyl)) {
+        if (cyl) {
+            out[0] = out[1] = 0;
+            out[2] = s[0] == 't' ? b->E[1] : 0;
+            return 1;
+        }
+        u[2] = s[0] == 't' ? 1 : 0;
+        ok = 1;
+    } else if (!strcmp(s, "corner") && has_args && box) {
+        if (!int_args(e, n, 3, a, mrb_dim_none))
+            return 0;
+        for (int i = 0; i < 3; i++) {
+            if (a[i] != 0 && a[i] != 1) {
+                mrb_error(e->d, n->loc, "corner indices are 0 or 1 along each edge, got (%g, %g, %g)",
+                          a[0], a[1], a[2]);
+                return 0;
+            }
+            u[i] = a[i];
+        }
+        ok = 1;
+    } else if (!strcmp(s, "point") && has_args && box) {
+        if (!int_args(e, n, 3, a, mrb_dim_none))
+            return 0;
+        memcpy(u, a, sizeof u);
+        ok = 1;
+    } else if (!strcmp(s, "rim") && has_args && cyl) {
+        if (!int_args(e, n, 2, a, mrb_dim_none))
+            return 0;
+        out[0] = b->E[0] * cos(a[0]);
+        out[1] = b->E[0] * sin(a[0]);
+        out[2] = a[1] * b->E[1];
+        return 1;
+    }
+    if (ok) {
+        for (int i = 0; i < 3; i++)
+            out[i] = b->E[3 * i] * u[0] + b->E[3 * i + 1] * u[1] + b->E[3 * i + 2] * u[2];
+        return 1;
+    }
+    const char *shape = box ? "a box or parallelepiped" : cyl ? "a cylinder" : "a body without a shape";
+    const char *names = box ? "center, top, bottom, corner(i, j, k), point(u, v, w)"
+                      : cyl ? "center, top, bottom, rim(angle, w)" : "center";
+    mrb_error(e->d, n->loc, "'%s%s' is not a point of %s (%s has: %s)", s, has_args ? "(...)" : "",
+              shape, b->name ? b->name : "it", names);
+    return 0;
+}
+
+static void to_global(const mrb_body *b, const double local[3], double g[3])
+{
+    mrb_m3_vec(b->T, local, g);
+    for (int i = 0; i < 3; i++)
+        g[i] += b->origin[i];
+}
+
+static value member(ev *e, const mrb_node *n)
+{
+    const mrb_node *base = n->a;
+    if (base->kind == N_ID && mrb_tab_get(&e->lets, base->s) < 0) {
+        int bi = find_body(e, base->s);
+        if (bi < 0) {
+            unknown_body(e, base->s, base->loc);
+            return err_value;
+        }
+        const mrb_body *b = &e->m->body[bi];
+        double p[3];
+        if (!n->op) {
+            if (!strcmp(n->s, "cg"))
+                return vec3(e, b->c, mrb_dim_length);
+            for (int i = 0; i < b->npoint; i++)
+                if (!strcmp(b->point[i].name, n->s))
+                    return vec3(e, b->point[i].p, mrb_dim_length);
+        }
+        double local[3];
+        if (!shape_point(e, b, n, n->op, local))
+            return err_value;
+        to_global(b, local, p);
+        return vec3(e, p, mrb_dim_length);
+    }
+    value v = eval(e, base);
+    if (v.k == V_ERR)
+        return err_value;
+    if (v.k == V_TUPLE && !n->op && strlen(n->s) == 1 && n->s[0] >= 'x' && n->s[0] <= 'z' &&
+        v.n > n->s[0] - 'x')
+        return v.it[n->s[0] - 'x'];
+    mrb_error(e->d, n->loc, "'.%s' is not defined for %s (vectors have .x, .y, .z; bodies have points)",
+              n->s, kind_name(&v));
+    return err_value;
+}
+
+/* ---- expressions ------------------------------------------------------------------ */
+
+static value eval(ev *e, const mrb_node *n)
+{
+    switch (n->kind) {
+    case N_NUM:
+        return numw(n->x);
+    case N_STRING: {
+        value v = err_value;
+        v.k = V_STRING;
+        v.s = n->s;
+        return v;
+    }
+    case N_ID: {
+        int i = mrb_tab_get(&e->lets, n->s);
+        if (i >= 0)
+            return e->letval[i];
+        if (!strcmp(n->s, "pi"))
+            return numw(M_PI);
+        if (find_body(e, n->s) >= 0) {
+            mrb_error(e->d, n->loc, "'%s' is a body, not a value: name one of its points, such as %s.center",
+                      n->s, n->s);
+            return err_value;
+        }
+        if (!strcmp(n->s, "ground")) {
+            mrb_error(e->d, n->loc, "'ground' is not a value: it can only be an end of a mount");
+            return err_value;
+        }
+        unknown_name(e, n->s, n->loc, "name");
+        return err_value;
+    }
+    case N_CALL:
+        return call(e, n);
+    case N_MEMBER:
+        return member(e, n);
+    case N_NEG:
+        return arith(e, '*', eval(e, n->a), numw(-1), n->loc);
+    case N_BIN: {
+        value a = eval(e, n->a);
+        value b = eval(e, n->b);
+        return arith(e, n->op, a, b, n->loc);
+    }
+    case N_TUPLE: {
+        value r = err_value;
+        r.k = V_TUPLE;
+        r.n = n->n;
+        r.it = mrb_arena_alloc(&e->tmp, (size_t)n->n * sizeof *r.it);
+        int i = 0, bad = 0;
+        for (const mrb_node *x = n->list; x; x = x->next, i++) {
+            r.it[i] = eval(e, x);
+            if (r.it[i].k == V_ERR)
+                bad = 1;
+            else if (r.it[i].k != V_NUM && r.it[i].k != V_TUPLE) {
+                mrb_error(e->d, x->loc, "a vector holds numbers, not %s", kind_name(&r.it[i]));
+                bad = 1;
+            }
+        }
+        return bad ? err_value : r;
+    }
+    case N_UNIT: {
+        double f;
+        mrb_dim d;
+        char bad[64];
+        const char *hint;
+        if (mrb_unit_parse(n->s, &f, &d, bad, sizeof bad, &hint)) {
+            if (hint)
+                mrb_error(e->d, n->loc2, "unknown unit '%s' in '%s' (did you mean '%s'?)", bad, n->s, hint);
+            else
+                mrb_error(e->d, n->loc2, "unknown unit '%s' in '%s'", bad, n->s);
+            return err_value;
+        }
+        value v = eval(e, n->a);
+        if (v.k != V_NUM && v.k != V_TUPLE) {
+            if (v.k != V_ERR)
+                mrb_error(e->d, n->loc2, "a unit can follow a number or a vector, not %s", kind_name(&v));
+            return err_value;
+        }
+        return arith(e, '*', v, num(f, d), n->loc2);
+    }
+    default:
+        mrb_error(e->d, n->loc, "this is not an expression");
+        return err_value;
+    }
+}
+
+/* A finite vector of k numbers of dimension d, or a number meaning the same
+ * value on every axis when scalar_ok. */
+static int want_vec(ev *e, const mrb_node *n, const value *v, int k, mrb_dim d, const char *what,
+                    int scalar_ok, double *out)
+{
+    char b1[48], b2[48];
+    if (v->k == V_ERR)
+        return 0;
+    if (v->k == V_NUM && scalar_ok) {
+        if (!want_num(e, n, v, d, what))
+            return 0;
+        for (int i = 0; i < k; i++)
+            out[i] = v->x;
+        return 1;
+    }
+    if (v->k != V_TUPLE || v->n != k) {
+        if (v->k == V_TUPLE)
+            mrb_error(e->d, n->loc, "%s expects %d components, got %d", what, k, v->n);
+        else
+            mrb_error(e->d, n->loc, "%s expects a vector of %d components in %s, got %s", what, k,
+                      dstr(d, b1), kind_name(v));
+        return 0;
+    }
+    for (int i = 0; i < k; i++) {
+        if (v->it[i].k != V_NUM) {
+            mrb_error(e->d, n->loc, "%s: component %d is %s", what, i + 1, kind_name(&v->it[i]));
+            return 0;
+        }
+        if (!dim_ok(&v->it[i], d)) {
+            mrb_error(e->d, n->loc, "%s expects %s, got %s%s", what, dstr(d, b1), dstr(v->it[i].d, b2),
+                      k > 1 ? " in a component" : "");
+            return 0;
+        }
+        out[i] = v->it[i].x;
+        if (!isfinite(out[i])) {
+            mrb_error(e->d, n->loc, "%s is not a finite number", what);
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static int want_point(ev *e, const mrb_node *n, double p[3])
+{
+    value v = eval(e, n);
+    return want_vec(e, n, &v, 3, mrb_dim_length, "a point", 0, p);
+}
+
+static int orientation(ev *e, const mrb_node *n, double T[9])
+{
+    if (n->kind != N_CALL) {
+        mrb_error(e->d, n->loc, "orient expects an Euler sequence such as xyz(a1, a2, a3)");
+        return 0;
+    }
+    if (!mrb_euler_valid(n->s)) {
+        mrb_error(e->d, n->loc, "unknown Euler sequence '%s': use three of x, y, z with no axis twice in a "
+                  "row (xyz, xzy, yxz, yzx, zxy, zyx, xyx, xzx, yxy, yzy, zxz, zyz)", n->s);
+        return 0;
+    }
+    double a[3];
+    if (!int_args(e, n, 3, a, mrb_dim_none))
+        return 0;
+    mrb_euler(n->s, a, T);
+    return 1;
+}
+
+/* ---- statements -------------------------------------------------------------------------- */
+
+static int parse_define(ev *e, mrb_define *def, mrb_node **out);
+
+static void do_let(ev *e, const mrb_node *n)
+{
+    int old = mrb_tab_get(&e->lets, n->s);
+    if (old >= 0) {
+        mrb_error(e->d, n->loc, "'%s' is already defined at line %d", n->s, e->letloc[old].line);
+        return;
+    }
+    if (!strcmp(n->s, "pi") || !strcmp(n->s, "ground")) {
+        mrb_error(e->d, n->loc, "'%s' is a reserved name", n->s);
+        return;
+    }
+    const mrb_node *x = n->a;
+    for (int i = 0; i < e->ndefs; i++)
+        if (!strcmp(e->defs[i].name, n->s)) {
+            mrb_node *dn;
+            e->defs[i].used = 1;
+            if (!parse_define(e, &e->defs[i], &dn))
+                return;
+            x = dn;
+        }
+    value v = eval(e, x);
+    if (v.k == V_ERR)
+        return;
+    if (e->nlet == e->caplet) {
+        e->caplet = e->caplet ? 2 * e->caplet : 64;
+        e->letname = mrb_xrealloc(e->letname, (size_t)e->caplet * sizeof *e->letname);
+        e->letval = mrb_xrealloc(e->letval, (size_t)e->caplet * sizeof *e->letval);
+        e->letloc = mrb_xrealloc(e->letloc, (size_t)e->caplet * sizeof *e->letloc);
+    }
+    char *name = mrb_arena_strdup(&e->perm, n->s, strlen(n->s));
+    e->letname[e->nlet] = name;
+    e->letval[e->nlet] = copy_value(&e->perm, &v);
+    e->letloc[e->nlet] = n->loc;
+    mrb_tab_put(&e->lets, name, e->nlet);
+    e->nlet++;
+}
+
+static const mrb_node *find_item(const mrb_node *blk, int kw)
+{
+    const mrb_node *found = NULL;
+    for (const mrb_node *it = blk->list; it; it = it->next)
+        if (it->kind == N_ITEM && it->op == kw)
+            found = it;
+    return found;
+}
+
+/* Each block kind allows some items; report the others and duplicates. */
+static int check_items(ev *e, const mrb_node *blk, const int *allowed, int na, const char *kind)
+{
+    int ok = 1;
+    const mrb_node *seen[32] = {0};
+    for (const mrb_node *it = blk->list; it; it = it->next) {
+        int kw = it->kind == N_CONNECT ? -2 : it->op, good = 0;
+        for (int i = 0; i < na; i++)
+            if (allowed[i] == kw)
+                good = 1;
+        const char *word = kw == -2 ? "connect" : mrb_keyword_name[kw];
+        if (!good) {
+            mrb_buf b = {0};
+            for (int i = 0; i < na; i++) {
+                mrb_buf_add(&b, i ? (i == na - 1 ? " or " : ", ") : "");
+                mrb_buf_add(&b, allowed[i] == -2 ? "connect" : mrb_keyword_name[allowed[i]]);
+            }
+            mrb_error(e->d, it->loc, "'%s' is not part of a %s block (expected %s)", word, kind, b.s);
+            mrb_buf_free(&b);
+            ok = 0;
+            continue;
+        }
+        int slot = kw == -2 ? 31 : kw;
+        if (kw == K_FORCE || kw == K_MOMENT || kw == K_POINT)
+            continue;                       /* these may repeat */
+        if (seen[slot]) {
+            mrb_error(e->d, it->loc, "'%s' is given twice in this %s (first at line %d)", word, kind,
+                      seen[slot]->loc.line);
+            ok = 0;
+        }
+        seen[slot] = it;
+    }
+    return ok;
+}
+
+static void *grow(void *p, int n, int *cap, size_t size)
+{
+    if (n < *cap)
+        return p;
+    *cap = *cap ? 2 * *cap : 16;
+    return mrb_xrealloc(p, (size_t)*cap * size);
+}
+
+static int new_name(ev *e, mrb_tab *t, const char *name, mrb_loc loc, const char *kind, mrb_loc *prev)
+{
+    int i = mrb_tab_get(t, name);
+    if (i >= 0) {
+        mrb_error(e->d, loc, "%s '%s' is already defined at line %d", kind, name, prev[i].line);
+        return 0;
+    }
+    return 1;
+}
+
+static int valid_inertia(ev *e, const mrb_node *n, const double J[9])
+{
+    double w[3], V[9];
+    mrb_sym3_eig(J, w, V);
+    if (w[0] <= 0) {
+        mrb_error(e->d, n->loc, "the inertia tensor is not positive definite (principal moments %g, %g, %g kg*m^2)",
+                  w[0], w[1], w[2]);
+        return 0;
+    }
+    double tol = 1e-9 * (w[0] + w[1] + w[2]);
+    if (w[2] > w[0] + w[1] + tol) {
+        mrb_error(e->d, n->loc, "the inertia tensor violates the triangle inequality: principal moment %g is "
+                  "larger than %g + %g, which no real body has", w[2], w[0], w[1]);
+        return 0;
+    }
+    return 1;
+}
+
+static void do_body(ev *e, const mrb_node *blk)
+{
+    static const int allowed[] = {K_SHAPE, K_DENSITY, K_MASS, K_INERTIA, K_AT, K_PLACE, K_ORIENT, K_POINT};
+    mrb_model *m = e->m;
+    int bad = !check_items(e, blk, allowed, 8, "body");
+    mrb_loc *prev = mrb_xmalloc((size_t)(m->nbody + 1) * sizeof *prev);
+    for (int i = 0; i < m->nbody; i++)
+        prev[i] = m->body[i].loc;
+    if (!new_name(e, &e->bodies, blk->s, blk->loc, "body", prev))
+        bad = 1;
+    free(prev);
+    if (!strcmp(blk->s, "ground")) {
+        mrb_error(e->d, blk->loc, "'ground' is reserved for the fixed frame and cannot name a body");
+        bad = 1;
+    }
+    mrb_body b;
+    memset(&b, 0, sizeof b);
+    b.loc = blk->loc;
+    mrb_m3_eye(b.T);
+    const mrb_node *it;
+    double clocal[3] = {0, 0, 0}, Jl[9] = {0}, rho = 0, mass = 0, vol = 0;
+    if ((it = find_item(blk, K_ORIENT)) && !orientation(e, it->a, b.T))
+        bad = 1;
+    if ((it = find_item(blk, K_SHAPE))) {
+        const mrb_node *s = it->a;
+        double a[9];
+        if (s->kind != N_CALL || (strcmp(s->s, "box") && strcmp(s->s, "parallelepiped") &&
+                                  strcmp(s->s, "cylinder"))) {
+            const char *nm = (s->kind == N_CALL || s->kind == N_ID) ? s->s : "this";
+            static const char *const shapes[] = {"box", "parallelepiped", "cylinder"};
+            const char *hint = (s->kind == N_CALL || s->kind == N_ID) ? mrb_suggest(nm, shapes, 3) : NULL;
+            mrb_error(e->d, s->loc, "unknown shape '%s'%s%s%s (expected box(a, b, c), "
+                      "parallelepiped(e1, e2, e3) or cylinder(radius, length))", nm,
+                      hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
+            bad = 1;
+        } else if (!strcmp(s->s, "parallelepiped")) {
+            int i = 0, okk = s->n == 3;
+            if (!okk)
+                mrb_error(e->d, s->loc, "parallelepiped takes three edge vectors, got %d", s->n);
+            for (const mrb_node *x = s->list; okk && x; x = x->next, i++) {
+                value v = eval(e, x);
+                double ed[3];
+                if (!want_vec(e, x, &v, 3, mrb_dim_length, "an edge", 0, ed))
+                    okk = 0;
+                else
+                    for (int r = 0; r < 3; r++)
+                        b.E[3 * r + i] = ed[r];
+            }
+            b.shape = MRB_SHAPE_PARALLELEPIPED;
+            if (!okk)
+                bad = 1;
+            else {
+                double n0 = 1;
+                for (int c = 0; c < 3; c++)
+                    n0 *= sqrt(b.E[c] * b.E[c] + b.E[3 + c] * b.E[3 + c] + b.E[6 + c] * b.E[6 + c]);
+                if (!(fabs(mrb_m3_det(b.E)) > 1e-9 * n0)) {
+                    mrb_error(e->d, s->loc, "the edges of the parallelepiped are coplanar: it has no volume");
+                    bad = 1;
+                }
+            }
+        } else {
+            int cyl = s->s[0] == 'c', want = cyl ? 2 : 3;
+            if (!int_args(e, s, want, a, mrb_dim_length))
+                bad = 1;
+            else {
+                for (int i = 0; i < want; i++)
+                    if (!(a[i] > 0)) {
+                        mrb_error(e->d, s->loc, "%s dimensions must be positive, got %g m", s->s, a[i]);
+                        bad = 1;
+                        break;
+                    }
+                if (cyl) {
+                    b.shape = MRB_SHAPE_CYLINDER;
+                    b.E[0] = a[0];
+                    b.E[1] = a[1];
+                } else {
+                    b.shape = MRB_SHAPE_BOX;
+                    b.E[0] = a[0];
+                    b.E[4] = a[1];
+                    b.E[8] = a[2];
+                }
+            }
+        }
+    }
+    const mrb_node *dn = find_item(blk, K_DENSITY), *mn = find_item(blk, K_MASS);
+    const mrb_node *jn = find_item(blk, K_INERTIA);
+    if (dn) {
+        value v = eval(e, dn->a);
+        if (!want_num(e, dn->a, &v, mrb_dim_density, "density"))
+            bad = 1;
+        else if (!(v.x > 0) || !isfinite(v.x)) {
+            mrb_error(e->d, dn->a->loc, "density must be positive, got %g kg/m^3", v.x);
+            bad = 1;
+        } else
+            rho = v.x;
+        if (!b.shape && !find_item(blk, K_SHAPE)) {
+            mrb_error(e->d, dn->loc, "density needs a shape to give a mass");
+            bad = 1;
+        }
+    }
+    if (mn) {
+        value v = eval(e, mn->a);
+        if (!want_num(e, mn->a, &v, mrb_dim_mass, "mass"))
+            bad = 1;
+        else if (!(v.x > 0) || !isfinite(v.x)) {
+            mrb_error(e->d, mn->a->loc, "mass must be positive, got %g kg", v.x);
+            bad = 1;
+        } else
+            mass = v.x;
+    }
+    if (dn && mn) {
+        mrb_error(e->d, mn->loc, "give either 'mass' or 'density', not both");
+        bad = 1;
+    }
+    if (!dn && !mn && !bad) {
+        mrb_error(e->d, blk->loc, "body '%s' has no mass: give 'mass' (kg), or a 'shape' with 'density'", blk->s);
+        bad = 1;
+    }
+    if (!bad && b.shape) {
+        double unit_m;
+        if (b.shape == MRB_SHAPE_CYLINDER)
+            vol = mrb_cylinder(b.E[0], b.E[1], 1, &unit_m, clocal, Jl);
+        else
+            vol = mrb_parallelepiped(b.E, 1, &unit_m, clocal, Jl);
+        if (!rho)
+            rho = mass / vol;
+        for (int i = 0; i < 9; i++)
+            Jl[i] *= rho;
+        mass = rho * vol;
+    }
+    if (jn) {
+        value v = eval(e, jn->a);
+        double j6[6] = {0};
+        int k = v.k == V_TUPLE ? v.n : 0;
+        if (k != 3 && k != 6) {
+            if (v.k != V_ERR)
+                mrb_error(e->d, jn->a->loc, "inertia expects (Jxx, Jyy, Jzz) or (Jxx, Jyy, Jzz, Jxy, Jyz, Jzx) in kg*m^2");
+            bad = 1;
+        } else if (!want_vec(e, jn->a, &v, k, mrb_dim_inertia, "inertia", 0, j6))
+            bad = 1;
+        else {
+            double J[9] = {j6[0], j6[3], j6[5], j6[3], j6[1], j6[4], j6[5], j6[4], j6[2]};
+            if (!valid_inertia(e, jn->a, J))
+                bad = 1;
+            memcpy(Jl, J, sizeof J);
+        }
+    } else if (!b.shape && !bad) {
+        mrb_error(e->d, blk->loc, "body '%s' has no inertia: give 'inertia (Jxx, Jyy, Jzz)' or a 'shape'", blk->s);
+        bad = 1;
+    }
+    const mrb_node *an = find_item(blk, K_AT), *pn = find_item(blk, K_PLACE);
+    if (an && pn) {
+        mrb_error(e->d, pn->loc, "give either 'at' (the centre of mass) or 'place', not both");
+        bad = 1;
+    }
+    b.name = (char *)blk->s;
+    double org[3] = {0, 0, 0};
+    if (an) {
+        double P[3], tc[3];
+        if (!want_point(e, an->a, P))
+            bad = 1;
+        mrb_m3_vec(b.T, clocal, tc);
+        for (int i = 0; i < 3; i++)
+            org[i] = P[i] - tc[i];
+    } else if (pn) {
+        double P[3], local[3], tl[3];
+        const mrb_node *x = pn->a;
+        int okp = 1;
+        if (x->kind != N_ID && x->kind != N_CALL) {
+            mrb_error(e->d, x->loc, "place expects a point of the shape, such as corner(0, 0, 0) or center");
+            okp = 0;
+        } else if (!shape_point(e, &b, x, x->kind == N_CALL, local))
+            okp = 0;
+        if (!want_point(e, pn->b, P))
+            okp = 0;
+        if (!okp)
+            bad = 1;
+        else {
+            mrb_m3_vec(b.T, local, tl);
+            for (int i = 0; i < 3; i++)
+                org[i] = P[i] - tl[i];
+        }
+    } else if (!b.shape) {
+        /* a body given by mass: its frame origin is the centre of mass */
+    }
+    if (bad) {
+        mrb_tab_put(&e->failed, mrb_arena_strdup(&e->perm, blk->s, strlen(blk->s)), 1);
+        return;
+    }
+    mrb_body *nb;
+    m->body = grow(m->body, m->nbody, &e->capbody, sizeof *m->body);
+    nb = &m->body[m->nbody];
+    *nb = b;
+    nb->name = mrb_xstrdup(blk->s);
+    nb->mass = mass;
+    memcpy(nb->origin, org, sizeof org);
+    memcpy(nb->Jbody, Jl, sizeof Jl);
+    mrb_m3_rotate(nb->T, Jl, nb->J);
+    to_global(nb, clocal, nb->c);
+    mrb_tab_put(&e->bodies, nb->name, m->nbody);
+    m->nbody++;
+    /* user points, evaluated now so that they may name this body's points */
+    int bi = m->nbody - 1;
+    for (it = blk->list; it; it = it->next) {
+        if (it->kind != N_ITEM || it->op != K_POINT)
+            continue;
+        double p[3];
+        if (!want_point(e, it->a, p))
+            continue;
+        mrb_body *bb = &m->body[bi];
+        for (int i = 0; i < bb->npoint; i++)
+            if (!strcmp(bb->point[i].name, it->s)) {
+                mrb_error(e->d, it->loc, "point '%s' is already defined in body '%s'", it->s, bb->name);
+                goto next;
+            }
+        bb->point = mrb_xrealloc(bb->point, (size_t)(bb->npoint + 1) * sizeof *bb->point);
+        bb->point[bb->npoint].name = mrb_xstrdup(it->s);
+        memcpy(bb->point[bb->npoint].p, p, sizeof p);
+        bb->npoint++;
+    next:;
+    }
+}
+
+static int end_body(ev *e, const mrb_node *end)
+{
+    if (!strcmp(end->s, "ground"))
+        return MRB_GROUND;
+    int i = find_body(e, end->s);
+    if (i < 0) {
+        unknown_body(e, end->s, end->loc);
+        return -2;
+    }
+    return i;
+}
+
+static void do_mount(ev *e, const mrb_node *blk)
+{
+    static const int allowed[] = {-2, K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_ORIENT};
+    mrb_model *m = e->m;
+    int bad = !check_items(e, blk, allowed, 6, "mount");
+    mrb_loc *prev = mrb_xmalloc((size_t)(m->nmount + 1) * sizeof *prev);
+    for (int i = 0; i < m->nmount; i++)
+        prev[i] = m->mount[i].loc;
+    if (!new_name(e, &e->mounts, blk->s, blk->loc, "mount", prev))
+        bad = 1;
+    free(prev);
+    mrb_mount mt;
+    memset(&mt, 0, sizeof mt);
+    mt.loc = blk->loc;
+    mrb_m3_eye(mt.T);
+    const mrb_node *cn = NULL, *it;
+    for (it = blk->list; it; it = it->next)
+        if (it->kind == N_CONNECT)
+            cn = it;
+    if (!cn) {
+        mrb_error(e->d, blk->loc, "mount '%s' has no 'connect A to B at P'", blk->s);
+        bad = 1;
+    } else {
+        const mrb_node *ends[2] = {cn->a, cn->b};
+        for (int k = 0; k < 2; k++) {
+            mt.body[k] = end_body(e, ends[k]);
+            if (mt.body[k] == -2)
+                bad = 1;
+        }
+        if (!bad && mt.body[0] == MRB_GROUND && mt.body[1] == MRB_GROUND) {
+            mrb_error(e->d, cn->loc, "mount '%s' joins ground to ground", blk->s);
+            bad = 1;
+        } else if (!bad && mt.body[0] == mt.body[1]) {
+            mrb_error(e->d, cn->loc, "mount '%s' joins body '%s' to itself", blk->s, ends[0]->s);
+            bad = 1;
+        }
+        if (!ends[0]->a && !ends[1]->a) {
+            mrb_error(e->d, cn->loc, "mount '%s' needs a point: 'connect %s to %s at P'", blk->s, ends[0]->s,
+                      ends[1]->s);
+            bad = 1;
+        }
+        for (int k = 0; k < 2; k++)
+            if (ends[k]->a && !want_point(e, ends[k]->a, mt.p[k]))
+                bad = 1;
+        if (!ends[0]->a)                 /* one point for both ends */
+            memcpy(mt.p[0], mt.p[1], sizeof mt.p[0]);
+        if (!ends[1]->a)
+            memcpy(mt.p[1], mt.p[0], sizeof mt.p[1]);
+    }
+    if ((it = find_item(blk, K_ORIENT)) && !orientation(e, it->a, mt.T))
+        bad = 1;
+    static const struct { int kw; double off; const char *what; int req; } props[] = {
+        {K_STIFFNESS, offsetof(mrb_mount, k), "stiffness", 1},
+        {K_DAMPING, offsetof(mrb_mount, c), "damping", 0},
+        {K_RSTIFFNESS, offsetof(mrb_mount, kr), "rotational stiffness", 0},
+        {K_RDAMPING, offsetof(mrb_mount, cr), "rotational damping", 0},
+    };
+    const mrb_dim dims[4] = {mrb_dim_stiffness, mrb_dim_damping, mrb_dim_rstiff, mrb_dim_rdamp};
+    for (int k = 0; k < 4; k++) {
+        double *dst = (double *)((char *)&mt + (size_t)props[k].off);
+        if (!(it = find_item(blk, props[k].kw))) {
+            if (props[k].req) {
+                mrb_error(e->d, blk->loc, "mount '%s' has no stiffness: give 'stiffness (P, Q, R)' in N/m", blk->s);
+                bad = 1;
+            }
+            continue;
+        }
+        value v = eval(e, it->a);
+        if (!want_vec(e, it->a, &v, 3, dims[k], props[k].what, 1, dst)) {
+            bad = 1;
+            continue;
+        }
+        for (int i = 0; i < 3; i++)
+            if (dst[i] < 0) {
+                mrb_error(e->d, it->a->loc, "%s must not be negative, got %g", props[k].what, dst[i]);
+                bad = 1;
+                break;
+            }
+    }
+    if (bad)
+        return;
+    /* store a mount to ground with the body at end j */
+    if (mt.body[1] == MRB_GROUND) {
+        int tb = mt.body[0];
+        mt.body[0] = mt.body[1];
+        mt.body[1] = tb;
+        double tp[3];
+        memcpy(tp, mt.p[0], sizeof tp);
+        memcpy(mt.p[0], mt.p[1], sizeof tp);
+        memcpy(mt.p[1], tp, sizeof tp);
+    }
+    m->mount = grow(m->mount, m->nmount, &e->capmount, sizeof *m->mount);
+    mt.name = mrb_xstrdup(blk->s);
+    m->mount[m->nmount] = mt;
+    mrb_tab_put(&e->mounts, m->mount[m->nmount].name, m->nmount);
+    m->nmount++;
+}
+
+static int signal_terms(ev *e, const mrb_node *n, int what, mrb_load *ld)
+{
+    value v = eval(e, n);
+    if (v.k == V_ERR)
+        return 0;
+    if (v.k != V_SIGNAL && v.k != V_TUPLE) {
+        mrb_error(e->d, n->loc, "%s expects a vector (x, y, z) in %s, optionally times a time function",
+                  what == MRB_LOAD_FORCE ? "force" : "moment", what == MRB_LOAD_FORCE ? "N" : "N*m");
+        return 0;
+    }
+    value s = signal_of(e, &v);
+    mrb_dim d = what == MRB_LOAD_FORCE ? mrb_dim_force : mrb_dim_moment;
+    for (int i = 0; i < s.n; i++) {
+        double amp[3];
+        if (!want_vec(e, n, s.t[i].amp, 3, d, what == MRB_LOAD_FORCE ? "force" : "moment", 0, amp))
+            return 0;
+        ld->term = mrb_xrealloc(ld->term, (size_t)(ld->nterm + 1) * sizeof *ld->term);
+        mrb_term *t = &ld->term[ld->nterm++];
+        memset(t, 0, sizeof *t);
+        t->what = what;
+        memcpy(t->amp, amp, sizeof amp);
+        if (s.t[i].f) {
+            t->f = *s.t[i].f;
+            if (t->f.kind == MRB_TF_TABLE) {
+                t->f.t = mrb_xmalloc((size_t)t->f.n * sizeof *t->f.t);
+                t->f.v = mrb_xmalloc((size_t)t->f.n * sizeof *t->f.v);
+                memcpy(t->f.t, s.t[i].f->t, (size_t)t->f.n * sizeof *t->f.t);
+                memcpy(t->f.v, s.t[i].f->v, (size_t)t->f.n * sizeof *t->f.v);
+            }
+        } else
+            t->f.kind = MRB_TF_CONST;
+    }
+    return 1;
+}
+
+static void do_load(ev *e, const mrb_node *blk)
+{
+    static const int allowed[] = {K_ON, K_FORCE, K_MOMENT};
+    mrb_model *m = e->m;
+    int bad = !check_items(e, blk, allowed, 3, "load");
+    mrb_loc *prev = mrb_xmalloc((size_t)(m->nload + 1) * sizeof *prev);
+    for (int i = 0; i < m->nload; i++)
+        prev[i] = m->load[i].loc;
+    if (!new_name(e, &e->loads, blk->s, blk->loc, "load", prev))
+        bad = 1;
+    free(prev);
+    mrb_load ld;
+    memset(&ld, 0, sizeof ld);
+    ld.loc = blk->loc;
+    const mrb_node *on = find_item(blk, K_ON), *it;
+    if (!on) {
+        mrb_error(e->d, blk->loc, "load '%s' has no 'on BODY at POINT'", blk->s);
+        bad = 1;
+    } else {
+        ld.body = find_body(e, on->s);
+        if (ld.body < 0) {
+            if (!strcmp(on->s, "ground"))
+                mrb_error(e->d, on->loc, "a load on ground does nothing: name a body");
+            else
+                unknown_body(e, on->s, on->loc);
+            bad = 1;
+        } else if (on->a) {
+            if (!want_point(e, on->a, ld.p))
+                bad = 1;
+        } else
+            memcpy(ld.p, m->body[ld.body].c, sizeof ld.p);
+    }
+    int nf = 0;
+    for (it = blk->list; it; it = it->next) {
+        if (it->kind != N_ITEM || (it->op != K_FORCE && it->op != K_MOMENT))
+            continue;
+        nf++;
+        if (!signal_terms(e, it->a, it->op == K_FORCE ? MRB_LOAD_FORCE : MRB_LOAD_MOMENT, &ld))
+            bad = 1;
+    }
+    if (!nf && !bad) {
+        mrb_error(e->d, blk->loc, "load '%s' has no 'force' or 'moment'", blk->s);
+        bad = 1;
+    }
+    if (bad) {
+        for (int i = 0; i < ld.nterm; i++) {
+            free(ld.term[i].f.t);
+            free(ld.term[i].f.v);
+        }
+        free(ld.term);
+        return;
+    }
+    m->load = grow(m->load, m->nload, &e->capload, sizeof *m->load);
+    ld.name = mrb_xstrdup(blk->s);
+    m->load[m->nload] = ld;
+    mrb_tab_put(&e->loads, m->load[m->nload].name, m->nload);
+    m->nload++;
+}
+
+static void do_analysis(ev *e, const mrb_node *blk)
+{
+    static const char *const kinds[] = {"static", "modal"};
+    static const char *const later[] = {"transient", "frequency", "statespace", "harmonic"};
+    mrb_analysis a;
+    memset(&a, 0, sizeof a);
+    a.loc = blk->loc;
+    if (!strcmp(blk->s, "static"))
+        a.kind = MRB_AN_STATIC;
+    else if (!strcmp(blk->s, "modal"))
+        a.kind = MRB_AN_MODAL;
+    else {
+        for (int i = 0; i < 4; i++)
+            if (!strcmp(blk->s, later[i])) {
+                mrb_error(e->d, blk->loc, "analysis '%s' is not available in this version of mrb "
+                          "(available: static, modal)", blk->s);
+                return;
+            }
+        const char *hint = mrb_suggest(blk->s, kinds, 2);
+        mrb_error(e->d, blk->loc, "unknown analysis '%s'%s%s%s (expected static or modal)", blk->s,
+                  hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
+        return;
+    }
+    int bad = 0;
+    for (const mrb_node *s = blk->list; s; s = s->next) {
+        const char *want = a.kind == MRB_AN_STATIC ? "time" : "modes";
+        if (s->kind != N_SETTING || strcmp(s->s, want)) {
+            const char *nm = s->kind == N_SETTING ? s->s : "this";
+            const char *hint = mrb_suggest(nm, &want, 1);
+            mrb_error(e->d, s->loc, "unknown setting '%s' for analysis %s (expected '%s'%s)", nm, blk->s, want,
+                      hint ? ": did you mistype it?" : "");
+            bad = 1;
+            continue;
+        }
+        if (!s->a) {
+            mrb_error(e->d, s->loc, "'%s' needs a value", s->s);
+            bad = 1;
+            continue;
+        }
+        value v = eval(e, s->a);
+        if (a.kind == MRB_AN_STATIC) {
+            if (!want_num(e, s->a, &v, mrb_dim_time, "time"))
+                bad = 1;
+            else
+                a.time = v.x;
+        } else {
+            if (!want_num(e, s->a, &v, mrb_dim_none, "modes"))
+                bad = 1;
+            else if (v.x < 1 || v.x != floor(v.x) || v.x > 1e6) {
+                mrb_error(e->d, s->a->loc, "modes must be a whole number of at least 1, got %g", v.x);
+                bad = 1;
+            } else
+                a.nmodes = (int)v.x;
+        }
+    }
+    if (bad)
+        return;
+    mrb_model *m = e->m;
+    m->analysis = grow(m->analysis, m->nanalysis, &e->capan, sizeof *m->analysis);
+    m->analysis[m->nanalysis++] = a;
+}
+
+static void statement(ev *e, const mrb_node *n)
+{
+    switch (n->kind) {
+    case N_TITLE:
+        if (e->m->title) {
+            mrb_error(e->d, n->loc, "the model already has a title");
+            return;
+        }
+        e->m->title = mrb_xstrdup(n->s);
+        return;
+    case N_LET:
+        do_let(e, n);
+        return;
+    case N_GRAVITY: {
+        value v = eval(e, n->a);
+        double g[3];
+        if (e->m->has_gravity) {
+            mrb_error(e->d, n->loc, "gravity is already given at line %d", e->gravity_loc.line);
+            return;
+        }
+        if (v.k == V_NUM) {
+            if (!want_num(e, n->a, &v, mrb_dim_accel, "gravity"))
+                return;
+            g[0] = g[1] = 0;
+            g[2] = -v.x;
+        } else if (!want_vec(e, n->a, &v, 3, mrb_dim_accel, "gravity", 0, g))
+            return;
+        memcpy(e->m->gravity, g, sizeof g);
+        e->m->has_gravity = 1;
+        e->gravity_loc = n->loc;
+        return;
+    }
+    case N_BLOCK:
+        switch (n->op) {
+        case K_BODY: do_body(e, n); return;
+        case K_MOUNT: do_mount(e, n); return;
+        case K_LOAD: do_load(e, n); return;
+        default: do_analysis(e, n); return;
+        }
+    }
+}
+
+/* ---- entry points ------------------------------------------------------------------------ */
+
+static int parse_define(ev *e, mrb_define *def, mrb_node **out)
+{
+    /* parsed as the source "-D name" so errors point into the value */
+    char *name = mrb_xmalloc(strlen(def->name) + 4);
+    sprintf(name, "-D %s", def->name);
+    mrb_buf b = {0};
+    mrb_buf_printf(&b, "let %s = %s\n", def->name, def->value);
+    int src = mrb_diag_add_source(e->d, name, b.s, b.len);
+    free(name);
+    mrb_pstate ps;
+    memset(&ps, 0, sizeof ps);
+    ps.diag = e->d;
+    ps.arena = &e->perm;
+    ps.src = src;
+    int errs = mrb_syntax(&ps, b.s, b.len);
+    mrb_buf_free(&b);
+    if (errs)
+        return 0;
+    if (!ps.first || ps.first->kind != N_LET || ps.first->next) {
+        mrb_error(e->d, mrb_noloc, "-D %s=%s: the value must be one expression", def->name, def->value);
+        return 0;
+    }
+    *out = ps.first->a;
+    return 1;
+}
+
+static mrb_model *parse(const char *name, const char *text, size_t len, mrb_define *defs, int ndefs,
+                        mrb_diag *d)
+{
+    int before = mrb_diag_errors(d);
+    int src = mrb_diag_add_source(d, name, text, len);
+    mrb_arena ast = {0};
+    mrb_pstate ps;
+    memset(&ps, 0, sizeof ps);
+    ps.diag = d;
+    ps.arena = &ast;
+    ps.src = src;
+    mrb_syntax(&ps, text, len);
+    ev e;
+    memset(&e, 0, sizeof e);
+    e.d = d;
+    e.m = mrb_xcalloc(1, sizeof *e.m);
+    e.m->file = mrb_xstrdup(name);
+    e.defs = defs;
+    e.ndefs = ndefs;
+    for (int i = 0; i < ndefs; i++)
+        defs[i].used = 0;
+    /* evaluate even after syntax errors: the statements that parsed may
+       hold more errors worth reporting in the same run */
+    for (const mrb_node *n = ps.first; n; n = n->next) {
+        statement(&e, n);
+        mrb_arena_free(&e.tmp);
+    }
+    for (int i = 0; i < ndefs; i++)
+        if (!defs[i].used)
+            mrb_error(d, mrb_noloc, "-D %s: the model has no 'let %s' to override", defs[i].name, defs[i].name);
+    if (mrb_diag_errors(d) == before) {
+        if (e.m->nbody == 0)
+            mrb_error(d, (mrb_loc){src, 0, 0, 0, 0}, "the model has no body");
+    }
+    mrb_arena_free(&ast);
+    mrb_arena_free(&e.perm);
+    mrb_tab_free(&e.lets);
+    mrb_tab_free(&e.bodies);
+    mrb_tab_free(&e.mounts);
+    mrb_tab_free(&e.loads);
+    mrb_tab_free(&e.failed);
+    free(e.letname);
+    free(e.letval);
+    free(e.letloc);
+    if (mrb_diag_errors(d) != before) {
+        int n = mrb_diag_errors(d) - before;
+        if (n > 1)
+            mrb_note(d, mrb_noloc, "%d errors", n);
+        mrb_model_free(&e.m);
+        return NULL;
+    }
+    return e.m;
+}
+
+mrb_model *mrb_parse_string(const char *name, const char *text, mrb_define *defs, int ndefs, mrb_diag *d)
+{
+    return parse(name, text, strlen(text), defs, ndefs, d);
+}
+
+mrb_model *mrb_parse_file(const char *path, mrb_define *defs, int ndefs, mrb_diag *d)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        mrb_error(d, mrb_noloc, "cannot open '%s': %s", path, strerror(errno));
+        return NULL;
+    }
+    mrb_buf b = {0};
+    char chunk[65536];
+    size_t n;
+    while ((n = fread(chunk, 1, sizeof chunk, f)) > 0)
+        mrb_buf_addn(&b, chunk, n);
+    int err = ferror(f);
+    fclose(f);
+    if (err) {
+        mrb_error(d, mrb_noloc, "cannot read '%s'", path);
+        mrb_buf_free(&b);
+        return NULL;
+    }
+    if (!b.s)
+        mrb_buf_add(&b, "");
+    if (memchr(b.s, '\0', b.len)) {
+        mrb_loc l = {mrb_diag_add_source(d, path, "", 0), 0, 0, 0, 0};
+        mrb_error(d, l, "the file contains NUL bytes: it is not a model text");
+        mrb_buf_free(&b);
+        return NULL;
+    }
+    mrb_model *m = parse(path, b.s, b.len, defs, ndefs, d);
+    mrb_buf_free(&b);
+    return m;
+}

@@ -1,0 +1,267 @@
+/* geom.c -- rotations, mass properties of shapes and the OP1/OP2 pair
+ * blocks of a mount (formulation.md, "Mounts" and "Mass and inertia"). */
+#include "config.h"
+#include "mrb.h"
+#include "linalg.h"
+
+#include <math.h>
+#include <string.h>
+
+void mrb_m3_mul(const double A[9], const double B[9], double C[9])
+{
+    double t[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            t[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
+    memcpy(C, t, sizeof t);
+}
+
+void mrb_m3_mulT(const double A[9], const double B[9], double C[9])
+{
+    double t[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            t[3 * i + j] = A[3 * i] * B[3 * j] + A[3 * i + 1] * B[3 * j + 1] + A[3 * i + 2] * B[3 * j + 2];
+    memcpy(C, t, sizeof t);
+}
+
+void mrb_m3_Tmul(const double A[9], const double B[9], double C[9])
+{
+    double t[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            t[3 * i + j] = A[i] * B[j] + A[3 + i] * B[3 + j] + A[6 + i] * B[6 + j];
+    memcpy(C, t, sizeof t);
+}
+
+void mrb_m3_vec(const double A[9], const double x[3], double y[3])
+{
+    double t[3];
+    for (int i = 0; i < 3; i++)
+        t[i] = A[3 * i] * x[0] + A[3 * i + 1] * x[1] + A[3 * i + 2] * x[2];
+    memcpy(y, t, sizeof t);
+}
+
+void mrb_m3_eye(double A[9])
+{
+    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    memcpy(A, I, sizeof I);
+}
+
+double mrb_m3_det(const double A[9])
+{
+    return A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) +
+           A[2] * (A[3] * A[7] - A[4] * A[6]);
+}
+
+void mrb_m3_rotate(const double A[9], const double J[9], double out[9])
+{
+    double t[9];
+    mrb_m3_mul(A, J, t);
+    mrb_m3_mulT(t, A, out);
+}
+
+void mrb_cross(const double a[3], const double b[3], double c[3])
+{
+    double t[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+    memcpy(c, t, sizeof t);
+}
+
+/* Cyclic Jacobi: exact enough for 3 x 3 and has no failure mode. */
+void mrb_sym3_eig(const double A0[9], double w[3], double V[9])
+{
+    double A[9];
+    memcpy(A, A0, sizeof A);
+    mrb_m3_eye(V);
+    for (int sweep = 0; sweep < 50; sweep++) {
+        double off = fabs(A[1]) + fabs(A[2]) + fabs(A[5]);
+        double scale = fabs(A[0]) + fabs(A[4]) + fabs(A[8]);
+        if (off <= 1e-300 || off < 1e-17 * scale)
+            break;
+        for (int p = 0; p < 2; p++)
+            for (int q = p + 1; q < 3; q++) {
+                double apq = A[3 * p + q];
+                if (apq == 0)
+                    continue;
+                double theta = (A[3 * q + q] - A[3 * p + p]) / (2 * apq);
+                double t = (theta >= 0 ? 1 : -1) / (fabs(theta) + sqrt(theta * theta + 1));
+                double c = 1 / sqrt(t * t + 1), s = t * c;
+                for (int k = 0; k < 3; k++) {          /* A = A G */
+                    double akp = A[3 * k + p], akq = A[3 * k + q];
+                    A[3 * k + p] = c * akp - s * akq;
+                    A[3 * k + q] = s * akp + c * akq;
+                }
+                for (int k = 0; k < 3; k++) {          /* A = G^T A */
+                    double apk = A[3 * p + k], aqk = A[3 * q + k];
+                    A[3 * p + k] = c * apk - s * aqk;
+                    A[3 * q + k] = s * apk + c * aqk;
+                }
+                for (int k = 0; k < 3; k++) {
+                    double vkp = V[3 * k + p], vkq = V[3 * k + q];
+                    V[3 * k + p] = c * vkp - s * vkq;
+                    V[3 * k + q] = s * vkp + c * vkq;
+                }
+            }
+    }
+    for (int i = 0; i < 3; i++)
+        w[i] = A[4 * i];
+    for (int i = 0; i < 2; i++)                     /* sort ascending */
+        for (int j = 0; j < 2 - i; j++)
+            if (w[j] > w[j + 1]) {
+                double t = w[j];
+                w[j] = w[j + 1];
+                w[j + 1] = t;
+                for (int k = 0; k < 3; k++) {
+                    t = V[3 * k + j];
+                    V[3 * k + j] = V[3 * k + j + 1];
+                    V[3 * k + j + 1] = t;
+                }
+            }
+}
+
+static void axis_rot(char ax, double a, double R[9])
+{
+    double c = cos(a), s = sin(a);
+    mrb_m3_eye(R);
+    switch (ax) {
+    case 'x': R[4] = c; R[5] = -s; R[7] = s; R[8] = c; break;
+    case 'y': R[0] = c; R[2] = s; R[6] = -s; R[8] = c; break;
+    default:  R[0] = c; R[1] = -s; R[3] = s; R[4] = c; break;
+    }
+}
+
+int mrb_euler_valid(const char *seq)
+{
+    if (strlen(seq) != 3)
+        return 0;
+    for (int i = 0; i < 3; i++)
+        if (seq[i] != 'x' && seq[i] != 'y' && seq[i] != 'z')
+            return 0;
+    return seq[0] != seq[1] && seq[1] != seq[2];
+}
+
+/* Intrinsic: T = R1(a1) R2(a2) R3(a3), each about the axis moved by the last. */
+int mrb_euler(const char *seq, const double a[3], double T[9])
+{
+    if (!mrb_euler_valid(seq))
+        return -1;
+    double R[9];
+    mrb_m3_eye(T);
+    for (int i = 0; i < 3; i++) {
+        axis_rot(seq[i], a[i], R);
+        mrb_m3_mul(T, R, T);
+    }
+    return 0;
+}
+
+void mrb_skew(const double r[3], double S[9])
+{
+    S[0] = 0;     S[1] = -r[2]; S[2] = r[1];
+    S[3] = r[2];  S[4] = 0;     S[5] = -r[0];
+    S[6] = -r[1]; S[7] = r[0];  S[8] = 0;
+}
+
+void mrb_axes_matrix(const double T[9], const double d[3], double out[9])
+{
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            out[3 * i + j] = T[3 * i] * d[0] * T[3 * j] + T[3 * i + 1] * d[1] * T[3 * j + 1] +
+                             T[3 * i + 2] * d[2] * T[3 * j + 2];
+}
+
+double mrb_parallelepiped(const double E[9], double rho, double *mass, double c[3], double J[9])
+{
+    double V = fabs(mrb_m3_det(E));
+    double m = rho * V, S[9];
+    for (int i = 0; i < 3; i++)
+        c[i] = 0.5 * (E[3 * i] + E[3 * i + 1] + E[3 * i + 2]);
+    mrb_m3_mulT(E, E, S);                       /* S = (m/12) E E^T */
+    for (int i = 0; i < 9; i++)
+        S[i] *= m / 12;
+    double tr = S[0] + S[4] + S[8];
+    for (int i = 0; i < 9; i++)
+        J[i] = -S[i];
+    J[0] += tr;
+    J[4] += tr;
+    J[8] += tr;
+    *mass = m;
+    return V;
+}
+
+double mrb_cylinder(double r, double len, double rho, double *mass, double c[3], double J[9])
+{
+    double V = M_PI * r * r * len, m = rho * V;
+    c[0] = c[1] = 0;
+    c[2] = len / 2;
+    memset(J, 0, 9 * sizeof *J);
+    J[0] = J[4] = m * (3 * r * r + len * len) / 12;
+    J[8] = m * r * r / 2;
+    *mass = m;
+    return V;
+}
+
+/* The seed's two operations on a 3 x 3 k for a point r of a body:
+ *   OP1: k -> Lk = -k [r]x        OP2: k -> kk = [r]x k
+ * and OP1 applied to kk with the other end's r: Lkk = -[ri]x k [rj]x. */
+static void op1(const double k[9], const double r[3], double out[9])
+{
+    double S[9];
+    mrb_skew(r, S);
+    mrb_m3_mul(k, S, out);
+    for (int i = 0; i < 9; i++)
+        out[i] = -out[i];
+}
+
+static void op2(const double k[9], const double r[3], double out[9])
+{
+    double S[9];
+    mrb_skew(r, S);
+    mrb_m3_mul(S, k, out);
+}
+
+static void put(double *out, int nb, int r0, int c0, const double B[9], double sign)
+{
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            out[(r0 + i) * nb + c0 + j] += sign * B[3 * i + j];
+}
+
+/* Body block (rows of body a, columns of body b) of D^T k D: with
+ * sign s = +1 on the diagonal and -1 off it,
+ *   s [ k, Lk_b ; kk_a, Lkk_ab ]. */
+static void pair(const double k[9], const double ra[3], const double rb[3], double *out,
+                 int nb, int r0, int c0, double s)
+{
+    double Lk[9], kk[9], Lkk[9];
+    op1(k, rb, Lk);
+    op2(k, ra, kk);
+    op1(kk, rb, Lkk);
+    put(out, nb, r0, c0, k, s);
+    put(out, nb, r0, c0 + 3, Lk, s);
+    put(out, nb, r0 + 3, c0, kk, s);
+    put(out, nb, r0 + 3, c0 + 3, Lkk, s);
+}
+
+void mrb_mount_block(const double k3[9], const double kr3[9], int ground_i, const double ri[3],
+                     const double rj[3], double *out, int *nbp)
+{
+    int nb = ground_i ? 6 : 12;
+    memset(out, 0, (size_t)(nb * nb) * sizeof *out);
+    if (ground_i) {
+        pair(k3, rj, rj, out, nb, 0, 0, 1);
+        if (kr3)
+            put(out, nb, 3, 3, kr3, 1);
+    } else {
+        pair(k3, ri, ri, out, nb, 0, 0, 1);
+        pair(k3, rj, rj, out, nb, 6, 6, 1);
+        pair(k3, ri, rj, out, nb, 0, 6, -1);
+        pair(k3, rj, ri, out, nb, 6, 0, -1);
+        if (kr3) {
+            put(out, nb, 3, 3, kr3, 1);
+            put(out, nb, 9, 9, kr3, 1);
+            put(out, nb, 3, 9, kr3, -1);
+            put(out, nb, 9, 3, kr3, -1);
+        }
+    }
+    *nbp = nb;
+}

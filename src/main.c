@@ -1,0 +1,185 @@
+/* main.c -- the mrb command line: parses arguments, calls the library and
+ * maps results to exit statuses.  Everything else lives in libmrb. */
+#include "config.h"
+#include "mrb.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { EXIT_OK = 0, EXIT_ANALYSIS = 1, EXIT_USAGE = 2, EXIT_MODEL = 3, EXIT_OUTPUT = 4 };
+
+static const char usage_text[] =
+    "usage: mrb [options] COMMAND FILE\n"
+    "\n"
+    "commands:\n"
+    "  check FILE      parse and validate; print mass properties, mount axes and stiffness,\n"
+    "                  the DOF count and the rigid-body modes the supports leave\n"
+    "  matrices FILE   write M, C, K (Matrix Market) and dofs.txt to the output folder\n"
+    "  run FILE        the check summary, then every analysis the file declares\n"
+    "  static FILE     static deflection under the loads at t = 0 and gravity\n"
+    "  modal FILE      natural frequencies, mode shapes and kinetic energy distribution\n"
+    "\n"
+    "options:\n"
+    "  -D NAME=VALUE   override 'let NAME' (VALUE is an expression, e.g. -D kz=600kN/m)\n"
+    "  -o DIR          output folder (default: the model's file name without .mrb)\n"
+    "  -q              print only errors\n"
+    "  -h, --help      this text\n"
+    "  --version       the version\n"
+    "\n"
+    "exit status: 0 ok, 1 an analysis failed, 2 usage error, 3 model error, 4 cannot write output\n";
+
+static int usage(const char *msg)
+{
+    if (msg)
+        fprintf(stderr, "mrb: %s\n\n", msg);
+    fputs(usage_text, stderr);
+    return EXIT_USAGE;
+}
+
+static char *default_dir(const char *file)
+{
+    const char *base = strrchr(file, '/');
+    base = base ? base + 1 : file;
+    char *d = malloc(strlen(base) + 8);
+    if (!d)
+        return NULL;
+    strcpy(d, base);
+    char *dot = strrchr(d, '.');
+    if (dot && dot != d)
+        *dot = '\0';
+    if (!strcmp(d, base) && !dot)
+        strcat(d, ".out");
+    return d;
+}
+
+int main(int argc, char **argv)
+{
+    mrb_define defs[64];
+    int ndefs = 0, quiet = 0;
+    const char *cmd = NULL, *file = NULL, *outdir = NULL;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            fputs(usage_text, stdout);
+            return EXIT_OK;
+        }
+        if (!strcmp(a, "--version")) {
+            printf("mrb %s\n", PACKAGE_VERSION);
+            return EXIT_OK;
+        }
+        if (!strcmp(a, "-q"))
+            quiet = 1;
+        else if (!strncmp(a, "-D", 2)) {
+            const char *def = a[2] ? a + 2 : (i + 1 < argc ? argv[++i] : NULL);
+            const char *eq = def ? strchr(def, '=') : NULL;
+            if (!eq || eq == def)
+                return usage("-D expects NAME=VALUE");
+            if (ndefs == 64)
+                return usage("too many -D options (at most 64)");
+            char *name = strndup(def, (size_t)(eq - def));
+            defs[ndefs].name = name;
+            defs[ndefs].value = eq + 1;
+            defs[ndefs].used = 0;
+            ndefs++;
+        } else if (!strcmp(a, "-o")) {
+            if (i + 1 >= argc)
+                return usage("-o expects a folder");
+            outdir = argv[++i];
+        } else if (a[0] == '-' && a[1])
+            return usage("unknown option");
+        else if (!cmd)
+            cmd = a;
+        else if (!file)
+            file = a;
+        else
+            return usage("too many arguments");
+    }
+    if (!cmd)
+        return usage(NULL);
+    static const char *const cmds[] = {"check", "matrices", "run", "static", "modal"};
+    int c = -1;
+    for (int i = 0; i < 5; i++)
+        if (!strcmp(cmd, cmds[i]))
+            c = i;
+    if (c < 0) {
+        fprintf(stderr, "mrb: unknown command '%s' (expected check, matrices, run, static or modal)\n", cmd);
+        return EXIT_USAGE;
+    }
+    if (!file)
+        return usage("a model FILE is expected after the command");
+
+    int status = EXIT_OK;
+    mrb_diag *d = mrb_diag_new(stderr);
+    mrb_system sys = {0};
+    char *dir = NULL;
+    FILE *out = quiet ? fopen("/dev/null", "w") : stdout;
+    if (!out)
+        out = stdout;
+    mrb_model *m = mrb_parse_file(file, defs, ndefs, d);
+    if (!m) {
+        status = EXIT_MODEL;
+        goto done;
+    }
+    if (mrb_assemble(m, &sys, d)) {
+        status = EXIT_ANALYSIS;
+        goto done;
+    }
+    if (c != 0) {
+        dir = outdir ? strdup(outdir) : default_dir(file);
+        if (!dir || mrb_mkdir_p(dir, d)) {
+            status = EXIT_OUTPUT;
+            goto done;
+        }
+    }
+    switch (c) {
+    case 0:
+        mrb_report_check(out, m, &sys);
+        break;
+    case 1:
+        if (mrb_write_matrices(m, &sys, dir, d))
+            status = EXIT_OUTPUT;
+        else
+            fprintf(out, "wrote %s/M.mtx, C.mtx, K.mtx and dofs.txt (%ld DOFs)\n", dir, sys.n);
+        break;
+    case 2: {
+        mrb_report_check(out, m, &sys);
+        if (!m->nanalysis)
+            fprintf(out, "\nthe model declares no analysis: add 'analysis static' or 'analysis modal'\n");
+        for (int i = 0; i < m->nanalysis; i++) {
+            const mrb_analysis *a = &m->analysis[i];
+            int before = mrb_diag_errors(d);
+            int rc = a->kind == MRB_AN_STATIC ? mrb_run_static(out, m, &sys, a, dir, d)
+                                              : mrb_run_modal(out, m, &sys, a, dir, d);
+            if (rc && status == EXIT_OK)
+                status = EXIT_ANALYSIS;
+            (void)before;
+        }
+        if (m->nanalysis)
+            fprintf(out, "\nresults in %s/\n", dir);
+        break;
+    }
+    case 3:
+    case 4: {
+        const mrb_analysis *a = NULL;
+        int kind = c == 3 ? MRB_AN_STATIC : MRB_AN_MODAL;
+        for (int i = 0; i < m->nanalysis; i++)
+            if (m->analysis[i].kind == kind)
+                a = &m->analysis[i];
+        int rc = c == 3 ? mrb_run_static(out, m, &sys, a, dir, d) : mrb_run_modal(out, m, &sys, a, dir, d);
+        if (rc)
+            status = EXIT_ANALYSIS;
+        break;
+    }
+    }
+done:
+    if (out != stdout)
+        fclose(out);
+    free(dir);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+    for (int i = 0; i < ndefs; i++)
+        free((char *)defs[i].name);
+    return status;
+}

@@ -1,0 +1,251 @@
+/* mrb.h -- public interface of libmrb: rigid bodies on resilient mounts.
+ *
+ * Ownership rule, once for the whole library: every object is created by an
+ * mrb_*_new/mrb_parse_* function or filled by a function that takes a
+ * pointer to a caller's struct, and is released by the matching mrb_*_free,
+ * which takes T ** (or the struct) and leaves it NULL/zeroed.  Strings and
+ * arrays inside a model belong to the model.
+ *
+ * Return codes follow SUNDIALS/SuiteSparse: 0 ok, > 0 warning, < 0 failure.
+ * Every failure has been reported through an mrb_diag before it returns.
+ *
+ * Units: everything stored in a model is SI (kg, m, s, rad, N).
+ */
+#ifndef MRB_H
+#define MRB_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- diagnostics (diag.c) --------------------------------------------- */
+
+/* A place in a source text; lines and columns count from 1. */
+typedef struct mrb_loc {
+    int src;                 /* index of the source in its mrb_diag, -1 none */
+    int line, col;           /* first character */
+    int eline, ecol;         /* last character (inclusive) */
+} mrb_loc;
+
+typedef struct mrb_diag mrb_diag;
+
+/* Diagnostics go to `out` (may be NULL) and are kept in a buffer that
+ * mrb_diag_text returns, so tests can read them. */
+mrb_diag *mrb_diag_new(FILE *out);
+void mrb_diag_free(mrb_diag **d);
+int mrb_diag_add_source(mrb_diag *d, const char *name, const char *text, size_t len);
+const char *mrb_diag_source_name(const mrb_diag *d, int src);
+void mrb_error(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+void mrb_note(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+void mrb_warning(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+int mrb_diag_errors(const mrb_diag *d);
+const char *mrb_diag_text(const mrb_diag *d);
+void mrb_diag_set_max_errors(mrb_diag *d, int n);
+extern const mrb_loc mrb_noloc;
+
+/* ---- the model (model.c) ---------------------------------------------- */
+
+enum { MRB_SHAPE_NONE, MRB_SHAPE_BOX, MRB_SHAPE_PARALLELEPIPED, MRB_SHAPE_CYLINDER };
+
+typedef struct mrb_point {   /* a named point, global position at rest */
+    char *name;
+    double p[3];
+} mrb_point;
+
+typedef struct mrb_body {
+    char *name;
+    double mass;
+    double c[3];             /* centre of mass at rest, global */
+    double J[9];             /* inertia about c in global axes, row-major */
+    double Jbody[9];         /* the same in body axes */
+    double T[9];             /* body axes in global (columns), row-major */
+    double origin[3];        /* global position of the body frame origin */
+    int shape;               /* MRB_SHAPE_* */
+    double E[9];             /* parallelepiped/box edges in body axes (columns);
+                                cylinder: E[0] radius, E[1] length */
+    int npoint;
+    mrb_point *point;        /* user points ('point NAME at ...') */
+    mrb_loc loc;
+} mrb_body;
+
+#define MRB_GROUND (-1)
+
+typedef struct mrb_mount {
+    char *name;
+    int body[2];             /* end i, end j; MRB_GROUND for ground */
+    double p[2][3];          /* attachment points at rest, global */
+    double T[9];             /* mount axes P, Q, R in global (columns) */
+    double k[3], c[3];       /* translational stiffness N/m, damping N*s/m */
+    double kr[3], cr[3];     /* rotational stiffness N*m/rad, damping N*m*s/rad */
+    mrb_loc loc;
+} mrb_mount;
+
+enum { MRB_TF_CONST, MRB_TF_STEP, MRB_TF_RECT, MRB_TF_RAMP, MRB_TF_HALFSINE,
+       MRB_TF_SINE, MRB_TF_TABLE };
+
+/* A dimensionless time function f(t). */
+typedef struct mrb_tfunc {
+    int kind;                /* MRB_TF_* */
+    double start;            /* step, rect, ramp, halfsine, sine: start time */
+    double width;            /* rect, halfsine: duration; ramp: rise time */
+    double freq, phase;      /* sine: Hz, rad */
+    int n;                   /* table: points */
+    double *t, *v;           /* table: times (increasing) and values */
+} mrb_tfunc;
+
+double mrb_tfunc_eval(const mrb_tfunc *f, double t);
+
+enum { MRB_LOAD_FORCE, MRB_LOAD_MOMENT };
+
+typedef struct mrb_term {    /* amplitude x time function */
+    int what;                /* MRB_LOAD_FORCE or MRB_LOAD_MOMENT */
+    double amp[3];           /* N or N*m, global axes */
+    mrb_tfunc f;
+} mrb_term;
+
+typedef struct mrb_load {
+    char *name;
+    int body;
+    double p[3];             /* point of application at rest, global */
+    int nterm;
+    mrb_term *term;
+    mrb_loc loc;
+} mrb_load;
+
+enum { MRB_AN_STATIC, MRB_AN_MODAL };
+
+typedef struct mrb_analysis {
+    int kind;                /* MRB_AN_* */
+    double time;             /* static: time at which loads are evaluated */
+    int nmodes;              /* modal: modes to report, 0 = all */
+    mrb_loc loc;
+} mrb_analysis;
+
+typedef struct mrb_model {
+    char *title;
+    char *file;              /* the model file's name as given */
+    int nbody, nmount, nload, nanalysis;
+    mrb_body *body;
+    mrb_mount *mount;
+    mrb_load *load;
+    mrb_analysis *analysis;
+    double gravity[3];       /* m/s^2, zero without a gravity statement */
+    int has_gravity;
+} mrb_model;
+
+/* A -D override: name=value, value is an expression of the language. */
+typedef struct mrb_define {
+    const char *name;
+    const char *value;
+    int used;                /* set when a 'let' consumed it */
+} mrb_define;
+
+/* Parse and evaluate a model.  Returns NULL and reports through d on any
+ * error; several errors are reported in one run. */
+mrb_model *mrb_parse_file(const char *path, mrb_define *defs, int ndefs, mrb_diag *d);
+mrb_model *mrb_parse_string(const char *name, const char *text,
+                            mrb_define *defs, int ndefs, mrb_diag *d);
+void mrb_model_free(mrb_model **m);
+
+/* Label of DOF i ("prism.x" ... "prism.gamma") written into buf. */
+const char *mrb_dof_label(const mrb_model *m, long i, char *buf, size_t len);
+extern const char *const mrb_dof_names[6];
+
+/* ---- geometry (geom.c) ------------------------------------------------ */
+
+/* Rotation matrix (row-major) of intrinsic Euler sequence seq (three
+ * letters of xyz, none twice in a row) with angles a[3].  Returns -1 for an
+ * invalid sequence. */
+int mrb_euler(const char *seq, const double a[3], double T[9]);
+int mrb_euler_valid(const char *seq);
+/* [r]x, so that skew(r) v = r x v. */
+void mrb_skew(const double r[3], double S[9]);
+/* Mass properties of a parallelepiped with edge columns E (row-major 3x3)
+ * from a corner at the local origin, density rho.  Returns the volume. */
+double mrb_parallelepiped(const double E[9], double rho, double *mass,
+                          double c[3], double J[9]);
+double mrb_cylinder(double radius, double length, double rho, double *mass,
+                    double c[3], double J[9]);
+
+/* Pair contribution of one mount: the 12 x 12 (6 x 6 to ground) block of
+ * D^T k D in the order (q_i, q_j), built with the OP1/OP2 blocks of the
+ * formulation.  k3 is the 3x3 global stiffness (or damping), kr3 the
+ * rotational one (may be NULL).  ri, rj: attachment point minus the body's
+ * centre.  Returns the block size (6 or 12) in *nb; out is nb x nb row-major. */
+void mrb_mount_block(const double k3[9], const double kr3[9], int ground_i,
+                     const double ri[3], const double rj[3], double *out, int *nb);
+/* Global k = T diag(d) T^T. */
+void mrb_axes_matrix(const double T[9], const double d[3], double out[9]);
+
+/* ---- assembly (assemble.c) -------------------------------------------- */
+
+struct cholmod_common_struct;
+struct cholmod_sparse_struct;
+
+typedef struct mrb_system {
+    long n;                              /* 6 * nbody */
+    struct cholmod_sparse_struct *M, *C, *K; /* symmetric, upper part stored */
+    struct cholmod_common_struct *cc;    /* owned by the system */
+} mrb_system;
+
+int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d);
+void mrb_system_free(mrb_system *sys);
+/* f = sum of load terms at time t plus gravity (if with_gravity). */
+void mrb_load_vector(const mrb_model *m, double t, int with_gravity, double *f);
+
+/* ---- analyses (static.c, modal.c) --------------------------------------- */
+
+#define MRB_DENSE_LIMIT 3000L   /* DOFs above which no dense eigen solve */
+#define MRB_RIGID_TOL 1e-10     /* omega^2 below this x the largest is zero */
+
+/* Rigid-body motions left by the supports, from the dense eigenproblem.
+ * Returns their count, or -1 when the model is too large (n > limit). */
+int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc);
+
+int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q,
+               mrb_diag *d);
+
+typedef struct mrb_modal {
+    long n;                  /* DOFs */
+    int nmodes;
+    int nrigid;              /* modes reported as zero frequency */
+    double *freq;            /* Hz, nmodes */
+    double *lambda;          /* omega^2 */
+    double *phi;             /* n x nmodes, column-major, mass-normalised */
+    double *energy;          /* n x nmodes, percent kinetic energy */
+} mrb_modal;
+
+int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d);
+void mrb_modal_free(mrb_modal *r);
+
+/* ---- output (output.c, report.c) ------------------------------------- */
+
+typedef struct mrb_out {
+    FILE *f;
+    char *path, *tmp;
+} mrb_out;
+
+/* Write to a temporary file beside path; commit renames it into place. */
+int mrb_out_open(mrb_out *o, const char *path, mrb_diag *d);
+int mrb_out_commit(mrb_out *o, mrb_diag *d);
+void mrb_out_abort(mrb_out *o);
+int mrb_mkdir_p(const char *dir, mrb_diag *d);
+
+void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys);
+int mrb_write_matrices(const mrb_model *m, const mrb_system *sys, const char *dir,
+                       mrb_diag *d);
+int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys,
+                   const mrb_analysis *a, const char *dir, mrb_diag *d);
+int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys,
+                  const mrb_analysis *a, const char *dir, mrb_diag *d);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

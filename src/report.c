@@ -1,0 +1,305 @@
+/* report.c -- what mrb prints and writes: the check summary, the matrices
+ * in Matrix Market, and the tables and CSV files of each analysis. */
+#include "config.h"
+#include "mrb.h"
+#include "linalg.h"
+#include "util.h"
+
+#include <cholmod.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* units of mass-normalised mode shape components */
+static const char *const unit_of[6] = {"m/sqrt(kg*m^2)", "m/sqrt(kg*m^2)", "m/sqrt(kg*m^2)",
+                                       "rad/sqrt(kg*m^2)", "rad/sqrt(kg*m^2)", "rad/sqrt(kg*m^2)"};
+
+static const char *end_name(const mrb_model *m, int b)
+{
+    return b == MRB_GROUND ? "ground" : m->body[b].name;
+}
+
+static void m3_print(FILE *f, const char *indent, const char *label, const double A[9], const char *unit)
+{
+    for (int i = 0; i < 3; i++)
+        fprintf(f, "%s%-12s [ %13.6g %13.6g %13.6g ]%s%s\n", indent, i == 0 ? label : "", A[3 * i],
+                A[3 * i + 1], A[3 * i + 2], i == 0 ? " " : "", i == 0 ? unit : "");
+}
+
+void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
+{
+    fprintf(f, "model: %s\n", m->file);
+    if (m->title)
+        fprintf(f, "title: %s\n", m->title);
+    fprintf(f, "%d bod%s, %d mount%s, %d load%s, %ld DOFs\n", m->nbody, m->nbody == 1 ? "y" : "ies",
+            m->nmount, m->nmount == 1 ? "" : "s", m->nload, m->nload == 1 ? "" : "s", sys->n);
+    int detail = m->nbody <= 50;
+    if (!detail)
+        fprintf(f, "(per-body and per-mount details are printed for models of up to 50 bodies)\n");
+    for (int b = 0; detail && b < m->nbody; b++) {
+        const mrb_body *bd = &m->body[b];
+        double w[3], V[9];
+        mrb_sym3_eig(bd->J, w, V);
+        fprintf(f, "\nbody %s\n", bd->name);
+        fprintf(f, "  mass         %.6g kg\n", bd->mass);
+        fprintf(f, "  centre       (%.6g, %.6g, %.6g) m\n", bd->c[0], bd->c[1], bd->c[2]);
+        m3_print(f, "  ", "inertia", bd->J, "kg*m^2 about the centre, global axes");
+        fprintf(f, "  principal    %.6g, %.6g, %.6g kg*m^2\n", w[0], w[1], w[2]);
+    }
+    for (int i = 0; detail && i < m->nmount; i++) {
+        const mrb_mount *mt = &m->mount[i];
+        double k[9];
+        mrb_axes_matrix(mt->T, mt->k, k);
+        fprintf(f, "\nmount %s: %s to %s\n", mt->name, end_name(m, mt->body[0]), end_name(m, mt->body[1]));
+        if (mt->body[0] == MRB_GROUND || !memcmp(mt->p[0], mt->p[1], sizeof mt->p[0]))
+            fprintf(f, "  at           (%.6g, %.6g, %.6g) m\n", mt->p[1][0], mt->p[1][1], mt->p[1][2]);
+        else
+            fprintf(f, "  at           (%.6g, %.6g, %.6g) m to (%.6g, %.6g, %.6g) m\n", mt->p[0][0], mt->p[0][1],
+                    mt->p[0][2], mt->p[1][0], mt->p[1][1], mt->p[1][2]);
+        static const char *const ax[3] = {"P", "Q", "R"};
+        for (int a = 0; a < 3; a++)
+            fprintf(f, "  axis %s       (%9.6f, %9.6f, %9.6f)  k %.6g N/m  c %.6g N*s/m\n", ax[a], mt->T[a],
+                    mt->T[3 + a], mt->T[6 + a], mt->k[a], mt->c[a]);
+        if (mt->kr[0] || mt->kr[1] || mt->kr[2])
+            fprintf(f, "  rotational   k %.6g, %.6g, %.6g N*m/rad\n", mt->kr[0], mt->kr[1], mt->kr[2]);
+        m3_print(f, "  ", "global k", k, "N/m");
+    }
+    for (int i = 0; detail && i < m->nload; i++) {
+        const mrb_load *ld = &m->load[i];
+        fprintf(f, "\nload %s: on %s at (%.6g, %.6g, %.6g) m, %d term%s\n", ld->name, m->body[ld->body].name,
+                ld->p[0], ld->p[1], ld->p[2], ld->nterm, ld->nterm == 1 ? "" : "s");
+    }
+    if (m->has_gravity)
+        fprintf(f, "\ngravity (%.6g, %.6g, %.6g) m/s^2\n", m->gravity[0], m->gravity[1], m->gravity[2]);
+    char *desc = NULL;
+    int r = mrb_rigid_modes(m, sys, &desc);
+    if (r < 0)
+        fprintf(f, "\nrigid-body modes: not counted (more than %ld DOFs)\n", MRB_DENSE_LIMIT);
+    else if (r == 0)
+        fprintf(f, "\nrigid-body modes: 0 (every motion is held by a mount)\n");
+    else
+        fprintf(f, "\nrigid-body modes: %d (%s)\n", r, desc ? desc : "");
+    free(desc);
+}
+
+static char *join(const char *dir, const char *name)
+{
+    char *p = mrb_xmalloc(strlen(dir) + strlen(name) + 2);
+    sprintf(p, "%s/%s", dir, name);
+    return p;
+}
+
+static int write_mtx(const mrb_system *sys, const char *dir, const char *name, cholmod_sparse *A,
+                     const char *comment, mrb_diag *d)
+{
+    char *path = join(dir, name);
+    mrb_out o;
+    int rc = mrb_out_open(&o, path, d);
+    if (!rc) {
+        /* CHOLMOD writes the file; comments name the DOF order */
+        char *cfile = join(dir, ".mrb-comment.tmp");
+        FILE *cf = fopen(cfile, "w");
+        if (cf) {
+            fprintf(cf, "%s\n", comment);
+            fclose(cf);
+        }
+        if (cholmod_l_write_sparse(o.f, A, NULL, cf ? cfile : NULL, sys->cc) < 0) {
+            mrb_error(d, mrb_noloc, "cannot write '%s': CHOLMOD status %d", path, sys->cc->status);
+            mrb_out_abort(&o);
+            rc = -1;
+        } else
+            rc = mrb_out_commit(&o, d);
+        remove(cfile);
+        free(cfile);
+    }
+    free(path);
+    return rc;
+}
+
+static int write_labels(const mrb_model *m, const char *path, mrb_diag *d)
+{
+    mrb_out o;
+    if (mrb_out_open(&o, path, d))
+        return -1;
+    char lab[300];
+    for (long i = 0; i < 6L * m->nbody; i++)
+        fprintf(o.f, "%s\n", mrb_dof_label(m, i, lab, sizeof lab));
+    return mrb_out_commit(&o, d);
+}
+
+int mrb_write_matrices(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d)
+{
+    if (mrb_mkdir_p(dir, d))
+        return -1;
+    char *lab = join(dir, "dofs.txt");
+    int rc = write_labels(m, lab, d);
+    free(lab);
+    if (!rc)
+        rc = write_mtx(sys, dir, "M.mtx", sys->M, "mrb mass matrix (kg, kg*m^2); DOF order in dofs.txt", d);
+    if (!rc)
+        rc = write_mtx(sys, dir, "C.mtx", sys->C, "mrb damping matrix (SI); DOF order in dofs.txt", d);
+    if (!rc)
+        rc = write_mtx(sys, dir, "K.mtx", sys->K, "mrb stiffness matrix (SI); DOF order in dofs.txt", d);
+    return rc;
+}
+
+/* ---- static ---------------------------------------------------------------- */
+
+int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                   const char *dir, mrb_diag *d)
+{
+    long n = sys->n;
+    double *q = malloc((size_t)n * sizeof *q);
+    if (!q) {
+        mrb_error(d, mrb_noloc, "static: out of memory");
+        return -1;
+    }
+    double t = a ? a->time : 0;
+    if (mrb_static(m, sys, t, q, d)) {
+        free(q);
+        return -1;
+    }
+    fprintf(f, "\nstatic deflection (loads at t = %g s%s)\n", t, m->has_gravity ? ", with gravity" : "");
+    int show = m->nbody <= 50;
+    if (show) {
+        fprintf(f, "  %-16s %12s %12s %12s %12s %12s %12s\n", "body", "x [mm]", "y [mm]", "z [mm]",
+                "alpha [mrad]", "beta [mrad]", "gamma [mrad]");
+        for (int b = 0; b < m->nbody; b++) {
+            const double *v = q + 6L * b;
+            fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", m->body[b].name, 1e3 * v[0],
+                    1e3 * v[1], 1e3 * v[2], 1e3 * v[3], 1e3 * v[4], 1e3 * v[5]);
+        }
+    }
+    int rc = 0;
+    if (dir) {
+        char *path = join(dir, "static.csv");
+        mrb_out o;
+        if (!(rc = mrb_out_open(&o, path, d))) {
+            fprintf(o.f, "body,x [m],y [m],z [m],alpha [rad],beta [rad],gamma [rad]\n");
+            for (int b = 0; b < m->nbody; b++) {
+                const double *v = q + 6L * b;
+                fprintf(o.f, "%s,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", m->body[b].name, v[0], v[1], v[2], v[3],
+                        v[4], v[5]);
+            }
+            rc = mrb_out_commit(&o, d);
+        }
+        free(path);
+    }
+    /* mount deflections along their own axes and the forces they carry */
+    mrb_out o;
+    char *path = dir ? join(dir, "static_mounts.csv") : NULL;
+    if (!rc && path && (rc = mrb_out_open(&o, path, d)) == 0)
+        fprintf(o.f, "mount,dP [m],dQ [m],dR [m],FP [N],FQ [N],FR [N]\n");
+    if (show && m->nmount)
+        fprintf(f, "\n  %-16s %12s %12s %12s %12s %12s %12s\n", "mount", "dP [mm]", "dQ [mm]", "dR [mm]", "FP [N]",
+                "FQ [N]", "FR [N]");
+    for (int i = 0; i < m->nmount; i++) {
+        const mrb_mount *mt = &m->mount[i];
+        double dd[3] = {0, 0, 0};
+        for (int e = 0; e < 2; e++) {
+            int b = mt->body[e];
+            if (b == MRB_GROUND)
+                continue;
+            const double *v = q + 6L * b;
+            double r[3], th[3] = {v[3], v[4], v[5]}, tr[3];
+            for (int k = 0; k < 3; k++)
+                r[k] = mt->p[e][k] - m->body[b].c[k];
+            mrb_cross(th, r, tr);
+            for (int k = 0; k < 3; k++)
+                dd[k] += (e ? 1 : -1) * (v[k] + tr[k]);
+        }
+        double loc[3], F[3];
+        for (int k = 0; k < 3; k++) {                /* T^T d */
+            loc[k] = mt->T[k] * dd[0] + mt->T[3 + k] * dd[1] + mt->T[6 + k] * dd[2];
+            F[k] = -mt->k[k] * loc[k];              /* force the mount exerts on end j */
+        }
+        if (show)
+            fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", mt->name, 1e3 * loc[0], 1e3 * loc[1],
+                    1e3 * loc[2], F[0], F[1], F[2]);
+        if (!rc && path)
+            fprintf(o.f, "%s,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", mt->name, loc[0], loc[1], loc[2], F[0], F[1],
+                    F[2]);
+    }
+    if (!rc && path)
+        rc = mrb_out_commit(&o, d);
+    free(path);
+    free(q);
+    return rc;
+}
+
+/* ---- modal ---------------------------------------------------------------------- */
+
+int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                  const char *dir, mrb_diag *d)
+{
+    mrb_modal r;
+    if (mrb_modal_solve(sys, a ? a->nmodes : 0, &r, d))
+        return -1;
+    long n = r.n;
+    char lab[300];
+    fprintf(f, "\nnatural frequencies (%d mode%s, %d rigid-body)\n", r.nmodes, r.nmodes == 1 ? "" : "s", r.nrigid);
+    fprintf(f, "  %4s %14s %14s   %s\n", "mode", "f [Hz]", "omega [rad/s]", "largest kinetic energy share");
+    for (int k = 0; k < r.nmodes; k++) {
+        const double *en = r.energy + (size_t)k * (size_t)n;
+        long big = 0;
+        for (long i = 1; i < n; i++)
+            if (en[i] > en[big])
+                big = i;
+        fprintf(f, "  %4d %14.6g %14.6g   %5.1f %% %s\n", k + 1, r.freq[k], 2 * M_PI * r.freq[k], en[big],
+                mrb_dof_label(m, big, lab, sizeof lab));
+    }
+    if (n <= 36) {
+        fprintf(f, "\nkinetic energy distribution [%% per DOF, each mode sums to 100]\n");
+        for (int k0 = 0; k0 < r.nmodes; k0 += 6) {
+            int k1 = k0 + 6 < r.nmodes ? k0 + 6 : r.nmodes;
+            fprintf(f, "  %-18s", "DOF \\ mode");
+            for (int k = k0; k < k1; k++)
+                fprintf(f, " %8d", k + 1);
+            fprintf(f, "\n  %-18s", "f [Hz]");
+            for (int k = k0; k < k1; k++)
+                fprintf(f, " %8.3f", r.freq[k]);
+            fprintf(f, "\n");
+            for (long i = 0; i < n; i++) {
+                fprintf(f, "  %-18s", mrb_dof_label(m, i, lab, sizeof lab));
+                for (int k = k0; k < k1; k++)
+                    fprintf(f, " %8.2f", fabs(r.energy[(size_t)k * (size_t)n + i]) < 0.005 ? 0.0
+                                                                                  : r.energy[(size_t)k * (size_t)n + i]);
+                fprintf(f, "\n");
+            }
+        }
+    } else
+        fprintf(f, "(the energy table of all %ld DOFs is in modal_energy.csv)\n", n);
+    int rc = 0;
+    if (dir) {
+        static const char *const files[3] = {"modal_frequencies.csv", "modal_shapes.csv", "modal_energy.csv"};
+        for (int w = 0; w < 3 && !rc; w++) {
+            char *path = join(dir, files[w]);
+            mrb_out o;
+            if ((rc = mrb_out_open(&o, path, d)) == 0) {
+                if (w == 0) {
+                    fprintf(o.f, "mode,f [Hz],omega [rad/s],rigid\n");
+                    for (int k = 0; k < r.nmodes; k++)
+                        fprintf(o.f, "%d,%.12g,%.12g,%d\n", k + 1, r.freq[k], 2 * M_PI * r.freq[k],
+                                r.lambda[k] == 0);
+                } else {
+                    const double *src = w == 1 ? r.phi : r.energy;
+                    fprintf(o.f, "dof,unit");
+                    for (int k = 0; k < r.nmodes; k++)
+                        fprintf(o.f, ",mode %d", k + 1);
+                    fprintf(o.f, "\n");
+                    for (long i = 0; i < n; i++) {
+                        fprintf(o.f, "%s,%s", mrb_dof_label(m, i, lab, sizeof lab),
+                                w == 1 ? unit_of[i % 6] : "%");
+                        for (int k = 0; k < r.nmodes; k++)
+                            fprintf(o.f, ",%.12g", src[(size_t)k * (size_t)n + i]);
+                        fprintf(o.f, "\n");
+                    }
+                }
+                rc = mrb_out_commit(&o, d);
+            }
+            free(path);
+        }
+    }
+    mrb_modal_free(&r);
+    return rc;
+}

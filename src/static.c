@@ -1,0 +1,82 @@
+/* static.c -- static deflection K q = f with CHOLMOD, and a named report of
+ * any direction the supports leave free. */
+#include "config.h"
+#include "mrb.h"
+
+#include <cholmod.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void unrestrained(const mrb_model *m, const mrb_system *sys, long minor, mrb_diag *d)
+{
+    char *desc = NULL;
+    int r = mrb_rigid_modes(m, sys, &desc);
+    if (r > 0 && desc)
+        mrb_error(d, mrb_noloc, "static: the model is not restrained, so K q = f has no unique solution: %s "
+                  "(%d rigid-body motion%s; add mounts or stiffness in those directions)",
+                  desc, r, r == 1 ? "" : "s");
+    else {
+        char lab[300];
+        mrb_dof_label(m, minor < 0 ? 0 : minor, lab, sizeof lab);
+        mrb_error(d, mrb_noloc, "static: the model is not restrained: the stiffness matrix is singular at "
+                  "DOF %s, which the mounts do not hold once the DOFs before it are fixed", lab);
+    }
+    free(desc);
+}
+
+int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q, mrb_diag *d)
+{
+    cholmod_common *cc = sys->cc;
+    long n = sys->n;
+    int status = -1;
+    cholmod_dense *b = NULL, *x = NULL;
+    cc->quick_return_if_not_posdef = 1;
+    cholmod_factor *L = cholmod_l_analyze(sys->K, cc);
+    if (!L) {
+        mrb_error(d, mrb_noloc, "static: CHOLMOD analysis failed (status %d)", cc->status);
+        return -1;
+    }
+    cholmod_l_factorize(sys->K, L, cc);
+    if (cc->status == CHOLMOD_NOT_POSDEF) {
+        long minor = (long)L->minor;
+        /* L->minor indexes the permuted matrix */
+        if (L->Perm && minor < n)
+            minor = ((SuiteSparse_long *)L->Perm)[minor];
+        unrestrained(m, sys, minor, d);
+        goto done;
+    }
+    if (cc->status < 0) {
+        mrb_error(d, mrb_noloc, "static: CHOLMOD factorisation failed (status %d)", cc->status);
+        goto done;
+    }
+    /* a pivot at roundoff level is a singular matrix that escaped the test */
+    if (cholmod_l_rcond(L, cc) < 1e-13) {
+        unrestrained(m, sys, -1, d);
+        goto done;
+    }
+    b = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
+    if (!b) {
+        mrb_error(d, mrb_noloc, "static: out of memory");
+        goto done;
+    }
+    mrb_load_vector(m, t, 1, b->x);
+    x = cholmod_l_solve(CHOLMOD_A, L, b, cc);
+    if (!x) {
+        mrb_error(d, mrb_noloc, "static: CHOLMOD solve failed (status %d)", cc->status);
+        goto done;
+    }
+    memcpy(q, x->x, (size_t)n * sizeof *q);
+    status = 0;
+    for (long i = 0; i < n; i++)
+        if (!isfinite(q[i])) {
+            mrb_error(d, mrb_noloc, "static: the solution is not finite");
+            status = -1;
+            break;
+        }
+done:
+    cholmod_l_free_dense(&b, cc);
+    cholmod_l_free_dense(&x, cc);
+    cholmod_l_free_factor(&L, cc);
+    return status;
+}

@@ -1,0 +1,235 @@
+/* util.c -- allocation, growing strings, arenas, string tables, suggestions. */
+#include "config.h"
+#include "util.h"
+
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void oom(void)
+{
+    fputs("mrb: out of memory\n", stderr);
+    abort();
+}
+
+void *mrb_xmalloc(size_t n)
+{
+    void *p = malloc(n ? n : 1);
+    if (!p)
+        oom();
+    return p;
+}
+
+void *mrb_xcalloc(size_t n, size_t size)
+{
+    void *p = calloc(n ? n : 1, size ? size : 1);
+    if (!p)
+        oom();
+    return p;
+}
+
+void *mrb_xrealloc(void *p, size_t n)
+{
+    p = realloc(p, n ? n : 1);
+    if (!p)
+        oom();
+    return p;
+}
+
+char *mrb_xstrdup(const char *s)
+{
+    size_t n = strlen(s);
+    char *p = mrb_xmalloc(n + 1);
+    memcpy(p, s, n + 1);
+    return p;
+}
+
+void mrb_buf_addn(mrb_buf *b, const char *s, size_t n)
+{
+    if (b->len + n + 1 > b->cap) {
+        size_t cap = b->cap ? b->cap : 256;
+        while (cap < b->len + n + 1)
+            cap *= 2;
+        b->s = mrb_xrealloc(b->s, cap);
+        b->cap = cap;
+    }
+    memcpy(b->s + b->len, s, n);
+    b->len += n;
+    b->s[b->len] = '\0';
+}
+
+void mrb_buf_add(mrb_buf *b, const char *s) { mrb_buf_addn(b, s, strlen(s)); }
+
+void mrb_buf_vprintf(mrb_buf *b, const char *fmt, va_list ap)
+{
+    char small[512];
+    va_list aq;
+    va_copy(aq, ap);
+    int n = vsnprintf(small, sizeof small, fmt, aq);
+    va_end(aq);
+    if (n < 0)
+        return;
+    if ((size_t)n < sizeof small) {
+        mrb_buf_addn(b, small, (size_t)n);
+        return;
+    }
+    char *big = mrb_xmalloc((size_t)n + 1);
+    vsnprintf(big, (size_t)n + 1, fmt, ap);
+    mrb_buf_addn(b, big, (size_t)n);
+    free(big);
+}
+
+void mrb_buf_printf(mrb_buf *b, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    mrb_buf_vprintf(b, fmt, ap);
+    va_end(ap);
+}
+
+void mrb_buf_free(mrb_buf *b)
+{
+    free(b->s);
+    b->s = NULL;
+    b->len = b->cap = 0;
+}
+
+struct arena_block {
+    struct arena_block *next;
+    size_t used, cap;
+    max_align_t data[];
+};
+
+void *mrb_arena_alloc(mrb_arena *a, size_t n)
+{
+    n = (n + sizeof(max_align_t) - 1) / sizeof(max_align_t) * sizeof(max_align_t);
+    struct arena_block *b = a->head;
+    if (!b || b->used + n > b->cap) {
+        size_t cap = n > 65536 ? n : 65536;
+        b = mrb_xmalloc(sizeof *b + cap);
+        b->next = a->head;
+        b->used = 0;
+        b->cap = cap;
+        a->head = b;
+    }
+    void *p = (char *)b->data + b->used;
+    b->used += n;
+    memset(p, 0, n);
+    return p;
+}
+
+char *mrb_arena_strdup(mrb_arena *a, const char *s, size_t n)
+{
+    char *p = mrb_arena_alloc(a, n + 1);
+    memcpy(p, s, n);
+    p[n] = '\0';
+    return p;
+}
+
+void mrb_arena_free(mrb_arena *a)
+{
+    struct arena_block *b = a->head;
+    while (b) {
+        struct arena_block *next = b->next;
+        free(b);
+        b = next;
+    }
+    a->head = NULL;
+}
+
+static uint64_t hash(const char *s)
+{
+    uint64_t h = 1469598103934665603ULL;     /* FNV-1a */
+    for (; *s; s++)
+        h = (h ^ (unsigned char)*s) * 1099511628211ULL;
+    return h;
+}
+
+int mrb_tab_get(const mrb_tab *t, const char *key)
+{
+    if (!t->cap)
+        return -1;
+    for (size_t i = hash(key) & (t->cap - 1);; i = (i + 1) & (t->cap - 1)) {
+        if (!t->key[i])
+            return -1;
+        if (!strcmp(t->key[i], key))
+            return t->val[i];
+    }
+}
+
+void mrb_tab_put(mrb_tab *t, const char *key, int val)
+{
+    if (2 * (t->n + 1) > t->cap) {
+        mrb_tab old = *t;
+        t->cap = old.cap ? 2 * old.cap : 64;
+        t->key = mrb_xcalloc(t->cap, sizeof *t->key);
+        t->val = mrb_xcalloc(t->cap, sizeof *t->val);
+        t->n = 0;
+        for (size_t i = 0; i < old.cap; i++)
+            if (old.key[i])
+                mrb_tab_put(t, old.key[i], old.val[i]);
+        free(old.key);
+        free(old.val);
+    }
+    size_t i = hash(key) & (t->cap - 1);
+    while (t->key[i] && strcmp(t->key[i], key))
+        i = (i + 1) & (t->cap - 1);
+    if (!t->key[i])
+        t->n++;
+    t->key[i] = key;
+    t->val[i] = val;
+}
+
+void mrb_tab_free(mrb_tab *t)
+{
+    free(t->key);
+    free(t->val);
+    t->key = NULL;
+    t->val = NULL;
+    t->cap = t->n = 0;
+}
+
+/* Optimal string alignment distance, capped for long names. */
+static size_t distance(const char *a, const char *b)
+{
+    size_t n = strlen(a), m = strlen(b);
+    if (n > 64 || m > 64)
+        return (size_t)-1;
+    size_t d[65][65];
+    for (size_t i = 0; i <= n; i++)
+        d[i][0] = i;
+    for (size_t j = 0; j <= m; j++)
+        d[0][j] = j;
+    for (size_t i = 1; i <= n; i++)
+        for (size_t j = 1; j <= m; j++) {
+            size_t cost = a[i - 1] != b[j - 1];
+            size_t v = d[i - 1][j] + 1;
+            if (d[i][j - 1] + 1 < v)
+                v = d[i][j - 1] + 1;
+            if (d[i - 1][j - 1] + cost < v)
+                v = d[i - 1][j - 1] + cost;
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] &&
+                d[i - 2][j - 2] + 1 < v)
+                v = d[i - 2][j - 2] + 1;
+            d[i][j] = v;
+        }
+    return d[n][m];
+}
+
+const char *mrb_suggest(const char *name, const char *const *cand, size_t n)
+{
+    size_t len = strlen(name), best = (size_t)-1;
+    const char *pick = NULL;
+    size_t limit = len <= 3 ? 1 : len <= 6 ? 2 : 3;
+    if (n > 5000)            /* a large model: do not scan every name */
+        n = 5000;
+    for (size_t i = 0; i < n; i++) {
+        size_t dd = distance(name, cand[i]);
+        if (dd <= limit && dd < best) {
+            best = dd;
+            pick = cand[i];
+        }
+    }
+    return pick;
+}

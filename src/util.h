@@ -1,0 +1,46 @@
+/* util.h -- allocation, growing strings, arenas, string tables and
+ * "did you mean" for libmrb (internal). */
+#ifndef MRB_UTIL_H
+#define MRB_UTIL_H
+
+#include <stdarg.h>
+#include <stddef.h>
+
+void *mrb_xmalloc(size_t n);
+void *mrb_xcalloc(size_t n, size_t size);
+void *mrb_xrealloc(void *p, size_t n);
+char *mrb_xstrdup(const char *s);
+
+/* Growing, always NUL-terminated string. */
+typedef struct mrb_buf {
+    char *s;
+    size_t len, cap;
+} mrb_buf;
+void mrb_buf_addn(mrb_buf *b, const char *s, size_t n);
+void mrb_buf_add(mrb_buf *b, const char *s);
+void mrb_buf_printf(mrb_buf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+void mrb_buf_vprintf(mrb_buf *b, const char *fmt, va_list ap);
+void mrb_buf_free(mrb_buf *b);
+
+/* Bump allocator; everything is released at once. */
+typedef struct mrb_arena {
+    struct arena_block *head;
+} mrb_arena;
+void *mrb_arena_alloc(mrb_arena *a, size_t n);
+char *mrb_arena_strdup(mrb_arena *a, const char *s, size_t n);
+void mrb_arena_free(mrb_arena *a);
+
+/* Open-addressing table from string to int (the index of a named thing). */
+typedef struct mrb_tab {
+    const char **key;        /* not owned */
+    int *val;
+    size_t cap, n;
+} mrb_tab;
+int mrb_tab_get(const mrb_tab *t, const char *key);   /* -1 when absent */
+void mrb_tab_put(mrb_tab *t, const char *key, int val);
+void mrb_tab_free(mrb_tab *t);
+
+/* Best near match of name among cand[0..n-1], or NULL. */
+const char *mrb_suggest(const char *name, const char *const *cand, size_t n);
+
+#endif
