@@ -1087,11 +1087,14 @@ static void *grow(void *p, int n, int *cap, size_t size)
     return mrb_xrealloc(p, (size_t)*cap * size);
 }
 
-static int new_name(ev *e, mrb_tab *t, const char *name, mrb_loc loc, const char *kind, mrb_loc *prev)
+/* Is name new in table t?  locs/stride find the earlier definition. */
+static int new_name(ev *e, mrb_tab *t, const char *name, mrb_loc loc, const char *kind, const void *items,
+                    size_t stride, size_t locoff)
 {
     int i = mrb_tab_get(t, name);
     if (i >= 0) {
-        mrb_error(e->d, loc, "%s '%s' is already defined at line %d", kind, name, prev[i].line);
+        const mrb_loc *prev = (const mrb_loc *)((const char *)items + (size_t)i * stride + locoff);
+        mrb_error(e->d, loc, "%s '%s' is already defined at line %d", kind, name, prev->line);
         return 0;
     }
     return 1;
@@ -1120,12 +1123,8 @@ static void do_body(ev *e, const mrb_node *blk)
     static const int allowed[] = {K_SHAPE, K_DENSITY, K_MASS, K_INERTIA, K_AT, K_PLACE, K_ORIENT, K_POINT};
     mrb_model *m = e->m;
     int bad = !check_items(e, blk, allowed, 8, "body");
-    mrb_loc *prev = mrb_xmalloc((size_t)(m->nbody + 1) * sizeof *prev);
-    for (int i = 0; i < m->nbody; i++)
-        prev[i] = m->body[i].loc;
-    if (!new_name(e, &e->bodies, blk->s, blk->loc, "body", prev))
+    if (!new_name(e, &e->bodies, blk->s, blk->loc, "body", m->body, sizeof *m->body, offsetof(mrb_body, loc)))
         bad = 1;
-    free(prev);
     if (!strcmp(blk->s, "ground")) {
         mrb_error(e->d, blk->loc, "'ground' is reserved for the fixed frame and cannot name a body");
         bad = 1;
@@ -1355,12 +1354,8 @@ static void do_mount(ev *e, const mrb_node *blk)
     static const int allowed[] = {-2, K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_ORIENT};
     mrb_model *m = e->m;
     int bad = !check_items(e, blk, allowed, 6, "mount");
-    mrb_loc *prev = mrb_xmalloc((size_t)(m->nmount + 1) * sizeof *prev);
-    for (int i = 0; i < m->nmount; i++)
-        prev[i] = m->mount[i].loc;
-    if (!new_name(e, &e->mounts, blk->s, blk->loc, "mount", prev))
+    if (!new_name(e, &e->mounts, blk->s, blk->loc, "mount", m->mount, sizeof *m->mount, offsetof(mrb_mount, loc)))
         bad = 1;
-    free(prev);
     mrb_mount mt;
     memset(&mt, 0, sizeof mt);
     mt.loc = blk->loc;
@@ -1488,12 +1483,8 @@ static void do_load(ev *e, const mrb_node *blk)
     static const int allowed[] = {K_ON, K_FORCE, K_MOMENT};
     mrb_model *m = e->m;
     int bad = !check_items(e, blk, allowed, 3, "load");
-    mrb_loc *prev = mrb_xmalloc((size_t)(m->nload + 1) * sizeof *prev);
-    for (int i = 0; i < m->nload; i++)
-        prev[i] = m->load[i].loc;
-    if (!new_name(e, &e->loads, blk->s, blk->loc, "load", prev))
+    if (!new_name(e, &e->loads, blk->s, blk->loc, "load", m->load, sizeof *m->load, offsetof(mrb_load, loc)))
         bad = 1;
-    free(prev);
     mrb_load ld;
     memset(&ld, 0, sizeof ld);
     ld.loc = blk->loc;
