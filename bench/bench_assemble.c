@@ -1,1 +1,110 @@
-int main(void){return 0;}
+/* bench_assemble.c -- time mrb_parse_file and mrb_assemble on one model.
+ *
+ *   bench/bench_assemble [-r REPEATS] MODEL.mrb
+ *
+ * Parses and assembles the model REPEATS times (default 3), each time from
+ * scratch, and keeps the best (smallest) time of each phase.  Prints one
+ * line of whitespace-separated fields:
+ *
+ *   bodies DOFs nnz(K) parse_s assemble_s peak_MiB
+ *
+ * nnz(K) counts the stored entries of the upper triangle of K (CHOLMOD
+ * keeps symmetric matrices with stype = 1), i.e. K->p[ncol].  peak_MiB is
+ * the process's peak resident set size (getrusage ru_maxrss) at the end, so
+ * run one model per process to get a per-size figure.
+ *
+ * Exit status: 0 ok, 2 usage error, 3 the model did not parse or assemble.
+ */
+#include "config.h"
+#include "mrb.h"
+
+#include <cholmod.h>
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void usage(const char *prog)
+{
+    fprintf(stderr, "usage: %s [-r REPEATS] MODEL.mrb\n", prog);
+    exit(2);
+}
+
+int main(int argc, char **argv)
+{
+    int repeats = 3;
+    const char *path = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "-r") && i + 1 < argc) {
+            char *end;
+            errno = 0;
+            long r = strtol(argv[++i], &end, 10);
+            if (errno || *end || r < 1 || r > 1000)
+                usage(argv[0]);
+            repeats = (int)r;
+        } else if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) {
+            usage(argv[0]);
+        } else if (argv[i][0] == '-' || path) {
+            usage(argv[0]);
+        } else {
+            path = argv[i];
+        }
+    }
+    if (!path)
+        usage(argv[0]);
+
+    double best_parse = -1, best_asm = -1;
+    long nbody = 0, ndof = 0, nnz = 0;
+    for (int r = 0; r < repeats; r++) {
+        mrb_diag *d = mrb_diag_new(stderr);
+        if (!d) {
+            fprintf(stderr, "%s: out of memory\n", argv[0]);
+            return 3;
+        }
+        double t0 = now();
+        mrb_model *m = mrb_parse_file(path, NULL, 0, d);
+        double t1 = now();
+        if (!m) {
+            mrb_diag_free(&d);
+            fprintf(stderr, "%s: %s: parsing failed\n", argv[0], path);
+            return 3;
+        }
+        mrb_system sys;
+        double t2 = now();
+        int rc = mrb_assemble(m, &sys, d);
+        double t3 = now();
+        if (rc < 0) {
+            mrb_model_free(&m);
+            mrb_diag_free(&d);
+            fprintf(stderr, "%s: %s: assembly failed\n", argv[0], path);
+            return 3;
+        }
+        const cholmod_sparse *K = sys.K;
+        nbody = m->nbody;
+        ndof = sys.n;
+        nnz = (long)((const SuiteSparse_long *)K->p)[K->ncol];
+        if (best_parse < 0 || t1 - t0 < best_parse)
+            best_parse = t1 - t0;
+        if (best_asm < 0 || t3 - t2 < best_asm)
+            best_asm = t3 - t2;
+        mrb_system_free(&sys);
+        mrb_model_free(&m);
+        mrb_diag_free(&d);
+    }
+
+    struct rusage ru;
+    double peak = 0;
+    if (getrusage(RUSAGE_SELF, &ru) == 0)
+        peak = (double)ru.ru_maxrss / 1024.0;   /* Linux: KiB */
+    printf("%ld %ld %ld %.6f %.6f %.1f\n", nbody, ndof, nnz, best_parse, best_asm, peak);
+    return 0;
+}

@@ -52,8 +52,10 @@ static const keyword keywords[] = {
 };
 
 /* End of input: close the last line with an EOL, then end. */
-static int at_eof(mrb_pstate *ps)
+static int at_eof(mrb_pstate *ps, YYLTYPE *l)
 {
+    l->first_line = l->last_line = ps->line;
+    l->first_column = l->last_column = ps->col;
     if (ps->last_tok != EOL && ps->last_tok != 0) {
         ps->last_tok = EOL;
         return EOL;
@@ -122,7 +124,7 @@ UNITRUN {FACTOR}([*/]{FACTOR})*
         }
     }
 .|\n    { BACK(0); BEGIN(INITIAL); }
-<<EOF>> { BEGIN(INITIAL); return at_eof(PS); }
+<<EOF>> { BEGIN(INITIAL); return at_eof(PS, yylloc); }
 }
 
 [ \t\r]+        ;
@@ -216,7 +218,7 @@ UNITRUN {FACTOR}([*/]{FACTOR})*
         RET(BADCHAR);
     }
 
-<<EOF>> { return at_eof(PS); }
+<<EOF>> { return at_eof(PS, yylloc); }
 
 %%
 

@@ -49,6 +49,7 @@ static void stmt(mrb_pstate *ps, mrb_node *n);
 
 %type <node> expr postfix primary args arglist arg exprlist item items block end
 %type <node> settings setting
+%type <str> member
 
 %left '+' '-'
 %left '*' '/'
@@ -158,8 +159,13 @@ primary
     | '(' expr ')'                      { $$ = $2; }
     | '(' expr ',' exprlist ')'         { $$ = $4; $$->kind = N_TUPLE; $$->loc = L(@1);
                                           $2->next = $4->list; $4->list = $2; $4->n++; if (!$4->tail) $4->tail = $2; }
-    | primary '.' IDENT                 { $$ = mrb_node_new(ps, N_MEMBER, L(@3)); $$->a = $1; $$->s = $3; }
-    | primary '.' IDENT '(' args ')'    { $$ = $5; $$->kind = N_MEMBER; $$->a = $1; $$->s = $3; $$->loc = L(@3); $$->op = 1; }
+    | primary '.' member                { $$ = mrb_node_new(ps, N_MEMBER, L(@3)); $$->a = $1; $$->s = $3; }
+    | primary '.' member '(' args ')'   { $$ = $5; $$->kind = N_MEMBER; $$->a = $1; $$->s = $3; $$->loc = L(@3); $$->op = 1; }
+    ;
+
+member
+    : IDENT
+    | POINT                             { $$ = "point"; }
     ;
 
 exprlist
@@ -241,7 +247,10 @@ static void stmt(mrb_pstate *ps, mrb_node *n)
 static void yyerror(YYLTYPE *lloc, void *scanner, mrb_pstate *ps, const char *msg)
 {
     (void)scanner;
-    mrb_error(ps->diag, L(*lloc), "%s", msg);
+    if (!strcmp(msg, "memory exhausted"))
+        mrb_error(ps->diag, L(*lloc), "the model is nested too deeply for the parser");
+    else
+        mrb_error(ps->diag, L(*lloc), "%s", msg);
 }
 
 /* Token names as a user reads them: a name, a number, 'body'. */
@@ -291,7 +300,10 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
         return 0;
     }
     mrb_buf b = { 0 };
-    mrb_buf_printf(&b, "unexpected %s", tokname(look));
+    if (look == YYSYMBOL_IDENT)
+        mrb_buf_printf(&b, "unexpected name '%s'", ps->last_ident);
+    else
+        mrb_buf_printf(&b, "unexpected %s", tokname(look));
     if (n > 0 && n <= 6) {
         mrb_buf_add(&b, ", expected ");
         for (int i = 0; i < n; i++) {

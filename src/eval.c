@@ -55,8 +55,7 @@ typedef struct ev {
     int ndefs;
     int title_seen;
     mrb_loc gravity_loc;
-    int cur_body;            /* body being built (shape points), -1 none */
-    const mrb_body *building;
+    int depth, too_deep;
 } ev;
 
 static const value err_value = { V_ERR, 0, {{0, 0, 0}}, 0, 0, NULL, NULL, NULL, NULL };
@@ -845,7 +844,25 @@ static value member(ev *e, const mrb_node *n)
 
 /* ---- expressions ------------------------------------------------------------------ */
 
+/* Deeper expressions are refused rather than allowed to exhaust the stack. */
+#define MRB_MAX_DEPTH 400
+
+static value eval_node(ev *e, const mrb_node *n);
+
 static value eval(ev *e, const mrb_node *n)
+{
+    if (e->depth >= MRB_MAX_DEPTH) {
+        if (!e->too_deep++)
+            mrb_error(e->d, n->loc, "expression nested deeper than %d levels", MRB_MAX_DEPTH);
+        return err_value;
+    }
+    e->depth++;
+    value v = eval_node(e, n);
+    e->depth--;
+    return v;
+}
+
+static value eval_node(ev *e, const mrb_node *n)
 {
     switch (n->kind) {
     case N_NUM:
@@ -1690,6 +1707,7 @@ static mrb_model *parse(const char *name, const char *text, size_t len, mrb_defi
        hold more errors worth reporting in the same run */
     for (const mrb_node *n = ps.first; n; n = n->next) {
         statement(&e, n);
+        e.too_deep = 0;
         mrb_arena_free(&e.tmp);
     }
     for (int i = 0; i < ndefs; i++)

@@ -116,7 +116,13 @@ int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc)
             r++;
         if (desc && r > 0) {
             mrb_buf b = {0};
-            describe(m, K, n, r, &b);
+            int grounded = 0;
+            for (int i = 0; i < m->nmount; i++)
+                grounded |= m->mount[i].body[0] == MRB_GROUND;
+            if (!grounded && r == 6)
+                mrb_buf_add(&b, "no mount joins the model to ground, so the whole assembly moves freely");
+            else
+                describe(m, K, n, r, &b);
             *desc = b.s;
         }
     }

@@ -1,2 +1,129 @@
 #!/bin/sh
-exit 0
+# cli.sh -- the mrb command as a user meets it: exit statuses, the check
+# summary, Matrix Market files written by CHOLMOD and read back, the CSV
+# results of run, and outputs that a failed run leaves untouched.
+set -u
+MRB=${MRB:-./mrb}
+top_srcdir=${top_srcdir:-.}
+case $MRB in /*) ;; *) MRB=$(pwd)/$MRB ;; esac
+case $top_srcdir in /*) ;; *) top_srcdir=$(pwd)/$top_srcdir ;; esac
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# expect STATUS DESCRIPTION -- command...
+expect() {
+    want=$1; what=$2; shift 3
+    "$@" >"$tmp/out" 2>"$tmp/err"
+    got=$?
+    if [ "$got" -eq "$want" ]; then ok; else bad "$what: exit $got, want $want"; cat "$tmp/err"; fi
+}
+has() {  # has FILE TEXT DESCRIPTION
+    if grep -qF -- "$2" "$1"; then ok; else bad "$3: '$2' not in $1"; sed 's/^/  /' "$1"; fi
+}
+# close A B RTOL DESCRIPTION: |A - B| <= RTOL |B|
+close() {
+    if awk -v a="$1" -v b="$2" -v r="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; m = b < 0 ? -b : b; exit !(d <= r * m + 1e-300) }'
+    then ok; else bad "$4: $1 vs $2"; fi
+}
+
+prism=$top_srcdir/models/prism.mrb
+
+# ---- usage and exit statuses -------------------------------------------------
+expect 0 "help" -- "$MRB" --help
+expect 2 "no arguments" -- "$MRB"
+expect 2 "unknown command" -- "$MRB" frobnicate "$prism"
+expect 2 "unknown option" -- "$MRB" --bogus check "$prism"
+expect 2 "missing file argument" -- "$MRB" check
+expect 2 "-D without =" -- "$MRB" -D kz check "$prism"
+expect 3 "missing model file" -- "$MRB" check "$tmp/nope.mrb"
+has "$tmp/err" "cannot open '$tmp/nope.mrb'" "missing file message"
+
+# ---- check ---------------------------------------------------------------------
+expect 0 "check the prism" -- "$MRB" check "$prism"
+has "$tmp/out" "mass         454.951 kg" "prism mass in check"
+has "$tmp/out" "rigid-body modes: 0" "prism is restrained"
+has "$tmp/out" "6 DOFs" "DOF count"
+
+# ---- a model error: located, status 3, several errors in one run ---------------
+printf 'body b {\n  mass 3 m\n  inertia (1, 1, 1)\n}\nlet x = 3 mm + 2 kg\n' >"$tmp/bad.mrb"
+expect 3 "model error" -- "$MRB" check "$tmp/bad.mrb"
+has "$tmp/err" "$tmp/bad.mrb:2:8: error: mass expects kg, got m" "first error located"
+has "$tmp/err" "$tmp/bad.mrb:5:14: error: cannot add m and kg" "second error in the same run"
+has "$tmp/err" "^" "caret under the culprit"
+
+# empty file, binary garbage, a long line
+: >"$tmp/empty.mrb"
+expect 3 "empty file" -- "$MRB" check "$tmp/empty.mrb"
+has "$tmp/err" "error: the model has no body" "empty file message"
+head -c 2000 /dev/urandom >"$tmp/garbage.mrb" 2>/dev/null || printf '\001\002\003' >"$tmp/garbage.mrb"
+expect 3 "binary garbage" -- "$MRB" check "$tmp/garbage.mrb"
+awk 'BEGIN { printf "let x = "; for (i = 0; i < 20000; i++) printf "1 + "; print "1" }' >"$tmp/long.mrb"
+expect 3 "very long line (no body)" -- "$MRB" check "$tmp/long.mrb"
+
+# ---- -D overrides ------------------------------------------------------------------
+expect 0 "-D override" -- "$MRB" -D 'kz=1000 kN/m' modal -o "$tmp/d" "$prism"
+f3=$(awk -F, '$1 == 3 { print $2 }' "$tmp/d/modal_frequencies.csv")
+# the vertical mode scales with sqrt(k): 10.3382 Hz * sqrt(2)
+close "$f3" 14.6204 1e-4 "vertical mode with doubled kz"
+expect 3 "-D naming no let" -- "$MRB" -D nothing=1 check "$prism"
+
+# ---- matrices: written by CHOLMOD in Matrix Market, DOF labels beside ------------------
+expect 0 "matrices" -- "$MRB" matrices "$prism" -o "$tmp/mat"
+for f in M.mtx C.mtx K.mtx dofs.txt; do
+    [ -s "$tmp/mat/$f" ] && ok || bad "matrices: $f missing"
+done
+has "$tmp/mat/K.mtx" "%%MatrixMarket matrix coordinate real symmetric" "Matrix Market header"
+has "$tmp/mat/dofs.txt" "prism.gamma" "DOF labels"
+# M(1,1) is the mass; read the entry back from the file
+m11=$(awk '!/^%/ { if (n++ == 0) next; if ($1 == 1 && $2 == 1) print $3 }' "$tmp/mat/M.mtx")
+close "$m11" 454.9510641821512 1e-12 "mass read back from M.mtx"
+# K(3,3) = 4 (P sin^2 15 + R cos^2 15) with P = 200 kN/m, R = 500 kN/m
+k33=$(awk '!/^%/ { if (n++ == 0) next; if ($1 == 3 && $2 == 3) print $3 }' "$tmp/mat/K.mtx")
+close "$k33" 1919615.242270663 1e-12 "K(z, z) read back from K.mtx"
+
+# ---- run: tables on stdout, CSV files in the folder -----------------------------------
+expect 0 "run the prism" -- "$MRB" run "$prism" -o "$tmp/run"
+has "$tmp/out" "kinetic energy distribution" "energy table printed"
+has "$tmp/out" "natural frequencies (6 modes, 0 rigid-body)" "six frequencies"
+for f in static.csv static_mounts.csv modal_frequencies.csv modal_shapes.csv modal_energy.csv; do
+    [ -s "$tmp/run/$f" ] && ok || bad "run: $f missing"
+done
+has "$tmp/run/modal_energy.csv" "dof,unit,mode 1" "energy CSV header"
+z=$(awk -F, '$1 == "prism" { print $4 }' "$tmp/run/static.csv")
+# m g / (4 (P sin^2 15 + R cos^2 15))
+close "$z" -0.0023249815074 1e-9 "static sag of the prism"
+ls "$tmp/run" | grep -q '\.tmp\.' && bad "temporary files left behind" || ok
+
+# default output folder named after the model, in the current directory
+(cd "$tmp" && "$MRB" -q run "$prism" >/dev/null 2>&1 || true)
+[ -s "$tmp/prism/modal_frequencies.csv" ] && ok || bad "default output folder ./prism"
+
+# ---- a failed analysis: status 1, earlier results untouched -----------------------------------
+cat >"$tmp/free.mrb" <<'EOM'
+body p {
+  shape box(0.6, 0.4, 0.2)
+  density 1000
+}
+mount m1 {
+  connect ground to p at p.corner(0, 0, 0)
+  stiffness (0, 0, 1e5)
+}
+gravity 9.81
+analysis static
+EOM
+mkdir -p "$tmp/keep"
+echo "previous results" >"$tmp/keep/static.csv"
+expect 1 "unrestrained static" -- "$MRB" run "$tmp/free.mrb" -o "$tmp/keep"
+has "$tmp/err" "is free to translate along X" "unrestrained direction named"
+has "$tmp/keep/static.csv" "previous results" "failed run left the old result"
+
+# ---- output that cannot be written: status 4 -----------------------------------------------------
+echo x >"$tmp/file"
+expect 4 "output folder is a file" -- "$MRB" run "$prism" -o "$tmp/file"
+
+echo "cli.sh: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,1 +1,252 @@
-int main(void){return 0;}
+/* test_analysis.c -- static and modal results against closed forms: the
+ * vertical mode of a box on four corner mounts, a two-body chain against
+ * its characteristic equation, six zero frequencies free-free, an SDOF
+ * static deflection, and the named report of an unrestrained model. */
+#include "config.h"
+#include "mrb.h"
+#include "check.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static mrb_model *parse(const char *src, mrb_diag *d)
+{
+    mrb_model *m = mrb_parse_string("test.mrb", src, NULL, 0, d);
+    TRUE("model parses", m != NULL);
+    return m;
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static void check_modes(const mrb_modal *r)
+{
+    for (int k = 0; k < r->nmodes; k++) {
+        const double *en = r->energy + (size_t)k * r->n;
+        double e = 0;
+        for (long i = 0; i < r->n; i++)
+            e += en[i];
+        CLOSE("energy column sums to 100", e, 100, 1e-9, 0);
+    }
+}
+
+static void test_box_vertical(void)
+{
+    /* box 0.6 x 0.4 x 0.3 steel on four corner mounts; f_z = sqrt(4 kz / m) / 2 pi */
+    const char *src =
+        "let kz = 400 kN/m\n"
+        "body box {\n shape box(0.6, 0.4, 0.3)\n density 7850 kg/m^3\n}\n"
+        "mount m1 {\n connect ground to box at box.corner(0,0,0)\n stiffness (50 kN/m, 70 kN/m, kz)\n}\n"
+        "mount m2 {\n connect ground to box at box.corner(1,0,0)\n stiffness (50 kN/m, 70 kN/m, kz)\n}\n"
+        "mount m3 {\n connect ground to box at box.corner(1,1,0)\n stiffness (50 kN/m, 70 kN/m, kz)\n}\n"
+        "mount m4 {\n connect ground to box at box.corner(0,1,0)\n stiffness (50 kN/m, 70 kN/m, kz)\n}\n";
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = parse(src, d);
+    if (!m)
+        return;
+    mrb_system sys;
+    mrb_assemble(m, &sys, d);
+    mrb_modal r;
+    TRUE("modal solves", mrb_modal_solve(&sys, 0, &r, d) == 0);
+    double mass = 7850 * 0.6 * 0.4 * 0.3, fz = sqrt(4 * 400e3 / mass) / (2 * M_PI);
+    int found = 0;
+    for (int k = 0; k < r.nmodes; k++) {
+        double ez = r.energy[(size_t)k * r.n + 2];
+        if (ez > 99.999) {
+            found++;
+            CLOSE("box vertical mode sqrt(4 kz / m) / 2 pi", r.freq[k], fz, 1e-10, 0);
+        }
+    }
+    TRUE("exactly one pure vertical mode", found == 1);
+    TRUE("no rigid-body modes", r.nrigid == 0 && mrb_rigid_modes(m, &sys, NULL) == 0);
+    /* mass normalisation: phi^T M phi = 1 (M is diagonal here) */
+    for (int k = 0; k < r.nmodes; k++) {
+        const double *phi = r.phi + (size_t)k * r.n;
+        double s = 0;
+        for (int i = 0; i < 3; i++)
+            s += mass * phi[i] * phi[i];
+        const double *J = m->body[0].J;
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                s += phi[3 + i] * J[3 * i + j] * phi[3 + j];
+        CLOSE("phi^T M phi = 1", s, 1, 1e-12, 0);
+    }
+    check_modes(&r);
+    mrb_modal_free(&r);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
+/* Roots w^2 of m1 m2 w^4 - (m1 k2 + m2 (k1 + k2)) w^2 + k1 k2 = 0, the
+ * chain ground -k1- m1 -k2- m2. */
+static void chain_roots(double m1, double m2, double k1, double k2, double f[2])
+{
+    double a = m1 * m2, b = -(m1 * k2 + m2 * (k1 + k2)), c = k1 * k2;
+    double disc = sqrt(b * b - 4 * a * c);
+    f[0] = sqrt((-b - disc) / (2 * a)) / (2 * M_PI);
+    f[1] = sqrt((-b + disc) / (2 * a)) / (2 * M_PI);
+}
+
+static void test_chain(void)
+{
+    /* two bodies given by mass and diagonal inertia; springs act at the
+       centres of mass, so each axis is an independent two-mass chain */
+    const char *src =
+        "body b1 {\n mass 10 kg\n inertia (0.2, 0.3, 0.4)\n at (0, 0, 0.5)\n}\n"
+        "body b2 {\n mass 4 kg\n inertia (0.05, 0.06, 0.07)\n at (0, 0, 1.0)\n}\n"
+        "mount g {\n connect ground to b1 at b1.cg\n stiffness (1e4, 2e4, 3e4)\n"
+        " rotational stiffness (100, 200, 300) N*m/rad\n}\n"
+        "mount l {\n connect b1 at b1.cg to b2 at b2.cg\n stiffness (5e3, 7e3, 9e3)\n"
+        " rotational stiffness (20, 30, 40) N*m/rad\n}\n";
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = parse(src, d);
+    if (!m)
+        return;
+    mrb_system sys;
+    mrb_assemble(m, &sys, d);
+    mrb_modal r;
+    TRUE("chain modal solves", mrb_modal_solve(&sys, 0, &r, d) == 0);
+    double want[12], m1[6] = {10, 10, 10, 0.2, 0.3, 0.4}, m2[6] = {4, 4, 4, 0.05, 0.06, 0.07};
+    double k1[6] = {1e4, 2e4, 3e4, 100, 200, 300}, k2[6] = {5e3, 7e3, 9e3, 20, 30, 40};
+    for (int a = 0; a < 6; a++)
+        chain_roots(m1[a], m2[a], k1[a], k2[a], want + 2 * a);
+    qsort(want, 12, sizeof *want, cmp);
+    TRUE("12 modes", r.nmodes == 12);
+    for (int k = 0; k < 12 && k < r.nmodes; k++)
+        CLOSE("two-body chain vs characteristic equation", r.freq[k], want[k], 1e-10, 0);
+    mrb_modal_free(&r);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
+static void test_free_free(void)
+{
+    const char *src =
+        "body a {\n shape box(0.4, 0.3, 0.2)\n density 7850\n orient zyx(10 deg, 5 deg, -3 deg)\n}\n"
+        "body b {\n shape parallelepiped((0.5,0,0), (0.1,0.3,0), (0,0.05,0.25))\n mass 40 kg\n at (0.9, 0.2, 0.3)\n}\n"
+        "mount ab {\n connect a to b at a.corner(1,0,1)\n stiffness (2e5, 2e5, 6e5)\n"
+        " orient yzx(15 deg, -25 deg, 35 deg)\n}\n"
+        "mount ab3 {\n connect a to b at (0.6, 0.5, 0.2)\n stiffness (1e5, 1e5, 1e5)\n}\n"
+        "mount ab2 {\n connect a to b at b.corner(0,1,0)\n stiffness (1e5, 3e5, 2e5)\n}\n";
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = parse(src, d);
+    if (!m)
+        return;
+    mrb_system sys;
+    mrb_assemble(m, &sys, d);
+    mrb_modal r;
+    TRUE("free-free modal solves", mrb_modal_solve(&sys, 0, &r, d) == 0);
+    TRUE("exactly six zero frequencies", r.nrigid == 6);
+    for (int k = 0; k < 6; k++)
+        CLOSE("rigid mode frequency", r.freq[k], 0, 0, 0);
+    TRUE("seventh mode is elastic", r.freq[6] > 1);
+    TRUE("rigid count from mrb_rigid_modes", mrb_rigid_modes(m, &sys, NULL) == 6);
+    /* static of a free model fails with a message, not a NaN */
+    double q[12];
+    TRUE("static of a free model fails", mrb_static(m, &sys, 0, q, d) < 0);
+    TRUE("and says it is not restrained", strstr(mrb_diag_text(d), "not restrained") != NULL);
+    TRUE("and that nothing holds it to ground", strstr(mrb_diag_text(d), "no mount joins the model to ground") != NULL);
+    mrb_modal_free(&r);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
+static void test_static(void)
+{
+    /* SDOF: spring at the centre of mass, x = F / k on each axis */
+    const char *src =
+        "body b {\n mass 3 kg\n inertia (0.1, 0.1, 0.1)\n}\n"
+        "mount g {\n connect ground to b at b.cg\n stiffness (1e4, 2e4, 4e4)\n"
+        " rotational stiffness (10, 20, 40)\n}\n"
+        "load f {\n on b\n force (100 N, 200 N, -300 N)\n moment (1, 2, 3) N*m\n}\n"
+        "gravity 9.81 m/s^2\n";
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = parse(src, d);
+    if (!m)
+        return;
+    mrb_system sys;
+    mrb_assemble(m, &sys, d);
+    double q[6];
+    TRUE("static solves", mrb_static(m, &sys, 0, q, d) == 0);
+    CLOSE("x = F / k", q[0], 100 / 1e4, 1e-13, 0);
+    CLOSE("y = F / k", q[1], 200 / 2e4, 1e-13, 0);
+    CLOSE("z = (F - m g) / k", q[2], (-300 - 3 * 9.81) / 4e4, 1e-13, 0);
+    CLOSE("alpha = M / kr", q[3], 1.0 / 10, 1e-13, 0);
+    CLOSE("gamma = M / kr", q[5], 3.0 / 40, 1e-13, 0);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
+static void test_unrestrained(void)
+{
+    /* vertical stiffness only: free in x, y and about a vertical axis
+       through the middle of the four mounts */
+    const char *src =
+        "body p {\n shape box(0.6, 0.4, 0.2)\n density 1000\n}\n"
+        "mount m1 {\n connect ground to p at p.corner(0,0,0)\n stiffness (0, 0, 1e5)\n}\n"
+        "mount m2 {\n connect ground to p at p.corner(1,0,0)\n stiffness (0, 0, 1e5)\n}\n"
+        "mount m3 {\n connect ground to p at p.corner(1,1,0)\n stiffness (0, 0, 1e5)\n}\n"
+        "mount m4 {\n connect ground to p at p.corner(0,1,0)\n stiffness (0, 0, 1e5)\n}\n"
+        "gravity 9.81\n";
+    mrb_diag *d = mrb_diag_new(NULL);
+    mrb_model *m = parse(src, d);
+    if (!m)
+        return;
+    mrb_system sys;
+    mrb_assemble(m, &sys, d);
+    double q[6];
+    TRUE("unrestrained static fails", mrb_static(m, &sys, 0, q, d) < 0);
+    const char *t = mrb_diag_text(d);
+    TRUE("names translation along X", strstr(t, "body p is free to translate along X") != NULL);
+    TRUE("names translation along Y", strstr(t, "body p is free to translate along Y") != NULL);
+    TRUE("names rotation about Z", strstr(t, "body p is free to rotate about Z through (0.3, 0.2,") != NULL);
+    TRUE("counts three motions", strstr(t, "3 rigid-body motions") != NULL);
+    if (check_fail)
+        printf("%s", t);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
+static void test_too_large(void)
+{
+    /* one more body than the dense limit allows */
+    long nb = MRB_DENSE_LIMIT / 6 + 1;
+    char *src = malloc((size_t)nb * 160);
+    size_t o = 0;
+    for (long i = 0; i < nb; i++)
+        o += (size_t)sprintf(src + o, "body b%ld {\n mass 1\n inertia (1, 1, 1)\n at (%ld, 0, 0)\n}\n"
+                                      "mount g%ld {\n connect ground to b%ld at b%ld.cg\n stiffness 1e3\n"
+                                      " rotational stiffness 1\n}\n", i, i, i, i, i);
+    mrb_diag *d = mrb_diag_new(NULL);
+    mrb_model *m = parse(src, d);
+    free(src);
+    if (!m)
+        return;
+    mrb_system sys;
+    mrb_assemble(m, &sys, d);
+    mrb_modal r;
+    TRUE("modal refuses a model over the dense limit", mrb_modal_solve(&sys, 0, &r, d) < 0);
+    TRUE("and says why", strstr(mrb_diag_text(d), "more than the dense eigensolver's limit") != NULL);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
+int main(void)
+{
+    test_box_vertical();
+    test_chain();
+    test_free_free();
+    test_static();
+    test_unrestrained();
+    test_too_large();
+    return check_done("test_analysis");
+}

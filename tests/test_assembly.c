@@ -1,1 +1,232 @@
-int main(void){return 0;}
+/* test_assembly.c -- the global sparse M, C, K against an independent dense
+ * assembly from explicit D matrices, symmetry and semi-definiteness, rigid
+ * motions in the null space of a free-free K, and the load vector. */
+#include "config.h"
+#include "mrb.h"
+#include "check.h"
+
+#include <cholmod.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *model3 =
+    "body a {\n shape box(0.4, 0.3, 0.2)\n density 7850 kg/m^3\n orient zyx(10 deg, 5 deg, -3 deg)\n"
+    " place corner(0,0,0) at (0,0,0)\n}\n"
+    "body b {\n shape parallelepiped((0.5,0,0), (0.1,0.3,0), (0,0.05,0.25))\n mass 40 kg\n at (0.9, 0.2, 0.3)\n}\n"
+    "body c {\n mass 12 kg\n inertia (0.5, 0.7, 0.9, 0.05, -0.02, 0.03)\n at (1.6, -0.1, 0.5)\n}\n"
+    "mount g1 {\n connect ground to a at a.corner(0,0,0)\n stiffness (1e5, 2e5, 5e5)\n damping (10, 20, 50)\n"
+    " orient xyz(5 deg, 20 deg, 30 deg)\n}\n"
+    "mount g2 {\n connect a at a.corner(1,1,0) to ground\n stiffness (3e5, 1e5, 4e5)\n orient zxz(40 deg, 10 deg, 0)\n"
+    " rotational stiffness (100, 200, 300) N*m/rad\n}\n"
+    "mount ab {\n connect a at a.corner(1,0,1) to b at b.corner(0,0,1)\n stiffness (2e5, 2e5, 6e5)\n"
+    " damping (30, 30, 90)\n orient yzx(15 deg, -25 deg, 35 deg)\n rotational stiffness 50\n}\n"
+    "mount bc {\n connect b to c at (1.3, 0.0, 0.4)\n stiffness (1e5, 3e5, 2e5)\n orient zyz(70 deg, 30 deg, -10 deg)\n}\n"
+    "mount g3 {\n connect ground to c at c.center\n stiffness 5e4\n}\n";
+
+static double *dense(const cholmod_sparse *A, long n)
+{
+    double *D = calloc((size_t)(n * n), sizeof *D);
+    const SuiteSparse_long *p = A->p, *ix = A->i;
+    const double *x = A->x;
+    for (long j = 0; j < n; j++)
+        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
+            D[ix[k] * n + j] += x[k];
+            if (ix[k] != j)
+                D[j * n + ix[k]] += x[k];
+        }
+    return D;
+}
+
+/* Independent assembly: D = [-G(ri) | G(rj)], G(r) = [I | -[r]x] with its
+ * columns from cross products, K += D^T k D, rotational kr on theta_j - theta_i. */
+static void reference(const mrb_model *m, int damping, double *K, long n)
+{
+    memset(K, 0, (size_t)(n * n) * sizeof *K);
+    for (int s = 0; s < m->nmount; s++) {
+        const mrb_mount *mt = &m->mount[s];
+        double k[9], kr[9];
+        mrb_axes_matrix(mt->T, damping ? mt->c : mt->k, k);
+        mrb_axes_matrix(mt->T, damping ? mt->cr : mt->kr, kr);
+        double D[3][12] = {{0}}, Dr[3][12] = {{0}};
+        long dof[12];
+        for (int e = 0; e < 2; e++) {
+            int b = mt->body[e];
+            double sign = e ? 1 : -1;
+            for (int c = 0; c < 6; c++)
+                dof[6 * e + c] = b == MRB_GROUND ? -1 : 6L * b + c;
+            if (b == MRB_GROUND)
+                continue;
+            double r[3];
+            for (int i = 0; i < 3; i++)
+                r[i] = mt->p[e][i] - m->body[b].c[i];
+            for (int i = 0; i < 3; i++) {
+                D[i][6 * e + i] = sign;
+                double th[3] = {0, 0, 0}, d[3];
+                for (int c = 0; c < 3; c++) {
+                    th[0] = th[1] = th[2] = 0;
+                    th[c] = 1;
+                    d[0] = th[1] * r[2] - th[2] * r[1];
+                    d[1] = th[2] * r[0] - th[0] * r[2];
+                    d[2] = th[0] * r[1] - th[1] * r[0];
+                    D[i][6 * e + 3 + c] = sign * d[i];
+                }
+                Dr[i][6 * e + 3 + i] = sign;
+            }
+        }
+        for (int a = 0; a < 12; a++)
+            for (int b = 0; b < 12; b++) {
+                if (dof[a] < 0 || dof[b] < 0)
+                    continue;
+                double v = 0;
+                for (int i = 0; i < 3; i++)
+                    for (int j = 0; j < 3; j++)
+                        v += D[i][a] * k[3 * i + j] * D[j][b] + Dr[i][a] * kr[3 * i + j] * Dr[j][b];
+                K[dof[a] * n + dof[b]] += v;
+            }
+    }
+}
+
+static void test_against_reference(void)
+{
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = mrb_parse_string("three.mrb", model3, NULL, 0, d);
+    TRUE("three-body model parses", m != NULL);
+    if (!m)
+        return;
+    mrb_system sys;
+    TRUE("assembles", mrb_assemble(m, &sys, d) == 0);
+    long n = sys.n;
+    TRUE("18 DOFs", n == 18);
+    TRUE("K stored as symmetric upper", sys.K->stype == 1 && sys.C->stype == 1 && sys.M->stype == 1);
+    double *K = dense(sys.K, n), *C = dense(sys.C, n), *M = dense(sys.M, n);
+    double *R = malloc((size_t)(n * n) * sizeof *R);
+    double kmax = 0;
+    reference(m, 0, R, n);
+    for (long i = 0; i < n * n; i++)
+        kmax = fmax(kmax, fabs(R[i]));
+    for (long i = 0; i < n * n; i++)
+        CLOSE("K vs dense D^T k D", K[i], R[i], 1e-12, 1e-12 * kmax);
+    reference(m, 1, R, n);
+    for (long i = 0; i < n * n; i++)
+        CLOSE("C vs dense D^T c D", C[i], R[i], 1e-12, 1e-10);
+    for (long i = 0; i < n; i++)
+        for (long j = 0; j < n; j++)
+            TRUE("reference K symmetric", fabs(R[i * n + j] - R[j * n + i]) <= 1e-9 * (1 + fabs(R[i * n + j])));
+    /* x^T K x >= 0 for random x */
+    srand(3);
+    for (int t = 0; t < 50; t++) {
+        double x[18], e = 0;
+        for (int i = 0; i < 18; i++)
+            x[i] = rand() / (double)RAND_MAX - 0.5;
+        for (int i = 0; i < 18; i++)
+            for (int j = 0; j < 18; j++)
+                e += x[i] * K[i * n + j] * x[j];
+        TRUE("K positive semi-definite", e >= -1e-9 * kmax);
+    }
+    /* M: mass on the translations, J (global axes) on the rotations */
+    for (int b = 0; b < 3; b++) {
+        const mrb_body *bd = &m->body[b];
+        for (int i = 0; i < 3; i++) {
+            CLOSE("M mass", M[(6 * b + i) * n + 6 * b + i], bd->mass, 1e-15, 0);
+            for (int j = 0; j < 3; j++)
+                CLOSE("M inertia", M[(6 * b + 3 + i) * n + 6 * b + 3 + j], bd->J[3 * i + j], 1e-15, 1e-15);
+        }
+    }
+    CLOSE("body c given Jxy", m->body[2].J[1], 0.05, 1e-15, 0);
+    CLOSE("body b mass from 'mass'", m->body[1].mass, 40, 1e-15, 0);
+    free(K);
+    free(C);
+    free(M);
+    free(R);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
+/* Without ground every rigid motion of the whole assembly is in the null
+ * space: q_b = (t + theta x (c_b - o), theta).  The mounts join the bodies
+ * at one point each (the elastic centre): with two separate end points the
+ * linear D^T k D sees theta x (p_j - p_i) as deflection (doc/theory.md). */
+static void test_free_free(void)
+{
+    const char *src =
+        "body a {\n shape box(0.4, 0.3, 0.2)\n density 7850\n orient zyx(10 deg, 5 deg, -3 deg)\n}\n"
+        "body b {\n shape parallelepiped((0.5,0,0), (0.1,0.3,0), (0,0.05,0.25))\n mass 40 kg\n at (0.9, 0.2, 0.3)\n}\n"
+        "mount ab {\n connect a to b at a.corner(1,0,1)\n stiffness (2e5, 2e5, 6e5)\n"
+        " orient yzx(15 deg, -25 deg, 35 deg)\n rotational stiffness (10, 20, 30)\n}\n"
+        "mount ab2 {\n connect a to b at b.corner(0,1,0)\n stiffness (1e5, 3e5, 2e5)\n}\n";
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = mrb_parse_string("free.mrb", src, NULL, 0, d);
+    TRUE("free-free model parses", m != NULL);
+    if (!m)
+        return;
+    mrb_system sys;
+    mrb_assemble(m, &sys, d);
+    long n = sys.n;
+    double *K = dense(sys.K, n), kmax = 0;
+    for (long i = 0; i < n * n; i++)
+        kmax = fmax(kmax, fabs(K[i]));
+    double o[3] = {0.3, -0.2, 0.7};
+    for (int mode = 0; mode < 6; mode++) {
+        double q[12], t[3] = {0, 0, 0}, th[3] = {0, 0, 0};
+        (mode < 3 ? t : th)[mode % 3] = 1;
+        for (int b = 0; b < 2; b++) {
+            double r[3];
+            for (int i = 0; i < 3; i++)
+                r[i] = m->body[b].c[i] - o[i];
+            q[6 * b + 0] = t[0] + th[1] * r[2] - th[2] * r[1];
+            q[6 * b + 1] = t[1] + th[2] * r[0] - th[0] * r[2];
+            q[6 * b + 2] = t[2] + th[0] * r[1] - th[1] * r[0];
+            for (int i = 0; i < 3; i++)
+                q[6 * b + 3 + i] = th[i];
+        }
+        for (long i = 0; i < n; i++) {
+            double f = 0;
+            for (long j = 0; j < n; j++)
+                f += K[i * n + j] * q[j];
+            CLOSE("K q = 0 for a rigid motion", f, 0, 0, 1e-12 * kmax);
+        }
+    }
+    free(K);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
+static void test_load_vector(void)
+{
+    const char *src =
+        "body p {\n shape box(0.6, 0.4, 0.2)\n density 1000\n}\n"
+        "mount g {\n connect ground to p at p.center\n stiffness 1e5\n}\n"
+        "load f {\n on p at p.corner(1,1,1)\n force (100 N, -50 N, -5 kN) * rect(start = 10 ms, width = 5 ms)\n"
+        " moment (0, 0, 20 N*m)\n}\n"
+        "gravity (0, 0, -9.81 m/s^2)\n";
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = mrb_parse_string("load.mrb", src, NULL, 0, d);
+    TRUE("load model parses", m != NULL);
+    if (!m)
+        return;
+    double f[6], F[3] = {100, -50, -5000}, r[3] = {0.3, 0.2, 0.1};
+    double mass = 1000 * 0.6 * 0.4 * 0.2;
+    mrb_load_vector(m, 0.012, 0, f);
+    CLOSE("Fx inside the pulse", f[0], 100, 1e-15, 0);
+    CLOSE("Fz inside the pulse", f[2], -5000, 1e-15, 0);
+    CLOSE("Mx = (r x F)x", f[3], r[1] * F[2] - r[2] * F[1], 1e-14, 0);
+    CLOSE("My = (r x F)y", f[4], r[2] * F[0] - r[0] * F[2], 1e-14, 0);
+    CLOSE("Mz = (r x F)z + applied", f[5], r[0] * F[1] - r[1] * F[0] + 20, 1e-14, 0);
+    mrb_load_vector(m, 0.015, 0, f);
+    CLOSE("pulse ends at start + width", f[2], 0, 0, 0);
+    mrb_load_vector(m, 0.0099, 1, f);
+    CLOSE("before the pulse: gravity only", f[2], -9.81 * mass, 1e-14, 0);
+    CLOSE("constant moment", f[5], 20, 1e-15, 0);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
+int main(void)
+{
+    test_against_reference();
+    test_free_free();
+    test_load_vector();
+    return check_done("test_assembly");
+}

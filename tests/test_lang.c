@@ -1,1 +1,253 @@
-int main(void){return 0;}
+/* test_lang.c -- the language tests as data: each case in tests/lang/ *.test files
+ * is a model snippet with the values it must produce (%%TEST ... %%EXPECT)
+ * or the exact located errors it must report (%%FAIL ... %%ERROR).
+ * Values are compared as |got - want| <= rtol |want| + 1e-12. */
+#include "config.h"
+#include "mrb.h"
+#include "check.h"
+#include "util.h"
+
+#include <dirent.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const mrb_body *body(const mrb_model *m, const char *name)
+{
+    for (int i = 0; i < m->nbody; i++)
+        if (!strcmp(m->body[i].name, name))
+            return &m->body[i];
+    return NULL;
+}
+
+static int axis(const char *s)
+{
+    return s[0] == 'x' || s[0] == 'P' ? 0 : s[0] == 'y' || s[0] == 'Q' ? 1 : s[0] == 'z' || s[0] == 'R' ? 2 : -1;
+}
+
+/* Evaluate a query such as "body prism Jxy" or "load shock f 0 0.012". */
+static int query(const mrb_model *m, char *q, double *out)
+{
+    char *w[6] = {0};
+    int n = 0;
+    for (char *t = strtok(q, " \t"); t && n < 6; t = strtok(NULL, " \t"))
+        w[n++] = t;
+    if (n == 1) {
+        if (!strcmp(w[0], "nbody")) return *out = m->nbody, 1;
+        if (!strcmp(w[0], "nmount")) return *out = m->nmount, 1;
+        if (!strcmp(w[0], "nload")) return *out = m->nload, 1;
+        if (!strcmp(w[0], "nanalysis")) return *out = m->nanalysis, 1;
+    }
+    if (n == 2 && !strcmp(w[0], "gravity") && axis(w[1]) >= 0)
+        return *out = m->gravity[axis(w[1])], 1;
+    if (n == 3 && !strcmp(w[0], "body")) {
+        const mrb_body *b = body(m, w[1]);
+        if (!b)
+            return 0;
+        if (!strcmp(w[2], "mass")) return *out = b->mass, 1;
+        if (w[2][0] == 'c' && axis(w[2] + 1) >= 0) return *out = b->c[axis(w[2] + 1)], 1;
+        if (w[2][0] == 'J' && axis(w[2] + 1) >= 0 && axis(w[2] + 2) >= 0)
+            return *out = b->J[3 * axis(w[2] + 1) + axis(w[2] + 2)], 1;
+        if (w[2][0] == 'T' && w[2][1] >= '1' && w[2][1] <= '3' && w[2][2] >= '1' && w[2][2] <= '3')
+            return *out = b->T[3 * (w[2][1] - '1') + w[2][2] - '1'], 1;
+    }
+    if (n == 4 && !strcmp(w[0], "point")) {
+        const mrb_body *b = body(m, w[1]);
+        for (int i = 0; b && i < b->npoint; i++)
+            if (!strcmp(b->point[i].name, w[2]) && axis(w[3]) >= 0)
+                return *out = b->point[i].p[axis(w[3])], 1;
+        return 0;
+    }
+    if (n == 3 && !strcmp(w[0], "mount")) {
+        for (int i = 0; i < m->nmount; i++) {
+            const mrb_mount *t = &m->mount[i];
+            if (strcmp(t->name, w[1]))
+                continue;
+            const char *f = w[2];
+            if (!strcmp(f, "i")) return *out = t->body[0], 1;
+            if (!strcmp(f, "j")) return *out = t->body[1], 1;
+            if (f[0] == 'k' && f[1] == 'r' && axis(f + 2) >= 0) return *out = t->kr[axis(f + 2)], 1;
+            if (f[0] == 'c' && f[1] == 'r' && axis(f + 2) >= 0) return *out = t->cr[axis(f + 2)], 1;
+            if (f[0] == 'k' && axis(f + 1) >= 0) return *out = t->k[axis(f + 1)], 1;
+            if (f[0] == 'c' && axis(f + 1) >= 0) return *out = t->c[axis(f + 1)], 1;
+            if (f[0] == 'p' && axis(f + 1) >= 0) return *out = t->p[0][axis(f + 1)], 1;
+            if (f[0] == 'q' && axis(f + 1) >= 0) return *out = t->p[1][axis(f + 1)], 1;
+            if (f[0] == 'T' && f[1] >= '1' && f[1] <= '3' && f[2] >= '1' && f[2] <= '3')
+                return *out = t->T[3 * (f[1] - '1') + f[2] - '1'], 1;
+        }
+        return 0;
+    }
+    if (n >= 3 && !strcmp(w[0], "load")) {
+        for (int i = 0; i < m->nload; i++) {
+            const mrb_load *l = &m->load[i];
+            if (strcmp(l->name, w[1]))
+                continue;
+            if (n == 3 && w[2][0] == 'p' && axis(w[2] + 1) >= 0) return *out = l->p[axis(w[2] + 1)], 1;
+            if (n == 3 && !strcmp(w[2], "nterm")) return *out = l->nterm, 1;
+            int k = n >= 4 ? atoi(w[3]) : -1;
+            if (k < 0 || k >= l->nterm)
+                return 0;
+            if (n == 5 && !strcmp(w[2], "amp") && axis(w[4]) >= 0) return *out = l->term[k].amp[axis(w[4])], 1;
+            if (n == 5 && !strcmp(w[2], "f")) return *out = mrb_tfunc_eval(&l->term[k].f, strtod(w[4], NULL)), 1;
+            if (n == 4 && !strcmp(w[2], "moment")) return *out = l->term[k].what == MRB_LOAD_MOMENT, 1;
+        }
+        return 0;
+    }
+    if (n == 3 && !strcmp(w[0], "analysis")) {
+        int k = atoi(w[1]);
+        if (k < 0 || k >= m->nanalysis)
+            return 0;
+        if (!strcmp(w[2], "kind")) return *out = m->analysis[k].kind, 1;
+        if (!strcmp(w[2], "time")) return *out = m->analysis[k].time, 1;
+        if (!strcmp(w[2], "modes")) return *out = m->analysis[k].nmodes, 1;
+    }
+    return 0;
+}
+
+typedef struct tcase {
+    char name[4096];
+    int fail, line;
+    mrb_buf src, expect;
+    mrb_define def[8];
+    char defbuf[8][4096];
+    int ndef;
+} tcase;
+
+static void run_case(const char *file, tcase *c)
+{
+    mrb_diag *d = mrb_diag_new(NULL);
+    mrb_model *m = mrb_parse_string("test.mrb", c->src.s ? c->src.s : "", c->def, c->ndef, d);
+    const char *diag = mrb_diag_text(d);
+    char where[8400];
+    snprintf(where, sizeof where, "%s:%d: %s", file, c->line, c->name);
+    if (c->fail) {
+        if (!check_true(where, m == NULL, file, c->line))
+            printf("  (the model was accepted)\n");
+        /* every expected line must appear as a whole line of the report */
+        for (char *e = c->expect.s ? strtok(c->expect.s, "\n") : NULL; e; e = strtok(NULL, "\n")) {
+            size_t len = strlen(e);
+            const char *p = diag;
+            int found = 0;
+            while ((p = strstr(p, e))) {
+                if ((p == diag || p[-1] == '\n') && (p[len] == '\n' || p[len] == '\0')) {
+                    found = 1;
+                    break;
+                }
+                p += 1;
+            }
+            if (!check_true(where, found, file, c->line))
+                printf("  expected the line: %s\n  got:\n%s", e, diag);
+        }
+    } else if (!m) {
+        check_true(where, 0, file, c->line);
+        printf("  the model was rejected:\n%s", diag);
+    } else {
+        for (char *e = c->expect.s ? strtok(c->expect.s, "\n") : NULL; e; e = strtok(NULL, "\n")) {
+            char *eq = strchr(e, '=');
+            if (!eq) {
+                check_true(where, 0, file, c->line);
+                printf("  malformed expectation: %s\n", e);
+                continue;
+            }
+            *eq = '\0';
+            double want = 0, rtol = 1e-12, got;
+            char *rest = eq + 1, *end;
+            want = strtod(rest, &end);
+            if (end != rest && *end)
+                rtol = strtod(end, NULL);
+            if (!query(m, e, &got)) {
+                check_true(where, 0, file, c->line);
+                printf("  unknown query '%s'\n", e);
+                continue;
+            }
+            check_close(where, got, want, rtol, 1e-12, file, c->line);
+        }
+    }
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
+static void run_file(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        check_true(path, 0, path, 0);
+        return;
+    }
+    char line[4096];
+    int ln = 0, state = 0;           /* 0 outside, 1 source, 2 expectations */
+    tcase c;
+    memset(&c, 0, sizeof c);
+    while (fgets(line, sizeof line, f)) {
+        ln++;
+        if (!strncmp(line, "%%TEST", 6) || !strncmp(line, "%%FAIL", 6)) {
+            memset(&c, 0, sizeof c);
+            c.fail = line[2] == 'F';
+            c.line = ln;
+            snprintf(c.name, sizeof c.name, "%s", line + 7);
+            c.name[strcspn(c.name, "\n")] = '\0';
+            state = 1;
+        } else if (!strncmp(line, "%%DEFINE ", 9) && state == 1 && c.ndef < 8) {
+            char *v = line + 9;
+            v[strcspn(v, "\n")] = '\0';
+            snprintf(c.defbuf[c.ndef], sizeof c.defbuf[0], "%s", v);
+            char *eq = strchr(c.defbuf[c.ndef], '=');
+            if (eq) {
+                *eq = '\0';
+                c.def[c.ndef].name = c.defbuf[c.ndef];
+                c.def[c.ndef].value = eq + 1;
+                c.ndef++;
+            }
+        } else if (!strncmp(line, "%%EXPECT", 8) || !strncmp(line, "%%ERROR", 7)) {
+            state = 2;
+        } else if (!strncmp(line, "%%END", 5)) {
+            run_case(path, &c);
+            free(c.src.s);
+            free(c.expect.s);
+            memset(&c, 0, sizeof c);
+            state = 0;
+        } else if (state == 1) {
+            mrb_buf_add(&c.src, line);
+        } else if (state == 2 && line[0] != '\n' && line[0] != '#') {
+            mrb_buf_add(&c.expect, line);
+        }
+    }
+    if (state) {
+        check_true("unterminated case (no %%END)", 0, path, c.line);
+        free(c.src.s);
+        free(c.expect.s);
+    }
+    fclose(f);
+}
+
+int main(int argc, char **argv)
+{
+    const char *dir = getenv("top_srcdir");
+    char path[4096];
+    if (argc > 1) {
+        for (int i = 1; i < argc; i++)
+            run_file(argv[i]);
+        return check_done("test_lang");
+    }
+    snprintf(path, sizeof path, "%s/tests/lang", dir ? dir : ".");
+    DIR *dd = opendir(path);
+    if (!dd) {
+        printf("cannot open %s\n", path);
+        return 1;
+    }
+    struct dirent *e;
+    char *names[256];
+    int n = 0;
+    while ((e = readdir(dd)) && n < 256) {
+        size_t l = strlen(e->d_name);
+        if (l > 5 && !strcmp(e->d_name + l - 5, ".test"))
+            names[n++] = strdup(e->d_name);
+    }
+    closedir(dd);
+    for (int i = 0; i < n; i++) {
+        char p2[8192];
+        snprintf(p2, sizeof p2, "%s/%s", path, names[i]);
+        run_file(p2);
+        free(names[i]);
+    }
+    return check_done("test_lang");
+}

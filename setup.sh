@@ -1,0 +1,29 @@
+#!/bin/sh
+# setup.sh -- on a fresh Debian machine: install what mrb needs, build it,
+# and run the reference model.  Run from the top of the source tree, as root
+# (or with sudo available).  Safe to run again.
+set -eu
+cd "$(dirname "$0")"
+
+packages="build-essential autoconf automake libtool pkg-config flex bison
+  libsuitesparse-dev libsundials-dev liblapack-dev libblas-dev"
+
+missing=""
+for p in $packages; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+if [ -n "$missing" ]; then
+    echo "setup: installing$missing"
+    SUDO=""
+    [ "$(id -u)" -eq 0 ] || SUDO=sudo
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing
+fi
+
+[ -x configure ] || autoreconf -fi
+[ -f Makefile ] || ./configure
+make -j"$(nproc 2>/dev/null || echo 2)"
+
+echo
+echo "setup: mrb is built; running the reference model"
+./mrb run models/prism.mrb
