@@ -6,12 +6,9 @@
 # Body bI is a 0.2 m cube placed 0.3 m after the previous one along X.  Every
 # body stands on a ground mount gI at its bottom face centre, and every body
 # after the first is linked to the previous one by a body-body mount lI
-# between the centres of the facing sides.  So the model has N bodies, 2N - 1
-# mounts and 6N DOFs, and K is block tridiagonal.
-#
-# The side centres are written as bI.center +- (0.1, 0, 0) rather than
-# bI.point(1, 0.5, 0.5): the lexer turns 'point' into a keyword even after
-# '.', so the grammar rejects 'bI.point(...)' although the evaluator knows it.
+# between the centres of the facing sides, b(I-1).point(1, 0.5, 0.5) and
+# bI.point(0, 0.5, 0.5).  So the model has N bodies, 2N - 1 mounts and 6N
+# DOFs, and K is block tridiagonal.
 set -eu
 
 usage() { echo "usage: $0 N [FILE]" >&2; exit 2; }
@@ -39,7 +36,7 @@ gen() {
             print  "}"
             if (i > 1) {
                 printf "mount l%d {\n", i
-                printf "  connect b%d at b%d.center + (0.1, 0, 0) to b%d at b%d.center - (0.1, 0, 0)\n", i - 1, i - 1, i, i
+                printf "  connect b%d at b%d.point(1, 0.5, 0.5) to b%d at b%d.point(0, 0.5, 0.5)\n", i - 1, i - 1, i, i
                 print  "  stiffness (k, k, k)"
                 print  "  damping (c, c, c)"
                 print  "}"

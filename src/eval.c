@@ -762,6 +762,12 @@ static int shape_point(ev *e, const mrb_body *b, const mrb_node *n, int has_args
         }
         u[2] = s[0] == 't' ? 1 : 0;
         ok = 1;
+    } else if (box && !has_args && (!strcmp(s, "left") || !strcmp(s, "right") || !strcmp(s, "front") ||
+                                    !strcmp(s, "back"))) {
+        /* face centres: left/right across edge 1, front/back across edge 2 */
+        int ax = (s[0] == 'l' || s[0] == 'r') ? 0 : 1;
+        u[ax] = (s[0] == 'r' || s[0] == 'b') ? 1 : 0;
+        ok = 1;
     } else if (!strcmp(s, "corner") && has_args && box) {
         if (!int_args(e, n, 3, a, mrb_dim_none))
             return 0;
@@ -793,7 +799,8 @@ static int shape_point(ev *e, const mrb_body *b, const mrb_node *n, int has_args
         return 1;
     }
     const char *shape = box ? "a box or parallelepiped" : cyl ? "a cylinder" : "a body without a shape";
-    const char *names = box ? "center, top, bottom, corner(i, j, k), point(u, v, w)"
+    const char *names = box ? "center, corner(i, j, k), the face centres left, right, front, back, bottom, top, "
+                              "point(u, v, w)"
                       : cyl ? "center, top, bottom, rim(angle, w)" : "center";
     mrb_error(e->d, n->loc, "'%s%s' is not a point of %s (%s has: %s)", s, has_args ? "(...)" : "",
               shape, b->name ? b->name : "it", names);
@@ -974,8 +981,7 @@ static int want_vec(ev *e, const mrb_node *n, const value *v, int k, mrb_dim d, 
             return 0;
         }
         if (!dim_ok(&v->it[i], d)) {
-            mrb_error(e->d, n->loc, "%s expects %s, got %s%s", what, dstr(d, b1), dstr(v->it[i].d, b2),
-                      k > 1 ? " in a component" : "");
+            mrb_error(e->d, n->loc, "%s expects %s, got %s", what, dstr(d, b1), dstr(v->it[i].d, b2));
             return 0;
         }
         out[i] = v->it[i].x;

@@ -14,6 +14,9 @@
 static const char *const unit_of[6] = {"m/sqrt(kg*m^2)", "m/sqrt(kg*m^2)", "m/sqrt(kg*m^2)",
                                        "rad/sqrt(kg*m^2)", "rad/sqrt(kg*m^2)", "rad/sqrt(kg*m^2)"};
 
+/* -0 prints as 0 */
+static double nz(double x) { return x == 0 ? 0 : x; }
+
 static const char *end_name(const mrb_model *m, int b)
 {
     return b == MRB_GROUND ? "ground" : m->body[b].name;
@@ -166,8 +169,8 @@ int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb
                 "alpha [mrad]", "beta [mrad]", "gamma [mrad]");
         for (int b = 0; b < m->nbody; b++) {
             const double *v = q + 6L * b;
-            fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", m->body[b].name, 1e3 * v[0],
-                    1e3 * v[1], 1e3 * v[2], 1e3 * v[3], 1e3 * v[4], 1e3 * v[5]);
+            fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", m->body[b].name, nz(1e3 * v[0]),
+                    nz(1e3 * v[1]), nz(1e3 * v[2]), nz(1e3 * v[3]), nz(1e3 * v[4]), nz(1e3 * v[5]));
         }
     }
     int rc = 0;
@@ -214,8 +217,8 @@ int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb
             F[k] = -mt->k[k] * loc[k];              /* force the mount exerts on end j */
         }
         if (show)
-            fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", mt->name, 1e3 * loc[0], 1e3 * loc[1],
-                    1e3 * loc[2], F[0], F[1], F[2]);
+            fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", mt->name, nz(1e3 * loc[0]),
+                    nz(1e3 * loc[1]), nz(1e3 * loc[2]), nz(F[0]), nz(F[1]), nz(F[2]));
         if (!rc && path)
             fprintf(o.f, "%s,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", mt->name, loc[0], loc[1], loc[2], F[0], F[1],
                     F[2]);

@@ -240,8 +240,66 @@ static void test_too_large(void)
     mrb_diag_free(&d);
 }
 
+/* The hand calculation of doc/theory.md for models/prism.mrb. */
+static void test_prism(void)
+{
+    const char *top = getenv("top_srcdir");
+    char path[4096];
+    snprintf(path, sizeof path, "%s/models/prism.mrb", top ? top : ".");
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = mrb_parse_file(path, NULL, 0, d);
+    TRUE("prism.mrb parses", m != NULL);
+    if (!m) {
+        mrb_diag_free(&d);
+        return;
+    }
+    double a = 0.6, b = 0.4, h = 0.25, phi = 75 * M_PI / 180, rho = 7850;
+    double P = 200e3, R = 500e3, beta = 15 * M_PI / 180, g = 9.81;
+    double mass = rho * a * b * sin(phi) * h;
+    const mrb_body *bd = &m->body[0];
+    CLOSE("prism mass", bd->mass, mass, 1e-12, 0);
+    CLOSE("prism Jxx", bd->J[0], mass / 12 * (b * b * sin(phi) * sin(phi) + h * h), 1e-12, 0);
+    CLOSE("prism Jyy", bd->J[4], mass / 12 * (a * a + b * b * cos(phi) * cos(phi) + h * h), 1e-12, 0);
+    CLOSE("prism Jzz", bd->J[8], mass / 12 * (a * a + b * b), 1e-12, 0);
+    CLOSE("prism Jxy", bd->J[1], -mass / 12 * b * b * sin(phi) * cos(phi), 1e-12, 0);
+    mrb_system sys;
+    mrb_assemble(m, &sys, d);
+    double kzz = 4 * (P * sin(beta) * sin(beta) + R * cos(beta) * cos(beta));
+    double kxx = P * cos(beta) * cos(beta) + R * sin(beta) * sin(beta), kgam = 0;
+    double cx = (a + b * cos(phi)) / 2, cy = b * sin(phi) / 2;
+    double cor[4][2] = {{0, 0}, {a, 0}, {a + b * cos(phi), b * sin(phi)}, {b * cos(phi), b * sin(phi)}};
+    for (int i = 0; i < 4; i++)
+        kgam += P * (cor[i][0] - cx) * (cor[i][0] - cx) + kxx * (cor[i][1] - cy) * (cor[i][1] - cy);
+    mrb_modal r;
+    TRUE("prism modal", mrb_modal_solve(&sys, 0, &r, d) == 0);
+    int fz = 0, fg = 0;
+    for (int k = 0; k < r.nmodes; k++) {
+        if (r.energy[(size_t)k * r.n + 2] > 99.999) {
+            fz++;
+            CLOSE("prism vertical mode", r.freq[k], sqrt(kzz / mass) / (2 * M_PI), 1e-10, 0);
+        }
+        if (r.energy[(size_t)k * r.n + 5] > 99.999) {
+            fg++;
+            CLOSE("prism yaw mode", r.freq[k], sqrt(kgam / bd->J[8]) / (2 * M_PI), 1e-10, 0);
+        }
+    }
+    TRUE("one vertical and one yaw mode", fz == 1 && fg == 1);
+    CLOSE("yaw stiffness is 107000 N*m/rad", kgam, 107000, 1e-12, 0);
+    double q[6];
+    TRUE("prism static", mrb_static(m, &sys, 0, q, d) == 0);
+    CLOSE("prism static sag", q[2], -mass * g / kzz, 1e-10, 0);
+    for (int i = 0; i < 6; i++)
+        if (i != 2)
+            CLOSE("prism static: only z moves", q[i], 0, 0, 1e-14);
+    mrb_modal_free(&r);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
 int main(void)
 {
+    test_prism();
     test_box_vertical();
     test_chain();
     test_free_free();
