@@ -91,7 +91,7 @@ items
     : %empty                            { $$ = mrb_node_new(ps, N_BLOCK, L(@$)); }
     | items EOL                         { $$ = $1; }
     | items item EOL                    { $$ = mrb_node_append($1, $2); }
-    | items error EOL                   { $$ = $1; yyerrok; }
+    | items error EOL                   { $$ = $1; $$->broken = 1; yyerrok; }
     ;
 
 item
@@ -125,7 +125,7 @@ settings
     | settings ','                      { $$ = $1; }
     | settings setting EOL              { $$ = mrb_node_append($1, $2); }
     | settings setting ','              { $$ = mrb_node_append($1, $2); }
-    | settings error EOL                { $$ = $1; yyerrok; }
+    | settings error EOL                { $$ = $1; $$->broken = 1; yyerrok; }
     ;
 
 setting

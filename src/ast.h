@@ -33,6 +33,7 @@ typedef struct mrb_node {
     struct mrb_node *next;   /* sibling in a list */
     struct mrb_node *tail;   /* last of list, for appending */
     int n;                   /* list length */
+    int broken;              /* N_BLOCK: had a syntax error inside */
 } mrb_node;
 
 /* Parser state shared by the scanner and the parser. */

@@ -1251,7 +1251,7 @@ static void do_body(ev *e, const mrb_node *blk)
         mrb_error(e->d, mn->loc, "give either 'mass' or 'density', not both");
         bad = 1;
     }
-    if (!dn && !mn && !bad) {
+    if (!dn && !mn && !bad && !blk->broken) {
         mrb_error(e->d, blk->loc, "body '%s' has no mass: give 'mass' (kg), or a 'shape' with 'density'", blk->s);
         bad = 1;
     }
@@ -1283,7 +1283,7 @@ static void do_body(ev *e, const mrb_node *blk)
                 bad = 1;
             memcpy(Jl, J, sizeof J);
         }
-    } else if (!b.shape && !bad) {
+    } else if (!b.shape && !bad && !blk->broken) {
         mrb_error(e->d, blk->loc, "body '%s' has no inertia: give 'inertia (Jxx, Jyy, Jzz)' or a 'shape'", blk->s);
         bad = 1;
     }
@@ -1388,7 +1388,8 @@ static void do_mount(ev *e, const mrb_node *blk)
         if (it->kind == N_CONNECT)
             cn = it;
     if (!cn) {
-        mrb_error(e->d, blk->loc, "mount '%s' has no 'connect A to B at P'", blk->s);
+        if (!blk->broken)
+            mrb_error(e->d, blk->loc, "mount '%s' has no 'connect A to B at P'", blk->s);
         bad = 1;
     } else {
         const mrb_node *ends[2] = {cn->a, cn->b};
@@ -1429,7 +1430,7 @@ static void do_mount(ev *e, const mrb_node *blk)
     for (int k = 0; k < 4; k++) {
         double *dst = (double *)((char *)&mt + (size_t)props[k].off);
         if (!(it = find_item(blk, props[k].kw))) {
-            if (props[k].req) {
+            if (props[k].req && !blk->broken) {
                 mrb_error(e->d, blk->loc, "mount '%s' has no stiffness: give 'stiffness (P, Q, R)' in N/m", blk->s);
                 bad = 1;
             }
@@ -1513,7 +1514,8 @@ static void do_load(ev *e, const mrb_node *blk)
     ld.loc = blk->loc;
     const mrb_node *on = find_item(blk, K_ON), *it;
     if (!on) {
-        mrb_error(e->d, blk->loc, "load '%s' has no 'on BODY at POINT'", blk->s);
+        if (!blk->broken)
+            mrb_error(e->d, blk->loc, "load '%s' has no 'on BODY at POINT'", blk->s);
         bad = 1;
     } else {
         ld.body = find_body(e, on->s);
@@ -1537,7 +1539,7 @@ static void do_load(ev *e, const mrb_node *blk)
         if (!signal_terms(e, it->a, it->op == K_FORCE ? MRB_LOAD_FORCE : MRB_LOAD_MOMENT, &ld))
             bad = 1;
     }
-    if (!nf && !bad) {
+    if (!nf && !bad && !blk->broken) {
         mrb_error(e->d, blk->loc, "load '%s' has no 'force' or 'moment'", blk->s);
         bad = 1;
     }
@@ -1585,8 +1587,10 @@ static void do_analysis(ev *e, const mrb_node *blk)
         if (s->kind != N_SETTING || strcmp(s->s, want)) {
             const char *nm = s->kind == N_SETTING ? s->s : "this";
             const char *hint = mrb_suggest(nm, &want, 1);
-            mrb_error(e->d, s->loc, "unknown setting '%s' for analysis %s (expected '%s'%s)", nm, blk->s, want,
-                      hint ? ": did you mistype it?" : "");
+            if (hint)
+                mrb_error(e->d, s->loc, "unknown setting '%s' for analysis %s (did you mean '%s'?)", nm, blk->s, want);
+            else
+                mrb_error(e->d, s->loc, "unknown setting '%s' for analysis %s (expected '%s')", nm, blk->s, want);
             bad = 1;
             continue;
         }

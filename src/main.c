@@ -148,12 +148,10 @@ int main(int argc, char **argv)
             fprintf(out, "\nthe model declares no analysis: add 'analysis static' or 'analysis modal'\n");
         for (int i = 0; i < m->nanalysis; i++) {
             const mrb_analysis *a = &m->analysis[i];
-            int before = mrb_diag_errors(d);
             int rc = a->kind == MRB_AN_STATIC ? mrb_run_static(out, m, &sys, a, dir, d)
                                               : mrb_run_modal(out, m, &sys, a, dir, d);
             if (rc && status == EXIT_OK)
-                status = EXIT_ANALYSIS;
-            (void)before;
+                status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
         }
         if (m->nanalysis)
             fprintf(out, "\nresults in %s/\n", dir);
@@ -168,7 +166,7 @@ int main(int argc, char **argv)
                 a = &m->analysis[i];
         int rc = c == 3 ? mrb_run_static(out, m, &sys, a, dir, d) : mrb_run_modal(out, m, &sys, a, dir, d);
         if (rc)
-            status = EXIT_ANALYSIS;
+            status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
         break;
     }
     }

@@ -237,6 +237,10 @@ int mrb_out_commit(mrb_out *o, mrb_diag *d);
 void mrb_out_abort(mrb_out *o);
 int mrb_mkdir_p(const char *dir, mrb_diag *d);
 
+/* The mrb_run_* functions return 0, -1 when the analysis fails, or
+ * MRB_EOUTPUT when a result file cannot be written. */
+#define MRB_EOUTPUT (-2)
+
 void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys);
 int mrb_write_matrices(const mrb_model *m, const mrb_system *sys, const char *dir,
                        mrb_diag *d);

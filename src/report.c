@@ -227,7 +227,7 @@ int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb
         rc = mrb_out_commit(&o, d);
     free(path);
     free(q);
-    return rc;
+    return rc ? MRB_EOUTPUT : 0;
 }
 
 /* ---- modal ---------------------------------------------------------------------- */
@@ -304,5 +304,5 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_
         }
     }
     mrb_modal_free(&r);
-    return rc;
+    return rc ? MRB_EOUTPUT : 0;
 }
