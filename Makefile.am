@@ -38,7 +38,8 @@ AM_TESTS_ENVIRONMENT = \
 	export top_srcdir top_builddir MRB;
 
 EXTRA_DIST = README.md COPYING setup.sh .ci/run tests/cli.sh tests/lang \
-	models doc/language.md doc/theory.md bench
+	models doc/language.md doc/theory.md \
+	bench/README.md bench/run.sh bench/gen_chain.sh
 
 # ---- benchmark ------------------------------------------------------------
 noinst_PROGRAMS = bench/bench_assemble

@@ -129,7 +129,7 @@ UNITRUN {FACTOR}([*/]{FACTOR})*
 
 [ \t\r]+        ;
 "#"[^\n]*       ;
-\n              { if (PS->paren == 0 && PS->last_tok != EOL) RET(EOL); }
+\n              { if (PS->paren > 0) PS->nl_in_paren = 1; else if (PS->last_tok != EOL) RET(EOL); }
 ";"             { if (PS->last_tok != EOL) RET(EOL); }
 
 {NUM}   {
@@ -151,19 +151,34 @@ UNITRUN {FACTOR}([*/]{FACTOR})*
         const keyword *k = find_keyword(yytext, yyleng);
         int after = PS->last_tok == NUMBER || PS->last_tok == ')';
         if (k) {
+            int starts = k->tok == LET || k->tok == BODY || k->tok == MOUNT || k->tok == LOAD ||
+                         k->tok == ANALYSIS || k->tok == TITLE || k->tok == GRAVITY;
+            if (starts && PS->paren > 0 && PS->nl_in_paren) {
+                /* a statement keyword on a new line inside '(': the '(' was
+                   never closed; end the line here so the error is about it */
+                PS->paren = 0;
+                PS->nl_in_paren = 0;
+                PS->paren_broken = 1;
+                BACK(0);
+                RET(EOL);
+            }
+            PS->nl_in_paren = 0;
             if (k->kw >= 0)
                 PS->block_kw = k->kw;
             RET(k->tok);
         }
+        PS->nl_in_paren = 0;
         if (yyleng > 255) {
             mrb_error(PS->diag, here(PS, yylloc), "name is %d characters long; at most 255 are allowed", (int)yyleng);
             PS->badchar = 1;
             RET(BADCHAR);
         }
         yylval->str = mrb_arena_strdup(PS->arena, yytext, yyleng);
-        PS->block_name = yylval->str;
+        PS->block_name = "";            /* a name was seen: last_ident has it */
         PS->ident_after_value = after;
-        snprintf(PS->last_ident, sizeof PS->last_ident, "%.60s", yytext);
+        size_t nl = (size_t)yyleng < sizeof PS->last_ident - 1 ? (size_t)yyleng : sizeof PS->last_ident - 1;
+        memcpy(PS->last_ident, yytext, nl);
+        PS->last_ident[nl] = '\0';
         RET(IDENT);
     }
 
@@ -181,6 +196,7 @@ UNITRUN {FACTOR}([*/]{FACTOR})*
 \\      { mrb_buf_add(&PS->str, "\\"); }
 \\?\n   {
         BEGIN(INITIAL);
+        BACK(yyleng - 1);                /* the newline still ends the line */
         mrb_error(PS->diag, PS->str_loc, "unterminated string: '\"' expected before the end of the line");
         PS->badchar = 1;
         RET(BADCHAR);
@@ -197,14 +213,14 @@ UNITRUN {FACTOR}([*/]{FACTOR})*
         PS->paren = 0;
         if (PS->nopen < 64 && PS->block_kw >= 0) {
             PS->open[PS->nopen].kw = PS->block_kw;
-            PS->open[PS->nopen].name = PS->block_name ? PS->block_name : "?";
+            snprintf(PS->open[PS->nopen].name, sizeof PS->open[0].name, "%s", PS->block_name ? PS->last_ident : "?");
             PS->open[PS->nopen].loc = here(PS, yylloc);
         }
         PS->nopen++;
         RET('{');
     }
 "}"     { PS->paren = 0; if (PS->nopen > 0) PS->nopen--; RET('}'); }
-"("     { PS->paren++; RET('('); }
+"("     { if (PS->paren++ == 0) PS->paren_loc = here(PS, yylloc); RET('('); }
 ")"     { if (PS->paren > 0) PS->paren--; BEGIN(AFTER); PS->ident_after_value = 0; RET(')'); }
 [-+*/^,=.]      { RET(yytext[0]); }
 

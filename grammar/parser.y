@@ -13,6 +13,7 @@ mrb_loc mrb_yyloc(const mrb_pstate *ps, const MRB_YYLTYPE *l);
 #include "config.h"
 #include <string.h>
 #include "units.h"
+#include "util.h"
 #define yylex mrb_yylex
 #define L(l) mrb_yyloc(ps, &(l))
 static void yyerror(YYLTYPE *lloc, void *scanner, mrb_pstate *ps, const char *msg);
@@ -85,6 +86,7 @@ statement
 block
     : '{' items '}'                     { $$ = $2; $$->loc2 = L(@1); }
     | '{' items item '}'                { $$ = mrb_node_append($2, $3); $$->loc2 = L(@1); }
+    | '{' items error '}'               { $$ = $2; $$->loc2 = L(@1); $$->broken = 1; yyerrok; }
     ;
 
 items
@@ -101,6 +103,8 @@ item
     | INERTIA expr                      { $$ = item(ps, K_INERTIA, $2, NULL, @1); }
     | AT expr                           { $$ = item(ps, K_AT, $2, NULL, @1); }
     | PLACE expr AT expr                { $$ = item(ps, K_PLACE, $2, $4, @1); }
+    | PLACE POINT '(' args ')' AT expr  { $4->kind = N_CALL; $4->s = "point"; $4->loc = L(@2);
+                                          $$ = item(ps, K_PLACE, $4, $7, @1); }
     | ORIENT expr                       { $$ = item(ps, K_ORIENT, $2, NULL, @1); }
     | POINT IDENT AT expr               { $$ = item(ps, K_POINT, $4, NULL, @1); $$->s = $2; $$->loc = L(@2); }
     | STIFFNESS expr                    { $$ = item(ps, K_STIFFNESS, $2, NULL, @1); }
@@ -237,6 +241,18 @@ static mrb_node *item(mrb_pstate *ps, int kw, mrb_node *a, mrb_node *b, YYLTYPE 
 
 static void stmt(mrb_pstate *ps, mrb_node *n)
 {
+    if (ps->on_stmt) {
+        ps->on_stmt(ps->user, n);
+        if (ps->spare) {
+            /* the spare arena holds only finished statements (statements
+               start with a keyword, which carries no string) */
+            mrb_arena *old = ps->spare;
+            mrb_arena_reset(old);
+            ps->spare = ps->arena;
+            ps->arena = old;
+        }
+        return;
+    }
     if (ps->last)
         ps->last->next = n;
     else
@@ -280,8 +296,8 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
         ps->badchar = 0;     /* the scanner said what was wrong */
         return 0;
     }
-    yysymbol_kind_t exp[12];
-    int n = yypcontext_expected_tokens(ctx, exp, 12);
+    yysymbol_kind_t exp[YYNTOKENS];
+    int n = yypcontext_expected_tokens(ctx, exp, YYNTOKENS);
     if (ps->nopen > 0 && is_statement_start(look)) {
         int k = ps->nopen - 1;
         mrb_error(ps->diag, loc, "'}' expected to close '%s %s' opened at line %d",
@@ -290,13 +306,51 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
     }
     if (look == YYSYMBOL_YYEOF && ps->nopen == 0 && n == 1 && exp[0] == YYSYMBOL_EOL)
         return 0;            /* cannot happen: the scanner ends with EOL */
+    if (look == YYSYMBOL_EOL && ps->paren_broken) {
+        ps->paren_broken = 0;
+        mrb_error(ps->diag, loc, "')' expected to close '(' opened at line %d, column %d", ps->paren_loc.line,
+                  ps->paren_loc.col);
+        return 0;
+    }
+    ps->paren_broken = 0;
     if (look == YYSYMBOL_IDENT && ps->ident_after_value) {
         const char *hint = mrb_unit_hint(ps->last_ident);
-        if (hint)
+        if (mrb_unit_known(ps->last_ident, (int)strlen(ps->last_ident)))
+            mrb_error(ps->diag, loc, "'%s(' right after a value: write '*' to multiply by a function",
+                      ps->last_ident);
+        else if (hint)
             mrb_error(ps->diag, loc, "unknown unit '%s' (did you mean '%s'?)", ps->last_ident, hint);
         else
             mrb_error(ps->diag, loc, "unknown unit '%s' after a value (write '*' to multiply by a name)",
                       ps->last_ident);
+        return 0;
+    }
+    int item_start = 0;
+    for (int i = 0; i < n; i++)
+        if (exp[i] == YYSYMBOL_MASS || exp[i] == YYSYMBOL_CONNECT)
+            item_start = 1;
+    if (look == YYSYMBOL_IDENT && ps->nopen > 0 && item_start && ps->open[ps->nopen - 1].kw != K_ANALYSIS) {
+        static const char *const items[3][8] = {
+            {"shape", "density", "mass", "inertia", "at", "place", "orient", "point"},
+            {"connect", "stiffness", "damping", "rotational", "orient"},
+            {"on", "force", "moment"},
+        };
+        static const char *const lists[3] = {
+            "shape, density, mass, inertia, at, place, orient or point",
+            "connect, stiffness, damping, rotational stiffness, rotational damping or orient",
+            "on, force or moment",
+        };
+        int kw = ps->open[ps->nopen - 1].kw;
+        size_t nc = 0;
+        while (nc < 8 && items[kw][nc])
+            nc++;
+        const char *hint = mrb_suggest(ps->last_ident, items[kw], nc);
+        if (hint)
+            mrb_error(ps->diag, loc, "unknown item '%s' in a %s block (did you mean '%s'?)", ps->last_ident,
+                      block_word[kw], hint);
+        else
+            mrb_error(ps->diag, loc, "unknown item '%s' in a %s block (expected %s)", ps->last_ident,
+                      block_word[kw], lists[kw]);
         return 0;
     }
     mrb_buf b = { 0 };

@@ -40,16 +40,23 @@ typedef struct mrb_node {
 typedef struct mrb_pstate {
     void *scanner;
     mrb_diag *diag;
-    mrb_arena *arena;
+    mrb_arena *arena;        /* where nodes and token strings go now */
+    mrb_arena *spare;        /* with on_stmt: the arena of the statement before */
     int src;
-    mrb_node *first, *last;  /* top-level statements */
+    mrb_node *first, *last;  /* top-level statements, when on_stmt is NULL */
+    /* Called with each complete statement; its nodes are released after
+       the next statement, so memory stays bounded by one statement. */
+    void (*on_stmt)(void *user, const mrb_node *n);
+    void *user;
     /* scanner state */
     int line, col;
     int paren;               /* () depth: newlines inside are not EOL */
+    int nl_in_paren, paren_broken;
+    mrb_loc paren_loc;       /* the outermost open '(' */
     int last_tok;            /* last token returned, to add a final EOL */
     int block_kw;            /* last block keyword seen (K_*), -1 none */
     const char *block_name;
-    struct { int kw; const char *name; mrb_loc loc; } open[64];
+    struct { int kw; char name[64]; mrb_loc loc; } open[64];
     int nopen;
     int badchar;             /* the scanner already reported this token */
     int ident_after_value;   /* the last name came right after a value */

@@ -45,7 +45,7 @@ typedef struct ev {
     mrb_model *m;
     mrb_arena tmp;           /* values of one statement */
     mrb_arena perm;          /* let values and time functions */
-    mrb_tab lets, bodies, mounts, loads, failed;
+    mrb_tab lets, bodies, mounts, loads, failed, failed_lets;
     int nlet, caplet;
     const char **letname;
     value *letval;
@@ -630,9 +630,8 @@ static value call_math(ev *e, const mrb_node *n)
         double y = arg[1].x;
         mrb_dim d = arg[0].free ? arg[1].d : arg[0].d;
         if (!strcmp(s, "atan2"))
-            res = num(atan2(x, y), mrb_dim_none);
-        else
-            res = num(!strcmp(s, "min") ? fmin(x, y) : !strcmp(s, "max") ? fmax(x, y) : hypot(x, y), d);
+            return numw(atan2(x, y));
+        res = num(!strcmp(s, "min") ? fmin(x, y) : !strcmp(s, "max") ? fmax(x, y) : hypot(x, y), d);
         res.free = arg[0].free && arg[1].free;
         return res;
     }
@@ -678,8 +677,8 @@ static value call_math(ev *e, const mrb_node *n)
         mrb_error(e->d, n->loc, "%s() is not a finite number here", s);
         return err_value;
     }
-    res = num(r, mrb_dim_none);
-    res.free = arg[0].free;
+    /* a pure number: it fits wherever a plain number does (1e5 * cos(10 deg)) */
+    res = numw(r);
     return res;
 }
 
@@ -884,6 +883,8 @@ static value eval_node(ev *e, const mrb_node *n)
         int i = mrb_tab_get(&e->lets, n->s);
         if (i >= 0)
             return e->letval[i];
+        if (mrb_tab_get(&e->failed_lets, n->s) >= 0)
+            return err_value;            /* its error is reported already */
         if (!strcmp(n->s, "pi"))
             return numw(M_PI);
         if (find_body(e, n->s) >= 0) {
@@ -1032,6 +1033,11 @@ static void do_let(ev *e, const mrb_node *n)
         mrb_error(e->d, n->loc, "'%s' is a reserved name", n->s);
         return;
     }
+    if (find_body(e, n->s) >= 0) {
+        mrb_error(e->d, n->loc, "'%s' is already the name of a body (line %d)", n->s,
+                  e->m->body[find_body(e, n->s)].loc.line);
+        return;
+    }
     const mrb_node *x = n->a;
     for (int i = 0; i < e->ndefs; i++)
         if (!strcmp(e->defs[i].name, n->s)) {
@@ -1042,8 +1048,10 @@ static void do_let(ev *e, const mrb_node *n)
             x = dn;
         }
     value v = eval(e, x);
-    if (v.k == V_ERR)
+    if (v.k == V_ERR) {
+        mrb_tab_put(&e->failed_lets, mrb_arena_strdup(&e->perm, n->s, strlen(n->s)), 1);
         return;
+    }
     if (e->nlet == e->caplet) {
         e->caplet = e->caplet ? 2 * e->caplet : 64;
         e->letname = mrb_xrealloc(e->letname, (size_t)e->caplet * sizeof *e->letname);
@@ -1150,6 +1158,12 @@ static void do_body(ev *e, const mrb_node *blk)
         bad = 1;
     if (!strcmp(blk->s, "ground")) {
         mrb_error(e->d, blk->loc, "'ground' is reserved for the fixed frame and cannot name a body");
+        bad = 1;
+    }
+    int li = mrb_tab_get(&e->lets, blk->s);
+    if (li >= 0) {
+        mrb_error(e->d, blk->loc, "'%s' is already the name of a parameter (let at line %d)", blk->s,
+                  e->letloc[li].line);
         bad = 1;
     }
     mrb_body b;
@@ -1347,6 +1361,15 @@ static void do_body(ev *e, const mrb_node *blk)
         if (!want_point(e, it->a, p))
             continue;
         mrb_body *bb = &m->body[bi];
+        static const char *const builtin[] = {"cg", "center", "top", "bottom", "left", "right", "front",
+                                              "back", "corner", "point", "rim"};
+        int clash = 0;
+        for (size_t i = 0; i < sizeof builtin / sizeof builtin[0]; i++)
+            clash |= !strcmp(builtin[i], it->s);
+        if (clash) {
+            mrb_error(e->d, it->loc, "'%s' is a built-in point name; give the point another name", it->s);
+            continue;
+        }
         for (int i = 0; i < bb->npoint; i++)
             if (!strcmp(bb->point[i].name, it->s)) {
                 mrb_error(e->d, it->loc, "point '%s' is already defined in body '%s'", it->s, bb->name);
@@ -1582,8 +1605,16 @@ static void do_analysis(ev *e, const mrb_node *blk)
         return;
     }
     int bad = 0;
+    const mrb_node *given = NULL;
     for (const mrb_node *s = blk->list; s; s = s->next) {
         const char *want = a.kind == MRB_AN_STATIC ? "time" : "modes";
+        if (given && s->kind == N_SETTING && !strcmp(s->s, want)) {
+            mrb_error(e->d, s->loc, "'%s' is given twice (first at line %d)", want, given->loc.line);
+            bad = 1;
+            continue;
+        }
+        if (s->kind == N_SETTING && !strcmp(s->s, want))
+            given = s;
         if (s->kind != N_SETTING || strcmp(s->s, want)) {
             const char *nm = s->kind == N_SETTING ? s->s : "this";
             const char *hint = mrb_suggest(nm, &want, 1);
@@ -1618,6 +1649,9 @@ static void do_analysis(ev *e, const mrb_node *blk)
     if (bad)
         return;
     mrb_model *m = e->m;
+    a.ordinal = 1;
+    for (int i = 0; i < m->nanalysis; i++)
+        a.ordinal += m->analysis[i].kind == a.kind;
     m->analysis = grow(m->analysis, m->nanalysis, &e->capan, sizeof *m->analysis);
     m->analysis[m->nanalysis++] = a;
 }
@@ -1692,18 +1726,19 @@ static int parse_define(ev *e, mrb_define *def, mrb_node **out)
     return 1;
 }
 
+static void on_statement(void *user, const mrb_node *n)
+{
+    ev *e = user;
+    statement(e, n);
+    e->too_deep = 0;
+    mrb_arena_reset(&e->tmp);
+}
+
 static mrb_model *parse(const char *name, const char *text, size_t len, mrb_define *defs, int ndefs,
                         mrb_diag *d)
 {
     int before = mrb_diag_errors(d);
     int src = mrb_diag_add_source(d, name, text, len);
-    mrb_arena ast = {0};
-    mrb_pstate ps;
-    memset(&ps, 0, sizeof ps);
-    ps.diag = d;
-    ps.arena = &ast;
-    ps.src = src;
-    mrb_syntax(&ps, text, len);
     ev e;
     memset(&e, 0, sizeof e);
     e.d = d;
@@ -1713,13 +1748,19 @@ static mrb_model *parse(const char *name, const char *text, size_t len, mrb_defi
     e.ndefs = ndefs;
     for (int i = 0; i < ndefs; i++)
         defs[i].used = 0;
-    /* evaluate even after syntax errors: the statements that parsed may
-       hold more errors worth reporting in the same run */
-    for (const mrb_node *n = ps.first; n; n = n->next) {
-        statement(&e, n);
-        e.too_deep = 0;
-        mrb_arena_free(&e.tmp);
-    }
+    /* statements are evaluated as they are parsed, even after a syntax
+       error: the ones that parsed may hold more errors worth reporting */
+    mrb_arena ast[2] = {{0}, {0}};
+    mrb_pstate ps;
+    memset(&ps, 0, sizeof ps);
+    ps.diag = d;
+    ps.arena = &ast[0];
+    ps.spare = &ast[1];
+    ps.src = src;
+    ps.on_stmt = on_statement;
+    ps.user = &e;
+    mrb_syntax(&ps, text, len);
+    mrb_arena_free(&e.tmp);
     for (int i = 0; i < ndefs; i++)
         if (!defs[i].used)
             mrb_error(d, mrb_noloc, "-D %s: the model has no 'let %s' to override", defs[i].name, defs[i].name);
@@ -1727,13 +1768,15 @@ static mrb_model *parse(const char *name, const char *text, size_t len, mrb_defi
         if (e.m->nbody == 0)
             mrb_error(d, (mrb_loc){src, 0, 0, 0, 0}, "the model has no body");
     }
-    mrb_arena_free(&ast);
+    mrb_arena_free(&ast[0]);
+    mrb_arena_free(&ast[1]);
     mrb_arena_free(&e.perm);
     mrb_tab_free(&e.lets);
     mrb_tab_free(&e.bodies);
     mrb_tab_free(&e.mounts);
     mrb_tab_free(&e.loads);
     mrb_tab_free(&e.failed);
+    mrb_tab_free(&e.failed_lets);
     free(e.letname);
     free(e.letval);
     free(e.letloc);

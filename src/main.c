@@ -17,7 +17,8 @@ static const char usage_text[] =
     "                  the DOF count and the rigid-body modes the supports leave\n"
     "  matrices FILE   write M, C, K (Matrix Market) and dofs.txt to the output folder\n"
     "  run FILE        the check summary, then every analysis the file declares\n"
-    "  static FILE     static deflection under the loads at t = 0 and gravity\n"
+    "  static FILE     static deflection under gravity and the loads at t = 0 (or at the\n"
+    "                  time of the file's 'analysis static { time T }')\n"
     "  modal FILE      natural frequencies, mode shapes and kinetic energy distribution\n"
     "\n"
     "options:\n"
@@ -37,6 +38,8 @@ static int usage(const char *msg)
     return EXIT_USAGE;
 }
 
+/* The model's file name without its extension; NAME.out when that would
+ * be the file itself or empty. */
 static char *default_dir(const char *file)
 {
     const char *base = strrchr(file, '/');
@@ -48,9 +51,19 @@ static char *default_dir(const char *file)
     char *dot = strrchr(d, '.');
     if (dot && dot != d)
         *dot = '\0';
-    if (!strcmp(d, base) && !dot)
+    if (!strcmp(d, base) || !d[0])
         strcat(d, ".out");
     return d;
+}
+
+/* Copy of s[0..n) without surrounding blanks. */
+static char *trimmed(const char *s, size_t n)
+{
+    while (n && (*s == ' ' || *s == '\t'))
+        s++, n--;
+    while (n && (s[n - 1] == ' ' || s[n - 1] == '\t'))
+        n--;
+    return strndup(s, n);
 }
 
 int main(int argc, char **argv)
@@ -77,7 +90,7 @@ int main(int argc, char **argv)
                 return usage("-D expects NAME=VALUE");
             if (ndefs == 64)
                 return usage("too many -D options (at most 64)");
-            char *name = strndup(def, (size_t)(eq - def));
+            char *name = trimmed(def, (size_t)(eq - def));
             defs[ndefs].name = name;
             defs[ndefs].value = eq + 1;
             defs[ndefs].used = 0;
@@ -125,7 +138,7 @@ int main(int argc, char **argv)
         status = EXIT_ANALYSIS;
         goto done;
     }
-    if (c != 0) {
+    if (c != 0 && (c != 2 || m->nanalysis > 0)) {
         dir = outdir ? strdup(outdir) : default_dir(file);
         if (!dir || mrb_mkdir_p(dir, d)) {
             status = EXIT_OUTPUT;

@@ -59,8 +59,10 @@ double mrb_tfunc_eval(const mrb_tfunc *f, double t)
         return t < f->start ? 0 : t >= f->start + f->width ? 1 : (t - f->start) / f->width;
     case MRB_TF_HALFSINE:
         return t >= f->start && t < f->start + f->width ? sin(M_PI * (t - f->start) / f->width) : 0;
-    case MRB_TF_SINE:
-        return t >= f->start ? sin(2 * M_PI * f->freq * t + f->phase) : 0;
+    case MRB_TF_SINE:           /* the phase counts from start, when given */
+        if (!isfinite(f->start))
+            return sin(2 * M_PI * f->freq * t + f->phase);
+        return t >= f->start ? sin(2 * M_PI * f->freq * (t - f->start) + f->phase) : 0;
     case MRB_TF_TABLE: {
         if (t <= f->t[0])
             return f->v[0];

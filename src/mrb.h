@@ -124,6 +124,8 @@ typedef struct mrb_analysis {
     int kind;                /* MRB_AN_* */
     double time;             /* static: time at which loads are evaluated */
     int nmodes;              /* modal: modes to report, 0 = all */
+    int ordinal;             /* 1 for the first of its kind, 2 for the next...:
+                                results of the n-th go to NAME_n.csv */
     mrb_loc loc;
 } mrb_analysis;
 

@@ -11,8 +11,8 @@
 #include <string.h>
 
 /* units of mass-normalised mode shape components */
-static const char *const unit_of[6] = {"m/sqrt(kg*m^2)", "m/sqrt(kg*m^2)", "m/sqrt(kg*m^2)",
-                                       "rad/sqrt(kg*m^2)", "rad/sqrt(kg*m^2)", "rad/sqrt(kg*m^2)"};
+static const char *const unit_of[6] = {"1/sqrt(kg)", "1/sqrt(kg)", "1/sqrt(kg)",
+                                       "1/(m*sqrt(kg))", "1/(m*sqrt(kg))", "1/(m*sqrt(kg))"};
 
 /* -0 prints as 0 */
 static double nz(double x) { return x == 0 ? 0 : x; }
@@ -90,6 +90,17 @@ static char *join(const char *dir, const char *name)
     char *p = mrb_xmalloc(strlen(dir) + strlen(name) + 2);
     sprintf(p, "%s/%s", dir, name);
     return p;
+}
+
+/* dir/base.csv, or dir/base_N.csv for the N-th analysis of a kind */
+static char *result_path(const char *dir, const char *base, const mrb_analysis *a)
+{
+    char name[128];
+    if (a && a->ordinal > 1)
+        snprintf(name, sizeof name, "%s_%d.csv", base, a->ordinal);
+    else
+        snprintf(name, sizeof name, "%s.csv", base);
+    return join(dir, name);
 }
 
 static int write_mtx(const mrb_system *sys, const char *dir, const char *name, cholmod_sparse *A,
@@ -175,7 +186,7 @@ int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb
     }
     int rc = 0;
     if (dir) {
-        char *path = join(dir, "static.csv");
+        char *path = result_path(dir, "static", a);
         mrb_out o;
         if (!(rc = mrb_out_open(&o, path, d))) {
             fprintf(o.f, "body,x [m],y [m],z [m],alpha [rad],beta [rad],gamma [rad]\n");
@@ -190,7 +201,7 @@ int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb
     }
     /* mount deflections along their own axes and the forces they carry */
     mrb_out o;
-    char *path = dir ? join(dir, "static_mounts.csv") : NULL;
+    char *path = dir ? result_path(dir, "static_mounts", a) : NULL;
     if (!rc && path && (rc = mrb_out_open(&o, path, d)) == 0)
         fprintf(o.f, "mount,dP [m],dQ [m],dR [m],FP [N],FQ [N],FR [N]\n");
     if (show && m->nmount)
@@ -274,9 +285,9 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_
         fprintf(f, "(the energy table of all %ld DOFs is in modal_energy.csv)\n", n);
     int rc = 0;
     if (dir) {
-        static const char *const files[3] = {"modal_frequencies.csv", "modal_shapes.csv", "modal_energy.csv"};
+        static const char *const files[3] = {"modal_frequencies", "modal_shapes", "modal_energy"};
         for (int w = 0; w < 3 && !rc; w++) {
-            char *path = join(dir, files[w]);
+            char *path = result_path(dir, files[w], a);
             mrb_out o;
             if ((rc = mrb_out_open(&o, path, d)) == 0) {
                 if (w == 0) {

@@ -127,6 +127,22 @@ char *mrb_arena_strdup(mrb_arena *a, const char *s, size_t n)
     return p;
 }
 
+void mrb_arena_reset(mrb_arena *a)
+{
+    struct arena_block *b = a->head;
+    if (!b)
+        return;
+    struct arena_block *keep = b;          /* the newest is the largest */
+    for (b = b->next; b;) {
+        struct arena_block *next = b->next;
+        free(b);
+        b = next;
+    }
+    keep->next = NULL;
+    keep->used = 0;
+    a->head = keep;
+}
+
 void mrb_arena_free(mrb_arena *a)
 {
     struct arena_block *b = a->head;

@@ -29,6 +29,8 @@ typedef struct mrb_arena {
 void *mrb_arena_alloc(mrb_arena *a, size_t n);
 char *mrb_arena_strdup(mrb_arena *a, const char *s, size_t n);
 void mrb_arena_free(mrb_arena *a);
+/* Release everything but keep one block for reuse. */
+void mrb_arena_reset(mrb_arena *a);
 
 /* Open-addressing table from string to int (the index of a named thing). */
 typedef struct mrb_tab {

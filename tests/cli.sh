@@ -70,6 +70,7 @@ f3=$(awk -F, '$1 == 3 { print $2 }' "$tmp/d/modal_frequencies.csv")
 # the vertical mode scales with sqrt(k): 10.3382 Hz * sqrt(2)
 close "$f3" 14.6204 1e-4 "vertical mode with doubled kz"
 expect 3 "-D naming no let" -- "$MRB" -D nothing=1 check "$prism"
+expect 0 "-D with blanks around the name" -- "$MRB" -D ' kz = 500 kN/m' check "$prism"
 
 # ---- matrices: written by CHOLMOD in Matrix Market, DOF labels beside ------------------
 expect 0 "matrices" -- "$MRB" matrices "$prism" -o "$tmp/mat"
@@ -120,6 +121,14 @@ echo "previous results" >"$tmp/keep/static.csv"
 expect 1 "unrestrained static" -- "$MRB" run "$tmp/free.mrb" -o "$tmp/keep"
 has "$tmp/err" "is free to translate along X" "unrestrained direction named"
 has "$tmp/keep/static.csv" "previous results" "failed run left the old result"
+
+# ---- two analyses of one kind write two sets of files ---------------------------------------
+sed 's/^analysis static$/analysis static\nanalysis static { time 12 ms }/' "$prism" >"$tmp/two.mrb"
+expect 0 "two static analyses" -- "$MRB" run "$tmp/two.mrb" -o "$tmp/two"
+z1=$(awk -F, '$1 == "prism" { print $4 }' "$tmp/two/static.csv")
+z2=$(awk -F, '$1 == "prism" { print $4 }' "$tmp/two/static_2.csv")
+close "$z1" -0.0023249815074 1e-9 "first static: gravity only"
+[ "$z1" != "$z2" ] && ok || bad "second static (inside the pulse) differs from the first"
 
 # ---- output that cannot be written: status 4 -----------------------------------------------------
 echo x >"$tmp/file"

@@ -1,6 +1,7 @@
 /* test_lang.c -- the language tests as data: each case in tests/lang/ *.test files
  * is a model snippet with the values it must produce (%%TEST ... %%EXPECT)
- * or the exact located errors it must report (%%FAIL ... %%ERROR).
+ * or the exact located errors it must report (%%FAIL ... %%ERROR; a line
+ * "!TEXT" there says TEXT must not be reported).
  * Values are compared as |got - want| <= rtol |want| + 1e-12. */
 #include "config.h"
 #include "mrb.h"
@@ -122,8 +123,14 @@ static void run_case(const char *file, tcase *c)
     if (c->fail) {
         if (!check_true(where, m == NULL, file, c->line))
             printf("  (the model was accepted)\n");
-        /* every expected line must appear as a whole line of the report */
+        /* every expected line must appear as a whole line of the report;
+           a line "!TEXT" means TEXT must appear nowhere in it */
         for (char *e = c->expect.s ? strtok(c->expect.s, "\n") : NULL; e; e = strtok(NULL, "\n")) {
+            if (e[0] == '!') {
+                if (!check_true(where, strstr(diag, e + 1) == NULL, file, c->line))
+                    printf("  did not expect '%s' in:\n%s", e + 1, diag);
+                continue;
+            }
             size_t len = strlen(e);
             const char *p = diag;
             int found = 0;
