@@ -124,6 +124,8 @@ static void emit(mrb_diag *d, mrb_loc loc, const char *kind, const char *fmt, va
     if (loc.src >= 0 && loc.src < d->nsrc && loc.line > 0)
         show_line(d, loc);
     if (d->out) {
+        if (d->out == stderr)
+            fflush(stdout);          /* keep reports and errors in order */
         fputs(d->buf.s + start, d->out);
         fflush(d->out);
     }

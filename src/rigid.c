@@ -72,8 +72,12 @@ static void describe(const mrb_model *m, const double *N, long n, int r, mrb_buf
             }
             double o2 = om[0] * om[0] + om[1] * om[1] + om[2] * om[2];
             mrb_cross(om, t, ut);
-            for (int i = 0; i < 3; i++)
+            double scale = fabs(bd->c[0]) + fabs(bd->c[1]) + fabs(bd->c[2]) + 1;
+            for (int i = 0; i < 3; i++) {
                 p[i] = bd->c[i] + ut[i] / o2;
+                if (fabs(p[i]) < 1e-9 * scale)
+                    p[i] = 0;           /* roundoff, not a position */
+            }
             mrb_buf_printf(out, "%sbody %s is free to rotate about %s through (%.4g, %.4g, %.4g) m",
                            out->len ? "; " : "", bd->name, axis_name(u, name, sizeof name), p[0], p[1], p[2]);
         }
