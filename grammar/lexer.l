@@ -40,6 +40,35 @@ static mrb_loc here(mrb_pstate *ps, const YYLTYPE *l)
     return r;
 }
 
+static const char *const block_words[] = { "body", "mount", "load", "analysis" };
+
+/* A '(' still open where it cannot be: report it once and supply the ')'
+ * so that the rest of the statement still parses. */
+static int unclosed_paren(mrb_pstate *ps, const YYLTYPE *l)
+{
+    if (!ps->paren_reported)
+        mrb_error(ps->diag, here(ps, l), "')' expected to close '(' opened at line %d, column %d",
+                  ps->paren_loc.line, ps->paren_loc.col);
+    ps->paren_reported = 1;
+    if (--ps->paren == 0)
+        ps->paren_reported = 0;
+    ps->nl_in_paren = 0;
+    ps->last_tok = ')';
+    return ')';
+}
+
+/* A block still open where a new statement starts: report it and supply
+ * the '}', so the next statement is not read as part of the block. */
+static int unclosed_block(mrb_pstate *ps, const YYLTYPE *l)
+{
+    int k = --ps->nopen;
+    if (k < 64)
+        mrb_error(ps->diag, here(ps, l), "'}' expected to close '%s %s' opened at line %d",
+                  block_words[ps->open[k].kw], ps->open[k].name, ps->open[k].loc.line);
+    ps->last_tok = '}';
+    return '}';
+}
+
 typedef struct { const char *word; int tok, kw; } keyword;
 static const keyword keywords[] = {
     {"title", TITLE, -1}, {"let", LET, -1}, {"gravity", GRAVITY, -1},
@@ -52,10 +81,23 @@ static const keyword keywords[] = {
 };
 
 /* End of input: close the last line with an EOL, then end. */
+static mrb_loc here(mrb_pstate *ps, const YYLTYPE *l);
+static int unclosed_paren(mrb_pstate *ps, const YYLTYPE *l);
+static int unclosed_block(mrb_pstate *ps, const YYLTYPE *l);
+
 static int at_eof(mrb_pstate *ps, YYLTYPE *l)
 {
     l->first_line = l->last_line = ps->line;
     l->first_column = l->last_column = ps->col;
+    if (ps->paren > 0)
+        return unclosed_paren(ps, l);
+    if (ps->nopen > 0) {
+        if (ps->last_tok != EOL && ps->last_tok != '{') {
+            ps->last_tok = EOL;     /* end the item line first */
+            return EOL;
+        }
+        return unclosed_block(ps, l);
+    }
     if (ps->last_tok != EOL && ps->last_tok != 0) {
         ps->last_tok = EOL;
         return EOL;
@@ -148,11 +190,21 @@ UNITRUN {FACTOR}([*/]{FACTOR})*
     }
 
 {IDENT} {
+        if (PS->pending_eol) {          /* after a '}' supplied by unclosed_block */
+            PS->pending_eol = 0;
+            BACK(0);
+            RET(EOL);
+        }
         const keyword *k = find_keyword(yytext, yyleng);
         int after = PS->last_tok == NUMBER || PS->last_tok == ')';
         if (k) {
             int starts = k->tok == LET || k->tok == BODY || k->tok == MOUNT || k->tok == LOAD ||
                          k->tok == ANALYSIS || k->tok == TITLE || k->tok == GRAVITY;
+            if (starts && PS->paren == 0 && PS->nopen > 0 && PS->last_tok == EOL) {
+                BACK(0);
+                PS->pending_eol = 1;
+                return unclosed_block(PS, yylloc);
+            }
             if (starts && PS->paren > 0 && PS->nl_in_paren) {
                 /* a statement keyword on a new line inside '(': the '(' was
                    never closed; end the line here so the error is about it */
@@ -219,7 +271,15 @@ UNITRUN {FACTOR}([*/]{FACTOR})*
         PS->nopen++;
         RET('{');
     }
-"}"     { PS->paren = 0; if (PS->nopen > 0) PS->nopen--; RET('}'); }
+"}"     {
+        if (PS->paren > 0) {
+            BACK(0);
+            return unclosed_paren(PS, yylloc);
+        }
+        if (PS->nopen > 0)
+            PS->nopen--;
+        RET('}');
+    }
 "("     { if (PS->paren++ == 0) PS->paren_loc = here(PS, yylloc); RET('('); }
 ")"     { if (PS->paren > 0) PS->paren--; BEGIN(AFTER); PS->ident_after_value = 0; RET(')'); }
 [-+*/^,=.]      { RET(yytext[0]); }

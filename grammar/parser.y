@@ -73,6 +73,7 @@ line
 statement
     : TITLE STRING                      { mrb_node *n = mrb_node_new(ps, N_TITLE, L(@2)); n->s = $2; stmt(ps, n); }
     | LET IDENT '=' expr                { mrb_node *n = mrb_node_new(ps, N_LET, L(@2)); n->s = $2; n->a = $4; stmt(ps, n); }
+    | LET IDENT error                   { mrb_node *n = mrb_node_new(ps, N_LET, L(@2)); n->s = $2; n->broken = 1; stmt(ps, n); }
     | GRAVITY expr                      { mrb_node *n = mrb_node_new(ps, N_GRAVITY, L(@1)); n->a = $2; stmt(ps, n); }
     | BODY IDENT block                  { $3->op = K_BODY; $3->s = $2; $3->loc = L(@2); stmt(ps, $3); }
     | MOUNT IDENT block                 { $3->op = K_MOUNT; $3->s = $2; $3->loc = L(@2); stmt(ps, $3); }

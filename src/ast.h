@@ -51,7 +51,7 @@ typedef struct mrb_pstate {
     /* scanner state */
     int line, col;
     int paren;               /* () depth: newlines inside are not EOL */
-    int nl_in_paren, paren_broken;
+    int nl_in_paren, paren_broken, paren_reported, pending_eol;
     mrb_loc paren_loc;       /* the outermost open '(' */
     int last_tok;            /* last token returned, to add a final EOL */
     int block_kw;            /* last block keyword seen (K_*), -1 none */

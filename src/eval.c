@@ -947,6 +947,9 @@ static value eval_node(ev *e, const mrb_node *n)
         }
         return arith(e, '*', v, num(f, d), n->loc2);
     }
+    case N_ARG:
+        mrb_error(e->d, n->loc, "named argument '%s = ...' is not accepted here: give the values in order", n->s);
+        return err_value;
     default:
         mrb_error(e->d, n->loc, "this is not an expression");
         return err_value;
@@ -1024,6 +1027,10 @@ static int parse_define(ev *e, mrb_define *def, mrb_node **out);
 
 static void do_let(ev *e, const mrb_node *n)
 {
+    if (n->broken) {                 /* a syntax error, reported: uses stay quiet */
+        mrb_tab_put(&e->failed_lets, mrb_arena_strdup(&e->perm, n->s, strlen(n->s)), 1);
+        return;
+    }
     int old = mrb_tab_get(&e->lets, n->s);
     if (old >= 0) {
         mrb_error(e->d, n->loc, "'%s' is already defined at line %d", n->s, e->letloc[old].line);

@@ -91,6 +91,10 @@ int main(int argc, char **argv)
             if (ndefs == 64)
                 return usage("too many -D options (at most 64)");
             char *name = trimmed(def, (size_t)(eq - def));
+            if (!name[0]) {
+                free(name);
+                return usage("-D expects NAME=VALUE");
+            }
             defs[ndefs].name = name;
             defs[ndefs].value = eq + 1;
             defs[ndefs].used = 0;

@@ -39,6 +39,7 @@ expect 2 "unknown command" -- "$MRB" frobnicate "$prism"
 expect 2 "unknown option" -- "$MRB" --bogus check "$prism"
 expect 2 "missing file argument" -- "$MRB" check
 expect 2 "-D without =" -- "$MRB" -D kz check "$prism"
+expect 2 "-D with a blank name" -- "$MRB" -D " =5" check "$prism"
 expect 3 "missing model file" -- "$MRB" check "$tmp/nope.mrb"
 has "$tmp/err" "cannot open '$tmp/nope.mrb'" "missing file message"
 
