@@ -62,9 +62,11 @@ static int unclosed_paren(mrb_pstate *ps, const YYLTYPE *l)
 static int unclosed_block(mrb_pstate *ps, const YYLTYPE *l)
 {
     int k = --ps->nopen;
-    if (k < 64)
+    if (ps->open[k].kw >= 0)
         mrb_error(ps->diag, here(ps, l), "'}' expected to close '%s %s' opened at line %d",
                   block_words[ps->open[k].kw], ps->open[k].name, ps->open[k].loc.line);
+    else
+        mrb_error(ps->diag, here(ps, l), "'}' expected to close the '{' opened at line %d", ps->open[k].loc.line);
     ps->last_tok = '}';
     return '}';
 }
@@ -263,12 +265,14 @@ UNITRUN {FACTOR}([*/]{FACTOR})*
 
 "{"     {
         PS->paren = 0;
-        if (PS->nopen < 64 && PS->block_kw >= 0) {
+        if (PS->nopen < MRB_MAX_OPEN) {       /* deeper '{' are errors anyway */
             PS->open[PS->nopen].kw = PS->block_kw;
-            snprintf(PS->open[PS->nopen].name, sizeof PS->open[0].name, "%s", PS->block_name ? PS->last_ident : "?");
+            snprintf(PS->open[PS->nopen].name, sizeof PS->open[0].name, "%s",
+                     PS->block_kw >= 0 && PS->block_name ? PS->last_ident : "");
             PS->open[PS->nopen].loc = here(PS, yylloc);
+            PS->nopen++;
         }
-        PS->nopen++;
+        PS->block_kw = -1;
         RET('{');
     }
 "}"     {

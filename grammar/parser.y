@@ -301,8 +301,11 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
     int n = yypcontext_expected_tokens(ctx, exp, YYNTOKENS);
     if (ps->nopen > 0 && is_statement_start(look)) {
         int k = ps->nopen - 1;
-        mrb_error(ps->diag, loc, "'}' expected to close '%s %s' opened at line %d",
-                  block_word[ps->open[k].kw], ps->open[k].name, ps->open[k].loc.line);
+        if (ps->open[k].kw >= 0)
+            mrb_error(ps->diag, loc, "'}' expected to close '%s %s' opened at line %d",
+                      block_word[ps->open[k].kw], ps->open[k].name, ps->open[k].loc.line);
+        else
+            mrb_error(ps->diag, loc, "'}' expected to close the '{' opened at line %d", ps->open[k].loc.line);
         return 0;
     }
     if (look == YYSYMBOL_YYEOF && ps->nopen == 0 && n == 1 && exp[0] == YYSYMBOL_EOL)
@@ -330,7 +333,8 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
     for (int i = 0; i < n; i++)
         if (exp[i] == YYSYMBOL_MASS || exp[i] == YYSYMBOL_CONNECT)
             item_start = 1;
-    if (look == YYSYMBOL_IDENT && ps->nopen > 0 && item_start && ps->open[ps->nopen - 1].kw != K_ANALYSIS) {
+    if (look == YYSYMBOL_IDENT && ps->nopen > 0 && item_start && ps->open[ps->nopen - 1].kw >= 0 &&
+        ps->open[ps->nopen - 1].kw != K_ANALYSIS) {
         static const char *const items[3][8] = {
             {"shape", "density", "mass", "inertia", "at", "place", "orient", "point"},
             {"connect", "stiffness", "damping", "rotational", "orient"},

@@ -36,6 +36,8 @@ typedef struct mrb_node {
     int broken;              /* N_BLOCK: had a syntax error inside */
 } mrb_node;
 
+#define MRB_MAX_OPEN 64
+
 /* Parser state shared by the scanner and the parser. */
 typedef struct mrb_pstate {
     void *scanner;
@@ -56,7 +58,7 @@ typedef struct mrb_pstate {
     int last_tok;            /* last token returned, to add a final EOL */
     int block_kw;            /* last block keyword seen (K_*), -1 none */
     const char *block_name;
-    struct { int kw; char name[64]; mrb_loc loc; } open[64];
+    struct { int kw; char name[64]; mrb_loc loc; } open[MRB_MAX_OPEN];   /* kw -1: no keyword */
     int nopen;
     int badchar;             /* the scanner already reported this token */
     int ident_after_value;   /* the last name came right after a value */

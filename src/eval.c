@@ -192,10 +192,16 @@ static value arith(ev *e, int op, value a, value b, mrb_loc loc)
             r.free = a.free && b.free;
             return r;
         case '*':
-            r = num(a.x * b.x, mrb_dim_mul(a.d, b.d));
-            r.free = a.free && b.free;
-            return r;
         case '/':
+            if (!mrb_dim_fits(a.d, b.d, op == '*' ? 1 : -1)) {
+                mrb_error(e->d, loc, "the dimension of the result has an exponent beyond %d", MRB_DIM_MAX);
+                return err_value;
+            }
+            if (op == '*') {
+                r = num(a.x * b.x, mrb_dim_mul(a.d, b.d));
+                r.free = a.free && b.free;
+                return r;
+            }
             if (b.x == 0) {
                 mrb_error(e->d, loc, "division by zero");
                 return err_value;
@@ -210,13 +216,19 @@ static value arith(ev *e, int op, value a, value b, mrb_loc loc)
             }
             mrb_dim d = a.d;
             if (!mrb_dim_eq(a.d, mrb_dim_none)) {
-                if (b.x != floor(b.x) || fabs(b.x) > 9) {
+                if (b.x != floor(b.x) || fabs(b.x) > MRB_DIM_MAX) {
                     mrb_error(e->d, loc, "a quantity with dimension %s can only be raised to a whole power",
                               dstr(a.d, b1));
                     return err_value;
                 }
-                for (int i = 0; i < 3; i++)
-                    d.e[i] = (signed char)(d.e[i] * (int)b.x);
+                for (int i = 0; i < 3; i++) {
+                    int ex = d.e[i] * (int)b.x;
+                    if (ex < -MRB_DIM_MAX || ex > MRB_DIM_MAX) {
+                        mrb_error(e->d, loc, "the dimension of the result has an exponent beyond %d", MRB_DIM_MAX);
+                        return err_value;
+                    }
+                    d.e[i] = (signed char)ex;
+                }
             }
             double p = pow(a.x, b.x);
             if (!isfinite(p)) {
@@ -850,7 +862,21 @@ static value member(ev *e, const mrb_node *n)
 
 /* ---- expressions ------------------------------------------------------------------ */
 
-/* Deeper expressions are refused rather than allowed to exhaust the stack. */
+/* Overflow (1e308 * 10) must not reach the model as inf or nan. */
+static int finite_value(const value *v)
+{
+    if (v->k == V_NUM)
+        return isfinite(v->x);
+    if (v->k == V_TUPLE)
+        for (int i = 0; i < v->n; i++)
+            if (!finite_value(&v->it[i]))
+                return 0;
+    return 1;
+}
+
+/* Deeper expressions are refused rather than allowed to exhaust the stack;
+ * a long chain of left-associative operators (1 + 1 + ... + 1) is folded
+ * in a loop and does not count as depth. */
 #define MRB_MAX_DEPTH 400
 
 static value eval_node(ev *e, const mrb_node *n);
@@ -865,6 +891,10 @@ static value eval(ev *e, const mrb_node *n)
     e->depth++;
     value v = eval_node(e, n);
     e->depth--;
+    if (!finite_value(&v)) {
+        mrb_error(e->d, n->loc, "the value is not a finite number (it overflows)");
+        return err_value;
+    }
     return v;
 }
 
@@ -906,9 +936,28 @@ static value eval_node(ev *e, const mrb_node *n)
     case N_NEG:
         return arith(e, '*', eval(e, n->a), numw(-1), n->loc);
     case N_BIN: {
-        value a = eval(e, n->a);
-        value b = eval(e, n->b);
-        return arith(e, n->op, a, b, n->loc);
+        size_t k = 0, cap = 16;
+        const mrb_node *small[16], **spine = small;
+        const mrb_node *x = n;
+        for (; x->kind == N_BIN; x = x->a) {       /* the left spine */
+            if (k == cap) {
+                const mrb_node **big = mrb_xmalloc(2 * cap * sizeof *big);
+                memcpy(big, spine, cap * sizeof *big);
+                if (spine != small)
+                    free(spine);
+                spine = big;
+                cap *= 2;
+            }
+            spine[k++] = x;
+        }
+        value acc = eval(e, x);
+        while (k-- > 0) {
+            value b = eval(e, spine[k]->b);
+            acc = arith(e, spine[k]->op, acc, b, spine[k]->loc);
+        }
+        if (spine != small)
+            free(spine);
+        return acc;
     }
     case N_TUPLE: {
         value r = err_value;
@@ -932,7 +981,12 @@ static value eval_node(ev *e, const mrb_node *n)
         mrb_dim d;
         char bad[64];
         const char *hint;
-        if (mrb_unit_parse(n->s, &f, &d, bad, sizeof bad, &hint)) {
+        int urc = mrb_unit_parse(n->s, &f, &d, bad, sizeof bad, &hint);
+        if (urc == -2) {
+            mrb_error(e->d, n->loc2, "the unit '%s' has an exponent beyond %d", n->s, MRB_DIM_MAX);
+            return err_value;
+        }
+        if (urc) {
             if (hint)
                 mrb_error(e->d, n->loc2, "unknown unit '%s' in '%s' (did you mean '%s'?)", bad, n->s, hint);
             else

@@ -190,6 +190,10 @@ int main(int argc, char **argv)
 done:
     if (out != stdout)
         fclose(out);
+    if ((fflush(stdout) || ferror(stdout)) && status == EXIT_OK) {
+        fprintf(stderr, "mrb: error: cannot write to standard output\n");
+        status = EXIT_OUTPUT;
+    }
     free(dir);
     mrb_system_free(&sys);
     mrb_model_free(&m);

@@ -207,7 +207,8 @@ void mrb_load_vector(const mrb_model *m, double t, int with_gravity, double *f);
 #define MRB_RIGID_TOL 1e-10     /* omega^2 below this x the largest is zero */
 
 /* Rigid-body motions left by the supports, from the dense eigenproblem.
- * Returns their count, or -1 when the model is too large (n > limit). */
+ * Returns their count, -1 when the model is too large (n > limit), or -2
+ * when the eigensolver fails. */
 int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc);
 
 int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q,

@@ -76,8 +76,10 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
         fprintf(f, "\ngravity (%.6g, %.6g, %.6g) m/s^2\n", m->gravity[0], m->gravity[1], m->gravity[2]);
     char *desc = NULL;
     int r = mrb_rigid_modes(m, sys, &desc);
-    if (r < 0)
+    if (r == -1)
         fprintf(f, "\nrigid-body modes: not counted (more than %ld DOFs)\n", MRB_DENSE_LIMIT);
+    else if (r < 0)
+        fprintf(f, "\nrigid-body modes: not counted (the eigensolver failed)\n");
     else if (r == 0)
         fprintf(f, "\nrigid-body modes: 0 (every motion is held by a mount)\n");
     else

@@ -110,7 +110,7 @@ int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc)
         return -1;
     double *K = mrb_dense_sym(sys->K, n), *M = mrb_dense_sym(sys->M, n);
     double *w = malloc((size_t)n * sizeof *w);
-    int r = -1;
+    int r = -2;
     if (K && M && w && mrb_dense_geneig(n, K, M, w) == 0) {
         double wmax = 0;
         for (long i = 0; i < n; i++)
@@ -121,8 +121,11 @@ int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc)
         if (desc && r > 0) {
             mrb_buf b = {0};
             int grounded = 0;
-            for (int i = 0; i < m->nmount; i++)
-                grounded |= m->mount[i].body[0] == MRB_GROUND;
+            for (int i = 0; i < m->nmount; i++) {
+                const mrb_mount *mt = &m->mount[i];
+                grounded |= mt->body[0] == MRB_GROUND && (mt->k[0] > 0 || mt->k[1] > 0 || mt->k[2] > 0 ||
+                                                         mt->kr[0] > 0 || mt->kr[1] > 0 || mt->kr[2] > 0);
+            }
             if (!grounded && r == 6)
                 mrb_buf_add(&b, "no mount joins the model to ground, so the whole assembly moves freely");
             else

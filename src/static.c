@@ -25,19 +25,44 @@ static void unrestrained(const mrb_model *m, const mrb_system *sys, long minor, 
     free(desc);
 }
 
+/* K is factorised after symmetric diagonal scaling, Ks = S K S with
+ * S = diag(K)^-1/2, so that the singularity test compares like with like
+ * (N/m and N*m/rad alike become 1 on the diagonal). */
 int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q, mrb_diag *d)
 {
     cholmod_common *cc = sys->cc;
     long n = sys->n;
     int status = -1;
-    cholmod_dense *b = NULL, *x = NULL;
+    cholmod_dense *b = NULL, *x = NULL, *S = NULL;
+    cholmod_sparse *Ks = NULL;
+    cholmod_factor *L = NULL;
+    S = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
+    Ks = cholmod_l_copy_sparse(sys->K, cc);
+    if (!S || !Ks) {
+        mrb_error(d, mrb_noloc, "static: out of memory");
+        goto done;
+    }
+    const SuiteSparse_long *Kp = Ks->p, *Ki = Ks->i;
+    const double *Kx = Ks->x;
+    double *s = S->x;
+    for (long j = 0; j < n; j++) {
+        for (SuiteSparse_long k = Kp[j]; k < Kp[j + 1]; k++)
+            if (Ki[k] == j)
+                s[j] = Kx[k];
+        if (!(s[j] > 0)) {                    /* no stiffness at all on this DOF */
+            unrestrained(m, sys, j, d);
+            goto done;
+        }
+        s[j] = 1 / sqrt(s[j]);
+    }
+    cholmod_l_scale(S, CHOLMOD_SYM, Ks, cc);
     cc->quick_return_if_not_posdef = 1;
-    cholmod_factor *L = cholmod_l_analyze(sys->K, cc);
+    L = cholmod_l_analyze(Ks, cc);
     if (!L) {
         mrb_error(d, mrb_noloc, "static: CHOLMOD analysis failed (status %d)", cc->status);
-        return -1;
+        goto done;
     }
-    cholmod_l_factorize(sys->K, L, cc);
+    cholmod_l_factorize(Ks, L, cc);
     if (cc->status == CHOLMOD_NOT_POSDEF) {
         long minor = (long)L->minor;
         /* L->minor indexes the permuted matrix */
@@ -51,7 +76,7 @@ int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q, m
         goto done;
     }
     /* a pivot at roundoff level is a singular matrix that escaped the test */
-    if (cholmod_l_rcond(L, cc) < 1e-13) {
+    if (cholmod_l_rcond(L, cc) < 1e-12) {
         unrestrained(m, sys, -1, d);
         goto done;
     }
@@ -60,23 +85,30 @@ int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q, m
         mrb_error(d, mrb_noloc, "static: out of memory");
         goto done;
     }
-    mrb_load_vector(m, t, 1, b->x);
+    double *f = b->x;
+    mrb_load_vector(m, t, 1, f);
+    for (long i = 0; i < n; i++)
+        f[i] *= s[i];
     x = cholmod_l_solve(CHOLMOD_A, L, b, cc);
     if (!x) {
         mrb_error(d, mrb_noloc, "static: CHOLMOD solve failed (status %d)", cc->status);
         goto done;
     }
-    memcpy(q, x->x, (size_t)n * sizeof *q);
+    const double *y = x->x;
     status = 0;
-    for (long i = 0; i < n; i++)
+    for (long i = 0; i < n; i++) {
+        q[i] = s[i] * y[i];
         if (!isfinite(q[i])) {
             mrb_error(d, mrb_noloc, "static: the solution is not finite");
             status = -1;
             break;
         }
+    }
 done:
     cholmod_l_free_dense(&b, cc);
     cholmod_l_free_dense(&x, cc);
+    cholmod_l_free_dense(&S, cc);
+    cholmod_l_free_sparse(&Ks, cc);
     cholmod_l_free_factor(&L, cc);
     return status;
 }

@@ -59,6 +59,16 @@ int mrb_unit_known(const char *word, int len) { return lookup(word, len) != NULL
 
 int mrb_dim_eq(mrb_dim a, mrb_dim b) { return !memcmp(a.e, b.e, 3); }
 
+int mrb_dim_fits(mrb_dim a, mrb_dim b, int sign)
+{
+    for (int i = 0; i < 3; i++) {
+        int e = a.e[i] + sign * b.e[i];
+        if (e < -MRB_DIM_MAX || e > MRB_DIM_MAX)
+            return 0;
+    }
+    return 1;
+}
+
 mrb_dim mrb_dim_mul(mrb_dim a, mrb_dim b)
 {
     for (int i = 0; i < 3; i++)
@@ -153,8 +163,10 @@ int mrb_unit_parse(const char *s, double *factor, mrb_dim *dim, char *bad, int b
         }
     }
     for (int i = 0; i < 3; i++) {
-        if (e[i] < -60 || e[i] > 60)
-            return -1;
+        if (e[i] < -MRB_DIM_MAX || e[i] > MRB_DIM_MAX) {
+            snprintf(bad, (size_t)badlen, "%s", s);
+            return -2;
+        }
         dim->e[i] = (signed char)e[i];
     }
     *factor = f;

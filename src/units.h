@@ -2,7 +2,9 @@
 #ifndef MRB_UNITS_H
 #define MRB_UNITS_H
 
-/* Exponents of kg, m, s.  Angles are dimensionless (rad = 1). */
+/* Exponents of kg, m, s.  Angles are dimensionless (rad = 1).  Exponents
+ * stay within +-MRB_DIM_MAX; arithmetic that would leave it is an error. */
+#define MRB_DIM_MAX 30
 typedef struct mrb_dim {
     signed char e[3];
 } mrb_dim;
@@ -13,6 +15,8 @@ extern const mrb_dim mrb_dim_none, mrb_dim_length, mrb_dim_mass, mrb_dim_time,
     mrb_dim_freq;
 
 int mrb_dim_eq(mrb_dim a, mrb_dim b);
+/* 0 if some exponent of a*b (or a/b with sign -1) is out of range */
+int mrb_dim_fits(mrb_dim a, mrb_dim b, int sign);
 mrb_dim mrb_dim_mul(mrb_dim a, mrb_dim b);
 mrb_dim mrb_dim_div(mrb_dim a, mrb_dim b);
 /* Writes a readable form ("N/m", "kg*m^2", "m") into buf. */
@@ -24,7 +28,7 @@ int mrb_unit_known(const char *word, int len);
 const char *mrb_unit_hint(const char *name);
 /* Parse a unit expression such as "N*s/m" or "kg/m^3".  On failure returns
  * -1 and writes the offending factor into bad (and a suggestion, if any,
- * into hint). */
+ * into hint), or -2 when an exponent leaves +-MRB_DIM_MAX. */
 int mrb_unit_parse(const char *s, double *factor, mrb_dim *dim, char *bad, int badlen,
                    const char **hint);
 

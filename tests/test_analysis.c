@@ -22,14 +22,21 @@ static int cmp(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static void check_modes(const mrb_modal *r)
+/* Energy of mode k on DOF d is 100 phi_d (M phi)_d: rebuild M phi from the
+ * bodies' mass and inertia, not from the solver's M. */
+static void check_energy(const mrb_model *m, const mrb_modal *r)
 {
     for (int k = 0; k < r->nmodes; k++) {
-        const double *en = r->energy + (size_t)k * r->n;
-        double e = 0;
-        for (long i = 0; i < r->n; i++)
-            e += en[i];
-        CLOSE("energy column sums to 100", e, 100, 1e-9, 0);
+        const double *phi = r->phi + (size_t)k * r->n, *en = r->energy + (size_t)k * r->n;
+        for (int b = 0; b < m->nbody; b++) {
+            const mrb_body *bd = &m->body[b];
+            const double *p = phi + 6 * b;
+            for (int i = 0; i < 6; i++) {
+                double Mp = i < 3 ? bd->mass * p[i]
+                                  : bd->J[3 * (i - 3)] * p[3] + bd->J[3 * (i - 3) + 1] * p[4] + bd->J[3 * (i - 3) + 2] * p[5];
+                CLOSE("energy = 100 phi (M phi)", en[6 * b + i], 100 * p[i] * Mp, 1e-9, 1e-9);
+            }
+        }
     }
 }
 
@@ -74,7 +81,7 @@ static void test_box_vertical(void)
                 s += phi[3 + i] * J[3 * i + j] * phi[3 + j];
         CLOSE("phi^T M phi = 1", s, 1, 1e-12, 0);
     }
-    check_modes(&r);
+    check_energy(m, &r);
     mrb_modal_free(&r);
     mrb_system_free(&sys);
     mrb_model_free(&m);
@@ -284,7 +291,7 @@ static void test_prism(void)
         }
     }
     TRUE("one vertical and one yaw mode", fz == 1 && fg == 1);
-    CLOSE("yaw stiffness is 107000 N*m/rad", kgam, 107000, 1e-12, 0);
+    check_energy(m, &r);
     double q[6];
     TRUE("prism static", mrb_static(m, &sys, 0, q, d) == 0);
     CLOSE("prism static sag", q[2], -mass * g / kzz, 1e-10, 0);
@@ -297,8 +304,32 @@ static void test_prism(void)
     mrb_diag_free(&d);
 }
 
+/* Stiffnesses of very different size (1e9 N/m and 1e-5 N*m/rad) are a
+ * restrained model, not a singular one. */
+static void test_badly_scaled(void)
+{
+    const char *src =
+        "body b {\n mass 1000\n inertia (1e-3, 1e-3, 1e-3)\n}\n"
+        "mount m {\n connect ground to b at (0, 0, 0)\n stiffness 1e9\n rotational stiffness 1e-5\n}\n"
+        "load l {\n on b\n force (1 kN, 0, 0)\n moment (0, 0, 1e-5)\n}\n";
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = parse(src, d);
+    if (!m)
+        return;
+    mrb_system sys;
+    mrb_assemble(m, &sys, d);
+    double q[6];
+    TRUE("badly scaled static solves", mrb_static(m, &sys, 0, q, d) == 0);
+    CLOSE("x = F / k", q[0], 1e3 / 1e9, 1e-12, 0);
+    CLOSE("gamma = M / kr", q[5], 1, 1e-12, 0);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
 int main(void)
 {
+    test_badly_scaled();
     test_prism();
     test_box_vertical();
     test_chain();

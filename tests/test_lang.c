@@ -28,9 +28,9 @@ static int axis(const char *s)
 /* Evaluate a query such as "body prism Jxy" or "load shock f 0 0.012". */
 static int query(const mrb_model *m, char *q, double *out)
 {
-    char *w[6] = {0};
+    char *w[6] = {0}, *save = NULL;
     int n = 0;
-    for (char *t = strtok(q, " \t"); t && n < 6; t = strtok(NULL, " \t"))
+    for (char *t = strtok_r(q, " \t", &save); t && n < 6; t = strtok_r(NULL, " \t", &save))
         w[n++] = t;
     if (n == 1) {
         if (!strcmp(w[0], "nbody")) return *out = m->nbody, 1;
@@ -125,7 +125,9 @@ static void run_case(const char *file, tcase *c)
             printf("  (the model was accepted)\n");
         /* every expected line must appear as a whole line of the report;
            a line "!TEXT" means TEXT must appear nowhere in it */
-        for (char *e = c->expect.s ? strtok(c->expect.s, "\n") : NULL; e; e = strtok(NULL, "\n")) {
+        char *save = NULL;
+        for (char *e = c->expect.s ? strtok_r(c->expect.s, "\n", &save) : NULL; e;
+             e = strtok_r(NULL, "\n", &save)) {
             if (e[0] == '!') {
                 if (!check_true(where, strstr(diag, e + 1) == NULL, file, c->line))
                     printf("  did not expect '%s' in:\n%s", e + 1, diag);
@@ -148,7 +150,9 @@ static void run_case(const char *file, tcase *c)
         check_true(where, 0, file, c->line);
         printf("  the model was rejected:\n%s", diag);
     } else {
-        for (char *e = c->expect.s ? strtok(c->expect.s, "\n") : NULL; e; e = strtok(NULL, "\n")) {
+        char *save = NULL;
+        for (char *e = c->expect.s ? strtok_r(c->expect.s, "\n", &save) : NULL; e;
+             e = strtok_r(NULL, "\n", &save)) {
             char *eq = strchr(e, '=');
             if (!eq) {
                 check_true(where, 0, file, c->line);
@@ -159,7 +163,12 @@ static void run_case(const char *file, tcase *c)
             double want = 0, rtol = 1e-12, got;
             char *rest = eq + 1, *end;
             want = strtod(rest, &end);
-            if (end != rest && *end)
+            if (end == rest) {
+                check_true(where, 0, file, c->line);
+                printf("  expected value is not a number: %s\n", rest);
+                continue;
+            }
+            if (*end)
                 rtol = strtod(end, NULL);
             if (!query(m, e, &got)) {
                 check_true(where, 0, file, c->line);
