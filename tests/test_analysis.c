@@ -16,6 +16,33 @@ static mrb_model *parse(const char *src, mrb_diag *d)
     return m;
 }
 
+/* A parsed and assembled model, and its teardown. */
+typedef struct fixture {
+    mrb_diag *d;
+    mrb_model *m;
+    mrb_system sys;
+} fixture;
+
+static int setup(fixture *f, const char *src, FILE *out)
+{
+    memset(f, 0, sizeof *f);
+    f->d = mrb_diag_new(out);
+    f->m = parse(src, f->d);
+    if (!f->m) {
+        mrb_diag_free(&f->d);
+        return 0;
+    }
+    TRUE("model assembles", mrb_assemble(f->m, &f->sys, f->d) == 0);
+    return 1;
+}
+
+static void teardown(fixture *f)
+{
+    mrb_system_free(&f->sys);
+    mrb_model_free(&f->m);
+    mrb_diag_free(&f->d);
+}
+
 static int cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -50,14 +77,15 @@ static void test_box_vertical(void)
         "mount m2 {\n connect ground to box at box.corner(1,0,0)\n stiffness (50 kN/m, 70 kN/m, kz)\n}\n"
         "mount m3 {\n connect ground to box at box.corner(1,1,0)\n stiffness (50 kN/m, 70 kN/m, kz)\n}\n"
         "mount m4 {\n connect ground to box at box.corner(0,1,0)\n stiffness (50 kN/m, 70 kN/m, kz)\n}\n";
-    mrb_diag *d = mrb_diag_new(stdout);
-    mrb_model *m = parse(src, d);
-    if (!m)
+    fixture fx;
+    int ok = setup(&fx, src, stdout);
+    if (!ok)
         return;
-    mrb_system sys;
-    mrb_assemble(m, &sys, d);
+    mrb_diag *d = fx.d;
+    mrb_model *m = fx.m;
+    mrb_system *sys = &fx.sys;
     mrb_modal r;
-    TRUE("modal solves", mrb_modal_solve(&sys, 0, &r, d) == 0);
+    TRUE("modal solves", mrb_modal_solve(sys, 0, &r, d) == 0);
     double mass = 7850 * 0.6 * 0.4 * 0.3, fz = sqrt(4 * 400e3 / mass) / (2 * M_PI);
     int found = 0;
     for (int k = 0; k < r.nmodes; k++) {
@@ -68,7 +96,7 @@ static void test_box_vertical(void)
         }
     }
     TRUE("exactly one pure vertical mode", found == 1);
-    TRUE("no rigid-body modes", r.nrigid == 0 && mrb_rigid_modes(m, &sys, NULL) == 0);
+    TRUE("no rigid-body modes", r.nrigid == 0 && mrb_rigid_modes(m, sys, NULL) == 0);
     /* mass normalisation: phi^T M phi = 1 (M is diagonal here) */
     for (int k = 0; k < r.nmodes; k++) {
         const double *phi = r.phi + (size_t)k * r.n;
@@ -83,9 +111,7 @@ static void test_box_vertical(void)
     }
     check_energy(m, &r);
     mrb_modal_free(&r);
-    mrb_system_free(&sys);
-    mrb_model_free(&m);
-    mrb_diag_free(&d);
+    teardown(&fx);
 }
 
 /* Roots w^2 of m1 m2 w^4 - (m1 k2 + m2 (k1 + k2)) w^2 + k1 k2 = 0, the
@@ -109,14 +135,14 @@ static void test_chain(void)
         " rotational stiffness (100, 200, 300) N*m/rad\n}\n"
         "mount l {\n connect b1 at b1.cg to b2 at b2.cg\n stiffness (5e3, 7e3, 9e3)\n"
         " rotational stiffness (20, 30, 40) N*m/rad\n}\n";
-    mrb_diag *d = mrb_diag_new(stdout);
-    mrb_model *m = parse(src, d);
-    if (!m)
+    fixture fx;
+    int ok = setup(&fx, src, stdout);
+    if (!ok)
         return;
-    mrb_system sys;
-    mrb_assemble(m, &sys, d);
+    mrb_diag *d = fx.d;
+    mrb_system *sys = &fx.sys;
     mrb_modal r;
-    TRUE("chain modal solves", mrb_modal_solve(&sys, 0, &r, d) == 0);
+    TRUE("chain modal solves", mrb_modal_solve(sys, 0, &r, d) == 0);
     double want[12], m1[6] = {10, 10, 10, 0.2, 0.3, 0.4}, m2[6] = {4, 4, 4, 0.05, 0.06, 0.07};
     double k1[6] = {1e4, 2e4, 3e4, 100, 200, 300}, k2[6] = {5e3, 7e3, 9e3, 20, 30, 40};
     for (int a = 0; a < 6; a++)
@@ -126,9 +152,7 @@ static void test_chain(void)
     for (int k = 0; k < 12 && k < r.nmodes; k++)
         CLOSE("two-body chain vs characteristic equation", r.freq[k], want[k], 1e-10, 0);
     mrb_modal_free(&r);
-    mrb_system_free(&sys);
-    mrb_model_free(&m);
-    mrb_diag_free(&d);
+    teardown(&fx);
 }
 
 static void test_free_free(void)
@@ -140,28 +164,27 @@ static void test_free_free(void)
         " orient yzx(15 deg, -25 deg, 35 deg)\n}\n"
         "mount ab3 {\n connect a to b at (0.6, 0.5, 0.2)\n stiffness (1e5, 1e5, 1e5)\n}\n"
         "mount ab2 {\n connect a to b at b.corner(0,1,0)\n stiffness (1e5, 3e5, 2e5)\n}\n";
-    mrb_diag *d = mrb_diag_new(stdout);
-    mrb_model *m = parse(src, d);
-    if (!m)
+    fixture fx;
+    int ok = setup(&fx, src, stdout);
+    if (!ok)
         return;
-    mrb_system sys;
-    mrb_assemble(m, &sys, d);
+    mrb_diag *d = fx.d;
+    mrb_model *m = fx.m;
+    mrb_system *sys = &fx.sys;
     mrb_modal r;
-    TRUE("free-free modal solves", mrb_modal_solve(&sys, 0, &r, d) == 0);
+    TRUE("free-free modal solves", mrb_modal_solve(sys, 0, &r, d) == 0);
     TRUE("exactly six zero frequencies", r.nrigid == 6);
     for (int k = 0; k < 6; k++)
         CLOSE("rigid mode frequency", r.freq[k], 0, 0, 0);
     TRUE("seventh mode is elastic", r.freq[6] > 1);
-    TRUE("rigid count from mrb_rigid_modes", mrb_rigid_modes(m, &sys, NULL) == 6);
+    TRUE("rigid count from mrb_rigid_modes", mrb_rigid_modes(m, sys, NULL) == 6);
     /* static of a free model fails with a message, not a NaN */
     double q[12];
-    TRUE("static of a free model fails", mrb_static(m, &sys, 0, q, d) < 0);
+    TRUE("static of a free model fails", mrb_static(m, sys, 0, q, d) < 0);
     TRUE("and says it is not restrained", strstr(mrb_diag_text(d), "not restrained") != NULL);
     TRUE("and that nothing holds it to ground", strstr(mrb_diag_text(d), "no mount joins the model to ground") != NULL);
     mrb_modal_free(&r);
-    mrb_system_free(&sys);
-    mrb_model_free(&m);
-    mrb_diag_free(&d);
+    teardown(&fx);
 }
 
 static void test_static(void)
@@ -173,22 +196,21 @@ static void test_static(void)
         " rotational stiffness (10, 20, 40)\n}\n"
         "load f {\n on b\n force (100 N, 200 N, -300 N)\n moment (1, 2, 3) N*m\n}\n"
         "gravity 9.81 m/s^2\n";
-    mrb_diag *d = mrb_diag_new(stdout);
-    mrb_model *m = parse(src, d);
-    if (!m)
+    fixture fx;
+    int ok = setup(&fx, src, stdout);
+    if (!ok)
         return;
-    mrb_system sys;
-    mrb_assemble(m, &sys, d);
+    mrb_diag *d = fx.d;
+    mrb_model *m = fx.m;
+    mrb_system *sys = &fx.sys;
     double q[6];
-    TRUE("static solves", mrb_static(m, &sys, 0, q, d) == 0);
+    TRUE("static solves", mrb_static(m, sys, 0, q, d) == 0);
     CLOSE("x = F / k", q[0], 100 / 1e4, 1e-13, 0);
     CLOSE("y = F / k", q[1], 200 / 2e4, 1e-13, 0);
     CLOSE("z = (F - m g) / k", q[2], (-300 - 3 * 9.81) / 4e4, 1e-13, 0);
     CLOSE("alpha = M / kr", q[3], 1.0 / 10, 1e-13, 0);
     CLOSE("gamma = M / kr", q[5], 3.0 / 40, 1e-13, 0);
-    mrb_system_free(&sys);
-    mrb_model_free(&m);
-    mrb_diag_free(&d);
+    teardown(&fx);
 }
 
 static void test_unrestrained(void)
@@ -202,14 +224,15 @@ static void test_unrestrained(void)
         "mount m3 {\n connect ground to p at p.corner(1,1,0)\n stiffness (0, 0, 1e5)\n}\n"
         "mount m4 {\n connect ground to p at p.corner(0,1,0)\n stiffness (0, 0, 1e5)\n}\n"
         "gravity 9.81\n";
-    mrb_diag *d = mrb_diag_new(NULL);
-    mrb_model *m = parse(src, d);
-    if (!m)
+    fixture fx;
+    int ok = setup(&fx, src, NULL);
+    if (!ok)
         return;
-    mrb_system sys;
-    mrb_assemble(m, &sys, d);
+    mrb_diag *d = fx.d;
+    mrb_model *m = fx.m;
+    mrb_system *sys = &fx.sys;
     double q[6];
-    TRUE("unrestrained static fails", mrb_static(m, &sys, 0, q, d) < 0);
+    TRUE("unrestrained static fails", mrb_static(m, sys, 0, q, d) < 0);
     const char *t = mrb_diag_text(d);
     TRUE("names translation along X", strstr(t, "body p is free to translate along X") != NULL);
     TRUE("names translation along Y", strstr(t, "body p is free to translate along Y") != NULL);
@@ -217,9 +240,7 @@ static void test_unrestrained(void)
     TRUE("counts three motions", strstr(t, "3 rigid-body motions") != NULL);
     if (check_fail)
         printf("%s", t);
-    mrb_system_free(&sys);
-    mrb_model_free(&m);
-    mrb_diag_free(&d);
+    teardown(&fx);
 }
 
 static void test_too_large(void)
@@ -232,19 +253,17 @@ static void test_too_large(void)
         o += (size_t)sprintf(src + o, "body b%ld {\n mass 1\n inertia (1, 1, 1)\n at (%ld, 0, 0)\n}\n"
                                       "mount g%ld {\n connect ground to b%ld at b%ld.cg\n stiffness 1e3\n"
                                       " rotational stiffness 1\n}\n", i, i, i, i, i);
-    mrb_diag *d = mrb_diag_new(NULL);
-    mrb_model *m = parse(src, d);
+    fixture fx;
+    int ok = setup(&fx, src, NULL);
     free(src);
-    if (!m)
+    if (!ok)
         return;
-    mrb_system sys;
-    mrb_assemble(m, &sys, d);
+    mrb_diag *d = fx.d;
+    mrb_system *sys = &fx.sys;
     mrb_modal r;
-    TRUE("modal refuses a model over the dense limit", mrb_modal_solve(&sys, 0, &r, d) < 0);
+    TRUE("modal refuses a model over the dense limit", mrb_modal_solve(sys, 0, &r, d) < 0);
     TRUE("and says why", strstr(mrb_diag_text(d), "more than the dense eigensolver's limit") != NULL);
-    mrb_system_free(&sys);
-    mrb_model_free(&m);
-    mrb_diag_free(&d);
+    teardown(&fx);
 }
 
 /* The hand calculation of doc/theory.md for models/prism.mrb. */
@@ -269,8 +288,8 @@ static void test_prism(void)
     CLOSE("prism Jyy", bd->J[4], mass / 12 * (a * a + b * b * cos(phi) * cos(phi) + h * h), 1e-12, 0);
     CLOSE("prism Jzz", bd->J[8], mass / 12 * (a * a + b * b), 1e-12, 0);
     CLOSE("prism Jxy", bd->J[1], -mass / 12 * b * b * sin(phi) * cos(phi), 1e-12, 0);
-    mrb_system sys;
-    mrb_assemble(m, &sys, d);
+    mrb_system sysv, *sys = &sysv;
+    mrb_assemble(m, sys, d);
     double kzz = 4 * (P * sin(beta) * sin(beta) + R * cos(beta) * cos(beta));
     double kxx = P * cos(beta) * cos(beta) + R * sin(beta) * sin(beta), kgam = 0;
     double cx = (a + b * cos(phi)) / 2, cy = b * sin(phi) / 2;
@@ -278,7 +297,7 @@ static void test_prism(void)
     for (int i = 0; i < 4; i++)
         kgam += P * (cor[i][0] - cx) * (cor[i][0] - cx) + kxx * (cor[i][1] - cy) * (cor[i][1] - cy);
     mrb_modal r;
-    TRUE("prism modal", mrb_modal_solve(&sys, 0, &r, d) == 0);
+    TRUE("prism modal", mrb_modal_solve(sys, 0, &r, d) == 0);
     int fz = 0, fg = 0;
     for (int k = 0; k < r.nmodes; k++) {
         if (r.energy[(size_t)k * r.n + 2] > 99.999) {
@@ -293,13 +312,13 @@ static void test_prism(void)
     TRUE("one vertical and one yaw mode", fz == 1 && fg == 1);
     check_energy(m, &r);
     double q[6];
-    TRUE("prism static", mrb_static(m, &sys, 0, q, d) == 0);
+    TRUE("prism static", mrb_static(m, sys, 0, q, d) == 0);
     CLOSE("prism static sag", q[2], -mass * g / kzz, 1e-10, 0);
     for (int i = 0; i < 6; i++)
         if (i != 2)
             CLOSE("prism static: only z moves", q[i], 0, 0, 1e-14);
     mrb_modal_free(&r);
-    mrb_system_free(&sys);
+    mrb_system_free(sys);
     mrb_model_free(&m);
     mrb_diag_free(&d);
 }
@@ -312,19 +331,18 @@ static void test_badly_scaled(void)
         "body b {\n mass 1000\n inertia (1e-3, 1e-3, 1e-3)\n}\n"
         "mount m {\n connect ground to b at (0, 0, 0)\n stiffness 1e9\n rotational stiffness 1e-5\n}\n"
         "load l {\n on b\n force (1 kN, 0, 0)\n moment (0, 0, 1e-5)\n}\n";
-    mrb_diag *d = mrb_diag_new(stdout);
-    mrb_model *m = parse(src, d);
-    if (!m)
+    fixture fx;
+    int ok = setup(&fx, src, stdout);
+    if (!ok)
         return;
-    mrb_system sys;
-    mrb_assemble(m, &sys, d);
+    mrb_diag *d = fx.d;
+    mrb_model *m = fx.m;
+    mrb_system *sys = &fx.sys;
     double q[6];
-    TRUE("badly scaled static solves", mrb_static(m, &sys, 0, q, d) == 0);
+    TRUE("badly scaled static solves", mrb_static(m, sys, 0, q, d) == 0);
     CLOSE("x = F / k", q[0], 1e3 / 1e9, 1e-12, 0);
     CLOSE("gamma = M / kr", q[5], 1, 1e-12, 0);
-    mrb_system_free(&sys);
-    mrb_model_free(&m);
-    mrb_diag_free(&d);
+    teardown(&fx);
 }
 
 int main(void)
