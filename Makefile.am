@@ -10,7 +10,8 @@ libmrb_la_SOURCES = \
 	src/mrb.h src/util.h src/util.c src/diag.c src/units.h src/units.c \
 	src/ast.h grammar/parser.y grammar/lexer.l src/eval.c src/model.c \
 	src/geom.c src/assemble.c src/static.c src/modal.c src/rigid.c \
-	src/output.c src/report.c src/linalg.h src/dense.h
+	src/output.c src/report.c src/linalg.h src/dense.h \
+	src/transient.c src/results.c src/plot.c
 BUILT_SOURCES = grammar/parser.h
 
 bin_PROGRAMS = mrb

@@ -136,6 +136,10 @@ settings
 setting
     : IDENT                             { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; }
     | IDENT expr                        { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; }
+    | IDENT IDENT '=' expr              { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $4;
+                                          $$->b = mrb_node_new(ps, N_ID, L(@2)); $$->b->s = $2; }
+    | POINT IDENT AT expr               { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = "point"; $$->a = $4;
+                                          $$->b = mrb_node_new(ps, N_ID, L(@2)); $$->b->s = $2; }
     | TO expr                           { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = "to"; $$->a = $2; }
     | AT expr                           { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = "at"; $$->a = $2; }
     ;

@@ -132,6 +132,11 @@ void mrb_system_free(mrb_system *sys)
 
 void mrb_load_vector(const mrb_model *m, double t, int with_gravity, double *f)
 {
+    mrb_load_vector_side(m, t, 1, with_gravity, f);
+}
+
+void mrb_load_vector_side(const mrb_model *m, double t, int side, int with_gravity, double *f)
+{
     memset(f, 0, (size_t)(6L * m->nbody) * sizeof *f);
     for (int l = 0; l < m->nload; l++) {
         const mrb_load *ld = &m->load[l];
@@ -142,7 +147,7 @@ void mrb_load_vector(const mrb_model *m, double t, int with_gravity, double *f)
         double *q = f + 6L * ld->body;
         for (int k = 0; k < ld->nterm; k++) {
             const mrb_term *tm = &ld->term[k];
-            double s = mrb_tfunc_eval(&tm->f, t);
+            double s = side < 0 ? mrb_tfunc_eval_left(&tm->f, t) : mrb_tfunc_eval(&tm->f, t);
             if (s == 0)
                 continue;
             for (int i = 0; i < 3; i++)

@@ -1642,53 +1642,229 @@ static void do_load(ev *e, const mrb_node *blk)
     m->nload++;
 }
 
+/* The body a point expression is on: the first body named in it. */
+static int body_of(ev *e, const mrb_node *n)
+{
+    if (!n)
+        return -1;
+    if (n->kind == N_MEMBER && n->a && n->a->kind == N_ID && mrb_tab_get(&e->lets, n->a->s) < 0) {
+        int b = find_body(e, n->a->s);
+        if (b >= 0)
+            return b;
+    }
+    int b = body_of(e, n->a);
+    if (b < 0)
+        b = body_of(e, n->b);
+    for (const mrb_node *x = n->list; b < 0 && x; x = x->next)
+        b = body_of(e, x);
+    return b;
+}
+
+static void free_analysis(mrb_analysis *a)
+{
+    for (int j = 0; j < a->npoint; j++)
+        free(a->point[j].name);
+    free(a->point);
+    free(a->ic);
+    free(a->bodies);
+}
+
+static const char *const setting_names[3][12] = {
+    {"time"},
+    {"modes"},
+    {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies"},
+};
+
+/* One setting of a transient analysis; returns 0 after an error. */
+static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
+{
+    const char *k = s->s;
+    if (!strcmp(k, "initial") || !strcmp(k, "output")) {
+        const char *w = s->a && s->a->kind == N_ID ? s->a->s : NULL;
+        if (!strcmp(k, "initial")) {
+            if (w && !strcmp(w, "zero"))
+                a->initial = MRB_IC_ZERO;
+            else if (w && !strcmp(w, "static"))
+                a->initial = MRB_IC_STATIC;
+            else {
+                mrb_error(e->d, s->loc, "initial expects 'zero' or 'static'");
+                return 0;
+            }
+            return 1;
+        }
+        if (w && !strcmp(w, "velocity"))
+            a->out_velocity = 1;
+        else if (w && !strcmp(w, "acceleration"))
+            a->out_acceleration = 1;
+        else if (w && !strcmp(w, "mounts"))
+            a->out_mounts = 1;
+        else {
+            mrb_error(e->d, s->loc, "output expects velocity, acceleration or mounts");
+            return 0;
+        }
+        return 1;
+    }
+    if (!strcmp(k, "displacement") || !strcmp(k, "velocity")) {
+        int vel = k[0] == 'v';
+        if (!s->b) {
+            mrb_error(e->d, s->loc, "write '%s BODY = (x, y, z, alpha, beta, gamma)'", k);
+            return 0;
+        }
+        int b = find_body(e, s->b->s);
+        if (b < 0) {
+            unknown_body(e, s->b->s, s->b->loc);
+            return 0;
+        }
+        value v = eval(e, s->a);
+        double q[6], t3[3], r3[3];
+        value lin = v, ang = v;
+        if (v.k == V_TUPLE && v.n == 6) {
+            lin.n = ang.n = 3;
+            ang.it = v.it + 3;
+        }
+        mrb_dim dl = vel ? mrb_dim_mul(mrb_dim_length, mrb_dim_freq) : mrb_dim_length;
+        mrb_dim da = vel ? mrb_dim_freq : mrb_dim_none;
+        if (v.k != V_TUPLE || v.n != 6) {
+            if (v.k != V_ERR)
+                mrb_error(e->d, s->a->loc, "%s expects six components (x, y, z, alpha, beta, gamma)", k);
+            return 0;
+        }
+        if (!want_vec(e, s->a, &lin, 3, dl, k, 0, t3) || !want_vec(e, s->a, &ang, 3, da, k, 0, r3))
+            return 0;
+        memcpy(q, t3, sizeof t3);
+        memcpy(q + 3, r3, sizeof r3);
+        a->ic = mrb_xrealloc(a->ic, (size_t)(a->nic + 1) * sizeof *a->ic);
+        a->ic[a->nic].body = b;
+        a->ic[a->nic].velocity = vel;
+        memcpy(a->ic[a->nic].v, q, sizeof q);
+        a->nic++;
+        return 1;
+    }
+    if (!strcmp(k, "point")) {
+        double p[3];
+        int b = body_of(e, s->a);
+        if (!want_point(e, s->a, p))
+            return 0;
+        if (b < 0) {
+            mrb_error(e->d, s->a->loc, "say which body the point is on: name one of its points, such as "
+                      "BODY.corner(1, 1, 1) or BODY.cg + (0, 0, 0.1)");
+            return 0;
+        }
+        for (int i = 0; i < a->npoint; i++)
+            if (!strcmp(a->point[i].name, s->b->s)) {
+                mrb_error(e->d, s->b->loc, "point '%s' is already an output of this analysis", s->b->s);
+                return 0;
+            }
+        a->point = mrb_xrealloc(a->point, (size_t)(a->npoint + 1) * sizeof *a->point);
+        a->point[a->npoint].name = mrb_xstrdup(s->b->s);
+        a->point[a->npoint].body = b;
+        memcpy(a->point[a->npoint].p, p, sizeof p);
+        a->npoint++;
+        return 1;
+    }
+    if (!strcmp(k, "bodies")) {
+        value v = eval(e, s->a);
+        if (v.k != V_STRING) {
+            if (v.k != V_ERR)
+                mrb_error(e->d, s->a->loc, "bodies expects a name pattern in quotes, such as \"car*\"");
+            return 0;
+        }
+        free(a->bodies);
+        a->bodies = mrb_xstrdup(v.s);
+        return 1;
+    }
+    value v = eval(e, s->a);                 /* end, step, rtol, atol */
+    int is_time = !strcmp(k, "end") || !strcmp(k, "step");
+    if (!want_num(e, s->a, &v, is_time ? mrb_dim_time : mrb_dim_none, k))
+        return 0;
+    if (!(v.x > 0)) {
+        mrb_error(e->d, s->a->loc, "%s must be positive, got %g", k, v.x);
+        return 0;
+    }
+    if (!strcmp(k, "end"))
+        a->t_end = v.x;
+    else if (!strcmp(k, "step"))
+        a->dt = v.x;
+    else if (!strcmp(k, "rtol"))
+        a->rtol = v.x;
+    else
+        a->atol = v.x;
+    return 1;
+}
+
 static void do_analysis(ev *e, const mrb_node *blk)
 {
-    static const char *const kinds[] = {"static", "modal"};
-    static const char *const later[] = {"transient", "frequency", "statespace", "harmonic"};
+    static const char *const kinds[] = {"static", "modal", "transient"};
+    static const char *const later[] = {"frequency", "statespace", "harmonic"};
     mrb_analysis a;
     memset(&a, 0, sizeof a);
     a.loc = blk->loc;
-    if (!strcmp(blk->s, "static"))
-        a.kind = MRB_AN_STATIC;
-    else if (!strcmp(blk->s, "modal"))
-        a.kind = MRB_AN_MODAL;
-    else {
-        for (int i = 0; i < 4; i++)
+    a.kind = -1;
+    for (int i = 0; i < 3; i++)
+        if (!strcmp(blk->s, kinds[i]))
+            a.kind = i;
+    if (a.kind < 0) {
+        for (int i = 0; i < 3; i++)
             if (!strcmp(blk->s, later[i])) {
                 mrb_error(e->d, blk->loc, "analysis '%s' is not available in this version of mrb "
-                          "(available: static, modal)", blk->s);
+                          "(available: static, modal, transient)", blk->s);
                 return;
             }
-        const char *hint = mrb_suggest(blk->s, kinds, 2);
-        mrb_error(e->d, blk->loc, "unknown analysis '%s'%s%s%s (expected static or modal)", blk->s,
+        const char *hint = mrb_suggest(blk->s, kinds, 3);
+        mrb_error(e->d, blk->loc, "unknown analysis '%s'%s%s%s (expected static, modal or transient)", blk->s,
                   hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
         return;
     }
+    a.rtol = 1e-8;
+    a.atol = 1e-12;
     int bad = 0;
-    const mrb_node *given = NULL;
+    const char *const *names = setting_names[a.kind];
+    size_t nn = 0;
+    while (nn < 12 && names[nn])
+        nn++;
+    const mrb_node *given[12] = {0};
     for (const mrb_node *s = blk->list; s; s = s->next) {
-        const char *want = a.kind == MRB_AN_STATIC ? "time" : "modes";
-        if (given && s->kind == N_SETTING && !strcmp(s->s, want)) {
-            mrb_error(e->d, s->loc, "'%s' is given twice (first at line %d)", want, given->loc.line);
-            bad = 1;
-            continue;
-        }
-        if (s->kind == N_SETTING && !strcmp(s->s, want))
-            given = s;
-        if (s->kind != N_SETTING || strcmp(s->s, want)) {
+        int idx = -1;
+        for (size_t i = 0; i < nn; i++)
+            if (s->kind == N_SETTING && !strcmp(s->s, names[i]))
+                idx = (int)i;
+        if (idx < 0) {
             const char *nm = s->kind == N_SETTING ? s->s : "this";
-            const char *hint = mrb_suggest(nm, &want, 1);
+            const char *hint = mrb_suggest(nm, names, nn);
+            mrb_buf list = {0};
+            for (size_t i = 0; i < nn; i++) {
+                mrb_buf_add(&list, i ? (i == nn - 1 ? " or " : ", ") : "");
+                mrb_buf_add(&list, names[i]);
+            }
             if (hint)
-                mrb_error(e->d, s->loc, "unknown setting '%s' for analysis %s (did you mean '%s'?)", nm, blk->s, want);
+                mrb_error(e->d, s->loc, "unknown setting '%s' for analysis %s (did you mean '%s'?)", nm, blk->s, hint);
             else
-                mrb_error(e->d, s->loc, "unknown setting '%s' for analysis %s (expected '%s')", nm, blk->s, want);
+                mrb_error(e->d, s->loc, "unknown setting '%s' for analysis %s (expected %s)", nm, blk->s, list.s);
+            mrb_buf_free(&list);
             bad = 1;
             continue;
         }
+        int repeats = !strcmp(s->s, "displacement") || !strcmp(s->s, "velocity") || !strcmp(s->s, "output") ||
+                      !strcmp(s->s, "point");
+        if (given[idx] && !repeats) {
+            mrb_error(e->d, s->loc, "'%s' is given twice (first at line %d)", s->s, given[idx]->loc.line);
+            bad = 1;
+            continue;
+        }
+        given[idx] = s;
         if (!s->a) {
             mrb_error(e->d, s->loc, "'%s' needs a value", s->s);
             bad = 1;
+            continue;
+        }
+        if (s->b && strcmp(s->s, "displacement") && strcmp(s->s, "velocity") && strcmp(s->s, "point")) {
+            mrb_error(e->d, s->b->loc, "'%s' takes a value, not a name and a value", s->s);
+            bad = 1;
+            continue;
+        }
+        if (a.kind == MRB_AN_TRANSIENT) {
+            if (!transient_setting(e, &a, s))
+                bad = 1;
             continue;
         }
         value v = eval(e, s->a);
@@ -1707,8 +1883,24 @@ static void do_analysis(ev *e, const mrb_node *blk)
                 a.nmodes = (int)v.x;
         }
     }
-    if (bad)
+    if (a.kind == MRB_AN_TRANSIENT && !bad) {
+        if (!a.t_end) {
+            mrb_error(e->d, blk->loc, "analysis transient needs 'end T' (the time to integrate to)");
+            bad = 1;
+        } else if (!a.dt)
+            a.dt = a.t_end / 500;
+        else if (a.dt > a.t_end) {
+            mrb_error(e->d, given[1]->loc, "the output step %g s is longer than the end time %g s", a.dt, a.t_end);
+            bad = 1;
+        } else if (a.t_end / a.dt > 1e8) {
+            mrb_error(e->d, given[1]->loc, "%g output steps are too many (at most 1e8)", a.t_end / a.dt);
+            bad = 1;
+        }
+    }
+    if (bad) {
+        free_analysis(&a);
         return;
+    }
     mrb_model *m = e->m;
     a.ordinal = 1;
     for (int i = 0; i < m->nanalysis; i++)

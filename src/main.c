@@ -128,6 +128,7 @@ int main(int argc, char **argv)
 
     int status = EXIT_OK;
     mrb_diag *d = mrb_diag_new(stderr);
+    mrb_progress = !quiet;
     mrb_system sys = {0};
     char *dir = NULL;
     FILE *out = quiet ? fopen("/dev/null", "w") : stdout;
@@ -166,7 +167,8 @@ int main(int argc, char **argv)
         for (int i = 0; i < m->nanalysis; i++) {
             const mrb_analysis *a = &m->analysis[i];
             int rc = a->kind == MRB_AN_STATIC ? mrb_run_static(out, m, &sys, a, dir, d)
-                                              : mrb_run_modal(out, m, &sys, a, dir, d);
+                   : a->kind == MRB_AN_MODAL  ? mrb_run_modal(out, m, &sys, a, dir, d)
+                                              : mrb_run_transient(out, m, &sys, a, dir, d);
             if (rc && status == EXIT_OK)
                 status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
         }

@@ -29,6 +29,14 @@ void mrb_model_free(mrb_model **mp)
         free(m->load[i].term);
         free(m->load[i].name);
     }
+    for (int i = 0; i < m->nanalysis; i++) {
+        mrb_analysis *a = &m->analysis[i];
+        for (int j = 0; j < a->npoint; j++)
+            free(a->point[j].name);
+        free(a->point);
+        free(a->ic);
+        free(a->bodies);
+    }
     free(m->body);
     free(m->mount);
     free(m->load);
@@ -43,6 +51,82 @@ const char *mrb_dof_label(const mrb_model *m, long i, char *buf, size_t len)
 {
     snprintf(buf, len, "%s.%s", m->body[i / 6].name, mrb_dof_names[i % 6]);
     return buf;
+}
+
+/* The limit from the left at t: what an integrator stepping up to a
+ * discontinuity at t must see.  Only rect, step and a started sine jump. */
+double mrb_tfunc_eval_left(const mrb_tfunc *f, double t)
+{
+    switch (f->kind) {
+    case MRB_TF_STEP:
+        return t > f->start ? 1 : 0;
+    case MRB_TF_RECT:
+        return t > f->start && t <= f->start + f->width ? 1 : 0;
+    case MRB_TF_HALFSINE:
+        return t > f->start && t <= f->start + f->width ? sin(M_PI * (t - f->start) / f->width) : 0;
+    case MRB_TF_SINE:
+        if (isfinite(f->start) && t <= f->start)
+            return 0;
+        return mrb_tfunc_eval(f, t);
+    default:
+        return mrb_tfunc_eval(f, t);
+    }
+}
+
+static void add_break(double **t, int *n, int *cap, double x)
+{
+    if (*n == *cap) {
+        *cap = *cap ? 2 * *cap : 16;
+        *t = realloc(*t, (size_t)*cap * sizeof **t);
+    }
+    (*t)[(*n)++] = x;
+}
+
+static int cmpd(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+int mrb_breakpoints(const mrb_model *m, double t0, double t1, double **out)
+{
+    double *t = NULL;
+    int n = 0, cap = 0;
+    for (int l = 0; l < m->nload; l++)
+        for (int k = 0; k < m->load[l].nterm; k++) {
+            const mrb_tfunc *f = &m->load[l].term[k].f;
+            switch (f->kind) {
+            case MRB_TF_STEP:
+                add_break(&t, &n, &cap, f->start);
+                break;
+            case MRB_TF_RECT:
+            case MRB_TF_RAMP:
+            case MRB_TF_HALFSINE:
+                add_break(&t, &n, &cap, f->start);
+                add_break(&t, &n, &cap, f->start + f->width);
+                break;
+            case MRB_TF_SINE:
+                if (isfinite(f->start))
+                    add_break(&t, &n, &cap, f->start);
+                break;
+            case MRB_TF_TABLE:
+                for (int i = 0; i < f->n; i++)
+                    add_break(&t, &n, &cap, f->t[i]);
+                break;
+            }
+        }
+    if (n)
+        qsort(t, (size_t)n, sizeof *t, cmpd);
+    int k = 0;
+    for (int i = 0; i < n; i++) {
+        if (!(t[i] > t0) || !(t[i] < t1))
+            continue;
+        if (k && t[i] - t[k - 1] <= 1e-12 * (fabs(t[i]) + 1e-300))
+            continue;
+        t[k++] = t[i];
+    }
+    *out = t;
+    return k;
 }
 
 /* Edges are half-open: a rect is 1 on [start, start + width). */

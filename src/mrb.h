@@ -100,6 +100,8 @@ typedef struct mrb_tfunc {
 } mrb_tfunc;
 
 double mrb_tfunc_eval(const mrb_tfunc *f, double t);
+/* The limit from the left (the value just before t). */
+double mrb_tfunc_eval_left(const mrb_tfunc *f, double t);
 
 enum { MRB_LOAD_FORCE, MRB_LOAD_MOMENT };
 
@@ -118,12 +120,37 @@ typedef struct mrb_load {
     mrb_loc loc;
 } mrb_load;
 
-enum { MRB_AN_STATIC, MRB_AN_MODAL };
+enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT };
+enum { MRB_IC_ZERO, MRB_IC_STATIC };
+
+/* Transient: a body's initial displacement or velocity. */
+typedef struct mrb_ic {
+    int body;
+    int velocity;            /* 0: displacement (m, rad), 1: velocity */
+    double v[6];
+} mrb_ic;
+
+/* Transient: a point whose motion is written. */
+typedef struct mrb_opoint {
+    char *name;
+    int body;
+    double p[3];             /* at rest, global */
+} mrb_opoint;
 
 typedef struct mrb_analysis {
     int kind;                /* MRB_AN_* */
     double time;             /* static: time at which loads are evaluated */
     int nmodes;              /* modal: modes to report, 0 = all */
+    /* transient */
+    double t_end, dt;        /* end time and output step, s */
+    double rtol, atol;       /* IDA tolerances (atol: m and rad) */
+    int initial;             /* MRB_IC_* */
+    int nic;
+    mrb_ic *ic;              /* added to the initial state */
+    int out_velocity, out_acceleration, out_mounts;
+    int npoint;
+    mrb_opoint *point;
+    char *bodies;            /* glob of the bodies written, NULL = all */
     int ordinal;             /* 1 for the first of its kind, 2 for the next...:
                                 results of the n-th go to NAME_n.csv */
     mrb_loc loc;
@@ -198,8 +225,13 @@ typedef struct mrb_system {
 
 int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d);
 void mrb_system_free(mrb_system *sys);
-/* f = sum of load terms at time t plus gravity (if with_gravity). */
+/* f = sum of load terms at time t plus gravity (if with_gravity); with
+ * side < 0 the time functions take their limit from the left. */
 void mrb_load_vector(const mrb_model *m, double t, int with_gravity, double *f);
+void mrb_load_vector_side(const mrb_model *m, double t, int side, int with_gravity, double *f);
+/* The discontinuities (and kinks) of all loads in (t0, t1), sorted and
+ * unique, in *t (to free).  Returns their count. */
+int mrb_breakpoints(const mrb_model *m, double t0, double t1, double **t);
 
 /* ---- analyses (static.c, modal.c) --------------------------------------- */
 
@@ -227,6 +259,24 @@ typedef struct mrb_modal {
 int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d);
 void mrb_modal_free(mrb_modal *r);
 
+/* ---- transient (transient.c) ------------------------------------------ */
+
+/* Called at t = 0 and at every output time with the state and the
+ * accelerations; a non-zero return stops the integration. */
+typedef int (*mrb_output_fn)(void *user, double t, const double *q, const double *v, const double *a);
+
+typedef struct mrb_transient_stats {
+    long steps, nres;        /* IDA steps and residual evaluations */
+    long nfact, nsolve;      /* CHOLMOD numeric factorisations, solves */
+    long restarts;           /* IDA restarts at load discontinuities */
+    double wall;             /* seconds */
+    double t_reached;
+    int partial;             /* stopped by SIGINT */
+} mrb_transient_stats;
+
+int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_output_fn out,
+                  void *user, mrb_transient_stats *st, mrb_diag *d);
+
 /* ---- output (output.c, report.c) ------------------------------------- */
 
 typedef struct mrb_out {
@@ -251,6 +301,12 @@ int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys,
                    const mrb_analysis *a, const char *dir, mrb_diag *d);
 int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys,
                   const mrb_analysis *a, const char *dir, mrb_diag *d);
+int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys,
+                      const mrb_analysis *a, const char *dir, mrb_diag *d);
+/* Run gnuplot on script in dir (no shell).  0 ok, -1 not installed or failed. */
+int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d);
+/* Progress on stderr when it is a terminal (set by the CLI). */
+extern int mrb_progress;
 
 #ifdef __cplusplus
 }

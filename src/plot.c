@@ -1,0 +1,102 @@
+/* plot.c -- gnuplot scripts written next to the data, so a user can
+ * restyle them, and gnuplot run on them without a shell. */
+#include "config.h"
+#include "mrb.h"
+#include "util.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+/* The windows [start, start + width) of the loads, shaded in the plots. */
+static void load_windows(FILE *f, const mrb_model *m)
+{
+    int k = 1;
+    for (int l = 0; l < m->nload; l++)
+        for (int j = 0; j < m->load[l].nterm; j++) {
+            const mrb_tfunc *t = &m->load[l].term[j].f;
+            if (t->kind != MRB_TF_RECT && t->kind != MRB_TF_HALFSINE && t->kind != MRB_TF_RAMP)
+                continue;
+            fprintf(f, "set object %d rect from %.9g, graph 0 to %.9g, graph 1 behind "
+                       "fillcolor rgb '#fde3c8' fillstyle solid 1.0 noborder\n",
+                    k++, 1e3 * t->start, 1e3 * (t->start + t->width));
+        }
+}
+
+int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,
+                       const int *bodies, int nbodies, const int *col, mrb_diag *d)
+{
+    char *path = mrb_xmalloc(strlen(dir) + strlen(script) + 2);
+    sprintf(path, "%s/%s", dir, script);
+    mrb_out o;
+    int rc = mrb_out_open(&o, path, d);
+    free(path);
+    if (rc)
+        return -1;
+    FILE *f = o.f;
+    char stem[256];
+    snprintf(stem, sizeof stem, "%s", script);
+    char *dot = strrchr(stem, '.');
+    if (dot)
+        *dot = '\0';
+    fprintf(f, "# %s -- written by mrb from %s; run 'gnuplot %s' here to redraw.\n", script, csv, script);
+    fprintf(f, "# One figure per body: translations in mm (left), rotations in mrad (right);\n"
+               "# the shaded band is the time window of the loads.\n");
+    fprintf(f, "set datafile separator ','\nset grid\nset xlabel 'time [ms]'\n");
+    load_windows(f, m);
+    static const char *const lab[6] = {"x [mm]", "alpha [mrad]", "y [mm]", "beta [mrad]", "z [mm]", "gamma [mrad]"};
+    static const int off[6] = {0, 3, 1, 4, 2, 5};
+    for (int i = 0; i < nbodies; i++) {
+        const char *name = m->body[bodies[i]].name;
+        for (int fmt = 0; fmt < 2; fmt++) {
+            if (fmt == 0)
+                fprintf(f, "\nset terminal pngcairo size 1400,1000 font ',11'\nset output '%s_%s.png'\n", stem, name);
+            else
+                fprintf(f, "\nset terminal svg size 1400,1000 font 'sans,11' background '#ffffff'\n"
+                           "set output '%s_%s.svg'\n", stem, name);
+            fprintf(f, "set multiplot layout 3,2 title \"%s%s%s: response of body %s\" font ',14'\n",
+                    m->title ? "" : "", m->title ? m->title : m->file, "", name);
+            for (int p = 0; p < 6; p++)
+                fprintf(f, "set ylabel '%s'\nplot '%s' skip 1 using ($1*1e3):(column(%d)*1e3) with lines "
+                           "linewidth 2 linecolor rgb '%s' notitle\n",
+                        lab[p], csv, col[i] + off[p], off[p] < 3 ? "#1f4e9c" : "#b03a2e");
+            fprintf(f, "unset multiplot\nset output\n");
+        }
+    }
+    return mrb_out_commit(&o, d);
+}
+
+int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d)
+{
+    pid_t pid = fork();
+    if (pid < 0) {
+        mrb_warning(d, mrb_noloc, "cannot start gnuplot: %s", strerror(errno));
+        return -1;
+    }
+    if (pid == 0) {
+        if (chdir(dir) == 0) {
+            int null = open("/dev/null", 0);
+            if (null >= 0)
+                dup2(null, STDIN_FILENO);
+            execlp("gnuplot", "gnuplot", script, (char *)NULL);
+        }
+        _exit(127);
+    }
+    int st;
+    while (waitpid(pid, &st, 0) < 0)
+        if (errno != EINTR)
+            return -1;
+    if (WIFEXITED(st) && WEXITSTATUS(st) == 127) {
+        mrb_warning(d, mrb_noloc, "gnuplot is not installed: the data and %s/%s are written; install the Debian "
+                    "package gnuplot-nox and run 'gnuplot %s' in %s to draw the figures", dir, script, script, dir);
+        return -1;
+    }
+    if (!WIFEXITED(st) || WEXITSTATUS(st)) {
+        mrb_warning(d, mrb_noloc, "gnuplot failed on %s/%s", dir, script);
+        return -1;
+    }
+    return 0;
+}

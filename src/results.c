@@ -1,0 +1,282 @@
+/* results.c -- the transient analysis as a user sees it: the labelled CSV
+ * of the chosen outputs, peaks and their times, progress on a terminal, a
+ * partial file when interrupted, and the gnuplot figures. */
+#include "config.h"
+#include "mrb.h"
+#include "linalg.h"
+#include "util.h"
+
+#include <fnmatch.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+int mrb_progress;
+
+/* Write the figures' script; defined in plot.c. */
+int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,
+                       const int *bodies, int nbodies, const int *col, mrb_diag *d);
+
+typedef struct column {
+    char label[400];
+} column;
+
+typedef struct tctx {
+    const mrb_model *m;
+    const mrb_analysis *a;
+    mrb_out o;
+    int *body;               /* the bodies written */
+    int nbody;
+    int ncol;
+    column *col;
+    double *row, *peak, *tpeak;
+    double t_end, last_print, t_start;
+    int tty;
+} tctx;
+
+static double wall(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void add_col(tctx *c, const char *a, const char *b, const char *unit)
+{
+    c->col = mrb_xrealloc(c->col, (size_t)(c->ncol + 1) * sizeof *c->col);
+    snprintf(c->col[c->ncol].label, sizeof c->col[0].label, "%s%s [%s]", a, b, unit);
+    c->ncol++;
+}
+
+static void layout(tctx *c)
+{
+    static const char *const dof[6] = {".x", ".y", ".z", ".alpha", ".beta", ".gamma"};
+    static const char *const u0[6] = {"m", "m", "m", "rad", "rad", "rad"};
+    static const char *const u1[6] = {"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"};
+    static const char *const u2[6] = {"m/s^2", "m/s^2", "m/s^2", "rad/s^2", "rad/s^2", "rad/s^2"};
+    const mrb_model *m = c->m;
+    const mrb_analysis *a = c->a;
+    c->body = mrb_xmalloc((size_t)(m->nbody + 1) * sizeof *c->body);
+    for (int b = 0; b < m->nbody; b++)
+        if (!a->bodies || !fnmatch(a->bodies, m->body[b].name, 0))
+            c->body[c->nbody++] = b;
+    char name[200];
+    for (int i = 0; i < c->nbody; i++)
+        for (int k = 0; k < 6; k++)
+            add_col(c, m->body[c->body[i]].name, dof[k], u0[k]);
+    for (int i = 0; a->out_velocity && i < c->nbody; i++)
+        for (int k = 0; k < 6; k++) {
+            snprintf(name, sizeof name, "%s'", dof[k]);
+            add_col(c, m->body[c->body[i]].name, name, u1[k]);
+        }
+    for (int i = 0; a->out_acceleration && i < c->nbody; i++)
+        for (int k = 0; k < 6; k++) {
+            snprintf(name, sizeof name, "%s''", dof[k]);
+            add_col(c, m->body[c->body[i]].name, name, u2[k]);
+        }
+    for (int i = 0; i < a->npoint; i++) {
+        for (int k = 0; k < 3; k++)
+            add_col(c, a->point[i].name, dof[k], "m");
+        for (int k = 0; a->out_acceleration && k < 3; k++) {
+            snprintf(name, sizeof name, "%s''", dof[k]);
+            add_col(c, a->point[i].name, name, "m/s^2");
+        }
+    }
+    static const char *const fq[3] = {".FP", ".FQ", ".FR"};
+    for (int i = 0; a->out_mounts && i < m->nmount; i++)
+        for (int k = 0; k < 3; k++)
+            add_col(c, m->mount[i].name, fq[k], "N");
+}
+
+/* Small-motion kinematics of a point r from the centre: u + w x r. */
+static void point_motion(const double *q6, const double r[3], double out[3])
+{
+    double th[3] = {q6[3], q6[4], q6[5]}, x[3];
+    mrb_cross(th, r, x);
+    for (int i = 0; i < 3; i++)
+        out[i] = q6[i] + x[i];
+}
+
+static int on_output(void *user, double t, const double *q, const double *v, const double *acc)
+{
+    tctx *c = user;
+    const mrb_model *m = c->m;
+    const mrb_analysis *a = c->a;
+    int k = 0;
+    for (int i = 0; i < c->nbody; i++)
+        for (int j = 0; j < 6; j++)
+            c->row[k++] = q[6L * c->body[i] + j];
+    for (int i = 0; a->out_velocity && i < c->nbody; i++)
+        for (int j = 0; j < 6; j++)
+            c->row[k++] = v[6L * c->body[i] + j];
+    for (int i = 0; a->out_acceleration && i < c->nbody; i++)
+        for (int j = 0; j < 6; j++)
+            c->row[k++] = acc[6L * c->body[i] + j];
+    for (int i = 0; i < a->npoint; i++) {
+        const mrb_opoint *p = &a->point[i];
+        const mrb_body *b = &m->body[p->body];
+        double r[3], u[3];
+        for (int j = 0; j < 3; j++)
+            r[j] = p->p[j] - b->c[j];
+        point_motion(q + 6L * p->body, r, u);
+        for (int j = 0; j < 3; j++)
+            c->row[k++] = u[j];
+        if (a->out_acceleration) {
+            point_motion(acc + 6L * p->body, r, u);
+            for (int j = 0; j < 3; j++)
+                c->row[k++] = u[j];
+        }
+    }
+    for (int i = 0; a->out_mounts && i < m->nmount; i++) {
+        const mrb_mount *mt = &m->mount[i];
+        double dd[3] = {0, 0, 0}, dv[3] = {0, 0, 0};
+        for (int e = 0; e < 2; e++) {
+            int b = mt->body[e];
+            if (b == MRB_GROUND)
+                continue;
+            double r[3], u[3], w[3];
+            for (int j = 0; j < 3; j++)
+                r[j] = mt->p[e][j] - m->body[b].c[j];
+            point_motion(q + 6L * b, r, u);
+            point_motion(v + 6L * b, r, w);
+            for (int j = 0; j < 3; j++) {
+                dd[j] += (e ? 1 : -1) * u[j];
+                dv[j] += (e ? 1 : -1) * w[j];
+            }
+        }
+        for (int j = 0; j < 3; j++) {            /* force on end j, mount axes */
+            double dl = mt->T[j] * dd[0] + mt->T[3 + j] * dd[1] + mt->T[6 + j] * dd[2];
+            double vl = mt->T[j] * dv[0] + mt->T[3 + j] * dv[1] + mt->T[6 + j] * dv[2];
+            c->row[k++] = -(mt->k[j] * dl + mt->c[j] * vl);
+        }
+    }
+    fprintf(c->o.f, "%.10g", t);
+    for (int i = 0; i < c->ncol; i++) {
+        double x = c->row[i];
+        fprintf(c->o.f, ",%.10g", x == 0 ? 0 : x);
+        if (fabs(x) > c->peak[i]) {
+            c->peak[i] = fabs(x);
+            c->tpeak[i] = t;
+        }
+    }
+    fputc('\n', c->o.f);
+    if (c->tty) {
+        double w = wall();
+        if (w - c->last_print > 0.2 || t >= c->t_end) {
+            double done = c->t_end > 0 ? t / c->t_end : 1;
+            double eta = done > 0 ? (w - c->t_start) * (1 - done) / done : 0;
+            fprintf(stderr, "\r  transient: t = %.4g s of %.4g s  %3.0f %%  ETA %.0f s   ", t, c->t_end, 100 * done,
+                    eta);
+            c->last_print = w;
+        }
+    }
+    return ferror(c->o.f) ? -1 : 0;
+}
+
+/* base.ext, or base_N.ext for the N-th analysis of its kind */
+static char *file_name(const char *base, const mrb_analysis *a, const char *ext)
+{
+    char *p = mrb_xmalloc(strlen(base) + strlen(ext) + 24);
+    if (a->ordinal > 1)
+        sprintf(p, "%s_%d%s", base, a->ordinal, ext);
+    else
+        sprintf(p, "%s%s", base, ext);
+    return p;
+}
+
+static char *path_in(const char *dir, const char *base, const mrb_analysis *a, const char *ext)
+{
+    char *name = file_name(base, a, ext);
+    char *p = mrb_xmalloc(strlen(dir) + strlen(name) + 2);
+    sprintf(p, "%s/%s", dir, name);
+    free(name);
+    return p;
+}
+
+int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                      const char *dir, mrb_diag *d)
+{
+    tctx c;
+    memset(&c, 0, sizeof c);
+    c.m = m;
+    c.a = a;
+    c.t_end = a->t_end;
+    layout(&c);
+    c.row = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.row);
+    c.peak = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.peak);
+    c.tpeak = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.tpeak);
+    c.tty = mrb_progress && isatty(STDERR_FILENO);
+    c.t_start = wall();
+    char *csv = path_in(dir ? dir : ".", "transient", a, ".csv");
+    int rc = -1;
+    mrb_transient_stats st;
+    if (mrb_out_open(&c.o, csv, d)) {
+        rc = MRB_EOUTPUT;
+        goto done;
+    }
+    fprintf(c.o.f, "time [s]");
+    for (int i = 0; i < c.ncol; i++)
+        fprintf(c.o.f, ",%s", c.col[i].label);
+    fputc('\n', c.o.f);
+    int trc = mrb_transient(m, sys, a, on_output, &c, &st, d);
+    if (c.tty)
+        fprintf(stderr, "\r%70s\r", "");
+    if (trc) {
+        mrb_out_abort(&c.o);
+        goto done;
+    }
+    if (st.partial) {
+        /* keep earlier complete results: the partial ones go beside them */
+        char *part = path_in(dir ? dir : ".", "transient", a, ".partial.csv");
+        free(c.o.path);
+        c.o.path = part;
+        if (mrb_out_commit(&c.o, d)) {
+            rc = MRB_EOUTPUT;
+            goto done;
+        }
+        mrb_error(d, mrb_noloc, "transient: interrupted at t = %.6g s; the results so far are in %s", st.t_reached,
+                  part);
+        rc = -1;
+        goto done;
+    }
+    if (mrb_out_commit(&c.o, d)) {
+        rc = MRB_EOUTPUT;
+        goto done;
+    }
+    fprintf(f, "\ntransient response, 0 to %g s, output every %g s (%s start)\n", a->t_end, a->dt,
+            a->initial == MRB_IC_STATIC ? "static equilibrium" : "zero");
+    fprintf(f, "  IDA: %ld steps, %ld restarts at load discontinuities, %ld residuals, %ld factorisations, "
+               "%ld solves, %.3g s\n", st.steps, st.restarts, st.nres, st.nfact, st.nsolve, st.wall);
+    if (c.ncol <= 120) {
+        fprintf(f, "  %-28s %14s %12s\n", "output", "peak |value|", "at t [s]");
+        for (int i = 0; i < c.ncol; i++)
+            fprintf(f, "  %-28s %14.6g %12.6g\n", c.col[i].label, c.peak[i], c.tpeak[i]);
+    } else
+        fprintf(f, "  (%d outputs: their peaks are not listed; select bodies with 'bodies \"pattern\"')\n", c.ncol);
+    rc = 0;
+    if (dir && c.nbody > 0) {
+        int nplot = c.nbody < 12 ? c.nbody : 12;
+        int *colof = mrb_xmalloc((size_t)nplot * sizeof *colof);
+        for (int i = 0; i < nplot; i++)
+            colof[i] = 2 + 6 * i;                  /* gnuplot columns count from 1; time is 1 */
+        char *script = file_name("transient", a, ".gp");
+        char *csvname = strrchr(csv, '/') + 1;
+        if (mrb_plot_transient(dir, csvname, script, m, c.body, nplot, colof, d) == 0) {
+            if (mrb_gnuplot(dir, script, d) == 0)
+                fprintf(f, "  figures: %s/%s (PNG and SVG)\n", dir, script);
+        } else
+            rc = MRB_EOUTPUT;
+        free(script);
+        free(colof);
+    }
+done:
+    free(csv);
+    free(c.body);
+    free(c.col);
+    free(c.row);
+    free(c.peak);
+    free(c.tpeak);
+    return rc;
+}

@@ -1,0 +1,461 @@
+/* transient.c -- time response with SUNDIALS IDA on the residual
+ *   F(t, y, y') = [ q' - v ; M v' + C v + K q - f(t) ],  y = (q, v),
+ * with a linear solver of our own: the Newton system is reduced to the
+ * symmetric positive definite K + cj C + cj^2 M, whose pattern is built and
+ * analysed once and refactorised by CHOLMOD only when cj changes.  Every
+ * discontinuity of a load is a stop time, after which IDA restarts. */
+#include "config.h"
+#include "mrb.h"
+
+#include <cholmod.h>
+#include <ida/ida.h>
+#include <math.h>
+#include <nvector/nvector_serial.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sundials/sundials_linearsolver.h>
+#include <time.h>
+#include <unistd.h>
+
+typedef struct tsolver {
+    const mrb_model *m;
+    const mrb_system *sys;
+    cholmod_common *cc;
+    void *ida;
+    long n;
+    cholmod_sparse *P;               /* pattern of K + C + M, values of the reduced matrix */
+    SuiteSparse_long *mapK, *mapC, *mapM;
+    cholmod_factor *L, *LM;          /* reduced matrix; mass matrix */
+    double cj;                       /* cj of the current factorisation, 0 none */
+    cholmod_dense *B, *X, *Y, *E;    /* workspaces of cholmod_l_solve2 */
+    double *f, *tmp;
+    long nfact, nsolve;
+    int lsfail;
+    N_Vector resid;                  /* zero: the solve is exact */
+} tsolver;
+
+/* y += alpha A x, A symmetric with its upper triangle stored */
+static void symv(const cholmod_sparse *A, double alpha, const double *x, double *y)
+{
+    long n = (long)A->ncol;
+    const SuiteSparse_long *p = A->p, *ix = A->i;
+    const double *v = A->x;
+    for (long j = 0; j < n; j++) {
+        double xj = alpha * x[j], s = 0;
+        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
+            long r = ix[k];
+            y[r] += v[k] * xj;
+            if (r != j)
+                s += v[k] * x[r];
+        }
+        y[j] += alpha * s;
+    }
+}
+
+/* Where each entry of A sits in the pattern P (both sorted by row). */
+static SuiteSparse_long *map_into(const cholmod_sparse *A, const cholmod_sparse *P)
+{
+    const SuiteSparse_long *ap = A->p, *ai = A->i, *pp = P->p, *pi = P->i;
+    long n = (long)A->ncol;
+    SuiteSparse_long *map = malloc(((size_t)ap[n] + 1) * sizeof *map);
+    if (!map)
+        return NULL;
+    for (long j = 0; j < n; j++) {
+        SuiteSparse_long q = pp[j];
+        for (SuiteSparse_long k = ap[j]; k < ap[j + 1]; k++) {
+            while (q < pp[j + 1] && pi[q] < ai[k])
+                q++;
+            if (q == pp[j + 1] || pi[q] != ai[k]) {
+                free(map);
+                return NULL;
+            }
+            map[k] = q;
+        }
+    }
+    return map;
+}
+
+static int refactor(tsolver *s, double cj)
+{
+    double *px = s->P->x;
+    const double *kx = s->sys->K->x, *cx = s->sys->C->x, *mx = s->sys->M->x;
+    long nk = ((SuiteSparse_long *)s->sys->K->p)[s->n], nc = ((SuiteSparse_long *)s->sys->C->p)[s->n],
+         nm = ((SuiteSparse_long *)s->sys->M->p)[s->n];
+    memset(px, 0, (size_t)((SuiteSparse_long *)s->P->p)[s->n] * sizeof *px);
+    for (long k = 0; k < nk; k++)
+        px[s->mapK[k]] += kx[k];
+    for (long k = 0; k < nc; k++)
+        px[s->mapC[k]] += cj * cx[k];
+    for (long k = 0; k < nm; k++)
+        px[s->mapM[k]] += cj * cj * mx[k];
+    if (!cholmod_l_factorize(s->P, s->L, s->cc) || s->cc->status != CHOLMOD_OK)
+        return -1;
+    s->cj = cj;
+    s->nfact++;
+    return 0;
+}
+
+/* ---- the SUNLinearSolver ------------------------------------------------ */
+
+static SUNLinearSolver_Type ls_type(SUNLinearSolver LS)
+{
+    (void)LS;
+    return SUNLINEARSOLVER_ITERATIVE;    /* matrix-free for IDA: it hands us no matrix */
+}
+
+static int ls_setatimes(SUNLinearSolver LS, void *data, SUNATimesFn f)
+{
+    (void)LS;
+    (void)data;
+    (void)f;
+    return SUNLS_SUCCESS;
+}
+
+static int ls_setup(SUNLinearSolver LS, SUNMatrix A)
+{
+    (void)LS;
+    (void)A;
+    return SUNLS_SUCCESS;                /* refactorisation happens when cj changes */
+}
+
+static int ls_numiters(SUNLinearSolver LS)
+{
+    (void)LS;
+    return 1;
+}
+
+/* IDA asks an iterative solver for its residual; ours is a direct solve. */
+static N_Vector ls_resid(SUNLinearSolver LS)
+{
+    tsolver *s = LS->content;
+    return s->resid;
+}
+
+/* [cj I, -I ; K, C + cj M] (dq, dv) = (b1, b2):
+ * (K + cj C + cj^2 M) dq = b2 + (C + cj M) b1,  dv = cj dq - b1 */
+static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector x, N_Vector b, realtype tol)
+{
+    (void)A;
+    (void)tol;
+    tsolver *s = LS->content;
+    double cj;
+    if (IDAGetCurrentCj(s->ida, &cj) != IDA_SUCCESS)
+        return SUNLS_PACKAGE_FAIL_UNREC;
+    if (cj != s->cj && refactor(s, cj)) {
+        s->lsfail = 1;
+        return SUNLS_PACKAGE_FAIL_UNREC;
+    }
+    long n = s->n;
+    const double *bb = N_VGetArrayPointer(b);
+    double *xx = N_VGetArrayPointer(x), *r = s->B->x;
+    memcpy(r, bb + n, (size_t)n * sizeof *r);
+    symv(s->sys->C, 1, bb, r);
+    symv(s->sys->M, cj, bb, r);
+    if (!cholmod_l_solve2(CHOLMOD_A, s->L, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc))
+        return SUNLS_PACKAGE_FAIL_UNREC;
+    const double *dq = s->X->x;
+    for (long i = 0; i < n; i++) {
+        xx[i] = dq[i];
+        xx[n + i] = cj * dq[i] - bb[i];
+    }
+    s->nsolve++;
+    return SUNLS_SUCCESS;
+}
+
+/* ---- residual and accelerations --------------------------------------------- */
+
+static int residual(realtype t, N_Vector yy, N_Vector yp, N_Vector rr, void *user)
+{
+    tsolver *s = user;
+    long n = s->n;
+    const double *y = N_VGetArrayPointer(yy), *p = N_VGetArrayPointer(yp);
+    double *r = N_VGetArrayPointer(rr);
+    /* between two breakpoints the loads take their value from the left, so
+       a step that ends on a discontinuity integrates the side it came from */
+    mrb_load_vector_side(s->m, t, -1, 1, s->f);
+    for (long i = 0; i < n; i++) {
+        r[i] = p[i] - y[n + i];
+        r[n + i] = -s->f[i];
+    }
+    symv(s->sys->M, 1, p + n, r + n);
+    symv(s->sys->C, 1, y + n, r + n);
+    symv(s->sys->K, 1, y, r + n);
+    for (long i = 0; i < 2 * n; i++)
+        if (!isfinite(r[i]))
+            return 1;                    /* recoverable: IDA cuts the step */
+    return 0;
+}
+
+/* a = M^-1 (f(t) - C v - K q), with the loads from the right of t */
+static int accel(tsolver *s, double t, const double *q, const double *v, double *a)
+{
+    long n = s->n;
+    double *r = s->B->x;
+    mrb_load_vector_side(s->m, t, 1, 1, r);
+    symv(s->sys->C, -1, v, r);
+    symv(s->sys->K, -1, q, r);
+    if (!cholmod_l_solve2(CHOLMOD_A, s->LM, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc))
+        return -1;
+    memcpy(a, s->X->x, (size_t)n * sizeof *a);
+    return 0;
+}
+
+static void ida_quiet(int code, const char *module, const char *function, char *msg, void *user)
+{
+    (void)code;
+    (void)module;
+    (void)function;
+    (void)msg;
+    (void)user;                          /* mrb reports IDA failures itself */
+}
+
+static volatile sig_atomic_t interrupted;
+
+static void on_sigint(int sig)
+{
+    (void)sig;
+    interrupted = 1;
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void free_solver(tsolver *s)
+{
+    if (!s->cc)
+        return;
+    cholmod_l_free_sparse(&s->P, s->cc);
+    cholmod_l_free_factor(&s->L, s->cc);
+    cholmod_l_free_factor(&s->LM, s->cc);
+    cholmod_l_free_dense(&s->B, s->cc);
+    cholmod_l_free_dense(&s->X, s->cc);
+    cholmod_l_free_dense(&s->Y, s->cc);
+    cholmod_l_free_dense(&s->E, s->cc);
+    free(s->mapK);
+    free(s->mapC);
+    free(s->mapM);
+    free(s->f);
+    free(s->tmp);
+}
+
+static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, mrb_diag *d)
+{
+    memset(s, 0, sizeof *s);
+    s->m = m;
+    s->sys = sys;
+    s->cc = sys->cc;
+    s->n = sys->n;
+    cholmod_common *cc = s->cc;
+    double one[2] = {1, 0};
+    cholmod_sparse *KC = cholmod_l_add(sys->K, sys->C, one, one, 1, 1, cc);
+    if (KC)
+        s->P = cholmod_l_add(KC, sys->M, one, one, 1, 1, cc);
+    cholmod_l_free_sparse(&KC, cc);
+    s->B = cholmod_l_zeros((size_t)s->n, 1, CHOLMOD_REAL, cc);
+    s->f = malloc((size_t)s->n * sizeof *s->f);
+    s->tmp = malloc((size_t)s->n * sizeof *s->tmp);
+    if (!s->P || !s->B || !s->f || !s->tmp) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", s->n);
+        return -1;
+    }
+    s->mapK = map_into(sys->K, s->P);
+    s->mapC = map_into(sys->C, s->P);
+    s->mapM = map_into(sys->M, s->P);
+    if (!s->mapK || !s->mapC || !s->mapM) {
+        mrb_error(d, mrb_noloc, "transient: cannot map K, C, M into the pattern of K + cj C + cj^2 M");
+        return -1;
+    }
+    cc->quick_return_if_not_posdef = 0;
+    s->L = cholmod_l_analyze(s->P, cc);           /* the symbolic analysis, once */
+    s->LM = cholmod_l_analyze(sys->M, cc);
+    if (!s->L || !s->LM || !cholmod_l_factorize(sys->M, s->LM, cc) || cc->status != CHOLMOD_OK) {
+        mrb_error(d, mrb_noloc, "transient: the mass matrix is not positive definite");
+        return -1;
+    }
+    return 0;
+}
+
+static const char *ida_advice(int flag)
+{
+    switch (flag) {
+    case IDA_TOO_MUCH_WORK:
+        return "IDA took its maximum number of steps between two outputs: make the output step smaller, "
+               "or loosen rtol/atol; a very stiff mount on a light body also needs many steps";
+    case IDA_TOO_MUCH_ACC:
+        return "the accuracy asked for cannot be reached in floating point: loosen rtol or atol";
+    case IDA_ERR_FAIL:
+        return "the error test failed repeatedly: look for a load that jumps without a breakpoint, or "
+               "loosen rtol/atol";
+    case IDA_CONV_FAIL:
+    case IDA_LSOLVE_FAIL:
+    case IDA_LSETUP_FAIL:
+        return "the Newton iteration failed: the reduced matrix K + cj C + cj^2 M could not be factorised "
+               "(check for negative or enormous stiffness or tiny masses)";
+    case IDA_RES_FAIL:
+    case IDA_REP_RES_ERR:
+        return "the residual is not finite: a load or a state overflowed";
+    default:
+        return "IDA failed";
+    }
+}
+
+int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_output_fn out,
+                  void *user, mrb_transient_stats *st, mrb_diag *d)
+{
+    long n = sys->n;
+    int status = -1;
+    tsolver s;
+    SUNContext ctx = NULL;
+    N_Vector yy = NULL, yp = NULL, av = NULL;
+    SUNLinearSolver LS = NULL;
+    void *ida = NULL;
+    double *breaks = NULL, *acc = NULL;
+    memset(st, 0, sizeof *st);
+    double t0 = now();
+    if (init_solver(&s, m, sys, d))
+        goto done;
+    if (SUNContext_Create(NULL, &ctx)) {
+        mrb_error(d, mrb_noloc, "transient: cannot create a SUNDIALS context");
+        goto done;
+    }
+    yy = N_VNew_Serial(2 * n, ctx);
+    yp = N_VNew_Serial(2 * n, ctx);
+    av = N_VNew_Serial(2 * n, ctx);
+    acc = malloc((size_t)n * sizeof *acc);
+    if (!yy || !yp || !av || !acc) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
+        goto done;
+    }
+    double *y = N_VGetArrayPointer(yy), *p = N_VGetArrayPointer(yp);
+    memset(y, 0, (size_t)(2 * n) * sizeof *y);
+    if (an->initial == MRB_IC_STATIC && mrb_static(m, sys, 0, y, d))
+        goto done;
+    for (int i = 0; i < an->nic; i++)
+        for (int k = 0; k < 6; k++)
+            y[(an->ic[i].velocity ? n : 0) + 6L * an->ic[i].body + k] += an->ic[i].v[k];
+    /* consistent y'(0) = (v, a) */
+    memcpy(p, y + n, (size_t)n * sizeof *p);
+    if (accel(&s, 0, y, y + n, p + n))
+        goto done;
+    double *atol = N_VGetArrayPointer(av);
+    for (long i = 0; i < 2 * n; i++)
+        atol[i] = i < n ? an->atol : 100 * an->atol;  /* velocities: per 10 ms of motion */
+    ida = IDACreate(ctx);
+    if (!ida || IDAInit(ida, residual, 0, yy, yp) || IDASVtolerances(ida, an->rtol, av) ||
+        IDASetUserData(ida, &s) || IDASetMaxNumSteps(ida, 50000) ||
+        IDASetErrHandlerFn(ida, ida_quiet, NULL)) {
+        mrb_error(d, mrb_noloc, "transient: cannot set up IDA");
+        goto done;
+    }
+    s.ida = ida;
+    LS = SUNLinSolNewEmpty(ctx);
+    if (!LS) {
+        mrb_error(d, mrb_noloc, "transient: out of memory");
+        goto done;
+    }
+    LS->content = &s;
+    LS->ops->gettype = ls_type;
+    LS->ops->setatimes = ls_setatimes;
+    LS->ops->setup = ls_setup;
+    LS->ops->solve = ls_solve;
+    LS->ops->numiters = ls_numiters;
+    LS->ops->resid = ls_resid;
+    s.resid = N_VNew_Serial(2 * n, ctx);
+    if (!s.resid) {
+        mrb_error(d, mrb_noloc, "transient: out of memory");
+        goto done;
+    }
+    N_VConst(0, s.resid);
+    if (IDASetLinearSolver(ida, LS, NULL)) {
+        mrb_error(d, mrb_noloc, "transient: IDA does not accept the linear solver");
+        goto done;
+    }
+    int nb = mrb_breakpoints(m, 0, an->t_end, &breaks), ib = 0;
+    IDASetStopTime(ida, nb ? breaks[0] : an->t_end);
+    long nout = (long)floor(an->t_end / an->dt + 0.5 + 1e-9);
+    if (nout < 1)
+        nout = 1;
+    if (accel(&s, 0, y, y + n, acc) || out(user, 0, y, y + n, acc))
+        goto done;
+    interrupted = 0;
+    void (*old)(int) = signal(SIGINT, on_sigint);
+    double t = 0;
+    int failed = 0;
+    for (long k = 1; k <= nout && !failed; k++) {
+        double tout = k == nout ? an->t_end : (double)k * an->dt;
+        while (t < tout) {
+            realtype tret;
+            int flag = IDASolve(ida, tout, &tret, yy, yp, IDA_NORMAL);
+            if (flag == IDA_TSTOP_RETURN) {
+                t = tret;
+                if (ib < nb && fabs(t - breaks[ib]) <= 1e-12 * (fabs(t) + 1)) {
+                    /* a discontinuity: restart from the state, with the
+                       accelerations of the loads after it */
+                    t = breaks[ib++];
+                    long ns = 0, nr = 0;
+                    IDAGetNumSteps(ida, &ns);      /* IDAReInit zeroes the counters */
+                    IDAGetNumResEvals(ida, &nr);
+                    st->steps += ns;
+                    st->nres += nr;
+                    memcpy(p, y + n, (size_t)n * sizeof *p);
+                    if (accel(&s, t, y, y + n, p + n) || IDAReInit(ida, t, yy, yp)) {
+                        failed = 1;
+                        break;
+                    }
+                    st->restarts++;
+                    IDASetStopTime(ida, ib < nb ? breaks[ib] : an->t_end);
+                }
+                if (t >= an->t_end * (1 - 1e-15))
+                    t = tout;
+            } else if (flag >= 0) {
+                t = tret;
+            } else {
+                mrb_error(d, mrb_noloc, "transient: IDA failed at t = %.6g s: %s (IDA flag %d)", (double)tret,
+                          ida_advice(flag), flag);
+                failed = 1;
+                break;
+            }
+        }
+        if (failed)
+            break;
+        if (accel(&s, t, y, y + n, acc) || out(user, t, y, y + n, acc)) {
+            failed = 1;
+            break;
+        }
+        st->t_reached = t;
+        if (interrupted) {
+            st->partial = 1;
+            break;
+        }
+    }
+    signal(SIGINT, old);
+    long steps = 0, nres = 0;
+    IDAGetNumSteps(ida, &steps);
+    IDAGetNumResEvals(ida, &nres);
+    st->steps += steps;
+    st->nres += nres;
+    st->nfact = s.nfact + 1;             /* and the mass matrix, once */
+    st->nsolve = s.nsolve;
+    st->wall = now() - t0;
+    status = failed ? -1 : 0;
+done:
+    IDAFree(&ida);
+    if (LS) {
+        LS->content = NULL;
+        SUNLinSolFreeEmpty(LS);
+    }
+    N_VDestroy(yy);
+    N_VDestroy(yp);
+    N_VDestroy(av);
+    N_VDestroy(s.resid);
+    SUNContext_Free(&ctx);
+    free(breaks);
+    free(acc);
+    free_solver(&s);
+    return status;
+}
