@@ -1,0 +1,381 @@
+/* test_transient.c -- the IDA transient against exact solutions: an SDOF
+ * rectangular pulse (closed form, before, during and after), the prism's
+ * 12-state response (matrix exponential of the first-order system, built
+ * here from M, C, K), energy conservation of an undamped model after the
+ * load ends, and a two-body chain under a step (modal superposition). */
+#include "config.h"
+#include "mrb.h"
+#include "check.h"
+
+#include <cholmod.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct record {
+    long n, cap, k;
+    double *t, *q, *v;
+} record;
+
+static int keep(void *user, double t, const double *q, const double *v, const double *a)
+{
+    (void)a;
+    record *r = user;
+    if (r->k == r->cap) {
+        r->cap = r->cap ? 2 * r->cap : 1024;
+        r->t = realloc(r->t, (size_t)r->cap * sizeof *r->t);
+        r->q = realloc(r->q, (size_t)(r->cap * r->n) * sizeof *r->q);
+        r->v = realloc(r->v, (size_t)(r->cap * r->n) * sizeof *r->v);
+    }
+    r->t[r->k] = t;
+    memcpy(r->q + r->k * r->n, q, (size_t)r->n * sizeof *q);
+    memcpy(r->v + r->k * r->n, v, (size_t)r->n * sizeof *v);
+    r->k++;
+    return 0;
+}
+
+typedef struct run {
+    mrb_diag *d;
+    mrb_model *m;
+    mrb_system sys;
+    record rec;
+    mrb_transient_stats st;
+} run;
+
+static int simulate(run *r, const char *src)
+{
+    memset(r, 0, sizeof *r);
+    r->d = mrb_diag_new(stdout);
+    r->m = mrb_parse_string("transient.mrb", src, NULL, 0, r->d);
+    if (!TRUE("model parses", r->m != NULL))
+        return 0;
+    mrb_assemble(r->m, &r->sys, r->d);
+    r->rec.n = r->sys.n;
+    const mrb_analysis *a = &r->m->analysis[r->m->nanalysis - 1];
+    return TRUE("transient runs", mrb_transient(r->m, &r->sys, a, keep, &r->rec, &r->st, r->d) == 0);
+}
+
+static void finish(run *r)
+{
+    free(r->rec.t);
+    free(r->rec.q);
+    free(r->rec.v);
+    mrb_system_free(&r->sys);
+    mrb_model_free(&r->m);
+    mrb_diag_free(&r->d);
+}
+
+static double *dense(const cholmod_sparse *A, long n)
+{
+    double *D = calloc((size_t)(n * n), sizeof *D);
+    const SuiteSparse_long *p = A->p, *ix = A->i;
+    const double *x = A->x;
+    for (long j = 0; j < n; j++)
+        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
+            D[ix[k] * n + j] = x[k];
+            D[j * n + ix[k]] = x[k];
+        }
+    return D;
+}
+
+/* ---- SDOF rectangular pulse ------------------------------------------------ */
+
+static void test_sdof_pulse(void)
+{
+    /* k = 4e4 N/m, m = 10 kg: w = 63.25 rad/s; pulse F0 = 100 N from 10 ms for 25 ms */
+    const char *src =
+        "body b {\n mass 10 kg\n inertia (1, 1, 1)\n}\n"
+        "mount g {\n connect ground to b at b.cg\n stiffness 4e4 N/m\n rotational stiffness 100\n}\n"
+        "load p {\n on b\n force (0, 0, 100 N) * rect(start = 10 ms, width = 25 ms)\n}\n"
+        "analysis transient { end 0.3 s; step 1 ms }\n";
+    run r;
+    if (!simulate(&r, src))
+        return;
+    double k = 4e4, m = 10, w = sqrt(k / m), F0 = 100, t0 = 0.01, td = 0.025, peak = 0, err = 0;
+    for (long i = 0; i < r.rec.k; i++) {
+        double t = r.rec.t[i], s = t - t0, x;
+        if (t < t0)
+            x = 0;
+        else if (t < t0 + td)
+            x = F0 / k * (1 - cos(w * s));
+        else
+            x = F0 / k * (cos(w * (s - td)) - cos(w * s));
+        peak = fmax(peak, fabs(x));
+        err = fmax(err, fabs(r.rec.q[i * r.rec.n + 2] - x));
+        CLOSE("SDOF: x and y stay at rest", r.rec.q[i * r.rec.n + 0], 0, 0, 1e-15);
+    }
+    printf("SDOF rectangular pulse: max error %.3g of peak %.3g (%.2g relative), %ld steps\n", err, peak,
+           err / peak, r.st.steps);
+    TRUE("SDOF pulse: error below 1e-6 of the peak", err <= 1e-6 * peak);
+    TRUE("SDOF pulse: two restarts at the pulse edges", r.st.restarts == 2);
+    TRUE("SDOF pulse: 301 outputs", r.rec.k == 301);
+    finish(&r);
+}
+
+/* ---- the matrix exponential of a small dense matrix ----------------------------- */
+
+static void matmul(int n, const double *A, const double *B, double *C)
+{
+    double *T = calloc((size_t)(n * n), sizeof *T);
+    for (int i = 0; i < n; i++)
+        for (int k = 0; k < n; k++)
+            for (int j = 0; j < n; j++)
+                T[i * n + j] += A[i * n + k] * B[k * n + j];
+    memcpy(C, T, (size_t)(n * n) * sizeof *C);
+    free(T);
+}
+
+/* exp(A): scaling and squaring with a 24-term Taylor series */
+static void expm(int n, const double *A, double *E)
+{
+    double norm = 0;
+    for (int i = 0; i < n; i++) {
+        double s = 0;
+        for (int j = 0; j < n; j++)
+            s += fabs(A[i * n + j]);
+        norm = fmax(norm, s);
+    }
+    int sq = 0;
+    while (norm > 0.25) {
+        norm /= 2;
+        sq++;
+    }
+    double scale = ldexp(1, -sq);
+    double *X = malloc((size_t)(n * n) * sizeof *X), *T = malloc((size_t)(n * n) * sizeof *T);
+    for (int i = 0; i < n * n; i++) {
+        X[i] = A[i] * scale;
+        E[i] = i % (n + 1) == 0;
+        T[i] = E[i];
+    }
+    for (int k = 1; k <= 24; k++) {
+        matmul(n, T, X, T);
+        for (int i = 0; i < n * n; i++)
+            T[i] /= k;
+        for (int i = 0; i < n * n; i++)
+            E[i] += T[i];
+    }
+    for (int s = 0; s < sq; s++)
+        matmul(n, E, E, E);
+    free(X);
+    free(T);
+}
+
+/* inverse of a small SPD matrix by Gauss-Jordan */
+static void inverse(int n, const double *A, double *Ai)
+{
+    double *W = malloc((size_t)(2 * n * n) * sizeof *W);
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < 2 * n; j++)
+            W[i * 2 * n + j] = j < n ? A[i * n + j] : (j - n == i);
+    for (int c = 0; c < n; c++) {
+        int p = c;
+        for (int i = c + 1; i < n; i++)
+            if (fabs(W[i * 2 * n + c]) > fabs(W[p * 2 * n + c]))
+                p = i;
+        for (int j = 0; j < 2 * n; j++) {
+            double t = W[c * 2 * n + j];
+            W[c * 2 * n + j] = W[p * 2 * n + j];
+            W[p * 2 * n + j] = t;
+        }
+        double d = W[c * 2 * n + c];
+        for (int j = 0; j < 2 * n; j++)
+            W[c * 2 * n + j] /= d;
+        for (int i = 0; i < n; i++)
+            if (i != c) {
+                double f = W[i * 2 * n + c];
+                for (int j = 0; j < 2 * n; j++)
+                    W[i * 2 * n + j] -= f * W[c * 2 * n + j];
+            }
+    }
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++)
+            Ai[i * n + j] = W[i * 2 * n + n + j];
+    free(W);
+}
+
+/* ---- the prism against exp(A h) -------------------------------------------------- */
+
+static void test_prism_expm(void)
+{
+    const char *top = getenv("top_srcdir");
+    char path[4096];
+    snprintf(path, sizeof path, "%s/models/prism.mrb", top ? top : ".");
+    run r;
+    memset(&r, 0, sizeof r);
+    r.d = mrb_diag_new(stdout);
+    r.m = mrb_parse_file(path, NULL, 0, r.d);
+    if (!TRUE("prism.mrb parses", r.m != NULL))
+        return;
+    mrb_assemble(r.m, &r.sys, r.d);
+    const mrb_analysis *a = NULL;
+    for (int i = 0; i < r.m->nanalysis; i++)
+        if (r.m->analysis[i].kind == MRB_AN_TRANSIENT)
+            a = &r.m->analysis[i];
+    if (!TRUE("prism.mrb has a transient analysis", a != NULL)) {
+        finish(&r);
+        return;
+    }
+    r.rec.n = 6;
+    TRUE("prism transient runs", mrb_transient(r.m, &r.sys, a, keep, &r.rec, &r.st, r.d) == 0);
+    /* the first-order system x' = A x + b(t), x = (q, v), augmented with a
+       constant 1 so that exp([A b; 0 0] h) carries the load */
+    const int n = 6, N = 2 * n + 1;
+    double *K = dense(r.sys.K, n), *C = dense(r.sys.C, n), *M = dense(r.sys.M, n), Mi[36];
+    inverse(n, M, Mi);
+    double MiK[36], MiC[36];
+    matmul(n, Mi, K, MiK);
+    matmul(n, Mi, C, MiC);
+    double x[13], xn[13];
+    /* the static start: K q0 = f(0) + gravity, from the test's own solve */
+    double f0[6], Ki[36];
+    mrb_load_vector(r.m, 0, 1, f0);
+    inverse(n, K, Ki);
+    for (int i = 0; i < n; i++) {
+        x[i] = 0;
+        for (int j = 0; j < n; j++)
+            x[i] += Ki[i * n + j] * f0[j];
+        x[n + i] = 0;
+    }
+    x[2 * n] = 1;
+    double peak = 0, err = 0, *Aa = calloc((size_t)(N * N), sizeof *Aa), *E = malloc((size_t)(N * N) * sizeof *E);
+    for (long k = 1; k < r.rec.k; k++) {
+        double t0 = r.rec.t[k - 1], t1 = r.rec.t[k], f[6], mf[6] = {0};
+        mrb_load_vector(r.m, t0, 1, f);           /* constant over the interval (edges on the grid) */
+        for (int i = 0; i < n; i++)
+            for (int j = 0; j < n; j++)
+                mf[i] += Mi[i * n + j] * f[j];
+        memset(Aa, 0, (size_t)(N * N) * sizeof *Aa);
+        for (int i = 0; i < n; i++) {
+            Aa[i * N + n + i] = 1;
+            for (int j = 0; j < n; j++) {
+                Aa[(n + i) * N + j] = -MiK[i * n + j];
+                Aa[(n + i) * N + n + j] = -MiC[i * n + j];
+            }
+            Aa[(n + i) * N + 2 * n] = mf[i];
+        }
+        for (int i = 0; i < N * N; i++)
+            Aa[i] *= t1 - t0;
+        expm(N, Aa, E);
+        for (int i = 0; i < N; i++) {
+            xn[i] = 0;
+            for (int j = 0; j < N; j++)
+                xn[i] += E[i * N + j] * x[j];
+        }
+        memcpy(x, xn, sizeof x);
+        for (int i = 0; i < n; i++) {
+            peak = fmax(peak, fabs(x[i]));
+            err = fmax(err, fabs(r.rec.q[k * 6 + i] - x[i]));
+        }
+    }
+    printf("prism vs matrix exponential: max error %.3g of peak %.3g (%.2g relative), %ld steps, "
+           "%ld factorisations\n", err, peak, err / peak, r.st.steps, r.st.nfact);
+    TRUE("prism: error below 1e-6 of the peak", err <= 1e-6 * peak);
+    free(Aa);
+    free(E);
+    free(K);
+    free(C);
+    free(M);
+    finish(&r);
+}
+
+/* ---- energy of an undamped model after the load ---------------------------------- */
+
+static const char *energy_model =
+        "body p {\n shape parallelepiped((0.6, 0, 0), (0.1, 0.38, 0), (0, 0, 0.25))\n density 7850\n}\n"
+        "mount m1 {\n connect ground to p at p.corner(0,0,0)\n stiffness (2e5, 2e5, 5e5)\n orient xyz(0, 15 deg, 0)\n}\n"
+        "mount m2 {\n connect ground to p at p.corner(1,0,0)\n stiffness (2e5, 2e5, 5e5)\n orient xyz(0, -15 deg, 0)\n}\n"
+        "mount m3 {\n connect ground to p at p.corner(1,1,0)\n stiffness (2e5, 2e5, 5e5)\n orient zyx(20 deg, -15 deg, 0)\n}\n"
+        "mount m4 {\n connect ground to p at p.corner(0,1,0)\n stiffness (2e5, 2e5, 5e5)\n orient xyz(0, 15 deg, 5 deg)\n}\n"
+        "load s {\n on p at p.corner(1,1,1)\n force (1 kN, -2 kN, -5 kN) * rect(start = 10 ms, width = 5 ms)\n}\n";
+
+/* BDF damps an undamped oscillation by an amount of the order of rtol per
+ * period: the drift must shrink with the tolerance. */
+static double energy_drift(const char *settings)
+{
+    char src[4096];
+    snprintf(src, sizeof src, "%s%s", energy_model, settings);
+    run r;
+    if (!simulate(&r, src))
+        return 1;
+    long n = r.rec.n;
+    double *K = dense(r.sys.K, n), *M = dense(r.sys.M, n), e0 = -1, dev = 0;
+    for (long k = 0; k < r.rec.k; k++) {
+        if (r.rec.t[k] < 0.015)
+            continue;
+        const double *q = r.rec.q + k * n, *v = r.rec.v + k * n;
+        double e = 0;
+        for (long i = 0; i < n; i++)
+            for (long j = 0; j < n; j++)
+                e += 0.5 * (v[i] * M[i * n + j] * v[j] + q[i] * K[i * n + j] * q[j]);
+        if (e0 < 0)
+            e0 = e;
+        dev = fmax(dev, fabs(e - e0));
+    }
+    printf("undamped energy after the pulse (%s): %.6g J, largest drift %.3g (%.2g relative)\n", settings, e0,
+           dev, dev / e0);
+    free(K);
+    free(M);
+    finish(&r);
+    return e0 > 0 ? dev / e0 : 1;
+}
+
+static void test_energy(void)
+{
+    double d8 = energy_drift("analysis transient { end 1 s; step 1 ms }\n");
+    double d10 = energy_drift("analysis transient { end 1 s; step 1 ms; rtol 1e-10; atol 1e-14 }\n");
+    TRUE("energy conserved to 1e-5 over 1 s at the default tolerances", d8 <= 1e-5);
+    TRUE("energy conserved to 1e-7 with rtol 1e-10", d10 <= 1e-7);
+}
+
+/* ---- a two-body chain under a step --------------------------------------------------- */
+
+static void test_chain_step(void)
+{
+    /* z: ground -k1- m1 -k2- m2, force F on m2 from t = 0 (the step at 0 is
+       the start), springs at the centres of mass */
+    const char *src =
+        "body b1 {\n mass 10 kg\n inertia (0.2, 0.3, 0.4)\n at (0, 0, 0.5)\n}\n"
+        "body b2 {\n mass 4 kg\n inertia (0.05, 0.06, 0.07)\n at (0, 0, 1.0)\n}\n"
+        "mount g {\n connect ground to b1 at b1.cg\n stiffness (1e4, 2e4, 3e4)\n rotational stiffness 100\n}\n"
+        "mount l {\n connect b1 at b1.cg to b2 at b2.cg\n stiffness (5e3, 7e3, 9e3)\n rotational stiffness 20\n}\n"
+        "load f {\n on b2\n force (0, 0, 50 N) * step(start = 20 ms)\n}\n"
+        "analysis transient { end 0.5 s; step 0.5 ms }\n";
+    run r;
+    if (!simulate(&r, src))
+        return;
+    double m1 = 10, m2 = 4, k1 = 3e4, k2 = 9e3, F = 50, ts = 0.02;
+    /* modes of [k1+k2, -k2; -k2, k2] x = w^2 diag(m1, m2) x */
+    double a = m1 * m2, b = -(m1 * k2 + m2 * (k1 + k2)), c = k1 * k2, disc = sqrt(b * b - 4 * a * c);
+    double w2[2] = {(-b - disc) / (2 * a), (-b + disc) / (2 * a)}, ph[2][2];
+    for (int r2 = 0; r2 < 2; r2++) {
+        double x1 = k2, x2 = k1 + k2 - w2[r2] * m1;      /* from the first row */
+        double nrm = sqrt(m1 * x1 * x1 + m2 * x2 * x2);
+        ph[r2][0] = x1 / nrm;
+        ph[r2][1] = x2 / nrm;
+    }
+    double peak = 0, err = 0;
+    for (long k = 0; k < r.rec.k; k++) {
+        double t = r.rec.t[k], z[2] = {0, 0};
+        if (t >= ts)
+            for (int m = 0; m < 2; m++) {
+                double g = ph[m][1] * F / w2[m] * (1 - cos(sqrt(w2[m]) * (t - ts)));
+                z[0] += ph[m][0] * g;
+                z[1] += ph[m][1] * g;
+            }
+        for (int i = 0; i < 2; i++) {
+            peak = fmax(peak, fabs(z[i]));
+            err = fmax(err, fabs(r.rec.q[k * r.rec.n + 6 * i + 2] - z[i]));
+        }
+    }
+    printf("two-body chain under a step: max error %.3g of peak %.3g (%.2g relative)\n", err, peak, err / peak);
+    TRUE("chain step: error below 1e-6 of the peak", err <= 1e-6 * peak);
+    finish(&r);
+}
+
+int main(void)
+{
+    test_sdof_pulse();
+    test_prism_expm();
+    test_energy();
+    test_chain_step();
+    return check_done("test_transient");
+}
