@@ -11,7 +11,7 @@ libmrb_la_SOURCES = \
 	src/ast.h grammar/parser.y grammar/lexer.l src/eval.c src/model.c \
 	src/geom.c src/assemble.c src/static.c src/modal.c src/rigid.c \
 	src/output.c src/report.c src/linalg.h src/dense.h \
-	src/transient.c src/results.c src/plot.c
+	src/transient.c src/results.c src/plot.c src/statespace.c
 BUILT_SOURCES = grammar/parser.h
 
 bin_PROGRAMS = mrb
@@ -35,13 +35,13 @@ tests_test_transient_SOURCES = tests/test_transient.c tests/check.h
 tests_test_transient_LDADD = libmrb.la
 
 TESTS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient tests/cli.sh
+	tests/test_transient tests/cli.sh tests/statespace.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \
 	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; \
 	export top_srcdir top_builddir MRB;
 
-EXTRA_DIST = README.md COPYING setup.sh .ci/run tests/cli.sh tests/lang \
+EXTRA_DIST = README.md COPYING setup.sh .ci/run tests/cli.sh tests/statespace.sh tests/lang \
 	models doc/language.md doc/theory.md \
 	bench/README.md bench/run.sh bench/gen_chain.sh
 

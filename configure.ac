@@ -52,6 +52,12 @@ AC_SEARCH_LIBS([SUNSparseMatrix], [sundials_sunmatrixsparse], [],
 AC_SEARCH_LIBS([SUNLinSol_KLU], [sundials_sunlinsolklu], [],
   [AC_MSG_ERROR([SUNDIALS KLU linear solver not found: install the Debian package 'libsundials-dev'])])
 
+dnl ---- libmatio: state-space models as MATLAB .mat files -------------------
+AC_CHECK_HEADERS([matio.h], [],
+  [AC_MSG_ERROR([matio.h missing: install the Debian package 'libmatio-dev'])])
+AC_SEARCH_LIBS([Mat_CreateVer], [matio], [],
+  [AC_MSG_ERROR([libmatio not found: install the Debian package 'libmatio-dev'])])
+
 dnl ---- LAPACK (dense symmetric eigenproblems) ------------------------------
 AC_SEARCH_LIBS([dsygvd_], [lapack], [],
   [AC_MSG_ERROR([LAPACK not found: install the Debian package 'liblapack-dev'])])

@@ -6,7 +6,8 @@ set -eu
 cd "$(dirname "$0")"
 
 packages="build-essential autoconf automake libtool pkg-config flex bison
-  libsuitesparse-dev libsundials-dev liblapack-dev libblas-dev"
+  libsuitesparse-dev libsundials-dev liblapack-dev libblas-dev libmatio-dev
+  gnuplot-nox python3-scipy"
 
 missing=""
 for p in $packages; do
@@ -27,3 +28,6 @@ make -j"$(nproc 2>/dev/null || echo 2)"
 echo
 echo "setup: mrb is built; running the reference model"
 ./mrb run models/prism.mrb
+echo
+echo "setup: the six-panel figure is prism/transient_prism.png (and .svg), the response prism/transient.csv"
+ls prism/transient_prism.png prism/transient.csv >/dev/null

@@ -20,6 +20,8 @@ static const char usage_text[] =
     "  static FILE     static deflection under gravity and the loads at t = 0 (or at the\n"
     "                  time of the file's 'analysis static { time T }')\n"
     "  modal FILE      natural frequencies, mode shapes and kinetic energy distribution\n"
+    "  transient FILE  the time response of the file's 'analysis transient'\n"
+    "  statespace FILE A, B, C, D of the first-order form (Matrix Market and statespace.mat)\n"
     "\n"
     "options:\n"
     "  -D NAME=VALUE   override 'let NAME' (VALUE is an expression, e.g. -D kz=600kN/m)\n"
@@ -114,13 +116,13 @@ int main(int argc, char **argv)
     }
     if (!cmd)
         return usage(NULL);
-    static const char *const cmds[] = {"check", "matrices", "run", "static", "modal"};
+    static const char *const cmds[] = {"check", "matrices", "run", "static", "modal", "transient", "statespace"};
     int c = -1;
-    for (int i = 0; i < 5; i++)
+    for (int i = 0; i < 7; i++)
         if (!strcmp(cmd, cmds[i]))
             c = i;
     if (c < 0) {
-        fprintf(stderr, "mrb: unknown command '%s' (expected check, matrices, run, static or modal)\n", cmd);
+        fprintf(stderr, "mrb: unknown command '%s' (expected check, matrices, run, static, modal, transient or statespace)\n", cmd);
         return EXIT_USAGE;
     }
     if (!file)
@@ -177,17 +179,32 @@ int main(int argc, char **argv)
         break;
     }
     case 3:
-    case 4: {
+    case 4:
+    case 5: {
         const mrb_analysis *a = NULL;
-        int kind = c == 3 ? MRB_AN_STATIC : MRB_AN_MODAL;
+        int kind = c == 3 ? MRB_AN_STATIC : c == 4 ? MRB_AN_MODAL : MRB_AN_TRANSIENT;
         for (int i = 0; i < m->nanalysis; i++)
             if (m->analysis[i].kind == kind)
                 a = &m->analysis[i];
-        int rc = c == 3 ? mrb_run_static(out, m, &sys, a, dir, d) : mrb_run_modal(out, m, &sys, a, dir, d);
+        if (c == 5 && !a) {
+            fprintf(stderr, "mrb: %s declares no 'analysis transient { end T ... }'\n", file);
+            status = EXIT_MODEL;
+            break;
+        }
+        int rc = c == 3 ? mrb_run_static(out, m, &sys, a, dir, d)
+               : c == 4 ? mrb_run_modal(out, m, &sys, a, dir, d)
+                        : mrb_run_transient(out, m, &sys, a, dir, d);
         if (rc)
             status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
         break;
     }
+    case 6:
+        if (mrb_write_statespace(m, &sys, dir, d))
+            status = EXIT_OUTPUT;
+        else
+            fprintf(out, "wrote %s/A.mtx, B.mtx, C.mtx, D.mtx, states.txt, inputs.txt, outputs.txt and "
+                         "statespace.mat (%ld states)\n", dir, 2 * sys.n);
+        break;
     }
 done:
     if (out != stdout)

@@ -303,6 +303,9 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys,
                   const mrb_analysis *a, const char *dir, mrb_diag *d);
 int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys,
                       const mrb_analysis *a, const char *dir, mrb_diag *d);
+/* A, B, C, D of x' = A x + B u, y = C x + D u in Matrix Market and
+ * statespace.mat, with states.txt, inputs.txt, outputs.txt. */
+int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d);
 /* Run gnuplot on script in dir (no shell).  0 ok, -1 not installed or failed. */
 int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d);
 /* Progress on stderr when it is a terminal (set by the CLI). */

@@ -78,9 +78,11 @@ int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d)
     }
     if (pid == 0) {
         if (chdir(dir) == 0) {
-            int null = open("/dev/null", 0);
-            if (null >= 0)
+            int null = open("/dev/null", O_RDWR);
+            if (null >= 0) {                 /* its warnings (a flat curve) are noise here */
                 dup2(null, STDIN_FILENO);
+                dup2(null, STDERR_FILENO);
+            }
             execlp("gnuplot", "gnuplot", script, (char *)NULL);
         }
         _exit(127);
@@ -95,7 +97,8 @@ int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d)
         return -1;
     }
     if (!WIFEXITED(st) || WEXITSTATUS(st)) {
-        mrb_warning(d, mrb_noloc, "gnuplot failed on %s/%s", dir, script);
+        mrb_warning(d, mrb_noloc, "gnuplot failed on %s/%s: run 'gnuplot %s' in %s to see why", dir, script, script,
+                    dir);
         return -1;
     }
     return 0;
