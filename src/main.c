@@ -27,6 +27,7 @@ static const char usage_text[] =
     "  -D NAME=VALUE   override 'let NAME' (VALUE is an expression, e.g. -D kz=600kN/m)\n"
     "  -o DIR          output folder (default: the model's file name without .mrb)\n"
     "  -q              print only errors\n"
+    "  --no-plot       write the gnuplot scripts but do not run gnuplot\n"
     "  -h, --help      this text\n"
     "  --version       the version\n"
     "\n"
@@ -85,6 +86,8 @@ int main(int argc, char **argv)
         }
         if (!strcmp(a, "-q"))
             quiet = 1;
+        else if (!strcmp(a, "--no-plot"))
+            mrb_plot = 0;
         else if (!strncmp(a, "-D", 2)) {
             const char *def = a[2] ? a + 2 : (i + 1 < argc ? argv[++i] : NULL);
             const char *eq = def ? strchr(def, '=') : NULL;

@@ -310,6 +310,8 @@ int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *
 int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d);
 /* Progress on stderr when it is a terminal (set by the CLI). */
 extern int mrb_progress;
+/* Run gnuplot on the scripts (default 1). */
+extern int mrb_plot;
 
 #ifdef __cplusplus
 }

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 int mrb_progress;
+int mrb_plot = 1;
 
 /* Write the figures' script; defined in plot.c. */
 int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,
@@ -264,7 +265,9 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         char *script = file_name("transient", a, ".gp");
         char *csvname = strrchr(csv, '/') + 1;
         if (mrb_plot_transient(dir, csvname, script, m, c.body, nplot, colof, d) == 0) {
-            if (mrb_gnuplot(dir, script, d) == 0)
+            if (!mrb_plot)
+                fprintf(f, "  figures: run 'gnuplot %s' in %s\n", script, dir);
+            else if (mrb_gnuplot(dir, script, d) == 0)
                 fprintf(f, "  figures: %s/%s (PNG and SVG)\n", dir, script);
         } else
             rc = MRB_EOUTPUT;
