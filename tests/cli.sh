@@ -131,6 +131,35 @@ z2=$(awk -F, '$1 == "prism" { print $4 }' "$tmp/two/static_2.csv")
 close "$z1" -0.0023249815074 1e-9 "first static: gravity only"
 [ "$z1" != "$z2" ] && ok || bad "second static (inside the pulse) differs from the first"
 
+# ---- transient: CSV, peaks, the figure script; Ctrl-C keeps what was computed ----------------
+expect 0 "transient of the prism" -- "$MRB" --no-plot transient "$prism" -o "$tmp/tr"
+has "$tmp/out" "prism.z [m]" "peak table"
+has "$tmp/out" "restarts at load discontinuities" "IDA statistics"
+[ -s "$tmp/tr/transient.csv" ] && [ -s "$tmp/tr/transient.gp" ] && ok || bad "transient.csv and transient.gp"
+head -1 "$tmp/tr/transient.csv" | grep -q '^time \[s\],prism.x \[m\]' && ok || bad "transient CSV header"
+rows=$(wc -l <"$tmp/tr/transient.csv")
+[ "$rows" -eq 502 ] && ok || bad "transient: 501 rows and a header, got $rows lines"
+# z peak: from the hand sag 2.325 mm plus the pulse response (the IDA test checks the values)
+expect 3 "transient command without a transient analysis" -- "$MRB" transient "$tmp/free.mrb"
+cat >"$tmp/long.mrb" <<'EOM'
+body p { shape box(0.6, 0.4, 0.2); density 7850 }
+mount m { connect ground to p at p.center; stiffness 1e5; rotational stiffness 1e3; damping 1 }
+load f { on p; force (0, 0, 1 N) * sine(freq = 1 Hz) }
+analysis transient { end 1e5 s; step 1 ms }
+EOM
+mkdir -p "$tmp/int"
+echo "previous" >"$tmp/int/transient.csv"
+"$MRB" -q transient "$tmp/long.mrb" -o "$tmp/int" 2>"$tmp/err" &
+pid=$!
+sleep 1
+kill -INT "$pid"
+wait "$pid"
+st=$?
+[ "$st" -eq 1 ] && ok || bad "interrupted transient: exit $st, want 1"
+has "$tmp/err" "interrupted at t =" "interruption reported"
+[ -s "$tmp/int/transient.partial.csv" ] && ok || bad "partial results kept"
+has "$tmp/int/transient.csv" "previous" "earlier complete results left alone"
+
 # ---- output that cannot be written: status 4 -----------------------------------------------------
 echo x >"$tmp/file"
 expect 4 "output folder is a file" -- "$MRB" run "$prism" -o "$tmp/file"
