@@ -43,7 +43,7 @@ AM_TESTS_ENVIRONMENT = \
 
 EXTRA_DIST = README.md COPYING setup.sh .ci/run tests/cli.sh tests/statespace.sh tests/lang \
 	models doc/language.md doc/theory.md \
-	bench/README.md bench/run.sh bench/gen_chain.sh
+	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py
 
 # ---- benchmark ------------------------------------------------------------
 noinst_PROGRAMS = bench/bench_assemble
