@@ -306,6 +306,9 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys,
 /* A, B, C, D of x' = A x + B u, y = C x + D u in Matrix Market and
  * statespace.mat, with states.txt, inputs.txt, outputs.txt. */
 int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d);
+/* Write dir/script for the modal figure; 1 when the model is too large
+ * for a readable heat map (nothing written), -1 on error. */
+int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, const mrb_modal *r, mrb_diag *d);
 /* Run gnuplot on script in dir (no shell).  0 ok, -1 not installed or failed. */
 int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d);
 /* Progress on stderr when it is a terminal (set by the CLI). */

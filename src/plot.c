@@ -103,3 +103,64 @@ int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d)
     }
     return 0;
 }
+
+/* modal.gp: the frequencies as a bar chart and the kinetic-energy
+ * distribution as a heat map (DOFs down, modes across), data inline. */
+int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, const mrb_modal *r, mrb_diag *d)
+{
+    if (r->n > 60 || r->nmodes > 60)
+        return 1;                        /* a heat map of that size says nothing */
+    char *path = mrb_xmalloc(strlen(dir) + strlen(script) + 2);
+    sprintf(path, "%s/%s", dir, script);
+    mrb_out o;
+    int rc = mrb_out_open(&o, path, d);
+    free(path);
+    if (rc)
+        return -1;
+    FILE *f = o.f;
+    char stem[256], lab[300];
+    snprintf(stem, sizeof stem, "%s", script);
+    char *dot = strrchr(stem, '.');
+    if (dot)
+        *dot = '\0';
+    fprintf(f, "# %s -- written by mrb; run 'gnuplot %s' here to redraw.\n", script, script);
+    fprintf(f, "# Left: natural frequencies.  Right: kinetic energy per DOF and mode, percent.\n");
+    fprintf(f, "$F << EOD\n");
+    for (int k = 0; k < r->nmodes; k++)
+        fprintf(f, "%d %.9g\n", k + 1, r->freq[k]);
+    fprintf(f, "EOD\n$E << EOD\n");
+    for (long i = 0; i < r->n; i++) {
+        for (int k = 0; k < r->nmodes; k++)
+            fprintf(f, "%s%.4f", k ? " " : "", r->energy[(size_t)k * (size_t)r->n + (size_t)i]);
+        fprintf(f, "\n");
+    }
+    fprintf(f, "EOD\n");
+    int h = 300 + 22 * (int)r->n;
+    for (int fmt = 0; fmt < 2; fmt++) {
+        if (fmt == 0)
+            fprintf(f, "\nset terminal pngcairo size 1400,%d font ',11'\nset output '%s.png'\n", h, stem);
+        else
+            fprintf(f, "\nset terminal svg size 1400,%d font 'sans,11' background '#ffffff'\nset output '%s.svg'\n",
+                    h, stem);
+        fprintf(f, "set multiplot layout 1,2 title \"%s: modes\" font ',14'\n", m->title ? m->title : m->file);
+        fprintf(f, "set xlabel 'mode'\nset ylabel 'frequency [Hz]'\nset grid ytics\nset xrange [0.5:%g]\n"
+                   "set yrange [0:*]\nset boxwidth 0.6\nset style fill solid 0.8\nset xtics 1\n"
+                   "plot $F using 1:2 with boxes linecolor rgb '#1f4e9c' notitle, "
+                   "$F using 1:2:(sprintf('%%.3g', $2)) with labels offset 0,0.8 notitle\n",
+                r->nmodes + 0.5);
+        fprintf(f, "unset grid\nset xrange [-0.5:%g]\nset yrange [%g:-0.5]\nset cbrange [0:100]\n"
+                   "set cblabel 'kinetic energy [%%]'\nset palette defined (0 '#ffffff', 20 '#fde3c8', "
+                   "60 '#e8743b', 100 '#8c1d18')\nset xlabel 'mode, frequency [Hz]' offset 0,-1.2\nset ylabel ''\n",
+                r->nmodes - 0.5, r->n - 0.5);
+        fprintf(f, "set xtics (");
+        for (int k = 0; k < r->nmodes; k++)
+            fprintf(f, "%s\"%d\\n%.3g\" %d", k ? ", " : "", k + 1, r->freq[k], k);
+        fprintf(f, ")\nset ytics (");
+        for (long i = 0; i < r->n; i++)
+            fprintf(f, "%s\"%s\" %ld", i ? ", " : "", mrb_dof_label(m, i, lab, sizeof lab), i);
+        fprintf(f, ")\nplot $E matrix with image notitle, $E matrix using 1:2:($3 >= 0.5 ? sprintf('%%.0f', $3) : '') "
+                   "with labels font ',9' notitle\nunset multiplot\nset output\n"
+                   "set xtics autofreq\nset ytics autofreq\n");
+    }
+    return mrb_out_commit(&o, d);
+}
