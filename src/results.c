@@ -232,14 +232,15 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         /* keep earlier complete results: the partial ones go beside them */
         char *part = path_in(dir ? dir : ".", "transient", a, ".partial.csv");
         free(c.o.path);
-        c.o.path = part;
-        if (mrb_out_commit(&c.o, d)) {
+        c.o.path = mrb_xstrdup(part);         /* the commit frees its own copy */
+        if (mrb_out_commit(&c.o, d))
             rc = MRB_EOUTPUT;
-            goto done;
+        else {
+            mrb_error(d, mrb_noloc, "transient: interrupted at t = %.6g s; the results so far are in %s",
+                      st.t_reached, part);
+            rc = -1;
         }
-        mrb_error(d, mrb_noloc, "transient: interrupted at t = %.6g s; the results so far are in %s", st.t_reached,
-                  part);
-        rc = -1;
+        free(part);
         goto done;
     }
     if (mrb_out_commit(&c.o, d)) {
