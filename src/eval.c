@@ -1781,6 +1781,16 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
         mrb_error(e->d, s->a->loc, "%s must be positive, got %g", k, v.x);
         return 0;
     }
+    if (!strcmp(k, "rtol") && (v.x < 1e-14 || v.x > 0.1)) {
+        mrb_error(e->d, s->a->loc, "rtol %g is outside [1e-14, 0.1]: double precision cannot do better than "
+                  "1e-14, and above 0.1 the result is not worth having", v.x);
+        return 0;
+    }
+    if (!strcmp(k, "atol") && v.x < 1e-30) {
+        mrb_error(e->d, s->a->loc, "atol %g is below 1e-30 m: give it in the unit of the smallest motion "
+                  "that matters", v.x);
+        return 0;
+    }
     if (!strcmp(k, "end"))
         a->t_end = v.x;
     else if (!strcmp(k, "step"))

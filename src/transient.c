@@ -299,6 +299,8 @@ static const char *ida_advice(int flag)
     case IDA_RES_FAIL:
     case IDA_REP_RES_ERR:
         return "the residual is not finite: a load or a state overflowed";
+    case IDA_ILL_INPUT:
+        return "IDA rejected its input: the tolerances or the state are out of range";
     default:
         return "IDA failed";
     }
@@ -415,8 +417,10 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
             } else if (flag >= 0) {
                 t = tret;
             } else {
-                mrb_error(d, mrb_noloc, "transient: IDA failed at t = %.6g s: %s (IDA flag %d)", (double)tret,
-                          ida_advice(flag), flag);
+                char *fname = IDAGetReturnFlagName(flag);
+                mrb_error(d, mrb_noloc, "transient: IDA failed at t = %.6g s: %s (%s)", (double)tret,
+                          ida_advice(flag), fname ? fname : "?");
+                free(fname);
                 failed = 1;
                 break;
             }

@@ -160,6 +160,21 @@ has "$tmp/err" "interrupted at t =" "interruption reported"
 [ -s "$tmp/int/transient.partial.csv" ] && ok || bad "partial results kept"
 has "$tmp/int/transient.csv" "previous" "earlier complete results left alone"
 
+# an IDA failure says what to change, not only a return code
+cat >"$tmp/ida.mrb" <<'EOM'
+body p { mass 1 g; inertia (1e-6, 1e-6, 1e-6) }
+mount m { connect ground to p at p.cg; stiffness 1e12; rotational stiffness 1e6 }
+load f { on p; force (0, 0, 1) * step(start = 1 ms) }
+analysis transient { end 1 s; step 0.5 s }
+EOM
+expect 1 "IDA failure" -- "$MRB" --no-plot transient "$tmp/ida.mrb" -o "$tmp/ida"
+has "$tmp/err" "transient: IDA failed at t =" "IDA failure located in time"
+has "$tmp/err" "loosen rtol" "IDA failure says what to change"
+# without gnuplot the data and the script are written, and mrb says how to draw them
+expect 0 "transient without gnuplot" -- env PATH=/nonexistent "$MRB" transient "$prism" -o "$tmp/nognu"
+has "$tmp/err" "gnuplot is not installed" "missing gnuplot explained"
+[ -s "$tmp/nognu/transient.gp" ] && [ -s "$tmp/nognu/transient.csv" ] && ok || bad "script and data without gnuplot"
+
 # ---- output that cannot be written: status 4 -----------------------------------------------------
 echo x >"$tmp/file"
 expect 4 "output folder is a file" -- "$MRB" run "$prism" -o "$tmp/file"
