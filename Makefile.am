@@ -42,8 +42,17 @@ AM_TESTS_ENVIRONMENT = \
 	export top_srcdir top_builddir MRB;
 
 EXTRA_DIST = README.md COPYING setup.sh .ci/run tests/cli.sh tests/statespace.sh tests/lang \
+	tests/fuzz \
 	models doc/language.md doc/theory.md \
 	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py
+
+# ---- fuzzing (clang's libFuzzer) --------------------------------------------
+# make fuzz [FUZZ_TIME=seconds]: see tests/fuzz/run.sh.
+FUZZ_TIME = 600
+fuzz: grammar/parser.c grammar/lexer.c
+	top_srcdir='$(top_srcdir)' top_builddir='$(top_builddir)' CPPFLAGS='$(CPPFLAGS)' LIBS='$(LIBS)' \
+	  FUZZ_TIME='$(FUZZ_TIME)' sh $(top_srcdir)/tests/fuzz/run.sh
+.PHONY: fuzz
 
 # ---- benchmark ------------------------------------------------------------
 noinst_PROGRAMS = bench/bench_assemble

@@ -2058,6 +2058,17 @@ mrb_model *mrb_parse_string(const char *name, const char *text, mrb_define *defs
     return parse(name, text, strlen(text), defs, ndefs, d);
 }
 
+mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t len, mrb_define *defs, int ndefs,
+                            mrb_diag *d)
+{
+    if (memchr(text, '\0', len)) {
+        mrb_loc l = {mrb_diag_add_source(d, name, "", 0), 0, 0, 0, 0};
+        mrb_error(d, l, "the file contains NUL bytes: it is not a model text");
+        return NULL;
+    }
+    return parse(name, text, len, defs, ndefs, d);
+}
+
 mrb_model *mrb_parse_file(const char *path, mrb_define *defs, int ndefs, mrb_diag *d)
 {
     FILE *f = fopen(path, "rb");
@@ -2079,13 +2090,7 @@ mrb_model *mrb_parse_file(const char *path, mrb_define *defs, int ndefs, mrb_dia
     }
     if (!b.s)
         mrb_buf_add(&b, "");
-    if (memchr(b.s, '\0', b.len)) {
-        mrb_loc l = {mrb_diag_add_source(d, path, "", 0), 0, 0, 0, 0};
-        mrb_error(d, l, "the file contains NUL bytes: it is not a model text");
-        mrb_buf_free(&b);
-        return NULL;
-    }
-    mrb_model *m = parse(path, b.s, b.len, defs, ndefs, d);
+    mrb_model *m = mrb_parse_buffer(path, b.s, b.len, defs, ndefs, d);
     mrb_buf_free(&b);
     return m;
 }

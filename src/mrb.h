@@ -180,6 +180,9 @@ typedef struct mrb_define {
 mrb_model *mrb_parse_file(const char *path, mrb_define *defs, int ndefs, mrb_diag *d);
 mrb_model *mrb_parse_string(const char *name, const char *text,
                             mrb_define *defs, int ndefs, mrb_diag *d);
+/* The same for len bytes that need not end in NUL (a NUL inside is an error). */
+mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t len,
+                            mrb_define *defs, int ndefs, mrb_diag *d);
 void mrb_model_free(mrb_model **m);
 
 /* Label of DOF i ("prism.x" ... "prism.gamma") written into buf. */
