@@ -131,6 +131,7 @@ NUM     {DIGIT}+(\.{DIGIT}*)?{EXP}?|\.{DIGIT}+{EXP}?
 IDENT   [A-Za-z_][A-Za-z0-9_]*
 FACTOR  [A-Za-z]+(\^-?{DIGIT}+)?
 UNITRUN {FACTOR}([*/]{FACTOR})*
+UTF8    [\xc2-\xf4][\x80-\xbf]+
 
 %%
 
@@ -288,6 +289,14 @@ UNITRUN {FACTOR}([*/]{FACTOR})*
 ")"     { if (PS->paren > 0) PS->paren--; BEGIN(AFTER); PS->ident_after_value = 0; RET(')'); }
 [-+*/^,=.]      { RET(yytext[0]); }
 
+{IDENT}?{UTF8}({UTF8}|[A-Za-z0-9_])* {
+        /* reported, then read as a name so that the rest still parses */
+        mrb_error(PS->diag, here(PS, yylloc), "a non-ASCII character in '%.*s': names, numbers and units are "
+                  "ASCII (other characters belong in strings and comments)", (int)(yyleng > 60 ? 60 : yyleng), yytext);
+        yylval->str = mrb_arena_strdup(PS->arena, yytext, yyleng);
+        PS->ident_after_value = 0;
+        RET(IDENT);
+    }
 .       {
         unsigned char c = (unsigned char)yytext[0];
         if (c >= 32 && c < 127)

@@ -80,6 +80,8 @@ statement
     | LOAD IDENT block                  { $3->op = K_LOAD; $3->s = $2; $3->loc = L(@2); stmt(ps, $3); }
     | ANALYSIS IDENT                    { mrb_node *n = mrb_node_new(ps, N_BLOCK, L(@2)); n->op = K_ANALYSIS; n->s = $2; stmt(ps, n); }
     | ANALYSIS IDENT '{' settings '}'   { $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); stmt(ps, $4); }
+    | ANALYSIS IDENT '{' settings error '}'
+                                        { $4->broken = 1; yyerrok; $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); stmt(ps, $4); }
     | ANALYSIS IDENT '{' settings setting '}'
                                         { mrb_node_append($4, $5); $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); stmt(ps, $4); }
     ;

@@ -19,6 +19,7 @@ struct mrb_diag {
     source *src;
     int nsrc;
     int errors, max_errors, suppressed;
+    long limit[MRB_NLIMITS];
     mrb_buf buf;
 };
 
@@ -29,6 +30,7 @@ mrb_diag *mrb_diag_new(FILE *out)
     mrb_diag *d = mrb_xcalloc(1, sizeof *d);
     d->out = out;
     d->max_errors = 20;
+    d->limit[MRB_LIMIT_BODIES] = MRB_DEFAULT_MAX_BODIES;
     return d;
 }
 
@@ -48,6 +50,8 @@ void mrb_diag_free(mrb_diag **dp)
 }
 
 void mrb_diag_set_max_errors(mrb_diag *d, int n) { d->max_errors = n; }
+long mrb_diag_limit(const mrb_diag *d, int which) { return d->limit[which]; }
+void mrb_diag_set_limit(mrb_diag *d, int which, long value) { d->limit[which] = value; }
 
 int mrb_diag_add_source(mrb_diag *d, const char *name, const char *text, size_t len)
 {

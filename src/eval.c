@@ -56,6 +56,7 @@ typedef struct ev {
     int title_seen;
     mrb_loc gravity_loc;
     int depth, too_deep;
+    int over_limit;
 } ev;
 
 static const value err_value = { V_ERR, 0, {{0, 0, 0}}, 0, 0, NULL, NULL, NULL, NULL };
@@ -1401,6 +1402,14 @@ static void do_body(ev *e, const mrb_node *blk)
         mrb_tab_put(&e->failed, mrb_arena_strdup(&e->perm, blk->s, strlen(blk->s)), 1);
         return;
     }
+    if (m->nbody >= mrb_diag_limit(e->d, MRB_LIMIT_BODIES)) {
+        if (m->nbody == mrb_diag_limit(e->d, MRB_LIMIT_BODIES))
+            mrb_error(e->d, blk->loc, "more than %ld bodies: the limit stops a runaway model before it takes "
+                      "all memory (raise it with --max-bodies)", mrb_diag_limit(e->d, MRB_LIMIT_BODIES));
+        mrb_tab_put(&e->failed, mrb_arena_strdup(&e->perm, blk->s, strlen(blk->s)), 1);
+        e->over_limit = 1;
+        return;
+    }
     mrb_body *nb;
     m->body = grow(m->body, m->nbody, &e->capbody, sizeof *m->body);
     nb = &m->body[m->nbody];
@@ -1612,6 +1621,31 @@ static void do_load(ev *e, const mrb_node *blk)
         } else if (on->a) {
             if (!want_point(e, on->a, ld.p))
                 bad = 1;
+            else {
+                /* a load acts on its body: a point far outside the shape is a slip */
+                const mrb_body *b = &m->body[ld.body];
+                double R = 0, dist = 0;
+                if (b->shape == MRB_SHAPE_CYLINDER)
+                    R = hypot(b->E[0], b->E[1] / 2);
+                if (b->shape && b->shape != MRB_SHAPE_CYLINDER) {
+                    /* half the longest diagonal of the parallelepiped */
+                    for (int sx = -1; sx <= 1; sx += 2)
+                        for (int sy = -1; sy <= 1; sy += 2) {
+                            double dgl[3];
+                            for (int i = 0; i < 3; i++)
+                                dgl[i] = b->E[3 * i] + sx * b->E[3 * i + 1] + sy * b->E[3 * i + 2];
+                            R = fmax(R, 0.5 * sqrt(dgl[0] * dgl[0] + dgl[1] * dgl[1] + dgl[2] * dgl[2]));
+                        }
+                }
+                for (int i = 0; i < 3; i++)
+                    dist += (ld.p[i] - b->c[i]) * (ld.p[i] - b->c[i]);
+                dist = sqrt(dist);
+                if (b->shape && dist > 2 * R + 1e-12) {
+                    mrb_error(e->d, on->a->loc, "the point is %.4g m from the centre of body '%s', whose shape "
+                              "reaches %.4g m from it: a load acts on a point of its body", dist, b->name, R);
+                    bad = 1;
+                }
+            }
         } else
             memcpy(ld.p, m->body[ld.body].c, sizeof ld.p);
     }
@@ -1750,6 +1784,11 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
                       "BODY.corner(1, 1, 1) or BODY.cg + (0, 0, 0.1)");
             return 0;
         }
+        if (find_body(e, s->b->s) >= 0) {
+            mrb_error(e->d, s->b->loc, "'%s' is the name of a body: an output point needs a name of its own",
+                      s->b->s);
+            return 0;
+        }
         for (int i = 0; i < a->npoint; i++)
             if (!strcmp(a->point[i].name, s->b->s)) {
                 mrb_error(e->d, s->b->loc, "point '%s' is already an output of this analysis", s->b->s);
@@ -1763,10 +1802,9 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
         return 1;
     }
     if (!strcmp(k, "bodies")) {
-        value v = eval(e, s->a);
+        value v = s->a->kind == N_STRING ? eval(e, s->a) : err_value;
         if (v.k != V_STRING) {
-            if (v.k != V_ERR)
-                mrb_error(e->d, s->a->loc, "bodies expects a name pattern in quotes, such as \"car*\"");
+            mrb_error(e->d, s->a->loc, "bodies expects a name pattern in quotes, such as \"car*\"");
             return 0;
         }
         free(a->bodies);
@@ -1775,7 +1813,8 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
     }
     value v = eval(e, s->a);                 /* end, step, rtol, atol */
     int is_time = !strcmp(k, "end") || !strcmp(k, "step");
-    if (!want_num(e, s->a, &v, is_time ? mrb_dim_time : mrb_dim_none, k))
+    mrb_dim want = is_time ? mrb_dim_time : !strcmp(k, "atol") ? mrb_dim_length : mrb_dim_none;
+    if (!want_num(e, s->a, &v, want, k))
         return 0;
     if (!(v.x > 0)) {
         mrb_error(e->d, s->a->loc, "%s must be positive, got %g", k, v.x);
@@ -1787,8 +1826,8 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
         return 0;
     }
     if (!strcmp(k, "atol") && v.x < 1e-30) {
-        mrb_error(e->d, s->a->loc, "atol %g is below 1e-30 m: give it in the unit of the smallest motion "
-                  "that matters", v.x);
+        mrb_error(e->d, s->a->loc, "atol %g m is below 1e-30 m: it is the smallest displacement (m) or "
+                  "rotation (rad) that matters", v.x);
         return 0;
     }
     if (!strcmp(k, "end"))
@@ -1806,6 +1845,10 @@ static void do_analysis(ev *e, const mrb_node *blk)
 {
     static const char *const kinds[] = {"static", "modal", "transient"};
     static const char *const later[] = {"frequency", "statespace", "harmonic"};
+    if (!strcmp(blk->s, "statespace")) {
+        mrb_error(e->d, blk->loc, "the state-space form is a command, not an analysis: run 'mrb statespace FILE'");
+        return;
+    }
     mrb_analysis a;
     memset(&a, 0, sizeof a);
     a.loc = blk->loc;
@@ -1992,6 +2035,8 @@ static int parse_define(ev *e, mrb_define *def, mrb_node **out)
 static void on_statement(void *user, const mrb_node *n)
 {
     ev *e = user;
+    if (e->over_limit)
+        return;                      /* the model is refused: the rest is not worth reading */
     statement(e, n);
     e->too_deep = 0;
     mrb_arena_reset(&e->tmp);

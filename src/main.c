@@ -28,6 +28,7 @@ static const char usage_text[] =
     "  -o DIR          output folder (default: the model's file name without .mrb)\n"
     "  -q              print only errors\n"
     "  --no-plot       write the gnuplot scripts but do not run gnuplot\n"
+    "  --max-bodies N  refuse models of more than N bodies (default 2000000)\n"
     "  -h, --help      this text\n"
     "  --version       the version\n"
     "\n"
@@ -73,6 +74,7 @@ int main(int argc, char **argv)
 {
     mrb_define defs[64];
     int ndefs = 0, quiet = 0;
+    long max_bodies = MRB_DEFAULT_MAX_BODIES;
     const char *cmd = NULL, *file = NULL, *outdir = NULL;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -88,6 +90,12 @@ int main(int argc, char **argv)
             quiet = 1;
         else if (!strcmp(a, "--no-plot"))
             mrb_plot = 0;
+        else if (!strcmp(a, "--max-bodies")) {
+            char *end;
+            max_bodies = i + 1 < argc ? strtol(argv[++i], &end, 10) : 0;
+            if (max_bodies < 1 || *end)
+                return usage("--max-bodies expects a whole number of at least 1");
+        }
         else if (!strncmp(a, "-D", 2)) {
             const char *def = a[2] ? a + 2 : (i + 1 < argc ? argv[++i] : NULL);
             const char *eq = def ? strchr(def, '=') : NULL;
@@ -133,6 +141,7 @@ int main(int argc, char **argv)
 
     int status = EXIT_OK;
     mrb_diag *d = mrb_diag_new(stderr);
+    mrb_diag_set_limit(d, MRB_LIMIT_BODIES, max_bodies);
     mrb_progress = !quiet;
     mrb_system sys = {0};
     char *dir = NULL;
@@ -168,7 +177,8 @@ int main(int argc, char **argv)
     case 2: {
         mrb_report_check(out, m, &sys);
         if (!m->nanalysis)
-            fprintf(out, "\nthe model declares no analysis: add 'analysis static' or 'analysis modal'\n");
+            fprintf(out, "\nthe model declares no analysis: add 'analysis static', 'analysis modal' or "
+                         "'analysis transient { end T }'\n");
         for (int i = 0; i < m->nanalysis; i++) {
             const mrb_analysis *a = &m->analysis[i];
             int rc = a->kind == MRB_AN_STATIC ? mrb_run_static(out, m, &sys, a, dir, d)
@@ -186,7 +196,7 @@ int main(int argc, char **argv)
     case 5: {
         const mrb_analysis *a = NULL;
         int kind = c == 3 ? MRB_AN_STATIC : c == 4 ? MRB_AN_MODAL : MRB_AN_TRANSIENT;
-        for (int i = 0; i < m->nanalysis; i++)
+        for (int i = 0; i < m->nanalysis && !a; i++)      /* the first of its kind */
             if (m->analysis[i].kind == kind)
                 a = &m->analysis[i];
         if (c == 5 && !a) {

@@ -47,6 +47,11 @@ void mrb_warning(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
 int mrb_diag_errors(const mrb_diag *d);
 const char *mrb_diag_text(const mrb_diag *d);
 void mrb_diag_set_max_errors(mrb_diag *d, int n);
+/* Resource limits a user can raise; they travel with the diagnostics of a run. */
+enum { MRB_LIMIT_BODIES, MRB_NLIMITS };
+#define MRB_DEFAULT_MAX_BODIES 2000000L  /* about 8 GiB of model and matrices */
+long mrb_diag_limit(const mrb_diag *d, int which);
+void mrb_diag_set_limit(mrb_diag *d, int which, long value);
 extern const mrb_loc mrb_noloc;
 
 /* ---- the model (model.c) ---------------------------------------------- */

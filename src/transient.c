@@ -390,7 +390,11 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     int failed = 0;
     for (long k = 1; k <= nout && !failed; k++) {
         double tout = k == nout ? an->t_end : (double)k * an->dt;
-        while (t < tout) {
+        /* k * dt may miss a breakpoint by a rounding error: snap to it */
+        for (int j = ib > 0 ? ib - 1 : 0; j < nb && j <= ib + 1; j++)
+            if (fabs(tout - breaks[j]) <= 1e-9 * an->dt)
+                tout = breaks[j];
+        while (t < tout - 1e-13 * (fabs(tout) + an->dt)) {
             realtype tret;
             int flag = IDASolve(ida, tout, &tret, yy, yp, IDA_NORMAL);
             if (flag == IDA_TSTOP_RETURN) {
@@ -416,6 +420,8 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
                     t = tout;
             } else if (flag >= 0) {
                 t = tret;
+            } else if (tout - t <= 1e-9 * an->dt) {
+                t = tout;                    /* a sliver left over from rounding */
             } else {
                 char *fname = IDAGetReturnFlagName(flag);
                 mrb_error(d, mrb_noloc, "transient: IDA failed at t = %.6g s: %s (%s)", (double)tret,
@@ -427,6 +433,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
         }
         if (failed)
             break;
+        t = tout;
         if (accel(&s, t, y, y + n, acc) || out(user, t, y, y + n, acc)) {
             failed = 1;
             break;

@@ -175,6 +175,13 @@ expect 0 "transient without gnuplot" -- env PATH=/nonexistent "$MRB" transient "
 has "$tmp/err" "gnuplot is not installed" "missing gnuplot explained"
 [ -s "$tmp/nognu/transient.gp" ] && [ -s "$tmp/nognu/transient.csv" ] && ok || bad "script and data without gnuplot"
 
+# ---- resource limits a user can raise --------------------------------------------------------
+awk 'BEGIN { for (i = 1; i <= 12; i++) printf "body b%d { mass 1; inertia (1, 1, 1) }\n", i }' >"$tmp/twelve.mrb"
+expect 3 "more bodies than --max-bodies" -- "$MRB" --max-bodies 10 check "$tmp/twelve.mrb"
+has "$tmp/err" "more than 10 bodies: the limit stops a runaway model" "body limit explained"
+expect 0 "the limit raised" -- "$MRB" --max-bodies 12 check "$tmp/twelve.mrb"
+expect 2 "a bad --max-bodies" -- "$MRB" --max-bodies 0 check "$tmp/twelve.mrb"
+
 # ---- output that cannot be written: status 4 -----------------------------------------------------
 echo x >"$tmp/file"
 expect 4 "output folder is a file" -- "$MRB" run "$prism" -o "$tmp/file"
