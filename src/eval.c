@@ -1342,6 +1342,15 @@ static void do_body(ev *e, const mrb_node *blk)
         for (int i = 0; i < 9; i++)
             Jl[i] *= rho;
         mass = rho * vol;
+        int finite = isfinite(mass) && mass > 0;
+        for (int i = 0; i < 9; i++)
+            finite &= isfinite(Jl[i]);
+        if (!finite || !(Jl[0] > 0 && Jl[4] > 0 && Jl[8] > 0)) {
+            const mrb_node *where = find_item(blk, K_SHAPE);
+            mrb_error(e->d, where ? where->loc : blk->loc, "the mass or inertia of body '%s' is out of the range "
+                      "of floating point (mass %g kg): check the size of the shape and the density", blk->s, mass);
+            bad = 1;
+        }
     }
     if (jn) {
         value v = eval(e, jn->a);
