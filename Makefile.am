@@ -11,7 +11,8 @@ libmrb_la_SOURCES = \
 	src/ast.h grammar/parser.y grammar/lexer.l src/eval.c src/model.c \
 	src/geom.c src/assemble.c src/static.c src/modal.c src/rigid.c \
 	src/output.c src/report.c src/linalg.h src/dense.h \
-	src/transient.c src/results.c src/plot.c src/statespace.c
+	src/transient.c src/results.c src/plot.c src/statespace.c \
+	src/frequency.c src/damped.c
 BUILT_SOURCES = grammar/parser.h
 
 bin_PROGRAMS = mrb

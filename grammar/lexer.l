@@ -79,7 +79,7 @@ static const keyword keywords[] = {
     {"mass", MASS, -1}, {"inertia", INERTIA, -1}, {"at", AT, -1}, {"place", PLACE, -1},
     {"orient", ORIENT, -1}, {"point", POINT, -1}, {"connect", CONNECT, -1}, {"to", TO, -1},
     {"stiffness", STIFFNESS, -1}, {"damping", DAMPING, -1}, {"rotational", ROTATIONAL, -1},
-    {"on", ON, -1}, {"force", FORCE, -1}, {"moment", MOMENT, -1},
+    {"on", ON, -1}, {"force", FORCE, -1}, {"moment", MOMENT, -1}, {"loss", LOSS, -1},
 };
 
 /* End of input: close the last line with an EOL, then end. */

@@ -46,7 +46,7 @@ static void stmt(mrb_pstate *ps, mrb_node *n);
 %token SHAPE "'shape'" DENSITY "'density'" MASS "'mass'" INERTIA "'inertia'"
 %token AT "'at'" PLACE "'place'" ORIENT "'orient'" POINT "'point'"
 %token CONNECT "'connect'" TO "'to'" STIFFNESS "'stiffness'" DAMPING "'damping'"
-%token ROTATIONAL "'rotational'" ON "'on'" FORCE "'force'" MOMENT "'moment'"
+%token ROTATIONAL "'rotational'" ON "'on'" FORCE "'force'" MOMENT "'moment'" LOSS "'loss'"
 
 %type <node> expr postfix primary args arglist arg exprlist item items block end
 %type <node> settings setting
@@ -75,6 +75,7 @@ statement
     | LET IDENT '=' expr                { mrb_node *n = mrb_node_new(ps, N_LET, L(@2)); n->s = $2; n->a = $4; stmt(ps, n); }
     | LET IDENT error                   { mrb_node *n = mrb_node_new(ps, N_LET, L(@2)); n->s = $2; n->broken = 1; stmt(ps, n); }
     | GRAVITY expr                      { mrb_node *n = mrb_node_new(ps, N_GRAVITY, L(@1)); n->a = $2; stmt(ps, n); }
+    | DAMPING expr                      { mrb_node *n = mrb_node_new(ps, N_DAMPSTMT, L(@1)); n->a = $2; stmt(ps, n); }
     | BODY IDENT block                  { $3->op = K_BODY; $3->s = $2; $3->loc = L(@2); stmt(ps, $3); }
     | MOUNT IDENT block                 { $3->op = K_MOUNT; $3->s = $2; $3->loc = L(@2); stmt(ps, $3); }
     | LOAD IDENT block                  { $3->op = K_LOAD; $3->s = $2; $3->loc = L(@2); stmt(ps, $3); }
@@ -114,6 +115,7 @@ item
     | DAMPING expr                      { $$ = item(ps, K_DAMPING, $2, NULL, @1); }
     | ROTATIONAL STIFFNESS expr         { $$ = item(ps, K_RSTIFFNESS, $3, NULL, @1); }
     | ROTATIONAL DAMPING expr           { $$ = item(ps, K_RDAMPING, $3, NULL, @1); }
+    | LOSS expr                         { $$ = item(ps, K_LOSS, $2, NULL, @1); }
     | ON IDENT                          { $$ = item(ps, K_ON, NULL, NULL, @2); $$->s = $2; }
     | ON IDENT AT expr                  { $$ = item(ps, K_ON, $4, NULL, @2); $$->s = $2; }
     | FORCE expr                        { $$ = item(ps, K_FORCE, $2, NULL, @1); }
@@ -138,6 +140,7 @@ settings
 setting
     : IDENT                             { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; }
     | IDENT expr                        { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; }
+    | IDENT expr TO expr                { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; $$->b = $4; $$->op = 1; }
     | IDENT IDENT '=' expr              { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $4;
                                           $$->b = mrb_node_new(ps, N_ID, L(@2)); $$->b->s = $2; }
     | POINT IDENT AT expr               { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = "point"; $$->a = $4;

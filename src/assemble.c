@@ -102,15 +102,41 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
             for (int j = i; j < 3; j++)
                 add(TM, o + 3 + i, o + 3 + j, bd->J[3 * i + j]);
     }
+    int lossy = 0;
     for (int i = 0; i < m->nmount; i++) {
         const mrb_mount *mt = &m->mount[i];
         mount_into(TK, m, mt, mt->k, mt->kr);
         mount_into(TC, m, mt, mt->c, mt->cr);
+        lossy |= mt->loss > 0;
+    }
+    cholmod_triplet *TL = NULL;
+    if (lossy) {
+        TL = cholmod_l_allocate_triplet((size_t)n, (size_t)n, nzk, 1, CHOLMOD_REAL, cc);
+        for (int i = 0; TL && i < m->nmount; i++) {
+            const mrb_mount *mt = &m->mount[i];
+            double kl[3], krl[3];
+            for (int j = 0; j < 3; j++) {
+                kl[j] = mt->loss * mt->k[j];
+                krl[j] = mt->loss * mt->kr[j];
+            }
+            mount_into(TL, m, mt, kl, krl);
+        }
     }
     sys->M = finish(&TM, cc);
     sys->K = finish(&TK, cc);
     sys->C = finish(&TC, cc);
-    if (!sys->M || !sys->K || !sys->C) {
+    if (TL)
+        sys->Kl = finish(&TL, cc);
+    if (sys->M && sys->K && sys->C && m->has_rayleigh) {
+        /* proportional damping of the whole model: C += alpha M + beta K */
+        double one[2] = {1, 0}, a[2] = {m->rayleigh[0], 0}, b[2] = {m->rayleigh[1], 0};
+        cholmod_sparse *CM = cholmod_l_add(sys->C, sys->M, one, a, 1, 1, cc);
+        cholmod_sparse *CK = CM ? cholmod_l_add(CM, sys->K, one, b, 1, 1, cc) : NULL;
+        cholmod_l_free_sparse(&CM, cc);
+        cholmod_l_free_sparse(&sys->C, cc);
+        sys->C = CK;
+    }
+    if (!sys->M || !sys->K || !sys->C || (lossy && !sys->Kl)) {
         mrb_error(d, mrb_noloc, "out of memory assembling %ld DOFs", n);
         mrb_system_free(sys);
         return -1;
@@ -124,6 +150,7 @@ void mrb_system_free(mrb_system *sys)
         cholmod_l_free_sparse(&sys->M, sys->cc);
         cholmod_l_free_sparse(&sys->C, sys->cc);
         cholmod_l_free_sparse(&sys->K, sys->cc);
+        cholmod_l_free_sparse(&sys->Kl, sys->cc);
         cholmod_l_finish(sys->cc);
         free(sys->cc);
     }

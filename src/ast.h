@@ -11,14 +11,14 @@ enum {
     /* expressions */
     N_NUM, N_ID, N_CALL, N_MEMBER, N_BIN, N_NEG, N_TUPLE, N_UNIT, N_ARG, N_STRING,
     /* statements and block items */
-    N_TITLE, N_LET, N_GRAVITY, N_BLOCK, N_ITEM, N_CONNECT, N_END, N_SETTING
+    N_TITLE, N_LET, N_GRAVITY, N_BLOCK, N_ITEM, N_CONNECT, N_END, N_SETTING, N_DAMPSTMT
 };
 
 /* Block kinds and item keywords (n->op for N_BLOCK and N_ITEM). */
 enum {
     K_BODY, K_MOUNT, K_LOAD, K_ANALYSIS,
     K_SHAPE, K_DENSITY, K_MASS, K_INERTIA, K_AT, K_PLACE, K_ORIENT, K_POINT,
-    K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_ON, K_FORCE, K_MOMENT
+    K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_ON, K_FORCE, K_MOMENT, K_LOSS
 };
 extern const char *const mrb_keyword_name[];
 

@@ -15,7 +15,7 @@
 const char *const mrb_keyword_name[] = {
     "body", "mount", "load", "analysis", "shape", "density", "mass", "inertia", "at",
     "place", "orient", "point", "stiffness", "damping", "rotational stiffness",
-    "rotational damping", "on", "force", "moment",
+    "rotational damping", "on", "force", "moment", "loss",
 };
 
 /* ---- values ------------------------------------------------------------ */
@@ -1476,9 +1476,9 @@ static int end_body(ev *e, const mrb_node *end)
 
 static void do_mount(ev *e, const mrb_node *blk)
 {
-    static const int allowed[] = {-2, K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_ORIENT};
+    static const int allowed[] = {-2, K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_LOSS, K_ORIENT};
     mrb_model *m = e->m;
-    int bad = !check_items(e, blk, allowed, 6, "mount");
+    int bad = !check_items(e, blk, allowed, 7, "mount");
     if (!new_name(e, &e->mounts, blk->s, blk->loc, "mount", m->mount, sizeof *m->mount, offsetof(mrb_mount, loc)))
         bad = 1;
     mrb_mount mt;
@@ -1549,6 +1549,16 @@ static void do_mount(ev *e, const mrb_node *blk)
                 bad = 1;
                 break;
             }
+    }
+    if ((it = find_item(blk, K_LOSS))) {
+        value v = eval(e, it->a);
+        if (!want_num(e, it->a, &v, mrb_dim_none, "loss"))
+            bad = 1;
+        else if (!(v.x >= 0 && v.x <= 10)) {
+            mrb_error(e->d, it->a->loc, "a loss factor is between 0 and 10 (0.05 to 0.3 for rubber), got %g", v.x);
+            bad = 1;
+        } else
+            mt.loss = v.x;
     }
     if (bad)
         return;
@@ -1712,10 +1722,12 @@ static void free_analysis(mrb_analysis *a)
     free(a->bodies);
 }
 
-static const char *const setting_names[3][12] = {
+static const char *const setting_names[4][12] = {
     {"time"},
     {"modes"},
-    {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies"},
+    {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
+     "loss_frequency"},
+    {"from", "points", "log", "linear", "output", "point", "bodies"},
 };
 
 /* One setting of a transient analysis; returns 0 after an error. */
@@ -1820,6 +1832,17 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
         a->bodies = mrb_xstrdup(v.s);
         return 1;
     }
+    if (!strcmp(k, "loss_frequency")) {
+        value v = eval(e, s->a);
+        if (!want_num(e, s->a, &v, mrb_dim_freq, k))
+            return 0;
+        if (!(v.x > 0)) {
+            mrb_error(e->d, s->a->loc, "loss_frequency must be positive, got %g Hz", v.x);
+            return 0;
+        }
+        a->loss_freq = v.x;
+        return 1;
+    }
     value v = eval(e, s->a);                 /* end, step, rtol, atol */
     int is_time = !strcmp(k, "end") || !strcmp(k, "step");
     mrb_dim want = is_time ? mrb_dim_time : !strcmp(k, "atol") ? mrb_dim_length : mrb_dim_none;
@@ -1852,8 +1875,8 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
 
 static void do_analysis(ev *e, const mrb_node *blk)
 {
-    static const char *const kinds[] = {"static", "modal", "transient"};
-    static const char *const later[] = {"frequency", "statespace", "harmonic"};
+    static const char *const kinds[] = {"static", "modal", "transient", "frequency"};
+    static const char *const later[] = {"harmonic"};
     if (!strcmp(blk->s, "statespace")) {
         mrb_error(e->d, blk->loc, "the state-space form is a command, not an analysis: run 'mrb statespace FILE'");
         return;
@@ -1862,18 +1885,18 @@ static void do_analysis(ev *e, const mrb_node *blk)
     memset(&a, 0, sizeof a);
     a.loc = blk->loc;
     a.kind = -1;
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < 4; i++)
         if (!strcmp(blk->s, kinds[i]))
             a.kind = i;
     if (a.kind < 0) {
-        for (int i = 0; i < 3; i++)
+        for (int i = 0; i < 1; i++)
             if (!strcmp(blk->s, later[i])) {
                 mrb_error(e->d, blk->loc, "analysis '%s' is not available in this version of mrb "
-                          "(available: static, modal, transient)", blk->s);
+                          "(available: static, modal, transient, frequency)", blk->s);
                 return;
             }
-        const char *hint = mrb_suggest(blk->s, kinds, 3);
-        mrb_error(e->d, blk->loc, "unknown analysis '%s'%s%s%s (expected static, modal or transient)", blk->s,
+        const char *hint = mrb_suggest(blk->s, kinds, 4);
+        mrb_error(e->d, blk->loc, "unknown analysis '%s'%s%s%s (expected static, modal, transient or frequency)", blk->s,
                   hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
         return;
     }
@@ -1914,8 +1937,50 @@ static void do_analysis(ev *e, const mrb_node *blk)
             continue;
         }
         given[idx] = s;
+        int bare = !strcmp(s->s, "log") || !strcmp(s->s, "linear");
+        if (bare) {
+            if (s->a) {
+                mrb_error(e->d, s->a->loc, "'%s' takes no value", s->s);
+                bad = 1;
+            } else
+                a.logspace = s->s[1] == 'o';
+            continue;
+        }
         if (!s->a) {
             mrb_error(e->d, s->loc, "'%s' needs a value", s->s);
+            bad = 1;
+            continue;
+        }
+        if (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "from")) {
+            value v1 = eval(e, s->a), v2 = s->op ? eval(e, s->b) : err_value;
+            if (!s->op) {
+                mrb_error(e->d, s->loc, "write 'from F1 to F2'");
+                bad = 1;
+            } else if (!want_num(e, s->a, &v1, mrb_dim_freq, "from") || !want_num(e, s->b, &v2, mrb_dim_freq, "to"))
+                bad = 1;
+            else if (!(v1.x >= 0) || !(v2.x > v1.x)) {
+                mrb_error(e->d, s->loc, "the range must run from a frequency of at least 0 to a higher one, got "
+                          "%g Hz to %g Hz", v1.x, v2.x);
+                bad = 1;
+            } else {
+                a.f_from = v1.x;
+                a.f_to = v2.x;
+            }
+            continue;
+        }
+        if (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "points")) {
+            value v = eval(e, s->a);
+            if (!want_num(e, s->a, &v, mrb_dim_none, "points"))
+                bad = 1;
+            else if (v.x < 2 || v.x > 1e6 || v.x != floor(v.x)) {
+                mrb_error(e->d, s->a->loc, "points must be a whole number from 2 to 1e6, got %g", v.x);
+                bad = 1;
+            } else
+                a.npoints = (int)v.x;
+            continue;
+        }
+        if (s->op) {
+            mrb_error(e->d, s->b->loc, "'%s' takes one value ('A to B' is for 'from')", s->s);
             bad = 1;
             continue;
         }
@@ -1924,7 +1989,7 @@ static void do_analysis(ev *e, const mrb_node *blk)
             bad = 1;
             continue;
         }
-        if (a.kind == MRB_AN_TRANSIENT) {
+        if (a.kind == MRB_AN_TRANSIENT || a.kind == MRB_AN_FREQUENCY) {
             if (!transient_setting(e, &a, s))
                 bad = 1;
             continue;
@@ -1943,6 +2008,18 @@ static void do_analysis(ev *e, const mrb_node *blk)
                 bad = 1;
             } else
                 a.nmodes = (int)v.x;
+        }
+    }
+    if (a.kind == MRB_AN_FREQUENCY && !bad) {
+        if (!a.f_to) {
+            mrb_error(e->d, blk->loc, "analysis frequency needs 'from F1 to F2'");
+            bad = 1;
+        }
+        if (!a.npoints)
+            a.npoints = 200;
+        if (a.logspace && !(a.f_from > 0) && !bad) {
+            mrb_error(e->d, blk->loc, "a log sweep must start above 0 Hz");
+            bad = 1;
         }
     }
     if (a.kind == MRB_AN_TRANSIENT && !bad) {
@@ -2001,6 +2078,30 @@ static void statement(ev *e, const mrb_node *n)
         memcpy(e->m->gravity, g, sizeof g);
         e->m->has_gravity = 1;
         e->gravity_loc = n->loc;
+        return;
+    }
+    case N_DAMPSTMT: {
+        const mrb_node *c = n->a;
+        if (e->m->has_rayleigh) {
+            mrb_error(e->d, n->loc, "the model's damping is already given");
+            return;
+        }
+        if (c->kind != N_CALL || strcmp(c->s, "rayleigh")) {
+            mrb_error(e->d, c->loc, "damping of the whole model is rayleigh(alpha = A, beta = B): "
+                      "C = alpha M + beta K (mounts take 'damping' and 'loss' in their blocks)");
+            return;
+        }
+        static const param p[] = {{"alpha", {{0, 0, -1}}, 0, 0}, {"beta", {{0, 0, 1}}, 0, 0}};
+        double ab[2];
+        if (!bind(e, c, "rayleigh", p, 2, ab))
+            return;
+        if (ab[0] < 0 || ab[1] < 0) {
+            mrb_error(e->d, c->loc, "rayleigh(): alpha and beta must not be negative");
+            return;
+        }
+        e->m->rayleigh[0] = ab[0];
+        e->m->rayleigh[1] = ab[1];
+        e->m->has_rayleigh = 1;
         return;
     }
     case N_BLOCK:

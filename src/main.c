@@ -22,6 +22,7 @@ static const char usage_text[] =
     "  modal FILE      natural frequencies, mode shapes and kinetic energy distribution\n"
     "  transient FILE  the time response of the file's 'analysis transient'\n"
     "  statespace FILE A, B, C, D of the first-order form (Matrix Market and statespace.mat)\n"
+    "  frequency FILE  the steady-state response of the file's 'analysis frequency'\n"
     "\n"
     "options:\n"
     "  -D NAME=VALUE   override 'let NAME' (VALUE is an expression, e.g. -D kz=600kN/m)\n"
@@ -127,13 +128,14 @@ int main(int argc, char **argv)
     }
     if (!cmd)
         return usage(NULL);
-    static const char *const cmds[] = {"check", "matrices", "run", "static", "modal", "transient", "statespace"};
+    static const char *const cmds[] = {"check", "matrices", "run", "static", "modal", "transient", "statespace",
+                                       "frequency"};
     int c = -1;
-    for (int i = 0; i < 7; i++)
+    for (int i = 0; i < 8; i++)
         if (!strcmp(cmd, cmds[i]))
             c = i;
     if (c < 0) {
-        fprintf(stderr, "mrb: unknown command '%s' (expected check, matrices, run, static, modal, transient or statespace)\n", cmd);
+        fprintf(stderr, "mrb: unknown command '%s' (expected check, matrices, run, static, modal, transient, statespace or frequency)\n", cmd);
         return EXIT_USAGE;
     }
     if (!file)
@@ -181,9 +183,10 @@ int main(int argc, char **argv)
                          "'analysis transient { end T }'\n");
         for (int i = 0; i < m->nanalysis; i++) {
             const mrb_analysis *a = &m->analysis[i];
-            int rc = a->kind == MRB_AN_STATIC ? mrb_run_static(out, m, &sys, a, dir, d)
-                   : a->kind == MRB_AN_MODAL  ? mrb_run_modal(out, m, &sys, a, dir, d)
-                                              : mrb_run_transient(out, m, &sys, a, dir, d);
+            int rc = a->kind == MRB_AN_STATIC      ? mrb_run_static(out, m, &sys, a, dir, d)
+                   : a->kind == MRB_AN_MODAL       ? mrb_run_modal(out, m, &sys, a, dir, d)
+                   : a->kind == MRB_AN_TRANSIENT   ? mrb_run_transient(out, m, &sys, a, dir, d)
+                                                   : mrb_run_frequency(out, m, &sys, a, dir, d);
             if (rc && status == EXIT_OK)
                 status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
         }
@@ -207,6 +210,21 @@ int main(int argc, char **argv)
         int rc = c == 3 ? mrb_run_static(out, m, &sys, a, dir, d)
                : c == 4 ? mrb_run_modal(out, m, &sys, a, dir, d)
                         : mrb_run_transient(out, m, &sys, a, dir, d);
+        if (rc)
+            status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
+        break;
+    }
+    case 7: {
+        const mrb_analysis *a = NULL;
+        for (int i = 0; i < m->nanalysis && !a; i++)
+            if (m->analysis[i].kind == MRB_AN_FREQUENCY)
+                a = &m->analysis[i];
+        if (!a) {
+            fprintf(stderr, "mrb: %s declares no 'analysis frequency { from F1 to F2 ... }'\n", file);
+            status = EXIT_MODEL;
+            break;
+        }
+        int rc = mrb_run_frequency(out, m, &sys, a, dir, d);
         if (rc)
             status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
         break;

@@ -88,6 +88,7 @@ typedef struct mrb_mount {
     double T[9];             /* mount axes P, Q, R in global (columns) */
     double k[3], c[3];       /* translational stiffness N/m, damping N*s/m */
     double kr[3], cr[3];     /* rotational stiffness N*m/rad, damping N*m*s/rad */
+    double loss;             /* loss factor eta: stiffness k (1 + i eta) */
     mrb_loc loc;
 } mrb_mount;
 
@@ -125,7 +126,7 @@ typedef struct mrb_load {
     mrb_loc loc;
 } mrb_load;
 
-enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT };
+enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY };
 enum { MRB_IC_ZERO, MRB_IC_STATIC };
 
 /* Transient: a body's initial displacement or velocity. */
@@ -156,6 +157,10 @@ typedef struct mrb_analysis {
     int npoint;
     mrb_opoint *point;
     char *bodies;            /* glob of the bodies written, NULL = all */
+    double loss_freq;        /* transient: Hz at which loss factors become viscous */
+    /* frequency response */
+    double f_from, f_to;     /* Hz */
+    int npoints, logspace;
     int ordinal;             /* 1 for the first of its kind, 2 for the next...:
                                 results of the n-th go to NAME_n.csv */
     mrb_loc loc;
@@ -171,6 +176,8 @@ typedef struct mrb_model {
     mrb_analysis *analysis;
     double gravity[3];       /* m/s^2, zero without a gravity statement */
     int has_gravity;
+    double rayleigh[2];      /* C += alpha M + beta K */
+    int has_rayleigh;
 } mrb_model;
 
 /* A -D override: name=value, value is an expression of the language. */
@@ -228,6 +235,7 @@ struct cholmod_sparse_struct;
 typedef struct mrb_system {
     long n;                              /* 6 * nbody */
     struct cholmod_sparse_struct *M, *C, *K; /* symmetric, upper part stored */
+    struct cholmod_sparse_struct *Kl;    /* sum of eta k of the mounts; NULL without */
     struct cholmod_common_struct *cc;    /* owned by the system */
 } mrb_system;
 
@@ -285,6 +293,22 @@ typedef struct mrb_transient_stats {
 int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_output_fn out,
                   void *user, mrb_transient_stats *st, mrb_diag *d);
 
+/* ---- frequency response (frequency.c) ---------------------------------- */
+
+/* Called at every frequency with the complex amplitudes X = Xr + i Xi of
+ * the DOFs, x(t) = Im(X e^{i w t}) for a load sin(w t + phase). */
+typedef int (*mrb_freq_fn)(void *user, double hz, const double *Xr, const double *Xi);
+int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_freq_fn out,
+                  void *user, mrb_diag *d);
+/* The k-th frequency of the sweep (linear or logarithmic). */
+double mrb_frequency_at(const mrb_analysis *a, int k);
+
+/* Damped modes: eigenvalues s of the first-order system (dense LAPACK
+ * dgeev, models up to MRB_DENSE_LIMIT / 2 DOFs).  For each oscillating
+ * pair, fn = |s| / 2 pi, fd = Im(s) / 2 pi and zeta = -Re(s) / |s|, sorted
+ * by fn; *nmodes pairs.  Returns 0, or -1 (reported). */
+int mrb_damped_modes(const mrb_system *sys, double **fn, double **fd, double **zeta, int *nmodes, mrb_diag *d);
+
 /* ---- output (output.c, report.c) ------------------------------------- */
 
 typedef struct mrb_out {
@@ -310,6 +334,8 @@ int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys,
 int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys,
                   const mrb_analysis *a, const char *dir, mrb_diag *d);
 int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys,
+                      const mrb_analysis *a, const char *dir, mrb_diag *d);
+int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys,
                       const mrb_analysis *a, const char *dir, mrb_diag *d);
 /* A, B, C, D of x' = A x + B u, y = C x + D u in Matrix Market and
  * statespace.mat, with states.txt, inputs.txt, outputs.txt. */

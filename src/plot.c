@@ -164,3 +164,66 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
     }
     return mrb_out_commit(&o, d);
 }
+
+/* frequency.gp: per body, amplitudes (log scale) and phases of the
+ * translations and the rotations against frequency. */
+int mrb_plot_frequency(const char *dir, const char *csv, const char *script, const mrb_model *m,
+                       const int *bodies, int nbodies, const mrb_analysis *a, const double *peak, mrb_diag *d)
+{
+    int logx = a->logspace;
+    char *path = mrb_xmalloc(strlen(dir) + strlen(script) + 2);
+    sprintf(path, "%s/%s", dir, script);
+    mrb_out o;
+    int rc = mrb_out_open(&o, path, d);
+    free(path);
+    if (rc)
+        return -1;
+    FILE *f = o.f;
+    char stem[256];
+    snprintf(stem, sizeof stem, "%s", script);
+    char *dot = strrchr(stem, '.');
+    if (dot)
+        *dot = '\0';
+    fprintf(f, "# %s -- written by mrb from %s; run 'gnuplot %s' here to redraw.\n", script, csv, script);
+    fprintf(f, "set datafile separator ','\nset grid\nset xlabel 'frequency [Hz]'\n%sset xrange [%.9g:%.9g]\n",
+            logx ? "set logscale x\n" : "", a->f_from, a->f_to);
+    static const char *const name[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
+    static const char *const color[3] = {"#1f4e9c", "#b03a2e", "#2e8b57"};
+    for (int i = 0; i < nbodies; i++) {
+        const char *b = m->body[bodies[i]].name;
+        int c0 = 2 + 12 * i;                     /* amplitude of x; phase is the next column */
+        for (int fmt = 0; fmt < 2; fmt++) {
+            if (fmt == 0)
+                fprintf(f, "\nset terminal pngcairo size 1400,900 font ',11'\nset output '%s_%s.png'\n", stem, b);
+            else
+                fprintf(f, "\nset terminal svg size 1400,900 font 'sans,11' background '#ffffff'\n"
+                           "set output '%s_%s.svg'\n", stem, b);
+            fprintf(f, "set multiplot layout 2,2 title \"%s: frequency response of body %s\" font ',14'\n",
+                    m->title ? m->title : m->file, b);
+            for (int panel = 0; panel < 4; panel++) {
+                int rot = panel % 2, phase = panel / 2, any = 0;
+                for (int j = 0; j < 3; j++)
+                    any |= peak[6 * i + 3 * rot + j] > 0;
+                fprintf(f, "%s\nset ylabel '%s'\n", phase ? "unset logscale y\nset yrange [-180:180]\nset ytics 90"
+                                                         : "set logscale y\nset autoscale y\nset ytics auto",
+                        phase ? "phase [deg]" : rot ? "amplitude [rad]" : "amplitude [m]");
+                if (!any) {                      /* nothing moves: gnuplot cannot plot an empty log axis */
+                    fprintf(f, "unset logscale y\nset yrange [-1:1]\nset label 1 'no response' at graph 0.5, 0.5 "
+                               "center\nplot 1/0 notitle\nunset label 1\n");
+                    continue;
+                }
+                fprintf(f, "plot ");
+                for (int j = 0; j < 3; j++) {
+                    int ca = c0 + 2 * (3 * rot + j);   /* amplitude; the phase is the next column */
+                    /* a DOF that does not move has no phase, and log axes take no zeros */
+                    fprintf(f, "%s'%s' skip 1 using 1:(column(%d) > 0 ? column(%d) : 1/0) with lines linewidth 2 "
+                               "linecolor rgb '%s' title '%s'",
+                            j ? ", " : "", csv, ca, ca + phase, color[j], name[3 * rot + j]);
+                }
+                fprintf(f, "\n");
+            }
+            fprintf(f, "unset multiplot\nset output\n");
+        }
+    }
+    return mrb_out_commit(&o, d);
+}

@@ -316,6 +316,39 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_
             free(path);
         }
     }
+    /* damped modes, when the model has damping */
+    const double *cx = sys->C->x;
+    long cnz = ((SuiteSparse_long *)sys->C->p)[n];
+    int damped = 0;
+    for (long k = 0; k < cnz; k++)
+        damped |= cx[k] != 0;
+    if (damped && 2 * n <= MRB_DENSE_LIMIT && !rc) {
+        double *fn, *fd, *zeta;
+        int nd;
+        if (mrb_damped_modes(sys, &fn, &fd, &zeta, &nd, d) == 0) {
+            fprintf(f, "\ndamped modes (eigenvalues s of the first-order system%s)\n",
+                    sys->Kl ? "; loss factors are not included" : "");
+            fprintf(f, "  %4s %14s %14s %12s\n", "mode", "fn [Hz]", "fd [Hz]", "zeta [%]");
+            for (int k = 0; k < nd; k++)
+                fprintf(f, "  %4d %14.6g %14.6g %12.4g\n", k + 1, fn[k], fd[k], nz(100 * zeta[k]));
+            if (2 * nd < 2 * n - 2 * r.nrigid)
+                fprintf(f, "  (%ld roots are overdamped or zero and have no frequency)\n", 2 * n - 2L * nd);
+            if (dir) {
+                char *path = result_path(dir, "modal_damped", a);
+                mrb_out o;
+                if ((rc = mrb_out_open(&o, path, d)) == 0) {
+                    fprintf(o.f, "mode,fn [Hz],fd [Hz],zeta\n");
+                    for (int k = 0; k < nd; k++)
+                        fprintf(o.f, "%d,%.12g,%.12g,%.12g\n", k + 1, fn[k], fd[k], zeta[k]);
+                    rc = mrb_out_commit(&o, d);
+                }
+                free(path);
+            }
+            free(fn);
+            free(fd);
+            free(zeta);
+        }
+    }
     if (!rc && dir) {
         char script[64];
         if (a && a->ordinal > 1)

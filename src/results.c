@@ -284,3 +284,172 @@ done:
     free(c.tpeak);
     return rc;
 }
+
+/* ---- frequency response ------------------------------------------------- */
+
+typedef struct fctx {
+    const mrb_model *m;
+    const mrb_analysis *a;
+    mrb_out o;
+    int *body, nbody, ncol;
+    column *col;
+    double *peak, *fpeak;
+} fctx;
+
+static void fcol(fctx *c, const char *name, const char *dof, const char *what, const char *unit)
+{
+    c->col = mrb_xrealloc(c->col, (size_t)(c->ncol + 1) * sizeof *c->col);
+    snprintf(c->col[c->ncol].label, sizeof c->col[0].label, "%s%s %s [%s]", name, dof, what, unit);
+    c->ncol++;
+}
+
+static int on_freq(void *user, double hz, const double *Xr, const double *Xi)
+{
+    fctx *c = user;
+    const mrb_analysis *a = c->a;
+    const mrb_model *m = c->m;
+    double w = 2 * M_PI * hz;
+    int k = 0;
+    fprintf(c->o.f, "%.10g", hz);
+    /* value of order p (0 displacement, 1 velocity, 2 acceleration): (i w)^p X */
+    for (int p = 0; p < 3; p++) {
+        if ((p == 1 && !a->out_velocity) || (p == 2 && !a->out_acceleration))
+            continue;
+        double s = pow(w, p);
+        for (int i = 0; i < c->nbody; i++)
+            for (int j = 0; j < 6; j++) {
+                long dof = 6L * c->body[i] + j;
+                double amp = s * hypot(Xr[dof], Xi[dof]);
+                double ph = atan2(Xi[dof], Xr[dof]) + p * M_PI / 2;
+                ph = remainder(ph, 2 * M_PI) * 180 / M_PI;
+                fprintf(c->o.f, ",%.10g,%.6g", amp, amp > 0 ? ph : 0);
+                if (amp > c->peak[k]) {
+                    c->peak[k] = amp;
+                    c->fpeak[k] = hz;
+                }
+                k++;
+            }
+    }
+    for (int i = 0; i < a->npoint; i++) {
+        const mrb_opoint *pt = &a->point[i];
+        const mrb_body *b = &m->body[pt->body];
+        double r[3], ur[3], ui[3];
+        for (int j = 0; j < 3; j++)
+            r[j] = pt->p[j] - b->c[j];
+        point_motion(Xr + 6L * pt->body, r, ur);
+        point_motion(Xi + 6L * pt->body, r, ui);
+        for (int p = 0; p < 3; p++) {
+            if ((p == 1 && !a->out_velocity) || (p == 2 && !a->out_acceleration))
+                continue;
+            double s = pow(w, p);
+            for (int j = 0; j < 3; j++) {
+                double amp = s * hypot(ur[j], ui[j]), ph = atan2(ui[j], ur[j]) + p * M_PI / 2;
+                ph = remainder(ph, 2 * M_PI) * 180 / M_PI;
+                fprintf(c->o.f, ",%.10g,%.6g", amp, amp > 0 ? ph : 0);
+                if (amp > c->peak[k]) {
+                    c->peak[k] = amp;
+                    c->fpeak[k] = hz;
+                }
+                k++;
+            }
+        }
+    }
+    fputc('\n', c->o.f);
+    return ferror(c->o.f) ? -1 : 0;
+}
+
+int mrb_plot_frequency(const char *dir, const char *csv, const char *script, const mrb_model *m,
+                       const int *bodies, int nbodies, const mrb_analysis *a, const double *peak, mrb_diag *d);
+
+int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                      const char *dir, mrb_diag *d)
+{
+    static const char *const dof[6] = {".x", ".y", ".z", ".alpha", ".beta", ".gamma"};
+    static const char *const u[3][2] = {{"m", "rad"}, {"m/s", "rad/s"}, {"m/s^2", "rad/s^2"}};
+    static const char *const tick[3] = {"", "'", "''"};
+    fctx c;
+    memset(&c, 0, sizeof c);
+    c.m = m;
+    c.a = a;
+    c.body = mrb_xmalloc((size_t)(m->nbody + 1) * sizeof *c.body);
+    for (int b = 0; b < m->nbody; b++)
+        if (!a->bodies || !fnmatch(a->bodies, m->body[b].name, 0))
+            c.body[c.nbody++] = b;
+    char name[300];
+    int npeak = 0;
+    for (int p = 0; p < 3; p++) {
+        if ((p == 1 && !a->out_velocity) || (p == 2 && !a->out_acceleration))
+            continue;
+        for (int i = 0; i < c.nbody; i++)
+            for (int j = 0; j < 6; j++) {
+                snprintf(name, sizeof name, "%s%s", dof[j], tick[p]);
+                fcol(&c, m->body[c.body[i]].name, name, "amplitude", u[p][j >= 3]);
+                fcol(&c, m->body[c.body[i]].name, name, "phase", "deg");
+                npeak++;
+            }
+    }
+    for (int i = 0; i < a->npoint; i++)
+        for (int p = 0; p < 3; p++) {
+            if ((p == 1 && !a->out_velocity) || (p == 2 && !a->out_acceleration))
+                continue;
+            for (int j = 0; j < 3; j++) {
+                snprintf(name, sizeof name, "%s%s", dof[j], tick[p]);
+                fcol(&c, a->point[i].name, name, "amplitude", u[p][0]);
+                fcol(&c, a->point[i].name, name, "phase", "deg");
+                npeak++;
+            }
+        }
+    c.peak = mrb_xcalloc((size_t)npeak + 1, sizeof *c.peak);
+    c.fpeak = mrb_xcalloc((size_t)npeak + 1, sizeof *c.fpeak);
+    char *csv = path_in(dir ? dir : ".", "frequency", a, ".csv");
+    int rc = -1;
+    if (mrb_out_open(&c.o, csv, d)) {
+        rc = MRB_EOUTPUT;
+        goto done;
+    }
+    fprintf(c.o.f, "f [Hz]");
+    for (int i = 0; i < c.ncol; i++)
+        fprintf(c.o.f, ",%s", c.col[i].label);
+    fputc('\n', c.o.f);
+    if (mrb_frequency(m, sys, a, on_freq, &c, d)) {
+        mrb_out_abort(&c.o);
+        goto done;
+    }
+    if (mrb_out_commit(&c.o, d)) {
+        rc = MRB_EOUTPUT;
+        goto done;
+    }
+    fprintf(f, "\nfrequency response, %g to %g Hz, %d %s points (x(t) = Im(X exp(i w t)) for sin(w t + phase) "
+               "loads)\n", a->f_from, a->f_to, a->npoints, a->logspace ? "logarithmic" : "linear");
+    if (npeak <= 60) {
+        fprintf(f, "  %-36s %14s %12s\n", "output", "peak amplitude", "at f [Hz]");
+        for (int i = 0; i < npeak; i++) {
+            char lab[400];
+            snprintf(lab, sizeof lab, "%s", c.col[2 * i].label);
+            char *amp = strstr(lab, " amplitude");
+            if (amp)
+                memmove(amp, amp + 10, strlen(amp + 10) + 1);
+            fprintf(f, "  %-36s %14.6g %12.6g\n", lab, c.peak[i], c.fpeak[i]);
+        }
+    }
+    rc = 0;
+    if (dir && c.nbody > 0) {
+        char *script = file_name("frequency", a, ".gp");
+        int nplot = c.nbody < 12 ? c.nbody : 12;
+        if (mrb_plot_frequency(dir, strrchr(csv, '/') + 1, script, m, c.body, nplot, a, c.peak, d) == 0) {
+            if (!mrb_plot)
+                fprintf(f, "  figures: run 'gnuplot %s' in %s\n", script, dir);
+            else if (mrb_gnuplot(dir, script, d) == 0)
+                fprintf(f, "  figures: %s/%s (PNG and SVG)\n", dir, script);
+        } else
+            rc = MRB_EOUTPUT;
+        free(script);
+    }
+done:
+    free(csv);
+    free(c.body);
+    free(c.col);
+    free(c.peak);
+    free(c.fpeak);
+    return rc;
+}

@@ -30,6 +30,8 @@ typedef struct tsolver {
     double cj;                       /* cj of the current factorisation, 0 none */
     cholmod_dense *B, *X, *Y, *E;    /* workspaces of cholmod_l_solve2 */
     double *f, *tmp;
+    const cholmod_sparse *C;         /* damping used: C, or C + Kl / w_ref with loss factors */
+    cholmod_sparse *Cown;
     long nfact, nsolve;
     int lsfail;
     N_Vector resid;                  /* zero: the solve is exact */
@@ -79,8 +81,8 @@ static SuiteSparse_long *map_into(const cholmod_sparse *A, const cholmod_sparse 
 static int refactor(tsolver *s, double cj)
 {
     double *px = s->P->x;
-    const double *kx = s->sys->K->x, *cx = s->sys->C->x, *mx = s->sys->M->x;
-    long nk = ((SuiteSparse_long *)s->sys->K->p)[s->n], nc = ((SuiteSparse_long *)s->sys->C->p)[s->n],
+    const double *kx = s->sys->K->x, *cx = s->C->x, *mx = s->sys->M->x;
+    long nk = ((SuiteSparse_long *)s->sys->K->p)[s->n], nc = ((SuiteSparse_long *)s->C->p)[s->n],
          nm = ((SuiteSparse_long *)s->sys->M->p)[s->n];
     memset(px, 0, (size_t)((SuiteSparse_long *)s->P->p)[s->n] * sizeof *px);
     for (long k = 0; k < nk; k++)
@@ -150,7 +152,7 @@ static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector x, N_Vector b, rea
     const double *bb = N_VGetArrayPointer(b);
     double *xx = N_VGetArrayPointer(x), *r = s->B->x;
     memcpy(r, bb + n, (size_t)n * sizeof *r);
-    symv(s->sys->C, 1, bb, r);
+    symv(s->C, 1, bb, r);
     symv(s->sys->M, cj, bb, r);
     if (!cholmod_l_solve2(CHOLMOD_A, s->L, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc))
         return SUNLS_PACKAGE_FAIL_UNREC;
@@ -179,7 +181,7 @@ static int residual(realtype t, N_Vector yy, N_Vector yp, N_Vector rr, void *use
         r[n + i] = -s->f[i];
     }
     symv(s->sys->M, 1, p + n, r + n);
-    symv(s->sys->C, 1, y + n, r + n);
+    symv(s->C, 1, y + n, r + n);
     symv(s->sys->K, 1, y, r + n);
     for (long i = 0; i < 2 * n; i++)
         if (!isfinite(r[i]))
@@ -193,7 +195,7 @@ static int accel(tsolver *s, double t, const double *q, const double *v, double 
     long n = s->n;
     double *r = s->B->x;
     mrb_load_vector_side(s->m, t, 1, 1, r);
-    symv(s->sys->C, -1, v, r);
+    symv(s->C, -1, v, r);
     symv(s->sys->K, -1, q, r);
     if (!cholmod_l_solve2(CHOLMOD_A, s->LM, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc))
         return -1;
@@ -230,6 +232,7 @@ static void free_solver(tsolver *s)
     if (!s->cc)
         return;
     cholmod_l_free_sparse(&s->P, s->cc);
+    cholmod_l_free_sparse(&s->Cown, s->cc);
     cholmod_l_free_factor(&s->L, s->cc);
     cholmod_l_free_factor(&s->LM, s->cc);
     cholmod_l_free_dense(&s->B, s->cc);
@@ -243,7 +246,7 @@ static void free_solver(tsolver *s)
     free(s->tmp);
 }
 
-static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, mrb_diag *d)
+static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, double loss_freq, mrb_diag *d)
 {
     memset(s, 0, sizeof *s);
     s->m = m;
@@ -251,8 +254,25 @@ static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, mr
     s->cc = sys->cc;
     s->n = sys->n;
     cholmod_common *cc = s->cc;
+    s->C = sys->C;
+    if (sys->Kl) {
+        /* hysteretic loss eta k as the viscous damping that dissipates the
+           same energy per cycle at the reference frequency: c = eta k / w */
+        if (!(loss_freq > 0)) {
+            mrb_error(d, mrb_noloc, "transient: the model has mounts with a loss factor; give 'loss_frequency F' "
+                      "(their damping in the time domain is eta k / (2 pi F))");
+            return -1;
+        }
+        double one[2] = {1, 0}, w[2] = {1 / (2 * M_PI * loss_freq), 0};
+        s->Cown = cholmod_l_add(sys->C, sys->Kl, one, w, 1, 1, cc);
+        if (!s->Cown) {
+            mrb_error(d, mrb_noloc, "transient: out of memory");
+            return -1;
+        }
+        s->C = s->Cown;
+    }
     double one[2] = {1, 0};
-    cholmod_sparse *KC = cholmod_l_add(sys->K, sys->C, one, one, 1, 1, cc);
+    cholmod_sparse *KC = cholmod_l_add(sys->K, (cholmod_sparse *)s->C, one, one, 1, 1, cc);
     if (KC)
         s->P = cholmod_l_add(KC, sys->M, one, one, 1, 1, cc);
     cholmod_l_free_sparse(&KC, cc);
@@ -264,7 +284,7 @@ static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, mr
         return -1;
     }
     s->mapK = map_into(sys->K, s->P);
-    s->mapC = map_into(sys->C, s->P);
+    s->mapC = map_into(s->C, s->P);
     s->mapM = map_into(sys->M, s->P);
     if (!s->mapK || !s->mapC || !s->mapM) {
         mrb_error(d, mrb_noloc, "transient: cannot map K, C, M into the pattern of K + cj C + cj^2 M");
@@ -319,7 +339,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     double *breaks = NULL, *acc = NULL;
     memset(st, 0, sizeof *st);
     double t0 = now();
-    if (init_solver(&s, m, sys, d))
+    if (init_solver(&s, m, sys, an->loss_freq, d))
         goto done;
     if (SUNContext_Create(NULL, &ctx)) {
         mrb_error(d, mrb_noloc, "transient: cannot create a SUNDIALS context");

@@ -1,0 +1,243 @@
+/* frequency.c -- steady-state response to the harmonic loads,
+ *   (K - w^2 M + i (w C + Kl)) X = F,
+ * solved with UMFPACK (complex) at every frequency of the sweep.  The
+ * pattern of K + C + M + Kl is expanded to both triangles and analysed
+ * once; each frequency is a numeric factorisation and a solve.  Kl holds
+ * the loss factors (structural damping k (1 + i eta)), used exactly here. */
+#include "config.h"
+#include "mrb.h"
+#include "linalg.h"
+#include "util.h"
+
+#include <cholmod.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <umfpack.h>
+
+typedef struct fsys {
+    long n;
+    cholmod_sparse *P;                       /* full pattern (both triangles) */
+    SuiteSparse_long *map[4][2];             /* K, C, M, Kl: upper entry -> (i,j) and (j,i) */
+    const cholmod_sparse *A[4];
+    double *Ax, *Az;
+    void *symbolic;
+} fsys;
+
+/* position of row r in column c of P (rows sorted) */
+static SuiteSparse_long find(const cholmod_sparse *P, long r, long c)
+{
+    const SuiteSparse_long *p = P->p, *ix = P->i;
+    SuiteSparse_long lo = p[c], hi = p[c + 1] - 1;
+    while (lo <= hi) {
+        SuiteSparse_long mid = (lo + hi) / 2;
+        if (ix[mid] == r)
+            return mid;
+        if (ix[mid] < r)
+            lo = mid + 1;
+        else
+            hi = mid - 1;
+    }
+    return -1;
+}
+
+static int build(fsys *f, const mrb_system *sys, mrb_diag *d)
+{
+    cholmod_common *cc = sys->cc;
+    double one[2] = {1, 0};
+    memset(f, 0, sizeof *f);
+    f->n = sys->n;
+    f->A[0] = sys->K;
+    f->A[1] = sys->C;
+    f->A[2] = sys->M;
+    f->A[3] = sys->Kl;
+    cholmod_sparse *U = cholmod_l_add(sys->K, sys->C, one, one, 1, 1, cc), *V = NULL;
+    if (U) {
+        V = cholmod_l_add(U, sys->M, one, one, 1, 1, cc);
+        cholmod_l_free_sparse(&U, cc);
+    }
+    if (V && sys->Kl) {
+        U = cholmod_l_add(V, sys->Kl, one, one, 1, 1, cc);
+        cholmod_l_free_sparse(&V, cc);
+        V = U;
+    }
+    if (V)
+        f->P = cholmod_l_copy(V, 0, 1, cc);    /* unsymmetric storage of both triangles */
+    cholmod_l_free_sparse(&V, cc);
+    if (!f->P) {
+        mrb_error(d, mrb_noloc, "frequency: out of memory");
+        return -1;
+    }
+    cholmod_l_sort(f->P, cc);
+    for (int a = 0; a < 4; a++) {
+        const cholmod_sparse *A = f->A[a];
+        if (!A)
+            continue;
+        const SuiteSparse_long *p = A->p, *ix = A->i;
+        long nz = p[f->n];
+        f->map[a][0] = malloc(((size_t)nz + 1) * sizeof **f->map[a]);
+        f->map[a][1] = malloc(((size_t)nz + 1) * sizeof **f->map[a]);
+        if (!f->map[a][0] || !f->map[a][1])
+            return -1;
+        for (long j = 0; j < f->n; j++)
+            for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
+                f->map[a][0][k] = find(f->P, ix[k], j);
+                f->map[a][1][k] = ix[k] == j ? -1 : find(f->P, j, ix[k]);
+            }
+    }
+    long nzp = ((SuiteSparse_long *)f->P->p)[f->n];
+    f->Ax = calloc((size_t)nzp + 1, sizeof *f->Ax);
+    f->Az = calloc((size_t)nzp + 1, sizeof *f->Az);
+    if (!f->Ax || !f->Az)
+        return -1;
+    int st = umfpack_zl_symbolic(f->n, f->n, f->P->p, f->P->i, f->Ax, f->Az, &f->symbolic, NULL, NULL);
+    if (st != UMFPACK_OK) {
+        mrb_error(d, mrb_noloc, "frequency: UMFPACK's symbolic analysis failed (status %d)", st);
+        return -1;
+    }
+    return 0;
+}
+
+static void release(fsys *f, const mrb_system *sys)
+{
+    if (f->symbolic)
+        umfpack_zl_free_symbolic(&f->symbolic);
+    for (int a = 0; a < 4; a++) {
+        free(f->map[a][0]);
+        free(f->map[a][1]);
+    }
+    free(f->Ax);
+    free(f->Az);
+    if (f->P)
+        cholmod_l_free_sparse(&f->P, sys->cc);
+}
+
+/* values of K - w^2 M (real) and w C + Kl (imaginary) */
+static void fill(fsys *f, double w)
+{
+    long nzp = ((SuiteSparse_long *)f->P->p)[f->n];
+    memset(f->Ax, 0, (size_t)nzp * sizeof *f->Ax);
+    memset(f->Az, 0, (size_t)nzp * sizeof *f->Az);
+    const double scale[4] = {1, w, -w * w, 1};
+    for (int a = 0; a < 4; a++) {
+        const cholmod_sparse *A = f->A[a];
+        if (!A)
+            continue;
+        double *dst = a == 0 || a == 2 ? f->Ax : f->Az;
+        const double *x = A->x;
+        long nz = ((SuiteSparse_long *)A->p)[f->n];
+        for (long k = 0; k < nz; k++) {
+            dst[f->map[a][0][k]] += scale[a] * x[k];
+            if (f->map[a][1][k] >= 0)
+                dst[f->map[a][1][k]] += scale[a] * x[k];
+        }
+    }
+}
+
+/* F: the harmonic (sine) load terms as phasors, sin(w t + phi) = Im(e^{i(w t + phi)}) */
+static int harmonic_loads(const mrb_model *m, double *Fr, double *Fi)
+{
+    long n = 6L * m->nbody;
+    int count = 0;
+    memset(Fr, 0, (size_t)n * sizeof *Fr);
+    memset(Fi, 0, (size_t)n * sizeof *Fi);
+    for (int l = 0; l < m->nload; l++) {
+        const mrb_load *ld = &m->load[l];
+        const mrb_body *b = &m->body[ld->body];
+        double r[3];
+        for (int i = 0; i < 3; i++)
+            r[i] = ld->p[i] - b->c[i];
+        for (int k = 0; k < ld->nterm; k++) {
+            const mrb_term *t = &ld->term[k];
+            if (t->f.kind != MRB_TF_SINE)
+                continue;
+            count++;
+            double g[6] = {0}, mom[3];
+            if (t->what == MRB_LOAD_FORCE) {
+                mrb_cross(r, t->amp, mom);
+                for (int i = 0; i < 3; i++) {
+                    g[i] = t->amp[i];
+                    g[3 + i] = mom[i];
+                }
+            } else
+                for (int i = 0; i < 3; i++)
+                    g[3 + i] = t->amp[i];
+            double c = cos(t->f.phase), s = sin(t->f.phase);
+            for (int i = 0; i < 6; i++) {
+                Fr[6L * ld->body + i] += c * g[i];
+                Fi[6L * ld->body + i] += s * g[i];
+            }
+        }
+    }
+    return count;
+}
+
+double mrb_frequency_at(const mrb_analysis *a, int k)
+{
+    if (a->npoints < 2)
+        return a->f_from;
+    double u = (double)k / (a->npoints - 1);
+    return a->logspace ? a->f_from * pow(a->f_to / a->f_from, u) : a->f_from + u * (a->f_to - a->f_from);
+}
+
+int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_freq_fn out, void *user,
+                  mrb_diag *d)
+{
+    long n = sys->n;
+    fsys f;
+    int rc = -1;
+    double *Fr = malloc((size_t)n * sizeof *Fr), *Fi = malloc((size_t)n * sizeof *Fi);
+    double *Xr = malloc((size_t)n * sizeof *Xr), *Xi = malloc((size_t)n * sizeof *Xi);
+    memset(&f, 0, sizeof f);
+    if (!Fr || !Fi || !Xr || !Xi) {
+        mrb_error(d, mrb_noloc, "frequency: out of memory for %ld DOFs", n);
+        goto done;
+    }
+    if (!harmonic_loads(m, Fr, Fi)) {
+        mrb_error(d, mrb_noloc, "frequency: no load has a sine() history; the sweep uses the amplitude and "
+                  "phase of each 'force (...) * sine(...)' or moment at every frequency");
+        goto done;
+    }
+    if (build(&f, sys, d))
+        goto done;
+    for (int k = 0; k < a->npoints; k++) {
+        double hz = mrb_frequency_at(a, k), w = 2 * M_PI * hz;
+        void *numeric = NULL;
+        fill(&f, w);
+        int st = umfpack_zl_numeric(f.P->p, f.P->i, f.Ax, f.Az, f.symbolic, &numeric, NULL, NULL);
+        if (st == UMFPACK_WARNING_singular_matrix || st == UMFPACK_ERROR_different_pattern) {
+            umfpack_zl_free_numeric(&numeric);
+            mrb_error(d, mrb_noloc, "frequency: K - w^2 M + i w C is singular at %g Hz: %s", hz,
+                      hz == 0 ? "the model is not restrained (start the sweep above 0 Hz, or hold every "
+                                "direction with a mount)"
+                              : "an undamped natural frequency of the model; add damping or move the sweep");
+            goto done;
+        }
+        if (st != UMFPACK_OK) {
+            umfpack_zl_free_numeric(&numeric);
+            mrb_error(d, mrb_noloc, "frequency: UMFPACK failed at %g Hz (status %d)", hz, st);
+            goto done;
+        }
+        st = umfpack_zl_solve(UMFPACK_A, f.P->p, f.P->i, f.Ax, f.Az, Xr, Xi, Fr, Fi, numeric, NULL, NULL);
+        umfpack_zl_free_numeric(&numeric);
+        if (st != UMFPACK_OK) {
+            mrb_error(d, mrb_noloc, "frequency: UMFPACK's solve failed at %g Hz (status %d)", hz, st);
+            goto done;
+        }
+        for (long i = 0; i < n; i++)
+            if (!isfinite(Xr[i]) || !isfinite(Xi[i])) {
+                mrb_error(d, mrb_noloc, "frequency: the response at %g Hz is not finite", hz);
+                goto done;
+            }
+        if (out(user, hz, Xr, Xi))
+            goto done;
+    }
+    rc = 0;
+done:
+    release(&f, sys);
+    free(Fr);
+    free(Fi);
+    free(Xr);
+    free(Xi);
+    return rc;
+}
