@@ -23,7 +23,7 @@ dist_man_MANS = doc/mrb.1
 
 # ---- tests --------------------------------------------------------------
 check_PROGRAMS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient
+	tests/test_transient tests/test_frequency
 tests_test_geom_SOURCES = tests/test_geom.c tests/check.h
 tests_test_geom_LDADD = libmrb.la
 tests_test_assembly_SOURCES = tests/test_assembly.c tests/check.h
@@ -34,9 +34,11 @@ tests_test_lang_SOURCES = tests/test_lang.c tests/check.h
 tests_test_lang_LDADD = libmrb.la
 tests_test_transient_SOURCES = tests/test_transient.c tests/check.h
 tests_test_transient_LDADD = libmrb.la
+tests_test_frequency_SOURCES = tests/test_frequency.c tests/check.h
+tests_test_frequency_LDADD = libmrb.la
 
 TESTS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient tests/cli.sh tests/errors.sh tests/statespace.sh
+	tests/test_transient tests/test_frequency tests/cli.sh tests/errors.sh tests/statespace.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \
 	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; \

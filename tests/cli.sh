@@ -175,6 +175,27 @@ expect 0 "transient without gnuplot" -- env PATH=/nonexistent "$MRB" transient "
 has "$tmp/err" "gnuplot is not installed" "missing gnuplot explained"
 [ -s "$tmp/nognu/transient.gp" ] && [ -s "$tmp/nognu/transient.csv" ] && ok || bad "script and data without gnuplot"
 
+# ---- frequency response and damping ---------------------------------------------------------
+cat >"$tmp/fr.mrb" <<'EOM'
+body b { mass 10 kg; inertia (1, 1, 1) }
+mount g { connect ground to b at b.cg; stiffness 6e4; rotational stiffness 100; loss 0.1 }
+load f { on b; force (0, 0, 100 N) * sine(freq = 5 Hz) }
+analysis frequency { from 1 Hz to 20 Hz, points 50, log }
+analysis transient { end 0.1 s }
+EOM
+expect 0 "frequency command" -- "$MRB" --no-plot frequency "$tmp/fr.mrb" -o "$tmp/fr"
+head -1 "$tmp/fr/frequency.csv" | grep -q '^f \[Hz\],b.x amplitude \[m\],b.x phase \[deg\]' && ok || bad "frequency CSV header"
+[ "$(wc -l <"$tmp/fr/frequency.csv")" -eq 51 ] && ok || bad "frequency: 50 rows and a header"
+expect 1 "a loss factor in a transient without loss_frequency" -- "$MRB" --no-plot transient "$tmp/fr.mrb" -o "$tmp/fr"
+has "$tmp/err" "give 'loss_frequency F'" "loss_frequency asked for"
+printf 'body b { mass 1; inertia (1, 1, 1) }\nmount g { connect ground to b at b.cg; stiffness 1e4; rotational stiffness 1 }\nanalysis frequency { from 1 Hz to 2 Hz }\n' >"$tmp/nosine.mrb"
+expect 1 "a frequency sweep without a harmonic load" -- "$MRB" --no-plot frequency "$tmp/nosine.mrb" -o "$tmp/ns"
+has "$tmp/err" "no load has a sine() history" "missing harmonic load explained"
+printf 'body b { mass 1; inertia (1, 1, 1) }\nmount g { connect ground to b at b.cg; stiffness 1e4; damping 10; rotational stiffness 1 }\n' >"$tmp/dm.mrb"
+expect 0 "damped modes" -- "$MRB" --no-plot modal "$tmp/dm.mrb" -o "$tmp/dm"
+has "$tmp/out" "damped modes (eigenvalues s of the first-order system)" "damped mode table"
+[ -s "$tmp/dm/modal_damped.csv" ] && ok || bad "modal_damped.csv written"
+
 # ---- resource limits a user can raise --------------------------------------------------------
 awk 'BEGIN { for (i = 1; i <= 12; i++) printf "body b%d { mass 1; inertia (1, 1, 1) }\n", i }' >"$tmp/twelve.mrb"
 expect 3 "more bodies than --max-bodies" -- "$MRB" --max-bodies 10 check "$tmp/twelve.mrb"

@@ -1,0 +1,254 @@
+/* test_frequency.c -- the frequency response and damped modes against
+ * closed forms: SDOF steady-state amplitude and phase (viscous, and with a
+ * loss factor), a two-mass chain under a harmonic force (Cramer's rule),
+ * the damped frequencies and ratios of a body with Rayleigh damping, and
+ * the frequency-domain amplitude against the amplitude of a long transient
+ * run at the same frequency. */
+#include "config.h"
+#include "mrb.h"
+#include "check.h"
+
+#include <complex.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct sweep {
+    int n, cap;
+    long dofs;
+    double *hz;
+    double complex *X;
+} sweep;
+
+static int keep(void *user, double hz, const double *Xr, const double *Xi)
+{
+    sweep *s = user;
+    if (s->n == s->cap) {
+        s->cap = s->cap ? 2 * s->cap : 64;
+        s->hz = realloc(s->hz, (size_t)s->cap * sizeof *s->hz);
+        s->X = realloc(s->X, (size_t)s->cap * (size_t)s->dofs * sizeof *s->X);
+    }
+    s->hz[s->n] = hz;
+    for (long i = 0; i < s->dofs; i++)
+        s->X[(size_t)s->n * (size_t)s->dofs + (size_t)i] = Xr[i] + I * Xi[i];
+    s->n++;
+    return 0;
+}
+
+typedef struct run {
+    mrb_diag *d;
+    mrb_model *m;
+    mrb_system sys;
+    sweep sw;
+} run;
+
+static int sweep_model(run *r, const char *src)
+{
+    memset(r, 0, sizeof *r);
+    r->d = mrb_diag_new(stdout);
+    r->m = mrb_parse_string("freq.mrb", src, NULL, 0, r->d);
+    if (!TRUE("model parses", r->m != NULL))
+        return 0;
+    TRUE("assembles", mrb_assemble(r->m, &r->sys, r->d) == 0);
+    r->sw.dofs = r->sys.n;
+    const mrb_analysis *a = NULL;
+    for (int i = 0; i < r->m->nanalysis; i++)
+        if (r->m->analysis[i].kind == MRB_AN_FREQUENCY)
+            a = &r->m->analysis[i];
+    return a && TRUE("frequency sweep runs", mrb_frequency(r->m, &r->sys, a, keep, &r->sw, r->d) == 0);
+}
+
+static void finish(run *r)
+{
+    free(r->sw.hz);
+    free(r->sw.X);
+    mrb_system_free(&r->sys);
+    mrb_model_free(&r->m);
+    mrb_diag_free(&r->d);
+}
+
+static void test_sdof(void)
+{
+    /* z: m = 10 kg, k = 6e4 N/m, c = 40 N s/m, F = 100 N sin(w t + 30 deg) */
+    const char *src =
+        "body b { mass 10 kg; inertia (1, 1, 1) }\n"
+        "mount g { connect ground to b at b.cg; stiffness (4e4, 5e4, 6e4); damping (20, 30, 40)\n"
+        "          rotational stiffness 100 }\n"
+        "load f { on b; force (0, 0, 100 N) * sine(freq = 5 Hz, phase = 30 deg) }\n"
+        "analysis frequency { from 1 Hz to 30 Hz, points 117, log }\n";
+    run r;
+    if (!sweep_model(&r, src))
+        return;
+    TRUE("117 frequencies", r.sw.n == 117);
+    CLOSE("log sweep ends at 30 Hz", r.sw.hz[116], 30, 1e-14, 0);
+    CLOSE("log sweep is geometric", r.sw.hz[1] / r.sw.hz[0], pow(30, 1.0 / 116), 1e-13, 0);
+    double m = 10, k = 6e4, c = 40, F = 100, phi = 30 * M_PI / 180;
+    for (int i = 0; i < r.sw.n; i++) {
+        double w = 2 * M_PI * r.sw.hz[i];
+        double complex want = F * cexp(I * phi) / (k - m * w * w + I * c * w);
+        double complex got = r.sw.X[(size_t)i * 6 + 2];
+        CLOSE("SDOF amplitude", cabs(got), cabs(want), 1e-10, 0);
+        CLOSE("SDOF phase", carg(got), carg(want), 0, 1e-9);
+        CLOSE("SDOF: x does not move", cabs(r.sw.X[(size_t)i * 6]), 0, 0, 1e-18);
+    }
+    finish(&r);
+}
+
+static void test_loss_factor(void)
+{
+    /* structural damping: |X| = F / sqrt((k - m w^2)^2 + (eta k)^2) */
+    const char *src =
+        "body b { mass 10 kg; inertia (1, 1, 1) }\n"
+        "mount g { connect ground to b at b.cg; stiffness 6e4; rotational stiffness 100; loss 0.15 }\n"
+        "load f { on b; force (0, 0, 100 N) * sine(freq = 5 Hz) }\n"
+        "analysis frequency { from 2 Hz to 20 Hz, points 91 }\n";
+    run r;
+    if (!sweep_model(&r, src))
+        return;
+    double m = 10, k = 6e4, eta = 0.15, F = 100;
+    for (int i = 0; i < r.sw.n; i++) {
+        double w = 2 * M_PI * r.sw.hz[i];
+        double complex want = F / (k - m * w * w + I * eta * k);
+        CLOSE("loss factor: amplitude", cabs(r.sw.X[(size_t)i * 6 + 2]), cabs(want), 1e-10, 0);
+        CLOSE("loss factor: phase", carg(r.sw.X[(size_t)i * 6 + 2]), carg(want), 0, 1e-9);
+    }
+    CLOSE("linear sweep step", r.sw.hz[1] - r.sw.hz[0], 18.0 / 90, 1e-12, 0);
+    finish(&r);
+}
+
+static void test_chain(void)
+{
+    /* z: ground -k1,c1- m1 -k2,c2- m2, F on m2; [Z11 Z12; Z12 Z22] X = (0, F) */
+    const char *src =
+        "body b1 { mass 10 kg; inertia (0.2, 0.3, 0.4); at (0, 0, 0.5) }\n"
+        "body b2 { mass 4 kg; inertia (0.05, 0.06, 0.07); at (0, 0, 1.0) }\n"
+        "mount g { connect ground to b1 at b1.cg; stiffness (1e4, 2e4, 3e4); damping 15; rotational stiffness 100 }\n"
+        "mount l { connect b1 at b1.cg to b2 at b2.cg; stiffness (5e3, 7e3, 9e3); damping 8\n"
+        "          rotational stiffness 20 }\n"
+        "load f { on b2; force (0, 0, 50 N) * sine(freq = 1 Hz) }\n"
+        "analysis frequency { from 0.5 Hz to 15 Hz, points 300 }\n";
+    run r;
+    if (!sweep_model(&r, src))
+        return;
+    double m1 = 10, m2 = 4, k1 = 3e4, k2 = 9e3, c1 = 15, c2 = 8, F = 50;
+    for (int i = 0; i < r.sw.n; i++) {
+        double w = 2 * M_PI * r.sw.hz[i];
+        double complex z11 = k1 + k2 - m1 * w * w + I * w * (c1 + c2), z12 = -(k2 + I * w * c2),
+                       z22 = k2 - m2 * w * w + I * w * c2, det = z11 * z22 - z12 * z12;
+        double complex x1 = -z12 * F / det, x2 = z11 * F / det;
+        CLOSE("chain: x1", cabs(r.sw.X[(size_t)i * 12 + 2] - x1), 0, 0, 1e-10 * cabs(x1) + 1e-18);
+        CLOSE("chain: x2", cabs(r.sw.X[(size_t)i * 12 + 8] - x2), 0, 0, 1e-10 * cabs(x2) + 1e-18);
+    }
+    finish(&r);
+}
+
+static void test_damped_modes(void)
+{
+    /* Rayleigh damping C = a M + b K: zeta_r = a / (2 w_r) + b w_r / 2,
+       fd = fn sqrt(1 - zeta^2), fn the undamped frequency */
+    const char *src =
+        "body p { shape box(0.6, 0.4, 0.2); density 7850 }\n"
+        "mount m1 { connect ground to p at p.corner(0,0,0); stiffness (2e5, 3e5, 5e5); orient xyz(0, 15 deg, 0) }\n"
+        "mount m2 { connect ground to p at p.corner(1,0,0); stiffness (2e5, 3e5, 5e5); orient xyz(0, -15 deg, 0) }\n"
+        "mount m3 { connect ground to p at p.corner(1,1,0); stiffness (2e5, 3e5, 5e5); orient zyx(20 deg, 0, 0) }\n"
+        "mount m4 { connect ground to p at p.corner(0,1,0); stiffness (2e5, 3e5, 5e5) }\n"
+        "damping rayleigh(alpha = 2, beta = 1e-4 s)\n";
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = mrb_parse_string("damped.mrb", src, NULL, 0, d);
+    if (!TRUE("damped model parses", m != NULL)) {
+        mrb_diag_free(&d);
+        return;
+    }
+    mrb_system sys;
+    mrb_assemble(m, &sys, d);
+    mrb_modal und;
+    TRUE("undamped modes", mrb_modal_solve(&sys, 0, &und, d) == 0);
+    double *fn, *fd, *zeta;
+    int nd;
+    TRUE("damped modes", mrb_damped_modes(&sys, &fn, &fd, &zeta, &nd, d) == 0);
+    TRUE("six damped modes", nd == 6);
+    for (int k = 0; k < nd && k < und.nmodes; k++) {
+        double w = 2 * M_PI * und.freq[k], z = 2 / (2 * w) + 1e-4 * w / 2;
+        CLOSE("fn = undamped frequency", fn[k], und.freq[k], 1e-9, 0);
+        CLOSE("zeta = a / (2 w) + b w / 2", zeta[k], z, 1e-9, 0);
+        CLOSE("fd = fn sqrt(1 - zeta^2)", fd[k], und.freq[k] * sqrt(1 - z * z), 1e-9, 0);
+    }
+    free(fn);
+    free(fd);
+    free(zeta);
+    mrb_modal_free(&und);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
+/* The same sine load integrated in time for 40 s: the last cycles have the
+ * steady amplitude that the frequency response predicts. */
+typedef struct peakrec {
+    double tmin, amp;
+} peakrec;
+
+static int track(void *user, double t, const double *q, const double *v, const double *a)
+{
+    (void)v;
+    (void)a;
+    peakrec *p = user;
+    if (t >= p->tmin && fabs(q[2]) > p->amp)
+        p->amp = fabs(q[2]);
+    return 0;
+}
+
+static void test_against_transient(void)
+{
+    const char *src =
+        "body b { mass 10 kg; inertia (1, 1, 1) }\n"
+        "mount g { connect ground to b at b.cg; stiffness 6e4; damping 60; rotational stiffness 100 }\n"
+        "load f { on b; force (0, 0, 100 N) * sine(freq = 9 Hz) }\n"
+        "analysis frequency { from 9 Hz to 10 Hz, points 2 }\n"
+        "analysis transient { end 40 s; step 0.2 ms; rtol 1e-10; atol 1e-14 }\n";
+    run r;
+    if (!sweep_model(&r, src))
+        return;
+    double fr = cabs(r.sw.X[2]);
+    peakrec p = {36, 0};
+    mrb_transient_stats st;
+    const mrb_analysis *a = &r.m->analysis[1];
+    TRUE("long transient runs", mrb_transient(r.m, &r.sys, a, track, &p, &st, r.d) == 0);
+    printf("frequency response %.9g m, transient steady amplitude %.9g m (%.2g relative)\n", fr, p.amp,
+           fabs(p.amp - fr) / fr);
+    CLOSE("steady transient amplitude = frequency response", p.amp, fr, 1e-4, 0);
+    finish(&r);
+}
+
+/* A loss factor in the time domain is the viscous eta k / w_ref: at the
+ * reference frequency the transient's steady amplitude is the exact
+ * structural-damping response. */
+static void test_loss_in_transient(void)
+{
+    const char *src =
+        "body b { mass 10 kg; inertia (1, 1, 1) }\n"
+        "mount g { connect ground to b at b.cg; stiffness 6e4; rotational stiffness 100; loss 0.2 }\n"
+        "load f { on b; force (0, 0, 100 N) * sine(freq = 9 Hz) }\n"
+        "analysis frequency { from 9 Hz to 10 Hz, points 2 }\n"
+        "analysis transient { end 30 s; step 0.2 ms; rtol 1e-10; atol 1e-14; loss_frequency 9 Hz }\n";
+    run r;
+    if (!sweep_model(&r, src))
+        return;
+    double fr = cabs(r.sw.X[2]);
+    peakrec p = {26, 0};
+    mrb_transient_stats st;
+    TRUE("transient with a loss factor runs", mrb_transient(r.m, &r.sys, &r.m->analysis[1], track, &p, &st, r.d) == 0);
+    printf("loss factor: frequency response %.9g m, transient at loss_frequency %.9g m\n", fr, p.amp);
+    CLOSE("loss factor as viscous damping at its reference frequency", p.amp, fr, 1e-4, 0);
+    finish(&r);
+}
+
+int main(void)
+{
+    test_loss_in_transient();
+    test_sdof();
+    test_loss_factor();
+    test_chain();
+    test_damped_modes();
+    test_against_transient();
+    return check_done("test_frequency");
+}
