@@ -40,7 +40,8 @@ static mrb_loc here(mrb_pstate *ps, const YYLTYPE *l)
     return r;
 }
 
-static const char *const block_words[] = { "body", "mount", "load", "analysis" };
+static const char *const block_words[] = { [K_BODY] = "body", [K_MOUNT] = "mount", [K_LOAD] = "load",
+                                           [K_ANALYSIS] = "analysis", [K_BASE] = "base" };
 
 /* A '(' still open where it cannot be: report it once and supply the ')'
  * so that the rest of the statement still parses. */
@@ -79,7 +80,7 @@ static const keyword keywords[] = {
     {"mass", MASS, -1}, {"inertia", INERTIA, -1}, {"at", AT, -1}, {"place", PLACE, -1},
     {"orient", ORIENT, -1}, {"point", POINT, -1}, {"connect", CONNECT, -1}, {"to", TO, -1},
     {"stiffness", STIFFNESS, -1}, {"damping", DAMPING, -1}, {"rotational", ROTATIONAL, -1},
-    {"on", ON, -1}, {"force", FORCE, -1}, {"moment", MOMENT, -1}, {"loss", LOSS, -1},
+    {"on", ON, -1}, {"force", FORCE, -1}, {"moment", MOMENT, -1}, {"loss", LOSS, -1}, {"base", BASE, K_BASE},
 };
 
 /* End of input: close the last line with an EOL, then end. */
@@ -202,7 +203,7 @@ UTF8    [\xc2-\xf4][\x80-\xbf]+
         int after = PS->last_tok == NUMBER || PS->last_tok == ')';
         if (k) {
             int starts = k->tok == LET || k->tok == BODY || k->tok == MOUNT || k->tok == LOAD ||
-                         k->tok == ANALYSIS || k->tok == TITLE || k->tok == GRAVITY;
+                         k->tok == ANALYSIS || k->tok == TITLE || k->tok == GRAVITY || k->tok == BASE;
             if (starts && PS->paren == 0 && PS->nopen > 0 && PS->last_tok == EOL) {
                 BACK(0);
                 PS->pending_eol = 1;

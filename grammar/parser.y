@@ -46,7 +46,7 @@ static void stmt(mrb_pstate *ps, mrb_node *n);
 %token SHAPE "'shape'" DENSITY "'density'" MASS "'mass'" INERTIA "'inertia'"
 %token AT "'at'" PLACE "'place'" ORIENT "'orient'" POINT "'point'"
 %token CONNECT "'connect'" TO "'to'" STIFFNESS "'stiffness'" DAMPING "'damping'"
-%token ROTATIONAL "'rotational'" ON "'on'" FORCE "'force'" MOMENT "'moment'" LOSS "'loss'"
+%token ROTATIONAL "'rotational'" ON "'on'" FORCE "'force'" MOMENT "'moment'" LOSS "'loss'" BASE "'base'"
 
 %type <node> expr postfix primary args arglist arg exprlist item items block end
 %type <node> settings setting
@@ -81,6 +81,9 @@ statement
     | LOAD IDENT block                  { $3->op = K_LOAD; $3->s = $2; $3->loc = L(@2); stmt(ps, $3); }
     | ANALYSIS IDENT                    { mrb_node *n = mrb_node_new(ps, N_BLOCK, L(@2)); n->op = K_ANALYSIS; n->s = $2; stmt(ps, n); }
     | ANALYSIS IDENT '{' settings '}'   { $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); stmt(ps, $4); }
+    | BASE '{' settings '}'             { $3->op = K_BASE; $3->s = "base"; $3->loc = L(@1); stmt(ps, $3); }
+    | BASE '{' settings setting '}'     { mrb_node_append($3, $4); $3->op = K_BASE; $3->s = "base"; $3->loc = L(@1); stmt(ps, $3); }
+    | BASE '{' settings error '}'       { $3->broken = 1; yyerrok; $3->op = K_BASE; $3->s = "base"; $3->loc = L(@1); stmt(ps, $3); }
     | ANALYSIS IDENT '{' settings error '}'
                                         { $4->broken = 1; yyerrok; $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); stmt(ps, $4); }
     | ANALYSIS IDENT '{' settings setting '}'
@@ -291,11 +294,12 @@ static const char *tokname(yysymbol_kind_t k)
 static int is_statement_start(yysymbol_kind_t k)
 {
     return k == YYSYMBOL_BODY || k == YYSYMBOL_MOUNT || k == YYSYMBOL_LOAD ||
-           k == YYSYMBOL_ANALYSIS || k == YYSYMBOL_LET || k == YYSYMBOL_TITLE ||
+           k == YYSYMBOL_ANALYSIS || k == YYSYMBOL_LET || k == YYSYMBOL_TITLE || k == YYSYMBOL_BASE ||
            k == YYSYMBOL_GRAVITY || k == YYSYMBOL_YYEOF;
 }
 
-static const char *const block_word[] = { "body", "mount", "load", "analysis" };
+static const char *const block_word[] = { [K_BODY] = "body", [K_MOUNT] = "mount", [K_LOAD] = "load",
+                                          [K_ANALYSIS] = "analysis", [K_BASE] = "base" };
 
 static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pstate *ps)
 {
@@ -343,7 +347,7 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
         if (exp[i] == YYSYMBOL_MASS || exp[i] == YYSYMBOL_CONNECT)
             item_start = 1;
     if (look == YYSYMBOL_IDENT && ps->nopen > 0 && item_start && ps->open[ps->nopen - 1].kw >= 0 &&
-        ps->open[ps->nopen - 1].kw != K_ANALYSIS) {
+        ps->open[ps->nopen - 1].kw <= K_LOAD) {
         static const char *const items[3][8] = {
             {"shape", "density", "mass", "inertia", "at", "place", "orient", "point"},
             {"connect", "stiffness", "damping", "rotational", "orient"},

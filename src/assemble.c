@@ -195,4 +195,25 @@ void mrb_load_vector_side(const mrb_model *m, double t, int side, int with_gravi
         for (int b = 0; b < m->nbody; b++)
             for (int i = 0; i < 3; i++)
                 f[6L * b + i] += m->body[b].mass * m->gravity[i];
+    /* a base that accelerates by a_g: in coordinates relative to it, every
+       body feels -m a_g (M R a_g with R the rigid translation) */
+    double ag[3];
+    if (mrb_base_accel(m, t, side, ag))
+        for (int b = 0; b < m->nbody; b++)
+            for (int i = 0; i < 3; i++)
+                f[6L * b + i] -= m->body[b].mass * ag[i];
+}
+
+int mrb_base_accel(const mrb_model *m, double t, int side, double a[3])
+{
+    a[0] = a[1] = a[2] = 0;
+    if (m->base != MRB_BASE_ACCELERATION)
+        return 0;
+    for (int k = 0; k < m->nbase; k++) {
+        const mrb_term *tm = &m->base_term[k];
+        double s = side < 0 ? mrb_tfunc_eval_left(&tm->f, t) : mrb_tfunc_eval(&tm->f, t);
+        for (int i = 0; i < 3; i++)
+            a[i] += s * tm->amp[i];
+    }
+    return 1;
 }

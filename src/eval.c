@@ -15,7 +15,7 @@
 const char *const mrb_keyword_name[] = {
     "body", "mount", "load", "analysis", "shape", "density", "mass", "inertia", "at",
     "place", "orient", "point", "stiffness", "damping", "rotational stiffness",
-    "rotational damping", "on", "force", "moment", "loss",
+    "rotational damping", "on", "force", "moment", "loss", "base",
 };
 
 /* ---- values ------------------------------------------------------------ */
@@ -1579,24 +1579,25 @@ static void do_mount(ev *e, const mrb_node *blk)
     m->nmount++;
 }
 
-static int signal_terms(ev *e, const mrb_node *n, int what, mrb_load *ld)
+/* A history: a vector of dimension d, optionally times time functions,
+ * appended as terms to *terms. */
+static int signal_terms(ev *e, const mrb_node *n, int what, mrb_dim d, const char *name, const char *unit,
+                        mrb_term **terms, int *nterm)
 {
     value v = eval(e, n);
     if (v.k == V_ERR)
         return 0;
     if (v.k != V_SIGNAL && v.k != V_TUPLE) {
-        mrb_error(e->d, n->loc, "%s expects a vector (x, y, z) in %s, optionally times a time function",
-                  what == MRB_LOAD_FORCE ? "force" : "moment", what == MRB_LOAD_FORCE ? "N" : "N*m");
+        mrb_error(e->d, n->loc, "%s expects a vector (x, y, z) in %s, optionally times a time function", name, unit);
         return 0;
     }
     value s = signal_of(e, &v);
-    mrb_dim d = what == MRB_LOAD_FORCE ? mrb_dim_force : mrb_dim_moment;
     for (int i = 0; i < s.n; i++) {
         double amp[3];
-        if (!want_vec(e, n, s.t[i].amp, 3, d, what == MRB_LOAD_FORCE ? "force" : "moment", 0, amp))
+        if (!want_vec(e, n, s.t[i].amp, 3, d, name, 0, amp))
             return 0;
-        ld->term = mrb_xrealloc(ld->term, (size_t)(ld->nterm + 1) * sizeof *ld->term);
-        mrb_term *t = &ld->term[ld->nterm++];
+        *terms = mrb_xrealloc(*terms, (size_t)(*nterm + 1) * sizeof **terms);
+        mrb_term *t = &(*terms)[(*nterm)++];
         memset(t, 0, sizeof *t);
         t->what = what;
         memcpy(t->amp, amp, sizeof amp);
@@ -1612,6 +1613,50 @@ static int signal_terms(ev *e, const mrb_node *n, int what, mrb_load *ld)
             t->f.kind = MRB_TF_CONST;
     }
     return 1;
+}
+
+/* base { acceleration (ax, ay, az) * halfsine(...) }: the ground moves. */
+static void do_base(ev *e, const mrb_node *blk)
+{
+    static const char *const kinds[] = {"displacement", "velocity", "acceleration"};
+    static const char *const units[] = {"m", "m/s", "m/s^2"};
+    const mrb_dim dims[3] = {mrb_dim_length, {{0, 1, -1}}, mrb_dim_accel};
+    mrb_model *m = e->m;
+    if (m->base) {
+        mrb_error(e->d, blk->loc, "the model already has a base motion");
+        return;
+    }
+    int kind = -1;
+    for (const mrb_node *s = blk->list; s; s = s->next) {
+        int k = -1;
+        for (int i = 0; i < 3; i++)
+            if (s->kind == N_SETTING && !strcmp(s->s, kinds[i]))
+                k = i;
+        if (k < 0 || !s->a || s->b) {
+            const char *nm = s->kind == N_SETTING ? s->s : "this";
+            const char *hint = mrb_suggest(nm, kinds, 3);
+            if (k >= 0)
+                mrb_error(e->d, s->loc, "write '%s (x, y, z) %s' times a time function", kinds[k], units[k]);
+            else if (hint)
+                mrb_error(e->d, s->loc, "unknown base motion '%s' (did you mean '%s'?)", nm, hint);
+            else
+                mrb_error(e->d, s->loc, "unknown base motion '%s' (expected displacement, velocity or "
+                          "acceleration)", nm);
+            continue;
+        }
+        if (kind >= 0) {
+            mrb_error(e->d, s->loc, "give the base motion once: as displacement, velocity or acceleration");
+            continue;
+        }
+        kind = k;
+        if (!signal_terms(e, s->a, MRB_LOAD_FORCE, dims[k], kinds[k], units[k], &m->base_term, &m->nbase))
+            kind = -2;
+    }
+    if (kind == -1 && !blk->broken)
+        mrb_error(e->d, blk->loc, "base has no motion: give 'acceleration (x, y, z) * halfsine(...)' or "
+                  "a displacement or velocity");
+    if (kind >= 0)
+        m->base = MRB_BASE_DISPLACEMENT + kind;
 }
 
 static void do_load(ev *e, const mrb_node *blk)
@@ -1673,7 +1718,9 @@ static void do_load(ev *e, const mrb_node *blk)
         if (it->kind != N_ITEM || (it->op != K_FORCE && it->op != K_MOMENT))
             continue;
         nf++;
-        if (!signal_terms(e, it->a, it->op == K_FORCE ? MRB_LOAD_FORCE : MRB_LOAD_MOMENT, &ld))
+        int f = it->op == K_FORCE;
+        if (!signal_terms(e, it->a, f ? MRB_LOAD_FORCE : MRB_LOAD_MOMENT, f ? mrb_dim_force : mrb_dim_moment,
+                          f ? "force" : "moment", f ? "N" : "N*m", &ld.term, &ld.nterm))
             bad = 1;
     }
     if (!nf && !bad && !blk->broken) {
@@ -2109,6 +2156,7 @@ static void statement(ev *e, const mrb_node *n)
         case K_BODY: do_body(e, n); return;
         case K_MOUNT: do_mount(e, n); return;
         case K_LOAD: do_load(e, n); return;
+        case K_BASE: do_base(e, n); return;
         default: do_analysis(e, n); return;
         }
     }

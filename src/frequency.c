@@ -10,6 +10,7 @@
 #include "util.h"
 
 #include <cholmod.h>
+#include <complex.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -188,14 +189,18 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     int rc = -1;
     double *Fr = malloc((size_t)n * sizeof *Fr), *Fi = malloc((size_t)n * sizeof *Fi);
     double *Xr = malloc((size_t)n * sizeof *Xr), *Xi = malloc((size_t)n * sizeof *Xi);
+    double *Br = malloc((size_t)n * sizeof *Br), *Bi = malloc((size_t)n * sizeof *Bi);
     memset(&f, 0, sizeof f);
-    if (!Fr || !Fi || !Xr || !Xi) {
+    if (!Fr || !Fi || !Xr || !Xi || !Br || !Bi) {
         mrb_error(d, mrb_noloc, "frequency: out of memory for %ld DOFs", n);
         goto done;
     }
-    if (!harmonic_loads(m, Fr, Fi)) {
-        mrb_error(d, mrb_noloc, "frequency: no load has a sine() history; the sweep uses the amplitude and "
-                  "phase of each 'force (...) * sine(...)' or moment at every frequency");
+    int nbase_sine = 0;
+    for (int k = 0; k < m->nbase; k++)
+        nbase_sine += m->base_term[k].f.kind == MRB_TF_SINE;
+    if (!harmonic_loads(m, Fr, Fi) && !nbase_sine) {
+        mrb_error(d, mrb_noloc, "frequency: no load or base motion has a sine() history; the sweep uses the "
+                  "amplitude and phase of each 'force (...) * sine(...)', moment or base motion at every frequency");
         goto done;
     }
     if (build(&f, sys, d))
@@ -204,6 +209,38 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
         double hz = mrb_frequency_at(a, k), w = 2 * M_PI * hz;
         void *numeric = NULL;
         fill(&f, w);
+        /* the base: its displacement phasor D; in coordinates relative to it
+           the load is -M R A with A = -w^2 D */
+        double complex D[3] = {0, 0, 0};
+        double dnorm = 0;
+        for (int j = 0; j < m->nbase; j++) {
+            const mrb_term *t = &m->base_term[j];
+            if (t->f.kind != MRB_TF_SINE)
+                continue;
+            double complex e = cexp(I * t->f.phase);
+            double complex to_d = m->base == MRB_BASE_DISPLACEMENT ? 1
+                                : m->base == MRB_BASE_VELOCITY     ? 1 / (I * w)
+                                                                   : -1 / (w * w);
+            for (int i = 0; i < 3; i++)
+                D[i] += t->amp[i] * e * to_d;
+        }
+        for (int i = 0; i < 3; i++)
+            dnorm += creal(D[i] * conj(D[i]));
+        dnorm = sqrt(dnorm);
+        memcpy(Br, Fr, (size_t)n * sizeof *Br);
+        memcpy(Bi, Fi, (size_t)n * sizeof *Bi);
+        if (m->base) {
+            if (!(w > 0)) {
+                mrb_error(d, mrb_noloc, "frequency: a base motion needs the sweep to start above 0 Hz");
+                goto done;
+            }
+            for (int b = 0; b < m->nbody; b++)
+                for (int i = 0; i < 3; i++) {
+                    double complex load = m->body[b].mass * w * w * D[i];    /* -m A */
+                    Br[6L * b + i] += creal(load);
+                    Bi[6L * b + i] += cimag(load);
+                }
+        }
         int st = umfpack_zl_numeric(f.P->p, f.P->i, f.Ax, f.Az, f.symbolic, &numeric, NULL, NULL);
         if (st == UMFPACK_WARNING_singular_matrix || st == UMFPACK_ERROR_different_pattern) {
             umfpack_zl_free_numeric(&numeric);
@@ -218,7 +255,7 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
             mrb_error(d, mrb_noloc, "frequency: UMFPACK failed at %g Hz (status %d)", hz, st);
             goto done;
         }
-        st = umfpack_zl_solve(UMFPACK_A, f.P->p, f.P->i, f.Ax, f.Az, Xr, Xi, Fr, Fi, numeric, NULL, NULL);
+        st = umfpack_zl_solve(UMFPACK_A, f.P->p, f.P->i, f.Ax, f.Az, Xr, Xi, Br, Bi, numeric, NULL, NULL);
         umfpack_zl_free_numeric(&numeric);
         if (st != UMFPACK_OK) {
             mrb_error(d, mrb_noloc, "frequency: UMFPACK's solve failed at %g Hz (status %d)", hz, st);
@@ -229,7 +266,13 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
                 mrb_error(d, mrb_noloc, "frequency: the response at %g Hz is not finite", hz);
                 goto done;
             }
-        if (out(user, hz, Xr, Xi))
+        if (m->base)                           /* absolute = relative + base */
+            for (int b = 0; b < m->nbody; b++)
+                for (int i = 0; i < 3; i++) {
+                    Xr[6L * b + i] += creal(D[i]);
+                    Xi[6L * b + i] += cimag(D[i]);
+                }
+        if (out(user, hz, Xr, Xi, m->base ? dnorm : 0))
             goto done;
     }
     rc = 0;
@@ -239,5 +282,7 @@ done:
     free(Fi);
     free(Xr);
     free(Xi);
+    free(Br);
+    free(Bi);
     return rc;
 }

@@ -37,6 +37,11 @@ void mrb_model_free(mrb_model **mp)
         free(a->ic);
         free(a->bodies);
     }
+    for (int j = 0; j < m->nbase; j++) {
+        free(m->base_term[j].f.t);
+        free(m->base_term[j].f.v);
+    }
+    free(m->base_term);
     free(m->body);
     free(m->mount);
     free(m->load);
@@ -115,6 +120,17 @@ int mrb_breakpoints(const mrb_model *m, double t0, double t1, double **out)
                 break;
             }
         }
+    for (int k = 0; k < m->nbase; k++) {              /* the base's history too */
+        const mrb_tfunc *f = &m->base_term[k].f;
+        if (f->kind == MRB_TF_RECT || f->kind == MRB_TF_RAMP || f->kind == MRB_TF_HALFSINE) {
+            add_break(&t, &n, &cap, f->start);
+            add_break(&t, &n, &cap, f->start + f->width);
+        } else if (f->kind == MRB_TF_STEP || (f->kind == MRB_TF_SINE && isfinite(f->start)))
+            add_break(&t, &n, &cap, f->start);
+        else if (f->kind == MRB_TF_TABLE)
+            for (int i = 0; i < f->n; i++)
+                add_break(&t, &n, &cap, f->t[i]);
+    }
     if (n)
         qsort(t, (size_t)n, sizeof *t, cmpd);
     int k = 0;

@@ -110,6 +110,7 @@ double mrb_tfunc_eval(const mrb_tfunc *f, double t);
 double mrb_tfunc_eval_left(const mrb_tfunc *f, double t);
 
 enum { MRB_LOAD_FORCE, MRB_LOAD_MOMENT };
+enum { MRB_BASE_NONE, MRB_BASE_DISPLACEMENT, MRB_BASE_VELOCITY, MRB_BASE_ACCELERATION };
 
 typedef struct mrb_term {    /* amplitude x time function */
     int what;                /* MRB_LOAD_FORCE or MRB_LOAD_MOMENT */
@@ -178,6 +179,9 @@ typedef struct mrb_model {
     int has_gravity;
     double rayleigh[2];      /* C += alpha M + beta K */
     int has_rayleigh;
+    int base;                /* MRB_BASE_*: how the ground moves */
+    int nbase;
+    mrb_term *base_term;     /* its history: amplitude (m, m/s or m/s^2) x time function */
 } mrb_model;
 
 /* A -D override: name=value, value is an expression of the language. */
@@ -245,6 +249,9 @@ void mrb_system_free(mrb_system *sys);
  * side < 0 the time functions take their limit from the left. */
 void mrb_load_vector(const mrb_model *m, double t, int with_gravity, double *f);
 void mrb_load_vector_side(const mrb_model *m, double t, int side, int with_gravity, double *f);
+/* The acceleration of the base at t (m/s^2); 0 when it has none given as
+ * an acceleration. */
+int mrb_base_accel(const mrb_model *m, double t, int side, double a[3]);
 /* The discontinuities (and kinks) of all loads in (t0, t1), sorted and
  * unique, in *t (to free).  Returns their count. */
 int mrb_breakpoints(const mrb_model *m, double t0, double t1, double **t);
@@ -297,7 +304,10 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
 
 /* Called at every frequency with the complex amplitudes X = Xr + i Xi of
  * the DOFs, x(t) = Im(X e^{i w t}) for a load sin(w t + phase). */
-typedef int (*mrb_freq_fn)(void *user, double hz, const double *Xr, const double *Xi);
+typedef int (*mrb_freq_fn)(void *user, double hz, const double *Xr, const double *Xi, double base);
+/* With a base motion, X is the absolute motion and base the magnitude of
+ * the base displacement |D| at that frequency (transmissibility |X| / |D|);
+ * without one, base is 0. */
 int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_freq_fn out,
                   void *user, mrb_diag *d);
 /* The k-th frequency of the sweep (linear or logarithmic). */

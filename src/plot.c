@@ -168,7 +168,8 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
 /* frequency.gp: per body, amplitudes (log scale) and phases of the
  * translations and the rotations against frequency. */
 int mrb_plot_frequency(const char *dir, const char *csv, const char *script, const mrb_model *m,
-                       const int *bodies, int nbodies, const mrb_analysis *a, const double *peak, mrb_diag *d)
+                       const int *bodies, int nbodies, const mrb_analysis *a, const double *peak, int tcol,
+                       mrb_diag *d)
 {
     int logx = a->logspace;
     char *path = mrb_xmalloc(strlen(dir) + strlen(script) + 2);
@@ -223,6 +224,26 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
                 fprintf(f, "\n");
             }
             fprintf(f, "unset multiplot\nset output\n");
+        }
+        if (!tcol)
+            continue;
+        /* transmissibility from the base, with the line T = 1 marked */
+        for (int fmt = 0; fmt < 2; fmt++) {
+            if (fmt == 0)
+                fprintf(f, "\nset terminal pngcairo size 1000,700 font ',11'\nset output 'transmissibility_%s.png'\n", b);
+            else
+                fprintf(f, "\nset terminal svg size 1000,700 font 'sans,11' background '#ffffff'\n"
+                           "set output 'transmissibility_%s.svg'\n", b);
+            fprintf(f, "set title \"%s: transmissibility from the base to body %s\" font ',14'\n"
+                       "set logscale y\nset autoscale y\nset ytics auto\nset ylabel 'transmissibility |X| / |base|'\n"
+                       "plot 1 with lines dashtype 2 linewidth 2 linecolor rgb '#555555' title 'T = 1'",
+                    m->title ? m->title : m->file, b);
+            for (int j = 0; j < 3; j++)
+                if (peak[6 * i + j] > 0)
+                    fprintf(f, ", '%s' skip 1 using 1:(column(%d) > 0 ? column(%d) : 1/0) with lines linewidth 2 "
+                               "linecolor rgb '%s' title '%s'", csv, tcol + 3 * i + j, tcol + 3 * i + j, color[j],
+                            name[j]);
+            fprintf(f, "\nset output\nunset title\n");
         }
     }
     return mrb_out_commit(&o, d);

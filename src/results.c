@@ -303,55 +303,69 @@ static void fcol(fctx *c, const char *name, const char *dof, const char *what, c
     c->ncol++;
 }
 
-static int on_freq(void *user, double hz, const double *Xr, const double *Xi)
+/* The complex motion (ur + i ui) of an output point. */
+static void point_phasor(const mrb_model *m, const mrb_opoint *pt, const double *Xr, const double *Xi,
+                         double ur[3], double ui[3])
+{
+    const mrb_body *b = &m->body[pt->body];
+    double r[3];
+    for (int j = 0; j < 3; j++)
+        r[j] = pt->p[j] - b->c[j];
+    point_motion(Xr + 6L * pt->body, r, ur);
+    point_motion(Xi + 6L * pt->body, r, ui);
+}
+
+/* amplitude and phase (deg) of (i w)^p (xr + i xi), with its peak */
+static int amp_phase(fctx *c, int k, double hz, int p, double xr, double xi)
+{
+    double amp = pow(2 * M_PI * hz, p) * hypot(xr, xi);
+    double ph = remainder(atan2(xi, xr) + p * M_PI / 2, 2 * M_PI) * 180 / M_PI;
+    fprintf(c->o.f, ",%.10g,%.6g", amp, amp > 0 ? ph : 0);
+    if (amp > c->peak[k]) {
+        c->peak[k] = amp;
+        c->fpeak[k] = hz;
+    }
+    return k + 1;
+}
+
+static int on_freq(void *user, double hz, const double *Xr, const double *Xi, double base)
 {
     fctx *c = user;
     const mrb_analysis *a = c->a;
     const mrb_model *m = c->m;
-    double w = 2 * M_PI * hz;
     int k = 0;
     fprintf(c->o.f, "%.10g", hz);
-    /* value of order p (0 displacement, 1 velocity, 2 acceleration): (i w)^p X */
+    /* order p: 0 displacement, 1 velocity, 2 acceleration */
     for (int p = 0; p < 3; p++) {
         if ((p == 1 && !a->out_velocity) || (p == 2 && !a->out_acceleration))
             continue;
-        double s = pow(w, p);
         for (int i = 0; i < c->nbody; i++)
             for (int j = 0; j < 6; j++) {
                 long dof = 6L * c->body[i] + j;
-                double amp = s * hypot(Xr[dof], Xi[dof]);
-                double ph = atan2(Xi[dof], Xr[dof]) + p * M_PI / 2;
-                ph = remainder(ph, 2 * M_PI) * 180 / M_PI;
-                fprintf(c->o.f, ",%.10g,%.6g", amp, amp > 0 ? ph : 0);
-                if (amp > c->peak[k]) {
-                    c->peak[k] = amp;
-                    c->fpeak[k] = hz;
-                }
-                k++;
+                k = amp_phase(c, k, hz, p, Xr[dof], Xi[dof]);
             }
     }
     for (int i = 0; i < a->npoint; i++) {
-        const mrb_opoint *pt = &a->point[i];
-        const mrb_body *b = &m->body[pt->body];
-        double r[3], ur[3], ui[3];
-        for (int j = 0; j < 3; j++)
-            r[j] = pt->p[j] - b->c[j];
-        point_motion(Xr + 6L * pt->body, r, ur);
-        point_motion(Xi + 6L * pt->body, r, ui);
+        double ur[3], ui[3];
+        point_phasor(m, &a->point[i], Xr, Xi, ur, ui);
         for (int p = 0; p < 3; p++) {
             if ((p == 1 && !a->out_velocity) || (p == 2 && !a->out_acceleration))
                 continue;
-            double s = pow(w, p);
+            for (int j = 0; j < 3; j++)
+                k = amp_phase(c, k, hz, p, ur[j], ui[j]);
+        }
+    }
+    if (c->m->base) {                        /* transmissibility |X| / |D| of translations */
+        for (int i = 0; i < c->nbody; i++)
             for (int j = 0; j < 3; j++) {
-                double amp = s * hypot(ur[j], ui[j]), ph = atan2(ui[j], ur[j]) + p * M_PI / 2;
-                ph = remainder(ph, 2 * M_PI) * 180 / M_PI;
-                fprintf(c->o.f, ",%.10g,%.6g", amp, amp > 0 ? ph : 0);
-                if (amp > c->peak[k]) {
-                    c->peak[k] = amp;
-                    c->fpeak[k] = hz;
-                }
-                k++;
+                long dof = 6L * c->body[i] + j;
+                fprintf(c->o.f, ",%.10g", base > 0 ? hypot(Xr[dof], Xi[dof]) / base : 0);
             }
+        for (int i = 0; i < a->npoint; i++) {
+            double ur[3], ui[3];
+            point_phasor(m, &a->point[i], Xr, Xi, ur, ui);
+            for (int j = 0; j < 3; j++)
+                fprintf(c->o.f, ",%.10g", base > 0 ? hypot(ur[j], ui[j]) / base : 0);
         }
     }
     fputc('\n', c->o.f);
@@ -359,7 +373,8 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi)
 }
 
 int mrb_plot_frequency(const char *dir, const char *csv, const char *script, const mrb_model *m,
-                       const int *bodies, int nbodies, const mrb_analysis *a, const double *peak, mrb_diag *d);
+                       const int *bodies, int nbodies, const mrb_analysis *a, const double *peak, int tcol,
+                       mrb_diag *d);
 
 int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                       const char *dir, mrb_diag *d)
@@ -399,6 +414,17 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
                 npeak++;
             }
         }
+    int tcol = 0;                            /* gnuplot column of the first transmissibility */
+    if (m->base) {
+        tcol = c.ncol + 2;
+        static const char *const ax[3] = {".x", ".y", ".z"};
+        for (int i = 0; i < c.nbody; i++)
+            for (int j = 0; j < 3; j++)
+                fcol(&c, m->body[c.body[i]].name, ax[j], "transmissibility", "1");
+        for (int i = 0; i < a->npoint; i++)
+            for (int j = 0; j < 3; j++)
+                fcol(&c, a->point[i].name, ax[j], "transmissibility", "1");
+    }
     c.peak = mrb_xcalloc((size_t)npeak + 1, sizeof *c.peak);
     c.fpeak = mrb_xcalloc((size_t)npeak + 1, sizeof *c.fpeak);
     char *csv = path_in(dir ? dir : ".", "frequency", a, ".csv");
@@ -421,6 +447,8 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     }
     fprintf(f, "\nfrequency response, %g to %g Hz, %d %s points (x(t) = Im(X exp(i w t)) for sin(w t + phase) "
                "loads)\n", a->f_from, a->f_to, a->npoints, a->logspace ? "logarithmic" : "linear");
+    if (m->base)
+        fprintf(f, "  the base moves: amplitudes are absolute; transmissibility = |X| / |base displacement|\n");
     if (npeak <= 60) {
         fprintf(f, "  %-36s %14s %12s\n", "output", "peak amplitude", "at f [Hz]");
         for (int i = 0; i < npeak; i++) {
@@ -436,7 +464,7 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     if (dir && c.nbody > 0) {
         char *script = file_name("frequency", a, ".gp");
         int nplot = c.nbody < 12 ? c.nbody : 12;
-        if (mrb_plot_frequency(dir, strrchr(csv, '/') + 1, script, m, c.body, nplot, a, c.peak, d) == 0) {
+        if (mrb_plot_frequency(dir, strrchr(csv, '/') + 1, script, m, c.body, nplot, a, c.peak, tcol, d) == 0) {
             if (!mrb_plot)
                 fprintf(f, "  figures: run 'gnuplot %s' in %s\n", script, dir);
             else if (mrb_gnuplot(dir, script, d) == 0)

@@ -190,11 +190,17 @@ expect 1 "a loss factor in a transient without loss_frequency" -- "$MRB" --no-pl
 has "$tmp/err" "give 'loss_frequency F'" "loss_frequency asked for"
 printf 'body b { mass 1; inertia (1, 1, 1) }\nmount g { connect ground to b at b.cg; stiffness 1e4; rotational stiffness 1 }\nanalysis frequency { from 1 Hz to 2 Hz }\n' >"$tmp/nosine.mrb"
 expect 1 "a frequency sweep without a harmonic load" -- "$MRB" --no-plot frequency "$tmp/nosine.mrb" -o "$tmp/ns"
-has "$tmp/err" "no load has a sine() history" "missing harmonic load explained"
+has "$tmp/err" "no load or base motion has a sine() history" "missing harmonic load explained"
 printf 'body b { mass 1; inertia (1, 1, 1) }\nmount g { connect ground to b at b.cg; stiffness 1e4; damping 10; rotational stiffness 1 }\n' >"$tmp/dm.mrb"
 expect 0 "damped modes" -- "$MRB" --no-plot modal "$tmp/dm.mrb" -o "$tmp/dm"
 has "$tmp/out" "damped modes (eigenvalues s of the first-order system)" "damped mode table"
 [ -s "$tmp/dm/modal_damped.csv" ] && ok || bad "modal_damped.csv written"
+
+printf 'body b { mass 1; inertia (1, 1, 1) }\nmount g { connect ground to b at b.cg; stiffness 1e4; rotational stiffness 1 }\nbase { displacement (0, 0, 1 mm) * sine(freq = 1 Hz) }\nanalysis frequency { from 1 Hz to 20 Hz }\nanalysis transient { end 1 s }\n' >"$tmp/base.mrb"
+expect 0 "transmissibility" -- "$MRB" --no-plot frequency "$tmp/base.mrb" -o "$tmp/base"
+head -1 "$tmp/base/frequency.csv" | grep -q 'b.z transmissibility \[1\]' && ok || bad "transmissibility columns"
+expect 1 "a displacement base in a transient" -- "$MRB" --no-plot transient "$tmp/base.mrb" -o "$tmp/base"
+has "$tmp/err" "give the base motion as an acceleration" "transient base input explained"
 
 # ---- resource limits a user can raise --------------------------------------------------------
 awk 'BEGIN { for (i = 1; i <= 12; i++) printf "body b%d { mass 1; inertia (1, 1, 1) }\n", i }' >"$tmp/twelve.mrb"

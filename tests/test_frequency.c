@@ -15,19 +15,21 @@
 typedef struct sweep {
     int n, cap;
     long dofs;
-    double *hz;
+    double *hz, *base;
     double complex *X;
 } sweep;
 
-static int keep(void *user, double hz, const double *Xr, const double *Xi)
+static int keep(void *user, double hz, const double *Xr, const double *Xi, double base)
 {
     sweep *s = user;
     if (s->n == s->cap) {
         s->cap = s->cap ? 2 * s->cap : 64;
         s->hz = realloc(s->hz, (size_t)s->cap * sizeof *s->hz);
+        s->base = realloc(s->base, (size_t)s->cap * sizeof *s->base);
         s->X = realloc(s->X, (size_t)s->cap * (size_t)s->dofs * sizeof *s->X);
     }
     s->hz[s->n] = hz;
+    s->base[s->n] = base;
     for (long i = 0; i < s->dofs; i++)
         s->X[(size_t)s->n * (size_t)s->dofs + (size_t)i] = Xr[i] + I * Xi[i];
     s->n++;
@@ -60,6 +62,7 @@ static int sweep_model(run *r, const char *src)
 static void finish(run *r)
 {
     free(r->sw.hz);
+    free(r->sw.base);
     free(r->sw.X);
     mrb_system_free(&r->sys);
     mrb_model_free(&r->m);
@@ -242,8 +245,39 @@ static void test_loss_in_transient(void)
     finish(&r);
 }
 
+/* Base excitation: an SDOF on a moving floor has the transmissibility
+ * T = sqrt((k^2 + (c w)^2) / ((k - m w^2)^2 + (c w)^2)), whether the floor's
+ * motion is given as a displacement or as the matching acceleration. */
+static void test_transmissibility(void)
+{
+    static const char *const forms[2] = {
+        "base { displacement (0, 0, 2 mm) * sine(freq = 1 Hz, phase = 20 deg) }\n",
+        "base { acceleration (0, 0, 1 gn) * sine(freq = 1 Hz) }\n",
+    };
+    for (int form = 0; form < 2; form++) {
+        char src[2048];
+        snprintf(src, sizeof src, "body b { mass 10 kg; inertia (1, 1, 1) }\n"
+                 "mount g { connect ground to b at b.cg; stiffness 6e4; damping 50; rotational stiffness 100 }\n"
+                 "%sanalysis frequency { from 1 Hz to 60 Hz, points 150, log }\n", forms[form]);
+        run r;
+        if (!sweep_model(&r, src))
+            return;
+        double m = 10, k = 6e4, c = 50;
+        for (int i = 0; i < r.sw.n; i++) {
+            double w = 2 * M_PI * r.sw.hz[i];
+            double T = sqrt((k * k + c * c * w * w) / ((k - m * w * w) * (k - m * w * w) + c * c * w * w));
+            double D = form == 0 ? 2e-3 : 9.80665 / (w * w);
+            CLOSE("base displacement magnitude", r.sw.base[i], D, 1e-12, 0);
+            CLOSE("transmissibility", cabs(r.sw.X[(size_t)i * 6 + 2]) / r.sw.base[i], T, 1e-10, 0);
+            CLOSE("base motion: x stays still", cabs(r.sw.X[(size_t)i * 6]), 0, 0, 1e-18);
+        }
+        finish(&r);
+    }
+}
+
 int main(void)
 {
+    test_transmissibility();
     test_loss_in_transient();
     test_sdof();
     test_loss_factor();

@@ -371,8 +371,74 @@ static void test_chain_step(void)
     finish(&r);
 }
 
+/* A half-sine floor shock a(t) = A sin(pi t / tau) on an undamped SDOF.
+ * Relative to the floor z'' + w^2 z = -a: during the pulse
+ * z = -A / (w^2 - W^2) (sin W t - (W / w) sin w t), W = pi / tau, then free
+ * vibration; the absolute acceleration written is z'' + a = -w^2 z. */
+typedef struct shockrec {
+    long k;
+    double t[4096], z[4096], acc[4096];
+} shockrec;
+
+static int keep_shock(void *user, double t, const double *q, const double *v, const double *a)
+{
+    (void)v;
+    shockrec *r = user;
+    if (r->k < 4096) {
+        r->t[r->k] = t;
+        r->z[r->k] = q[2];
+        r->acc[r->k] = a[2];
+        r->k++;
+    }
+    return 0;
+}
+
+static void test_floor_shock(void)
+{
+    const char *src =
+        "body b { mass 10 kg; inertia (1, 1, 1) }\n"
+        "mount g { connect ground to b at b.cg; stiffness 4e4; rotational stiffness 100 }\n"
+        "base { acceleration (0, 0, 15 gn) * halfsine(start = 5 ms, width = 11 ms) }\n"
+        "analysis transient { end 0.3 s; step 0.25 ms }\n";
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = mrb_parse_string("shock.mrb", src, NULL, 0, d);
+    if (!TRUE("floor shock model parses", m != NULL)) {
+        mrb_diag_free(&d);
+        return;
+    }
+    mrb_system sys;
+    mrb_assemble(m, &sys, d);
+    shockrec *r = calloc(1, sizeof *r);
+    mrb_transient_stats st;
+    TRUE("floor shock runs", mrb_transient(m, &sys, &m->analysis[0], keep_shock, r, &st, d) == 0);
+    double A = 15 * 9.80665, tau = 0.011, t0 = 0.005, w = sqrt(4e4 / 10), W = M_PI / tau;
+    double zt = -A / (w * w - W * W) * (sin(W * tau) - W / w * sin(w * tau));
+    double vt = -A / (w * w - W * W) * (W * cos(W * tau) - W * cos(w * tau));
+    double peak = 0, err = 0, aerr = 0;
+    for (long i = 0; i < r->k; i++) {
+        double s = r->t[i] - t0, z;
+        if (s < 0)
+            z = 0;
+        else if (s < tau)
+            z = -A / (w * w - W * W) * (sin(W * s) - W / w * sin(w * s));
+        else
+            z = zt * cos(w * (s - tau)) + vt / w * sin(w * (s - tau));
+        peak = fmax(peak, fabs(z));
+        err = fmax(err, fabs(r->z[i] - z));
+        aerr = fmax(aerr, fabs(r->acc[i] + w * w * r->z[i]));
+    }
+    printf("half-sine floor shock: max error %.3g of peak %.3g (%.2g relative)\n", err, peak, err / peak);
+    TRUE("floor shock: relative motion to 1e-6 of its peak", err <= 1e-6 * peak);
+    TRUE("floor shock: absolute acceleration = -w^2 z", aerr <= 1e-6 * w * w * peak);
+    free(r);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
 int main(void)
 {
+    test_floor_shock();
     test_sdof_pulse();
     test_prism_expm();
     test_energy();
