@@ -3,6 +3,9 @@
 #include "config.h"
 #include "mrb.h"
 #include "linalg.h"
+#include "dense.h"
+
+#include <math.h>
 
 #include <cholmod.h>
 #include <stdlib.h>
@@ -64,6 +67,60 @@ static cholmod_sparse *finish(cholmod_triplet **T, cholmod_common *cc)
     cholmod_sparse *A = cholmod_l_triplet_to_sparse(*T, (size_t)(*T)->nnz, cc);
     cholmod_l_free_triplet(T, cc);
     return A;
+}
+
+/* Modal damping: every mode r gets the ratio zeta, C_r = 2 zeta w_r, i.e.
+ * C += M Phi diag(2 zeta w) Phi^T M (Phi mass-normalised).  Dense: the
+ * result couples every DOF with every other. */
+static int modal_damping(mrb_system *sys, double zeta, mrb_diag *d)
+{
+    long n = sys->n;
+    if (n > MRB_DENSE_LIMIT) {
+        mrb_error(d, mrb_noloc, "modal damping needs the modes of all %ld DOFs, more than the dense limit of %ld; "
+                  "use rayleigh() for large models", n, MRB_DENSE_LIMIT);
+        mrb_system_free(sys);
+        return -1;
+    }
+    mrb_modal r;
+    if (mrb_modal_solve(sys, 0, &r, d)) {
+        mrb_system_free(sys);
+        return -1;
+    }
+    double *MP = malloc((size_t)n * (size_t)n * sizeof *MP);     /* M Phi, column by column */
+    cholmod_triplet *T = cholmod_l_allocate_triplet((size_t)n, (size_t)n, (size_t)(n * (n + 1) / 2), 1,
+                                                    CHOLMOD_REAL, sys->cc);
+    if (!MP || !T) {
+        free(MP);
+        cholmod_l_free_triplet(&T, sys->cc);
+        mrb_modal_free(&r);
+        mrb_error(d, mrb_noloc, "modal damping: out of memory");
+        mrb_system_free(sys);
+        return -1;
+    }
+    for (int k = 0; k < r.nmodes; k++)
+        mrb_sym_mult(sys->M, r.phi + (size_t)k * (size_t)n, MP + (size_t)k * (size_t)n);
+    for (long j = 0; j < n; j++)
+        for (long i = 0; i <= j; i++) {
+            double s = 0;
+            for (int k = r.nrigid; k < r.nmodes; k++)
+                s += MP[(size_t)k * (size_t)n + (size_t)i] * 2 * zeta * 2 * M_PI * r.freq[k] *
+                     MP[(size_t)k * (size_t)n + (size_t)j];
+            add(T, i, j, s);
+        }
+    free(MP);
+    mrb_modal_free(&r);
+    cholmod_sparse *Cm = finish(&T, sys->cc);
+    double one[2] = {1, 0};
+    cholmod_sparse *C = Cm ? cholmod_l_add(sys->C, Cm, one, one, 1, 1, sys->cc) : NULL;
+    cholmod_l_free_sparse(&Cm, sys->cc);
+    if (!C) {
+        mrb_error(d, mrb_noloc, "modal damping: out of memory");
+        mrb_system_free(sys);
+        return -1;
+    }
+    cholmod_l_free_sparse(&sys->C, sys->cc);
+    sys->C = C;
+    return 0;
 }
 
 int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
@@ -136,6 +193,8 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
         cholmod_l_free_sparse(&sys->C, cc);
         sys->C = CK;
     }
+    if (sys->M && sys->K && sys->C && m->modal_zeta > 0 && modal_damping(sys, m->modal_zeta, d))
+        return -1;
     if (!sys->M || !sys->K || !sys->C || (lossy && !sys->Kl)) {
         mrb_error(d, mrb_noloc, "out of memory assembling %ld DOFs", n);
         mrb_system_free(sys);

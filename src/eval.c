@@ -2133,9 +2133,23 @@ static void statement(ev *e, const mrb_node *n)
             mrb_error(e->d, n->loc, "the model's damping is already given");
             return;
         }
+        if (c->kind == N_CALL && !strcmp(c->s, "modal")) {
+            static const param pz[] = {{"zeta", {{0, 0, 0}}, 1, 0}};
+            double z;
+            if (!bind(e, c, "modal", pz, 1, &z))
+                return;
+            if (!(z > 0 && z < 1)) {
+                mrb_error(e->d, c->loc, "modal(): zeta is a damping ratio between 0 and 1, got %g", z);
+                return;
+            }
+            e->m->modal_zeta = z;
+            e->m->has_rayleigh = 1;      /* the model's damping is given */
+            return;
+        }
         if (c->kind != N_CALL || strcmp(c->s, "rayleigh")) {
             mrb_error(e->d, c->loc, "damping of the whole model is rayleigh(alpha = A, beta = B): "
-                      "C = alpha M + beta K (mounts take 'damping' and 'loss' in their blocks)");
+                      "C = alpha M + beta K, or modal(zeta = Z): every mode damped by Z "
+                      "(mounts take 'damping' and 'loss' in their blocks)");
             return;
         }
         static const param p[] = {{"alpha", {{0, 0, -1}}, 0, 0}, {"beta", {{0, 0, 1}}, 0, 0}};

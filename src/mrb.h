@@ -178,6 +178,7 @@ typedef struct mrb_model {
     double gravity[3];       /* m/s^2, zero without a gravity statement */
     int has_gravity;
     double rayleigh[2];      /* C += alpha M + beta K */
+    double modal_zeta;       /* C += M Phi diag(2 zeta w) Phi^T M, 0 none */
     int has_rayleigh;
     int base;                /* MRB_BASE_*: how the ground moves */
     int nbase;

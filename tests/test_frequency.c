@@ -275,8 +275,46 @@ static void test_transmissibility(void)
     }
 }
 
+/* Modal damping: every mode has the ratio asked for. */
+static void test_modal_damping(void)
+{
+    const char *src =
+        "body p { shape box(0.6, 0.4, 0.2); density 7850 }\n"
+        "mount m1 { connect ground to p at p.corner(0,0,0); stiffness (2e5, 3e5, 5e5); orient xyz(0, 15 deg, 0) }\n"
+        "mount m2 { connect ground to p at p.corner(1,0,0); stiffness (2e5, 3e5, 5e5); orient xyz(0, -15 deg, 0) }\n"
+        "mount m3 { connect ground to p at p.corner(1,1,0); stiffness (2e5, 3e5, 5e5); orient zyx(20 deg, 0, 0) }\n"
+        "mount m4 { connect ground to p at p.corner(0,1,0); stiffness (2e5, 3e5, 5e5) }\n"
+        "damping modal(zeta = 0.03)\n";
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = mrb_parse_string("modal.mrb", src, NULL, 0, d);
+    if (!TRUE("modal-damped model parses", m != NULL)) {
+        mrb_diag_free(&d);
+        return;
+    }
+    mrb_system sys;
+    TRUE("modal damping assembles", mrb_assemble(m, &sys, d) == 0);
+    mrb_modal und;
+    mrb_modal_solve(&sys, 0, &und, d);
+    double *fn, *fd, *zeta;
+    int nd;
+    TRUE("damped modes", mrb_damped_modes(&sys, &fn, &fd, &zeta, &nd, d) == 0);
+    for (int k = 0; k < nd && k < und.nmodes; k++) {
+        CLOSE("modal damping: zeta of every mode", zeta[k], 0.03, 1e-9, 0);
+        CLOSE("modal damping: fn", fn[k], und.freq[k], 1e-9, 0);
+    }
+    TRUE("modal damping: six modes", nd == 6);
+    free(fn);
+    free(fd);
+    free(zeta);
+    mrb_modal_free(&und);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
 int main(void)
 {
+    test_modal_damping();
     test_transmissibility();
     test_loss_in_transient();
     test_sdof();
