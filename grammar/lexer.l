@@ -201,6 +201,8 @@ UTF8    [\xc2-\xf4][\x80-\xbf]+
         }
         const keyword *k = find_keyword(yytext, yyleng);
         int after = PS->last_tok == NUMBER || PS->last_tok == ')';
+        if (k && k->tok == BASE && PS->last_tok != EOL)
+            k = NULL;                    /* 'base' is a keyword only where a statement starts */
         if (k) {
             int starts = k->tok == LET || k->tok == BODY || k->tok == MOUNT || k->tok == LOAD ||
                          k->tok == ANALYSIS || k->tok == TITLE || k->tok == GRAVITY || k->tok == BASE;

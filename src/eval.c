@@ -1954,7 +1954,7 @@ static void do_analysis(ev *e, const mrb_node *blk)
     size_t nn = 0;
     while (nn < 12 && names[nn])
         nn++;
-    const mrb_node *given[12] = {0};
+    const mrb_node *given[12] = {0}, *spacing = NULL;
     for (const mrb_node *s = blk->list; s; s = s->next) {
         int idx = -1;
         for (size_t i = 0; i < nn; i++)
@@ -1989,8 +1989,14 @@ static void do_analysis(ev *e, const mrb_node *blk)
             if (s->a) {
                 mrb_error(e->d, s->a->loc, "'%s' takes no value", s->s);
                 bad = 1;
-            } else
+            } else if (spacing) {
+                mrb_error(e->d, s->loc, "the spacing is already given at line %d ('log' or 'linear', once)",
+                          spacing->loc.line);
+                bad = 1;
+            } else {
                 a.logspace = s->s[1] == 'o';
+                spacing = s;
+            }
             continue;
         }
         if (!s->a) {
@@ -2058,7 +2064,11 @@ static void do_analysis(ev *e, const mrb_node *blk)
         }
     }
     if (a.kind == MRB_AN_FREQUENCY && !bad) {
-        if (!a.f_to) {
+        if (a.out_mounts) {
+            mrb_error(e->d, blk->loc, "analysis frequency writes bodies and points; 'output mounts' is for a transient");
+            bad = 1;
+        }
+        if (!a.f_to && !bad) {
             mrb_error(e->d, blk->loc, "analysis frequency needs 'from F1 to F2'");
             bad = 1;
         }

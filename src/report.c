@@ -145,6 +145,9 @@ static int write_labels(const mrb_model *m, const char *path, mrb_diag *d)
 
 int mrb_write_matrices(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d)
 {
+    if (sys->Kl)
+        mrb_warning(d, mrb_noloc, "the loss factors of the mounts are not in these real matrices: they are the "
+                    "imaginary part eta k of the stiffness, used by analysis frequency");
     if (mrb_mkdir_p(dir, d))
         return -1;
     char *lab = join(dir, "dofs.txt");
@@ -322,6 +325,9 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_
     int damped = 0;
     for (long k = 0; k < cnz; k++)
         damped |= cx[k] != 0;
+    if (damped && 2 * n > MRB_DENSE_LIMIT)
+        fprintf(f, "\n(damped modes need the dense eigenproblem of 2n = %ld states, more than %ld: not computed)\n",
+                2 * n, MRB_DENSE_LIMIT);
     if (damped && 2 * n <= MRB_DENSE_LIMIT && !rc) {
         double *fn, *fd, *zeta;
         int nd;

@@ -150,7 +150,10 @@ static int on_output(void *user, double t, const double *q, const double *v, con
         for (int j = 0; j < 3; j++) {            /* force on end j, mount axes */
             double dl = mt->T[j] * dd[0] + mt->T[3 + j] * dd[1] + mt->T[6 + j] * dd[2];
             double vl = mt->T[j] * dv[0] + mt->T[3 + j] * dv[1] + mt->T[6 + j] * dv[2];
-            c->row[k++] = -(mt->k[j] * dl + mt->c[j] * vl);
+            double cj = mt->c[j];
+            if (mt->loss > 0 && a->loss_freq > 0)  /* the viscous form of the loss factor */
+                cj += mt->loss * mt->k[j] / (2 * M_PI * a->loss_freq);
+            c->row[k++] = -(mt->k[j] * dl + cj * vl);
         }
     }
     fprintf(c->o.f, "%.10g", t);

@@ -205,6 +205,9 @@ done:
 
 int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d)
 {
+    if (sys->Kl)
+        mrb_warning(d, mrb_noloc, "the loss factors of the mounts have no place in a real state-space model and "
+                    "are left out (give the mounts viscous 'damping' for it)");
     cholmod_common *cc = sys->cc;
     long n = sys->n, N = 2 * n;
     labels lab[3] = {{0, NULL}, {0, NULL}, {0, NULL}};
