@@ -1642,6 +1642,7 @@ static void do_base(ev *e, const mrb_node *blk)
             else
                 mrb_error(e->d, s->loc, "unknown base motion '%s' (expected displacement, velocity or "
                           "acceleration)", nm);
+            kind = -2;
             continue;
         }
         if (kind >= 0) {
