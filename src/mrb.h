@@ -329,6 +329,8 @@ typedef struct mrb_out {
 
 /* Write to a temporary file beside path; commit renames it into place. */
 int mrb_out_open(mrb_out *o, const char *path, mrb_diag *d);
+/* The same for dir/name. */
+int mrb_out_open_in(mrb_out *o, const char *dir, const char *name, mrb_diag *d);
 int mrb_out_commit(mrb_out *o, mrb_diag *d);
 void mrb_out_abort(mrb_out *o);
 int mrb_mkdir_p(const char *dir, mrb_diag *d);

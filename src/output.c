@@ -32,6 +32,15 @@ int mrb_out_open(mrb_out *o, const char *path, mrb_diag *d)
     return 0;
 }
 
+int mrb_out_open_in(mrb_out *o, const char *dir, const char *name, mrb_diag *d)
+{
+    char *path = mrb_xmalloc(strlen(dir) + strlen(name) + 2);
+    sprintf(path, "%s/%s", dir, name);
+    int rc = mrb_out_open(o, path, d);
+    free(path);
+    return rc;
+}
+
 int mrb_out_commit(mrb_out *o, mrb_diag *d)
 {
     int bad = ferror(o->f);

@@ -11,6 +11,19 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+/* Open dir/script and put its name without the extension in stem: the
+ * figures are called after it. */
+static FILE *begin_script(mrb_out *o, const char *dir, const char *script, char *stem, size_t len, mrb_diag *d)
+{
+    if (mrb_out_open_in(o, dir, script, d))
+        return NULL;
+    snprintf(stem, len, "%s", script);
+    char *dot = strrchr(stem, '.');
+    if (dot)
+        *dot = '\0';
+    return o->f;
+}
+
 /* The windows [start, start + width) of the loads, shaded in the plots. */
 static void load_windows(FILE *f, const mrb_model *m)
 {
@@ -29,19 +42,11 @@ static void load_windows(FILE *f, const mrb_model *m)
 int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,
                        const int *bodies, int nbodies, const int *col, mrb_diag *d)
 {
-    char *path = mrb_xmalloc(strlen(dir) + strlen(script) + 2);
-    sprintf(path, "%s/%s", dir, script);
     mrb_out o;
-    int rc = mrb_out_open(&o, path, d);
-    free(path);
-    if (rc)
-        return -1;
-    FILE *f = o.f;
     char stem[256];
-    snprintf(stem, sizeof stem, "%s", script);
-    char *dot = strrchr(stem, '.');
-    if (dot)
-        *dot = '\0';
+    FILE *f = begin_script(&o, dir, script, stem, sizeof stem, d);
+    if (!f)
+        return -1;
     fprintf(f, "# %s -- written by mrb from %s; run 'gnuplot %s' here to redraw.\n", script, csv, script);
     fprintf(f, "# One figure per body: translations in mm (left), rotations in mrad (right);\n"
                "# the shaded band is the time window of the loads.\n");
@@ -110,19 +115,11 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
 {
     if (r->n > 60 || r->nmodes > 60)
         return 1;                        /* a heat map of that size says nothing */
-    char *path = mrb_xmalloc(strlen(dir) + strlen(script) + 2);
-    sprintf(path, "%s/%s", dir, script);
     mrb_out o;
-    int rc = mrb_out_open(&o, path, d);
-    free(path);
-    if (rc)
-        return -1;
-    FILE *f = o.f;
     char stem[256], lab[300];
-    snprintf(stem, sizeof stem, "%s", script);
-    char *dot = strrchr(stem, '.');
-    if (dot)
-        *dot = '\0';
+    FILE *f = begin_script(&o, dir, script, stem, sizeof stem, d);
+    if (!f)
+        return -1;
     fprintf(f, "# %s -- written by mrb; run 'gnuplot %s' here to redraw.\n", script, script);
     fprintf(f, "# Left: natural frequencies.  Right: kinetic energy per DOF and mode, percent.\n");
     fprintf(f, "$F << EOD\n");
@@ -172,19 +169,11 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
                        mrb_diag *d)
 {
     int logx = a->logspace;
-    char *path = mrb_xmalloc(strlen(dir) + strlen(script) + 2);
-    sprintf(path, "%s/%s", dir, script);
     mrb_out o;
-    int rc = mrb_out_open(&o, path, d);
-    free(path);
-    if (rc)
-        return -1;
-    FILE *f = o.f;
     char stem[256];
-    snprintf(stem, sizeof stem, "%s", script);
-    char *dot = strrchr(stem, '.');
-    if (dot)
-        *dot = '\0';
+    FILE *f = begin_script(&o, dir, script, stem, sizeof stem, d);
+    if (!f)
+        return -1;
     fprintf(f, "# %s -- written by mrb from %s; run 'gnuplot %s' here to redraw.\n", script, csv, script);
     fprintf(f, "set datafile separator ','\nset grid\nset xlabel 'frequency [Hz]'\n%sset xrange [%.9g:%.9g]\n",
             logx ? "set logscale x\n" : "", a->f_from, a->f_to);

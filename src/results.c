@@ -51,6 +51,29 @@ static void add_col(tctx *c, const char *a, const char *b, const char *unit)
     c->ncol++;
 }
 
+/* The bodies whose name matches glob (all when it is NULL). */
+static int *select_bodies(const mrb_model *m, const char *glob, int *n)
+{
+    int *b = mrb_xmalloc((size_t)(m->nbody + 1) * sizeof *b);
+    *n = 0;
+    for (int i = 0; i < m->nbody; i++)
+        if (!glob || !fnmatch(glob, m->body[i].name, 0))
+            b[(*n)++] = i;
+    return b;
+}
+
+/* Open a result CSV and write its header: the first column, then labels. */
+static int open_csv(mrb_out *o, const char *path, const char *first, const column *col, int ncol, mrb_diag *d)
+{
+    if (mrb_out_open(o, path, d))
+        return -1;
+    fprintf(o->f, "%s", first);
+    for (int i = 0; i < ncol; i++)
+        fprintf(o->f, ",%s", col[i].label);
+    fputc('\n', o->f);
+    return 0;
+}
+
 static void layout(tctx *c)
 {
     static const char *const dof[6] = {".x", ".y", ".z", ".alpha", ".beta", ".gamma"};
@@ -59,10 +82,7 @@ static void layout(tctx *c)
     static const char *const u2[6] = {"m/s^2", "m/s^2", "m/s^2", "rad/s^2", "rad/s^2", "rad/s^2"};
     const mrb_model *m = c->m;
     const mrb_analysis *a = c->a;
-    c->body = mrb_xmalloc((size_t)(m->nbody + 1) * sizeof *c->body);
-    for (int b = 0; b < m->nbody; b++)
-        if (!a->bodies || !fnmatch(a->bodies, m->body[b].name, 0))
-            c->body[c->nbody++] = b;
+    c->body = select_bodies(m, a->bodies, &c->nbody);
     char name[200];
     for (int i = 0; i < c->nbody; i++)
         for (int k = 0; k < 6; k++)
@@ -216,14 +236,10 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     char *csv = path_in(dir ? dir : ".", "transient", a, ".csv");
     int rc = -1;
     mrb_transient_stats st;
-    if (mrb_out_open(&c.o, csv, d)) {
+    if (open_csv(&c.o, csv, "time [s]", c.col, c.ncol, d)) {
         rc = MRB_EOUTPUT;
         goto done;
     }
-    fprintf(c.o.f, "time [s]");
-    for (int i = 0; i < c.ncol; i++)
-        fprintf(c.o.f, ",%s", c.col[i].label);
-    fputc('\n', c.o.f);
     int trc = mrb_transient(m, sys, a, on_output, &c, &st, d);
     if (c.tty)
         fprintf(stderr, "\r%70s\r", "");
@@ -389,10 +405,7 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     memset(&c, 0, sizeof c);
     c.m = m;
     c.a = a;
-    c.body = mrb_xmalloc((size_t)(m->nbody + 1) * sizeof *c.body);
-    for (int b = 0; b < m->nbody; b++)
-        if (!a->bodies || !fnmatch(a->bodies, m->body[b].name, 0))
-            c.body[c.nbody++] = b;
+    c.body = select_bodies(m, a->bodies, &c.nbody);
     char name[300];
     int npeak = 0;
     for (int p = 0; p < 3; p++) {
@@ -432,14 +445,10 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     c.fpeak = mrb_xcalloc((size_t)npeak + 1, sizeof *c.fpeak);
     char *csv = path_in(dir ? dir : ".", "frequency", a, ".csv");
     int rc = -1;
-    if (mrb_out_open(&c.o, csv, d)) {
+    if (open_csv(&c.o, csv, "f [Hz]", c.col, c.ncol, d)) {
         rc = MRB_EOUTPUT;
         goto done;
     }
-    fprintf(c.o.f, "f [Hz]");
-    for (int i = 0; i < c.ncol; i++)
-        fprintf(c.o.f, ",%s", c.col[i].label);
-    fputc('\n', c.o.f);
     if (mrb_frequency(m, sys, a, on_freq, &c, d)) {
         mrb_out_abort(&c.o);
         goto done;

@@ -90,12 +90,8 @@ static cholmod_sparse *to_sparse(cholmod_triplet **T, cholmod_common *cc)
 
 static int write_labels(const char *dir, const char *name, const labels *l, mrb_diag *d)
 {
-    char *path = mrb_xmalloc(strlen(dir) + strlen(name) + 2);
-    sprintf(path, "%s/%s", dir, name);
     mrb_out o;
-    int rc = mrb_out_open(&o, path, d);
-    free(path);
-    if (rc)
+    if (mrb_out_open_in(&o, dir, name, d))
         return -1;
     for (int i = 0; i < l->n; i++)
         fprintf(o.f, "%s\n", l->s[i]);
@@ -104,20 +100,15 @@ static int write_labels(const char *dir, const char *name, const labels *l, mrb_
 
 static int write_mm(const char *dir, const char *name, cholmod_sparse *A, cholmod_common *cc, mrb_diag *d)
 {
-    char *path = mrb_xmalloc(strlen(dir) + strlen(name) + 2);
-    sprintf(path, "%s/%s", dir, name);
     mrb_out o;
-    int rc = mrb_out_open(&o, path, d);
-    if (!rc) {
-        if (cholmod_l_write_sparse(o.f, A, NULL, NULL, cc) < 0) {
-            mrb_error(d, mrb_noloc, "cannot write '%s'", path);
-            mrb_out_abort(&o);
-            rc = -1;
-        } else
-            rc = mrb_out_commit(&o, d);
+    if (mrb_out_open_in(&o, dir, name, d))
+        return -1;
+    if (cholmod_l_write_sparse(o.f, A, NULL, NULL, cc) < 0) {
+        mrb_error(d, mrb_noloc, "cannot write '%s'", o.path);
+        mrb_out_abort(&o);
+        return -1;
     }
-    free(path);
-    return rc;
+    return mrb_out_commit(&o, d);
 }
 
 static matvar_t *mat_sparse(const char *name, const cholmod_sparse *A)
