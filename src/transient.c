@@ -350,6 +350,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     void *ida = NULL;
     double *breaks = NULL, *acc = NULL;
     memset(st, 0, sizeof *st);
+    memset(&s, 0, sizeof s);             /* every exit frees it */
     double t0 = now();
     if (m->base && m->base != MRB_BASE_ACCELERATION) {
         mrb_error(d, mrb_noloc, "transient: give the base motion as an acceleration; a displacement or velocity "
