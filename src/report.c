@@ -65,6 +65,8 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
                     mt->T[3 + a], mt->T[6 + a], mt->k[a], mt->c[a]);
         if (mt->kr[0] || mt->kr[1] || mt->kr[2])
             fprintf(f, "  rotational   k %.6g, %.6g, %.6g N*m/rad\n", mt->kr[0], mt->kr[1], mt->kr[2]);
+        if (mt->loss > 0)
+            fprintf(f, "  loss factor  %.6g (stiffness k (1 + i %.6g))\n", mt->loss, mt->loss);
         m3_print(f, "  ", "global k", k, "N/m");
     }
     for (int i = 0; detail && i < m->nload; i++) {
@@ -74,6 +76,19 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
     }
     if (m->has_gravity)
         fprintf(f, "\ngravity (%.6g, %.6g, %.6g) m/s^2\n", m->gravity[0], m->gravity[1], m->gravity[2]);
+    if (m->modal_zeta > 0)
+        fprintf(f, "\ndamping of the model: modal, zeta = %.6g for every mode\n", m->modal_zeta);
+    else if (m->has_rayleigh)
+        fprintf(f, "\ndamping of the model: Rayleigh, C += %.6g M + %.6g K\n", m->rayleigh[0], m->rayleigh[1]);
+    if (m->base) {
+        static const char *const kind[] = {"", "displacement", "velocity", "acceleration"};
+        static const char *const unit[] = {"", "m", "m/s", "m/s^2"};
+        fprintf(f, "\nbase moves: %s, %d term%s", kind[m->base], m->nbase, m->nbase == 1 ? "" : "s");
+        for (int k = 0; k < m->nbase && k < 4; k++)
+            fprintf(f, "%s(%.6g, %.6g, %.6g) %s", k ? ", " : " ", m->base_term[k].amp[0], m->base_term[k].amp[1],
+                    m->base_term[k].amp[2], unit[m->base]);
+        fprintf(f, "\n");
+    }
     char *desc = NULL;
     int r = mrb_rigid_modes(m, sys, &desc);
     if (r == -1)
