@@ -210,6 +210,8 @@ int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *
     for (int l = 0; l < m->nload; l++)
         nin += m->load[l].nterm;
     nin += m->has_gravity;
+    int base = m->base == MRB_BASE_ACCELERATION;   /* the base acceleration: three inputs */
+    nin += 3 * base;
     for (int l = 0; l < m->nload; l++)
         for (int k = 0; k < m->load[l].nterm; k++) {
             char t[64];
@@ -218,6 +220,12 @@ int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *
         }
     if (m->has_gravity)
         label(&lab[1], "%s%s", "gravity", "");
+    static const char *const bax[3] = {"base.ax", "base.ay", "base.az"};
+    for (int i = 0; base && i < 3; i++)
+        label(&lab[1], "%s%s", bax[i], "");
+    if (m->base && !base)
+        mrb_warning(d, mrb_noloc, "the base motion enters the state-space model as an acceleration; this model "
+                    "gives it as a displacement or velocity, so it is left out");
     /* outputs: every body coordinate, then the transient's points */
     const mrb_analysis *tr = NULL;
     for (int i = 0; i < m->nanalysis; i++)
@@ -237,7 +245,7 @@ int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *
         block_inverse(&m->body[b], Mi + 36L * b);
     size_t nzA = (size_t)n + 12 * (size_t)(((SuiteSparse_long *)sys->K->p)[n] + ((SuiteSparse_long *)sys->C->p)[n]);
     cholmod_triplet *TA = cholmod_l_allocate_triplet((size_t)N, (size_t)N, nzA, 0, CHOLMOD_REAL, cc);
-    cholmod_triplet *TB = cholmod_l_allocate_triplet((size_t)N, (size_t)nin, 6 * (size_t)nin + 3 * (size_t)m->nbody + 1,
+    cholmod_triplet *TB = cholmod_l_allocate_triplet((size_t)N, (size_t)nin, 6 * (size_t)nin + 6 * (size_t)m->nbody + 1,
                                                      0, CHOLMOD_REAL, cc);
     cholmod_triplet *TC = cholmod_l_allocate_triplet((size_t)nout, (size_t)N, (size_t)n + 12 * (size_t)npt + 1, 0,
                                                      CHOLMOD_REAL, cc);
@@ -280,10 +288,16 @@ int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *
             }
         }
     }
-    if (m->has_gravity)
+    if (m->has_gravity) {
         for (int b = 0; b < m->nbody; b++)
             for (int i = 0; i < 3; i++)
                 put(TB, n + 6L * b + i, col, m->gravity[i]);
+        col++;
+    }
+    /* relative to the base: q_rel'' = ... - R a_g */
+    for (int i = 0; base && i < 3; i++, col++)
+        for (int b = 0; b < m->nbody; b++)
+            put(TB, n + 6L * b + i, col, -1);
     for (long i = 0; i < n; i++)
         put(TC, i, i, 1);
     for (int p = 0; p < npt; p++) {          /* u + theta x r */
