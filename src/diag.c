@@ -65,6 +65,22 @@ int mrb_diag_add_source(mrb_diag *d, const char *name, const char *text, size_t 
     return d->nsrc++;
 }
 
+int mrb_diag_adopt_source(mrb_diag *d, const char *name, char *text, size_t len)
+{
+    d->src = mrb_xrealloc(d->src, (size_t)(d->nsrc + 1) * sizeof *d->src);
+    source *s = &d->src[d->nsrc];
+    s->name = mrb_xstrdup(name);
+    s->text = text;
+    s->len = len;
+    return d->nsrc++;
+}
+
+const char *mrb_diag_source_text(const mrb_diag *d, int src, size_t *len)
+{
+    *len = d->src[src].len;
+    return d->src[src].text;
+}
+
 const char *mrb_diag_source_name(const mrb_diag *d, int src)
 {
     return (src >= 0 && src < d->nsrc) ? d->src[src].name : "mrb";

@@ -2225,11 +2225,12 @@ static void on_statement(void *user, const mrb_node *n)
     mrb_arena_reset(&e->tmp);
 }
 
-static mrb_model *parse(const char *name, const char *text, size_t len, mrb_define *defs, int ndefs,
-                        mrb_diag *d)
+/* src: the text's index in d, which holds the text for the messages. */
+static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, mrb_diag *d)
 {
     int before = mrb_diag_errors(d);
-    int src = mrb_diag_add_source(d, name, text, len);
+    size_t len;
+    const char *text = mrb_diag_source_text(d, src, &len);
     ev e;
     memset(&e, 0, sizeof e);
     e.d = d;
@@ -2283,7 +2284,7 @@ static mrb_model *parse(const char *name, const char *text, size_t len, mrb_defi
 
 mrb_model *mrb_parse_string(const char *name, const char *text, mrb_define *defs, int ndefs, mrb_diag *d)
 {
-    return parse(name, text, strlen(text), defs, ndefs, d);
+    return parse(name, mrb_diag_add_source(d, name, text, strlen(text)), defs, ndefs, d);
 }
 
 mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t len, mrb_define *defs, int ndefs,
@@ -2294,7 +2295,7 @@ mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t len, mrb_
         mrb_error(d, l, "the file contains NUL bytes: it is not a model text");
         return NULL;
     }
-    return parse(name, text, len, defs, ndefs, d);
+    return parse(name, mrb_diag_add_source(d, name, text, len), defs, ndefs, d);
 }
 
 mrb_model *mrb_parse_file(const char *path, mrb_define *defs, int ndefs, mrb_diag *d)
@@ -2318,7 +2319,11 @@ mrb_model *mrb_parse_file(const char *path, mrb_define *defs, int ndefs, mrb_dia
     }
     if (!b.s)
         mrb_buf_add(&b, "");
-    mrb_model *m = mrb_parse_buffer(path, b.s, b.len, defs, ndefs, d);
-    mrb_buf_free(&b);
-    return m;
+    if (memchr(b.s, '\0', b.len)) {
+        mrb_buf_free(&b);
+        return mrb_parse_buffer(path, "\0", 1, defs, ndefs, d);     /* reports the NUL */
+    }
+    /* the diagnostics keep the text read, without a copy */
+    int src = mrb_diag_adopt_source(d, path, b.s, b.len);
+    return parse(path, src, defs, ndefs, d);
 }

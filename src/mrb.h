@@ -38,6 +38,9 @@ mrb_diag *mrb_diag_new(FILE *out);
 void mrb_diag_free(mrb_diag **d);
 int mrb_diag_add_source(mrb_diag *d, const char *name, const char *text, size_t len);
 const char *mrb_diag_source_name(const mrb_diag *d, int src);
+/* Take ownership of a malloc'd, NUL-terminated text (no copy). */
+int mrb_diag_adopt_source(mrb_diag *d, const char *name, char *text, size_t len);
+const char *mrb_diag_source_text(const mrb_diag *d, int src, size_t *len);
 void mrb_error(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 void mrb_note(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
