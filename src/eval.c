@@ -2256,6 +2256,10 @@ static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, 
     for (int i = 0; i < ndefs; i++)
         if (!defs[i].used)
             mrb_error(d, mrb_noloc, "-D %s: the model has no 'let %s' to override", defs[i].name, defs[i].name);
+    for (int i = 0; e.m->base && i < e.m->nanalysis; i++)
+        if (e.m->analysis[i].kind == MRB_AN_FREQUENCY && !(e.m->analysis[i].f_from > 0))
+            mrb_error(d, e.m->analysis[i].loc, "a frequency sweep of a model with a base motion must start above "
+                      "0 Hz (the base displacement of an acceleration is -A / w^2)");
     if (mrb_diag_errors(d) == before) {
         if (e.m->nbody == 0)
             mrb_error(d, (mrb_loc){src, 0, 0, 0, 0}, "the model has no body");

@@ -84,6 +84,10 @@ static int build(fsys *f, const mrb_system *sys, mrb_diag *d)
             for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
                 f->map[a][0][k] = find(f->P, ix[k], j);
                 f->map[a][1][k] = ix[k] == j ? -1 : find(f->P, j, ix[k]);
+                if (f->map[a][0][k] < 0 || (ix[k] != j && f->map[a][1][k] < 0)) {
+                    mrb_error(d, mrb_noloc, "frequency: an entry of K, C, M is missing from their joint pattern");
+                    return -1;
+                }
             }
     }
     long nzp = ((SuiteSparse_long *)f->P->p)[f->n];
@@ -203,6 +207,9 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
                   "amplitude and phase of each 'force (...) * sine(...)', moment or base motion at every frequency");
         goto done;
     }
+    if (m->base && !nbase_sine)
+        mrb_warning(d, mrb_noloc, "frequency: the base motion has no sine() term, so the base does not move "
+                    "in the sweep (its transmissibility columns are 0)");
     if (build(&f, sys, d))
         goto done;
     for (int k = 0; k < a->npoints; k++) {
