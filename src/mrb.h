@@ -359,6 +359,9 @@ int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *
 /* Write dir/script for the modal figure; 1 when the model is too large
  * for a readable heat map (nothing written), -1 on error. */
 int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, const mrb_modal *r, mrb_diag *d);
+/* Draw the figures of dir/script (or, with mrb_plot off, say how) and
+ * report it on f; a missing gnuplot is a warning. */
+void mrb_draw(FILE *f, const char *dir, const char *script, mrb_diag *d);
 /* Run gnuplot on script in dir (no shell).  0 ok, -1 not installed or failed. */
 int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d);
 /* Progress on stderr when it is a terminal (set by the CLI). */

@@ -24,6 +24,16 @@ static FILE *begin_script(mrb_out *o, const char *dir, const char *script, char 
     return o->f;
 }
 
+/* Point the script at figure NAME.png (fmt 0) or NAME.svg (fmt 1). */
+static void terminal(FILE *f, int fmt, int w, int h, const char *name)
+{
+    if (fmt == 0)
+        fprintf(f, "\nset terminal pngcairo size %d,%d font ',11'\nset output '%s.png'\n", w, h, name);
+    else
+        fprintf(f, "\nset terminal svg size %d,%d font 'sans,11' background '#ffffff'\nset output '%s.svg'\n", w,
+                h, name);
+}
+
 /* The windows [start, start + width) of the loads, shaded in the plots. */
 static void load_windows(FILE *f, const mrb_model *m)
 {
@@ -56,14 +66,12 @@ int mrb_plot_transient(const char *dir, const char *csv, const char *script, con
     static const int off[6] = {0, 3, 1, 4, 2, 5};
     for (int i = 0; i < nbodies; i++) {
         const char *name = m->body[bodies[i]].name;
+        char fig[600];
+        snprintf(fig, sizeof fig, "%s_%s", stem, name);
         for (int fmt = 0; fmt < 2; fmt++) {
-            if (fmt == 0)
-                fprintf(f, "\nset terminal pngcairo size 1400,1000 font ',11'\nset output '%s_%s.png'\n", stem, name);
-            else
-                fprintf(f, "\nset terminal svg size 1400,1000 font 'sans,11' background '#ffffff'\n"
-                           "set output '%s_%s.svg'\n", stem, name);
-            fprintf(f, "set multiplot layout 3,2 title \"%s%s%s: response of body %s\" font ',14'\n",
-                    m->title ? "" : "", m->title ? m->title : m->file, "", name);
+            terminal(f, fmt, 1400, 1000, fig);
+            fprintf(f, "set multiplot layout 3,2 title \"%s: response of body %s\" font ',14'\n",
+                    m->title ? m->title : m->file, name);
             for (int p = 0; p < 6; p++)
                 fprintf(f, "set ylabel '%s'\nplot '%s' skip 1 using ($1*1e3):(column(%d)*1e3) with lines "
                            "linewidth 2 linecolor rgb '%s' notitle\n",
@@ -72,6 +80,14 @@ int mrb_plot_transient(const char *dir, const char *csv, const char *script, con
         }
     }
     return mrb_out_commit(&o, d);
+}
+
+void mrb_draw(FILE *f, const char *dir, const char *script, mrb_diag *d)
+{
+    if (!mrb_plot)
+        fprintf(f, "  figures: run 'gnuplot %s' in %s\n", script, dir);
+    else if (mrb_gnuplot(dir, script, d) == 0)
+        fprintf(f, "  figures: %s/%s (PNG and SVG)\n", dir, script);
 }
 
 int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d)
@@ -134,11 +150,7 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
     fprintf(f, "EOD\n");
     int h = 300 + 22 * (int)r->n;
     for (int fmt = 0; fmt < 2; fmt++) {
-        if (fmt == 0)
-            fprintf(f, "\nset terminal pngcairo size 1400,%d font ',11'\nset output '%s.png'\n", h, stem);
-        else
-            fprintf(f, "\nset terminal svg size 1400,%d font 'sans,11' background '#ffffff'\nset output '%s.svg'\n",
-                    h, stem);
+        terminal(f, fmt, 1400, h, stem);
         fprintf(f, "set multiplot layout 1,2 title \"%s: modes\" font ',14'\n", m->title ? m->title : m->file);
         fprintf(f, "set xlabel 'mode'\nset ylabel 'frequency [Hz]'\nset grid ytics\nset xrange [0.5:%g]\n"
                    "set yrange [0:*]\nset boxwidth 0.6\nset style fill solid 0.8\nset xtics 1\n"
@@ -182,12 +194,10 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
     for (int i = 0; i < nbodies; i++) {
         const char *b = m->body[bodies[i]].name;
         int c0 = 2 + 12 * i;                     /* amplitude of x; phase is the next column */
+        char fig[600];
+        snprintf(fig, sizeof fig, "%s_%s", stem, b);
         for (int fmt = 0; fmt < 2; fmt++) {
-            if (fmt == 0)
-                fprintf(f, "\nset terminal pngcairo size 1400,900 font ',11'\nset output '%s_%s.png'\n", stem, b);
-            else
-                fprintf(f, "\nset terminal svg size 1400,900 font 'sans,11' background '#ffffff'\n"
-                           "set output '%s_%s.svg'\n", stem, b);
+            terminal(f, fmt, 1400, 900, fig);
             fprintf(f, "set multiplot layout 2,2 title \"%s: frequency response of body %s\" font ',14'\n",
                     m->title ? m->title : m->file, b);
             for (int panel = 0; panel < 4; panel++) {
@@ -217,12 +227,9 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
         if (!tcol)
             continue;
         /* transmissibility from the base, with the line T = 1 marked */
+        snprintf(fig, sizeof fig, "transmissibility_%s", b);
         for (int fmt = 0; fmt < 2; fmt++) {
-            if (fmt == 0)
-                fprintf(f, "\nset terminal pngcairo size 1000,700 font ',11'\nset output 'transmissibility_%s.png'\n", b);
-            else
-                fprintf(f, "\nset terminal svg size 1000,700 font 'sans,11' background '#ffffff'\n"
-                           "set output 'transmissibility_%s.svg'\n", b);
+            terminal(f, fmt, 1000, 700, fig);
             fprintf(f, "set title \"%s: transmissibility from the base to body %s\" font ',14'\n"
                        "set logscale y\nset autoscale y\nset ytics auto\nset ylabel 'transmissibility |X| / |base|'\n"
                        "plot 1 with lines dashtype 2 linewidth 2 linecolor rgb '#555555' title 'T = 1'",

@@ -379,8 +379,8 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_
         int prc = mrb_plot_modal(dir, script, m, &r, d);
         if (prc < 0)
             rc = -1;
-        else if (prc == 0 && (!mrb_plot || mrb_gnuplot(dir, script, d) == 0))
-            fprintf(f, "  figure: %s/%s%s\n", dir, script, mrb_plot ? " (PNG and SVG)" : " (run gnuplot on it)");
+        else if (prc == 0)
+            mrb_draw(f, dir, script, d);
     }
     mrb_modal_free(&r);
     return rc ? MRB_EOUTPUT : 0;

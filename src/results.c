@@ -285,10 +285,7 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         char *script = file_name("transient", a, ".gp");
         char *csvname = strrchr(csv, '/') + 1;
         if (mrb_plot_transient(dir, csvname, script, m, c.body, nplot, colof, d) == 0) {
-            if (!mrb_plot)
-                fprintf(f, "  figures: run 'gnuplot %s' in %s\n", script, dir);
-            else if (mrb_gnuplot(dir, script, d) == 0)
-                fprintf(f, "  figures: %s/%s (PNG and SVG)\n", dir, script);
+            mrb_draw(f, dir, script, d);
         } else
             rc = MRB_EOUTPUT;
         free(script);
@@ -477,10 +474,7 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         char *script = file_name("frequency", a, ".gp");
         int nplot = c.nbody < 12 ? c.nbody : 12;
         if (mrb_plot_frequency(dir, strrchr(csv, '/') + 1, script, m, c.body, nplot, a, c.peak, tcol, d) == 0) {
-            if (!mrb_plot)
-                fprintf(f, "  figures: run 'gnuplot %s' in %s\n", script, dir);
-            else if (mrb_gnuplot(dir, script, d) == 0)
-                fprintf(f, "  figures: %s/%s (PNG and SVG)\n", dir, script);
+            mrb_draw(f, dir, script, d);
         } else
             rc = MRB_EOUTPUT;
         free(script);
