@@ -56,34 +56,36 @@ def run_mrb(model, outdir):
     return dict(wall=wall, steps=int(m.group(1)), fact=int(m.group(3)), ida=float(m.group(5)), rss=rss)
 
 
-def run_scipy(model, outdir, body_cols):
-    """solve_ivp(BDF) on x' = A x + B u(t), restarted at the pulse edges."""
+def run_scipy(model, outdir, body_cols, static_start=False):
+    """solve_ivp(BDF) on x' = A x + B u(t), restarted at the pulse edges.
+
+    Input 1 is the pulse (on from 10 to 15 ms); with static_start (the
+    prism), input 2 is gravity (u = 1) and x starts from A x0 + B u0 = 0."""
     subprocess.run([MRB, "-q", "statespace", model, "-o", outdir], check=True)
     A = sio.mmread(os.path.join(outdir, "A.mtx")).tocsc()
     B = sio.mmread(os.path.join(outdir, "B.mtx")).toarray()
     N = A.shape[0]
     n = N // 2
+    extra = [1.0] if static_start else []
+    x = np.linalg.solve(A.toarray(), -B @ np.array([0.0] + extra)) if static_start else np.zeros(N)
     atol = np.concatenate([np.full(n, ATOL), np.full(n, 100 * ATOL)])
     edges = [0.0, 0.010, 0.015, 0.5]
     grid = np.round(np.arange(0, 501) * 1e-3, 12)
-    x = np.zeros(N)
     t0 = time.perf_counter()
-    steps = nlu = 0
+    nfev = nlu = 0
     rows = []
     for a, b in zip(edges[:-1], edges[1:]):
-        u = np.array([1.0 if a >= 0.010 and a < 0.015 else 0.0])
-        bu = B[:, :1] @ u
-        f = lambda t, y, bu=bu: A @ y + bu
+        bu = B @ np.array([1.0 if 0.010 <= a < 0.015 else 0.0] + extra)
         te = grid[(grid > a + 1e-12) & (grid <= b + 1e-12)]
-        r = solve_ivp(f, (a, b), x, method="BDF", jac=A, rtol=RTOL, atol=atol, t_eval=te)
+        r = solve_ivp(lambda t, y, bu=bu: A @ y + bu, (a, b), x, method="BDF", jac=A, rtol=RTOL, atol=atol,
+                      t_eval=te)
         if not r.success:
             sys.exit("SciPy failed: " + r.message)
-        steps += r.nfev
+        nfev += r.nfev
         nlu += r.nlu
         rows.append(r.y[body_cols, :])
         x = r.y[:, -1]
-    wall = time.perf_counter() - t0
-    return dict(wall=wall, nfev=steps, nlu=nlu, y=np.hstack(rows))
+    return dict(wall=time.perf_counter() - t0, nfev=nfev, nlu=nlu, y=np.hstack(rows))
 
 
 def main():
@@ -106,11 +108,8 @@ def main():
         sub = subprocess.run([MRB, "-q", "matrices", model, "-o", od + "_m"], check=True)
         dofs = open(os.path.join(od + "_m", "dofs.txt")).read().split()
         cols = [dofs.index(body + "." + c) for c in ("x", "y", "z", "alpha", "beta", "gamma")]
-        if name == "prism":
-            # the prism starts from its static equilibrium under gravity
-            s = run_scipy_static(model, od, cols)
-        else:
-            s = run_scipy(model, od, cols)
+        # the prism starts from its static equilibrium under gravity
+        s = run_scipy(model, od, cols, static_start=(name == "prism"))
         mine = data[1:, 1:7].T
         diff = np.abs(mine - s["y"]).max() / max(np.abs(mine).max(), 1e-300)
         ratio = s["wall"] / r["wall"]
@@ -124,32 +123,6 @@ def main():
     print("mrb is faster than SciPy on every size" if not slower else
           "mrb is NOT faster on: " + ", ".join(slower))
     return 1 if slower else 0
-
-
-def run_scipy_static(model, od, cols):
-    """The prism: SciPy from the same static start (A x0 + B u0 = 0), with gravity as input 2."""
-    subprocess.run([MRB, "-q", "statespace", model, "-o", od], check=True)
-    A = sio.mmread(os.path.join(od, "A.mtx")).tocsc()
-    B = sio.mmread(os.path.join(od, "B.mtx")).toarray()
-    N = A.shape[0]
-    n = N // 2
-    x = np.linalg.solve(A.toarray(), -B @ np.array([0.0, 1.0]))
-    atol = np.concatenate([np.full(n, ATOL), np.full(n, 100 * ATOL)])
-    edges = [0.0, 0.010, 0.015, 0.5]
-    grid = np.round(np.arange(0, 501) * 1e-3, 12)
-    t0 = time.perf_counter()
-    nfev = nlu = 0
-    rows = []
-    for a, b in zip(edges[:-1], edges[1:]):
-        bu = B @ np.array([1.0 if 0.010 <= a < 0.015 else 0.0, 1.0])
-        te = grid[(grid > a + 1e-12) & (grid <= b + 1e-12)]
-        r = solve_ivp(lambda t, y, bu=bu: A @ y + bu, (a, b), x, method="BDF", jac=A, rtol=RTOL, atol=atol,
-                      t_eval=te)
-        nfev += r.nfev
-        nlu += r.nlu
-        rows.append(r.y[cols, :])
-        x = r.y[:, -1]
-    return dict(wall=time.perf_counter() - t0, nfev=nfev, nlu=nlu, y=np.hstack(rows))
 
 
 if __name__ == "__main__":
