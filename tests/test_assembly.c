@@ -4,6 +4,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "check.h"
+#include "dense.h"
 
 #include <cholmod.h>
 #include <stdlib.h>
@@ -23,19 +24,6 @@ static const char *model3 =
     "mount bc {\n connect b to c at (1.3, 0.0, 0.4)\n stiffness (1e5, 3e5, 2e5)\n orient zyz(70 deg, 30 deg, -10 deg)\n}\n"
     "mount g3 {\n connect ground to c at c.center\n stiffness 5e4\n}\n";
 
-static double *dense(const cholmod_sparse *A, long n)
-{
-    double *D = calloc((size_t)(n * n), sizeof *D);
-    const SuiteSparse_long *p = A->p, *ix = A->i;
-    const double *x = A->x;
-    for (long j = 0; j < n; j++)
-        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
-            D[ix[k] * n + j] += x[k];
-            if (ix[k] != j)
-                D[j * n + ix[k]] += x[k];
-        }
-    return D;
-}
 
 /* Independent assembly: D = [-G(ri) | G(rj)], G(r) = [I | -[r]x] with its
  * columns from cross products, K += D^T k D, rotational kr on theta_j - theta_i. */
@@ -98,7 +86,7 @@ static void test_against_reference(void)
     long n = sys.n;
     TRUE("18 DOFs", n == 18);
     TRUE("K stored as symmetric upper", sys.K->stype == 1 && sys.C->stype == 1 && sys.M->stype == 1);
-    double *K = dense(sys.K, n), *C = dense(sys.C, n), *M = dense(sys.M, n);
+    double *K = mrb_dense_sym(sys.K, n), *C = mrb_dense_sym(sys.C, n), *M = mrb_dense_sym(sys.M, n);
     double *R = malloc((size_t)(n * n) * sizeof *R);
     double kmax = 0;
     reference(m, 0, R, n);
@@ -163,7 +151,7 @@ static void test_free_free(void)
     mrb_system sys;
     mrb_assemble(m, &sys, d);
     long n = sys.n;
-    double *K = dense(sys.K, n), kmax = 0;
+    double *K = mrb_dense_sym(sys.K, n), kmax = 0;
     for (long i = 0; i < n * n; i++)
         kmax = fmax(kmax, fabs(K[i]));
     double o[3] = {0.3, -0.2, 0.7};

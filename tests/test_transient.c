@@ -6,6 +6,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "check.h"
+#include "dense.h"
 
 #include <cholmod.h>
 #include <stdlib.h>
@@ -64,18 +65,6 @@ static void finish(run *r)
     mrb_diag_free(&r->d);
 }
 
-static double *dense(const cholmod_sparse *A, long n)
-{
-    double *D = calloc((size_t)(n * n), sizeof *D);
-    const SuiteSparse_long *p = A->p, *ix = A->i;
-    const double *x = A->x;
-    for (long j = 0; j < n; j++)
-        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
-            D[ix[k] * n + j] = x[k];
-            D[j * n + ix[k]] = x[k];
-        }
-    return D;
-}
 
 /* ---- SDOF rectangular pulse ------------------------------------------------ */
 
@@ -219,7 +208,7 @@ static void test_prism_expm(void)
     /* the first-order system x' = A x + b(t), x = (q, v), augmented with a
        constant 1 so that exp([A b; 0 0] h) carries the load */
     const int n = 6, N = 2 * n + 1;
-    double *K = dense(r.sys.K, n), *C = dense(r.sys.C, n), *M = dense(r.sys.M, n), Mi[36];
+    double *K = mrb_dense_sym(r.sys.K, n), *C = mrb_dense_sym(r.sys.C, n), *M = mrb_dense_sym(r.sys.M, n), Mi[36];
     inverse(n, M, Mi);
     double MiK[36], MiC[36];
     matmul(n, Mi, K, MiK);
@@ -297,7 +286,7 @@ static double energy_drift(const char *settings)
     if (!simulate(&r, src))
         return 1;
     long n = r.rec.n;
-    double *K = dense(r.sys.K, n), *M = dense(r.sys.M, n), e0 = -1, dev = 0;
+    double *K = mrb_dense_sym(r.sys.K, n), *M = mrb_dense_sym(r.sys.M, n), e0 = -1, dev = 0;
     for (long k = 0; k < r.rec.k; k++) {
         if (r.rec.t[k] < 0.015)
             continue;
