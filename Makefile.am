@@ -38,13 +38,13 @@ tests_test_frequency_SOURCES = tests/test_frequency.c tests/check.h
 tests_test_frequency_LDADD = libmrb.la
 
 TESTS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient tests/test_frequency tests/cli.sh tests/errors.sh tests/statespace.sh
+	tests/test_transient tests/test_frequency tests/cli.sh tests/errors.sh tests/statespace.sh tests/doc.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \
 	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; \
 	export top_srcdir top_builddir MRB;
 
-EXTRA_DIST = README.md COPYING setup.sh .ci/run tests/cli.sh tests/statespace.sh tests/lang \
+EXTRA_DIST = README.md COPYING setup.sh .ci/run tests/cli.sh tests/statespace.sh tests/lang tests/doc.sh tests/doc_examples.py \
 	tests/fuzz tests/errors.sh tests/errors \
 	models doc/language.md doc/theory.md \
 	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py

@@ -41,7 +41,14 @@ static mrb_loc here(mrb_pstate *ps, const YYLTYPE *l)
 }
 
 static const char *const block_words[] = { [K_BODY] = "body", [K_MOUNT] = "mount", [K_LOAD] = "load",
-                                           [K_ANALYSIS] = "analysis", [K_BASE] = "base" };
+                                           [K_ANALYSIS] = "analysis", [K_BASE] = "base", [K_FOR] = "for",
+                                           [K_IF] = "if" };
+
+/* Is the innermost open '{' a list of statements (for, if, else)? */
+static int in_container(const mrb_pstate *ps)
+{
+    return ps->nopen > 0 && (ps->open[ps->nopen - 1].kw == K_FOR || ps->open[ps->nopen - 1].kw == K_IF);
+}
 
 /* A '(' still open where it cannot be: report it once and supply the ')'
  * so that the rest of the statement still parses. */
@@ -81,6 +88,8 @@ static const keyword keywords[] = {
     {"orient", ORIENT, -1}, {"point", POINT, -1}, {"connect", CONNECT, -1}, {"to", TO, -1},
     {"stiffness", STIFFNESS, -1}, {"damping", DAMPING, -1}, {"rotational", ROTATIONAL, -1},
     {"on", ON, -1}, {"force", FORCE, -1}, {"moment", MOMENT, -1}, {"loss", LOSS, -1}, {"base", BASE, K_BASE},
+    {"for", FOR, K_FOR}, {"if", IF, K_IF}, {"else", ELSE, K_IF}, {"then", THEN, -1}, {"include", INCLUDE, -1},
+    {"type", TYPE, -1}, {"and", AND, -1}, {"or", OR, -1}, {"not", NOT, -1}, {"in", IN, -1},
 };
 
 /* End of input: close the last line with an EOL, then end. */
@@ -148,7 +157,10 @@ UTF8    [\xc2-\xf4][\x80-\xbf]+
         while (w < len && ((yytext[w] >= 'a' && yytext[w] <= 'z') || (yytext[w] >= 'A' && yytext[w] <= 'Z')))
             w++;
         BEGIN(INITIAL);
-        if (find_keyword(yytext + ws, (size_t)(w - ws)) || !mrb_unit_known(yytext + ws, w - ws)) {
+        const keyword *kw = find_keyword(yytext + ws, (size_t)(w - ws));
+        if (kw && kw->tok == IN)
+            kw = NULL;                   /* after a value, 'in' is the inch */
+        if (kw || !mrb_unit_known(yytext + ws, w - ws)) {
             BACK(0);
         } else {
             int end = len;
@@ -175,8 +187,21 @@ UTF8    [\xc2-\xf4][\x80-\xbf]+
 
 [ \t\r]+        ;
 "#"[^\n]*       ;
+\n([ \t\r]*(#[^\n]*)?\n)*[ \t\r]*/else[^A-Za-z0-9_]   ;   /* 'else' on the next line still belongs to its 'if' */
 \n              { if (PS->paren > 0) PS->nl_in_paren = 1; else if (PS->last_tok != EOL) RET(EOL); }
 ";"             { if (PS->last_tok != EOL) RET(EOL); }
+
+{DIGIT}+/".."   {
+        /* 1..N: the integer before a range, not the number "1." */
+        yylval->num = strtod(yytext, NULL);
+        PS->ident_after_value = 0;
+        RET(NUMBER);
+    }
+".."    { RET(DOTDOT); }
+"=="    { RET(EQ); }
+"!="    { RET(NE); }
+"<="    { RET(LE); }
+">="    { RET(GE); }
 
 {NUM}   {
         errno = 0;
@@ -201,12 +226,16 @@ UTF8    [\xc2-\xf4][\x80-\xbf]+
         }
         const keyword *k = find_keyword(yytext, yyleng);
         int after = PS->last_tok == NUMBER || PS->last_tok == ')';
-        if (k && k->tok == BASE && PS->last_tok != EOL)
+        int line_start = PS->last_tok == EOL || (PS->last_tok == '{' && in_container(PS));
+        if (k && k->tok == BASE && !line_start)
             k = NULL;                    /* 'base' is a keyword only where a statement starts */
+        if (k && k->tok == IN && PS->last_tok != IDENT)
+            k = NULL;                    /* 'in' only in 'for NAME in' */
         if (k) {
             int starts = k->tok == LET || k->tok == BODY || k->tok == MOUNT || k->tok == LOAD ||
-                         k->tok == ANALYSIS || k->tok == TITLE || k->tok == GRAVITY || k->tok == BASE;
-            if (starts && PS->paren == 0 && PS->nopen > 0 && PS->last_tok == EOL) {
+                         k->tok == ANALYSIS || k->tok == TITLE || k->tok == GRAVITY || k->tok == BASE ||
+                         k->tok == FOR || (k->tok == IF && line_start) || k->tok == INCLUDE;
+            if (starts && PS->paren == 0 && PS->nopen > 0 && PS->last_tok == EOL && !in_container(PS)) {
                 BACK(0);
                 PS->pending_eol = 1;
                 return unclosed_block(PS, yylloc);
@@ -221,8 +250,10 @@ UTF8    [\xc2-\xf4][\x80-\xbf]+
                 RET(EOL);
             }
             PS->nl_in_paren = 0;
-            if (k->kw >= 0)
+            if (k->kw >= 0 && (k->tok != IF || line_start || PS->last_tok == ELSE)) {
                 PS->block_kw = k->kw;
+                PS->block_name = NULL;
+            }
             RET(k->tok);
         }
         PS->nl_in_paren = 0;
@@ -232,7 +263,12 @@ UTF8    [\xc2-\xf4][\x80-\xbf]+
             RET(BADCHAR);
         }
         yylval->str = mrb_arena_strdup(PS->arena, yytext, yyleng);
-        PS->block_name = "";            /* a name was seen: last_ident has it */
+        if (PS->block_kw >= 0 && !PS->block_name) {     /* the block's name */
+            size_t bn = (size_t)yyleng < sizeof PS->block_id - 1 ? (size_t)yyleng : sizeof PS->block_id - 1;
+            memcpy(PS->block_id, yytext, bn);
+            PS->block_id[bn] = '\0';
+            PS->block_name = PS->block_id;
+        }
         PS->ident_after_value = after;
         size_t nl = (size_t)yyleng < sizeof PS->last_ident - 1 ? (size_t)yyleng : sizeof PS->last_ident - 1;
         memcpy(PS->last_ident, yytext, nl);
@@ -272,7 +308,7 @@ UTF8    [\xc2-\xf4][\x80-\xbf]+
         if (PS->nopen < MRB_MAX_OPEN) {       /* deeper '{' are errors anyway */
             PS->open[PS->nopen].kw = PS->block_kw;
             snprintf(PS->open[PS->nopen].name, sizeof PS->open[0].name, "%s",
-                     PS->block_kw >= 0 && PS->block_name ? PS->last_ident : "");
+                     PS->block_kw >= 0 && PS->block_name ? PS->block_name : "");
             PS->open[PS->nopen].loc = here(PS, yylloc);
             PS->nopen++;
         }
@@ -290,7 +326,7 @@ UTF8    [\xc2-\xf4][\x80-\xbf]+
     }
 "("     { if (PS->paren++ == 0) PS->paren_loc = here(PS, yylloc); RET('('); }
 ")"     { if (PS->paren > 0) PS->paren--; BEGIN(AFTER); PS->ident_after_value = 0; RET(')'); }
-[-+*/^,=.]      { RET(yytext[0]); }
+[-+*/^,=.:<>\[\]]      { RET(yytext[0]); }
 
 {IDENT}?{UTF8}({UTF8}|[A-Za-z0-9_])* {
         /* reported, then read as a name so that the rest still parses */

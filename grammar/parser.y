@@ -20,6 +20,8 @@ static void yyerror(YYLTYPE *lloc, void *scanner, mrb_pstate *ps, const char *ms
 static mrb_node *bin(mrb_pstate *ps, int op, mrb_node *a, mrb_node *b, YYLTYPE l);
 static mrb_node *item(mrb_pstate *ps, int kw, mrb_node *a, mrb_node *b, YYLTYPE l);
 static void stmt(mrb_pstate *ps, mrb_node *n);
+static mrb_node *named(mrb_pstate *ps, mrb_node *blk, int kw, mrb_node *name, mrb_node *type);
+static mrb_node *typedef_node(mrb_pstate *ps, int kw, const char *name, YYLTYPE l, mrb_node *params, mrb_node *blk);
 }
 
 %define api.pure full
@@ -47,11 +49,18 @@ static void stmt(mrb_pstate *ps, mrb_node *n);
 %token AT "'at'" PLACE "'place'" ORIENT "'orient'" POINT "'point'"
 %token CONNECT "'connect'" TO "'to'" STIFFNESS "'stiffness'" DAMPING "'damping'"
 %token ROTATIONAL "'rotational'" ON "'on'" FORCE "'force'" MOMENT "'moment'" LOSS "'loss'" BASE "'base'"
+%token FOR "'for'" IN "'in'" IF "'if'" THEN "'then'" ELSE "'else'" INCLUDE "'include'" TYPE "'type'"
+%token DOTDOT "'..'" EQ "'=='" NE "'!='" LE "'<='" GE "'>='" AND "'and'" OR "'or'" NOT "'not'"
 
 %type <node> expr postfix primary args arglist arg exprlist item items block end
-%type <node> settings setting
+%type <node> typeparams settings setting statement stmts sblock elsepart name bodyref typeuse
 %type <str> member
 
+%precedence THENELSE
+%left OR
+%left AND
+%precedence NOT
+%nonassoc EQ NE '<' '>' LE GE
 %left '+' '-'
 %left '*' '/'
 %precedence UMINUS
@@ -66,28 +75,73 @@ program
 
 line
     : EOL
-    | statement EOL
+    | statement EOL                     { stmt(ps, $1); }
     | error EOL                         { yyerrok; }
     ;
 
 statement
-    : TITLE STRING                      { mrb_node *n = mrb_node_new(ps, N_TITLE, L(@2)); n->s = $2; stmt(ps, n); }
-    | LET IDENT '=' expr                { mrb_node *n = mrb_node_new(ps, N_LET, L(@2)); n->s = $2; n->a = $4; stmt(ps, n); }
-    | LET IDENT error                   { mrb_node *n = mrb_node_new(ps, N_LET, L(@2)); n->s = $2; n->broken = 1; stmt(ps, n); }
-    | GRAVITY expr                      { mrb_node *n = mrb_node_new(ps, N_GRAVITY, L(@1)); n->a = $2; stmt(ps, n); }
-    | DAMPING expr                      { mrb_node *n = mrb_node_new(ps, N_DAMPSTMT, L(@1)); n->a = $2; stmt(ps, n); }
-    | BODY IDENT block                  { $3->op = K_BODY; $3->s = $2; $3->loc = L(@2); stmt(ps, $3); }
-    | MOUNT IDENT block                 { $3->op = K_MOUNT; $3->s = $2; $3->loc = L(@2); stmt(ps, $3); }
-    | LOAD IDENT block                  { $3->op = K_LOAD; $3->s = $2; $3->loc = L(@2); stmt(ps, $3); }
-    | ANALYSIS IDENT                    { mrb_node *n = mrb_node_new(ps, N_BLOCK, L(@2)); n->op = K_ANALYSIS; n->s = $2; stmt(ps, n); }
-    | ANALYSIS IDENT '{' settings '}'   { $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); stmt(ps, $4); }
-    | BASE '{' settings '}'             { $3->op = K_BASE; $3->s = "base"; $3->loc = L(@1); stmt(ps, $3); }
-    | BASE '{' settings setting '}'     { mrb_node_append($3, $4); $3->op = K_BASE; $3->s = "base"; $3->loc = L(@1); stmt(ps, $3); }
-    | BASE '{' settings error '}'       { $3->broken = 1; yyerrok; $3->op = K_BASE; $3->s = "base"; $3->loc = L(@1); stmt(ps, $3); }
+    : TITLE STRING                      { mrb_node *n = mrb_node_new(ps, N_TITLE, L(@2)); n->s = $2; $$ = n; }
+    | LET IDENT '=' expr                { mrb_node *n = mrb_node_new(ps, N_LET, L(@2)); n->s = $2; n->a = $4; $$ = n; }
+    | LET IDENT error                   { mrb_node *n = mrb_node_new(ps, N_LET, L(@2)); n->s = $2; n->broken = 1; $$ = n; }
+    | GRAVITY expr                      { mrb_node *n = mrb_node_new(ps, N_GRAVITY, L(@1)); n->a = $2; $$ = n; }
+    | DAMPING expr                      { mrb_node *n = mrb_node_new(ps, N_DAMPSTMT, L(@1)); n->a = $2; $$ = n; }
+    | BODY name block                   { $$ = named(ps, $3, K_BODY, $2, NULL); }
+    | MOUNT name block                  { $$ = named(ps, $3, K_MOUNT, $2, NULL); }
+    | LOAD name block                   { $$ = named(ps, $3, K_LOAD, $2, NULL); }
+    | BODY name ':' typeuse block       { $$ = named(ps, $5, K_BODY, $2, $4); }
+    | MOUNT name ':' typeuse block      { $$ = named(ps, $5, K_MOUNT, $2, $4); }
+    | LOAD name ':' typeuse block       { $$ = named(ps, $5, K_LOAD, $2, $4); }
+    | BODY TYPE IDENT typeparams block  { $$ = typedef_node(ps, K_BODY, $3, @3, $4, $5); }
+    | MOUNT TYPE IDENT typeparams block { $$ = typedef_node(ps, K_MOUNT, $3, @3, $4, $5); }
+    | LOAD TYPE IDENT typeparams block  { $$ = typedef_node(ps, K_LOAD, $3, @3, $4, $5); }
+    | FOR IDENT IN expr DOTDOT expr sblock
+                                        { $$ = mrb_node_new(ps, N_FOR, L(@2)); $$->s = $2; $$->a = $4; $$->b = $6;
+                                          $$->c = $7; }
+    | IF expr sblock elsepart           { $$ = mrb_node_new(ps, N_IF, L(@1)); $$->a = $2; $$->b = $3; $$->c = $4; }
+    | INCLUDE STRING                    { $$ = mrb_node_new(ps, N_INCLUDE, L(@2)); $$->s = $2; }
+    | ANALYSIS IDENT                    { mrb_node *n = mrb_node_new(ps, N_BLOCK, L(@2)); n->op = K_ANALYSIS; n->s = $2; $$ = n; }
+    | ANALYSIS IDENT '{' settings '}'   { $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); $$ = $4; }
+    | BASE '{' settings '}'             { $3->op = K_BASE; $3->s = "base"; $3->loc = L(@1); $$ = $3; }
+    | BASE '{' settings setting '}'     { mrb_node_append($3, $4); $3->op = K_BASE; $3->s = "base"; $3->loc = L(@1); $$ = $3; }
+    | BASE '{' settings error '}'       { $3->broken = 1; yyerrok; $3->op = K_BASE; $3->s = "base"; $3->loc = L(@1); $$ = $3; }
     | ANALYSIS IDENT '{' settings error '}'
-                                        { $4->broken = 1; yyerrok; $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); stmt(ps, $4); }
+                                        { $4->broken = 1; yyerrok; $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); $$ = $4; }
     | ANALYSIS IDENT '{' settings setting '}'
-                                        { mrb_node_append($4, $5); $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); stmt(ps, $4); }
+                                        { mrb_node_append($4, $5); $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); $$ = $4; }
+    ;
+
+elsepart
+    : %empty                            { $$ = NULL; }
+    | ELSE sblock                       { $$ = $2; }
+    | ELSE IF expr sblock elsepart      { $$ = mrb_node_new(ps, N_IF, L(@2)); $$->a = $3; $$->b = $4; $$->c = $5; }
+    ;
+
+sblock
+    : '{' stmts '}'                     { $$ = $2; $$->loc2 = L(@1); }
+    | '{' stmts statement '}'           { $$ = mrb_node_append($2, $3); $$->loc2 = L(@1); }
+    | '{' stmts error '}'               { $$ = $2; $$->loc2 = L(@1); $$->broken = 1; yyerrok; }
+    ;
+
+stmts
+    : %empty                            { $$ = mrb_node_new(ps, N_BLOCK, L(@$)); }
+    | stmts EOL                         { $$ = $1; }
+    | stmts statement EOL               { $$ = mrb_node_append($1, $2); }
+    | stmts error EOL                   { $$ = $1; $$->broken = 1; yyerrok; }
+    ;
+
+name
+    : IDENT                             { $$ = mrb_node_new(ps, N_ID, L(@1)); $$->s = $1; }
+    | IDENT '[' exprlist ']'            { $$ = mrb_node_new(ps, N_ID, L(@$)); $$->s = $1; $$->ix = $3; }
+    ;
+
+typeuse
+    : IDENT                             { $$ = mrb_node_new(ps, N_CALL, L(@1)); $$->s = $1; }
+    | IDENT '(' args ')'                { $$ = $3; $$->kind = N_CALL; $$->s = $1; $$->loc = L(@1); }
+    ;
+
+typeparams
+    : %empty                            { $$ = NULL; }
+    | '(' args ')'                      { $$ = $2; }
     ;
 
 block
@@ -119,16 +173,21 @@ item
     | ROTATIONAL STIFFNESS expr         { $$ = item(ps, K_RSTIFFNESS, $3, NULL, @1); }
     | ROTATIONAL DAMPING expr           { $$ = item(ps, K_RDAMPING, $3, NULL, @1); }
     | LOSS expr                         { $$ = item(ps, K_LOSS, $2, NULL, @1); }
-    | ON IDENT                          { $$ = item(ps, K_ON, NULL, NULL, @2); $$->s = $2; }
-    | ON IDENT AT expr                  { $$ = item(ps, K_ON, $4, NULL, @2); $$->s = $2; }
+    | ON name                           { $$ = item(ps, K_ON, NULL, $2, @2); }
+    | ON name AT expr                   { $$ = item(ps, K_ON, $4, $2, @2); }
     | FORCE expr                        { $$ = item(ps, K_FORCE, $2, NULL, @1); }
     | MOMENT expr                       { $$ = item(ps, K_MOMENT, $2, NULL, @1); }
     | CONNECT end TO end                { $$ = mrb_node_new(ps, N_CONNECT, L(@1)); $$->a = $2; $$->b = $4; }
     ;
 
 end
-    : IDENT                             { $$ = mrb_node_new(ps, N_END, L(@1)); $$->s = $1; }
-    | IDENT AT expr                     { $$ = mrb_node_new(ps, N_END, L(@1)); $$->s = $1; $$->a = $3; }
+    : bodyref                           { $$ = mrb_node_new(ps, N_END, $1->loc); $$->b = $1; }
+    | bodyref AT expr                   { $$ = mrb_node_new(ps, N_END, $1->loc); $$->b = $1; $$->a = $3; }
+    ;
+
+bodyref
+    : name
+    | IF expr THEN bodyref ELSE bodyref { $$ = mrb_node_new(ps, N_COND, L(@1)); $$->a = $2; $$->b = $4; $$->c = $6; }
     ;
 
 settings
@@ -146,6 +205,9 @@ setting
     | IDENT expr TO expr                { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; $$->b = $4; $$->op = 1; }
     | IDENT IDENT '=' expr              { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $4;
                                           $$->b = mrb_node_new(ps, N_ID, L(@2)); $$->b->s = $2; }
+    | IDENT IDENT '[' exprlist ']' '=' expr
+                                        { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $7;
+                                          $$->b = mrb_node_new(ps, N_ID, L(@2)); $$->b->s = $2; $$->b->ix = $4; }
     | POINT IDENT AT expr               { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = "point"; $$->a = $4;
                                           $$->b = mrb_node_new(ps, N_ID, L(@2)); $$->b->s = $2; }
     | TO expr                           { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = "to"; $$->a = $2; }
@@ -159,6 +221,17 @@ expr
     | expr '*' expr                     { $$ = bin(ps, '*', $1, $3, @2); }
     | expr '/' expr                     { $$ = bin(ps, '/', $1, $3, @2); }
     | expr '^' expr                     { $$ = bin(ps, '^', $1, $3, @2); }
+    | expr EQ expr                      { $$ = bin(ps, 'E', $1, $3, @2); }
+    | expr NE expr                      { $$ = bin(ps, 'N', $1, $3, @2); }
+    | expr '<' expr                     { $$ = bin(ps, '<', $1, $3, @2); }
+    | expr '>' expr                     { $$ = bin(ps, '>', $1, $3, @2); }
+    | expr LE expr                      { $$ = bin(ps, 'L', $1, $3, @2); }
+    | expr GE expr                      { $$ = bin(ps, 'G', $1, $3, @2); }
+    | expr AND expr                     { $$ = bin(ps, '&', $1, $3, @2); }
+    | expr OR expr                      { $$ = bin(ps, '|', $1, $3, @2); }
+    | NOT expr                          { $$ = mrb_node_new(ps, N_NOT, L(@1)); $$->a = $2; }
+    | IF expr THEN expr ELSE expr %prec THENELSE
+                                        { $$ = mrb_node_new(ps, N_COND, L(@1)); $$->a = $2; $$->b = $4; $$->c = $6; }
     | '-' expr %prec UMINUS             { $$ = mrb_node_new(ps, N_NEG, L(@1)); $$->a = $2; }
     | '+' expr %prec UMINUS             { $$ = $2; }
     ;
@@ -173,6 +246,7 @@ primary
     | STRING                            { $$ = mrb_node_new(ps, N_STRING, L(@1)); $$->s = $1; }
     | IDENT                             { $$ = mrb_node_new(ps, N_ID, L(@1)); $$->s = $1; }
     | IDENT '(' args ')'                { $$ = $3; $$->kind = N_CALL; $$->s = $1; $$->loc = L(@1); }
+    | IDENT '[' exprlist ']'            { $$ = mrb_node_new(ps, N_ID, L(@$)); $$->s = $1; $$->ix = $3; }
     | '(' expr ')'                      { $$ = $2; }
     | '(' expr ',' exprlist ')'         { $$ = $4; $$->kind = N_TUPLE; $$->loc = L(@1);
                                           $2->next = $4->list; $4->list = $2; $4->n++; if (!$4->tail) $4->tail = $2; }
@@ -252,8 +326,34 @@ static mrb_node *item(mrb_pstate *ps, int kw, mrb_node *a, mrb_node *b, YYLTYPE 
     return n;
 }
 
+/* A body, mount or load block: its name (perhaps indexed) and type. */
+static mrb_node *named(mrb_pstate *ps, mrb_node *blk, int kw, mrb_node *name, mrb_node *type)
+{
+    (void)ps;
+    blk->op = kw;
+    blk->s = name->s;
+    blk->ix = name->ix;
+    blk->loc = name->loc;
+    blk->c = type;
+    return blk;
+}
+
+static mrb_node *typedef_node(mrb_pstate *ps, int kw, const char *name, YYLTYPE l, mrb_node *params, mrb_node *blk)
+{
+    mrb_node *n = mrb_node_new(ps, N_TYPEDEF, L(l));
+    n->op = kw;
+    n->s = name;
+    n->a = params;
+    n->b = blk;
+    blk->op = kw;
+    blk->s = name;
+    return n;
+}
+
 static void stmt(mrb_pstate *ps, mrb_node *n)
 {
+    if (!n)
+        return;
     if (ps->on_stmt) {
         ps->on_stmt(ps->user, n);
         if (ps->spare) {
@@ -330,6 +430,10 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
         return 0;
     }
     ps->paren_broken = 0;
+    if (look == YYSYMBOL_ELSE) {
+        mrb_error(ps->diag, loc, "'else' without an 'if': it follows the '}' of an 'if { ... }'");
+        return 0;
+    }
     if (look == YYSYMBOL_IDENT && ps->ident_after_value) {
         const char *hint = mrb_unit_hint(ps->last_ident);
         if (mrb_unit_known(ps->last_ident, (int)strlen(ps->last_ident)))
@@ -376,12 +480,28 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
         mrb_buf_printf(&b, "unexpected name '%s'", ps->last_ident);
     else
         mrb_buf_printf(&b, "unexpected %s", tokname(look));
-    if (n > 0 && n <= 6) {
+    /* the tokens that start an expression read as one: "a value" */
+    int value = 0;
+    for (int i = 0; i < n; i++)
+        value |= exp[i] == YYSYMBOL_NUMBER;
+    const char *shown[YYNTOKENS];
+    int ns = 0;
+    if (value)
+        shown[ns++] = "a value";
+    for (int i = 0; i < n; i++) {
+        yysymbol_kind_t k = exp[i];
+        const char *nm = yysymbol_name(k);
+        if (value && (k == YYSYMBOL_NUMBER || k == YYSYMBOL_IDENT || k == YYSYMBOL_STRING || k == YYSYMBOL_IF ||
+                      k == YYSYMBOL_NOT || !strcmp(nm, "'+'") || !strcmp(nm, "'-'") || !strcmp(nm, "'('")))
+            continue;
+        shown[ns++] = tokname(k);
+    }
+    if (ns > 0 && ns <= 6) {
         mrb_buf_add(&b, ", expected ");
-        for (int i = 0; i < n; i++) {
+        for (int i = 0; i < ns; i++) {
             if (i)
-                mrb_buf_add(&b, i == n - 1 ? " or " : ", ");
-            mrb_buf_add(&b, tokname(exp[i]));
+                mrb_buf_add(&b, i == ns - 1 ? " or " : ", ");
+            mrb_buf_add(&b, shown[i]);
         }
     }
     mrb_error(ps->diag, loc, "%s", b.s);

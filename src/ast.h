@@ -11,14 +11,16 @@ enum {
     /* expressions */
     N_NUM, N_ID, N_CALL, N_MEMBER, N_BIN, N_NEG, N_TUPLE, N_UNIT, N_ARG, N_STRING,
     /* statements and block items */
-    N_TITLE, N_LET, N_GRAVITY, N_BLOCK, N_ITEM, N_CONNECT, N_END, N_SETTING, N_DAMPSTMT
+    N_TITLE, N_LET, N_GRAVITY, N_BLOCK, N_ITEM, N_CONNECT, N_END, N_SETTING, N_DAMPSTMT,
+    N_FOR, N_IF, N_INCLUDE, N_TYPEDEF, N_NOT, N_COND
 };
 
 /* Block kinds and item keywords (n->op for N_BLOCK and N_ITEM). */
 enum {
     K_BODY, K_MOUNT, K_LOAD, K_ANALYSIS,
     K_SHAPE, K_DENSITY, K_MASS, K_INERTIA, K_AT, K_PLACE, K_ORIENT, K_POINT,
-    K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_ON, K_FORCE, K_MOMENT, K_LOSS, K_BASE
+    K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_ON, K_FORCE, K_MOMENT, K_LOSS, K_BASE,
+    K_FOR, K_IF          /* containers of statements, for the scanner's open blocks */
 };
 extern const char *const mrb_keyword_name[];
 
@@ -29,6 +31,8 @@ typedef struct mrb_node {
     const char *s;           /* name, unit text, string */
     double x;                /* N_NUM */
     struct mrb_node *a, *b;  /* operands, item values */
+    struct mrb_node *c;      /* N_IF/N_COND: the else part; N_FOR: the body; N_BLOCK: its type */
+    struct mrb_node *ix;     /* N_ID, N_BLOCK: the index list (N_TUPLE) of name[i, j] */
     struct mrb_node *list;   /* arguments, tuple elements, block items */
     struct mrb_node *next;   /* sibling in a list */
     struct mrb_node *tail;   /* last of list, for appending */
@@ -57,7 +61,8 @@ typedef struct mrb_pstate {
     mrb_loc paren_loc;       /* the outermost open '(' */
     int last_tok;            /* last token returned, to add a final EOL */
     int block_kw;            /* last block keyword seen (K_*), -1 none */
-    const char *block_name;
+    const char *block_name;  /* the name after it (NULL: not yet seen) */
+    char block_id[64];
     struct { int kw; char name[64]; mrb_loc loc; } open[MRB_MAX_OPEN];   /* kw -1: no keyword */
     int nopen;
     int badchar;             /* the scanner already reported this token */

@@ -12,6 +12,7 @@ typedef struct source {
     char *name;
     char *text;
     size_t len;
+    mrb_loc parent;          /* the include that read it; src -1 none */
 } source;
 
 struct mrb_diag {
@@ -31,6 +32,8 @@ mrb_diag *mrb_diag_new(FILE *out)
     d->out = out;
     d->max_errors = 20;
     d->limit[MRB_LIMIT_BODIES] = MRB_DEFAULT_MAX_BODIES;
+    d->limit[MRB_LIMIT_ITERATIONS] = MRB_DEFAULT_MAX_ITERATIONS;
+    d->limit[MRB_LIMIT_INCLUDE_DEPTH] = MRB_DEFAULT_MAX_INCLUDE_DEPTH;
     return d;
 }
 
@@ -62,6 +65,7 @@ int mrb_diag_add_source(mrb_diag *d, const char *name, const char *text, size_t 
     memcpy(s->text, text, len);
     s->text[len] = '\0';
     s->len = len;
+    s->parent = mrb_noloc;
     return d->nsrc++;
 }
 
@@ -72,7 +76,13 @@ int mrb_diag_adopt_source(mrb_diag *d, const char *name, char *text, size_t len)
     s->name = mrb_xstrdup(name);
     s->text = text;
     s->len = len;
+    s->parent = mrb_noloc;
     return d->nsrc++;
+}
+
+void mrb_diag_set_parent(mrb_diag *d, int src, mrb_loc include)
+{
+    d->src[src].parent = include;
 }
 
 const char *mrb_diag_source_text(const mrb_diag *d, int src, size_t *len)
@@ -143,6 +153,12 @@ static void emit(mrb_diag *d, mrb_loc loc, const char *kind, const char *fmt, va
     mrb_buf_add(&d->buf, "\n");
     if (loc.src >= 0 && loc.src < d->nsrc && loc.line > 0)
         show_line(d, loc);
+    for (int s = loc.src, hops = 0; s >= 0 && s < d->nsrc && d->src[s].parent.src >= 0 && hops < 1000; hops++) {
+        mrb_loc p = d->src[s].parent;
+        mrb_buf_printf(&d->buf, "  (%s is included from %s:%d:%d)\n", d->src[s].name, d->src[p.src].name,
+                       p.line, p.col);
+        s = p.src;
+    }
     if (d->out) {
         if (d->out == stderr)
             fflush(stdout);          /* keep reports and errors in order */

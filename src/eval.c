@@ -57,6 +57,19 @@ typedef struct ev {
     mrb_loc gravity_loc;
     int depth, too_deep;
     int over_limit;
+    /* loops, types and includes */
+    struct binding { const char *name; value v; mrb_loc loc; } *scope;   /* innermost last */
+    int nscope, capscope;
+    int nest;                /* statements being run inside for / if */
+    long iterations;         /* loop iterations so far */
+    mrb_tab types;
+    struct tdef { int kw; const char *name; const mrb_node *params, *blk; mrb_loc loc; } *type;
+    int ntype, captype;
+    char **inc;              /* the include chain, real paths */
+    int ninc;
+    const char *self;        /* the body whose block is being read */
+    struct pdef { const mrb_node *let; int used; } *pdef;   /* lets of parameter files */
+    int npdef;
 } ev;
 
 static const value err_value = { V_ERR, 0, {{0, 0, 0}}, 0, 0, NULL, NULL, NULL, NULL };
@@ -127,6 +140,9 @@ static value copy_value(mrb_arena *a, const value *v)
 }
 
 static value eval(ev *e, const mrb_node *n);
+static const char *ident(ev *e, const mrb_node *n);
+static int truth(ev *e, const mrb_node *n, const value *v, int *t);
+static value compare(ev *e, int op, value a, value b, mrb_loc loc);
 
 /* ---- arithmetic ---------------------------------------------------------- */
 
@@ -324,13 +340,38 @@ static int find_body(ev *e, const char *name) { return mrb_tab_get(&e->bodies, n
 /* A body whose definition failed: later uses are errors already reported. */
 static int failed_body(ev *e, const char *name) { return mrb_tab_get(&e->failed, name) >= 0; }
 
+/* The value of a name: loop variables, type parameters and local lets
+ * (innermost first), then the model's lets. */
+static const value *lookup(const ev *e, const char *name)
+{
+    for (int i = e->nscope - 1; i >= 0; i--)
+        if (!strcmp(e->scope[i].name, name))
+            return &e->scope[i].v;
+    int i = mrb_tab_get(&e->lets, name);
+    return i >= 0 ? &e->letval[i] : NULL;
+}
+
+static void bind_local(ev *e, const char *name, value v, mrb_loc loc)
+{
+    if (e->nscope == e->capscope) {
+        e->capscope = e->capscope ? 2 * e->capscope : 16;
+        e->scope = mrb_xrealloc(e->scope, (size_t)e->capscope * sizeof *e->scope);
+    }
+    e->scope[e->nscope].name = name;
+    e->scope[e->nscope].v = v;
+    e->scope[e->nscope].loc = loc;
+    e->nscope++;
+}
+
 static void unknown_name(ev *e, const char *name, mrb_loc loc, const char *what)
 {
-    size_t n = (size_t)e->nlet + 1;
+    size_t n = (size_t)e->nlet + (size_t)e->nscope + 1;
     const char **cand = mrb_xmalloc((n + NFUNC) * sizeof *cand);
     size_t k = 0;
     for (int i = 0; i < e->nlet; i++)
         cand[k++] = e->letname[i];
+    for (int i = 0; i < e->nscope; i++)
+        cand[k++] = e->scope[i].name;
     cand[k++] = "pi";
     const char *hint = mrb_suggest(name, cand, k);
     if (hint)
@@ -829,10 +870,20 @@ static void to_global(const mrb_body *b, const double local[3], double g[3])
 static value member(ev *e, const mrb_node *n)
 {
     const mrb_node *base = n->a;
-    if (base->kind == N_ID && mrb_tab_get(&e->lets, base->s) < 0) {
-        int bi = find_body(e, base->s);
+    if (base->kind == N_ID && (base->ix || !lookup(e, base->s))) {
+        const char *bname = ident(e, base);
+        if (!bname)
+            return err_value;
+        if (!base->ix && !strcmp(bname, "self")) {
+            if (!e->self) {
+                mrb_error(e->d, base->loc, "'self' is the body being defined: it is used inside a body block");
+                return err_value;
+            }
+            bname = e->self;
+        }
+        int bi = find_body(e, bname);
         if (bi < 0) {
-            unknown_body(e, base->s, base->loc);
+            unknown_body(e, bname, base->loc);
             return err_value;
         }
         const mrb_body *b = &e->m->body[bi];
@@ -880,6 +931,84 @@ static int finite_value(const value *v)
  * in a loop and does not count as depth. */
 #define MRB_MAX_DEPTH 400
 
+/* A condition: a number without units (a comparison gives 1 or 0). */
+static int truth(ev *e, const mrb_node *n, const value *v, int *t)
+{
+    if (v->k != V_NUM || !(v->free || mrb_dim_eq(v->d, mrb_dim_none))) {
+        char b[48];
+        if (v->k == V_NUM)
+            mrb_error(e->d, n->loc, "a condition is a comparison or a number without units, not a value in %s",
+                      dstr(v->d, b));
+        else
+            mrb_error(e->d, n->loc, "a condition is a comparison or a number without units, not %s", kind_name(v));
+        return 0;
+    }
+    *t = v->x != 0;
+    return 1;
+}
+
+static value compare(ev *e, int op, value a, value b, mrb_loc loc)
+{
+    static const char *const sym[] = {['E'] = "==", ['N'] = "!=", ['L'] = "<=", ['G'] = ">=", ['<'] = "<",
+                                      ['>'] = ">"};
+    if (a.k == V_ERR || b.k == V_ERR)
+        return err_value;
+    if (a.k != V_NUM || b.k != V_NUM) {
+        mrb_error(e->d, loc, "'%s' compares numbers, not %s", sym[op], kind_name(a.k != V_NUM ? &a : &b));
+        return err_value;
+    }
+    if (!a.free && !b.free && !mrb_dim_eq(a.d, b.d)) {
+        char ba[48], bb[48];
+        mrb_error(e->d, loc, "'%s' compares values in %s and %s", sym[op], dstr(a.d, ba), dstr(b.d, bb));
+        return err_value;
+    }
+    int r = op == 'E' ? a.x == b.x : op == 'N' ? a.x != b.x : op == 'L' ? a.x <= b.x :
+            op == 'G' ? a.x >= b.x : op == '<' ? a.x < b.x : a.x > b.x;
+    return numw(r);
+}
+
+/* A whole number without units, as loop bounds and indices are. */
+static int whole(ev *e, const mrb_node *n, const char *what, long long *out)
+{
+    value v = eval(e, n);
+    if (v.k == V_ERR)
+        return 0;
+    if (v.k != V_NUM || !(v.free || mrb_dim_eq(v.d, mrb_dim_none))) {
+        mrb_error(e->d, n->loc, "%s is a whole number without units, not %s", what,
+                  v.k == V_NUM ? "a quantity with units" : kind_name(&v));
+        return 0;
+    }
+    if (v.x != floor(v.x) || fabs(v.x) > 1e15) {
+        mrb_error(e->d, n->loc, "%s is a whole number, got %.17g", what, v.x);
+        return 0;
+    }
+    *out = (long long)v.x;
+    return 1;
+}
+
+/* The name a body, mount or load reference gives: NAME or NAME[i, j]
+ * with its indices evaluated.  NULL after an error. */
+static const char *ident(ev *e, const mrb_node *n)
+{
+    if (!n->ix)
+        return n->s;
+    mrb_buf b = {0};
+    mrb_buf_printf(&b, "%s[", n->s);
+    for (const mrb_node *x = n->ix->list; x; x = x->next) {
+        long long i;
+        if (!whole(e, x, "an index", &i)) {
+            mrb_buf_free(&b);
+            return NULL;
+        }
+        mrb_buf_printf(&b, "%s%lld", x == n->ix->list ? "" : ",", i);
+    }
+    mrb_buf_add(&b, "]");
+    char *r = mrb_arena_strdup(&e->tmp, b.s, b.len);
+    mrb_buf_free(&b);
+    return r;
+}
+
+
 static value eval_node(ev *e, const mrb_node *n);
 
 static value eval(ev *e, const mrb_node *n)
@@ -911,9 +1040,20 @@ static value eval_node(ev *e, const mrb_node *n)
         return v;
     }
     case N_ID: {
-        int i = mrb_tab_get(&e->lets, n->s);
-        if (i >= 0)
-            return e->letval[i];
+        if (n->ix) {
+            const char *nm = ident(e, n);
+            if (!nm)
+                return err_value;
+            if (find_body(e, nm) >= 0)
+                mrb_error(e->d, n->loc, "'%s' is a body, not a value: name one of its points, such as %s.center",
+                          nm, nm);
+            else
+                mrb_error(e->d, n->loc, "unknown body '%s' (an indexed name is a body, a mount or a load)", nm);
+            return err_value;
+        }
+        const value *lv = lookup(e, n->s);
+        if (lv)
+            return *lv;
         if (mrb_tab_get(&e->failed_lets, n->s) >= 0)
             return err_value;            /* its error is reported already */
         if (!strcmp(n->s, "pi"))
@@ -953,8 +1093,23 @@ static value eval_node(ev *e, const mrb_node *n)
         }
         value acc = eval(e, x);
         while (k-- > 0) {
+            int op = spine[k]->op;
+            if (op == '&' || op == '|') {         /* 'and', 'or': the right side only when it decides */
+                int t;
+                if (acc.k == V_ERR || !truth(e, spine[k]->a, &acc, &t)) {
+                    acc = err_value;
+                    continue;
+                }
+                if ((op == '&' && !t) || (op == '|' && t)) {
+                    acc = numw(t);
+                    continue;
+                }
+                value b = eval(e, spine[k]->b);
+                acc = b.k != V_ERR && truth(e, spine[k]->b, &b, &t) ? numw(t) : err_value;
+                continue;
+            }
             value b = eval(e, spine[k]->b);
-            acc = arith(e, spine[k]->op, acc, b, spine[k]->loc);
+            acc = strchr("ENLG<>", op) ? compare(e, op, acc, b, spine[k]->loc) : arith(e, op, acc, b, spine[k]->loc);
         }
         if (spine != small)
             free(spine);
@@ -1005,6 +1160,18 @@ static value eval_node(ev *e, const mrb_node *n)
     case N_ARG:
         mrb_error(e->d, n->loc, "named argument '%s = ...' is not accepted here: give the values in order", n->s);
         return err_value;
+    case N_NOT: {
+        value v = eval(e, n->a);
+        int t;
+        return v.k != V_ERR && truth(e, n->a, &v, &t) ? numw(!t) : err_value;
+    }
+    case N_COND: {
+        value c = eval(e, n->a);
+        int t;
+        if (c.k == V_ERR || !truth(e, n->a, &c, &t))
+            return err_value;
+        return eval(e, t ? n->b : n->c);
+    }
     default:
         mrb_error(e->d, n->loc, "this is not an expression");
         return err_value;
@@ -1091,6 +1258,11 @@ static void do_let(ev *e, const mrb_node *n)
         mrb_error(e->d, n->loc, "'%s' is already defined at line %d", n->s, e->letloc[old].line);
         return;
     }
+    for (int i = e->nscope - 1; i >= 0; i--)
+        if (!strcmp(e->scope[i].name, n->s)) {
+            mrb_error(e->d, n->loc, "'%s' is already defined at line %d", n->s, e->scope[i].loc.line);
+            return;
+        }
     if (!strcmp(n->s, "pi") || !strcmp(n->s, "ground")) {
         mrb_error(e->d, n->loc, "'%s' is a reserved name", n->s);
         return;
@@ -1101,14 +1273,25 @@ static void do_let(ev *e, const mrb_node *n)
         return;
     }
     const mrb_node *x = n->a;
+    for (int i = 0; i < e->npdef; i++)
+        if (!strcmp(e->pdef[i].let->s, n->s)) {
+            e->pdef[i].used = 1;
+            x = e->pdef[i].let->a;
+        }
     for (int i = 0; i < e->ndefs; i++)
-        if (!strcmp(e->defs[i].name, n->s)) {
+        if (e->defs[i].name && !strcmp(e->defs[i].name, n->s)) {
             mrb_node *dn;
             e->defs[i].used = 1;
             if (!parse_define(e, &e->defs[i], &dn))
                 return;
             x = dn;
         }
+    if (e->nest) {                   /* inside for / if: local to the block */
+        value v = eval(e, n->a);
+        if (v.k != V_ERR)
+            bind_local(e, n->s, v, n->loc);
+        return;
+    }
     value v = eval(e, x);
     if (v.k == V_ERR) {
         mrb_tab_put(&e->failed_lets, mrb_arena_strdup(&e->perm, n->s, strlen(n->s)), 1);
@@ -1239,7 +1422,11 @@ static void do_body(ev *e, const mrb_node *blk)
     if ((it = find_item(blk, K_SHAPE))) {
         const mrb_node *s = it->a;
         double a[9];
-        if (s->kind != N_CALL || (strcmp(s->s, "box") && strcmp(s->s, "parallelepiped") &&
+        if (s->kind == N_UNIT && s->a->kind == N_CALL) {
+            mrb_error(e->d, s->loc2, "a shape takes its units inside: write %s(1 m, 2 m, 3 m), not %s(1, 2, 3) m",
+                      s->a->s, s->a->s);
+            bad = 1;
+        } else if (s->kind != N_CALL || (strcmp(s->s, "box") && strcmp(s->s, "parallelepiped") &&
                                   strcmp(s->s, "cylinder"))) {
             const char *nm = (s->kind == N_CALL || s->kind == N_ID) ? s->s : "this";
             static const char *const shapes[] = {"box", "parallelepiped", "cylinder"};
@@ -1462,6 +1649,27 @@ static void do_body(ev *e, const mrb_node *blk)
     }
 }
 
+/* The name an end of a mount refers to: 'if C then A else B' chosen, the
+ * indices evaluated.  Returns 0 after an error. */
+static int resolve_end(ev *e, const mrb_node *end, mrb_node *out)
+{
+    *out = *end;
+    const mrb_node *r = end->b;
+    while (r && r->kind == N_COND) {
+        value c = eval(e, r->a);
+        int t;
+        if (c.k == V_ERR || !truth(e, r->a, &c, &t))
+            return 0;
+        r = t ? r->b : r->c;
+    }
+    if (!r)
+        return 1;                    /* already resolved */
+    out->s = ident(e, r);
+    out->loc = r->loc;
+    out->b = NULL;
+    return out->s != NULL;
+}
+
 static int end_body(ev *e, const mrb_node *end)
 {
     if (!strcmp(end->s, "ground"))
@@ -1494,8 +1702,15 @@ static void do_mount(ev *e, const mrb_node *blk)
             mrb_error(e->d, blk->loc, "mount '%s' has no 'connect A to B at P'", blk->s);
         bad = 1;
     } else {
-        const mrb_node *ends[2] = {cn->a, cn->b};
+        mrb_node endv[2];
+        const mrb_node *ends[2] = {&endv[0], &endv[1]};
         for (int k = 0; k < 2; k++) {
+            if (!resolve_end(e, k ? cn->b : cn->a, &endv[k])) {
+                endv[k].s = "ground";
+                mt.body[k] = -2;
+                bad = 1;
+                continue;
+            }
             mt.body[k] = end_body(e, ends[k]);
             if (mt.body[k] == -2)
                 bad = 1;
@@ -1671,17 +1886,20 @@ static void do_load(ev *e, const mrb_node *blk)
     memset(&ld, 0, sizeof ld);
     ld.loc = blk->loc;
     const mrb_node *on = find_item(blk, K_ON), *it;
+    const char *onname = NULL;
     if (!on) {
         if (!blk->broken)
             mrb_error(e->d, blk->loc, "load '%s' has no 'on BODY at POINT'", blk->s);
         bad = 1;
+    } else if (!(onname = ident(e, on->b))) {
+        bad = 1;
     } else {
-        ld.body = find_body(e, on->s);
+        ld.body = find_body(e, onname);
         if (ld.body < 0) {
-            if (!strcmp(on->s, "ground"))
+            if (!strcmp(onname, "ground"))
                 mrb_error(e->d, on->loc, "a load on ground does nothing: name a body");
             else
-                unknown_body(e, on->s, on->loc);
+                unknown_body(e, onname, on->loc);
             bad = 1;
         } else if (on->a) {
             if (!want_point(e, on->a, ld.p))
@@ -1748,8 +1966,9 @@ static int body_of(ev *e, const mrb_node *n)
 {
     if (!n)
         return -1;
-    if (n->kind == N_MEMBER && n->a && n->a->kind == N_ID && mrb_tab_get(&e->lets, n->a->s) < 0) {
-        int b = find_body(e, n->a->s);
+    if (n->kind == N_MEMBER && n->a && n->a->kind == N_ID && (n->a->ix || !lookup(e, n->a->s))) {
+        const char *bn = ident(e, n->a);
+        int b = bn ? find_body(e, bn) : -1;
         if (b >= 0)
             return b;
     }
@@ -1774,7 +1993,7 @@ static const char *const setting_names[4][12] = {
     {"time"},
     {"modes"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
-     "loss_frequency"},
+     "loss_frequency", "mounts"},
     {"from", "points", "log", "linear", "output", "point", "bodies"},
 };
 
@@ -1813,9 +2032,12 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
             mrb_error(e->d, s->loc, "write '%s BODY = (x, y, z, alpha, beta, gamma)'", k);
             return 0;
         }
-        int b = find_body(e, s->b->s);
+        const char *bn = ident(e, s->b);
+        if (!bn)
+            return 0;
+        int b = find_body(e, bn);
         if (b < 0) {
-            unknown_body(e, s->b->s, s->b->loc);
+            unknown_body(e, bn, s->b->loc);
             return 0;
         }
         value v = eval(e, s->a);
@@ -1870,14 +2092,26 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
         a->npoint++;
         return 1;
     }
-    if (!strcmp(k, "bodies")) {
-        value v = s->a->kind == N_STRING ? eval(e, s->a) : err_value;
+    if (!strcmp(k, "bodies") || !strcmp(k, "mounts")) {
+        value v = s->a && s->a->kind == N_STRING ? eval(e, s->a) : err_value;
         if (v.k != V_STRING) {
-            mrb_error(e->d, s->a->loc, "bodies expects a name pattern in quotes, such as \"car*\"");
+            mrb_error(e->d, s->a ? s->a->loc : s->loc, "%s expects name patterns in quotes, such as \"car*\" or "
+                      "\"car[1] car[2?]\"", k);
             return 0;
         }
-        free(a->bodies);
-        a->bodies = mrb_xstrdup(v.s);
+        int mounts = k[0] == 'm', found = 0;
+        for (int i = 0; !found && i < (mounts ? e->m->nmount : e->m->nbody); i++)
+            found = mrb_name_match(v.s, mounts ? e->m->mount[i].name : e->m->body[i].name);
+        if (!found) {
+            mrb_error(e->d, s->a->loc, "\"%s\" matches no %s defined before this analysis (patterns use * and ?)",
+                      v.s, mounts ? "mount" : "body");
+            return 0;
+        }
+        char **dst = mounts ? &a->mounts : &a->bodies;
+        free(*dst);
+        *dst = mrb_xstrdup(v.s);
+        if (mounts)
+            a->out_mounts = 1;
         return 1;
     }
     if (!strcmp(k, "loss_frequency")) {
@@ -2106,6 +2340,340 @@ static void do_analysis(ev *e, const mrb_node *blk)
     m->analysis[m->nanalysis++] = a;
 }
 
+/* ---- loops, conditions, types and includes ---------------------------------------------- */
+
+static void statement(ev *e, const mrb_node *n);
+
+/* The statements of a for / if block, with a scope of their own. */
+static void run_block(ev *e, const mrb_node *blk)
+{
+    int scope = e->nscope;
+    mrb_arena_mark mark = mrb_arena_here(&e->tmp);
+    e->nest++;
+    for (const mrb_node *x = blk->list; x && !e->over_limit; x = x->next)
+        statement(e, x);
+    e->nest--;
+    e->nscope = scope;
+    mrb_arena_release(&e->tmp, mark);
+}
+
+static void do_for(ev *e, const mrb_node *n)
+{
+    long long from, to;
+    int okf = whole(e, n->a, "the start of a range", &from);
+    int okt = whole(e, n->b, "the end of a range", &to);
+    if (!okf || !okt)
+        return;
+    if (lookup(e, n->s)) {
+        mrb_error(e->d, n->loc, "the loop variable '%s' is already defined", n->s);
+        return;
+    }
+    long limit = mrb_diag_limit(e->d, MRB_LIMIT_ITERATIONS);
+    double count = to >= from ? (double)to - (double)from + 1 : 0;
+    if (count > (double)(limit - e->iterations)) {
+        mrb_error(e->d, n->loc, "this loop would run %.0f times, and the model may run at most %ld loop "
+                  "iterations in all (raise it with --max-iterations)", count, limit);
+        return;
+    }
+    e->iterations += (long)count;
+    for (long long i = from; i <= to && !e->over_limit; i++) {
+        int before = mrb_diag_errors(e->d);
+        bind_local(e, n->s, numw((double)i), n->loc);
+        run_block(e, n->c);
+        e->nscope--;
+        if (mrb_diag_errors(e->d) != before) {
+            /* an error in one pass is most likely in all: say which, then stop */
+            mrb_note(e->d, n->loc, "in the pass with %s = %lld of this loop (the passes after it are not run)",
+                     n->s, i);
+            return;
+        }
+    }
+}
+
+static void *grow(void *p, int n, int *cap, size_t size);
+
+/* Deep copy of a syntax tree into the model's arena: a type outlives the
+ * statement that defines it. */
+static mrb_node *copy_tree(ev *e, const mrb_node *n, int depth)
+{
+    if (!n)
+        return NULL;
+    if (depth > MRB_MAX_DEPTH) {
+        if (!e->too_deep++)
+            mrb_error(e->d, n->loc, "the type definition is nested deeper than %d levels", MRB_MAX_DEPTH);
+        return NULL;
+    }
+    mrb_node *r = mrb_arena_alloc(&e->perm, sizeof *r);
+    *r = *n;
+    if (n->s)
+        r->s = mrb_arena_strdup(&e->perm, n->s, strlen(n->s));
+    r->a = copy_tree(e, n->a, depth + 1);
+    r->b = copy_tree(e, n->b, depth + 1);
+    r->c = copy_tree(e, n->c, depth + 1);
+    r->ix = copy_tree(e, n->ix, depth + 1);
+    r->list = r->tail = NULL;
+    r->n = 0;
+    for (const mrb_node *x = n->list; x; x = x->next)
+        mrb_node_append(r, copy_tree(e, x, depth + 1) ?: mrb_arena_alloc(&e->perm, sizeof *r));
+    r->next = NULL;
+    return r;
+}
+
+static const char *const kind_word[] = {[K_BODY] = "body", [K_MOUNT] = "mount", [K_LOAD] = "load"};
+
+static void do_typedef(ev *e, const mrb_node *n)
+{
+    if (e->nest) {
+        mrb_error(e->d, n->loc, "a type is defined at the top level of a file, not inside 'for' or 'if'");
+        return;
+    }
+    int old = mrb_tab_get(&e->types, n->s);
+    if (old >= 0) {
+        mrb_error(e->d, n->loc, "type '%s' is already defined at line %d", n->s, e->type[old].loc.line);
+        return;
+    }
+    int ok = 1;
+    for (const mrb_node *p = n->a ? n->a->list : NULL; p; p = p->next) {
+        if (p->kind != N_ID && p->kind != N_ARG) {
+            mrb_error(e->d, p->loc, "a parameter of a type is a name, or 'name = default'");
+            ok = 0;
+            continue;
+        }
+        for (const mrb_node *q = n->a->list; q != p; q = q->next)
+            if ((q->kind == N_ID || q->kind == N_ARG) && !strcmp(q->s, p->s)) {
+                mrb_error(e->d, p->loc, "parameter '%s' is given twice", p->s);
+                ok = 0;
+            }
+    }
+    if (!ok || n->b->broken)
+        return;
+    e->type = grow(e->type, e->ntype, &e->captype, sizeof *e->type);
+    struct tdef *t = &e->type[e->ntype];
+    t->kw = n->op;
+    t->name = mrb_arena_strdup(&e->perm, n->s, strlen(n->s));
+    t->loc = n->loc;
+    int deep = e->too_deep;
+    t->params = copy_tree(e, n->a, 0);
+    t->blk = copy_tree(e, n->b, 0);
+    if (e->too_deep != deep)
+        return;
+    mrb_tab_put(&e->types, t->name, e->ntype);
+    e->ntype++;
+}
+
+/* Bind the arguments of use to the parameters of type t (values are
+ * evaluated where the block is, before any parameter is visible). */
+static int bind_type_args(ev *e, const struct tdef *t, const mrb_node *use)
+{
+    int np = 0;
+    for (const mrb_node *p = t->params ? t->params->list : NULL; p; p = p->next)
+        np++;
+    const mrb_node **given = mrb_arena_alloc(&e->tmp, (size_t)(np + 1) * sizeof *given);
+    int pos = 0, ok = 1;
+    for (const mrb_node *a = use->list; a; a = a->next) {
+        int k = -1, i = 0;
+        if (a->kind == N_ARG) {
+            for (const mrb_node *p = t->params ? t->params->list : NULL; p; p = p->next, i++)
+                if (!strcmp(p->s, a->s))
+                    k = i;
+            if (k < 0) {
+                mrb_error(e->d, a->loc, "type '%s' has no parameter '%s'", t->name, a->s);
+                ok = 0;
+                continue;
+            }
+        } else if ((k = pos++) >= np) {
+            mrb_error(e->d, a->loc, "type '%s' takes %d parameter%s, got more", t->name, np, np == 1 ? "" : "s");
+            return 0;
+        }
+        if (given[k]) {
+            mrb_error(e->d, a->loc, "parameter '%s' of type '%s' is given twice", t->name, a->s ? a->s : "");
+            ok = 0;
+        }
+        given[k] = a->kind == N_ARG ? a->a : a;
+    }
+    if (!ok)
+        return 0;
+    value *vals = mrb_arena_alloc(&e->tmp, (size_t)(np + 1) * sizeof *vals);
+    for (int k = 0; k < np; k++)
+        if (given[k]) {
+            vals[k] = eval(e, given[k]);
+            if (vals[k].k == V_ERR)
+                ok = 0;
+        }
+    if (!ok)
+        return 0;
+    int k = 0;
+    for (const mrb_node *p = t->params ? t->params->list : NULL; p; p = p->next, k++) {
+        if (!given[k] && p->kind != N_ARG) {
+            mrb_error(e->d, use->loc, "type '%s' needs a value for its parameter '%s' (defined at line %d)",
+                      t->name, p->s, p->loc.line);
+            return 0;
+        }
+        value v = given[k] ? vals[k] : eval(e, p->a);     /* defaults see the parameters before them */
+        if (v.k == V_ERR)
+            return 0;
+        bind_local(e, p->s, v, p->loc);
+    }
+    return 1;
+}
+
+/* Is item x (of a type) replaced by an item of the block? */
+static int overridden(const mrb_node *x, const mrb_node *blk)
+{
+    for (const mrb_node *y = blk->list; y; y = y->next) {
+        if (x->kind == N_CONNECT || y->kind == N_CONNECT) {
+            if (x->kind == y->kind)
+                return 1;
+            continue;
+        }
+        if (x->kind != N_ITEM || y->kind != N_ITEM || x->op != y->op)
+            continue;
+        if (x->op == K_POINT) {
+            if (!strcmp(x->s, y->s))
+                return 1;
+        } else if (x->op != K_FORCE && x->op != K_MOMENT)
+            return 1;
+    }
+    return 0;
+}
+
+static void named_block(ev *e, const mrb_node *n)
+{
+    mrb_node blk = *n;
+    blk.s = ident(e, n);
+    if (!blk.s)
+        return;
+    blk.ix = NULL;
+    int scope = e->nscope, before = mrb_diag_errors(e->d);
+    const struct tdef *t = NULL;
+    if (n->c) {                      /* NAME : TYPE(args): the type's items, then the block's */
+        int ti = mrb_tab_get(&e->types, n->c->s);
+        if (ti < 0) {
+            const char **cand = mrb_xmalloc((size_t)(e->ntype + 1) * sizeof *cand);
+            int k = 0;
+            for (int i = 0; i < e->ntype; i++)
+                if (e->type[i].kw == n->op)
+                    cand[k++] = e->type[i].name;
+            const char *hint = mrb_suggest(n->c->s, cand, (size_t)k);
+            if (hint)
+                mrb_error(e->d, n->c->loc, "unknown %s type '%s' (did you mean '%s'?)", kind_word[n->op], n->c->s,
+                          hint);
+            else
+                mrb_error(e->d, n->c->loc, "unknown %s type '%s' (define it first with '%s type %s(...) { ... }')",
+                          kind_word[n->op], n->c->s, kind_word[n->op], n->c->s);
+            free(cand);
+            return;
+        }
+        t = &e->type[ti];
+        if (t->kw != n->op) {
+            mrb_error(e->d, n->c->loc, "'%s' is a %s type (line %d), not a %s type", t->name, kind_word[t->kw],
+                      t->loc.line, kind_word[n->op]);
+            return;
+        }
+        if (!bind_type_args(e, t, n->c)) {
+            e->nscope = scope;
+            return;
+        }
+        blk.list = blk.tail = NULL;
+        blk.n = 0;
+        for (const mrb_node *x = t->blk->list; x; x = x->next)
+            if (!overridden(x, n)) {
+                mrb_node *c = mrb_arena_alloc(&e->tmp, sizeof *c);
+                *c = *x;
+                mrb_node_append(&blk, c);
+            }
+        for (const mrb_node *x = n->list; x; x = x->next) {
+            mrb_node *c = mrb_arena_alloc(&e->tmp, sizeof *c);
+            *c = *x;
+            mrb_node_append(&blk, c);
+        }
+    }
+    switch (n->op) {
+    case K_BODY:
+        e->self = blk.s;
+        do_body(e, &blk);
+        e->self = NULL;
+        break;
+    case K_MOUNT: do_mount(e, &blk); break;
+    default: do_load(e, &blk); break;
+    }
+    e->nscope = scope;
+    if (t && mrb_diag_errors(e->d) != before)
+        mrb_note(e->d, n->c->loc, "in %s '%s' of type '%s' (defined at line %d)", kind_word[n->op], blk.s, t->name,
+                 t->loc.line);
+}
+
+static int read_file(const char *path, mrb_buf *b, mrb_diag *d, mrb_loc loc, const char *shown);
+static void on_statement(void *user, const mrb_node *n);
+
+/* Parse source src of the diagnostics, handing each statement to fn as it
+ * is read; a statement's nodes are released after the next one. */
+static void read_source(ev *e, int src, void (*fn)(void *user, const mrb_node *n))
+{
+    mrb_arena ast[2] = {{0}, {0}};
+    mrb_pstate ps;
+    memset(&ps, 0, sizeof ps);
+    ps.diag = e->d;
+    ps.arena = &ast[0];
+    ps.spare = &ast[1];
+    ps.src = src;
+    ps.on_stmt = fn;
+    ps.user = e;
+    size_t len;
+    const char *t = mrb_diag_source_text(e->d, src, &len);
+    mrb_syntax(&ps, t, len);
+    mrb_arena_free(&ast[0]);
+    mrb_arena_free(&ast[1]);
+}
+
+static void do_include(ev *e, const mrb_node *n)
+{
+    if (e->nest) {
+        mrb_error(e->d, n->loc, "'include' reads a file at the top level, not inside 'for' or 'if'");
+        return;
+    }
+    if (e->ninc >= mrb_diag_limit(e->d, MRB_LIMIT_INCLUDE_DEPTH)) {
+        mrb_error(e->d, n->loc, "includes are nested more than %ld files deep",
+                  mrb_diag_limit(e->d, MRB_LIMIT_INCLUDE_DEPTH));
+        return;
+    }
+    /* relative to the directory of the including file */
+    const char *from = mrb_diag_source_name(e->d, n->loc.src);
+    const char *slash = strrchr(from, '/');
+    mrb_buf path = {0};
+    if (n->s[0] != '/' && slash)
+        mrb_buf_addn(&path, from, (size_t)(slash - from + 1));
+    mrb_buf_add(&path, n->s);
+    char *real = realpath(path.s, NULL);
+    if (!real) {
+        mrb_error(e->d, n->loc, "cannot include \"%s\": %s (looked for %s)", n->s, strerror(errno), path.s);
+        mrb_buf_free(&path);
+        return;
+    }
+    for (int i = 0; i < e->ninc; i++)
+        if (!strcmp(e->inc[i], real)) {
+            mrb_error(e->d, n->loc, "\"%s\" is already being read: it would include itself, directly or "
+                      "through the files it includes, without end", n->s);
+            free(real);
+            mrb_buf_free(&path);
+            return;
+        }
+    mrb_buf text = {0};
+    if (!read_file(path.s, &text, e->d, n->loc, n->s)) {
+        free(real);
+        mrb_buf_free(&path);
+        return;
+    }
+    e->inc = mrb_xrealloc(e->inc, (size_t)(e->ninc + 1) * sizeof *e->inc);
+    e->inc[e->ninc++] = real;
+    size_t len = text.len;
+    int src = mrb_diag_adopt_source(e->d, path.s, text.s, len);
+    mrb_diag_set_parent(e->d, src, n->loc);
+    mrb_buf_free(&path);
+    read_source(e, src, on_statement);
+    free(e->inc[--e->ninc]);
+}
+
 static void statement(ev *e, const mrb_node *n)
 {
     switch (n->kind) {
@@ -2178,12 +2746,25 @@ static void statement(ev *e, const mrb_node *n)
     }
     case N_BLOCK:
         switch (n->op) {
-        case K_BODY: do_body(e, n); return;
-        case K_MOUNT: do_mount(e, n); return;
-        case K_LOAD: do_load(e, n); return;
+        case K_BODY: case K_MOUNT: case K_LOAD: named_block(e, n); return;
         case K_BASE: do_base(e, n); return;
         default: do_analysis(e, n); return;
         }
+    case N_FOR: do_for(e, n); return;
+    case N_IF: {
+        value c = eval(e, n->a);
+        int t;
+        if (c.k == V_ERR || !truth(e, n->a, &c, &t))
+            return;
+        const mrb_node *part = t ? n->b : n->c;
+        if (part && part->kind == N_IF)
+            statement(e, part);      /* else if */
+        else if (part)
+            run_block(e, part);
+        return;
+    }
+    case N_TYPEDEF: do_typedef(e, n); return;
+    case N_INCLUDE: do_include(e, n); return;
     }
 }
 
@@ -2215,6 +2796,41 @@ static int parse_define(ev *e, mrb_define *def, mrb_node **out)
     return 1;
 }
 
+/* A statement of a parameter file: only 'let NAME = VALUE'. */
+static void on_param(void *user, const mrb_node *n)
+{
+    ev *e = user;
+    if (n->kind != N_LET) {
+        mrb_error(e->d, n->loc, "a parameter file holds only 'let NAME = VALUE' lines");
+        return;
+    }
+    if (n->broken)
+        return;
+    for (int i = 0; i < e->npdef; i++)
+        if (!strcmp(e->pdef[i].let->s, n->s)) {
+            mrb_error(e->d, n->loc, "'%s' is already given at line %d", n->s, e->pdef[i].let->loc.line);
+            return;
+        }
+    mrb_node *c = copy_tree(e, n, 0);
+    if (!c)
+        return;
+    e->pdef = mrb_xrealloc(e->pdef, (size_t)(e->npdef + 1) * sizeof *e->pdef);
+    e->pdef[e->npdef].let = c;
+    e->pdef[e->npdef].used = 0;
+    e->npdef++;
+}
+
+static void read_params(ev *e, const char *path)
+{
+    mrb_buf b = {0};
+    int rc = read_file(path, &b, e->d, mrb_noloc, path);
+    if (rc < 0)
+        mrb_error(e->d, mrb_noloc, "parameter file '%s' contains NUL bytes: it is not a text", path);
+    if (rc <= 0)
+        return;
+    read_source(e, mrb_diag_adopt_source(e->d, path, b.s, b.len), on_param);
+}
+
 static void on_statement(void *user, const mrb_node *n)
 {
     ev *e = user;
@@ -2229,8 +2845,6 @@ static void on_statement(void *user, const mrb_node *n)
 static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, mrb_diag *d)
 {
     int before = mrb_diag_errors(d);
-    size_t len;
-    const char *text = mrb_diag_source_text(d, src, &len);
     ev e;
     memset(&e, 0, sizeof e);
     e.d = d;
@@ -2238,24 +2852,34 @@ static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, 
     e.m->file = mrb_xstrdup(name);
     e.defs = defs;
     e.ndefs = ndefs;
-    for (int i = 0; i < ndefs; i++)
+    for (int i = 0; i < ndefs; i++) {
         defs[i].used = 0;
+        if (defs[i].file)
+            read_params(&e, defs[i].file);
+    }
     /* statements are evaluated as they are parsed, even after a syntax
        error: the ones that parsed may hold more errors worth reporting */
-    mrb_arena ast[2] = {{0}, {0}};
-    mrb_pstate ps;
-    memset(&ps, 0, sizeof ps);
-    ps.diag = d;
-    ps.arena = &ast[0];
-    ps.spare = &ast[1];
-    ps.src = src;
-    ps.on_stmt = on_statement;
-    ps.user = &e;
-    mrb_syntax(&ps, text, len);
+    char *real = realpath(name, NULL);     /* a file that includes itself */
+    if (real) {
+        e.inc = mrb_xmalloc(sizeof *e.inc);
+        e.inc[e.ninc++] = real;
+    }
+    read_source(&e, src, on_statement);
     mrb_arena_free(&e.tmp);
+    while (e.ninc > 0)
+        free(e.inc[--e.ninc]);
+    free(e.inc);
+    free(e.scope);
+    free(e.type);
+    mrb_tab_free(&e.types);
     for (int i = 0; i < ndefs; i++)
-        if (!defs[i].used)
+        if (!defs[i].used && !defs[i].file)
             mrb_error(d, mrb_noloc, "-D %s: the model has no 'let %s' to override", defs[i].name, defs[i].name);
+    for (int i = 0; i < e.npdef; i++)
+        if (!e.pdef[i].used)
+            mrb_error(d, e.pdef[i].let->loc, "the model has no 'let %s' for this parameter to override",
+                      e.pdef[i].let->s);
+    free(e.pdef);
     for (int i = 0; e.m->base && i < e.m->nanalysis; i++)
         if (e.m->analysis[i].kind == MRB_AN_FREQUENCY && !(e.m->analysis[i].f_from > 0))
             mrb_error(d, e.m->analysis[i].loc, "a frequency sweep of a model with a base motion must start above "
@@ -2264,8 +2888,6 @@ static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, 
         if (e.m->nbody == 0)
             mrb_error(d, (mrb_loc){src, 0, 0, 0, 0}, "the model has no body");
     }
-    mrb_arena_free(&ast[0]);
-    mrb_arena_free(&ast[1]);
     mrb_arena_free(&e.perm);
     mrb_tab_free(&e.lets);
     mrb_tab_free(&e.bodies);
@@ -2302,31 +2924,43 @@ mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t len, mrb_
     return parse(name, mrb_diag_add_source(d, name, text, len), defs, ndefs, d);
 }
 
-mrb_model *mrb_parse_file(const char *path, mrb_define *defs, int ndefs, mrb_diag *d)
+static int read_file(const char *path, mrb_buf *b, mrb_diag *d, mrb_loc loc, const char *shown)
 {
     FILE *f = fopen(path, "rb");
     if (!f) {
-        mrb_error(d, mrb_noloc, "cannot open '%s': %s", path, strerror(errno));
-        return NULL;
+        mrb_error(d, loc, "cannot open '%s': %s", shown, strerror(errno));
+        return 0;
     }
-    mrb_buf b = {0};
     char chunk[65536];
     size_t n;
     while ((n = fread(chunk, 1, sizeof chunk, f)) > 0)
-        mrb_buf_addn(&b, chunk, n);
+        mrb_buf_addn(b, chunk, n);
     int err = ferror(f);
     fclose(f);
     if (err) {
-        mrb_error(d, mrb_noloc, "cannot read '%s'", path);
-        mrb_buf_free(&b);
-        return NULL;
+        mrb_error(d, loc, "cannot read '%s'", shown);
+        mrb_buf_free(b);
+        return 0;
     }
-    if (!b.s)
-        mrb_buf_add(&b, "");
-    if (memchr(b.s, '\0', b.len)) {
-        mrb_buf_free(&b);
+    if (!b->s)
+        mrb_buf_add(b, "");
+    if (memchr(b->s, '\0', b->len)) {
+        if (loc.src >= 0)
+            mrb_error(d, loc, "'%s' contains NUL bytes: it is not a model text", shown);
+        mrb_buf_free(b);
+        return -1;
+    }
+    return 1;
+}
+
+mrb_model *mrb_parse_file(const char *path, mrb_define *defs, int ndefs, mrb_diag *d)
+{
+    mrb_buf b = {0};
+    int rc = read_file(path, &b, d, mrb_noloc, path);
+    if (rc < 0)
         return mrb_parse_buffer(path, "\0", 1, defs, ndefs, d);     /* reports the NUL */
-    }
+    if (!rc)
+        return NULL;
     /* the diagnostics keep the text read, without a copy */
     int src = mrb_diag_adopt_source(d, path, b.s, b.len);
     return parse(path, src, defs, ndefs, d);

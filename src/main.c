@@ -26,10 +26,14 @@ static const char usage_text[] =
     "\n"
     "options:\n"
     "  -D NAME=VALUE   override 'let NAME' (VALUE is an expression, e.g. -D kz=600kN/m)\n"
+    "  -P FILE         override lets from a parameter file of 'let NAME = VALUE' lines\n"
+    "                  (-D wins over it); also --param FILE\n"
     "  -o DIR          output folder (default: the model's file name without .mrb)\n"
     "  -q              print only errors\n"
     "  --no-plot       write the gnuplot scripts but do not run gnuplot\n"
     "  --max-bodies N  refuse models of more than N bodies (default 2000000)\n"
+    "  --max-iterations N  refuse models whose loops run more than N times in all\n"
+    "                  (default 50000000)\n"
     "  -h, --help      this text\n"
     "  --version       the version\n"
     "\n"
@@ -75,7 +79,7 @@ int main(int argc, char **argv)
 {
     mrb_define defs[64];
     int ndefs = 0, quiet = 0;
-    long max_bodies = MRB_DEFAULT_MAX_BODIES;
+    long max_bodies = MRB_DEFAULT_MAX_BODIES, max_iter = MRB_DEFAULT_MAX_ITERATIONS;
     const char *cmd = NULL, *file = NULL, *outdir = NULL;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -97,13 +101,19 @@ int main(int argc, char **argv)
             if (max_bodies < 1 || *end)
                 return usage("--max-bodies expects a whole number of at least 1");
         }
+        else if (!strcmp(a, "--max-iterations")) {
+            char *end;
+            max_iter = i + 1 < argc ? strtol(argv[++i], &end, 10) : 0;
+            if (max_iter < 1 || *end)
+                return usage("--max-iterations expects a whole number of at least 1");
+        }
         else if (!strncmp(a, "-D", 2)) {
             const char *def = a[2] ? a + 2 : (i + 1 < argc ? argv[++i] : NULL);
             const char *eq = def ? strchr(def, '=') : NULL;
             if (!eq || eq == def)
                 return usage("-D expects NAME=VALUE");
             if (ndefs == 64)
-                return usage("too many -D options (at most 64)");
+                return usage("too many -D and -P options (at most 64)");
             char *name = trimmed(def, (size_t)(eq - def));
             if (!name[0]) {
                 free(name);
@@ -112,6 +122,15 @@ int main(int argc, char **argv)
             defs[ndefs].name = name;
             defs[ndefs].value = eq + 1;
             defs[ndefs].used = 0;
+            defs[ndefs].file = NULL;
+            ndefs++;
+        } else if (!strcmp(a, "-P") || !strcmp(a, "--param")) {
+            if (i + 1 >= argc)
+                return usage("-P expects a parameter file");
+            if (ndefs == 64)
+                return usage("too many -D and -P options (at most 64)");
+            memmove(defs + 1, defs, (size_t)ndefs * sizeof *defs);    /* files first: -D wins */
+            defs[0] = (mrb_define){ .file = argv[++i] };
             ndefs++;
         } else if (!strcmp(a, "-o")) {
             if (i + 1 >= argc)
@@ -144,6 +163,7 @@ int main(int argc, char **argv)
     int status = EXIT_OK;
     mrb_diag *d = mrb_diag_new(stderr);
     mrb_diag_set_limit(d, MRB_LIMIT_BODIES, max_bodies);
+    mrb_diag_set_limit(d, MRB_LIMIT_ITERATIONS, max_iter);
     mrb_progress = !quiet;
     mrb_system sys = {0};
     char *dir = NULL;

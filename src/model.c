@@ -36,6 +36,7 @@ void mrb_model_free(mrb_model **mp)
         free(a->point);
         free(a->ic);
         free(a->bodies);
+        free(a->mounts);
     }
     for (int j = 0; j < m->nbase; j++) {
         free(m->base_term[j].f.t);

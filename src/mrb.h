@@ -40,6 +40,8 @@ int mrb_diag_add_source(mrb_diag *d, const char *name, const char *text, size_t 
 const char *mrb_diag_source_name(const mrb_diag *d, int src);
 /* Take ownership of a malloc'd, NUL-terminated text (no copy). */
 int mrb_diag_adopt_source(mrb_diag *d, const char *name, char *text, size_t len);
+/* Messages in source src end with the chain of includes that read it. */
+void mrb_diag_set_parent(mrb_diag *d, int src, mrb_loc include);
 const char *mrb_diag_source_text(const mrb_diag *d, int src, size_t *len);
 void mrb_error(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
@@ -51,8 +53,11 @@ int mrb_diag_errors(const mrb_diag *d);
 const char *mrb_diag_text(const mrb_diag *d);
 void mrb_diag_set_max_errors(mrb_diag *d, int n);
 /* Resource limits a user can raise; they travel with the diagnostics of a run. */
-enum { MRB_LIMIT_BODIES, MRB_NLIMITS };
+enum { MRB_LIMIT_BODIES, MRB_LIMIT_ITERATIONS, MRB_LIMIT_INCLUDE_DEPTH, MRB_NLIMITS };
+#define MRB_OUTPUT_BODIES 100   /* above this many bodies, histories are written only for 'bodies' */
 #define MRB_DEFAULT_MAX_BODIES 2000000L  /* about 8 GiB of model and matrices */
+#define MRB_DEFAULT_MAX_ITERATIONS 50000000L  /* loop iterations in one model */
+#define MRB_DEFAULT_MAX_INCLUDE_DEPTH 64L     /* files open in one include chain */
 long mrb_diag_limit(const mrb_diag *d, int which);
 void mrb_diag_set_limit(mrb_diag *d, int which, long value);
 extern const mrb_loc mrb_noloc;
@@ -160,7 +165,8 @@ typedef struct mrb_analysis {
     int out_velocity, out_acceleration, out_mounts;
     int npoint;
     mrb_opoint *point;
-    char *bodies;            /* glob of the bodies written, NULL = all */
+    char *bodies;            /* patterns of the bodies written (mrb_name_match), NULL = default */
+    char *mounts;            /* transient: patterns of the mounts whose forces are written */
     double loss_freq;        /* transient: Hz at which loss factors become viscous */
     /* frequency response */
     double f_from, f_to;     /* Hz */
@@ -193,6 +199,9 @@ typedef struct mrb_define {
     const char *name;
     const char *value;
     int used;                /* set when a 'let' consumed it */
+    const char *file;        /* instead of name and value: a parameter file of
+                                'let NAME = VALUE' lines, each overriding the
+                                model's 'let NAME' (-D NAME=VALUE wins over it) */
 } mrb_define;
 
 /* Parse and evaluate a model.  Returns NULL and reports through d on any

@@ -6,7 +6,6 @@
 #include "linalg.h"
 #include "util.h"
 
-#include <fnmatch.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -30,6 +29,9 @@ typedef struct tctx {
     mrb_out o;
     int *body;               /* the bodies written */
     int nbody;
+    int *mount;              /* the mounts whose forces are written */
+    int nmount;
+    double *bpeak;           /* per body and DOF: peak |q| and its time, all bodies */
     int ncol;
     column *col;
     double *row, *peak, *tpeak;
@@ -51,15 +53,26 @@ static void add_col(tctx *c, const char *a, const char *b, const char *unit)
     c->ncol++;
 }
 
-/* The bodies whose name matches glob (all when it is NULL). */
-static int *select_bodies(const mrb_model *m, const char *glob, int *n)
+/* The bodies whose name matches the patterns; without patterns, all of a
+ * model of up to MRB_OUTPUT_BODIES bodies and none of a larger one (its
+ * histories would be one enormous table nobody asked for). */
+static int *select_bodies(const mrb_model *m, const char *patterns, int *n)
 {
     int *b = mrb_xmalloc((size_t)(m->nbody + 1) * sizeof *b);
     *n = 0;
     for (int i = 0; i < m->nbody; i++)
-        if (!glob || !fnmatch(glob, m->body[i].name, 0))
+        if (patterns ? mrb_name_match(patterns, m->body[i].name) : m->nbody <= MRB_OUTPUT_BODIES)
             b[(*n)++] = i;
     return b;
+}
+
+static void say_selection(FILE *f, const mrb_model *m, const mrb_analysis *a, int n)
+{
+    if (!a->bodies && m->nbody > MRB_OUTPUT_BODIES)
+        fprintf(f, "  the model has %d bodies: no body histories are written unless chosen with "
+                   "'bodies \"PATTERN\"' (\"*\" for all)\n", m->nbody);
+    else if (a->bodies)
+        fprintf(f, "  %d of %d bodies written (bodies \"%s\")\n", n, m->nbody, a->bodies);
 }
 
 /* Open a result CSV and write its header: the first column, then labels. */
@@ -106,9 +119,13 @@ static void layout(tctx *c)
         }
     }
     static const char *const fq[3] = {".FP", ".FQ", ".FR"};
+    c->mount = mrb_xmalloc((size_t)(m->nmount + 1) * sizeof *c->mount);
     for (int i = 0; a->out_mounts && i < m->nmount; i++)
-        for (int k = 0; k < 3; k++)
-            add_col(c, m->mount[i].name, fq[k], "N");
+        if (!a->mounts || mrb_name_match(a->mounts, m->mount[i].name)) {
+            c->mount[c->nmount++] = i;
+            for (int k = 0; k < 3; k++)
+                add_col(c, m->mount[i].name, fq[k], "N");
+        }
 }
 
 /* Small-motion kinematics of a point r from the centre: u + w x r. */
@@ -150,8 +167,8 @@ static int on_output(void *user, double t, const double *q, const double *v, con
                 c->row[k++] = u[j];
         }
     }
-    for (int i = 0; a->out_mounts && i < m->nmount; i++) {
-        const mrb_mount *mt = &m->mount[i];
+    for (int i = 0; i < c->nmount; i++) {
+        const mrb_mount *mt = &m->mount[c->mount[i]];
         double dd[3] = {0, 0, 0}, dv[3] = {0, 0, 0};
         for (int e = 0; e < 2; e++) {
             int b = mt->body[e];
@@ -176,6 +193,11 @@ static int on_output(void *user, double t, const double *q, const double *v, con
             c->row[k++] = -(mt->k[j] * dl + cj * vl);
         }
     }
+    for (long i = 0; i < 6L * m->nbody; i++)
+        if (fabs(q[i]) > c->bpeak[2 * i]) {
+            c->bpeak[2 * i] = fabs(q[i]);
+            c->bpeak[2 * i + 1] = t;
+        }
     fprintf(c->o.f, "%.10g", t);
     for (int i = 0; i < c->ncol; i++) {
         double x = c->row[i];
@@ -219,6 +241,50 @@ static char *path_in(const char *dir, const char *base, const mrb_analysis *a, c
     return p;
 }
 
+/* NAME_peaks.csv: the peak of every DOF of every body, one row a body, and
+ * the largest translation and rotation of the model. */
+static int write_peaks(FILE *f, const mrb_model *m, const mrb_analysis *a, const char *dir, const double *bp,
+                       mrb_diag *d)
+{
+    static const char *const dof[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
+    static const char *const unit[6] = {"m", "m", "m", "rad", "rad", "rad"};
+    long big[2] = {-1, -1};
+    for (long i = 0; i < 6L * m->nbody; i++) {
+        int r = i % 6 >= 3;
+        if (big[r] < 0 || bp[2 * i] > bp[2 * big[r]])
+            big[r] = i;
+    }
+    for (int r = 0; r < 2; r++)
+        if (big[r] >= 0 && bp[2 * big[r]] > 0)
+            fprintf(f, "  largest %s: %s.%s = %.6g %s at t = %.6g s\n", r ? "rotation" : "translation",
+                    m->body[big[r] / 6].name, dof[big[r] % 6], bp[2 * big[r]], unit[big[r] % 6], bp[2 * big[r] + 1]);
+    if (!dir)
+        return 0;
+    char *path = path_in(dir, "transient", a, "_peaks.csv");
+    mrb_out o;
+    int rc = 0;
+    if (mrb_out_open(&o, path, d)) {
+        free(path);
+        return MRB_EOUTPUT;
+    }
+    fputs("body", o.f);
+    for (int k = 0; k < 6; k++)
+        fprintf(o.f, ",|%s| [%s],t(%s) [s]", dof[k], unit[k], dof[k]);
+    fputc('\n', o.f);
+    for (int b = 0; b < m->nbody; b++) {
+        fprintf(o.f, "%s", m->body[b].name);
+        for (int k = 0; k < 6; k++)
+            fprintf(o.f, ",%.10g,%.10g", bp[12L * b + 2 * k], bp[12L * b + 2 * k + 1]);
+        fputc('\n', o.f);
+    }
+    if (mrb_out_commit(&o, d))
+        rc = MRB_EOUTPUT;
+    else
+        fprintf(f, "  peaks of every body: %s\n", path);
+    free(path);
+    return rc;
+}
+
 int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                       const char *dir, mrb_diag *d)
 {
@@ -231,6 +297,7 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     c.row = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.row);
     c.peak = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.peak);
     c.tpeak = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.tpeak);
+    c.bpeak = mrb_xcalloc(12 * (size_t)m->nbody + 1, sizeof *c.bpeak);
     c.tty = mrb_progress && isatty(STDERR_FILENO);
     c.t_start = wall();
     char *csv = path_in(dir ? dir : ".", "transient", a, ".csv");
@@ -270,13 +337,14 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
             a->initial == MRB_IC_STATIC ? "static equilibrium" : "zero");
     fprintf(f, "  IDA: %ld steps, %ld restarts at load discontinuities, %ld residuals, %ld factorisations, "
                "%ld solves, %.3g s\n", st.steps, st.restarts, st.nres, st.nfact, st.nsolve, st.wall);
+    say_selection(f, m, a, c.nbody);
     if (c.ncol <= 120) {
         fprintf(f, "  %-28s %14s %12s\n", "output", "peak |value|", "at t [s]");
         for (int i = 0; i < c.ncol; i++)
             fprintf(f, "  %-28s %14.6g %12.6g\n", c.col[i].label, c.peak[i], c.tpeak[i]);
     } else
         fprintf(f, "  (%d outputs: their peaks are not listed; select bodies with 'bodies \"pattern\"')\n", c.ncol);
-    rc = 0;
+    rc = write_peaks(f, m, a, dir, c.bpeak, d);
     if (dir && c.nbody > 0) {
         int nplot = c.nbody < 12 ? c.nbody : 12;
         int *colof = mrb_xmalloc((size_t)nplot * sizeof *colof);
@@ -294,6 +362,8 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
 done:
     free(csv);
     free(c.body);
+    free(c.mount);
+    free(c.bpeak);
     free(c.col);
     free(c.row);
     free(c.peak);
@@ -458,6 +528,7 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
                "loads)\n", a->f_from, a->f_to, a->npoints, a->logspace ? "logarithmic" : "linear");
     if (m->base)
         fprintf(f, "  the base moves: amplitudes are absolute; transmissibility = |X| / |base displacement|\n");
+    say_selection(f, m, a, c.nbody);
     if (npeak <= 60) {
         fprintf(f, "  %-36s %14s %12s\n", "output", "peak amplitude", "at f [Hz]");
         for (int i = 0; i < npeak; i++) {

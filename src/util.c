@@ -143,6 +143,23 @@ void mrb_arena_reset(mrb_arena *a)
     a->head = keep;
 }
 
+mrb_arena_mark mrb_arena_here(const mrb_arena *a)
+{
+    mrb_arena_mark m = { a->head, a->head ? a->head->used : 0 };
+    return m;
+}
+
+void mrb_arena_release(mrb_arena *a, mrb_arena_mark m)
+{
+    while (a->head && a->head != m.block) {       /* blocks newer than the mark */
+        struct arena_block *next = a->head->next;
+        free(a->head);
+        a->head = next;
+    }
+    if (a->head)
+        a->head->used = m.used;
+}
+
 void mrb_arena_free(mrb_arena *a)
 {
     struct arena_block *b = a->head;
@@ -248,4 +265,42 @@ const char *mrb_suggest(const char *name, const char *const *cand, size_t n)
         }
     }
     return pick;
+}
+
+static int glob(const char *p, const char *pe, const char *s)
+{
+    const char *star = NULL, *back = NULL;
+    while (*s) {
+        if (p < pe && (*p == '?' || *p == *s)) {
+            p++;
+            s++;
+        } else if (p < pe && *p == '*') {
+            star = ++p;
+            back = s;
+        } else if (star) {
+            p = star;
+            s = ++back;
+        } else
+            return 0;
+    }
+    while (p < pe && *p == '*')
+        p++;
+    return p == pe;
+}
+
+int mrb_name_match(const char *list, const char *name)
+{
+    const char *p = list;
+    for (;;) {
+        while (*p == ' ' || *p == '\t' || *p == ',')
+            p++;
+        if (!*p)
+            return 0;
+        const char *e = p;
+        while (*e && *e != ' ' && *e != '\t' && *e != ',')
+            e++;
+        if (glob(p, e, name))
+            return 1;
+        p = e;
+    }
 }

@@ -31,6 +31,15 @@ char *mrb_arena_strdup(mrb_arena *a, const char *s, size_t n);
 void mrb_arena_free(mrb_arena *a);
 /* Release everything but keep one block for reuse. */
 void mrb_arena_reset(mrb_arena *a);
+/* Does name match one of the patterns in list (separated by blanks or
+ * commas)?  A pattern is a glob with '*' (any run) and '?' (one character);
+ * '[' and ']' are literal, as in the name "car[12]". */
+int mrb_name_match(const char *list, const char *name);
+
+/* A point to release back to: everything allocated after the mark goes. */
+typedef struct { struct arena_block *block; size_t used; } mrb_arena_mark;
+mrb_arena_mark mrb_arena_here(const mrb_arena *a);
+void mrb_arena_release(mrb_arena *a, mrb_arena_mark m);
 
 /* Open-addressing table from string to int (the index of a named thing). */
 typedef struct mrb_tab {

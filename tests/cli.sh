@@ -209,6 +209,58 @@ has "$tmp/err" "more than 10 bodies: the limit stops a runaway model" "body limi
 expect 0 "the limit raised" -- "$MRB" --max-bodies 12 check "$tmp/twelve.mrb"
 expect 2 "a bad --max-bodies" -- "$MRB" --max-bodies 0 check "$tmp/twelve.mrb"
 
+
+# ---- include, parameter files and output selection for large models -------------------------------
+mkdir -p "$tmp/inc/parts"
+printf 'mount type iso(k = 1e5 N/m) { stiffness (k, k, 2 * k); rotational stiffness (1, 1, 1) }\n' >"$tmp/inc/parts/iso.mrb"
+printf 'include "iso.mrb"\nlet m = 10 kg\n' >"$tmp/inc/parts/lib.mrb"
+printf 'include "parts/lib.mrb"\nlet N = 3\nbody type blk { mass m; inertia (1, 1, 1) }\nfor i in 1..N {\n  body b[i] : blk { at (i, 0, 0) }\n  mount s[i] : iso { connect if i == 1 then ground else b[i-1] to b[i] at (i - 0.5, 0, 0) }\n}\nanalysis modal\n' >"$tmp/inc/main.mrb"
+expect 0 "an include relative to the including file, inside an include" -- "$MRB" check "$tmp/inc/main.mrb"
+has "$tmp/out" "3 bodies" "the included types build the chain"
+printf 'let q = 3 * nothing\n' >"$tmp/inc/parts/bad.mrb"
+printf 'include "parts/bad.mrb"\n' >"$tmp/inc/usebad.mrb"
+expect 3 "an error in an included file" -- "$MRB" check "$tmp/inc/usebad.mrb"
+has "$tmp/err" "parts/bad.mrb:1:13: error: unknown name 'nothing'" "located in the included file"
+grep -q "is included from .*usebad.mrb:1:9" "$tmp/err" && ok || bad "the include chain names the including line"
+printf 'include "b.mrb"\n' >"$tmp/inc/a.mrb"; printf 'include "a.mrb"\n' >"$tmp/inc/b.mrb"
+expect 3 "an include cycle" -- "$MRB" check "$tmp/inc/a.mrb"
+has "$tmp/err" '"a.mrb" is already being read: it would include itself' "cycle detected"
+printf 'include "missing.mrb"\n' >"$tmp/inc/miss.mrb"
+expect 3 "a missing include" -- "$MRB" check "$tmp/inc/miss.mrb"
+has "$tmp/err" 'cannot include "missing.mrb"' "missing include named"
+
+printf '# study\nlet N = 5\nlet m = 20 kg\n' >"$tmp/inc/study.param"
+expect 0 "a parameter file" -- "$MRB" -P "$tmp/inc/study.param" check "$tmp/inc/main.mrb"
+has "$tmp/out" "5 bodies" "the parameter file sets N"
+has "$tmp/out" "mass         20 kg" "the parameter file sets m, a let of an included file"
+expect 0 "-D wins over a parameter file" -- "$MRB" -D N=2 --param "$tmp/inc/study.param" check "$tmp/inc/main.mrb"
+has "$tmp/out" "2 bodies" "-D wins"
+printf 'let N = 2\nlet nope = 1\n' >"$tmp/inc/extra.param"
+expect 3 "a parameter the model does not have" -- "$MRB" -P "$tmp/inc/extra.param" check "$tmp/inc/main.mrb"
+has "$tmp/err" "extra.param:2:5: error: the model has no 'let nope' for this parameter to override" "located in the parameter file"
+expect 2 "-P without a file" -- "$MRB" check "$tmp/inc/main.mrb" -P
+
+# a chain above MRB_OUTPUT_BODIES: no histories unless chosen, peaks of every body
+cat >"$tmp/big.mrb" <<'EOM'
+let N = 150
+for i in 1..N {
+  body b[i] { mass 1; inertia (1, 1, 1); at (i, 0, 0) }
+  mount s[i] { connect if i == 1 then ground else b[i-1] to b[i] at (i - 0.5, 0, 0); stiffness 1e4; rotational stiffness 10 }
+}
+load kick { on b[150]; force (0, 0, 10 N) * rect(start = 0, width = 10 ms) }
+analysis transient { end 0.1 s; step 10 ms }
+analysis transient { end 0.1 s; step 10 ms; bodies "b[1] b[14?]"; mounts "s[150]" }
+EOM
+expect 0 "a transient of 150 bodies" -- "$MRB" --no-plot transient "$tmp/big.mrb" -o "$tmp/big"
+has "$tmp/out" "no body histories are written unless chosen" "large default explained"
+[ "$(head -1 "$tmp/big/transient.csv")" = "time [s]" ] && ok || bad "no body columns by default"
+[ "$(wc -l <"$tmp/big/transient_peaks.csv")" -eq 151 ] && ok || bad "peaks of all 150 bodies"
+has "$tmp/big/transient_peaks.csv" "b[150]," "peaks name the bodies"
+expect 0 "a chosen selection" -- "$MRB" --no-plot run "$tmp/big.mrb" -o "$tmp/big"
+cols=$(head -1 "$tmp/big/transient_2.csv" | tr ',' '\n' | wc -l)
+[ "$cols" -eq $((1 + 11 * 6 + 3)) ] && ok || bad "b[1] and b[140..149] and one mount: $cols columns"
+head -1 "$tmp/big/transient_2.csv" | grep -q 's\[150\].FR \[N\]' && ok || bad "mount forces of the chosen mount"
+
 # ---- output that cannot be written: status 4 -----------------------------------------------------
 echo x >"$tmp/file"
 expect 4 "output folder is a file" -- "$MRB" run "$prism" -o "$tmp/file"
