@@ -11,6 +11,7 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 const char *const mrb_keyword_name[] = {
     "body", "mount", "load", "analysis", "shape", "density", "mass", "inertia", "at",
@@ -2647,6 +2648,13 @@ static void do_include(ev *e, const mrb_node *n)
     char *real = realpath(path.s, NULL);
     if (!real) {
         mrb_error(e->d, n->loc, "cannot include \"%s\": %s (looked for %s)", n->s, strerror(errno), path.s);
+        mrb_buf_free(&path);
+        return;
+    }
+    struct stat st;
+    if (stat(real, &st) || !S_ISREG(st.st_mode)) {
+        mrb_error(e->d, n->loc, "cannot include \"%s\": it is not a regular file", n->s);
+        free(real);
         mrb_buf_free(&path);
         return;
     }

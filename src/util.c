@@ -297,8 +297,11 @@ int mrb_name_match(const char *list, const char *name)
         if (!*p)
             return 0;
         const char *e = p;
-        while (*e && *e != ' ' && *e != '\t' && *e != ',')
+        int depth = 0;              /* a comma inside [ ] is part of the name: c[3,4] */
+        while (*e && *e != ' ' && *e != '\t' && (*e != ',' || depth > 0)) {
+            depth += *e == '[' ? 1 : *e == ']' ? -1 : 0;
             e++;
+        }
         if (glob(p, e, name))
             return 1;
         p = e;

@@ -32,7 +32,7 @@ void mrb_arena_free(mrb_arena *a);
 /* Release everything but keep one block for reuse. */
 void mrb_arena_reset(mrb_arena *a);
 /* Does name match one of the patterns in list (separated by blanks or
- * commas)?  A pattern is a glob with '*' (any run) and '?' (one character);
+ * by commas outside [ ])?  A pattern is a glob with '*' (any run) and '?' (one character);
  * '[' and ']' are literal, as in the name "car[12]". */
 int mrb_name_match(const char *list, const char *name);
 

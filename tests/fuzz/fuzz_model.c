@@ -11,6 +11,9 @@
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     mrb_diag *d = mrb_diag_new(NULL);
+    /* loops and bodies small enough for one input to take milliseconds */
+    mrb_diag_set_limit(d, MRB_LIMIT_ITERATIONS, 20000);
+    mrb_diag_set_limit(d, MRB_LIMIT_BODIES, 5000);
     mrb_model *m = mrb_parse_buffer("fuzz.mrb", (const char *)data, size, NULL, 0, d);
     if (m) {
         for (int b = 0; b < m->nbody; b++)
