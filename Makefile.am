@@ -47,7 +47,7 @@ AM_TESTS_ENVIRONMENT = \
 EXTRA_DIST = README.md COPYING setup.sh .ci/run tests/cli.sh tests/statespace.sh tests/lang tests/doc.sh tests/doc_examples.py \
 	tests/fuzz tests/errors.sh tests/errors \
 	models doc/language.md doc/theory.md \
-	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py
+	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/loops.sh
 
 # ---- fuzzing (clang's libFuzzer) --------------------------------------------
 # make fuzz [FUZZ_TIME=seconds]: see tests/fuzz/run.sh.

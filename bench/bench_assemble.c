@@ -1,7 +1,10 @@
 /* bench_assemble.c -- time mrb_parse_file and mrb_assemble on one model.
  *
- *   bench/bench_assemble [-r REPEATS] MODEL.mrb
+ *   bench/bench_assemble [-r REPEATS] [-D NAME=VALUE ...] MODEL.mrb
  *
+ * -D overrides a 'let' of the model as mrb's -D does, so that one model
+ * written with loops (models/chain.mrb, models/grid.mrb) is measured at any
+ * size.
  * Parses and assembles the model REPEATS times (default 3), each time from
  * scratch, and keeps the best (smallest) time of each phase.  Prints one
  * line of whitespace-separated fields:
@@ -35,15 +38,24 @@ static double now(void)
 
 static void usage(const char *prog)
 {
-    fprintf(stderr, "usage: %s [-r REPEATS] MODEL.mrb\n", prog);
+    fprintf(stderr, "usage: %s [-r REPEATS] [-D NAME=VALUE ...] MODEL.mrb\n", prog);
     exit(2);
 }
 
 int main(int argc, char **argv)
 {
-    int repeats = 3;
+    int repeats = 3, ndef = 0;
+    mrb_define def[16];
     const char *path = NULL;
     for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "-D") && i + 1 < argc && ndef < 16) {
+            char *eq = strchr(argv[++i], '=');
+            if (!eq)
+                usage(argv[0]);
+            *eq = '\0';
+            def[ndef++] = (mrb_define){ .name = argv[i], .value = eq + 1 };
+            continue;
+        }
         if (!strcmp(argv[i], "-r") && i + 1 < argc) {
             char *end;
             errno = 0;
@@ -71,7 +83,7 @@ int main(int argc, char **argv)
             return 3;
         }
         double t0 = now();
-        mrb_model *m = mrb_parse_file(path, NULL, 0, d);
+        mrb_model *m = mrb_parse_file(path, def, ndef, d);
         double t1 = now();
         if (!m) {
             mrb_diag_free(&d);
