@@ -23,7 +23,7 @@ dist_man_MANS = doc/mrb.1
 
 # ---- tests --------------------------------------------------------------
 check_PROGRAMS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient tests/test_frequency
+	tests/test_transient tests/test_frequency tests/test_models
 tests_test_geom_SOURCES = tests/test_geom.c tests/check.h
 tests_test_geom_LDADD = libmrb.la
 tests_test_assembly_SOURCES = tests/test_assembly.c tests/check.h
@@ -36,16 +36,18 @@ tests_test_transient_SOURCES = tests/test_transient.c tests/check.h
 tests_test_transient_LDADD = libmrb.la
 tests_test_frequency_SOURCES = tests/test_frequency.c tests/check.h
 tests_test_frequency_LDADD = libmrb.la
+tests_test_models_SOURCES = tests/test_models.c tests/check.h
+tests_test_models_LDADD = libmrb.la
 
 TESTS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient tests/test_frequency tests/cli.sh tests/errors.sh tests/statespace.sh
+	tests/test_transient tests/test_frequency tests/test_models tests/cli.sh tests/errors.sh tests/statespace.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \
 	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; \
 	export top_srcdir top_builddir MRB;
 
 EXTRA_DIST = README.md COPYING setup.sh .ci/run tests/cli.sh tests/statespace.sh tests/lang \
-	tests/fuzz tests/errors.sh tests/errors \
+	tests/fuzz tests/errors.sh tests/errors tests/models \
 	models doc/language.md doc/theory.md \
 	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py
 

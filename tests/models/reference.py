@@ -1,0 +1,314 @@
+#!/usr/bin/env python3
+"""reference.py -- the independent reference values of the model library.
+
+Every number in tests/models/*.ref that this script writes comes from here:
+closed forms evaluated in double precision, or a second method built with
+numpy alone from the physics (doc/theory.md, shared/formulation.md), never
+from mrb's output and without calling mrb or reading its matrices:
+
+  * M: per body diag(m, m, m) and the inertia tensor J about the centre of
+    mass in global axes (J = T J_body T^T for a turned body; the box and
+    cylinder formulas written out here);
+  * K: for each mount, D^T k D with k = T diag(P, Q, R) T^T and
+    D = [-G(r_i) | G(r_j)], G(r) = [I | -[r]x], r the attachment point minus
+    the body's centre of mass (a mount to ground has only the G(r_j) part);
+    rotational stiffness adds Dr^T kr Dr with Dr = [-I_rot | I_rot]; C the same
+    with the dampings;
+  * modes: K phi = w^2 M phi through the Cholesky factor of M (numpy eigh);
+  * statics: K q = f;
+  * transients: the exact solution of x' = A x + b(t) for loads that are
+    constant between their edges, with A = [0 I; -M^-1 K -M^-1 C] diagonalised
+    by numpy's eig, sampled at the same output times as the model's
+    'analysis transient'.
+
+The model geometry is typed in again here from each model's stated
+parameters (the numbers in its header comment and its 'let's): this script
+does not parse .mrb files.
+
+Run from the top of the source tree:
+
+    python3 tests/models/reference.py            # rewrite tests/models/NAME.ref
+    python3 tests/models/reference.py --print    # only print them
+
+It is not run by 'make check' (the suite needs no Python); run it after
+changing a model and commit the .ref files it writes.
+"""
+import math
+import os
+import sys
+
+import numpy as np
+
+G0 = 9.81
+# IDA at its default rtol 1e-8 reproduces exact solutions to about 1e-7 of
+# the peak (doc/theory.md); the transient checks allow 100 times that
+TRANSIENT_TOL = 1e-5
+DOF = ("x", "y", "z", "alpha", "beta", "gamma")
+
+# ---- geometry ---------------------------------------------------------------
+
+
+def skew(r):
+    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+
+
+def rot(axis, a):
+    c, s = math.cos(a), math.sin(a)
+    if axis == "x":
+        return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+    if axis == "y":
+        return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def euler(seq, a1, a2, a3):
+    """Intrinsic sequence: T = R_seq[0](a1) R_seq[1](a2) R_seq[2](a3)."""
+    return rot(seq[0], a1) @ rot(seq[1], a2) @ rot(seq[2], a3)
+
+
+def deg(x):
+    return x * math.pi / 180
+
+
+def box_inertia(m, a, b, c):
+    return m / 12 * np.diag([b * b + c * c, a * a + c * c, a * a + b * b])
+
+
+# ---- model ------------------------------------------------------------------
+
+
+class Model:
+    def __init__(self):
+        self.bodies = []   # (name, m, c, J)
+        self.mounts = []   # (i, j, pi, pj, T, k, c, kr)
+        self.loads = []    # (body, point, F, f(t), edges)
+        self.gravity = np.zeros(3)
+
+    def body(self, name, m, c, J):
+        self.bodies.append((name, float(m), np.array(c, float), np.array(J, float)))
+        return len(self.bodies) - 1
+
+    def mount(self, i, j, p, k, T=None, c=(0, 0, 0), kr=(0, 0, 0), pj=None):
+        """Body i (None: ground) to body j at p (or p on i and pj on j)."""
+        T = np.eye(3) if T is None else np.array(T, float)
+        p = np.array(p, float)
+        pj = p if pj is None else np.array(pj, float)
+        k = (k, k, k) if np.isscalar(k) else k
+        kr = (kr, kr, kr) if np.isscalar(kr) else kr
+        self.mounts.append((i, j, p, pj, T, np.array(k, float), np.array(c, float), np.array(kr, float)))
+
+    def index(self, name):
+        return [b[0] for b in self.bodies].index(name)
+
+    @property
+    def n(self):
+        return 6 * len(self.bodies)
+
+    def matrices(self):
+        n = self.n
+        M = np.zeros((n, n))
+        K = np.zeros((n, n))
+        C = np.zeros((n, n))
+        for b, (_, m, _, J) in enumerate(self.bodies):
+            M[6 * b:6 * b + 3, 6 * b:6 * b + 3] = m * np.eye(3)
+            M[6 * b + 3:6 * b + 6, 6 * b + 3:6 * b + 6] = J
+        for i, j, pi, pj, T, k, c, kr in self.mounts:
+            D = np.zeros((3, n))
+            Dr = np.zeros((3, n))
+            D[:, 6 * j:6 * j + 6] = np.hstack([np.eye(3), -skew(pj - self.bodies[j][2])])
+            Dr[:, 6 * j + 3:6 * j + 6] = np.eye(3)
+            if i is not None:
+                D[:, 6 * i:6 * i + 6] -= np.hstack([np.eye(3), -skew(pi - self.bodies[i][2])])
+                Dr[:, 6 * i + 3:6 * i + 6] -= np.eye(3)
+            K += D.T @ (T @ np.diag(k) @ T.T) @ D + Dr.T @ (T @ np.diag(kr) @ T.T) @ Dr
+            C += D.T @ (T @ np.diag(c) @ T.T) @ D
+        return M, K, C
+
+    def load(self, body, point, F, f=lambda t: 1.0, edges=()):
+        self.loads.append((body, np.array(point, float), np.array(F, float), f, tuple(edges)))
+
+    def force(self, t, gravity=True):
+        """Generalised force at t: G(r)^T F for every load, plus m g."""
+        f = np.zeros(self.n)
+        for b, p, F, fn, _ in self.loads:
+            r = p - self.bodies[b][2]
+            f[6 * b:6 * b + 3] += F * fn(t)
+            f[6 * b + 3:6 * b + 6] += np.cross(r, F) * fn(t)
+        if gravity:
+            for b, (_, m, _, _) in enumerate(self.bodies):
+                f[6 * b:6 * b + 3] += m * self.gravity
+        return f
+
+    def modes(self):
+        """Frequencies (Hz, ascending), mass-normalised shapes, energy %."""
+        M, K, _ = self.matrices()
+        L = np.linalg.cholesky(M)
+        Li = np.linalg.inv(L)
+        w2, Y = np.linalg.eigh(Li @ K @ Li.T)
+        phi = Li.T @ Y
+        energy = 100 * phi * (M @ phi)
+        w2 = np.where(w2 < 1e-10 * w2.max(), 0.0, w2)
+        return np.sqrt(w2) / (2 * math.pi), phi, energy
+
+    def static(self, t=0.0):
+        _, K, _ = self.matrices()
+        return np.linalg.solve(K, self.force(t))
+
+    def transient(self, t_end, dt, initial_static):
+        """The exact response at t = 0, dt, ..., t_end for loads constant
+        between their edges (rect and step)."""
+        M, K, C = self.matrices()
+        edges = {e for ld in self.loads for e in ld[4]}
+        return exact_response(M, K, C, self.force, edges, t_end, dt, initial_static)
+
+
+def exact_response(M, K, C, force, edges, t_end, dt, initial_static):
+    """q at t = 0, dt, ..., t_end of M q'' + C q' + K q = force(t), force
+    constant between the edges: x = (q, q') follows x' = A x + b exactly,
+    x(t + tau) = exp(A tau) (x + A^-1 b) - A^-1 b, with exp(A tau) from the
+    eigenvectors of A.  From rest at q = 0, or at K q = force(0)."""
+    n = len(M)
+    Mi = np.linalg.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ C]])
+    lam, V = np.linalg.eig(A)
+    Vi = np.linalg.inv(V)
+    Ai = np.linalg.inv(A)
+    x = np.zeros(2 * n)
+    if initial_static:
+        x[:n] = np.linalg.solve(K, force(0.0))
+    steps = int(round(t_end / dt))
+    times = [k * dt for k in range(steps + 1)]
+    edges = sorted(e for e in edges if 0 < e < t_end)
+    out = [x[:n].copy()]
+    t = 0.0
+    for tk in times[1:]:
+        for s in [e for e in edges if t < e < tk] + [tk]:
+            p = Ai @ np.concatenate([np.zeros(n), Mi @ force(0.5 * (t + s))])
+            x = (V @ (np.exp(lam * (s - t)) * (Vi @ (x + p)))).real - p
+            t = s
+        out.append(x[:n].copy())
+    return np.array(times), np.array(out)
+
+
+def rect(start, width):
+    return (lambda t: 1.0 if start <= t < start + width else 0.0), (start, start + width)
+
+
+def hz(w2):
+    return math.sqrt(w2) / (2 * math.pi)
+
+
+# ---- the .ref files -----------------------------------------------------------
+
+
+class Ref:
+    def __init__(self, name, about):
+        self.name = name
+        self.lines = ["# %s.ref -- written by tests/models/reference.py; edit that, not this." % name,
+                      "# " + about, "model models/%s.mrb" % name]
+
+    def comment(self, text):
+        self.lines.append("# " + text)
+
+    def add(self, *words):
+        self.lines.append(" ".join(w if isinstance(w, str) else "%.12g" % w for w in words))
+
+    def text(self):
+        return "\n".join(self.lines) + "\n"
+
+
+# ---- the models ---------------------------------------------------------------
+
+
+def prism():
+    a, b, h, phi, rho = 0.6, 0.4, 0.25, deg(75), 7850
+    kz, cz, tilt = 500e3, 500.0, deg(15)
+    E = np.array([[a, b * math.cos(phi), 0], [0, b * math.sin(phi), 0], [0, 0, h]])
+    m = rho * abs(np.linalg.det(E))
+    S = m / 12 * E @ E.T
+    J = np.trace(S) * np.eye(3) - S
+    c = E @ np.array([0.5, 0.5, 0.5])
+    mdl = Model()
+    mdl.gravity = np.array([0, 0, -G0])
+    p = mdl.body("prism", m, c, J)
+    corners = [(0, 0), (1, 0), (1, 1), (0, 1)]
+    for (i, j), t in zip(corners, (tilt, -tilt, -tilt, tilt)):
+        pt = E @ np.array([i, j, 0])
+        mdl.mount(None, p, pt, (0.4 * kz, 0.4 * kz, kz), euler("xyz", 0, t, 0), c=(0.4 * cz, 0.4 * cz, cz))
+    f, rect_ = rect(0.010, 0.005)
+    mdl.load(p, E @ np.array([1, 1, 1]), (0, 0, -5e3), f, rect_)
+
+    r = Ref("prism", "the reference model: hand check of doc/theory.md, and the full 6 x 6 by numpy")
+    P, R = 0.4 * kz, kz
+    kzz = 4 * (P * math.sin(tilt) ** 2 + R * math.cos(tilt) ** 2)
+    kxx = P * math.cos(tilt) ** 2 + R * math.sin(tilt) ** 2
+    kgam = sum(P * (x - c[0]) ** 2 + kxx * (y - c[1]) ** 2
+               for x, y, _ in (E @ np.array([i, j, 0]) for i, j in corners))
+    r.comment("closed form: vertical mode sqrt(4 (P sin^2 15 + R cos^2 15) / m) / 2 pi")
+    r.add("mode", hz(kzz / m), 1e-9)
+    r.add("energy", hz(kzz / m), 99.999, "prism.z")
+    r.comment("closed form: yaw mode sqrt(sum (kyy rx^2 + kxx ry^2) / Jzz) / 2 pi")
+    r.add("mode", hz(kgam / J[2, 2]), 1e-9)
+    r.add("energy", hz(kgam / J[2, 2]), 99.999, "prism.gamma")
+    r.comment("closed form: static sag m g / sum kzz, no other motion")
+    r.add("static", "prism", "z", -m * G0 / kzz, 1e-9)
+    for d in ("x", "y", "alpha", "beta", "gamma"):
+        r.add("static", "prism", d, 0.0, 1e-12)
+    r.add("zero", 0)
+    fr, _, _ = mdl.modes()
+    r.comment("second method (numpy 6 x 6): the four coupled modes")
+    for k in (0, 1, 4, 5):
+        r.add("mode", fr[k], 1e-9)
+    t, q = mdl.transient(0.5, 0.001, True)
+    r.comment("second method: the damped transient, exact exponential of the first-order system at the output times")
+    for d in ("z", "alpha", "beta"):
+        i = DOF.index(d)
+        r.add("peak", "prism", d, np.abs(q[:, i]).max(), TRANSIENT_TOL)
+    k = int(np.argmax(np.abs(q[:, 2])))
+    r.add("at", t[k], "prism", "z", q[k, 2], TRANSIENT_TOL)
+    return r
+
+
+MODELS = [prism]
+
+
+def selftest():
+    """The second methods against closed forms before they are trusted: an
+    SDOF rectangular pulse (formulation.md), and a box on four corner mounts
+    (vertical mode sqrt(4 kz / m) / 2 pi, static sag m g / (4 kz))."""
+    m, k, F, td = 2.0, 800.0, 5.0, 0.3
+    w = math.sqrt(k / m)
+    f, edges = rect(0.0, td)
+    t, q = exact_response(np.eye(1) * m, np.eye(1) * k, np.zeros((1, 1)), lambda t: np.array([F * f(t)]), edges,
+                          2.0, 0.01, False)
+    exact = [F / k * (1 - math.cos(w * tt)) if tt < td else F / k * (math.cos(w * (tt - td)) - math.cos(w * tt))
+             for tt in t]
+    assert np.abs(q[:, 0] - exact).max() < 1e-12 * F / k, "exact_response"
+    mdl = Model()
+    mdl.gravity = np.array([0, 0, -G0])
+    mb, kz = 7850 * 0.6 * 0.4 * 0.3, 4e5
+    b = mdl.body("box", mb, (0.3, 0.2, 0.15), box_inertia(mb, 0.6, 0.4, 0.3))
+    for x, y in ((0, 0), (0.6, 0), (0.6, 0.4), (0, 0.4)):
+        mdl.mount(None, b, (x, y, 0), (5e4, 7e4, kz))
+    fr, _, energy = mdl.modes()
+    kv = int(np.argmax(energy[2]))
+    assert abs(fr[kv] - hz(4 * kz / mb)) < 1e-12 * fr[kv], "modes"
+    assert abs(mdl.static()[2] + mb * G0 / (4 * kz)) < 1e-12, "static"
+
+
+def main():
+    selftest()
+    here = os.path.dirname(os.path.abspath(__file__))
+    only_print = "--print" in sys.argv[1:]
+    for make in MODELS:
+        ref = make()
+        if only_print:
+            sys.stdout.write(ref.text() + "\n")
+        else:
+            with open(os.path.join(here, ref.name + ".ref"), "w") as f:
+                f.write(ref.text())
+            print("wrote tests/models/%s.ref" % ref.name)
+
+
+if __name__ == "__main__":
+    main()
