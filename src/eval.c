@@ -1772,7 +1772,7 @@ static void free_analysis(mrb_analysis *a)
 
 static const char *const setting_names[4][12] = {
     {"time"},
-    {"modes"},
+    {"modes", "torque_roll"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
      "loss_frequency"},
     {"from", "points", "log", "linear", "output", "point", "bodies"},
@@ -1921,6 +1921,34 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
     return 1;
 }
 
+/* 'torque_roll BODY = (ex, ey, ez)' of a modal analysis: the body and its
+ * crankshaft direction (doc/theory.md, Torque-roll axis); 0 after an error. */
+static int modal_torque_roll(ev *e, mrb_analysis *a, const mrb_node *s)
+{
+    if (!s->b) {
+        mrb_error(e->d, s->loc, "write 'torque_roll BODY = (ex, ey, ez)' (the crankshaft direction)");
+        return 0;
+    }
+    int b = find_body(e, s->b->s);
+    if (b < 0) {
+        unknown_body(e, s->b->s, s->b->loc);
+        return 0;
+    }
+    value v = eval(e, s->a);
+    double ax[3];
+    if (!want_vec(e, s->a, &v, 3, mrb_dim_none, "torque_roll", 0, ax))
+        return 0;
+    double len = sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+    if (!(len > 0)) {
+        mrb_error(e->d, s->a->loc, "torque_roll needs a direction, got (0, 0, 0)");
+        return 0;
+    }
+    a->tra_body = b;
+    for (int i = 0; i < 3; i++)
+        a->tra_axis[i] = ax[i] / len;
+    return 1;
+}
+
 static void do_analysis(ev *e, const mrb_node *blk)
 {
     static const char *const kinds[] = {"static", "modal", "transient", "frequency"};
@@ -1950,6 +1978,7 @@ static void do_analysis(ev *e, const mrb_node *blk)
     }
     a.rtol = 1e-8;
     a.atol = 1e-12;
+    a.tra_body = -1;
     int bad = 0;
     const char *const *names = setting_names[a.kind];
     size_t nn = 0;
@@ -2038,13 +2067,19 @@ static void do_analysis(ev *e, const mrb_node *blk)
             bad = 1;
             continue;
         }
-        if (s->b && strcmp(s->s, "displacement") && strcmp(s->s, "velocity") && strcmp(s->s, "point")) {
+        if (s->b && strcmp(s->s, "displacement") && strcmp(s->s, "velocity") && strcmp(s->s, "point") &&
+            strcmp(s->s, "torque_roll")) {
             mrb_error(e->d, s->b->loc, "'%s' takes a value, not a name and a value", s->s);
             bad = 1;
             continue;
         }
         if (a.kind == MRB_AN_TRANSIENT || a.kind == MRB_AN_FREQUENCY) {
             if (!transient_setting(e, &a, s))
+                bad = 1;
+            continue;
+        }
+        if (!strcmp(s->s, "torque_roll")) {
+            if (!modal_torque_roll(e, &a, s))
                 bad = 1;
             continue;
         }

@@ -151,6 +151,8 @@ typedef struct mrb_analysis {
     int kind;                /* MRB_AN_* */
     double time;             /* static: time at which loads are evaluated */
     int nmodes;              /* modal: modes to report, 0 = all */
+    int tra_body;            /* modal: body of 'torque_roll BODY = e', -1 none */
+    double tra_axis[3];      /* modal: its crankshaft direction e (unit), global */
     /* transient */
     double t_end, dt;        /* end time and output step, s */
     double rtol, atol;       /* IDA tolerances (atol: m and rad) */
@@ -285,6 +287,16 @@ typedef struct mrb_modal {
 
 int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d);
 void mrb_modal_free(mrb_modal *r);
+
+/* Torque-roll axis of a body (report.c): the direction J^-1 e, normalised,
+ * about which the body, free in space, starts to turn under a torque about
+ * the unit axis e (the crankshaft); the axis passes through its centre of
+ * mass.  Writes it to tra[3], with the sign that makes tra . e > 0. */
+void mrb_torque_roll_axis(const mrb_body *b, const double e[3], double tra[3]);
+/* The angle (rad, 0 to pi/2) between the rotation (alpha, beta, gamma) of
+ * body b in mode k and the unit axis ax; NAN when the body's rotation holds
+ * less than 1e-6 of the mode's kinetic energy (its axis is then noise). */
+double mrb_mode_axis_angle(const mrb_modal *r, int k, int b, const double ax[3]);
 
 /* ---- transient (transient.c) ------------------------------------------ */
 

@@ -263,6 +263,77 @@ int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb
 
 /* ---- modal ---------------------------------------------------------------------- */
 
+void mrb_torque_roll_axis(const mrb_body *b, const double e[3], double tra[3])
+{
+    double w[3], V[9], y[3] = {0, 0, 0}, len = 0;
+    mrb_sym3_eig(b->J, w, V);                /* J^-1 e = V diag(1/w) V^T e */
+    for (int i = 0; i < 3; i++) {
+        double c = (V[i] * e[0] + V[3 + i] * e[1] + V[6 + i] * e[2]) / w[i];
+        for (int j = 0; j < 3; j++)
+            y[j] += V[3 * j + i] * c;
+    }
+    for (int j = 0; j < 3; j++)
+        len += y[j] * y[j];
+    len = sqrt(len);
+    for (int j = 0; j < 3; j++)
+        tra[j] = y[j] / len;                 /* e . J^-1 e > 0: J is positive definite */
+}
+
+/* The angle between the lines along u and v, 0 to pi/2; atan2 keeps small
+ * angles accurate, where acos of the cosine loses half the digits. */
+static double line_angle(const double u[3], const double v[3])
+{
+    double c[3];
+    mrb_cross(u, v, c);
+    return atan2(sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]), fabs(u[0] * v[0] + u[1] * v[1] + u[2] * v[2]));
+}
+
+double mrb_mode_axis_angle(const mrb_modal *r, int k, int b, const double ax[3])
+{
+    const double *th = r->phi + (size_t)k * (size_t)r->n + 6 * b + 3;
+    const double *en = r->energy + (size_t)k * (size_t)r->n + 6 * b + 3;
+    if (!(en[0] + en[1] + en[2] >= 1e-4))   /* percent: 1e-6 of the mode */
+        return NAN;
+    return line_angle(th, ax);
+}
+
+/* The torque-roll axis of 'torque_roll BODY = e' and, for each mode, how far
+ * the body's rotation axis is from it. */
+static void report_torque_roll(FILE *f, const mrb_model *m, const mrb_analysis *a, const mrb_modal *r)
+{
+    const mrb_body *bd = &m->body[a->tra_body];
+    const double *e = a->tra_axis;
+    double tra[3];
+    mrb_torque_roll_axis(bd, e, tra);
+    double off = line_angle(tra, e);         /* below 90 deg: tra . e > 0 */
+    fprintf(f, "\ntorque-roll axis of %s (J^-1 e for the crankshaft e = (%.6g, %.6g, %.6g))\n", bd->name,
+            nz(e[0]), nz(e[1]), nz(e[2]));
+    fprintf(f, "  direction    (%.6f, %.6f, %.6f), %.4g deg from the crankshaft\n", nz(tra[0]), nz(tra[1]),
+            nz(tra[2]), off * 180 / M_PI);
+    fprintf(f, "  through      (%.6g, %.6g, %.6g) m, the centre of mass\n", bd->c[0], bd->c[1], bd->c[2]);
+    fprintf(f, "  %4s %14s %12s %14s\n", "mode", "f [Hz]", "angle [deg]", "rotation [%]");
+    int best = -1;
+    double best_angle = 0;
+    for (int k = 0; k < r->nmodes; k++) {
+        double ang = mrb_mode_axis_angle(r, k, a->tra_body, tra);
+        const double *en = r->energy + (size_t)k * (size_t)r->n + 6 * a->tra_body + 3;
+        if (isnan(ang)) {
+            fprintf(f, "  %4d %14.6g %12s %14.1f\n", k + 1, r->freq[k], "-", nz(en[0] + en[1] + en[2]));
+            continue;
+        }
+        fprintf(f, "  %4d %14.6g %12.2f %14.1f\n", k + 1, r->freq[k], ang * 180 / M_PI, en[0] + en[1] + en[2]);
+        if (best < 0 || ang < best_angle) {
+            best = k;
+            best_angle = ang;
+        }
+    }
+    fprintf(f, "  (angle: of the body's rotation axis in the mode to the TRA; rotation: the body's rotational "
+               "share of the mode's kinetic energy)\n");
+    if (best >= 0)
+        fprintf(f, "  closest to the TRA: mode %d (%.6g Hz), %.2f deg\n", best + 1, r->freq[best],
+                best_angle * 180 / M_PI);
+}
+
 int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                   const char *dir, mrb_diag *d)
 {
@@ -303,6 +374,8 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_
         }
     } else
         fprintf(f, "(the energy table of all %ld DOFs is in modal_energy.csv)\n", n);
+    if (a && a->tra_body >= 0)
+        report_torque_roll(f, m, a, &r);
     int rc = 0;
     if (dir) {
         static const char *const files[3] = {"modal_frequencies", "modal_shapes", "modal_energy"};

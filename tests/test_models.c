@@ -19,6 +19,11 @@
  *   peak BODY DOF VALUE TOL    the largest |q| over the output rows of the first
  *                              'analysis transient'
  *   at T BODY DOF VALUE TOL    q at the output row at time T of that transient
+ *   tra BODY EX EY EZ TOL      the torque-roll axis of the modal analysis'
+ *                              'torque_roll BODY = e': the angle (rad) between
+ *                              mrb's direction and (EX, EY, EZ) is at most TOL
+ *   roll HZ DEG TOL            the angle (deg) between the body's rotation axis
+ *                              in the mode closest to HZ and the torque-roll axis
  *
  * DOF is x, y, z, alpha, beta or gamma.  A check passes when
  * |got - want| <= TOL |want|, or |got| <= TOL when want is 0 (TOL is then
@@ -34,6 +39,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "check.h"
+#include "linalg.h"
 
 #include <ctype.h>
 #include <dirent.h>
@@ -326,6 +332,39 @@ static void check_line(kase *c, const char *where, int line, char **w, int nw, c
         }
         snprintf(what, sizeof what, "%s.%s at %s s", w[2], w[3], w[1]);
         compare(where, line, what, c->tr.q[row * c->tr.n + dof], x[1], x[2]);
+    } else if (!strcmp(k, "tra") && nw == 6 && num(w[2], x) && num(w[3], x + 1) && num(w[4], x + 2) &&
+               num(w[5], x + 3)) {
+        const mrb_analysis *a = NULL;
+        for (int i = 0; i < c->m->nanalysis && !a; i++)
+            if (c->m->analysis[i].kind == MRB_AN_MODAL && c->m->analysis[i].tra_body >= 0 &&
+                !strcmp(c->m->body[c->m->analysis[i].tra_body].name, w[1]))
+                a = &c->m->analysis[i];
+        if (!a) {
+            fail(where, line, "no modal analysis has 'torque_roll' for this body");
+            return;
+        }
+        double tra[3], cr[3];
+        mrb_torque_roll_axis(&c->m->body[a->tra_body], a->tra_axis, tra);
+        mrb_cross(tra, x, cr);               /* the angle, accurate when small */
+        double ang = atan2(sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]), tra[0] * x[0] + tra[1] * x[1] + tra[2] * x[2]);
+        snprintf(what, sizeof what, "torque-roll axis of %s (angle, rad)", w[1]);
+        compare(where, line, what, ang, 0, x[3]);
+    } else if (!strcmp(k, "roll") && nw == 4 && num(w[1], x) && num(w[2], x + 1) && num(w[3], x + 2)) {
+        const mrb_analysis *a = NULL;
+        for (int i = 0; i < c->m->nanalysis && !a; i++)
+            if (c->m->analysis[i].kind == MRB_AN_MODAL && c->m->analysis[i].tra_body >= 0)
+                a = &c->m->analysis[i];
+        if (!a) {
+            fail(where, line, "no modal analysis has 'torque_roll'");
+            return;
+        }
+        if (!need_modal(c, where, line))
+            return;
+        double tra[3];
+        mrb_torque_roll_axis(&c->m->body[a->tra_body], a->tra_axis, tra);
+        int mode = closest_mode(&c->modal, x[0]);
+        snprintf(what, sizeof what, "mode %d (%.6g Hz) to the TRA, deg", mode + 1, c->modal.freq[mode]);
+        compare(where, line, what, mrb_mode_axis_angle(&c->modal, mode, a->tra_body, tra) * 180 / M_PI, x[1], x[2]);
     } else {
         c->nchecks--;
         snprintf(what, sizeof what, "cannot read this line (a '%s' with %d words)", k, nw);

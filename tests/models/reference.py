@@ -74,6 +74,10 @@ def box_inertia(m, a, b, c):
     return m / 12 * np.diag([b * b + c * c, a * a + c * c, a * a + b * b])
 
 
+def tensor(jxx, jyy, jzz, jxy, jyz, jzx):
+    return np.array([[jxx, jxy, jzx], [jxy, jyy, jyz], [jzx, jyz, jzz]])
+
+
 # ---- model ------------------------------------------------------------------
 
 
@@ -269,7 +273,41 @@ def prism():
     return r
 
 
-MODELS = [prism]
+def engine():
+    m = 175.0
+    J = tensor(11.5, 7.0, 10.0, -0.6, 0.8, -1.6)
+    mdl = Model()
+    mdl.gravity = np.array([0, 0, -G0])
+    e = mdl.body("engine", m, (0, 0, 0), J)
+    mdl.mount(None, e, (-0.02, -0.42, 0.15), (90e3, 110e3, 300e3), euler("xyz", deg(-15), 0, 0))
+    mdl.mount(None, e, (0.02, 0.40, 0.07), (80e3, 100e3, 260e3), euler("xyz", deg(15), 0, 0))
+    mdl.mount(None, e, (0.32, 0, -0.10), (60e3, 60e3, 250e3), euler("yxz", deg(-45), 0, 0))
+    mdl.mount(None, e, (-0.30, 0, -0.12), (60e3, 60e3, 250e3), euler("yxz", deg(45), 0, 0))
+    f, phi, energy = mdl.modes()
+    r = Ref("engine", "a transverse powertrain on four inclined mounts, and its torque-roll axis")
+    r.comment("second method (numpy 6 x 6, K = sum of G^T k G): the six frequencies")
+    for x in f:
+        r.add("mode", x, 1e-9)
+    r.add("zero", 0)
+    crank = np.array([0.0, 1.0, 0.0])
+    tra = np.linalg.solve(J, crank)
+    tra /= np.linalg.norm(tra)
+    r.comment("the torque-roll axis J^-1 e / |J^-1 e| for the crankshaft e = (0, 1, 0); tolerance: angle in rad")
+    r.add("tra", "engine", tra[0], tra[1], tra[2], 1e-9)
+    ang = [math.acos(min(1.0, abs(phi[3:, k] @ tra) / np.linalg.norm(phi[3:, k]))) for k in range(6)]
+    k = int(np.argmin(ang))
+    r.comment("the mode closest to the TRA: the angle (deg) of its rotation axis, from numpy's eigenvectors")
+    r.add("roll", f[k], math.degrees(ang[k]), 1e-6)
+    k2 = int(np.argmax(ang))
+    r.add("roll", f[k2], math.degrees(ang[k2]), 1e-6)
+    q = mdl.static()
+    r.comment("second method: static deflection under gravity, K q = m g")
+    for i, d in enumerate(DOF):
+        r.add("static", "engine", d, q[i], 1e-8)
+    return r
+
+
+MODELS = [prism, engine]
 
 
 def selftest():
