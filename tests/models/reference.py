@@ -202,6 +202,15 @@ def hz(w2):
     return math.sqrt(w2) / (2 * math.pi)
 
 
+def vertical_modes(r, freqs, dofs):
+    """Frequencies (Hz) that must be among the modes, each with all its
+    kinetic energy in the DOFs named."""
+    for f in freqs:
+        r.add("mode", f, 1e-9)
+    for f in freqs:
+        r.add("energy", f, 99.999, *dofs)
+
+
 # ---- the .ref files -----------------------------------------------------------
 
 
@@ -273,6 +282,48 @@ def prism():
     return r
 
 
+def bar():
+    m, rg, l1, l2, k1, k2 = 1000.0, 0.9, 1.0, 1.5, 18e3, 22e3
+    kh, kroll = 200e3, 50e3
+    Jyy = m * rg * rg
+    r = Ref("bar", "bounce and pitch of a bar on two springs (compare S. S. Rao, Mechanical Vibrations)")
+    a, b, c = m * Jyy, -(m * (k1 * l1 ** 2 + k2 * l2 ** 2) + Jyy * (k1 + k2)), \
+        (k1 + k2) * (k1 * l1 ** 2 + k2 * l2 ** 2) - (k2 * l2 - k1 * l1) ** 2
+    d = math.sqrt(b * b - 4 * a * c)
+    w1, w2 = (-b - d) / (2 * a), (-b + d) / (2 * a)
+    r.comment("closed form: det [k1+k2 - m w^2, k2 l2 - k1 l1; k2 l2 - k1 l1, k1 l1^2 + k2 l2^2 - m r^2 w^2] = 0")
+    r.comment("omega = %.6f and %.6f rad/s" % (math.sqrt(w1), math.sqrt(w2)))
+    vertical_modes(r, (hz(w1), hz(w2)), ("car.z", "car.beta"))
+    r.add("zero", 0)
+    Kzz, Kzb, Kbb = k1 + k2, k2 * l2 - k1 * l1, k1 * l1 ** 2 + k2 * l2 ** 2
+    det = Kzz * Kbb - Kzb ** 2
+    r.comment("closed form: static [z, beta] = K^-1 (-m g, 0) of the same 2 x 2 stiffness")
+    r.add("static", "car", "z", -m * G0 * Kbb / det, 1e-9)
+    r.add("static", "car", "beta", m * G0 * Kzb / det, 1e-9)
+    r.add("static", "car", "x", 0.0, 1e-12)
+    # transient: step of -736 N at x = -0.3 from the static equilibrium; modal
+    # superposition of the 2 x 2 system: q(t) = sum phi phi^T f (1 - cos w (t - t0)) / w^2
+    Mz = np.diag([m, Jyy])
+    Kz = np.array([[Kzz, Kzb], [Kzb, Kbb]])
+    F, xp, t0 = -736.0, -0.3, 0.1
+    fz = np.array([F, -xp * F])        # the moment about Y of a vertical force at x: (r x F)_y = -x F
+    L = np.linalg.cholesky(Mz)
+    Li = np.linalg.inv(L)
+    lam, Y = np.linalg.eigh(Li @ Kz @ Li.T)
+    phi = Li.T @ Y
+    q0 = np.linalg.solve(Kz, np.array([-m * G0, 0.0]))
+    t = np.arange(2001) * 0.002
+    q = np.array([q0 + sum(phi[:, j] * (phi[:, j] @ fz) * (1 - math.cos(math.sqrt(lam[j]) * (tt - t0))) / lam[j]
+                           for j in range(2)) if tt >= t0 else q0 for tt in t])
+    r.comment("modal superposition of the 2 x 2 system: a 736 N step 0.3 m behind the centre of mass at 0.1 s")
+    r.add("peak", "car", "z", np.abs(q[:, 0]).max(), TRANSIENT_TOL)
+    r.add("peak", "car", "beta", np.abs(q[:, 1]).max(), TRANSIENT_TOL)
+    for tt in (0.5, 1.0, 2.0):
+        k = int(round(tt / 0.002))
+        r.add("at", t[k], "car", "z", q[k, 0], TRANSIENT_TOL)
+    return r
+
+
 def engine():
     m = 175.0
     J = tensor(11.5, 7.0, 10.0, -0.6, 0.8, -1.6)
@@ -307,7 +358,7 @@ def engine():
     return r
 
 
-MODELS = [prism, engine]
+MODELS = [prism, engine, bar]
 
 
 def selftest():
