@@ -198,8 +198,27 @@ def rect(start, width):
     return (lambda t: 1.0 if start <= t < start + width else 0.0), (start, start + width)
 
 
+def chain_roots(m1, m2, k1, k2):
+    """w^2 of ground -k1- m1 -k2- m2: m1 m2 w^4 - (m1 k2 + m2 (k1 + k2)) w^2 + k1 k2 = 0."""
+    a, b, c = m1 * m2, -(m1 * k2 + m2 * (k1 + k2)), k1 * k2
+    d = math.sqrt(b * b - 4 * a * c)
+    return (-b - d) / (2 * a), (-b + d) / (2 * a)
+
+
 def hz(w2):
     return math.sqrt(w2) / (2 * math.pi)
+
+
+def two_mass_chain(r, lower, upper, m1, m2, k1, k2, equation):
+    """ground -k1- lower (m1) -k2- upper (m2), vertical: the two modes (all
+    their energy in the two z), no zero mode, and the static sag m g / k."""
+    w1, w2 = chain_roots(m1, m2, k1, k2)
+    r.comment("closed form: " + equation)
+    vertical_modes(r, (hz(w1), hz(w2)), (lower + ".z", upper + ".z"))
+    r.add("zero", 0)
+    r.comment("closed form: %s sinks (m1 + m2) g / k1, %s that plus m2 g / k2" % (lower, upper))
+    r.add("static", lower, "z", -(m1 + m2) * G0 / k1, 1e-9)
+    r.add("static", upper, "z", -(m1 + m2) * G0 / k1 - m2 * G0 / k2, 1e-9)
 
 
 def vertical_modes(r, freqs, dofs):
@@ -324,6 +343,50 @@ def bar():
     return r
 
 
+def quartercar():
+    ms, mu, ks, cs, kt = 250.0, 35.0, 16e3, 1e3, 160e3
+    r = Ref("quartercar", "sprung and unsprung mass on suspension and tyre")
+    two_mass_chain(r, "wheel", "sprung", mu, ms, kt, ks, "ms mu w^4 - (ms (ks + kt) + mu ks) w^2 + ks kt = 0")
+    r.add("static", "sprung", "x", 0.0, 1e-12)
+    # the transient of the 2-DOF (zu, zs) system with the damper, under gravity
+    # and a 1 kN push on the body from 0.1 to 0.2 s
+    M = np.diag([mu, ms])
+    K = np.array([[ks + kt, -ks], [-ks, ks]])
+    C = np.array([[cs, -cs], [-cs, cs]])
+    f, edges = rect(0.1, 0.1)
+    t, q = exact_response(M, K, C, lambda t: -G0 * np.array([mu, ms]) + np.array([0, -1e3]) * f(t), edges,
+                          1.5, 0.001, True)
+    r.comment("exact solution of the damped 2-DOF first-order system (numpy eig), 1 kN on the body from 0.1 to 0.2 s")
+    r.add("peak", "sprung", "z", np.abs(q[:, 1]).max(), TRANSIENT_TOL)
+    r.add("peak", "wheel", "z", np.abs(q[:, 0]).max(), TRANSIENT_TOL)
+    for tt in (0.15, 0.3, 0.6):
+        k = int(round(tt / 0.001))
+        r.add("at", t[k], "sprung", "z", q[k, 1], TRANSIENT_TOL)
+        r.add("at", t[k], "wheel", "z", q[k, 0], TRANSIENT_TOL)
+    return r
+
+
+def halfcar():
+    mb, Jb, a, b = 600.0, 1000.0, 1.2, 1.5
+    kf, kr, mf, mr, kt = 20e3, 22e3, 45.0, 40.0, 180e3
+    r = Ref("halfcar", "bounce, pitch and wheel hop of a half car")
+    # the 4 x 4 vertical-plane problem, q = (z, beta, zf, zr); a body point at x rises by z - beta x
+    K = np.array([[kf + kr, kr * b - kf * a, -kf, -kr],
+                  [kr * b - kf * a, kf * a * a + kr * b * b, kf * a, -kr * b],
+                  [-kf, kf * a, kf + kt, 0],
+                  [-kr, -kr * b, 0, kr + kt]])
+    M = np.diag([mb, Jb, mf, mr])
+    w2 = np.sort(np.linalg.eigvals(np.linalg.solve(M, K)).real)
+    r.comment("the 4 x 4 eigenproblem det(K - w^2 M) = 0 of (z, beta, zf, zr), numpy")
+    vertical_modes(r, [hz(x) for x in w2], ("car.z", "car.beta", "front.z", "rear.z"))
+    r.add("zero", 0)
+    q = np.linalg.solve(K, -G0 * np.array([mb, 0, mf, mr]))
+    r.comment("static: the same K, q = K^-1 (-g) (mb, 0, mf, mr)")
+    for (body, d), v in zip((("car", "z"), ("car", "beta"), ("front", "z"), ("rear", "z")), q):
+        r.add("static", body, d, v, 1e-9)
+    return r
+
+
 def engine():
     m = 175.0
     J = tensor(11.5, 7.0, 10.0, -0.6, 0.8, -1.6)
@@ -358,7 +421,7 @@ def engine():
     return r
 
 
-MODELS = [prism, engine, bar]
+MODELS = [prism, engine, bar, quartercar, halfcar]
 
 
 def selftest():
