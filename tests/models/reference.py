@@ -387,6 +387,19 @@ def halfcar():
     return r
 
 
+def twostage():
+    k1, k2 = 300e3, 600e3
+    M1 = 7850 * 1.6 * 1.0 * 0.1
+    M2 = 300.0
+    r = Ref("twostage", "machine on a raft on a foundation, two-stage isolation")
+    K1, K2 = 4 * k2, 4 * k1
+    two_mass_chain(r, "raft", "machine", M1, M2, K1, K2,
+                   "M1 M2 w^4 - (M1 K2 + M2 (K1 + K2)) w^2 + K1 K2 = 0, M1 raft, M2 machine, K1 = 4 k2, K2 = 4 k1")
+    r.add("static", "machine", "beta", 0.0, 1e-12)
+    r.add("static", "raft", "alpha", 0.0, 1e-12)
+    return r
+
+
 def engine():
     m = 175.0
     J = tensor(11.5, 7.0, 10.0, -0.6, 0.8, -1.6)
@@ -421,7 +434,7 @@ def engine():
     return r
 
 
-MODELS = [prism, engine, bar, quartercar, halfcar]
+MODELS = [prism, engine, bar, quartercar, halfcar, twostage]
 
 
 def selftest():
