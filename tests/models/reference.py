@@ -400,6 +400,30 @@ def twostage():
     return r
 
 
+def chain(n):
+    m, k, kr, J = 20.0, (100e3, 40e3, 70e3), (300.0, 500.0, 700.0), (0.25, 0.35, 0.45)
+    r = Ref("chain%d" % n, "uniform chain of %d masses fixed at both ends" % n)
+    r.comment("closed form: omega_j = 2 sqrt(k/m) sin(j pi / (2 (n + 1))) for each of the six coordinates")
+    pairs = list(zip(k, (m, m, m))) + list(zip(kr, J))
+    for d, (kk, mm) in zip(DOF, pairs):
+        r.comment("%s: k = %g, m = %g" % (d, kk, mm))
+        for j in range(1, n + 1):
+            r.add("mode", 2 * math.sqrt(kk / mm) * math.sin(j * math.pi / (2 * (n + 1))) / (2 * math.pi), 1e-9)
+    r.add("zero", 0)
+    r.comment("closed form: u_i = m g i (n + 1 - i) / (2 kz) down")
+    for i in range(1, n + 1):
+        r.add("static", "b%d" % i, "z", -m * G0 * i * (n + 1 - i) / (2 * k[2]), 1e-9)
+    if n == 2:
+        r.comment("the same model with k four times stiffer (a -D override): every translation frequency doubles")
+        r.add("model", "models/chain2.mrb")
+        r.add("define", "k", "(400, 160, 280) kN/m")
+        for d, kk in zip(DOF[:3], k):
+            for j in range(1, n + 1):
+                r.add("mode", 2 * math.sqrt(4 * kk / m) * math.sin(j * math.pi / (2 * (n + 1))) / (2 * math.pi), 1e-9)
+        r.add("static", "b1", "z", -m * G0 * 2 / (2 * 4 * k[2]), 1e-9)
+    return r
+
+
 def engine():
     m = 175.0
     J = tensor(11.5, 7.0, 10.0, -0.6, 0.8, -1.6)
@@ -434,7 +458,7 @@ def engine():
     return r
 
 
-MODELS = [prism, engine, bar, quartercar, halfcar, twostage]
+MODELS = [prism, engine, bar, quartercar, halfcar, twostage, lambda: chain(2), lambda: chain(8)]
 
 
 def selftest():
