@@ -74,6 +74,11 @@ def box_inertia(m, a, b, c):
     return m / 12 * np.diag([b * b + c * c, a * a + c * c, a * a + b * b])
 
 
+def cylinder_inertia(m, r, L):
+    j = m * (3 * r * r + L * L) / 12
+    return np.diag([j, j, m * r * r / 2])
+
+
 def tensor(jxx, jyy, jzz, jxy, jyz, jzx):
     return np.array([[jxx, jxy, jzx], [jxy, jyy, jyz], [jzx, jyz, jzz]])
 
@@ -424,6 +429,30 @@ def chain(n):
     return r
 
 
+def freefree():
+    mdl = Model()
+    frame_m = 7850 * 1.2 * 0.8 * 0.15
+    fr = mdl.body("frame", frame_m, (0.6, 0.4, 0.075), box_inertia(frame_m, 1.2, 0.8, 0.15))
+    Tm = euler("xyz", 0, deg(90), 0)
+    mo = mdl.body("motor", 90, (0.35, 0.4, 0.35), Tm @ cylinder_inertia(90, 0.15, 0.45) @ Tm.T)
+    Tg = euler("zyx", deg(20), deg(10), deg(-5))
+    Jg = tensor(1.8, 2.4, 2.1, 0.15, -0.2, 0.1)
+    gb = mdl.body("gearbox", 60, (0.85, 0.4, 0.35), Tg @ Jg @ Tg.T)
+    kfoot, lean = 200e3, deg(30)
+    for x, y, a in ((0.2, 0.28, -lean), (0.5, 0.28, -lean), (0.2, 0.52, lean), (0.5, 0.52, lean)):
+        mdl.mount(fr, mo, (x, y, 0.175), (0.5 * kfoot, 0.5 * kfoot, kfoot), euler("xyz", a, 0, 0))
+    mdl.mount(fr, gb, (0.8, 0.25, 0.175), (100e3, 150e3, 400e3), euler("xyz", deg(-20), 0, 0))
+    mdl.mount(fr, gb, (0.9, 0.55, 0.175), (100e3, 150e3, 400e3), euler("xyz", deg(20), 0, 0))
+    mdl.mount(mo, gb, (0.65, 0.4, 0.35), (400e3, 100e3, 100e3), kr=(1.5e3, 3e3, 3e3))
+    f, _, _ = mdl.modes()
+    r = Ref("freefree", "a free-free assembly of three bodies")
+    r.add("zero", 6)
+    r.comment("second method: M and K from D^T k D in numpy, eigh: the twelve elastic frequencies")
+    for x in f[6:]:
+        r.add("mode", x, 1e-9)
+    return r
+
+
 def engine():
     m = 175.0
     J = tensor(11.5, 7.0, 10.0, -0.6, 0.8, -1.6)
@@ -458,7 +487,7 @@ def engine():
     return r
 
 
-MODELS = [prism, engine, bar, quartercar, halfcar, twostage, lambda: chain(2), lambda: chain(8)]
+MODELS = [prism, engine, bar, quartercar, halfcar, twostage, lambda: chain(2), lambda: chain(8), freefree]
 
 
 def selftest():
