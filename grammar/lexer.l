@@ -71,8 +71,9 @@ static int unclosed_block(mrb_pstate *ps, const YYLTYPE *l)
 {
     int k = --ps->nopen;
     if (ps->open[k].kw >= 0)
-        mrb_error(ps->diag, here(ps, l), "'}' expected to close '%s %s' opened at line %d",
-                  block_words[ps->open[k].kw], ps->open[k].name, ps->open[k].loc.line);
+        mrb_error(ps->diag, here(ps, l), "'}' expected to close '%s%s%s' opened at line %d",
+                  block_words[ps->open[k].kw], ps->open[k].name[0] ? " " : "", ps->open[k].name,
+                  ps->open[k].loc.line);
     else
         mrb_error(ps->diag, here(ps, l), "'}' expected to close the '{' opened at line %d", ps->open[k].loc.line);
     ps->last_tok = '}';
@@ -308,7 +309,7 @@ UTF8    [\xc2-\xf4][\x80-\xbf]+
         if (PS->nopen < MRB_MAX_OPEN) {       /* deeper '{' are errors anyway */
             PS->open[PS->nopen].kw = PS->block_kw;
             snprintf(PS->open[PS->nopen].name, sizeof PS->open[0].name, "%s",
-                     PS->block_kw >= 0 && PS->block_name ? PS->block_name : "");
+                     PS->block_kw >= 0 && PS->block_kw != K_IF && PS->block_name ? PS->block_name : "");
             PS->open[PS->nopen].loc = here(PS, yylloc);
             PS->nopen++;
         }

@@ -395,11 +395,12 @@ static int is_statement_start(yysymbol_kind_t k)
 {
     return k == YYSYMBOL_BODY || k == YYSYMBOL_MOUNT || k == YYSYMBOL_LOAD ||
            k == YYSYMBOL_ANALYSIS || k == YYSYMBOL_LET || k == YYSYMBOL_TITLE || k == YYSYMBOL_BASE ||
-           k == YYSYMBOL_GRAVITY || k == YYSYMBOL_YYEOF;
+           k == YYSYMBOL_GRAVITY || k == YYSYMBOL_FOR || k == YYSYMBOL_INCLUDE || k == YYSYMBOL_YYEOF;
 }
 
 static const char *const block_word[] = { [K_BODY] = "body", [K_MOUNT] = "mount", [K_LOAD] = "load",
-                                          [K_ANALYSIS] = "analysis", [K_BASE] = "base" };
+                                          [K_ANALYSIS] = "analysis", [K_BASE] = "base", [K_FOR] = "for",
+                                          [K_IF] = "if" };
 
 static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pstate *ps)
 {
@@ -412,11 +413,18 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
     }
     yysymbol_kind_t exp[YYNTOKENS];
     int n = yypcontext_expected_tokens(ctx, exp, YYNTOKENS);
+    if (look != YYSYMBOL_YYEOF && is_statement_start(look) &&
+        (ps->nopen == 0 || ps->open[ps->nopen - 1].kw == K_FOR || ps->open[ps->nopen - 1].kw == K_IF)) {
+        mrb_error(ps->diag, loc, "%s starts a new statement: end the one before it with ';' or a new line",
+                  tokname(look));
+        return 0;
+    }
     if (ps->nopen > 0 && is_statement_start(look)) {
         int k = ps->nopen - 1;
         if (ps->open[k].kw >= 0)
-            mrb_error(ps->diag, loc, "'}' expected to close '%s %s' opened at line %d",
-                      block_word[ps->open[k].kw], ps->open[k].name, ps->open[k].loc.line);
+            mrb_error(ps->diag, loc, "'}' expected to close '%s%s%s' opened at line %d",
+                      block_word[ps->open[k].kw], ps->open[k].name[0] ? " " : "", ps->open[k].name,
+                  ps->open[k].loc.line);
         else
             mrb_error(ps->diag, loc, "'}' expected to close the '{' opened at line %d", ps->open[k].loc.line);
         return 0;
