@@ -12,7 +12,7 @@ libmrb_la_SOURCES = \
 	src/geom.c src/assemble.c src/static.c src/modal.c src/rigid.c \
 	src/output.c src/report.c src/linalg.h src/dense.h \
 	src/transient.c src/results.c src/plot.c src/statespace.c \
-	src/frequency.c src/damped.c
+	src/frequency.c src/damped.c src/modaltrans.c
 BUILT_SOURCES = grammar/parser.h
 
 bin_PROGRAMS = mrb
@@ -23,7 +23,7 @@ dist_man_MANS = doc/mrb.1
 
 # ---- tests --------------------------------------------------------------
 check_PROGRAMS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient tests/test_frequency tests/test_models
+	tests/test_transient tests/test_frequency tests/test_modaltrans tests/test_models
 tests_test_geom_SOURCES = tests/test_geom.c tests/check.h
 tests_test_geom_LDADD = libmrb.la
 tests_test_assembly_SOURCES = tests/test_assembly.c tests/check.h
@@ -36,11 +36,13 @@ tests_test_transient_SOURCES = tests/test_transient.c tests/check.h
 tests_test_transient_LDADD = libmrb.la
 tests_test_frequency_SOURCES = tests/test_frequency.c tests/check.h
 tests_test_frequency_LDADD = libmrb.la
+tests_test_modaltrans_SOURCES = tests/test_modaltrans.c tests/check.h
+tests_test_modaltrans_LDADD = libmrb.la
 tests_test_models_SOURCES = tests/test_models.c tests/check.h
 tests_test_models_LDADD = libmrb.la
 
 TESTS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient tests/test_frequency tests/test_models tests/cli.sh tests/errors.sh tests/statespace.sh \
+	tests/test_transient tests/test_frequency tests/test_modaltrans tests/test_models tests/cli.sh tests/errors.sh tests/statespace.sh \
 	tests/doc.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \

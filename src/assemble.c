@@ -221,33 +221,35 @@ void mrb_load_vector(const mrb_model *m, double t, int with_gravity, double *f)
     mrb_load_vector_side(m, t, 1, with_gravity, f);
 }
 
+void mrb_term_wrench(const mrb_model *m, const mrb_load *ld, const mrb_term *tm, double g[6])
+{
+    const mrb_body *b = &m->body[ld->body];
+    memset(g, 0, 6 * sizeof *g);
+    if (tm->what == MRB_LOAD_MOMENT) {
+        memcpy(g + 3, tm->amp, 3 * sizeof *g);
+        return;
+    }
+    double r[3];
+    for (int i = 0; i < 3; i++)
+        r[i] = ld->p[i] - b->c[i];
+    memcpy(g, tm->amp, 3 * sizeof *g);
+    mrb_cross(r, tm->amp, g + 3);         /* G(r)^T F = (F, r x F) */
+}
+
 void mrb_load_vector_side(const mrb_model *m, double t, int side, int with_gravity, double *f)
 {
     memset(f, 0, (size_t)(6L * m->nbody) * sizeof *f);
     for (int l = 0; l < m->nload; l++) {
         const mrb_load *ld = &m->load[l];
-        const mrb_body *b = &m->body[ld->body];
-        double r[3], F[3], M[3];
-        for (int i = 0; i < 3; i++)
-            r[i] = ld->p[i] - b->c[i];
         double *q = f + 6L * ld->body;
         for (int k = 0; k < ld->nterm; k++) {
             const mrb_term *tm = &ld->term[k];
-            double s = side < 0 ? mrb_tfunc_eval_left(&tm->f, t) : mrb_tfunc_eval(&tm->f, t);
+            double s = side < 0 ? mrb_tfunc_eval_left(&tm->f, t) : mrb_tfunc_eval(&tm->f, t), g[6];
             if (s == 0)
                 continue;
-            for (int i = 0; i < 3; i++)
-                F[i] = s * tm->amp[i];
-            if (tm->what == MRB_LOAD_MOMENT) {
-                for (int i = 0; i < 3; i++)
-                    q[3 + i] += F[i];
-                continue;
-            }
-            mrb_cross(r, F, M);               /* G(r)^T F = (F, r x F) */
-            for (int i = 0; i < 3; i++) {
-                q[i] += F[i];
-                q[3 + i] += M[i];
-            }
+            mrb_term_wrench(m, ld, tm, g);
+            for (int i = 0; i < 6; i++)
+                q[i] += s * g[i];
         }
     }
     if (with_gravity && m->has_gravity)

@@ -1990,11 +1990,11 @@ static void free_analysis(mrb_analysis *a)
     free(a->bodies);
 }
 
-static const char *const setting_names[4][12] = {
+static const char *const setting_names[4][16] = {
     {"time"},
     {"modes", "torque_roll"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
-     "loss_frequency", "mounts"},
+     "loss_frequency", "mounts", "method", "modes"},
     {"from", "points", "log", "linear", "output", "point", "bodies"},
 };
 
@@ -2002,6 +2002,31 @@ static const char *const setting_names[4][12] = {
 static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
 {
     const char *k = s->s;
+    if (!strcmp(k, "method")) {
+        const char *w = s->a && s->a->kind == N_ID ? s->a->s : NULL;
+        if (w && !strcmp(w, "direct"))
+            a->method = MRB_TR_DIRECT;
+        else if (w && !strcmp(w, "modal"))
+            a->method = MRB_TR_MODAL;
+        else {
+            mrb_error(e->d, s->loc, "method expects 'direct' (the integration of every DOF, the default) or "
+                      "'modal' (superposition of the lowest modes, for large models)");
+            return 0;
+        }
+        return 1;
+    }
+    if (!strcmp(k, "modes")) {
+        value v = s->a ? eval(e, s->a) : err_value;
+        if (v.k == V_ERR && s->a)
+            return 0;
+        if (v.k != V_NUM || v.x < 1 || v.x != floor(v.x) || v.x > 1e6 || !dim_ok(&v, mrb_dim_none)) {
+            mrb_error(e->d, s->a ? s->a->loc : s->loc, "modes is the number of modes 'method modal' keeps: a "
+                      "whole number of at least 1");
+            return 0;
+        }
+        a->nmodes = (int)v.x;
+        return 1;
+    }
     if (!strcmp(k, "initial") || !strcmp(k, "output")) {
         const char *w = s->a && s->a->kind == N_ID ? s->a->s : NULL;
         if (!strcmp(k, "initial")) {
@@ -2217,9 +2242,9 @@ static void do_analysis(ev *e, const mrb_node *blk)
     int bad = 0;
     const char *const *names = setting_names[a.kind];
     size_t nn = 0;
-    while (nn < 12 && names[nn])
+    while (nn < 16 && names[nn])
         nn++;
-    const mrb_node *given[12] = {0}, *spacing = NULL;
+    const mrb_node *given[16] = {0}, *spacing = NULL;
     for (const mrb_node *s = blk->list; s; s = s->next) {
         int idx = -1;
         for (size_t i = 0; i < nn; i++)

@@ -148,25 +148,13 @@ static int harmonic_loads(const mrb_model *m, double *Fr, double *Fi)
     memset(Fi, 0, (size_t)n * sizeof *Fi);
     for (int l = 0; l < m->nload; l++) {
         const mrb_load *ld = &m->load[l];
-        const mrb_body *b = &m->body[ld->body];
-        double r[3];
-        for (int i = 0; i < 3; i++)
-            r[i] = ld->p[i] - b->c[i];
         for (int k = 0; k < ld->nterm; k++) {
             const mrb_term *t = &ld->term[k];
             if (t->f.kind != MRB_TF_SINE)
                 continue;
             count++;
-            double g[6] = {0}, mom[3];
-            if (t->what == MRB_LOAD_FORCE) {
-                mrb_cross(r, t->amp, mom);
-                for (int i = 0; i < 3; i++) {
-                    g[i] = t->amp[i];
-                    g[3 + i] = mom[i];
-                }
-            } else
-                for (int i = 0; i < 3; i++)
-                    g[3 + i] = t->amp[i];
+            double g[6];
+            mrb_term_wrench(m, ld, t, g);
             double c = cos(t->f.phase), s = sin(t->f.phase);
             for (int i = 0; i < 6; i++) {
                 Fr[6L * ld->body + i] += c * g[i];

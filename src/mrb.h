@@ -137,6 +137,7 @@ typedef struct mrb_load {
 
 enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY };
 enum { MRB_IC_ZERO, MRB_IC_STATIC };
+enum { MRB_TR_DIRECT, MRB_TR_MODAL };
 
 /* Transient: a body's initial displacement or velocity. */
 typedef struct mrb_ic {
@@ -170,6 +171,7 @@ typedef struct mrb_analysis {
     char *bodies;            /* patterns of the bodies written (mrb_name_match), NULL = default */
     char *mounts;            /* transient: patterns of the mounts whose forces are written */
     double loss_freq;        /* transient: Hz at which loss factors become viscous */
+    int method;              /* transient: MRB_TR_DIRECT (IDA) or MRB_TR_MODAL (modaltrans.c) */
     /* frequency response */
     double f_from, f_to;     /* Hz */
     int npoints, logspace;
@@ -264,6 +266,9 @@ void mrb_system_free(mrb_system *sys);
  * side < 0 the time functions take their limit from the left. */
 void mrb_load_vector(const mrb_model *m, double t, int with_gravity, double *f);
 void mrb_load_vector_side(const mrb_model *m, double t, int side, int with_gravity, double *f);
+/* The force and moment about the centre of mass, (F, r x F) or (0, M),
+ * that load term tm of ld puts on its body, at unit time function. */
+void mrb_term_wrench(const mrb_model *m, const mrb_load *ld, const mrb_term *tm, double g[6]);
 /* The acceleration of the base at t (m/s^2); 0 when it has none given as
  * an acceleration. */
 int mrb_base_accel(const mrb_model *m, double t, int side, double a[3]);
@@ -283,6 +288,9 @@ int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc);
 
 int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q,
                mrb_diag *d);
+/* Solve K X = B in place for nrhs columns of length n (column-major), with
+ * the same checks and messages as mrb_static. */
+int mrb_static_solve(const mrb_model *m, const mrb_system *sys, double *B, int nrhs, mrb_diag *d);
 
 typedef struct mrb_modal {
     long n;                  /* DOFs */
@@ -324,6 +332,22 @@ typedef struct mrb_transient_stats {
 
 int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_output_fn out,
                   void *user, mrb_transient_stats *st, mrb_diag *d);
+
+/* The same by modal superposition (modaltrans.c, 'method modal'): the
+ * lowest a->nmodes modes (50 when 0) integrated exactly for loads linear
+ * between samples, plus the static correction of the modes left out.  The
+ * output callback sees only the DOFs marked in need (the others are 0);
+ * bpeak (2 per DOF: peak |x| and its time, zeroed by the caller) receives
+ * the peaks of every DOF when not NULL.  st->steps counts the samples. */
+typedef struct mrb_modal_transient_info {
+    int nmodes;              /* modes kept */
+    double fmin, fmax;       /* their range, Hz */
+    int nshapes;             /* load shapes (terms, gravity, base terms) */
+    int corrected;           /* shapes with a static correction (0: rigid modes, none) */
+} mrb_modal_transient_info;
+int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                        const unsigned char *need, mrb_output_fn out, void *user, double *bpeak,
+                        mrb_modal_transient_info *info, mrb_transient_stats *st, mrb_diag *d);
 
 /* ---- frequency response (frequency.c) ---------------------------------- */
 

@@ -32,6 +32,7 @@ typedef struct tctx {
     int *mount;              /* the mounts whose forces are written */
     int nmount;
     double *bpeak;           /* per body and DOF: peak |q| and its time, all bodies */
+    int bpeak_given;         /* the modal method computes bpeak itself */
     int ncol;
     column *col;
     double *row, *peak, *tpeak;
@@ -193,7 +194,7 @@ static int on_output(void *user, double t, const double *q, const double *v, con
             c->row[k++] = -(mt->k[j] * dl + cj * vl);
         }
     }
-    for (long i = 0; i < 6L * m->nbody; i++)
+    for (long i = 0; !c->bpeak_given && i < 6L * m->nbody; i++)
         if (fabs(q[i]) > c->bpeak[2 * i]) {
             c->bpeak[2 * i] = fabs(q[i]);
             c->bpeak[2 * i + 1] = t;
@@ -307,7 +308,24 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         rc = MRB_EOUTPUT;
         goto done;
     }
-    int trc = mrb_transient(m, sys, a, on_output, &c, &st, d);
+    mrb_modal_transient_info mi;
+    int trc;
+    if (a->method == MRB_TR_MODAL) {
+        /* the DOFs the columns read: the bodies written, the points' and the mounts' bodies */
+        unsigned char *need = mrb_xcalloc((size_t)sys->n + 1, 1);
+        for (int i = 0; i < c.nbody; i++)
+            memset(need + 6L * c.body[i], 1, 6);
+        for (int i = 0; i < a->npoint; i++)
+            memset(need + 6L * a->point[i].body, 1, 6);
+        for (int i = 0; i < c.nmount; i++)
+            for (int e = 0; e < 2; e++)
+                if (m->mount[c.mount[i]].body[e] != MRB_GROUND)
+                    memset(need + 6L * m->mount[c.mount[i]].body[e], 1, 6);
+        c.bpeak_given = 1;
+        trc = mrb_transient_modal(m, sys, a, need, on_output, &c, c.bpeak, &mi, &st, d);
+        free(need);
+    } else
+        trc = mrb_transient(m, sys, a, on_output, &c, &st, d);
     if (c.tty)
         fprintf(stderr, "\r%70s\r", "");
     if (trc) {
@@ -335,8 +353,16 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     }
     fprintf(f, "\ntransient response, 0 to %g s, output every %g s (%s start)\n", a->t_end, a->dt,
             a->initial == MRB_IC_STATIC ? "static equilibrium" : "zero");
-    fprintf(f, "  IDA: %ld steps, %ld restarts at load discontinuities, %ld residuals, %ld factorisations, "
-               "%ld solves, %.3g s\n", st.steps, st.restarts, st.nres, st.nfact, st.nsolve, st.wall);
+    if (a->method == MRB_TR_MODAL) {
+        fprintf(f, "  modal superposition: %d modes, %.6g to %.6g Hz, %ld samples, %.3g s\n", mi.nmodes, mi.fmin,
+                mi.fmax, st.steps, st.wall);
+        if (mi.corrected)
+            fprintf(f, "  the modes left out enter as the static correction of the %d load shapes\n", mi.corrected);
+        else if (mi.nshapes && mi.nmodes < 6L * m->nbody)
+            fprintf(f, "  no static correction for the modes left out: the model has rigid-body modes\n");
+    } else
+        fprintf(f, "  IDA: %ld steps, %ld restarts at load discontinuities, %ld residuals, %ld factorisations, "
+                   "%ld solves, %.3g s\n", st.steps, st.restarts, st.nres, st.nfact, st.nsolve, st.wall);
     say_selection(f, m, a, c.nbody);
     if (c.ncol <= 120) {
         fprintf(f, "  %-28s %14s %12s\n", "output", "peak |value|", "at t [s]");

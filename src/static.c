@@ -30,6 +30,12 @@ static void unrestrained(const mrb_model *m, const mrb_system *sys, long minor, 
  * (N/m and N*m/rad alike become 1 on the diagonal). */
 int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q, mrb_diag *d)
 {
+    mrb_load_vector(m, t, 1, q);
+    return mrb_static_solve(m, sys, q, 1, d);
+}
+
+int mrb_static_solve(const mrb_model *m, const mrb_system *sys, double *Q, int nrhs, mrb_diag *d)
+{
     cholmod_common *cc = sys->cc;
     long n = sys->n;
     int status = -1;
@@ -80,15 +86,14 @@ int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q, m
         unrestrained(m, sys, -1, d);
         goto done;
     }
-    b = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
+    b = cholmod_l_zeros((size_t)n, (size_t)nrhs, CHOLMOD_REAL, cc);
     if (!b) {
         mrb_error(d, mrb_noloc, "static: out of memory");
         goto done;
     }
     double *f = b->x;
-    mrb_load_vector(m, t, 1, f);
-    for (long i = 0; i < n; i++)
-        f[i] *= s[i];
+    for (long i = 0; i < n * nrhs; i++)
+        f[i] = Q[i] * s[i % n];
     x = cholmod_l_solve(CHOLMOD_A, L, b, cc);
     if (!x) {
         mrb_error(d, mrb_noloc, "static: CHOLMOD solve failed (status %d)", cc->status);
@@ -96,9 +101,9 @@ int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q, m
     }
     const double *y = x->x;
     status = 0;
-    for (long i = 0; i < n; i++) {
-        q[i] = s[i] * y[i];
-        if (!isfinite(q[i])) {
+    for (long i = 0; i < n * nrhs; i++) {
+        Q[i] = s[i % n] * y[i];
+        if (!isfinite(Q[i])) {
             mrb_error(d, mrb_noloc, "static: the solution is not finite");
             status = -1;
             break;

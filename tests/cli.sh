@@ -261,6 +261,13 @@ cols=$(head -1 "$tmp/big/transient_2.csv" | tr ',' '\n' | wc -l)
 [ "$cols" -eq $((1 + 11 * 6 + 3)) ] && ok || bad "b[1] and b[140..149] and one mount: $cols columns"
 head -1 "$tmp/big/transient_2.csv" | grep -q 's\[150\].FR \[N\]' && ok || bad "mount forces of the chosen mount"
 
+# the transient by modal superposition: the report says so; the direct method's initial conditions are refused
+printf 'body b { mass 1; inertia (1, 1, 1) }\nmount g { connect ground to b at b.cg; stiffness 1e4; rotational stiffness 10 }\nload p { on b; force (0, 0, 1 N) * rect(start = 0, width = 10 ms) }\nanalysis transient { end 0.5 s; method modal; modes 3 }\nanalysis transient { end 0.5 s; method modal; displacement b = (0, 0, 1 mm, 0, 0, 0) }\n' >"$tmp/mt.mrb"
+expect 1 "modal transient with initial displacements" -- "$MRB" --no-plot run "$tmp/mt.mrb" -o "$tmp/mt"
+has "$tmp/out" "modal superposition: 3 modes" "the modal method reported"
+has "$tmp/out" "static correction of the 1 load shapes" "the static correction reported"
+has "$tmp/err" "initial displacements and velocities to the direct method" "initial conditions refused"
+
 # ---- output that cannot be written: status 4 -----------------------------------------------------
 echo x >"$tmp/file"
 expect 4 "output folder is a file" -- "$MRB" run "$prism" -o "$tmp/file"

@@ -100,6 +100,7 @@ static int query(const mrb_model *m, char *q, double *out)
         if (!strcmp(w[2], "kind")) return *out = m->analysis[k].kind, 1;
         if (!strcmp(w[2], "time")) return *out = m->analysis[k].time, 1;
         if (!strcmp(w[2], "modes")) return *out = m->analysis[k].nmodes, 1;
+        if (!strcmp(w[2], "method")) return *out = m->analysis[k].method, 1;
     }
     return 0;
 }

@@ -2,7 +2,9 @@
  * rectangular pulse (closed form, before, during and after), the prism's
  * 12-state response (matrix exponential of the first-order system, built
  * here from M, C, K), energy conservation of an undamped model after the
- * load ends, and a two-body chain under a step (modal superposition). */
+ * load ends, and a two-body chain under a step (modal superposition); the
+ * pulse and the chain again by 'method modal' (src/modaltrans.c), which
+ * must meet the closed forms to roundoff. */
 #include "config.h"
 #include "mrb.h"
 #include "check.h"
@@ -52,7 +54,27 @@ static int simulate(run *r, const char *src)
     mrb_assemble(r->m, &r->sys, r->d);
     r->rec.n = r->sys.n;
     const mrb_analysis *a = &r->m->analysis[r->m->nanalysis - 1];
+    if (a->method == MRB_TR_MODAL) {          /* every DOF read */
+        unsigned char *need = malloc((size_t)r->sys.n);
+        memset(need, 1, (size_t)r->sys.n);
+        mrb_modal_transient_info info;
+        int rc = mrb_transient_modal(r->m, &r->sys, a, need, keep, &r->rec, NULL, &info, &r->st, r->d);
+        free(need);
+        return TRUE("modal transient runs", rc == 0);
+    }
     return TRUE("transient runs", mrb_transient(r->m, &r->sys, a, keep, &r->rec, &r->st, r->d) == 0);
+}
+
+/* src with 'METHOD' in its analysis replaced by the method's settings */
+static char *with_method(const char *src, int modal)
+{
+    const char *at = strstr(src, "METHOD");
+    const char *put = modal ? "method modal; modes 12" : "method direct";
+    char *r = malloc(strlen(src) + strlen(put) + 1);
+    memcpy(r, src, (size_t)(at - src));
+    strcpy(r + (at - src), put);
+    strcat(r, at + 6);
+    return r;
 }
 
 static void finish(run *r)
@@ -68,18 +90,24 @@ static void finish(run *r)
 
 /* ---- SDOF rectangular pulse ------------------------------------------------ */
 
-static void test_sdof_pulse(void)
+/* With modal, the same by modal superposition ('method modal'), which is
+ * exact for loads piecewise linear between samples: the pulse's edges fall
+ * between output times, and the error must be roundoff. */
+static void test_sdof_pulse(int modal)
 {
-    /* k = 4e4 N/m, m = 10 kg: w = 63.25 rad/s; pulse F0 = 100 N from 10 ms for 25 ms */
-    const char *src =
+    /* k = 4e4 N/m, m = 10 kg: w = 63.25 rad/s; pulse F0 = 100 N from 10.5 ms for 25.25 ms */
+    const char *text =
         "body b {\n mass 10 kg\n inertia (1, 1, 1)\n}\n"
         "mount g {\n connect ground to b at b.cg\n stiffness 4e4 N/m\n rotational stiffness 100\n}\n"
-        "load p {\n on b\n force (0, 0, 100 N) * rect(start = 10 ms, width = 25 ms)\n}\n"
-        "analysis transient { end 0.3 s; step 1 ms }\n";
+        "load p {\n on b\n force (0, 0, 100 N) * rect(start = 10.5 ms, width = 25.25 ms)\n}\n"
+        "analysis transient { end 0.3 s; step 1 ms; METHOD }\n";
+    char *src = with_method(text, modal);
     run r;
-    if (!simulate(&r, src))
+    int ok = simulate(&r, src);
+    free(src);
+    if (!ok)
         return;
-    double k = 4e4, m = 10, w = sqrt(k / m), F0 = 100, t0 = 0.01, td = 0.025, peak = 0, err = 0;
+    double k = 4e4, m = 10, w = sqrt(k / m), F0 = 100, t0 = 0.0105, td = 0.02525, peak = 0, err = 0;
     for (long i = 0; i < r.rec.k; i++) {
         double t = r.rec.t[i], s = t - t0, x;
         if (t < t0)
@@ -92,10 +120,14 @@ static void test_sdof_pulse(void)
         err = fmax(err, fabs(r.rec.q[i * r.rec.n + 2] - x));
         CLOSE("SDOF: x and y stay at rest", r.rec.q[i * r.rec.n + 0], 0, 0, 1e-15);
     }
-    printf("SDOF rectangular pulse: max error %.3g of peak %.3g (%.2g relative), %ld steps\n", err, peak,
-           err / peak, r.st.steps);
-    TRUE("SDOF pulse: error below 1e-6 of the peak", err <= 1e-6 * peak);
-    TRUE("SDOF pulse: two restarts at the pulse edges", r.st.restarts == 2);
+    printf("SDOF rectangular pulse (%s): max error %.3g of peak %.3g (%.2g relative), %ld steps\n",
+           modal ? "modal" : "IDA", err, peak, err / peak, r.st.steps);
+    if (modal)
+        TRUE("SDOF pulse, modal: exact to 1e-12 of the peak", err <= 1e-12 * peak);
+    else {
+        TRUE("SDOF pulse: error below 1e-6 of the peak", err <= 1e-6 * peak);
+        TRUE("SDOF pulse: two restarts at the pulse edges", r.st.restarts == 2);
+    }
     TRUE("SDOF pulse: 301 outputs", r.rec.k == 301);
     finish(&r);
 }
@@ -317,7 +349,7 @@ static void test_energy(void)
 
 /* ---- a two-body chain under a step --------------------------------------------------- */
 
-static void test_chain_step(void)
+static void test_chain_step(int modal)
 {
     /* z: ground -k1- m1 -k2- m2, force F on m2 from t = 0 (the step at 0 is
        the start), springs at the centres of mass */
@@ -327,9 +359,12 @@ static void test_chain_step(void)
         "mount g {\n connect ground to b1 at b1.cg\n stiffness (1e4, 2e4, 3e4)\n rotational stiffness 100\n}\n"
         "mount l {\n connect b1 at b1.cg to b2 at b2.cg\n stiffness (5e3, 7e3, 9e3)\n rotational stiffness 20\n}\n"
         "load f {\n on b2\n force (0, 0, 50 N) * step(start = 20 ms)\n}\n"
-        "analysis transient { end 0.5 s; step 0.5 ms }\n";
+        "analysis transient { end 0.5 s; step 0.5 ms; METHOD }\n";
+    char *full = with_method(src, modal);
     run r;
-    if (!simulate(&r, src))
+    int ok = simulate(&r, full);
+    free(full);
+    if (!ok)
         return;
     double m1 = 10, m2 = 4, k1 = 3e4, k2 = 9e3, F = 50, ts = 0.02;
     /* modes of [k1+k2, -k2; -k2, k2] x = w^2 diag(m1, m2) x */
@@ -355,8 +390,9 @@ static void test_chain_step(void)
             err = fmax(err, fabs(r.rec.q[k * r.rec.n + 6 * i + 2] - z[i]));
         }
     }
-    printf("two-body chain under a step: max error %.3g of peak %.3g (%.2g relative)\n", err, peak, err / peak);
-    TRUE("chain step: error below 1e-6 of the peak", err <= 1e-6 * peak);
+    printf("two-body chain under a step (%s): max error %.3g of peak %.3g (%.2g relative)\n",
+           modal ? "modal" : "IDA", err, peak, err / peak);
+    TRUE("chain step: error below 1e-6 of the peak (modal: 1e-12)", err <= (modal ? 1e-12 : 1e-6) * peak);
     finish(&r);
 }
 
@@ -428,9 +464,11 @@ static void test_floor_shock(void)
 int main(void)
 {
     test_floor_shock();
-    test_sdof_pulse();
+    test_sdof_pulse(0);
+    test_sdof_pulse(1);
     test_prism_expm();
     test_energy();
-    test_chain_step();
+    test_chain_step(0);
+    test_chain_step(1);
     return check_done("test_transient");
 }

@@ -1,0 +1,458 @@
+/* modaltrans.c -- the transient response by modal superposition, for large
+ * linear models whose direct integration (transient.c, 2n states) takes
+ * minutes: x(t) = Phi q(t) + R h(t).
+ *
+ * - Phi: the lowest modes (mrb_modal_solve: dense or Lanczos).  Each modal
+ *   equation q'' + 2 zeta w q' + w^2 q = p(t) is integrated exactly for a
+ *   p that is linear between sample times (the "piecewise exact" method of
+ *   Nigam and Jennings, 1969), through the exponential of the 4 x 4
+ *   augmented matrix; rigid modes (w = 0) are integrated exactly too.
+ * - The loads are a sum of fixed shapes F_s times time functions h_s(t):
+ *   each load term, gravity, and each term of a base acceleration (-M r a).
+ *   p_j(t) = sum_s (phi_j . F_s) h_s(t).  The samples are the output
+ *   times, every break of a load (where its left and right limits are both
+ *   taken) and, inside smooth pulses and sines, steps of at most 1/4000 of
+ *   their period, so that the linear interpolation of p costs at most
+ *   about 2e-7 of a sine's amplitude.
+ * - R h(t): the static correction of the modes left out (the mode
+ *   acceleration method): R_s = K^-1 F_s - sum_j phi_j (phi_j . F_s) / w_j^2.
+ *   It makes the quasi-static response exact however few modes are kept;
+ *   it enters the displacements (and the elastic mount forces), not the
+ *   velocities and accelerations.  A model with rigid-body modes has no
+ *   K^-1 and runs without it.
+ * - Damping: the diagonal of Phi^T C Phi (with a loss factor made viscous
+ *   at loss_frequency, as in the direct method); the coupling terms off the
+ *   diagonal are left out, which is exact for Rayleigh and modal damping.
+ */
+#include "config.h"
+#include "mrb.h"
+#include "dense.h"
+
+#include <cholmod.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+extern void dgemm_(const char *ta, const char *tb, const int *m, const int *n, const int *k, const double *alpha,
+                   const double *a, const int *lda, const double *b, const int *ldb, const double *beta, double *c,
+                   const int *ldc);
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ---- exact steps of one modal equation ----------------------------------- */
+
+/* E = exp(A) for a 4 x 4 A (row-major): scaling and squaring with a
+ * Taylor series of 18 terms, far below roundoff for ||A / 2^s|| <= 1/2. */
+static void expm4(const double A[16], double E[16])
+{
+    double nrm = 0;
+    for (int i = 0; i < 4; i++) {
+        double r = 0;
+        for (int j = 0; j < 4; j++)
+            r += fabs(A[4 * i + j]);
+        nrm = fmax(nrm, r);
+    }
+    int s = nrm > 0.5 ? (int)ceil(log2(nrm / 0.5)) : 0;
+    double sc = ldexp(1.0, -s), B[16], T[16], P[16];
+    for (int i = 0; i < 16; i++) {
+        B[i] = A[i] * sc;
+        E[i] = (i % 5 == 0);
+        T[i] = E[i];
+    }
+    for (int k = 1; k <= 18; k++) {
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) {
+                double x = 0;
+                for (int l = 0; l < 4; l++)
+                    x += T[4 * i + l] * B[4 * l + j];
+                P[4 * i + j] = x / k;
+            }
+        memcpy(T, P, sizeof T);
+        for (int i = 0; i < 16; i++)
+            E[i] += T[i];
+    }
+    for (int r = 0; r < s; r++) {
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) {
+                double x = 0;
+                for (int l = 0; l < 4; l++)
+                    x += E[4 * i + l] * E[4 * l + j];
+                P[4 * i + j] = x;
+            }
+        memcpy(E, P, sizeof P);
+    }
+}
+
+/* The step of length h of q'' + 2 z w q' + w^2 q = p, p linear from p0 to
+ * p1: (q1, v1) = S (q0, v0, p0, (p1 - p0) / h), S the first two rows of
+ * exp(h [[0 1 0 0], [-w^2 -c 1 0], [0 0 0 1], [0 0 0 0]]), c = 2 zeta w. */
+typedef struct step { double h, S[8]; } step;
+
+static void make_step(double w2, double c, double h, step *st)
+{
+    double A[16] = {0, 1, 0, 0, -w2, -c, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0}, E[16];
+    for (int i = 0; i < 16; i++)
+        A[i] *= h;
+    expm4(A, E);
+    st->h = h;
+    for (int i = 0; i < 4; i++) {
+        st->S[i] = E[i];
+        st->S[4 + i] = E[4 + i];
+    }
+}
+
+/* ---- load shapes ----------------------------------------------------------- */
+
+typedef struct lshape {
+    double *F;               /* n: the shape */
+    const mrb_tfunc *f;      /* its time function, NULL: constant 1 */
+} lshape;
+
+static double hval(const lshape *s, double t, int side)
+{
+    if (!s->f)
+        return 1;
+    return side < 0 ? mrb_tfunc_eval_left(s->f, t) : mrb_tfunc_eval(s->f, t);
+}
+
+/* The shapes of the model's loads; returns their count (-1 out of memory). */
+static int load_shapes(const mrb_model *m, long n, lshape **out)
+{
+    int ns = 0, cap = 8;
+    lshape *s = malloc((size_t)cap * sizeof *s);
+    if (!s)
+        return -1;
+#define NEW_SHAPE(fn)                                                                   \
+    do {                                                                                \
+        if (ns == cap) {                                                                \
+            lshape *g = realloc(s, (size_t)(cap *= 2) * sizeof *s);                     \
+            if (!g)                                                                     \
+                goto oom;                                                               \
+            s = g;                                                                      \
+        }                                                                               \
+        s[ns].f = (fn);                                                                 \
+        if (!(s[ns].F = calloc((size_t)n, sizeof(double))))                             \
+            goto oom;                                                                   \
+        ns++;                                                                           \
+    } while (0)
+    for (int l = 0; l < m->nload; l++) {
+        const mrb_load *ld = &m->load[l];
+        for (int k = 0; k < ld->nterm; k++) {
+            NEW_SHAPE(&ld->term[k].f);
+            mrb_term_wrench(m, ld, &ld->term[k], s[ns - 1].F + 6L * ld->body);
+        }
+    }
+    if (m->has_gravity) {
+        NEW_SHAPE(NULL);
+        for (int b = 0; b < m->nbody; b++)
+            for (int i = 0; i < 3; i++)
+                s[ns - 1].F[6L * b + i] = m->body[b].mass * m->gravity[i];
+    }
+    if (m->base == MRB_BASE_ACCELERATION)
+        for (int k = 0; k < m->nbase; k++) {
+            NEW_SHAPE(&m->base_term[k].f);
+            for (int b = 0; b < m->nbody; b++)
+                for (int i = 0; i < 3; i++)
+                    s[ns - 1].F[6L * b + i] = -m->body[b].mass * m->base_term[k].amp[i];
+        }
+#undef NEW_SHAPE
+    *out = s;
+    return ns;
+oom:
+    for (int i = 0; i < ns; i++)
+        free(s[i].F);
+    free(s);
+    return -1;
+}
+
+/* The longest sample step that follows the smooth time functions. */
+static double smooth_step(const lshape *s, int ns)
+{
+    double h = INFINITY;
+    for (int i = 0; i < ns; i++) {
+        if (!s[i].f)
+            continue;
+        if (s[i].f->kind == MRB_TF_SINE && s[i].f->freq > 0)
+            h = fmin(h, 1 / s[i].f->freq / 4000);
+        if (s[i].f->kind == MRB_TF_HALFSINE && s[i].f->width > 0)
+            h = fmin(h, 2 * s[i].f->width / 4000);
+    }
+    return h;
+}
+
+/* y = A x for symmetric A stored upper (CHOLMOD) */
+static double quad(const cholmod_sparse *A, const double *x, double *tmp)
+{
+    mrb_sym_mult(A, x, tmp);
+    double s = 0;
+    for (long i = 0; i < (long)A->ncol; i++)
+        s += x[i] * tmp[i];
+    return s;
+}
+
+/* ---- the driver ------------------------------------------------------------- */
+
+int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, const unsigned char *need,
+                        mrb_output_fn out, void *user, double *bpeak, mrb_modal_transient_info *info,
+                        mrb_transient_stats *st, mrb_diag *d)
+{
+    double t0 = now();
+    long n = sys->n;
+    memset(st, 0, sizeof *st);
+    memset(info, 0, sizeof *info);
+    int rc = -1, ns = 0, k = 0;
+    mrb_modal r;
+    memset(&r, 0, sizeof r);
+    lshape *sh = NULL;
+    double *G = NULL, *R = NULL, *zeta = NULL, *tmp = NULL, *Q = NULL, *H = NULL, *bp = NULL;
+    double *x = NULL, *v = NULL, *a = NULL, *qm = NULL, *vm = NULL, *pm0 = NULL, *pm1 = NULL, *hs = NULL;
+    long *dofs = NULL;
+    step *steps = NULL;
+    int want = an->nmodes > 0 ? an->nmodes : 50;
+    if (want > n)
+        want = (int)n;
+    if (an->nic > 0) {
+        mrb_error(d, an->loc, "transient: 'method modal' starts from rest or from the static state; give the "
+                  "initial displacements and velocities to the direct method");
+        return -1;
+    }
+    if (mrb_modal_solve(sys, want, &r, d))
+        goto done;
+    k = r.nmodes;
+    info->nmodes = k;
+    info->fmin = r.freq[0];
+    info->fmax = r.freq[k - 1];
+    ns = load_shapes(m, n, &sh);
+    tmp = malloc((size_t)n * sizeof *tmp);
+    zeta = calloc((size_t)k + 1, sizeof *zeta);
+    G = calloc((size_t)k * (size_t)(ns + 1), sizeof *G);
+    if (ns < 0 || !tmp || !zeta || !G)
+        goto oom;
+    /* modal damping and the participation of each shape */
+    const cholmod_sparse *C = sys->C;
+    cholmod_sparse *Cown = NULL;
+    if (sys->Kl) {
+        if (!(an->loss_freq > 0)) {
+            mrb_error(d, mrb_noloc, "transient: the model has mounts with a loss factor; give 'loss_frequency F' "
+                      "(Hz) to turn them into viscous damping at F");
+            goto done;
+        }
+        double one[2] = {1, 0}, w[2] = {1 / (2 * M_PI * an->loss_freq), 0};
+        Cown = cholmod_l_add(sys->C, sys->Kl, one, w, 1, 1, sys->cc);
+        C = Cown;
+    }
+    for (int j = 0; j < k; j++) {
+        const double *phi = r.phi + (size_t)j * (size_t)n;
+        zeta[j] = C ? quad(C, phi, tmp) : 0;    /* c_j = phi_j' C phi_j (zeta[] holds c) */
+        for (int s = 0; s < ns; s++) {
+            double g = 0;
+            for (long i = 0; i < n; i++)
+                g += phi[i] * sh[s].F[i];
+            G[(size_t)s * (size_t)k + (size_t)j] = g;
+        }
+    }
+    if (Cown)
+        cholmod_l_free_sparse(&Cown, sys->cc);
+    /* the static correction of the modes left out */
+    if (ns > 0 && r.nrigid == 0 && k < n) {
+        R = malloc((size_t)n * (size_t)ns * sizeof *R);
+        if (!R)
+            goto oom;
+        for (int s = 0; s < ns; s++)
+            memcpy(R + (size_t)s * (size_t)n, sh[s].F, (size_t)n * sizeof *R);
+        if (mrb_static_solve(m, sys, R, ns, d))
+            goto done;
+        for (int s = 0; s < ns; s++)
+            for (int j = 0; j < k; j++) {
+                double c = G[(size_t)s * (size_t)k + (size_t)j] / r.lambda[j];
+                const double *phi = r.phi + (size_t)j * (size_t)n;
+                double *Rs = R + (size_t)s * (size_t)n;
+                for (long i = 0; i < n; i++)
+                    Rs[i] -= c * phi[i];
+            }
+        info->corrected = ns;
+    } else
+        info->corrected = 0;
+    info->nshapes = ns;
+
+    /* the DOFs the output reads */
+    long nd = 0;
+    dofs = malloc((size_t)n * sizeof *dofs);
+    x = calloc((size_t)n, sizeof *x);
+    v = calloc((size_t)n, sizeof *v);
+    a = calloc((size_t)n, sizeof *a);
+    qm = calloc((size_t)k, sizeof *qm);
+    vm = calloc((size_t)k, sizeof *vm);
+    pm0 = calloc((size_t)k, sizeof *pm0);
+    pm1 = calloc((size_t)k, sizeof *pm1);
+    hs = calloc((size_t)ns + 1, sizeof *hs);
+    steps = calloc((size_t)k, sizeof *steps);
+    long nout = (long)floor(an->t_end / an->dt + 0.5 + 1e-9);
+    int nrow = k + (R ? ns : 0);
+    Q = malloc((size_t)nrow * (size_t)(nout + 1) * sizeof *Q);
+    if (!dofs || !x || !v || !a || !qm || !vm || !pm0 || !pm1 || !hs || !steps || !Q)
+        goto oom;
+    for (long i = 0; i < n; i++)
+        if (need[i])
+            dofs[nd++] = i;
+
+    /* p(t) from the shapes */
+#define MODAL_P(t, side, p)                                                     \
+    do {                                                                        \
+        for (int s_ = 0; s_ < ns; s_++)                                         \
+            hs[s_] = hval(&sh[s_], (t), (side));                                \
+        for (int j_ = 0; j_ < k; j_++) {                                        \
+            double x_ = 0;                                                      \
+            for (int s_ = 0; s_ < ns; s_++)                                     \
+                x_ += G[(size_t)s_ * (size_t)k + (size_t)j_] * hs[s_];          \
+            (p)[j_] = x_;                                                       \
+        }                                                                       \
+    } while (0)
+
+    /* initial state */
+    MODAL_P(0, 1, pm0);
+    if (an->initial == MRB_IC_STATIC) {
+        if (r.nrigid > 0) {
+            mrb_error(d, mrb_noloc, "transient: 'initial static' needs a restrained model, and this one has %d "
+                      "rigid-body modes", r.nrigid);
+            goto done;
+        }
+        for (int j = 0; j < k; j++)
+            qm[j] = pm0[j] / r.lambda[j];
+    }
+    double *bk = NULL;
+    int nbk = mrb_breakpoints(m, 0, an->t_end, &bk), ib = 0;
+    double hmax = fmin(an->dt, smooth_step(sh, ns));
+    double t = 0;
+    for (long io = 0; io <= nout; io++) {
+        double to = io == nout ? an->t_end : io * an->dt;
+        /* advance from t to the output time to, through the breaks */
+        while (t < to - 1e-12 * an->t_end) {
+            double tb = to, next_side = -1;
+            while (ib < nbk && bk[ib] <= t + 1e-12 * an->t_end)
+                ib++;
+            if (ib < nbk && bk[ib] < to - 1e-12 * an->t_end)
+                tb = bk[ib];
+            int sub = (int)ceil((tb - t) / hmax - 1e-9);
+            if (sub < 1)
+                sub = 1;
+            double h = (tb - t) / sub;
+            for (int j = 0; j < k; j++)
+                if (fabs(steps[j].h - h) > 1e-14 * h)
+                    make_step(r.lambda[j], zeta[j], h, &steps[j]);
+            for (int u = 0; u < sub; u++) {
+                double t1 = u == sub - 1 ? tb : t + h;
+                MODAL_P(t1, u == sub - 1 ? next_side : 1, pm1);
+                for (int j = 0; j < k; j++) {
+                    const double *S = steps[j].S;
+                    double sl = (pm1[j] - pm0[j]) / h;
+                    double q1 = S[0] * qm[j] + S[1] * vm[j] + S[2] * pm0[j] + S[3] * sl;
+                    double v1 = S[4] * qm[j] + S[5] * vm[j] + S[6] * pm0[j] + S[7] * sl;
+                    qm[j] = q1;
+                    vm[j] = v1;
+                }
+                t = t1;
+                st->steps++;
+                memcpy(pm0, pm1, (size_t)k * sizeof *pm0);
+            }
+            MODAL_P(t, 1, pm0);          /* after a break: the value from the right */
+        }
+        t = to;
+        /* the outputs: the DOFs read, and the history for the peaks */
+        MODAL_P(t, 1, pm0);
+        for (int j = 0; j < k; j++)
+            Q[(size_t)io * (size_t)nrow + (size_t)j] = qm[j];
+        if (R)
+            for (int s = 0; s < ns; s++)
+                Q[(size_t)io * (size_t)nrow + (size_t)(k + s)] = hs[s];
+        for (long e = 0; e < nd; e++) {
+            long i = dofs[e];
+            double xi = 0, vi = 0, ai = 0;
+            for (int j = 0; j < k; j++) {
+                double ph = r.phi[(size_t)j * (size_t)n + (size_t)i];
+                xi += ph * qm[j];
+                vi += ph * vm[j];
+                ai += ph * (pm0[j] - zeta[j] * vm[j] - r.lambda[j] * qm[j]);
+            }
+            for (int s = 0; R && s < ns; s++)
+                xi += R[(size_t)s * (size_t)n + (size_t)i] * hs[s];
+            x[i] = xi;
+            v[i] = vi;
+            a[i] = ai;
+        }
+        st->t_reached = t;
+        if (out(user, t, x, v, a)) {
+            st->partial = 1;
+            break;
+        }
+    }
+    free(bk);
+    long nrows = st->partial ? (long)floor(st->t_reached / an->dt + 0.5) + 1 : nout + 1;
+    /* the peak of every DOF: X = [Phi R] [Q; H], a block of DOFs at a time */
+    if (bpeak) {
+        const long blk = 4096;
+        bp = malloc((size_t)blk * (size_t)nrows * sizeof *bp);
+        double *B = malloc((size_t)blk * (size_t)nrow * sizeof *B);
+        if (!bp || !B) {
+            free(B);
+            goto oom;
+        }
+        for (long i0 = 0; i0 < n; i0 += blk) {
+            int mb = (int)(i0 + blk <= n ? blk : n - i0), kk = nrow, nc = (int)nrows;
+            for (int j = 0; j < k; j++)
+                memcpy(B + (size_t)j * (size_t)mb, r.phi + (size_t)j * (size_t)n + (size_t)i0,
+                       (size_t)mb * sizeof *B);
+            for (int s = 0; R && s < ns; s++)
+                memcpy(B + (size_t)(k + s) * (size_t)mb, R + (size_t)s * (size_t)n + (size_t)i0,
+                       (size_t)mb * sizeof *B);
+            double one = 1, zero = 0;
+            dgemm_("N", "N", &mb, &nc, &kk, &one, B, &mb, Q, &kk, &zero, bp, &mb);
+            for (long c = 0; c < nrows; c++) {
+                double tc = c == nout ? an->t_end : c * an->dt;
+                for (int i = 0; i < mb; i++) {
+                    double y = fabs(bp[(size_t)c * (size_t)mb + (size_t)i]);
+                    double *pk = bpeak + 2 * (i0 + i);
+                    if (y > pk[0]) {
+                        pk[0] = y;
+                        pk[1] = tc;
+                    }
+                }
+            }
+        }
+        free(B);
+    }
+    rc = 0;
+    goto done;
+oom:
+    mrb_error(d, mrb_noloc, "transient: out of memory for the modal superposition (%ld DOFs, %d modes)", n, k);
+done:
+    st->wall = now() - t0;
+    for (int i = 0; sh && i < ns; i++)
+        free(sh[i].F);
+    free(sh);
+    free(G);
+    free(R);
+    free(zeta);
+    free(tmp);
+    free(Q);
+    free(H);
+    free(bp);
+    free(x);
+    free(v);
+    free(a);
+    free(qm);
+    free(vm);
+    free(pm0);
+    free(pm1);
+    free(hs);
+    free(dofs);
+    free(steps);
+    mrb_modal_free(&r);
+    return rc;
+}
