@@ -1981,14 +1981,6 @@ static int body_of(ev *e, const mrb_node *n)
     return b;
 }
 
-static void free_analysis(mrb_analysis *a)
-{
-    for (int j = 0; j < a->npoint; j++)
-        free(a->point[j].name);
-    free(a->point);
-    free(a->ic);
-    free(a->bodies);
-}
 
 static const char *const setting_names[4][16] = {
     {"time"},
@@ -2390,7 +2382,7 @@ static void do_analysis(ev *e, const mrb_node *blk)
         }
     }
     if (bad) {
-        free_analysis(&a);
+        mrb_analysis_clear(&a);
         return;
     }
     mrb_model *m = e->m;

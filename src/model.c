@@ -8,6 +8,20 @@
 
 const char *const mrb_dof_names[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
 
+void mrb_analysis_clear(mrb_analysis *a)
+{
+    for (int j = 0; j < a->npoint; j++)
+        free(a->point[j].name);
+    free(a->point);
+    free(a->ic);
+    free(a->bodies);
+    free(a->mounts);
+    a->point = NULL;
+    a->ic = NULL;
+    a->bodies = a->mounts = NULL;
+    a->npoint = a->nic = 0;
+}
+
 void mrb_model_free(mrb_model **mp)
 {
     mrb_model *m = *mp;
@@ -29,15 +43,8 @@ void mrb_model_free(mrb_model **mp)
         free(m->load[i].term);
         free(m->load[i].name);
     }
-    for (int i = 0; i < m->nanalysis; i++) {
-        mrb_analysis *a = &m->analysis[i];
-        for (int j = 0; j < a->npoint; j++)
-            free(a->point[j].name);
-        free(a->point);
-        free(a->ic);
-        free(a->bodies);
-        free(a->mounts);
-    }
+    for (int i = 0; i < m->nanalysis; i++)
+        mrb_analysis_clear(&m->analysis[i]);
     for (int j = 0; j < m->nbase; j++) {
         free(m->base_term[j].f.t);
         free(m->base_term[j].f.v);

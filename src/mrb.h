@@ -275,6 +275,8 @@ int mrb_base_accel(const mrb_model *m, double t, int side, double a[3]);
 /* The discontinuities (and kinks) of all loads in (t0, t1), sorted and
  * unique, in *t (to free).  Returns their count. */
 int mrb_breakpoints(const mrb_model *m, double t0, double t1, double **t);
+/* Free what an analysis owns (its points, initial conditions, patterns). */
+void mrb_analysis_clear(mrb_analysis *a);
 
 /* ---- analyses (static.c, modal.c) --------------------------------------- */
 
