@@ -63,6 +63,10 @@ AC_SEARCH_LIBS([dsygvd_], [lapack], [],
   [AC_MSG_ERROR([LAPACK not found: install the Debian package 'liblapack-dev'])])
 AC_SEARCH_LIBS([dgemm_], [blas], [],
   [AC_MSG_ERROR([BLAS not found: install the Debian package 'libblas-dev'])])
+
+dnl ---- ARPACK (shift-invert Lanczos for the lowest modes of large models) ----
+AC_SEARCH_LIBS([dsaupd_], [arpack], [],
+  [AC_MSG_ERROR([ARPACK not found: install the Debian package 'libarpack2-dev'])])
 AC_SEARCH_LIBS([sqrt], [m])
 
 AC_CONFIG_HEADERS([config.h])

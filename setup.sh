@@ -7,7 +7,7 @@ cd "$(dirname "$0")"
 
 packages="build-essential autoconf automake libtool pkg-config flex bison
   libsuitesparse-dev libsundials-dev liblapack-dev libblas-dev libmatio-dev
-  gnuplot-nox python3-scipy valgrind clang"
+  libarpack2-dev gnuplot-nox python3-scipy valgrind clang"
 
 missing=""
 for p in $packages; do
