@@ -9,7 +9,7 @@ include_HEADERS = src/mrb.h
 libmrb_la_SOURCES = \
 	src/mrb.h src/util.h src/util.c src/diag.c src/units.h src/units.c \
 	src/ast.h grammar/parser.y grammar/lexer.l src/eval.c src/model.c \
-	src/geom.c src/assemble.c src/static.c src/modal.c src/rigid.c \
+	src/geom.c src/assemble.c src/static.c src/modal.c src/modal.h src/lanczos.c src/rigid.c \
 	src/output.c src/report.c src/linalg.h src/dense.h \
 	src/transient.c src/results.c src/plot.c src/statespace.c \
 	src/frequency.c src/damped.c
@@ -28,7 +28,7 @@ tests_test_geom_SOURCES = tests/test_geom.c tests/check.h
 tests_test_geom_LDADD = libmrb.la
 tests_test_assembly_SOURCES = tests/test_assembly.c tests/check.h
 tests_test_assembly_LDADD = libmrb.la
-tests_test_analysis_SOURCES = tests/test_analysis.c tests/check.h
+tests_test_analysis_SOURCES = tests/test_analysis.c tests/check.h tests/fixture.h
 tests_test_analysis_LDADD = libmrb.la
 tests_test_lang_SOURCES = tests/test_lang.c tests/check.h
 tests_test_lang_LDADD = libmrb.la

@@ -9,6 +9,8 @@
 double *mrb_dense_sym(const struct cholmod_sparse_struct *A, long n);
 /* y = A x for a symmetric CHOLMOD matrix. */
 void mrb_sym_mult(const struct cholmod_sparse_struct *A, const double *x, double *y);
+/* The same, and ya = |A| |x| (the size of the roundoff in y) unless ya is NULL. */
+void mrb_sym_mult_abs(const struct cholmod_sparse_struct *A, const double *x, double *y, double *ya);
 /* Generalised symmetric eigenproblem K v = lambda M v (LAPACK dsygvd):
  * w ascending, V (n x n) M-orthonormal.  Returns LAPACK's info. */
 int mrb_dense_geneig(long n, double *K, double *M, double *w);

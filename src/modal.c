@@ -1,9 +1,11 @@
-/* modal.c -- undamped modes from the dense generalised eigenproblem
- * K phi = w^2 M phi (LAPACK dsygvd), mass-normalised, with the kinetic
- * energy distribution per DOF. */
+/* modal.c -- undamped modes K phi = w^2 M phi, mass-normalised, with the
+ * kinetic energy distribution per DOF: every mode from the dense
+ * generalised eigenproblem (LAPACK dsygvd) up to MRB_DENSE_LIMIT DOFs, the
+ * lowest ones from the sparse solver of lanczos.c above it. */
 #include "config.h"
 #include "mrb.h"
 #include "dense.h"
+#include "modal.h"
 
 #include <cholmod.h>
 #include <math.h>
@@ -30,19 +32,31 @@ double *mrb_dense_sym(const cholmod_sparse *A, long n)
     return D;
 }
 
-void mrb_sym_mult(const cholmod_sparse *A, const double *x, double *y)
+void mrb_sym_mult_abs(const cholmod_sparse *A, const double *x, double *y, double *ya)
 {
     long n = (long)A->ncol;
     const SuiteSparse_long *p = A->p, *i = A->i;
     const double *v = A->x;
     memset(y, 0, (size_t)n * sizeof *y);
+    if (ya)
+        memset(ya, 0, (size_t)n * sizeof *ya);
     for (long j = 0; j < n; j++)
         for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
             long r = i[k];
             y[r] += v[k] * x[j];
             if (r != j)
                 y[j] += v[k] * x[r];
+            if (ya) {
+                ya[r] += fabs(v[k] * x[j]);
+                if (r != j)
+                    ya[j] += fabs(v[k] * x[r]);
+            }
         }
+}
+
+void mrb_sym_mult(const cholmod_sparse *A, const double *x, double *y)
+{
+    mrb_sym_mult_abs(A, x, y, NULL);
 }
 
 int mrb_dense_geneig(long n, double *K, double *M, double *w)
@@ -76,16 +90,50 @@ void mrb_modal_free(mrb_modal *r)
     memset(r, 0, sizeof *r);
 }
 
-int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d)
+int mrb_modal_alloc(mrb_modal *r, long n, int nmodes)
 {
-    long n = sys->n;
     memset(r, 0, sizeof *r);
-    if (n > MRB_DENSE_LIMIT) {
-        mrb_error(d, mrb_noloc, "modal: the model has %ld DOFs, more than the dense eigensolver's limit "
-                  "of %ld DOFs; a sparse eigensolver for large models is not part of this version",
-                  n, MRB_DENSE_LIMIT);
+    r->n = n;
+    r->nmodes = nmodes;
+    r->freq = malloc((size_t)nmodes * sizeof *r->freq);
+    r->lambda = malloc((size_t)nmodes * sizeof *r->lambda);
+    r->phi = malloc((size_t)n * (size_t)nmodes * sizeof *r->phi);
+    r->energy = malloc((size_t)n * (size_t)nmodes * sizeof *r->energy);
+    if (!r->freq || !r->lambda || !r->phi || !r->energy) {
+        mrb_modal_free(r);
         return -1;
     }
+    return 0;
+}
+
+void mrb_modal_store(const mrb_system *sys, mrb_modal *r, int k, double lam, const double *v, double *Mphi)
+{
+    long n = r->n;
+    r->lambda[k] = lam;
+    r->freq[k] = sqrt(lam) / (2 * M_PI);
+    double *phi = r->phi + (size_t)k * (size_t)n;
+    if (phi != v)
+        memcpy(phi, v, (size_t)n * sizeof *phi);
+    long big = 0;                         /* sign: largest component positive */
+    for (long i = 1; i < n; i++)
+        if (fabs(phi[i]) > fabs(phi[big]) * (1 + 1e-9))
+            big = i;
+    if (phi[big] < 0)
+        for (long i = 0; i < n; i++)
+            phi[i] = -phi[i];
+    mrb_sym_mult(sys->M, phi, Mphi);
+    double tot = 0;
+    for (long i = 0; i < n; i++)
+        tot += phi[i] * Mphi[i];
+    double *en = r->energy + (size_t)k * (size_t)n;
+    for (long i = 0; i < n; i++)
+        en[i] = tot > 0 ? 100 * phi[i] * Mphi[i] / tot : 0;
+}
+
+/* The dense path: every mode of the model from LAPACK dsygvd. */
+static int modal_dense(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d)
+{
+    long n = sys->n;
     if (nmodes <= 0 || nmodes > n)
         nmodes = (int)n;
     double *K = mrb_dense_sym(sys->K, n), *M = mrb_dense_sym(sys->M, n);
@@ -111,18 +159,11 @@ int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d
     double wmax = 0;
     for (long i = 0; i < n; i++)
         wmax = fmax(wmax, fabs(w[i]));
-    r->n = n;
-    r->nmodes = nmodes;
-    r->freq = malloc((size_t)nmodes * sizeof *r->freq);
-    r->lambda = malloc((size_t)nmodes * sizeof *r->lambda);
-    r->phi = malloc((size_t)n * (size_t)nmodes * sizeof *r->phi);
-    r->energy = malloc((size_t)n * (size_t)nmodes * sizeof *r->energy);
     double *Mphi = malloc((size_t)n * sizeof *Mphi);
-    if (!r->freq || !r->lambda || !r->phi || !r->energy || !Mphi) {
+    if (!Mphi || mrb_modal_alloc(r, n, nmodes)) {
         free(K);
         free(w);
         free(Mphi);
-        mrb_modal_free(r);
         mrb_error(d, mrb_noloc, "modal: out of memory for %ld DOFs", n);
         return -1;
     }
@@ -133,27 +174,18 @@ int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d
             lam = 0;
             r->nrigid++;
         }
-        r->lambda[k] = lam;
-        r->freq[k] = sqrt(lam) / (2 * M_PI);
-        double *phi = r->phi + (size_t)k * (size_t)n;
-        memcpy(phi, K + (size_t)k * (size_t)n, (size_t)n * sizeof *phi);
-        long big = 0;                     /* sign: largest component positive */
-        for (long i = 1; i < n; i++)
-            if (fabs(phi[i]) > fabs(phi[big]) * (1 + 1e-9))
-                big = i;
-        if (phi[big] < 0)
-            for (long i = 0; i < n; i++)
-                phi[i] = -phi[i];
-        mrb_sym_mult(sys->M, phi, Mphi);
-        double tot = 0;
-        for (long i = 0; i < n; i++)
-            tot += phi[i] * Mphi[i];
-        double *en = r->energy + (size_t)k * (size_t)n;
-        for (long i = 0; i < n; i++)
-            en[i] = tot > 0 ? 100 * phi[i] * Mphi[i] / tot : 0;
+        mrb_modal_store(sys, r, k, lam, K + (size_t)k * (size_t)n, Mphi);
     }
     free(Mphi);
     free(K);
     free(w);
     return 0;
+}
+
+int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d)
+{
+    memset(r, 0, sizeof *r);
+    if (sys->n <= MRB_DENSE_LIMIT)
+        return modal_dense(sys, nmodes, r, d);
+    return mrb_modal_lanczos(sys, nmodes > 0 ? nmodes : MRB_LANCZOS_MODES, 0, r, d);
 }

@@ -260,10 +260,15 @@ int mrb_base_accel(const mrb_model *m, double t, int side, double a[3]);
  * unique, in *t (to free).  Returns their count. */
 int mrb_breakpoints(const mrb_model *m, double t0, double t1, double **t);
 
-/* ---- analyses (static.c, modal.c) --------------------------------------- */
+/* ---- analyses (static.c, modal.c, lanczos.c) ------------------------------ */
 
 #define MRB_DENSE_LIMIT 3000L   /* DOFs above which no dense eigen solve */
 #define MRB_RIGID_TOL 1e-10     /* omega^2 below this x the largest is zero */
+/* The sparse solver does not know the largest omega^2: a mode is rigid when
+ * omega^2 <= this x max_i K_ii / M_ii (see doc/theory.md, Sparse modal
+ * analysis). */
+#define MRB_RIGID_TOL_SPARSE 1e-13
+#define MRB_LANCZOS_MODES 20    /* modes of a large model when none are asked */
 
 /* Rigid-body motions left by the supports, from the dense eigenproblem.
  * Returns their count, -1 when the model is too large (n > limit), or -2
@@ -281,9 +286,31 @@ typedef struct mrb_modal {
     double *lambda;          /* omega^2 */
     double *phi;             /* n x nmodes, column-major, mass-normalised */
     double *energy;          /* n x nmodes, percent kinetic energy */
+    /* how the sparse solver got them (all zero after the dense one) */
+    int sparse;              /* 1: mrb_modal_lanczos */
+    double shift;            /* sigma of K - sigma M */
+    double scale;            /* max_i K_ii / M_ii, the scale of omega^2 */
+    int rounds;              /* ARPACK runs: the first and the deflated retries */
+    long nsolve;             /* solves with the factor of K - sigma M */
+    int nfact;               /* numeric factorisations (shift and Sturm counts) */
+    int sturm;               /* eigenvalues below the Sturm check point */
+    double resid;            /* largest backward error of a mode (lanczos.c) */
+    double wall;             /* seconds */
 } mrb_modal;
 
+/* Modes of K phi = omega^2 M phi.  Up to MRB_DENSE_LIMIT DOFs: every mode
+ * (dense LAPACK), the lowest nmodes reported (nmodes <= 0: all).  Above
+ * it: the lowest nmodes (nmodes <= 0: MRB_LANCZOS_MODES) from
+ * mrb_modal_lanczos with its default shift. */
 int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d);
+/* The lowest nmodes modes (1 <= nmodes < n - 1) by shift-invert Lanczos
+ * (ARPACK, OP = (K - shift M)^-1 M) with CHOLMOD, for any size of model.
+ * shift 0 chooses the default (doc/theory.md); any other shift must lie
+ * below the lowest eigenvalue (K - shift M positive definite).  A Sturm
+ * sequence count checks that no eigenvalue below the last one reported
+ * was missed; missed ones are looked for again with the found modes
+ * deflated, and a failure is an error, never a silent gap. */
+int mrb_modal_lanczos(const mrb_system *sys, int nmodes, double shift, mrb_modal *r, mrb_diag *d);
 void mrb_modal_free(mrb_modal *r);
 
 /* ---- transient (transient.c) ------------------------------------------ */

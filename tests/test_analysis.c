@@ -1,47 +1,15 @@
 /* test_analysis.c -- static and modal results against closed forms: the
  * vertical mode of a box on four corner mounts, a two-body chain against
  * its characteristic equation, six zero frequencies free-free, an SDOF
- * static deflection, and the named report of an unrestrained model. */
+ * static deflection, the named report of an unrestrained model, and the
+ * switch to the sparse solver above the dense limit. */
 #include "config.h"
 #include "mrb.h"
 #include "check.h"
+#include "fixture.h"
 
 #include <stdlib.h>
 #include <string.h>
-
-static mrb_model *parse(const char *src, mrb_diag *d)
-{
-    mrb_model *m = mrb_parse_string("test.mrb", src, NULL, 0, d);
-    TRUE("model parses", m != NULL);
-    return m;
-}
-
-/* A parsed and assembled model, and its teardown. */
-typedef struct fixture {
-    mrb_diag *d;
-    mrb_model *m;
-    mrb_system sys;
-} fixture;
-
-static int setup(fixture *f, const char *src, FILE *out)
-{
-    memset(f, 0, sizeof *f);
-    f->d = mrb_diag_new(out);
-    f->m = parse(src, f->d);
-    if (!f->m) {
-        mrb_diag_free(&f->d);
-        return 0;
-    }
-    TRUE("model assembles", mrb_assemble(f->m, &f->sys, f->d) == 0);
-    return 1;
-}
-
-static void teardown(fixture *f)
-{
-    mrb_system_free(&f->sys);
-    mrb_model_free(&f->m);
-    mrb_diag_free(&f->d);
-}
 
 static int cmp(const void *a, const void *b)
 {
@@ -243,9 +211,11 @@ static void test_unrestrained(void)
     teardown(&fx);
 }
 
-static void test_too_large(void)
+static void test_above_dense_limit(void)
 {
-    /* one more body than the dense limit allows */
+    /* one more body than the dense limit allows: the sparse solver, the 20
+       lowest modes; every body is alone on its mount, so omega^2 = 1 (the
+       rotations) 1503 times */
     long nb = MRB_DENSE_LIMIT / 6 + 1;
     char *src = malloc((size_t)nb * 160);
     size_t o = 0;
@@ -261,8 +231,14 @@ static void test_too_large(void)
     mrb_diag *d = fx.d;
     mrb_system *sys = &fx.sys;
     mrb_modal r;
-    TRUE("modal refuses a model over the dense limit", mrb_modal_solve(sys, 0, &r, d) < 0);
-    TRUE("and says why", strstr(mrb_diag_text(d), "more than the dense eigensolver's limit") != NULL);
+    TRUE("modal solves a model over the dense limit", mrb_modal_solve(sys, 0, &r, d) == 0);
+    TRUE("with the sparse solver", r.sparse == 1);
+    TRUE("the 20 lowest modes by default", r.nmodes == MRB_LANCZOS_MODES && MRB_LANCZOS_MODES == 20);
+    for (int k = 0; k < r.nmodes; k++)
+        CLOSE("omega = sqrt(kr / J)", r.freq[k], 1 / (2 * M_PI), 1e-12, 0);
+    TRUE("and says the 20 are part of a larger group",
+         strstr(mrb_diag_text(d), "mode 20 is one of 1503 modes at 0.159155 Hz") != NULL);
+    mrb_modal_free(&r);
     teardown(&fx);
 }
 
@@ -354,6 +330,6 @@ int main(void)
     test_free_free();
     test_static();
     test_unrestrained();
-    test_too_large();
+    test_above_dense_limit();
     return check_done("test_analysis");
 }

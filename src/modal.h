@@ -1,0 +1,17 @@
+/* modal.h -- what the dense (modal.c) and the sparse (lanczos.c) modal
+ * solvers share (internal). */
+#ifndef MRB_MODAL_H
+#define MRB_MODAL_H
+
+#include "mrb.h"
+
+/* Zero r and allocate its arrays for nmodes modes of n DOFs; -1 when out
+ * of memory (r is then empty). */
+int mrb_modal_alloc(mrb_modal *r, long n, int nmodes);
+/* Mode k of r from the eigenpair (lam, v), v M-normalised: lambda and the
+ * frequency as given (the caller zeroes rigid-body modes), the shape with
+ * its largest component positive (v may be r's own column), and its
+ * kinetic-energy distribution.  Mphi is n doubles of workspace. */
+void mrb_modal_store(const mrb_system *sys, mrb_modal *r, int k, double lam, const double *v, double *Mphi);
+
+#endif
