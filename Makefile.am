@@ -23,7 +23,7 @@ dist_man_MANS = doc/mrb.1
 
 # ---- tests --------------------------------------------------------------
 check_PROGRAMS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient tests/test_frequency
+	tests/test_transient tests/test_frequency tests/test_lanczos
 tests_test_geom_SOURCES = tests/test_geom.c tests/check.h
 tests_test_geom_LDADD = libmrb.la
 tests_test_assembly_SOURCES = tests/test_assembly.c tests/check.h
@@ -36,9 +36,11 @@ tests_test_transient_SOURCES = tests/test_transient.c tests/check.h
 tests_test_transient_LDADD = libmrb.la
 tests_test_frequency_SOURCES = tests/test_frequency.c tests/check.h
 tests_test_frequency_LDADD = libmrb.la
+tests_test_lanczos_SOURCES = tests/test_lanczos.c tests/check.h tests/fixture.h
+tests_test_lanczos_LDADD = libmrb.la
 
 TESTS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient tests/test_frequency tests/cli.sh tests/errors.sh tests/statespace.sh
+	tests/test_transient tests/test_frequency tests/test_lanczos tests/cli.sh tests/errors.sh tests/statespace.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \
 	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; \
