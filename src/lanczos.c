@@ -515,6 +515,72 @@ static int rigid_block(lz *z, int b)
     return z->p;
 }
 
+/* The Rayleigh quotient of one vector after six steps of inverse
+ * iteration outside the modes found: an upper bound on the lowest
+ * eigenvalue left, close to it unless the bottom of the spectrum is a
+ * cluster (then somewhere in the cluster). */
+static double lowest_estimate(lz *z)
+{
+    long n = z->n;
+    double *x = malloc((size_t)n * sizeof *x), q = NAN;
+    if (!x)
+        return q;
+    unsigned long long seed = 0x853c49e6748fea9bULL;
+    for (long i = 0; i < n; i++) {
+        seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+        x[i] = (double)(seed >> 11) / 9007199254740992.0 - 0.5;
+    }
+    mrb_sym_mult(z->sys->M, x, z->w1);
+    project(z, x, z->w1);
+    for (int it = 0; it < 6; it++) {
+        if (op(z, x, NULL, x))
+            break;
+        mrb_sym_mult(z->sys->K, x, z->w1);
+        double kk = 0, mm = 0;
+        for (long i = 0; i < n; i++)
+            kk += x[i] * z->w1[i];
+        mrb_sym_mult(z->sys->M, x, z->w1);
+        for (long i = 0; i < n; i++)
+            mm += x[i] * z->w1[i];
+        q = kk / mm;
+        double f = 1 / sqrt(mm);
+        for (long i = 0; i < n; i++)
+            x[i] *= f;
+    }
+    free(x);
+    return q;
+}
+
+/* Move the default shift up towards the lowest elastic eigenvalue: 99 % of
+ * the way from sigma to its estimate q, or 90 % or 50 % when the inertia of
+ * K - sigma M shows more below it than the p rigid-body modes found (q is
+ * an upper bound, and may lie inside a cluster).  A shift
+ * near zero leaves a spectrum whose bottom is a narrow cluster (a chain
+ * with a ground mount on every body: 20 modes within 0.6 %) just as
+ * narrow once inverted; one just below it spreads the cluster out. */
+static int raise_shift(lz *z)
+{
+    double q = lowest_estimate(z), s0 = z->sigma;
+    if (!(q > s0))
+        return 0;
+    static const double frac[3] = {0.99, 0.9, 0.5};
+    for (int t = 0; t < 3; t++) {
+        double step = frac[t] * (q - s0);
+        long neg;
+        int rc = factor_at(z, s0 + step, &z->Lc, &neg);
+        if (rc < 0)
+            return -1;
+        if (rc == 0 && neg == z->p) {
+            cholmod_factor *L = z->Ls;         /* the trial factor becomes the shift's */
+            z->Ls = z->Lc;
+            z->Lc = L;
+            z->sigma = s0 + step;
+            return 0;
+        }
+    }
+    return 0;
+}
+
 int mrb_modal_lanczos(const mrb_system *sys, int nmodes, double shift, mrb_modal *r, mrb_diag *d)
 {
     memset(r, 0, sizeof *r);
@@ -549,6 +615,12 @@ int mrb_modal_lanczos(const mrb_system *sys, int nmodes, double shift, mrb_modal
     long nrig = count_below(&z, MRB_RIGID_TOL_SPARSE * z.scale);
     if (nrig > 0 && rigid_block(&z, nrig < want ? (int)nrig : want) < 0) {
         mrb_error(d, mrb_noloc, "modal: out of memory for %ld rigid-body modes of %ld DOFs", nrig, n);
+        goto done;
+    }
+    /* then, with the rigid-body modes all found (or none), the default
+       shift moves up to just below the elastic ones */
+    if (shift == 0 && z.p == (nrig > 0 ? nrig : 0) && raise_shift(&z)) {
+        mrb_error(d, mrb_noloc, "modal: CHOLMOD could not factorise K - sigma M (status %d)", cc->status);
         goto done;
     }
     int boost = 0, maxit = MAXIT, ok = 0, checked = -1;
