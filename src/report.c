@@ -282,6 +282,14 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_
         fprintf(f, "  %4d %14.6g %14.6g   %5.1f %% %s\n", k + 1, r.freq[k], 2 * M_PI * r.freq[k], en[big],
                 mrb_dof_label(m, big, lab, sizeof lab));
     }
+    if (r.sparse)
+        fprintf(f, "  (the lowest %d of %ld modes, by shift-invert Lanczos at shift %.3g rad^2/s^2: %d ARPACK "
+                "run%s, %ld solves, %.3g s;\n   Sturm check: %d eigenvalues below the check point, none missed; "
+                "largest backward error %.2g)\n", r.nmodes, n, r.shift, r.rounds, r.rounds == 1 ? "" : "s", r.nsolve,
+                r.wall, r.sturm, r.resid);
+    /* a model too large for the dense solver gets no energy file: it would
+       be as large as modal_shapes.csv and say no more than it */
+    int energy_file = n <= MRB_DENSE_LIMIT;
     if (n <= 36) {
         fprintf(f, "\nkinetic energy distribution [%% per DOF, each mode sums to 100]\n");
         for (int k0 = 0; k0 < r.nmodes; k0 += 6) {
@@ -301,12 +309,15 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_
                 fprintf(f, "\n");
             }
         }
-    } else
+    } else if (energy_file)
         fprintf(f, "(the energy table of all %ld DOFs is in modal_energy.csv)\n", n);
+    else
+        fprintf(f, "(no modal_energy.csv for more than %ld DOFs: the energy of DOF i in a mode is "
+                "100 phi_i (M phi)_i %%, from modal_shapes.csv and M)\n", MRB_DENSE_LIMIT);
     int rc = 0;
     if (dir) {
         static const char *const files[3] = {"modal_frequencies", "modal_shapes", "modal_energy"};
-        for (int w = 0; w < 3 && !rc; w++) {
+        for (int w = 0; w < 2 + energy_file && !rc; w++) {
             char *path = result_path(dir, files[w], a);
             mrb_out o;
             if ((rc = mrb_out_open(&o, path, d)) == 0) {

@@ -1,7 +1,8 @@
 #!/bin/sh
 # cli.sh -- the mrb command as a user meets it: exit statuses, the check
 # summary, Matrix Market files written by CHOLMOD and read back, the CSV
-# results of run, and outputs that a failed run leaves untouched.
+# results of run, the modal files of a model above the dense limit, and
+# outputs that a failed run leaves untouched.
 set -u
 MRB=${MRB:-./mrb}
 top_srcdir=${top_srcdir:-.}
@@ -208,6 +209,16 @@ expect 3 "more bodies than --max-bodies" -- "$MRB" --max-bodies 10 check "$tmp/t
 has "$tmp/err" "more than 10 bodies: the limit stops a runaway model" "body limit explained"
 expect 0 "the limit raised" -- "$MRB" --max-bodies 12 check "$tmp/twelve.mrb"
 expect 2 "a bad --max-bodies" -- "$MRB" --max-bodies 0 check "$tmp/twelve.mrb"
+
+# ---- modal above the dense limit: the sparse solver, and no file of n x n or n x k beyond the shapes ----
+sh "$top_srcdir/bench/gen_chain.sh" -r 1e3 600 "$tmp/big.mrb"
+expect 0 "modal of 3600 DOFs" -- "$MRB" modal "$tmp/big.mrb" -o "$tmp/big"
+has "$tmp/out" "the lowest 20 of 3600 modes, by shift-invert Lanczos" "sparse solver reported"
+has "$tmp/out" "none missed" "Sturm check reported"
+has "$tmp/out" "no modal_energy.csv for more than 3000 DOFs" "energy file skipped, said"
+[ "$(wc -l <"$tmp/big/modal_frequencies.csv")" -eq 21 ] && ok || bad "20 frequencies written"
+[ "$(wc -l <"$tmp/big/modal_shapes.csv")" -eq 3601 ] && ok || bad "3600 x 20 shapes written"
+[ ! -e "$tmp/big/modal_energy.csv" ] && [ ! -e "$tmp/big/modal.gp" ] && ok || bad "no energy file or heat map"
 
 # ---- output that cannot be written: status 4 -----------------------------------------------------
 echo x >"$tmp/file"
