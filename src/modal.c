@@ -59,6 +59,28 @@ void mrb_sym_mult(const cholmod_sparse *A, const double *x, double *y)
     mrb_sym_mult_abs(A, x, y, NULL);
 }
 
+SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse *P)
+{
+    const SuiteSparse_long *ap = A->p, *ai = A->i, *pp = P->p, *pi = P->i;
+    long n = (long)A->ncol;
+    SuiteSparse_long *map = malloc(((size_t)ap[n] + 1) * sizeof *map);
+    if (!map)
+        return NULL;
+    for (long j = 0; j < n; j++) {
+        SuiteSparse_long q = pp[j];
+        for (SuiteSparse_long k = ap[j]; k < ap[j + 1]; k++) {
+            while (q < pp[j + 1] && pi[q] < ai[k])
+                q++;
+            if (q == pp[j + 1] || pi[q] != ai[k]) {
+                free(map);
+                return NULL;
+            }
+            map[k] = q;
+        }
+    }
+    return map;
+}
+
 int mrb_dense_geneig(long n, double *K, double *M, double *w)
 {
     int itype = 1, nn = (int)n, info = 0, lwork = -1, liwork = -1, iw;

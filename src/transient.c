@@ -6,6 +6,7 @@
  * discontinuity of a load is a stop time, after which IDA restarts. */
 #include "config.h"
 #include "mrb.h"
+#include "dense.h"
 
 #include <cholmod.h>
 #include <ida/ida.h>
@@ -53,29 +54,6 @@ static void symv(const cholmod_sparse *A, double alpha, const double *x, double 
         }
         y[j] += alpha * s;
     }
-}
-
-/* Where each entry of A sits in the pattern P (both sorted by row). */
-static SuiteSparse_long *map_into(const cholmod_sparse *A, const cholmod_sparse *P)
-{
-    const SuiteSparse_long *ap = A->p, *ai = A->i, *pp = P->p, *pi = P->i;
-    long n = (long)A->ncol;
-    SuiteSparse_long *map = malloc(((size_t)ap[n] + 1) * sizeof *map);
-    if (!map)
-        return NULL;
-    for (long j = 0; j < n; j++) {
-        SuiteSparse_long q = pp[j];
-        for (SuiteSparse_long k = ap[j]; k < ap[j + 1]; k++) {
-            while (q < pp[j + 1] && pi[q] < ai[k])
-                q++;
-            if (q == pp[j + 1] || pi[q] != ai[k]) {
-                free(map);
-                return NULL;
-            }
-            map[k] = q;
-        }
-    }
-    return map;
 }
 
 static int refactor(tsolver *s, double cj)
@@ -295,9 +273,9 @@ static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, do
         mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", s->n);
         return -1;
     }
-    s->mapK = map_into(sys->K, s->P);
-    s->mapC = map_into(s->C, s->P);
-    s->mapM = map_into(sys->M, s->P);
+    s->mapK = mrb_pattern_map(sys->K, s->P);
+    s->mapC = mrb_pattern_map(s->C, s->P);
+    s->mapM = mrb_pattern_map(sys->M, s->P);
     if (!s->mapK || !s->mapC || !s->mapM) {
         mrb_error(d, mrb_noloc, "transient: cannot map K, C, M into the pattern of K + cj C + cj^2 M");
         return -1;
