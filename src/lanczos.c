@@ -42,7 +42,7 @@ enum {
     MAXIT = 40         /* implicit restarts of the first run; doubled on every retry */
 };
 #define ARPACK_TOL 1e-13        /* relative accuracy of the Ritz values of OP */
-#define CLUSTER_REL 1e-6        /* two eigenvalues closer than this (relative) are one cluster */
+#define CLUSTER_REL 1e-10       /* eigenvalues closer than this (relative, + tau) are one cluster */
 #define RESID_FAIL 1e-8         /* backward error above which the modes are refused */
 
 /* The solver's state. */
@@ -53,7 +53,9 @@ typedef struct lz {
     int in;                     /* n as ARPACK's and BLAS's int */
     double scale;               /* max_i K_ii / M_ii */
     double sigma;
-    cholmod_factor *Lsym;       /* symbolic LDL' of the pattern of K + M */
+    cholmod_sparse *A;          /* K - s M on the pattern of K + M */
+    SuiteSparse_long *mapK, *mapM;  /* where K's and M's entries sit in A */
+    cholmod_factor *Lsym;       /* symbolic LDL' of A */
     cholmod_factor *Ls, *Lc;    /* K - sigma M; K - s M for the Sturm counts */
     cholmod_dense *B, *X, *Y, *E;
     double *phi, *lam;          /* the modes found: n x p, M-orthonormal, lam ascending after ritz() */
@@ -71,15 +73,17 @@ typedef struct lz {
 static int factor_at(lz *z, double s, cholmod_factor **L, long *neg)
 {
     cholmod_common *cc = z->cc;
-    double one[2] = {1, 0}, ms[2] = {-s, 0};
-    cholmod_sparse *A = cholmod_l_add(z->sys->K, z->sys->M, one, ms, 1, 1, cc);
-    if (!A)
-        return -1;
+    const cholmod_sparse *K = z->sys->K, *M = z->sys->M;
+    const double *kx = K->x, *mx = M->x;
+    double *ax = z->A->x;
+    memset(ax, 0, (size_t)((SuiteSparse_long *)z->A->p)[z->n] * sizeof *ax);
+    for (SuiteSparse_long k = 0; k < ((SuiteSparse_long *)K->p)[z->n]; k++)
+        ax[z->mapK[k]] += kx[k];
+    for (SuiteSparse_long k = 0; k < ((SuiteSparse_long *)M->p)[z->n]; k++)
+        ax[z->mapM[k]] -= s * mx[k];
     if (!*L)
         *L = cholmod_l_copy_factor(z->Lsym, cc);
-    int ok = *L && cholmod_l_factorize(A, *L, cc);
-    cholmod_l_free_sparse(&A, cc);
-    if (!ok || cc->status < 0 || (*L)->is_super || (*L)->is_ll)
+    if (!*L || !cholmod_l_factorize(z->A, *L, cc) || cc->status < 0 || (*L)->is_super || (*L)->is_ll)
         return -1;
     z->nfact++;
     const SuiteSparse_long *Lp = (*L)->p;
@@ -432,13 +436,14 @@ static int setup(lz *z, const mrb_system *sys, double shift, mrb_diag *d)
     }
     cholmod_common *cc = z->cc;
     double one[2] = {1, 0};
-    cholmod_sparse *KM = cholmod_l_add(sys->K, sys->M, one, one, 0, 1, cc);
-    z->Lsym = KM ? cholmod_l_analyze(KM, cc) : NULL;
-    cholmod_l_free_sparse(&KM, cc);
+    z->A = cholmod_l_add(sys->K, sys->M, one, one, 1, 1, cc);
+    z->mapK = z->A ? mrb_pattern_map(sys->K, z->A) : NULL;
+    z->mapM = z->A ? mrb_pattern_map(sys->M, z->A) : NULL;
+    z->Lsym = z->A ? cholmod_l_analyze(z->A, cc) : NULL;
     z->B = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
     z->w1 = malloc((size_t)n * sizeof *z->w1);
     z->w2 = malloc((size_t)n * sizeof *z->w2);
-    if (!z->Lsym || !z->B || !z->w1 || !z->w2) {
+    if (!z->mapK || !z->mapM || !z->Lsym || !z->B || !z->w1 || !z->w2) {
         mrb_error(d, mrb_noloc, "modal: out of memory for the sparse eigensolver (%ld DOFs)", n);
         return -1;
     }
@@ -515,26 +520,17 @@ static int rigid_block(lz *z, int b)
     return z->p;
 }
 
-/* The Rayleigh quotient of one vector after six steps of inverse
- * iteration outside the modes found: an upper bound on the lowest
- * eigenvalue left, close to it unless the bottom of the spectrum is a
- * cluster (then somewhere in the cluster). */
-static double lowest_estimate(lz *z)
+/* Six steps of inverse iteration on x outside the modes found; returns
+ * the Rayleigh quotient, an upper bound on the lowest eigenvalue left,
+ * close to it or (when the bottom of the spectrum is a cluster narrow
+ * beside lambda - sigma) somewhere in the cluster. */
+static double inverse_iteration(lz *z, double *x)
 {
     long n = z->n;
-    double *x = malloc((size_t)n * sizeof *x), q = NAN;
-    if (!x)
-        return q;
-    unsigned long long seed = 0x853c49e6748fea9bULL;
-    for (long i = 0; i < n; i++) {
-        seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
-        x[i] = (double)(seed >> 11) / 9007199254740992.0 - 0.5;
-    }
-    mrb_sym_mult(z->sys->M, x, z->w1);
-    project(z, x, z->w1);
+    double q = NAN;
     for (int it = 0; it < 6; it++) {
         if (op(z, x, NULL, x))
-            break;
+            return NAN;
         mrb_sym_mult(z->sys->K, x, z->w1);
         double kk = 0, mm = 0;
         for (long i = 0; i < n; i++)
@@ -547,38 +543,67 @@ static double lowest_estimate(lz *z)
         for (long i = 0; i < n; i++)
             x[i] *= f;
     }
-    free(x);
     return q;
 }
 
-/* Move the default shift up towards the lowest elastic eigenvalue: 99 % of
- * the way from sigma to its estimate q, or 90 % or 50 % when the inertia of
- * K - sigma M shows more below it than the p rigid-body modes found (q is
- * an upper bound, and may lie inside a cluster).  A shift
- * near zero leaves a spectrum whose bottom is a narrow cluster (a chain
- * with a ground mount on every body: 20 modes within 0.6 %) just as
- * narrow once inverted; one just below it spreads the cluster out. */
-static int raise_shift(lz *z)
+/* Move the default shift up to the lowest elastic eigenvalues, until the
+ * want lowest of them are spread out once inverted.  A shift near zero
+ * leaves a spectrum whose bottom is a narrow cluster (a chain with a
+ * ground mount on every body: at 10^4 bodies, 20 modes within 2e-5) just
+ * as narrow, 1 / (lambda - sigma), and Lanczos crawls.  Each step takes
+ * the estimate q of inverse_iteration(): when fewer than want eigenvalues
+ * (besides the p rigid ones found) lie below sigma + 3 (q - sigma), they
+ * spread over a factor of 3 or more once inverted, and sigma stays;
+ * otherwise sigma moves 99 % of the way to q, or 90 % or 50 % when the
+ * inertia of K - sigma M shows more than the p rigid modes below it (q is
+ * an upper bound, and may lie inside the cluster).  At most 8 steps. */
+static int raise_shift(lz *z, int want)
 {
-    double q = lowest_estimate(z), s0 = z->sigma;
-    if (!(q > s0))
-        return 0;
     static const double frac[3] = {0.99, 0.9, 0.5};
-    for (int t = 0; t < 3; t++) {
-        double step = frac[t] * (q - s0);
-        long neg;
-        int rc = factor_at(z, s0 + step, &z->Lc, &neg);
-        if (rc < 0)
-            return -1;
-        if (rc == 0 && neg == z->p) {
-            cholmod_factor *L = z->Ls;         /* the trial factor becomes the shift's */
-            z->Ls = z->Lc;
-            z->Lc = L;
-            z->sigma = s0 + step;
-            return 0;
-        }
+    long n = z->n;
+    double *x = malloc((size_t)n * sizeof *x);
+    if (!x)
+        return -1;
+    unsigned long long seed = 0x853c49e6748fea9bULL;
+    for (long i = 0; i < n; i++) {
+        seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+        x[i] = (double)(seed >> 11) / 9007199254740992.0 - 0.5;
     }
-    return 0;
+    mrb_sym_mult(z->sys->M, x, z->w1);
+    project(z, x, z->w1);
+    int rc = 0;
+    for (int step = 0; step < 8; step++) {
+        double q = inverse_iteration(z, x), s0 = z->sigma, dist = q - s0;
+        if (!(dist > 0))
+            break;
+        long c = count_below(z, s0 + 3 * dist);
+        if (c < 0) {
+            rc = -1;
+            break;
+        }
+        if (c - z->p < want)
+            break;
+        int moved = 0;
+        for (int t = 0; t < 3 && !moved; t++) {
+            long neg;
+            int f = factor_at(z, s0 + frac[t] * dist, &z->Lc, &neg);
+            if (f < 0) {
+                rc = -1;
+                break;
+            }
+            if (f == 0 && neg == z->p) {
+                cholmod_factor *L = z->Ls;     /* the trial factor becomes the shift's */
+                z->Ls = z->Lc;
+                z->Lc = L;
+                z->sigma = s0 + frac[t] * dist;
+                moved = 1;
+            }
+        }
+        if (!moved)
+            break;
+    }
+    free(x);
+    return rc;
 }
 
 int mrb_modal_lanczos(const mrb_system *sys, int nmodes, double shift, mrb_modal *r, mrb_diag *d)
@@ -619,7 +644,7 @@ int mrb_modal_lanczos(const mrb_system *sys, int nmodes, double shift, mrb_modal
     }
     /* then, with the rigid-body modes all found (or none), the default
        shift moves up to just below the elastic ones */
-    if (shift == 0 && z.p == (nrig > 0 ? nrig : 0) && raise_shift(&z)) {
+    if (shift == 0 && z.p == (nrig > 0 ? nrig : 0) && raise_shift(&z, want)) {
         mrb_error(d, mrb_noloc, "modal: CHOLMOD could not factorise K - sigma M (status %d)", cc->status);
         goto done;
     }
@@ -731,6 +756,9 @@ done:
     r->wall = now() - t0;
     cc->supernodal = save_super;
     cc->final_ll = save_ll;
+    cholmod_l_free_sparse(&z.A, cc);
+    free(z.mapK);
+    free(z.mapM);
     cholmod_l_free_factor(&z.Lsym, cc);
     cholmod_l_free_factor(&z.Ls, cc);
     cholmod_l_free_factor(&z.Lc, cc);
