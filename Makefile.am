@@ -49,7 +49,7 @@ AM_TESTS_ENVIRONMENT = \
 EXTRA_DIST = README.md COPYING setup.sh .ci/run tests/cli.sh tests/statespace.sh tests/lang \
 	tests/fuzz tests/errors.sh tests/errors \
 	models doc/language.md doc/theory.md \
-	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py
+	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/modal.sh
 
 # ---- fuzzing (clang's libFuzzer) --------------------------------------------
 # make fuzz [FUZZ_TIME=seconds]: see tests/fuzz/run.sh.
