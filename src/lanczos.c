@@ -45,6 +45,8 @@ enum {
 #define CLUSTER_REL 1e-10       /* eigenvalues closer than this (relative, + tau) are one cluster */
 #define RESID_FAIL 1e-8         /* backward error above which the modes are refused */
 
+int mrb_lanczos_drop;
+
 /* The solver's state. */
 typedef struct lz {
     const mrb_system *sys;
@@ -207,7 +209,7 @@ static void append(lz *z, const double *v, double lam)
 /* One ARPACK run for the nev modes of lowest omega^2 that are M-orthogonal to
  * those found, from a fixed pseudo-random start.  Appends what converged.
  * Returns the number of modes added, -1 on a failure (reported). */
-static int arpack_round(lz *z, int nev, int ncv, int maxit, mrb_diag *d)
+static int arpack_round(lz *z, int nev, int ncv, int maxit, int first, mrb_diag *d)
 {
     long n = z->n;
     int lworkl = ncv * (ncv + 8), added = -1;
@@ -263,6 +265,8 @@ static int arpack_round(lz *z, int nev, int ncv, int maxit, mrb_diag *d)
     }
     int nconv = iparam[4] < nev ? iparam[4] : nev;
     for (int k = 0; k < nconv; k++) {
+        if (mrb_lanczos_drop > 0 && first && k % mrb_lanczos_drop == mrb_lanczos_drop - 1)
+            continue;                   /* a test's stand-in for a mode ARPACK missed */
         int p0 = z->p;
         append(z, v + (size_t)k * (size_t)n, dv[k]);
         added += z->p - p0;
@@ -681,7 +685,7 @@ int mrb_modal_lanczos(const mrb_system *sys, int nmodes, double shift, mrb_modal
         if (ncv > room)
             ncv = room;
         rounds++;
-        int added = arpack_round(&z, nev, (int)ncv, maxit, d);
+        int added = arpack_round(&z, nev, (int)ncv, maxit, rounds == 1, d);
         if (added < 0)
             goto done;
         if (ritz(&z)) {

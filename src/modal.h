@@ -13,5 +13,9 @@ int mrb_modal_alloc(mrb_modal *r, long n, int nmodes);
  * its largest component positive (v may be r's own column), and its
  * kinetic-energy distribution.  Mphi is n doubles of workspace. */
 void mrb_modal_store(const mrb_system *sys, mrb_modal *r, int k, double lam, const double *v, double *Mphi);
+/* For tests of the Sturm check and the deflated retries: when k > 0, the
+ * sparse solver drops every k-th mode of its first ARPACK run, as if
+ * ARPACK had missed it. */
+extern int mrb_lanczos_drop;
 
 #endif

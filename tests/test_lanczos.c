@@ -2,13 +2,15 @@
  * dense one on chains of 300 and 200 bodies (six-fold and two-fold
  * frequencies, free-free) and on a small model, against the closed form of a
  * fixed-fixed chain of 20000 bodies, the rigid-body modes of a free model
- * and of a mechanism above the dense limit, mass normalisation and
- * residuals of every mode, and its refusals. */
+ * and of a mechanism above the dense limit, modes that ARPACK missed
+ * (dropped on purpose) found again, mass normalisation and residuals of
+ * every mode, and its refusals. */
 #include "config.h"
 #include "mrb.h"
 #include "check.h"
 #include "fixture.h"
 #include "dense.h"
+#include "modal.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -272,6 +274,29 @@ static void test_free(void)
     }
 }
 
+/* Modes the first ARPACK run misses (here dropped on purpose, every third
+ * of them, from inside the groups of six) are found by the Sturm check and
+ * looked for again with the modes found deflated. */
+static void test_missed(void)
+{
+    fixture fx;
+    if (!setup_chain(&fx, 300, 1e4, 100, 0.01, 1, 0))
+        return;
+    mrb_lanczos_drop = 3;
+    mrb_modal r;
+    int ok = TRUE("with missed modes: solves", mrb_modal_lanczos(&fx.sys, 30, 0, &r, fx.d) == 0);
+    mrb_lanczos_drop = 0;
+    if (ok) {
+        printf("missed modes: %d ARPACK runs, %ld solves\n", r.rounds, r.nsolve);
+        TRUE("a second, deflated ARPACK run", r.rounds >= 2);
+        mrb_modal_free(&r);
+        mrb_lanczos_drop = 3;
+        against_dense(&fx.sys, 30, "300 bodies, missed modes found again");
+        mrb_lanczos_drop = 0;
+    }
+    teardown(&fx);
+}
+
 static void test_refusals(void)
 {
     fixture fx;
@@ -297,6 +322,7 @@ int main(void)
 {
     test_refusals();
     test_against_dense();
+    test_missed();
     test_free();
     test_long_chain();
     return check_done("test_lanczos");
