@@ -39,7 +39,7 @@ extern void dgemm_(const char *ta, const char *tb, const int *m, const int *n, c
 enum {
     EXTRA = 6,          /* modes computed beyond those asked for: the gap above them for the Sturm check */
     MAX_ROUNDS = 8,     /* ARPACK runs in all, the first one included */
-    MAXIT = 40         /* implicit restarts of the first run; doubled on every retry */
+    MAXIT = 40          /* implicit restarts of the first run; doubled with ncv on a retry, twice at most */
 };
 #define ARPACK_TOL 1e-13        /* relative accuracy of the Ritz values of OP */
 #define CLUSTER_REL 1e-10       /* eigenvalues closer than this (relative, + tau) are one cluster */
@@ -265,7 +265,8 @@ static int arpack_round(lz *z, int nev, int ncv, int maxit, int first, mrb_diag 
     }
     int nconv = iparam[4] < nev ? iparam[4] : nev;
     for (int k = 0; k < nconv; k++) {
-        if (mrb_lanczos_drop > 0 && first && k % mrb_lanczos_drop == mrb_lanczos_drop - 1)
+        int drop = abs(mrb_lanczos_drop);
+        if (drop && ((first && k % drop == drop - 1) || (!first && mrb_lanczos_drop < 0)))
             continue;                   /* a test's stand-in for a mode ARPACK missed */
         int p0 = z->p;
         append(z, v + (size_t)k * (size_t)n, dv[k]);
@@ -692,7 +693,7 @@ int mrb_modal_lanczos(const mrb_system *sys, int nmodes, double shift, mrb_modal
             mrb_error(d, mrb_noloc, "modal: the Rayleigh-Ritz step failed (LAPACK dsygvd)");
             goto done;
         }
-        if (added < nev) {                  /* not all converged: more room and more restarts next time */
+        if (added < nev && boost < 2) {     /* not all converged: more room and more restarts next time */
             boost++;
             maxit *= 2;
         }

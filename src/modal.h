@@ -15,7 +15,8 @@ int mrb_modal_alloc(mrb_modal *r, long n, int nmodes);
 void mrb_modal_store(const mrb_system *sys, mrb_modal *r, int k, double lam, const double *v, double *Mphi);
 /* For tests of the Sturm check and the deflated retries: when k > 0, the
  * sparse solver drops every k-th mode of its first ARPACK run, as if
- * ARPACK had missed it. */
+ * ARPACK had missed it; when k < 0, every |k|-th of the first run and
+ * every mode of the later ones. */
 extern int mrb_lanczos_drop;
 
 #endif

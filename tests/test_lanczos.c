@@ -287,13 +287,32 @@ static void test_missed(void)
     int ok = TRUE("with missed modes: solves", mrb_modal_lanczos(&fx.sys, 30, 0, &r, fx.d) == 0);
     mrb_lanczos_drop = 0;
     if (ok) {
-        printf("missed modes: %d ARPACK runs, %ld solves\n", r.rounds, r.nsolve);
+        /* kr / J = k / m: omega_j = 2 sqrt(k / m) sin(j pi / 2(N + 1)) six times */
+        double worst = 0;
+        for (int i = 0; i < 30; i++) {
+            double want = 2 * sqrt(1e4) * sin((i / 6 + 1) * M_PI / (2.0 * 301)) / (2 * M_PI);
+            worst = fmax(worst, fabs(r.freq[i] - want) / want);
+            CLOSE("missed modes found: closed form", r.freq[i], want, 1e-10, 0);
+        }
+        printf("missed modes: %d ARPACK runs, %ld solves, frequencies within %.2g of the closed form\n", r.rounds,
+               r.nsolve, worst);
         TRUE("a second, deflated ARPACK run", r.rounds >= 2);
+        check_modes(&fx.sys, &r, "300 bodies, missed modes found again");
         mrb_modal_free(&r);
-        mrb_lanczos_drop = 3;
-        against_dense(&fx.sys, 30, "300 bodies, missed modes found again");
-        mrb_lanczos_drop = 0;
     }
+    teardown(&fx);
+    /* missed for good (every later run finds nothing): an error that says
+       so, and no modes */
+    if (!setup_chain(&fx, 50, 1e4, 100, 0.01, 1, 0))
+        return;
+    mrb_diag *quiet = mrb_diag_new(NULL);
+    mrb_lanczos_drop = -5;
+    TRUE("modes missed every time: refused", mrb_modal_lanczos(&fx.sys, 20, 0, &r, quiet) < 0 && !r.phi);
+    mrb_lanczos_drop = 0;
+    TRUE("and says the Sturm count found more", strstr(mrb_diag_text(quiet), "the sparse eigensolver missed") != NULL &&
+                                                 strstr(mrb_diag_text(quiet), "the modes are not reported") != NULL);
+    mrb_modal_free(&r);
+    mrb_diag_free(&quiet);
     teardown(&fx);
 }
 
