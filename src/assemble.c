@@ -278,3 +278,13 @@ int mrb_base_accel(const mrb_model *m, double t, int side, double a[3])
     }
     return 1;
 }
+
+const double *mrb_absolute_accel(const mrb_model *m, double t, double *acc)
+{
+    double ag[3];
+    if (mrb_base_accel(m, t, 1, ag))
+        for (int b = 0; b < m->nbody; b++)
+            for (int i = 0; i < 3; i++)
+                acc[6L * b + i] += ag[i];
+    return acc;
+}

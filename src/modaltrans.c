@@ -20,9 +20,13 @@
  *   it enters the displacements (and the elastic mount forces), not the
  *   velocities and accelerations.  A model with rigid-body modes has no
  *   K^-1 and runs without it.
- * - Damping: the diagonal of Phi^T C Phi (with a loss factor made viscous
- *   at loss_frequency, as in the direct method); the coupling terms off the
- *   diagonal are left out, which is exact for Rayleigh and modal damping.
+ * - Damping: Phi^T C Phi (with a loss factor made viscous at
+ *   loss_frequency, as in the direct method).  When it is diagonal
+ *   (Rayleigh, modal, proportional damping) each mode is stepped on its
+ *   own; otherwise the 2k modal states are stepped together, exactly too,
+ *   through the exponential of their (2k + 2 shapes)-square augmented
+ *   matrix, for up to MRB_MODAL_COUPLED_MAX modes; beyond, the coupling is
+ *   left out with a warning.
  */
 #include "config.h"
 #include "mrb.h"
@@ -105,6 +109,100 @@ static void make_step(double w2, double c, double h, step *st)
         st->S[i] = E[i];
         st->S[4 + i] = E[4 + i];
     }
+}
+
+/* E = exp(A), A n x n column-major: scaling and squaring with 18 Taylor
+ * terms (BLAS dgemm). */
+static int dense_expm(int n, const double *A, double *E)
+{
+    double nrm = 0;
+    for (int j = 0; j < n; j++) {
+        double c = 0;
+        for (int i = 0; i < n; i++)
+            c += fabs(A[(size_t)j * n + i]);
+        nrm = fmax(nrm, c);
+    }
+    int sq = nrm > 0.5 ? (int)ceil(log2(nrm / 0.5)) : 0;
+    size_t nn = (size_t)n * (size_t)n;
+    double *B = malloc(nn * sizeof *B), *T = malloc(nn * sizeof *T), *P = malloc(nn * sizeof *P);
+    if (!B || !T || !P) {
+        free(B);
+        free(T);
+        free(P);
+        return -1;
+    }
+    double sc = ldexp(1.0, -sq), zero = 0;
+    for (size_t i = 0; i < nn; i++) {
+        B[i] = A[i] * sc;
+        E[i] = T[i] = (i % (size_t)(n + 1) == 0);
+    }
+    for (int k = 1; k <= 18; k++) {
+        double f = 1.0 / k;
+        dgemm_("N", "N", &n, &n, &n, &f, T, &n, B, &n, &zero, P, &n);
+        memcpy(T, P, nn * sizeof *T);
+        for (size_t i = 0; i < nn; i++)
+            E[i] += T[i];
+    }
+    double one = 1;
+    for (int r = 0; r < sq; r++) {
+        dgemm_("N", "N", &n, &n, &n, &one, E, &n, E, &n, &zero, P, &n);
+        memcpy(E, P, nn * sizeof *E);
+    }
+    free(B);
+    free(T);
+    free(P);
+    return 0;
+}
+
+/* The step of length h of the coupled modal system (damping that is not
+ * diagonal in the modes): z = (q, v), z' = [[0 I], [-L -Cm]] z + [0; G] u,
+ * u the load functions, linear over the step.  S = the first 2k rows of
+ * exp(h [[A B 0], [0 0 I], [0 0 0]]), acting on (z0, u0, (u1 - u0) / h). */
+typedef struct cstep {
+    double h;
+    double *S;               /* N x 2k... stored column-major 2k x N */
+} cstep;
+
+static int make_cstep(int k, int ns, const double *lambda, const double *Cm, const double *G, double h, cstep *c)
+{
+    int N = 2 * k + 2 * ns;
+    size_t NN = (size_t)N * (size_t)N;
+    double *A = calloc(NN, sizeof *A), *E = malloc(NN * sizeof *E);
+    if (!A || !E) {
+        free(A);
+        free(E);
+        return -1;
+    }
+#define AT(i, j) A[(size_t)(j) * (size_t)N + (size_t)(i)]
+    for (int i = 0; i < k; i++) {
+        AT(i, k + i) = h;
+        AT(k + i, i) = -lambda[i] * h;
+        for (int j = 0; j < k; j++)
+            AT(k + i, k + j) = -Cm[(size_t)j * (size_t)k + (size_t)i] * h;
+        for (int s = 0; s < ns; s++)
+            AT(k + i, 2 * k + s) = G[(size_t)s * (size_t)k + (size_t)i] * h;
+    }
+    for (int s = 0; s < ns; s++)
+        AT(2 * k + s, 2 * k + ns + s) = h;
+#undef AT
+    int rc = dense_expm(N, A, E);
+    free(A);
+    if (rc) {
+        free(E);
+        return -1;
+    }
+    free(c->S);
+    c->S = malloc((size_t)(2 * k) * (size_t)N * sizeof *c->S);
+    if (!c->S) {
+        free(E);
+        return -1;
+    }
+    for (int j = 0; j < N; j++)
+        for (int i = 0; i < 2 * k; i++)
+            c->S[(size_t)j * (size_t)(2 * k) + (size_t)i] = E[(size_t)j * (size_t)N + (size_t)i];
+    c->h = h;
+    free(E);
+    return 0;
 }
 
 /* ---- load shapes ----------------------------------------------------------- */
@@ -210,7 +308,9 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     mrb_modal r;
     memset(&r, 0, sizeof r);
     lshape *sh = NULL;
-    double *G = NULL, *R = NULL, *zeta = NULL, *tmp = NULL, *Q = NULL, *H = NULL, *bp = NULL;
+    double *G = NULL, *R = NULL, *zeta = NULL, *Cm = NULL, *h0 = NULL, *zbuf = NULL;
+    cstep cs = {0, NULL};
+    double *tmp = NULL, *Q = NULL, *H = NULL, *bp = NULL;
     double *x = NULL, *v = NULL, *a = NULL, *qm = NULL, *vm = NULL, *pm0 = NULL, *pm1 = NULL, *hs = NULL;
     long *dofs = NULL;
     step *steps = NULL;
@@ -247,9 +347,40 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
         Cown = cholmod_l_add(sys->C, sys->Kl, one, w, 1, 1, sys->cc);
         C = Cown;
     }
+    /* the modal damping matrix Phi' C Phi: diagonal for Rayleigh, modal and
+       proportional damping; otherwise the modes are integrated coupled */
+    Cm = calloc((size_t)k * (size_t)k, sizeof *Cm);
+    if (!Cm)
+        goto oom;
+    double coupling = 0;
+    for (int j = 0; C && j < k; j++) {
+        const double *phj = r.phi + (size_t)j * (size_t)n;
+        mrb_sym_mult(C, phj, tmp);
+        for (int i = 0; i <= j; i++) {
+            const double *phi = r.phi + (size_t)i * (size_t)n;
+            double c = 0;
+            for (long l = 0; l < n; l++)
+                c += phi[l] * tmp[l];
+            Cm[(size_t)j * (size_t)k + (size_t)i] = Cm[(size_t)i * (size_t)k + (size_t)j] = c;
+        }
+    }
+    for (int j = 0; j < k; j++)
+        for (int i = 0; i < j; i++) {
+            double dj = Cm[(size_t)j * (size_t)k + (size_t)j], di = Cm[(size_t)i * (size_t)k + (size_t)i];
+            double c = fabs(Cm[(size_t)j * (size_t)k + (size_t)i]);
+            if (c > 0)
+                coupling = fmax(coupling, di > 0 && dj > 0 ? c / sqrt(di * dj) : 1);
+        }
+    int coupled = coupling > 1e-9 && k <= MRB_MODAL_COUPLED_MAX;
+    if (coupling > 1e-3 && !coupled)
+        mrb_warning(d, mrb_noloc, "transient: the damping couples the modes (off-diagonal terms up to %.2g of the "
+                    "diagonal) and %d modes are too many to integrate coupled (at most %d): the coupling is "
+                    "left out; keep fewer modes or use the direct method", coupling, k, MRB_MODAL_COUPLED_MAX);
+    info->coupled = coupled;
+    info->coupling = coupling;
     for (int j = 0; j < k; j++) {
         const double *phi = r.phi + (size_t)j * (size_t)n;
-        zeta[j] = C ? quad(C, phi, tmp) : 0;    /* c_j = phi_j' C phi_j (zeta[] holds c) */
+        zeta[j] = Cm[(size_t)j * (size_t)k + (size_t)j];    /* c_j = phi_j' C phi_j (zeta[] holds c) */
         for (int s = 0; s < ns; s++) {
             double g = 0;
             for (long i = 0; i < n; i++)
@@ -292,11 +423,13 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     pm0 = calloc((size_t)k, sizeof *pm0);
     pm1 = calloc((size_t)k, sizeof *pm1);
     hs = calloc((size_t)ns + 1, sizeof *hs);
+    h0 = calloc((size_t)ns + 1, sizeof *h0);
+    zbuf = calloc(2 * (size_t)k + 2 * (size_t)ns + 1, sizeof *zbuf);
     steps = calloc((size_t)k, sizeof *steps);
     long nout = (long)floor(an->t_end / an->dt + 0.5 + 1e-9);
     int nrow = k + (R ? ns : 0);
     Q = malloc((size_t)nrow * (size_t)(nout + 1) * sizeof *Q);
-    if (!dofs || !x || !v || !a || !qm || !vm || !pm0 || !pm1 || !hs || !steps || !Q)
+    if (!dofs || !x || !v || !a || !qm || !vm || !pm0 || !pm1 || !hs || !h0 || !zbuf || !steps || !Q)
         goto oom;
     for (long i = 0; i < n; i++)
         if (need[i])
@@ -343,13 +476,34 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
             if (sub < 1)
                 sub = 1;
             double h = (tb - t) / sub;
-            for (int j = 0; j < k; j++)
-                if (fabs(steps[j].h - h) > 1e-14 * h)
-                    make_step(r.lambda[j], zeta[j], h, &steps[j]);
+            if (coupled) {
+                if (fabs(cs.h - h) > 1e-14 * h && make_cstep(k, ns, r.lambda, Cm, G, h, &cs))
+                    goto oom;
+            } else
+                for (int j = 0; j < k; j++)
+                    if (fabs(steps[j].h - h) > 1e-14 * h)
+                        make_step(r.lambda[j], zeta[j], h, &steps[j]);
             for (int u = 0; u < sub; u++) {
                 double t1 = u == sub - 1 ? tb : t + h;
+                memcpy(h0, hs, (size_t)ns * sizeof *h0);      /* the load functions at t */
                 MODAL_P(t1, u == sub - 1 ? next_side : 1, pm1);
-                for (int j = 0; j < k; j++) {
+                if (coupled) {
+                    /* (q, v) <- S (q, v, u0, (u1 - u0) / h) */
+                    int N = 2 * k + 2 * ns;
+                    memcpy(zbuf, qm, (size_t)k * sizeof *zbuf);
+                    memcpy(zbuf + k, vm, (size_t)k * sizeof *zbuf);
+                    for (int q = 0; q < ns; q++) {
+                        zbuf[2 * k + q] = h0[q];
+                        zbuf[2 * k + ns + q] = (hs[q] - h0[q]) / h;
+                    }
+                    for (int i = 0; i < 2 * k; i++) {
+                        double y = 0;
+                        for (int j = 0; j < N; j++)
+                            y += cs.S[(size_t)j * (size_t)(2 * k) + (size_t)i] * zbuf[j];
+                        (i < k ? qm : vm)[i < k ? i : i - k] = y;
+                    }
+                }
+                for (int j = 0; !coupled && j < k; j++) {
                     const double *S = steps[j].S;
                     double sl = (pm1[j] - pm0[j]) / h;
                     double q1 = S[0] * qm[j] + S[1] * vm[j] + S[2] * pm0[j] + S[3] * sl;
@@ -378,7 +532,13 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
                 double ph = r.phi[(size_t)j * (size_t)n + (size_t)i];
                 xi += ph * qm[j];
                 vi += ph * vm[j];
-                ai += ph * (pm0[j] - zeta[j] * vm[j] - r.lambda[j] * qm[j]);
+                double cv = 0;
+                if (coupled)
+                    for (int l = 0; l < k; l++)
+                        cv += Cm[(size_t)l * (size_t)k + (size_t)j] * vm[l];
+                else
+                    cv = zeta[j] * vm[j];
+                ai += ph * (pm0[j] - cv - r.lambda[j] * qm[j]);
             }
             for (int s = 0; R && s < ns; s++)
                 xi += R[(size_t)s * (size_t)n + (size_t)i] * hs[s];
@@ -387,6 +547,11 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
             a[i] = ai;
         }
         st->t_reached = t;
+        double ag[3];
+        if (mrb_base_accel(m, t, 1, ag))
+            for (long e = 0; e < nd; e++)
+                if (dofs[e] % 6 < 3)
+                    a[dofs[e]] += ag[dofs[e] % 6];     /* accelerations absolute, as the direct method */
         if (out(user, t, x, v, a)) {
             st->partial = 1;
             break;
@@ -451,6 +616,10 @@ done:
     free(pm0);
     free(pm1);
     free(hs);
+    free(h0);
+    free(zbuf);
+    free(Cm);
+    free(cs.S);
     free(dofs);
     free(steps);
     mrb_modal_free(&r);

@@ -272,6 +272,10 @@ void mrb_term_wrench(const mrb_model *m, const mrb_load *ld, const mrb_term *tm,
 /* The acceleration of the base at t (m/s^2); 0 when it has none given as
  * an acceleration. */
 int mrb_base_accel(const mrb_model *m, double t, int side, double a[3]);
+/* Outputs: with a base, the coordinates are relative to it and the
+ * accelerations absolute (what an accelerometer on the body reads): adds
+ * the base acceleration at t to the translations of acc; returns acc. */
+const double *mrb_absolute_accel(const mrb_model *m, double t, double *acc);
 /* The discontinuities (and kinks) of all loads in (t0, t1), sorted and
  * unique, in *t (to free).  Returns their count. */
 int mrb_breakpoints(const mrb_model *m, double t0, double t1, double **t);
@@ -373,7 +377,10 @@ typedef struct mrb_modal_transient_info {
     double fmin, fmax;       /* their range, Hz */
     int nshapes;             /* load shapes (terms, gravity, base terms) */
     int corrected;           /* shapes with a static correction (0: rigid modes, none) */
+    int coupled;             /* the damping coupled the modes, and they were stepped together */
+    double coupling;         /* max |c_ij| / sqrt(c_ii c_jj) of Phi' C Phi */
 } mrb_modal_transient_info;
+#define MRB_MODAL_COUPLED_MAX 200   /* modes stepped together at most (a dense exponential) */
 int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                         const unsigned char *need, mrb_output_fn out, void *user, double *bpeak,
                         mrb_modal_transient_info *info, mrb_transient_stats *st, mrb_diag *d);
@@ -406,6 +413,8 @@ typedef struct mrb_out {
 
 /* Write to a temporary file beside path; commit renames it into place. */
 int mrb_out_open(mrb_out *o, const char *path, mrb_diag *d);
+/* Write s as one CSV field: quoted when it holds a comma (c[3,4].x). */
+void mrb_csv_field(FILE *f, const char *s);
 /* The same for dir/name. */
 int mrb_out_open_in(mrb_out *o, const char *dir, const char *name, mrb_diag *d);
 int mrb_out_commit(mrb_out *o, mrb_diag *d);

@@ -99,3 +99,18 @@ fail:
     free(p);
     return -1;
 }
+
+void mrb_csv_field(FILE *f, const char *s)
+{
+    if (!strpbrk(s, ",\"\n")) {
+        fputs(s, f);
+        return;
+    }
+    fputc('"', f);                   /* RFC 4180: a field with a comma is quoted, '"' doubled */
+    for (; *s; s++) {
+        if (*s == '"')
+            fputc('"', f);
+        fputc(*s, f);
+    }
+    fputc('"', f);
+}

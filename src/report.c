@@ -212,7 +212,8 @@ int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb
             fprintf(o.f, "body,x [m],y [m],z [m],alpha [rad],beta [rad],gamma [rad]\n");
             for (int b = 0; b < m->nbody; b++) {
                 const double *v = q + 6L * b;
-                fprintf(o.f, "%s,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", m->body[b].name, v[0], v[1], v[2], v[3],
+                mrb_csv_field(o.f, m->body[b].name);
+                fprintf(o.f, ",%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", v[0], v[1], v[2], v[3],
                         v[4], v[5]);
             }
             rc = mrb_out_commit(&o, d);
@@ -250,9 +251,10 @@ int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb
         if (show)
             fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", mt->name, nz(1e3 * loc[0]),
                     nz(1e3 * loc[1]), nz(1e3 * loc[2]), nz(F[0]), nz(F[1]), nz(F[2]));
-        if (!rc && path)
-            fprintf(o.f, "%s,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", mt->name, loc[0], loc[1], loc[2], F[0], F[1],
-                    F[2]);
+        if (!rc && path) {
+            mrb_csv_field(o.f, mt->name);
+            fprintf(o.f, ",%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", loc[0], loc[1], loc[2], F[0], F[1], F[2]);
+        }
     }
     if (!rc && path)
         rc = mrb_out_commit(&o, d);
@@ -406,8 +408,8 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_
                         fprintf(o.f, ",mode %d", k + 1);
                     fprintf(o.f, "\n");
                     for (long i = 0; i < n; i++) {
-                        fprintf(o.f, "%s,%s", mrb_dof_label(m, i, lab, sizeof lab),
-                                w == 1 ? unit_of[i % 6] : "%");
+                        mrb_csv_field(o.f, mrb_dof_label(m, i, lab, sizeof lab));
+                        fprintf(o.f, ",%s", w == 1 ? unit_of[i % 6] : "%");
                         for (int k = 0; k < r.nmodes; k++)
                             fprintf(o.f, ",%.12g", src[(size_t)k * (size_t)n + i]);
                         fprintf(o.f, "\n");

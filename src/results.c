@@ -82,8 +82,10 @@ static int open_csv(mrb_out *o, const char *path, const char *first, const colum
     if (mrb_out_open(o, path, d))
         return -1;
     fprintf(o->f, "%s", first);
-    for (int i = 0; i < ncol; i++)
-        fprintf(o->f, ",%s", col[i].label);
+    for (int i = 0; i < ncol; i++) {
+        fputc(',', o->f);
+        mrb_csv_field(o->f, col[i].label);
+    }
     fputc('\n', o->f);
     return 0;
 }
@@ -273,7 +275,7 @@ static int write_peaks(FILE *f, const mrb_model *m, const mrb_analysis *a, const
         fprintf(o.f, ",|%s| [%s],t(%s) [s]", dof[k], unit[k], dof[k]);
     fputc('\n', o.f);
     for (int b = 0; b < m->nbody; b++) {
-        fprintf(o.f, "%s", m->body[b].name);
+        mrb_csv_field(o.f, m->body[b].name);
         for (int k = 0; k < 6; k++)
             fprintf(o.f, ",%.10g,%.10g", bp[12L * b + 2 * k], bp[12L * b + 2 * k + 1]);
         fputc('\n', o.f);

@@ -181,17 +181,6 @@ static int accel(tsolver *s, double t, const double *q, const double *v, double 
     return 0;
 }
 
-/* Outputs: with a base, the coordinates are relative to it and the
- * accelerations absolute (what an accelerometer on the body reads). */
-static const double *absolute(const mrb_model *m, double t, double *acc)
-{
-    double ag[3];
-    if (mrb_base_accel(m, t, 1, ag))
-        for (int b = 0; b < m->nbody; b++)
-            for (int i = 0; i < 3; i++)
-                acc[6L * b + i] += ag[i];
-    return acc;
-}
 
 static void ida_quiet(int code, const char *module, const char *function, char *msg, void *user)
 {
@@ -398,7 +387,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     long nout = (long)floor(an->t_end / an->dt + 0.5 + 1e-9);
     if (nout < 1)
         nout = 1;
-    if (accel(&s, 0, y, y + n, acc) || out(user, 0, y, y + n, absolute(m, 0, acc)))
+    if (accel(&s, 0, y, y + n, acc) || out(user, 0, y, y + n, mrb_absolute_accel(m, 0, acc)))
         goto done;
     interrupted = 0;
     void (*old)(int) = signal(SIGINT, on_sigint);
@@ -450,7 +439,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
         if (failed)
             break;
         t = tout;
-        if (accel(&s, t, y, y + n, acc) || out(user, t, y, y + n, absolute(m, t, acc))) {
+        if (accel(&s, t, y, y + n, acc) || out(user, t, y, y + n, mrb_absolute_accel(m, t, acc))) {
             failed = 1;
             break;
         }

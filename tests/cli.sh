@@ -261,6 +261,14 @@ expect 0 "a chosen selection" -- "$MRB" --no-plot run "$tmp/big.mrb" -o "$tmp/bi
 cols=$(head -1 "$tmp/big/transient_2.csv" | tr ',' '\n' | wc -l)
 [ "$cols" -eq $((1 + 11 * 6 + 3)) ] && ok || bad "b[1] and b[140..149] and one mount: $cols columns"
 head -1 "$tmp/big/transient_2.csv" | grep -q 's\[150\].FR \[N\]' && ok || bad "mount forces of the chosen mount"
+printf 'for i in 1..2 { for j in 1..2 { body c[i, j] { mass 1; inertia (1, 1, 1); at (i, j, 0) }
+  mount g[i, j] { connect ground to c[i, j] at c[i, j].cg; stiffness 1e4; rotational stiffness 10 } } }
+load p { on c[1,2]; force (0, 0, 1 N) * step(start = 0) }
+analysis transient { end 10 ms; step 5 ms }
+' >"$tmp/comma.mrb"
+expect 0 "names with commas" -- "$MRB" --no-plot transient "$tmp/comma.mrb" -o "$tmp/comma"
+head -1 "$tmp/comma/transient.csv" | grep -qF '"c[1,1].x [m]","c[1,1].y [m]"' && ok || bad "a label with a comma is quoted"
+grep -qF '"c[1,2]",' "$tmp/comma/transient_peaks.csv" && ok || bad "a body name with a comma is quoted"
 
 # the transient by modal superposition: the report says so; the direct method's initial conditions are refused
 printf 'body b { mass 1; inertia (1, 1, 1) }\nmount g { connect ground to b at b.cg; stiffness 1e4; rotational stiffness 10 }\nload p { on b; force (0, 0, 1 N) * rect(start = 0, width = 10 ms) }\nanalysis transient { end 0.5 s; method modal; modes 3 }\nanalysis transient { end 0.5 s; method modal; displacement b = (0, 0, 1 mm, 0, 0, 0) }\n' >"$tmp/mt.mrb"

@@ -187,8 +187,47 @@ static void test_truncated(void)
     finish(&m36);
 }
 
+/* damping that is not diagonal in the modes (mounts damped out of
+ * proportion to their stiffness) and a floor shock: the modes are stepped
+ * coupled, and with all of them the result is IDA's */
+static void test_coupled(void)
+{
+    const char *src =
+        "let method = 0\n"
+        "body raft { shape box(2 m, 1 m, 0.2 m); mass 300 kg; at (1 m, 0.5 m, 0.1 m) }\n"
+        "body box { shape box(0.6 m, 0.6 m, 0.8 m); mass 80 kg; at (0.6 m, 0.5 m, 0.7 m) }\n"
+        "for cx in 0..1 { for cy in 0..1 {\n"
+        "  mount up[cx, cy] { connect raft at box.corner(cx, cy, 0) to box at box.corner(cx, cy, 0)\n"
+        "                     stiffness (60, 60, 100) kN/m; damping (50, 50, 80) N*s/m }\n"
+        "  mount down[cx, cy] { connect ground at raft.corner(cx, cy, 0) to raft at raft.corner(cx, cy, 0)\n"
+        "                       stiffness (200, 200, 400) kN/m; damping (3, 3, 4) kN*s/m }\n"
+        "} }\n"
+        "base { acceleration (2 m/s^2, 0, 20 m/s^2) * halfsine(start = 5 ms, width = 11 ms) }\n"
+        "if method == 0 { analysis transient { end 0.4 s; step 1 ms } }\n"
+        "else { analysis transient { end 0.4 s; step 1 ms; method modal; modes 12 } }\n";
+    mrb_define modal = {.name = "method", .value = "1"};
+    run d, mo;
+    int ok = simulate(&d, src, NULL, 0);
+    ok = simulate(&mo, src, &modal, 1) && ok;
+    if (ok && TRUE("coupled: the same output rows", d.rec.k == mo.rec.k)) {
+        double peak = 0, err = 0;
+        for (long i = 0; i < d.rec.k * d.rec.n; i++) {
+            peak = fmax(peak, fabs(d.rec.q[i]));
+            err = fmax(err, fabs(d.rec.q[i] - mo.rec.q[i]));
+        }
+        printf("modal, coupled damping (off-diagonal up to %.2g of the diagonal), every mode, against IDA: max "
+               "difference %.3g of peak %.3g (%.2g)\n", mo.info.coupling, err, peak, err / peak);
+        TRUE("coupled: the damping couples the modes and they are stepped together",
+             mo.info.coupled == 1 && mo.info.coupling > 0.01);
+        TRUE("coupled: modal and direct agree to 1e-6 of the peak", err <= 1e-6 * peak);
+    }
+    finish(&d);
+    finish(&mo);
+}
+
 int main(void)
 {
+    test_coupled();
     test_floor_shock();
     test_prism();
     test_truncated();
