@@ -269,17 +269,20 @@ oom:
     return -1;
 }
 
-/* The longest sample step that follows the smooth time functions. */
-static double smooth_step(const lshape *s, int ns)
+/* The longest sample step in [t0, t1] that follows the smooth time
+ * functions active there (a half sine only inside its window; the breaks
+ * split the intervals at its ends). */
+static double smooth_step(const lshape *s, int ns, double t0, double t1)
 {
     double h = INFINITY;
     for (int i = 0; i < ns; i++) {
-        if (!s[i].f)
+        const mrb_tfunc *f = s[i].f;
+        if (!f)
             continue;
-        if (s[i].f->kind == MRB_TF_SINE && s[i].f->freq > 0)
-            h = fmin(h, 1 / s[i].f->freq / 4000);
-        if (s[i].f->kind == MRB_TF_HALFSINE && s[i].f->width > 0)
-            h = fmin(h, 2 * s[i].f->width / 4000);
+        if (f->kind == MRB_TF_SINE && f->freq > 0 && !(isfinite(f->start) && t1 <= f->start))
+            h = fmin(h, 1 / f->freq / 4000);
+        if (f->kind == MRB_TF_HALFSINE && f->width > 0 && t1 > f->start && t0 < f->start + f->width)
+            h = fmin(h, 2 * f->width / 4000);
     }
     return h;
 }
@@ -399,6 +402,25 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
             memcpy(R + (size_t)s * (size_t)n, sh[s].F, (size_t)n * sizeof *R);
         if (mrb_static_solve(m, sys, R, ns, d))
             goto done;
+        /* how much of each shape's static response the kept modes carry:
+           sum_j (phi_j . F)^2 / w_j^2 against F . K^-1 F */
+        info->share = 1;
+        for (int s = 0; s < ns; s++) {
+            double full = 0, kept = 0;
+            for (long i = 0; i < n; i++)
+                full += sh[s].F[i] * R[(size_t)s * (size_t)n + (size_t)i];
+            for (int j = 0; j < k; j++)
+                kept += G[(size_t)s * (size_t)k + (size_t)j] * G[(size_t)s * (size_t)k + (size_t)j] / r.lambda[j];
+            if (full > 0 && kept / full < info->share) {
+                info->share = kept / full;
+                info->share_shape = s;
+            }
+        }
+        if (info->share < 0.9)
+            mrb_warning(d, mrb_noloc, "transient: the %d kept modes (%.6g to %.6g Hz) carry only %.1f %% of the "
+                        "static response to one of the loads; the rest enters quasi-statically, without its "
+                        "dynamics: keep more modes (the load excites modes above %.6g Hz) or use the direct method",
+                        k, r.freq[0], r.freq[k - 1], 100 * info->share, r.freq[k - 1]);
         for (int s = 0; s < ns; s++)
             for (int j = 0; j < k; j++) {
                 double c = G[(size_t)s * (size_t)k + (size_t)j] / r.lambda[j];
@@ -461,7 +483,6 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     }
     double *bk = NULL;
     int nbk = mrb_breakpoints(m, 0, an->t_end, &bk), ib = 0;
-    double hmax = fmin(an->dt, smooth_step(sh, ns));
     double t = 0;
     for (long io = 0; io <= nout; io++) {
         double to = io == nout ? an->t_end : io * an->dt;
@@ -472,6 +493,7 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
                 ib++;
             if (ib < nbk && bk[ib] < to - 1e-12 * an->t_end)
                 tb = bk[ib];
+            double hmax = fmin(an->dt, smooth_step(sh, ns, t, tb));
             int sub = (int)ceil((tb - t) / hmax - 1e-9);
             if (sub < 1)
                 sub = 1;

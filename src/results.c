@@ -359,7 +359,8 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         fprintf(f, "  modal superposition: %d modes, %.6g to %.6g Hz, %ld samples, %.3g s\n", mi.nmodes, mi.fmin,
                 mi.fmax, st.steps, st.wall);
         if (mi.corrected)
-            fprintf(f, "  the modes left out enter as the static correction of the %d load shapes\n", mi.corrected);
+            fprintf(f, "  the modes left out enter as the static correction of the %d load shapes; the kept modes "
+                       "carry at least %.1f %% of the static response of each\n", mi.corrected, 100 * mi.share);
         else if (mi.nshapes && mi.nmodes < 6L * m->nbody)
             fprintf(f, "  no static correction for the modes left out: the model has rigid-body modes\n");
     } else

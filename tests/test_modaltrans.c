@@ -178,6 +178,10 @@ static void test_truncated(void)
         printf("modal with the static correction against IDA, chain of 30 under a 2 s half sine: max difference "
                "%.3g of peak %.3g (%.2g) with 12 of 180 modes, %.2g with 36\n", err, peak, err / peak, err36 / peak);
         TRUE("truncated: static correction of the load shape", mo.info.corrected == 1);
+        printf("  the 12 modes carry %.4g of the static response of the load, 36 carry %.4g\n", mo.info.share,
+               m36.info.share);
+        TRUE("truncated: the kept modes carry most of the static response, more with more modes",
+             mo.info.share > 0.8 && m36.info.share > mo.info.share && m36.info.share < 1 + 1e-12);
         TRUE("truncated: 12 modes and the correction follow the slow load to 3e-3 of the peak",
              err <= 3e-3 * peak);
         TRUE("truncated: 36 modes do at least three times better", err36 <= err / 3);
@@ -225,8 +229,31 @@ static void test_coupled(void)
     finish(&mo);
 }
 
+/* machines on isolators, the lowest modes all rocking: a vertical floor
+ * shock reaches none of them, and mrb says so */
+static void test_share_warning(void)
+{
+    const char *src =
+        "for i in 1..20 {\n"
+        "  body mc[i] { shape box(0.8 m, 0.6 m, 0.5 m); mass 200 kg; at (1.0 m * i, 0, 0.25 m) }\n"
+        "  mount iso[i] { connect ground at (1.0 m * i, 0, 0) to mc[i] at mc[i].bottom\n"
+        "                 stiffness (150, 150, 300) kN/m; rotational stiffness (5, 5, 5) kN*m/rad }\n"
+        "}\n"
+        "base { acceleration (0, 0, 98 m/s^2) * halfsine(start = 5 ms, width = 11 ms) }\n"
+        "analysis transient { end 0.1 s; step 1 ms; method modal; modes 20 }\n";
+    run r;
+    if (simulate(&r, src, NULL, 0)) {
+        printf("machines on isolators, 20 lowest modes under a vertical shock: they carry %.3g of its static "
+               "response\n", r.info.share);
+        TRUE("share: the rocking modes carry almost none of the vertical response", r.info.share < 0.01);
+        TRUE("share: a warning says so", strstr(mrb_diag_text(r.d), "carry only") != NULL);
+    }
+    finish(&r);
+}
+
 int main(void)
 {
+    test_share_warning();
     test_coupled();
     test_floor_shock();
     test_prism();
