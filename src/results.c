@@ -70,7 +70,7 @@ static int *select_bodies(const mrb_model *m, const char *patterns, int *n)
 static void say_selection(FILE *f, const mrb_model *m, const mrb_analysis *a, int n)
 {
     if (!a->bodies && m->nbody > MRB_OUTPUT_BODIES)
-        fprintf(f, "  the model has %d bodies: no body histories are written unless chosen with "
+        fprintf(f, "  the model has %d bodies: no body columns are written unless chosen with "
                    "'bodies \"PATTERN\"' (\"*\" for all)\n", m->nbody);
     else if (a->bodies)
         fprintf(f, "  %d of %d bodies written (bodies \"%s\")\n", n, m->nbody, a->bodies);
@@ -558,7 +558,7 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     if (m->base)
         fprintf(f, "  the base moves: amplitudes are absolute; transmissibility = |X| / |base displacement|\n");
     say_selection(f, m, a, c.nbody);
-    if (npeak <= 60) {
+    if (npeak > 0 && npeak <= 60) {
         fprintf(f, "  %-36s %14s %12s\n", "output", "peak amplitude", "at f [Hz]");
         for (int i = 0; i < npeak; i++) {
             char lab[400];

@@ -253,7 +253,7 @@ analysis transient { end 0.1 s; step 10 ms }
 analysis transient { end 0.1 s; step 10 ms; bodies "b[1] b[14?]"; mounts "s[150]" }
 EOM
 expect 0 "a transient of 150 bodies" -- "$MRB" --no-plot transient "$tmp/big.mrb" -o "$tmp/big"
-has "$tmp/out" "no body histories are written unless chosen" "large default explained"
+has "$tmp/out" "no body columns are written unless chosen" "large default explained"
 [ "$(head -1 "$tmp/big/transient.csv")" = "time [s]" ] && ok || bad "no body columns by default"
 [ "$(wc -l <"$tmp/big/transient_peaks.csv")" -eq 151 ] && ok || bad "peaks of all 150 bodies"
 has "$tmp/big/transient_peaks.csv" "b[150]," "peaks name the bodies"
