@@ -21,4 +21,15 @@ SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse 
  * w ascending, V (n x n) M-orthonormal.  Returns LAPACK's info. */
 int mrb_dense_geneig(long n, double *K, double *M, double *w);
 
+/* K factorised once (CHOLMOD, after scaling by diag(K)^-1/2) for many
+ * solves K X = B; make reports an unrestrained model as mrb_static does. */
+typedef struct mrb_kfactor {
+    const mrb_system *sys;
+    cholmod_factor *L;
+    cholmod_dense *S;        /* the scaling diag(K)^-1/2 */
+} mrb_kfactor;
+int mrb_kfactor_make(const mrb_model *m, const mrb_system *sys, mrb_kfactor *f, mrb_diag *d);
+int mrb_kfactor_solve(mrb_kfactor *f, double *B, int nrhs, mrb_diag *d);
+void mrb_kfactor_free(mrb_kfactor *f);
+
 #endif

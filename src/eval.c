@@ -2000,9 +2000,11 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
             a->method = MRB_TR_DIRECT;
         else if (w && !strcmp(w, "modal"))
             a->method = MRB_TR_MODAL;
+        else if (w && !strcmp(w, "ritz"))
+            a->method = MRB_TR_RITZ;
         else {
-            mrb_error(e->d, s->loc, "method expects 'direct' (the integration of every DOF, the default) or "
-                      "'modal' (superposition of the lowest modes, for large models)");
+            mrb_error(e->d, s->loc, "method expects 'direct' (the integration of every DOF, the default), "
+                      "'modal' (superposition of the lowest modes) or 'ritz' (of load-dependent Ritz vectors)");
             return 0;
         }
         return 1;

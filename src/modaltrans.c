@@ -31,6 +31,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "dense.h"
+#include "modal.h"
 
 #include <cholmod.h>
 #include <math.h>
@@ -297,6 +298,115 @@ static double quad(const cholmod_sparse *A, const double *x, double *tmp)
     return s;
 }
 
+/* ---- load-dependent Ritz vectors ------------------------------------------- */
+
+/* k vectors that span the response to the load shapes (Wilson, Yuan and
+ * Dickens 1982): the block K^-1 F, then K^-1 M times the block before,
+ * each M-orthonormalised against all before it (twice, for roundoff) and
+ * dropped when nothing new is left; then the k x k eigenproblem of K in
+ * their span, so that r holds M-orthonormal, K-orthogonal vectors and their
+ * Ritz values, ascending, as a modal solution would. */
+static int ritz_vectors(const mrb_system *sys, mrb_kfactor *kf, const lshape *sh, int ns, int want, mrb_modal *r,
+                        mrb_diag *d)
+{
+    long n = sys->n;
+    int rc = -1, k = 0;
+    double *X = malloc((size_t)n * (size_t)want * sizeof *X), *Mv = malloc((size_t)n * sizeof *Mv);
+    double *blk = malloc((size_t)n * (size_t)(ns + 1) * sizeof *blk), *Kr = NULL, *I = NULL, *w = NULL;
+    if (!X || !Mv || !blk)
+        goto oom;
+    for (int s = 0; s < ns; s++)
+        memcpy(blk + (size_t)s * (size_t)n, sh[s].F, (size_t)n * sizeof *blk);
+    int nb = ns, first = k;
+    if (mrb_kfactor_solve(kf, blk, nb, d))
+        goto done;
+    while (k < want && nb > 0) {
+        first = k;
+        for (int b = 0; b < nb && k < want; b++) {
+            double *v = X + (size_t)k * (size_t)n;
+            memcpy(v, blk + (size_t)b * (size_t)n, (size_t)n * sizeof *v);
+            mrb_sym_mult(sys->M, v, Mv);
+            double before = 0;
+            for (long i = 0; i < n; i++)
+                before += v[i] * Mv[i];
+            for (int pass = 0; pass < 2; pass++) {
+                for (int j = 0; j < k; j++) {
+                    const double *x = X + (size_t)j * (size_t)n;
+                    double c = 0;
+                    for (long i = 0; i < n; i++)
+                        c += x[i] * Mv[i];
+                    for (long i = 0; i < n; i++)
+                        v[i] -= c * x[i];
+                }
+                mrb_sym_mult(sys->M, v, Mv);
+            }
+            double nrm = 0;
+            for (long i = 0; i < n; i++)
+                nrm += v[i] * Mv[i];
+            if (!(nrm > 1e-20 * before) || !(nrm > 0))
+                continue;                /* nothing new in this direction */
+            nrm = 1 / sqrt(nrm);
+            for (long i = 0; i < n; i++)
+                v[i] *= nrm;
+            k++;
+        }
+        /* the next block: K^-1 M of the vectors just added */
+        nb = k - first;
+        for (int b = 0; b < nb; b++)
+            mrb_sym_mult(sys->M, X + (size_t)(first + b) * (size_t)n, blk + (size_t)b * (size_t)n);
+        if (nb > 0 && k < want && mrb_kfactor_solve(kf, blk, nb, d))
+            goto done;
+    }
+    if (k == 0) {
+        mrb_error(d, mrb_noloc, "transient: 'method ritz' needs a load or a base motion to start its vectors from");
+        goto done;
+    }
+    /* K in the span: Kr = X' K X, eigenvectors Z, then Phi = X Z */
+    Kr = malloc((size_t)k * (size_t)k * sizeof *Kr);
+    I = calloc((size_t)k * (size_t)k, sizeof *I);
+    w = malloc((size_t)k * sizeof *w);
+    if (!Kr || !I || !w)
+        goto oom;
+    for (int j = 0; j < k; j++) {
+        mrb_sym_mult(sys->K, X + (size_t)j * (size_t)n, Mv);
+        for (int i = 0; i <= j; i++) {
+            double c = 0;
+            const double *x = X + (size_t)i * (size_t)n;
+            for (long l = 0; l < n; l++)
+                c += x[l] * Mv[l];
+            Kr[(size_t)j * (size_t)k + (size_t)i] = Kr[(size_t)i * (size_t)k + (size_t)j] = c;
+        }
+        I[(size_t)j * (size_t)k + (size_t)j] = 1;
+    }
+    if (mrb_dense_geneig(k, Kr, I, w)) {
+        mrb_error(d, mrb_noloc, "transient: the eigenproblem of the Ritz vectors failed");
+        goto done;
+    }
+    if (mrb_modal_alloc(r, n, k))
+        goto oom;
+    free(r->energy);                 /* not needed for a transient */
+    r->energy = NULL;
+    int nn = (int)n, kk = k;
+    double one = 1, zero = 0;
+    dgemm_("N", "N", &nn, &kk, &kk, &one, X, &nn, Kr, &kk, &zero, r->phi, &nn);
+    for (int j = 0; j < k; j++) {
+        r->lambda[j] = w[j] > 0 ? w[j] : 0;
+        r->freq[j] = sqrt(r->lambda[j]) / (2 * M_PI);
+    }
+    rc = 0;
+    goto done;
+oom:
+    mrb_error(d, mrb_noloc, "transient: out of memory for %d Ritz vectors of %ld DOFs", want, n);
+done:
+    free(X);
+    free(Mv);
+    free(blk);
+    free(Kr);
+    free(I);
+    free(w);
+    return rc;
+}
+
 /* ---- the driver ------------------------------------------------------------- */
 
 int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, const unsigned char *need,
@@ -313,6 +423,7 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     lshape *sh = NULL;
     double *G = NULL, *R = NULL, *zeta = NULL, *Cm = NULL, *h0 = NULL, *zbuf = NULL;
     cstep cs = {0, NULL};
+    mrb_kfactor kf = {0};
     double *tmp = NULL, *Q = NULL, *H = NULL, *bp = NULL;
     double *x = NULL, *v = NULL, *a = NULL, *qm = NULL, *vm = NULL, *pm0 = NULL, *pm1 = NULL, *hs = NULL;
     long *dofs = NULL;
@@ -325,13 +436,20 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
                   "initial displacements and velocities to the direct method");
         return -1;
     }
-    if (mrb_modal_solve(sys, want, &r, d))
+    ns = load_shapes(m, n, &sh);
+    if (ns < 0)
+        goto oom;
+    if (an->method == MRB_TR_RITZ) {
+        if (mrb_kfactor_make(m, sys, &kf, d))
+            goto done;
+        if (ritz_vectors(sys, &kf, sh, ns, want, &r, d))
+            goto done;
+    } else if (mrb_modal_solve(sys, want, &r, d))
         goto done;
     k = r.nmodes;
     info->nmodes = k;
     info->fmin = r.freq[0];
     info->fmax = r.freq[k - 1];
-    ns = load_shapes(m, n, &sh);
     tmp = malloc((size_t)n * sizeof *tmp);
     zeta = calloc((size_t)k + 1, sizeof *zeta);
     G = calloc((size_t)k * (size_t)(ns + 1), sizeof *G);
@@ -400,7 +518,7 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
             goto oom;
         for (int s = 0; s < ns; s++)
             memcpy(R + (size_t)s * (size_t)n, sh[s].F, (size_t)n * sizeof *R);
-        if (mrb_static_solve(m, sys, R, ns, d))
+        if ((!kf.sys && mrb_kfactor_make(m, sys, &kf, d)) || mrb_kfactor_solve(&kf, R, ns, d))
             goto done;
         /* how much of each shape's static response the kept modes carry:
            sum_j (phi_j . F)^2 / w_j^2 against F . K^-1 F */
@@ -645,5 +763,6 @@ done:
     free(dofs);
     free(steps);
     mrb_modal_free(&r);
+    mrb_kfactor_free(&kf);
     return rc;
 }

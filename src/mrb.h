@@ -137,7 +137,7 @@ typedef struct mrb_load {
 
 enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY };
 enum { MRB_IC_ZERO, MRB_IC_STATIC };
-enum { MRB_TR_DIRECT, MRB_TR_MODAL };
+enum { MRB_TR_DIRECT, MRB_TR_MODAL, MRB_TR_RITZ };
 
 /* Transient: a body's initial displacement or velocity. */
 typedef struct mrb_ic {
@@ -171,7 +171,7 @@ typedef struct mrb_analysis {
     char *bodies;            /* patterns of the bodies written (mrb_name_match), NULL = default */
     char *mounts;            /* transient: patterns of the mounts whose forces are written */
     double loss_freq;        /* transient: Hz at which loss factors become viscous */
-    int method;              /* transient: MRB_TR_DIRECT (IDA) or MRB_TR_MODAL (modaltrans.c) */
+    int method;              /* transient: MRB_TR_DIRECT (IDA), MRB_TR_MODAL or MRB_TR_RITZ (modaltrans.c) */
     /* frequency response */
     double f_from, f_to;     /* Hz */
     int npoints, logspace;

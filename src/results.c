@@ -312,7 +312,7 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     }
     mrb_modal_transient_info mi;
     int trc;
-    if (a->method == MRB_TR_MODAL) {
+    if (a->method != MRB_TR_DIRECT) {
         /* the DOFs the columns read: the bodies written, the points' and the mounts' bodies */
         unsigned char *need = mrb_xcalloc((size_t)sys->n + 1, 1);
         for (int i = 0; i < c.nbody; i++)
@@ -355,9 +355,11 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     }
     fprintf(f, "\ntransient response, 0 to %g s, output every %g s (%s start)\n", a->t_end, a->dt,
             a->initial == MRB_IC_STATIC ? "static equilibrium" : "zero");
-    if (a->method == MRB_TR_MODAL) {
-        fprintf(f, "  modal superposition: %d modes, %.6g to %.6g Hz, %ld samples, %.3g s\n", mi.nmodes, mi.fmin,
-                mi.fmax, st.steps, st.wall);
+    if (a->method != MRB_TR_DIRECT) {
+        fprintf(f, "  %s superposition: %d %s, %.6g to %.6g Hz, %ld samples, %.3g s\n",
+                a->method == MRB_TR_RITZ ? "Ritz vector" : "modal", mi.nmodes,
+                a->method == MRB_TR_RITZ ? "load-dependent Ritz vectors" : "modes", mi.fmin, mi.fmax, st.steps,
+                st.wall);
         if (mi.corrected)
             fprintf(f, "  the modes left out enter as the static correction of the %d load shapes; the kept modes "
                        "carry at least %.1f %% of the static response of each\n", mi.corrected, 100 * mi.share);

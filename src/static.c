@@ -2,6 +2,7 @@
  * any direction the supports leave free. */
 #include "config.h"
 #include "mrb.h"
+#include "dense.h"
 
 #include <cholmod.h>
 #include <math.h>
@@ -34,67 +35,89 @@ int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q, m
     return mrb_static_solve(m, sys, q, 1, d);
 }
 
-int mrb_static_solve(const mrb_model *m, const mrb_system *sys, double *Q, int nrhs, mrb_diag *d)
+void mrb_kfactor_free(mrb_kfactor *f)
+{
+    if (!f->sys)
+        return;
+    cholmod_common *cc = f->sys->cc;
+    cholmod_l_free_dense(&f->S, cc);
+    cholmod_l_free_factor(&f->L, cc);
+    f->sys = NULL;
+}
+
+int mrb_kfactor_make(const mrb_model *m, const mrb_system *sys, mrb_kfactor *f, mrb_diag *d)
 {
     cholmod_common *cc = sys->cc;
     long n = sys->n;
-    int status = -1;
-    cholmod_dense *b = NULL, *x = NULL, *S = NULL;
-    cholmod_sparse *Ks = NULL;
-    cholmod_factor *L = NULL;
-    S = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
-    Ks = cholmod_l_copy_sparse(sys->K, cc);
-    if (!S || !Ks) {
+    memset(f, 0, sizeof *f);
+    f->sys = sys;
+    cholmod_sparse *Ks = cholmod_l_copy_sparse(sys->K, cc);
+    f->S = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
+    if (!f->S || !Ks) {
         mrb_error(d, mrb_noloc, "static: out of memory");
-        goto done;
+        goto fail;
     }
     const SuiteSparse_long *Kp = Ks->p, *Ki = Ks->i;
     const double *Kx = Ks->x;
-    double *s = S->x;
+    double *s = f->S->x;
     for (long j = 0; j < n; j++) {
         for (SuiteSparse_long k = Kp[j]; k < Kp[j + 1]; k++)
             if (Ki[k] == j)
                 s[j] = Kx[k];
         if (!(s[j] > 0)) {                    /* no stiffness at all on this DOF */
             unrestrained(m, sys, j, d);
-            goto done;
+            goto fail;
         }
         s[j] = 1 / sqrt(s[j]);
     }
-    cholmod_l_scale(S, CHOLMOD_SYM, Ks, cc);
+    cholmod_l_scale(f->S, CHOLMOD_SYM, Ks, cc);
     cc->quick_return_if_not_posdef = 1;
-    L = cholmod_l_analyze(Ks, cc);
-    if (!L) {
+    f->L = cholmod_l_analyze(Ks, cc);
+    if (!f->L) {
         mrb_error(d, mrb_noloc, "static: CHOLMOD analysis failed (status %d)", cc->status);
-        goto done;
+        goto fail;
     }
-    cholmod_l_factorize(Ks, L, cc);
+    cholmod_l_factorize(Ks, f->L, cc);
     if (cc->status == CHOLMOD_NOT_POSDEF) {
-        long minor = (long)L->minor;
+        long minor = (long)f->L->minor;
         /* L->minor indexes the permuted matrix */
-        if (L->Perm && minor < n)
-            minor = ((SuiteSparse_long *)L->Perm)[minor];
+        if (f->L->Perm && minor < n)
+            minor = ((SuiteSparse_long *)f->L->Perm)[minor];
         unrestrained(m, sys, minor, d);
-        goto done;
+        goto fail;
     }
     if (cc->status < 0) {
         mrb_error(d, mrb_noloc, "static: CHOLMOD factorisation failed (status %d)", cc->status);
-        goto done;
+        goto fail;
     }
     /* a pivot at roundoff level is a singular matrix that escaped the test */
-    if (cholmod_l_rcond(L, cc) < 1e-12) {
+    if (cholmod_l_rcond(f->L, cc) < 1e-12) {
         unrestrained(m, sys, -1, d);
-        goto done;
+        goto fail;
     }
-    b = cholmod_l_zeros((size_t)n, (size_t)nrhs, CHOLMOD_REAL, cc);
+    cholmod_l_free_sparse(&Ks, cc);
+    return 0;
+fail:
+    cholmod_l_free_sparse(&Ks, cc);
+    mrb_kfactor_free(f);
+    return -1;
+}
+
+int mrb_kfactor_solve(mrb_kfactor *f, double *Q, int nrhs, mrb_diag *d)
+{
+    cholmod_common *cc = f->sys->cc;
+    long n = f->sys->n;
+    const double *s = f->S->x;
+    cholmod_dense *b = cholmod_l_zeros((size_t)n, (size_t)nrhs, CHOLMOD_REAL, cc), *x = NULL;
+    int status = -1;
     if (!b) {
         mrb_error(d, mrb_noloc, "static: out of memory");
-        goto done;
+        return -1;
     }
-    double *f = b->x;
+    double *fb = b->x;
     for (long i = 0; i < n * nrhs; i++)
-        f[i] = Q[i] * s[i % n];
-    x = cholmod_l_solve(CHOLMOD_A, L, b, cc);
+        fb[i] = Q[i] * s[i % n];
+    x = cholmod_l_solve(CHOLMOD_A, f->L, b, cc);
     if (!x) {
         mrb_error(d, mrb_noloc, "static: CHOLMOD solve failed (status %d)", cc->status);
         goto done;
@@ -112,8 +135,15 @@ int mrb_static_solve(const mrb_model *m, const mrb_system *sys, double *Q, int n
 done:
     cholmod_l_free_dense(&b, cc);
     cholmod_l_free_dense(&x, cc);
-    cholmod_l_free_dense(&S, cc);
-    cholmod_l_free_sparse(&Ks, cc);
-    cholmod_l_free_factor(&L, cc);
     return status;
+}
+
+int mrb_static_solve(const mrb_model *m, const mrb_system *sys, double *Q, int nrhs, mrb_diag *d)
+{
+    mrb_kfactor f;
+    if (mrb_kfactor_make(m, sys, &f, d))
+        return -1;
+    int rc = mrb_kfactor_solve(&f, Q, nrhs, d);
+    mrb_kfactor_free(&f);
+    return rc;
 }

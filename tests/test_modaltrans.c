@@ -64,6 +64,18 @@ static int simulate(run *r, const char *src, const mrb_define *def, int ndef)
     return TRUE("modal transient runs", rc == 0);
 }
 
+/* the largest difference between the histories of two runs, and the peak of the first */
+static double max_diff(const run *a, const run *b, double *peak)
+{
+    double err = 0;
+    *peak = 0;
+    for (long i = 0; i < a->rec.k * a->rec.n; i++) {
+        *peak = fmax(*peak, fabs(a->rec.q[i]));
+        err = fmax(err, fabs(a->rec.q[i] - b->rec.q[i]));
+    }
+    return err;
+}
+
 static void finish(run *r)
 {
     free(r->rec.t);
@@ -126,11 +138,7 @@ static void test_prism(void)
     sprintf(both + len, "analysis transient { end 0.5 s; step 1 ms; initial static; method modal; modes 6 }\n");
     ok = simulate(&mo, both, NULL, 0) && ok;
     if (ok && TRUE("prism: the same output rows", d.rec.k == mo.rec.k)) {
-        double peak = 0, err = 0;
-        for (long i = 0; i < d.rec.k * d.rec.n; i++) {
-            peak = fmax(peak, fabs(d.rec.q[i]));
-            err = fmax(err, fabs(d.rec.q[i] - mo.rec.q[i]));
-        }
+        double peak, err = max_diff(&d, &mo, &peak);
         printf("modal against IDA, prism (6 modes): max difference %.3g of peak %.3g (%.2g)\n", err, peak,
                err / peak);
         TRUE("prism: modal and direct agree to 1e-6 of the peak", err <= 1e-6 * peak);
@@ -214,11 +222,7 @@ static void test_coupled(void)
     int ok = simulate(&d, src, NULL, 0);
     ok = simulate(&mo, src, &modal, 1) && ok;
     if (ok && TRUE("coupled: the same output rows", d.rec.k == mo.rec.k)) {
-        double peak = 0, err = 0;
-        for (long i = 0; i < d.rec.k * d.rec.n; i++) {
-            peak = fmax(peak, fabs(d.rec.q[i]));
-            err = fmax(err, fabs(d.rec.q[i] - mo.rec.q[i]));
-        }
+        double peak, err = max_diff(&d, &mo, &peak);
         printf("modal, coupled damping (off-diagonal up to %.2g of the diagonal), every mode, against IDA: max "
                "difference %.3g of peak %.3g (%.2g)\n", mo.info.coupling, err, peak, err / peak);
         TRUE("coupled: the damping couples the modes and they are stepped together",
@@ -251,8 +255,66 @@ static void test_share_warning(void)
     finish(&r);
 }
 
+/* load-dependent Ritz vectors: a buff on a chain (the wave needs the
+ * vectors its Krylov space reaches) and a uniform floor shock on a row of
+ * isolated machines (one vector spans it), against IDA */
+static void test_ritz(void)
+{
+    const char *chain =
+        "let method = 0\n"
+        "for i in 1..60 {\n"
+        "  body car[i] { shape box(1.2 m, 0.8 m, 0.6 m); mass 250 kg; at (1.5 m * i, 0, 0) }\n"
+        "  mount c[i] { connect if i == 1 then ground else car[i-1] at (1.5 m * (i - 1), 0, 0) to car[i] at car[i].cg\n"
+        "               stiffness (400, 400, 400) kN/m; rotational stiffness (2e4, 2e4, 2e4) N*m/rad }\n"
+        "}\n"
+        "mount c[61] { connect car[60] at car[60].cg to ground at (91.5 m, 0, 0); stiffness (400, 400, 400) kN/m\n"
+        "              rotational stiffness (2e4, 2e4, 2e4) N*m/rad }\n"
+        "load buff { on car[1]; force (20 kN, 0, 0) * rect(start = 0, width = 50 ms) }\n"
+        "if method == 0 { analysis transient { end 1 s; step 5 ms } }\n"
+        "else { analysis transient { end 1 s; step 5 ms; method ritz; modes 60 } }\n";
+    mrb_define ritz = {.name = "method", .value = "1"};
+    run d, ri;
+    int ok = simulate(&d, chain, NULL, 0);
+    ok = simulate(&ri, chain, &ritz, 1) && ok;
+    if (ok && TRUE("ritz chain: the same output rows", d.rec.k == ri.rec.k)) {
+        double peak, err = max_diff(&d, &ri, &peak);
+        printf("Ritz, buff on a chain of 60 (360 DOFs), %d vectors, against IDA: max difference %.3g of peak %.3g "
+               "(%.2g)\n", ri.info.nmodes, err, peak, err / peak);
+        TRUE("ritz chain: the axial Krylov space is the 60 axial modes", ri.info.nmodes == 60);
+        TRUE("ritz chain: agrees with IDA to 1e-6 of the peak", err <= 1e-6 * peak);
+    }
+    finish(&d);
+    finish(&ri);
+
+    const char *row =
+        "let method = 0\n"
+        "for i in 1..50 {\n"
+        "  body mc[i] { shape box(0.8 m, 0.6 m, 0.5 m); mass 200 kg; at (1.0 m * i, 0, 0.25 m) }\n"
+        "  mount iso[i] { connect ground at (1.0 m * i, 0, 0) to mc[i] at mc[i].bottom\n"
+        "                 stiffness (150, 150, 300) kN/m; damping (600, 600, 1200) N*s/m\n"
+        "                 rotational stiffness (5, 5, 5) kN*m/rad }\n"
+        "  if i > 1 { mount link[i] { connect mc[i-1] at mc[i-1].center to mc[i] at mc[i].center\n"
+        "                             stiffness (50, 20, 20) kN/m; rotational stiffness (1, 1, 1) kN*m/rad } }\n"
+        "}\n"
+        "base { acceleration (0, 0, 98 m/s^2) * halfsine(start = 5 ms, width = 11 ms) }\n"
+        "if method == 0 { analysis transient { end 0.3 s; step 1 ms } }\n"
+        "else { analysis transient { end 0.3 s; step 1 ms; method ritz; modes 10 } }\n";
+    ok = simulate(&d, row, NULL, 0);
+    ok = simulate(&ri, row, &ritz, 1) && ok;
+    if (ok && TRUE("ritz row: the same output rows", d.rec.k == ri.rec.k)) {
+        double peak, err = max_diff(&d, &ri, &peak);
+        printf("Ritz, vertical floor shock on 50 machines on isolators: %d vector(s), against IDA: max difference "
+               "%.3g of peak %.3g (%.2g)\n", ri.info.nmodes, err, peak, err / peak);
+        TRUE("ritz row: the uniform shock is one vector (the Krylov space stops)", ri.info.nmodes == 1);
+        TRUE("ritz row: agrees with IDA to 1e-6 of the peak", err <= 1e-6 * peak);
+    }
+    finish(&d);
+    finish(&ri);
+}
+
 int main(void)
 {
+    test_ritz();
     test_share_warning();
     test_coupled();
     test_floor_shock();
