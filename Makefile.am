@@ -55,7 +55,7 @@ AM_TESTS_ENVIRONMENT = \
 EXTRA_DIST = README.md COPYING setup.sh .ci/run tests/cli.sh tests/statespace.sh tests/lang tests/doc.sh tests/doc_examples.py \
 	tests/fuzz tests/errors.sh tests/errors tests/models \
 	models doc/language.md doc/theory.md \
-	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/loops.sh bench/modal.sh
+	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/loops.sh bench/modal.sh bench/large.sh
 
 # ---- fuzzing (clang's libFuzzer) --------------------------------------------
 # make fuzz [FUZZ_TIME=seconds]: see tests/fuzz/run.sh.
