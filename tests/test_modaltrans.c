@@ -11,26 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef struct record {
-    long n, cap, k;
-    double *t, *q;
-} record;
-
-static int keep(void *user, double t, const double *q, const double *v, const double *a)
-{
-    (void)v;
-    (void)a;
-    record *r = user;
-    if (r->k == r->cap) {
-        r->cap = r->cap ? 2 * r->cap : 1024;
-        r->t = realloc(r->t, (size_t)r->cap * sizeof *r->t);
-        r->q = realloc(r->q, (size_t)(r->cap * r->n) * sizeof *r->q);
-    }
-    r->t[r->k] = t;
-    memcpy(r->q + r->k * r->n, q, (size_t)r->n * sizeof *q);
-    r->k++;
-    return 0;
-}
+#include "record.h"
 
 typedef struct run {
     mrb_diag *d;
@@ -78,8 +59,7 @@ static double max_diff(const run *a, const run *b, double *peak)
 
 static void finish(run *r)
 {
-    free(r->rec.t);
-    free(r->rec.q);
+    record_free(&r->rec);
     free(r->bpeak);
     mrb_system_free(&r->sys);
     mrb_model_free(&r->m);

@@ -14,27 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef struct record {
-    long n, cap, k;
-    double *t, *q, *v;
-} record;
-
-static int keep(void *user, double t, const double *q, const double *v, const double *a)
-{
-    (void)a;
-    record *r = user;
-    if (r->k == r->cap) {
-        r->cap = r->cap ? 2 * r->cap : 1024;
-        r->t = realloc(r->t, (size_t)r->cap * sizeof *r->t);
-        r->q = realloc(r->q, (size_t)(r->cap * r->n) * sizeof *r->q);
-        r->v = realloc(r->v, (size_t)(r->cap * r->n) * sizeof *r->v);
-    }
-    r->t[r->k] = t;
-    memcpy(r->q + r->k * r->n, q, (size_t)r->n * sizeof *q);
-    memcpy(r->v + r->k * r->n, v, (size_t)r->n * sizeof *v);
-    r->k++;
-    return 0;
-}
+#include "record.h"
 
 typedef struct run {
     mrb_diag *d;
@@ -79,9 +59,7 @@ static char *with_method(const char *src, int modal)
 
 static void finish(run *r)
 {
-    free(r->rec.t);
-    free(r->rec.q);
-    free(r->rec.v);
+    record_free(&r->rec);
     mrb_system_free(&r->sys);
     mrb_model_free(&r->m);
     mrb_diag_free(&r->d);
