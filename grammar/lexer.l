@@ -14,7 +14,7 @@
 
 #define PS ((mrb_pstate *)yyextra)
 #define YY_USER_ACTION advance(PS, yylloc, yytext, (int)yyleng);
-#define RET(t) do { PS->last_tok = (t); return (t); } while (0)
+#define RET(t) do { PS->last_tok = (t); PS->supplied = 0; return (t); } while (0)
 /* Give back all but n characters of a match on one line. */
 #define BACK(n) do { PS->line = yylloc->first_line; PS->col = yylloc->first_column + (n); yyless(n); } while (0)
 
@@ -77,6 +77,7 @@ static int unclosed_block(mrb_pstate *ps, const YYLTYPE *l)
     else
         mrb_error(ps->diag, here(ps, l), "'}' expected to close the '{' opened at line %d", ps->open[k].loc.line);
     ps->last_tok = '}';
+    ps->supplied = 1;
     return '}';
 }
 

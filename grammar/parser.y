@@ -407,6 +407,10 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
     (void)scanner;
     yysymbol_kind_t look = yypcontext_token(ctx);
     mrb_loc loc = L(*yypcontext_location(ctx));
+    if (ps->supplied && !strcmp(yysymbol_name(look), "'}'")) {
+        ps->supplied = 0;    /* a '}' the scanner supplied for an unclosed block: reported already */
+        return 0;
+    }
     if (look == YYSYMBOL_BADCHAR || ps->badchar) {
         ps->badchar = 0;     /* the scanner said what was wrong */
         return 0;

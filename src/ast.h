@@ -66,6 +66,7 @@ typedef struct mrb_pstate {
     struct { int kw; char name[64]; mrb_loc loc; } open[MRB_MAX_OPEN];   /* kw -1: no keyword */
     int nopen;
     int badchar;             /* the scanner already reported this token */
+    int supplied;            /* the last '}' was supplied by the scanner, its error reported */
     int ident_after_value;   /* the last name came right after a value */
     char last_ident[64];
     mrb_buf str;             /* the string being scanned */

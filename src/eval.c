@@ -69,6 +69,7 @@ typedef struct ev {
     char **inc;              /* the include chain, real paths */
     int ninc;
     const char *self;        /* the body whose block is being read */
+    mrb_node **defnode;      /* the parsed value of each -D, once used */
     struct pdef { const mrb_node *let; int used; } *pdef;   /* lets of parameter files */
     int npdef;
 } ev;
@@ -1281,14 +1282,16 @@ static void do_let(ev *e, const mrb_node *n)
         }
     for (int i = 0; i < e->ndefs; i++)
         if (e->defs[i].name && !strcmp(e->defs[i].name, n->s)) {
-            mrb_node *dn;
+            /* parsed once, also for a local let that runs in every pass */
+            if (!e->defs[i].used && !parse_define(e, &e->defs[i], &e->defnode[i]))
+                e->defnode[i] = NULL;
             e->defs[i].used = 1;
-            if (!parse_define(e, &e->defs[i], &dn))
-                return;
-            x = dn;
+            if (!e->defnode[i])
+                return;              /* its error is reported */
+            x = e->defnode[i];
         }
     if (e->nest) {                   /* inside for / if: local to the block */
-        value v = eval(e, n->a);
+        value v = eval(e, x);
         if (v.k != V_ERR)
             bind_local(e, n->s, v, n->loc);
         return;
@@ -2541,7 +2544,10 @@ static int bind_type_args(ev *e, const struct tdef *t, const mrb_node *use)
             return 0;
         }
         if (given[k]) {
-            mrb_error(e->d, a->loc, "parameter '%s' of type '%s' is given twice", t->name, a->s ? a->s : "");
+            const mrb_node *p = t->params->list;
+            for (int i = 0; i < k; i++)
+                p = p->next;
+            mrb_error(e->d, a->loc, "parameter '%s' of type '%s' is given twice", p->s, t->name);
             ok = 0;
         }
         given[k] = a->kind == N_ARG ? a->a : a;
@@ -2721,7 +2727,7 @@ static void do_include(ev *e, const mrb_node *n)
             return;
         }
     mrb_buf text = {0};
-    if (!read_file(path.s, &text, e->d, n->loc, n->s)) {
+    if (read_file(path.s, &text, e->d, n->loc, n->s) <= 0) {
         free(real);
         mrb_buf_free(&path);
         return;
@@ -2914,6 +2920,7 @@ static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, 
     e.m->file = mrb_xstrdup(name);
     e.defs = defs;
     e.ndefs = ndefs;
+    e.defnode = mrb_xcalloc((size_t)ndefs + 1, sizeof *e.defnode);
     for (int i = 0; i < ndefs; i++) {
         defs[i].used = 0;
         if (defs[i].file)
@@ -2942,6 +2949,7 @@ static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, 
             mrb_error(d, e.pdef[i].let->loc, "the model has no 'let %s' for this parameter to override",
                       e.pdef[i].let->s);
     free(e.pdef);
+    free(e.defnode);
     for (int i = 0; e.m->base && i < e.m->nanalysis; i++)
         if (e.m->analysis[i].kind == MRB_AN_FREQUENCY && !(e.m->analysis[i].f_from > 0))
             mrb_error(d, e.m->analysis[i].loc, "a frequency sweep of a model with a base motion must start above "

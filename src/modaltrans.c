@@ -298,6 +298,16 @@ static double quad(const cholmod_sparse *A, const double *x, double *tmp)
     return s;
 }
 
+/* The break within roundoff of t (0.01 + 0.05 is not 60 * 0.001), or t:
+ * the limits of the loads there are taken at the break itself. */
+static double at_break(const double *bk, int nbk, double t, double eps)
+{
+    for (int i = 0; i < nbk; i++)
+        if (fabs(bk[i] - t) <= eps)
+            return bk[i];
+    return t;
+}
+
 /* ---- load-dependent Ritz vectors ------------------------------------------- */
 
 /* k vectors that span the response to the load shapes (Wilson, Yuan and
@@ -424,6 +434,7 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     double *G = NULL, *R = NULL, *zeta = NULL, *Cm = NULL, *h0 = NULL, *zbuf = NULL;
     cstep cs = {0, NULL};
     mrb_kfactor kf = {0};
+    double *bk = NULL;
     double *tmp = NULL, *Q = NULL, *H = NULL, *bp = NULL;
     double *x = NULL, *v = NULL, *a = NULL, *qm = NULL, *vm = NULL, *pm0 = NULL, *pm1 = NULL, *hs = NULL;
     long *dofs = NULL;
@@ -440,8 +451,16 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     if (ns < 0)
         goto oom;
     if (an->method == MRB_TR_RITZ) {
-        if (mrb_kfactor_make(m, sys, &kf, d))
+        if (ns == 0) {
+            mrb_error(d, an->loc, "transient: 'method ritz' starts its vectors from the loads, and the model has "
+                      "no load, gravity or base acceleration");
             goto done;
+        }
+        if (mrb_kfactor_make(m, sys, &kf, d)) {
+            mrb_note(d, an->loc, "'method ritz' solves with K, so the model must be held by its mounts; "
+                     "'method modal' or 'method direct' take a free model");
+            goto done;
+        }
         if (ritz_vectors(sys, &kf, sh, ns, want, &r, d))
             goto done;
     } else if (mrb_modal_solve(sys, want, &r, d))
@@ -471,8 +490,11 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     /* the modal damping matrix Phi' C Phi: diagonal for Rayleigh, modal and
        proportional damping; otherwise the modes are integrated coupled */
     Cm = calloc((size_t)k * (size_t)k, sizeof *Cm);
-    if (!Cm)
+    if (!Cm) {
+        if (Cown)
+            cholmod_l_free_sparse(&Cown, sys->cc);
         goto oom;
+    }
     double coupling = 0;
     for (int j = 0; C && j < k; j++) {
         const double *phj = r.phi + (size_t)j * (size_t)n;
@@ -592,15 +614,15 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     MODAL_P(0, 1, pm0);
     if (an->initial == MRB_IC_STATIC) {
         if (r.nrigid > 0) {
-            mrb_error(d, mrb_noloc, "transient: 'initial static' needs a restrained model, and this one has %d "
+            mrb_error(d, an->loc, "transient: 'initial static' needs a restrained model, and this one has %d "
                       "rigid-body modes", r.nrigid);
             goto done;
         }
         for (int j = 0; j < k; j++)
             qm[j] = pm0[j] / r.lambda[j];
     }
-    double *bk = NULL;
     int nbk = mrb_breakpoints(m, 0, an->t_end, &bk), ib = 0;
+    double eps = 1e-12 * an->t_end;
     double t = 0;
     for (long io = 0; io <= nout; io++) {
         double to = io == nout ? an->t_end : io * an->dt;
@@ -626,7 +648,10 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
             for (int u = 0; u < sub; u++) {
                 double t1 = u == sub - 1 ? tb : t + h;
                 memcpy(h0, hs, (size_t)ns * sizeof *h0);      /* the load functions at t */
-                MODAL_P(t1, u == sub - 1 ? next_side : 1, pm1);
+                if (u == sub - 1)
+                    MODAL_P(at_break(bk, nbk, t1, eps), next_side, pm1);   /* the left limit at the end */
+                else
+                    MODAL_P(t1, 1, pm1);
                 if (coupled) {
                     /* (q, v) <- S (q, v, u0, (u1 - u0) / h) */
                     int N = 2 * k + 2 * ns;
@@ -655,11 +680,11 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
                 st->steps++;
                 memcpy(pm0, pm1, (size_t)k * sizeof *pm0);
             }
-            MODAL_P(t, 1, pm0);          /* after a break: the value from the right */
+            MODAL_P(at_break(bk, nbk, t, eps), 1, pm0);     /* after a break: the value from the right */
         }
         t = to;
         /* the outputs: the DOFs read, and the history for the peaks */
-        MODAL_P(t, 1, pm0);
+        MODAL_P(at_break(bk, nbk, t, eps), 1, pm0);
         for (int j = 0; j < k; j++)
             Q[(size_t)io * (size_t)nrow + (size_t)j] = qm[j];
         if (R)
@@ -697,7 +722,6 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
             break;
         }
     }
-    free(bk);
     long nrows = st->partial ? (long)floor(st->t_reached / an->dt + 0.5) + 1 : nout + 1;
     /* the peak of every DOF: X = [Phi R] [Q; H], a block of DOFs at a time */
     if (bpeak) {
@@ -764,5 +788,6 @@ done:
     free(steps);
     mrb_modal_free(&r);
     mrb_kfactor_free(&kf);
+    free(bk);
     return rc;
 }

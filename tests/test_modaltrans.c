@@ -292,8 +292,27 @@ static void test_ritz(void)
     finish(&ri);
 }
 
+/* a free body under a rect whose end, 0.01 + 0.05 s, is not exactly an
+ * output time 60 x 1 ms: the limits of the load are taken at the break */
+static void test_break_on_output(void)
+{
+    const char *src =
+        "body a { mass 10; inertia (1, 1, 1) }\n"
+        "load f { on a; force (10 N, 0, 0) * rect(start = 0.01 s, width = 0.05 s) }\n"
+        "analysis transient { end 0.2 s; step 1 ms; method modal; modes 6 }\n";
+    run r;
+    if (simulate(&r, src, NULL, 0)) {
+        long last = r.rec.k - 1;
+        /* a = 1 m/s^2 for 50 ms: x = 0.5 * 0.05^2 + 0.05 * (0.2 - 0.06) */
+        CLOSE("break on an output time: x(0.2 s) of the free body", r.rec.q[last * r.rec.n], 0.00825, 1e-12, 0);
+        TRUE("break on an output time: rigid modes, no static correction", r.info.corrected == 0);
+    }
+    finish(&r);
+}
+
 int main(void)
 {
+    test_break_on_output();
     test_ritz();
     test_share_warning();
     test_coupled();
