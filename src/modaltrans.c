@@ -288,16 +288,6 @@ static double smooth_step(const lshape *s, int ns, double t0, double t1)
     return h;
 }
 
-/* y = A x for symmetric A stored upper (CHOLMOD) */
-static double quad(const cholmod_sparse *A, const double *x, double *tmp)
-{
-    mrb_sym_mult(A, x, tmp);
-    double s = 0;
-    for (long i = 0; i < (long)A->ncol; i++)
-        s += x[i] * tmp[i];
-    return s;
-}
-
 /* The break within roundoff of t (0.01 + 0.05 is not 60 * 0.001), or t:
  * the limits of the loads there are taken at the break itself. */
 static double at_break(const double *bk, int nbk, double t, double eps)
@@ -306,6 +296,22 @@ static double at_break(const double *bk, int nbk, double t, double eps)
         if (fabs(bk[i] - t) <= eps)
             return bk[i];
     return t;
+}
+
+/* P = V' A V (k x k, column-major) for symmetric A and the k columns of V;
+ * tmp holds n values. */
+static void project(const cholmod_sparse *A, const double *V, long n, int k, double *P, double *tmp)
+{
+    for (int j = 0; j < k; j++) {
+        mrb_sym_mult(A, V + (size_t)j * (size_t)n, tmp);
+        for (int i = 0; i <= j; i++) {
+            const double *v = V + (size_t)i * (size_t)n;
+            double c = 0;
+            for (long l = 0; l < n; l++)
+                c += v[l] * tmp[l];
+            P[(size_t)j * (size_t)k + (size_t)i] = P[(size_t)i * (size_t)k + (size_t)j] = c;
+        }
+    }
 }
 
 /* ---- load-dependent Ritz vectors ------------------------------------------- */
@@ -377,17 +383,9 @@ static int ritz_vectors(const mrb_system *sys, mrb_kfactor *kf, const lshape *sh
     w = malloc((size_t)k * sizeof *w);
     if (!Kr || !I || !w)
         goto oom;
-    for (int j = 0; j < k; j++) {
-        mrb_sym_mult(sys->K, X + (size_t)j * (size_t)n, Mv);
-        for (int i = 0; i <= j; i++) {
-            double c = 0;
-            const double *x = X + (size_t)i * (size_t)n;
-            for (long l = 0; l < n; l++)
-                c += x[l] * Mv[l];
-            Kr[(size_t)j * (size_t)k + (size_t)i] = Kr[(size_t)i * (size_t)k + (size_t)j] = c;
-        }
+    project(sys->K, X, n, k, Kr, Mv);
+    for (int j = 0; j < k; j++)
         I[(size_t)j * (size_t)k + (size_t)j] = 1;
-    }
     if (mrb_dense_geneig(k, Kr, I, w)) {
         mrb_error(d, mrb_noloc, "transient: the eigenproblem of the Ritz vectors failed");
         goto done;
@@ -431,11 +429,11 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     mrb_modal r;
     memset(&r, 0, sizeof r);
     lshape *sh = NULL;
-    double *G = NULL, *R = NULL, *zeta = NULL, *Cm = NULL, *h0 = NULL, *zbuf = NULL;
+    double *G = NULL, *R = NULL, *Cm = NULL, *h0 = NULL, *zbuf = NULL;
     cstep cs = {0, NULL};
     mrb_kfactor kf = {0};
     double *bk = NULL;
-    double *tmp = NULL, *Q = NULL, *H = NULL, *bp = NULL;
+    double *tmp = NULL, *Q = NULL, *bp = NULL;
     double *x = NULL, *v = NULL, *a = NULL, *qm = NULL, *vm = NULL, *pm0 = NULL, *pm1 = NULL, *hs = NULL;
     long *dofs = NULL;
     step *steps = NULL;
@@ -470,9 +468,8 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     info->fmin = r.freq[0];
     info->fmax = r.freq[k - 1];
     tmp = malloc((size_t)n * sizeof *tmp);
-    zeta = calloc((size_t)k + 1, sizeof *zeta);
     G = calloc((size_t)k * (size_t)(ns + 1), sizeof *G);
-    if (ns < 0 || !tmp || !zeta || !G)
+    if (ns < 0 || !tmp || !G)
         goto oom;
     /* modal damping and the participation of each shape */
     const cholmod_sparse *C = sys->C;
@@ -496,17 +493,8 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
         goto oom;
     }
     double coupling = 0;
-    for (int j = 0; C && j < k; j++) {
-        const double *phj = r.phi + (size_t)j * (size_t)n;
-        mrb_sym_mult(C, phj, tmp);
-        for (int i = 0; i <= j; i++) {
-            const double *phi = r.phi + (size_t)i * (size_t)n;
-            double c = 0;
-            for (long l = 0; l < n; l++)
-                c += phi[l] * tmp[l];
-            Cm[(size_t)j * (size_t)k + (size_t)i] = Cm[(size_t)i * (size_t)k + (size_t)j] = c;
-        }
-    }
+    if (C)
+        project(C, r.phi, n, k, Cm, tmp);
     for (int j = 0; j < k; j++)
         for (int i = 0; i < j; i++) {
             double dj = Cm[(size_t)j * (size_t)k + (size_t)j], di = Cm[(size_t)i * (size_t)k + (size_t)i];
@@ -523,7 +511,6 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     info->coupling = coupling;
     for (int j = 0; j < k; j++) {
         const double *phi = r.phi + (size_t)j * (size_t)n;
-        zeta[j] = Cm[(size_t)j * (size_t)k + (size_t)j];    /* c_j = phi_j' C phi_j (zeta[] holds c) */
         for (int s = 0; s < ns; s++) {
             double g = 0;
             for (long i = 0; i < n; i++)
@@ -553,7 +540,6 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
                 kept += G[(size_t)s * (size_t)k + (size_t)j] * G[(size_t)s * (size_t)k + (size_t)j] / r.lambda[j];
             if (full > 0 && kept / full < info->share) {
                 info->share = kept / full;
-                info->share_shape = s;
             }
         }
         if (info->share < 0.9)
@@ -628,7 +614,7 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
         double to = io == nout ? an->t_end : io * an->dt;
         /* advance from t to the output time to, through the breaks */
         while (t < to - 1e-12 * an->t_end) {
-            double tb = to, next_side = -1;
+            double tb = to;
             while (ib < nbk && bk[ib] <= t + 1e-12 * an->t_end)
                 ib++;
             if (ib < nbk && bk[ib] < to - 1e-12 * an->t_end)
@@ -644,12 +630,12 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
             } else
                 for (int j = 0; j < k; j++)
                     if (fabs(steps[j].h - h) > 1e-14 * h)
-                        make_step(r.lambda[j], zeta[j], h, &steps[j]);
+                        make_step(r.lambda[j], Cm[(size_t)j * (size_t)k + (size_t)j], h, &steps[j]);
             for (int u = 0; u < sub; u++) {
                 double t1 = u == sub - 1 ? tb : t + h;
                 memcpy(h0, hs, (size_t)ns * sizeof *h0);      /* the load functions at t */
                 if (u == sub - 1)
-                    MODAL_P(at_break(bk, nbk, t1, eps), next_side, pm1);   /* the left limit at the end */
+                    MODAL_P(at_break(bk, nbk, t1, eps), -1, pm1);   /* the left limit at the end */
                 else
                     MODAL_P(t1, 1, pm1);
                 if (coupled) {
@@ -702,7 +688,7 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
                     for (int l = 0; l < k; l++)
                         cv += Cm[(size_t)l * (size_t)k + (size_t)j] * vm[l];
                 else
-                    cv = zeta[j] * vm[j];
+                    cv = Cm[(size_t)j * (size_t)k + (size_t)j] * vm[j];
                 ai += ph * (pm0[j] - cv - r.lambda[j] * qm[j]);
             }
             for (int s = 0; R && s < ns; s++)
@@ -767,10 +753,8 @@ done:
     free(sh);
     free(G);
     free(R);
-    free(zeta);
     free(tmp);
     free(Q);
-    free(H);
     free(bp);
     free(x);
     free(v);

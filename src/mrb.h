@@ -379,7 +379,6 @@ typedef struct mrb_modal_transient_info {
     int corrected;           /* shapes with a static correction (0: rigid modes, none) */
     int coupled;             /* the damping coupled the modes, and they were stepped together */
     double share;            /* the least share of a shape's static response the kept modes carry */
-    int share_shape;         /* that shape */
     double coupling;         /* max |c_ij| / sqrt(c_ii c_jj) of Phi' C Phi */
 } mrb_modal_transient_info;
 #define MRB_MODAL_COUPLED_MAX 200   /* modes stepped together at most (a dense exponential) */

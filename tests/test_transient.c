@@ -45,16 +45,18 @@ static int simulate(run *r, const char *src)
     return TRUE("transient runs", mrb_transient(r->m, &r->sys, a, keep, &r->rec, &r->st, r->d) == 0);
 }
 
-/* src with 'METHOD' in its analysis replaced by the method's settings */
-static char *with_method(const char *src, int modal)
+/* simulate src with 'METHOD' in its analysis replaced by the method's settings */
+static int simulate_by(run *r, const char *src, int modal)
 {
     const char *at = strstr(src, "METHOD");
     const char *put = modal ? "method modal; modes 12" : "method direct";
-    char *r = malloc(strlen(src) + strlen(put) + 1);
-    memcpy(r, src, (size_t)(at - src));
-    strcpy(r + (at - src), put);
-    strcat(r, at + 6);
-    return r;
+    char *text = malloc(strlen(src) + strlen(put) + 1);
+    memcpy(text, src, (size_t)(at - src));
+    strcpy(text + (at - src), put);
+    strcat(text, at + 6);
+    int ok = simulate(r, text);
+    free(text);
+    return ok;
 }
 
 static void finish(run *r)
@@ -79,11 +81,8 @@ static void test_sdof_pulse(int modal)
         "mount g {\n connect ground to b at b.cg\n stiffness 4e4 N/m\n rotational stiffness 100\n}\n"
         "load p {\n on b\n force (0, 0, 100 N) * rect(start = 10.5 ms, width = 25.25 ms)\n}\n"
         "analysis transient { end 0.3 s; step 1 ms; METHOD }\n";
-    char *src = with_method(text, modal);
     run r;
-    int ok = simulate(&r, src);
-    free(src);
-    if (!ok)
+    if (!simulate_by(&r, text, modal))
         return;
     double k = 4e4, m = 10, w = sqrt(k / m), F0 = 100, t0 = 0.0105, td = 0.02525, peak = 0, err = 0;
     for (long i = 0; i < r.rec.k; i++) {
@@ -338,11 +337,8 @@ static void test_chain_step(int modal)
         "mount l {\n connect b1 at b1.cg to b2 at b2.cg\n stiffness (5e3, 7e3, 9e3)\n rotational stiffness 20\n}\n"
         "load f {\n on b2\n force (0, 0, 50 N) * step(start = 20 ms)\n}\n"
         "analysis transient { end 0.5 s; step 0.5 ms; METHOD }\n";
-    char *full = with_method(src, modal);
     run r;
-    int ok = simulate(&r, full);
-    free(full);
-    if (!ok)
+    if (!simulate_by(&r, src, modal))
         return;
     double m1 = 10, m2 = 4, k1 = 3e4, k2 = 9e3, F = 50, ts = 0.02;
     /* modes of [k1+k2, -k2; -k2, k2] x = w^2 diag(m1, m2) x */
