@@ -2471,8 +2471,10 @@ static mrb_node *copy_tree(ev *e, const mrb_node *n, int depth)
     r->ix = copy_tree(e, n->ix, depth + 1);
     r->list = r->tail = NULL;
     r->n = 0;
-    for (const mrb_node *x = n->list; x; x = x->next)
-        mrb_node_append(r, copy_tree(e, x, depth + 1) ?: mrb_arena_alloc(&e->perm, sizeof *r));
+    for (const mrb_node *x = n->list; x; x = x->next) {
+        mrb_node *c = copy_tree(e, x, depth + 1);    /* NULL only when too deep: reported */
+        mrb_node_append(r, c ? c : mrb_arena_alloc(&e->perm, sizeof *r));
+    }
     r->next = NULL;
     return r;
 }
