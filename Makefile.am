@@ -1,60 +1,99 @@
-## Makefile.am -- automake input for mrb
+## Makefile.am -- automake input for mrb.  The layout is described in HACKING.md.
 ACLOCAL_AMFLAGS = -I m4
-AM_CFLAGS = -std=c11 -Wall -Wextra -Wno-unused-function
+AM_CFLAGS = -std=c11 -Wall -Wextra -Wno-unused-function $(MRB_VISIBILITY)
 AM_CPPFLAGS = -D_GNU_SOURCE -I$(top_srcdir)/src -I$(top_builddir)/grammar -I$(top_srcdir)/grammar
 AM_YFLAGS = -d -Wall -Wno-yacc
 
+# ---- the library ----------------------------------------------------------
+# libmrbcore: every object, for the tests, which call internal functions too;
+# libmrb: the installed shared library, which exports only the stable API
+# marked MRB_API in src/mrb.h (everything is built with hidden visibility).
+noinst_LTLIBRARIES = libmrbcore.la
 lib_LTLIBRARIES = libmrb.la
 include_HEADERS = src/mrb.h
-libmrb_la_SOURCES = \
-	src/mrb.h src/util.h src/util.c src/diag.c src/units.h src/units.c \
-	src/ast.h grammar/parser.y grammar/lexer.l src/eval.c src/model.c \
-	src/geom.c src/assemble.c src/static.c src/modal.c src/modal.h src/lanczos.c src/rigid.c \
-	src/output.c src/report.c src/linalg.h src/dense.h \
-	src/transient.c src/results.c src/plot.c src/statespace.c \
-	src/frequency.c src/damped.c src/modaltrans.c
+
+base_sources = src/base/util.h src/base/util.c src/base/diag.c src/base/linalg.h src/base/linalg.c \
+	src/base/sparse.h src/base/sparse.c
+lang_sources = grammar/ast.h grammar/parser.y grammar/lexer.l \
+	src/lang/units.h src/lang/units.c src/lang/eval.h src/lang/eval.c src/lang/value.c \
+	src/lang/call.c src/lang/expr.c src/lang/body.c src/lang/mount.c src/lang/load.c \
+	src/lang/analysis.c src/lang/control.c
+model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/model/model.h
+element_sources = src/element/element.h src/element/element.c src/element/mount.c
+solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/modes.c \
+	src/solve/static.c src/solve/modal_dense.c src/solve/modal_sparse.c src/solve/rigid.c \
+	src/solve/damped.c src/solve/transient.c src/solve/modaltrans.c src/solve/frequency.c \
+	src/solve/statespace.c
+output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/check.c \
+	src/output/matrices.c src/output/static.c src/output/modal.c src/output/transient.c \
+	src/output/frequency.c src/output/statespace.c
+
+libmrbcore_la_SOURCES = src/mrb.h $(base_sources) $(lang_sources) $(model_sources) \
+	$(element_sources) $(solve_sources) $(output_sources)
 BUILT_SOURCES = grammar/parser.h
 
+# -version-info current:revision:age -- see HACKING.md before changing it
+libmrb_la_SOURCES =
+nodist_EXTRA_libmrb_la_SOURCES = dummy.c
+libmrb_la_LIBADD = libmrbcore.la
+libmrb_la_LDFLAGS = -version-info 0:0:0 -no-undefined
+
+pkgconfigdir = $(libdir)/pkgconfig
+pkgconfig_DATA = mrb.pc
+
+# ---- the command line -----------------------------------------------------
 bin_PROGRAMS = mrb
-mrb_SOURCES = src/main.c
+mrb_SOURCES = src/cli/main.c
 mrb_LDADD = libmrb.la
 
-dist_man_MANS = doc/mrb.1
+# ---- documentation and the model library, installed ------------------------
+man_MANS = doc/mrb.1
+dist_doc_DATA = README.md HACKING.md doc/language.md doc/theory.md doc/statespace.md
+modelsdir = $(pkgdatadir)/models
+dist_models_DATA = models/bar.mrb models/chain.mrb models/chain2.mrb models/chain8.mrb \
+	models/engine.mrb models/freefree.mrb models/grid.mrb models/halfcar.mrb models/prism.mrb \
+	models/quartercar.mrb models/twostage.mrb
+
+# The man page names the installed copies of the documents and models.
+doc/mrb.1: $(top_srcdir)/doc/mrb.1.in Makefile
+	$(AM_V_GEN)$(MKDIR_P) doc && sed -e 's|@docdir[@]|$(docdir)|g' -e 's|@modelsdir[@]|$(modelsdir)|g' \
+	    $(top_srcdir)/doc/mrb.1.in > $@.tmp && mv $@.tmp $@
+CLEANFILES = doc/mrb.1
 
 # ---- tests --------------------------------------------------------------
 check_PROGRAMS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
 	tests/test_transient tests/test_frequency tests/test_modaltrans tests/test_models tests/test_lanczos
 tests_test_geom_SOURCES = tests/test_geom.c tests/check.h
-tests_test_geom_LDADD = libmrb.la
+tests_test_geom_LDADD = libmrbcore.la
 tests_test_assembly_SOURCES = tests/test_assembly.c tests/check.h
-tests_test_assembly_LDADD = libmrb.la
+tests_test_assembly_LDADD = libmrbcore.la
 tests_test_analysis_SOURCES = tests/test_analysis.c tests/check.h tests/fixture.h
-tests_test_analysis_LDADD = libmrb.la
+tests_test_analysis_LDADD = libmrbcore.la
 tests_test_lang_SOURCES = tests/test_lang.c tests/check.h
-tests_test_lang_LDADD = libmrb.la
+tests_test_lang_LDADD = libmrbcore.la
 tests_test_transient_SOURCES = tests/test_transient.c tests/check.h tests/record.h
-tests_test_transient_LDADD = libmrb.la
+tests_test_transient_LDADD = libmrbcore.la
 tests_test_frequency_SOURCES = tests/test_frequency.c tests/check.h
-tests_test_frequency_LDADD = libmrb.la
+tests_test_frequency_LDADD = libmrbcore.la
 tests_test_modaltrans_SOURCES = tests/test_modaltrans.c tests/check.h tests/record.h
-tests_test_modaltrans_LDADD = libmrb.la
+tests_test_modaltrans_LDADD = libmrbcore.la
 tests_test_models_SOURCES = tests/test_models.c tests/check.h
-tests_test_models_LDADD = libmrb.la
-
+tests_test_models_LDADD = libmrbcore.la
 tests_test_lanczos_SOURCES = tests/test_lanczos.c tests/check.h tests/fixture.h
-tests_test_lanczos_LDADD = libmrb.la
+tests_test_lanczos_LDADD = libmrbcore.la
 
 TESTS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
 	tests/test_transient tests/test_frequency tests/test_modaltrans tests/test_lanczos tests/test_models \
-	tests/cli.sh tests/errors.sh tests/statespace.sh tests/doc.sh
+	tests/cli.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \
-	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; \
-	export top_srcdir top_builddir MRB;
+	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; MAKE='$(MAKE)'; CC='$(CC)'; \
+	export top_srcdir top_builddir MRB MAKE CC;
 
-EXTRA_DIST = README.md COPYING setup.sh .ci/run tests/cli.sh tests/statespace.sh tests/lang tests/doc.sh tests/doc_examples.py \
+EXTRA_DIST = COPYING setup.sh .ci/run doc/mrb.1.in mrb.pc.in tools/debian13-check.sh \
+	tests/cli.sh tests/statespace.sh tests/lang tests/doc.sh tests/doc_examples.py \
+	tests/layout.sh tests/installed.sh tests/installed_example.c \
 	tests/fuzz tests/errors.sh tests/errors tests/models \
-	models doc/language.md doc/theory.md \
 	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/loops.sh bench/modal.sh bench/large.sh
 
 # ---- fuzzing (clang's libFuzzer) --------------------------------------------
@@ -68,7 +107,7 @@ fuzz: grammar/parser.c grammar/lexer.c
 # ---- benchmark ------------------------------------------------------------
 noinst_PROGRAMS = bench/bench_assemble
 bench_bench_assemble_SOURCES = bench/bench_assemble.c
-bench_bench_assemble_LDADD = libmrb.la
+bench_bench_assemble_LDADD = libmrbcore.la
 
 bench: bench/bench_assemble$(EXEEXT)
 	$(top_srcdir)/bench/run.sh

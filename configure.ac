@@ -8,7 +8,18 @@ AM_INIT_AUTOMAKE([foreign subdir-objects -Wall -Werror parallel-tests color-test
 AM_SILENT_RULES([yes])
 AC_PROG_CC
 AM_PROG_AR
-LT_INIT([disable-shared])
+LT_INIT([disable-static])
+PKG_PROG_PKG_CONFIG
+
+dnl ---- the library exports only its stable API (MRB_API in src/mrb.h) -------
+MRB_VISIBILITY=""
+saved_CFLAGS=$CFLAGS
+CFLAGS="$CFLAGS -fvisibility=hidden -Werror"
+AC_MSG_CHECKING([whether $CC accepts -fvisibility=hidden])
+AC_COMPILE_IFELSE([AC_LANG_PROGRAM([[__attribute__((visibility("default"))) int f(void);]], [[]])],
+  [MRB_VISIBILITY="-fvisibility=hidden -DMRB_BUILDING"; AC_MSG_RESULT([yes])], [AC_MSG_RESULT([no])])
+CFLAGS=$saved_CFLAGS
+AC_SUBST([MRB_VISIBILITY])
 
 dnl ---- the language tools -------------------------------------------------
 AC_PROG_LEX([noyywrap])
@@ -70,5 +81,5 @@ AC_SEARCH_LIBS([dsaupd_], [arpack], [],
 AC_SEARCH_LIBS([sqrt], [m])
 
 AC_CONFIG_HEADERS([config.h])
-AC_CONFIG_FILES([Makefile])
+AC_CONFIG_FILES([Makefile mrb.pc])
 AC_OUTPUT

@@ -5,7 +5,7 @@
 #define MRB_AST_H
 
 #include "mrb.h"
-#include "util.h"
+#include "base/util.h"
 
 enum {
     /* expressions */

@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "ast.h"
-#include "units.h"
+#include "lang/units.h"
 #include "parser.h"
 #define YYSTYPE MRB_YYSTYPE
 #define YYLTYPE MRB_YYLTYPE

@@ -12,8 +12,8 @@ mrb_loc mrb_yyloc(const mrb_pstate *ps, const MRB_YYLTYPE *l);
 %code {
 #include "config.h"
 #include <string.h>
-#include "units.h"
-#include "util.h"
+#include "lang/units.h"
+#include "base/util.h"
 #define yylex mrb_yylex
 #define L(l) mrb_yyloc(ps, &(l))
 static void yyerror(YYLTYPE *lloc, void *scanner, mrb_pstate *ps, const char *msg);

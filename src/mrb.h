@@ -21,6 +21,16 @@
 extern "C" {
 #endif
 
+/* The stable API: every function and variable marked MRB_API below is
+ * exported by libmrb.so and keeps its meaning within a major version
+ * (the SONAME's number, see HACKING.md).  Structures may grow fields at
+ * their end in a minor version; nothing else of the library is exported. */
+#if defined(MRB_BUILDING) && defined(__GNUC__)
+#define MRB_API __attribute__((visibility("default")))
+#else
+#define MRB_API
+#endif
+
 /* ---- diagnostics (diag.c) --------------------------------------------- */
 
 /* A place in a source text; lines and columns count from 1. */
@@ -34,33 +44,33 @@ typedef struct mrb_diag mrb_diag;
 
 /* Diagnostics go to `out` (may be NULL) and are kept in a buffer that
  * mrb_diag_text returns, so tests can read them. */
-mrb_diag *mrb_diag_new(FILE *out);
-void mrb_diag_free(mrb_diag **d);
-int mrb_diag_add_source(mrb_diag *d, const char *name, const char *text, size_t len);
-const char *mrb_diag_source_name(const mrb_diag *d, int src);
+MRB_API mrb_diag *mrb_diag_new(FILE *out);
+MRB_API void mrb_diag_free(mrb_diag **d);
+MRB_API int mrb_diag_add_source(mrb_diag *d, const char *name, const char *text, size_t len);
+MRB_API const char *mrb_diag_source_name(const mrb_diag *d, int src);
 /* Take ownership of a malloc'd, NUL-terminated text (no copy). */
-int mrb_diag_adopt_source(mrb_diag *d, const char *name, char *text, size_t len);
+MRB_API int mrb_diag_adopt_source(mrb_diag *d, const char *name, char *text, size_t len);
 /* Messages in source src end with the chain of includes that read it. */
-void mrb_diag_set_parent(mrb_diag *d, int src, mrb_loc include);
-const char *mrb_diag_source_text(const mrb_diag *d, int src, size_t *len);
-void mrb_error(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
+MRB_API void mrb_diag_set_parent(mrb_diag *d, int src, mrb_loc include);
+MRB_API const char *mrb_diag_source_text(const mrb_diag *d, int src, size_t *len);
+MRB_API void mrb_error(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
-void mrb_note(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
+MRB_API void mrb_note(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
-void mrb_warning(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
+MRB_API void mrb_warning(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
-int mrb_diag_errors(const mrb_diag *d);
-const char *mrb_diag_text(const mrb_diag *d);
-void mrb_diag_set_max_errors(mrb_diag *d, int n);
+MRB_API int mrb_diag_errors(const mrb_diag *d);
+MRB_API const char *mrb_diag_text(const mrb_diag *d);
+MRB_API void mrb_diag_set_max_errors(mrb_diag *d, int n);
 /* Resource limits a user can raise; they travel with the diagnostics of a run. */
 enum { MRB_LIMIT_BODIES, MRB_LIMIT_ITERATIONS, MRB_LIMIT_INCLUDE_DEPTH, MRB_NLIMITS };
 #define MRB_OUTPUT_BODIES 100   /* above this many bodies, histories are written only for 'bodies' */
 #define MRB_DEFAULT_MAX_BODIES 2000000L  /* about 8 GiB of model and matrices */
 #define MRB_DEFAULT_MAX_ITERATIONS 50000000L  /* loop iterations in one model */
 #define MRB_DEFAULT_MAX_INCLUDE_DEPTH 64L     /* files open in one include chain */
-long mrb_diag_limit(const mrb_diag *d, int which);
-void mrb_diag_set_limit(mrb_diag *d, int which, long value);
-extern const mrb_loc mrb_noloc;
+MRB_API long mrb_diag_limit(const mrb_diag *d, int which);
+MRB_API void mrb_diag_set_limit(mrb_diag *d, int which, long value);
+extern MRB_API const mrb_loc mrb_noloc;
 
 /* ---- the model (model.c) ---------------------------------------------- */
 
@@ -113,9 +123,9 @@ typedef struct mrb_tfunc {
     double *t, *v;           /* table: times (increasing) and values */
 } mrb_tfunc;
 
-double mrb_tfunc_eval(const mrb_tfunc *f, double t);
+MRB_API double mrb_tfunc_eval(const mrb_tfunc *f, double t);
 /* The limit from the left (the value just before t). */
-double mrb_tfunc_eval_left(const mrb_tfunc *f, double t);
+MRB_API double mrb_tfunc_eval_left(const mrb_tfunc *f, double t);
 
 enum { MRB_LOAD_FORCE, MRB_LOAD_MOMENT };
 enum { MRB_BASE_NONE, MRB_BASE_DISPLACEMENT, MRB_BASE_VELOCITY, MRB_BASE_ACCELERATION };
@@ -210,32 +220,32 @@ typedef struct mrb_define {
 
 /* Parse and evaluate a model.  Returns NULL and reports through d on any
  * error; several errors are reported in one run. */
-mrb_model *mrb_parse_file(const char *path, mrb_define *defs, int ndefs, mrb_diag *d);
-mrb_model *mrb_parse_string(const char *name, const char *text,
+MRB_API mrb_model *mrb_parse_file(const char *path, mrb_define *defs, int ndefs, mrb_diag *d);
+MRB_API mrb_model *mrb_parse_string(const char *name, const char *text,
                             mrb_define *defs, int ndefs, mrb_diag *d);
 /* The same for len bytes that need not end in NUL (a NUL inside is an error). */
-mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t len,
+MRB_API mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t len,
                             mrb_define *defs, int ndefs, mrb_diag *d);
-void mrb_model_free(mrb_model **m);
+MRB_API void mrb_model_free(mrb_model **m);
 
 /* Label of DOF i ("prism.x" ... "prism.gamma") written into buf. */
-const char *mrb_dof_label(const mrb_model *m, long i, char *buf, size_t len);
-extern const char *const mrb_dof_names[6];
+MRB_API const char *mrb_dof_label(const mrb_model *m, long i, char *buf, size_t len);
+extern MRB_API const char *const mrb_dof_names[6];
 
 /* ---- geometry (geom.c) ------------------------------------------------ */
 
 /* Rotation matrix (row-major) of intrinsic Euler sequence seq (three
  * letters of xyz, none twice in a row) with angles a[3].  Returns -1 for an
  * invalid sequence. */
-int mrb_euler(const char *seq, const double a[3], double T[9]);
-int mrb_euler_valid(const char *seq);
+MRB_API int mrb_euler(const char *seq, const double a[3], double T[9]);
+MRB_API int mrb_euler_valid(const char *seq);
 /* [r]x, so that skew(r) v = r x v. */
-void mrb_skew(const double r[3], double S[9]);
+MRB_API void mrb_skew(const double r[3], double S[9]);
 /* Mass properties of a parallelepiped with edge columns E (row-major 3x3)
  * from a corner at the local origin, density rho.  Returns the volume. */
-double mrb_parallelepiped(const double E[9], double rho, double *mass,
+MRB_API double mrb_parallelepiped(const double E[9], double rho, double *mass,
                           double c[3], double J[9]);
-double mrb_cylinder(double radius, double length, double rho, double *mass,
+MRB_API double mrb_cylinder(double radius, double length, double rho, double *mass,
                     double c[3], double J[9]);
 
 /* Pair contribution of one mount: the 12 x 12 (6 x 6 to ground) block of
@@ -243,10 +253,10 @@ double mrb_cylinder(double radius, double length, double rho, double *mass,
  * formulation.  k3 is the 3x3 global stiffness (or damping), kr3 the
  * rotational one (may be NULL).  ri, rj: attachment point minus the body's
  * centre.  Returns the block size (6 or 12) in *nb; out is nb x nb row-major. */
-void mrb_mount_block(const double k3[9], const double kr3[9], int ground_i,
+MRB_API void mrb_mount_block(const double k3[9], const double kr3[9], int ground_i,
                      const double ri[3], const double rj[3], double *out, int *nb);
 /* Global k = T diag(d) T^T. */
-void mrb_axes_matrix(const double T[9], const double d[3], double out[9]);
+MRB_API void mrb_axes_matrix(const double T[9], const double d[3], double out[9]);
 
 /* ---- assembly (assemble.c) -------------------------------------------- */
 
@@ -260,29 +270,12 @@ typedef struct mrb_system {
     struct cholmod_common_struct *cc;    /* owned by the system */
 } mrb_system;
 
-int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d);
-void mrb_system_free(mrb_system *sys);
-/* f = sum of load terms at time t plus gravity (if with_gravity); with
- * side < 0 the time functions take their limit from the left. */
-void mrb_load_vector(const mrb_model *m, double t, int with_gravity, double *f);
-void mrb_load_vector_side(const mrb_model *m, double t, int side, int with_gravity, double *f);
-/* The force and moment about the centre of mass, (F, r x F) or (0, M),
- * that load term tm of ld puts on its body, at unit time function. */
-void mrb_term_wrench(const mrb_model *m, const mrb_load *ld, const mrb_term *tm, double g[6]);
-/* The acceleration of the base at t (m/s^2); 0 when it has none given as
- * an acceleration. */
-int mrb_base_accel(const mrb_model *m, double t, int side, double a[3]);
-/* Outputs: with a base, the coordinates are relative to it and the
- * accelerations absolute (what an accelerometer on the body reads): adds
- * the base acceleration at t to the translations of acc; returns acc. */
-const double *mrb_absolute_accel(const mrb_model *m, double t, double *acc);
-/* The discontinuities (and kinks) of all loads in (t0, t1), sorted and
- * unique, in *t (to free).  Returns their count. */
-int mrb_breakpoints(const mrb_model *m, double t0, double t1, double **t);
-/* Free what an analysis owns (its points, initial conditions, patterns). */
-void mrb_analysis_clear(mrb_analysis *a);
+MRB_API int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d);
+MRB_API void mrb_system_free(mrb_system *sys);
+/* f = sum of load terms at time t plus gravity (if with_gravity). */
+MRB_API void mrb_load_vector(const mrb_model *m, double t, int with_gravity, double *f);
 
-/* ---- analyses (static.c, modal.c, lanczos.c) ------------------------------ */
+/* ---- analyses (src/solve/: static.c, modal_dense.c, modal_sparse.c) ----- */
 
 #define MRB_DENSE_LIMIT 3000L   /* DOFs above which no dense eigen solve */
 #define MRB_RIGID_TOL 1e-10     /* omega^2 below this x the largest is zero */
@@ -295,13 +288,26 @@ void mrb_analysis_clear(mrb_analysis *a);
 /* Rigid-body motions left by the supports, from the dense eigenproblem.
  * Returns their count, -1 when the model is too large (n > limit), or -2
  * when the eigensolver fails. */
-int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc);
+MRB_API int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc);
 
-int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q,
+MRB_API int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q,
                mrb_diag *d);
 /* Solve K X = B in place for nrhs columns of length n (column-major), with
  * the same checks and messages as mrb_static. */
-int mrb_static_solve(const mrb_model *m, const mrb_system *sys, double *B, int nrhs, mrb_diag *d);
+MRB_API int mrb_static_solve(const mrb_model *m, const mrb_system *sys, double *B, int nrhs, mrb_diag *d);
+
+/* The static analysis as a result: the deflection and, for every mount,
+ * its deflection along its own axes and the force it exerts on its second
+ * end (those axes). */
+typedef struct mrb_static_result {
+    double t;                /* the time at which the loads were evaluated */
+    long n;
+    double *q;               /* n: x, y, z, alpha, beta, gamma of each body */
+    int nmount;
+    double *defl, *force;    /* 3 x nmount: P, Q, R of each mount */
+} mrb_static_result;
+MRB_API int mrb_static_analysis(const mrb_model *m, const mrb_system *sys, double t, mrb_static_result *r, mrb_diag *d);
+MRB_API void mrb_static_result_free(mrb_static_result *r);
 
 typedef struct mrb_modal {
     long n;                  /* DOFs */
@@ -319,7 +325,7 @@ typedef struct mrb_modal {
     long nsolve;             /* solves with the factor of K - sigma M */
     int nfact;               /* numeric factorisations (shift and Sturm counts) */
     int sturm;               /* eigenvalues below the Sturm check point */
-    double resid;            /* largest backward error of a mode (lanczos.c) */
+    double resid;            /* largest backward error of a mode (modal_sparse.c) */
     double wall;             /* seconds */
 } mrb_modal;
 
@@ -327,7 +333,7 @@ typedef struct mrb_modal {
  * (dense LAPACK), the lowest nmodes reported (nmodes <= 0: all).  Above
  * it: the lowest nmodes (nmodes <= 0: MRB_LANCZOS_MODES) from
  * mrb_modal_lanczos with its default shift. */
-int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d);
+MRB_API int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d);
 /* The lowest nmodes modes (1 <= nmodes < n - 1) by shift-invert Lanczos
  * (ARPACK, OP = (K - shift M)^-1 M) with CHOLMOD, for any size of model.
  * shift 0 chooses the default (doc/theory.md); any other shift must lie
@@ -335,18 +341,18 @@ int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d
  * sequence count checks that no eigenvalue below the last one reported
  * was missed; missed ones are looked for again with the found modes
  * deflated, and a failure is an error, never a silent gap. */
-int mrb_modal_lanczos(const mrb_system *sys, int nmodes, double shift, mrb_modal *r, mrb_diag *d);
-void mrb_modal_free(mrb_modal *r);
+MRB_API int mrb_modal_lanczos(const mrb_system *sys, int nmodes, double shift, mrb_modal *r, mrb_diag *d);
+MRB_API void mrb_modal_free(mrb_modal *r);
 
-/* Torque-roll axis of a body (report.c): the direction J^-1 e, normalised,
+/* Torque-roll axis of a body (solve/modes.c): the direction J^-1 e, normalised,
  * about which the body, free in space, starts to turn under a torque about
  * the unit axis e (the crankshaft); the axis passes through its centre of
  * mass.  Writes it to tra[3], with the sign that makes tra . e > 0. */
-void mrb_torque_roll_axis(const mrb_body *b, const double e[3], double tra[3]);
+MRB_API void mrb_torque_roll_axis(const mrb_body *b, const double e[3], double tra[3]);
 /* The angle (rad, 0 to pi/2) between the rotation (alpha, beta, gamma) of
  * body b in mode k and the unit axis ax; NAN when the body's rotation holds
  * less than 1e-6 of the mode's kinetic energy (its axis is then noise). */
-double mrb_mode_axis_angle(const mrb_modal *r, int k, int b, const double ax[3]);
+MRB_API double mrb_mode_axis_angle(const mrb_modal *r, int k, int b, const double ax[3]);
 
 /* ---- transient (transient.c) ------------------------------------------ */
 
@@ -363,10 +369,10 @@ typedef struct mrb_transient_stats {
     int partial;             /* stopped by SIGINT */
 } mrb_transient_stats;
 
-int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_output_fn out,
+MRB_API int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_output_fn out,
                   void *user, mrb_transient_stats *st, mrb_diag *d);
 
-/* The same by modal superposition (modaltrans.c, 'method modal'): the
+/* The same by modal superposition (solve/modaltrans.c, 'method modal'): the
  * lowest a->nmodes modes (50 when 0) integrated exactly for loads linear
  * between samples, plus the static correction of the modes left out.  The
  * output callback sees only the DOFs marked in need (the others are 0);
@@ -382,7 +388,7 @@ typedef struct mrb_modal_transient_info {
     double coupling;         /* max |c_ij| / sqrt(c_ii c_jj) of Phi' C Phi */
 } mrb_modal_transient_info;
 #define MRB_MODAL_COUPLED_MAX 200   /* modes stepped together at most (a dense exponential) */
-int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+MRB_API int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                         const unsigned char *need, mrb_output_fn out, void *user, double *bpeak,
                         mrb_modal_transient_info *info, mrb_transient_stats *st, mrb_diag *d);
 
@@ -394,64 +400,81 @@ typedef int (*mrb_freq_fn)(void *user, double hz, const double *Xr, const double
 /* With a base motion, X is the absolute motion and base the magnitude of
  * the base displacement |D| at that frequency (transmissibility |X| / |D|);
  * without one, base is 0. */
-int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_freq_fn out,
+MRB_API int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_freq_fn out,
                   void *user, mrb_diag *d);
 /* The k-th frequency of the sweep (linear or logarithmic). */
-double mrb_frequency_at(const mrb_analysis *a, int k);
+MRB_API double mrb_frequency_at(const mrb_analysis *a, int k);
 
 /* Damped modes: eigenvalues s of the first-order system (dense LAPACK
  * dgeev, models up to MRB_DENSE_LIMIT / 2 DOFs).  For each oscillating
  * pair, fn = |s| / 2 pi, fd = Im(s) / 2 pi and zeta = -Re(s) / |s|, sorted
  * by fn; *nmodes pairs.  Returns 0, or -1 (reported). */
-int mrb_damped_modes(const mrb_system *sys, double **fn, double **fd, double **zeta, int *nmodes, mrb_diag *d);
+MRB_API int mrb_damped_modes(const mrb_system *sys, double **fn, double **fd, double **zeta, int *nmodes, mrb_diag *d);
 
-/* ---- output (output.c, report.c) ------------------------------------- */
+/* The damped modes as a result: none when the model has no damping, not
+ * computed above MRB_DENSE_LIMIT / 2 DOFs, or the pairs of mrb_damped_modes. */
+enum { MRB_DAMPED_NONE, MRB_DAMPED_TOO_LARGE, MRB_DAMPED_DONE };
+typedef struct mrb_damped {
+    int state;               /* MRB_DAMPED_* */
+    int nmodes;
+    double *fn, *fd, *zeta;  /* Hz, Hz, ratio */
+} mrb_damped;
+MRB_API int mrb_damped_analysis(const mrb_system *sys, mrb_damped *dm, mrb_diag *d);
+MRB_API void mrb_damped_free(mrb_damped *dm);
 
-typedef struct mrb_out {
-    FILE *f;
-    char *path, *tmp;
-} mrb_out;
+/* ---- state space (solve/statespace.c) --------------------------------- */
 
-/* Write to a temporary file beside path; commit renames it into place. */
-int mrb_out_open(mrb_out *o, const char *path, mrb_diag *d);
-/* Write s as one CSV field: quoted when it holds a comma (c[3,4].x). */
-void mrb_csv_field(FILE *f, const char *s);
-/* The same for dir/name. */
-int mrb_out_open_in(mrb_out *o, const char *dir, const char *name, mrb_diag *d);
-int mrb_out_commit(mrb_out *o, mrb_diag *d);
-void mrb_out_abort(mrb_out *o);
-int mrb_mkdir_p(const char *dir, mrb_diag *d);
+typedef struct mrb_labels {
+    int n;
+    char **s;
+} mrb_labels;
+
+/* x' = A x + B u, y = C x + D u with x = (q, q'): u the load terms'
+ * time functions, gravity and the base acceleration; y the body
+ * coordinates and the first transient's output points. */
+typedef struct mrb_statespace {
+    struct cholmod_sparse_struct *A, *B, *C, *D;   /* unsymmetric, allocated with sys->cc */
+    mrb_labels label[3];                           /* states, inputs, outputs */
+    const mrb_system *sys;
+} mrb_statespace;
+MRB_API int mrb_statespace_build(const mrb_model *m, const mrb_system *sys, mrb_statespace *ss, mrb_diag *d);
+MRB_API void mrb_statespace_free(mrb_statespace *ss);
+
+/* ---- results written (src/output/) ------------------------------------ */
+
+
+MRB_API int mrb_mkdir_p(const char *dir, mrb_diag *d);
 
 /* The mrb_run_* functions return 0, -1 when the analysis fails, or
  * MRB_EOUTPUT when a result file cannot be written. */
 #define MRB_EOUTPUT (-2)
 
-void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys);
-int mrb_write_matrices(const mrb_model *m, const mrb_system *sys, const char *dir,
+MRB_API void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys);
+MRB_API int mrb_write_matrices(const mrb_model *m, const mrb_system *sys, const char *dir,
                        mrb_diag *d);
-int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys,
+/* Writers: a result structure turned into tables on f and files in dir
+ * (NULL: tables only). */
+MRB_API int mrb_write_static(FILE *f, const mrb_model *m, const mrb_static_result *r, const mrb_analysis *a,
+                     const char *dir, mrb_diag *d);
+MRB_API int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                    const mrb_modal *r, const mrb_damped *dm, const char *dir, mrb_diag *d);
+/* Drivers: each analysis solved into its result, then written (the
+ * transient and frequency response stream their rows into the files). */
+MRB_API int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys,
                    const mrb_analysis *a, const char *dir, mrb_diag *d);
-int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys,
+MRB_API int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys,
                   const mrb_analysis *a, const char *dir, mrb_diag *d);
-int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys,
+MRB_API int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys,
                       const mrb_analysis *a, const char *dir, mrb_diag *d);
-int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys,
+MRB_API int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys,
                       const mrb_analysis *a, const char *dir, mrb_diag *d);
 /* A, B, C, D of x' = A x + B u, y = C x + D u in Matrix Market and
  * statespace.mat, with states.txt, inputs.txt, outputs.txt. */
-int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d);
-/* Write dir/script for the modal figure; 1 when the model is too large
- * for a readable heat map (nothing written), -1 on error. */
-int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, const mrb_modal *r, mrb_diag *d);
-/* Draw the figures of dir/script (or, with mrb_plot off, say how) and
- * report it on f; a missing gnuplot is a warning. */
-void mrb_draw(FILE *f, const char *dir, const char *script, mrb_diag *d);
-/* Run gnuplot on script in dir (no shell).  0 ok, -1 not installed or failed. */
-int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d);
+MRB_API int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d);
 /* Progress on stderr when it is a terminal (set by the CLI). */
-extern int mrb_progress;
+extern MRB_API int mrb_progress;
 /* Run gnuplot on the scripts (default 1). */
-extern int mrb_plot;
+extern MRB_API int mrb_plot;
 
 #ifdef __cplusplus
 }

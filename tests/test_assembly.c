@@ -4,7 +4,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "check.h"
-#include "dense.h"
+#include "solve/dense.h"
 
 #include <cholmod.h>
 #include <stdlib.h>

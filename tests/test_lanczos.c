@@ -9,8 +9,8 @@
 #include "mrb.h"
 #include "check.h"
 #include "fixture.h"
-#include "dense.h"
-#include "modal.h"
+#include "solve/dense.h"
+#include "solve/modal.h"
 
 #include <stdlib.h>
 #include <string.h>

@@ -6,7 +6,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "check.h"
-#include "util.h"
+#include "base/util.h"
 
 #include <dirent.h>
 #include <stdlib.h>

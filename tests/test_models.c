@@ -39,7 +39,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "check.h"
-#include "linalg.h"
+#include "base/linalg.h"
 
 #include <ctype.h>
 #include <dirent.h>

@@ -2,7 +2,7 @@
  * file:line:col: error: what, then the source line and a caret. */
 #include "config.h"
 #include "mrb.h"
-#include "util.h"
+#include "base/util.h"
 
 #include <stdarg.h>
 #include <stdlib.h>

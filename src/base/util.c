@@ -1,6 +1,6 @@
 /* util.c -- allocation, growing strings, arenas, string tables, suggestions. */
 #include "config.h"
-#include "util.h"
+#include "base/util.h"
 
 #include <stdint.h>
 #include <stdio.h>

@@ -1,7 +1,7 @@
 /* units.c -- the unit table: every suffix converted to SI with its dimension. */
 #include "config.h"
-#include "units.h"
-#include "util.h"
+#include "lang/units.h"
+#include "base/util.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -1,65 +1,18 @@
-/* assemble.c -- the global sparse M, C and K from bodies and the pair
- * contributions of every mount, summed by CHOLMOD from triplets. */
+/* assemble.c -- the global sparse M, C and K from the bodies and the stamps
+ * of every element (src/element/), summed by CHOLMOD from triplets; and the
+ * load vector, load breakpoints and base motion the solvers read. */
 #include "config.h"
 #include "mrb.h"
-#include "linalg.h"
-#include "dense.h"
+#include "base/linalg.h"
+#include "element/element.h"
+#include "model/model.h"
+#include "base/sparse.h"
 
 #include <math.h>
 
 #include <cholmod.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* Triplets of the upper triangle only: i <= j is stored (stype = 1). */
-static void add(cholmod_triplet *T, long i, long j, double x)
-{
-    if (x == 0 || i > j)
-        return;
-    SuiteSparse_long k = (SuiteSparse_long)T->nnz++;
-    ((SuiteSparse_long *)T->i)[k] = i;
-    ((SuiteSparse_long *)T->j)[k] = j;
-    ((double *)T->x)[k] = x;
-}
-
-static void add_block(cholmod_triplet *T, const long *dof, int nb, const double *B)
-{
-    for (int a = 0; a < nb; a++)
-        for (int b = 0; b < nb; b++)
-            add(T, dof[a], dof[b], B[a * nb + b]);
-}
-
-static void mount_into(cholmod_triplet *T, const mrb_model *m, const mrb_mount *mt,
-                       const double d[3], const double dr[3])
-{
-    double k3[9], kr3[9], ri[3] = {0, 0, 0}, rj[3], B[144];
-    int nb, gi = mt->body[0] == MRB_GROUND, any = 0;
-    for (int i = 0; i < 3; i++)
-        any |= d[i] != 0 || dr[i] != 0;
-    if (!any)
-        return;
-    mrb_axes_matrix(mt->T, d, k3);
-    mrb_axes_matrix(mt->T, dr, kr3);
-    const mrb_body *bj = &m->body[mt->body[1]];
-    for (int i = 0; i < 3; i++)
-        rj[i] = mt->p[1][i] - bj->c[i];
-    if (!gi) {
-        const mrb_body *bi = &m->body[mt->body[0]];
-        for (int i = 0; i < 3; i++)
-            ri[i] = mt->p[0][i] - bi->c[i];
-    }
-    mrb_mount_block(k3, kr3, gi, ri, rj, B, &nb);
-    long dof[12];
-    for (int a = 0; a < 6; a++) {
-        if (gi)
-            dof[a] = 6L * mt->body[1] + a;
-        else {
-            dof[a] = 6L * mt->body[0] + a;
-            dof[6 + a] = 6L * mt->body[1] + a;
-        }
-    }
-    add_block(T, dof, nb, B);
-}
 
 /* Convert once; the conversion sums the duplicates of shared DOFs. */
 static cholmod_sparse *finish(cholmod_triplet **T, cholmod_common *cc)
@@ -105,7 +58,7 @@ static int modal_damping(mrb_system *sys, double zeta, mrb_diag *d)
             for (int k = r.nrigid; k < r.nmodes; k++)
                 s += MP[(size_t)k * (size_t)n + (size_t)i] * 2 * zeta * 2 * M_PI * r.freq[k] *
                      MP[(size_t)k * (size_t)n + (size_t)j];
-            add(T, i, j, s);
+            mrb_triplet_add(T, i, j, s);
         }
     free(MP);
     mrb_modal_free(&r);
@@ -137,8 +90,9 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
     cholmod_l_start(cc);
     cc->print = 0;
     size_t nzm = 12 * (size_t)m->nbody, nzk = 24 * (size_t)m->nbody;
-    for (int i = 0; i < m->nmount; i++)
-        nzk += m->mount[i].body[0] == MRB_GROUND ? 21 : 78;
+    for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
+        for (int i = 0, ne = (*t)->count(m); i < ne; i++)
+            nzk += (*t)->nnz(m, i);
     cholmod_triplet *TM = cholmod_l_allocate_triplet((size_t)n, (size_t)n, nzm, 1, CHOLMOD_REAL, cc);
     cholmod_triplet *TK = cholmod_l_allocate_triplet((size_t)n, (size_t)n, nzk, 1, CHOLMOD_REAL, cc);
     cholmod_triplet *TC = cholmod_l_allocate_triplet((size_t)n, (size_t)n, nzk, 1, CHOLMOD_REAL, cc);
@@ -154,30 +108,24 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
         const mrb_body *bd = &m->body[b];
         long o = 6L * b;
         for (int i = 0; i < 3; i++)
-            add(TM, o + i, o + i, bd->mass);
+            mrb_triplet_add(TM, o + i, o + i, bd->mass);
         for (int i = 0; i < 3; i++)
             for (int j = i; j < 3; j++)
-                add(TM, o + 3 + i, o + 3 + j, bd->J[3 * i + j]);
+                mrb_triplet_add(TM, o + 3 + i, o + 3 + j, bd->J[3 * i + j]);
     }
     int lossy = 0;
-    for (int i = 0; i < m->nmount; i++) {
-        const mrb_mount *mt = &m->mount[i];
-        mount_into(TK, m, mt, mt->k, mt->kr);
-        mount_into(TC, m, mt, mt->c, mt->cr);
-        lossy |= mt->loss > 0;
-    }
+    for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
+        for (int i = 0, ne = (*t)->count(m); i < ne; i++) {
+            (*t)->stamp(m, i, MRB_STAMP_K, TK);
+            (*t)->stamp(m, i, MRB_STAMP_C, TC);
+            lossy |= (*t)->stamps(m, i, MRB_STAMP_KLOSS);
+        }
     cholmod_triplet *TL = NULL;
     if (lossy) {
         TL = cholmod_l_allocate_triplet((size_t)n, (size_t)n, nzk, 1, CHOLMOD_REAL, cc);
-        for (int i = 0; TL && i < m->nmount; i++) {
-            const mrb_mount *mt = &m->mount[i];
-            double kl[3], krl[3];
-            for (int j = 0; j < 3; j++) {
-                kl[j] = mt->loss * mt->k[j];
-                krl[j] = mt->loss * mt->kr[j];
-            }
-            mount_into(TL, m, mt, kl, krl);
-        }
+        for (const mrb_element_ops *const *t = mrb_element_types; TL && *t; t++)
+            for (int i = 0, ne = (*t)->count(m); i < ne; i++)
+                (*t)->stamp(m, i, MRB_STAMP_KLOSS, TL);
     }
     sys->M = finish(&TM, cc);
     sys->K = finish(&TK, cc);

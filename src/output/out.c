@@ -1,8 +1,10 @@
-/* output.c -- result files are written to a temporary file beside their
- * final name and renamed when complete, so no run leaves half a file. */
+/* out.c -- result files are written to a temporary file beside their final
+ * name and renamed when complete, so no run leaves half a file; CSV fields,
+ * result names, and the body selection of streamed results. */
 #include "config.h"
 #include "mrb.h"
-#include "util.h"
+#include "base/util.h"
+#include "output/out.h"
 
 #include <errno.h>
 #include <stdlib.h>
@@ -113,4 +115,65 @@ void mrb_csv_field(FILE *f, const char *s)
         fputc(*s, f);
     }
     fputc('"', f);
+}
+
+char *mrb_path_join(const char *dir, const char *name)
+{
+    char *p = mrb_xmalloc(strlen(dir) + strlen(name) + 2);
+    sprintf(p, "%s/%s", dir, name);
+    return p;
+}
+
+char *mrb_result_name(const char *base, const mrb_analysis *a, const char *ext)
+{
+    char *p = mrb_xmalloc(strlen(base) + strlen(ext) + 24);
+    if (a && a->ordinal > 1)
+        sprintf(p, "%s_%d%s", base, a->ordinal, ext);
+    else
+        sprintf(p, "%s%s", base, ext);
+    return p;
+}
+
+char *mrb_result_path(const char *dir, const char *base, const mrb_analysis *a, const char *ext)
+{
+    char *name = mrb_result_name(base, a, ext);
+    char *p = mrb_path_join(dir, name);
+    free(name);
+    return p;
+}
+
+/* The bodies whose name matches the patterns; without patterns, all of a
+ * model of up to MRB_OUTPUT_BODIES bodies and none of a larger one (its
+ * histories would be one enormous table nobody asked for). */
+int *mrb_select_bodies(const mrb_model *m, const char *patterns, int *n)
+{
+    int *b = mrb_xmalloc((size_t)(m->nbody + 1) * sizeof *b);
+    *n = 0;
+    for (int i = 0; i < m->nbody; i++)
+        if (patterns ? mrb_name_match(patterns, m->body[i].name) : m->nbody <= MRB_OUTPUT_BODIES)
+            b[(*n)++] = i;
+    return b;
+}
+
+void mrb_say_selection(FILE *f, const mrb_model *m, const mrb_analysis *a, int n)
+{
+    if (!a->bodies && m->nbody > MRB_OUTPUT_BODIES)
+        fprintf(f, "  the model has %d bodies: no body columns are written unless chosen with "
+                   "'bodies \"PATTERN\"' (\"*\" for all)\n", m->nbody);
+    else if (a->bodies)
+        fprintf(f, "  %d of %d bodies written (bodies \"%s\")\n", n, m->nbody, a->bodies);
+}
+
+/* Open a result CSV and write its header: the first mrb_column, then labels. */
+int mrb_open_csv(mrb_out *o, const char *path, const char *first, const mrb_column *col, int ncol, mrb_diag *d)
+{
+    if (mrb_out_open(o, path, d))
+        return -1;
+    fprintf(o->f, "%s", first);
+    for (int i = 0; i < ncol; i++) {
+        fputc(',', o->f);
+        mrb_csv_field(o->f, col[i].label);
+    }
+    fputc('\n', o->f);
+    return 0;
 }

@@ -2,7 +2,8 @@
  * restyle them, and gnuplot run on them without a shell. */
 #include "config.h"
 #include "mrb.h"
-#include "util.h"
+#include "base/util.h"
+#include "output/out.h"
 
 #include <errno.h>
 #include <stdlib.h>

@@ -1,10 +1,11 @@
 /* damped.c -- damped modes: the eigenvalues of the first-order matrix
  *   A = [ 0  I ; -M^-1 K  -M^-1 C ]
  * (dense LAPACK dgeev); each complex pair s gives the damped frequency
- * Im(s) / 2 pi and the damping ratio -Re(s) / |s| (formulation.md). */
+ * Im(s) / 2 pi and the damping ratio -Re(s) / |s| (doc/theory.md, "Damped
+ * modes"). */
 #include "config.h"
 #include "mrb.h"
-#include "dense.h"
+#include "solve/dense.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -108,4 +109,33 @@ done:
     free(wi);
     free(p);
     return rc;
+}
+
+void mrb_damped_free(mrb_damped *dm)
+{
+    free(dm->fn);
+    free(dm->fd);
+    free(dm->zeta);
+    memset(dm, 0, sizeof *dm);
+}
+
+int mrb_damped_analysis(const mrb_system *sys, mrb_damped *dm, mrb_diag *d)
+{
+    memset(dm, 0, sizeof *dm);
+    long n = sys->n;
+    const double *cx = sys->C->x;
+    long cnz = ((SuiteSparse_long *)sys->C->p)[n];
+    int damped = 0;
+    for (long k = 0; k < cnz; k++)
+        damped |= cx[k] != 0;
+    if (!damped)
+        return 0;
+    if (2 * n > MRB_DENSE_LIMIT) {
+        dm->state = MRB_DAMPED_TOO_LARGE;
+        return 0;
+    }
+    if (mrb_damped_modes(sys, &dm->fn, &dm->fd, &dm->zeta, &dm->nmodes, d))
+        return -1;
+    dm->state = MRB_DAMPED_DONE;
+    return 0;
 }

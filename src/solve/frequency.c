@@ -6,8 +6,9 @@
  * the loss factors (structural damping k (1 + i eta)), used exactly here. */
 #include "config.h"
 #include "mrb.h"
-#include "linalg.h"
-#include "util.h"
+#include "model/model.h"
+#include "base/linalg.h"
+#include "base/util.h"
 
 #include <cholmod.h>
 #include <complex.h>

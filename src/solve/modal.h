@@ -1,4 +1,4 @@
-/* modal.h -- what the dense (modal.c) and the sparse (lanczos.c) modal
+/* modal.h -- what the dense (modal_dense.c) and the sparse (modal_sparse.c) modal
  * solvers share (internal). */
 #ifndef MRB_MODAL_H
 #define MRB_MODAL_H

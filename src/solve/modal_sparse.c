@@ -1,4 +1,4 @@
-/* lanczos.c -- the lowest modes of large models by shift-invert Lanczos:
+/* modal_sparse.c -- the lowest modes of large models by shift-invert Lanczos:
  * ARPACK dsaupd/dseupd in mode 3 (OP = (K - sigma M)^-1 M, B = M) with
  * K - sigma M factorised once by CHOLMOD (simplicial LDL'), a
  * Rayleigh-Ritz step with K and M on the modes found, a Sturm sequence
@@ -8,8 +8,8 @@
  * analysis) states the rules. */
 #include "config.h"
 #include "mrb.h"
-#include "dense.h"
-#include "modal.h"
+#include "solve/dense.h"
+#include "solve/modal.h"
 
 #include <cholmod.h>
 #include <float.h>

@@ -30,8 +30,9 @@
  */
 #include "config.h"
 #include "mrb.h"
-#include "dense.h"
-#include "modal.h"
+#include "model/model.h"
+#include "solve/dense.h"
+#include "solve/modal.h"
 
 #include <cholmod.h>
 #include <math.h>

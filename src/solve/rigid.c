@@ -2,9 +2,9 @@
  * from the zero-frequency modes of the dense eigenproblem. */
 #include "config.h"
 #include "mrb.h"
-#include "dense.h"
-#include "linalg.h"
-#include "util.h"
+#include "solve/dense.h"
+#include "base/linalg.h"
+#include "base/util.h"
 
 #include <math.h>
 #include <stdlib.h>

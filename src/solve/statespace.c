@@ -1,26 +1,17 @@
 /* statespace.c -- the first-order form x' = A x + B u, y = C x + D u with
  * x = (q, q'), u = the load histories' time functions (and gravity), y =
- * the body coordinates and the transient's output points; written as
- * Matrix Market (by CHOLMOD) with label files, and as a MATLAB .mat file
- * (libmatio) with the labels as cell arrays. */
+ * the body coordinates and the transient's output points, with the labels
+ * of states, inputs and outputs (written by output/statespace.c). */
 #include "config.h"
 #include "mrb.h"
-#include "linalg.h"
-#include "util.h"
+#include "base/linalg.h"
+#include "base/util.h"
 
 #include <cholmod.h>
-#include <errno.h>
-#include <matio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
-typedef struct labels {
-    int n;
-    char **s;
-} labels;
-
-static void label(labels *l, const char *fmt, const char *a, const char *b)
+static void label(mrb_labels *l, const char *fmt, const char *a, const char *b)
 {
     l->s = mrb_xrealloc(l->s, (size_t)(l->n + 1) * sizeof *l->s);
     char buf[512];
@@ -28,7 +19,7 @@ static void label(labels *l, const char *fmt, const char *a, const char *b)
     l->s[l->n++] = mrb_xstrdup(buf);
 }
 
-static void free_labels(labels *l)
+static void free_labels(mrb_labels *l)
 {
     for (int i = 0; i < l->n; i++)
         free(l->s[i]);
@@ -88,120 +79,30 @@ static cholmod_sparse *to_sparse(cholmod_triplet **T, cholmod_common *cc)
     return A;
 }
 
-static int write_labels(const char *dir, const char *name, const labels *l, mrb_diag *d)
+void mrb_statespace_free(mrb_statespace *ss)
 {
-    mrb_out o;
-    if (mrb_out_open_in(&o, dir, name, d))
-        return -1;
-    for (int i = 0; i < l->n; i++)
-        fprintf(o.f, "%s\n", l->s[i]);
-    return mrb_out_commit(&o, d);
+    if (ss->sys) {
+        cholmod_common *cc = ss->sys->cc;
+        cholmod_l_free_sparse(&ss->A, cc);
+        cholmod_l_free_sparse(&ss->B, cc);
+        cholmod_l_free_sparse(&ss->C, cc);
+        cholmod_l_free_sparse(&ss->D, cc);
+    }
+    for (int i = 0; i < 3; i++)
+        free_labels(&ss->label[i]);
+    memset(ss, 0, sizeof *ss);
 }
 
-static int write_mm(const char *dir, const char *name, cholmod_sparse *A, cholmod_common *cc, mrb_diag *d)
+int mrb_statespace_build(const mrb_model *m, const mrb_system *sys, mrb_statespace *ss, mrb_diag *d)
 {
-    mrb_out o;
-    if (mrb_out_open_in(&o, dir, name, d))
-        return -1;
-    if (cholmod_l_write_sparse(o.f, A, NULL, NULL, cc) < 0) {
-        mrb_error(d, mrb_noloc, "cannot write '%s'", o.path);
-        mrb_out_abort(&o);
-        return -1;
-    }
-    return mrb_out_commit(&o, d);
-}
-
-static matvar_t *mat_sparse(const char *name, const cholmod_sparse *A)
-{
-    size_t dims[2] = {A->nrow, A->ncol};
-    long nz = ((SuiteSparse_long *)A->p)[A->ncol];
-    mat_sparse_t sp;
-    memset(&sp, 0, sizeof sp);
-    sp.nzmax = (mat_uint32_t)nz;
-    sp.nir = (mat_uint32_t)nz;
-    sp.njc = (mat_uint32_t)(A->ncol + 1);
-    sp.ndata = (mat_uint32_t)nz;
-    sp.ir = malloc(((size_t)nz + 1) * sizeof *sp.ir);
-    sp.jc = malloc((A->ncol + 1) * sizeof *sp.jc);
-    if (!sp.ir || !sp.jc) {
-        free(sp.ir);
-        free(sp.jc);
-        return NULL;
-    }
-    for (long k = 0; k < nz; k++)
-        sp.ir[k] = (mat_uint32_t)((SuiteSparse_long *)A->i)[k];
-    for (size_t j = 0; j <= A->ncol; j++)
-        sp.jc[j] = (mat_uint32_t)((SuiteSparse_long *)A->p)[j];
-    sp.data = A->x;
-    matvar_t *v = Mat_VarCreate(name, MAT_C_SPARSE, MAT_T_DOUBLE, 2, dims, &sp, 0);  /* copies */
-    free(sp.ir);
-    free(sp.jc);
-    return v;
-}
-
-static matvar_t *mat_cell(const char *name, const labels *l)
-{
-    size_t dims[2] = {(size_t)l->n, 1};
-    matvar_t *cell = Mat_VarCreate(name, MAT_C_CELL, MAT_T_CELL, 2, dims, NULL, 0);
-    if (!cell)
-        return NULL;
-    for (int i = 0; i < l->n; i++) {
-        size_t cd[2] = {1, strlen(l->s[i])};
-        matvar_t *s = Mat_VarCreate(NULL, MAT_C_CHAR, MAT_T_UINT8, 2, cd, l->s[i], 0);
-        Mat_VarSetCell(cell, i, s);
-    }
-    return cell;
-}
-
-static int write_mat(const char *dir, cholmod_sparse *const *mats, const labels *lab, mrb_diag *d)
-{
-    static const char *const names[4] = {"A", "B", "C", "D"};
-    static const char *const lnames[3] = {"states", "inputs", "outputs"};
-    char *path = mrb_xmalloc(strlen(dir) + 40), *tmp = mrb_xmalloc(strlen(dir) + 60);
-    sprintf(path, "%s/statespace.mat", dir);
-    sprintf(tmp, "%s/statespace.mat.tmp.XXXXXX", dir);
-    int fd = mkstemp(tmp), rc = -1;
-    if (fd >= 0)
-        close(fd);
-    mat_t *mf = fd >= 0 ? Mat_CreateVer(tmp, "mrb state-space model", MAT_FT_MAT5) : NULL;
-    if (!mf) {
-        mrb_error(d, mrb_noloc, "cannot write '%s': %s", path, strerror(errno));
-        goto done;
-    }
-    rc = 0;
-    for (int i = 0; i < 4 && !rc; i++) {
-        matvar_t *v = mat_sparse(names[i], mats[i]);
-        if (!v || Mat_VarWrite(mf, v, MAT_COMPRESSION_NONE))
-            rc = -1;
-        Mat_VarFree(v);
-    }
-    for (int i = 0; i < 3 && !rc; i++) {
-        matvar_t *v = mat_cell(lnames[i], &lab[i]);
-        if (!v || Mat_VarWrite(mf, v, MAT_COMPRESSION_NONE))
-            rc = -1;
-        Mat_VarFree(v);
-    }
-    Mat_Close(mf);
-    if (rc || rename(tmp, path)) {
-        mrb_error(d, mrb_noloc, "cannot write '%s'", path);
-        rc = -1;
-    }
-done:
-    if (rc && fd >= 0)
-        unlink(tmp);
-    free(path);
-    free(tmp);
-    return rc;
-}
-
-int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d)
-{
+    memset(ss, 0, sizeof *ss);
+    ss->sys = sys;
     if (sys->Kl)
         mrb_warning(d, mrb_noloc, "the loss factors of the mounts have no place in a real state-space model and "
                     "are left out (give the mounts viscous 'damping' for it)");
     cholmod_common *cc = sys->cc;
     long n = sys->n, N = 2 * n;
-    labels lab[3] = {{0, NULL}, {0, NULL}, {0, NULL}};
+    mrb_labels *lab = ss->label;
     char buf[300];
     for (long i = 0; i < N; i++)
         label(&lab[0], i < n ? "%s%s" : "%s'%s", mrb_dof_label(m, i % n, buf, sizeof buf), "");
@@ -251,7 +152,7 @@ int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *
                                                      CHOLMOD_REAL, cc);
     cholmod_triplet *TD = cholmod_l_allocate_triplet((size_t)nout, (size_t)nin, 1, 0, CHOLMOD_REAL, cc);
     int rc = -1;
-    cholmod_sparse *S[4] = {NULL, NULL, NULL, NULL};
+    cholmod_sparse *S[4] = {NULL, NULL, NULL, NULL};   /* A, B, C, D */
     if (!TA || !TB || !TC || !TD) {
         mrb_error(d, mrb_noloc, "statespace: out of memory");
         goto done;
@@ -322,11 +223,11 @@ int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *
         mrb_error(d, mrb_noloc, "statespace: out of memory");
         goto done;
     }
-    if (mrb_mkdir_p(dir, d) || write_mm(dir, "A.mtx", S[0], cc, d) || write_mm(dir, "B.mtx", S[1], cc, d) ||
-        write_mm(dir, "C.mtx", S[2], cc, d) || write_mm(dir, "D.mtx", S[3], cc, d) ||
-        write_labels(dir, "states.txt", &lab[0], d) || write_labels(dir, "inputs.txt", &lab[1], d) ||
-        write_labels(dir, "outputs.txt", &lab[2], d) || write_mat(dir, S, lab, d))
-        goto done;
+    ss->A = S[0];
+    ss->B = S[1];
+    ss->C = S[2];
+    ss->D = S[3];
+    S[0] = S[1] = S[2] = S[3] = NULL;
     rc = 0;
 done:
     cholmod_l_free_triplet(&TA, cc);
@@ -335,8 +236,8 @@ done:
     cholmod_l_free_triplet(&TD, cc);
     for (int i = 0; i < 4; i++)
         cholmod_l_free_sparse(&S[i], cc);
-    for (int i = 0; i < 3; i++)
-        free_labels(&lab[i]);
     free(Mi);
+    if (rc)
+        mrb_statespace_free(ss);
     return rc;
 }

@@ -1,30 +1,15 @@
-/* static.c -- static deflection K q = f with CHOLMOD, and a named report of
- * any direction the supports leave free. */
+/* static.c -- static deflection K q = f with CHOLMOD (K factorised after
+ * diagonal scaling, solve/dense.c), and the static result: every body's
+ * deflection and every mount's deflection and force. */
 #include "config.h"
 #include "mrb.h"
-#include "dense.h"
+#include "element/element.h"
+#include "solve/dense.h"
 
 #include <cholmod.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-static void unrestrained(const mrb_model *m, const mrb_system *sys, long minor, mrb_diag *d)
-{
-    char *desc = NULL;
-    int r = mrb_rigid_modes(m, sys, &desc);
-    if (r > 0 && desc)
-        mrb_error(d, mrb_noloc, "static: the model is not restrained, so K q = f has no unique solution: %s "
-                  "(%d rigid-body motion%s; add mounts or stiffness in those directions)",
-                  desc, r, r == 1 ? "" : "s");
-    else {
-        char lab[300];
-        mrb_dof_label(m, minor < 0 ? 0 : minor, lab, sizeof lab);
-        mrb_error(d, mrb_noloc, "static: the model is not restrained: the stiffness matrix is singular at "
-                  "DOF %s, which the mounts do not hold once the DOFs before it are fixed", lab);
-    }
-    free(desc);
-}
 
 /* K is factorised after symmetric diagonal scaling, Ks = S K S with
  * S = diag(K)^-1/2, so that the singularity test compares like with like
@@ -35,109 +20,6 @@ int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q, m
     return mrb_static_solve(m, sys, q, 1, d);
 }
 
-void mrb_kfactor_free(mrb_kfactor *f)
-{
-    if (!f->sys)
-        return;
-    cholmod_common *cc = f->sys->cc;
-    cholmod_l_free_dense(&f->S, cc);
-    cholmod_l_free_factor(&f->L, cc);
-    f->sys = NULL;
-}
-
-int mrb_kfactor_make(const mrb_model *m, const mrb_system *sys, mrb_kfactor *f, mrb_diag *d)
-{
-    cholmod_common *cc = sys->cc;
-    long n = sys->n;
-    memset(f, 0, sizeof *f);
-    f->sys = sys;
-    cholmod_sparse *Ks = cholmod_l_copy_sparse(sys->K, cc);
-    f->S = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
-    if (!f->S || !Ks) {
-        mrb_error(d, mrb_noloc, "static: out of memory");
-        goto fail;
-    }
-    const SuiteSparse_long *Kp = Ks->p, *Ki = Ks->i;
-    const double *Kx = Ks->x;
-    double *s = f->S->x;
-    for (long j = 0; j < n; j++) {
-        for (SuiteSparse_long k = Kp[j]; k < Kp[j + 1]; k++)
-            if (Ki[k] == j)
-                s[j] = Kx[k];
-        if (!(s[j] > 0)) {                    /* no stiffness at all on this DOF */
-            unrestrained(m, sys, j, d);
-            goto fail;
-        }
-        s[j] = 1 / sqrt(s[j]);
-    }
-    cholmod_l_scale(f->S, CHOLMOD_SYM, Ks, cc);
-    cc->quick_return_if_not_posdef = 1;
-    f->L = cholmod_l_analyze(Ks, cc);
-    if (!f->L) {
-        mrb_error(d, mrb_noloc, "static: CHOLMOD analysis failed (status %d)", cc->status);
-        goto fail;
-    }
-    cholmod_l_factorize(Ks, f->L, cc);
-    if (cc->status == CHOLMOD_NOT_POSDEF) {
-        long minor = (long)f->L->minor;
-        /* L->minor indexes the permuted matrix */
-        if (f->L->Perm && minor < n)
-            minor = ((SuiteSparse_long *)f->L->Perm)[minor];
-        unrestrained(m, sys, minor, d);
-        goto fail;
-    }
-    if (cc->status < 0) {
-        mrb_error(d, mrb_noloc, "static: CHOLMOD factorisation failed (status %d)", cc->status);
-        goto fail;
-    }
-    /* a pivot at roundoff level is a singular matrix that escaped the test */
-    if (cholmod_l_rcond(f->L, cc) < 1e-12) {
-        unrestrained(m, sys, -1, d);
-        goto fail;
-    }
-    cholmod_l_free_sparse(&Ks, cc);
-    return 0;
-fail:
-    cholmod_l_free_sparse(&Ks, cc);
-    mrb_kfactor_free(f);
-    return -1;
-}
-
-int mrb_kfactor_solve(mrb_kfactor *f, double *Q, int nrhs, mrb_diag *d)
-{
-    cholmod_common *cc = f->sys->cc;
-    long n = f->sys->n;
-    const double *s = f->S->x;
-    cholmod_dense *b = cholmod_l_zeros((size_t)n, (size_t)nrhs, CHOLMOD_REAL, cc), *x = NULL;
-    int status = -1;
-    if (!b) {
-        mrb_error(d, mrb_noloc, "static: out of memory");
-        return -1;
-    }
-    double *fb = b->x;
-    for (long i = 0; i < n * nrhs; i++)
-        fb[i] = Q[i] * s[i % n];
-    x = cholmod_l_solve(CHOLMOD_A, f->L, b, cc);
-    if (!x) {
-        mrb_error(d, mrb_noloc, "static: CHOLMOD solve failed (status %d)", cc->status);
-        goto done;
-    }
-    const double *y = x->x;
-    status = 0;
-    for (long i = 0; i < n * nrhs; i++) {
-        Q[i] = s[i % n] * y[i];
-        if (!isfinite(Q[i])) {
-            mrb_error(d, mrb_noloc, "static: the solution is not finite");
-            status = -1;
-            break;
-        }
-    }
-done:
-    cholmod_l_free_dense(&b, cc);
-    cholmod_l_free_dense(&x, cc);
-    return status;
-}
-
 int mrb_static_solve(const mrb_model *m, const mrb_system *sys, double *Q, int nrhs, mrb_diag *d)
 {
     mrb_kfactor f;
@@ -146,4 +28,35 @@ int mrb_static_solve(const mrb_model *m, const mrb_system *sys, double *Q, int n
     int rc = mrb_kfactor_solve(&f, Q, nrhs, d);
     mrb_kfactor_free(&f);
     return rc;
+}
+
+void mrb_static_result_free(mrb_static_result *r)
+{
+    free(r->q);
+    free(r->defl);
+    free(r->force);
+    memset(r, 0, sizeof *r);
+}
+
+int mrb_static_analysis(const mrb_model *m, const mrb_system *sys, double t, mrb_static_result *r, mrb_diag *d)
+{
+    memset(r, 0, sizeof *r);
+    r->t = t;
+    r->n = sys->n;
+    r->nmount = m->nmount;
+    r->q = malloc((size_t)r->n * sizeof *r->q + 1);
+    r->defl = malloc(3 * (size_t)m->nmount * sizeof *r->defl + 1);
+    r->force = malloc(3 * (size_t)m->nmount * sizeof *r->force + 1);
+    if (!r->q || !r->defl || !r->force) {
+        mrb_static_result_free(r);
+        mrb_error(d, mrb_noloc, "static: out of memory");
+        return -1;
+    }
+    if (mrb_static(m, sys, t, r->q, d)) {
+        mrb_static_result_free(r);
+        return -1;
+    }
+    for (int i = 0; i < m->nmount; i++)
+        mrb_mount_ops.response(m, i, r->q, NULL, 0, r->defl + 3 * i, r->force + 3 * i);
+    return 0;
 }

@@ -6,7 +6,8 @@
  * discontinuity of a load is a stop time, after which IDA restarts. */
 #include "config.h"
 #include "mrb.h"
-#include "dense.h"
+#include "model/model.h"
+#include "solve/dense.h"
 
 #include <cholmod.h>
 #include <ida/ida.h>

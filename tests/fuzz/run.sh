@@ -11,9 +11,10 @@ FUZZ_TIME=${FUZZ_TIME:-600}
 CC=${FUZZ_CC:-clang}
 out=$top_builddir/tests/fuzz/fuzz_model
 set --                                   # the library's sources, without the CLI
-for f in "$top_srcdir"/src/*.c; do
-    case $f in */main.c) ;; *) set -- "$@" "$f" ;; esac
+for f in $(find "$top_srcdir/src" -name '*.c' ! -path '*/cli/*' | sort); do
+    set -- "$@" "$f"
 done
+mkdir -p "$top_builddir/tests/fuzz"
 $CC -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -D_GNU_SOURCE \
     -I"$top_builddir" -I"$top_srcdir/src" -I"$top_builddir/grammar" -I"$top_srcdir/grammar" ${CPPFLAGS:-} \
     "$@" "$top_builddir/grammar/parser.c" "$top_builddir/grammar/lexer.c" \

@@ -3,7 +3,7 @@
 
 Every number in tests/models/*.ref that this script writes comes from here:
 closed forms evaluated in double precision, or a second method built with
-numpy alone from the physics (doc/theory.md, shared/formulation.md), never
+numpy alone from the physics (doc/theory.md), never
 from mrb's output and without calling mrb or reading its matrices:
 
   * M: per body diag(m, m, m) and the inertia tensor J about the centre of
@@ -492,7 +492,7 @@ MODELS = [prism, engine, bar, quartercar, halfcar, twostage, lambda: chain(2), l
 
 def selftest():
     """The second methods against closed forms before they are trusted: an
-    SDOF rectangular pulse (formulation.md), and a box on four corner mounts
+    SDOF rectangular pulse (doc/theory.md), and a box on four corner mounts
     (vertical mode sqrt(4 kz / m) / 2 pi, static sag m g / (4 kz))."""
     m, k, F, td = 2.0, 800.0, 5.0, 0.3
     w = math.sqrt(k / m)

@@ -1,0 +1,18 @@
+/* sparse.h -- helpers on CHOLMOD's symmetric matrices (internal). */
+#ifndef MRB_BASE_SPARSE_H
+#define MRB_BASE_SPARSE_H
+
+#include <cholmod.h>
+
+/* Full n x n column-major copy of a symmetric CHOLMOD matrix (upper stored). */
+double *mrb_dense_sym(const struct cholmod_sparse_struct *A, long n);
+/* y = A x for a symmetric CHOLMOD matrix. */
+void mrb_sym_mult(const struct cholmod_sparse_struct *A, const double *x, double *y);
+/* The same, and ya = |A| |x| (the size of the roundoff in y) unless ya is NULL. */
+void mrb_sym_mult_abs(const struct cholmod_sparse_struct *A, const double *x, double *y, double *ya);
+/* Where each entry of A sits in the pattern P, a superset of A's (both
+ * sorted by row): A->p[n] positions into P->i and P->x; NULL when an entry
+ * is not in P or out of memory. */
+SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse *P);
+
+#endif

@@ -1,0 +1,52 @@
+/* element.h -- the table of operations every element type fills (internal).
+ *
+ * An element joins bodies (or a body and the ground) and contributes to the
+ * global matrices.  The assembler, the solvers and the writers loop over
+ * the element types through this table and never know an element's
+ * insides, as a circuit simulator's analyses loop over its devices.  A new
+ * element type is a new file in src/element/ and one entry in
+ * mrb_element_types (element.c). */
+#ifndef MRB_ELEMENT_H
+#define MRB_ELEMENT_H
+
+#include "mrb.h"
+
+#include <cholmod.h>
+
+/* The matrices an element stamps. */
+enum { MRB_STAMP_K, MRB_STAMP_C, MRB_STAMP_KLOSS };
+
+typedef struct mrb_element_ops {
+    const char *kind;                                    /* "mount" */
+    int (*count)(const mrb_model *m);                    /* elements of this type */
+    const char *(*name)(const mrb_model *m, int i);
+    /* its two ends, MRB_GROUND for the ground */
+    void (*ends)(const mrb_model *m, int i, int body[2]);
+    /* upper bound on the upper-triangle triplets one stamp adds */
+    long (*nnz)(const mrb_model *m, int i);
+    /* add its contribution to matrix `what` (MRB_STAMP_*): upper triangle */
+    void (*stamp)(const mrb_model *m, int i, int what, cholmod_triplet *T);
+    /* does it stamp anything into `what`? */
+    int (*stamps)(const mrb_model *m, int i, int what);
+    /* deflection of its second end relative to its first, in its own axes,
+     * and the force it exerts on its second end (the same axes), at
+     * displacements q and velocities v (v may be NULL: static); loss
+     * factors act as viscous damping tuned to loss_freq Hz (0: none). */
+    void (*response)(const mrb_model *m, int i, const double *q, const double *v, double loss_freq,
+                     double defl[3], double force[3]);
+} mrb_element_ops;
+
+/* Every element type, NULL-terminated. */
+extern const mrb_element_ops *const mrb_element_types[];
+extern const mrb_element_ops mrb_mount_ops;
+
+/* Add x at (i, j) of an upper-triangle triplet matrix (i <= j; zeros and the
+ * lower triangle are skipped). */
+void mrb_triplet_add(cholmod_triplet *T, long i, long j, double x);
+/* Add the nb x nb row-major block B at the DOFs dof[0..nb-1]. */
+void mrb_triplet_add_block(cholmod_triplet *T, const long *dof, int nb, const double *B);
+/* Small-motion displacement of the point at r from the centre of a body with
+ * coordinates q6 (x, y, z, alpha, beta, gamma): u + theta x r. */
+void mrb_point_motion(const double *q6, const double r[3], double out[3]);
+
+#endif

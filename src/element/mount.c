@@ -1,0 +1,121 @@
+/* mount.c -- the mount element: three principal stiffnesses and dampings
+ * (and rotational ones) along its own axes P, Q, R, joining a body to the
+ * ground or two bodies at their attachment points; its pair contribution
+ * is the OP1/OP2 block of mrb_mount_block (model/geom.c, doc/theory.md
+ * "Mounts"). */
+#include "config.h"
+#include "element/element.h"
+
+#include <math.h>
+
+static int mount_count(const mrb_model *m) { return m->nmount; }
+
+static const char *mount_name(const mrb_model *m, int i) { return m->mount[i].name; }
+
+static void mount_ends(const mrb_model *m, int i, int body[2])
+{
+    body[0] = m->mount[i].body[0];
+    body[1] = m->mount[i].body[1];
+}
+
+static long mount_nnz(const mrb_model *m, int i)
+{
+    return m->mount[i].body[0] == MRB_GROUND ? 21 : 78;
+}
+
+/* The principal values of matrix `what`: stiffness, damping, or the loss
+ * part eta k of the stiffness. */
+static void principal(const mrb_mount *mt, int what, double d[3], double dr[3])
+{
+    for (int i = 0; i < 3; i++) {
+        switch (what) {
+        case MRB_STAMP_K: d[i] = mt->k[i]; dr[i] = mt->kr[i]; break;
+        case MRB_STAMP_C: d[i] = mt->c[i]; dr[i] = mt->cr[i]; break;
+        default: d[i] = mt->loss * mt->k[i]; dr[i] = mt->loss * mt->kr[i]; break;
+        }
+    }
+}
+
+static int mount_stamps(const mrb_model *m, int i, int what)
+{
+    double d[3], dr[3];
+    principal(&m->mount[i], what, d, dr);
+    for (int k = 0; k < 3; k++)
+        if (d[k] != 0 || dr[k] != 0)
+            return 1;
+    return 0;
+}
+
+static void mount_stamp(const mrb_model *m, int i, int what, cholmod_triplet *T)
+{
+    const mrb_mount *mt = &m->mount[i];
+    double d[3], dr[3];
+    principal(mt, what, d, dr);
+    if (!mount_stamps(m, i, what))
+        return;
+    double k3[9], kr3[9], ri[3] = {0, 0, 0}, rj[3], B[144];
+    int nb, gi = mt->body[0] == MRB_GROUND;
+    mrb_axes_matrix(mt->T, d, k3);
+    mrb_axes_matrix(mt->T, dr, kr3);
+    const mrb_body *bj = &m->body[mt->body[1]];
+    for (int k = 0; k < 3; k++)
+        rj[k] = mt->p[1][k] - bj->c[k];
+    if (!gi) {
+        const mrb_body *bi = &m->body[mt->body[0]];
+        for (int k = 0; k < 3; k++)
+            ri[k] = mt->p[0][k] - bi->c[k];
+    }
+    mrb_mount_block(k3, kr3, gi, ri, rj, B, &nb);
+    long dof[12];
+    for (int a = 0; a < 6; a++) {
+        if (gi)
+            dof[a] = 6L * mt->body[1] + a;
+        else {
+            dof[a] = 6L * mt->body[0] + a;
+            dof[6 + a] = 6L * mt->body[1] + a;
+        }
+    }
+    mrb_triplet_add_block(T, dof, nb, B);
+}
+
+static void mount_response(const mrb_model *m, int i, const double *q, const double *v, double loss_freq,
+                           double defl[3], double force[3])
+{
+    const mrb_mount *mt = &m->mount[i];
+    double dd[3] = {0, 0, 0}, dv[3] = {0, 0, 0};
+    for (int e = 0; e < 2; e++) {
+        int b = mt->body[e];
+        if (b == MRB_GROUND)
+            continue;
+        double r[3], u[3], w[3] = {0, 0, 0};
+        for (int j = 0; j < 3; j++)
+            r[j] = mt->p[e][j] - m->body[b].c[j];
+        mrb_point_motion(q + 6L * b, r, u);
+        if (v)
+            mrb_point_motion(v + 6L * b, r, w);
+        for (int j = 0; j < 3; j++) {
+            dd[j] += (e ? 1 : -1) * u[j];
+            dv[j] += (e ? 1 : -1) * w[j];
+        }
+    }
+    for (int j = 0; j < 3; j++) {                /* T^T d: the mount's axes */
+        double dl = mt->T[j] * dd[0] + mt->T[3 + j] * dd[1] + mt->T[6 + j] * dd[2];
+        double vl = mt->T[j] * dv[0] + mt->T[3 + j] * dv[1] + mt->T[6 + j] * dv[2];
+        double cj = mt->c[j];
+        if (mt->loss > 0 && loss_freq > 0)       /* the viscous form of the loss factor */
+            cj += mt->loss * mt->k[j] / (2 * M_PI * loss_freq);
+        defl[j] = dl;
+        force[j] = -(mt->k[j] * dl + cj * vl);  /* on end j */
+    }
+}
+
+const mrb_element_ops mrb_mount_ops = {
+    .kind = "mount",
+    .count = mount_count,
+    .name = mount_name,
+    .ends = mount_ends,
+    .nnz = mount_nnz,
+    .stamp = mount_stamp,
+    .stamps = mount_stamps,
+    .response = mount_response,
+};

@@ -1,0 +1,443 @@
+/* analysis.c -- the analysis statement and its settings: static, modal,
+ * transient and frequency, each setting checked for its dimension and range. */
+#include "config.h"
+#include "lang/eval.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+/* The body a point expression is on: the first body named in it. */
+static int body_of(ev *e, const mrb_node *n)
+{
+    if (!n)
+        return -1;
+    if (n->kind == N_MEMBER && n->a && n->a->kind == N_ID && (n->a->ix || !mrbl_lookup(e, n->a->s))) {
+        const char *bn = mrbl_ident(e, n->a);
+        int b = bn ? mrbl_find_body(e, bn) : -1;
+        if (b >= 0)
+            return b;
+    }
+    int b = body_of(e, n->a);
+    if (b < 0)
+        b = body_of(e, n->b);
+    for (const mrb_node *x = n->list; b < 0 && x; x = x->next)
+        b = body_of(e, x);
+    return b;
+}
+
+
+static const char *const setting_names[4][16] = {
+    {"time"},
+    {"modes", "torque_roll"},
+    {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
+     "loss_frequency", "mounts", "method", "modes"},
+    {"from", "points", "log", "linear", "output", "point", "bodies"},
+};
+
+/* One setting of a transient analysis; returns 0 after an error. */
+static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
+{
+    const char *k = s->s;
+    if (!strcmp(k, "method")) {
+        const char *w = s->a && s->a->kind == N_ID ? s->a->s : NULL;
+        if (w && !strcmp(w, "direct"))
+            a->method = MRB_TR_DIRECT;
+        else if (w && !strcmp(w, "modal"))
+            a->method = MRB_TR_MODAL;
+        else if (w && !strcmp(w, "ritz"))
+            a->method = MRB_TR_RITZ;
+        else {
+            mrb_error(e->d, s->loc, "method expects 'direct' (the integration of every DOF, the default), "
+                      "'modal' (superposition of the lowest modes) or 'ritz' (of load-dependent Ritz vectors)");
+            return 0;
+        }
+        return 1;
+    }
+    if (!strcmp(k, "modes")) {
+        value v = s->a ? mrbl_eval(e, s->a) : err_value;
+        if (v.k == V_ERR && s->a)
+            return 0;
+        if (v.k != V_NUM || v.x < 1 || v.x != floor(v.x) || v.x > 1e6 || !mrbl_dim_ok(&v, mrb_dim_none)) {
+            mrb_error(e->d, s->a ? s->a->loc : s->loc, "modes is the number of modes 'method modal' keeps: a "
+                      "whole number of at least 1");
+            return 0;
+        }
+        a->nmodes = (int)v.x;
+        return 1;
+    }
+    if (!strcmp(k, "initial") || !strcmp(k, "output")) {
+        const char *w = s->a && s->a->kind == N_ID ? s->a->s : NULL;
+        if (!strcmp(k, "initial")) {
+            if (w && !strcmp(w, "zero"))
+                a->initial = MRB_IC_ZERO;
+            else if (w && !strcmp(w, "static"))
+                a->initial = MRB_IC_STATIC;
+            else {
+                mrb_error(e->d, s->loc, "initial expects 'zero' or 'static'");
+                return 0;
+            }
+            return 1;
+        }
+        if (w && !strcmp(w, "velocity"))
+            a->out_velocity = 1;
+        else if (w && !strcmp(w, "acceleration"))
+            a->out_acceleration = 1;
+        else if (w && !strcmp(w, "mounts"))
+            a->out_mounts = 1;
+        else {
+            mrb_error(e->d, s->loc, "output expects velocity, acceleration or mounts");
+            return 0;
+        }
+        return 1;
+    }
+    if (!strcmp(k, "displacement") || !strcmp(k, "velocity")) {
+        int vel = k[0] == 'v';
+        if (!s->b) {
+            mrb_error(e->d, s->loc, "write '%s BODY = (x, y, z, alpha, beta, gamma)'", k);
+            return 0;
+        }
+        const char *bn = mrbl_ident(e, s->b);
+        if (!bn)
+            return 0;
+        int b = mrbl_find_body(e, bn);
+        if (b < 0) {
+            mrbl_unknown_body(e, bn, s->b->loc);
+            return 0;
+        }
+        value v = mrbl_eval(e, s->a);
+        double q[6], t3[3], r3[3];
+        value lin = v, ang = v;
+        if (v.k == V_TUPLE && v.n == 6) {
+            lin.n = ang.n = 3;
+            ang.it = v.it + 3;
+        }
+        mrb_dim dl = vel ? mrb_dim_mul(mrb_dim_length, mrb_dim_freq) : mrb_dim_length;
+        mrb_dim da = vel ? mrb_dim_freq : mrb_dim_none;
+        if (v.k != V_TUPLE || v.n != 6) {
+            if (v.k != V_ERR)
+                mrb_error(e->d, s->a->loc, "%s expects six components (x, y, z, alpha, beta, gamma)", k);
+            return 0;
+        }
+        if (!mrbl_want_vec(e, s->a, &lin, 3, dl, k, 0, t3) || !mrbl_want_vec(e, s->a, &ang, 3, da, k, 0, r3))
+            return 0;
+        memcpy(q, t3, sizeof t3);
+        memcpy(q + 3, r3, sizeof r3);
+        a->ic = mrb_xrealloc(a->ic, (size_t)(a->nic + 1) * sizeof *a->ic);
+        a->ic[a->nic].body = b;
+        a->ic[a->nic].velocity = vel;
+        memcpy(a->ic[a->nic].v, q, sizeof q);
+        a->nic++;
+        return 1;
+    }
+    if (!strcmp(k, "point")) {
+        double p[3];
+        int b = body_of(e, s->a);
+        if (!mrbl_want_point(e, s->a, p))
+            return 0;
+        if (b < 0) {
+            mrb_error(e->d, s->a->loc, "say which body the point is on: name one of its points, such as "
+                      "BODY.corner(1, 1, 1) or BODY.cg + (0, 0, 0.1)");
+            return 0;
+        }
+        if (mrbl_find_body(e, s->b->s) >= 0) {
+            mrb_error(e->d, s->b->loc, "'%s' is the name of a body: an output point needs a name of its own",
+                      s->b->s);
+            return 0;
+        }
+        for (int i = 0; i < a->npoint; i++)
+            if (!strcmp(a->point[i].name, s->b->s)) {
+                mrb_error(e->d, s->b->loc, "point '%s' is already an output of this analysis", s->b->s);
+                return 0;
+            }
+        a->point = mrb_xrealloc(a->point, (size_t)(a->npoint + 1) * sizeof *a->point);
+        a->point[a->npoint].name = mrb_xstrdup(s->b->s);
+        a->point[a->npoint].body = b;
+        memcpy(a->point[a->npoint].p, p, sizeof p);
+        a->npoint++;
+        return 1;
+    }
+    if (!strcmp(k, "bodies") || !strcmp(k, "mounts")) {
+        value v = s->a && s->a->kind == N_STRING ? mrbl_eval(e, s->a) : err_value;
+        if (v.k != V_STRING) {
+            mrb_error(e->d, s->a ? s->a->loc : s->loc, "%s expects name patterns in quotes, such as \"car*\" or "
+                      "\"car[1] car[2?]\"", k);
+            return 0;
+        }
+        int mounts = k[0] == 'm', found = 0;
+        for (int i = 0; !found && i < (mounts ? e->m->nmount : e->m->nbody); i++)
+            found = mrb_name_match(v.s, mounts ? e->m->mount[i].name : e->m->body[i].name);
+        if (!found) {
+            mrb_error(e->d, s->a->loc, "\"%s\" matches no %s defined before this analysis (patterns use * and ?)",
+                      v.s, mounts ? "mount" : "body");
+            return 0;
+        }
+        char **dst = mounts ? &a->mounts : &a->bodies;
+        free(*dst);
+        *dst = mrb_xstrdup(v.s);
+        if (mounts)
+            a->out_mounts = 1;
+        return 1;
+    }
+    if (!strcmp(k, "loss_frequency")) {
+        value v = mrbl_eval(e, s->a);
+        if (!mrbl_want_num(e, s->a, &v, mrb_dim_freq, k))
+            return 0;
+        if (!(v.x > 0)) {
+            mrb_error(e->d, s->a->loc, "loss_frequency must be positive, got %g Hz", v.x);
+            return 0;
+        }
+        a->loss_freq = v.x;
+        return 1;
+    }
+    value v = mrbl_eval(e, s->a);                 /* end, step, rtol, atol */
+    int is_time = !strcmp(k, "end") || !strcmp(k, "step");
+    mrb_dim want = is_time ? mrb_dim_time : !strcmp(k, "atol") ? mrb_dim_length : mrb_dim_none;
+    if (!mrbl_want_num(e, s->a, &v, want, k))
+        return 0;
+    if (!(v.x > 0)) {
+        mrb_error(e->d, s->a->loc, "%s must be positive, got %g", k, v.x);
+        return 0;
+    }
+    if (!strcmp(k, "rtol") && (v.x < 1e-14 || v.x > 0.1)) {
+        mrb_error(e->d, s->a->loc, "rtol %g is outside [1e-14, 0.1]: double precision cannot do better than "
+                  "1e-14, and above 0.1 the result is not worth having", v.x);
+        return 0;
+    }
+    if (!strcmp(k, "atol") && v.x < 1e-30) {
+        mrb_error(e->d, s->a->loc, "atol %g m is below 1e-30 m: it is the smallest displacement (m) or "
+                  "rotation (rad) that matters", v.x);
+        return 0;
+    }
+    if (!strcmp(k, "end"))
+        a->t_end = v.x;
+    else if (!strcmp(k, "step"))
+        a->dt = v.x;
+    else if (!strcmp(k, "rtol"))
+        a->rtol = v.x;
+    else
+        a->atol = v.x;
+    return 1;
+}
+
+/* 'torque_roll BODY = (ex, ey, ez)' of a modal analysis: the body and its
+ * crankshaft direction (doc/theory.md, Torque-roll axis); 0 after an error. */
+static int modal_torque_roll(ev *e, mrb_analysis *a, const mrb_node *s)
+{
+    if (!s->b) {
+        mrb_error(e->d, s->loc, "write 'torque_roll BODY = (ex, ey, ez)' (the crankshaft direction)");
+        return 0;
+    }
+    int b = mrbl_find_body(e, s->b->s);
+    if (b < 0) {
+        mrbl_unknown_body(e, s->b->s, s->b->loc);
+        return 0;
+    }
+    value v = mrbl_eval(e, s->a);
+    double ax[3];
+    if (!mrbl_want_vec(e, s->a, &v, 3, mrb_dim_none, "torque_roll", 0, ax))
+        return 0;
+    double len = sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+    if (!(len > 0)) {
+        mrb_error(e->d, s->a->loc, "torque_roll needs a direction, got (0, 0, 0)");
+        return 0;
+    }
+    a->tra_body = b;
+    for (int i = 0; i < 3; i++)
+        a->tra_axis[i] = ax[i] / len;
+    return 1;
+}
+
+void mrbl_do_analysis(ev *e, const mrb_node *blk)
+{
+    static const char *const kinds[] = {"static", "modal", "transient", "frequency"};
+    static const char *const later[] = {"harmonic"};
+    if (!strcmp(blk->s, "statespace")) {
+        mrb_error(e->d, blk->loc, "the state-space form is a command, not an analysis: run 'mrb statespace FILE'");
+        return;
+    }
+    mrb_analysis a;
+    memset(&a, 0, sizeof a);
+    a.loc = blk->loc;
+    a.kind = -1;
+    for (int i = 0; i < 4; i++)
+        if (!strcmp(blk->s, kinds[i]))
+            a.kind = i;
+    if (a.kind < 0) {
+        for (int i = 0; i < 1; i++)
+            if (!strcmp(blk->s, later[i])) {
+                mrb_error(e->d, blk->loc, "analysis '%s' is not available in this version of mrb "
+                          "(available: static, modal, transient, frequency)", blk->s);
+                return;
+            }
+        const char *hint = mrb_suggest(blk->s, kinds, 4);
+        mrb_error(e->d, blk->loc, "unknown analysis '%s'%s%s%s (expected static, modal, transient or frequency)", blk->s,
+                  hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
+        return;
+    }
+    a.rtol = 1e-8;
+    a.atol = 1e-12;
+    a.tra_body = -1;
+    int bad = 0;
+    const char *const *names = setting_names[a.kind];
+    size_t nn = 0;
+    while (nn < 16 && names[nn])
+        nn++;
+    const mrb_node *given[16] = {0}, *spacing = NULL;
+    for (const mrb_node *s = blk->list; s; s = s->next) {
+        int idx = -1;
+        for (size_t i = 0; i < nn; i++)
+            if (s->kind == N_SETTING && !strcmp(s->s, names[i]))
+                idx = (int)i;
+        if (idx < 0) {
+            const char *nm = s->kind == N_SETTING ? s->s : "this";
+            const char *hint = mrb_suggest(nm, names, nn);
+            mrb_buf list = {0};
+            for (size_t i = 0; i < nn; i++) {
+                mrb_buf_add(&list, i ? (i == nn - 1 ? " or " : ", ") : "");
+                mrb_buf_add(&list, names[i]);
+            }
+            if (hint)
+                mrb_error(e->d, s->loc, "unknown setting '%s' for analysis %s (did you mean '%s'?)", nm, blk->s, hint);
+            else
+                mrb_error(e->d, s->loc, "unknown setting '%s' for analysis %s (expected %s)", nm, blk->s, list.s);
+            mrb_buf_free(&list);
+            bad = 1;
+            continue;
+        }
+        int repeats = !strcmp(s->s, "displacement") || !strcmp(s->s, "velocity") || !strcmp(s->s, "output") ||
+                      !strcmp(s->s, "point");
+        if (given[idx] && !repeats) {
+            mrb_error(e->d, s->loc, "'%s' is given twice (first at line %d)", s->s, given[idx]->loc.line);
+            bad = 1;
+            continue;
+        }
+        given[idx] = s;
+        int bare = !strcmp(s->s, "log") || !strcmp(s->s, "linear");
+        if (bare) {
+            if (s->a) {
+                mrb_error(e->d, s->a->loc, "'%s' takes no value", s->s);
+                bad = 1;
+            } else if (spacing) {
+                mrb_error(e->d, s->loc, "the spacing is already given at line %d ('log' or 'linear', once)",
+                          spacing->loc.line);
+                bad = 1;
+            } else {
+                a.logspace = s->s[1] == 'o';
+                spacing = s;
+            }
+            continue;
+        }
+        if (!s->a) {
+            mrb_error(e->d, s->loc, "'%s' needs a value", s->s);
+            bad = 1;
+            continue;
+        }
+        if (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "from")) {
+            value v1 = mrbl_eval(e, s->a), v2 = s->op ? mrbl_eval(e, s->b) : err_value;
+            if (!s->op) {
+                mrb_error(e->d, s->loc, "write 'from F1 to F2'");
+                bad = 1;
+            } else if (!mrbl_want_num(e, s->a, &v1, mrb_dim_freq, "from") || !mrbl_want_num(e, s->b, &v2, mrb_dim_freq, "to"))
+                bad = 1;
+            else if (!(v1.x >= 0) || !(v2.x > v1.x)) {
+                mrb_error(e->d, s->loc, "the range must run from a frequency of at least 0 to a higher one, got "
+                          "%g Hz to %g Hz", v1.x, v2.x);
+                bad = 1;
+            } else {
+                a.f_from = v1.x;
+                a.f_to = v2.x;
+            }
+            continue;
+        }
+        if (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "points")) {
+            value v = mrbl_eval(e, s->a);
+            if (!mrbl_want_num(e, s->a, &v, mrb_dim_none, "points"))
+                bad = 1;
+            else if (v.x < 2 || v.x > 1e6 || v.x != floor(v.x)) {
+                mrb_error(e->d, s->a->loc, "points must be a whole number from 2 to 1e6, got %g", v.x);
+                bad = 1;
+            } else
+                a.npoints = (int)v.x;
+            continue;
+        }
+        if (s->op) {
+            mrb_error(e->d, s->b->loc, "'%s' takes one value ('A to B' is for 'from')", s->s);
+            bad = 1;
+            continue;
+        }
+        if (s->b && strcmp(s->s, "displacement") && strcmp(s->s, "velocity") && strcmp(s->s, "point") &&
+            strcmp(s->s, "torque_roll")) {
+            mrb_error(e->d, s->b->loc, "'%s' takes a value, not a name and a value", s->s);
+            bad = 1;
+            continue;
+        }
+        if (a.kind == MRB_AN_TRANSIENT || a.kind == MRB_AN_FREQUENCY) {
+            if (!transient_setting(e, &a, s))
+                bad = 1;
+            continue;
+        }
+        if (!strcmp(s->s, "torque_roll")) {
+            if (!modal_torque_roll(e, &a, s))
+                bad = 1;
+            continue;
+        }
+        value v = mrbl_eval(e, s->a);
+        if (a.kind == MRB_AN_STATIC) {
+            if (!mrbl_want_num(e, s->a, &v, mrb_dim_time, "time"))
+                bad = 1;
+            else
+                a.time = v.x;
+        } else {
+            if (!mrbl_want_num(e, s->a, &v, mrb_dim_none, "modes"))
+                bad = 1;
+            else if (v.x < 1 || v.x != floor(v.x) || v.x > 1e6) {
+                mrb_error(e->d, s->a->loc, "modes must be a whole number of at least 1, got %g", v.x);
+                bad = 1;
+            } else
+                a.nmodes = (int)v.x;
+        }
+    }
+    if (a.kind == MRB_AN_FREQUENCY && !bad) {
+        if (a.out_mounts) {
+            mrb_error(e->d, blk->loc, "analysis frequency writes bodies and points; 'output mounts' is for a transient");
+            bad = 1;
+        }
+        if (!a.f_to && !bad) {
+            mrb_error(e->d, blk->loc, "analysis frequency needs 'from F1 to F2'");
+            bad = 1;
+        }
+        if (!a.npoints)
+            a.npoints = 200;
+        if (a.logspace && !(a.f_from > 0) && !bad) {
+            mrb_error(e->d, blk->loc, "a log sweep must start above 0 Hz");
+            bad = 1;
+        }
+    }
+    if (a.kind == MRB_AN_TRANSIENT && !bad) {
+        if (!a.t_end) {
+            mrb_error(e->d, blk->loc, "analysis transient needs 'end T' (the time to integrate to)");
+            bad = 1;
+        } else if (!a.dt)
+            a.dt = a.t_end / 500;
+        else if (a.dt > a.t_end) {
+            mrb_error(e->d, given[1]->loc, "the output step %g s is longer than the end time %g s", a.dt, a.t_end);
+            bad = 1;
+        } else if (a.t_end / a.dt > 1e8) {
+            mrb_error(e->d, given[1]->loc, "%g output steps are too many (at most 1e8)", a.t_end / a.dt);
+            bad = 1;
+        }
+    }
+    if (bad) {
+        mrb_analysis_clear(&a);
+        return;
+    }
+    mrb_model *m = e->m;
+    a.ordinal = 1;
+    for (int i = 0; i < m->nanalysis; i++)
+        a.ordinal += m->analysis[i].kind == a.kind;
+    m->analysis = mrbl_grow(m->analysis, m->nanalysis, &e->capan, sizeof *m->analysis);
+    m->analysis[m->nanalysis++] = a;
+}

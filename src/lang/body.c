@@ -1,0 +1,298 @@
+/* body.c -- the body statement: mass and inertia given or computed from a
+ * shape and density, its placement and orientation, and its points. */
+#include "config.h"
+#include "lang/eval.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+void mrbl_do_body(ev *e, const mrb_node *blk)
+{
+    static const int allowed[] = {K_SHAPE, K_DENSITY, K_MASS, K_INERTIA, K_AT, K_PLACE, K_ORIENT, K_POINT};
+    mrb_model *m = e->m;
+    int bad = !mrbl_check_items(e, blk, allowed, 8, "body");
+    if (!mrbl_new_name(e, &e->bodies, blk->s, blk->loc, "body", m->body, sizeof *m->body, offsetof(mrb_body, loc)))
+        bad = 1;
+    if (!strcmp(blk->s, "ground")) {
+        mrb_error(e->d, blk->loc, "'ground' is reserved for the fixed frame and cannot name a body");
+        bad = 1;
+    }
+    int li = mrb_tab_get(&e->lets, blk->s);
+    if (li >= 0) {
+        mrb_error(e->d, blk->loc, "'%s' is already the name of a parameter (let at line %d)", blk->s,
+                  e->letloc[li].line);
+        bad = 1;
+    }
+    mrb_body b;
+    memset(&b, 0, sizeof b);
+    b.loc = blk->loc;
+    mrb_m3_eye(b.T);
+    const mrb_node *it;
+    double clocal[3] = {0, 0, 0}, Jl[9] = {0}, rho = 0, mass = 0, vol = 0;
+    if ((it = mrbl_find_item(blk, K_ORIENT)) && !mrbl_orientation(e, it->a, b.T))
+        bad = 1;
+    if ((it = mrbl_find_item(blk, K_SHAPE))) {
+        const mrb_node *s = it->a;
+        double a[9];
+        if (s->kind == N_UNIT && s->a->kind == N_CALL) {
+            mrb_error(e->d, s->loc2, "a shape takes its units inside: write %s(1 m, 2 m, 3 m), not %s(1, 2, 3) m",
+                      s->a->s, s->a->s);
+            bad = 1;
+        } else if (s->kind != N_CALL || (strcmp(s->s, "box") && strcmp(s->s, "parallelepiped") &&
+                                  strcmp(s->s, "cylinder"))) {
+            const char *nm = (s->kind == N_CALL || s->kind == N_ID) ? s->s : "this";
+            static const char *const shapes[] = {"box", "parallelepiped", "cylinder"};
+            const char *hint = (s->kind == N_CALL || s->kind == N_ID) ? mrb_suggest(nm, shapes, 3) : NULL;
+            mrb_error(e->d, s->loc, "unknown shape '%s'%s%s%s (expected box(a, b, c), "
+                      "parallelepiped(e1, e2, e3) or cylinder(radius, length))", nm,
+                      hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
+            bad = 1;
+        } else if (!strcmp(s->s, "parallelepiped")) {
+            int i = 0, okk = s->n == 3;
+            if (!okk)
+                mrb_error(e->d, s->loc, "parallelepiped takes three edge vectors, got %d", s->n);
+            for (const mrb_node *x = s->list; okk && x; x = x->next, i++) {
+                value v = mrbl_eval(e, x);
+                double ed[3];
+                if (!mrbl_want_vec(e, x, &v, 3, mrb_dim_length, "an edge", 0, ed))
+                    okk = 0;
+                else
+                    for (int r = 0; r < 3; r++)
+                        b.E[3 * r + i] = ed[r];
+            }
+            b.shape = MRB_SHAPE_PARALLELEPIPED;
+            if (!okk)
+                bad = 1;
+            else {
+                double n0 = 1;
+                for (int c = 0; c < 3; c++)
+                    n0 *= sqrt(b.E[c] * b.E[c] + b.E[3 + c] * b.E[3 + c] + b.E[6 + c] * b.E[6 + c]);
+                if (!(fabs(mrb_m3_det(b.E)) > 1e-9 * n0)) {
+                    mrb_error(e->d, s->loc, "the edges of the parallelepiped are coplanar: it has no volume");
+                    bad = 1;
+                }
+            }
+        } else {
+            int cyl = s->s[0] == 'c', want = cyl ? 2 : 3;
+            if (!mrbl_int_args(e, s, want, a, mrb_dim_length))
+                bad = 1;
+            else {
+                for (int i = 0; i < want; i++)
+                    if (!(a[i] > 0)) {
+                        mrb_error(e->d, s->loc, "%s dimensions must be positive, got %g m", s->s, a[i]);
+                        bad = 1;
+                        break;
+                    }
+                if (cyl) {
+                    b.shape = MRB_SHAPE_CYLINDER;
+                    b.E[0] = a[0];
+                    b.E[1] = a[1];
+                } else {
+                    b.shape = MRB_SHAPE_BOX;
+                    b.E[0] = a[0];
+                    b.E[4] = a[1];
+                    b.E[8] = a[2];
+                }
+            }
+        }
+    }
+    const mrb_node *dn = mrbl_find_item(blk, K_DENSITY), *mn = mrbl_find_item(blk, K_MASS);
+    const mrb_node *jn = mrbl_find_item(blk, K_INERTIA);
+    if (dn) {
+        value v = mrbl_eval(e, dn->a);
+        if (!mrbl_want_num(e, dn->a, &v, mrb_dim_density, "density"))
+            bad = 1;
+        else if (!(v.x > 0) || !isfinite(v.x)) {
+            mrb_error(e->d, dn->a->loc, "density must be positive, got %g kg/m^3", v.x);
+            bad = 1;
+        } else
+            rho = v.x;
+        if (!b.shape && !mrbl_find_item(blk, K_SHAPE)) {
+            mrb_error(e->d, dn->loc, "density needs a shape to give a mass");
+            bad = 1;
+        }
+    }
+    if (mn) {
+        value v = mrbl_eval(e, mn->a);
+        if (!mrbl_want_num(e, mn->a, &v, mrb_dim_mass, "mass"))
+            bad = 1;
+        else if (!(v.x > 0) || !isfinite(v.x)) {
+            mrb_error(e->d, mn->a->loc, "mass must be positive, got %g kg", v.x);
+            bad = 1;
+        } else
+            mass = v.x;
+    }
+    if (dn && mn) {
+        mrb_error(e->d, mn->loc, "give either 'mass' or 'density', not both");
+        bad = 1;
+    }
+    if (!dn && !mn && !bad && !blk->broken) {
+        mrb_error(e->d, blk->loc, "body '%s' has no mass: give 'mass' (kg), or a 'shape' with 'density'", blk->s);
+        bad = 1;
+    }
+    if (!bad && b.shape) {
+        double unit_m;
+        if (b.shape == MRB_SHAPE_CYLINDER)
+            vol = mrb_cylinder(b.E[0], b.E[1], 1, &unit_m, clocal, Jl);
+        else
+            vol = mrb_parallelepiped(b.E, 1, &unit_m, clocal, Jl);
+        if (!rho)
+            rho = mass / vol;
+        for (int i = 0; i < 9; i++)
+            Jl[i] *= rho;
+        mass = rho * vol;
+        int finite = isfinite(mass) && mass > 0;
+        for (int i = 0; i < 9; i++)
+            finite &= isfinite(Jl[i]);
+        if (!finite || !(Jl[0] > 0 && Jl[4] > 0 && Jl[8] > 0)) {
+            const mrb_node *where = mrbl_find_item(blk, K_SHAPE);
+            mrb_error(e->d, where ? where->loc : blk->loc, "the mass or inertia of body '%s' is out of the range "
+                      "of floating point (mass %g kg): check the size of the shape and the density", blk->s, mass);
+            bad = 1;
+        }
+    }
+    if (jn) {
+        value v = mrbl_eval(e, jn->a);
+        double j6[6] = {0};
+        int k = v.k == V_TUPLE ? v.n : 0;
+        if (k != 3 && k != 6) {
+            if (v.k != V_ERR)
+                mrb_error(e->d, jn->a->loc, "inertia expects (Jxx, Jyy, Jzz) or (Jxx, Jyy, Jzz, Jxy, Jyz, Jzx) in kg*m^2");
+            bad = 1;
+        } else if (!mrbl_want_vec(e, jn->a, &v, k, mrb_dim_inertia, "inertia", 0, j6))
+            bad = 1;
+        else {
+            double J[9] = {j6[0], j6[3], j6[5], j6[3], j6[1], j6[4], j6[5], j6[4], j6[2]};
+            if (!mrbl_valid_inertia(e, jn->a, J))
+                bad = 1;
+            memcpy(Jl, J, sizeof J);
+        }
+    } else if (!b.shape && !bad && !blk->broken) {
+        mrb_error(e->d, blk->loc, "body '%s' has no inertia: give 'inertia (Jxx, Jyy, Jzz)' or a 'shape'", blk->s);
+        bad = 1;
+    }
+    const mrb_node *an = mrbl_find_item(blk, K_AT), *pn = mrbl_find_item(blk, K_PLACE);
+    if (an && pn) {
+        mrb_error(e->d, pn->loc, "give either 'at' (the centre of mass) or 'place', not both");
+        bad = 1;
+    }
+    b.name = (char *)blk->s;
+    double org[3] = {0, 0, 0};
+    if (an) {
+        double P[3], tc[3];
+        if (!mrbl_want_point(e, an->a, P))
+            bad = 1;
+        mrb_m3_vec(b.T, clocal, tc);
+        for (int i = 0; i < 3; i++)
+            org[i] = P[i] - tc[i];
+    } else if (pn) {
+        double P[3], local[3], tl[3];
+        const mrb_node *x = pn->a;
+        int okp = 1;
+        if (x->kind != N_ID && x->kind != N_CALL) {
+            mrb_error(e->d, x->loc, "place expects a point of the shape, such as corner(0, 0, 0) or center");
+            okp = 0;
+        } else if (!mrbl_shape_point(e, &b, x, x->kind == N_CALL, local))
+            okp = 0;
+        if (!mrbl_want_point(e, pn->b, P))
+            okp = 0;
+        if (!okp)
+            bad = 1;
+        else {
+            mrb_m3_vec(b.T, local, tl);
+            for (int i = 0; i < 3; i++)
+                org[i] = P[i] - tl[i];
+        }
+    } else if (!b.shape) {
+        /* a body given by mass: its frame origin is the centre of mass */
+    }
+    if (bad) {
+        mrb_tab_put(&e->failed, mrb_arena_strdup(&e->perm, blk->s, strlen(blk->s)), 1);
+        return;
+    }
+    if (m->nbody >= mrb_diag_limit(e->d, MRB_LIMIT_BODIES)) {
+        if (m->nbody == mrb_diag_limit(e->d, MRB_LIMIT_BODIES))
+            mrb_error(e->d, blk->loc, "more than %ld bodies: the limit stops a runaway model before it takes "
+                      "all memory (raise it with --max-bodies)", mrb_diag_limit(e->d, MRB_LIMIT_BODIES));
+        mrb_tab_put(&e->failed, mrb_arena_strdup(&e->perm, blk->s, strlen(blk->s)), 1);
+        e->over_limit = 1;
+        return;
+    }
+    mrb_body *nb;
+    m->body = mrbl_grow(m->body, m->nbody, &e->capbody, sizeof *m->body);
+    nb = &m->body[m->nbody];
+    *nb = b;
+    nb->name = mrb_xstrdup(blk->s);
+    nb->mass = mass;
+    memcpy(nb->origin, org, sizeof org);
+    memcpy(nb->Jbody, Jl, sizeof Jl);
+    mrb_m3_rotate(nb->T, Jl, nb->J);
+    mrbl_to_global(nb, clocal, nb->c);
+    mrb_tab_put(&e->bodies, nb->name, m->nbody);
+    m->nbody++;
+    /* user points, evaluated now so that they may name this body's points */
+    int bi = m->nbody - 1;
+    for (it = blk->list; it; it = it->next) {
+        if (it->kind != N_ITEM || it->op != K_POINT)
+            continue;
+        double p[3];
+        if (!mrbl_want_point(e, it->a, p))
+            continue;
+        mrb_body *bb = &m->body[bi];
+        static const char *const builtin[] = {"cg", "center", "top", "bottom", "left", "right", "front",
+                                              "back", "corner", "point", "rim"};
+        int clash = 0;
+        for (size_t i = 0; i < sizeof builtin / sizeof builtin[0]; i++)
+            clash |= !strcmp(builtin[i], it->s);
+        if (clash) {
+            mrb_error(e->d, it->loc, "'%s' is a built-in point name; give the point another name", it->s);
+            continue;
+        }
+        for (int i = 0; i < bb->npoint; i++)
+            if (!strcmp(bb->point[i].name, it->s)) {
+                mrb_error(e->d, it->loc, "point '%s' is already defined in body '%s'", it->s, bb->name);
+                goto next;
+            }
+        bb->point = mrb_xrealloc(bb->point, (size_t)(bb->npoint + 1) * sizeof *bb->point);
+        bb->point[bb->npoint].name = mrb_xstrdup(it->s);
+        memcpy(bb->point[bb->npoint].p, p, sizeof p);
+        bb->npoint++;
+    next:;
+    }
+}
+
+/* The name an end of a mount refers to: 'if C then A else B' chosen, the
+ * indices evaluated.  Returns 0 after an error. */
+int mrbl_resolve_end(ev *e, const mrb_node *end, mrb_node *out)
+{
+    *out = *end;
+    const mrb_node *r = end->b;
+    while (r && r->kind == N_COND) {
+        value c = mrbl_eval(e, r->a);
+        int t;
+        if (c.k == V_ERR || !mrbl_truth(e, r->a, &c, &t))
+            return 0;
+        r = t ? r->b : r->c;
+    }
+    if (!r)
+        return 1;                    /* already resolved */
+    out->s = mrbl_ident(e, r);
+    out->loc = r->loc;
+    out->b = NULL;
+    return out->s != NULL;
+}
+
+int mrbl_end_body(ev *e, const mrb_node *end)
+{
+    if (!strcmp(end->s, "ground"))
+        return MRB_GROUND;
+    int i = mrbl_find_body(e, end->s);
+    if (i < 0) {
+        mrbl_unknown_body(e, end->s, end->loc);
+        return -2;
+    }
+    return i;
+}

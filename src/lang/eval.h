@@ -1,0 +1,142 @@
+/* eval.h -- what the files of the evaluator share (internal): the value
+ * of an expression, the evaluator's state, and the functions one file of
+ * src/lang/ calls in another.  They carry the prefix mrbl_. */
+#ifndef MRB_LANG_EVAL_H
+#define MRB_LANG_EVAL_H
+
+#include "ast.h"
+#include "base/linalg.h"
+#include "lang/units.h"
+#include "model/model.h"
+
+enum { V_NUM, V_TUPLE, V_TFUNC, V_SIGNAL, V_STRING, V_ERR };
+
+typedef struct value value;
+typedef struct sterm {
+    value *amp;              /* V_NUM or V_TUPLE */
+    const mrb_tfunc *f;      /* NULL: constant */
+} sterm;
+
+struct value {
+    int k;
+    double x;
+    mrb_dim d;
+    int free;                /* a plain number: SI, fits any dimension */
+    int n;                   /* tuple length / signal terms */
+    value *it;               /* tuple items */
+    sterm *t;                /* signal terms */
+    const mrb_tfunc *f;
+    const char *s;
+};
+
+typedef struct ev {
+    mrb_diag *d;
+    mrb_model *m;
+    mrb_arena tmp;           /* values of one statement */
+    mrb_arena perm;          /* let values and time functions */
+    mrb_tab lets, bodies, mounts, loads, failed, failed_lets;
+    int nlet, caplet;
+    const char **letname;
+    value *letval;
+    mrb_loc *letloc;
+    int capbody, capmount, capload, capan;
+    mrb_define *defs;
+    int ndefs;
+    int title_seen;
+    mrb_loc gravity_loc;
+    int depth, too_deep;
+    int over_limit;
+    /* loops, types and includes */
+    struct binding { const char *name; value v; mrb_loc loc; } *scope;   /* innermost last */
+    int nscope, capscope;
+    int nest;                /* statements being run inside for / if */
+    long iterations;         /* loop iterations so far */
+    mrb_tab types;
+    struct tdef { int kw; const char *name; const mrb_node *params, *blk; mrb_loc loc; } *type;
+    int ntype, captype;
+    char **inc;              /* the include chain, real paths */
+    int ninc;
+    const char *self;        /* the body whose block is being read */
+    mrb_node **defnode;      /* the parsed value of each -D, once used */
+    struct pdef { const mrb_node *let; int used; } *pdef;   /* lets of parameter files */
+    int npdef;
+} ev;
+
+typedef struct param {
+    const char *name;
+    mrb_dim dim;
+    int required;
+    double def;
+} param;
+
+#define MRB_MAX_DEPTH 400   /* nesting of expressions and of type definitions */
+
+/* The functions of the language, for "did you mean" (value.c). */
+extern const char *const mrbl_functions[];
+extern const size_t mrbl_nfunctions;
+
+static const value err_value = { V_ERR, 0, {{0, 0, 0}}, 0, 0, NULL, NULL, NULL, NULL };
+
+/* value.c */
+value mrbl_num(double x, mrb_dim d);
+value mrbl_numw(double x);
+int mrbl_dim_ok(const value *v, mrb_dim d);
+const char *mrbl_kind_name(const value *v);
+const char *mrbl_dstr(mrb_dim d, char *buf);
+value mrbl_copy_value(mrb_arena *a, const value *v);
+value mrbl_signal_of(ev *e, const value *v);
+value mrbl_arith(ev *e, int op, value a, value b, mrb_loc loc);
+int mrbl_find_body(ev *e, const char *name);
+const value *mrbl_lookup(const ev *e, const char *name);
+void mrbl_bind_local(ev *e, const char *name, value v, mrb_loc loc);
+void mrbl_unknown_name(ev *e, const char *name, mrb_loc loc, const char *what);
+void mrbl_unknown_body(ev *e, const char *name, mrb_loc loc);
+
+/* call.c */
+int mrbl_bind(ev *e, const mrb_node *n, const char *fname, const param *p, int np, double *out);
+int mrbl_want_num(ev *e, const mrb_node *n, const value *v, mrb_dim d, const char *what);
+value mrbl_call(ev *e, const mrb_node *n);
+
+/* expr.c */
+int mrbl_int_args(ev *e, const mrb_node *n, int want, double *out, mrb_dim d);
+int mrbl_shape_point(ev *e, const mrb_body *b, const mrb_node *n, int has_args, double out[3]);
+void mrbl_to_global(const mrb_body *b, const double local[3], double g[3]);
+int mrbl_truth(ev *e, const mrb_node *n, const value *v, int *t);
+int mrbl_whole(ev *e, const mrb_node *n, const char *what, long long *out);
+const char *mrbl_ident(ev *e, const mrb_node *n);
+value mrbl_eval(ev *e, const mrb_node *n);
+int mrbl_want_vec(ev *e, const mrb_node *n, const value *v, int k, mrb_dim d, const char *what, int scalar_ok, double *out);
+int mrbl_want_point(ev *e, const mrb_node *n, double p[3]);
+int mrbl_orientation(ev *e, const mrb_node *n, double T[9]);
+
+/* eval.c */
+void mrbl_do_let(ev *e, const mrb_node *n);
+const mrb_node *mrbl_find_item(const mrb_node *blk, int kw);
+int mrbl_check_items(ev *e, const mrb_node *blk, const int *allowed, int na, const char *kind);
+void *mrbl_grow(void *p, int n, int *cap, size_t size);
+int mrbl_new_name(ev *e, mrb_tab *t, const char *name, mrb_loc loc, const char *kind, const void *items, size_t stride, size_t locoff);
+int mrbl_valid_inertia(ev *e, const mrb_node *n, const double J[9]);
+void mrbl_on_statement(void *user, const mrb_node *n);
+int mrbl_read_file(const char *path, mrb_buf *b, mrb_diag *d, mrb_loc loc, const char *shown);
+
+/* body.c */
+void mrbl_do_body(ev *e, const mrb_node *blk);
+int mrbl_resolve_end(ev *e, const mrb_node *end, mrb_node *out);
+int mrbl_end_body(ev *e, const mrb_node *end);
+
+/* mount.c */
+void mrbl_do_mount(ev *e, const mrb_node *blk);
+
+/* load.c */
+void mrbl_do_base(ev *e, const mrb_node *blk);
+void mrbl_do_load(ev *e, const mrb_node *blk);
+
+/* analysis.c */
+void mrbl_do_analysis(ev *e, const mrb_node *blk);
+
+/* control.c */
+mrb_node *mrbl_copy_tree(ev *e, const mrb_node *n, int depth);
+void mrbl_read_source(ev *e, int src, void (*fn)(void *user, const mrb_node *n));
+void mrbl_statement(ev *e, const mrb_node *n);
+
+#endif

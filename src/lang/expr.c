@@ -1,0 +1,495 @@
+/* expr.c -- expressions: points of bodies (centre, corners, user points),
+ * members, comparisons and truth, and the evaluation of every expression node. */
+#include "config.h"
+#include "lang/eval.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+/* ---- points of bodies ------------------------------------------------------------- */
+
+static value vec3(ev *e, const double p[3], mrb_dim d)
+{
+    value r = err_value;
+    r.k = V_TUPLE;
+    r.n = 3;
+    r.it = mrb_arena_alloc(&e->tmp, 3 * sizeof *r.it);
+    for (int i = 0; i < 3; i++)
+        r.it[i] = mrbl_num(p[i], d);
+    return r;
+}
+
+int mrbl_int_args(ev *e, const mrb_node *n, int want, double *out, mrb_dim d)
+{
+    int i = 0;
+    if (n->n != want) {
+        mrb_error(e->d, n->loc, "'%s' takes %d argument%s, got %d", n->s, want, want == 1 ? "" : "s", n->n);
+        return 0;
+    }
+    for (const mrb_node *a = n->list; a; a = a->next, i++) {
+        value v = mrbl_eval(e, a);
+        if (!mrbl_want_num(e, a, &v, d, n->s))
+            return 0;
+        out[i] = v.x;
+    }
+    return 1;
+}
+
+/* Local coordinates of a named point of body b's shape; n is N_ID, N_CALL
+ * or N_MEMBER naming it.  Returns 0 after an error. */
+int mrbl_shape_point(ev *e, const mrb_body *b, const mrb_node *n, int has_args, double out[3])
+{
+    const char *s = n->s;
+    double a[3];
+    int box = b->shape == MRB_SHAPE_BOX || b->shape == MRB_SHAPE_PARALLELEPIPED;
+    int cyl = b->shape == MRB_SHAPE_CYLINDER;
+    double u[3] = {0.5, 0.5, 0.5};
+    int ok = 0;
+    if (!strcmp(s, "center") && !has_args) {
+        if (cyl) {
+            out[0] = out[1] = 0;
+            out[2] = b->E[1] / 2;
+            return 1;
+        }
+        if (!box) {
+            out[0] = out[1] = out[2] = 0;   /* mass-only body: frame origin is the CoM */
+            return 1;
+        }
+        ok = 1;
+    } else if ((!strcmp(s, "top") || !strcmp(s, "bottom")) && !has_args && (box || cyl)) {
+        if (cyl) {
+            out[0] = out[1] = 0;
+            out[2] = s[0] == 't' ? b->E[1] : 0;
+            return 1;
+        }
+        u[2] = s[0] == 't' ? 1 : 0;
+        ok = 1;
+    } else if (box && !has_args && (!strcmp(s, "left") || !strcmp(s, "right") || !strcmp(s, "front") ||
+                                    !strcmp(s, "back"))) {
+        /* face centres: left/right across edge 1, front/back across edge 2 */
+        int ax = (s[0] == 'l' || s[0] == 'r') ? 0 : 1;
+        u[ax] = (s[0] == 'r' || s[0] == 'b') ? 1 : 0;
+        ok = 1;
+    } else if (!strcmp(s, "corner") && has_args && box) {
+        if (!mrbl_int_args(e, n, 3, a, mrb_dim_none))
+            return 0;
+        for (int i = 0; i < 3; i++) {
+            if (a[i] != 0 && a[i] != 1) {
+                mrb_error(e->d, n->loc, "corner indices are 0 or 1 along each edge, got (%g, %g, %g)",
+                          a[0], a[1], a[2]);
+                return 0;
+            }
+            u[i] = a[i];
+        }
+        ok = 1;
+    } else if (!strcmp(s, "point") && has_args && box) {
+        if (!mrbl_int_args(e, n, 3, a, mrb_dim_none))
+            return 0;
+        memcpy(u, a, sizeof u);
+        ok = 1;
+    } else if (!strcmp(s, "rim") && has_args && cyl) {
+        if (!mrbl_int_args(e, n, 2, a, mrb_dim_none))
+            return 0;
+        out[0] = b->E[0] * cos(a[0]);
+        out[1] = b->E[0] * sin(a[0]);
+        out[2] = a[1] * b->E[1];
+        return 1;
+    }
+    if (ok) {
+        for (int i = 0; i < 3; i++)
+            out[i] = b->E[3 * i] * u[0] + b->E[3 * i + 1] * u[1] + b->E[3 * i + 2] * u[2];
+        return 1;
+    }
+    const char *shape = box ? "a box or parallelepiped" : cyl ? "a cylinder" : "a body without a shape";
+    const char *names = box ? "center, corner(i, j, k), the face centres left, right, front, back, bottom, top, "
+                              "point(u, v, w)"
+                      : cyl ? "center, top, bottom, rim(angle, w)" : "center";
+    mrb_error(e->d, n->loc, "'%s%s' is not a point of %s (%s has: %s)", s, has_args ? "(...)" : "",
+              shape, b->name ? b->name : "it", names);
+    return 0;
+}
+
+void mrbl_to_global(const mrb_body *b, const double local[3], double g[3])
+{
+    mrb_m3_vec(b->T, local, g);
+    for (int i = 0; i < 3; i++)
+        g[i] += b->origin[i];
+}
+
+static value member(ev *e, const mrb_node *n)
+{
+    const mrb_node *base = n->a;
+    if (base->kind == N_ID && (base->ix || !mrbl_lookup(e, base->s))) {
+        const char *bname = mrbl_ident(e, base);
+        if (!bname)
+            return err_value;
+        if (!base->ix && !strcmp(bname, "self")) {
+            if (!e->self) {
+                mrb_error(e->d, base->loc, "'self' is the body being defined: it is used inside a body block");
+                return err_value;
+            }
+            bname = e->self;
+        }
+        int bi = mrbl_find_body(e, bname);
+        if (bi < 0) {
+            mrbl_unknown_body(e, bname, base->loc);
+            return err_value;
+        }
+        const mrb_body *b = &e->m->body[bi];
+        double p[3];
+        if (!n->op) {
+            if (!strcmp(n->s, "cg"))
+                return vec3(e, b->c, mrb_dim_length);
+            for (int i = 0; i < b->npoint; i++)
+                if (!strcmp(b->point[i].name, n->s))
+                    return vec3(e, b->point[i].p, mrb_dim_length);
+        }
+        double local[3];
+        if (!mrbl_shape_point(e, b, n, n->op, local))
+            return err_value;
+        mrbl_to_global(b, local, p);
+        return vec3(e, p, mrb_dim_length);
+    }
+    value v = mrbl_eval(e, base);
+    if (v.k == V_ERR)
+        return err_value;
+    if (v.k == V_TUPLE && !n->op && strlen(n->s) == 1 && n->s[0] >= 'x' && n->s[0] <= 'z' &&
+        v.n > n->s[0] - 'x')
+        return v.it[n->s[0] - 'x'];
+    mrb_error(e->d, n->loc, "'.%s' is not defined for %s (vectors have .x, .y, .z; bodies have points)",
+              n->s, mrbl_kind_name(&v));
+    return err_value;
+}
+
+/* ---- expressions ------------------------------------------------------------------ */
+
+/* Overflow (1e308 * 10) must not reach the model as inf or nan. */
+static int finite_value(const value *v)
+{
+    if (v->k == V_NUM)
+        return isfinite(v->x);
+    if (v->k == V_TUPLE)
+        for (int i = 0; i < v->n; i++)
+            if (!finite_value(&v->it[i]))
+                return 0;
+    return 1;
+}
+
+/* Deeper expressions are refused rather than allowed to exhaust the stack;
+ * a long chain of left-associative operators (1 + 1 + ... + 1) is folded
+ * in a loop and does not count as depth. */
+
+/* A condition: a number without units (a comparison gives 1 or 0). */
+int mrbl_truth(ev *e, const mrb_node *n, const value *v, int *t)
+{
+    if (v->k != V_NUM || !(v->free || mrb_dim_eq(v->d, mrb_dim_none))) {
+        char b[48];
+        if (v->k == V_NUM)
+            mrb_error(e->d, n->loc, "a condition is a comparison or a number without units, not a value in %s",
+                      mrbl_dstr(v->d, b));
+        else
+            mrb_error(e->d, n->loc, "a condition is a comparison or a number without units, not %s", mrbl_kind_name(v));
+        return 0;
+    }
+    *t = v->x != 0;
+    return 1;
+}
+
+static value compare(ev *e, int op, value a, value b, mrb_loc loc)
+{
+    static const char *const sym[] = {['E'] = "==", ['N'] = "!=", ['L'] = "<=", ['G'] = ">=", ['<'] = "<",
+                                      ['>'] = ">"};
+    if (a.k == V_ERR || b.k == V_ERR)
+        return err_value;
+    if (a.k != V_NUM || b.k != V_NUM) {
+        mrb_error(e->d, loc, "'%s' compares numbers, not %s", sym[op], mrbl_kind_name(a.k != V_NUM ? &a : &b));
+        return err_value;
+    }
+    if (!a.free && !b.free && !mrb_dim_eq(a.d, b.d)) {
+        char ba[48], bb[48];
+        mrb_error(e->d, loc, "'%s' compares values in %s and %s", sym[op], mrbl_dstr(a.d, ba), mrbl_dstr(b.d, bb));
+        return err_value;
+    }
+    int r = op == 'E' ? a.x == b.x : op == 'N' ? a.x != b.x : op == 'L' ? a.x <= b.x :
+            op == 'G' ? a.x >= b.x : op == '<' ? a.x < b.x : a.x > b.x;
+    return mrbl_numw(r);
+}
+
+/* A whole number without units, as loop bounds and indices are. */
+int mrbl_whole(ev *e, const mrb_node *n, const char *what, long long *out)
+{
+    value v = mrbl_eval(e, n);
+    if (v.k == V_ERR)
+        return 0;
+    if (v.k != V_NUM || !(v.free || mrb_dim_eq(v.d, mrb_dim_none))) {
+        mrb_error(e->d, n->loc, "%s is a whole number without units, not %s", what,
+                  v.k == V_NUM ? "a quantity with units" : mrbl_kind_name(&v));
+        return 0;
+    }
+    if (v.x != floor(v.x) || fabs(v.x) > 1e15) {
+        mrb_error(e->d, n->loc, "%s is a whole number, got %.17g", what, v.x);
+        return 0;
+    }
+    *out = (long long)v.x;
+    return 1;
+}
+
+/* The name a body, mount or load reference gives: NAME or NAME[i, j]
+ * with its indices evaluated.  NULL after an error. */
+const char *mrbl_ident(ev *e, const mrb_node *n)
+{
+    if (!n->ix)
+        return n->s;
+    mrb_buf b = {0};
+    mrb_buf_printf(&b, "%s[", n->s);
+    for (const mrb_node *x = n->ix->list; x; x = x->next) {
+        long long i;
+        if (!mrbl_whole(e, x, "an index", &i)) {
+            mrb_buf_free(&b);
+            return NULL;
+        }
+        mrb_buf_printf(&b, "%s%lld", x == n->ix->list ? "" : ",", i);
+    }
+    mrb_buf_add(&b, "]");
+    char *r = mrb_arena_strdup(&e->tmp, b.s, b.len);
+    mrb_buf_free(&b);
+    return r;
+}
+
+
+static value eval_node(ev *e, const mrb_node *n);
+
+value mrbl_eval(ev *e, const mrb_node *n)
+{
+    if (e->depth >= MRB_MAX_DEPTH) {
+        if (!e->too_deep++)
+            mrb_error(e->d, n->loc, "expression nested deeper than %d levels", MRB_MAX_DEPTH);
+        return err_value;
+    }
+    e->depth++;
+    value v = eval_node(e, n);
+    e->depth--;
+    if (!finite_value(&v)) {
+        mrb_error(e->d, n->loc, "the value is not a finite number (it overflows)");
+        return err_value;
+    }
+    return v;
+}
+
+static value eval_node(ev *e, const mrb_node *n)
+{
+    switch (n->kind) {
+    case N_NUM:
+        return mrbl_numw(n->x);
+    case N_STRING: {
+        value v = err_value;
+        v.k = V_STRING;
+        v.s = n->s;
+        return v;
+    }
+    case N_ID: {
+        if (n->ix) {
+            const char *nm = mrbl_ident(e, n);
+            if (!nm)
+                return err_value;
+            if (mrbl_find_body(e, nm) >= 0)
+                mrb_error(e->d, n->loc, "'%s' is a body, not a value: name one of its points, such as %s.center",
+                          nm, nm);
+            else
+                mrb_error(e->d, n->loc, "unknown body '%s' (an indexed name is a body, a mount or a load)", nm);
+            return err_value;
+        }
+        const value *lv = mrbl_lookup(e, n->s);
+        if (lv)
+            return *lv;
+        if (mrb_tab_get(&e->failed_lets, n->s) >= 0)
+            return err_value;            /* its error is reported already */
+        if (!strcmp(n->s, "pi"))
+            return mrbl_numw(M_PI);
+        if (mrbl_find_body(e, n->s) >= 0) {
+            mrb_error(e->d, n->loc, "'%s' is a body, not a value: name one of its points, such as %s.center",
+                      n->s, n->s);
+            return err_value;
+        }
+        if (!strcmp(n->s, "ground")) {
+            mrb_error(e->d, n->loc, "'ground' is not a value: it can only be an end of a mount");
+            return err_value;
+        }
+        mrbl_unknown_name(e, n->s, n->loc, "name");
+        return err_value;
+    }
+    case N_CALL:
+        return mrbl_call(e, n);
+    case N_MEMBER:
+        return member(e, n);
+    case N_NEG:
+        return mrbl_arith(e, '*', mrbl_eval(e, n->a), mrbl_numw(-1), n->loc);
+    case N_BIN: {
+        size_t k = 0, cap = 16;
+        const mrb_node *small[16], **spine = small;
+        const mrb_node *x = n;
+        for (; x->kind == N_BIN; x = x->a) {       /* the left spine */
+            if (k == cap) {
+                const mrb_node **big = mrb_xmalloc(2 * cap * sizeof *big);
+                memcpy(big, spine, cap * sizeof *big);
+                if (spine != small)
+                    free(spine);
+                spine = big;
+                cap *= 2;
+            }
+            spine[k++] = x;
+        }
+        value acc = mrbl_eval(e, x);
+        while (k-- > 0) {
+            int op = spine[k]->op;
+            if (op == '&' || op == '|') {         /* 'and', 'or': the right side only when it decides */
+                int t;
+                if (acc.k == V_ERR || !mrbl_truth(e, spine[k]->a, &acc, &t)) {
+                    acc = err_value;
+                    continue;
+                }
+                if ((op == '&' && !t) || (op == '|' && t)) {
+                    acc = mrbl_numw(t);
+                    continue;
+                }
+                value b = mrbl_eval(e, spine[k]->b);
+                acc = b.k != V_ERR && mrbl_truth(e, spine[k]->b, &b, &t) ? mrbl_numw(t) : err_value;
+                continue;
+            }
+            value b = mrbl_eval(e, spine[k]->b);
+            acc = strchr("ENLG<>", op) ? compare(e, op, acc, b, spine[k]->loc) : mrbl_arith(e, op, acc, b, spine[k]->loc);
+        }
+        if (spine != small)
+            free(spine);
+        return acc;
+    }
+    case N_TUPLE: {
+        value r = err_value;
+        r.k = V_TUPLE;
+        r.n = n->n;
+        r.it = mrb_arena_alloc(&e->tmp, (size_t)n->n * sizeof *r.it);
+        int i = 0, bad = 0;
+        for (const mrb_node *x = n->list; x; x = x->next, i++) {
+            r.it[i] = mrbl_eval(e, x);
+            if (r.it[i].k == V_ERR)
+                bad = 1;
+            else if (r.it[i].k != V_NUM && r.it[i].k != V_TUPLE) {
+                mrb_error(e->d, x->loc, "a vector holds numbers, not %s", mrbl_kind_name(&r.it[i]));
+                bad = 1;
+            }
+        }
+        return bad ? err_value : r;
+    }
+    case N_UNIT: {
+        double f;
+        mrb_dim d;
+        char bad[64];
+        const char *hint;
+        int urc = mrb_unit_parse(n->s, &f, &d, bad, sizeof bad, &hint);
+        if (urc == -2) {
+            mrb_error(e->d, n->loc2, "the unit '%s' has an exponent beyond %d", n->s, MRB_DIM_MAX);
+            return err_value;
+        }
+        if (urc) {
+            if (hint)
+                mrb_error(e->d, n->loc2, "unknown unit '%s' in '%s' (did you mean '%s'?)", bad, n->s, hint);
+            else
+                mrb_error(e->d, n->loc2, "unknown unit '%s' in '%s'", bad, n->s);
+            return err_value;
+        }
+        value v = mrbl_eval(e, n->a);
+        if (v.k != V_NUM && v.k != V_TUPLE) {
+            if (v.k != V_ERR)
+                mrb_error(e->d, n->loc2, "a unit can follow a number or a vector, not %s", mrbl_kind_name(&v));
+            return err_value;
+        }
+        return mrbl_arith(e, '*', v, mrbl_num(f, d), n->loc2);
+    }
+    case N_ARG:
+        mrb_error(e->d, n->loc, "named argument '%s = ...' is not accepted here: give the values in order", n->s);
+        return err_value;
+    case N_NOT: {
+        value v = mrbl_eval(e, n->a);
+        int t;
+        return v.k != V_ERR && mrbl_truth(e, n->a, &v, &t) ? mrbl_numw(!t) : err_value;
+    }
+    case N_COND: {
+        value c = mrbl_eval(e, n->a);
+        int t;
+        if (c.k == V_ERR || !mrbl_truth(e, n->a, &c, &t))
+            return err_value;
+        return mrbl_eval(e, t ? n->b : n->c);
+    }
+    default:
+        mrb_error(e->d, n->loc, "this is not an expression");
+        return err_value;
+    }
+}
+
+/* A finite vector of k numbers of dimension d, or a number meaning the same
+ * value on every axis when scalar_ok. */
+int mrbl_want_vec(ev *e, const mrb_node *n, const value *v, int k, mrb_dim d, const char *what,
+                    int scalar_ok, double *out)
+{
+    char b1[48], b2[48];
+    if (v->k == V_ERR)
+        return 0;
+    if (v->k == V_NUM && scalar_ok) {
+        if (!mrbl_want_num(e, n, v, d, what))
+            return 0;
+        for (int i = 0; i < k; i++)
+            out[i] = v->x;
+        return 1;
+    }
+    if (v->k != V_TUPLE || v->n != k) {
+        if (v->k == V_TUPLE)
+            mrb_error(e->d, n->loc, "%s expects %d components, got %d", what, k, v->n);
+        else
+            mrb_error(e->d, n->loc, "%s expects a vector of %d components in %s, got %s", what, k,
+                      mrbl_dstr(d, b1), mrbl_kind_name(v));
+        return 0;
+    }
+    for (int i = 0; i < k; i++) {
+        if (v->it[i].k != V_NUM) {
+            mrb_error(e->d, n->loc, "%s: component %d is %s", what, i + 1, mrbl_kind_name(&v->it[i]));
+            return 0;
+        }
+        if (!mrbl_dim_ok(&v->it[i], d)) {
+            mrb_error(e->d, n->loc, "%s expects %s, got %s", what, mrbl_dstr(d, b1), mrbl_dstr(v->it[i].d, b2));
+            return 0;
+        }
+        out[i] = v->it[i].x;
+        if (!isfinite(out[i])) {
+            mrb_error(e->d, n->loc, "%s is not a finite number", what);
+            return 0;
+        }
+    }
+    return 1;
+}
+
+int mrbl_want_point(ev *e, const mrb_node *n, double p[3])
+{
+    value v = mrbl_eval(e, n);
+    return mrbl_want_vec(e, n, &v, 3, mrb_dim_length, "a point", 0, p);
+}
+
+int mrbl_orientation(ev *e, const mrb_node *n, double T[9])
+{
+    if (n->kind != N_CALL) {
+        mrb_error(e->d, n->loc, "orient expects an Euler sequence such as xyz(a1, a2, a3)");
+        return 0;
+    }
+    if (!mrb_euler_valid(n->s)) {
+        mrb_error(e->d, n->loc, "unknown Euler sequence '%s': use three of x, y, z with no axis twice in a "
+                  "row (xyz, xzy, yxz, yzx, zxy, zyx, xyx, xzx, yxy, yzy, zxz, zyz)", n->s);
+        return 0;
+    }
+    double a[3];
+    if (!mrbl_int_args(e, n, 3, a, mrb_dim_none))
+        return 0;
+    mrb_euler(n->s, a, T);
+    return 1;
+}

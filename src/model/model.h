@@ -1,0 +1,33 @@
+/* model.h -- what the solvers read off a model besides its matrices
+ * (internal): load vectors evaluated from either side of a discontinuity,
+ * the wrench of one load term, the base motion, and the load breakpoints. */
+#ifndef MRB_MODEL_MODEL_H
+#define MRB_MODEL_MODEL_H
+
+#include "mrb.h"
+
+/* The load vector of mrb_load_vector; with side < 0 the time functions take
+ * their limit from the left. */
+void mrb_load_vector_side(const mrb_model *m, double t, int side, int with_gravity, double *f);
+
+/* The force and moment about the centre of mass, (F, r x F) or (0, M),
+ * that load term tm of ld puts on its body, at unit time function. */
+void mrb_term_wrench(const mrb_model *m, const mrb_load *ld, const mrb_term *tm, double g[6]);
+
+/* The acceleration of the base at t (m/s^2); 0 when it has none given as
+ * an acceleration. */
+int mrb_base_accel(const mrb_model *m, double t, int side, double a[3]);
+
+/* Outputs: with a base, the coordinates are relative to it and the
+ * accelerations absolute (what an accelerometer on the body reads): adds
+ * the base acceleration at t to the translations of acc; returns acc. */
+const double *mrb_absolute_accel(const mrb_model *m, double t, double *acc);
+
+/* The discontinuities (and kinks) of all loads in (t0, t1), sorted and
+ * unique, in *t (to free).  Returns their count. */
+int mrb_breakpoints(const mrb_model *m, double t0, double t1, double **t);
+
+/* Free what an analysis owns (its points, initial conditions, patterns). */
+void mrb_analysis_clear(mrb_analysis *a);
+
+#endif

@@ -1,0 +1,97 @@
+/* check.c -- the check summary: each body's mass, centre and inertia, each
+ * mount's axes and global stiffness, the DOF count and the rigid-body modes. */
+#include "config.h"
+#include "mrb.h"
+#include "base/linalg.h"
+#include "base/util.h"
+#include "output/out.h"
+
+#include <cholmod.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *end_name(const mrb_model *m, int b)
+{
+    return b == MRB_GROUND ? "ground" : m->body[b].name;
+}
+
+static void m3_print(FILE *f, const char *indent, const char *label, const double A[9], const char *unit)
+{
+    for (int i = 0; i < 3; i++)
+        fprintf(f, "%s%-12s [ %13.6g %13.6g %13.6g ]%s%s\n", indent, i == 0 ? label : "", A[3 * i],
+                A[3 * i + 1], A[3 * i + 2], i == 0 ? " " : "", i == 0 ? unit : "");
+}
+
+void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
+{
+    fprintf(f, "model: %s\n", m->file);
+    if (m->title)
+        fprintf(f, "title: %s\n", m->title);
+    fprintf(f, "%d bod%s, %d mount%s, %d load%s, %ld DOFs\n", m->nbody, m->nbody == 1 ? "y" : "ies",
+            m->nmount, m->nmount == 1 ? "" : "s", m->nload, m->nload == 1 ? "" : "s", sys->n);
+    int detail = m->nbody <= 50;
+    if (!detail)
+        fprintf(f, "(per-body and per-mount details are printed for models of up to 50 bodies)\n");
+    for (int b = 0; detail && b < m->nbody; b++) {
+        const mrb_body *bd = &m->body[b];
+        double w[3], V[9];
+        mrb_sym3_eig(bd->J, w, V);
+        fprintf(f, "\nbody %s\n", bd->name);
+        fprintf(f, "  mass         %.6g kg\n", bd->mass);
+        fprintf(f, "  centre       (%.6g, %.6g, %.6g) m\n", bd->c[0], bd->c[1], bd->c[2]);
+        m3_print(f, "  ", "inertia", bd->J, "kg*m^2 about the centre, global axes");
+        fprintf(f, "  principal    %.6g, %.6g, %.6g kg*m^2\n", w[0], w[1], w[2]);
+    }
+    for (int i = 0; detail && i < m->nmount; i++) {
+        const mrb_mount *mt = &m->mount[i];
+        double k[9];
+        mrb_axes_matrix(mt->T, mt->k, k);
+        fprintf(f, "\nmount %s: %s to %s\n", mt->name, end_name(m, mt->body[0]), end_name(m, mt->body[1]));
+        if (mt->body[0] == MRB_GROUND || !memcmp(mt->p[0], mt->p[1], sizeof mt->p[0]))
+            fprintf(f, "  at           (%.6g, %.6g, %.6g) m\n", mt->p[1][0], mt->p[1][1], mt->p[1][2]);
+        else
+            fprintf(f, "  at           (%.6g, %.6g, %.6g) m to (%.6g, %.6g, %.6g) m\n", mt->p[0][0], mt->p[0][1],
+                    mt->p[0][2], mt->p[1][0], mt->p[1][1], mt->p[1][2]);
+        static const char *const ax[3] = {"P", "Q", "R"};
+        for (int a = 0; a < 3; a++)
+            fprintf(f, "  axis %s       (%9.6f, %9.6f, %9.6f)  k %.6g N/m  c %.6g N*s/m\n", ax[a], mt->T[a],
+                    mt->T[3 + a], mt->T[6 + a], mt->k[a], mt->c[a]);
+        if (mt->kr[0] || mt->kr[1] || mt->kr[2])
+            fprintf(f, "  rotational   k %.6g, %.6g, %.6g N*m/rad\n", mt->kr[0], mt->kr[1], mt->kr[2]);
+        if (mt->loss > 0)
+            fprintf(f, "  loss factor  %.6g (stiffness k (1 + i %.6g))\n", mt->loss, mt->loss);
+        m3_print(f, "  ", "global k", k, "N/m");
+    }
+    for (int i = 0; detail && i < m->nload; i++) {
+        const mrb_load *ld = &m->load[i];
+        fprintf(f, "\nload %s: on %s at (%.6g, %.6g, %.6g) m, %d term%s\n", ld->name, m->body[ld->body].name,
+                ld->p[0], ld->p[1], ld->p[2], ld->nterm, ld->nterm == 1 ? "" : "s");
+    }
+    if (m->has_gravity)
+        fprintf(f, "\ngravity (%.6g, %.6g, %.6g) m/s^2\n", m->gravity[0], m->gravity[1], m->gravity[2]);
+    if (m->modal_zeta > 0)
+        fprintf(f, "\ndamping of the model: modal, zeta = %.6g for every mode\n", m->modal_zeta);
+    else if (m->has_rayleigh)
+        fprintf(f, "\ndamping of the model: Rayleigh, C += %.6g M + %.6g K\n", m->rayleigh[0], m->rayleigh[1]);
+    if (m->base) {
+        static const char *const kind[] = {"", "displacement", "velocity", "acceleration"};
+        static const char *const unit[] = {"", "m", "m/s", "m/s^2"};
+        fprintf(f, "\nbase moves: %s, %d term%s", kind[m->base], m->nbase, m->nbase == 1 ? "" : "s");
+        for (int k = 0; k < m->nbase && k < 4; k++)
+            fprintf(f, "%s(%.6g, %.6g, %.6g) %s", k ? ", " : " ", m->base_term[k].amp[0], m->base_term[k].amp[1],
+                    m->base_term[k].amp[2], unit[m->base]);
+        fprintf(f, "\n");
+    }
+    char *desc = NULL;
+    int r = mrb_rigid_modes(m, sys, &desc);
+    if (r == -1)
+        fprintf(f, "\nrigid-body modes: not counted (more than %ld DOFs)\n", MRB_DENSE_LIMIT);
+    else if (r < 0)
+        fprintf(f, "\nrigid-body modes: not counted (the eigensolver failed)\n");
+    else if (r == 0)
+        fprintf(f, "\nrigid-body modes: 0 (every motion is held by a mount)\n");
+    else
+        fprintf(f, "\nrigid-body modes: %d (%s)\n", r, desc ? desc : "");
+    free(desc);
+}

@@ -1,0 +1,69 @@
+/* matrices.c -- M, C and K in Matrix Market (written by CHOLMOD) with the DOF
+ * labels, for mrb matrices. */
+#include "config.h"
+#include "mrb.h"
+#include "base/linalg.h"
+#include "base/util.h"
+#include "output/out.h"
+
+#include <cholmod.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int write_mtx(const mrb_system *sys, const char *dir, const char *name, cholmod_sparse *A,
+                     const char *comment, mrb_diag *d)
+{
+    char *path = mrb_path_join(dir, name);
+    mrb_out o;
+    int rc = mrb_out_open(&o, path, d);
+    if (!rc) {
+        /* CHOLMOD writes the file; comments name the DOF order */
+        char *cfile = mrb_path_join(dir, ".mrb-comment.tmp");
+        FILE *cf = fopen(cfile, "w");
+        if (cf) {
+            fprintf(cf, "%s\n", comment);
+            fclose(cf);
+        }
+        if (cholmod_l_write_sparse(o.f, A, NULL, cf ? cfile : NULL, sys->cc) < 0) {
+            mrb_error(d, mrb_noloc, "cannot write '%s': CHOLMOD status %d", path, sys->cc->status);
+            mrb_out_abort(&o);
+            rc = -1;
+        } else
+            rc = mrb_out_commit(&o, d);
+        remove(cfile);
+        free(cfile);
+    }
+    free(path);
+    return rc;
+}
+
+static int write_labels(const mrb_model *m, const char *path, mrb_diag *d)
+{
+    mrb_out o;
+    if (mrb_out_open(&o, path, d))
+        return -1;
+    char lab[300];
+    for (long i = 0; i < 6L * m->nbody; i++)
+        fprintf(o.f, "%s\n", mrb_dof_label(m, i, lab, sizeof lab));
+    return mrb_out_commit(&o, d);
+}
+
+int mrb_write_matrices(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d)
+{
+    if (sys->Kl)
+        mrb_warning(d, mrb_noloc, "the loss factors of the mounts are not in these real matrices: they are the "
+                    "imaginary part eta k of the stiffness, used by analysis frequency");
+    if (mrb_mkdir_p(dir, d))
+        return -1;
+    char *lab = mrb_path_join(dir, "dofs.txt");
+    int rc = write_labels(m, lab, d);
+    free(lab);
+    if (!rc)
+        rc = write_mtx(sys, dir, "M.mtx", sys->M, "mrb mass matrix (kg, kg*m^2); DOF order in dofs.txt", d);
+    if (!rc)
+        rc = write_mtx(sys, dir, "C.mtx", sys->C, "mrb damping matrix (SI); DOF order in dofs.txt", d);
+    if (!rc)
+        rc = write_mtx(sys, dir, "K.mtx", sys->K, "mrb stiffness matrix (SI); DOF order in dofs.txt", d);
+    return rc;
+}

@@ -1,0 +1,192 @@
+/* modal.c -- the modal analysis written: frequencies with their dominant
+ * coordinate, the kinetic-energy table, the torque-roll axis report, the
+ * damped modes, the CSV files and the figure. */
+#include "config.h"
+#include "mrb.h"
+#include "base/linalg.h"
+#include "base/util.h"
+#include "output/out.h"
+
+#include <cholmod.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* units of mass-normalised mode shape components */
+static const char *const unit_of[6] = {"1/sqrt(kg)", "1/sqrt(kg)", "1/sqrt(kg)",
+                                       "1/(m*sqrt(kg))", "1/(m*sqrt(kg))", "1/(m*sqrt(kg))"};
+
+/* The torque-roll axis of 'torque_roll BODY = e' and, for each mode, how far
+ * the body's rotation axis is from it. */
+static void report_torque_roll(FILE *f, const mrb_model *m, const mrb_analysis *a, const mrb_modal *r)
+{
+    const mrb_body *bd = &m->body[a->tra_body];
+    const double *e = a->tra_axis;
+    double tra[3];
+    mrb_torque_roll_axis(bd, e, tra);
+    double off = mrb_line_angle(tra, e);         /* below 90 deg: tra . e > 0 */
+    fprintf(f, "\ntorque-roll axis of %s (J^-1 e for the crankshaft e = (%.6g, %.6g, %.6g))\n", bd->name,
+            mrb_nz(e[0]), mrb_nz(e[1]), mrb_nz(e[2]));
+    fprintf(f, "  direction    (%.6f, %.6f, %.6f), %.4g deg from the crankshaft\n", mrb_nz(tra[0]), mrb_nz(tra[1]),
+            mrb_nz(tra[2]), off * 180 / M_PI);
+    fprintf(f, "  through      (%.6g, %.6g, %.6g) m, the centre of mass\n", bd->c[0], bd->c[1], bd->c[2]);
+    fprintf(f, "  %4s %14s %12s %14s\n", "mode", "f [Hz]", "angle [deg]", "rotation [%]");
+    int best = -1;
+    double best_angle = 0;
+    for (int k = 0; k < r->nmodes; k++) {
+        double ang = mrb_mode_axis_angle(r, k, a->tra_body, tra);
+        const double *en = r->energy + (size_t)k * (size_t)r->n + 6 * a->tra_body + 3;
+        if (isnan(ang)) {
+            fprintf(f, "  %4d %14.6g %12s %14.1f\n", k + 1, r->freq[k], "-", mrb_nz(en[0] + en[1] + en[2]));
+            continue;
+        }
+        fprintf(f, "  %4d %14.6g %12.2f %14.1f\n", k + 1, r->freq[k], ang * 180 / M_PI, en[0] + en[1] + en[2]);
+        if (best < 0 || ang < best_angle) {
+            best = k;
+            best_angle = ang;
+        }
+    }
+    fprintf(f, "  (angle: of the body's rotation axis in the mode to the TRA; rotation: the body's rotational "
+               "share of the mode's kinetic energy)\n");
+    if (best >= 0)
+        fprintf(f, "  closest to the TRA: mode %d (%.6g Hz), %.2f deg\n", best + 1, r->freq[best],
+                best_angle * 180 / M_PI);
+}
+
+int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                    const mrb_modal *rp, const mrb_damped *dm, const char *dir, mrb_diag *d)
+{
+    const mrb_modal r = *rp;
+    long n = r.n;
+    char lab[300];
+    fprintf(f, "\nnatural frequencies (%d mode%s, %d rigid-body)\n", r.nmodes, r.nmodes == 1 ? "" : "s", r.nrigid);
+    fprintf(f, "  %4s %14s %14s   %s\n", "mode", "f [Hz]", "omega [rad/s]", "largest kinetic energy share");
+    for (int k = 0; k < r.nmodes; k++) {
+        const double *en = r.energy + (size_t)k * (size_t)n;
+        long big = 0;
+        for (long i = 1; i < n; i++)
+            if (en[i] > en[big])
+                big = i;
+        fprintf(f, "  %4d %14.6g %14.6g   %5.1f %% %s\n", k + 1, r.freq[k], 2 * M_PI * r.freq[k], en[big],
+                mrb_dof_label(m, big, lab, sizeof lab));
+    }
+    if (r.sparse)
+        fprintf(f, "  (the lowest %d of %ld modes, by shift-invert Lanczos at shift %.3g rad^2/s^2: %d ARPACK "
+                "run%s, %ld solves, %.3g s;\n   Sturm check: %d eigenvalues below the check point, none missed; "
+                "largest backward error %.2g)\n", r.nmodes, n, r.shift, r.rounds, r.rounds == 1 ? "" : "s", r.nsolve,
+                r.wall, r.sturm, r.resid);
+    /* a model too large for the dense solver gets no energy file: it would
+       be as large as modal_shapes.csv and say no more than it */
+    int energy_file = n <= MRB_DENSE_LIMIT;
+    if (n <= 36) {
+        fprintf(f, "\nkinetic energy distribution [%% per DOF, each mode sums to 100]\n");
+        for (int k0 = 0; k0 < r.nmodes; k0 += 6) {
+            int k1 = k0 + 6 < r.nmodes ? k0 + 6 : r.nmodes;
+            fprintf(f, "  %-18s", "DOF \\ mode");
+            for (int k = k0; k < k1; k++)
+                fprintf(f, " %8d", k + 1);
+            fprintf(f, "\n  %-18s", "f [Hz]");
+            for (int k = k0; k < k1; k++)
+                fprintf(f, " %8.3f", r.freq[k]);
+            fprintf(f, "\n");
+            for (long i = 0; i < n; i++) {
+                fprintf(f, "  %-18s", mrb_dof_label(m, i, lab, sizeof lab));
+                for (int k = k0; k < k1; k++)
+                    fprintf(f, " %8.2f", fabs(r.energy[(size_t)k * (size_t)n + i]) < 0.005 ? 0.0
+                                                                                  : r.energy[(size_t)k * (size_t)n + i]);
+                fprintf(f, "\n");
+            }
+        }
+    } else if (energy_file)
+        fprintf(f, "(the energy table of all %ld DOFs is in modal_energy.csv)\n", n);
+    else
+        fprintf(f, "(no modal_energy.csv for more than %ld DOFs: the energy of DOF i in a mode is "
+                "100 phi_i (M phi)_i %%, from modal_shapes.csv and M)\n", MRB_DENSE_LIMIT);
+    if (a && a->tra_body >= 0)
+        report_torque_roll(f, m, a, &r);
+    int rc = 0;
+    if (dir) {
+        static const char *const files[3] = {"modal_frequencies", "modal_shapes", "modal_energy"};
+        for (int w = 0; w < 2 + energy_file && !rc; w++) {
+            char *path = mrb_result_path(dir, files[w], a, ".csv");
+            mrb_out o;
+            if ((rc = mrb_out_open(&o, path, d)) == 0) {
+                if (w == 0) {
+                    fprintf(o.f, "mode,f [Hz],omega [rad/s],rigid\n");
+                    for (int k = 0; k < r.nmodes; k++)
+                        fprintf(o.f, "%d,%.12g,%.12g,%d\n", k + 1, r.freq[k], 2 * M_PI * r.freq[k],
+                                r.lambda[k] == 0);
+                } else {
+                    const double *src = w == 1 ? r.phi : r.energy;
+                    fprintf(o.f, "dof,unit");
+                    for (int k = 0; k < r.nmodes; k++)
+                        fprintf(o.f, ",mode %d", k + 1);
+                    fprintf(o.f, "\n");
+                    for (long i = 0; i < n; i++) {
+                        mrb_csv_field(o.f, mrb_dof_label(m, i, lab, sizeof lab));
+                        fprintf(o.f, ",%s", w == 1 ? unit_of[i % 6] : "%");
+                        for (int k = 0; k < r.nmodes; k++)
+                            fprintf(o.f, ",%.12g", src[(size_t)k * (size_t)n + i]);
+                        fprintf(o.f, "\n");
+                    }
+                }
+                rc = mrb_out_commit(&o, d);
+            }
+            free(path);
+        }
+    }
+    /* damped modes, when the model has damping */
+    if (dm->state == MRB_DAMPED_TOO_LARGE)
+        fprintf(f, "\n(damped modes need the dense eigenproblem of 2n = %ld states, more than %ld: not computed)\n",
+                2 * n, MRB_DENSE_LIMIT);
+    if (dm->state == MRB_DAMPED_DONE && !rc) {
+        int nd = dm->nmodes;
+        fprintf(f, "\ndamped modes (eigenvalues s of the first-order system%s)\n",
+                sys->Kl ? "; loss factors are not included" : "");
+        fprintf(f, "  %4s %14s %14s %12s\n", "mode", "fn [Hz]", "fd [Hz]", "zeta [%]");
+        for (int k = 0; k < nd; k++)
+            fprintf(f, "  %4d %14.6g %14.6g %12.4g\n", k + 1, dm->fn[k], dm->fd[k], mrb_nz(100 * dm->zeta[k]));
+        if (2 * nd < 2 * n - 2 * r.nrigid)
+            fprintf(f, "  (%ld roots are overdamped or zero and have no frequency)\n", 2 * n - 2L * nd);
+        if (dir) {
+            char *path = mrb_result_path(dir, "modal_damped", a, ".csv");
+            mrb_out o;
+            if ((rc = mrb_out_open(&o, path, d)) == 0) {
+                fprintf(o.f, "mode,fn [Hz],fd [Hz],zeta\n");
+                for (int k = 0; k < nd; k++)
+                    fprintf(o.f, "%d,%.12g,%.12g,%.12g\n", k + 1, dm->fn[k], dm->fd[k], dm->zeta[k]);
+                rc = mrb_out_commit(&o, d);
+            }
+            free(path);
+        }
+    }
+    if (!rc && dir) {
+        char script[64];
+        if (a && a->ordinal > 1)
+            snprintf(script, sizeof script, "modal_%d.gp", a->ordinal);
+        else
+            snprintf(script, sizeof script, "modal.gp");
+        int prc = mrb_plot_modal(dir, script, m, rp, d);
+        if (prc < 0)
+            rc = -1;
+        else if (prc == 0)
+            mrb_draw(f, dir, script, d);
+    }
+    return rc ? MRB_EOUTPUT : 0;
+}
+
+int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                  const char *dir, mrb_diag *d)
+{
+    mrb_modal r;
+    if (mrb_modal_solve(sys, a ? a->nmodes : 0, &r, d))
+        return -1;
+    mrb_damped dm;
+    int drc = mrb_damped_analysis(sys, &dm, d);
+    if (drc)
+        dm.state = MRB_DAMPED_NONE;          /* reported; the undamped modes are still written */
+    int rc = mrb_write_modal(f, m, sys, a, &r, &dm, dir, d);
+    mrb_damped_free(&dm);
+    mrb_modal_free(&r);
+    return rc;
+}

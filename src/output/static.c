@@ -1,0 +1,75 @@
+/* static.c -- the static analysis written: the deflection of every body and
+ * the deflection and force of every mount, as tables and CSV files. */
+#include "config.h"
+#include "mrb.h"
+#include "base/util.h"
+#include "output/out.h"
+
+#include <stdlib.h>
+
+int mrb_write_static(FILE *f, const mrb_model *m, const mrb_static_result *r, const mrb_analysis *a,
+                     const char *dir, mrb_diag *d)
+{
+    const double *q = r->q;
+    fprintf(f, "\nstatic deflection (loads at t = %g s%s)\n", r->t, m->has_gravity ? ", with gravity" : "");
+    int show = m->nbody <= 50;
+    if (show) {
+        fprintf(f, "  %-16s %12s %12s %12s %12s %12s %12s\n", "body", "x [mm]", "y [mm]", "z [mm]",
+                "alpha [mrad]", "beta [mrad]", "gamma [mrad]");
+        for (int b = 0; b < m->nbody; b++) {
+            const double *v = q + 6L * b;
+            fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", m->body[b].name, mrb_nz(1e3 * v[0]),
+                    mrb_nz(1e3 * v[1]), mrb_nz(1e3 * v[2]), mrb_nz(1e3 * v[3]), mrb_nz(1e3 * v[4]),
+                    mrb_nz(1e3 * v[5]));
+        }
+    }
+    int rc = 0;
+    if (dir) {
+        char *path = mrb_result_path(dir, "static", a, ".csv");
+        mrb_out o;
+        if (!(rc = mrb_out_open(&o, path, d))) {
+            fprintf(o.f, "body,x [m],y [m],z [m],alpha [rad],beta [rad],gamma [rad]\n");
+            for (int b = 0; b < m->nbody; b++) {
+                const double *v = q + 6L * b;
+                mrb_csv_field(o.f, m->body[b].name);
+                fprintf(o.f, ",%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", v[0], v[1], v[2], v[3],
+                        v[4], v[5]);
+            }
+            rc = mrb_out_commit(&o, d);
+        }
+        free(path);
+    }
+    /* mount deflections along their own axes and the forces they carry */
+    mrb_out o;
+    char *path = dir ? mrb_result_path(dir, "static_mounts", a, ".csv") : NULL;
+    if (!rc && path && (rc = mrb_out_open(&o, path, d)) == 0)
+        fprintf(o.f, "mount,dP [m],dQ [m],dR [m],FP [N],FQ [N],FR [N]\n");
+    if (show && m->nmount)
+        fprintf(f, "\n  %-16s %12s %12s %12s %12s %12s %12s\n", "mount", "dP [mm]", "dQ [mm]", "dR [mm]", "FP [N]",
+                "FQ [N]", "FR [N]");
+    for (int i = 0; i < r->nmount; i++) {
+        const double *loc = r->defl + 3 * i, *F = r->force + 3 * i;
+        if (show)
+            fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", m->mount[i].name, mrb_nz(1e3 * loc[0]),
+                    mrb_nz(1e3 * loc[1]), mrb_nz(1e3 * loc[2]), mrb_nz(F[0]), mrb_nz(F[1]), mrb_nz(F[2]));
+        if (!rc && path) {
+            mrb_csv_field(o.f, m->mount[i].name);
+            fprintf(o.f, ",%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", loc[0], loc[1], loc[2], F[0], F[1], F[2]);
+        }
+    }
+    if (!rc && path)
+        rc = mrb_out_commit(&o, d);
+    free(path);
+    return rc ? MRB_EOUTPUT : 0;
+}
+
+int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                   const char *dir, mrb_diag *d)
+{
+    mrb_static_result r;
+    if (mrb_static_analysis(m, sys, a ? a->time : 0, &r, d))
+        return -1;
+    int rc = mrb_write_static(f, m, &r, a, dir, d);
+    mrb_static_result_free(&r);
+    return rc;
+}

@@ -1,0 +1,313 @@
+/* transient.c -- the transient analysis as a user sees it: the solver's rows
+ * streamed into the labelled CSV of the chosen outputs (body coordinates,
+ * points, mount forces), peaks and their times, progress on a terminal, a
+ * partial file when interrupted, the peaks of every body and the figures. */
+#include "config.h"
+#include "mrb.h"
+#include "base/linalg.h"
+#include "base/util.h"
+#include "element/element.h"
+#include "output/out.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+int mrb_progress;
+int mrb_plot = 1;
+
+typedef struct tctx {
+    const mrb_model *m;
+    const mrb_analysis *a;
+    mrb_out o;
+    int *body;               /* the bodies written */
+    int nbody;
+    int *mount;              /* the mounts whose forces are written */
+    int nmount;
+    double *bpeak;           /* per body and DOF: peak |q| and its time, all bodies */
+    int bpeak_given;         /* the modal method computes bpeak itself */
+    int ncol;
+    mrb_column *col;
+    double *row, *peak, *tpeak;
+    double t_end, last_print, t_start;
+    int tty;
+} tctx;
+
+static double wall(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void add_col(tctx *c, const char *a, const char *b, const char *unit)
+{
+    c->col = mrb_xrealloc(c->col, (size_t)(c->ncol + 1) * sizeof *c->col);
+    snprintf(c->col[c->ncol].label, sizeof c->col[0].label, "%s%s [%s]", a, b, unit);
+    c->ncol++;
+}
+
+static void layout(tctx *c)
+{
+    static const char *const dof[6] = {".x", ".y", ".z", ".alpha", ".beta", ".gamma"};
+    static const char *const u0[6] = {"m", "m", "m", "rad", "rad", "rad"};
+    static const char *const u1[6] = {"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"};
+    static const char *const u2[6] = {"m/s^2", "m/s^2", "m/s^2", "rad/s^2", "rad/s^2", "rad/s^2"};
+    const mrb_model *m = c->m;
+    const mrb_analysis *a = c->a;
+    c->body = mrb_select_bodies(m, a->bodies, &c->nbody);
+    char name[200];
+    for (int i = 0; i < c->nbody; i++)
+        for (int k = 0; k < 6; k++)
+            add_col(c, m->body[c->body[i]].name, dof[k], u0[k]);
+    for (int i = 0; a->out_velocity && i < c->nbody; i++)
+        for (int k = 0; k < 6; k++) {
+            snprintf(name, sizeof name, "%s'", dof[k]);
+            add_col(c, m->body[c->body[i]].name, name, u1[k]);
+        }
+    for (int i = 0; a->out_acceleration && i < c->nbody; i++)
+        for (int k = 0; k < 6; k++) {
+            snprintf(name, sizeof name, "%s''", dof[k]);
+            add_col(c, m->body[c->body[i]].name, name, u2[k]);
+        }
+    for (int i = 0; i < a->npoint; i++) {
+        for (int k = 0; k < 3; k++)
+            add_col(c, a->point[i].name, dof[k], "m");
+        for (int k = 0; a->out_acceleration && k < 3; k++) {
+            snprintf(name, sizeof name, "%s''", dof[k]);
+            add_col(c, a->point[i].name, name, "m/s^2");
+        }
+    }
+    static const char *const fq[3] = {".FP", ".FQ", ".FR"};
+    c->mount = mrb_xmalloc((size_t)(m->nmount + 1) * sizeof *c->mount);
+    for (int i = 0; a->out_mounts && i < m->nmount; i++)
+        if (!a->mounts || mrb_name_match(a->mounts, m->mount[i].name)) {
+            c->mount[c->nmount++] = i;
+            for (int k = 0; k < 3; k++)
+                add_col(c, m->mount[i].name, fq[k], "N");
+        }
+}
+
+static int on_output(void *user, double t, const double *q, const double *v, const double *acc)
+{
+    tctx *c = user;
+    const mrb_model *m = c->m;
+    const mrb_analysis *a = c->a;
+    int k = 0;
+    for (int i = 0; i < c->nbody; i++)
+        for (int j = 0; j < 6; j++)
+            c->row[k++] = q[6L * c->body[i] + j];
+    for (int i = 0; a->out_velocity && i < c->nbody; i++)
+        for (int j = 0; j < 6; j++)
+            c->row[k++] = v[6L * c->body[i] + j];
+    for (int i = 0; a->out_acceleration && i < c->nbody; i++)
+        for (int j = 0; j < 6; j++)
+            c->row[k++] = acc[6L * c->body[i] + j];
+    for (int i = 0; i < a->npoint; i++) {
+        const mrb_opoint *p = &a->point[i];
+        const mrb_body *b = &m->body[p->body];
+        double r[3], u[3];
+        for (int j = 0; j < 3; j++)
+            r[j] = p->p[j] - b->c[j];
+        mrb_point_motion(q + 6L * p->body, r, u);
+        for (int j = 0; j < 3; j++)
+            c->row[k++] = u[j];
+        if (a->out_acceleration) {
+            mrb_point_motion(acc + 6L * p->body, r, u);
+            for (int j = 0; j < 3; j++)
+                c->row[k++] = u[j];
+        }
+    }
+    for (int i = 0; i < c->nmount; i++) {
+        double defl[3], force[3];
+        mrb_mount_ops.response(m, c->mount[i], q, v, a->loss_freq, defl, force);
+        for (int j = 0; j < 3; j++)
+            c->row[k++] = force[j];
+    }
+    for (long i = 0; !c->bpeak_given && i < 6L * m->nbody; i++)
+        if (fabs(q[i]) > c->bpeak[2 * i]) {
+            c->bpeak[2 * i] = fabs(q[i]);
+            c->bpeak[2 * i + 1] = t;
+        }
+    fprintf(c->o.f, "%.10g", t);
+    for (int i = 0; i < c->ncol; i++) {
+        double x = c->row[i];
+        fprintf(c->o.f, ",%.10g", x == 0 ? 0 : x);
+        if (fabs(x) > c->peak[i]) {
+            c->peak[i] = fabs(x);
+            c->tpeak[i] = t;
+        }
+    }
+    fputc('\n', c->o.f);
+    if (c->tty) {
+        double w = wall();
+        if (w - c->last_print > 0.2 || t >= c->t_end) {
+            double done = c->t_end > 0 ? t / c->t_end : 1;
+            double eta = done > 0 ? (w - c->t_start) * (1 - done) / done : 0;
+            fprintf(stderr, "\r  transient: t = %.4g s of %.4g s  %3.0f %%  ETA %.0f s   ", t, c->t_end, 100 * done,
+                    eta);
+            c->last_print = w;
+        }
+    }
+    return ferror(c->o.f) ? -1 : 0;
+}
+
+/* NAME_peaks.csv: the peak of every DOF of every body, one row a body, and
+ * the largest translation and rotation of the model. */
+static int write_peaks(FILE *f, const mrb_model *m, const mrb_analysis *a, const char *dir, const double *bp,
+                       mrb_diag *d)
+{
+    static const char *const dof[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
+    static const char *const unit[6] = {"m", "m", "m", "rad", "rad", "rad"};
+    long big[2] = {-1, -1};
+    for (long i = 0; i < 6L * m->nbody; i++) {
+        int r = i % 6 >= 3;
+        if (big[r] < 0 || bp[2 * i] > bp[2 * big[r]])
+            big[r] = i;
+    }
+    for (int r = 0; r < 2; r++)
+        if (big[r] >= 0 && bp[2 * big[r]] > 0)
+            fprintf(f, "  largest %s: %s.%s = %.6g %s at t = %.6g s\n", r ? "rotation" : "translation",
+                    m->body[big[r] / 6].name, dof[big[r] % 6], bp[2 * big[r]], unit[big[r] % 6], bp[2 * big[r] + 1]);
+    if (!dir)
+        return 0;
+    char *path = mrb_result_path(dir, "transient", a, "_peaks.csv");
+    mrb_out o;
+    int rc = 0;
+    if (mrb_out_open(&o, path, d)) {
+        free(path);
+        return MRB_EOUTPUT;
+    }
+    fputs("body", o.f);
+    for (int k = 0; k < 6; k++)
+        fprintf(o.f, ",|%s| [%s],t(%s) [s]", dof[k], unit[k], dof[k]);
+    fputc('\n', o.f);
+    for (int b = 0; b < m->nbody; b++) {
+        mrb_csv_field(o.f, m->body[b].name);
+        for (int k = 0; k < 6; k++)
+            fprintf(o.f, ",%.10g,%.10g", bp[12L * b + 2 * k], bp[12L * b + 2 * k + 1]);
+        fputc('\n', o.f);
+    }
+    if (mrb_out_commit(&o, d))
+        rc = MRB_EOUTPUT;
+    else
+        fprintf(f, "  peaks of every body: %s\n", path);
+    free(path);
+    return rc;
+}
+
+int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                      const char *dir, mrb_diag *d)
+{
+    tctx c;
+    memset(&c, 0, sizeof c);
+    c.m = m;
+    c.a = a;
+    c.t_end = a->t_end;
+    layout(&c);
+    c.row = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.row);
+    c.peak = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.peak);
+    c.tpeak = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.tpeak);
+    c.bpeak = mrb_xcalloc(12 * (size_t)m->nbody + 1, sizeof *c.bpeak);
+    c.tty = mrb_progress && isatty(STDERR_FILENO);
+    c.t_start = wall();
+    char *csv = mrb_result_path(dir ? dir : ".", "transient", a, ".csv");
+    int rc = -1;
+    mrb_transient_stats st;
+    if (mrb_open_csv(&c.o, csv, "time [s]", c.col, c.ncol, d)) {
+        rc = MRB_EOUTPUT;
+        goto done;
+    }
+    mrb_modal_transient_info mi;
+    int trc;
+    if (a->method != MRB_TR_DIRECT) {
+        /* the DOFs the columns read: the bodies written, the points' and the mounts' bodies */
+        unsigned char *need = mrb_xcalloc((size_t)sys->n + 1, 1);
+        for (int i = 0; i < c.nbody; i++)
+            memset(need + 6L * c.body[i], 1, 6);
+        for (int i = 0; i < a->npoint; i++)
+            memset(need + 6L * a->point[i].body, 1, 6);
+        for (int i = 0; i < c.nmount; i++)
+            for (int e = 0; e < 2; e++)
+                if (m->mount[c.mount[i]].body[e] != MRB_GROUND)
+                    memset(need + 6L * m->mount[c.mount[i]].body[e], 1, 6);
+        c.bpeak_given = 1;
+        trc = mrb_transient_modal(m, sys, a, need, on_output, &c, c.bpeak, &mi, &st, d);
+        free(need);
+    } else
+        trc = mrb_transient(m, sys, a, on_output, &c, &st, d);
+    if (c.tty)
+        fprintf(stderr, "\r%70s\r", "");
+    if (trc) {
+        mrb_out_abort(&c.o);
+        goto done;
+    }
+    if (st.partial) {
+        /* keep earlier complete results: the partial ones go beside them */
+        char *part = mrb_result_path(dir ? dir : ".", "transient", a, ".partial.csv");
+        free(c.o.path);
+        c.o.path = mrb_xstrdup(part);         /* the commit frees its own copy */
+        if (mrb_out_commit(&c.o, d))
+            rc = MRB_EOUTPUT;
+        else {
+            mrb_error(d, mrb_noloc, "transient: interrupted at t = %.6g s; the results so far are in %s",
+                      st.t_reached, part);
+            rc = -1;
+        }
+        free(part);
+        goto done;
+    }
+    if (mrb_out_commit(&c.o, d)) {
+        rc = MRB_EOUTPUT;
+        goto done;
+    }
+    fprintf(f, "\ntransient response, 0 to %g s, output every %g s (%s start)\n", a->t_end, a->dt,
+            a->initial == MRB_IC_STATIC ? "static equilibrium" : "zero");
+    if (a->method != MRB_TR_DIRECT) {
+        fprintf(f, "  %s superposition: %d %s, %.6g to %.6g Hz, %ld samples, %.3g s\n",
+                a->method == MRB_TR_RITZ ? "Ritz vector" : "modal", mi.nmodes,
+                a->method == MRB_TR_RITZ ? "load-dependent Ritz vectors" : "modes", mi.fmin, mi.fmax, st.steps,
+                st.wall);
+        if (mi.corrected)
+            fprintf(f, "  the modes left out enter as the static correction of the %d load shapes; the kept modes "
+                       "carry at least %.1f %% of the static response of each\n", mi.corrected, 100 * mi.share);
+        else if (mi.nshapes && mi.nmodes < 6L * m->nbody)
+            fprintf(f, "  no static correction for the modes left out: the model has rigid-body modes\n");
+    } else
+        fprintf(f, "  IDA: %ld steps, %ld restarts at load discontinuities, %ld residuals, %ld factorisations, "
+                   "%ld solves, %.3g s\n", st.steps, st.restarts, st.nres, st.nfact, st.nsolve, st.wall);
+    mrb_say_selection(f, m, a, c.nbody);
+    if (c.ncol <= 120) {
+        fprintf(f, "  %-28s %14s %12s\n", "output", "peak |value|", "at t [s]");
+        for (int i = 0; i < c.ncol; i++)
+            fprintf(f, "  %-28s %14.6g %12.6g\n", c.col[i].label, c.peak[i], c.tpeak[i]);
+    } else
+        fprintf(f, "  (%d outputs: their peaks are not listed; select bodies with 'bodies \"pattern\"')\n", c.ncol);
+    rc = write_peaks(f, m, a, dir, c.bpeak, d);
+    if (dir && c.nbody > 0) {
+        int nplot = c.nbody < 12 ? c.nbody : 12;
+        int *colof = mrb_xmalloc((size_t)nplot * sizeof *colof);
+        for (int i = 0; i < nplot; i++)
+            colof[i] = 2 + 6 * i;                  /* gnuplot columns count from 1; time is 1 */
+        char *script = mrb_result_name("transient", a, ".gp");
+        char *csvname = strrchr(csv, '/') + 1;
+        if (mrb_plot_transient(dir, csvname, script, m, c.body, nplot, colof, d) == 0) {
+            mrb_draw(f, dir, script, d);
+        } else
+            rc = MRB_EOUTPUT;
+        free(script);
+        free(colof);
+    }
+done:
+    free(csv);
+    free(c.body);
+    free(c.mount);
+    free(c.bpeak);
+    free(c.col);
+    free(c.row);
+    free(c.peak);
+    free(c.tpeak);
+    return rc;
+}

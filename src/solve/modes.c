@@ -1,0 +1,85 @@
+/* modes.c -- the modal result (mrb_modal): its storage, each mode stored
+ * mass-normalised with its kinetic-energy distribution, and what is read
+ * off it: the torque-roll axis and how far a mode's rotation is from it. */
+#include "config.h"
+#include "mrb.h"
+#include "base/linalg.h"
+#include "solve/dense.h"
+#include "solve/modal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+void mrb_modal_free(mrb_modal *r)
+{
+    free(r->freq);
+    free(r->lambda);
+    free(r->phi);
+    free(r->energy);
+    memset(r, 0, sizeof *r);
+}
+
+int mrb_modal_alloc(mrb_modal *r, long n, int nmodes)
+{
+    memset(r, 0, sizeof *r);
+    r->n = n;
+    r->nmodes = nmodes;
+    r->freq = malloc((size_t)nmodes * sizeof *r->freq);
+    r->lambda = malloc((size_t)nmodes * sizeof *r->lambda);
+    r->phi = malloc((size_t)n * (size_t)nmodes * sizeof *r->phi);
+    r->energy = malloc((size_t)n * (size_t)nmodes * sizeof *r->energy);
+    if (!r->freq || !r->lambda || !r->phi || !r->energy) {
+        mrb_modal_free(r);
+        return -1;
+    }
+    return 0;
+}
+
+void mrb_modal_store(const mrb_system *sys, mrb_modal *r, int k, double lam, const double *v, double *Mphi)
+{
+    long n = r->n;
+    r->lambda[k] = lam;
+    r->freq[k] = sqrt(lam) / (2 * M_PI);
+    double *phi = r->phi + (size_t)k * (size_t)n;
+    if (phi != v)
+        memcpy(phi, v, (size_t)n * sizeof *phi);
+    long big = 0;                         /* sign: largest component positive */
+    for (long i = 1; i < n; i++)
+        if (fabs(phi[i]) > fabs(phi[big]) * (1 + 1e-9))
+            big = i;
+    if (phi[big] < 0)
+        for (long i = 0; i < n; i++)
+            phi[i] = -phi[i];
+    mrb_sym_mult(sys->M, phi, Mphi);
+    double tot = 0;
+    for (long i = 0; i < n; i++)
+        tot += phi[i] * Mphi[i];
+    double *en = r->energy + (size_t)k * (size_t)n;
+    for (long i = 0; i < n; i++)
+        en[i] = tot > 0 ? 100 * phi[i] * Mphi[i] / tot : 0;
+}
+
+void mrb_torque_roll_axis(const mrb_body *b, const double e[3], double tra[3])
+{
+    double w[3], V[9], y[3] = {0, 0, 0}, len = 0;
+    mrb_sym3_eig(b->J, w, V);                /* J^-1 e = V diag(1/w) V^T e */
+    for (int i = 0; i < 3; i++) {
+        double c = (V[i] * e[0] + V[3 + i] * e[1] + V[6 + i] * e[2]) / w[i];
+        for (int j = 0; j < 3; j++)
+            y[j] += V[3 * j + i] * c;
+    }
+    for (int j = 0; j < 3; j++)
+        len += y[j] * y[j];
+    len = sqrt(len);
+    for (int j = 0; j < 3; j++)
+        tra[j] = y[j] / len;                 /* e . J^-1 e > 0: J is positive definite */
+}
+
+double mrb_mode_axis_angle(const mrb_modal *r, int k, int b, const double ax[3])
+{
+    const double *th = r->phi + (size_t)k * (size_t)r->n + 6 * b + 3;
+    const double *en = r->energy + (size_t)k * (size_t)r->n + 6 * b + 3;
+    if (!(en[0] + en[1] + en[2] >= 1e-4))   /* percent: 1e-6 of the mode */
+        return NAN;
+    return mrb_line_angle(th, ax);
+}
