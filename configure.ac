@@ -52,10 +52,28 @@ AC_SEARCH_LIBS([klu_analyze], [klu], [],
   [AC_MSG_ERROR([KLU library not found: install the Debian package 'libsuitesparse-dev'])])
 
 dnl ---- SUNDIALS IDA with sparse matrices and the KLU linear solver ---------
+dnl SUNDIALS 7 built with MPI (Debian 13's) includes <mpi.h> in its headers and
+dnl its SUN_COMM_NULL is MPI_COMM_NULL: compile and link with MPI's C flags.
+AC_CHECK_HEADER([sundials/sundials_config.h], [],
+  [AC_MSG_ERROR([SUNDIALS header sundials/sundials_config.h missing: install the Debian package 'libsundials-dev'])])
+AC_MSG_CHECKING([whether SUNDIALS needs MPI])
+AC_COMPILE_IFELSE([AC_LANG_SOURCE([[#include <sundials/sundials_config.h>
+#if SUNDIALS_VERSION_MAJOR >= 7 && SUNDIALS_MPI_ENABLED
+#error SUNComm is MPI_Comm
+#endif]])], [sun_mpi=no], [sun_mpi=yes])
+AC_MSG_RESULT([$sun_mpi])
+AS_IF([test "x$sun_mpi" = "xyes"],
+  [PKG_CHECK_MODULES([MPI], [mpi-c], [],
+    [AC_MSG_ERROR([SUNDIALS was built with MPI, whose mpi-c.pc is missing: install the Debian package 'mpi-default-dev'])])
+   CPPFLAGS="$CPPFLAGS $MPI_CFLAGS"
+   LIBS="$MPI_LIBS $LIBS"])
 AC_CHECK_HEADERS([ida/ida.h sunmatrix/sunmatrix_sparse.h sunlinsol/sunlinsol_klu.h nvector/nvector_serial.h], [],
   [AC_MSG_ERROR([SUNDIALS header $ac_header missing: install the Debian package 'libsundials-dev'])])
 AC_SEARCH_LIBS([IDACreate], [sundials_ida], [],
   [AC_MSG_ERROR([SUNDIALS IDA not found: install the Debian package 'libsundials-dev'])])
+dnl SUNDIALS 7 has SUNContext_Create in its own library; 6 in each package's
+AC_SEARCH_LIBS([SUNContext_Create], [sundials_core], [],
+  [AC_MSG_ERROR([SUNDIALS core library not found: install the Debian package 'libsundials-dev'])])
 AC_SEARCH_LIBS([N_VNew_Serial], [sundials_nvecserial], [],
   [AC_MSG_ERROR([SUNDIALS serial vector not found: install the Debian package 'libsundials-dev'])])
 AC_SEARCH_LIBS([SUNSparseMatrix], [sundials_sunmatrixsparse], [],

@@ -3,10 +3,10 @@
 # in a chroot, to show that the tree builds against SUNDIALS 7 and SuiteSparse 7
 # as well as against Debian 12's SUNDIALS 6 and SuiteSparse 5.
 #
-# Time: the first run creates the trixie root with debootstrap and installs the
-# build dependencies, about 5 minutes with a nearby mirror (some 1.5 GB on disk);
-# every run then copies the source afresh and does autoreconf, configure, build
-# and `make check`, about as long as the same on the host (minutes).
+# Time (2 cores): the first run creates the trixie root with debootstrap and
+# installs the build dependencies, about 3 minutes with a nearby mirror (some
+# 2 GB on disk); every run then copies the source afresh and does autoreconf,
+# configure, make and `make check` in the root, about 2 minutes.
 #
 # Usage, as root on Debian (or Ubuntu) with network access to a Debian mirror:
 #   [SRC=dir] [JOBS=n] tools/debian13-check.sh [ROOT]
@@ -46,7 +46,7 @@ apt_uris() {
         [ -f "$f" ] || continue
         sed -n -e 's/^[[:space:]]*deb[[:space:]]\{1,\}\(\[[^]]*\][[:space:]]\{1,\}\)\{0,1\}\([^[:space:]]\{1,\}\).*/\2/p' \
                -e 's/^[[:space:]]*URIs:[[:space:]]*//p' "$f"
-    done | tr ' \t' '\n\n' | sed 's,/*$,,' | grep -v '^$' || true
+    done | tr -s '[:blank:]' '\n' | sed 's,/*$,,' | grep -v '^$' || true
 }
 MIRROR=$(apt_uris | grep -E '^(https?|ftp)://.*/debian$' | head -n1 || true)
 SECURITY=$(apt_uris | grep -E '^(https?|ftp)://.*/debian-security$' | head -n1 || true)

@@ -8,6 +8,7 @@
 #include "mrb.h"
 #include "model/model.h"
 #include "solve/dense.h"
+#include "solve/sundials_compat.h"
 
 #include <cholmod.h>
 #include <ida/ida.h>
@@ -90,14 +91,14 @@ static int ls_setatimes(SUNLinearSolver LS, void *data, SUNATimesFn f)
     (void)LS;
     (void)data;
     (void)f;
-    return SUNLS_SUCCESS;
+    return SUN_SUCCESS;
 }
 
 static int ls_setup(SUNLinearSolver LS, SUNMatrix A)
 {
     (void)LS;
     (void)A;
-    return SUNLS_SUCCESS;                /* refactorisation happens when cj changes */
+    return SUN_SUCCESS;                  /* refactorisation happens when cj changes */
 }
 
 static int ls_numiters(SUNLinearSolver LS)
@@ -115,17 +116,17 @@ static N_Vector ls_resid(SUNLinearSolver LS)
 
 /* [cj I, -I ; K, C + cj M] (dq, dv) = (b1, b2):
  * (K + cj C + cj^2 M) dq = b2 + (C + cj M) b1,  dv = cj dq - b1 */
-static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector x, N_Vector b, realtype tol)
+static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype tol)
 {
     (void)A;
     (void)tol;
     tsolver *s = LS->content;
     double cj;
     if (IDAGetCurrentCj(s->ida, &cj) != IDA_SUCCESS)
-        return SUNLS_PACKAGE_FAIL_UNREC;
+        return SUN_ERR_EXT_FAIL;
     if (cj != s->cj && refactor(s, cj)) {
         s->lsfail = 1;
-        return SUNLS_PACKAGE_FAIL_UNREC;
+        return SUN_ERR_EXT_FAIL;
     }
     long n = s->n;
     const double *bb = N_VGetArrayPointer(b);
@@ -134,19 +135,19 @@ static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector x, N_Vector b, rea
     symv(s->C, 1, bb, r);
     symv(s->sys->M, cj, bb, r);
     if (!cholmod_l_solve2(CHOLMOD_A, s->L, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc))
-        return SUNLS_PACKAGE_FAIL_UNREC;
+        return SUN_ERR_EXT_FAIL;
     const double *dq = s->X->x;
     for (long i = 0; i < n; i++) {
         xx[i] = dq[i];
         xx[n + i] = cj * dq[i] - bb[i];
     }
     s->nsolve++;
-    return SUNLS_SUCCESS;
+    return SUN_SUCCESS;
 }
 
 /* ---- residual and accelerations --------------------------------------------- */
 
-static int residual(realtype t, N_Vector yy, N_Vector yp, N_Vector rr, void *user)
+static int residual(sunrealtype t, N_Vector yy, N_Vector yp, N_Vector rr, void *user)
 {
     tsolver *s = user;
     long n = s->n;
@@ -183,14 +184,42 @@ static int accel(tsolver *s, double t, const double *q, const double *v, double 
 }
 
 
+/* mrb reports IDA's failures itself: SUNDIALS prints none */
+#if SUNDIALS_VERSION_MAJOR >= 7
+static void ida_quiet(int line, const char *func, const char *file, const char *msg, SUNErrCode code,
+                      void *user, SUNContext ctx)
+{
+    (void)line;
+    (void)func;
+    (void)file;
+    (void)msg;
+    (void)code;
+    (void)user;
+    (void)ctx;
+}
+
+/* SUNDIALS 7: the handlers are the context's, by default one that prints */
+static int quiet_errors(SUNContext ctx, void *ida)
+{
+    (void)ida;
+    return SUNContext_ClearErrHandlers(ctx) || SUNContext_PushErrHandler(ctx, ida_quiet, NULL);
+}
+#else
 static void ida_quiet(int code, const char *module, const char *function, char *msg, void *user)
 {
     (void)code;
     (void)module;
     (void)function;
     (void)msg;
-    (void)user;                          /* mrb reports IDA failures itself */
+    (void)user;
 }
+
+static int quiet_errors(SUNContext ctx, void *ida)
+{
+    (void)ctx;
+    return IDASetErrHandlerFn(ida, ida_quiet, NULL);
+}
+#endif
 
 static volatile sig_atomic_t interrupted;
 
@@ -327,7 +356,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     }
     if (init_solver(&s, m, sys, an->loss_freq, d))
         goto done;
-    if (SUNContext_Create(NULL, &ctx)) {
+    if (SUNContext_Create(SUN_COMM_NULL, &ctx)) {
         mrb_error(d, mrb_noloc, "transient: cannot create a SUNDIALS context");
         goto done;
     }
@@ -356,7 +385,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     ida = IDACreate(ctx);
     if (!ida || IDAInit(ida, residual, 0, yy, yp) || IDASVtolerances(ida, an->rtol, av) ||
         IDASetUserData(ida, &s) || IDASetMaxNumSteps(ida, 50000) ||
-        IDASetErrHandlerFn(ida, ida_quiet, NULL)) {
+        quiet_errors(ctx, ida)) {
         mrb_error(d, mrb_noloc, "transient: cannot set up IDA");
         goto done;
     }
@@ -401,7 +430,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
             if (fabs(tout - breaks[j]) <= 1e-9 * an->dt)
                 tout = breaks[j];
         while (t < tout - 1e-13 * (fabs(tout) + an->dt)) {
-            realtype tret;
+            sunrealtype tret;
             int flag = IDASolve(ida, tout, &tret, yy, yp, IDA_NORMAL);
             if (flag == IDA_TSTOP_RETURN) {
                 t = tret;
