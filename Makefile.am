@@ -13,7 +13,7 @@ lib_LTLIBRARIES = libmrb.la
 include_HEADERS = src/mrb.h
 
 base_sources = src/base/util.h src/base/util.c src/base/diag.c src/base/linalg.h src/base/linalg.c \
-	src/base/sparse.h src/base/sparse.c
+	src/base/sparse.h src/base/sparse.c src/base/interrupt.c
 lang_sources = grammar/ast.h grammar/parser.y grammar/lexer.l \
 	src/lang/units.h src/lang/units.c src/lang/eval.h src/lang/eval.c src/lang/value.c \
 	src/lang/call.c src/lang/expr.c src/lang/body.c src/lang/mount.c src/lang/load.c \
@@ -62,7 +62,10 @@ CLEANFILES = doc/mrb.1
 
 # ---- tests --------------------------------------------------------------
 check_PROGRAMS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient tests/test_frequency tests/test_modaltrans tests/test_models tests/test_lanczos
+	tests/test_transient tests/test_frequency tests/test_modaltrans tests/test_models tests/test_lanczos \
+	tests/test_output
+tests_test_output_SOURCES = tests/test_output.c tests/check.h
+tests_test_output_LDADD = libmrbcore.la
 tests_test_geom_SOURCES = tests/test_geom.c tests/check.h
 tests_test_geom_LDADD = libmrbcore.la
 tests_test_assembly_SOURCES = tests/test_assembly.c tests/check.h
@@ -84,15 +87,15 @@ tests_test_lanczos_LDADD = libmrbcore.la
 
 TESTS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
 	tests/test_transient tests/test_frequency tests/test_modaltrans tests/test_lanczos tests/test_models \
-	tests/cli.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh
+	tests/test_output tests/cli.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh tests/security.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \
-	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; MAKE='$(MAKE)'; CC='$(CC)'; \
-	export top_srcdir top_builddir MRB MAKE CC;
+	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; MAKE='$(MAKE)'; CC='$(CC)'; CFLAGS='$(CFLAGS)'; LDFLAGS='$(LDFLAGS)'; \
+	export top_srcdir top_builddir MRB MAKE CC CFLAGS LDFLAGS;
 
 EXTRA_DIST = COPYING setup.sh .ci/run doc/mrb.1.in mrb.pc.in tools/debian13-check.sh \
 	tests/cli.sh tests/statespace.sh tests/lang tests/doc.sh tests/doc_examples.py \
-	tests/layout.sh tests/installed.sh tests/installed_example.c \
+	tests/layout.sh tests/installed.sh tests/installed_example.c tests/security.sh tests/lib.sh \
 	tests/fuzz tests/errors.sh tests/errors tests/models \
 	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/loops.sh bench/modal.sh bench/large.sh
 

@@ -59,6 +59,7 @@ typedef struct mrb_pstate {
     int paren;               /* () depth: newlines inside are not EOL */
     int nl_in_paren, paren_broken, paren_reported, pending_eol;
     mrb_loc paren_loc;       /* the outermost open '(' */
+    int nl_line[2], nl_col[2];   /* the newline not yet turned into EOL: first and last */
     int last_tok;            /* last token returned, to add a final EOL */
     int block_kw;            /* last block keyword seen (K_*), -1 none */
     const char *block_name;  /* the name after it (NULL: not yet seen) */

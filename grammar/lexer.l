@@ -135,7 +135,7 @@ static const keyword *find_keyword(const char *s, size_t n)
 %option extra-type="void *"
 %option warn nodefault
 
-%x AFTER STR
+%x AFTER STR NL
 
 DIGIT   [0-9]
 EXP     [eE][+-]?{DIGIT}+
@@ -189,8 +189,43 @@ UTF8    [\xc2-\xf4][\x80-\xbf]+
 
 [ \t\r]+        ;
 "#"[^\n]*       ;
-\n([ \t\r]*(#[^\n]*)?\n)*[ \t\r]*/else[^A-Za-z0-9_]   ;   /* 'else' on the next line still belongs to its 'if' */
-\n              { if (PS->paren > 0) PS->nl_in_paren = 1; else if (PS->last_tok != EOL) RET(EOL); }
+\n      {
+        PS->nl_line[0] = yylloc->first_line;
+        PS->nl_col[0] = yylloc->first_column;
+        PS->nl_line[1] = yylloc->last_line;
+        PS->nl_col[1] = yylloc->last_column;
+        BEGIN(NL);
+    }
+
+    /* After a newline: blank and comment lines, then either 'else', which
+       still belongs to the 'if' before it, or anything else, before which
+       the newline ends the line.  Each character is read once (a trailing
+       context over the blank lines would rescan them at every newline). */
+<NL>{
+[ \t\r]+        ;
+"#"[^\n]*       ;
+\n              ;
+else/[^A-Za-z0-9_]  { BACK(0); BEGIN(INITIAL); }
+.       {
+        BACK(0);
+        BEGIN(INITIAL);
+        if (PS->paren > 0)
+            PS->nl_in_paren = 1;
+        else if (PS->last_tok != EOL) {
+            yylloc->first_line = PS->nl_line[0];
+            yylloc->first_column = PS->nl_col[0];
+            yylloc->last_line = PS->nl_line[1];
+            yylloc->last_column = PS->nl_col[1];
+            RET(EOL);
+        }
+    }
+<<EOF>> {
+        BEGIN(INITIAL);
+        if (PS->paren > 0)
+            PS->nl_in_paren = 1;
+        return at_eof(PS, yylloc);
+    }
+}
 ";"             { if (PS->last_tok != EOL) RET(EOL); }
 
 {DIGIT}+/".."   {

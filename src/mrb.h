@@ -63,11 +63,15 @@ MRB_API int mrb_diag_errors(const mrb_diag *d);
 MRB_API const char *mrb_diag_text(const mrb_diag *d);
 MRB_API void mrb_diag_set_max_errors(mrb_diag *d, int n);
 /* Resource limits a user can raise; they travel with the diagnostics of a run. */
-enum { MRB_LIMIT_BODIES, MRB_LIMIT_ITERATIONS, MRB_LIMIT_INCLUDE_DEPTH, MRB_NLIMITS };
+enum { MRB_LIMIT_BODIES, MRB_LIMIT_ITERATIONS, MRB_LIMIT_INCLUDE_DEPTH, MRB_LIMIT_INCLUDES,
+       MRB_LIMIT_EVALUATIONS, MRB_LIMIT_OUTPUT_MB, MRB_NLIMITS };
 #define MRB_OUTPUT_BODIES 100   /* above this many bodies, histories are written only for 'bodies' */
 #define MRB_DEFAULT_MAX_BODIES 2000000L  /* about 8 GiB of model and matrices */
 #define MRB_DEFAULT_MAX_ITERATIONS 50000000L  /* loop iterations in one model */
 #define MRB_DEFAULT_MAX_INCLUDE_DEPTH 64L     /* files open in one include chain */
+#define MRB_DEFAULT_MAX_INCLUDES 10000L       /* files included in all */
+#define MRB_DEFAULT_MAX_EVALUATIONS 1000000000L  /* expression nodes evaluated (about a minute) */
+#define MRB_DEFAULT_MAX_OUTPUT_MB 10000L      /* MB of result files one analysis may write */
 MRB_API long mrb_diag_limit(const mrb_diag *d, int which);
 MRB_API void mrb_diag_set_limit(mrb_diag *d, int which, long value);
 extern MRB_API const mrb_loc mrb_noloc;
@@ -402,6 +406,8 @@ typedef int (*mrb_freq_fn)(void *user, double hz, const double *Xr, const double
  * without one, base is 0. */
 MRB_API int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_freq_fn out,
                   void *user, mrb_diag *d);
+/* (It returns 1, reporting nothing, when SIGINT or SIGTERM stopped the
+ * sweep: the rows passed to out so far are complete.) */
 /* The k-th frequency of the sweep (linear or logarithmic). */
 MRB_API double mrb_frequency_at(const mrb_analysis *a, int k);
 
@@ -469,8 +475,16 @@ MRB_API int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys
 MRB_API int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys,
                       const mrb_analysis *a, const char *dir, mrb_diag *d);
 /* A, B, C, D of x' = A x + B u, y = C x + D u in Matrix Market and
- * statespace.mat, with states.txt, inputs.txt, outputs.txt. */
+ * statespace.mat, with states.txt, inputs.txt, outputs.txt: 0, -1 when
+ * the model has none (reported), MRB_EOUTPUT when a file cannot be written. */
 MRB_API int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d);
+/* SIGINT and SIGTERM remove the temporary files of the results being
+ * written before they end the process; the transient and the frequency
+ * sweep stop at the next output and keep what they have. */
+MRB_API void mrb_interrupt_install(void);
+/* Remove the temporary files that runs killed outright (kill -9) left in
+ * dir: NAME.tmp.PID.* of a process that no longer runs. */
+MRB_API void mrb_clean_stale(const char *dir);
 /* Progress on stderr when it is a terminal (set by the CLI). */
 extern MRB_API int mrb_progress;
 /* Run gnuplot on the scripts (default 1). */

@@ -6,25 +6,8 @@
 set -u
 MRB=${MRB:-./mrb}
 top_srcdir=${top_srcdir:-.}
-case $MRB in /*) ;; *) MRB=$(pwd)/$MRB ;; esac
-case $top_srcdir in /*) ;; *) top_srcdir=$(pwd)/$top_srcdir ;; esac
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+. "$top_srcdir/tests/lib.sh"
 
-# expect STATUS DESCRIPTION -- command...
-expect() {
-    want=$1; what=$2; shift 3
-    "$@" >"$tmp/out" 2>"$tmp/err"
-    got=$?
-    if [ "$got" -eq "$want" ]; then ok; else bad "$what: exit $got, want $want"; cat "$tmp/err"; fi
-}
-has() {  # has FILE TEXT DESCRIPTION
-    if grep -qF -- "$2" "$1"; then ok; else bad "$3: '$2' not in $1"; sed 's/^/  /' "$1"; fi
-}
 # close A B RTOL DESCRIPTION: |A - B| <= RTOL |B|
 close() {
     if awk -v a="$1" -v b="$2" -v r="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; m = b < 0 ? -b : b; exit !(d <= r * m + 1e-300) }'
@@ -150,7 +133,7 @@ analysis transient { end 1e5 s; step 1 ms }
 EOM
 mkdir -p "$tmp/int"
 echo "previous" >"$tmp/int/transient.csv"
-"$MRB" -q transient "$tmp/long.mrb" -o "$tmp/int" 2>"$tmp/err" &
+"$MRB" -q --max-output 100000 transient "$tmp/long.mrb" -o "$tmp/int" 2>"$tmp/err" &
 pid=$!
 sleep 1
 kill -INT "$pid"

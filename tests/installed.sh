@@ -21,8 +21,11 @@ export PKG_CONFIG_PATH="$(dirname "$pc")" PKG_CONFIG_SYSROOT_DIR="$tmp/root" PKG
 cflags=$(pkg-config --cflags mrb) || fail "pkg-config --cflags mrb"
 libs=$(pkg-config --libs mrb) || fail "pkg-config --libs mrb"
 case "$cflags $libs" in *"$top_srcdir"*|*"$top_builddir"*) fail "pkg-config points into the build tree: $cflags $libs" ;; esac
+# the build's own CFLAGS and LDFLAGS only carry its sanitizers, if any, to the
+# example (an ASan libmrb needs the ASan runtime in the program)
 # shellcheck disable=SC2086
-$CC -std=c11 -Wall -Wextra -Werror "$top_srcdir/tests/installed_example.c" -o "$tmp/example" $cflags $libs -lm ||
+$CC -std=c11 -Wall -Wextra -Werror ${CFLAGS:-} "$top_srcdir/tests/installed_example.c" -o "$tmp/example" \
+    $cflags $libs -lm ${LDFLAGS:-} ||
     fail "a program does not build against the installed libmrb with pkg-config"
 libdir=${libs#-L}
 libdir=${libdir%% *}

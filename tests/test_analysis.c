@@ -321,8 +321,70 @@ static void test_badly_scaled(void)
     teardown(&fx);
 }
 
+/* Real vibration modes are not rigid-body modes, however far apart the
+ * stiffnesses: rigidity is read off K (a rigid motion leaves K phi at
+ * roundoff in the DOFs' own stiffness scale), not off a ratio to the largest
+ * eigenvalue.  Each case against its closed form. */
+static void test_not_rigid(void)
+{
+    fixture fx;
+    mrb_modal r;
+    /* 1 kg held by (1e12, 1, 1) N/m: f_y = f_z = 1 / 2 pi Hz, and the
+       rotations, held by 1 N*m/rad on 1 kg*m^2, the same */
+    if (setup(&fx, "body b { mass 1; inertia (1, 1, 1) }\n"
+                   "mount m { connect ground to b at b.center; stiffness (1e12, 1, 1); rotational stiffness (1, 1, 1) }\n",
+              stdout)) {
+        if (TRUE("(1e12, 1, 1) N/m: modes", mrb_modal_solve(&fx.sys, 0, &r, fx.d) == 0)) {
+            TRUE("(1e12, 1, 1) N/m: no rigid-body mode", r.nrigid == 0);
+            CLOSE("(1e12, 1, 1) N/m: the lowest mode", r.freq[0], 1 / (2 * M_PI), 1e-9, 0);
+            CLOSE("(1e12, 1, 1) N/m: the stiff mode", r.freq[5], 1e6 / (2 * M_PI), 1e-9, 0);
+            mrb_modal_free(&r);
+        }
+        TRUE("(1e12, 1, 1) N/m: check says no rigid-body motion", mrb_rigid_modes(fx.m, &fx.sys, NULL) == 0);
+        teardown(&fx);
+    }
+    /* a 1e-3 kg link between the ground and a 1e6 kg body: K is positive
+       definite, so no mode is rigid */
+    if (setup(&fx, "body link { mass 1e-3 kg; inertia (1e-6, 1e-6, 1e-6) }\n"
+                   "body big { mass 1e6 kg; inertia (1e6, 1e6, 1e6); at (1, 0, 0) }\n"
+                   "mount a { connect ground to link at link.center; stiffness 1e6; rotational stiffness 1e3 }\n"
+                   "mount b { connect link to big at link.center; stiffness 1e6; rotational stiffness 1e3 }\n",
+              stdout)) {
+        if (TRUE("link and big body: modes", mrb_modal_solve(&fx.sys, 0, &r, fx.d) == 0)) {
+            TRUE("link and big body: no rigid-body mode", r.nrigid == 0);
+            TRUE("link and big body: the lowest mode is above 0", r.freq[0] > 1e-3);
+            mrb_modal_free(&r);
+        }
+        teardown(&fx);
+    }
+    /* a cantilever chain of 600 bodies (3600 DOFs: the sparse solver) with
+       tiny inertias, so max K_ii / M_ii is 1e15, each held across and in
+       rotation by the ground: its lowest modes are axial, omega_j^2 =
+       4 k / m sin^2((2j - 1) pi / (2 (2N + 1))), and not rigid (before: the
+       lowest, 6.8 rad^2/s^2, fell below 1e-13 of the scale) */
+    char src[1024];
+    snprintf(src, sizeof src,
+             "mount type link { stiffness 1e6; rotational stiffness 1e6 }\n"
+             "for i in 1..600 {\n"
+             "  body c[i] { mass 1 kg; inertia (1e-9, 1e-9, 1e-9) kg*m^2; at (i, 0, 0) }\n"
+             "  mount k[i] : link { connect if i == 1 then ground else c[i-1] at (i - 0.5, 0, 0) to c[i] at (i - 0.5, 0, 0) }\n"
+             "  mount g[i] { connect ground to c[i] at c[i].center; stiffness (0, 1e6, 1e6); rotational stiffness 1e6 }\n"
+             "}\n");
+    if (setup(&fx, src, stdout)) {
+        if (TRUE("cantilever chain: modes", mrb_modal_solve(&fx.sys, 4, &r, fx.d) == 0)) {
+            TRUE("cantilever chain: the sparse solver", r.sparse == 1);
+            TRUE("cantilever chain: no rigid-body mode", r.nrigid == 0);
+            double f1 = 2 * sqrt(1e6) * sin(M_PI / (2 * 1201)) / (2 * M_PI);
+            CLOSE("cantilever chain: the lowest mode", r.freq[0], f1, 1e-6, 0);
+            mrb_modal_free(&r);
+        }
+        teardown(&fx);
+    }
+}
+
 int main(void)
 {
+    test_not_rigid();
     test_badly_scaled();
     test_prism();
     test_box_vertical();

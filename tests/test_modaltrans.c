@@ -310,8 +310,67 @@ static void test_break_on_output(void)
     finish(&r);
 }
 
+/* A mode far stiffer than the output step resolves (w h = 10 to 1e11): the
+ * exact step must stay exact.  A 1 kg body on a mount of 1e8 N/m (w = 1e4
+ * rad/s, 1 ms steps) under a step force F0 = 1e8 N, against the closed form
+ * of the SDOF step response (any vibration text, e.g. Rao, Mechanical
+ * Vibrations, sec. 4.4), undamped, underdamped (zeta 0.05) and overdamped
+ * (zeta 2); and one on 1e28 N/m, whose response must stay below 2 F0 / k
+ * (before the fix: 1e236 m). */
+static double step_response(double w, double z, double t)
+{
+    if (z < 1) {
+        double wd = w * sqrt(1 - z * z);
+        return 1 - exp(-z * w * t) * (cos(wd * t) + z / sqrt(1 - z * z) * sin(wd * t));
+    }
+    double r1 = -z * w + w * sqrt(z * z - 1), r2 = -z * w - w * sqrt(z * z - 1);
+    return 1 - (r2 * exp(r1 * t) - r1 * exp(r2 * t)) / (r2 - r1);
+}
+
+static void test_stiff(void)
+{
+    static const double zeta[3] = {0, 0.05, 2};
+    char src[1024];
+    for (int c = 0; c < 3; c++) {
+        double k = 1e8, w = 1e4, cd = 2 * zeta[c] * w;    /* m = 1 kg: c = 2 zeta w */
+        snprintf(src, sizeof src,
+                 "body a { mass 1; inertia (1, 1, 1) }\n"
+                 "mount m { connect ground to a at a.center; stiffness (%g, %g, %g); damping (%g, %g, %g);\n"
+                 "          rotational stiffness (%g, %g, %g) }\n"
+                 "load f { on a; force (1e8 N, 0, 0) * step(0) }\n"
+                 "analysis transient { end 0.04 s; step 1 ms; method modal; modes 6 }\n",
+                 k, k, k, cd, cd, cd, k, k, k);
+        run r;
+        if (simulate(&r, src, NULL, 0)) {
+            double err = 0;
+            for (long i = 0; i < r.rec.k; i++)
+                err = fmax(err, fabs(r.rec.q[i * r.rec.n] - step_response(w, zeta[c], r.rec.t[i])));
+            CLOSE("a stiff mode (w h = 10) follows the closed-form step response", err, 0, 0, 1e-9);
+        }
+        finish(&r);
+    }
+    const char *hard =
+        "body a { mass 1; inertia (1, 1, 1) }\n"
+        "mount m { connect ground to a at a.center; stiffness (1e28, 1e4, 1e4); rotational stiffness (1, 1, 1) }\n"
+        "load f { on a; force (1 kN, 1 kN, 0) * rect(0, 10 ms) }\n"
+        "analysis transient { end 0.1 s; step 1 ms; method modal; modes 6 }\n";
+    run r;
+    if (simulate(&r, hard, NULL, 0)) {
+        double px = 0, py = 0;
+        for (long i = 0; i < r.rec.k; i++) {
+            px = fmax(px, fabs(r.rec.q[i * r.rec.n]));
+            py = fmax(py, fabs(r.rec.q[i * r.rec.n + 1]));
+        }
+        TRUE("a 1e28 N/m mode stays within 2 F / k", isfinite(px) && px <= 2.0001 * 1e3 / 1e28);
+        /* y: w = 100 rad/s, a 10 ms pulse: peak F/k * 2 sin(w T / 2) = 0.1 m * 2 sin(0.5) */
+        CLOSE("beside it, the soft mode's peak", py, 0.1 * 2 * sin(0.5), 1e-3, 0);
+    }
+    finish(&r);
+}
+
 int main(void)
 {
+    test_stiff();
     test_break_on_output();
     test_ritz();
     test_share_warning();

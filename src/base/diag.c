@@ -13,6 +13,7 @@ typedef struct source {
     char *text;
     size_t len;
     mrb_loc parent;          /* the include that read it; src -1 none */
+    int hidden;              /* its lines are never quoted (not model text) */
 } source;
 
 struct mrb_diag {
@@ -34,6 +35,9 @@ mrb_diag *mrb_diag_new(FILE *out)
     d->limit[MRB_LIMIT_BODIES] = MRB_DEFAULT_MAX_BODIES;
     d->limit[MRB_LIMIT_ITERATIONS] = MRB_DEFAULT_MAX_ITERATIONS;
     d->limit[MRB_LIMIT_INCLUDE_DEPTH] = MRB_DEFAULT_MAX_INCLUDE_DEPTH;
+    d->limit[MRB_LIMIT_INCLUDES] = MRB_DEFAULT_MAX_INCLUDES;
+    d->limit[MRB_LIMIT_EVALUATIONS] = MRB_DEFAULT_MAX_EVALUATIONS;
+    d->limit[MRB_LIMIT_OUTPUT_MB] = MRB_DEFAULT_MAX_OUTPUT_MB;
     return d;
 }
 
@@ -103,6 +107,10 @@ const char *mrb_diag_text(const mrb_diag *d) { return d->buf.s ? d->buf.s : ""; 
 static void show_line(mrb_diag *d, mrb_loc loc)
 {
     const source *s = &d->src[loc.src];
+    if (s->hidden) {
+        mrb_buf_printf(&d->buf, "  (the line is not shown: '%s' is not named like a model file, *.mrb)\n", s->name);
+        return;
+    }
     const char *p = s->text, *end = s->text + s->len;
     for (int l = 1; l < loc.line && p < end; l++) {
         const char *nl = memchr(p, '\n', (size_t)(end - p));
@@ -200,4 +208,10 @@ void mrb_note(mrb_diag *d, mrb_loc loc, const char *fmt, ...)
     va_start(ap, fmt);
     emit(d, loc, "note", fmt, ap);
     va_end(ap);
+}
+
+void mrb_diag_hide_source(mrb_diag *d, int src)
+{
+    if (src >= 0 && src < d->nsrc)
+        d->src[src].hidden = 1;
 }

@@ -71,3 +71,15 @@ SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse 
     }
     return map;
 }
+
+int mrb_sparse_finite(const cholmod_sparse *A)
+{
+    if (!A)
+        return 1;
+    const double *x = A->x;
+    long nz = ((const SuiteSparse_long *)A->p)[A->ncol];
+    for (long k = 0; k < nz; k++)
+        if (!isfinite(x[k]))
+            return 0;
+    return 1;
+}

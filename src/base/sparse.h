@@ -15,4 +15,7 @@ void mrb_sym_mult_abs(const struct cholmod_sparse_struct *A, const double *x, do
  * is not in P or out of memory. */
 SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse *P);
 
+/* Are all of A's stored entries finite?  (NULL: yes.) */
+int mrb_sparse_finite(const cholmod_sparse *A);
+
 #endif

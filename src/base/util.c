@@ -7,10 +7,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Out of memory where no caller could recover: say so, remove the
+ * temporary files of the results being written, and end with status 5. */
 static void oom(void)
 {
-    fputs("mrb: out of memory\n", stderr);
-    abort();
+    fputs("mrb: out of memory (the model or its results need more memory than this process may have)\n", stderr);
+    mrb_tmp_cleanup();
+    exit(MRB_EXIT_NOMEM);
 }
 
 void *mrb_xmalloc(size_t n)
@@ -305,5 +308,13 @@ int mrb_name_match(const char *list, const char *name)
         if (glob(p, e, name))
             return 1;
         p = e;
+    }
+}
+
+void mrb_fputs_printable(FILE *f, const char *s)
+{
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        fputc(c < 32 || c == 127 ? '?' : c, f);
     }
 }

@@ -5,6 +5,7 @@
 
 #include <stdarg.h>
 #include <stddef.h>
+#include <stdio.h>
 
 void *mrb_xmalloc(size_t n);
 void *mrb_xcalloc(size_t n, size_t size);
@@ -50,6 +51,29 @@ typedef struct mrb_tab {
 int mrb_tab_get(const mrb_tab *t, const char *key);   /* -1 when absent */
 void mrb_tab_put(mrb_tab *t, const char *key, int val);
 void mrb_tab_free(mrb_tab *t);
+
+/* Write s to a terminal or log: control characters (ESC, BEL, line
+ * breaks) as '?', so model text cannot drive the terminal. */
+void mrb_fputs_printable(FILE *f, const char *s);
+
+/* Never quote the lines of source src in a message (diag.c): a file that
+ * is not named like a model may be anything, a password file included. */
+struct mrb_diag;
+void mrb_diag_hide_source(struct mrb_diag *d, int src);
+
+/* SIGINT and SIGTERM (interrupt.c).  mrb_interrupt_install (mrb.h): a signal removes the
+ * registered temporary files and ends the process by it.  Between begin and
+ * end (they nest) the first signal only sets mrb_interrupted(), which the
+ * stage polls to stop at a safe point. */
+void mrb_interrupt_begin(void);
+void mrb_interrupt_end(void);
+int mrb_interrupted(void);
+void mrb_tmp_register(const char *path);
+void mrb_tmp_unregister(const char *path);
+/* Remove every registered temporary file now. */
+void mrb_tmp_cleanup(void);
+/* The status of a process that ran out of memory (mrb_xmalloc). */
+#define MRB_EXIT_NOMEM 5
 
 /* Best near match of name among cand[0..n-1], or NULL. */
 const char *mrb_suggest(const char *name, const char *const *cand, size_t n);

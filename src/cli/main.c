@@ -34,10 +34,36 @@ static const char usage_text[] =
     "  --max-bodies N  refuse models of more than N bodies (default 2000000)\n"
     "  --max-iterations N  refuse models whose loops run more than N times in all\n"
     "                  (default 50000000)\n"
+    "  --max-evaluations N  refuse models that evaluate more than N expressions\n"
+    "                  (default 1000000000, about a minute)\n"
+    "  --max-includes N  refuse models that include more than N files in all\n"
+    "                  (default 10000)\n"
+    "  --max-output MB refuse an analysis whose result files would pass MB\n"
+    "                  megabytes (default 10000)\n"
     "  -h, --help      this text\n"
     "  --version       the version\n"
     "\n"
-    "exit status: 0 ok, 1 an analysis failed, 2 usage error, 3 model error, 4 cannot write output\n";
+    "exit status: 0 ok, 1 an analysis failed or was interrupted, 2 usage error,\n"
+    "  3 model error, 4 cannot write output, 5 out of memory\n";
+
+/* The options that raise a limit of the library. */
+typedef struct limit_opt {
+    const char *name;
+    int which;
+} limit_opt;
+
+static const limit_opt *limit_option(const char *a)
+{
+    static const limit_opt opts[] = {
+        {"--max-bodies", MRB_LIMIT_BODIES},       {"--max-iterations", MRB_LIMIT_ITERATIONS},
+        {"--max-evaluations", MRB_LIMIT_EVALUATIONS}, {"--max-includes", MRB_LIMIT_INCLUDES},
+        {"--max-output", MRB_LIMIT_OUTPUT_MB},
+    };
+    for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
+        if (!strcmp(a, opts[i].name))
+            return &opts[i];
+    return NULL;
+}
 
 static int usage(const char *msg)
 {
@@ -47,8 +73,11 @@ static int usage(const char *msg)
     return EXIT_USAGE;
 }
 
-/* The model's file name without its extension; NAME.out when that would
- * be the file itself or empty. */
+/* The default output folder: a child of the current folder named after the
+ * model file without its extension, with every character other than
+ * letters, digits and . _ + - replaced by _ and leading dots dropped (so
+ * '...mrb' cannot name '..'); NAME.out when that would be the file itself,
+ * "out" when nothing is left. */
 static char *default_dir(const char *file)
 {
     const char *base = strrchr(file, '/');
@@ -60,7 +89,15 @@ static char *default_dir(const char *file)
     char *dot = strrchr(d, '.');
     if (dot && dot != d)
         *dot = '\0';
-    if (!strcmp(d, base) || !d[0])
+    for (char *p = d; *p; p++)
+        if (!((*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') || (*p >= '0' && *p <= '9') ||
+              strchr("._+-", *p)))
+            *p = '_';
+    size_t lead = strspn(d, ".");
+    memmove(d, d + lead, strlen(d + lead) + 1);
+    if (!d[0])
+        strcpy(d, "out");
+    else if (!strcmp(d, base))
         strcat(d, ".out");
     return d;
 }
@@ -79,7 +116,7 @@ int main(int argc, char **argv)
 {
     mrb_define defs[64];
     int ndefs = 0, quiet = 0;
-    long max_bodies = MRB_DEFAULT_MAX_BODIES, max_iter = MRB_DEFAULT_MAX_ITERATIONS;
+    long limits[MRB_NLIMITS] = {0};          /* 0: the library's default */
     const char *cmd = NULL, *file = NULL, *outdir = NULL;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -95,17 +132,16 @@ int main(int argc, char **argv)
             quiet = 1;
         else if (!strcmp(a, "--no-plot"))
             mrb_plot = 0;
-        else if (!strcmp(a, "--max-bodies")) {
+        else if (limit_option(a)) {
+            const limit_opt *o = limit_option(a);
             char *end;
-            max_bodies = i + 1 < argc ? strtol(argv[++i], &end, 10) : 0;
-            if (max_bodies < 1 || *end)
-                return usage("--max-bodies expects a whole number of at least 1");
-        }
-        else if (!strcmp(a, "--max-iterations")) {
-            char *end;
-            max_iter = i + 1 < argc ? strtol(argv[++i], &end, 10) : 0;
-            if (max_iter < 1 || *end)
-                return usage("--max-iterations expects a whole number of at least 1");
+            long v = i + 1 < argc ? strtol(argv[++i], &end, 10) : 0;
+            if (v < 1 || *end) {
+                char msg[80];
+                snprintf(msg, sizeof msg, "%s expects a whole number of at least 1", o->name);
+                return usage(msg);
+            }
+            limits[o->which] = v;
         }
         else if (!strncmp(a, "-D", 2)) {
             const char *def = a[2] ? a + 2 : (i + 1 < argc ? argv[++i] : NULL);
@@ -161,9 +197,11 @@ int main(int argc, char **argv)
         return usage("a model FILE is expected after the command");
 
     int status = EXIT_OK;
+    mrb_interrupt_install();
     mrb_diag *d = mrb_diag_new(stderr);
-    mrb_diag_set_limit(d, MRB_LIMIT_BODIES, max_bodies);
-    mrb_diag_set_limit(d, MRB_LIMIT_ITERATIONS, max_iter);
+    for (int i = 0; i < MRB_NLIMITS; i++)
+        if (limits[i])
+            mrb_diag_set_limit(d, i, limits[i]);
     mrb_progress = !quiet;
     mrb_system sys = {0};
     char *dir = NULL;
@@ -185,6 +223,7 @@ int main(int argc, char **argv)
             status = EXIT_OUTPUT;
             goto done;
         }
+        mrb_clean_stale(dir);
     }
     switch (c) {
     case 0:
@@ -210,7 +249,7 @@ int main(int argc, char **argv)
             if (rc && status == EXIT_OK)
                 status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
         }
-        if (m->nanalysis)
+        if (m->nanalysis && status == EXIT_OK)
             fprintf(out, "\nresults in %s/\n", dir);
         break;
     }
@@ -249,13 +288,15 @@ int main(int argc, char **argv)
             status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
         break;
     }
-    case 6:
-        if (mrb_write_statespace(m, &sys, dir, d))
-            status = EXIT_OUTPUT;
+    case 6: {
+        int rc = mrb_write_statespace(m, &sys, dir, d);
+        if (rc)
+            status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
         else
             fprintf(out, "wrote %s/A.mtx, B.mtx, C.mtx, D.mtx, states.txt, inputs.txt, outputs.txt and "
                          "statespace.mat (%ld states)\n", dir, 2 * sys.n);
         break;
+    }
     }
 done:
     if (out != stdout)

@@ -20,6 +20,7 @@ typedef struct mrb_element_ops {
     const char *kind;                                    /* "mount" */
     int (*count)(const mrb_model *m);                    /* elements of this type */
     const char *(*name)(const mrb_model *m, int i);
+    mrb_loc (*loc)(const mrb_model *m, int i);          /* where the model defines it */
     /* its two ends, MRB_GROUND for the ground */
     void (*ends)(const mrb_model *m, int i, int body[2]);
     /* upper bound on the upper-triangle triplets one stamp adds */

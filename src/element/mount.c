@@ -12,6 +12,8 @@ static int mount_count(const mrb_model *m) { return m->nmount; }
 
 static const char *mount_name(const mrb_model *m, int i) { return m->mount[i].name; }
 
+static mrb_loc mount_loc(const mrb_model *m, int i) { return m->mount[i].loc; }
+
 static void mount_ends(const mrb_model *m, int i, int body[2])
 {
     body[0] = m->mount[i].body[0];
@@ -113,6 +115,7 @@ const mrb_element_ops mrb_mount_ops = {
     .kind = "mount",
     .count = mount_count,
     .name = mount_name,
+    .loc = mount_loc,
     .ends = mount_ends,
     .nnz = mount_nnz,
     .stamp = mount_stamp,

@@ -302,6 +302,13 @@ static void do_include(ev *e, const mrb_node *n)
         mrb_error(e->d, n->loc, "'include' reads a file at the top level, not inside 'for' or 'if'");
         return;
     }
+    if (++e->included > mrb_diag_limit(e->d, MRB_LIMIT_INCLUDES)) {
+        if (!e->over_limit)
+            mrb_error(e->d, n->loc, "the model includes more than %ld files in all (raise it with --max-includes)",
+                      mrb_diag_limit(e->d, MRB_LIMIT_INCLUDES));
+        e->over_limit = 1;
+        return;
+    }
     if (e->ninc >= mrb_diag_limit(e->d, MRB_LIMIT_INCLUDE_DEPTH)) {
         mrb_error(e->d, n->loc, "includes are nested more than %ld files deep",
                   mrb_diag_limit(e->d, MRB_LIMIT_INCLUDE_DEPTH));
@@ -346,6 +353,9 @@ static void do_include(ev *e, const mrb_node *n)
     size_t len = text.len;
     int src = mrb_diag_adopt_source(e->d, path.s, text.s, len);
     mrb_diag_set_parent(e->d, src, n->loc);
+    size_t pl = strlen(path.s);
+    if (pl < 4 || strcmp(path.s + pl - 4, ".mrb"))
+        mrb_diag_hide_source(e->d, src);
     mrb_buf_free(&path);
     mrbl_read_source(e, src, mrbl_on_statement);
     free(e->inc[--e->ninc]);

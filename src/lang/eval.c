@@ -8,7 +8,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 const char *const mrb_keyword_name[] = {
     "body", "mount", "load", "analysis", "shape", "density", "mass", "inertia", "at",
@@ -330,9 +332,25 @@ mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t len, mrb_
 
 int mrbl_read_file(const char *path, mrb_buf *b, mrb_diag *d, mrb_loc loc, const char *shown)
 {
-    FILE *f = fopen(path, "rb");
+    /* without O_NONBLOCK a FIFO would block the open until a writer came */
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    struct stat st;
+    if (fd < 0 || fstat(fd, &st)) {
+        mrb_error(d, loc, "cannot open '%s': %s", shown, strerror(errno));
+        if (fd >= 0)
+            close(fd);
+        return 0;
+    }
+    if (!S_ISREG(st.st_mode)) {
+        mrb_error(d, loc, "cannot read '%s': it is %s, not a regular file", shown,
+                  S_ISDIR(st.st_mode) ? "a folder" : S_ISFIFO(st.st_mode) ? "a FIFO" : "a device or special file");
+        close(fd);
+        return 0;
+    }
+    FILE *f = fdopen(fd, "rb");
     if (!f) {
         mrb_error(d, loc, "cannot open '%s': %s", shown, strerror(errno));
+        close(fd);
         return 0;
     }
     char chunk[65536];

@@ -51,6 +51,8 @@ typedef struct ev {
     int nscope, capscope;
     int nest;                /* statements being run inside for / if */
     long iterations;         /* loop iterations so far */
+    long evaluations;        /* expression nodes evaluated so far */
+    long included;           /* files included so far */
     mrb_tab types;
     struct tdef { int kw; const char *name; const mrb_node *params, *blk; mrb_loc loc; } *type;
     int ntype, captype;

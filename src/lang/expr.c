@@ -269,6 +269,14 @@ value mrbl_eval(ev *e, const mrb_node *n)
             mrb_error(e->d, n->loc, "expression nested deeper than %d levels", MRB_MAX_DEPTH);
         return err_value;
     }
+    if (++e->evaluations > mrb_diag_limit(e->d, MRB_LIMIT_EVALUATIONS)) {
+        if (!e->over_limit) {
+            mrb_error(e->d, n->loc, "the model has evaluated %ld expressions, the most one model may (raise it "
+                      "with --max-evaluations)", mrb_diag_limit(e->d, MRB_LIMIT_EVALUATIONS));
+            e->over_limit = 1;
+        }
+        return err_value;
+    }
     e->depth++;
     value v = eval_node(e, n);
     e->depth--;

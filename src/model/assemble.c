@@ -76,6 +76,55 @@ static int modal_damping(mrb_system *sys, double zeta, mrb_diag *d)
     return 0;
 }
 
+/* Every entry of M, C, K and the loss stiffness finite, or an error at the
+ * body or element whose numbers overflow (a mount at 1e308 m, a Rayleigh
+ * factor of 1e307). */
+static int finite_system(const mrb_model *m, const mrb_system *sys, mrb_diag *d)
+{
+    static const char *const what[4] = {"mass", "damping", "stiffness", "loss stiffness"};
+    const cholmod_sparse *A[4] = {sys->M, sys->C, sys->K, sys->Kl};
+    int bad = -1;
+    for (int i = 0; i < 4 && bad < 0; i++)
+        if (!mrb_sparse_finite(A[i]))
+            bad = i;
+    if (bad < 0)
+        return 1;
+    for (int b = 0; b < m->nbody; b++) {
+        const mrb_body *bd = &m->body[b];
+        int ok = isfinite(bd->mass);
+        for (int i = 0; i < 9; i++)
+            ok &= isfinite(bd->J[i]) && isfinite(bd->c[i % 3]);
+        if (!ok) {
+            mrb_error(d, bd->loc, "the mass properties of body '%s' overflow (they are not finite numbers)", bd->name);
+            return 0;
+        }
+    }
+    /* stamp each element alone to find the one that overflows */
+    for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
+        for (int i = 0, ne = (*t)->count(m); i < ne; i++)
+            for (int w = MRB_STAMP_K; w <= MRB_STAMP_KLOSS; w++) {
+                cholmod_triplet *T = cholmod_l_allocate_triplet((size_t)sys->n, (size_t)sys->n,
+                                                                (size_t)(*t)->nnz(m, i), 1, CHOLMOD_REAL, sys->cc);
+                if (!T)
+                    continue;
+                (*t)->stamp(m, i, w, T);
+                int ok = 1;
+                for (size_t k = 0; k < T->nnz; k++)
+                    ok &= isfinite(((double *)T->x)[k]);
+                cholmod_l_free_triplet(&T, sys->cc);
+                if (!ok) {
+                    mrb_error(d, (*t)->loc(m, i), "the %s of %s '%s' overflows: its stiffness, damping or "
+                              "attachment points are too large for double precision (the pair block holds "
+                              "k r^2)", w == MRB_STAMP_K ? "stiffness" : w == MRB_STAMP_C ? "damping" : "loss stiffness",
+                              (*t)->kind, (*t)->name(m, i));
+                    return 0;
+                }
+            }
+    mrb_error(d, mrb_noloc, "the %s matrix has entries that are not finite numbers: %s", what[bad],
+              bad == 1 && m->has_rayleigh ? "the Rayleigh damping factors overflow it" : "the model's numbers overflow");
+    return 0;
+}
+
 int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
 {
     memset(sys, 0, sizeof *sys);
@@ -145,6 +194,10 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
         return -1;
     if (!sys->M || !sys->K || !sys->C || (lossy && !sys->Kl)) {
         mrb_error(d, mrb_noloc, "out of memory assembling %ld DOFs", n);
+        mrb_system_free(sys);
+        return -1;
+    }
+    if (!finite_system(m, sys, d)) {
         mrb_system_free(sys);
         return -1;
     }

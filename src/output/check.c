@@ -27,7 +27,11 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
 {
     fprintf(f, "model: %s\n", m->file);
     if (m->title)
-        fprintf(f, "title: %s\n", m->title);
+    {
+        fputs("title: ", f);
+        mrb_fputs_printable(f, m->title);
+        fputc('\n', f);
+    }
     fprintf(f, "%d bod%s, %d mount%s, %d load%s, %ld DOFs\n", m->nbody, m->nbody == 1 ? "y" : "ies",
             m->nmount, m->nmount == 1 ? "" : "s", m->nload, m->nload == 1 ? "" : "s", sys->n);
     int detail = m->nbody <= 50;

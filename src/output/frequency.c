@@ -8,6 +8,7 @@
 #include "element/element.h"
 #include "output/out.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,6 +22,9 @@ typedef struct fctx {
     int *body, nbody, ncol;
     mrb_column *col;
     double *peak, *fpeak;
+    mrb_stream_err err;
+    double *row;             /* the values of one row, for their check */
+    int nrow;
 } fctx;
 
 static void fcol(fctx *c, const char *name, const char *dof, const char *what, const char *unit)
@@ -48,6 +52,8 @@ static int amp_phase(fctx *c, int k, double hz, int p, double xr, double xi)
     double amp = pow(2 * M_PI * hz, p) * hypot(xr, xi);
     double ph = remainder(atan2(xi, xr) + p * M_PI / 2, 2 * M_PI) * 180 / M_PI;
     fprintf(c->o.f, ",%.10g,%.6g", amp, amp > 0 ? ph : 0);
+    c->row[c->nrow++] = amp;
+    c->row[c->nrow++] = ph;
     if (amp > c->peak[k]) {
         c->peak[k] = amp;
         c->fpeak[k] = hz;
@@ -61,6 +67,7 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
     const mrb_analysis *a = c->a;
     const mrb_model *m = c->m;
     int k = 0;
+    c->nrow = 0;
     fprintf(c->o.f, "%.10g", hz);
     /* order p: 0 displacement, 1 velocity, 2 acceleration */
     for (int p = 0; p < 3; p++) {
@@ -86,17 +93,22 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
         for (int i = 0; i < c->nbody; i++)
             for (int j = 0; j < 3; j++) {
                 long dof = 6L * c->body[i] + j;
-                fprintf(c->o.f, ",%.10g", base > 0 ? hypot(Xr[dof], Xi[dof]) / base : 0);
+                double tr = base > 0 ? hypot(Xr[dof], Xi[dof]) / base : 0;
+                fprintf(c->o.f, ",%.10g", tr);
+                c->row[c->nrow++] = tr;
             }
         for (int i = 0; i < a->npoint; i++) {
             double ur[3], ui[3];
             point_phasor(m, &a->point[i], Xr, Xi, ur, ui);
-            for (int j = 0; j < 3; j++)
-                fprintf(c->o.f, ",%.10g", base > 0 ? hypot(ur[j], ui[j]) / base : 0);
+            for (int j = 0; j < 3; j++) {
+                double tr = base > 0 ? hypot(ur[j], ui[j]) / base : 0;
+                fprintf(c->o.f, ",%.10g", tr);
+                c->row[c->nrow++] = tr;
+            }
         }
     }
     fputc('\n', c->o.f);
-    return ferror(c->o.f) ? -1 : 0;
+    return mrb_stream_row(&c->err, c->o.f, c->row, c->nrow, hz);
 }
 
 int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
@@ -145,16 +157,24 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
             for (int j = 0; j < 3; j++)
                 fcol(&c, a->point[i].name, ax[j], "transmissibility", "1");
     }
+    c.row = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.row);
     c.peak = mrb_xcalloc((size_t)npeak + 1, sizeof *c.peak);
     c.fpeak = mrb_xcalloc((size_t)npeak + 1, sizeof *c.fpeak);
     char *csv = mrb_result_path(dir ? dir : ".", "frequency", a, ".csv");
     int rc = -1;
+    if (!mrb_output_fits("frequency", a->npoints, c.ncol, d, a->loc))
+        goto done;
     if (mrb_open_csv(&c.o, csv, "f [Hz]", c.col, c.ncol, d)) {
         rc = MRB_EOUTPUT;
         goto done;
     }
-    if (mrb_frequency(m, sys, a, on_freq, &c, d)) {
-        mrb_out_abort(&c.o);
+    int frc = mrb_frequency(m, sys, a, on_freq, &c, d);
+    if (frc > 0) {                           /* interrupted */
+        rc = mrb_stream_partial(&c.o, dir, "frequency", a, "", d);
+        goto done;
+    }
+    if (frc) {
+        rc = mrb_stream_fail(&c.o, csv, &c.err, "frequency", "Hz", c.col, d);
         goto done;
     }
     if (mrb_out_commit(&c.o, d)) {
@@ -182,7 +202,9 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         char *script = mrb_result_name("frequency", a, ".gp");
         int nplot = c.nbody < 12 ? c.nbody : 12;
         if (mrb_plot_frequency(dir, strrchr(csv, '/') + 1, script, m, c.body, nplot, a, c.peak, tcol, d) == 0) {
-            mrb_draw(f, dir, script, d);
+            int drc = mrb_draw(f, dir, script, d);
+            if (drc)
+                rc = drc;
         } else
             rc = MRB_EOUTPUT;
         free(script);
@@ -193,5 +215,6 @@ done:
     free(c.col);
     free(c.peak);
     free(c.fpeak);
+    free(c.row);
     return rc;
 }

@@ -18,21 +18,24 @@ static int write_mtx(const mrb_system *sys, const char *dir, const char *name, c
     mrb_out o;
     int rc = mrb_out_open(&o, path, d);
     if (!rc) {
-        /* CHOLMOD writes the file; comments name the DOF order */
-        char *cfile = mrb_path_join(dir, ".mrb-comment.tmp");
-        FILE *cf = fopen(cfile, "w");
-        if (cf) {
-            fprintf(cf, "%s\n", comment);
-            fclose(cf);
-        }
-        if (cholmod_l_write_sparse(o.f, A, NULL, cf ? cfile : NULL, sys->cc) < 0) {
+        /* CHOLMOD writes the file and copies its comments (the DOF order)
+           from a file: a temporary one of our own, never a name planted */
+        mrb_out c;
+        char *cname = mrb_result_name(name, NULL, ".comment");
+        int crc = mrb_out_open_in(&c, dir, cname, d);
+        free(cname);
+        if (!crc)
+            fprintf(c.f, "%s\n", comment);
+        if (!crc && fflush(c.f))
+            crc = -1;
+        if (cholmod_l_write_sparse(o.f, A, NULL, crc ? NULL : c.tmp, sys->cc) < 0) {
             mrb_error(d, mrb_noloc, "cannot write '%s': CHOLMOD status %d", path, sys->cc->status);
             mrb_out_abort(&o);
             rc = -1;
         } else
             rc = mrb_out_commit(&o, d);
-        remove(cfile);
-        free(cfile);
+        if (!crc)
+            mrb_out_abort(&c);
     }
     free(path);
     return rc;

@@ -169,8 +169,11 @@ int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mr
         int prc = mrb_plot_modal(dir, script, m, rp, d);
         if (prc < 0)
             rc = -1;
-        else if (prc == 0)
-            mrb_draw(f, dir, script, d);
+        else if (prc == 0) {
+            int drc = mrb_draw(f, dir, script, d);
+            if (drc)
+                rc = drc;
+        }
     }
     return rc ? MRB_EOUTPUT : 0;
 }

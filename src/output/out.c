@@ -7,17 +7,20 @@
 #include "output/out.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <dirent.h>
+#include <signal.h>
 #include <unistd.h>
 
 int mrb_out_open(mrb_out *o, const char *path, mrb_diag *d)
 {
     memset(o, 0, sizeof *o);
     o->path = mrb_xstrdup(path);
-    o->tmp = mrb_xmalloc(strlen(path) + 16);
-    sprintf(o->tmp, "%s.tmp.XXXXXX", path);
+    o->tmp = mrb_xmalloc(strlen(path) + 40);
+    sprintf(o->tmp, "%s.tmp.%ld.XXXXXX", path, (long)getpid());
     int fd = mkstemp(o->tmp);
     if (fd < 0 || !(o->f = fdopen(fd, "w"))) {
         mrb_error(d, mrb_noloc, "cannot write '%s': %s", path, strerror(errno));
@@ -31,6 +34,7 @@ int mrb_out_open(mrb_out *o, const char *path, mrb_diag *d)
         return -1;
     }
     fchmod(fd, 0644);
+    mrb_tmp_register(o->tmp);
     return 0;
 }
 
@@ -51,6 +55,7 @@ int mrb_out_commit(mrb_out *o, mrb_diag *d)
     if (fclose(o->f))
         bad = 1;
     o->f = NULL;
+    mrb_tmp_unregister(o->tmp);
     if (bad || rename(o->tmp, o->path)) {
         mrb_error(d, mrb_noloc, "cannot write '%s': %s", o->path, strerror(errno ? errno : EIO));
         unlink(o->tmp);
@@ -69,8 +74,10 @@ void mrb_out_abort(mrb_out *o)
 {
     if (o->f)
         fclose(o->f);
-    if (o->tmp)
+    if (o->tmp) {
         unlink(o->tmp);
+        mrb_tmp_unregister(o->tmp);
+    }
     free(o->path);
     free(o->tmp);
     memset(o, 0, sizeof *o);
@@ -78,6 +85,10 @@ void mrb_out_abort(mrb_out *o)
 
 int mrb_mkdir_p(const char *dir, mrb_diag *d)
 {
+    if (!dir[0]) {
+        mrb_error(d, mrb_noloc, "the output folder name is empty");
+        return -1;
+    }
     char *p = mrb_xstrdup(dir);
     for (char *s = p + 1; *s; s++) {
         if (*s != '/')
@@ -91,6 +102,13 @@ int mrb_mkdir_p(const char *dir, mrb_diag *d)
         goto fail;
     struct stat st;
     if (stat(p, &st) || !S_ISDIR(st.st_mode)) {
+        struct stat ls;
+        if (lstat(p, &ls) == 0 && S_ISLNK(ls.st_mode) && stat(p, &st)) {
+            mrb_error(d, mrb_noloc, "cannot create the folder '%s': it is a symbolic link to something that "
+                      "does not exist", dir);
+            free(p);
+            return -1;
+        }
         errno = ENOTDIR;
         goto fail;
     }
@@ -104,11 +122,16 @@ fail:
 
 void mrb_csv_field(FILE *f, const char *s)
 {
-    if (!strpbrk(s, ",\"\n")) {
+    /* a spreadsheet reads a field that starts with = + - @ (or a tab or
+       return before one) as a formula: such a field starts with ' instead */
+    int formula = strchr("=+-@\t\r", s[0]) && s[0];
+    if (!formula && !strpbrk(s, ",\"\n\r")) {
         fputs(s, f);
         return;
     }
     fputc('"', f);                   /* RFC 4180: a field with a comma is quoted, '"' doubled */
+    if (formula)
+        fputc('\'', f);
     for (; *s; s++) {
         if (*s == '"')
             fputc('"', f);
@@ -176,4 +199,103 @@ int mrb_open_csv(mrb_out *o, const char *path, const char *first, const mrb_colu
     }
     fputc('\n', o->f);
     return 0;
+}
+
+void mrb_gp_string(FILE *f, const char *s)
+{
+    /* gnuplot does no backquote, macro or backslash substitution inside
+       single quotes, where ' is written ''; a line break would end the
+       command, so control characters become blanks */
+    fputc('\'', f);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '\'')
+            fputs("''", f);
+        else if (c < 32 || c == 127)
+            fputc(' ', f);
+        else
+            fputc(c, f);
+    }
+    fputc('\'', f);
+}
+
+void mrb_clean_stale(const char *dir)
+{
+    DIR *dp = opendir(dir);
+    if (!dp)
+        return;
+    struct dirent *e;
+    while ((e = readdir(dp))) {
+        const char *t = strstr(e->d_name, ".tmp.");
+        if (!t)
+            continue;
+        char *end;
+        long pid = strtol(t + 5, &end, 10);
+        if (pid <= 0 || *end != '.' || pid == (long)getpid())
+            continue;
+        if (kill((pid_t)pid, 0) == 0 || errno != ESRCH)
+            continue;                /* its process still runs, or is not ours to ask */
+        char *path = mrb_path_join(dir, e->d_name);
+        struct stat st;
+        if (lstat(path, &st) == 0 && (S_ISREG(st.st_mode) || S_ISLNK(st.st_mode)))
+            unlink(path);
+        free(path);
+    }
+    closedir(dp);
+}
+
+int mrb_output_fits(const char *what, double rows, int cols, mrb_diag *d, mrb_loc loc)
+{
+    double mb = rows * (cols + 1.0) * 18 / 1e6;       /* about 18 bytes a number */
+    long limit = mrb_diag_limit(d, MRB_LIMIT_OUTPUT_MB);
+    if (mb <= (double)limit)
+        return 1;
+    mrb_error(d, loc, "%s would write about %.3g MB (%.0f rows of %d columns), more than %ld MB: choose fewer "
+              "outputs ('bodies', 'mounts', 'output') or a longer step, or raise the limit with --max-output MB",
+              what, mb, rows, cols + 1, limit);
+    return 0;
+}
+
+int mrb_stream_row(mrb_stream_err *e, FILE *f, const double *row, int n, double at)
+{
+    for (int i = 0; i < n && !e->bad; i++)
+        if (!isfinite(row[i])) {
+            e->bad = 1 + i;
+            e->at = at;
+        }
+    if (ferror(f)) {
+        if (!e->werr)
+            e->werr = errno ? errno : EIO;
+        return -1;
+    }
+    return e->bad ? -1 : 0;
+}
+
+int mrb_stream_fail(mrb_out *o, const char *path, const mrb_stream_err *e, const char *what, const char *unit,
+                    const mrb_column *col, mrb_diag *d)
+{
+    mrb_out_abort(o);
+    if (e->werr) {
+        mrb_error(d, mrb_noloc, "cannot write '%s': %s", path, strerror(e->werr));
+        return MRB_EOUTPUT;
+    }
+    if (e->bad)
+        mrb_error(d, mrb_noloc, "%s: '%s' is not finite at %.6g %s (the model's numbers overflow)", what,
+                  col[e->bad - 1].label, e->at, unit);
+    return -1;
+}
+
+int mrb_stream_partial(mrb_out *o, const char *dir, const char *base, const mrb_analysis *a, const char *at,
+                       mrb_diag *d)
+{
+    char *part = mrb_result_path(dir ? dir : ".", base, a, ".partial.csv");
+    free(o->path);
+    o->path = mrb_xstrdup(part);     /* the commit frees its own copy */
+    int rc = -1;
+    if (mrb_out_commit(o, d))
+        rc = MRB_EOUTPUT;
+    else
+        mrb_error(d, mrb_noloc, "%s: interrupted%s; the results so far are in %s", base, at, part);
+    free(part);
+    return rc;
 }

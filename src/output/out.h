@@ -14,7 +14,8 @@ typedef struct mrb_out {
 /* Write to a temporary file beside path; commit renames it into place. */
 int mrb_out_open(mrb_out *o, const char *path, mrb_diag *d);
 
-/* Write s as one CSV field: quoted when it holds a comma (c[3,4].x). */
+/* Write s as one CSV field: quoted when it holds a comma (c[3,4].x), and
+ * inert in a spreadsheet (a field that would start a formula starts with '). */
 void mrb_csv_field(FILE *f, const char *s);
 
 /* The same for dir/name. */
@@ -29,10 +30,13 @@ void mrb_out_abort(mrb_out *o);
 int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, const mrb_modal *r, mrb_diag *d);
 
 /* Draw the figures of dir/script (or, with mrb_plot off, say how) and
- * report it on f; a missing gnuplot is a warning. */
-void mrb_draw(FILE *f, const char *dir, const char *script, mrb_diag *d);
+ * report it on f; a missing or failing gnuplot is a warning (0).
+ * MRB_EOUTPUT when a figure could not be written, -1 when interrupted. */
+int mrb_draw(FILE *f, const char *dir, const char *script, mrb_diag *d);
 
-/* Run gnuplot on script in dir (no shell).  0 ok, -1 not installed or failed. */
+/* Run gnuplot on script in dir (no shell), drawing into temporary names
+ * renamed when every figure is complete.  0 ok, -1 gnuplot missing or
+ * failed (a warning), -2 a figure incomplete, -3 interrupted (errors). */
 int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d);
 
 /* dir/base.ext, or dir/base_N.ext for the N-th analysis of its kind (a may
@@ -42,6 +46,9 @@ char *mrb_result_path(const char *dir, const char *base, const mrb_analysis *a, 
 char *mrb_result_name(const char *base, const mrb_analysis *a, const char *ext);
 /* dir/name, malloc'd. */
 char *mrb_path_join(const char *dir, const char *name);
+/* Write s as a gnuplot string literal that runs nothing: single-quoted,
+ * ' doubled, control characters as blanks. */
+void mrb_gp_string(FILE *f, const char *s);
 /* x, with -0 written as 0. */
 static inline double mrb_nz(double x) { return x == 0 ? 0 : x; }
 
@@ -57,6 +64,29 @@ typedef struct mrb_column {
 } mrb_column;
 /* Open path and write the header line: first, then the labels. */
 int mrb_open_csv(mrb_out *o, const char *path, const char *first, const mrb_column *col, int ncol, mrb_diag *d);
+
+/* Why a streamed result (transient, frequency) stopped: a write that failed
+ * (its errno) or a value that is not finite (1 + its column, and where). */
+typedef struct mrb_stream_err {
+    int werr;
+    int bad;
+    double at;
+} mrb_stream_err;
+/* After a row: -1 (and recorded) when the file has an error or a value of
+ * row[0..n) is not finite, else 0. */
+int mrb_stream_row(mrb_stream_err *e, FILE *f, const double *row, int n, double at);
+/* The solver stopped on a row: abort the file and say why.  what names the
+ * analysis, unit the row coordinate ("s", "Hz").  Returns the run status. */
+int mrb_stream_fail(mrb_out *o, const char *path, const mrb_stream_err *e, const char *what, const char *unit,
+                    const mrb_column *col, mrb_diag *d);
+/* Interrupted: keep the rows so far as BASE.partial.csv beside the complete
+ * results, and say so.  Returns the run status. */
+int mrb_stream_partial(mrb_out *o, const char *dir, const char *base, const mrb_analysis *a, const char *at,
+                       mrb_diag *d);
+
+/* Would rows x (cols + 1) numbers stay within --max-output?  An error at
+ * loc when not, said before anything is computed. */
+int mrb_output_fits(const char *what, double rows, int cols, mrb_diag *d, mrb_loc loc);
 
 /* The figure scripts (plot.c). */
 int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,

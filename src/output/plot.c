@@ -1,5 +1,8 @@
 /* plot.c -- gnuplot scripts written next to the data, so a user can
- * restyle them, and gnuplot run on them without a shell. */
+ * restyle them, and gnuplot run on them without a shell.  Model text (the
+ * title, names, the file name) enters a script only as a single-quoted
+ * string made inert by mrb_gp_string; the figures are drawn under temporary
+ * names and renamed when gnuplot has finished them. */
 #include "config.h"
 #include "mrb.h"
 #include "base/util.h"
@@ -8,8 +11,12 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 /* Open dir/script and put its name without the extension in stem: the
@@ -25,14 +32,33 @@ static FILE *begin_script(mrb_out *o, const char *dir, const char *script, char 
     return o->f;
 }
 
+/* The first lines of every script: run by hand it draws straight into the
+ * figures' names; run by mrb it draws into NAME.tmp.ID (mrb_suffix). */
+static void prologue(FILE *f)
+{
+    fprintf(f, "if (!exists('mrb_suffix')) mrb_suffix = ''\n");
+}
+
 /* Point the script at figure NAME.png (fmt 0) or NAME.svg (fmt 1). */
 static void terminal(FILE *f, int fmt, int w, int h, const char *name)
 {
     if (fmt == 0)
-        fprintf(f, "\nset terminal pngcairo size %d,%d font ',11'\nset output '%s.png'\n", w, h, name);
+        fprintf(f, "\nset terminal pngcairo size %d,%d font ',11' noenhanced\nset output ", w, h);
     else
-        fprintf(f, "\nset terminal svg size %d,%d font 'sans,11' background '#ffffff'\nset output '%s.svg'\n", w,
-                h, name);
+        fprintf(f, "\nset terminal svg size %d,%d font 'sans,11' background '#ffffff' noenhanced\nset output ", w, h);
+    char file[700];
+    snprintf(file, sizeof file, "%s.%s", name, fmt ? "svg" : "png");
+    mrb_gp_string(f, file);
+    fprintf(f, ".mrb_suffix\n");
+}
+
+/* A page or plot title: "TITLE: what", inert. */
+static void title_of(FILE *f, const mrb_model *m, const char *fmt, const char *name)
+{
+    char what[600], full[1200];
+    snprintf(what, sizeof what, fmt, name);
+    snprintf(full, sizeof full, "%s: %s", m->title ? m->title : m->file, what);
+    mrb_gp_string(f, full);
 }
 
 /* The windows [start, start + width) of the loads, shaded in the plots. */
@@ -59,6 +85,7 @@ int mrb_plot_transient(const char *dir, const char *csv, const char *script, con
     if (!f)
         return -1;
     fprintf(f, "# %s -- written by mrb from %s; run 'gnuplot %s' here to redraw.\n", script, csv, script);
+    prologue(f);
     fprintf(f, "# One figure per body: translations in mm (left), rotations in mrad (right);\n"
                "# the shaded band is the time window of the loads.\n");
     fprintf(f, "set datafile separator ','\nset grid\nset xlabel 'time [ms]'\n");
@@ -71,59 +98,163 @@ int mrb_plot_transient(const char *dir, const char *csv, const char *script, con
         snprintf(fig, sizeof fig, "%s_%s", stem, name);
         for (int fmt = 0; fmt < 2; fmt++) {
             terminal(f, fmt, 1400, 1000, fig);
-            fprintf(f, "set multiplot layout 3,2 title \"%s: response of body %s\" font ',14'\n",
-                    m->title ? m->title : m->file, name);
-            for (int p = 0; p < 6; p++)
-                fprintf(f, "set ylabel '%s'\nplot '%s' skip 1 using ($1*1e3):(column(%d)*1e3) with lines "
-                           "linewidth 2 linecolor rgb '%s' notitle\n",
-                        lab[p], csv, col[i] + off[p], off[p] < 3 ? "#1f4e9c" : "#b03a2e");
+            fprintf(f, "set multiplot layout 3,2 title ");
+            title_of(f, m, "response of body %s", name);
+            fprintf(f, " font ',14'\n");
+            for (int p = 0; p < 6; p++) {
+                fprintf(f, "set ylabel '%s'\nplot ", lab[p]);
+                mrb_gp_string(f, csv);
+                fprintf(f, " skip 1 using ($1*1e3):(column(%d)*1e3) with lines linewidth 2 linecolor rgb '%s' "
+                           "notitle\n", col[i] + off[p], off[p] < 3 ? "#1f4e9c" : "#b03a2e");
+            }
             fprintf(f, "unset multiplot\nset output\n");
         }
     }
     return mrb_out_commit(&o, d);
 }
 
-void mrb_draw(FILE *f, const char *dir, const char *script, mrb_diag *d)
+int mrb_draw(FILE *f, const char *dir, const char *script, mrb_diag *d)
 {
-    if (!mrb_plot)
+    if (!mrb_plot) {
         fprintf(f, "  figures: run 'gnuplot %s' in %s\n", script, dir);
-    else if (mrb_gnuplot(dir, script, d) == 0)
+        return 0;
+    }
+    int rc = mrb_gnuplot(dir, script, d);
+    if (rc == 0)
         fprintf(f, "  figures: %s/%s (PNG and SVG)\n", dir, script);
+    return rc == -2 ? MRB_EOUTPUT : rc == -3 ? -1 : 0;
+}
+
+/* Is the figure at path complete: a PNG that ends with its IEND chunk, an
+ * SVG that ends with </svg>?  A full disk leaves one cut short. */
+static int complete(const char *path, const char *final)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    char tail[64];
+    size_t n = 0;
+    if (fseek(f, -(long)sizeof tail, SEEK_END) != 0)
+        rewind(f);
+    n = fread(tail, 1, sizeof tail, f);
+    fclose(f);
+    size_t len = strlen(final);
+    if (len > 4 && !strcmp(final + len - 4, ".png"))
+        return n >= 12 && !memcmp(tail + n - 8, "IEND", 4);
+    if (len > 4 && !strcmp(final + len - 4, ".svg")) {
+        while (n && (tail[n - 1] == '\n' || tail[n - 1] == ' '))
+            n--;
+        return n >= 6 && !memcmp(tail + n - 6, "</svg>", 6);
+    }
+    return n > 0;
+}
+
+/* Rename every figure gnuplot drew into NAME.SUFFIX to NAME when all are
+ * complete (ok != 0); remove them all otherwise.  -1 when one is not. */
+static int settle(const char *dir, const char *suffix, int ok, mrb_diag *d)
+{
+    DIR *dp = opendir(dir);
+    if (!dp)
+        return ok ? -1 : 0;
+    size_t ls = strlen(suffix);
+    char **tmp = NULL;
+    int n = 0, bad = 0;
+    struct dirent *e;
+    while ((e = readdir(dp))) {
+        size_t l = strlen(e->d_name);
+        if (l > ls && !strcmp(e->d_name + l - ls, suffix)) {
+            tmp = mrb_xrealloc(tmp, (size_t)(n + 1) * sizeof *tmp);
+            tmp[n++] = mrb_path_join(dir, e->d_name);
+        }
+    }
+    closedir(dp);
+    for (int i = 0; ok && !bad && i < n; i++) {
+        struct stat st;
+        char *final = mrb_xstrdup(tmp[i]);
+        final[strlen(final) - ls] = '\0';
+        if (lstat(tmp[i], &st) || !S_ISREG(st.st_mode) || !complete(tmp[i], final)) {
+            mrb_error(d, mrb_noloc, "cannot write the figure '%s': gnuplot left it incomplete (is the disk full?)",
+                      final);
+            bad = 1;
+        }
+        free(final);
+    }
+    for (int i = 0; i < n; i++) {
+        if (ok && !bad) {
+            char *final = mrb_xstrdup(tmp[i]);
+            final[strlen(final) - ls] = '\0';
+            if (rename(tmp[i], final)) {    /* replaces a link at final; never follows it */
+                mrb_error(d, mrb_noloc, "cannot write the figure '%s': %s", final, strerror(errno));
+                bad = 1;
+                unlink(tmp[i]);
+            }
+            free(final);
+        } else
+            unlink(tmp[i]);
+        free(tmp[i]);
+    }
+    free(tmp);
+    return bad ? -1 : 0;
 }
 
 int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d)
 {
+    /* the figures go to NAME.tmp.PID.RANDOM: unguessable, so no link can be
+       planted there, and known to the stale-file clean-up by their PID */
+    unsigned rnd = (unsigned)time(NULL) ^ (unsigned)getpid() * 2654435761u;
+    int ur = open("/dev/urandom", O_RDONLY);
+    if (ur >= 0) {
+        if (read(ur, &rnd, sizeof rnd) != (ssize_t)sizeof rnd)
+            rnd ^= (unsigned)clock();
+        close(ur);
+    }
+    char suffix[64], arg[96];
+    snprintf(suffix, sizeof suffix, ".tmp.%ld.%08x", (long)getpid(), rnd);
+    snprintf(arg, sizeof arg, "mrb_suffix='%s'", suffix);
+    mrb_interrupt_begin();
     pid_t pid = fork();
     if (pid < 0) {
+        mrb_interrupt_end();
         mrb_warning(d, mrb_noloc, "cannot start gnuplot: %s", strerror(errno));
         return -1;
     }
     if (pid == 0) {
+        signal(SIGINT, SIG_DFL);
+        signal(SIGTERM, SIG_DFL);
         if (chdir(dir) == 0) {
             int null = open("/dev/null", O_RDWR);
             if (null >= 0) {                 /* its warnings (a flat curve) are noise here */
                 dup2(null, STDIN_FILENO);
                 dup2(null, STDERR_FILENO);
             }
-            execlp("gnuplot", "gnuplot", script, (char *)NULL);
+            execlp("gnuplot", "gnuplot", "-e", arg, script, (char *)NULL);
         }
         _exit(127);
     }
-    int st;
-    while (waitpid(pid, &st, 0) < 0)
-        if (errno != EINTR)
-            return -1;
+    int st, waited;
+    while ((waited = (int)waitpid(pid, &st, 0)) < 0 && errno == EINTR)
+        ;
+    int sig = mrb_interrupted();
+    mrb_interrupt_end();
+    if (waited < 0 || sig) {
+        settle(dir, suffix, 0, d);
+        if (sig)
+            mrb_error(d, mrb_noloc, "interrupted while gnuplot drew %s/%s; the figures are not written", dir, script);
+        return sig ? -3 : -2;
+    }
     if (WIFEXITED(st) && WEXITSTATUS(st) == 127) {
+        settle(dir, suffix, 0, d);
         mrb_warning(d, mrb_noloc, "gnuplot is not installed: the data and %s/%s are written; install the Debian "
                     "package gnuplot-nox and run 'gnuplot %s' in %s to draw the figures", dir, script, script, dir);
         return -1;
     }
     if (!WIFEXITED(st) || WEXITSTATUS(st)) {
+        settle(dir, suffix, 0, d);
         mrb_warning(d, mrb_noloc, "gnuplot failed on %s/%s: run 'gnuplot %s' in %s to see why", dir, script, script,
                     dir);
         return -1;
     }
-    return 0;
+    return settle(dir, suffix, 1, d) ? -2 : 0;
 }
 
 /* modal.gp: the frequencies as a bar chart and the kinetic-energy
@@ -138,6 +269,7 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
     if (!f)
         return -1;
     fprintf(f, "# %s -- written by mrb; run 'gnuplot %s' here to redraw.\n", script, script);
+    prologue(f);
     fprintf(f, "# Left: natural frequencies.  Right: kinetic energy per DOF and mode, percent.\n");
     fprintf(f, "$F << EOD\n");
     for (int k = 0; k < r->nmodes; k++)
@@ -152,7 +284,9 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
     int h = 300 + 22 * (int)r->n;
     for (int fmt = 0; fmt < 2; fmt++) {
         terminal(f, fmt, 1400, h, stem);
-        fprintf(f, "set multiplot layout 1,2 title \"%s: modes\" font ',14'\n", m->title ? m->title : m->file);
+        fprintf(f, "set multiplot layout 1,2 title ");
+        title_of(f, m, "%s", "modes");
+        fprintf(f, " font ',14'\n");
         fprintf(f, "set xlabel 'mode'\nset ylabel 'frequency [Hz]'\nset grid ytics\nset xrange [0.5:%g]\n"
                    "set yrange [0:*]\nset boxwidth 0.6\nset style fill solid 0.8\nset xtics 1\n"
                    "plot $F using 1:2 with boxes linecolor rgb '#1f4e9c' notitle, "
@@ -166,8 +300,11 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
         for (int k = 0; k < r->nmodes; k++)
             fprintf(f, "%s\"%d\\n%.3g\" %d", k ? ", " : "", k + 1, r->freq[k], k);
         fprintf(f, ")\nset ytics (");
-        for (long i = 0; i < r->n; i++)
-            fprintf(f, "%s\"%s\" %ld", i ? ", " : "", mrb_dof_label(m, i, lab, sizeof lab), i);
+        for (long i = 0; i < r->n; i++) {
+            fprintf(f, "%s", i ? ", " : "");
+            mrb_gp_string(f, mrb_dof_label(m, i, lab, sizeof lab));
+            fprintf(f, " %ld", i);
+        }
         fprintf(f, ")\nplot $E matrix with image notitle, $E matrix using 1:2:($3 >= 0.5 ? sprintf('%%.0f', $3) : '') "
                    "with labels font ',9' notitle\nunset multiplot\nset output\n"
                    "set xtics autofreq\nset ytics autofreq\n");
@@ -188,6 +325,7 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
     if (!f)
         return -1;
     fprintf(f, "# %s -- written by mrb from %s; run 'gnuplot %s' here to redraw.\n", script, csv, script);
+    prologue(f);
     fprintf(f, "set datafile separator ','\nset grid\nset xlabel 'frequency [Hz]'\n%sset xrange [%.9g:%.9g]\n",
             logx ? "set logscale x\n" : "", a->f_from, a->f_to);
     static const char *const name[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
@@ -199,8 +337,9 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
         snprintf(fig, sizeof fig, "%s_%s", stem, b);
         for (int fmt = 0; fmt < 2; fmt++) {
             terminal(f, fmt, 1400, 900, fig);
-            fprintf(f, "set multiplot layout 2,2 title \"%s: frequency response of body %s\" font ',14'\n",
-                    m->title ? m->title : m->file, b);
+            fprintf(f, "set multiplot layout 2,2 title ");
+            title_of(f, m, "frequency response of body %s", b);
+            fprintf(f, " font ',14'\n");
             for (int panel = 0; panel < 4; panel++) {
                 int rot = panel % 2, phase = panel / 2, any = 0;
                 for (int j = 0; j < 3; j++)
@@ -217,9 +356,10 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
                 for (int j = 0; j < 3; j++) {
                     int ca = c0 + 2 * (3 * rot + j);   /* amplitude; the phase is the next column */
                     /* a DOF that does not move has no phase, and log axes take no zeros */
-                    fprintf(f, "%s'%s' skip 1 using 1:(column(%d) > 0 ? column(%d) : 1/0) with lines linewidth 2 "
-                               "linecolor rgb '%s' title '%s'",
-                            j ? ", " : "", csv, ca, ca + phase, color[j], name[3 * rot + j]);
+                    fprintf(f, "%s", j ? ", " : "");
+                    mrb_gp_string(f, csv);
+                    fprintf(f, " skip 1 using 1:(column(%d) > 0 ? column(%d) : 1/0) with lines linewidth 2 "
+                               "linecolor rgb '%s' title '%s'", ca, ca + phase, color[j], name[3 * rot + j]);
                 }
                 fprintf(f, "\n");
             }
@@ -231,15 +371,19 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
         snprintf(fig, sizeof fig, "transmissibility_%s", b);
         for (int fmt = 0; fmt < 2; fmt++) {
             terminal(f, fmt, 1000, 700, fig);
-            fprintf(f, "set title \"%s: transmissibility from the base to body %s\" font ',14'\n"
+            fprintf(f, "set title ");
+            title_of(f, m, "transmissibility from the base to body %s", b);
+            fprintf(f, " font ',14'\n"
                        "set logscale y\nset autoscale y\nset ytics auto\nset ylabel 'transmissibility |X| / |base|'\n"
-                       "plot 1 with lines dashtype 2 linewidth 2 linecolor rgb '#555555' title 'T = 1'",
-                    m->title ? m->title : m->file, b);
+                       "plot 1 with lines dashtype 2 linewidth 2 linecolor rgb '#555555' title 'T = 1'");
             for (int j = 0; j < 3; j++)
-                if (peak[6 * i + j] > 0)
-                    fprintf(f, ", '%s' skip 1 using 1:(column(%d) > 0 ? column(%d) : 1/0) with lines linewidth 2 "
-                               "linecolor rgb '%s' title '%s'", csv, tcol + 3 * i + j, tcol + 3 * i + j, color[j],
+                if (peak[6 * i + j] > 0) {
+                    fprintf(f, ", ");
+                    mrb_gp_string(f, csv);
+                    fprintf(f, " skip 1 using 1:(column(%d) > 0 ? column(%d) : 1/0) with lines linewidth 2 "
+                               "linecolor rgb '%s' title '%s'", tcol + 3 * i + j, tcol + 3 * i + j, color[j],
                             name[j]);
+                }
             fprintf(f, "\nset output\nunset title\n");
         }
     }

@@ -131,7 +131,7 @@ int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *
         write_mm(dir, "C.mtx", S[2], cc, d) || write_mm(dir, "D.mtx", S[3], cc, d) ||
         write_labels(dir, "states.txt", &ss.label[0], d) || write_labels(dir, "inputs.txt", &ss.label[1], d) ||
         write_labels(dir, "outputs.txt", &ss.label[2], d) || write_mat(dir, S, ss.label, d))
-        rc = -1;
+        rc = MRB_EOUTPUT;
     mrb_statespace_free(&ss);
     return rc;
 }

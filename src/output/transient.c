@@ -9,6 +9,7 @@
 #include "element/element.h"
 #include "output/out.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,6 +34,7 @@ typedef struct tctx {
     double *row, *peak, *tpeak;
     double t_end, last_print, t_start;
     int tty;
+    mrb_stream_err err;
 } tctx;
 
 static double wall(void)
@@ -151,7 +153,7 @@ static int on_output(void *user, double t, const double *q, const double *v, con
             c->last_print = w;
         }
     }
-    return ferror(c->o.f) ? -1 : 0;
+    return mrb_stream_row(&c->err, c->o.f, c->row, c->ncol, t);
 }
 
 /* NAME_peaks.csv: the peak of every DOF of every body, one row a body, and
@@ -216,6 +218,8 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     char *csv = mrb_result_path(dir ? dir : ".", "transient", a, ".csv");
     int rc = -1;
     mrb_transient_stats st;
+    if (!mrb_output_fits("transient", floor(a->t_end / a->dt + 0.5) + 1, c.ncol, d, a->loc))
+        goto done;
     if (mrb_open_csv(&c.o, csv, "time [s]", c.col, c.ncol, d)) {
         rc = MRB_EOUTPUT;
         goto done;
@@ -241,22 +245,13 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     if (c.tty)
         fprintf(stderr, "\r%70s\r", "");
     if (trc) {
-        mrb_out_abort(&c.o);
+        rc = mrb_stream_fail(&c.o, csv, &c.err, "transient", "s", c.col, d);
         goto done;
     }
-    if (st.partial) {
-        /* keep earlier complete results: the partial ones go beside them */
-        char *part = mrb_result_path(dir ? dir : ".", "transient", a, ".partial.csv");
-        free(c.o.path);
-        c.o.path = mrb_xstrdup(part);         /* the commit frees its own copy */
-        if (mrb_out_commit(&c.o, d))
-            rc = MRB_EOUTPUT;
-        else {
-            mrb_error(d, mrb_noloc, "transient: interrupted at t = %.6g s; the results so far are in %s",
-                      st.t_reached, part);
-            rc = -1;
-        }
-        free(part);
+    if (st.partial) {                         /* keep earlier complete results: these go beside them */
+        char at[64];
+        snprintf(at, sizeof at, " at t = %.6g s", st.t_reached);
+        rc = mrb_stream_partial(&c.o, dir, "transient", a, at, d);
         goto done;
     }
     if (mrb_out_commit(&c.o, d)) {
@@ -294,7 +289,9 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         char *script = mrb_result_name("transient", a, ".gp");
         char *csvname = strrchr(csv, '/') + 1;
         if (mrb_plot_transient(dir, csvname, script, m, c.body, nplot, colof, d) == 0) {
-            mrb_draw(f, dir, script, d);
+            int drc = mrb_draw(f, dir, script, d);
+            if (drc)
+                rc = drc;
         } else
             rc = MRB_EOUTPUT;
         free(script);

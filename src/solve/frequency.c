@@ -201,7 +201,13 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
                     "in the sweep (its transmissibility columns are 0)");
     if (build(&f, sys, d))
         goto done;
+    mrb_interrupt_begin();
     for (int k = 0; k < a->npoints; k++) {
+        if (mrb_interrupted()) {
+            rc = 1;                            /* stopped: the caller keeps the rows so far */
+            mrb_interrupt_end();
+            goto done;
+        }
         double hz = mrb_frequency_at(a, k), w = 2 * M_PI * hz;
         void *numeric = NULL;
         fill(&f, w);
@@ -269,10 +275,13 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
                     Xi[6L * b + i] += cimag(D[i]);
                 }
         if (out(user, hz, Xr, Xi, m->base ? dnorm : 0))
-            goto done;
+            goto done;                         /* the writer says why */
     }
+    mrb_interrupt_end();
     rc = 0;
 done:
+    if (rc < 0)
+        mrb_interrupt_end();                   /* harmless when not begun: it never goes below 0 */
     release(&f, sys);
     free(Fr);
     free(Fi);

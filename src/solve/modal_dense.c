@@ -41,7 +41,7 @@ static int modal_dense(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag
     double wmax = 0;
     for (long i = 0; i < n; i++)
         wmax = fmax(wmax, fabs(w[i]));
-    double *Mphi = malloc((size_t)n * sizeof *Mphi);
+    double *Mphi = malloc(2 * (size_t)n * sizeof *Mphi);   /* and the work of mrb_mode_rigid */
     if (!Mphi || mrb_modal_alloc(r, n, nmodes)) {
         free(K);
         free(w);
@@ -49,13 +49,19 @@ static int modal_dense(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag
         mrb_error(d, mrb_noloc, "modal: out of memory for %ld DOFs", n);
         return -1;
     }
+    int leading = 1;
     for (int k = 0; k < nmodes; k++) {
         double lam = w[k];
-        /* roundoff leaves rigid-body modes at +-1e-16 of the largest */
-        if (lam <= MRB_RIGID_TOL * wmax) {
+        /* roundoff leaves rigid-body modes at +-1e-16 of the largest; of
+           those, the ones that are rigid motions of the stiffness (the lowest
+           run of them) are zero */
+        if (leading && lam <= MRB_RIGID_TOL * wmax && mrb_mode_rigid(sys, K + (size_t)k * (size_t)n, Mphi, Mphi + n)) {
             lam = 0;
             r->nrigid++;
-        }
+        } else
+            leading = 0;
+        if (lam < 0)
+            lam = 0;                   /* an elastic mode within roundoff of zero */
         mrb_modal_store(sys, r, k, lam, K + (size_t)k * (size_t)n, Mphi);
     }
     free(Mphi);
@@ -67,7 +73,23 @@ static int modal_dense(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag
 int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d)
 {
     memset(r, 0, sizeof *r);
-    if (sys->n <= MRB_DENSE_LIMIT)
-        return modal_dense(sys, nmodes, r, d);
-    return mrb_modal_lanczos(sys, nmodes > 0 ? nmodes : MRB_LANCZOS_MODES, 0, r, d);
+    int rc = sys->n <= MRB_DENSE_LIMIT ? modal_dense(sys, nmodes, r, d)
+                                       : mrb_modal_lanczos(sys, nmodes > 0 ? nmodes : MRB_LANCZOS_MODES, 0, r, d);
+    if (rc)
+        return rc;
+    for (size_t i = 0; i < (size_t)r->n * (size_t)r->nmodes; i++)
+        if (!isfinite(r->phi[i]) || !isfinite(r->energy[i])) {
+            mrb_error(d, mrb_noloc, "modal: mode %zu has a shape that is not finite (the model's numbers overflow)",
+                      i / (size_t)r->n + 1);
+            mrb_modal_free(r);
+            return -1;
+        }
+    for (int k = 0; k < r->nmodes; k++)
+        if (!isfinite(r->freq[k])) {
+            mrb_error(d, mrb_noloc, "modal: the frequency of mode %d is not finite (the model's numbers overflow)",
+                      k + 1);
+            mrb_modal_free(r);
+            return -1;
+        }
+    return 0;
 }

@@ -740,12 +740,16 @@ int mrb_modal_lanczos(const mrb_system *sys, int nmodes, double shift, mrb_modal
         mrb_error(d, mrb_noloc, "modal: out of memory for %d modes of %ld DOFs", nmodes, n);
         goto done;
     }
+    int leading = 1;
     for (int k = 0; k < nmodes; k++) {
         double lam = z.lam[k];
-        if (lam <= MRB_RIGID_TOL_SPARSE * z.scale) {
+        if (leading && lam <= MRB_RIGID_TOL_SPARSE * z.scale && mrb_mode_rigid(sys, z.phi + (size_t)k * (size_t)n, z.w1, z.w2)) {
             lam = 0;
             r->nrigid++;
-        }
+        } else
+            leading = 0;
+        if (lam < 0)
+            lam = 0;
         mrb_modal_store(sys, r, k, lam, z.phi + (size_t)k * (size_t)n, z.w1);
     }
     r->sturm = (int)below;

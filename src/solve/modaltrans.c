@@ -33,6 +33,7 @@
 #include "model/model.h"
 #include "solve/dense.h"
 #include "solve/modal.h"
+#include "base/util.h"
 
 #include <cholmod.h>
 #include <math.h>
@@ -102,11 +103,51 @@ typedef struct step { double h, S[8]; } step;
 
 static void make_step(double w2, double c, double h, step *st)
 {
+    st->h = h;
+    double w = sqrt(w2);
+    if (w2 > 0 && w * h > 1) {
+        /* A mode that turns through more than a radian in a step: the
+           exponential of its unbalanced matrix (norm w^2 h) loses everything
+           to roundoff in its squarings (a 1e28 N/m mount gave 1e236 m), so the
+           step is written in closed form, every term bounded: the
+           homogeneous propagator a (y, y') plus the particular solution of
+           the linear load, q_p = (p0 + r t) / w^2 - c r / w^4. */
+        double a11, a12, a21, a22, z = c / (2 * w);
+        if (z < 1 - 1e-6) {
+            double wd = w * sqrt(1 - z * z), e = exp(-z * w * h), cs = cos(wd * h), sn = sin(wd * h);
+            a11 = e * (cs + z * w / wd * sn);
+            a12 = e * sn / wd;
+            a21 = -e * w2 / wd * sn;
+            a22 = e * (cs - z * w / wd * sn);
+        } else if (z > 1 + 1e-6) {
+            double wh = w * sqrt(z * z - 1), r1 = -z * w + wh, r2 = -z * w - wh;
+            double e1 = exp(r1 * h), e2 = exp(r2 * h), dr = r1 - r2;
+            a11 = (r1 * e2 - r2 * e1) / dr;      /* y = A e^{r1 t} + B e^{r2 t} */
+            a12 = (e1 - e2) / dr;
+            a21 = r1 * r2 * (e2 - e1) / dr;
+            a22 = (r1 * e1 - r2 * e2) / dr;
+        } else {                                 /* critical damping */
+            double e = exp(-w * h);
+            a11 = e * (1 + w * h);
+            a12 = e * h;
+            a21 = -e * w2 * h;
+            a22 = e * (1 - w * h);
+        }
+        double iw2 = 1 / w2, cw4 = c / (w2 * w2);
+        st->S[0] = a11;
+        st->S[1] = a12;
+        st->S[2] = (1 - a11) * iw2;
+        st->S[3] = h * iw2 - cw4 + a11 * cw4 - a12 * iw2;
+        st->S[4] = a21;
+        st->S[5] = a22;
+        st->S[6] = -a21 * iw2;
+        st->S[7] = iw2 + a21 * cw4 - a22 * iw2;
+        return;
+    }
     double A[16] = {0, 1, 0, 0, -w2, -c, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0}, E[16];
     for (int i = 0; i < 16; i++)
         A[i] *= h;
     expm4(A, E);
-    st->h = h;
     for (int i = 0; i < 4; i++) {
         st->S[i] = E[i];
         st->S[4 + i] = E[4 + i];
@@ -426,7 +467,7 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     long n = sys->n;
     memset(st, 0, sizeof *st);
     memset(info, 0, sizeof *info);
-    int rc = -1, ns = 0, k = 0;
+    int rc = -1, ns = 0, k = 0, polling = 0;
     mrb_modal r;
     memset(&r, 0, sizeof r);
     lshape *sh = NULL;
@@ -611,6 +652,9 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     int nbk = mrb_breakpoints(m, 0, an->t_end, &bk), ib = 0;
     double eps = 1e-12 * an->t_end;
     double t = 0;
+    int failed = 0;
+    mrb_interrupt_begin();
+    polling = 1;
     for (long io = 0; io <= nout; io++) {
         double to = io == nout ? an->t_end : io * an->dt;
         /* advance from t to the output time to, through the breaks */
@@ -705,14 +749,25 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
                 if (dofs[e] % 6 < 3)
                     a[dofs[e]] += ag[dofs[e] % 6];     /* accelerations absolute, as the direct method */
         if (out(user, t, x, v, a)) {
+            failed = 1;                      /* the writer says why */
+            break;
+        }
+        if (mrb_interrupted()) {
             st->partial = 1;
             break;
         }
     }
+    mrb_interrupt_end();
+    polling = 0;
+    if (failed)
+        goto done;
     long nrows = st->partial ? (long)floor(st->t_reached / an->dt + 0.5) + 1 : nout + 1;
     /* the peak of every DOF: X = [Phi R] [Q; H], a block of DOFs at a time */
     if (bpeak) {
-        const long blk = 4096;
+        /* blocks of DOFs small enough that blk x nrows stays near 64 MB */
+        long blk = (long)((64u << 20) / sizeof *bp / (size_t)nrows);
+        blk = blk < 1 ? 1 : blk > 4096 ? 4096 : blk;
+        blk = blk > n ? n : blk;
         bp = malloc((size_t)blk * (size_t)nrows * sizeof *bp);
         double *B = malloc((size_t)blk * (size_t)nrow * sizeof *B);
         if (!bp || !B) {
@@ -748,6 +803,8 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
 oom:
     mrb_error(d, mrb_noloc, "transient: out of memory for the modal superposition (%ld DOFs, %d modes)", n, k);
 done:
+    if (polling)
+        mrb_interrupt_end();
     st->wall = now() - t0;
     for (int i = 0; sh && i < ns; i++)
         free(sh[i].F);

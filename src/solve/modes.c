@@ -7,7 +7,9 @@
 #include "solve/dense.h"
 #include "solve/modal.h"
 
+#include <float.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 void mrb_modal_free(mrb_modal *r)
@@ -82,4 +84,21 @@ double mrb_mode_axis_angle(const mrb_modal *r, int k, int b, const double ax[3])
     if (!(en[0] + en[1] + en[2] >= 1e-4))   /* percent: 1e-6 of the mode */
         return NAN;
     return mrb_line_angle(th, ax);
+}
+
+int mrb_mode_rigid(const mrb_system *sys, const double *phi, double *work, double *ya)
+{
+    /* A rigid motion r has K r = 0: computed, r'K r is roundoff, a few eps
+       times |r|'|K||r|, whatever the stiffnesses.  A real mode has
+       phi'K phi = omega^2 (mass-normalised), far above its own roundoff even
+       on a soft mount beside a stiff one, where a ratio to the largest
+       eigenvalue called a 1 N/m mode rigid beside a 1e12 N/m one. */
+    long n = sys->n;
+    mrb_sym_mult_abs(sys->K, phi, work, ya);
+    double q = 0, bound = 0;
+    for (long i = 0; i < n; i++) {
+        q += phi[i] * work[i];
+        bound += fabs(phi[i]) * ya[i];
+    }
+    return fabs(q) <= MRB_RIGID_ROUNDOFF * DBL_EPSILON * bound;
 }

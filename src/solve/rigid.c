@@ -3,6 +3,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "solve/dense.h"
+#include "solve/modal.h"
 #include "base/linalg.h"
 #include "base/util.h"
 
@@ -116,8 +117,10 @@ int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc)
         for (long i = 0; i < n; i++)
             wmax = fmax(wmax, fabs(w[i]));
         r = 0;
-        while (r < n && w[r] <= MRB_RIGID_TOL * wmax)
+        double *work = malloc(2 * (size_t)n * sizeof *work);
+        while (work && r < n && w[r] <= MRB_RIGID_TOL * wmax && mrb_mode_rigid(sys, K + (size_t)r * (size_t)n, work, work + n))
             r++;
+        free(work);
         if (desc && r > 0) {
             mrb_buf b = {0};
             int grounded = 0;

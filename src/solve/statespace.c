@@ -6,6 +6,7 @@
 #include "mrb.h"
 #include "base/linalg.h"
 #include "base/util.h"
+#include "base/sparse.h"
 
 #include <cholmod.h>
 #include <stdlib.h>
@@ -223,6 +224,12 @@ int mrb_statespace_build(const mrb_model *m, const mrb_system *sys, mrb_statespa
         mrb_error(d, mrb_noloc, "statespace: out of memory");
         goto done;
     }
+    for (int i = 0; i < 4; i++)
+        if (!mrb_sparse_finite(S[i])) {
+            mrb_error(d, mrb_noloc, "statespace: %c has entries that are not finite numbers: M^-1 K or M^-1 C "
+                      "overflows (a mass or inertia too small for its stiffness)", "ABCD"[i]);
+            goto done;
+        }
     ss->A = S[0];
     ss->B = S[1];
     ss->C = S[2];

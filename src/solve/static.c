@@ -58,5 +58,20 @@ int mrb_static_analysis(const mrb_model *m, const mrb_system *sys, double t, mrb
     }
     for (int i = 0; i < m->nmount; i++)
         mrb_mount_ops.response(m, i, r->q, NULL, 0, r->defl + 3 * i, r->force + 3 * i);
+    for (long i = 0; i < r->n; i++)
+        if (!isfinite(r->q[i])) {
+            char lab[300];
+            mrb_error(d, mrb_noloc, "static: the deflection %s is not a finite number (the loads or the model's "
+                      "numbers overflow)", mrb_dof_label(m, i, lab, sizeof lab));
+            mrb_static_result_free(r);
+            return -1;
+        }
+    for (long i = 0; i < 3L * m->nmount; i++)
+        if (!isfinite(r->force[i])) {
+            mrb_error(d, m->mount[i / 3].loc, "static: the force of mount '%s' is not a finite number",
+                      m->mount[i / 3].name);
+            mrb_static_result_free(r);
+            return -1;
+        }
     return 0;
 }

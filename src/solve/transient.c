@@ -9,12 +9,12 @@
 #include "model/model.h"
 #include "solve/dense.h"
 #include "solve/sundials_compat.h"
+#include "base/util.h"
 
 #include <cholmod.h>
 #include <ida/ida.h>
 #include <math.h>
 #include <nvector/nvector_serial.h>
-#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sundials/sundials_linearsolver.h>
@@ -221,13 +221,6 @@ static int quiet_errors(SUNContext ctx, void *ida)
 }
 #endif
 
-static volatile sig_atomic_t interrupted;
-
-static void on_sigint(int sig)
-{
-    (void)sig;
-    interrupted = 1;
-}
 
 static double now(void)
 {
@@ -419,8 +412,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
         nout = 1;
     if (accel(&s, 0, y, y + n, acc) || out(user, 0, y, y + n, mrb_absolute_accel(m, 0, acc)))
         goto done;
-    interrupted = 0;
-    void (*old)(int) = signal(SIGINT, on_sigint);
+    mrb_interrupt_begin();
     double t = 0;
     int failed = 0;
     for (long k = 1; k <= nout && !failed; k++) {
@@ -474,12 +466,12 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
             break;
         }
         st->t_reached = t;
-        if (interrupted) {
+        if (mrb_interrupted()) {
             st->partial = 1;
             break;
         }
     }
-    signal(SIGINT, old);
+    mrb_interrupt_end();
     long steps = 0, nres = 0;
     IDAGetNumSteps(ida, &steps);
     IDAGetNumResEvals(ida, &nres);
