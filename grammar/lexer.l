@@ -223,6 +223,14 @@ else/[^A-Za-z0-9_]  { BACK(0); BEGIN(INITIAL); }
         BEGIN(INITIAL);
         if (PS->paren > 0)
             PS->nl_in_paren = 1;
+        else if (PS->last_tok != EOL) {
+            /* the newline ends the last line, where the old rule put it */
+            yylloc->first_line = PS->nl_line[0];
+            yylloc->first_column = PS->nl_col[0];
+            yylloc->last_line = PS->nl_line[1];
+            yylloc->last_column = PS->nl_col[1];
+            RET(EOL);
+        }
         return at_eof(PS, yylloc);
     }
 }

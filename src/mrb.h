@@ -482,6 +482,9 @@ MRB_API int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, cons
  * written before they end the process; the transient and the frequency
  * sweep stop at the next output and keep what they have. */
 MRB_API void mrb_interrupt_install(void);
+/* Has a signal stopped an analysis of this process (so a driver should run
+ * no more)? */
+MRB_API int mrb_was_interrupted(void);
 /* Remove the temporary files that runs killed outright (kill -9) left in
  * dir: NAME.tmp.PID.* of a process that no longer runs. */
 MRB_API void mrb_clean_stale(const char *dir);

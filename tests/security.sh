@@ -139,7 +139,11 @@ printf 'root:SECRETHASH:19000:0:99999:7:::\n' > shadow
 printf 'include "shadow"\n' > inc.mrb
 expect 3 "including a file that is not a model" -- "$MRB" check inc.mrb
 hasnt err "SECRETHASH" "a non-model file's lines are quoted"
-has err "not shown" "the message says the line is not shown"
+has err "not shown" "the message says the text is not shown"
+printf 'topsecretpassword\n' > pw
+printf 'include "pw"\n' > incpw.mrb
+expect 3 "including a one-word secret" -- "$MRB" check incpw.mrb
+hasnt err "topsecretpassword" "a non-model file's words are quoted in a message"
 printf 'body b { mass 1 kg; inertia (1, 1, 1) kg*m^2 }\nbody b { mass 2 kg }\n' > part.mrb
 printf 'include "part.mrb"\n' > inc2.mrb
 expect 3 "an included model file with an error" -- "$MRB" check inc2.mrb
@@ -216,9 +220,11 @@ mount m { connect ground to a at a.center; stiffness (1e4, 2e4, 3e4) N/m; rotati
 load f { on a; force (1 N, 0, 0) * step(0) }
 analysis transient { end 300 s; step 1 ms; method modal; modes 6 }
 EOM
-(ulimit -v 2000000; exec "$MRB" -q --no-plot run longmodal.mrb -o longm) >out 2>err
-got=$?
-[ "$got" -eq 0 ] && ok || { bad "a 6-DOF modal transient of 3e5 rows in 2 GB: exit $got"; tail -3 err; }
+if [ -z "${ASAN_OPTIONS:-}" ]; then
+    (ulimit -v 2000000; exec "$MRB" -q --no-plot run longmodal.mrb -o longm) >out 2>err
+    got=$?
+    [ "$got" -eq 0 ] && ok || { bad "a 6-DOF modal transient of 3e5 rows in 2 GB: exit $got"; tail -3 err; }
+fi
 
 # ---- 11. the scanner is linear in blank and comment lines ---------------------------
 awk 'BEGIN { print "body b { mass 1 kg; inertia (1, 1, 1) kg*m^2 }";
@@ -248,10 +254,14 @@ expect 3 "/dev/zero as -P" -- timeout 10 "$MRB" check -P /dev/zero m.mrb
 cat > huge.mrb <<'EOM'
 for i in 1..1000000 { body car[i] { mass 1 kg; inertia (1, 1, 1) kg*m^2; at (i, 0, 0) } }
 EOM
-(ulimit -v 400000; exec "$MRB" check huge.mrb) >out 2>err
-got=$?
-[ "$got" -eq 5 ] && ok || { bad "out of memory: exit $got, want 5"; tail -3 err; }
-has err "out of memory" "out of memory is said"
+if [ -n "${ASAN_OPTIONS:-}" ]; then
+    echo "security.sh: under AddressSanitizer, which maps terabytes of shadow memory, the memory limits are not tested"
+else
+    (ulimit -v 400000; exec "$MRB" check huge.mrb) >out 2>err
+    got=$?
+    [ "$got" -eq 5 ] && ok || { bad "out of memory: exit $got, want 5"; tail -3 err; }
+    has err "out of memory" "out of memory is said"
+fi
 
 # ---- 15. evaluation is bounded by the nodes it evaluates ----------------------------
 awk 'BEGIN { s = "1"; for (i = 0; i < 2000; i++) s = s " + 1"; print "for i in 1..50000000 { let x = " s " }" }' > cpu.mrb
@@ -276,10 +286,41 @@ done
 mkdir -p stale
 pid=99999
 while kill -0 "$pid" 2>/dev/null; do pid=$((pid + 1)); done
-touch "stale/static.csv.tmp.$pid.AbCdEf" "stale/keep.tmp.txt"
+touch "stale/static.csv.tmp.$pid.AbCdEf" "stale/transient_b.png.tmp.$pid.0123abcd" "stale/keep.tmp.txt" \
+      "stale/thesis.tmp.$pid.docx" "stale/a.tmp.$pid.x"
 expect 0 "a run in a folder with a stale temporary file" -- "$MRB" -q run m.mrb -o stale
-none "a dead run's temporary file is removed" "stale/static.csv.tmp.$pid.AbCdEf"
-[ -f stale/keep.tmp.txt ] && ok || bad "a file that is not mrb's temporary file is removed"
+none "a dead run's temporary files are removed" "stale/static.csv.tmp.$pid.AbCdEf" \
+    "stale/transient_b.png.tmp.$pid.0123abcd"
+for f in keep.tmp.txt "thesis.tmp.$pid.docx" "a.tmp.$pid.x"; do
+    [ -f "stale/$f" ] && ok || bad "a file that is not mrb's temporary file is removed: $f"
+done
+
+# a model archive cannot point the default output folder elsewhere
+mkdir -p arch victim && cp m.mrb arch/prism.mrb && ln -s ../victim arch/prism
+(cd arch && "$MRB" -q run prism.mrb) >out 2>err
+got=$?
+[ "$got" -eq 4 ] && ok || bad "a default output folder that is a link: exit $got, want 4"
+has err "symbolic link" "the link is named"
+[ -z "$(ls victim)" ] && ok || bad "results written through a planted link: $(ls victim)"
+
+# an include reached through a link is judged by the file it is
+ln -s shadow lib.mrb
+printf 'include "lib.mrb"\n' > inclink.mrb
+expect 3 "including a link to a file that is not a model" -- "$MRB" check inclink.mrb
+hasnt err "SECRETHASH" "a linked non-model file's lines are quoted"
+# control characters in names that reach a message
+printf 'include "x\033]0;pwned\007.mrb"\n' > escinc.mrb
+expect 3 "an include name with control characters" -- "$MRB" check escinc.mrb
+if LC_ALL=C grep -q "$(printf '\033')" err; then bad "ESC reaches the terminal in a message"; else ok; fi
+
+# statespace.mat on a full disk: libmatio does not say so; mrb reads it back
+if command -v prlimit >/dev/null 2>&1; then
+    (trap '' XFSZ; exec prlimit --fsize=2048 "$MRB" -q statespace "$top_srcdir/models/prism.mrb" -o ssfull) >out 2>err
+    got=$?
+    [ "$got" -eq 4 ] && ok || bad "statespace.mat on a full disk: exit $got, want 4"
+    none "no truncated statespace.mat" ssfull/statespace.mat
+    no_tmp ssfull "statespace.mat on a full disk"
+fi
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

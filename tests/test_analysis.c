@@ -357,6 +357,20 @@ static void test_not_rigid(void)
         }
         teardown(&fx);
     }
+    /* a free chain of 300 bodies (1800 DOFs, dense): exactly the six rigid
+       motions of the whole, though its lowest bending modes sit near zero */
+    if (setup(&fx, "mount type coupler { stiffness 1e6; rotational stiffness 1e4 }\n"
+                   "for i in 1..300 { body car[i] { mass 1000 kg; inertia (100, 200, 200) kg*m^2; at (2 * i, 0, 0) } }\n"
+                   "for i in 2..300 { mount c[i] : coupler { connect car[i-1] at (2 * i - 1, 0, 0) to car[i] "
+                   "at (2 * i - 1, 0, 0) } }\n", stdout)) {
+        if (TRUE("free chain: modes", mrb_modal_solve(&fx.sys, 12, &r, fx.d) == 0)) {
+            TRUE("free chain: six rigid-body modes", r.nrigid == 6);
+            TRUE("free chain: the seventh is elastic", r.freq[6] > 0);
+            mrb_modal_free(&r);
+        }
+        TRUE("free chain: check counts six rigid-body motions", mrb_rigid_modes(fx.m, &fx.sys, NULL) == 6);
+        teardown(&fx);
+    }
     /* a cantilever chain of 600 bodies (3600 DOFs: the sparse solver) with
        tiny inertias, so max K_ii / M_ii is 1e15, each held across and in
        rotation by the ground: its lowest modes are axial, omega_j^2 =

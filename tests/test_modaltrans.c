@@ -368,9 +368,39 @@ static void test_stiff(void)
     finish(&r);
 }
 
+/* The same with damping that couples the modes (one damped mount among
+ * stiff ones: the modes are stepped together through one exponential).  A
+ * mount of 1e24 N/m along x only pins the corner in x: the y response is the
+ * one of a mount of 1e10 N/m, to 1e-4 (before the balancing: 2.6e142 m). */
+static void test_stiff_coupled(void)
+{
+    const char *fmt =
+        "body b { shape box(0.4 m, 0.3 m, 0.2 m); density 7850 kg/m^3 }\n"
+        "mount hard { connect ground to b at b.corner(0, 0, 0); stiffness (%s, 1e5, 1e5) N/m }\n"
+        "mount soft { connect ground to b at b.corner(1, 1, 1); stiffness (1e5, 1e5, 1e5) N/m;\n"
+        "             damping (500, 50, 5) N*s/m; rotational stiffness (1e3, 1e3, 1e3) }\n"
+        "load f { on b; force (0, 1 kN, 0) * rect(0, 10 ms) }\n"
+        "analysis transient { end 0.2 s; step 1 ms; method modal; modes 6 }\n";
+    double peak[2] = {0, 0};
+    const char *k[2] = {"1e10", "1e24"};
+    for (int c = 0; c < 2; c++) {
+        char src[1024];
+        snprintf(src, sizeof src, fmt, k[c]);
+        run r;
+        if (simulate(&r, src, NULL, 0)) {
+            TRUE("a stiff mount among coupled modes: stepped together", r.info.coupled);
+            for (long i = 0; i < r.rec.k; i++)
+                peak[c] = fmax(peak[c], fabs(r.rec.q[i * r.rec.n + 1]));
+        }
+        finish(&r);
+    }
+    CLOSE("a 1e24 N/m mount among coupled modes: the y peak", peak[1], peak[0], 1e-4, 0);
+}
+
 int main(void)
 {
     test_stiff();
+    test_stiff_coupled();
     test_break_on_output();
     test_ritz();
     test_share_warning();

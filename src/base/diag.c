@@ -70,6 +70,7 @@ int mrb_diag_add_source(mrb_diag *d, const char *name, const char *text, size_t 
     s->text[len] = '\0';
     s->len = len;
     s->parent = mrb_noloc;
+    s->hidden = 0;
     return d->nsrc++;
 }
 
@@ -81,6 +82,7 @@ int mrb_diag_adopt_source(mrb_diag *d, const char *name, char *text, size_t len)
     s->text = text;
     s->len = len;
     s->parent = mrb_noloc;
+    s->hidden = 0;
     return d->nsrc++;
 }
 
@@ -107,10 +109,8 @@ const char *mrb_diag_text(const mrb_diag *d) { return d->buf.s ? d->buf.s : ""; 
 static void show_line(mrb_diag *d, mrb_loc loc)
 {
     const source *s = &d->src[loc.src];
-    if (s->hidden) {
-        mrb_buf_printf(&d->buf, "  (the line is not shown: '%s' is not named like a model file, *.mrb)\n", s->name);
+    if (s->hidden)
         return;
-    }
     const char *p = s->text, *end = s->text + s->len;
     for (int l = 1; l < loc.line && p < end; l++) {
         const char *nl = memchr(p, '\n', (size_t)(end - p));
@@ -157,7 +157,11 @@ static void emit(mrb_diag *d, mrb_loc loc, const char *kind, const char *fmt, va
         mrb_buf_printf(&d->buf, "%s: %s: ", d->src[loc.src].name, kind);
     else
         mrb_buf_printf(&d->buf, "mrb: %s: ", kind);
-    mrb_buf_vprintf(&d->buf, fmt, ap);
+    if (loc.src >= 0 && loc.src < d->nsrc && d->src[loc.src].hidden)
+        /* a message quotes tokens of the text: none of a file that may be anything */
+        mrb_buf_add(&d->buf, "this file is not named like a model (*.mrb), so what is wrong in it is not shown");
+    else
+        mrb_buf_vprintf(&d->buf, fmt, ap);
     mrb_buf_add(&d->buf, "\n");
     if (loc.src >= 0 && loc.src < d->nsrc && loc.line > 0)
         show_line(d, loc);
@@ -167,6 +171,7 @@ static void emit(mrb_diag *d, mrb_loc loc, const char *kind, const char *fmt, va
                        p.line, p.col);
         s = p.src;
     }
+    mrb_printable(d->buf.s + start);  /* names and strings of the model drive no terminal */
     if (d->out) {
         if (d->out == stderr)
             fflush(stdout);          /* keep reports and errors in order */

@@ -311,6 +311,15 @@ int mrb_name_match(const char *list, const char *name)
     }
 }
 
+void mrb_printable(char *s)
+{
+    for (; *s; s++)
+        if ((unsigned char)*s < 32 && *s != '\n' && *s != '\t')
+            *s = '?';
+        else if ((unsigned char)*s == 127)
+            *s = '?';
+}
+
 void mrb_fputs_printable(FILE *f, const char *s)
 {
     for (; *s; s++) {

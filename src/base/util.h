@@ -55,6 +55,8 @@ void mrb_tab_free(mrb_tab *t);
 /* Write s to a terminal or log: control characters (ESC, BEL, line
  * breaks) as '?', so model text cannot drive the terminal. */
 void mrb_fputs_printable(FILE *f, const char *s);
+/* The same in place, keeping line breaks and tabs (a formatted message). */
+void mrb_printable(char *s);
 
 /* Never quote the lines of source src in a message (diag.c): a file that
  * is not named like a model may be anything, a password file included. */

@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 enum { EXIT_OK = 0, EXIT_ANALYSIS = 1, EXIT_USAGE = 2, EXIT_MODEL = 3, EXIT_OUTPUT = 4 };
 
@@ -219,6 +220,14 @@ int main(int argc, char **argv)
     }
     if (c != 0 && (c != 2 || m->nanalysis > 0)) {
         dir = outdir ? strdup(outdir) : default_dir(file);
+        struct stat st;
+        if (dir && !outdir && lstat(dir, &st) == 0 && S_ISLNK(st.st_mode)) {
+            /* a model archive could ship 'prism -> ../elsewhere' beside prism.mrb */
+            fprintf(stderr, "mrb: error: the default output folder '%s' is a symbolic link: results are written "
+                            "only into a real folder (name one with -o)\n", dir);
+            status = EXIT_OUTPUT;
+            goto done;
+        }
         if (!dir || mrb_mkdir_p(dir, d)) {
             status = EXIT_OUTPUT;
             goto done;
@@ -248,6 +257,10 @@ int main(int argc, char **argv)
                                                    : mrb_run_frequency(out, m, &sys, a, dir, d);
             if (rc && status == EXIT_OK)
                 status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
+            if (mrb_was_interrupted()) {
+                fprintf(stderr, "mrb: interrupted: the analyses after this one are not run\n");
+                break;
+            }
         }
         if (m->nanalysis && status == EXIT_OK)
             fprintf(out, "\nresults in %s/\n", dir);

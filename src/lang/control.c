@@ -353,8 +353,11 @@ static void do_include(ev *e, const mrb_node *n)
     size_t len = text.len;
     int src = mrb_diag_adopt_source(e->d, path.s, text.s, len);
     mrb_diag_set_parent(e->d, src, n->loc);
-    size_t pl = strlen(path.s);
-    if (pl < 4 || strcmp(path.s + pl - 4, ".mrb"))
+    /* by the file it is, not the name it is reached by: a link lib.mrb to a
+       password file is not a model */
+    const char *shown = e->inc[e->ninc - 1];
+    size_t pl = strlen(shown);
+    if (pl < 4 || strcmp(shown + pl - 4, ".mrb"))
         mrb_diag_hide_source(e->d, src);
     mrb_buf_free(&path);
     mrbl_read_source(e, src, mrbl_on_statement);

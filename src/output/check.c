@@ -25,9 +25,10 @@ static void m3_print(FILE *f, const char *indent, const char *label, const doubl
 
 void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
 {
-    fprintf(f, "model: %s\n", m->file);
-    if (m->title)
-    {
+    fputs("model: ", f);
+    mrb_fputs_printable(f, m->file);
+    fputc('\n', f);
+    if (m->title) {
         fputs("title: ", f);
         mrb_fputs_printable(f, m->title);
         fputc('\n', f);

@@ -24,10 +24,13 @@ static int write_mtx(const mrb_system *sys, const char *dir, const char *name, c
         char *cname = mrb_result_name(name, NULL, ".comment");
         int crc = mrb_out_open_in(&c, dir, cname, d);
         free(cname);
-        if (!crc)
+        if (!crc) {
             fprintf(c.f, "%s\n", comment);
-        if (!crc && fflush(c.f))
-            crc = -1;
+            if (fflush(c.f)) {
+                mrb_out_abort(&c);
+                crc = -1;
+            }
+        }
         if (cholmod_l_write_sparse(o.f, A, NULL, crc ? NULL : c.tmp, sys->cc) < 0) {
             mrb_error(d, mrb_noloc, "cannot write '%s': CHOLMOD status %d", path, sys->cc->status);
             mrb_out_abort(&o);

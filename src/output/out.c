@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <ctype.h>
 #include <dirent.h>
 #include <signal.h>
 #include <unistd.h>
@@ -55,15 +56,16 @@ int mrb_out_commit(mrb_out *o, mrb_diag *d)
     if (fclose(o->f))
         bad = 1;
     o->f = NULL;
-    mrb_tmp_unregister(o->tmp);
     if (bad || rename(o->tmp, o->path)) {
         mrb_error(d, mrb_noloc, "cannot write '%s': %s", o->path, strerror(errno ? errno : EIO));
         unlink(o->tmp);
+        mrb_tmp_unregister(o->tmp);
         free(o->path);
         free(o->tmp);
         memset(o, 0, sizeof *o);
         return -1;
     }
+    mrb_tmp_unregister(o->tmp);          /* after the rename: a signal before it removes the file */
     free(o->path);
     free(o->tmp);
     memset(o, 0, sizeof *o);
@@ -183,8 +185,11 @@ void mrb_say_selection(FILE *f, const mrb_model *m, const mrb_analysis *a, int n
     if (!a->bodies && m->nbody > MRB_OUTPUT_BODIES)
         fprintf(f, "  the model has %d bodies: no body columns are written unless chosen with "
                    "'bodies \"PATTERN\"' (\"*\" for all)\n", m->nbody);
-    else if (a->bodies)
-        fprintf(f, "  %d of %d bodies written (bodies \"%s\")\n", n, m->nbody, a->bodies);
+    else if (a->bodies) {
+        fprintf(f, "  %d of %d bodies written (bodies \"", n, m->nbody);
+        mrb_fputs_printable(f, a->bodies);
+        fprintf(f, "\")\n");
+    }
 }
 
 /* Open a result CSV and write its header: the first mrb_column, then labels. */
@@ -219,6 +224,29 @@ void mrb_gp_string(FILE *f, const char *s)
     fputc('\'', f);
 }
 
+/* Is name one of mrb's temporary names, NAME.tmp.PID.XXXXXX (mkstemp: 6
+ * letters or digits) or NAME.tmp.PID.HHHHHHHH (a figure: 8 hex digits), of
+ * a process other than this one?  Its PID, or 0. */
+static long temp_pid(const char *name)
+{
+    const char *t = NULL;
+    for (const char *p = strstr(name, ".tmp."); p; p = strstr(p + 1, ".tmp."))
+        t = p;                       /* the last ".tmp." */
+    if (!t || t == name)
+        return 0;
+    char *end;
+    long pid = strtol(t + 5, &end, 10);
+    if (pid <= 0 || end == t + 5 || *end != '.' || pid == (long)getpid())
+        return 0;
+    size_t n = strlen(end + 1);
+    if (n != 6 && n != 8)
+        return 0;
+    for (const char *c = end + 1; *c; c++)
+        if (n == 6 ? !isalnum((unsigned char)*c) : !isxdigit((unsigned char)*c))
+            return 0;
+    return pid;
+}
+
 void mrb_clean_stale(const char *dir)
 {
     DIR *dp = opendir(dir);
@@ -226,18 +254,12 @@ void mrb_clean_stale(const char *dir)
         return;
     struct dirent *e;
     while ((e = readdir(dp))) {
-        const char *t = strstr(e->d_name, ".tmp.");
-        if (!t)
-            continue;
-        char *end;
-        long pid = strtol(t + 5, &end, 10);
-        if (pid <= 0 || *end != '.' || pid == (long)getpid())
-            continue;
-        if (kill((pid_t)pid, 0) == 0 || errno != ESRCH)
-            continue;                /* its process still runs, or is not ours to ask */
+        long pid = temp_pid(e->d_name);
+        if (!pid || kill((pid_t)pid, 0) == 0 || errno != ESRCH)
+            continue;                /* not ours, or its process still runs (or is not ours to ask) */
         char *path = mrb_path_join(dir, e->d_name);
         struct stat st;
-        if (lstat(path, &st) == 0 && (S_ISREG(st.st_mode) || S_ISLNK(st.st_mode)))
+        if (lstat(path, &st) == 0 && S_ISREG(st.st_mode) && st.st_uid == getuid())
             unlink(path);
         free(path);
     }

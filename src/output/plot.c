@@ -219,8 +219,8 @@ int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d)
         return -1;
     }
     if (pid == 0) {
-        signal(SIGINT, SIG_DFL);
-        signal(SIGTERM, SIG_DFL);
+        /* exec gives caught signals their default action back and keeps
+           the ones the process ignores ignored */
         if (chdir(dir) == 0) {
             int null = open("/dev/null", O_RDWR);
             if (null >= 0) {                 /* its warnings (a flat curve) are noise here */

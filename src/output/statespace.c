@@ -11,6 +11,7 @@
 #include <matio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static int write_labels(const char *dir, const char *name, const mrb_labels *l, mrb_diag *d)
@@ -82,12 +83,15 @@ static int write_mat(const char *dir, cholmod_sparse *const *mats, const mrb_lab
 {
     static const char *const names[4] = {"A", "B", "C", "D"};
     static const char *const lnames[3] = {"states", "inputs", "outputs"};
-    char *path = mrb_xmalloc(strlen(dir) + 40), *tmp = mrb_xmalloc(strlen(dir) + 60);
+    char *path = mrb_xmalloc(strlen(dir) + 40), *tmp = mrb_xmalloc(strlen(dir) + 80);
     sprintf(path, "%s/statespace.mat", dir);
-    sprintf(tmp, "%s/statespace.mat.tmp.XXXXXX", dir);
+    sprintf(tmp, "%s/statespace.mat.tmp.%ld.XXXXXX", dir, (long)getpid());
     int fd = mkstemp(tmp), rc = -1;
-    if (fd >= 0)
+    if (fd >= 0) {
+        fchmod(fd, 0644);
         close(fd);
+        mrb_tmp_register(tmp);
+    }
     mat_t *mf = fd >= 0 ? Mat_CreateVer(tmp, "mrb state-space model", MAT_FT_MAT5) : NULL;
     if (!mf) {
         mrb_error(d, mrb_noloc, "cannot write '%s': %s", path, strerror(errno));
@@ -106,14 +110,30 @@ static int write_mat(const char *dir, cholmod_sparse *const *mats, const mrb_lab
             rc = -1;
         Mat_VarFree(v);
     }
-    Mat_Close(mf);
-    if (rc || rename(tmp, path)) {
-        mrb_error(d, mrb_noloc, "cannot write '%s'", path);
+    if (Mat_Close(mf))
+        rc = -1;
+    /* libmatio does not report every failed write (a full disk cuts the
+       file short): read the file back, all seven variables */
+    mat_t *chk = rc ? NULL : Mat_Open(tmp, MAT_ACC_RDONLY);
+    int nvar = 0;
+    if (chk) {
+        matvar_t *v;
+        while ((v = Mat_VarReadNextInfo(chk)) != NULL) {
+            nvar++;
+            Mat_VarFree(v);
+        }
+        Mat_Close(chk);
+    }
+    if (rc || nvar != 7 || rename(tmp, path)) {
+        mrb_error(d, mrb_noloc, "cannot write '%s'%s", path, nvar != 7 && !rc ? ": it could not be read back "
+                  "complete (is the disk full?)" : "");
         rc = -1;
     }
 done:
     if (rc && fd >= 0)
         unlink(tmp);
+    if (fd >= 0)
+        mrb_tmp_unregister(tmp);
     free(path);
     free(tmp);
     return rc;

@@ -14,6 +14,49 @@ extern void dsygvd_(const int *itype, const char *jobz, const char *uplo, const 
                     const int *lda, double *b, const int *ldb, double *w, double *work,
                     const int *lwork, int *iwork, const int *liwork, int *info);
 
+extern void dsyev_(const char *jobz, const char *uplo, const int *n, double *a, const int *lda, double *w,
+                   double *work, const int *lwork, int *info);
+
+int mrb_stiffness_nullity(const mrb_system *sys)
+{
+    /* D^-1/2 K D^-1/2 (D = diag K, a DOF without stiffness left at 0) has a
+       unit diagonal whatever the units and stiffnesses: its eigenvalues
+       below roundoff (n eps of a norm near 1) count the rigid motions.  The
+       masses do not enter, so a light link beside a heavy body cannot fake
+       one, and a soft mount beside a stiff one is seen at its own scale. */
+    long n = sys->n;
+    double *A = mrb_dense_sym(sys->K, n), *w = malloc((size_t)n * sizeof *w), *s = malloc((size_t)n * sizeof *s);
+    int nn = (int)n, lwork = -1, info = 0, r = -1;
+    double wq;
+    if (!A || !w || !s)
+        goto done;
+    for (long i = 0; i < n; i++) {
+        double kii = A[(size_t)i * (size_t)n + (size_t)i];
+        s[i] = kii > 0 ? 1 / sqrt(kii) : 0;
+    }
+    for (long j = 0; j < n; j++)
+        for (long i = 0; i < n; i++)
+            A[(size_t)j * (size_t)n + (size_t)i] *= s[i] * s[j];
+    dsyev_("N", "U", &nn, A, &nn, w, &wq, &lwork, &info);
+    lwork = (int)wq;
+    double *work = malloc((size_t)(lwork > 1 ? lwork : 1) * sizeof *work);
+    if (!work)
+        goto done;
+    dsyev_("N", "U", &nn, A, &nn, w, work, &lwork, &info);
+    free(work);
+    if (info)
+        goto done;
+    double top = n ? fmax(1, w[n - 1]) : 1;
+    r = 0;
+    while (r < n && w[r] <= MRB_NULLITY_TOL * top)
+        r++;
+done:
+    free(A);
+    free(w);
+    free(s);
+    return r;
+}
+
 int mrb_dense_geneig(long n, double *K, double *M, double *w)
 {
     int itype = 1, nn = (int)n, info = 0, lwork = -1, liwork = -1, iw;

@@ -13,6 +13,13 @@
  * w ascending, V (n x n) M-orthonormal.  Returns LAPACK's info. */
 int mrb_dense_geneig(long n, double *K, double *M, double *w);
 
+/* The rigid-body motions K leaves: the eigenvalues of the diagonally
+ * scaled stiffness below MRB_NULLITY_TOL of its largest (dense LAPACK
+ * dsyev; models up to MRB_DENSE_LIMIT DOFs).  -1 when out of memory or the
+ * eigensolver fails. */
+#define MRB_NULLITY_TOL 1e-11
+int mrb_stiffness_nullity(const mrb_system *sys);
+
 /* K factorised once (CHOLMOD, after scaling by diag(K)^-1/2) for many
  * solves K X = B; make reports an unrestrained model as mrb_static does. */
 typedef struct mrb_kfactor {

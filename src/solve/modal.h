@@ -13,11 +13,11 @@ int mrb_modal_alloc(mrb_modal *r, long n, int nmodes);
  * its largest component positive (v may be r's own column), and its
  * kinetic-energy distribution.  Mphi is n doubles of workspace. */
 void mrb_modal_store(const mrb_system *sys, mrb_modal *r, int k, double lam, const double *v, double *Mphi);
-/* Is phi (n doubles) a rigid-body motion: |phi'K phi| within
- * MRB_RIGID_ROUNDOFF eps |phi|'|K||phi|, the roundoff of computing it?
- * work, ya: n doubles each.  The eigenvalue's ratio to the largest cannot tell: a
- * soft mount beside a stiff one falls below any such ratio. */
-#define MRB_RIGID_ROUNDOFF 100.0
+/* Is phi (n doubles), a mode of the sparse solver, a rigid-body motion:
+ * |phi'K phi| <= MRB_RIGID_ROUNDOFF |phi|'|K||phi|?  work, ya: n doubles
+ * each.  (The dense solver counts the rigid motions of K instead,
+ * mrb_stiffness_nullity.) */
+#define MRB_RIGID_ROUNDOFF 1e-9
 int mrb_mode_rigid(const mrb_system *sys, const double *phi, double *work, double *ya);
 /* For tests of the Sturm check and the deflated retries: when k > 0, the
  * sparse solver drops every k-th mode of its first ARPACK run, as if

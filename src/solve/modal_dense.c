@@ -49,18 +49,20 @@ static int modal_dense(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag
         mrb_error(d, mrb_noloc, "modal: out of memory for %ld DOFs", n);
         return -1;
     }
-    int leading = 1;
+    /* as many rigid-body modes as K has rigid motions (mrb_stiffness_nullity),
+       the lowest ones; roundoff leaves them at +-1e-16 of the largest */
+    int nrig = mrb_stiffness_nullity(sys);
+    if (nrig < 0) {                    /* no memory for the count: the old rule */
+        nrig = 0;
+        while (nrig < n && w[nrig] <= MRB_RIGID_TOL * wmax)
+            nrig++;
+    }
     for (int k = 0; k < nmodes; k++) {
         double lam = w[k];
-        /* roundoff leaves rigid-body modes at +-1e-16 of the largest; of
-           those, the ones that are rigid motions of the stiffness (the lowest
-           run of them) are zero */
-        if (leading && lam <= MRB_RIGID_TOL * wmax && mrb_mode_rigid(sys, K + (size_t)k * (size_t)n, Mphi, Mphi + n)) {
+        if (k < nrig) {
             lam = 0;
             r->nrigid++;
-        } else
-            leading = 0;
-        if (lam < 0)
+        } else if (lam < 0)
             lam = 0;                   /* an elastic mode within roundoff of zero */
         mrb_modal_store(sys, r, k, lam, K + (size_t)k * (size_t)n, Mphi);
     }

@@ -120,7 +120,8 @@ static void make_step(double w2, double c, double h, step *st)
             a21 = -e * w2 / wd * sn;
             a22 = e * (cs - z * w / wd * sn);
         } else if (z > 1 + 1e-6) {
-            double wh = w * sqrt(z * z - 1), r1 = -z * w + wh, r2 = -z * w - wh;
+            /* r1 r2 = w^2: r1 from the quotient, where -z w + wh would cancel */
+            double wh = w * sqrt(z * z - 1), r2 = -z * w - wh, r1 = w2 / r2;
             double e1 = exp(r1 * h), e2 = exp(r2 * h), dr = r1 - r2;
             a11 = (r1 * e2 - r2 * e1) / dr;      /* y = A e^{r1 t} + B e^{r2 t} */
             a12 = (e1 - e2) / dr;
@@ -217,9 +218,20 @@ static int make_cstep(int k, int ns, const double *lambda, const double *Cm, con
         return -1;
     }
 #define AT(i, j) A[(size_t)(j) * (size_t)N + (size_t)(i)]
+    /* in the balanced coordinates (w q, q'), so that a stiff mode's block is
+       w h [[0 1] [-1 0]] and not [[0 h] [-w^2 h 0]], whose squarings lose
+       everything to roundoff (a 1e24 N/m mount gave 1e142 m) */
+    double *wq = malloc((size_t)k * sizeof *wq + 1);
+    if (!wq) {
+        free(A);
+        free(E);
+        return -1;
+    }
+    for (int i = 0; i < k; i++)
+        wq[i] = lambda[i] > 0 ? sqrt(lambda[i]) : 1;
     for (int i = 0; i < k; i++) {
-        AT(i, k + i) = h;
-        AT(k + i, i) = -lambda[i] * h;
+        AT(i, k + i) = wq[i] * h;
+        AT(k + i, i) = -lambda[i] / wq[i] * h;
         for (int j = 0; j < k; j++)
             AT(k + i, k + j) = -Cm[(size_t)j * (size_t)k + (size_t)i] * h;
         for (int s = 0; s < ns; s++)
@@ -232,19 +244,24 @@ static int make_cstep(int k, int ns, const double *lambda, const double *Cm, con
     free(A);
     if (rc) {
         free(E);
+        free(wq);
         return -1;
     }
     free(c->S);
     c->S = malloc((size_t)(2 * k) * (size_t)N * sizeof *c->S);
     if (!c->S) {
         free(E);
+        free(wq);
         return -1;
     }
     for (int j = 0; j < N; j++)
-        for (int i = 0; i < 2 * k; i++)
-            c->S[(size_t)j * (size_t)(2 * k) + (size_t)i] = E[(size_t)j * (size_t)N + (size_t)i];
+        for (int i = 0; i < 2 * k; i++) {           /* back from the balanced coordinates */
+            double sc = (j < k ? wq[j] : 1) / (i < k ? wq[i] : 1);
+            c->S[(size_t)j * (size_t)(2 * k) + (size_t)i] = E[(size_t)j * (size_t)N + (size_t)i] * sc;
+        }
     c->h = h;
     free(E);
+    free(wq);
     return 0;
 }
 

@@ -88,11 +88,12 @@ double mrb_mode_axis_angle(const mrb_modal *r, int k, int b, const double ax[3])
 
 int mrb_mode_rigid(const mrb_system *sys, const double *phi, double *work, double *ya)
 {
-    /* A rigid motion r has K r = 0: computed, r'K r is roundoff, a few eps
-       times |r|'|K||r|, whatever the stiffnesses.  A real mode has
-       phi'K phi = omega^2 (mass-normalised), far above its own roundoff even
-       on a soft mount beside a stiff one, where a ratio to the largest
-       eigenvalue called a 1 N/m mode rigid beside a 1e12 N/m one. */
+    /* A rigid motion r has K r = 0: computed, r'K r is roundoff of
+       |r|'|K||r|, whatever the stiffnesses, and an eigenvector of the rigid
+       cluster carries a little of the elastic modes beside it.  A real mode
+       has phi'K phi = omega^2 (mass-normalised), far above that even on a
+       soft mount beside a stiff one, where a ratio to the largest eigenvalue
+       called a 1 N/m mode rigid beside a 1e12 N/m one. */
     long n = sys->n;
     mrb_sym_mult_abs(sys->K, phi, work, ya);
     double q = 0, bound = 0;
@@ -100,5 +101,5 @@ int mrb_mode_rigid(const mrb_system *sys, const double *phi, double *work, doubl
         q += phi[i] * work[i];
         bound += fabs(phi[i]) * ya[i];
     }
-    return fabs(q) <= MRB_RIGID_ROUNDOFF * DBL_EPSILON * bound;
+    return fabs(q) <= MRB_RIGID_ROUNDOFF * bound;
 }

@@ -116,11 +116,12 @@ int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc)
         double wmax = 0;
         for (long i = 0; i < n; i++)
             wmax = fmax(wmax, fabs(w[i]));
-        r = 0;
-        double *work = malloc(2 * (size_t)n * sizeof *work);
-        while (work && r < n && w[r] <= MRB_RIGID_TOL * wmax && mrb_mode_rigid(sys, K + (size_t)r * (size_t)n, work, work + n))
-            r++;
-        free(work);
+        r = mrb_stiffness_nullity(sys);
+        if (r < 0) {                   /* no memory for the count: the old rule */
+            r = 0;
+            while (r < n && w[r] <= MRB_RIGID_TOL * wmax)
+                r++;
+        }
         if (desc && r > 0) {
             mrb_buf b = {0};
             int grounded = 0;
