@@ -15,9 +15,14 @@ for f in $(find "$top_srcdir/src" -name '*.c' ! -path '*/cli/*' | sort); do
     set -- "$@" "$f"
 done
 mkdir -p "$top_builddir/tests/fuzz"
+# bison's and flex's output: in the build folder, or in the sources of a tarball
+parser=$top_builddir/grammar/parser.c
+[ -f "$parser" ] || parser=$top_srcdir/grammar/parser.c
+lexer=$top_builddir/grammar/lexer.c
+[ -f "$lexer" ] || lexer=$top_srcdir/grammar/lexer.c
 $CC -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -D_GNU_SOURCE \
     -I"$top_builddir" -I"$top_srcdir/src" -I"$top_builddir/grammar" -I"$top_srcdir/grammar" ${CPPFLAGS:-} \
-    "$@" "$top_builddir/grammar/parser.c" "$top_builddir/grammar/lexer.c" \
+    "$@" "$parser" "$lexer" \
     "$top_srcdir/tests/fuzz/fuzz_model.c" -o "$out" ${LIBS:-}
 mkdir -p fuzz-corpus fuzz-seeds fuzz-crashes
 cp "$top_srcdir"/models/*.mrb fuzz-seeds/
