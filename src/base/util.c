@@ -311,19 +311,18 @@ int mrb_name_match(const char *list, const char *name)
     }
 }
 
+/* A byte that would drive a terminal: C0 controls and DEL. */
+static int control(unsigned char c) { return c < 32 || c == 127; }
+
 void mrb_printable(char *s)
 {
     for (; *s; s++)
-        if ((unsigned char)*s < 32 && *s != '\n' && *s != '\t')
-            *s = '?';
-        else if ((unsigned char)*s == 127)
+        if (control((unsigned char)*s) && *s != '\n' && *s != '\t')
             *s = '?';
 }
 
 void mrb_fputs_printable(FILE *f, const char *s)
 {
-    for (; *s; s++) {
-        unsigned char c = (unsigned char)*s;
-        fputc(c < 32 || c == 127 ? '?' : c, f);
-    }
+    for (; *s; s++)
+        fputc(control((unsigned char)*s) ? '?' : *s, f);
 }

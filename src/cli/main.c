@@ -223,8 +223,8 @@ int main(int argc, char **argv)
         struct stat st;
         if (dir && !outdir && lstat(dir, &st) == 0 && S_ISLNK(st.st_mode)) {
             /* a model archive could ship 'prism -> ../elsewhere' beside prism.mrb */
-            fprintf(stderr, "mrb: error: the default output folder '%s' is a symbolic link: results are written "
-                            "only into a real folder (name one with -o)\n", dir);
+            mrb_error(d, mrb_noloc, "the default output folder '%s' is a symbolic link: results are written "
+                      "only into a real folder (name one with -o)", dir);
             status = EXIT_OUTPUT;
             goto done;
         }

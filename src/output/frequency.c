@@ -8,7 +8,6 @@
 #include "element/element.h"
 #include "output/out.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -201,12 +200,9 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     if (dir && c.nbody > 0) {
         char *script = mrb_result_name("frequency", a, ".gp");
         int nplot = c.nbody < 12 ? c.nbody : 12;
-        if (mrb_plot_frequency(dir, strrchr(csv, '/') + 1, script, m, c.body, nplot, a, c.peak, tcol, d) == 0) {
-            int drc = mrb_draw(f, dir, script, d);
-            if (drc)
-                rc = drc;
-        } else
-            rc = MRB_EOUTPUT;
+        rc = mrb_draw_script(f, dir, script,
+                             mrb_plot_frequency(dir, strrchr(csv, '/') + 1, script, m, c.body, nplot, a, c.peak,
+                                                tcol, d), d);
         free(script);
     }
 done:

@@ -57,6 +57,7 @@ int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mr
                     const mrb_modal *rp, const mrb_damped *dm, const char *dir, mrb_diag *d)
 {
     const mrb_modal r = *rp;
+    int drc = 0;
     long n = r.n;
     char lab[300];
     fprintf(f, "\nnatural frequencies (%d mode%s, %d rigid-body)\n", r.nmodes, r.nmodes == 1 ? "" : "s", r.nrigid);
@@ -161,21 +162,11 @@ int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mr
         }
     }
     if (!rc && dir) {
-        char script[64];
-        if (a && a->ordinal > 1)
-            snprintf(script, sizeof script, "modal_%d.gp", a->ordinal);
-        else
-            snprintf(script, sizeof script, "modal.gp");
-        int prc = mrb_plot_modal(dir, script, m, rp, d);
-        if (prc < 0)
-            rc = -1;
-        else if (prc == 0) {
-            int drc = mrb_draw(f, dir, script, d);
-            if (drc)
-                rc = drc;
-        }
+        char *script = mrb_result_name("modal", a, ".gp");
+        drc = mrb_draw_script(f, dir, script, mrb_plot_modal(dir, script, m, rp, d), d);
+        free(script);
     }
-    return rc ? MRB_EOUTPUT : 0;
+    return rc ? MRB_EOUTPUT : drc;             /* an interrupted drawing is -1, not an output error */
 }
 
 int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,

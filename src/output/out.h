@@ -34,6 +34,10 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
  * MRB_EOUTPUT when a figure could not be written, -1 when interrupted. */
 int mrb_draw(FILE *f, const char *dir, const char *script, mrb_diag *d);
 
+/* After a script was written (written: 0, 1 nothing to draw, -1 it could
+ * not be): draw it.  The run status: 0, MRB_EOUTPUT or -1 (interrupted). */
+int mrb_draw_script(FILE *f, const char *dir, const char *script, int written, mrb_diag *d);
+
 /* Run gnuplot on script in dir (no shell), drawing into temporary names
  * renamed when every figure is complete.  0 ok, -1 gnuplot missing or
  * failed (a warning), -2 a figure incomplete, -3 interrupted (errors). */

@@ -13,15 +13,17 @@
 #include <string.h>
 #include <dirent.h>
 #include <fcntl.h>
-#include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
-/* Open dir/script and put its name without the extension in stem: the
- * figures are called after it. */
-static FILE *begin_script(mrb_out *o, const char *dir, const char *script, char *stem, size_t len, mrb_diag *d)
+/* Open dir/script, put its name without the extension in stem (the
+ * figures are called after it), and write its first lines: what wrote it
+ * from which data (csv, or NULL: inline), and the figures' suffix, empty
+ * when run by hand, NAME.tmp.ID when run by mrb (mrb_gnuplot). */
+static FILE *begin_script(mrb_out *o, const char *dir, const char *script, const char *csv, char *stem, size_t len,
+                          mrb_diag *d)
 {
     if (mrb_out_open_in(o, dir, script, d))
         return NULL;
@@ -29,14 +31,10 @@ static FILE *begin_script(mrb_out *o, const char *dir, const char *script, char 
     char *dot = strrchr(stem, '.');
     if (dot)
         *dot = '\0';
+    fprintf(o->f, "# %s -- written by mrb%s%s; run 'gnuplot %s' here to redraw.\n", script, csv ? " from " : "",
+            csv ? csv : "", script);
+    fprintf(o->f, "if (!exists('mrb_suffix')) mrb_suffix = ''\n");
     return o->f;
-}
-
-/* The first lines of every script: run by hand it draws straight into the
- * figures' names; run by mrb it draws into NAME.tmp.ID (mrb_suffix). */
-static void prologue(FILE *f)
-{
-    fprintf(f, "if (!exists('mrb_suffix')) mrb_suffix = ''\n");
 }
 
 /* Point the script at figure NAME.png (fmt 0) or NAME.svg (fmt 1). */
@@ -61,6 +59,17 @@ static void title_of(FILE *f, const mrb_model *m, const char *fmt, const char *n
     mrb_gp_string(f, full);
 }
 
+/* Figure NAME in format fmt as a page of panels (layout "3,2") under the
+ * title "TITLE: what". */
+static void begin_page(FILE *f, int fmt, int w, int h, const char *name, const char *layout, const mrb_model *m,
+                       const char *what, const char *arg)
+{
+    terminal(f, fmt, w, h, name);
+    fprintf(f, "set multiplot layout %s title ", layout);
+    title_of(f, m, what, arg);
+    fprintf(f, " font ',14'\n");
+}
+
 /* The windows [start, start + width) of the loads, shaded in the plots. */
 static void load_windows(FILE *f, const mrb_model *m)
 {
@@ -81,11 +90,9 @@ int mrb_plot_transient(const char *dir, const char *csv, const char *script, con
 {
     mrb_out o;
     char stem[256];
-    FILE *f = begin_script(&o, dir, script, stem, sizeof stem, d);
+    FILE *f = begin_script(&o, dir, script, csv, stem, sizeof stem, d);
     if (!f)
         return -1;
-    fprintf(f, "# %s -- written by mrb from %s; run 'gnuplot %s' here to redraw.\n", script, csv, script);
-    prologue(f);
     fprintf(f, "# One figure per body: translations in mm (left), rotations in mrad (right);\n"
                "# the shaded band is the time window of the loads.\n");
     fprintf(f, "set datafile separator ','\nset grid\nset xlabel 'time [ms]'\n");
@@ -97,10 +104,7 @@ int mrb_plot_transient(const char *dir, const char *csv, const char *script, con
         char fig[600];
         snprintf(fig, sizeof fig, "%s_%s", stem, name);
         for (int fmt = 0; fmt < 2; fmt++) {
-            terminal(f, fmt, 1400, 1000, fig);
-            fprintf(f, "set multiplot layout 3,2 title ");
-            title_of(f, m, "response of body %s", name);
-            fprintf(f, " font ',14'\n");
+            begin_page(f, fmt, 1400, 1000, fig, "3,2", m, "response of body %s", name);
             for (int p = 0; p < 6; p++) {
                 fprintf(f, "set ylabel '%s'\nplot ", lab[p]);
                 mrb_gp_string(f, csv);
@@ -123,6 +127,13 @@ int mrb_draw(FILE *f, const char *dir, const char *script, mrb_diag *d)
     if (rc == 0)
         fprintf(f, "  figures: %s/%s (PNG and SVG)\n", dir, script);
     return rc == -2 ? MRB_EOUTPUT : rc == -3 ? -1 : 0;
+}
+
+int mrb_draw_script(FILE *f, const char *dir, const char *script, int written, mrb_diag *d)
+{
+    if (written < 0)
+        return MRB_EOUTPUT;
+    return written > 0 ? 0 : mrb_draw(f, dir, script, d);
 }
 
 /* Is the figure at path complete: a PNG that ends with its IEND chunk, an
@@ -265,11 +276,9 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
         return 1;                        /* a heat map of that size says nothing */
     mrb_out o;
     char stem[256], lab[300];
-    FILE *f = begin_script(&o, dir, script, stem, sizeof stem, d);
+    FILE *f = begin_script(&o, dir, script, NULL, stem, sizeof stem, d);
     if (!f)
         return -1;
-    fprintf(f, "# %s -- written by mrb; run 'gnuplot %s' here to redraw.\n", script, script);
-    prologue(f);
     fprintf(f, "# Left: natural frequencies.  Right: kinetic energy per DOF and mode, percent.\n");
     fprintf(f, "$F << EOD\n");
     for (int k = 0; k < r->nmodes; k++)
@@ -283,10 +292,7 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
     fprintf(f, "EOD\n");
     int h = 300 + 22 * (int)r->n;
     for (int fmt = 0; fmt < 2; fmt++) {
-        terminal(f, fmt, 1400, h, stem);
-        fprintf(f, "set multiplot layout 1,2 title ");
-        title_of(f, m, "%s", "modes");
-        fprintf(f, " font ',14'\n");
+        begin_page(f, fmt, 1400, h, stem, "1,2", m, "%s", "modes");
         fprintf(f, "set xlabel 'mode'\nset ylabel 'frequency [Hz]'\nset grid ytics\nset xrange [0.5:%g]\n"
                    "set yrange [0:*]\nset boxwidth 0.6\nset style fill solid 0.8\nset xtics 1\n"
                    "plot $F using 1:2 with boxes linecolor rgb '#1f4e9c' notitle, "
@@ -321,11 +327,9 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
     int logx = a->logspace;
     mrb_out o;
     char stem[256];
-    FILE *f = begin_script(&o, dir, script, stem, sizeof stem, d);
+    FILE *f = begin_script(&o, dir, script, csv, stem, sizeof stem, d);
     if (!f)
         return -1;
-    fprintf(f, "# %s -- written by mrb from %s; run 'gnuplot %s' here to redraw.\n", script, csv, script);
-    prologue(f);
     fprintf(f, "set datafile separator ','\nset grid\nset xlabel 'frequency [Hz]'\n%sset xrange [%.9g:%.9g]\n",
             logx ? "set logscale x\n" : "", a->f_from, a->f_to);
     static const char *const name[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
@@ -336,10 +340,7 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
         char fig[600];
         snprintf(fig, sizeof fig, "%s_%s", stem, b);
         for (int fmt = 0; fmt < 2; fmt++) {
-            terminal(f, fmt, 1400, 900, fig);
-            fprintf(f, "set multiplot layout 2,2 title ");
-            title_of(f, m, "frequency response of body %s", b);
-            fprintf(f, " font ',14'\n");
+            begin_page(f, fmt, 1400, 900, fig, "2,2", m, "frequency response of body %s", b);
             for (int panel = 0; panel < 4; panel++) {
                 int rot = panel % 2, phase = panel / 2, any = 0;
                 for (int j = 0; j < 3; j++)

@@ -9,7 +9,6 @@
 #include "element/element.h"
 #include "output/out.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -288,12 +287,10 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
             colof[i] = 2 + 6 * i;                  /* gnuplot columns count from 1; time is 1 */
         char *script = mrb_result_name("transient", a, ".gp");
         char *csvname = strrchr(csv, '/') + 1;
-        if (mrb_plot_transient(dir, csvname, script, m, c.body, nplot, colof, d) == 0) {
-            int drc = mrb_draw(f, dir, script, d);
-            if (drc)
-                rc = drc;
-        } else
-            rc = MRB_EOUTPUT;
+        int drc = mrb_draw_script(f, dir, script, mrb_plot_transient(dir, csvname, script, m, c.body, nplot,
+                                                                     colof, d), d);
+        if (drc)
+            rc = drc;
         free(script);
         free(colof);
     }

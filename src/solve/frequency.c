@@ -179,7 +179,7 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
 {
     long n = sys->n;
     fsys f;
-    int rc = -1;
+    int rc = -1, polling = 0;
     double *Fr = malloc((size_t)n * sizeof *Fr), *Fi = malloc((size_t)n * sizeof *Fi);
     double *Xr = malloc((size_t)n * sizeof *Xr), *Xi = malloc((size_t)n * sizeof *Xi);
     double *Br = malloc((size_t)n * sizeof *Br), *Bi = malloc((size_t)n * sizeof *Bi);
@@ -202,10 +202,10 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     if (build(&f, sys, d))
         goto done;
     mrb_interrupt_begin();
+    polling = 1;
     for (int k = 0; k < a->npoints; k++) {
         if (mrb_interrupted()) {
             rc = 1;                            /* stopped: the caller keeps the rows so far */
-            mrb_interrupt_end();
             goto done;
         }
         double hz = mrb_frequency_at(a, k), w = 2 * M_PI * hz;
@@ -277,11 +277,10 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
         if (out(user, hz, Xr, Xi, m->base ? dnorm : 0))
             goto done;                         /* the writer says why */
     }
-    mrb_interrupt_end();
     rc = 0;
 done:
-    if (rc < 0)
-        mrb_interrupt_end();                   /* harmless when not begun: it never goes below 0 */
+    if (polling)
+        mrb_interrupt_end();
     release(&f, sys);
     free(Fr);
     free(Fi);
