@@ -7,7 +7,8 @@
 #   <- model <- lang, solve <- output <- cli), and the CLI only the public mrb.h;
 # - the installed header mrb.h includes only the C library's headers;
 # - every source file is built (listed in Makefile.am);
-# - no file of the repository refers to a document outside it.
+# - no file of the repository refers to a document outside it, and no
+#   document or model to any path above the repository.
 set -eu
 : "${top_srcdir:?}"
 cd "$top_srcdir"
@@ -94,9 +95,17 @@ fi
 for f in $list; do
     [ -f "$f" ] || continue
     case $f in tests/layout.sh) continue ;; esac
-    if grep -q -e '\.\./shared' -e 'shared/formulation' -e 'formulation\.md' "$f" 2>/dev/null; then
-        fail "$f refers to a document outside the repository"
+    # the planning notes' formulation page, which doc/theory.md replaces
+    if grep -q -e 'formulation\.md' "$f" 2>/dev/null; then
+        fail "$f refers to a document outside the repository (its content is in doc/theory.md)"
     fi
+    # and the documents and models point at nothing above the repository
+    case $f in
+        doc/*|*.md|models/*)
+            if grep -q '\.\./' "$f" 2>/dev/null; then
+                fail "$f names a path above the repository ('../'): the documents stand on their own"
+            fi ;;
+    esac
 done
 
 [ "$bad" -eq 0 ] && echo "layout: $(echo "$files" | wc -w) files, folders and includes as HACKING.md says"
