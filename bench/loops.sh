@@ -29,7 +29,7 @@ row() {  # row LABEL MOUNTS ARGS...
         'BEGIN { printf "| %s | %d | %d | %d | %d | %.3f | %.3f | %.3f | %.0f | %.2f |\n", l, b, mt, n, z, p, a, p + a, m, 1e6 * (p + a) / b }'
 }
 for n in $chains; do
-    row "chain N = $n" $((n + 1)) -D N="$n" "$models/chain.mrb"
+    row "chain N = $n" $((2 * n + 1)) -D N="$n" "$models/chain.mrb"
 done
 for g in $grids; do
     row "grid $g x $g" $((2 * g * (g + 1))) -D NX="$g" -D NY="$g" "$models/grid.mrb"

@@ -41,6 +41,7 @@ static mrb_loc here(mrb_pstate *ps, const YYLTYPE *l)
 }
 
 static const char *const block_words[] = { [K_BODY] = "body", [K_MOUNT] = "mount", [K_LOAD] = "load",
+                                           [K_LINK] = "link",
                                            [K_ANALYSIS] = "analysis", [K_BASE] = "base", [K_FOR] = "for",
                                            [K_IF] = "if" };
 
@@ -91,7 +92,7 @@ static const keyword keywords[] = {
     {"stiffness", STIFFNESS, -1}, {"damping", DAMPING, -1}, {"rotational", ROTATIONAL, -1},
     {"on", ON, -1}, {"force", FORCE, -1}, {"moment", MOMENT, -1}, {"loss", LOSS, -1}, {"base", BASE, K_BASE},
     {"for", FOR, K_FOR}, {"if", IF, K_IF}, {"else", ELSE, K_IF}, {"then", THEN, -1}, {"include", INCLUDE, -1},
-    {"type", TYPE, -1}, {"and", AND, -1}, {"or", OR, -1}, {"not", NOT, -1}, {"in", IN, -1},
+    {"type", TYPE, -1}, {"link", LINK, K_LINK}, {"centre", CENTRE, -1}, {"center", CENTRE, -1}, {"and", AND, -1}, {"or", OR, -1}, {"not", NOT, -1}, {"in", IN, -1},
 };
 
 /* End of input: close the last line with an EOL, then end. */
@@ -276,8 +277,15 @@ else/[^A-Za-z0-9_]  { BACK(0); BEGIN(INITIAL); }
             k = NULL;                    /* 'base' is a keyword only where a statement starts */
         if (k && k->tok == IN && PS->last_tok != IDENT)
             k = NULL;                    /* 'in' only in 'for NAME in' */
+        int item_pos = PS->paren == 0 && (PS->last_tok == EOL || PS->last_tok == 0 || PS->last_tok == '{');
+        if (k && k->tok == LINK && !item_pos)
+            k = NULL;                    /* 'link' starts a statement, and is a name elsewhere */
+        if (k && k->tok == CENTRE &&
+            !(item_pos && PS->nopen > 0 &&
+              (PS->open[PS->nopen - 1].kw == K_MOUNT || PS->open[PS->nopen - 1].kw == K_LINK)))
+            k = NULL;                    /* 'centre' is an item of a mount or link, a name elsewhere */
         if (k) {
-            int starts = k->tok == LET || k->tok == BODY || k->tok == MOUNT || k->tok == LOAD ||
+            int starts = k->tok == LET || k->tok == BODY || k->tok == MOUNT || k->tok == LOAD || k->tok == LINK ||
                          k->tok == ANALYSIS || k->tok == TITLE || k->tok == GRAVITY || k->tok == BASE ||
                          k->tok == FOR || (k->tok == IF && line_start) || k->tok == INCLUDE;
             if (starts && PS->paren == 0 && PS->nopen > 0 && PS->last_tok == EOL && !in_container(PS)) {

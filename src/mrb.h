@@ -112,7 +112,22 @@ typedef struct mrb_mount {
     double kr[3], cr[3];     /* rotational stiffness N*m/rad, damping N*m*s/rad */
     double loss;             /* loss factor eta: stiffness k (1 + i eta) */
     mrb_loc loc;
+    double centre[3];        /* elastic centre, global at rest: the spring acts
+                                there, joined to each body by a rigid arm */
 } mrb_mount;
+
+/* A link (strut, torque rod): stiffness and damping along the line from
+ * its point on end i to its point on end j, nothing across it. */
+typedef struct mrb_link {
+    char *name;
+    int body[2];             /* end i, end j; MRB_GROUND for ground (end i) */
+    double p[2][3];          /* its two points at rest, global */
+    double e[3];             /* unit vector from p[0] to p[1] */
+    double length;           /* |p[1] - p[0]|, m */
+    double k, c;             /* N/m, N*s/m along the line */
+    double loss;             /* loss factor of k */
+    mrb_loc loc;
+} mrb_link;
 
 enum { MRB_TF_CONST, MRB_TF_STEP, MRB_TF_RECT, MRB_TF_RAMP, MRB_TF_HALFSINE,
        MRB_TF_SINE, MRB_TF_TABLE };
@@ -210,6 +225,8 @@ typedef struct mrb_model {
     int base;                /* MRB_BASE_*: how the ground moves */
     int nbase;
     mrb_term *base_term;     /* its history: amplitude (m, m/s or m/s^2) x time function */
+    int nlink;
+    mrb_link *link;
 } mrb_model;
 
 /* A -D override: name=value, value is an expression of the language. */

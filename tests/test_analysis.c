@@ -94,14 +94,15 @@ static void chain_roots(double m1, double m2, double k1, double k2, double f[2])
 
 static void test_chain(void)
 {
-    /* two bodies given by mass and diagonal inertia; springs act at the
-       centres of mass, so each axis is an independent two-mass chain */
+    /* two bodies given by mass and diagonal inertia with one centre of
+       mass (a mass held inside a housing); the springs act there, so each
+       axis is an independent two-mass chain */
     const char *src =
         "body b1 {\n mass 10 kg\n inertia (0.2, 0.3, 0.4)\n at (0, 0, 0.5)\n}\n"
-        "body b2 {\n mass 4 kg\n inertia (0.05, 0.06, 0.07)\n at (0, 0, 1.0)\n}\n"
+        "body b2 {\n mass 4 kg\n inertia (0.05, 0.06, 0.07)\n at (0, 0, 0.5)\n}\n"
         "mount g {\n connect ground to b1 at b1.cg\n stiffness (1e4, 2e4, 3e4)\n"
         " rotational stiffness (100, 200, 300) N*m/rad\n}\n"
-        "mount l {\n connect b1 at b1.cg to b2 at b2.cg\n stiffness (5e3, 7e3, 9e3)\n"
+        "mount l {\n connect b1 to b2 at b1.cg\n stiffness (5e3, 7e3, 9e3)\n"
         " rotational stiffness (20, 30, 40) N*m/rad\n}\n";
     fixture fx;
     int ok = setup(&fx, src, stdout);

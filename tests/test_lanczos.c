@@ -15,11 +15,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* A chain of N bodies of mass 1 and inertia (J, J, J) at (i, 0, 0).  Mounts
- * of stiffness (k, k, k) and rotational stiffness (kr, kr, kr) (none when
- * kr is 0) join neighbours, from centre to centre (point 0: the chain's
- * directions are independent) or at the one point midway between them
- * (point 1: y and z couple with the rotations); with ground, the same
+/* A chain of N bodies of mass 1 and inertia (J, J, J).  Mounts of
+ * stiffness (k, k, k) and rotational stiffness (kr, kr, kr) (none when kr
+ * is 0) join neighbours.  point 1: the bodies at (i, 0, 0), the mounts at
+ * the one point midway between them (y and z couple with the rotations).
+ * point 0: every body's centre at the origin and every mount there, so no
+ * mount has an arm and the six directions are independent chains (each
+ * the closed form of the uniform fixed chain).  With ground, the same
  * mounts hold the two end bodies at their centres. */
 static char *chain(long N, double k, double kr, double J, int ground, int point)
 {
@@ -29,14 +31,13 @@ static char *chain(long N, double k, double kr, double J, int ground, int point)
         snprintf(rot, sizeof rot, " rotational stiffness (%.17g, %.17g, %.17g)\n", kr, kr, kr);
     for (long i = 1; i <= N; i++) {
         o += (size_t)sprintf(s + o, "body b%ld {\n mass 1\n inertia (%.17g, %.17g, %.17g)\n at (%ld, 0, 0)\n}\n", i, J,
-                             J, J, i);
+                             J, J, point ? i : 0);
         if (i == 1)
             continue;
         if (point)
             o += (size_t)sprintf(s + o, "mount l%ld {\n connect b%ld to b%ld at (%ld.5, 0, 0)\n", i, i - 1, i, i - 1);
         else
-            o += (size_t)sprintf(s + o, "mount l%ld {\n connect b%ld at b%ld.cg to b%ld at b%ld.cg\n", i, i - 1, i - 1,
-                                 i, i);
+            o += (size_t)sprintf(s + o, "mount l%ld {\n connect b%ld to b%ld at (0, 0, 0)\n", i, i - 1, i);
         o += (size_t)sprintf(s + o, " stiffness (%.17g, %.17g, %.17g)\n%s}\n", k, k, k, rot);
     }
     for (int e = 0; ground && e < 2; e++) {

@@ -72,11 +72,31 @@ static int query(const mrb_model *m, char *q, double *out)
             if (f[0] == 'c' && axis(f + 1) >= 0) return *out = t->c[axis(f + 1)], 1;
             if (f[0] == 'p' && axis(f + 1) >= 0) return *out = t->p[0][axis(f + 1)], 1;
             if (f[0] == 'q' && axis(f + 1) >= 0) return *out = t->p[1][axis(f + 1)], 1;
+            if (f[0] == 'C' && axis(f + 1) >= 0) return *out = t->centre[axis(f + 1)], 1;
             if (f[0] == 'T' && f[1] >= '1' && f[1] <= '3' && f[2] >= '1' && f[2] <= '3')
                 return *out = t->T[3 * (f[1] - '1') + f[2] - '1'], 1;
         }
         return 0;
     }
+    if (n == 3 && !strcmp(w[0], "link")) {
+        for (int i = 0; i < m->nlink; i++) {
+            const mrb_link *t = &m->link[i];
+            if (strcmp(t->name, w[1]))
+                continue;
+            const char *f = w[2];
+            if (!strcmp(f, "i")) return *out = t->body[0], 1;
+            if (!strcmp(f, "j")) return *out = t->body[1], 1;
+            if (!strcmp(f, "k")) return *out = t->k, 1;
+            if (!strcmp(f, "c")) return *out = t->c, 1;
+            if (!strcmp(f, "loss")) return *out = t->loss, 1;
+            if (!strcmp(f, "length")) return *out = t->length, 1;
+            if (f[0] == 'e' && axis(f + 1) >= 0) return *out = t->e[axis(f + 1)], 1;
+            if (f[0] == 'p' && axis(f + 1) >= 0) return *out = t->p[0][axis(f + 1)], 1;
+            if (f[0] == 'q' && axis(f + 1) >= 0) return *out = t->p[1][axis(f + 1)], 1;
+        }
+        return 0;
+    }
+    if (n == 1 && !strcmp(w[0], "links")) return *out = m->nlink, 1;
     if (n >= 3 && !strcmp(w[0], "load")) {
         for (int i = 0; i < m->nload; i++) {
             const mrb_load *l = &m->load[i];

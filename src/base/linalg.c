@@ -126,3 +126,13 @@ double mrb_line_angle(const double u[3], const double v[3])
     mrb_cross(u, v, c);
     return atan2(sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]), fabs(u[0] * v[0] + u[1] * v[1] + u[2] * v[2]));
 }
+
+double mrb_v3_dot(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+double mrb_v3_norm(const double a[3])
+{
+    return sqrt(mrb_v3_dot(a, a));
+}

@@ -14,6 +14,8 @@ void mrb_m3_rotate(const double A[9], const double J[9], double out[9]);
 /* Eigenvalues (ascending) and eigenvectors (columns of V) of symmetric A. */
 void mrb_sym3_eig(const double A[9], double w[3], double V[9]);
 void mrb_cross(const double a[3], const double b[3], double c[3]);
+double mrb_v3_dot(const double a[3], const double b[3]);
+double mrb_v3_norm(const double a[3]);
 /* The angle between the lines along u and v, 0 to pi/2. */
 double mrb_line_angle(const double u[3], const double v[3]);
 

@@ -4,7 +4,72 @@
 #include "element/element.h"
 #include "base/linalg.h"
 
-const mrb_element_ops *const mrb_element_types[] = {&mrb_mount_ops, NULL};
+const mrb_element_ops *const mrb_element_types[] = {&mrb_mount_ops, &mrb_link_ops, NULL};
+
+int mrb_element_total(const mrb_model *m)
+{
+    int n = 0;
+    for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
+        n += (*t)->count(m);
+    return n;
+}
+
+const mrb_element_ops *mrb_element_at(const mrb_model *m, int k, int *i)
+{
+    for (const mrb_element_ops *const *t = mrb_element_types; *t; t++) {
+        int n = (*t)->count(m);
+        if (k < n) {
+            *i = k;
+            return *t;
+        }
+        k -= n;
+    }
+    *i = -1;
+    return NULL;
+}
+
+void mrb_stamp_pair(const mrb_model *m, const int body[2], const double *pt[2], const double k3[9],
+                    const double kr3[9], cholmod_triplet *T)
+{
+    double r[2][3] = {{0, 0, 0}, {0, 0, 0}}, B[144];
+    int nb, gi = body[0] == MRB_GROUND;
+    for (int e = gi; e < 2; e++)
+        for (int k = 0; k < 3; k++)
+            r[e][k] = pt[e][k] - m->body[body[e]].c[k];
+    mrb_mount_block(k3, kr3, gi, r[0], r[1], B, &nb);
+    long dof[12];
+    for (int a = 0; a < 6; a++) {
+        if (gi)
+            dof[a] = 6L * body[1] + a;
+        else {
+            dof[a] = 6L * body[0] + a;
+            dof[6 + a] = 6L * body[1] + a;
+        }
+    }
+    mrb_triplet_add_block(T, dof, nb, B);
+}
+
+void mrb_end_motion(const mrb_model *m, const int body[2], const double *pt[2], const double *q, const double *v,
+                    double d[3], double dv[3])
+{
+    for (int j = 0; j < 3; j++)
+        d[j] = dv[j] = 0;
+    for (int e = 0; e < 2; e++) {
+        int b = body[e];
+        if (b == MRB_GROUND)
+            continue;
+        double r[3], u[3], w[3] = {0, 0, 0};
+        for (int j = 0; j < 3; j++)
+            r[j] = pt[e][j] - m->body[b].c[j];
+        mrb_point_motion(q + 6L * b, r, u);
+        if (v)
+            mrb_point_motion(v + 6L * b, r, w);
+        for (int j = 0; j < 3; j++) {
+            d[j] += (e ? 1 : -1) * u[j];
+            dv[j] += (e ? 1 : -1) * w[j];
+        }
+    }
+}
 
 void mrb_triplet_add(cholmod_triplet *T, long i, long j, double x)
 {

@@ -35,11 +35,27 @@ typedef struct mrb_element_ops {
      * factors act as viscous damping tuned to loss_freq Hz (0: none). */
     void (*response)(const mrb_model *m, int i, const double *q, const double *v, double loss_freq,
                      double defl[3], double force[3]);
+    int ncomp;                                           /* components of response that mean something: 3, or 1 (along a line) */
 } mrb_element_ops;
 
 /* Every element type, NULL-terminated. */
 extern const mrb_element_ops *const mrb_element_types[];
-extern const mrb_element_ops mrb_mount_ops;
+extern const mrb_element_ops mrb_mount_ops, mrb_link_ops;
+
+/* All elements of a model in one numbering: the mounts, then the links. */
+int mrb_element_total(const mrb_model *m);
+/* The type of element k of that numbering, and its index i in its type. */
+const mrb_element_ops *mrb_element_at(const mrb_model *m, int k, int *i);
+
+/* Stamp the pair block of a spring k3 (3 x 3, global; kr3 rotational, may
+ * be NULL) acting between the points pt[0] of body[0] and pt[1] of body[1]
+ * (body[0] may be MRB_GROUND). */
+void mrb_stamp_pair(const mrb_model *m, const int body[2], const double *pt[2], const double k3[9],
+                    const double kr3[9], cholmod_triplet *T);
+/* The displacement d and velocity dv (v may be NULL: dv = 0) of point
+ * pt[1] of body[1] relative to point pt[0] of body[0], global axes. */
+void mrb_end_motion(const mrb_model *m, const int body[2], const double *pt[2], const double *q, const double *v,
+                    double d[3], double dv[3]);
 
 /* Add x at (i, j) of an upper-triangle triplet matrix (i <= j; zeros and the
  * lower triangle are skipped). */

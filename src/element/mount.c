@@ -1,8 +1,10 @@
 /* mount.c -- the mount element: three principal stiffnesses and dampings
  * (and rotational ones) along its own axes P, Q, R, joining a body to the
- * ground or two bodies at their attachment points; its pair contribution
- * is the OP1/OP2 block of mrb_mount_block (model/geom.c, doc/theory.md
- * "Mounts"). */
+ * ground or two bodies.  The spring acts at one point, the elastic centre,
+ * joined to each body by a rigid arm (NASTRAN's CBUSH with its offset), so
+ * its two end forces are collinear and it resists no rigid motion of the
+ * pair; its pair contribution is the OP1/OP2 block of mrb_mount_block with
+ * both arms ending at the centre (model/geom.c, doc/theory.md "Mounts"). */
 #include "config.h"
 #include "element/element.h"
 
@@ -55,51 +57,20 @@ static void mount_stamp(const mrb_model *m, int i, int what, cholmod_triplet *T)
     principal(mt, what, d, dr);
     if (!mount_stamps(m, i, what))
         return;
-    double k3[9], kr3[9], ri[3] = {0, 0, 0}, rj[3], B[144];
-    int nb, gi = mt->body[0] == MRB_GROUND;
+    double k3[9], kr3[9];
     mrb_axes_matrix(mt->T, d, k3);
     mrb_axes_matrix(mt->T, dr, kr3);
-    const mrb_body *bj = &m->body[mt->body[1]];
-    for (int k = 0; k < 3; k++)
-        rj[k] = mt->p[1][k] - bj->c[k];
-    if (!gi) {
-        const mrb_body *bi = &m->body[mt->body[0]];
-        for (int k = 0; k < 3; k++)
-            ri[k] = mt->p[0][k] - bi->c[k];
-    }
-    mrb_mount_block(k3, kr3, gi, ri, rj, B, &nb);
-    long dof[12];
-    for (int a = 0; a < 6; a++) {
-        if (gi)
-            dof[a] = 6L * mt->body[1] + a;
-        else {
-            dof[a] = 6L * mt->body[0] + a;
-            dof[6 + a] = 6L * mt->body[1] + a;
-        }
-    }
-    mrb_triplet_add_block(T, dof, nb, B);
+    const double *pt[2] = {mt->centre, mt->centre};
+    mrb_stamp_pair(m, mt->body, pt, k3, kr3, T);
 }
 
 static void mount_response(const mrb_model *m, int i, const double *q, const double *v, double loss_freq,
                            double defl[3], double force[3])
 {
     const mrb_mount *mt = &m->mount[i];
-    double dd[3] = {0, 0, 0}, dv[3] = {0, 0, 0};
-    for (int e = 0; e < 2; e++) {
-        int b = mt->body[e];
-        if (b == MRB_GROUND)
-            continue;
-        double r[3], u[3], w[3] = {0, 0, 0};
-        for (int j = 0; j < 3; j++)
-            r[j] = mt->p[e][j] - m->body[b].c[j];
-        mrb_point_motion(q + 6L * b, r, u);
-        if (v)
-            mrb_point_motion(v + 6L * b, r, w);
-        for (int j = 0; j < 3; j++) {
-            dd[j] += (e ? 1 : -1) * u[j];
-            dv[j] += (e ? 1 : -1) * w[j];
-        }
-    }
+    double dd[3], dv[3];
+    const double *pt[2] = {mt->centre, mt->centre};
+    mrb_end_motion(m, mt->body, pt, q, v, dd, dv);
     for (int j = 0; j < 3; j++) {                /* T^T d: the mount's axes */
         double dl = mt->T[j] * dd[0] + mt->T[3 + j] * dd[1] + mt->T[6 + j] * dd[2];
         double vl = mt->T[j] * dv[0] + mt->T[3 + j] * dv[1] + mt->T[6 + j] * dv[2];
@@ -121,4 +92,5 @@ const mrb_element_ops mrb_mount_ops = {
     .stamp = mount_stamp,
     .stamps = mount_stamps,
     .response = mount_response,
+    .ncomp = 3,
 };

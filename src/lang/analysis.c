@@ -169,9 +169,11 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
         int mounts = k[0] == 'm', found = 0;
         for (int i = 0; !found && i < (mounts ? e->m->nmount : e->m->nbody); i++)
             found = mrb_name_match(v.s, mounts ? e->m->mount[i].name : e->m->body[i].name);
+        for (int i = 0; !found && mounts && i < e->m->nlink; i++)
+            found = mrb_name_match(v.s, e->m->link[i].name);
         if (!found) {
             mrb_error(e->d, s->a->loc, "\"%s\" matches no %s defined before this analysis (patterns use * and ?)",
-                      v.s, mounts ? "mount" : "body");
+                      v.s, mounts ? "mount or link" : "body");
             return 0;
         }
         char **dst = mounts ? &a->mounts : &a->bodies;

@@ -34,12 +34,12 @@ typedef struct ev {
     mrb_model *m;
     mrb_arena tmp;           /* values of one statement */
     mrb_arena perm;          /* let values and time functions */
-    mrb_tab lets, bodies, mounts, loads, failed, failed_lets;
+    mrb_tab lets, bodies, mounts, links, loads, failed, failed_lets;
     int nlet, caplet;
     const char **letname;
     value *letval;
     mrb_loc *letloc;
-    int capbody, capmount, capload, capan;
+    int capbody, capmount, caplink, capload, capan;
     mrb_define *defs;
     int ndefs;
     int title_seen;
@@ -128,6 +128,7 @@ int mrbl_end_body(ev *e, const mrb_node *end);
 
 /* mount.c */
 void mrbl_do_mount(ev *e, const mrb_node *blk);
+void mrbl_do_link(ev *e, const mrb_node *blk);
 
 /* load.c */
 void mrbl_do_base(ev *e, const mrb_node *blk);

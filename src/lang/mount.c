@@ -1,5 +1,6 @@
-/* mount.c -- the mount statement: its ends (connect ... to ... at), axes
- * (orient), stiffness, damping and loss factor. */
+/* mount.c -- the mount and link statements: their ends (connect ... to ...
+ * at), the mount's elastic centre and axes (centre, orient), stiffness,
+ * damping and loss factor. */
 #include "config.h"
 #include "lang/eval.h"
 
@@ -9,114 +10,231 @@
 #include <string.h>
 #include <sys/stat.h>
 
-void mrbl_do_mount(ev *e, const mrb_node *blk)
+/* The ends of a mount or link: 'connect A to B at P', 'connect A at P to
+ * B', 'connect A at P1 to B at P2'.  Fills body[2] and p[2] (one point:
+ * both ends there) and says in *two whether two points were given.
+ * Returns 0 after reporting an error. */
+static int read_connect(ev *e, const mrb_node *blk, const char *kind, int body[2], double p[2][3], int *two)
 {
-    static const int allowed[] = {-2, K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_LOSS, K_ORIENT};
-    mrb_model *m = e->m;
-    int bad = !mrbl_check_items(e, blk, allowed, 7, "mount");
-    if (!mrbl_new_name(e, &e->mounts, blk->s, blk->loc, "mount", m->mount, sizeof *m->mount, offsetof(mrb_mount, loc)))
-        bad = 1;
-    mrb_mount mt;
-    memset(&mt, 0, sizeof mt);
-    mt.loc = blk->loc;
-    mrb_m3_eye(mt.T);
     const mrb_node *cn = NULL, *it;
     for (it = blk->list; it; it = it->next)
         if (it->kind == N_CONNECT)
             cn = it;
     if (!cn) {
         if (!blk->broken)
-            mrb_error(e->d, blk->loc, "mount '%s' has no 'connect A to B at P'", blk->s);
-        bad = 1;
-    } else {
-        mrb_node endv[2];
-        const mrb_node *ends[2] = {&endv[0], &endv[1]};
-        for (int k = 0; k < 2; k++) {
-            if (!mrbl_resolve_end(e, k ? cn->b : cn->a, &endv[k])) {
-                endv[k].s = "ground";
-                mt.body[k] = -2;
-                bad = 1;
-                continue;
-            }
-            mt.body[k] = mrbl_end_body(e, ends[k]);
-            if (mt.body[k] == -2)
-                bad = 1;
-        }
-        if (!bad && mt.body[0] == MRB_GROUND && mt.body[1] == MRB_GROUND) {
-            mrb_error(e->d, cn->loc, "mount '%s' joins ground to ground", blk->s);
-            bad = 1;
-        } else if (!bad && mt.body[0] == mt.body[1]) {
-            mrb_error(e->d, cn->loc, "mount '%s' joins body '%s' to itself", blk->s, ends[0]->s);
-            bad = 1;
-        }
-        if (!ends[0]->a && !ends[1]->a) {
-            mrb_error(e->d, cn->loc, "mount '%s' needs a point: 'connect %s to %s at P'", blk->s, ends[0]->s,
-                      ends[1]->s);
-            bad = 1;
-        }
-        for (int k = 0; k < 2; k++)
-            if (ends[k]->a && !mrbl_want_point(e, ends[k]->a, mt.p[k]))
-                bad = 1;
-        if (!ends[0]->a)                 /* one point for both ends */
-            memcpy(mt.p[0], mt.p[1], sizeof mt.p[0]);
-        if (!ends[1]->a)
-            memcpy(mt.p[1], mt.p[0], sizeof mt.p[1]);
+            mrb_error(e->d, blk->loc, "%s '%s' has no 'connect A to B at P'", kind, blk->s);
+        return 0;
     }
+    int bad = 0;
+    mrb_node endv[2];
+    const mrb_node *ends[2] = {&endv[0], &endv[1]};
+    for (int k = 0; k < 2; k++) {
+        if (!mrbl_resolve_end(e, k ? cn->b : cn->a, &endv[k])) {
+            endv[k].s = "ground";
+            body[k] = -2;
+            bad = 1;
+            continue;
+        }
+        body[k] = mrbl_end_body(e, ends[k]);
+        if (body[k] == -2)
+            bad = 1;
+    }
+    if (!bad && body[0] == MRB_GROUND && body[1] == MRB_GROUND) {
+        mrb_error(e->d, cn->loc, "%s '%s' joins ground to ground", kind, blk->s);
+        bad = 1;
+    } else if (!bad && body[0] == body[1]) {
+        mrb_error(e->d, cn->loc, "%s '%s' joins body '%s' to itself", kind, blk->s, ends[0]->s);
+        bad = 1;
+    }
+    if (!ends[0]->a && !ends[1]->a) {
+        mrb_error(e->d, cn->loc, "%s '%s' needs a point: 'connect %s to %s at P'", kind, blk->s, ends[0]->s,
+                  ends[1]->s);
+        bad = 1;
+    }
+    for (int k = 0; k < 2; k++)
+        if (ends[k]->a && !mrbl_want_point(e, ends[k]->a, p[k]))
+            bad = 1;
+    if (two)
+        *two = ends[0]->a && ends[1]->a;
+    if (!ends[0]->a)                 /* one point for both ends */
+        memcpy(p[0], p[1], sizeof p[0]);
+    if (!ends[1]->a)
+        memcpy(p[1], p[0], sizeof p[1]);
+    return !bad;
+}
+
+/* Store an element to ground with the body at end j. */
+static void ground_first(int body[2], double p[2][3])
+{
+    if (body[1] != MRB_GROUND)
+        return;
+    body[1] = body[0];
+    body[0] = MRB_GROUND;
+    double tp[3];
+    memcpy(tp, p[0], sizeof tp);
+    memcpy(p[0], p[1], sizeof tp);
+    memcpy(p[1], tp, sizeof tp);
+}
+
+/* A non-negative number (or vector) of dimension d for item kw, into dst;
+ * returns 0 after an error, -1 when the item is absent. */
+static int read_values(ev *e, const mrb_node *blk, int kw, int n, mrb_dim d, const char *what, double *dst)
+{
+    const mrb_node *it = mrbl_find_item(blk, kw);
+    if (!it)
+        return -1;
+    value v = mrbl_eval(e, it->a);
+    if (n == 1 ? !mrbl_want_num(e, it->a, &v, d, what) : !mrbl_want_vec(e, it->a, &v, n, d, what, 1, dst))
+        return 0;
+    if (n == 1)
+        dst[0] = v.x;
+    for (int i = 0; i < n; i++)
+        if (dst[i] < 0) {
+            mrb_error(e->d, it->a->loc, "%s must not be negative, got %g", what, dst[i]);
+            return 0;
+        }
+    return 1;
+}
+
+static int read_loss(ev *e, const mrb_node *blk, double *loss)
+{
+    const mrb_node *it = mrbl_find_item(blk, K_LOSS);
+    if (!it)
+        return 1;
+    value v = mrbl_eval(e, it->a);
+    if (!mrbl_want_num(e, it->a, &v, mrb_dim_none, "loss"))
+        return 0;
+    if (!(v.x >= 0 && v.x <= 10)) {
+        mrb_error(e->d, it->a->loc, "a loss factor is between 0 and 10 (0.05 to 0.3 for rubber), got %g", v.x);
+        return 0;
+    }
+    *loss = v.x;
+    return 1;
+}
+
+/* Mounts and links share one name space: is blk's name new in it? */
+static int new_element_name(ev *e, const mrb_node *blk, const char *kind)
+{
+    int im = mrb_tab_get(&e->mounts, blk->s), il = mrb_tab_get(&e->links, blk->s);
+    if (im < 0 && il < 0)
+        return 1;
+    const char *was = im >= 0 ? "mount" : "link";
+    int line = im >= 0 ? e->m->mount[im].loc.line : e->m->link[il].loc.line;
+    if (!strcmp(was, kind))
+        mrb_error(e->d, blk->loc, "%s '%s' is already defined at line %d", kind, blk->s, line);
+    else
+        mrb_error(e->d, blk->loc, "'%s' is already a %s (line %d)", blk->s, was, line);
+    return 0;
+}
+
+void mrbl_do_mount(ev *e, const mrb_node *blk)
+{
+    static const int allowed[] = {-2, K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_LOSS, K_ORIENT, K_CENTRE};
+    mrb_model *m = e->m;
+    int bad = !mrbl_check_items(e, blk, allowed, 8, "mount");
+    if (!new_element_name(e, blk, "mount"))
+        bad = 1;
+    mrb_mount mt;
+    memset(&mt, 0, sizeof mt);
+    mt.loc = blk->loc;
+    mrb_m3_eye(mt.T);
+    const mrb_node *it;
+    if (!read_connect(e, blk, "mount", mt.body, mt.p, NULL))
+        bad = 1;
+    /* the elastic centre: the point, or halfway between the two */
+    for (int k = 0; k < 3; k++)
+        mt.centre[k] = 0.5 * (mt.p[0][k] + mt.p[1][k]);
+    if ((it = mrbl_find_item(blk, K_CENTRE)) && !mrbl_want_point(e, it->a, mt.centre))
+        bad = 1;
     if ((it = mrbl_find_item(blk, K_ORIENT)) && !mrbl_orientation(e, it->a, mt.T))
         bad = 1;
-    static const struct { int kw; double off; const char *what; int req; } props[] = {
-        {K_STIFFNESS, offsetof(mrb_mount, k), "stiffness", 1},
-        {K_DAMPING, offsetof(mrb_mount, c), "damping", 0},
-        {K_RSTIFFNESS, offsetof(mrb_mount, kr), "rotational stiffness", 0},
-        {K_RDAMPING, offsetof(mrb_mount, cr), "rotational damping", 0},
+    static const struct { int kw; size_t off; const char *what; } props[] = {
+        {K_STIFFNESS, offsetof(mrb_mount, k), "stiffness"},
+        {K_DAMPING, offsetof(mrb_mount, c), "damping"},
+        {K_RSTIFFNESS, offsetof(mrb_mount, kr), "rotational stiffness"},
+        {K_RDAMPING, offsetof(mrb_mount, cr), "rotational damping"},
     };
     const mrb_dim dims[4] = {mrb_dim_stiffness, mrb_dim_damping, mrb_dim_rstiff, mrb_dim_rdamp};
+    int given[4];
     for (int k = 0; k < 4; k++) {
-        double *dst = (double *)((char *)&mt + (size_t)props[k].off);
-        if (!(it = mrbl_find_item(blk, props[k].kw))) {
-            if (props[k].req && !blk->broken) {
-                mrb_error(e->d, blk->loc, "mount '%s' has no stiffness: give 'stiffness (P, Q, R)' in N/m", blk->s);
-                bad = 1;
-            }
-            continue;
-        }
-        value v = mrbl_eval(e, it->a);
-        if (!mrbl_want_vec(e, it->a, &v, 3, dims[k], props[k].what, 1, dst)) {
+        given[k] = read_values(e, blk, props[k].kw, 3, dims[k], props[k].what, (double *)((char *)&mt + props[k].off));
+        if (!given[k])
             bad = 1;
-            continue;
-        }
-        for (int i = 0; i < 3; i++)
-            if (dst[i] < 0) {
-                mrb_error(e->d, it->a->loc, "%s must not be negative, got %g", props[k].what, dst[i]);
-                bad = 1;
-                break;
-            }
     }
-    if ((it = mrbl_find_item(blk, K_LOSS))) {
-        value v = mrbl_eval(e, it->a);
-        if (!mrbl_want_num(e, it->a, &v, mrb_dim_none, "loss"))
-            bad = 1;
-        else if (!(v.x >= 0 && v.x <= 10)) {
-            mrb_error(e->d, it->a->loc, "a loss factor is between 0 and 10 (0.05 to 0.3 for rubber), got %g", v.x);
-            bad = 1;
-        } else
-            mt.loss = v.x;
+    /* a torsion (hinge) spring has only the rotational stiffness */
+    if (given[0] < 0 && given[2] < 0 && !blk->broken) {
+        mrb_error(e->d, blk->loc, "mount '%s' has no stiffness: give 'stiffness (P, Q, R)' in N/m, or "
+                  "'rotational stiffness (P, Q, R)' in N*m/rad for a torsion spring", blk->s);
+        bad = 1;
     }
+    if (!read_loss(e, blk, &mt.loss))
+        bad = 1;
     if (bad)
         return;
-    /* store a mount to ground with the body at end j */
-    if (mt.body[1] == MRB_GROUND) {
-        int tb = mt.body[0];
-        mt.body[0] = mt.body[1];
-        mt.body[1] = tb;
-        double tp[3];
-        memcpy(tp, mt.p[0], sizeof tp);
-        memcpy(mt.p[0], mt.p[1], sizeof tp);
-        memcpy(mt.p[1], tp, sizeof tp);
-    }
+    ground_first(mt.body, mt.p);
     m->mount = mrbl_grow(m->mount, m->nmount, &e->capmount, sizeof *m->mount);
     mt.name = mrb_xstrdup(blk->s);
     m->mount[m->nmount] = mt;
     mrb_tab_put(&e->mounts, m->mount[m->nmount].name, m->nmount);
     m->nmount++;
+}
+
+void mrbl_do_link(ev *e, const mrb_node *blk)
+{
+    static const int allowed[] = {-2, K_STIFFNESS, K_DAMPING, K_LOSS, K_ORIENT};
+    mrb_model *m = e->m;
+    int bad = !mrbl_check_items(e, blk, allowed, 5, "link");
+    const mrb_node *orient = mrbl_find_item(blk, K_ORIENT);
+    if (orient) {
+        mrb_error(e->d, orient->loc, "a link has no 'orient': it acts along the line from its first point to its "
+                  "second (a mount with 'orient' has three axes)");
+        bad = 1;
+    }
+    if (!new_element_name(e, blk, "link"))
+        bad = 1;
+    mrb_link lk;
+    memset(&lk, 0, sizeof lk);
+    lk.loc = blk->loc;
+    int two = 0;
+    if (!read_connect(e, blk, "link", lk.body, lk.p, &two))
+        bad = 1;
+    else {
+        double d[3];
+        for (int k = 0; k < 3; k++)
+            d[k] = lk.p[1][k] - lk.p[0][k];
+        lk.length = mrb_v3_norm(d);
+        if (!two || !(lk.length > 0)) {
+            const mrb_node *cn = blk->list;
+            while (cn && cn->kind != N_CONNECT)
+                cn = cn->next;
+            mrb_error(e->d, cn ? cn->loc : blk->loc, "link '%s' acts along the line between its two points: give two "
+                      "different points, 'connect A at P1 to B at P2'", blk->s);
+            bad = 1;
+        } else
+            for (int k = 0; k < 3; k++)
+                lk.e[k] = d[k] / lk.length;
+    }
+    int gk = read_values(e, blk, K_STIFFNESS, 1, mrb_dim_stiffness, "stiffness", &lk.k);
+    if (!gk)
+        bad = 1;
+    else if (gk < 0 && !blk->broken) {
+        mrb_error(e->d, blk->loc, "link '%s' has no stiffness: give 'stiffness K' in N/m along its line", blk->s);
+        bad = 1;
+    }
+    if (!read_values(e, blk, K_DAMPING, 1, mrb_dim_damping, "damping", &lk.c))
+        bad = 1;
+    if (!read_loss(e, blk, &lk.loss))
+        bad = 1;
+    if (bad)
+        return;
+    if (lk.body[1] == MRB_GROUND) {          /* ground at end i; the line keeps its direction */
+        ground_first(lk.body, lk.p);
+        for (int k = 0; k < 3; k++)
+            lk.e[k] = -lk.e[k];
+    }
+    m->link = mrbl_grow(m->link, m->nlink, &e->caplink, sizeof *m->link);
+    lk.name = mrb_xstrdup(blk->s);
+    m->link[m->nlink] = lk;
+    mrb_tab_put(&e->links, m->link[m->nlink].name, m->nlink);
+    m->nlink++;
 }

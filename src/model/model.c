@@ -35,6 +35,8 @@ void mrb_model_free(mrb_model **mp)
     }
     for (int i = 0; i < m->nmount; i++)
         free(m->mount[i].name);
+    for (int i = 0; i < m->nlink; i++)
+        free(m->link[i].name);
     for (int i = 0; i < m->nload; i++) {
         for (int j = 0; j < m->load[i].nterm; j++) {
             free(m->load[i].term[j].f.t);
@@ -52,6 +54,7 @@ void mrb_model_free(mrb_model **mp)
     free(m->base_term);
     free(m->body);
     free(m->mount);
+    free(m->link);
     free(m->load);
     free(m->analysis);
     free(m->title);

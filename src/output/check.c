@@ -33,8 +33,10 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
         mrb_fputs_printable(f, m->title);
         fputc('\n', f);
     }
-    fprintf(f, "%d bod%s, %d mount%s, %d load%s, %ld DOFs\n", m->nbody, m->nbody == 1 ? "y" : "ies",
-            m->nmount, m->nmount == 1 ? "" : "s", m->nload, m->nload == 1 ? "" : "s", sys->n);
+    fprintf(f, "%d bod%s, %d mount%s, ", m->nbody, m->nbody == 1 ? "y" : "ies", m->nmount, m->nmount == 1 ? "" : "s");
+    if (m->nlink)
+        fprintf(f, "%d link%s, ", m->nlink, m->nlink == 1 ? "" : "s");
+    fprintf(f, "%d load%s, %ld DOFs\n", m->nload, m->nload == 1 ? "" : "s", sys->n);
     int detail = m->nbody <= 50;
     if (!detail)
         fprintf(f, "(per-body and per-mount details are printed for models of up to 50 bodies)\n");
@@ -53,11 +55,14 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
         double k[9];
         mrb_axes_matrix(mt->T, mt->k, k);
         fprintf(f, "\nmount %s: %s to %s\n", mt->name, end_name(m, mt->body[0]), end_name(m, mt->body[1]));
-        if (mt->body[0] == MRB_GROUND || !memcmp(mt->p[0], mt->p[1], sizeof mt->p[0]))
+        if (!memcmp(mt->p[0], mt->p[1], sizeof mt->p[0]))
             fprintf(f, "  at           (%.6g, %.6g, %.6g) m\n", mt->p[1][0], mt->p[1][1], mt->p[1][2]);
         else
             fprintf(f, "  at           (%.6g, %.6g, %.6g) m to (%.6g, %.6g, %.6g) m\n", mt->p[0][0], mt->p[0][1],
                     mt->p[0][2], mt->p[1][0], mt->p[1][1], mt->p[1][2]);
+        if (memcmp(mt->centre, mt->p[0], sizeof mt->centre) || memcmp(mt->centre, mt->p[1], sizeof mt->centre))
+            fprintf(f, "  centre       (%.6g, %.6g, %.6g) m (the elastic centre, where the spring acts)\n",
+                    mt->centre[0], mt->centre[1], mt->centre[2]);
         static const char *const ax[3] = {"P", "Q", "R"};
         for (int a = 0; a < 3; a++)
             fprintf(f, "  axis %s       (%9.6f, %9.6f, %9.6f)  k %.6g N/m  c %.6g N*s/m\n", ax[a], mt->T[a],
@@ -67,6 +72,16 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
         if (mt->loss > 0)
             fprintf(f, "  loss factor  %.6g (stiffness k (1 + i %.6g))\n", mt->loss, mt->loss);
         m3_print(f, "  ", "global k", k, "N/m");
+    }
+    for (int i = 0; detail && i < m->nlink; i++) {
+        const mrb_link *lk = &m->link[i];
+        fprintf(f, "\nlink %s: %s to %s\n", lk->name, end_name(m, lk->body[0]), end_name(m, lk->body[1]));
+        fprintf(f, "  at           (%.6g, %.6g, %.6g) m to (%.6g, %.6g, %.6g) m, length %.6g m\n", lk->p[0][0],
+                lk->p[0][1], lk->p[0][2], lk->p[1][0], lk->p[1][1], lk->p[1][2], lk->length);
+        fprintf(f, "  line         (%9.6f, %9.6f, %9.6f)  k %.6g N/m  c %.6g N*s/m\n", lk->e[0], lk->e[1], lk->e[2],
+                lk->k, lk->c);
+        if (lk->loss > 0)
+            fprintf(f, "  loss factor  %.6g\n", lk->loss);
     }
     for (int i = 0; detail && i < m->nload; i++) {
         const mrb_load *ld = &m->load[i];

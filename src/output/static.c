@@ -3,6 +3,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "base/util.h"
+#include "element/element.h"
 #include "output/out.h"
 
 #include <stdlib.h>
@@ -44,16 +45,18 @@ int mrb_write_static(FILE *f, const mrb_model *m, const mrb_static_result *r, co
     char *path = dir ? mrb_result_path(dir, "static_mounts", a, ".csv") : NULL;
     if (!rc && path && (rc = mrb_out_open(&o, path, d)) == 0)
         fprintf(o.f, "mount,dP [m],dQ [m],dR [m],FP [N],FQ [N],FR [N]\n");
-    if (show && m->nmount)
+    if (show && r->nmount)
         fprintf(f, "\n  %-16s %12s %12s %12s %12s %12s %12s\n", "mount", "dP [mm]", "dQ [mm]", "dR [mm]", "FP [N]",
                 "FQ [N]", "FR [N]");
-    for (int i = 0; i < r->nmount; i++) {
-        const double *loc = r->defl + 3 * i, *F = r->force + 3 * i;
+    for (int k = 0; k < r->nmount; k++) {
+        const double *loc = r->defl + 3 * k, *F = r->force + 3 * k;
+        int i;
+        const char *name = mrb_element_at(m, k, &i)->name(m, i);
         if (show)
-            fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", m->mount[i].name, mrb_nz(1e3 * loc[0]),
+            fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", name, mrb_nz(1e3 * loc[0]),
                     mrb_nz(1e3 * loc[1]), mrb_nz(1e3 * loc[2]), mrb_nz(F[0]), mrb_nz(F[1]), mrb_nz(F[2]));
         if (!rc && path) {
-            mrb_csv_field(o.f, m->mount[i].name);
+            mrb_csv_field(o.f, name);
             fprintf(o.f, ",%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", loc[0], loc[1], loc[2], F[0], F[1], F[2]);
         }
     }

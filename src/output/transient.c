@@ -82,13 +82,17 @@ static void layout(tctx *c)
         }
     }
     static const char *const fq[3] = {".FP", ".FQ", ".FR"};
-    c->mount = mrb_xmalloc((size_t)(m->nmount + 1) * sizeof *c->mount);
-    for (int i = 0; a->out_mounts && i < m->nmount; i++)
-        if (!a->mounts || mrb_name_match(a->mounts, m->mount[i].name)) {
-            c->mount[c->nmount++] = i;
-            for (int k = 0; k < 3; k++)
-                add_col(c, m->mount[i].name, fq[k], "N");
+    int ne = mrb_element_total(m);
+    c->mount = mrb_xmalloc((size_t)(ne + 1) * sizeof *c->mount);
+    for (int k = 0; a->out_mounts && k < ne; k++) {
+        int i;
+        const mrb_element_ops *op = mrb_element_at(m, k, &i);
+        if (!a->mounts || mrb_name_match(a->mounts, op->name(m, i))) {
+            c->mount[c->nmount++] = k;
+            for (int j = 0; j < op->ncomp; j++)
+                add_col(c, op->name(m, i), op->ncomp == 1 ? ".F" : fq[j], "N");
         }
+    }
 }
 
 static int on_output(void *user, double t, const double *q, const double *v, const double *acc)
@@ -121,10 +125,12 @@ static int on_output(void *user, double t, const double *q, const double *v, con
                 c->row[k++] = u[j];
         }
     }
-    for (int i = 0; i < c->nmount; i++) {
+    for (int e = 0; e < c->nmount; e++) {
         double defl[3], force[3];
-        mrb_mount_ops.response(m, c->mount[i], q, v, a->loss_freq, defl, force);
-        for (int j = 0; j < 3; j++)
+        int i;
+        const mrb_element_ops *op = mrb_element_at(m, c->mount[e], &i);
+        op->response(m, i, q, v, a->loss_freq, defl, force);
+        for (int j = 0; j < op->ncomp; j++)
             c->row[k++] = force[j];
     }
     for (long i = 0; !c->bpeak_given && i < 6L * m->nbody; i++)
@@ -232,10 +238,13 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
             memset(need + 6L * c.body[i], 1, 6);
         for (int i = 0; i < a->npoint; i++)
             memset(need + 6L * a->point[i].body, 1, 6);
-        for (int i = 0; i < c.nmount; i++)
+        for (int k = 0; k < c.nmount; k++) {
+            int i, body[2];
+            mrb_element_at(m, c.mount[k], &i)->ends(m, i, body);
             for (int e = 0; e < 2; e++)
-                if (m->mount[c.mount[i]].body[e] != MRB_GROUND)
-                    memset(need + 6L * m->mount[c.mount[i]].body[e], 1, 6);
+                if (body[e] != MRB_GROUND)
+                    memset(need + 6L * body[e], 1, 6);
+        }
         c.bpeak_given = 1;
         trc = mrb_transient_modal(m, sys, a, need, on_output, &c, c.bpeak, &mi, &st, d);
         free(need);

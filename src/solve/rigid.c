@@ -2,6 +2,7 @@
  * from the zero-frequency modes of the dense eigenproblem. */
 #include "config.h"
 #include "mrb.h"
+#include "element/element.h"
 #include "solve/dense.h"
 #include "solve/modal.h"
 #include "base/linalg.h"
@@ -125,10 +126,11 @@ int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc)
         if (desc && r > 0) {
             mrb_buf b = {0};
             int grounded = 0;
-            for (int i = 0; i < m->nmount; i++) {
-                const mrb_mount *mt = &m->mount[i];
-                grounded |= mt->body[0] == MRB_GROUND && (mt->k[0] > 0 || mt->k[1] > 0 || mt->k[2] > 0 ||
-                                                         mt->kr[0] > 0 || mt->kr[1] > 0 || mt->kr[2] > 0);
+            for (int k = 0, ne = mrb_element_total(m); k < ne; k++) {
+                int i, body[2];
+                const mrb_element_ops *op = mrb_element_at(m, k, &i);
+                op->ends(m, i, body);
+                grounded |= body[0] == MRB_GROUND && op->stamps(m, i, MRB_STAMP_K);
             }
             if (!grounded && r == 6)
                 mrb_buf_add(&b, "no mount joins the model to ground, so the whole assembly moves freely");

@@ -43,10 +43,11 @@ int mrb_static_analysis(const mrb_model *m, const mrb_system *sys, double t, mrb
     memset(r, 0, sizeof *r);
     r->t = t;
     r->n = sys->n;
-    r->nmount = m->nmount;
+    int ne = mrb_element_total(m);
+    r->nmount = ne;
     r->q = malloc((size_t)r->n * sizeof *r->q + 1);
-    r->defl = malloc(3 * (size_t)m->nmount * sizeof *r->defl + 1);
-    r->force = malloc(3 * (size_t)m->nmount * sizeof *r->force + 1);
+    r->defl = malloc(3 * (size_t)ne * sizeof *r->defl + 1);
+    r->force = malloc(3 * (size_t)ne * sizeof *r->force + 1);
     if (!r->q || !r->defl || !r->force) {
         mrb_static_result_free(r);
         mrb_error(d, mrb_noloc, "static: out of memory");
@@ -56,8 +57,8 @@ int mrb_static_analysis(const mrb_model *m, const mrb_system *sys, double t, mrb
         mrb_static_result_free(r);
         return -1;
     }
-    for (int i = 0; i < m->nmount; i++)
-        mrb_mount_ops.response(m, i, r->q, NULL, 0, r->defl + 3 * i, r->force + 3 * i);
+    for (int k = 0, i; k < ne; k++)
+        mrb_element_at(m, k, &i)->response(m, i, r->q, NULL, 0, r->defl + 3 * k, r->force + 3 * k);
     for (long i = 0; i < r->n; i++)
         if (!isfinite(r->q[i])) {
             char lab[300];
@@ -66,10 +67,12 @@ int mrb_static_analysis(const mrb_model *m, const mrb_system *sys, double t, mrb
             mrb_static_result_free(r);
             return -1;
         }
-    for (long i = 0; i < 3L * m->nmount; i++)
-        if (!isfinite(r->force[i])) {
-            mrb_error(d, m->mount[i / 3].loc, "static: the force of mount '%s' is not a finite number",
-                      m->mount[i / 3].name);
+    for (long k = 0; k < 3L * ne; k++)
+        if (!isfinite(r->force[k])) {
+            int i;
+            const mrb_element_ops *op = mrb_element_at(m, (int)(k / 3), &i);
+            mrb_error(d, op->loc(m, i), "static: the force of %s '%s' is not a finite number", op->kind,
+                      op->name(m, i));
             mrb_static_result_free(r);
             return -1;
         }

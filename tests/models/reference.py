@@ -10,8 +10,10 @@ from mrb's output and without calling mrb or reading its matrices:
     mass in global axes (J = T J_body T^T for a turned body; the box and
     cylinder formulas written out here);
   * K: for each mount, D^T k D with k = T diag(P, Q, R) T^T and
-    D = [-G(r_i) | G(r_j)], G(r) = [I | -[r]x], r the attachment point minus
-    the body's centre of mass (a mount to ground has only the G(r_j) part);
+    D = [-G(r_i) | G(r_j)], G(r) = [I | -[r]x], r the mount's elastic centre
+    (halfway between its two points unless given) minus the body's centre
+    of mass (a mount to ground has only the G(r_j) part); for a link the
+    same with k e e^T along its line e and each r at its own end point;
     rotational stiffness adds Dr^T kr Dr with Dr = [-I_rot | I_rot]; C the same
     with the dampings;
   * modes: K phi = w^2 M phi through the Cholesky factor of M (numpy eigh);
@@ -97,14 +99,30 @@ class Model:
         self.bodies.append((name, float(m), np.array(c, float), np.array(J, float)))
         return len(self.bodies) - 1
 
-    def mount(self, i, j, p, k, T=None, c=(0, 0, 0), kr=(0, 0, 0), pj=None):
-        """Body i (None: ground) to body j at p (or p on i and pj on j)."""
+    def mount(self, i, j, p, k, T=None, c=(0, 0, 0), kr=(0, 0, 0), pj=None, centre=None):
+        """Body i (None: ground) to body j at p (or p on i and pj on j).
+        The spring acts at its elastic centre (default: halfway between the
+        two points), joined to each body by a rigid arm."""
         T = np.eye(3) if T is None else np.array(T, float)
         p = np.array(p, float)
         pj = p if pj is None else np.array(pj, float)
+        centre = (p + pj) / 2 if centre is None else np.array(centre, float)
         k = (k, k, k) if np.isscalar(k) else k
         kr = (kr, kr, kr) if np.isscalar(kr) else kr
-        self.mounts.append((i, j, p, pj, T, np.array(k, float), np.array(c, float), np.array(kr, float)))
+        self.mounts.append((i, j, centre, centre, T, np.array(k, float), np.array(c, float), np.array(kr, float)))
+
+    def link(self, i, j, pi, pj, k, c=0.0):
+        """A spring k and damper c along the line from pi (on body i, None:
+        ground) to pj (on body j): the mount above with stiffness only along
+        that line, each end at its own point."""
+        pi, pj = np.array(pi, float), np.array(pj, float)
+        e = (pj - pi) / np.linalg.norm(pj - pi)
+        # an orthonormal frame whose first axis is e
+        a = np.array([1.0, 0, 0]) if abs(e[0]) < 0.9 else np.array([0, 1.0, 0])
+        q = np.cross(e, a)
+        q /= np.linalg.norm(q)
+        T = np.column_stack([e, q, np.cross(e, q)])
+        self.mounts.append((i, j, pi, pj, T, np.array([k, 0, 0], float), np.array([c, 0, 0], float), np.zeros(3)))
 
     def index(self, name):
         return [b[0] for b in self.bodies].index(name)
@@ -406,26 +424,121 @@ def twostage():
 
 
 def chain(n):
-    m, k, kr, J = 20.0, (100e3, 40e3, 70e3), (300.0, 500.0, 700.0), (0.25, 0.35, 0.45)
+    """models/chain2.mrb and chain8.mrb: n blocks 0.5 m apart along X, the
+    walls at the end blocks' centres, each inner coupling from centre to
+    centre (its elastic centre halfway between them)."""
+    m, k, kr, J = 20.0, (100e3, 40e3, 70e3), (30e3, 50e3, 70e3), (0.25, 0.35, 0.45)
+    s = 0.5
+    mdl = Model()
+    mdl.gravity = np.array([0, 0, -G0])
+    for i in range(1, n + 1):
+        mdl.body("b%d" % i, m, (s * i, 0, 0), np.diag(J))
+    mdl.mount(None, 0, (s, 0, 0), k, kr=kr)
+    for i in range(1, n):
+        mdl.mount(i - 1, i, (s * i, 0, 0), k, kr=kr, pj=(s * (i + 1), 0, 0))
+    mdl.mount(None, n - 1, (s * n, 0, 0), k, kr=kr)
     r = Ref("chain%d" % n, "uniform chain of %d masses fixed at both ends" % n)
-    r.comment("closed form: omega_j = 2 sqrt(k/m) sin(j pi / (2 (n + 1))) for each of the six coordinates")
-    pairs = list(zip(k, (m, m, m))) + list(zip(kr, J))
-    for d, (kk, mm) in zip(DOF, pairs):
+    r.comment("closed form: omega_j = 2 sqrt(k/m) sin(j pi / (2 (n + 1))) along X and in roll, which nothing couples")
+    for d, kk, mm in (("x", k[0], m), ("alpha", kr[0], J[0])):
         r.comment("%s: k = %g, m = %g" % (d, kk, mm))
         for j in range(1, n + 1):
             r.add("mode", 2 * math.sqrt(kk / mm) * math.sin(j * math.pi / (2 * (n + 1))) / (2 * math.pi), 1e-9)
+    f, _, _ = mdl.modes()
+    r.comment("second method (numpy, the couplings' elastic centres halfway): all %d frequencies" % (6 * n))
+    for x in f:
+        r.add("mode", x, 1e-9)
     r.add("zero", 0)
-    r.comment("closed form: u_i = m g i (n + 1 - i) / (2 kz) down")
-    for i in range(1, n + 1):
-        r.add("static", "b%d" % i, "z", -m * G0 * i * (n + 1 - i) / (2 * k[2]), 1e-9)
+    q = mdl.static()
+    r.comment("second method: the static deflection under gravity, K q = m g")
+    for i in range(n):
+        r.add("static", "b%d" % (i + 1), "z", q[6 * i + 2], 1e-9)
+        beta = q[6 * i + 4]
+        # zero by symmetry in the middle of an even chain: then an absolute tolerance
+        r.add("static", "b%d" % (i + 1), "beta", *((beta, 1e-9) if abs(beta) > 1e-12 else (0.0, 1e-12)))
     if n == 2:
-        r.comment("the same model with k four times stiffer (a -D override): every translation frequency doubles")
+        r.comment("the same model with k four times stiffer (a -D override): the X frequencies double")
         r.add("model", "models/chain2.mrb")
         r.add("define", "k", "(400, 160, 280) kN/m")
-        for d, kk in zip(DOF[:3], k):
-            for j in range(1, n + 1):
-                r.add("mode", 2 * math.sqrt(4 * kk / m) * math.sin(j * math.pi / (2 * (n + 1))) / (2 * math.pi), 1e-9)
-        r.add("static", "b1", "z", -m * G0 * 2 / (2 * 4 * k[2]), 1e-9)
+        for j in range(1, n + 1):
+            r.add("mode", 2 * math.sqrt(4 * k[0] / m) * math.sin(j * math.pi / (2 * (n + 1))) / (2 * math.pi), 1e-9)
+        mdl.mounts = [mt[:5] + (4 * mt[5],) + mt[6:] for mt in mdl.mounts]
+        q = mdl.static()
+        r.add("static", "b1", "z", q[2], 1e-9)
+    return r
+
+
+def fixed_chain_hz(kk, mm, n, j):
+    return 2 * math.sqrt(kk / mm) * math.sin(j * math.pi / (2 * (n + 1))) / (2 * math.pi)
+
+
+def train():
+    """models/chain.mrb: closed forms along the chain and in roll, and the
+    buff by modal superposition of the N axial modes."""
+    L, m, k, kr = 1.5, 250.0, 400e3, 20e3
+    jx = box_inertia(m, 1.2, 0.8, 0.6)[0, 0]
+    r = Ref("chain", "a chain of N wagons on supports, joined by couplers")
+    for N in (200, 2000):
+        if N != 200:
+            r.lines.append("")
+            r.comment("the same chain ten times longer: 12 000 DOFs, above the dense limit, the sparse eigensolver")
+            r.add("model", "models/chain.mrb")
+            r.add("define", "N", "%d" % N)
+        r.comment("closed form: omega_j = 2 sqrt(k/m) sin(j pi / (2 (N + 1))), N = %d" % N)
+        r.comment("x: k = 400 kN/m, m = 250 kg")
+        for j in range(1, 9):
+            r.add("mode", fixed_chain_hz(k, m, N, j), 1e-9)
+        r.comment("alpha: kr = 20 kN*m/rad, Jalpha = %.12g kg*m^2 (box 1.2 x 0.8 x 0.6 m of 250 kg)" % jx)
+        for j in range(1, 11):
+            r.add("mode", fixed_chain_hz(kr, jx, N, j), 1e-9)
+        r.add("zero", 0)
+        if N != 200:
+            break
+        r.comment("closed form: the axial chain under the 20 kN, 50 ms buff at car[1], by modal superposition of")
+        r.comment("all N axial modes, phi_j(i) = sqrt(2 / (m (N + 1))) sin(i j pi / (N + 1)), undamped")
+        F, td = 20e3, 0.05
+        j = np.arange(1, N + 1)
+        w = 2 * math.sqrt(k / m) * np.sin(j * math.pi / (2 * (N + 1)))
+        phi1 = math.sqrt(2 / (m * (N + 1))) * np.sin(j * math.pi / (N + 1))
+
+        def x1(t):
+            u = 1 - np.cos(w * t)
+            if t > td:
+                u -= 1 - np.cos(w * (t - td))
+            return float(np.sum(phi1 * phi1 * F / (w * w) * u))
+        ts = np.arange(0, 400 + 1) * 0.005
+        r.add("peak", "car[1]", "x", max(abs(x1(t)) for t in ts), 1e-5)
+        for t in (0.025, 0.05, 0.1, 0.5, 1.0):
+            r.add("at", "%g" % t, "car[1]", "x", x1(t), 1e-5)
+        r.comment("no force across the chain: the other coordinates stay at rest")
+        r.add("peak", "car[1]", "y", 0.0, 1e-12)
+        r.add("peak", "car[100]", "gamma", 0.0, 1e-12)
+    return r
+
+
+def grid():
+    """models/grid.mrb: NX x NY blocks, each joined to its four neighbours
+    (the edges to the ground) by mounts from centre to centre."""
+    NX, NY, s, m, k, kr = 12, 9, 0.5, 40.0, 60e3, 2e3
+    J = box_inertia(m, 0.4, 0.4, 0.3)
+    mdl = Model()
+    idx = {}
+    for i in range(1, NX + 1):
+        for j in range(1, NY + 1):
+            idx[i, j] = mdl.body("c[%d,%d]" % (i, j), m, (s * i, s * j, 0), J)
+    for i in range(1, NX + 1):
+        for j in range(1, NY + 1):
+            mdl.mount(None if i == 1 else idx[i - 1, j], idx[i, j], (s * (i - 1), s * j, 0), k, kr=kr, pj=(s * i, s * j, 0))
+            mdl.mount(None if j == 1 else idx[i, j - 1], idx[i, j], (s * i, s * (j - 1), 0), k, kr=kr, pj=(s * i, s * j, 0))
+    for j in range(1, NY + 1):
+        mdl.mount(None, idx[NX, j], (s * (NX + 1), s * j, 0), k, kr=kr, pj=(s * NX, s * j, 0))
+    for i in range(1, NX + 1):
+        mdl.mount(None, idx[i, NY], (s * i, s * (NY + 1), 0), k, kr=kr, pj=(s * i, s * NY, 0))
+    f, _, _ = mdl.modes()
+    r = Ref("grid", "a 12 x 9 grid of blocks joined to their neighbours, the edges to the ground")
+    r.comment("second method (numpy, %d DOFs, each mount's elastic centre halfway): the 30 lowest frequencies" % mdl.n)
+    for x in f[:30]:
+        r.add("mode", x, 1e-9)
+    r.add("zero", 0)
     return r
 
 
@@ -487,7 +600,7 @@ def engine():
     return r
 
 
-MODELS = [prism, engine, bar, quartercar, halfcar, twostage, lambda: chain(2), lambda: chain(8), freefree]
+MODELS = [prism, engine, bar, quartercar, halfcar, twostage, lambda: chain(2), lambda: chain(8), freefree, train, grid]
 
 
 def selftest():

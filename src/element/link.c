@@ -1,0 +1,81 @@
+/* link.c -- the link element (a strut, a torque rod, a tie): a spring and
+ * a damper along the line from its point on end i to its point on end j,
+ * with nothing across it.  Its force on each end is along that line, so
+ * the two end forces are collinear (force and moment balance) and a rigid
+ * rotation of the pair, which moves the points across the line only,
+ * does not stretch it (doc/theory.md "Links"). */
+#include "config.h"
+#include "element/element.h"
+#include "base/linalg.h"
+
+#include <math.h>
+
+static int link_count(const mrb_model *m) { return m->nlink; }
+
+static const char *link_name(const mrb_model *m, int i) { return m->link[i].name; }
+
+static mrb_loc link_loc(const mrb_model *m, int i) { return m->link[i].loc; }
+
+static void link_ends(const mrb_model *m, int i, int body[2])
+{
+    body[0] = m->link[i].body[0];
+    body[1] = m->link[i].body[1];
+}
+
+static long link_nnz(const mrb_model *m, int i)
+{
+    return m->link[i].body[0] == MRB_GROUND ? 21 : 78;
+}
+
+/* The value along the line of matrix `what`. */
+static double axial(const mrb_link *lk, int what)
+{
+    return what == MRB_STAMP_K ? lk->k : what == MRB_STAMP_C ? lk->c : lk->loss * lk->k;
+}
+
+static int link_stamps(const mrb_model *m, int i, int what) { return axial(&m->link[i], what) != 0; }
+
+static void link_stamp(const mrb_model *m, int i, int what, cholmod_triplet *T)
+{
+    const mrb_link *lk = &m->link[i];
+    double s = axial(lk, what);
+    if (s == 0)
+        return;
+    double k3[9];
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++)
+            k3[3 * a + b] = s * lk->e[a] * lk->e[b];      /* s e e^T */
+    const double *pt[2] = {lk->p[0], lk->p[1]};
+    mrb_stamp_pair(m, lk->body, pt, k3, NULL, T);
+}
+
+/* Its axes are (the line, -, -): the stretch and the tension-signed force
+ * on end j go in the first component. */
+static void link_response(const mrb_model *m, int i, const double *q, const double *v, double loss_freq,
+                          double defl[3], double force[3])
+{
+    const mrb_link *lk = &m->link[i];
+    double dd[3], dv[3];
+    const double *pt[2] = {lk->p[0], lk->p[1]};
+    mrb_end_motion(m, lk->body, pt, q, v, dd, dv);
+    double c = lk->c;
+    if (lk->loss > 0 && loss_freq > 0)
+        c += lk->loss * lk->k / (2 * M_PI * loss_freq);
+    double dl = mrb_v3_dot(lk->e, dd), vl = mrb_v3_dot(lk->e, dv);
+    defl[0] = dl;
+    force[0] = -(lk->k * dl + c * vl);
+    defl[1] = defl[2] = force[1] = force[2] = 0;
+}
+
+const mrb_element_ops mrb_link_ops = {
+    .kind = "link",
+    .count = link_count,
+    .name = link_name,
+    .loc = link_loc,
+    .ends = link_ends,
+    .nnz = link_nnz,
+    .stamp = link_stamp,
+    .stamps = link_stamps,
+    .response = link_response,
+    .ncomp = 1,
+};

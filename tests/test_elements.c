@@ -1,0 +1,456 @@
+/* test_elements.c -- physics every element must obey, for random
+ * geometries: a free assembly's K, C and loss stiffness vanish on the six
+ * rigid motions, its zero modes span them, each element's forces balance
+ * in force and moment, a free assembly keeps its linear and angular
+ * momentum in a transient, and a link is a spring along its line (closed
+ * forms, and the mount with stiffness on one axis along that line). */
+#include "config.h"
+#include "mrb.h"
+#include "check.h"
+#include "fixture.h"
+#include "element/element.h"
+#include "solve/dense.h"
+
+#include <cholmod.h>
+#include <stdlib.h>
+#include <string.h>
+
+static double urand(double a, double b) { return a + (b - a) * (rand() / (double)RAND_MAX); }
+
+static void add(char **s, size_t *len, size_t *cap, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
+#include <stdarg.h>
+static void add(char **s, size_t *len, size_t *cap, const char *fmt, ...)
+{
+    va_list ap;
+    for (;;) {
+        va_start(ap, fmt);
+        int n = vsnprintf(*s + *len, *cap - *len, fmt, ap);
+        va_end(ap);
+        if ((size_t)n < *cap - *len) {
+            *len += (size_t)n;
+            return;
+        }
+        *cap = 2 * *cap + (size_t)n;
+        *s = realloc(*s, *cap);
+    }
+}
+
+/* A free assembly of nb bodies (random shapes, places and orientations)
+ * joined by every form of element: one-point mounts, two-point mounts with
+ * the default centre and with a centre given, rotational stiffness and
+ * damping, a loss factor, torsion-only mounts, and links.  The chain of
+ * mounts b1-b2-...-bn keeps it connected. */
+static char *random_model(int nb, unsigned seed)
+{
+    srand(seed);
+    size_t len = 0, cap = 4096;
+    char *s = malloc(cap);
+    s[0] = '\0';
+    static const char *const seq[] = {"xyz", "zyx", "zxz", "yzy", "xzy", "yxz"};
+    for (int b = 1; b <= nb; b++) {
+        if (b % 2)
+            add(&s, &len, &cap, "body b%d { shape box(%.6f, %.6f, %.6f); density %.1f; orient %s(%.4f, %.4f, %.4f); "
+                "at (%.5f, %.5f, %.5f) }\n", b, urand(0.1, 0.6), urand(0.1, 0.6), urand(0.1, 0.6), urand(1000, 8000),
+                seq[rand() % 6], urand(-3, 3), urand(-1, 1), urand(-3, 3), urand(-2, 2), urand(-2, 2), urand(-2, 2));
+        else
+            add(&s, &len, &cap, "body b%d { mass %.4f; inertia (%.4f, %.4f, %.4f, %.4f, %.4f, %.4f); "
+                "at (%.5f, %.5f, %.5f) }\n", b, urand(5, 50), urand(2, 3), urand(2, 3), urand(2, 3), urand(-0.3, 0.3),
+                urand(-0.3, 0.3), urand(-0.3, 0.3), urand(-2, 2), urand(-2, 2), urand(-2, 2));
+    }
+    int ne = 0;
+    for (int b = 1; b < nb; b++)
+        for (int form = 0; form < 5; form++) {
+            int a = b, c = form == 4 && b + 2 <= nb ? b + 2 : b + 1;
+            double P[3], Q[3], C[3];
+            for (int i = 0; i < 3; i++) {
+                P[i] = urand(-2, 2);
+                Q[i] = urand(-2, 2);
+                C[i] = urand(-2, 2);
+            }
+            ne++;
+            switch (form) {
+            case 0:                 /* one point */
+                add(&s, &len, &cap, "mount e%d { connect b%d to b%d at (%.5f, %.5f, %.5f); stiffness (%.1f, %.1f, %.1f); "
+                    "damping (%.2f, %.2f, %.2f); orient %s(%.3f, %.3f, %.3f) }\n", ne, a, c, P[0], P[1], P[2],
+                    urand(1e4, 1e5), urand(1e4, 1e5), urand(1e4, 1e5), urand(1, 50), urand(1, 50), urand(1, 50),
+                    seq[rand() % 6], urand(-3, 3), urand(-3, 3), urand(-3, 3));
+                break;
+            case 1:                 /* two points, the centre halfway, rotational parts, loss */
+                add(&s, &len, &cap, "mount e%d { connect b%d at (%.5f, %.5f, %.5f) to b%d at (%.5f, %.5f, %.5f); "
+                    "stiffness (%.1f, %.1f, %.1f); rotational stiffness (%.1f, %.1f, %.1f); rotational damping "
+                    "(%.3f, %.3f, %.3f); loss %.3f; orient %s(%.3f, %.3f, %.3f) }\n", ne, a, P[0], P[1], P[2], c,
+                    Q[0], Q[1], Q[2], urand(1e4, 1e5), urand(1e4, 1e5), urand(1e4, 1e5), urand(100, 1e3),
+                    urand(100, 1e3), urand(100, 1e3), urand(0.1, 2), urand(0.1, 2), urand(0.1, 2), urand(0.05, 0.3),
+                    seq[rand() % 6], urand(-3, 3), urand(-3, 3), urand(-3, 3));
+                break;
+            case 2:                 /* two points and a centre of its own */
+                add(&s, &len, &cap, "mount e%d { connect b%d at (%.5f, %.5f, %.5f) to b%d at (%.5f, %.5f, %.5f); "
+                    "centre (%.5f, %.5f, %.5f); stiffness (%.1f, %.1f, %.1f); damping %.2f }\n", ne, a, P[0], P[1],
+                    P[2], c, Q[0], Q[1], Q[2], C[0], C[1], C[2], urand(1e4, 1e5), urand(1e4, 1e5), urand(1e4, 1e5),
+                    urand(1, 50));
+                break;
+            case 3:                 /* torsion only */
+                add(&s, &len, &cap, "mount e%d { connect b%d to b%d at (%.5f, %.5f, %.5f); rotational stiffness "
+                    "(%.1f, %.1f, %.1f); orient %s(%.3f, %.3f, %.3f) }\n", ne, a, c, P[0], P[1], P[2],
+                    urand(100, 1e3), urand(100, 1e3), urand(100, 1e3), seq[rand() % 6], urand(-3, 3), urand(-3, 3),
+                    urand(-3, 3));
+                break;
+            default:                /* a link */
+                add(&s, &len, &cap, "link e%d { connect b%d at (%.5f, %.5f, %.5f) to b%d at (%.5f, %.5f, %.5f); "
+                    "stiffness %.1f; damping %.2f; loss %.3f }\n", ne, a, P[0], P[1], P[2], c, Q[0], Q[1], Q[2],
+                    urand(1e4, 1e5), urand(1, 50), urand(0.05, 0.3));
+                break;
+            }
+        }
+    return s;
+}
+
+static int setup_random(fixture *fx, int nb, unsigned seed)
+{
+    char *src = random_model(nb, seed);
+    int ok = setup(fx, src, stdout);
+    free(src);
+    return ok;
+}
+
+/* The rigid motion (t, theta about o) of every body. */
+static void rigid_motion(const mrb_model *m, int mode, const double o[3], double *q)
+{
+    double t[3] = {0, 0, 0}, th[3] = {0, 0, 0};
+    (mode < 3 ? t : th)[mode % 3] = 1;
+    for (int b = 0; b < m->nbody; b++) {
+        double r[3];
+        for (int i = 0; i < 3; i++)
+            r[i] = m->body[b].c[i] - o[i];
+        q[6 * b + 0] = t[0] + th[1] * r[2] - th[2] * r[1];
+        q[6 * b + 1] = t[1] + th[2] * r[0] - th[0] * r[2];
+        q[6 * b + 2] = t[2] + th[0] * r[1] - th[1] * r[0];
+        for (int i = 0; i < 3; i++)
+            q[6 * b + 3 + i] = th[i];
+    }
+}
+
+static double dense_max(const double *A, long n)
+{
+    double x = 0;
+    for (long i = 0; i < n * n; i++)
+        x = fmax(x, fabs(A[i]));
+    return x;
+}
+
+/* |A q|_inf for the six rigid motions, relative to max|A| times the
+ * largest distance in the model (the scale of A q). */
+static double rigid_residual(const mrb_model *m, const double *A, long n, const double o[3])
+{
+    double amax = dense_max(A, n), worst = 0, *q = malloc((size_t)n * sizeof *q);
+    for (int mode = 0; mode < 6; mode++) {
+        rigid_motion(m, mode, o, q);
+        for (long i = 0; i < n; i++) {
+            double f = 0;
+            for (long j = 0; j < n; j++)
+                f += A[i * n + j] * q[j];
+            worst = fmax(worst, fabs(f) / (amax * 10));
+        }
+    }
+    free(q);
+    return worst;
+}
+
+static void test_rigid_invariance(void)
+{
+    double worst_k = 0, worst_c = 0, worst_l = 0;
+    for (unsigned seed = 1; seed <= 20; seed++) {
+        fixture fx;
+        if (!setup_random(&fx, 2 + seed % 4, seed))
+            return;
+        long n = fx.sys.n;
+        double o[3] = {urand(-3, 3), urand(-3, 3), urand(-3, 3)};
+        double *K = mrb_dense_sym(fx.sys.K, n), *C = mrb_dense_sym(fx.sys.C, n);
+        double *L = fx.sys.Kl ? mrb_dense_sym(fx.sys.Kl, n) : NULL;
+        TRUE("a random assembly has a loss stiffness", L != NULL);
+        double rk = rigid_residual(fx.m, K, n, o), rc = rigid_residual(fx.m, C, n, o);
+        double rl = L ? rigid_residual(fx.m, L, n, o) : 1;
+        worst_k = fmax(worst_k, rk);
+        worst_c = fmax(worst_c, rc);
+        worst_l = fmax(worst_l, rl);
+        CLOSE("K r = 0 for the six rigid motions of a free assembly", rk, 0, 0, 1e-13);
+        CLOSE("C r = 0 for the six rigid motions", rc, 0, 0, 1e-13);
+        CLOSE("loss stiffness r = 0 for the six rigid motions", rl, 0, 0, 1e-13);
+        free(K);
+        free(C);
+        free(L);
+        teardown(&fx);
+    }
+    printf("rigid motions, 20 random free assemblies: |K r| <= %.2g, |C r| <= %.2g, |Kl r| <= %.2g of max|A| x 10 m\n",
+           worst_k, worst_c, worst_l);
+}
+
+/* Each element alone, at a random q: the generalised forces f = -K_e q it
+ * puts on its bodies sum to zero force and to zero moment about the origin
+ * (the moment of body b is its (alpha, beta, gamma) rows plus c_b x F_b). */
+static void test_element_balance(void)
+{
+    double worst = 0;
+    int checked = 0;
+    for (unsigned seed = 100; seed < 110; seed++) {
+        fixture fx;
+        if (!setup_random(&fx, 4, seed))
+            return;
+        const mrb_model *m = fx.m;
+        long n = fx.sys.n;
+        double *q = malloc((size_t)n * sizeof *q), *f = malloc((size_t)n * sizeof *f);
+        for (long i = 0; i < n; i++)
+            q[i] = urand(-1e-3, 1e-3);
+        for (int k = 0, ne = mrb_element_total(m); k < ne; k++) {
+            int i;
+            const mrb_element_ops *op = mrb_element_at(m, k, &i);
+            for (int w = MRB_STAMP_K; w <= MRB_STAMP_KLOSS; w++) {
+                if (!op->stamps(m, i, w))
+                    continue;
+                cholmod_triplet *T = cholmod_l_allocate_triplet((size_t)n, (size_t)n, (size_t)op->nnz(m, i), 1,
+                                                                CHOLMOD_REAL, fx.sys.cc);
+                op->stamp(m, i, w, T);
+                cholmod_sparse *S = cholmod_l_triplet_to_sparse(T, 0, fx.sys.cc);
+                double *A = mrb_dense_sym(S, n), fmag = 0;
+                for (long r = 0; r < n; r++) {
+                    f[r] = 0;
+                    for (long c = 0; c < n; c++)
+                        f[r] -= A[r * n + c] * q[c];
+                    fmag = fmax(fmag, fabs(f[r]));
+                }
+                double F[3] = {0, 0, 0}, Mo[3] = {0, 0, 0};
+                for (int b = 0; b < m->nbody; b++) {
+                    const double *fb = f + 6 * b, *c = m->body[b].c;
+                    for (int j = 0; j < 3; j++)
+                        F[j] += fb[j];
+                    Mo[0] += fb[3] + c[1] * fb[2] - c[2] * fb[1];
+                    Mo[1] += fb[4] + c[2] * fb[0] - c[0] * fb[2];
+                    Mo[2] += fb[5] + c[0] * fb[1] - c[1] * fb[0];
+                }
+                for (int j = 0; j < 3; j++) {
+                    double e = fmax(fabs(F[j]), fabs(Mo[j]) / 10) / fmag;
+                    worst = fmax(worst, e);
+                    CLOSE("an element's forces sum to zero force and moment", e, 0, 0, 1e-12);
+                }
+                checked++;
+                free(A);
+                cholmod_l_free_sparse(&S, fx.sys.cc);
+                cholmod_l_free_triplet(&T, fx.sys.cc);
+            }
+        }
+        free(q);
+        free(f);
+        teardown(&fx);
+    }
+    printf("balance: %d element matrices, the resultant force and moment at most %.2g of the largest force\n",
+           checked, worst);
+}
+
+/* The zero modes of a free assembly are its rigid motions: six of them,
+ * and each rigid motion lies in their span (M-orthogonal projection). */
+static void test_zero_modes(void)
+{
+    for (unsigned seed = 200; seed < 205; seed++) {
+        fixture fx;
+        if (!setup_random(&fx, 3, seed))
+            return;
+        long n = fx.sys.n;
+        mrb_modal r;
+        if (!TRUE("modes of a random free assembly", mrb_modal_solve(&fx.sys, 0, &r, fx.d) == 0)) {
+            teardown(&fx);
+            continue;
+        }
+        TRUE("six zero frequencies", r.nrigid == 6);
+        TRUE("and no seventh", r.nmodes > 6 && r.freq[6] > 1e-3);
+        double *M = mrb_dense_sym(fx.sys.M, n), *q = malloc((size_t)n * sizeof *q), o[3] = {0, 0, 0};
+        double *Mq = malloc((size_t)n * sizeof *Mq);
+        for (int mode = 0; mode < 6; mode++) {
+            rigid_motion(fx.m, mode, o, q);
+            for (long i = 0; i < n; i++) {
+                Mq[i] = 0;
+                for (long j = 0; j < n; j++)
+                    Mq[i] += M[i * n + j] * q[j];
+            }
+            /* |q|_M^2 = sum over the zero modes of (phi_k^T M q)^2 when q is in their span */
+            double qq = 0, proj = 0;
+            for (long i = 0; i < n; i++)
+                qq += q[i] * Mq[i];
+            for (int k = 0; k < 6 && k < r.nmodes; k++) {
+                double c = 0;
+                for (long i = 0; i < n; i++)
+                    c += r.phi[(size_t)k * n + i] * Mq[i];
+                proj += c * c;
+            }
+            CLOSE("a rigid motion lies in the span of the zero modes", proj / qq, 1, 1e-9, 0);
+        }
+        free(M);
+        free(q);
+        free(Mq);
+        mrb_modal_free(&r);
+        teardown(&fx);
+    }
+}
+
+/* Linear momentum sum m v and angular momentum about the origin
+ * sum (J omega + c x m v) of the state v. */
+static void momentum(const mrb_model *m, const double *v, double P[3], double H[3])
+{
+    for (int j = 0; j < 3; j++)
+        P[j] = H[j] = 0;
+    for (int b = 0; b < m->nbody; b++) {
+        const mrb_body *bd = &m->body[b];
+        const double *vb = v + 6 * b;
+        double p[3] = {bd->mass * vb[0], bd->mass * vb[1], bd->mass * vb[2]};
+        for (int j = 0; j < 3; j++) {
+            P[j] += p[j];
+            H[j] += bd->J[3 * j] * vb[3] + bd->J[3 * j + 1] * vb[4] + bd->J[3 * j + 2] * vb[5];
+        }
+        H[0] += bd->c[1] * p[2] - bd->c[2] * p[1];
+        H[1] += bd->c[2] * p[0] - bd->c[0] * p[2];
+        H[2] += bd->c[0] * p[1] - bd->c[1] * p[0];
+    }
+}
+
+typedef struct mom { const mrb_model *m; double P0[3], H0[3], dP, dH, scaleP, scaleH; int rows; } mom;
+
+static int on_row(void *user, double t, const double *q, const double *v, const double *a)
+{
+    (void)t, (void)q, (void)a;
+    mom *c = user;
+    double P[3], H[3];
+    momentum(c->m, v, P, H);
+    if (c->rows++ == 0) {
+        memcpy(c->P0, P, sizeof P);
+        memcpy(c->H0, H, sizeof H);
+        c->scaleP = fmax(fmax(fabs(P[0]), fabs(P[1])), fabs(P[2]));
+        c->scaleH = fmax(fmax(fabs(H[0]), fabs(H[1])), fabs(H[2]));
+    }
+    for (int j = 0; j < 3; j++) {
+        c->dP = fmax(c->dP, fabs(P[j] - c->P0[j]) / c->scaleP);
+        c->dH = fmax(c->dH, fabs(H[j] - c->H0[j]) / c->scaleH);
+    }
+    return 0;
+}
+
+/* A free assembly thrown and spun (random initial velocities of every
+ * body): the elements pass forces between the bodies only, so the linear
+ * and the angular momentum keep their values to the integrator's
+ * tolerance, damping or not. */
+static void test_free_spin(void)
+{
+    char *src = random_model(3, 7);
+    size_t len = strlen(src), cap = len + 1;
+    srand(77);
+    add(&src, &len, &cap, "analysis transient { end 0.5 s; step 5 ms; rtol 1e-10; atol 1e-12\n");
+    for (int b = 1; b <= 3; b++)
+        add(&src, &len, &cap, "  velocity b%d = (%.4f, %.4f, %.4f, %.4f, %.4f, %.4f)\n", b, urand(-1, 1), urand(-1, 1),
+            urand(-1, 1), urand(-2, 2), urand(-2, 2), urand(-2, 2));
+    add(&src, &len, &cap, "  loss_frequency 10 Hz\n}\n");
+    fixture fx;
+    int ok = setup(&fx, src, stdout);
+    free(src);
+    if (!ok)
+        return;
+    mom c = {.m = fx.m};
+    mrb_transient_stats st;
+    TRUE("free spin integrates", mrb_transient(fx.m, &fx.sys, &fx.m->analysis[0], on_row, &c, &st, fx.d) == 0);
+    TRUE("free spin: rows", c.rows == 101);
+    CLOSE("free spin: linear momentum kept", c.dP, 0, 0, 1e-7);
+    CLOSE("free spin: angular momentum kept", c.dH, 0, 0, 1e-7);
+    printf("free spin (3 bodies, 0.5 s, damped): momentum drift %.2g, angular momentum drift %.2g (relative)\n", c.dP,
+           c.dH);
+    teardown(&fx);
+}
+
+/* A link is a spring along its line: a body held by one link at its
+ * centre of mass moves along the line at sqrt(k / m) and freely across
+ * it; two bodies on one link, at the reduced mass. */
+static void test_link_closed_forms(void)
+{
+    const char *src =
+        "body b { mass 12 kg; inertia (1, 2, 3); at (0.3, -0.4, 1.2) }\n"
+        "link l { connect ground at (0, 0, 0) to b at b.cg; stiffness 48 kN/m }\n";
+    fixture fx;
+    if (setup(&fx, src, stdout)) {
+        mrb_modal r;
+        if (TRUE("one link: modes", mrb_modal_solve(&fx.sys, 0, &r, fx.d) == 0)) {
+            TRUE("one link: five free motions", r.nrigid == 5);
+            CLOSE("one link: sqrt(k/m) along the line", r.freq[5], sqrt(48e3 / 12) / (2 * M_PI), 1e-12, 0);
+            double L = sqrt(0.3 * 0.3 + 0.4 * 0.4 + 1.2 * 1.2), e[3] = {0.3 / L, -0.4 / L, 1.2 / L};
+            for (int j = 0; j < 3; j++)
+                CLOSE("one link: the mode is along the line (energy share e_j^2)", r.energy[5 * 6 + j], 100 * e[j] * e[j],
+                      1e-9, 1e-9);
+            mrb_modal_free(&r);
+        }
+        teardown(&fx);
+    }
+    const char *two =
+        "body a { mass 3 kg; inertia (1, 1, 1); at (0, 0, 0) }\n"
+        "body b { mass 6 kg; inertia (1, 1, 1); at (1, 2, 2) }\n"
+        "link l { connect a at a.cg to b at b.cg; stiffness 10 kN/m; damping 0 }\n";
+    if (setup(&fx, two, stdout)) {
+        mrb_modal r;
+        if (TRUE("two bodies on a link: modes", mrb_modal_solve(&fx.sys, 0, &r, fx.d) == 0)) {
+            TRUE("two bodies on a link: eleven free motions", r.nrigid == 11);
+            CLOSE("two bodies on a link: sqrt(k (1/m1 + 1/m2))", r.freq[11], sqrt(10e3 * (1 / 3.0 + 1 / 6.0)) / (2 * M_PI),
+                  1e-12, 0);
+            mrb_modal_free(&r);
+        }
+        teardown(&fx);
+    }
+}
+
+/* Off the centres, a link equals a mount with stiffness only on its P axis,
+ * P along the line, acting at any point of the line: the same K. */
+static void test_link_as_mount(void)
+{
+    const char *link =
+        "body a { shape box(0.5, 0.4, 0.3); density 7000; orient zyx(20 deg, 10 deg, 5 deg); at (0, 0, 0) }\n"
+        "body b { shape box(0.3, 0.3, 0.6); density 3000; at (1.1, 0.5, -0.2) }\n"
+        "link l { connect a at (0.2, 0.1, 0.1) to b at (0.8, 0.5, 0.3); stiffness 2e5; damping 30 }\n"
+        "mount g1 { connect ground to a at (0, 0, -0.2); stiffness 1e5 }\n"
+        "mount g2 { connect ground to b at (1, 0.5, -0.5); stiffness 1e5 }\n";
+    /* e = (0.6, 0.4, 0.2) / |.|: P = e, the Euler angles of the frame
+       zyx(atan2(0.4, 0.6), -asin(0.2 / |.|), 0); the centre a third of the way */
+    char mount[1024];
+    double L = sqrt(0.36 + 0.16 + 0.04);
+    snprintf(mount, sizeof mount,
+             "body a { shape box(0.5, 0.4, 0.3); density 7000; orient zyx(20 deg, 10 deg, 5 deg); at (0, 0, 0) }\n"
+             "body b { shape box(0.3, 0.3, 0.6); density 3000; at (1.1, 0.5, -0.2) }\n"
+             "mount l { connect a at (0.2, 0.1, 0.1) to b at (0.8, 0.5, 0.3); centre (0.4, 0.23333333333333333, "
+             "0.16666666666666667); stiffness (2e5, 0, 0); damping (30, 0, 0); orient zyx(%.17g, %.17g, 0) }\n"
+             "mount g1 { connect ground to a at (0, 0, -0.2); stiffness 1e5 }\n"
+             "mount g2 { connect ground to b at (1, 0.5, -0.5); stiffness 1e5 }\n",
+             atan2(0.4, 0.6), -asin(0.2 / L));
+    fixture f1, f2;
+    if (!setup(&f1, link, stdout))
+        return;
+    if (!setup(&f2, mount, stdout)) {
+        teardown(&f1);
+        return;
+    }
+    long n = f1.sys.n;
+    double *K1 = mrb_dense_sym(f1.sys.K, n), *K2 = mrb_dense_sym(f2.sys.K, n);
+    double *C1 = mrb_dense_sym(f1.sys.C, n), *C2 = mrb_dense_sym(f2.sys.C, n), kmax = dense_max(K1, n);
+    for (long i = 0; i < n * n; i++) {
+        CLOSE("link K = mount K with P along the line", K1[i], K2[i], 0, 1e-9 * kmax);
+        CLOSE("link C = mount C with P along the line", C1[i], C2[i], 0, 1e-9 * 30);
+    }
+    free(K1);
+    free(K2);
+    free(C1);
+    free(C2);
+    teardown(&f1);
+    teardown(&f2);
+}
+
+int main(void)
+{
+    test_rigid_invariance();
+    test_element_balance();
+    test_zero_modes();
+    test_free_spin();
+    test_link_closed_forms();
+    test_link_as_mount();
+    return check_done("test_elements");
+}
