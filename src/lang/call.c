@@ -338,6 +338,99 @@ static value call_math(ev *e, const mrb_node *n)
     return res;
 }
 
+static value rot_value(ev *e, const double T[9])
+{
+    double *p = mrb_arena_alloc(&e->perm, 9 * sizeof *p);
+    memcpy(p, T, 9 * sizeof *p);
+    value v = err_value;
+    v.k = V_ROT;
+    v.rot = p;
+    return v;
+}
+
+/* axes(P = u, Q = v, R = w): two of the three axes of a frame, as CAD gives
+ * them, the third by the right-hand rule (P x Q = R).  The first one given
+ * is kept; the second is made perpendicular to it, with a warning when it
+ * was more than 0.1 degree off. */
+static value call_axes(ev *e, const mrb_node *n)
+{
+    static const char *const ax[3] = {"P", "Q", "R"};
+    double v[3][3];
+    int given[3] = {0, 0, 0}, order[3], ng = 0;
+    const mrb_node *where[3] = {NULL, NULL, NULL};
+    for (const mrb_node *a = n->list; a; a = a->next) {
+        int k = -1;
+        if (a->kind == N_ARG)
+            for (int i = 0; i < 3; i++)
+                if (!strcmp(a->s, ax[i]))
+                    k = i;
+        if (k < 0) {
+            mrb_error(e->d, a->loc, "axes() takes two of P = (x, y, z), Q = (x, y, z) and R = (x, y, z)%s",
+                      a->kind == N_ARG ? "" : ", each with its name");
+            return err_value;
+        }
+        if (given[k]) {
+            mrb_error(e->d, a->loc, "axis %s is given twice", ax[k]);
+            return err_value;
+        }
+        value x = mrbl_eval(e, a->a);
+        if (!mrbl_want_vec(e, a->a, &x, 3, mrb_dim_none, "an axis", 0, v[k]))
+            return err_value;
+        double len = mrb_v3_norm(v[k]);
+        if (!(len > 0) || !isfinite(len)) {
+            mrb_error(e->d, a->a->loc, "axis %s has no direction (its length is %g)", ax[k], len);
+            return err_value;
+        }
+        for (int i = 0; i < 3; i++)
+            v[k][i] /= len;
+        given[k] = 1;
+        where[k] = a;
+        if (ng < 3)
+            order[ng] = k;
+        ng++;
+    }
+    if (ng != 2) {
+        mrb_error(e->d, n->loc, "axes() takes two of P, Q and R (the third follows by the right-hand rule), got %d",
+                  ng);
+        return err_value;
+    }
+    int a = order[0], b = order[1];
+    double c = mrb_v3_dot(v[a], v[b]), x[3];
+    mrb_cross(v[a], v[b], x);
+    if (mrb_v3_norm(x) < 1e-9) {
+        mrb_error(e->d, where[b]->loc, "axes %s and %s are parallel: they must be two different directions", ax[a],
+                  ax[b]);
+        return err_value;
+    }
+    if (fabs(c) > sin(0.1 * M_PI / 180))
+        mrb_warning(e->d, where[b]->loc, "axes %s and %s are %.4g degrees apart, not 90: %s is made perpendicular "
+                    "to %s", ax[a], ax[b], acos(fmax(-1, fmin(1, c))) * 180 / M_PI, ax[b], ax[a]);
+    for (int i = 0; i < 3; i++)
+        v[b][i] -= c * v[a][i];
+    double lb = mrb_v3_norm(v[b]);
+    for (int i = 0; i < 3; i++)
+        v[b][i] /= lb;
+    /* the third: P = Q x R, Q = R x P, R = P x Q */
+    int t = 3 - a - b;
+    mrb_cross(v[(t + 1) % 3], v[(t + 2) % 3], v[t]);
+    double T[9];
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++)
+            T[3 * i + k] = fabs(v[k][i]) < 1e-15 ? 0 : v[k][i];    /* no -0 in the reports */
+    return rot_value(e, T);
+}
+
+static value call_orientation(ev *e, const mrb_node *n)
+{
+    if (!strcmp(n->s, "axes"))
+        return call_axes(e, n);
+    double a[3], T[9];
+    if (!mrbl_int_args(e, n, 3, a, mrb_dim_none))
+        return err_value;
+    mrb_euler(n->s, a, T);
+    return rot_value(e, T);
+}
+
 value mrbl_call(ev *e, const mrb_node *n)
 {
     const char *s = n->s;
@@ -347,10 +440,8 @@ value mrbl_call(ev *e, const mrb_node *n)
     for (size_t i = 0; i < 17; i++)
         if (!strcmp(s, mrbl_functions[i]))
             return call_math(e, n);
-    if (mrb_euler_valid(s)) {
-        mrb_error(e->d, n->loc, "'%s(...)' is an orientation: use it after 'orient'", s);
-        return err_value;
-    }
+    if (mrb_euler_valid(s) || !strcmp(s, "axes"))
+        return call_orientation(e, n);
     const char *hint = mrb_suggest(s, mrbl_functions, mrbl_nfunctions);
     if (hint)
         mrb_error(e->d, n->loc, "unknown function '%s' (did you mean '%s'?)", s, hint);

@@ -9,7 +9,7 @@
 #include "lang/units.h"
 #include "model/model.h"
 
-enum { V_NUM, V_TUPLE, V_TFUNC, V_SIGNAL, V_STRING, V_ERR };
+enum { V_NUM, V_TUPLE, V_TFUNC, V_SIGNAL, V_STRING, V_ROT, V_ERR };
 
 typedef struct value value;
 typedef struct sterm {
@@ -27,6 +27,7 @@ struct value {
     sterm *t;                /* signal terms */
     const mrb_tfunc *f;
     const char *s;
+    const double *rot;       /* V_ROT: an orientation, 3 x 3 row-major, its axes the columns */
 };
 
 typedef struct ev {
@@ -77,7 +78,7 @@ typedef struct param {
 extern const char *const mrbl_functions[];
 extern const size_t mrbl_nfunctions;
 
-static const value err_value = { V_ERR, 0, {{0, 0, 0}}, 0, 0, NULL, NULL, NULL, NULL };
+static const value err_value = { V_ERR, 0, {{0, 0, 0}}, 0, 0, NULL, NULL, NULL, NULL, NULL };
 
 /* value.c */
 value mrbl_num(double x, mrb_dim d);

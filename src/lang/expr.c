@@ -486,18 +486,19 @@ int mrbl_want_point(ev *e, const mrb_node *n, double p[3])
 
 int mrbl_orientation(ev *e, const mrb_node *n, double T[9])
 {
-    if (n->kind != N_CALL) {
-        mrb_error(e->d, n->loc, "orient expects an Euler sequence such as xyz(a1, a2, a3)");
-        return 0;
-    }
-    if (!mrb_euler_valid(n->s)) {
+    if (n->kind == N_CALL && !mrb_euler_valid(n->s) && strcmp(n->s, "axes")) {
         mrb_error(e->d, n->loc, "unknown Euler sequence '%s': use three of x, y, z with no axis twice in a "
-                  "row (xyz, xzy, yxz, yzx, zxy, zyx, xyx, xzx, yxy, yzy, zxz, zyz)", n->s);
+                  "row (xyz, xzy, yxz, yzx, zxy, zyx, xyx, xzx, yxy, yzy, zxz, zyz), or axes(P = ..., R = ...)", n->s);
         return 0;
     }
-    double a[3];
-    if (!mrbl_int_args(e, n, 3, a, mrb_dim_none))
+    value v = mrbl_eval(e, n);
+    if (v.k == V_ERR)
         return 0;
-    mrb_euler(n->s, a, T);
+    if (v.k != V_ROT) {
+        mrb_error(e->d, n->loc, "orient expects an orientation: an Euler sequence such as xyz(a1, a2, a3), "
+                  "axes(P = ..., R = ...), or a 'let' that holds one; got %s", mrbl_kind_name(&v));
+        return 0;
+    }
+    memcpy(T, v.rot, 9 * sizeof *T);
     return 1;
 }

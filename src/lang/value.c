@@ -49,6 +49,7 @@ const char *mrbl_kind_name(const value *v)
     case V_TFUNC: return "a time function";
     case V_SIGNAL: return "a load history";
     case V_STRING: return "a string";
+    case V_ROT: return "an orientation";
     default: return "an invalid value";
     }
 }
@@ -128,6 +129,10 @@ value mrbl_arith(ev *e, int op, value a, value b, mrb_loc loc)
         return err_value;
     if (a.k == V_STRING || b.k == V_STRING) {
         mrb_error(e->d, loc, "'%c' cannot be applied to a string", op);
+        return err_value;
+    }
+    if (a.k == V_ROT || b.k == V_ROT) {
+        mrb_error(e->d, loc, "'%c' cannot be applied to an orientation (it is used after 'orient')", op);
         return err_value;
     }
     if (a.k == V_NUM && b.k == V_NUM) {
