@@ -390,6 +390,10 @@ typedef struct mrb_transient_stats {
     int partial;             /* stopped by SIGINT */
 } mrb_transient_stats;
 
+/* Rotations beyond this (rad) draw a warning from mrb_run_transient: the
+ * model's kinematics are linear in them. */
+#define MRB_LINEAR_ROTATION 0.1
+
 MRB_API int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_output_fn out,
                   void *user, mrb_transient_stats *st, mrb_diag *d);
 

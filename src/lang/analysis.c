@@ -123,6 +123,12 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
         }
         if (!mrbl_want_vec(e, s->a, &lin, 3, dl, k, 0, t3) || !mrbl_want_vec(e, s->a, &ang, 3, da, k, 0, r3))
             return 0;
+        for (int i = 0; vel && i < 3; i++)
+            if (ang.it[i].d.e[MRB_DIM_CYCLE]) {
+                mrb_error(e->d, s->a->loc, "an angular velocity is in rad/s or deg/s, not in cycles: %g rpm is "
+                          "%g rad/s (2 pi / 60 rad/s per rpm)", ang.it[i].x * 60, ang.it[i].x * 2 * M_PI);
+                return 0;
+            }
         memcpy(q, t3, sizeof t3);
         memcpy(q + 3, r3, sizeof r3);
         a->ic = mrb_xrealloc(a->ic, (size_t)(a->nic + 1) * sizeof *a->ic);
@@ -187,6 +193,7 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
         value v = mrbl_eval(e, s->a);
         if (!mrbl_want_num(e, s->a, &v, mrb_dim_freq, k))
             return 0;
+        v.x = mrbl_hz(&v);
         if (!(v.x > 0)) {
             mrb_error(e->d, s->a->loc, "loss_frequency must be positive, got %g Hz", v.x);
             return 0;
@@ -344,6 +351,8 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
                 bad = 1;
             } else if (!mrbl_want_num(e, s->a, &v1, mrb_dim_freq, "from") || !mrbl_want_num(e, s->b, &v2, mrb_dim_freq, "to"))
                 bad = 1;
+            else if ((v1.x = mrbl_hz(&v1), v2.x = mrbl_hz(&v2), 0))
+                ;
             else if (!(v1.x >= 0) || !(v2.x > v1.x)) {
                 mrb_error(e->d, s->loc, "the range must run from a frequency of at least 0 to a higher one, got "
                           "%g Hz to %g Hz", v1.x, v2.x);

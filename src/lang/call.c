@@ -60,13 +60,13 @@ int mrbl_bind(ev *e, const mrb_node *n, const char *fname, const param *p, int n
             continue;
         }
         if (!mrbl_dim_ok(&v, p[idx].dim)) {
-            mrb_error(e->d, vx->loc, "%s(): '%s' expects %s, got %s", fname, p[idx].name,
-                      mrbl_dstr(p[idx].dim, b1), mrbl_dstr(v.d, b2));
+            mrb_error(e->d, vx->loc, "%s(): '%s' expects %s, got %s%s", fname, p[idx].name,
+                      mrbl_dstr(p[idx].dim, b1), mrbl_dstr(v.d, b2), mrbl_dim_hint(p[idx].dim, v.d));
             ok = 0;
             continue;
         }
         set[idx] = 1;
-        out[idx] = v.x;
+        out[idx] = mrb_dim_eq(p[idx].dim, mrb_dim_freq) ? mrbl_hz(&v) : v.x;
     }
     for (int i = 0; i < np; i++)
         if (!set[i]) {
@@ -176,6 +176,22 @@ static value call_tfunc(ev *e, const mrb_node *n)
     return tfunc_value(e, f);
 }
 
+const char *mrbl_dim_hint(mrb_dim want, mrb_dim got)
+{
+    if (mrb_dim_eq(want, mrb_dim_accel) && mrb_dim_eq(got, mrb_dim_mass))
+        return " (g is the gram, a mass: write gn for the standard gravity, 9.80665 m/s^2)";
+    if (mrb_dim_eq(mrb_dim_mul(got, mrb_dim_accel), want) && want.e[0] == 1)
+        return " (lb is the pound of mass: write lbf for the pound-force, and N rather than kg)";
+    return "";
+}
+
+double mrbl_hz(const value *v)
+{
+    if (v->d.e[MRB_DIM_ANGLE] == 1 && v->d.e[MRB_DIM_CYCLE] == 0)
+        return v->x / (2 * M_PI);            /* rad/s, deg/s: an angle per second */
+    return v->x;                             /* Hz, rpm, 1/s */
+}
+
 int mrbl_want_num(ev *e, const mrb_node *n, const value *v, mrb_dim d, const char *what)
 {
     char b1[48], b2[48];
@@ -186,7 +202,8 @@ int mrbl_want_num(ev *e, const mrb_node *n, const value *v, mrb_dim d, const cha
         return 0;
     }
     if (!mrbl_dim_ok(v, d)) {
-        mrb_error(e->d, n->loc, "%s expects %s, got %s", what, mrbl_dstr(d, b1), mrbl_dstr(v->d, b2));
+        mrb_error(e->d, n->loc, "%s expects %s, got %s%s", what, mrbl_dstr(d, b1), mrbl_dstr(v->d, b2),
+                  mrbl_dim_hint(d, v->d));
         return 0;
     }
     return 1;
@@ -307,7 +324,7 @@ static value call_math(ev *e, const mrb_node *n)
             mrb_error(e->d, n->loc, "sqrt() of a negative number");
             return err_value;
         }
-        for (int i = 0; i < 3; i++)
+        for (int i = 0; i < 5; i++)
             d.e[i] = (signed char)(arg[0].d.e[i] / 2);
         res = mrbl_num(sqrt(x), d);
         res.free = arg[0].free;

@@ -98,6 +98,11 @@ void mrbl_unknown_body(ev *e, const char *name, mrb_loc loc);
 /* call.c */
 int mrbl_bind(ev *e, const mrb_node *n, const char *fname, const param *p, int np, double *out);
 int mrbl_want_num(ev *e, const mrb_node *n, const value *v, mrb_dim d, const char *what);
+/* A hint for a value of dimension got where want was expected: lb for lbf,
+ * g for gn; "" when none. */
+const char *mrbl_dim_hint(mrb_dim want, mrb_dim got);
+/* A frequency value in Hz: one written in rad/s (or deg/s) divided by 2 pi. */
+double mrbl_hz(const value *v);
 value mrbl_call(ev *e, const mrb_node *n);
 
 /* expr.c */

@@ -466,7 +466,8 @@ int mrbl_want_vec(ev *e, const mrb_node *n, const value *v, int k, mrb_dim d, co
             return 0;
         }
         if (!mrbl_dim_ok(&v->it[i], d)) {
-            mrb_error(e->d, n->loc, "%s expects %s, got %s", what, mrbl_dstr(d, b1), mrbl_dstr(v->it[i].d, b2));
+            mrb_error(e->d, n->loc, "%s expects %s, got %s%s", what, mrbl_dstr(d, b1), mrbl_dstr(v->it[i].d, b2),
+                      mrbl_dim_hint(d, v->it[i].d));
             return 0;
         }
         out[i] = v->it[i].x;

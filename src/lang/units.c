@@ -19,23 +19,23 @@ const mrb_dim mrb_dim_none = {{0, 0, 0}}, mrb_dim_length = {{0, 1, 0}},
 typedef struct unit {
     const char *name;
     double factor;
-    signed char kg, m, s;
+    signed char kg, m, s, ang, cyc;
 } unit;
 
 static const unit units[] = {
-    {"m", 1, 0, 1, 0},          {"mm", 1e-3, 0, 1, 0},     {"cm", 1e-2, 0, 1, 0},
-    {"km", 1e3, 0, 1, 0},       {"um", 1e-6, 0, 1, 0},     {"in", 0.0254, 0, 1, 0},
-    {"ft", 0.3048, 0, 1, 0},    {"kg", 1, 1, 0, 0},        {"g", 1e-3, 1, 0, 0},
-    {"t", 1e3, 1, 0, 0},        {"lb", 0.45359237, 1, 0, 0},
-    {"N", 1, 1, 1, -2},         {"kN", 1e3, 1, 1, -2},     {"MN", 1e6, 1, 1, -2},
-    {"lbf", 4.4482216152605, 1, 1, -2},
-    {"s", 1, 0, 0, 1},          {"ms", 1e-3, 0, 0, 1},     {"us", 1e-6, 0, 0, 1},
-    {"min", 60, 0, 0, 1},       {"h", 3600, 0, 0, 1},
-    {"Hz", 1, 0, 0, -1},        {"kHz", 1e3, 0, 0, -1},    {"rpm", 1.0 / 60, 0, 0, -1},
-    {"rad", 1, 0, 0, 0},        {"mrad", 1e-3, 0, 0, 0},   {"deg", M_PI / 180, 0, 0, 0},
-    {"Pa", 1, 1, -1, -2},       {"kPa", 1e3, 1, -1, -2},   {"MPa", 1e6, 1, -1, -2},
-    {"GPa", 1e9, 1, -1, -2},    {"psi", 6894.757293168, 1, -1, -2},
-    {"J", 1, 1, 2, -2},         {"gn", 9.80665, 0, 1, -2},
+    {"m", 1, 0, 1, 0, 0, 0},          {"mm", 1e-3, 0, 1, 0, 0, 0},     {"cm", 1e-2, 0, 1, 0, 0, 0},
+    {"km", 1e3, 0, 1, 0, 0, 0},       {"um", 1e-6, 0, 1, 0, 0, 0},     {"in", 0.0254, 0, 1, 0, 0, 0},
+    {"ft", 0.3048, 0, 1, 0, 0, 0},    {"kg", 1, 1, 0, 0, 0, 0},        {"g", 1e-3, 1, 0, 0, 0, 0},
+    {"t", 1e3, 1, 0, 0, 0, 0},        {"lb", 0.45359237, 1, 0, 0, 0, 0}, {"slug", 14.593902937206364, 1, 0, 0, 0, 0},
+    {"N", 1, 1, 1, -2, 0, 0},         {"kN", 1e3, 1, 1, -2, 0, 0},     {"MN", 1e6, 1, 1, -2, 0, 0},
+    {"lbf", 4.4482216152605, 1, 1, -2, 0, 0},
+    {"s", 1, 0, 0, 1, 0, 0},          {"ms", 1e-3, 0, 0, 1, 0, 0},     {"us", 1e-6, 0, 0, 1, 0, 0},
+    {"min", 60, 0, 0, 1, 0, 0},       {"h", 3600, 0, 0, 1, 0, 0},
+    {"Hz", 1, 0, 0, -1, 0, 1},  {"kHz", 1e3, 0, 0, -1, 0, 1}, {"rpm", 1.0 / 60, 0, 0, -1, 0, 1},
+    {"rad", 1, 0, 0, 0, 1, 0},  {"mrad", 1e-3, 0, 0, 0, 1, 0}, {"deg", M_PI / 180, 0, 0, 0, 1, 0},
+    {"Pa", 1, 1, -1, -2, 0, 0},       {"kPa", 1e3, 1, -1, -2, 0, 0},   {"MPa", 1e6, 1, -1, -2, 0, 0},
+    {"GPa", 1e9, 1, -1, -2, 0, 0},    {"psi", 6894.757293168, 1, -1, -2, 0, 0},
+    {"J", 1, 1, 2, -2, 0, 0},         {"gn", 9.80665, 0, 1, -2, 0, 0},
 };
 #define NUNITS (sizeof units / sizeof units[0])
 
@@ -61,7 +61,7 @@ int mrb_dim_eq(mrb_dim a, mrb_dim b) { return !memcmp(a.e, b.e, 3); }
 
 int mrb_dim_fits(mrb_dim a, mrb_dim b, int sign)
 {
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < 5; i++) {
         int e = a.e[i] + sign * b.e[i];
         if (e < -MRB_DIM_MAX || e > MRB_DIM_MAX)
             return 0;
@@ -71,14 +71,14 @@ int mrb_dim_fits(mrb_dim a, mrb_dim b, int sign)
 
 mrb_dim mrb_dim_mul(mrb_dim a, mrb_dim b)
 {
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < 5; i++)
         a.e[i] = (signed char)(a.e[i] + b.e[i]);
     return a;
 }
 
 mrb_dim mrb_dim_div(mrb_dim a, mrb_dim b)
 {
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < 5; i++)
         a.e[i] = (signed char)(a.e[i] - b.e[i]);
     return a;
 }
@@ -125,7 +125,7 @@ int mrb_unit_parse(const char *s, double *factor, mrb_dim *dim, char *bad, int b
                    const char **hint)
 {
     double f = 1;
-    int e[3] = {0, 0, 0};
+    int e[5] = {0, 0, 0, 0, 0};
     int sign = 1;
     *hint = NULL;
     while (*s) {
@@ -153,6 +153,8 @@ int mrb_unit_parse(const char *s, double *factor, mrb_dim *dim, char *bad, int b
         e[0] += (int)(sign * p * u->kg);
         e[1] += (int)(sign * p * u->m);
         e[2] += (int)(sign * p * u->s);
+        e[3] += (int)(sign * p * u->ang);
+        e[4] += (int)(sign * p * u->cyc);
         if (*s == '*')
             sign = 1, s++;
         else if (*s == '/')
@@ -162,7 +164,7 @@ int mrb_unit_parse(const char *s, double *factor, mrb_dim *dim, char *bad, int b
             return -1;
         }
     }
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < 5; i++) {
         if (e[i] < -MRB_DIM_MAX || e[i] > MRB_DIM_MAX) {
             snprintf(bad, (size_t)badlen, "%s", s);
             return -2;

@@ -3,10 +3,16 @@
 #define MRB_UNITS_H
 
 /* Exponents of kg, m, s.  Angles are dimensionless (rad = 1).  Exponents
- * stay within +-MRB_DIM_MAX; arithmetic that would leave it is an error. */
+ * stay within +-MRB_DIM_MAX; arithmetic that would leave it is an error.
+ * e[3] and e[4] count the angles (rad, deg) and the cycles (Hz, rpm) a value
+ * was written with: they play no part in whether two dimensions agree, but
+ * where a frequency in Hz is wanted a value in rad/s (an angle per time,
+ * no cycle) is divided by 2 pi (mrbl_hz). */
 #define MRB_DIM_MAX 30
+#define MRB_DIM_ANGLE 3
+#define MRB_DIM_CYCLE 4
 typedef struct mrb_dim {
-    signed char e[3];
+    signed char e[5];
 } mrb_dim;
 
 extern const mrb_dim mrb_dim_none, mrb_dim_length, mrb_dim_mass, mrb_dim_time,

@@ -144,6 +144,12 @@ value mrbl_arith(ev *e, int op, value a, value b, mrb_loc loc)
                           mrbl_dstr(a.d, b1), mrbl_dstr(b.d, b2));
                 return err_value;
             }
+            if (!a.free && !b.free &&
+                ((a.d.e[MRB_DIM_ANGLE] && b.d.e[MRB_DIM_CYCLE]) || (a.d.e[MRB_DIM_CYCLE] && b.d.e[MRB_DIM_ANGLE]))) {
+                mrb_error(e->d, loc, "cannot %s a value in radians and one in cycles (rad/s and Hz or rpm): "
+                          "write both in one unit (1 Hz = 2 pi rad/s)", op == '+' ? "add" : "subtract");
+                return err_value;
+            }
             r = mrbl_num(op == '+' ? a.x + b.x : a.x - b.x, a.free ? b.d : a.d);
             r.free = a.free && b.free;
             return r;
@@ -177,7 +183,7 @@ value mrbl_arith(ev *e, int op, value a, value b, mrb_loc loc)
                               mrbl_dstr(a.d, b1));
                     return err_value;
                 }
-                for (int i = 0; i < 3; i++) {
+                for (int i = 0; i < 5; i++) {
                     int ex = d.e[i] * (int)b.x;
                     if (ex < -MRB_DIM_MAX || ex > MRB_DIM_MAX) {
                         mrb_error(e->d, loc, "the dimension of the result has an exponent beyond %d", MRB_DIM_MAX);

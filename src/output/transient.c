@@ -205,6 +205,22 @@ static int write_peaks(FILE *f, const mrb_model *m, const mrb_analysis *a, const
     return rc;
 }
 
+/* The model is linear in the rotations (sin theta = theta): say once when
+ * a body turns beyond MRB_LINEAR_ROTATION, naming the body that turns most. */
+static void warn_large_rotation(const mrb_model *m, const mrb_analysis *a, const double *bpeak, mrb_diag *d)
+{
+    long worst = -1;
+    for (long i = 0; i < 6L * m->nbody; i++)
+        if (i % 6 >= 3 && bpeak[2 * i] > MRB_LINEAR_ROTATION && (worst < 0 || bpeak[2 * i] > bpeak[2 * worst]))
+            worst = i;
+    if (worst < 0)
+        return;
+    char lab[300];
+    mrb_warning(d, a->loc, "%s reaches %.3g rad (%.3g deg) at t = %.6g s: beyond %g rad a small-rotation model "
+                "(sin theta = theta) is no longer accurate", mrb_dof_label(m, worst, lab, sizeof lab),
+                bpeak[2 * worst], bpeak[2 * worst] * 180 / M_PI, bpeak[2 * worst + 1], MRB_LINEAR_ROTATION);
+}
+
 int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                       const char *dir, mrb_diag *d)
 {
@@ -229,6 +245,10 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         rc = MRB_EOUTPUT;
         goto done;
     }
+    if (m->has_gravity && a->initial == MRB_IC_ZERO)
+        mrb_warning(d, a->loc, "the model has gravity and the transient starts from 'initial zero': the bodies "
+                    "start away from their equilibrium and drop onto their mounts; 'initial static' starts them "
+                    "at rest on it");
     mrb_modal_transient_info mi;
     int trc;
     if (a->method != MRB_TR_DIRECT) {
@@ -266,6 +286,7 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         rc = MRB_EOUTPUT;
         goto done;
     }
+    warn_large_rotation(m, a, c.bpeak, d);
     fprintf(f, "\ntransient response, 0 to %g s, output every %g s (%s start)\n", a->t_end, a->dt,
             a->initial == MRB_IC_STATIC ? "static equilibrium" : "zero");
     if (a->method != MRB_TR_DIRECT) {
