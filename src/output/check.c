@@ -78,8 +78,8 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
         fprintf(f, "\nlink %s: %s to %s\n", lk->name, end_name(m, lk->body[0]), end_name(m, lk->body[1]));
         fprintf(f, "  at           (%.6g, %.6g, %.6g) m to (%.6g, %.6g, %.6g) m, length %.6g m\n", lk->p[0][0],
                 lk->p[0][1], lk->p[0][2], lk->p[1][0], lk->p[1][1], lk->p[1][2], lk->length);
-        fprintf(f, "  line         (%9.6f, %9.6f, %9.6f)  k %.6g N/m  c %.6g N*s/m\n", lk->e[0], lk->e[1], lk->e[2],
-                lk->k, lk->c);
+        fprintf(f, "  line         (%9.6f, %9.6f, %9.6f)  k %.6g N/m  c %.6g N*s/m\n", mrb_nz(lk->e[0]),
+                mrb_nz(lk->e[1]), mrb_nz(lk->e[2]), lk->k, lk->c);
         if (lk->loss > 0)
             fprintf(f, "  loss factor  %.6g\n", lk->loss);
     }
