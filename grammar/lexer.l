@@ -92,7 +92,8 @@ static const keyword keywords[] = {
     {"stiffness", STIFFNESS, -1}, {"damping", DAMPING, -1}, {"rotational", ROTATIONAL, -1},
     {"on", ON, -1}, {"force", FORCE, -1}, {"moment", MOMENT, -1}, {"loss", LOSS, -1}, {"base", BASE, K_BASE},
     {"for", FOR, K_FOR}, {"if", IF, K_IF}, {"else", ELSE, K_IF}, {"then", THEN, -1}, {"include", INCLUDE, -1},
-    {"type", TYPE, -1}, {"link", LINK, K_LINK}, {"centre", CENTRE, -1}, {"center", CENTRE, -1}, {"and", AND, -1}, {"or", OR, -1}, {"not", NOT, -1}, {"in", IN, -1},
+    {"type", TYPE, -1}, {"link", LINK, K_LINK}, {"centre", CENTRE, -1}, {"center", CENTRE, -1},
+    {"and", AND, -1}, {"or", OR, -1}, {"not", NOT, -1}, {"in", IN, -1},
 };
 
 /* End of input: close the last line with an EOL, then end. */

@@ -12,13 +12,13 @@
 #include "solve/dense.h"
 
 #include <cholmod.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
 static double urand(double a, double b) { return a + (b - a) * (rand() / (double)RAND_MAX); }
 
 static void add(char **s, size_t *len, size_t *cap, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
-#include <stdarg.h>
 static void add(char **s, size_t *len, size_t *cap, const char *fmt, ...)
 {
     va_list ap;

@@ -38,6 +38,8 @@ static int query(const mrb_model *m, char *q, double *out)
         if (!strcmp(w[0], "nload")) return *out = m->nload, 1;
         if (!strcmp(w[0], "nanalysis")) return *out = m->nanalysis, 1;
     }
+    if (n == 2 && !strcmp(w[0], "rayleigh") && (!strcmp(w[1], "alpha") || !strcmp(w[1], "beta")))
+        return *out = m->rayleigh[w[1][0] == 'b'], 1;
     if (n == 2 && !strcmp(w[0], "gravity") && axis(w[1]) >= 0)
         return *out = m->gravity[axis(w[1])], 1;
     if (n == 3 && !strcmp(w[0], "body")) {

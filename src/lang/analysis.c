@@ -191,9 +191,8 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
     }
     if (!strcmp(k, "loss_frequency")) {
         value v = mrbl_eval(e, s->a);
-        if (!mrbl_want_num(e, s->a, &v, mrb_dim_freq, k))
+        if (!mrbl_want_hz(e, s->a, &v, k))
             return 0;
-        v.x = mrbl_hz(&v);
         if (!(v.x > 0)) {
             mrb_error(e->d, s->a->loc, "loss_frequency must be positive, got %g Hz", v.x);
             return 0;
@@ -349,10 +348,8 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             if (!s->op) {
                 mrb_error(e->d, s->loc, "write 'from F1 to F2'");
                 bad = 1;
-            } else if (!mrbl_want_num(e, s->a, &v1, mrb_dim_freq, "from") || !mrbl_want_num(e, s->b, &v2, mrb_dim_freq, "to"))
+            } else if (!mrbl_want_hz(e, s->a, &v1, "from") || !mrbl_want_hz(e, s->b, &v2, "to"))
                 bad = 1;
-            else if ((v1.x = mrbl_hz(&v1), v2.x = mrbl_hz(&v2), 0))
-                ;
             else if (!(v1.x >= 0) || !(v2.x > v1.x)) {
                 mrb_error(e->d, s->loc, "the range must run from a frequency of at least 0 to a higher one, got "
                           "%g Hz to %g Hz", v1.x, v2.x);

@@ -66,7 +66,7 @@ int mrbl_bind(ev *e, const mrb_node *n, const char *fname, const param *p, int n
             continue;
         }
         set[idx] = 1;
-        out[idx] = mrb_dim_eq(p[idx].dim, mrb_dim_freq) ? mrbl_hz(&v) : v.x;
+        out[idx] = p[idx].dim.e[MRB_DIM_CYCLE] ? mrbl_hz(&v) : v.x;
     }
     for (int i = 0; i < np; i++)
         if (!set[i]) {
@@ -125,7 +125,7 @@ static value call_tfunc(ev *e, const mrb_node *n)
         f.start = a[0];
         f.width = a[1];
     } else if (!strcmp(s, "sine")) {
-        static const param p[] = {{"freq", {{0, 0, -1}}, 1, 0}, {"phase", {{0, 0, 0}}, 0, 0},
+        static const param p[] = {{"freq", {{0, 0, -1, 0, 1}}, 1, 0}, {"phase", {{0, 0, 0}}, 0, 0},
                                   {"start", {{0, 0, 1}}, 0, -INFINITY}};
         if (!mrbl_bind(e, n, s, p, 3, a))
             return err_value;
@@ -190,6 +190,14 @@ double mrbl_hz(const value *v)
     if (v->d.e[MRB_DIM_ANGLE] == 1 && v->d.e[MRB_DIM_CYCLE] == 0)
         return v->x / (2 * M_PI);            /* rad/s, deg/s: an angle per second */
     return v->x;                             /* Hz, rpm, 1/s */
+}
+
+int mrbl_want_hz(ev *e, const mrb_node *n, value *v, const char *what)
+{
+    if (!mrbl_want_num(e, n, v, mrb_dim_hz, what))
+        return 0;
+    v->x = mrbl_hz(v);
+    return 1;
 }
 
 int mrbl_want_num(ev *e, const mrb_node *n, const value *v, mrb_dim d, const char *what)
@@ -402,9 +410,7 @@ static value call_axes(ev *e, const mrb_node *n)
             v[k][i] /= len;
         given[k] = 1;
         where[k] = a;
-        if (ng < 3)
-            order[ng] = k;
-        ng++;
+        order[ng++] = k;            /* at most 3: no axis is given twice */
     }
     if (ng != 2) {
         mrb_error(e->d, n->loc, "axes() takes two of P, Q and R (the third follows by the right-hand rule), got %d",

@@ -103,6 +103,8 @@ int mrbl_want_num(ev *e, const mrb_node *n, const value *v, mrb_dim d, const cha
 const char *mrbl_dim_hint(mrb_dim want, mrb_dim got);
 /* A frequency value in Hz: one written in rad/s (or deg/s) divided by 2 pi. */
 double mrbl_hz(const value *v);
+/* mrbl_want_num for a frequency, with v->x turned into Hz (mrbl_hz). */
+int mrbl_want_hz(ev *e, const mrb_node *n, value *v, const char *what);
 value mrbl_call(ev *e, const mrb_node *n);
 
 /* expr.c */

@@ -14,12 +14,18 @@
  * B', 'connect A at P1 to B at P2'.  Fills body[2] and p[2] (one point:
  * both ends there) and says in *two whether two points were given.
  * Returns 0 after reporting an error. */
-static int read_connect(ev *e, const mrb_node *blk, const char *kind, int body[2], double p[2][3], int *two)
+static const mrb_node *find_connect(const mrb_node *blk)
 {
-    const mrb_node *cn = NULL, *it;
-    for (it = blk->list; it; it = it->next)
+    const mrb_node *cn = NULL;
+    for (const mrb_node *it = blk->list; it; it = it->next)
         if (it->kind == N_CONNECT)
             cn = it;
+    return cn;
+}
+
+static int read_connect(ev *e, const mrb_node *blk, const char *kind, int body[2], double p[2][3], int *two)
+{
+    const mrb_node *cn = find_connect(blk);
     if (!cn) {
         if (!blk->broken)
             mrb_error(e->d, blk->loc, "%s '%s' has no 'connect A to B at P'", kind, blk->s);
@@ -204,10 +210,7 @@ void mrbl_do_link(ev *e, const mrb_node *blk)
             d[k] = lk.p[1][k] - lk.p[0][k];
         lk.length = mrb_v3_norm(d);
         if (!two || !(lk.length > 0)) {
-            const mrb_node *cn = blk->list;
-            while (cn && cn->kind != N_CONNECT)
-                cn = cn->next;
-            mrb_error(e->d, cn ? cn->loc : blk->loc, "link '%s' acts along the line between its two points: give two "
+            mrb_error(e->d, find_connect(blk)->loc, "link '%s' acts along the line between its two points: give two "
                       "different points, 'connect A at P1 to B at P2'", blk->s);
             bad = 1;
         } else

@@ -14,7 +14,8 @@ const mrb_dim mrb_dim_none = {{0, 0, 0}}, mrb_dim_length = {{0, 1, 0}},
               mrb_dim_damping = {{1, 0, -1}}, mrb_dim_moment = {{1, 2, -2}},
               mrb_dim_rstiff = {{1, 2, -2}}, mrb_dim_rdamp = {{1, 2, -1}},
               mrb_dim_density = {{1, -3, 0}}, mrb_dim_inertia = {{1, 2, 0}},
-              mrb_dim_accel = {{0, 1, -2}}, mrb_dim_freq = {{0, 0, -1}};
+              mrb_dim_accel = {{0, 1, -2}}, mrb_dim_freq = {{0, 0, -1}},
+              mrb_dim_hz = {{0, 0, -1, 0, 1}};
 
 typedef struct unit {
     const char *name;

@@ -18,7 +18,8 @@ typedef struct mrb_dim {
 extern const mrb_dim mrb_dim_none, mrb_dim_length, mrb_dim_mass, mrb_dim_time,
     mrb_dim_force, mrb_dim_stiffness, mrb_dim_damping, mrb_dim_moment,
     mrb_dim_rstiff, mrb_dim_rdamp, mrb_dim_density, mrb_dim_inertia, mrb_dim_accel,
-    mrb_dim_freq;
+    mrb_dim_freq,
+    mrb_dim_hz;              /* a frequency counted in cycles: where one is wanted, rad/s is divided by 2 pi */
 
 int mrb_dim_eq(mrb_dim a, mrb_dim b);
 /* 0 if some exponent of a*b (or a/b with sign -1) is out of range */
