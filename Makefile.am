@@ -16,12 +16,12 @@ base_sources = src/base/util.h src/base/util.c src/base/diag.c src/base/linalg.h
 	src/base/sparse.h src/base/sparse.c src/base/interrupt.c
 lang_sources = grammar/ast.h grammar/parser.y grammar/lexer.l \
 	src/lang/units.h src/lang/units.c src/lang/eval.h src/lang/eval.c src/lang/value.c \
-	src/lang/call.c src/lang/expr.c src/lang/body.c src/lang/mount.c src/lang/load.c \
+	src/lang/call.c src/lang/expr.c src/lang/body.c src/lang/mount.c src/lang/joint.c src/lang/load.c \
 	src/lang/analysis.c src/lang/control.c
-model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/model/model.h
-element_sources = src/element/element.h src/element/element.c src/element/mount.c src/element/link.c
+model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/model/constraint.c src/model/model.h
+element_sources = src/element/element.h src/element/element.c src/element/mount.c src/element/link.c src/element/joint.c
 solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/modes.c \
-	src/solve/static.c src/solve/modal_dense.c src/solve/modal_sparse.c src/solve/rigid.c \
+	src/solve/static.c src/solve/reaction.c src/solve/modal_dense.c src/solve/modal_sparse.c src/solve/rigid.c \
 	src/solve/damped.c src/solve/transient.c src/solve/modaltrans.c src/solve/frequency.c \
 	src/solve/statespace.c src/solve/sundials_compat.h
 output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/check.c \
@@ -36,7 +36,7 @@ BUILT_SOURCES = grammar/parser.h
 libmrb_la_SOURCES =
 nodist_EXTRA_libmrb_la_SOURCES = dummy.c
 libmrb_la_LIBADD = libmrbcore.la
-libmrb_la_LDFLAGS = -version-info 1:0:1 -no-undefined
+libmrb_la_LDFLAGS = -version-info 2:0:2 -no-undefined
 
 pkgconfigdir = $(libdir)/pkgconfig
 pkgconfig_DATA = mrb.pc
@@ -63,9 +63,11 @@ CLEANFILES = doc/mrb.1
 # ---- tests --------------------------------------------------------------
 check_PROGRAMS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
 	tests/test_transient tests/test_frequency tests/test_modaltrans tests/test_models tests/test_lanczos \
-	tests/test_output tests/test_elements
+	tests/test_output tests/test_elements tests/test_joints
 tests_test_elements_SOURCES = tests/test_elements.c tests/check.h tests/fixture.h
 tests_test_elements_LDADD = libmrbcore.la
+tests_test_joints_SOURCES = tests/test_joints.c tests/check.h tests/fixture.h
+tests_test_joints_LDADD = libmrbcore.la
 tests_test_output_SOURCES = tests/test_output.c tests/check.h
 tests_test_output_LDADD = libmrbcore.la
 tests_test_geom_SOURCES = tests/test_geom.c tests/check.h
@@ -87,7 +89,7 @@ tests_test_models_LDADD = libmrbcore.la
 tests_test_lanczos_SOURCES = tests/test_lanczos.c tests/check.h tests/fixture.h
 tests_test_lanczos_LDADD = libmrbcore.la
 
-TESTS = tests/test_geom tests/test_assembly tests/test_elements tests/test_analysis tests/test_lang \
+TESTS = tests/test_geom tests/test_assembly tests/test_elements tests/test_joints tests/test_analysis tests/test_lang \
 	tests/test_transient tests/test_frequency tests/test_modaltrans tests/test_lanczos tests/test_models \
 	tests/test_output tests/cli.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh tests/security.sh
 AM_TESTS_ENVIRONMENT = \

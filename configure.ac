@@ -1,6 +1,6 @@
 dnl configure.ac -- autoconf input for mrb, rigid bodies on resilient mounts
 AC_PREREQ([2.69])
-AC_INIT([mrb], [0.2.0], [], [mrb])
+AC_INIT([mrb], [0.3.0], [], [mrb])
 AC_CONFIG_SRCDIR([src/mrb.h])
 AC_CONFIG_AUX_DIR([build-aux])
 AC_CONFIG_MACRO_DIR([m4])

@@ -12,15 +12,15 @@ enum {
     N_NUM, N_ID, N_CALL, N_MEMBER, N_BIN, N_NEG, N_TUPLE, N_UNIT, N_ARG, N_STRING,
     /* statements and block items */
     N_TITLE, N_LET, N_GRAVITY, N_BLOCK, N_ITEM, N_CONNECT, N_END, N_SETTING, N_DAMPSTMT,
-    N_FOR, N_IF, N_INCLUDE, N_TYPEDEF, N_NOT, N_COND
+    N_FOR, N_IF, N_INCLUDE, N_TYPEDEF, N_NOT, N_COND, N_MPC
 };
 
 /* Block kinds and item keywords (n->op for N_BLOCK and N_ITEM). */
 enum {
-    K_BODY, K_MOUNT, K_LOAD, K_LINK, K_ANALYSIS,
+    K_BODY, K_MOUNT, K_LOAD, K_LINK, K_JOINT, K_ANALYSIS,
     K_SHAPE, K_DENSITY, K_MASS, K_INERTIA, K_AT, K_PLACE, K_ORIENT, K_POINT,
     K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_ON, K_FORCE, K_MOMENT, K_LOSS, K_BASE,
-    K_CENTRE,
+    K_CENTRE, K_JKIND,
     K_FOR, K_IF          /* containers of statements, for the scanner's open blocks */
 };
 extern const char *const mrb_keyword_name[];

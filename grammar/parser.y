@@ -48,7 +48,8 @@ static mrb_node *typedef_node(mrb_pstate *ps, int kw, const char *name, YYLTYPE 
 %token SHAPE "'shape'" DENSITY "'density'" MASS "'mass'" INERTIA "'inertia'"
 %token AT "'at'" PLACE "'place'" ORIENT "'orient'" POINT "'point'"
 %token CONNECT "'connect'" TO "'to'" STIFFNESS "'stiffness'" DAMPING "'damping'"
-%token LINK "'link'" CENTRE "'centre'"
+%token LINK "'link'" CENTRE "'centre'" JOINT "'joint'" CONSTRAINT "'constraint'"
+%token <kw> JKIND "joint kind"
 %token ROTATIONAL "'rotational'" ON "'on'" FORCE "'force'" MOMENT "'moment'" LOSS "'loss'" BASE "'base'"
 %token FOR "'for'" IN "'in'" IF "'if'" THEN "'then'" ELSE "'else'" INCLUDE "'include'" TYPE "'type'"
 %token DOTDOT "'..'" EQ "'=='" NE "'!='" LE "'<='" GE "'>='" AND "'and'" OR "'or'" NOT "'not'"
@@ -92,6 +93,10 @@ statement
     | LINK name block                   { $$ = named(ps, $3, K_LINK, $2, NULL); }
     | LINK name ':' typeuse block       { $$ = named(ps, $5, K_LINK, $2, $4); }
     | LINK TYPE IDENT typeparams block  { $$ = typedef_node(ps, K_LINK, $3, @3, $4, $5); }
+    | JOINT name block                  { $$ = named(ps, $3, K_JOINT, $2, NULL); }
+    | JOINT name ':' typeuse block      { $$ = named(ps, $5, K_JOINT, $2, $4); }
+    | JOINT TYPE IDENT typeparams block { $$ = typedef_node(ps, K_JOINT, $3, @3, $4, $5); }
+    | CONSTRAINT name expr              { $$ = mrb_node_new(ps, N_MPC, $2->loc); $$->b = $2; $$->a = $3; }
     | BODY name ':' typeuse block       { $$ = named(ps, $5, K_BODY, $2, $4); }
     | MOUNT name ':' typeuse block      { $$ = named(ps, $5, K_MOUNT, $2, $4); }
     | LOAD name ':' typeuse block       { $$ = named(ps, $5, K_LOAD, $2, $4); }
@@ -178,6 +183,8 @@ item
     | ROTATIONAL DAMPING expr           { $$ = item(ps, K_RDAMPING, $3, NULL, @1); }
     | LOSS expr                         { $$ = item(ps, K_LOSS, $2, NULL, @1); }
     | CENTRE expr                       { $$ = item(ps, K_CENTRE, $2, NULL, @1); }
+    | JKIND                             { $$ = item(ps, K_JKIND, NULL, NULL, @1); $$->x = $1; }
+    | JKIND expr                        { $$ = item(ps, K_JKIND, $2, NULL, @1); $$->x = $1; }
     | ON name                           { $$ = item(ps, K_ON, NULL, $2, @2); }
     | ON name AT expr                   { $$ = item(ps, K_ON, $4, $2, @2); }
     | FORCE expr                        { $$ = item(ps, K_FORCE, $2, NULL, @1); }
@@ -399,12 +406,13 @@ static const char *tokname(yysymbol_kind_t k)
 static int is_statement_start(yysymbol_kind_t k)
 {
     return k == YYSYMBOL_BODY || k == YYSYMBOL_MOUNT || k == YYSYMBOL_LOAD || k == YYSYMBOL_LINK ||
+           k == YYSYMBOL_JOINT || k == YYSYMBOL_CONSTRAINT ||
            k == YYSYMBOL_ANALYSIS || k == YYSYMBOL_LET || k == YYSYMBOL_TITLE || k == YYSYMBOL_BASE ||
            k == YYSYMBOL_GRAVITY || k == YYSYMBOL_FOR || k == YYSYMBOL_INCLUDE || k == YYSYMBOL_YYEOF;
 }
 
 static const char *const block_word[] = { [K_BODY] = "body", [K_MOUNT] = "mount", [K_LOAD] = "load",
-                                          [K_LINK] = "link",
+                                          [K_LINK] = "link", [K_JOINT] = "joint",
                                           [K_ANALYSIS] = "analysis", [K_BASE] = "base", [K_FOR] = "for",
                                           [K_IF] = "if" };
 
@@ -469,18 +477,20 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
         if (exp[i] == YYSYMBOL_MASS || exp[i] == YYSYMBOL_CONNECT)
             item_start = 1;
     if (look == YYSYMBOL_IDENT && ps->nopen > 0 && item_start && ps->open[ps->nopen - 1].kw >= 0 &&
-        ps->open[ps->nopen - 1].kw <= K_LINK) {
-        static const char *const items[4][8] = {
+        ps->open[ps->nopen - 1].kw <= K_JOINT) {
+        static const char *const items[5][8] = {
             {"shape", "density", "mass", "inertia", "at", "place", "orient", "point"},
             {"connect", "stiffness", "damping", "rotational", "orient", "loss", "centre"},
             {"on", "force", "moment"},
             {"connect", "stiffness", "damping", "loss"},
+            {"connect", "rigid", "ball", "hinge", "slider"},
         };
-        static const char *const lists[4] = {
+        static const char *const lists[5] = {
             "shape, density, mass, inertia, at, place, orient or point",
             "connect, stiffness, damping, rotational stiffness, rotational damping, loss, orient or centre",
             "on, force or moment",
             "connect, stiffness, damping or loss",
+            "connect, and rigid, ball, hinge AXIS or slider AXIS",
         };
         int kw = ps->open[ps->nopen - 1].kw;
         size_t nc = 0;

@@ -129,6 +129,31 @@ typedef struct mrb_link {
     mrb_loc loc;
 } mrb_link;
 
+/* A joint: body[1] held to body[0] (or the ground) at the point p.  Its
+ * constraints act on the motion of p on each body and on their rotations,
+ * in global axes: rigid holds all six, ball the three translations, hinge
+ * the translations and the rotations across its axis, slider the rotations
+ * and the translations across its axis. */
+enum { MRB_JOINT_RIGID, MRB_JOINT_BALL, MRB_JOINT_HINGE, MRB_JOINT_SLIDER };
+typedef struct mrb_joint {
+    char *name;
+    int kind;                /* MRB_JOINT_* */
+    int body[2];             /* end i, end j; MRB_GROUND for ground (end i) */
+    double p[3];             /* the joint's point at rest, global */
+    double axis[3];          /* hinge, slider: unit axis, global */
+    mrb_loc loc;
+} mrb_joint;
+
+/* A linear multipoint constraint: sum of c[k] times coordinate dof[k] is 0
+ * (dof = 6 * body + 0..5, in SI: m and rad). */
+typedef struct mrb_mpc {
+    char *name;
+    int nterm;
+    long *dof;
+    double *c;
+    mrb_loc loc;
+} mrb_mpc;
+
 enum { MRB_TF_CONST, MRB_TF_STEP, MRB_TF_RECT, MRB_TF_RAMP, MRB_TF_HALFSINE,
        MRB_TF_SINE, MRB_TF_TABLE };
 
@@ -227,6 +252,9 @@ typedef struct mrb_model {
     mrb_term *base_term;     /* its history: amplitude (m, m/s or m/s^2) x time function */
     int nlink;
     mrb_link *link;
+    int njoint, nmpc;
+    mrb_joint *joint;
+    mrb_mpc *mpc;
 } mrb_model;
 
 /* A -D override: name=value, value is an expression of the language. */
@@ -284,17 +312,55 @@ MRB_API void mrb_axes_matrix(const double T[9], const double d[3], double out[9]
 struct cholmod_common_struct;
 struct cholmod_sparse_struct;
 
+/* The matrices the solvers work on.  Without joints or constraints they
+ * are in the bodies' coordinates, n = nfull = 6 * nbody and T is NULL.
+ * With them, the coordinates q are the nfull - (independent constraints)
+ * that stay free (each one a body coordinate, master[i]), the bodies'
+ * coordinates are u = T q, and M, C, K, Kl are T' A T of the bodies'
+ * matrices, which Mf, Cf, Kf, Klf keep.  Every solver takes its loads in
+ * the bodies' coordinates (T' f) and gives its results in them (T q). */
 typedef struct mrb_system {
-    long n;                              /* 6 * nbody */
+    long n;                              /* coordinates the solvers see */
     struct cholmod_sparse_struct *M, *C, *K; /* symmetric, upper part stored */
     struct cholmod_sparse_struct *Kl;    /* sum of eta k of the mounts; NULL without */
     struct cholmod_common_struct *cc;    /* owned by the system */
+    long nfull;                          /* 6 * nbody */
+    struct cholmod_sparse_struct *T;     /* nfull x n, unsymmetric; NULL: u = q */
+    long *master;                        /* n: the body coordinate each q is */
+    struct cholmod_sparse_struct *Mf, *Cf, *Kf, *Klf; /* the bodies' matrices (T != NULL) */
+    int nrows;                           /* constraint equations written */
+    int nredundant;                      /* of them, dependent on the others */
+    unsigned char *dropped;              /* nrows: 1 for each dependent equation */
 } mrb_system;
 
 MRB_API int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d);
 MRB_API void mrb_system_free(mrb_system *sys);
+/* u = T q (nfull from n values), f_q = T' f (n from nfull): copies without
+ * constraints. */
+MRB_API void mrb_system_expand(const mrb_system *sys, const double *q, double *u);
+MRB_API void mrb_system_reduce(const mrb_system *sys, const double *f, double *fq);
+/* The bodies' mass, damping and stiffness matrices (M, C, K without
+ * constraints). */
+MRB_API const struct cholmod_sparse_struct *mrb_system_full(const mrb_system *sys, char which);
 /* f = sum of load terms at time t plus gravity (if with_gravity). */
 MRB_API void mrb_load_vector(const mrb_model *m, double t, int with_gravity, double *f);
+
+/* ---- reactions of joints and constraints (solve/reaction.c) ------------ */
+
+/* What each joint and constraint passes.  The bodies' equations of motion
+ * are M a + C v + K u = f + G' lambda, with G the constraint equations: from
+ * g = M a + C v + K u - f (nfull values) the multipliers lambda follow by
+ * least squares on the independent equations (exact, since g lies in the
+ * range of G').  For joint i, out[6 i .. 6 i + 5] is the force (N) it exerts
+ * on its second body and the moment (N*m) about its point, global axes;
+ * for a multipoint constraint out[0] is its multiplier (N for an equation
+ * in metres), the rest 0.  Dependent equations carry none. */
+typedef struct mrb_reactions mrb_reactions;
+MRB_API mrb_reactions *mrb_reactions_new(const mrb_model *m, const mrb_system *sys, mrb_diag *d);
+MRB_API int mrb_reactions_eval(mrb_reactions *r, const double *g, double *out);
+MRB_API void mrb_reactions_free(mrb_reactions **r);
+/* joints + multipoint constraints */
+MRB_API int mrb_constraint_count(const mrb_model *m);
 
 /* ---- analyses (src/solve/: static.c, modal_dense.c, modal_sparse.c) ----- */
 
@@ -311,9 +377,12 @@ MRB_API void mrb_load_vector(const mrb_model *m, double t, int with_gravity, dou
  * when the eigensolver fails. */
 MRB_API int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc);
 
+/* The static deflection under the loads at t: q holds sys->nfull values,
+ * the bodies' coordinates (with joints, more than sys->n). */
 MRB_API int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q,
                mrb_diag *d);
-/* Solve K X = B in place for nrhs columns of length n (column-major), with
+/* Solve K X = B in place for nrhs columns of length sys->n (column-major):
+ * the solver's coordinates, T' f in and q out when the model has joints;
  * the same checks and messages as mrb_static. */
 MRB_API int mrb_static_solve(const mrb_model *m, const mrb_system *sys, double *B, int nrhs, mrb_diag *d);
 
@@ -326,12 +395,16 @@ typedef struct mrb_static_result {
     double *q;               /* n: x, y, z, alpha, beta, gamma of each body */
     int nmount;
     double *defl, *force;    /* 3 x nmount: P, Q, R of each mount */
+    int nconstraint;         /* joints, then multipoint constraints */
+    double *reaction;        /* 6 x nconstraint: see mrb_reactions_eval */
 } mrb_static_result;
 MRB_API int mrb_static_analysis(const mrb_model *m, const mrb_system *sys, double t, mrb_static_result *r, mrb_diag *d);
 MRB_API void mrb_static_result_free(mrb_static_result *r);
 
 typedef struct mrb_modal {
-    long n;                  /* DOFs */
+    long n;                  /* DOFs: sys->nfull after mrb_modal_solve (the
+                                bodies' coordinates), sys->n after
+                                mrb_modal_lanczos (the solver's) */
     int nmodes;
     int nrigid;              /* modes reported as zero frequency */
     double *freq;            /* Hz, nmodes */
@@ -378,7 +451,8 @@ MRB_API double mrb_mode_axis_angle(const mrb_modal *r, int k, int b, const doubl
 /* ---- transient (transient.c) ------------------------------------------ */
 
 /* Called at t = 0 and at every output time with the state and the
- * accelerations; a non-zero return stops the integration. */
+ * accelerations, sys->nfull values each (the bodies' coordinates, also with
+ * joints); a non-zero return stops the integration. */
 typedef int (*mrb_output_fn)(void *user, double t, const double *q, const double *v, const double *a);
 
 typedef struct mrb_transient_stats {
@@ -420,7 +494,8 @@ MRB_API int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const
 /* ---- frequency response (frequency.c) ---------------------------------- */
 
 /* Called at every frequency with the complex amplitudes X = Xr + i Xi of
- * the DOFs, x(t) = Im(X e^{i w t}) for a load sin(w t + phase). */
+ * the bodies' coordinates (sys->nfull), x(t) = Im(X e^{i w t}) for a load
+ * sin(w t + phase). */
 typedef int (*mrb_freq_fn)(void *user, double hz, const double *Xr, const double *Xi, double base);
 /* With a base motion, X is the absolute motion and base the magnitude of
  * the base displacement |D| at that frequency (transmissibility |X| / |D|);

@@ -99,6 +99,37 @@ static int query(const mrb_model *m, char *q, double *out)
         return 0;
     }
     if (n == 1 && !strcmp(w[0], "links")) return *out = m->nlink, 1;
+    if (n == 3 && !strcmp(w[0], "joint")) {
+        for (int i = 0; i < m->njoint; i++) {
+            const mrb_joint *t = &m->joint[i];
+            if (strcmp(t->name, w[1]))
+                continue;
+            const char *f = w[2];
+            if (!strcmp(f, "kind")) return *out = t->kind, 1;
+            if (!strcmp(f, "i")) return *out = t->body[0], 1;
+            if (!strcmp(f, "j")) return *out = t->body[1], 1;
+            if (f[0] == 'p' && axis(f + 1) >= 0) return *out = t->p[axis(f + 1)], 1;
+            if (f[0] == 'a' && axis(f + 1) >= 0) return *out = t->axis[axis(f + 1)], 1;
+        }
+        return 0;
+    }
+    if (n == 1 && !strcmp(w[0], "joints")) return *out = m->njoint, 1;
+    /* constraint NAME nterm | dofK | cK (K from 1) */
+    if (n == 3 && !strcmp(w[0], "constraint")) {
+        for (int i = 0; i < m->nmpc; i++) {
+            const mrb_mpc *t = &m->mpc[i];
+            if (strcmp(t->name, w[1]))
+                continue;
+            const char *f = w[2];
+            if (!strcmp(f, "nterm")) return *out = t->nterm, 1;
+            int k = atoi(f + (f[0] == 'c' ? 1 : 3)) - 1;
+            if (k < 0 || k >= t->nterm) return 0;
+            if (!strncmp(f, "dof", 3)) return *out = (double)t->dof[k], 1;
+            if (f[0] == 'c') return *out = t->c[k], 1;
+        }
+        return 0;
+    }
+    if (n == 1 && !strcmp(w[0], "constraints")) return *out = m->nmpc, 1;
     if (n >= 3 && !strcmp(w[0], "load")) {
         for (int i = 0; i < m->nload; i++) {
             const mrb_load *l = &m->load[i];

@@ -164,7 +164,7 @@ static int need_static(kase *c, const char *where, int line)
 {
     if (!c->have_static) {
         const mrb_analysis *a = first(c->m, MRB_AN_STATIC);
-        c->q = calloc((size_t)c->sys.n, sizeof *c->q);
+        c->q = calloc((size_t)c->sys.nfull, sizeof *c->q);
         c->have_static = mrb_static(c->m, &c->sys, a ? a->time : 0, c->q, c->d) == 0 ? 1 : -1;
         if (c->have_static < 0)
             fail(where, line, "the static analysis fails");
@@ -178,7 +178,7 @@ static int need_transient(kase *c, const char *where, int line)
         const mrb_analysis *a = first(c->m, MRB_AN_TRANSIENT);
         mrb_transient_stats st;
         c->have_transient = -1;
-        c->tr.n = c->sys.n;
+        c->tr.n = c->sys.nfull;
         if (!a)
             fail(where, line, "the model has no 'analysis transient'");
         else if (mrb_transient(c->m, &c->sys, a, keep_row, &c->tr, &st, c->d))

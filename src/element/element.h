@@ -57,6 +57,32 @@ void mrb_stamp_pair(const mrb_model *m, const int body[2], const double *pt[2], 
 void mrb_end_motion(const mrb_model *m, const int body[2], const double *pt[2], const double *q, const double *v,
                     double d[3], double dv[3]);
 
+/* ---- constraints: joints and multipoint constraints ------------------------
+ *
+ * A constraint type gives linear equations sum_k c_k u_{dof_k} = 0 on the
+ * bodies' coordinates; src/model/constraint.c eliminates them from M, C, K
+ * (doc/theory.md "Joints and constraints"). */
+typedef struct mrb_constraint_ops {
+    const char *kind;                                    /* "joint" */
+    int (*count)(const mrb_model *m);
+    const char *(*name)(const mrb_model *m, int i);
+    mrb_loc (*loc)(const mrb_model *m, int i);
+    int (*nrows)(const mrb_model *m, int i);             /* its equations */
+    int (*nterms)(const mrb_model *m, int i);            /* the most terms one of them has */
+    /* equation r: its terms into dof[] and c[], their count returned; what it
+     * holds ("translation along (0, 0, 1)") into what */
+    int (*row)(const mrb_model *m, int i, int r, long *dof, double *c, char *what, size_t len);
+    int (*prefer)(const mrb_model *m, int i);            /* the body it eliminates first, -1 none */
+} mrb_constraint_ops;
+
+extern const mrb_constraint_ops *const mrb_constraint_types[];
+extern const mrb_constraint_ops mrb_joint_ops, mrb_mpc_ops;
+/* Constraint k of all (the joints, then the multipoint constraints): its
+ * type and its index i in it (model/constraint.c). */
+const mrb_constraint_ops *mrb_constraint_at(const mrb_model *m, int k, int *i);
+/* Does equation r of joint i hold a translation (its direction into e)? */
+int mrb_joint_direction(const mrb_model *m, int i, int r, double e[3]);
+
 /* Add x at (i, j) of an upper-triangle triplet matrix (i <= j; zeros and the
  * lower triangle are skipped). */
 void mrb_triplet_add(cholmod_triplet *T, long i, long j, double x);

@@ -88,7 +88,8 @@ mrb_node *mrbl_copy_tree(ev *e, const mrb_node *n, int depth)
     return r;
 }
 
-static const char *const kind_word[] = {[K_BODY] = "body", [K_MOUNT] = "mount", [K_LOAD] = "load", [K_LINK] = "link"};
+static const char *const kind_word[] = {[K_BODY] = "body", [K_MOUNT] = "mount", [K_LOAD] = "load", [K_LINK] = "link",
+                                        [K_JOINT] = "joint"};
 
 static void do_typedef(ev *e, const mrb_node *n)
 {
@@ -268,6 +269,7 @@ static void named_block(ev *e, const mrb_node *n)
         break;
     case K_MOUNT: mrbl_do_mount(e, &blk); break;
     case K_LINK: mrbl_do_link(e, &blk); break;
+    case K_JOINT: mrbl_do_joint(e, &blk); break;
     default: mrbl_do_load(e, &blk); break;
     }
     e->nscope = scope;
@@ -437,7 +439,7 @@ void mrbl_statement(ev *e, const mrb_node *n)
     }
     case N_BLOCK:
         switch (n->op) {
-        case K_BODY: case K_MOUNT: case K_LOAD: case K_LINK: named_block(e, n); return;
+        case K_BODY: case K_MOUNT: case K_LOAD: case K_LINK: case K_JOINT: named_block(e, n); return;
         case K_BASE: mrbl_do_base(e, n); return;
         default: mrbl_do_analysis(e, n); return;
         }
@@ -455,6 +457,7 @@ void mrbl_statement(ev *e, const mrb_node *n)
         return;
     }
     case N_TYPEDEF: do_typedef(e, n); return;
+    case N_MPC: mrbl_do_mpc(e, n); return;
     case N_INCLUDE: do_include(e, n); return;
     }
 }

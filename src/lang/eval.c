@@ -13,9 +13,10 @@
 #include <unistd.h>
 
 const char *const mrb_keyword_name[] = {
-    "body", "mount", "load", "link", "analysis", "shape", "density", "mass", "inertia", "at",
+    "body", "mount", "load", "link", "joint", "analysis", "shape", "density", "mass", "inertia", "at",
     "place", "orient", "point", "stiffness", "damping", "rotational stiffness",
     "rotational damping", "on", "force", "moment", "loss", "base", "centre",
+    "kind (rigid, ball, hinge or slider)",
 };
 
 
@@ -299,6 +300,8 @@ static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, 
     mrb_tab_free(&e.bodies);
     mrb_tab_free(&e.mounts);
     mrb_tab_free(&e.links);
+    mrb_tab_free(&e.joints);
+    mrb_tab_free(&e.mpcs);
     mrb_tab_free(&e.loads);
     mrb_tab_free(&e.failed);
     mrb_tab_free(&e.failed_lets);

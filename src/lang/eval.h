@@ -35,12 +35,12 @@ typedef struct ev {
     mrb_model *m;
     mrb_arena tmp;           /* values of one statement */
     mrb_arena perm;          /* let values and time functions */
-    mrb_tab lets, bodies, mounts, links, loads, failed, failed_lets;
+    mrb_tab lets, bodies, mounts, links, loads, failed, failed_lets, joints, mpcs;
     int nlet, caplet;
     const char **letname;
     value *letval;
     mrb_loc *letloc;
-    int capbody, capmount, caplink, capload, capan;
+    int capbody, capmount, caplink, capload, capan, capjoint, capmpc;
     mrb_define *defs;
     int ndefs;
     int title_seen;
@@ -137,6 +137,11 @@ int mrbl_end_body(ev *e, const mrb_node *end);
 /* mount.c */
 void mrbl_do_mount(ev *e, const mrb_node *blk);
 void mrbl_do_link(ev *e, const mrb_node *blk);
+void mrbl_do_joint(ev *e, const mrb_node *blk);
+void mrbl_do_mpc(ev *e, const mrb_node *n);
+/* The ends of a mount, link or joint block (mount.c): see there. */
+int mrbl_read_connect(ev *e, const mrb_node *blk, const char *kind, int body[2], double p[2][3], int *two);
+void mrbl_ground_first(int body[2], double p[2][3]);
 
 /* load.c */
 void mrbl_do_base(ev *e, const mrb_node *blk);

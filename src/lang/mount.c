@@ -23,7 +23,7 @@ static const mrb_node *find_connect(const mrb_node *blk)
     return cn;
 }
 
-static int read_connect(ev *e, const mrb_node *blk, const char *kind, int body[2], double p[2][3], int *two)
+int mrbl_read_connect(ev *e, const mrb_node *blk, const char *kind, int body[2], double p[2][3], int *two)
 {
     const mrb_node *cn = find_connect(blk);
     if (!cn) {
@@ -70,7 +70,7 @@ static int read_connect(ev *e, const mrb_node *blk, const char *kind, int body[2
 }
 
 /* Store an element to ground with the body at end j. */
-static void ground_first(int body[2], double p[2][3])
+void mrbl_ground_first(int body[2], double p[2][3])
 {
     if (body[1] != MRB_GROUND)
         return;
@@ -145,7 +145,7 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
     mt.loc = blk->loc;
     mrb_m3_eye(mt.T);
     const mrb_node *it;
-    if (!read_connect(e, blk, "mount", mt.body, mt.p, NULL))
+    if (!mrbl_read_connect(e, blk, "mount", mt.body, mt.p, NULL))
         bad = 1;
     /* the elastic centre: the point, or halfway between the two */
     for (int k = 0; k < 3; k++)
@@ -177,7 +177,7 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
         bad = 1;
     if (bad)
         return;
-    ground_first(mt.body, mt.p);
+    mrbl_ground_first(mt.body, mt.p);
     m->mount = mrbl_grow(m->mount, m->nmount, &e->capmount, sizeof *m->mount);
     mt.name = mrb_xstrdup(blk->s);
     m->mount[m->nmount] = mt;
@@ -202,7 +202,7 @@ void mrbl_do_link(ev *e, const mrb_node *blk)
     memset(&lk, 0, sizeof lk);
     lk.loc = blk->loc;
     int two = 0;
-    if (!read_connect(e, blk, "link", lk.body, lk.p, &two))
+    if (!mrbl_read_connect(e, blk, "link", lk.body, lk.p, &two))
         bad = 1;
     else {
         double d[3];
@@ -231,7 +231,7 @@ void mrbl_do_link(ev *e, const mrb_node *blk)
     if (bad)
         return;
     if (lk.body[1] == MRB_GROUND) {          /* ground at end i; the line keeps its direction */
-        ground_first(lk.body, lk.p);
+        mrbl_ground_first(lk.body, lk.p);
         for (int k = 0; k < 3; k++)
             lk.e[k] = -lk.e[k];
     }

@@ -27,7 +27,7 @@ static cholmod_sparse *finish(cholmod_triplet **T, cholmod_common *cc)
  * result couples every DOF with every other. */
 static int modal_damping(mrb_system *sys, double zeta, mrb_diag *d)
 {
-    long n = sys->n;
+    long n = sys->nfull;                 /* the modes come in the bodies' coordinates */
     if (n > MRB_DENSE_LIMIT) {
         mrb_error(d, mrb_noloc, "modal damping needs the modes of all %ld DOFs, more than the dense limit of %ld; "
                   "use rayleigh() for large models", n, MRB_DENSE_LIMIT);
@@ -51,7 +51,7 @@ static int modal_damping(mrb_system *sys, double zeta, mrb_diag *d)
         return -1;
     }
     for (int k = 0; k < r.nmodes; k++)
-        mrb_sym_mult(sys->M, r.phi + (size_t)k * (size_t)n, MP + (size_t)k * (size_t)n);
+        mrb_sym_mult(mrb_system_full(sys, 'M'), r.phi + (size_t)k * (size_t)n, MP + (size_t)k * (size_t)n);
     for (long j = 0; j < n; j++)
         for (long i = 0; i <= j; i++) {
             double s = 0;
@@ -64,15 +64,18 @@ static int modal_damping(mrb_system *sys, double zeta, mrb_diag *d)
     mrb_modal_free(&r);
     cholmod_sparse *Cm = finish(&T, sys->cc);
     double one[2] = {1, 0};
-    cholmod_sparse *C = Cm ? cholmod_l_add(sys->C, Cm, one, one, 1, 1, sys->cc) : NULL;
+    cholmod_sparse **Cf = sys->T ? &sys->Cf : &sys->C;
+    cholmod_sparse *C = Cm ? cholmod_l_add(*Cf, Cm, one, one, 1, 1, sys->cc) : NULL;
     cholmod_l_free_sparse(&Cm, sys->cc);
-    if (!C) {
+    if (C) {
+        cholmod_l_free_sparse(Cf, sys->cc);
+        *Cf = C;
+    }
+    if (!C || mrb_constraints_update_c(sys)) {
         mrb_error(d, mrb_noloc, "modal damping: out of memory");
         mrb_system_free(sys);
         return -1;
     }
-    cholmod_l_free_sparse(&sys->C, sys->cc);
-    sys->C = C;
     return 0;
 }
 
@@ -129,7 +132,7 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
 {
     memset(sys, 0, sizeof *sys);
     long n = 6L * m->nbody;
-    sys->n = n;
+    sys->n = sys->nfull = n;
     sys->cc = malloc(sizeof(cholmod_common));
     if (!sys->cc) {
         mrb_error(d, mrb_noloc, "out of memory");
@@ -190,17 +193,17 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
         cholmod_l_free_sparse(&sys->C, cc);
         sys->C = CK;
     }
-    if (sys->M && sys->K && sys->C && m->modal_zeta > 0 && modal_damping(sys, m->modal_zeta, d))
-        return -1;
     if (!sys->M || !sys->K || !sys->C || (lossy && !sys->Kl)) {
         mrb_error(d, mrb_noloc, "out of memory assembling %ld DOFs", n);
         mrb_system_free(sys);
         return -1;
     }
-    if (!finite_system(m, sys, d)) {
+    if (!finite_system(m, sys, d) || mrb_constraints_reduce(m, sys, d)) {
         mrb_system_free(sys);
         return -1;
     }
+    if (m->modal_zeta > 0 && modal_damping(sys, m->modal_zeta, d))
+        return -1;
     return 0;
 }
 
@@ -211,9 +214,16 @@ void mrb_system_free(mrb_system *sys)
         cholmod_l_free_sparse(&sys->C, sys->cc);
         cholmod_l_free_sparse(&sys->K, sys->cc);
         cholmod_l_free_sparse(&sys->Kl, sys->cc);
+        cholmod_l_free_sparse(&sys->T, sys->cc);
+        cholmod_l_free_sparse(&sys->Mf, sys->cc);
+        cholmod_l_free_sparse(&sys->Cf, sys->cc);
+        cholmod_l_free_sparse(&sys->Kf, sys->cc);
+        cholmod_l_free_sparse(&sys->Klf, sys->cc);
         cholmod_l_finish(sys->cc);
         free(sys->cc);
     }
+    free(sys->master);
+    free(sys->dropped);
     memset(sys, 0, sizeof *sys);
 }
 
@@ -288,4 +298,15 @@ const double *mrb_absolute_accel(const mrb_model *m, double t, double *acc)
             for (int i = 0; i < 3; i++)
                 acc[6L * b + i] += ag[i];
     return acc;
+}
+
+void mrb_load_vector_q(const mrb_model *m, const mrb_system *sys, double t, int side, int with_gravity,
+                       double *fq, double *work)
+{
+    if (!sys->T) {
+        mrb_load_vector_side(m, t, side, with_gravity, fq);
+        return;
+    }
+    mrb_load_vector_side(m, t, side, with_gravity, work);
+    mrb_system_reduce(sys, work, fq);
 }

@@ -37,6 +37,15 @@ void mrb_model_free(mrb_model **mp)
         free(m->mount[i].name);
     for (int i = 0; i < m->nlink; i++)
         free(m->link[i].name);
+    for (int i = 0; i < m->njoint; i++)
+        free(m->joint[i].name);
+    free(m->joint);
+    for (int i = 0; i < m->nmpc; i++) {
+        free(m->mpc[i].name);
+        free(m->mpc[i].dof);
+        free(m->mpc[i].c);
+    }
+    free(m->mpc);
     for (int i = 0; i < m->nload; i++) {
         for (int j = 0; j < m->load[i].nterm; j++) {
             free(m->load[i].term[j].f.t);

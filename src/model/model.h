@@ -27,6 +27,17 @@ const double *mrb_absolute_accel(const mrb_model *m, double t, double *acc);
  * unique, in *t (to free).  Returns their count. */
 int mrb_breakpoints(const mrb_model *m, double t0, double t1, double **t);
 
+/* Eliminate the model's joints and constraints from the bodies' matrices
+ * just assembled in sys (constraint.c): sets T, master and the reduced
+ * matrices, or only nfull when there are none.  Returns 0 or -1 (reported). */
+int mrb_constraints_reduce(const mrb_model *m, mrb_system *sys, mrb_diag *d);
+/* C = T' Cf T again after Cf changed; 0, or -1 out of memory. */
+int mrb_constraints_update_c(mrb_system *sys);
+/* The load vector of mrb_load_vector_side in the solver's coordinates
+ * (T' f); work holds nfull values. */
+void mrb_load_vector_q(const mrb_model *m, const mrb_system *sys, double t, int side, int with_gravity,
+                       double *fq, double *work);
+
 /* Free what an analysis owns (its points, initial conditions, patterns). */
 void mrb_analysis_clear(mrb_analysis *a);
 

@@ -36,7 +36,14 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
     fprintf(f, "%d bod%s, %d mount%s, ", m->nbody, m->nbody == 1 ? "y" : "ies", m->nmount, m->nmount == 1 ? "" : "s");
     if (m->nlink)
         fprintf(f, "%d link%s, ", m->nlink, m->nlink == 1 ? "" : "s");
-    fprintf(f, "%d load%s, %ld DOFs\n", m->nload, m->nload == 1 ? "" : "s", sys->n);
+    if (m->njoint)
+        fprintf(f, "%d joint%s, ", m->njoint, m->njoint == 1 ? "" : "s");
+    if (m->nmpc)
+        fprintf(f, "%d constraint%s, ", m->nmpc, m->nmpc == 1 ? "" : "s");
+    fprintf(f, "%d load%s, %ld DOFs\n", m->nload, m->nload == 1 ? "" : "s", sys->nfull);
+    if (sys->T)
+        fprintf(f, "constraints: %d equation%s, %d of them dependent (dropped); %ld DOF%s left free\n", sys->nrows,
+                sys->nrows == 1 ? "" : "s", sys->nredundant, sys->n, sys->n == 1 ? "" : "s");
     int detail = m->nbody <= 50;
     if (!detail)
         fprintf(f, "(per-body and per-mount details are printed for models of up to 50 bodies)\n");
@@ -83,6 +90,29 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
         if (lk->loss > 0)
             fprintf(f, "  loss factor  %.6g\n", lk->loss);
     }
+    static const char *const jkind[4] = {"rigid", "ball", "hinge", "slider"};
+    static const char *const holds[4] = {"all six relative motions", "the three translations",
+                                         "the translations and the rotations across the axis",
+                                         "the rotations and the translations across the axis"};
+    for (int i = 0; detail && i < m->njoint; i++) {
+        const mrb_joint *jt = &m->joint[i];
+        fprintf(f, "\njoint %s: %s, %s to %s\n", jt->name, jkind[jt->kind], end_name(m, jt->body[0]),
+                end_name(m, jt->body[1]));
+        fprintf(f, "  at           (%.6g, %.6g, %.6g) m\n", jt->p[0], jt->p[1], jt->p[2]);
+        if (jt->kind == MRB_JOINT_HINGE || jt->kind == MRB_JOINT_SLIDER)
+            fprintf(f, "  axis         (%9.6f, %9.6f, %9.6f)\n", mrb_nz(jt->axis[0]), mrb_nz(jt->axis[1]),
+                    mrb_nz(jt->axis[2]));
+        fprintf(f, "  holds        %s\n", holds[jt->kind]);
+    }
+    for (int i = 0; detail && i < m->nmpc; i++) {
+        const mrb_mpc *mp = &m->mpc[i];
+        char lab[300];
+        fprintf(f, "\nconstraint %s:", mp->name);
+        for (int k = 0; k < mp->nterm; k++)
+            fprintf(f, " %s %.6g %s", k == 0 ? (mp->c[k] < 0 ? "-" : "") : mp->c[k] < 0 ? "-" : "+", fabs(mp->c[k]),
+                    mrb_dof_label(m, mp->dof[k], lab, sizeof lab));
+        fprintf(f, " = 0\n");
+    }
     for (int i = 0; detail && i < m->nload; i++) {
         const mrb_load *ld = &m->load[i];
         fprintf(f, "\nload %s: on %s at (%.6g, %.6g, %.6g) m, %d term%s\n", ld->name, m->body[ld->body].name,
@@ -110,7 +140,8 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
     else if (r < 0)
         fprintf(f, "\nrigid-body modes: not counted (the eigensolver failed)\n");
     else if (r == 0)
-        fprintf(f, "\nrigid-body modes: 0 (every motion is held by a mount)\n");
+        fprintf(f, m->njoint || m->nmpc ? "\nrigid-body modes: 0 (every motion is held by a mount or a joint)\n"
+                   : "\nrigid-body modes: 0 (every motion is held by a mount)\n");
     else
         fprintf(f, "\nrigid-body modes: %d (%s)\n", r, desc ? desc : "");
     free(desc);

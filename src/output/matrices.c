@@ -44,14 +44,16 @@ static int write_mtx(const mrb_system *sys, const char *dir, const char *name, c
     return rc;
 }
 
-static int write_labels(const mrb_model *m, const char *path, mrb_diag *d)
+/* The labels of n coordinates: the bodies' own (map NULL) or those that
+ * map[] names. */
+static int write_labels(const mrb_model *m, const char *path, long n, const long *map, mrb_diag *d)
 {
     mrb_out o;
     if (mrb_out_open(&o, path, d))
         return -1;
     char lab[300];
-    for (long i = 0; i < 6L * m->nbody; i++)
-        fprintf(o.f, "%s\n", mrb_dof_label(m, i, lab, sizeof lab));
+    for (long i = 0; i < n; i++)
+        fprintf(o.f, "%s\n", mrb_dof_label(m, map ? map[i] : i, lab, sizeof lab));
     return mrb_out_commit(&o, d);
 }
 
@@ -63,8 +65,17 @@ int mrb_write_matrices(const mrb_model *m, const mrb_system *sys, const char *di
     if (mrb_mkdir_p(dir, d))
         return -1;
     char *lab = mrb_path_join(dir, "dofs.txt");
-    int rc = write_labels(m, lab, d);
+    int rc = write_labels(m, lab, sys->n, sys->master, d);
     free(lab);
+    if (!rc && sys->T) {
+        /* the coordinates left free are some of the bodies' own; T gives all of them */
+        lab = mrb_path_join(dir, "body_dofs.txt");
+        rc = write_labels(m, lab, sys->nfull, NULL, d);
+        free(lab);
+        if (!rc)
+            rc = write_mtx(sys, dir, "T.mtx", sys->T, "mrb constraint elimination u = T q: rows the bodies' "
+                           "coordinates (body_dofs.txt), columns the free ones (dofs.txt)", d);
+    }
     if (!rc)
         rc = write_mtx(sys, dir, "M.mtx", sys->M, "mrb mass matrix (kg, kg*m^2); DOF order in dofs.txt", d);
     if (!rc)

@@ -8,6 +8,43 @@
 
 #include <stdlib.h>
 
+/* What each joint passes to its second body (force, and moment about its
+ * point, global axes) and each constraint's multiplier. */
+static int write_reactions(FILE *f, const mrb_model *m, const mrb_static_result *r, const mrb_analysis *a, int show,
+                           const char *dir, mrb_diag *d)
+{
+    if (show) {
+        fprintf(f, "\n  joint reactions: on the second body, global axes, moment about the joint's point\n");
+        fprintf(f, "  %-16s %12s %12s %12s %12s %12s %12s\n", "joint", "Fx [N]", "Fy [N]", "Fz [N]", "Mx [N*m]",
+                "My [N*m]", "Mz [N*m]");
+        for (int k = 0; k < m->njoint; k++) {
+            const double *v = r->reaction + 6L * k;
+            fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", m->joint[k].name, mrb_nz(v[0]),
+                    mrb_nz(v[1]), mrb_nz(v[2]), mrb_nz(v[3]), mrb_nz(v[4]), mrb_nz(v[5]));
+        }
+        for (int k = 0; k < m->nmpc; k++)
+            fprintf(f, "  constraint %-16s multiplier %.6g (N for an equation in m, N*m in rad)\n", m->mpc[k].name,
+                    mrb_nz(r->reaction[6L * (m->njoint + k)]));
+    }
+    if (!dir)
+        return 0;
+    char *path = mrb_result_path(dir, "static_reactions", a, ".csv");
+    mrb_out o;
+    int rc = mrb_out_open(&o, path, d);
+    free(path);
+    if (rc)
+        return rc;
+    fprintf(o.f, "constraint,kind,Fx [N],Fy [N],Fz [N],Mx [N*m],My [N*m],Mz [N*m]\n");
+    for (int k = 0; k < r->nconstraint; k++) {
+        const double *v = r->reaction + 6L * k;
+        int j = k < m->njoint;
+        mrb_csv_field(o.f, j ? m->joint[k].name : m->mpc[k - m->njoint].name);
+        fprintf(o.f, ",%s,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", j ? "joint" : "constraint", v[0], v[1], v[2], v[3],
+                v[4], v[5]);
+    }
+    return mrb_out_commit(&o, d);
+}
+
 int mrb_write_static(FILE *f, const mrb_model *m, const mrb_static_result *r, const mrb_analysis *a,
                      const char *dir, mrb_diag *d)
 {
@@ -63,6 +100,8 @@ int mrb_write_static(FILE *f, const mrb_model *m, const mrb_static_result *r, co
     if (!rc && path)
         rc = mrb_out_commit(&o, d);
     free(path);
+    if (!rc && r->nconstraint)
+        rc = write_reactions(f, m, r, a, show, dir, d);
     return rc ? MRB_EOUTPUT : 0;
 }
 

@@ -8,6 +8,10 @@
 #include "base/util.h"
 #include "element/element.h"
 #include "output/out.h"
+#include "model/model.h"
+#include "base/sparse.h"
+
+#include <cholmod.h>
 
 #include <math.h>
 #include <stdlib.h>
@@ -26,6 +30,11 @@ typedef struct tctx {
     int nbody;
     int *mount;              /* the mounts whose forces are written */
     int nmount;
+    const mrb_system *sys;
+    int *joint;              /* the joints whose reactions are written */
+    int njoint;
+    mrb_reactions *re;
+    double *g, *react;       /* 3 nfull: g and work; 6 per constraint */
     double *bpeak;           /* per body and DOF: peak |q| and its time, all bodies */
     int bpeak_given;         /* the modal method computes bpeak itself */
     int ncol;
@@ -93,6 +102,46 @@ static void layout(tctx *c)
                 add_col(c, op->name(m, i), op->ncomp == 1 ? ".F" : fq[j], "N");
         }
     }
+    /* the joints' reactions, chosen by the same patterns */
+    static const char *const rq[6] = {".Fx", ".Fy", ".Fz", ".Mx", ".My", ".Mz"};
+    c->joint = mrb_xmalloc((size_t)(m->njoint + 1) * sizeof *c->joint);
+    for (int k = 0; a->out_mounts && c->sys->T && k < m->njoint; k++)
+        if (!a->mounts || mrb_name_match(a->mounts, m->joint[k].name)) {
+            c->joint[c->njoint++] = k;
+            for (int j = 0; j < 6; j++)
+                add_col(c, m->joint[k].name, rq[j], j < 3 ? "N" : "N*m");
+        }
+}
+
+/* The joints' reactions at t from g = M a + C v + K u - f, the
+ * accelerations relative to the base; into c->react. */
+static int reactions_at(tctx *c, double t, const double *q, const double *v, const double *acc)
+{
+    const mrb_model *m = c->m;
+    const mrb_system *sys = c->sys;
+    long nf = sys->nfull;
+    double *g = c->g, *w = g + nf, *ar = w + nf, ag[3] = {0, 0, 0};
+    memcpy(ar, acc, (size_t)nf * sizeof *ar);
+    if (mrb_base_accel(m, t, 1, ag))
+        for (long i = 0; i < nf; i++)
+            if (i % 6 < 3)
+                ar[i] -= ag[i % 6];
+    mrb_load_vector(m, t, 1, g);
+    for (long i = 0; i < nf; i++)
+        g[i] = -g[i];
+    const cholmod_sparse *A[3] = {sys->Mf, sys->Cf, sys->Kf};
+    const double *x[3] = {ar, v, q};
+    for (int k = 0; k < 3; k++) {
+        mrb_sym_mult(A[k], x[k], w);
+        for (long i = 0; i < nf; i++)
+            g[i] += w[i];
+    }
+    if (sys->Klf && c->a->loss_freq > 0) {          /* the loss factors as the solver's viscous damping */
+        mrb_sym_mult(sys->Klf, v, w);
+        for (long i = 0; i < nf; i++)
+            g[i] += w[i] / (2 * M_PI * c->a->loss_freq);
+    }
+    return mrb_reactions_eval(c->re, g, c->react);
 }
 
 static int on_output(void *user, double t, const double *q, const double *v, const double *acc)
@@ -133,6 +182,11 @@ static int on_output(void *user, double t, const double *q, const double *v, con
         for (int j = 0; j < op->ncomp; j++)
             c->row[k++] = force[j];
     }
+    if (c->njoint && reactions_at(c, t, q, v, acc))
+        return 1;
+    for (int e = 0; e < c->njoint; e++)
+        for (int j = 0; j < 6; j++)
+            c->row[k++] = c->react[6L * c->joint[e] + j];
     for (long i = 0; !c->bpeak_given && i < 6L * m->nbody; i++)
         if (fabs(q[i]) > c->bpeak[2 * i]) {
             c->bpeak[2 * i] = fabs(q[i]);
@@ -229,6 +283,7 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     c.m = m;
     c.a = a;
     c.t_end = a->t_end;
+    c.sys = sys;
     layout(&c);
     c.row = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.row);
     c.peak = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.peak);
@@ -239,6 +294,13 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     char *csv = mrb_result_path(dir ? dir : ".", "transient", a, ".csv");
     int rc = -1;
     mrb_transient_stats st;
+    if (c.njoint) {
+        c.re = mrb_reactions_new(m, sys, d);
+        c.g = mrb_xmalloc(3 * (size_t)sys->nfull * sizeof *c.g);
+        c.react = mrb_xmalloc(6 * (size_t)mrb_constraint_count(m) * sizeof *c.react);
+        if (!c.re)
+            goto done;
+    }
     if (!mrb_output_fits("transient", floor(a->t_end / a->dt + 0.5) + 1, c.ncol, d, a->loc))
         goto done;
     if (mrb_open_csv(&c.o, csv, "time [s]", c.col, c.ncol, d)) {
@@ -253,11 +315,13 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     int trc;
     if (a->method != MRB_TR_DIRECT) {
         /* the DOFs the columns read: the bodies written, the points' and the mounts' bodies */
-        unsigned char *need = mrb_xcalloc((size_t)sys->n + 1, 1);
+        unsigned char *need = mrb_xcalloc((size_t)sys->nfull + 1, 1);
         for (int i = 0; i < c.nbody; i++)
             memset(need + 6L * c.body[i], 1, 6);
         for (int i = 0; i < a->npoint; i++)
             memset(need + 6L * a->point[i].body, 1, 6);
+        if (c.njoint)                        /* a reaction reads every body */
+            memset(need, 1, (size_t)sys->nfull);
         for (int k = 0; k < c.nmount; k++) {
             int i, body[2];
             mrb_element_at(m, c.mount[k], &i)->ends(m, i, body);
@@ -297,7 +361,7 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         if (mi.corrected)
             fprintf(f, "  the modes left out enter as the static correction of the %d load shapes; the kept modes "
                        "carry at least %.1f %% of the static response of each\n", mi.corrected, 100 * mi.share);
-        else if (mi.nshapes && mi.nmodes < 6L * m->nbody)
+        else if (mi.nshapes && mi.nmodes < sys->n)
             fprintf(f, "  no static correction for the modes left out: the model has rigid-body modes\n");
     } else
         fprintf(f, "  IDA: %ld steps, %ld restarts at load discontinuities, %ld residuals, %ld factorisations, "
@@ -333,5 +397,9 @@ done:
     free(c.row);
     free(c.peak);
     free(c.tpeak);
+    free(c.joint);
+    free(c.g);
+    free(c.react);
+    mrb_reactions_free(&c.re);
     return rc;
 }

@@ -91,7 +91,8 @@ static void unrestrained(const mrb_model *m, const mrb_system *sys, long minor, 
                   desc, r, r == 1 ? "" : "s");
     else {
         char lab[300];
-        mrb_dof_label(m, minor < 0 ? 0 : minor, lab, sizeof lab);
+        long i = minor < 0 ? 0 : minor;
+        mrb_dof_label(m, sys->master ? sys->master[i] : i, lab, sizeof lab);
         mrb_error(d, mrb_noloc, "static: the model is not restrained: the stiffness matrix is singular at "
                   "DOF %s, which the mounts do not hold once the DOFs before it are fixed", lab);
     }

@@ -177,14 +177,17 @@ double mrb_frequency_at(const mrb_analysis *a, int k)
 int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_freq_fn out, void *user,
                   mrb_diag *d)
 {
-    long n = sys->n;
+    long n = sys->nfull, nq = sys->n;    /* loads and results in the bodies' coordinates */
     fsys f;
     int rc = -1, polling = 0;
     double *Fr = malloc((size_t)n * sizeof *Fr), *Fi = malloc((size_t)n * sizeof *Fi);
     double *Xr = malloc((size_t)n * sizeof *Xr), *Xi = malloc((size_t)n * sizeof *Xi);
     double *Br = malloc((size_t)n * sizeof *Br), *Bi = malloc((size_t)n * sizeof *Bi);
+    /* with constraints: T' B and the solution q, expanded into X */
+    double *Qr = sys->T ? malloc(4 * (size_t)nq * sizeof *Qr) : NULL, *Qi = Qr ? Qr + nq : NULL;
+    double *Gr = Qr ? Qi + nq : NULL, *Gi = Qr ? Gr + nq : NULL;
     memset(&f, 0, sizeof f);
-    if (!Fr || !Fi || !Xr || !Xi || !Br || !Bi) {
+    if (!Fr || !Fi || !Xr || !Xi || !Br || !Bi || (sys->T && !Qr)) {
         mrb_error(d, mrb_noloc, "frequency: out of memory for %ld DOFs", n);
         goto done;
     }
@@ -257,7 +260,14 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
             mrb_error(d, mrb_noloc, "frequency: UMFPACK failed at %g Hz (status %d)", hz, st);
             goto done;
         }
-        st = umfpack_zl_solve(UMFPACK_A, f.P->p, f.P->i, f.Ax, f.Az, Xr, Xi, Br, Bi, numeric, NULL, NULL);
+        if (sys->T) {
+            mrb_system_reduce(sys, Br, Gr);
+            mrb_system_reduce(sys, Bi, Gi);
+            st = umfpack_zl_solve(UMFPACK_A, f.P->p, f.P->i, f.Ax, f.Az, Qr, Qi, Gr, Gi, numeric, NULL, NULL);
+            mrb_system_expand(sys, Qr, Xr);
+            mrb_system_expand(sys, Qi, Xi);
+        } else
+            st = umfpack_zl_solve(UMFPACK_A, f.P->p, f.P->i, f.Ax, f.Az, Xr, Xi, Br, Bi, numeric, NULL, NULL);
         umfpack_zl_free_numeric(&numeric);
         if (st != UMFPACK_OK) {
             mrb_error(d, mrb_noloc, "frequency: UMFPACK's solve failed at %g Hz (status %d)", hz, st);
@@ -288,5 +298,6 @@ done:
     free(Xi);
     free(Br);
     free(Bi);
+    free(Qr);
     return rc;
 }

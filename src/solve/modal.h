@@ -19,6 +19,15 @@ void mrb_modal_store(const mrb_system *sys, mrb_modal *r, int k, double lam, con
  * mrb_stiffness_nullity.) */
 #define MRB_RIGID_ROUNDOFF 1e-9
 int mrb_mode_rigid(const mrb_system *sys, const double *phi, double *work, double *ya);
+/* mrb_modal_solve in the solver's coordinates (sys->n): the shapes of
+ * T' K T phi = w^2 T' M T phi, before mrb_modal_expand. */
+int mrb_modal_solve_q(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d);
+/* The shapes of r in the bodies' coordinates, u = T phi, and their energy
+ * distribution over them; nothing without constraints.  -1 out of memory. */
+int mrb_modal_expand(const mrb_system *sys, mrb_modal *r);
+/* The kinetic-energy distribution (percent) of the shape phi (n values) with
+ * mass matrix M into en; work: n values. */
+void mrb_mode_energy(const struct cholmod_sparse_struct *M, long n, const double *phi, double *en, double *work);
 /* For tests of the Sturm check and the deflated retries: when k > 0, the
  * sparse solver drops every k-th mode of its first ARPACK run, as if
  * ARPACK had missed it; when k < 0, every |k|-th of the first run and

@@ -74,6 +74,17 @@ static int modal_dense(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag
 
 int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d)
 {
+    int rc = mrb_modal_solve_q(sys, nmodes, r, d);
+    if (!rc && mrb_modal_expand(sys, r)) {
+        mrb_modal_free(r);
+        mrb_error(d, mrb_noloc, "modal: out of memory");
+        return -1;
+    }
+    return rc;
+}
+
+int mrb_modal_solve_q(const mrb_system *sys, int nmodes, mrb_modal *r, mrb_diag *d)
+{
     memset(r, 0, sizeof *r);
     int rc = sys->n <= MRB_DENSE_LIMIT ? modal_dense(sys, nmodes, r, d)
                                        : mrb_modal_lanczos(sys, nmodes > 0 ? nmodes : MRB_LANCZOS_MODES, 0, r, d);

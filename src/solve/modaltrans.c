@@ -280,8 +280,9 @@ static double hval(const lshape *s, double t, int side)
 }
 
 /* The shapes of the model's loads; returns their count (-1 out of memory). */
-static int load_shapes(const mrb_model *m, long n, lshape **out)
+static int load_shapes(const mrb_model *m, const mrb_system *sys, lshape **out)
 {
+    long n = sys->nfull;
     int ns = 0, cap = 8;
     lshape *s = malloc((size_t)cap * sizeof *s);
     if (!s)
@@ -320,6 +321,8 @@ static int load_shapes(const mrb_model *m, long n, lshape **out)
                     s[ns - 1].F[6L * b + i] = -m->body[b].mass * m->base_term[k].amp[i];
         }
 #undef NEW_SHAPE
+    for (int i = 0; sys->T && i < ns; i++)       /* T' F: in place, n <= nfull */
+        mrb_system_reduce(sys, s[i].F, s[i].F);
     *out = s;
     return ns;
 oom:
@@ -371,6 +374,19 @@ static void project(const cholmod_sparse *A, const double *V, long n, int k, dou
             P[(size_t)j * (size_t)k + (size_t)i] = P[(size_t)i * (size_t)k + (size_t)j] = c;
         }
     }
+}
+
+/* The k columns of *X (sys->n each) replaced by T X (nfull each). */
+static int expand_columns(const mrb_system *sys, double **X, int k)
+{
+    double *U = malloc((size_t)sys->nfull * (size_t)k * sizeof *U + 1);
+    if (!U)
+        return -1;
+    for (int j = 0; j < k; j++)
+        mrb_system_expand(sys, *X + (size_t)j * (size_t)sys->n, U + (size_t)j * (size_t)sys->nfull);
+    free(*X);
+    *X = U;
+    return 0;
 }
 
 /* ---- load-dependent Ritz vectors ------------------------------------------- */
@@ -504,7 +520,7 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
                   "initial displacements and velocities to the direct method");
         return -1;
     }
-    ns = load_shapes(m, n, &sh);
+    ns = load_shapes(m, sys, &sh);
     if (ns < 0)
         goto oom;
     if (an->method == MRB_TR_RITZ) {
@@ -520,7 +536,7 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
         }
         if (ritz_vectors(sys, &kf, sh, ns, want, &r, d))
             goto done;
-    } else if (mrb_modal_solve(sys, want, &r, d))
+    } else if (mrb_modal_solve_q(sys, want, &r, d))
         goto done;
     k = r.nmodes;
     info->nmodes = k;
@@ -618,6 +634,13 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
     } else
         info->corrected = 0;
     info->nshapes = ns;
+    if (sys->T) {
+        /* from here on, the bodies' coordinates: Phi and R become T Phi, T R */
+        if (expand_columns(sys, &r.phi, k) || (R && expand_columns(sys, &R, ns)))
+            goto oom;
+        n = sys->nfull;
+        r.n = n;
+    }
 
     /* the DOFs the output reads */
     long nd = 0;

@@ -7,6 +7,7 @@
 #include "solve/dense.h"
 #include "solve/modal.h"
 
+#include <cholmod.h>
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
@@ -52,13 +53,44 @@ void mrb_modal_store(const mrb_system *sys, mrb_modal *r, int k, double lam, con
     if (phi[big] < 0)
         for (long i = 0; i < n; i++)
             phi[i] = -phi[i];
-    mrb_sym_mult(sys->M, phi, Mphi);
+    mrb_mode_energy(sys->M, n, phi, r->energy + (size_t)k * (size_t)n, Mphi);
+}
+
+void mrb_mode_energy(const cholmod_sparse *M, long n, const double *phi, double *en, double *work)
+{
+    mrb_sym_mult(M, phi, work);
     double tot = 0;
     for (long i = 0; i < n; i++)
-        tot += phi[i] * Mphi[i];
-    double *en = r->energy + (size_t)k * (size_t)n;
+        tot += phi[i] * work[i];
     for (long i = 0; i < n; i++)
-        en[i] = tot > 0 ? 100 * phi[i] * Mphi[i] / tot : 0;
+        en[i] = tot > 0 ? 100 * phi[i] * work[i] / tot : 0;
+}
+
+int mrb_modal_expand(const mrb_system *sys, mrb_modal *r)
+{
+    if (!sys->T || r->n != sys->n)
+        return 0;
+    long nf = sys->nfull;
+    size_t nm = (size_t)r->nmodes;
+    double *phi = malloc((size_t)nf * nm * sizeof *phi + 1), *en = malloc((size_t)nf * nm * sizeof *en + 1);
+    double *work = malloc((size_t)nf * sizeof *work);
+    if (!phi || !en || !work) {
+        free(phi);
+        free(en);
+        free(work);
+        return -1;
+    }
+    for (size_t k = 0; k < nm; k++) {
+        mrb_system_expand(sys, r->phi + k * (size_t)r->n, phi + k * (size_t)nf);
+        mrb_mode_energy(sys->Mf, nf, phi + k * (size_t)nf, en + k * (size_t)nf, work);
+    }
+    free(work);
+    free(r->phi);
+    free(r->energy);
+    r->phi = phi;
+    r->energy = en;
+    r->n = nf;
+    return 0;
 }
 
 void mrb_torque_roll_axis(const mrb_body *b, const double e[3], double tra[3])

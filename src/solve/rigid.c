@@ -132,10 +132,21 @@ int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc)
                 op->ends(m, i, body);
                 grounded |= body[0] == MRB_GROUND && op->stamps(m, i, MRB_STAMP_K);
             }
+            for (int j = 0; j < m->njoint; j++)
+                grounded |= m->joint[j].body[0] == MRB_GROUND;
+            grounded |= m->nmpc > 0;
             if (!grounded && r == 6)
                 mrb_buf_add(&b, "no mount joins the model to ground, so the whole assembly moves freely");
-            else
+            else if (!sys->T)
                 describe(m, K, n, r, &b);
+            else {                     /* the motions in the bodies' coordinates */
+                double *U = malloc((size_t)sys->nfull * (size_t)r * sizeof *U + 1);
+                for (int c = 0; U && c < r; c++)
+                    mrb_system_expand(sys, K + (size_t)c * (size_t)n, U + (size_t)c * (size_t)sys->nfull);
+                if (U)
+                    describe(m, U, sys->nfull, r, &b);
+                free(U);
+            }
             *desc = b.s;
         }
     }

@@ -5,6 +5,7 @@
 #include "mrb.h"
 #include "element/element.h"
 #include "solve/dense.h"
+#include "base/sparse.h"
 
 #include <cholmod.h>
 #include <math.h>
@@ -17,7 +18,19 @@
 int mrb_static(const mrb_model *m, const mrb_system *sys, double t, double *q, mrb_diag *d)
 {
     mrb_load_vector(m, t, 1, q);
-    return mrb_static_solve(m, sys, q, 1, d);
+    if (!sys->T)
+        return mrb_static_solve(m, sys, q, 1, d);
+    double *fq = malloc((size_t)sys->n * sizeof *fq);
+    if (!fq) {
+        mrb_error(d, mrb_noloc, "static: out of memory");
+        return -1;
+    }
+    mrb_system_reduce(sys, q, fq);
+    int rc = mrb_static_solve(m, sys, fq, 1, d);
+    if (!rc)
+        mrb_system_expand(sys, fq, q);
+    free(fq);
+    return rc;
 }
 
 int mrb_static_solve(const mrb_model *m, const mrb_system *sys, double *Q, int nrhs, mrb_diag *d)
@@ -35,14 +48,40 @@ void mrb_static_result_free(mrb_static_result *r)
     free(r->q);
     free(r->defl);
     free(r->force);
+    free(r->reaction);
     memset(r, 0, sizeof *r);
+}
+
+/* The reaction of every joint and constraint: from g = K u - f. */
+static int static_reactions(const mrb_model *m, const mrb_system *sys, mrb_static_result *r, mrb_diag *d)
+{
+    long nf = sys->nfull;
+    r->nconstraint = mrb_constraint_count(m);
+    r->reaction = calloc(6 * (size_t)r->nconstraint + 1, sizeof *r->reaction);
+    double *g = malloc(2 * (size_t)nf * sizeof *g);
+    mrb_reactions *re = r->reaction && g ? mrb_reactions_new(m, sys, d) : NULL;
+    int rc = -1;
+    if (re) {
+        double *f = g + nf;
+        mrb_load_vector(m, r->t, 1, f);
+        mrb_sym_mult(sys->Kf, r->q, g);
+        for (long i = 0; i < nf; i++)
+            g[i] -= f[i];
+        rc = mrb_reactions_eval(re, g, r->reaction);
+        if (rc)
+            mrb_error(d, mrb_noloc, "static: the reactions of the joints could not be computed");
+    } else if (!r->reaction || !g)
+        mrb_error(d, mrb_noloc, "static: out of memory");
+    mrb_reactions_free(&re);
+    free(g);
+    return rc;
 }
 
 int mrb_static_analysis(const mrb_model *m, const mrb_system *sys, double t, mrb_static_result *r, mrb_diag *d)
 {
     memset(r, 0, sizeof *r);
     r->t = t;
-    r->n = sys->n;
+    r->n = sys->nfull;
     int ne = mrb_element_total(m);
     r->nmount = ne;
     r->q = malloc((size_t)r->n * sizeof *r->q + 1);
@@ -59,6 +98,10 @@ int mrb_static_analysis(const mrb_model *m, const mrb_system *sys, double t, mrb
     }
     for (int k = 0, i; k < ne; k++)
         mrb_element_at(m, k, &i)->response(m, i, r->q, NULL, 0, r->defl + 3 * k, r->force + 3 * k);
+    if (sys->T && static_reactions(m, sys, r, d)) {
+        mrb_static_result_free(r);
+        return -1;
+    }
     for (long i = 0; i < r->n; i++)
         if (!isfinite(r->q[i])) {
             char lab[300];

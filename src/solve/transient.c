@@ -10,6 +10,7 @@
 #include "solve/dense.h"
 #include "solve/sundials_compat.h"
 #include "base/util.h"
+#include "base/sparse.h"
 
 #include <cholmod.h>
 #include <ida/ida.h>
@@ -33,6 +34,7 @@ typedef struct tsolver {
     double cj;                       /* cj of the current factorisation, 0 none */
     cholmod_dense *B, *X, *Y, *E;    /* workspaces of cholmod_l_solve2 */
     double *f, *tmp;
+    double *ffull, *ufull;      /* nfull and 3 nfull: loads and outputs in the bodies' coordinates */
     const cholmod_sparse *C;         /* damping used: C, or C + Kl / w_ref with loss factors */
     cholmod_sparse *Cown;
     long nfact, nsolve;
@@ -155,7 +157,7 @@ static int residual(sunrealtype t, N_Vector yy, N_Vector yp, N_Vector rr, void *
     double *r = N_VGetArrayPointer(rr);
     /* between two breakpoints the loads take their value from the left, so
        a step that ends on a discontinuity integrates the side it came from */
-    mrb_load_vector_side(s->m, t, -1, 1, s->f);
+    mrb_load_vector_q(s->m, s->sys, t, -1, 1, s->f, s->ffull);
     for (long i = 0; i < n; i++) {
         r[i] = p[i] - y[n + i];
         r[n + i] = -s->f[i];
@@ -174,7 +176,7 @@ static int accel(tsolver *s, double t, const double *q, const double *v, double 
 {
     long n = s->n;
     double *r = s->B->x;
-    mrb_load_vector_side(s->m, t, 1, 1, r);
+    mrb_load_vector_q(s->m, s->sys, t, 1, 1, r, s->ffull);
     symv(s->C, -1, v, r);
     symv(s->sys->K, -1, q, r);
     if (!cholmod_l_solve2(CHOLMOD_A, s->LM, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc))
@@ -245,6 +247,8 @@ static void free_solver(tsolver *s)
     free(s->mapC);
     free(s->mapM);
     free(s->f);
+    free(s->ffull);
+    free(s->ufull);
     free(s->tmp);
 }
 
@@ -280,8 +284,10 @@ static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, do
     cholmod_l_free_sparse(&KC, cc);
     s->B = cholmod_l_zeros((size_t)s->n, 1, CHOLMOD_REAL, cc);
     s->f = malloc((size_t)s->n * sizeof *s->f);
+    s->ffull = malloc((size_t)sys->nfull * sizeof *s->ffull);
+    s->ufull = malloc(3 * (size_t)sys->nfull * sizeof *s->ufull);
     s->tmp = malloc((size_t)s->n * sizeof *s->tmp);
-    if (!s->P || !s->B || !s->f || !s->tmp) {
+    if (!s->P || !s->B || !s->f || !s->ffull || !s->ufull || !s->tmp) {
         mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", s->n);
         return -1;
     }
@@ -298,6 +304,73 @@ static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, do
     if (!s->L || !s->LM || !cholmod_l_factorize(sys->M, s->LM, cc) || cc->status != CHOLMOD_OK) {
         mrb_error(d, mrb_noloc, "transient: the mass matrix is not positive definite");
         return -1;
+    }
+    return 0;
+}
+
+/* The output callback sees the bodies' coordinates, u = T q, and
+ * absolute accelerations. */
+static int emit(tsolver *s, mrb_output_fn out, void *user, double t, const double *y, double *acc)
+{
+    long n = s->n;
+    if (!s->sys->T)
+        return out(user, t, y, y + n, mrb_absolute_accel(s->m, t, acc));
+    long nf = s->sys->nfull;
+    double *u = s->ufull, *v = u + nf, *a = v + nf;
+    mrb_system_expand(s->sys, y, u);
+    mrb_system_expand(s->sys, y + n, v);
+    mrb_system_expand(s->sys, acc, a);
+    return out(user, t, u, v, mrb_absolute_accel(s->m, t, a));
+}
+
+/* Add the analysis' initial displacements and velocities, given for the
+ * bodies, to y.  With constraints they are projected onto the motions the
+ * joints allow, q = (T' M T)^-1 T' M u (the nearest in kinetic-energy
+ * measure), with a warning when that changes them. */
+static int initial_conditions(tsolver *s, const mrb_analysis *an, double *y, mrb_diag *d)
+{
+    long n = s->n;
+    const mrb_system *sys = s->sys;
+    if (!sys->T) {
+        for (int i = 0; i < an->nic; i++)
+            for (int k = 0; k < 6; k++)
+                y[(an->ic[i].velocity ? n : 0) + 6L * an->ic[i].body + k] += an->ic[i].v[k];
+        return 0;
+    }
+    if (an->nic == 0)
+        return 0;
+    long nf = sys->nfull;
+    double *u = s->ufull, *mu = u + nf, *back = mu + nf;
+    for (int vel = 0; vel < 2; vel++) {
+        memset(u, 0, (size_t)nf * sizeof *u);
+        int any = 0;
+        for (int i = 0; i < an->nic; i++)
+            if (an->ic[i].velocity == vel) {
+                any = 1;
+                for (int k = 0; k < 6; k++)
+                    u[6L * an->ic[i].body + k] += an->ic[i].v[k];
+            }
+        if (!any)
+            continue;
+        mrb_sym_mult(sys->Mf, u, mu);
+        mrb_system_reduce(sys, mu, s->B->x);
+        if (!cholmod_l_solve2(CHOLMOD_A, s->LM, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc)) {
+            mrb_error(d, mrb_noloc, "transient: CHOLMOD failed projecting the initial state onto the joints");
+            return -1;
+        }
+        const double *q = s->X->x;
+        for (long i = 0; i < n; i++)
+            y[(vel ? n : 0) + i] += q[i];
+        mrb_system_expand(sys, q, back);
+        double du = 0, un = 0;
+        for (long i = 0; i < nf; i++) {
+            du = fmax(du, fabs(back[i] - u[i]));
+            un = fmax(un, fabs(u[i]));
+        }
+        if (du > 1e-9 * un)
+            mrb_warning(d, an->loc, "transient: the initial %s breaks the joints or constraints; mrb starts from "
+                        "the nearest motion they allow (it differs by up to %.3g %s)",
+                        vel ? "velocity" : "displacement", du, vel ? "m/s or rad/s" : "m or rad");
     }
     return 0;
 }
@@ -363,11 +436,13 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     }
     double *y = N_VGetArrayPointer(yy), *p = N_VGetArrayPointer(yp);
     memset(y, 0, (size_t)(2 * n) * sizeof *y);
-    if (an->initial == MRB_IC_STATIC && mrb_static(m, sys, 0, y, d))
+    if (an->initial == MRB_IC_STATIC) {
+        mrb_load_vector_q(m, sys, 0, 1, 1, y, s.ffull);
+        if (mrb_static_solve(m, sys, y, 1, d))
+            goto done;
+    }
+    if (initial_conditions(&s, an, y, d))
         goto done;
-    for (int i = 0; i < an->nic; i++)
-        for (int k = 0; k < 6; k++)
-            y[(an->ic[i].velocity ? n : 0) + 6L * an->ic[i].body + k] += an->ic[i].v[k];
     /* consistent y'(0) = (v, a) */
     memcpy(p, y + n, (size_t)n * sizeof *p);
     if (accel(&s, 0, y, y + n, p + n))
@@ -410,7 +485,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     long nout = (long)floor(an->t_end / an->dt + 0.5 + 1e-9);
     if (nout < 1)
         nout = 1;
-    if (accel(&s, 0, y, y + n, acc) || out(user, 0, y, y + n, mrb_absolute_accel(m, 0, acc)))
+    if (accel(&s, 0, y, y + n, acc) || emit(&s, out, user, 0, y, acc))
         goto done;
     mrb_interrupt_begin();
     double t = 0;
@@ -461,7 +536,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
         if (failed)
             break;
         t = tout;
-        if (accel(&s, t, y, y + n, acc) || out(user, t, y, y + n, mrb_absolute_accel(m, t, acc))) {
+        if (accel(&s, t, y, y + n, acc) || emit(&s, out, user, t, y, acc)) {
             failed = 1;
             break;
         }
