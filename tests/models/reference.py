@@ -600,7 +600,47 @@ def engine():
     return r
 
 
-MODELS = [prism, engine, bar, quartercar, halfcar, twostage, lambda: chain(2), lambda: chain(8), freefree, train, grid]
+def genset():
+    # the two parts, each about its own centre in global axes
+    me, ce = 620.0, np.array([0.5, 0.0, 0.45])
+    Je = box_inertia(me, 1.0, 0.7, 0.8)
+    ma, r, L = 380.0, 0.28, 0.65
+    Ry = rot("y", deg(90))                      # the cylinder's axis (z) along X
+    ca = np.array([1.0, 0.0, 0.4]) + Ry @ np.array([0.0, 0.0, L / 2])
+    Ja = Ry @ cylinder_inertia(ma, r, L) @ Ry.T
+    # ONE body: the combined mass, centre and inertia (parallel-axis rule)
+    m = me + ma
+    c = (me * ce + ma * ca) / m
+    J = np.zeros((3, 3))
+    for mi, ci, Ji in ((me, ce, Je), (ma, ca, Ja)):
+        d = ci - c
+        J += Ji + mi * (d @ d * np.eye(3) - np.outer(d, d))
+    mdl = Model()
+    mdl.gravity = np.array([0, 0, -G0])
+    b = mdl.body("set", m, c, J)
+    for s in (-1, 1):
+        mdl.mount(None, b, (0.1, s * 0.35, 0.05), (250e3, 250e3, 600e3))
+        mdl.mount(None, b, (1.45, s * 0.3, 0.12), (180e3, 180e3, 450e3))
+    mdl.link(None, b, (0.5, 0.75, 0.85), (0.5, 0.35, 0.85), 400e3)
+    f, phi, energy = mdl.modes()
+    rf = Ref("genset", "engine and alternator joined by a rigid joint, against one body of their combined properties")
+    rf.comment("second method: one rigid body (numpy 6 x 6, parallel-axis rule), no joint: the six frequencies")
+    for x in f:
+        rf.add("mode", x, 1e-9)
+    rf.add("zero", 0)
+    q = mdl.static()
+    rf.comment("second method: static deflection under gravity of each part's centre, u + theta x (c_part - c)")
+    for name, cp in (("engine", ce), ("alternator", ca)):
+        u = q[:3] + np.cross(q[3:6], cp - c)
+        for i, d in enumerate(DOF[:3]):
+            rf.add("static", name, d, u[i], 1e-8)
+        for i, d in enumerate(DOF[3:]):
+            rf.add("static", name, d, q[3 + i], 1e-8)
+    return rf
+
+
+MODELS = [prism, engine, bar, quartercar, halfcar, twostage, lambda: chain(2), lambda: chain(8), freefree, train, grid,
+          genset]
 
 
 def selftest():
