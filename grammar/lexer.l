@@ -41,7 +41,7 @@ static mrb_loc here(mrb_pstate *ps, const YYLTYPE *l)
 }
 
 static const char *const block_words[] = { [K_BODY] = "body", [K_MOUNT] = "mount", [K_LOAD] = "load",
-                                           [K_LINK] = "link", [K_JOINT] = "joint",
+                                           [K_LINK] = "link", [K_JOINT] = "joint", [K_PART] = "part",
                                            [K_ANALYSIS] = "analysis", [K_BASE] = "base", [K_FOR] = "for",
                                            [K_IF] = "if" };
 
@@ -93,7 +93,7 @@ static const keyword keywords[] = {
     {"on", ON, -1}, {"force", FORCE, -1}, {"moment", MOMENT, -1}, {"loss", LOSS, -1}, {"base", BASE, K_BASE},
     {"for", FOR, K_FOR}, {"if", IF, K_IF}, {"else", ELSE, K_IF}, {"then", THEN, -1}, {"include", INCLUDE, -1},
     {"type", TYPE, -1}, {"link", LINK, K_LINK}, {"centre", CENTRE, -1}, {"center", CENTRE, -1},
-    {"joint", JOINT, K_JOINT}, {"constraint", CONSTRAINT, -1},
+    {"joint", JOINT, K_JOINT}, {"constraint", CONSTRAINT, -1}, {"part", PART, K_PART},
     {"rigid", JKIND, -1}, {"ball", JKIND, -1}, {"hinge", JKIND, -1}, {"slider", JKIND, -1},
     {"and", AND, -1}, {"or", OR, -1}, {"not", NOT, -1}, {"in", IN, -1},
 };
@@ -281,7 +281,11 @@ else/[^A-Za-z0-9_]  { BACK(0); BEGIN(INITIAL); }
         if (k && k->tok == IN && PS->last_tok != IDENT)
             k = NULL;                    /* 'in' only in 'for NAME in' */
         int item_pos = PS->paren == 0 && (PS->last_tok == EOL || PS->last_tok == 0 || PS->last_tok == '{');
-        if (k && (k->tok == LINK || k->tok == JOINT || k->tok == CONSTRAINT) && !item_pos)
+        int in_body = PS->nopen > 0 && PS->open[PS->nopen - 1].kw == K_BODY;
+        static const keyword part_item = {"part", PART, -1};
+        if (k && k->tok == PART && item_pos && in_body)
+            k = &part_item;              /* 'part NAME' inside a body: an item, not a statement */
+        if (k && (k->tok == LINK || k->tok == JOINT || k->tok == CONSTRAINT || k->tok == PART) && !item_pos)
             k = NULL;                    /* 'link', 'joint', 'constraint' start a statement, and are names elsewhere */
         if (k && k->tok == JKIND && !(item_pos && PS->nopen > 0 && PS->open[PS->nopen - 1].kw == K_JOINT))
             k = NULL;                    /* a joint's kind is an item of a joint, a name elsewhere */
@@ -297,7 +301,7 @@ else/[^A-Za-z0-9_]  { BACK(0); BEGIN(INITIAL); }
             k = NULL;                    /* 'centre' is an item of a mount or link, a name elsewhere */
         if (k) {
             int starts = k->tok == LET || k->tok == BODY || k->tok == MOUNT || k->tok == LOAD || k->tok == LINK ||
-                         k->tok == JOINT || k->tok == CONSTRAINT ||
+                         k->tok == JOINT || k->tok == CONSTRAINT || (k->tok == PART && k->kw >= 0) ||
                          k->tok == ANALYSIS || k->tok == TITLE || k->tok == GRAVITY || k->tok == BASE ||
                          k->tok == FOR || (k->tok == IF && line_start) || k->tok == INCLUDE;
             if (starts && PS->paren == 0 && PS->nopen > 0 && PS->last_tok == EOL && !in_container(PS)) {

@@ -48,7 +48,7 @@ static mrb_node *typedef_node(mrb_pstate *ps, int kw, const char *name, YYLTYPE 
 %token SHAPE "'shape'" DENSITY "'density'" MASS "'mass'" INERTIA "'inertia'"
 %token AT "'at'" PLACE "'place'" ORIENT "'orient'" POINT "'point'"
 %token CONNECT "'connect'" TO "'to'" STIFFNESS "'stiffness'" DAMPING "'damping'"
-%token LINK "'link'" CENTRE "'centre'" JOINT "'joint'" CONSTRAINT "'constraint'"
+%token LINK "'link'" CENTRE "'centre'" JOINT "'joint'" CONSTRAINT "'constraint'" PART "'part'"
 %token <kw> JKIND "joint kind"
 %token ROTATIONAL "'rotational'" ON "'on'" FORCE "'force'" MOMENT "'moment'" LOSS "'loss'" BASE "'base'"
 %token FOR "'for'" IN "'in'" IF "'if'" THEN "'then'" ELSE "'else'" INCLUDE "'include'" TYPE "'type'"
@@ -97,6 +97,8 @@ statement
     | JOINT name ':' typeuse block      { $$ = named(ps, $5, K_JOINT, $2, $4); }
     | JOINT TYPE IDENT typeparams block { $$ = typedef_node(ps, K_JOINT, $3, @3, $4, $5); }
     | CONSTRAINT name expr              { $$ = mrb_node_new(ps, N_MPC, $2->loc); $$->b = $2; $$->a = $3; }
+    | PART name block                   { $$ = named(ps, $3, K_PART, $2, NULL); }
+    | PART name ':' typeuse block       { $$ = named(ps, $5, K_PART, $2, $4); }
     | BODY name ':' typeuse block       { $$ = named(ps, $5, K_BODY, $2, $4); }
     | MOUNT name ':' typeuse block      { $$ = named(ps, $5, K_MOUNT, $2, $4); }
     | LOAD name ':' typeuse block       { $$ = named(ps, $5, K_LOAD, $2, $4); }
@@ -183,6 +185,7 @@ item
     | ROTATIONAL DAMPING expr           { $$ = item(ps, K_RDAMPING, $3, NULL, @1); }
     | LOSS expr                         { $$ = item(ps, K_LOSS, $2, NULL, @1); }
     | CENTRE expr                       { $$ = item(ps, K_CENTRE, $2, NULL, @1); }
+    | PART name                         { $$ = item(ps, K_PART, NULL, $2, @1); }
     | JKIND                             { $$ = item(ps, K_JKIND, NULL, NULL, @1); $$->x = $1; }
     | JKIND expr                        { $$ = item(ps, K_JKIND, $2, NULL, @1); $$->x = $1; }
     | ON name                           { $$ = item(ps, K_ON, NULL, $2, @2); }
@@ -412,7 +415,7 @@ static int is_statement_start(yysymbol_kind_t k)
 }
 
 static const char *const block_word[] = { [K_BODY] = "body", [K_MOUNT] = "mount", [K_LOAD] = "load",
-                                          [K_LINK] = "link", [K_JOINT] = "joint",
+                                          [K_LINK] = "link", [K_JOINT] = "joint", [K_PART] = "part",
                                           [K_ANALYSIS] = "analysis", [K_BASE] = "base", [K_FOR] = "for",
                                           [K_IF] = "if" };
 
@@ -477,24 +480,26 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
         if (exp[i] == YYSYMBOL_MASS || exp[i] == YYSYMBOL_CONNECT)
             item_start = 1;
     if (look == YYSYMBOL_IDENT && ps->nopen > 0 && item_start && ps->open[ps->nopen - 1].kw >= 0 &&
-        ps->open[ps->nopen - 1].kw <= K_JOINT) {
-        static const char *const items[5][8] = {
-            {"shape", "density", "mass", "inertia", "at", "place", "orient", "point"},
+        ps->open[ps->nopen - 1].kw <= K_PART) {
+        static const char *const items[6][9] = {
+            {"shape", "density", "mass", "inertia", "at", "place", "orient", "point", "part"},
             {"connect", "stiffness", "damping", "rotational", "orient", "loss", "centre"},
             {"on", "force", "moment"},
             {"connect", "stiffness", "damping", "loss"},
             {"connect", "rigid", "ball", "hinge", "slider"},
+            {"shape", "density", "mass", "inertia", "at", "place", "orient"},
         };
-        static const char *const lists[5] = {
-            "shape, density, mass, inertia, at, place, orient or point",
+        static const char *const lists[6] = {
+            "shape, density, mass, inertia, at, place, orient, point or part",
             "connect, stiffness, damping, rotational stiffness, rotational damping, loss, orient or centre",
             "on, force or moment",
             "connect, stiffness, damping or loss",
             "connect, and rigid, ball, hinge AXIS or slider AXIS",
+            "shape, density, mass, inertia, at, place or orient",
         };
         int kw = ps->open[ps->nopen - 1].kw;
         size_t nc = 0;
-        while (nc < 8 && items[kw][nc])
+        while (nc < 9 && items[kw][nc])
             nc++;
         const char *hint = mrb_suggest(ps->last_ident, items[kw], nc);
         if (hint)

@@ -99,6 +99,9 @@ typedef struct mrb_body {
     int npoint;
     mrb_point *point;        /* user points ('point NAME at ...') */
     mrb_loc loc;
+    int npart;               /* a body made of parts: each one's mass, centre, */
+    struct mrb_body *part;   /* inertia (J global), frame and shape; the body's
+                                axes are then global, its origin its centre */
 } mrb_body;
 
 #define MRB_GROUND (-1)

@@ -3,6 +3,8 @@
  * - two bodies welded by a rigid joint have the modes and the static
  *   deflection of the one body with their combined mass properties
  *   (combined here by the parallel-axis rule, not by mrb);
+ * - a body made of parts has their parallel-axis sum, and the modes of the
+ *   same parts welded by a rigid joint;
  * - a cart on a slider with a hinged pendulum gives the two-degree-of-
  *   freedom closed form, turned anywhere in space (the results do not depend
  *   on how the model is placed), in modes, frequency response and state space;
@@ -126,6 +128,79 @@ static void test_rigid_is_one_body(void)
     mrb_modal_free(&rb);
     teardown(&a);
     teardown(&b);
+}
+
+/* ---- a body made of parts ------------------------------------------------------ */
+
+/* A body of three parts (a turned box, a turned cylinder, a point mass) has
+ * the mass, centre and tensor of their sum by the parallel-axis rule, taken
+ * here from the parts written as bodies; and the body of the first two has
+ * the modes of the two joined by a rigid joint. */
+static void test_parts(void)
+{
+    const char *p1 = "{ shape box(0.6 m, 0.4 m, 0.2 m); density 7800 kg/m^3; orient zyx(30 deg, 10 deg, 0); at (0.1, 0.2, 0.3) m }";
+    const char *p2 = "{ shape cylinder(0.1 m, 0.5 m); mass 20 kg; orient xyz(90 deg, 0, 0); place bottom at (0.5, 0, 0.3) m }";
+    const double m3 = 5, c3[3] = {0.2, -0.4, 0.1};
+    const char *mounts =
+        "mount a { connect ground to %s at (-0.2, -0.3, 0) m; stiffness (2e5, 3e5, 5e5) N/m }\n"
+        "mount b { connect ground to %s at (0.7, -0.3, 0) m; stiffness (2e5, 3e5, 5e5) N/m }\n"
+        "mount c { connect ground to %s at (0.7, 0.5, 0) m; stiffness (1e5, 2e5, 4e5) N/m; orient xyz(0, 20 deg, 0) }\n"
+        "mount d { connect ground to %s at (-0.2, 0.5, 0) m; stiffness (1e5, 2e5, 4e5) N/m }\n";
+    char *bodies = fmt("body p1 %s\nbody p2 %s\n", p1, p2);
+    char *three = fmt("part p1 %s\npart p2 %s\npart p3 { mass %g kg; at (%g, %g, %g) m }\nbody s { part p1; part p2; part p3 }\n",
+                      p1, p2, m3, c3[0], c3[1], c3[2]);
+    char *mt = fmt(mounts, "s", "s", "s", "s");
+    char *two = fmt("part p1 %s\npart p2 %s\nbody s { part p1; part p2 }\n%s", p1, p2, mt);
+    char *mj = fmt(mounts, "p1", "p1", "p2", "p2");
+    char *welded = fmt("body p1 %s\nbody p2 %s\njoint w { connect p1 to p2 at (0.4, 0.1, 0.3) m; rigid }\n%s", p1, p2, mj);
+    fixture fb, f3, f2, fw;
+    int ok = setup(&fb, bodies, stdout) && setup(&f3, three, stdout) && setup(&f2, two, stdout) &&
+             setup(&fw, welded, stdout);
+    free(bodies);
+    free(three);
+    free(mt);
+    free(two);
+    free(mj);
+    free(welded);
+    if (!ok)
+        return;
+    /* the sum, by hand */
+    const mrb_body *b1 = &fb.m->body[0], *b2 = &fb.m->body[1], *s = &f3.m->body[0];
+    double M = b1->mass + b2->mass + m3, c[3], J[9] = {0};
+    for (int i = 0; i < 3; i++)
+        c[i] = (b1->mass * b1->c[i] + b2->mass * b2->c[i] + m3 * c3[i]) / M;
+    const double *cs[3] = {b1->c, b2->c, c3}, ms[3] = {b1->mass, b2->mass, m3};
+    const double *Js[3] = {b1->J, b2->J, NULL};
+    for (int k = 0; k < 3; k++) {
+        double d[3] = {cs[k][0] - c[0], cs[k][1] - c[1], cs[k][2] - c[2]}, dd = mrb_v3_dot(d, d);
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                J[3 * i + j] += (Js[k] ? Js[k][3 * i + j] : 0) + ms[k] * ((i == j) * dd - d[i] * d[j]);
+    }
+    TRUE("parts: three parts", s->npart == 3);
+    CLOSE("parts: mass", s->mass, M, 1e-14, 0);
+    double worst = 0;
+    for (int i = 0; i < 3; i++)
+        CLOSE("parts: centre", s->c[i], c[i], 0, 1e-14);
+    for (int i = 0; i < 9; i++) {
+        CLOSE("parts: inertia tensor", s->J[i], J[i], 0, 1e-13 * J[0]);
+        worst = fmax(worst, fabs(s->J[i] - J[i]) / J[0]);
+    }
+    mrb_modal r2, rw;
+    if (TRUE("parts: modes", mrb_modal_solve(&f2.sys, 0, &r2, f2.d) == 0 && mrb_modal_solve(&fw.sys, 0, &rw, fw.d) == 0)) {
+        double wf = 0;
+        for (int k = 0; k < 6; k++) {
+            CLOSE("parts: the body of parts has the modes of the parts welded", r2.freq[k], rw.freq[k], 1e-10, 0);
+            wf = fmax(wf, fabs(r2.freq[k] - rw.freq[k]) / rw.freq[k]);
+        }
+        printf("body of parts: tensor as the parallel-axis sum to %.2g, modes as the parts welded to %.2g\n", worst, wf);
+        mrb_modal_free(&r2);
+        mrb_modal_free(&rw);
+    }
+    teardown(&fb);
+    teardown(&f3);
+    teardown(&f2);
+    teardown(&fw);
 }
 
 /* ---- the cart and the pendulum, anywhere in space -------------------------- */
@@ -567,6 +642,7 @@ static void test_energy(void)
 int main(void)
 {
     test_rigid_is_one_body();
+    test_parts();
     test_cart_pendulum();
     test_oblique_chain();
     test_free_assembly();

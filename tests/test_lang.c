@@ -47,6 +47,7 @@ static int query(const mrb_model *m, char *q, double *out)
         if (!b)
             return 0;
         if (!strcmp(w[2], "mass")) return *out = b->mass, 1;
+        if (!strcmp(w[2], "parts")) return *out = b->npart, 1;
         if (w[2][0] == 'c' && axis(w[2] + 1) >= 0) return *out = b->c[axis(w[2] + 1)], 1;
         if (w[2][0] == 'J' && axis(w[2] + 1) >= 0 && axis(w[2] + 2) >= 0)
             return *out = b->J[3 * axis(w[2] + 1) + axis(w[2] + 2)], 1;

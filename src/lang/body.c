@@ -9,23 +9,38 @@
 #include <string.h>
 #include <sys/stat.h>
 
-void mrbl_do_body(ev *e, const mrb_node *blk)
+/* The names a body or a part may not take; 0 after an error. */
+static int free_name(ev *e, const mrb_node *blk, const char *kind)
 {
-    static const int allowed[] = {K_SHAPE, K_DENSITY, K_MASS, K_INERTIA, K_AT, K_PLACE, K_ORIENT, K_POINT};
-    mrb_model *m = e->m;
-    int bad = !mrbl_check_items(e, blk, allowed, 8, "body");
-    if (!mrbl_new_name(e, &e->bodies, blk->s, blk->loc, "body", m->body, sizeof *m->body, offsetof(mrb_body, loc)))
-        bad = 1;
+    int ok = 1;
     if (!strcmp(blk->s, "ground")) {
-        mrb_error(e->d, blk->loc, "'ground' is reserved for the fixed frame and cannot name a body");
-        bad = 1;
+        mrb_error(e->d, blk->loc, "'ground' is reserved for the fixed frame and cannot name a %s", kind);
+        ok = 0;
     }
     int li = mrb_tab_get(&e->lets, blk->s);
     if (li >= 0) {
         mrb_error(e->d, blk->loc, "'%s' is already the name of a parameter (let at line %d)", blk->s,
                   e->letloc[li].line);
-        bad = 1;
+        ok = 0;
     }
+    int bi = mrb_tab_get(&e->bodies, blk->s), pi = mrb_tab_get(&e->partnames, blk->s);
+    if (!strcmp(kind, "part") && bi >= 0) {
+        mrb_error(e->d, blk->loc, "'%s' is already a body (line %d)", blk->s, e->m->body[bi].loc.line);
+        ok = 0;
+    } else if (!strcmp(kind, "body") && pi >= 0) {
+        mrb_error(e->d, blk->loc, "'%s' is already a part (line %d)", blk->s, e->parts[pi].loc.line);
+        ok = 0;
+    }
+    return ok;
+}
+
+/* A solid's mass properties, frame and shape from the items of a body or
+ * part block into b (its name not set); a part may be a point mass (a
+ * mass without inertia).  Returns 0 after an error. */
+static int solid(ev *e, const mrb_node *blk, const char *kind, mrb_body *out)
+{
+    int point_mass = !strcmp(kind, "part");
+    int bad = 0;
     mrb_body b;
     memset(&b, 0, sizeof b);
     b.loc = blk->loc;
@@ -130,7 +145,7 @@ void mrbl_do_body(ev *e, const mrb_node *blk)
         bad = 1;
     }
     if (!dn && !mn && !bad && !blk->broken) {
-        mrb_error(e->d, blk->loc, "body '%s' has no mass: give 'mass' (kg), or a 'shape' with 'density'", blk->s);
+        mrb_error(e->d, blk->loc, "%s '%s' has no mass: give 'mass' (kg), or a 'shape' with 'density'", kind, blk->s);
         bad = 1;
     }
     if (!bad && b.shape) {
@@ -149,8 +164,9 @@ void mrbl_do_body(ev *e, const mrb_node *blk)
             finite &= isfinite(Jl[i]);
         if (!finite || !(Jl[0] > 0 && Jl[4] > 0 && Jl[8] > 0)) {
             const mrb_node *where = mrbl_find_item(blk, K_SHAPE);
-            mrb_error(e->d, where ? where->loc : blk->loc, "the mass or inertia of body '%s' is out of the range "
-                      "of floating point (mass %g kg): check the size of the shape and the density", blk->s, mass);
+            mrb_error(e->d, where ? where->loc : blk->loc, "the mass or inertia of %s '%s' is out of the range "
+                      "of floating point (mass %g kg): check the size of the shape and the density", kind, blk->s,
+                      mass);
             bad = 1;
         }
     }
@@ -170,7 +186,7 @@ void mrbl_do_body(ev *e, const mrb_node *blk)
                 bad = 1;
             memcpy(Jl, J, sizeof J);
         }
-    } else if (!b.shape && !bad && !blk->broken) {
+    } else if (!b.shape && !bad && !blk->broken && !point_mass) {
         mrb_error(e->d, blk->loc, "body '%s' has no inertia: give 'inertia (Jxx, Jyy, Jzz)' or a 'shape'", blk->s);
         bad = 1;
     }
@@ -209,6 +225,169 @@ void mrbl_do_body(ev *e, const mrb_node *blk)
     } else if (!b.shape) {
         /* a body given by mass: its frame origin is the centre of mass */
     }
+    if (bad)
+        return 0;
+    b.mass = mass;
+    memcpy(b.origin, org, sizeof org);
+    memcpy(b.Jbody, Jl, sizeof Jl);
+    mrb_m3_rotate(b.T, Jl, b.J);
+    mrbl_to_global(&b, clocal, b.c);
+    *out = b;
+    return 1;
+}
+
+/* A body made of parts: their mass, their centre of mass and the tensor
+ * about it, J = sum of J_i + m_i (|d_i|^2 I - d_i d_i^T), d_i = c_i - c, in
+ * global axes (the body's axes). */
+static int composite(ev *e, const mrb_node *blk, mrb_body *out)
+{
+    int bad = 0;
+    for (const mrb_node *it = blk->list; it; it = it->next)
+        if (it->kind != N_ITEM || (it->op != K_PART && it->op != K_POINT)) {
+            mrb_error(e->d, it->loc, "body '%s' is made of parts, so '%s' belongs to one of them: the body's mass, "
+                      "centre and inertia are theirs (a body of parts takes only 'part' and 'point')", blk->s,
+                      it->kind == N_CONNECT ? "connect" : mrb_keyword_name[it->op]);
+            bad = 1;
+        }
+    mrb_body b;
+    memset(&b, 0, sizeof b);
+    b.loc = blk->loc;
+    mrb_m3_eye(b.T);
+    for (const mrb_node *it = blk->list; it; it = it->next) {
+        if (it->kind != N_ITEM || it->op != K_PART)
+            continue;
+        const char *pn = mrbl_ident(e, it->b);
+        if (!pn) {
+            bad = 1;
+            continue;
+        }
+        int pi = mrb_tab_get(&e->partnames, pn);
+        if (pi < 0) {
+            if (mrb_tab_get(&e->failed, pn) < 0) {
+                const char **cand = mrb_xmalloc((size_t)(e->npart + 1) * sizeof *cand);
+                for (int i = 0; i < e->npart; i++)
+                    cand[i] = e->parts[i].name;
+                const char *hint = mrb_suggest(pn, cand, (size_t)e->npart);
+                if (hint)
+                    mrb_error(e->d, it->b->loc, "unknown part '%s' (did you mean '%s'?)", pn, hint);
+                else
+                    mrb_error(e->d, it->b->loc, "unknown part '%s': define it first with 'part %s { ... }'", pn, pn);
+                free(cand);
+            }
+            bad = 1;
+            continue;
+        }
+        if (e->partused[pi] >= 0) {
+            mrb_error(e->d, it->b->loc, "part '%s' is already in body '%s': a part is placed once, in one body", pn,
+                      e->m->body[e->partused[pi]].name);
+            bad = 1;
+            continue;
+        }
+        int twice = 0;
+        for (int k = 0; k < b.npart; k++)
+            twice |= !strcmp(b.part[k].name, pn);
+        if (twice) {
+            mrb_error(e->d, it->b->loc, "part '%s' is named twice in body '%s'", pn, blk->s);
+            bad = 1;
+            continue;
+        }
+        b.part = mrb_xrealloc(b.part, (size_t)(b.npart + 1) * sizeof *b.part);
+        b.part[b.npart] = e->parts[pi];
+        b.part[b.npart].name = mrb_xstrdup(pn);
+        b.part[b.npart].npoint = 0;
+        b.part[b.npart].point = NULL;
+        b.npart++;
+    }
+    double mass = 0, c[3] = {0, 0, 0}, J[9] = {0};
+    for (int k = 0; k < b.npart; k++) {
+        mass += b.part[k].mass;
+        for (int i = 0; i < 3; i++)
+            c[i] += b.part[k].mass * b.part[k].c[i];
+    }
+    for (int i = 0; mass > 0 && i < 3; i++)
+        c[i] /= mass;
+    for (int k = 0; k < b.npart; k++) {
+        const mrb_body *p = &b.part[k];
+        double d[3] = {p->c[0] - c[0], p->c[1] - c[1], p->c[2] - c[2]}, dd = mrb_v3_dot(d, d);
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                J[3 * i + j] += p->J[3 * i + j] + p->mass * ((i == j) * dd - d[i] * d[j]);
+    }
+    if (!bad) {
+        double w[3], V[9];
+        mrb_sym3_eig(J, w, V);
+        if (!(w[0] > 1e-12 * (w[2] > 0 ? w[2] : 1)) || !(w[2] > 0)) {
+            mrb_error(e->d, blk->loc, "body '%s' has no inertia about an axis: its parts are point masses on one "
+                      "line (principal moments %g, %g, %g kg*m^2); give one of them an inertia or a shape", blk->s,
+                      w[0], w[1], w[2]);
+            bad = 1;
+        }
+    }
+    if (bad) {
+        for (int k = 0; k < b.npart; k++)
+            free(b.part[k].name);
+        free(b.part);
+        return 0;
+    }
+    b.mass = mass;
+    memcpy(b.c, c, sizeof c);
+    memcpy(b.origin, c, sizeof c);
+    memcpy(b.J, J, sizeof J);
+    memcpy(b.Jbody, J, sizeof J);
+    *out = b;
+    return 1;
+}
+
+const mrb_body *mrbl_find_part(ev *e, const char *name)
+{
+    int i = mrb_tab_get(&e->partnames, name);
+    return i < 0 ? NULL : &e->parts[i];
+}
+
+void mrbl_do_part(ev *e, const mrb_node *blk)
+{
+    static const int allowed[] = {K_SHAPE, K_DENSITY, K_MASS, K_INERTIA, K_AT, K_PLACE, K_ORIENT};
+    int bad = !mrbl_check_items(e, blk, allowed, 7, "part");
+    if (!mrbl_new_name(e, &e->partnames, blk->s, blk->loc, "part", e->parts, sizeof *e->parts,
+                       offsetof(mrb_body, loc)))
+        bad = 1;
+    if (!free_name(e, blk, "part"))
+        bad = 1;
+    mrb_body b;
+    if (!solid(e, blk, "part", &b) || bad) {
+        mrb_tab_put(&e->failed, mrb_arena_strdup(&e->perm, blk->s, strlen(blk->s)), 1);
+        return;
+    }
+    e->parts = mrbl_grow(e->parts, e->npart, &e->cappart, sizeof *e->parts);
+    e->partused = mrb_xrealloc(e->partused, (size_t)e->cappart * sizeof *e->partused);
+    b.name = mrb_xstrdup(blk->s);
+    e->parts[e->npart] = b;
+    e->partused[e->npart] = -1;
+    mrb_tab_put(&e->partnames, e->parts[e->npart].name, e->npart);
+    e->npart++;
+}
+
+void mrbl_do_body(ev *e, const mrb_node *blk)
+{
+    mrb_model *m = e->m;
+    int made = mrbl_find_item(blk, K_PART) != NULL, bad = 0;
+    if (!made) {
+        static const int allowed[] = {K_SHAPE, K_DENSITY, K_MASS, K_INERTIA, K_AT, K_PLACE, K_ORIENT, K_POINT, K_PART};
+        bad = !mrbl_check_items(e, blk, allowed, 9, "body");
+    }
+    if (!mrbl_new_name(e, &e->bodies, blk->s, blk->loc, "body", m->body, sizeof *m->body, offsetof(mrb_body, loc)))
+        bad = 1;
+    if (!free_name(e, blk, "body"))
+        bad = 1;
+    mrb_body b;
+    const mrb_node *it;
+    if (!(made ? composite(e, blk, &b) : solid(e, blk, "body", &b)))
+        bad = 1;
+    else if (bad) {
+        for (int k = 0; k < b.npart; k++)
+            free(b.part[k].name);
+        free(b.part);
+    }
     if (bad) {
         mrb_tab_put(&e->failed, mrb_arena_strdup(&e->perm, blk->s, strlen(blk->s)), 1);
         return;
@@ -219,6 +398,9 @@ void mrbl_do_body(ev *e, const mrb_node *blk)
                       "all memory (raise it with --max-bodies)", mrb_diag_limit(e->d, MRB_LIMIT_BODIES));
         mrb_tab_put(&e->failed, mrb_arena_strdup(&e->perm, blk->s, strlen(blk->s)), 1);
         e->over_limit = 1;
+        for (int k = 0; k < b.npart; k++)
+            free(b.part[k].name);
+        free(b.part);
         return;
     }
     mrb_body *nb;
@@ -226,12 +408,9 @@ void mrbl_do_body(ev *e, const mrb_node *blk)
     nb = &m->body[m->nbody];
     *nb = b;
     nb->name = mrb_xstrdup(blk->s);
-    nb->mass = mass;
-    memcpy(nb->origin, org, sizeof org);
-    memcpy(nb->Jbody, Jl, sizeof Jl);
-    mrb_m3_rotate(nb->T, Jl, nb->J);
-    mrbl_to_global(nb, clocal, nb->c);
     mrb_tab_put(&e->bodies, nb->name, m->nbody);
+    for (int k = 0; k < nb->npart; k++)            /* each part now belongs to this body */
+        e->partused[mrb_tab_get(&e->partnames, nb->part[k].name)] = m->nbody;
     m->nbody++;
     /* user points, evaluated now so that they may name this body's points */
     int bi = m->nbody - 1;

@@ -89,7 +89,7 @@ mrb_node *mrbl_copy_tree(ev *e, const mrb_node *n, int depth)
 }
 
 static const char *const kind_word[] = {[K_BODY] = "body", [K_MOUNT] = "mount", [K_LOAD] = "load", [K_LINK] = "link",
-                                        [K_JOINT] = "joint"};
+                                        [K_JOINT] = "joint", [K_PART] = "part"};
 
 static void do_typedef(ev *e, const mrb_node *n)
 {
@@ -238,7 +238,7 @@ static void named_block(ev *e, const mrb_node *n)
             return;
         }
         t = &e->type[ti];
-        if (t->kw != n->op) {
+        if (t->kw != n->op && !(n->op == K_PART && t->kw == K_BODY)) {   /* a part may take a body type */
             mrb_error(e->d, n->c->loc, "'%s' is a %s type (line %d), not a %s type", t->name, kind_word[t->kw],
                       t->loc.line, kind_word[n->op]);
             return;
@@ -270,6 +270,7 @@ static void named_block(ev *e, const mrb_node *n)
     case K_MOUNT: mrbl_do_mount(e, &blk); break;
     case K_LINK: mrbl_do_link(e, &blk); break;
     case K_JOINT: mrbl_do_joint(e, &blk); break;
+    case K_PART: mrbl_do_part(e, &blk); break;
     default: mrbl_do_load(e, &blk); break;
     }
     e->nscope = scope;
@@ -439,7 +440,7 @@ void mrbl_statement(ev *e, const mrb_node *n)
     }
     case N_BLOCK:
         switch (n->op) {
-        case K_BODY: case K_MOUNT: case K_LOAD: case K_LINK: case K_JOINT: named_block(e, n); return;
+        case K_BODY: case K_MOUNT: case K_LOAD: case K_LINK: case K_JOINT: case K_PART: named_block(e, n); return;
         case K_BASE: mrbl_do_base(e, n); return;
         default: mrbl_do_analysis(e, n); return;
         }

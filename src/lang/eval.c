@@ -13,7 +13,7 @@
 #include <unistd.h>
 
 const char *const mrb_keyword_name[] = {
-    "body", "mount", "load", "link", "joint", "analysis", "shape", "density", "mass", "inertia", "at",
+    "body", "mount", "load", "link", "joint", "part", "analysis", "shape", "density", "mass", "inertia", "at",
     "place", "orient", "point", "stiffness", "damping", "rotational stiffness",
     "rotational damping", "on", "force", "moment", "loss", "base", "centre",
     "kind (rigid, ball, hinge or slider)",
@@ -122,7 +122,7 @@ int mrbl_check_items(ev *e, const mrb_node *blk, const int *allowed, int na, con
             continue;
         }
         int slot = kw == -2 ? 31 : kw;
-        if (kw == K_FORCE || kw == K_MOMENT || kw == K_POINT)
+        if (kw == K_FORCE || kw == K_MOMENT || kw == K_POINT || kw == K_PART)
             continue;                       /* these may repeat */
         if (seen[slot]) {
             mrb_error(e->d, it->loc, "'%s' is given twice in this %s (first at line %d)", word, kind,
@@ -301,6 +301,11 @@ static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, 
     mrb_tab_free(&e.mounts);
     mrb_tab_free(&e.links);
     mrb_tab_free(&e.joints);
+    mrb_tab_free(&e.partnames);
+    for (int i = 0; i < e.npart; i++)
+        free(e.parts[i].name);
+    free(e.parts);
+    free(e.partused);
     mrb_tab_free(&e.mpcs);
     mrb_tab_free(&e.loads);
     mrb_tab_free(&e.failed);

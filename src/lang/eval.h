@@ -35,12 +35,15 @@ typedef struct ev {
     mrb_model *m;
     mrb_arena tmp;           /* values of one statement */
     mrb_arena perm;          /* let values and time functions */
-    mrb_tab lets, bodies, mounts, links, loads, failed, failed_lets, joints, mpcs;
+    mrb_tab lets, bodies, mounts, links, loads, failed, failed_lets, joints, mpcs, partnames;
     int nlet, caplet;
     const char **letname;
     value *letval;
     mrb_loc *letloc;
     int capbody, capmount, caplink, capload, capan, capjoint, capmpc;
+    mrb_body *parts;         /* 'part' statements: solids waiting for their body */
+    int npart, cappart;
+    int *partused;           /* the body each part went into, -1 none yet */
     mrb_define *defs;
     int ndefs;
     int title_seen;
@@ -138,6 +141,9 @@ int mrbl_end_body(ev *e, const mrb_node *end);
 void mrbl_do_mount(ev *e, const mrb_node *blk);
 void mrbl_do_link(ev *e, const mrb_node *blk);
 void mrbl_do_joint(ev *e, const mrb_node *blk);
+void mrbl_do_part(ev *e, const mrb_node *blk);
+/* The part named name (for its points), or NULL. */
+const mrb_body *mrbl_find_part(ev *e, const char *name);
 void mrbl_do_mpc(ev *e, const mrb_node *n);
 /* The ends of a mount, link or joint block (mount.c): see there. */
 int mrbl_read_connect(ev *e, const mrb_node *blk, const char *kind, int body[2], double p[2][3], int *two);

@@ -134,11 +134,11 @@ static value member(ev *e, const mrb_node *n)
             bname = e->self;
         }
         int bi = mrbl_find_body(e, bname);
-        if (bi < 0) {
+        const mrb_body *b = bi >= 0 ? &e->m->body[bi] : mrbl_find_part(e, bname);   /* or a part's point */
+        if (!b) {
             mrbl_unknown_body(e, bname, base->loc);
             return err_value;
         }
-        const mrb_body *b = &e->m->body[bi];
         double p[3];
         if (!n->op) {
             if (!strcmp(n->s, "cg"))

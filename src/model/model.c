@@ -32,6 +32,9 @@ void mrb_model_free(mrb_model **mp)
             free(m->body[i].point[j].name);
         free(m->body[i].point);
         free(m->body[i].name);
+        for (int j = 0; j < m->body[i].npart; j++)
+            free(m->body[i].part[j].name);
+        free(m->body[i].part);
     }
     for (int i = 0; i < m->nmount; i++)
         free(m->mount[i].name);

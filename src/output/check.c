@@ -56,6 +56,19 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
         fprintf(f, "  centre       (%.6g, %.6g, %.6g) m\n", bd->c[0], bd->c[1], bd->c[2]);
         m3_print(f, "  ", "inertia", bd->J, "kg*m^2 about the centre, global axes");
         fprintf(f, "  principal    %.6g, %.6g, %.6g kg*m^2\n", w[0], w[1], w[2]);
+        if (!bd->npart)
+            continue;
+        for (int k = 0; k < 3; k++)
+            fprintf(f, "  axis %d       (%9.6f, %9.6f, %9.6f)  of %.6g kg*m^2\n", k + 1, mrb_nz(V[k]), mrb_nz(V[3 + k]),
+                    mrb_nz(V[6 + k]), w[k]);
+        fprintf(f, "  made of %d part%s (the sums above, about the combined centre):\n", bd->npart,
+                bd->npart == 1 ? "" : "s");
+        for (int k = 0; k < bd->npart; k++) {
+            const mrb_body *p = &bd->part[k];
+            int point = !p->shape && p->J[0] == 0 && p->J[4] == 0 && p->J[8] == 0;
+            fprintf(f, "    %-14s %10.6g kg at (%.6g, %.6g, %.6g) m%s\n", p->name, p->mass, p->c[0], p->c[1], p->c[2],
+                    point ? ", a point mass" : "");
+        }
     }
     for (int i = 0; detail && i < m->nmount; i++) {
         const mrb_mount *mt = &m->mount[i];
