@@ -60,7 +60,7 @@ static int joint_nterms(const mrb_model *m, int i)
 {
     (void)m;
     (void)i;
-    return 8;                            /* translation: 1 + 3 on each body */
+    return 12;                           /* along an oblique direction: 3 + 3 on each body */
 }
 
 static int joint_prefer(const mrb_model *m, int i) { return m->joint[i].body[1]; }
