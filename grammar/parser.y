@@ -183,6 +183,7 @@ item
     | DAMPING expr                      { $$ = item(ps, K_DAMPING, $2, NULL, @1); }
     | ROTATIONAL STIFFNESS expr         { $$ = item(ps, K_RSTIFFNESS, $3, NULL, @1); }
     | ROTATIONAL DAMPING expr           { $$ = item(ps, K_RDAMPING, $3, NULL, @1); }
+    | ROTATIONAL LOSS expr              { $$ = item(ps, K_RLOSS, $3, NULL, @1); }
     | LOSS expr                         { $$ = item(ps, K_LOSS, $2, NULL, @1); }
     | CENTRE expr                       { $$ = item(ps, K_CENTRE, $2, NULL, @1); }
     | PART name                         { $$ = item(ps, K_PART, NULL, $2, @1); }
@@ -491,7 +492,7 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
         };
         static const char *const lists[6] = {
             "shape, density, mass, inertia, at, place, orient, point or part",
-            "connect, stiffness, damping, rotational stiffness, rotational damping, loss, orient or centre",
+            "connect, stiffness, damping, rotational stiffness, rotational damping, loss, rotational loss, orient or centre",
             "on, force or moment",
             "connect, stiffness, damping or loss",
             "connect, and rigid, ball, hinge AXIS or slider AXIS",

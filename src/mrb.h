@@ -106,6 +106,19 @@ typedef struct mrb_body {
 
 #define MRB_GROUND (-1)
 
+/* A mount property given as a table of frequency, as data sheets give
+ * them: n points (f[k] Hz, v[3 k .. 3 k + 2] along P, Q, R), interpolated
+ * linearly in log f and constant beyond the ends.  The frequency response
+ * uses it at every frequency; every other analysis takes its value at ref
+ * (Hz), which the mount's k, kr, lossv and lossr hold. */
+typedef struct mrb_ftable {
+    int n;
+    double *f, *v;
+    double ref;
+} mrb_ftable;
+enum { MRB_FT_K, MRB_FT_KR, MRB_FT_LOSS, MRB_FT_RLOSS };
+MRB_API void mrb_ftable_eval(const mrb_ftable *t, double hz, double out[3]);
+
 typedef struct mrb_mount {
     char *name;
     int body[2];             /* end i, end j; MRB_GROUND for ground */
@@ -117,6 +130,10 @@ typedef struct mrb_mount {
     mrb_loc loc;
     double centre[3];        /* elastic centre, global at rest: the spring acts
                                 there, joined to each body by a rigid arm */
+    double lossv[3], lossr[3]; /* loss factor of each axis: of k and of kr
+                                (loss above is the largest of them) */
+    mrb_ftable table[4];     /* MRB_FT_*: k, kr, loss, rotational loss against
+                                frequency; n = 0 when constant */
 } mrb_mount;
 
 /* A link (strut, torque rod): stiffness and damping along the line from
@@ -334,6 +351,13 @@ typedef struct mrb_system {
     int nrows;                           /* constraint equations written */
     int nredundant;                      /* of them, dependent on the others */
     unsigned char *dropped;              /* nrows: 1 for each dependent equation */
+    /* mounts whose stiffness or loss depends on frequency: K and Kl hold
+       their values at each one's reference, and the frequency response adds
+       (k(f) - k_ref) S + i (eta k(f) - eta k_ref) S with the unit stamp S of
+       each axis (solver's coordinates) */
+    int nvar;
+    struct cholmod_sparse_struct **S;
+    int *var_mount, *var_axis;           /* axis 0..2: P, Q, R; 3..5: about them */
 } mrb_system;
 
 MRB_API int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d);

@@ -12,6 +12,7 @@
 #include "solve/dense.h"
 
 #include <cholmod.h>
+#include <complex.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -444,6 +445,94 @@ static void test_link_as_mount(void)
     teardown(&f2);
 }
 
+/* Loss factors per axis: a mount at the centre of a body, axes global,
+ * stamps eta_i k_i on each translation and eta_r,i kr_i on each rotation. */
+static void test_loss_per_axis(void)
+{
+    const char *src = "body b { mass 10; inertia (1, 2, 3) }\n"
+                      "mount m { connect ground to b at (0, 0, 0); stiffness (1e5, 2e5, 3e5); "
+                      "rotational stiffness (10, 20, 30); loss (0.1, 0.2, 0.3); rotational loss (0.4, 0.5, 0.6) }\n"
+                      "mount u { connect ground to b at (0, 0, 0); stiffness (1e4, 1e4, 1e4); "
+                      "rotational stiffness (1, 1, 1); loss 0.05 }\n";
+    fixture fx;
+    if (!setup(&fx, src, stdout))
+        return;
+    double *Kl = mrb_dense_sym(fx.sys.Kl, 6);
+    const double want[6] = {0.1 * 1e5 + 500, 0.2 * 2e5 + 500, 0.3 * 3e5 + 500,
+                            0.4 * 10 + 0.05, 0.5 * 20 + 0.05, 0.6 * 30 + 0.05};
+    for (int i = 0; i < 6; i++)
+        CLOSE("loss per axis: eta k on each axis", Kl[7 * i], want[i], 1e-14, 0);
+    free(Kl);
+    teardown(&fx);
+}
+
+/* A mount whose stiffness and loss along R come from tables of frequency:
+ * the frequency response of a body on it is, at every frequency,
+ * X = F / (k(f) (1 + i eta(f)) - m w^2), k and eta interpolated linearly in
+ * log f between the points (written out here), constant beyond them; the
+ * modes use the values at the reference frequency. */
+static double loglin(const double *f, const double *v, int n, double x)
+{
+    if (x <= f[0])
+        return v[0];
+    if (x >= f[n - 1])
+        return v[n - 1];
+    int k = 0;
+    while (x > f[k + 1])
+        k++;
+    double u = (log(x) - log(f[k])) / (log(f[k + 1]) - log(f[k]));
+    return v[k] + u * (v[k + 1] - v[k]);
+}
+
+typedef struct zresp { double hz[8], re[8], im[8]; int n; } zresp;
+
+static int on_z(void *user, double hz, const double *Xr, const double *Xi, double base)
+{
+    (void)base;
+    zresp *z = user;
+    z->hz[z->n] = hz;
+    z->re[z->n] = Xr[2];
+    z->im[z->n++] = Xi[2];
+    return 0;
+}
+
+static void test_frequency_tables(void)
+{
+    const double m = 20, ft[3] = {2, 10, 50}, kt[3] = {1e5, 3e5, 3.6e5}, et[3] = {0.05, 0.45, 0.1};
+    const char *src = "body b { mass 20 kg; inertia (1, 1, 1) kg*m^2 }\n"
+                      "mount m { connect ground to b at (0, 0, 0)\n"
+                      "  stiffness table((2 Hz, (1e6, 1e6, 1e5) N/m), (10 Hz, (1e6, 1e6, 3e5) N/m), (50 Hz, (1e6, 1e6, 3.6e5) N/m), reference = 20 Hz)\n"
+                      "  loss table((2 Hz, (0, 0, 0.05)), (10 Hz, (0, 0, 0.45)), (50 Hz, (0, 0, 0.1)))\n"
+                      "  rotational stiffness (1e4, 1e4, 1e4) N*m/rad }\n"
+                      "load f { on b; force (0, 0, 100 N) * sine(freq = 5 Hz) }\n"
+                      "analysis frequency { from 1 Hz to 100 Hz; points 8; log }\n";
+    fixture fx;
+    if (!setup(&fx, src, stdout))
+        return;
+    TRUE("tables: six axes vary", fx.sys.nvar == 6);
+    /* the modes: the values at 20 Hz */
+    mrb_modal r;
+    double kref = loglin(ft, kt, 3, 20);
+    if (TRUE("tables: modes", mrb_modal_solve(&fx.sys, 0, &r, fx.d) == 0)) {
+        int near = 0;
+        for (int k = 1; k < r.nmodes; k++)
+            if (fabs(r.lambda[k] - kref / m) < fabs(r.lambda[near] - kref / m))
+                near = k;
+        CLOSE("tables: the bounce mode at the reference stiffness", r.lambda[near], kref / m, 1e-12, 0);
+        mrb_modal_free(&r);
+    }
+    zresp z = {{0}, {0}, {0}, 0};
+    TRUE("tables: sweep", mrb_frequency(fx.m, &fx.sys, &fx.m->analysis[0], on_z, &z, fx.d) == 0 && z.n == 8);
+    for (int k = 0; k < z.n; k++) {
+        double w = 2 * M_PI * z.hz[k], kk = loglin(ft, kt, 3, z.hz[k]), eta = loglin(ft, et, 3, z.hz[k]);
+        double complex X = 100 / (kk * (1 + I * eta) - m * w * w);
+        /* F sin(wt) = Im(F e^{iwt}): X as the writer's convention, same phasor */
+        CLOSE("tables: response, real part", z.re[k], creal(X), 1e-10, 1e-18);
+        CLOSE("tables: response, imaginary part", z.im[k], cimag(X), 1e-10, 1e-18);
+    }
+    teardown(&fx);
+}
+
 int main(void)
 {
     test_rigid_invariance();
@@ -452,5 +541,7 @@ int main(void)
     test_free_spin();
     test_link_closed_forms();
     test_link_as_mount();
+    test_loss_per_axis();
+    test_frequency_tables();
     return check_done("test_elements");
 }

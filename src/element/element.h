@@ -83,6 +83,16 @@ const mrb_constraint_ops *mrb_constraint_at(const mrb_model *m, int k, int *i);
 /* Does equation r of joint i hold a translation (its direction into e)? */
 int mrb_joint_direction(const mrb_model *m, int i, int r, double e[3]);
 
+/* ---- mounts whose properties depend on frequency (mount.c) ---------------- */
+
+/* Has mount mt a table of frequency? */
+int mrb_mount_varies(const mrb_mount *mt);
+/* Stiffness and loss factor of axis 0..5 (P, Q, R, then the rotations
+ * about them) of mt at hz. */
+void mrb_mount_axis_at(const mrb_mount *mt, int axis, double hz, double *k, double *eta);
+/* The stamp of mount i with a unit stiffness on that axis alone. */
+void mrb_mount_stamp_axis(const mrb_model *m, int i, int axis, cholmod_triplet *T);
+
 /* Add x at (i, j) of an upper-triangle triplet matrix (i <= j; zeros and the
  * lower triangle are skipped). */
 void mrb_triplet_add(cholmod_triplet *T, long i, long j, double x);

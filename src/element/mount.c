@@ -35,7 +35,7 @@ static void principal(const mrb_mount *mt, int what, double d[3], double dr[3])
         switch (what) {
         case MRB_STAMP_K: d[i] = mt->k[i]; dr[i] = mt->kr[i]; break;
         case MRB_STAMP_C: d[i] = mt->c[i]; dr[i] = mt->cr[i]; break;
-        default: d[i] = mt->loss * mt->k[i]; dr[i] = mt->loss * mt->kr[i]; break;
+        default: d[i] = mt->lossv[i] * mt->k[i]; dr[i] = mt->lossr[i] * mt->kr[i]; break;
         }
     }
 }
@@ -75,11 +75,68 @@ static void mount_response(const mrb_model *m, int i, const double *q, const dou
         double dl = mt->T[j] * dd[0] + mt->T[3 + j] * dd[1] + mt->T[6 + j] * dd[2];
         double vl = mt->T[j] * dv[0] + mt->T[3 + j] * dv[1] + mt->T[6 + j] * dv[2];
         double cj = mt->c[j];
-        if (mt->loss > 0 && loss_freq > 0)       /* the viscous form of the loss factor */
-            cj += mt->loss * mt->k[j] / (2 * M_PI * loss_freq);
+        if (mt->lossv[j] > 0 && loss_freq > 0)   /* the viscous form of the loss factor */
+            cj += mt->lossv[j] * mt->k[j] / (2 * M_PI * loss_freq);
         defl[j] = dl;
         force[j] = -(mt->k[j] * dl + cj * vl);  /* on end j */
     }
+}
+
+void mrb_ftable_eval(const mrb_ftable *t, double hz, double out[3])
+{
+    int n = t->n, k = 0;
+    if (hz <= t->f[0] || n == 1) {
+        for (int i = 0; i < 3; i++)
+            out[i] = t->v[i];
+        return;
+    }
+    if (hz >= t->f[n - 1]) {
+        for (int i = 0; i < 3; i++)
+            out[i] = t->v[3 * (n - 1) + i];
+        return;
+    }
+    while (k < n - 2 && hz > t->f[k + 1])
+        k++;
+    double u = log(hz / t->f[k]) / log(t->f[k + 1] / t->f[k]);
+    for (int i = 0; i < 3; i++)
+        out[i] = (1 - u) * t->v[3 * k + i] + u * t->v[3 * (k + 1) + i];
+}
+
+int mrb_mount_varies(const mrb_mount *mt)
+{
+    for (int w = 0; w < 4; w++)
+        if (mt->table[w].n)
+            return 1;
+    return 0;
+}
+
+void mrb_mount_axis_at(const mrb_mount *mt, int axis, double hz, double *k, double *eta)
+{
+    int rot = axis >= 3, a = axis % 3;
+    double v[3];
+    const mrb_ftable *tk = &mt->table[rot ? MRB_FT_KR : MRB_FT_K];
+    const mrb_ftable *tl = &mt->table[rot ? MRB_FT_RLOSS : MRB_FT_LOSS];
+    if (tk->n) {
+        mrb_ftable_eval(tk, hz, v);
+        *k = v[a];
+    } else
+        *k = rot ? mt->kr[a] : mt->k[a];
+    if (tl->n) {
+        mrb_ftable_eval(tl, hz, v);
+        *eta = v[a];
+    } else
+        *eta = rot ? mt->lossr[a] : mt->lossv[a];
+}
+
+void mrb_mount_stamp_axis(const mrb_model *m, int i, int axis, cholmod_triplet *T)
+{
+    const mrb_mount *mt = &m->mount[i];
+    double d[3] = {0, 0, 0}, z[3] = {0, 0, 0}, k3[9], kr3[9];
+    d[axis % 3] = 1;
+    mrb_axes_matrix(mt->T, axis < 3 ? d : z, k3);
+    mrb_axes_matrix(mt->T, axis < 3 ? z : d, kr3);
+    const double *pt[2] = {mt->centre, mt->centre};
+    mrb_stamp_pair(m, mt->body, pt, k3, kr3, T);
 }
 
 const mrb_element_ops mrb_mount_ops = {

@@ -102,6 +102,32 @@ static int read_values(ev *e, const mrb_node *blk, int kw, int n, mrb_dim d, con
     return 1;
 }
 
+static int loss_range(ev *e, const mrb_node *n, double x)
+{
+    if (!(x >= 0 && x <= 10)) {
+        mrb_error(e->d, n->loc, "a loss factor is between 0 and 10 (0.05 to 0.3 for rubber), got %g", x);
+        return 0;
+    }
+    return 1;
+}
+
+/* A loss factor, one for every axis or one per axis (P, Q, R), into v[3]. */
+static int loss_value(ev *e, const mrb_node *n, const char *what, double v[3])
+{
+    value x = mrbl_eval(e, n);
+    if (x.k == V_TUPLE) {
+        if (!mrbl_want_vec(e, n, &x, 3, mrb_dim_none, what, 0, v))
+            return 0;
+    } else if (!mrbl_want_num(e, n, &x, mrb_dim_none, what))
+        return 0;
+    else
+        v[0] = v[1] = v[2] = x.x;
+    for (int i = 0; i < 3; i++)
+        if (!loss_range(e, n, v[i]))
+            return 0;
+    return 1;
+}
+
 static int read_loss(ev *e, const mrb_node *blk, double *loss)
 {
     const mrb_node *it = mrbl_find_item(blk, K_LOSS);
@@ -110,13 +136,136 @@ static int read_loss(ev *e, const mrb_node *blk, double *loss)
     value v = mrbl_eval(e, it->a);
     if (!mrbl_want_num(e, it->a, &v, mrb_dim_none, "loss"))
         return 0;
-    if (!(v.x >= 0 && v.x <= 10)) {
-        mrb_error(e->d, it->a->loc, "a loss factor is between 0 and 10 (0.05 to 0.3 for rubber), got %g", v.x);
+    if (!loss_range(e, it->a, v.x))
         return 0;
-    }
     *loss = v.x;
     return 1;
 }
+
+/* 'table((f1, v1), (f2, v2), ..., reference = F)': a mount property against
+ * frequency, each v a number or a vector (P, Q, R) of dimension d (loss:
+ * none, at most 10).  Fills t (its arrays malloc'd) and the value at the
+ * reference frequency into v[3].  Returns 0 after an error. */
+static int read_table(ev *e, const mrb_node *call, mrb_dim d, const char *what, int loss, mrb_ftable *t, double v[3])
+{
+    int n = 0;
+    double ref = 0;
+    for (const mrb_node *a = call->list; a; a = a->next)
+        n += a->kind != N_ARG;
+    memset(t, 0, sizeof *t);
+    if (n < 2) {
+        mrb_error(e->d, call->loc, "a %s table takes two or more points (frequency, value), got %d", what, n);
+        return 0;
+    }
+    t->f = mrb_xmalloc((size_t)n * sizeof *t->f);
+    t->v = mrb_xmalloc(3 * (size_t)n * sizeof *t->v);
+    int k = 0, ok = 1;
+    for (const mrb_node *a = call->list; ok && a; a = a->next) {
+        if (a->kind == N_ARG) {
+            value r = mrbl_eval(e, a->a);
+            if (strcmp(a->s, "reference")) {
+                mrb_error(e->d, a->loc, "a %s table takes points and 'reference = F', not '%s'", what, a->s);
+                ok = 0;
+            } else if (!mrbl_want_hz(e, a->a, &r, "reference")) {
+                ok = 0;
+            } else if (!(r.x > 0)) {
+                mrb_error(e->d, a->a->loc, "the reference frequency must be above 0 Hz, got %g Hz", r.x);
+                ok = 0;
+            } else
+                ref = r.x;
+            continue;
+        }
+        value p = mrbl_eval(e, a);
+        if (p.k == V_ERR) {
+            ok = 0;
+            break;
+        }
+        if (p.k != V_TUPLE || p.n != 2) {
+            mrb_error(e->d, a->loc, "point %d of a %s table is (frequency, %s), such as (10 Hz, %s)", k + 1, what,
+                      what, loss ? "0.1" : "(1e5, 1e5, 3e5) N/m");
+            ok = 0;
+            break;
+        }
+        value f = p.it[0], x = p.it[1];
+        if (!mrbl_want_hz(e, a, &f, "a table's frequency")) {
+            ok = 0;
+            break;
+        }
+        if (!(f.x > 0) || (k > 0 && !(f.x > t->f[k - 1]))) {
+            mrb_error(e->d, a->loc, "the frequencies of a %s table are above 0 and increasing; point %d is at %g Hz",
+                      what, k + 1, f.x);
+            ok = 0;
+            break;
+        }
+        t->f[k] = f.x;
+        double *y = t->v + 3 * k;
+        if (x.k == V_TUPLE) {
+            if (!mrbl_want_vec(e, a, &x, 3, d, what, 0, y))
+                ok = 0;
+        } else if (!mrbl_want_num(e, a, &x, d, what))
+            ok = 0;
+        else
+            y[0] = y[1] = y[2] = x.x;
+        for (int i = 0; ok && i < 3; i++) {
+            if (loss && !loss_range(e, a, y[i]))
+                ok = 0;
+            else if (!loss && !(y[i] >= 0)) {
+                mrb_error(e->d, a->loc, "%s must not be negative, got %g", what, y[i]);
+                ok = 0;
+            }
+        }
+        k++;
+    }
+    if (!ok) {
+        free(t->f);
+        free(t->v);
+        memset(t, 0, sizeof *t);
+        return 0;
+    }
+    t->n = n;
+    t->ref = ref;                    /* 0 when not given: the mount chooses (one_reference) */
+    mrb_ftable_eval(t, t->f[0], v);
+    return 1;
+}
+
+/* One reference frequency for all the tables of a mount: the one given
+ * (the same in each table that gives one), else the first point of the
+ * stiffness table, else of the first table; the mount's constant values are
+ * the tables' values there.  Returns 0 after an error. */
+static int one_reference(ev *e, const mrb_node *blk, mrb_mount *mt)
+{
+    double ref = 0;
+    int first = -1;
+    for (int w = 0; w < 4; w++) {
+        const mrb_ftable *t = &mt->table[w];
+        if (!t->n)
+            continue;
+        if (first < 0)
+            first = w;
+        if (t->ref > 0 && ref > 0 && fabs(t->ref - ref) > 1e-12 * ref) {
+            mrb_error(e->d, blk->loc, "mount '%s' gives two reference frequencies, %g Hz and %g Hz: its tables "
+                      "share one", blk->s, ref, t->ref);
+            return 0;
+        }
+        if (t->ref > 0)
+            ref = t->ref;
+    }
+    if (first < 0)
+        return 1;
+    if (!(ref > 0))
+        ref = mt->table[mt->table[MRB_FT_K].n ? MRB_FT_K : first].f[0];
+    double *dst[4] = {mt->k, mt->kr, mt->lossv, mt->lossr};
+    for (int w = 0; w < 4; w++) {
+        mrb_ftable *t = &mt->table[w];
+        if (!t->n)
+            continue;
+        t->ref = ref;
+        mrb_ftable_eval(t, ref, dst[w]);
+    }
+    return 1;
+}
+
+static int is_table(const mrb_node *it) { return it && it->a && it->a->kind == N_CALL && !strcmp(it->a->s, "table"); }
 
 /* Mounts and links share one name space: is blk's name new in it? */
 static int new_element_name(ev *e, const mrb_node *blk, const char *kind)
@@ -135,9 +284,10 @@ static int new_element_name(ev *e, const mrb_node *blk, const char *kind)
 
 void mrbl_do_mount(ev *e, const mrb_node *blk)
 {
-    static const int allowed[] = {-2, K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_LOSS, K_ORIENT, K_CENTRE};
+    static const int allowed[] = {-2, K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_LOSS, K_RLOSS, K_ORIENT,
+                                  K_CENTRE};
     mrb_model *m = e->m;
-    int bad = !mrbl_check_items(e, blk, allowed, 8, "mount");
+    int bad = !mrbl_check_items(e, blk, allowed, 9, "mount");
     if (!new_element_name(e, blk, "mount"))
         bad = 1;
     mrb_mount mt;
@@ -163,7 +313,16 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
     const mrb_dim dims[4] = {mrb_dim_stiffness, mrb_dim_damping, mrb_dim_rstiff, mrb_dim_rdamp};
     int given[4];
     for (int k = 0; k < 4; k++) {
-        given[k] = read_values(e, blk, props[k].kw, 3, dims[k], props[k].what, (double *)((char *)&mt + props[k].off));
+        double *dst = (double *)((char *)&mt + props[k].off);
+        it = mrbl_find_item(blk, props[k].kw);
+        if (is_table(it) && (k == 0 || k == 2))      /* stiffness against frequency */
+            given[k] = read_table(e, it->a, dims[k], props[k].what, 0, &mt.table[k ? MRB_FT_KR : MRB_FT_K], dst);
+        else if (is_table(it)) {
+            mrb_error(e->d, it->a->loc, "%s is a constant: tables of frequency are for the stiffness and the loss "
+                      "factor, as data sheets give them", props[k].what);
+            given[k] = 0;
+        } else
+            given[k] = read_values(e, blk, props[k].kw, 3, dims[k], props[k].what, dst);
         if (!given[k])
             bad = 1;
     }
@@ -173,10 +332,44 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
                   "'rotational stiffness (P, Q, R)' in N*m/rad for a torsion spring", blk->s);
         bad = 1;
     }
-    if (!read_loss(e, blk, &mt.loss))
+    /* loss factors: one, or per axis, or a table; 'rotational loss' apart,
+       else the rotations take those of the translations */
+    const mrb_node *ln = mrbl_find_item(blk, K_LOSS), *rn = mrbl_find_item(blk, K_RLOSS);
+    for (int r = 0; r < 2; r++) {
+        const mrb_node *x = r ? rn : ln;
+        double *dst = r ? mt.lossr : mt.lossv;
+        if (!x)
+            continue;
+        if (is_table(x)) {
+            if (!read_table(e, x->a, mrb_dim_none, r ? "rotational loss" : "loss", 1,
+                            &mt.table[r ? MRB_FT_RLOSS : MRB_FT_LOSS], dst))
+                bad = 1;
+        } else if (!loss_value(e, x->a, r ? "rotational loss" : "loss", dst))
+            bad = 1;
+    }
+    if (ln && !rn && !bad) {
+        memcpy(mt.lossr, mt.lossv, sizeof mt.lossr);
+        const mrb_ftable *t = &mt.table[MRB_FT_LOSS];
+        if (t->n) {
+            mrb_ftable *u = &mt.table[MRB_FT_RLOSS];
+            *u = *t;
+            u->f = mrb_xmalloc((size_t)t->n * sizeof *u->f);
+            u->v = mrb_xmalloc(3 * (size_t)t->n * sizeof *u->v);
+            memcpy(u->f, t->f, (size_t)t->n * sizeof *u->f);
+            memcpy(u->v, t->v, 3 * (size_t)t->n * sizeof *u->v);
+        }
+    }
+    if (!bad && !one_reference(e, blk, &mt))
         bad = 1;
-    if (bad)
+    for (int i = 0; i < 3; i++)
+        mt.loss = fmax(mt.loss, fmax(mt.lossv[i], mt.lossr[i]));
+    if (bad) {
+        for (int w = 0; w < 4; w++) {
+            free(mt.table[w].f);
+            free(mt.table[w].v);
+        }
         return;
+    }
     mrbl_ground_first(mt.body, mt.p);
     m->mount = mrbl_grow(m->mount, m->nmount, &e->capmount, sizeof *m->mount);
     mt.name = mrb_xstrdup(blk->s);

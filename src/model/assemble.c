@@ -128,6 +128,36 @@ static int finite_system(const mrb_model *m, const mrb_system *sys, mrb_diag *d)
     return 0;
 }
 
+/* The unit stamps S of every axis of the mounts whose stiffness or loss
+ * depends on frequency (the frequency response scales them). */
+static int variable_mounts(const mrb_model *m, mrb_system *sys)
+{
+    int nv = 0;
+    for (int i = 0; i < m->nmount; i++)
+        nv += 6 * mrb_mount_varies(&m->mount[i]);
+    if (!nv)
+        return 0;
+    sys->S = calloc((size_t)nv, sizeof *sys->S);
+    sys->var_mount = malloc((size_t)nv * sizeof *sys->var_mount);
+    sys->var_axis = malloc((size_t)nv * sizeof *sys->var_axis);
+    if (!sys->S || !sys->var_mount || !sys->var_axis)
+        return -1;
+    for (int i = 0; i < m->nmount; i++)
+        for (int a = 0; a < 6 && mrb_mount_varies(&m->mount[i]); a++) {
+            cholmod_triplet *T = cholmod_l_allocate_triplet((size_t)sys->n, (size_t)sys->n,
+                                                            (size_t)mrb_mount_ops.nnz(m, i), 1, CHOLMOD_REAL, sys->cc);
+            if (!T)
+                return -1;
+            mrb_mount_stamp_axis(m, i, a, T);
+            sys->S[sys->nvar] = finish(&T, sys->cc);
+            if (!sys->S[sys->nvar])
+                return -1;
+            sys->var_mount[sys->nvar] = i;
+            sys->var_axis[sys->nvar++] = a;
+        }
+    return 0;
+}
+
 int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
 {
     memset(sys, 0, sizeof *sys);
@@ -198,6 +228,11 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
         mrb_system_free(sys);
         return -1;
     }
+    if (variable_mounts(m, sys)) {
+        mrb_error(d, mrb_noloc, "out of memory assembling the mounts that depend on frequency");
+        mrb_system_free(sys);
+        return -1;
+    }
     if (!finite_system(m, sys, d) || mrb_constraints_reduce(m, sys, d)) {
         mrb_system_free(sys);
         return -1;
@@ -219,11 +254,16 @@ void mrb_system_free(mrb_system *sys)
         cholmod_l_free_sparse(&sys->Cf, sys->cc);
         cholmod_l_free_sparse(&sys->Kf, sys->cc);
         cholmod_l_free_sparse(&sys->Klf, sys->cc);
+        for (int k = 0; sys->S && k < sys->nvar; k++)
+            cholmod_l_free_sparse(&sys->S[k], sys->cc);
         cholmod_l_finish(sys->cc);
         free(sys->cc);
     }
     free(sys->master);
     free(sys->dropped);
+    free(sys->S);
+    free(sys->var_mount);
+    free(sys->var_axis);
     memset(sys, 0, sizeof *sys);
 }
 

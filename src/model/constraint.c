@@ -438,9 +438,16 @@ int mrb_constraints_reduce(const mrb_model *m, mrb_system *sys, mrb_diag *d)
     sys->C = project_clean(sys->Cf, sys->T, Tt, cc);
     sys->K = project_clean(sys->Kf, sys->T, Tt, cc);
     sys->Kl = sys->Klf ? project_clean(sys->Klf, sys->T, Tt, cc) : NULL;
+    int sok = 1;
+    for (int k = 0; k < sys->nvar; k++) {          /* the mounts' unit stamps, reduced as K */
+        cholmod_sparse *R = project_clean(sys->S[k], sys->T, Tt, cc);
+        cholmod_l_free_sparse(&sys->S[k], cc);
+        sys->S[k] = R;
+        sok &= R != NULL;
+    }
     cholmod_l_free_sparse(&Tt, cc);
     sys->n = n;
-    if (!sys->M || !sys->C || !sys->K || (sys->Klf && !sys->Kl)) {
+    if (!sys->M || !sys->C || !sys->K || (sys->Klf && !sys->Kl) || !sok) {
         mrb_error(d, mrb_noloc, "out of memory eliminating the joints");
         return -1;
     }

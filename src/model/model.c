@@ -36,8 +36,13 @@ void mrb_model_free(mrb_model **mp)
             free(m->body[i].part[j].name);
         free(m->body[i].part);
     }
-    for (int i = 0; i < m->nmount; i++)
+    for (int i = 0; i < m->nmount; i++) {
         free(m->mount[i].name);
+        for (int w = 0; w < 4; w++) {
+            free(m->mount[i].table[w].f);
+            free(m->mount[i].table[w].v);
+        }
+    }
     for (int i = 0; i < m->nlink; i++)
         free(m->link[i].name);
     for (int i = 0; i < m->njoint; i++)

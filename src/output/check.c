@@ -89,8 +89,22 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
                     mt->T[3 + a], mt->T[6 + a], mt->k[a], mt->c[a]);
         if (mt->kr[0] || mt->kr[1] || mt->kr[2])
             fprintf(f, "  rotational   k %.6g, %.6g, %.6g N*m/rad\n", mt->kr[0], mt->kr[1], mt->kr[2]);
-        if (mt->loss > 0)
+        int uniform = 1;
+        for (int a = 0; a < 3; a++)
+            uniform &= mt->lossv[a] == mt->loss && mt->lossr[a] == mt->loss;
+        if (mt->loss > 0 && uniform)
             fprintf(f, "  loss factor  %.6g (stiffness k (1 + i %.6g))\n", mt->loss, mt->loss);
+        else if (mt->loss > 0)
+            fprintf(f, "  loss factor  P, Q, R %.6g, %.6g, %.6g; rotational %.6g, %.6g, %.6g\n", mt->lossv[0],
+                    mt->lossv[1], mt->lossv[2], mt->lossr[0], mt->lossr[1], mt->lossr[2]);
+        static const char *const tname[4] = {"stiffness", "rotational stiffness", "loss", "rotational loss"};
+        for (int w = 0; w < 4; w++) {
+            const mrb_ftable *t = &mt->table[w];
+            if (!t->n)
+                continue;
+            fprintf(f, "  %s against frequency: %d points, %.6g to %.6g Hz; the values above are at %.6g Hz\n",
+                    tname[w], t->n, t->f[0], t->f[t->n - 1], t->ref);
+        }
         m3_print(f, "  ", "global k", k, "N/m");
     }
     for (int i = 0; detail && i < m->nlink; i++) {

@@ -59,6 +59,7 @@ static int write_labels(const mrb_model *m, const char *path, long n, const long
 
 int mrb_write_matrices(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d)
 {
+    mrb_warn_tables(m, "mrb matrices", mrb_noloc, d);
     if (sys->Kl)
         mrb_warning(d, mrb_noloc, "the loss factors of the mounts are not in these real matrices: they are the "
                     "imaginary part eta k of the stiffness, used by analysis frequency");

@@ -172,6 +172,7 @@ int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mr
 int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                   const char *dir, mrb_diag *d)
 {
+    mrb_warn_tables(m, "analysis modal", a ? a->loc : mrb_noloc, d);
     mrb_modal r;
     if (mrb_modal_solve(sys, a ? a->nmodes : 0, &r, d))
         return -1;

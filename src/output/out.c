@@ -321,3 +321,29 @@ int mrb_stream_partial(mrb_out *o, const char *dir, const char *base, const mrb_
     free(part);
     return rc;
 }
+
+void mrb_warn_tables(const mrb_model *m, const char *what, mrb_loc loc, mrb_diag *d)
+{
+    int n = 0, first = -1;
+    for (int i = 0; i < m->nmount; i++)
+        for (int w = 0; w < 4; w++)
+            if (m->mount[i].table[w].n) {
+                if (first < 0)
+                    first = i;
+                n++;
+                break;
+            }
+    if (first < 0)
+        return;
+    const mrb_mount *mt = &m->mount[first];
+    double ref = 0;
+    for (int w = 0; w < 4 && !(ref > 0); w++)
+        ref = mt->table[w].ref;
+    if (n == 1)
+        mrb_warning(d, loc, "%s takes the stiffness and loss of mount '%s' at %g Hz, its reference frequency: they "
+                    "depend on frequency, and only analysis frequency follows their tables", what, mt->name, ref);
+    else
+        mrb_warning(d, loc, "%s takes the stiffness and loss of %d mounts that depend on frequency ('%s' and others) "
+                    "at their reference frequencies ('%s': %g Hz); only analysis frequency follows their tables",
+                    what, n, mt->name, mt->name, ref);
+}

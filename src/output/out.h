@@ -61,6 +61,9 @@ static inline double mrb_nz(double x) { return x == 0 ? 0 : x; }
 int *mrb_select_bodies(const mrb_model *m, const char *patterns, int *n);
 /* Say which bodies' histories are written, when not all. */
 void mrb_say_selection(FILE *f, const mrb_model *m, const mrb_analysis *a, int n);
+/* Warn that what (an analysis other than the frequency response) takes
+ * the mounts' tables of frequency at their reference frequencies. */
+void mrb_warn_tables(const mrb_model *m, const char *what, mrb_loc loc, mrb_diag *d);
 
 /* A column label of a streamed result. */
 typedef struct mrb_column {

@@ -141,6 +141,7 @@ done:
 
 int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d)
 {
+    mrb_warn_tables(m, "the state-space model", mrb_noloc, d);
     mrb_statespace ss;
     if (mrb_statespace_build(m, sys, &ss, d))
         return -1;

@@ -108,6 +108,7 @@ int mrb_write_static(FILE *f, const mrb_model *m, const mrb_static_result *r, co
 int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                    const char *dir, mrb_diag *d)
 {
+    mrb_warn_tables(m, "analysis static", a ? a->loc : mrb_noloc, d);
     mrb_static_result r;
     if (mrb_static_analysis(m, sys, a ? a->time : 0, &r, d))
         return -1;

@@ -278,6 +278,7 @@ static void warn_large_rotation(const mrb_model *m, const mrb_analysis *a, const
 int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                       const char *dir, mrb_diag *d)
 {
+    mrb_warn_tables(m, "analysis transient", a->loc, d);
     tctx c;
     memset(&c, 0, sizeof c);
     c.m = m;

@@ -7,6 +7,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "model/model.h"
+#include "element/element.h"
 #include "base/linalg.h"
 #include "base/util.h"
 
@@ -20,8 +21,12 @@
 typedef struct fsys {
     long n;
     cholmod_sparse *P;                       /* full pattern (both triangles) */
-    SuiteSparse_long *map[4][2];             /* K, C, M, Kl: upper entry -> (i,j) and (j,i) */
-    const cholmod_sparse *A[4];
+    int na;                                  /* K, C, M, Kl, then the unit stamps S of the
+                                                mounts that depend on frequency */
+    SuiteSparse_long *(*map)[2];             /* each: upper entry -> (i,j) and (j,i) */
+    const cholmod_sparse **A;
+    const mrb_model *m;
+    const mrb_system *sys;
     double *Ax, *Az;
     void *symbolic;
 } fsys;
@@ -43,26 +48,38 @@ static SuiteSparse_long find(const cholmod_sparse *P, long r, long c)
     return -1;
 }
 
-static int build(fsys *f, const mrb_system *sys, mrb_diag *d)
+static int build(fsys *f, const mrb_model *m, const mrb_system *sys, mrb_diag *d)
 {
     cholmod_common *cc = sys->cc;
     double one[2] = {1, 0};
     memset(f, 0, sizeof *f);
     f->n = sys->n;
+    f->m = m;
+    f->sys = sys;
+    f->na = 4 + sys->nvar;
+    f->A = calloc((size_t)f->na, sizeof *f->A);
+    f->map = calloc((size_t)f->na, sizeof *f->map);
+    if (!f->A || !f->map) {
+        mrb_error(d, mrb_noloc, "frequency: out of memory");
+        return -1;
+    }
     f->A[0] = sys->K;
     f->A[1] = sys->C;
     f->A[2] = sys->M;
     f->A[3] = sys->Kl;
+    for (int k = 0; k < sys->nvar; k++)
+        f->A[4 + k] = sys->S[k];
     cholmod_sparse *U = cholmod_l_add(sys->K, sys->C, one, one, 1, 1, cc), *V = NULL;
     if (U) {
         V = cholmod_l_add(U, sys->M, one, one, 1, 1, cc);
         cholmod_l_free_sparse(&U, cc);
     }
-    if (V && sys->Kl) {
-        U = cholmod_l_add(V, sys->Kl, one, one, 1, 1, cc);
-        cholmod_l_free_sparse(&V, cc);
-        V = U;
-    }
+    for (int a = 3; a < f->na; a++)
+        if (V && f->A[a]) {
+            U = cholmod_l_add(V, (cholmod_sparse *)f->A[a], one, one, 1, 1, cc);
+            cholmod_l_free_sparse(&V, cc);
+            V = U;
+        }
     if (V)
         f->P = cholmod_l_copy(V, 0, 1, cc);    /* unsymmetric storage of both triangles */
     cholmod_l_free_sparse(&V, cc);
@@ -71,7 +88,7 @@ static int build(fsys *f, const mrb_system *sys, mrb_diag *d)
         return -1;
     }
     cholmod_l_sort(f->P, cc);
-    for (int a = 0; a < 4; a++) {
+    for (int a = 0; a < f->na; a++) {
         const cholmod_sparse *A = f->A[a];
         if (!A)
             continue;
@@ -108,34 +125,60 @@ static void release(fsys *f, const mrb_system *sys)
 {
     if (f->symbolic)
         umfpack_zl_free_symbolic(&f->symbolic);
-    for (int a = 0; a < 4; a++) {
+    for (int a = 0; f->map && a < f->na; a++) {
         free(f->map[a][0]);
         free(f->map[a][1]);
     }
+    free(f->map);
+    free(f->A);
     free(f->Ax);
     free(f->Az);
     if (f->P)
         cholmod_l_free_sparse(&f->P, sys->cc);
 }
 
-/* values of K - w^2 M (real) and w C + Kl (imaginary) */
+/* values of K - w^2 M (real) and w C + Kl (imaginary), and for each axis
+ * of a mount that depends on frequency (k(f) - k_ref) S (real) and
+ * (eta(f) k(f) - eta_ref k_ref) S (imaginary): K and Kl hold its values at
+ * its reference */
 static void fill(fsys *f, double w)
 {
     long nzp = ((SuiteSparse_long *)f->P->p)[f->n];
     memset(f->Ax, 0, (size_t)nzp * sizeof *f->Ax);
     memset(f->Az, 0, (size_t)nzp * sizeof *f->Az);
-    const double scale[4] = {1, w, -w * w, 1};
-    for (int a = 0; a < 4; a++) {
+    for (int a = 0; a < f->na; a++) {
         const cholmod_sparse *A = f->A[a];
         if (!A)
             continue;
-        double *dst = a == 0 || a == 2 ? f->Ax : f->Az;
+        double re = 0, im = 0;
+        switch (a) {
+        case 0: re = 1; break;
+        case 1: im = w; break;
+        case 2: re = -w * w; break;
+        case 3: im = 1; break;
+        default: {
+            int v = a - 4;
+            const mrb_mount *mt = &f->m->mount[f->sys->var_mount[v]];
+            double k, eta, k0, eta0, ref = mt->table[0].n ? mt->table[0].ref : 0;
+            for (int t = 1; !(ref > 0) && t < 4; t++)
+                ref = mt->table[t].ref;
+            mrb_mount_axis_at(mt, f->sys->var_axis[v], w / (2 * M_PI), &k, &eta);
+            mrb_mount_axis_at(mt, f->sys->var_axis[v], ref, &k0, &eta0);
+            re = k - k0;
+            im = eta * k - eta0 * k0;
+        }
+        }
         const double *x = A->x;
         long nz = ((SuiteSparse_long *)A->p)[f->n];
-        for (long k = 0; k < nz; k++) {
-            dst[f->map[a][0][k]] += scale[a] * x[k];
-            if (f->map[a][1][k] >= 0)
-                dst[f->map[a][1][k]] += scale[a] * x[k];
+        for (int part = 0; part < 2; part++) {
+            double sc = part ? im : re, *dst = part ? f->Az : f->Ax;
+            if (sc == 0)
+                continue;
+            for (long k = 0; k < nz; k++) {
+                dst[f->map[a][0][k]] += sc * x[k];
+                if (f->map[a][1][k] >= 0)
+                    dst[f->map[a][1][k]] += sc * x[k];
+            }
         }
     }
 }
@@ -202,7 +245,7 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     if (m->base && !nbase_sine)
         mrb_warning(d, mrb_noloc, "frequency: the base motion has no sine() term, so the base does not move "
                     "in the sweep (its transmissibility columns are 0)");
-    if (build(&f, sys, d))
+    if (build(&f, m, sys, d))
         goto done;
     mrb_interrupt_begin();
     polling = 1;
