@@ -93,7 +93,7 @@ static const keyword keywords[] = {
     {"on", ON, -1}, {"force", FORCE, -1}, {"moment", MOMENT, -1}, {"loss", LOSS, -1}, {"base", BASE, K_BASE},
     {"for", FOR, K_FOR}, {"if", IF, K_IF}, {"else", ELSE, K_IF}, {"then", THEN, -1}, {"include", INCLUDE, -1},
     {"type", TYPE, -1}, {"link", LINK, K_LINK}, {"centre", CENTRE, -1}, {"center", CENTRE, -1},
-    {"joint", JOINT, K_JOINT}, {"constraint", CONSTRAINT, -1}, {"part", PART, K_PART},
+    {"travel", TRAVEL, -1}, {"joint", JOINT, K_JOINT}, {"constraint", CONSTRAINT, -1}, {"part", PART, K_PART},
     {"rigid", JKIND, -1}, {"ball", JKIND, -1}, {"hinge", JKIND, -1}, {"slider", JKIND, -1},
     {"and", AND, -1}, {"or", OR, -1}, {"not", NOT, -1}, {"in", IN, -1},
 };
@@ -295,6 +295,8 @@ else/[^A-Za-z0-9_]  { BACK(0); BEGIN(INITIAL); }
                 if (!strcmp(yytext, kinds[j]))
                     yylval->kw = j;
         }
+        if (k && k->tok == TRAVEL && !(item_pos && PS->nopen > 0 && PS->open[PS->nopen - 1].kw == K_MOUNT))
+            k = NULL;                    /* 'travel' is an item of a mount, a name elsewhere */
         if (k && k->tok == CENTRE &&
             !(item_pos && PS->nopen > 0 &&
               (PS->open[PS->nopen - 1].kw == K_MOUNT || PS->open[PS->nopen - 1].kw == K_LINK)))

@@ -50,6 +50,7 @@ static mrb_node *typedef_node(mrb_pstate *ps, int kw, const char *name, YYLTYPE 
 %token CONNECT "'connect'" TO "'to'" STIFFNESS "'stiffness'" DAMPING "'damping'"
 %token LINK "'link'" CENTRE "'centre'" JOINT "'joint'" CONSTRAINT "'constraint'" PART "'part'"
 %token <kw> JKIND "joint kind"
+%token TRAVEL "'travel'"
 %token ROTATIONAL "'rotational'" ON "'on'" FORCE "'force'" MOMENT "'moment'" LOSS "'loss'" BASE "'base'"
 %token FOR "'for'" IN "'in'" IF "'if'" THEN "'then'" ELSE "'else'" INCLUDE "'include'" TYPE "'type'"
 %token DOTDOT "'..'" EQ "'=='" NE "'!='" LE "'<='" GE "'>='" AND "'and'" OR "'or'" NOT "'not'"
@@ -186,6 +187,7 @@ item
     | ROTATIONAL LOSS expr              { $$ = item(ps, K_RLOSS, $3, NULL, @1); }
     | LOSS expr                         { $$ = item(ps, K_LOSS, $2, NULL, @1); }
     | CENTRE expr                       { $$ = item(ps, K_CENTRE, $2, NULL, @1); }
+    | TRAVEL expr                       { $$ = item(ps, K_TRAVEL, $2, NULL, @1); }
     | PART name                         { $$ = item(ps, K_PART, NULL, $2, @1); }
     | JKIND                             { $$ = item(ps, K_JKIND, NULL, NULL, @1); $$->x = $1; }
     | JKIND expr                        { $$ = item(ps, K_JKIND, $2, NULL, @1); $$->x = $1; }
@@ -484,7 +486,7 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
         ps->open[ps->nopen - 1].kw <= K_PART) {
         static const char *const items[6][9] = {
             {"shape", "density", "mass", "inertia", "at", "place", "orient", "point", "part"},
-            {"connect", "stiffness", "damping", "rotational", "orient", "loss", "centre"},
+            {"connect", "stiffness", "damping", "rotational", "orient", "loss", "centre", "travel"},
             {"on", "force", "moment"},
             {"connect", "stiffness", "damping", "loss"},
             {"connect", "rigid", "ball", "hinge", "slider"},
@@ -492,7 +494,7 @@ static int yyreport_syntax_error(const yypcontext_t *ctx, void *scanner, mrb_pst
         };
         static const char *const lists[6] = {
             "shape, density, mass, inertia, at, place, orient, point or part",
-            "connect, stiffness, damping, rotational stiffness, rotational damping, loss, rotational loss, orient or centre",
+            "connect, stiffness, damping, rotational stiffness, rotational damping, loss, rotational loss, orient, centre or travel",
             "on, force or moment",
             "connect, stiffness, damping or loss",
             "connect, and rigid, ball, hinge AXIS or slider AXIS",

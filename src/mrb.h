@@ -134,6 +134,8 @@ typedef struct mrb_mount {
                                 (loss above is the largest of them) */
     mrb_ftable table[4];     /* MRB_FT_*: k, kr, loss, rotational loss against
                                 frequency; n = 0 when constant */
+    double travel[3];        /* m: the deflection along P, Q, R it allows before
+                                it bottoms out (0: not given) */
 } mrb_mount;
 
 /* A link (strut, torque rod): stiffness and damping along the line from

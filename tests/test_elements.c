@@ -533,6 +533,49 @@ static void test_frequency_tables(void)
     teardown(&fx);
 }
 
+/* A mount's travel: a body of 10 kg on k = 1e4 N/m with 1 mm of travel.
+ * Statically 20 N deflects it 2 mm (beyond); a step of 8 N drives it to
+ * x(t) = F/k (1 - cos w t), past 1 mm first at t = acos(1 - k x / F) / w. */
+static void test_travel(void)
+{
+    const char *src = "body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }\n"
+                      "mount m { connect ground to b at (0, 0, 0); stiffness 1e4 N/m; rotational stiffness 1e3; travel 1 mm }\n"
+                      "load f { on b; force (0, 0, 8 N) * step(0) }\n"
+                      "load g { on b; force (0, 0, 12 N) }\n"
+                      "analysis static\n"
+                      "analysis transient { end 0.1 s; step 0.1 ms; rtol 1e-10; atol 1e-14 }\n";
+    const char *steponly = "body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }\n"
+                           "mount m { connect ground to b at (0, 0, 0); stiffness 1e4 N/m; rotational stiffness 1e3; travel 1 mm }\n"
+                           "load f { on b; force (0, 0, 8 N) * step(0) }\n"
+                           "analysis transient { end 0.1 s; step 0.1 ms; rtol 1e-10; atol 1e-14 }\n";
+    char dir[] = "/tmp/mrb-travel-XXXXXX";
+    if (!TRUE("travel: a folder", mkdtemp(dir) != NULL))
+        return;
+    FILE *null = fopen("/dev/null", "w");
+    fixture fx;
+    if (setup(&fx, src, NULL)) {
+        TRUE("travel: static runs", mrb_run_static(null, fx.m, &fx.sys, &fx.m->analysis[0], dir, fx.d) == 0);
+        TRUE("travel: static deflection beyond the travel warned",
+             strstr(mrb_diag_text(fx.d), "mount 'm' deflects 2 mm along R at t = 0 s, beyond its travel of 1 mm") != NULL);
+        teardown(&fx);
+    }
+    if (setup(&fx, steponly, NULL)) {
+        mrb_plot = 0;
+        TRUE("travel: transient runs", mrb_run_transient(null, fx.m, &fx.sys, &fx.m->analysis[0], dir, fx.d) == 0);
+        double w = sqrt(1e4 / 10), t = acos(1 - 1e4 * 1e-3 / 8) / w;
+        const char *txt = mrb_diag_text(fx.d), *at = strstr(txt, "along R at t = ");
+        double got = at ? atof(at + strlen("along R at t = ")) : -1;
+        /* the first output row past it: within one step of 0.1 ms */
+        CLOSE("travel: first beyond it at acos(1 - k x / F) / w", got, t, 0, 1e-4);
+        printf("travel: first beyond 1 mm at t = %.6g s, closed form %.6g s\n", got, t);
+        teardown(&fx);
+    }
+    fclose(null);
+    char cmd[256];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    TRUE("travel: folder removed", system(cmd) == 0);
+}
+
 int main(void)
 {
     test_rigid_invariance();
@@ -543,5 +586,6 @@ int main(void)
     test_link_as_mount();
     test_loss_per_axis();
     test_frequency_tables();
+    test_travel();
     return check_done("test_elements");
 }

@@ -285,9 +285,9 @@ static int new_element_name(ev *e, const mrb_node *blk, const char *kind)
 void mrbl_do_mount(ev *e, const mrb_node *blk)
 {
     static const int allowed[] = {-2, K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_LOSS, K_RLOSS, K_ORIENT,
-                                  K_CENTRE};
+                                  K_CENTRE, K_TRAVEL};
     mrb_model *m = e->m;
-    int bad = !mrbl_check_items(e, blk, allowed, 9, "mount");
+    int bad = !mrbl_check_items(e, blk, allowed, 10, "mount");
     if (!new_element_name(e, blk, "mount"))
         bad = 1;
     mrb_mount mt;
@@ -361,6 +361,15 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
     }
     if (!bad && !one_reference(e, blk, &mt))
         bad = 1;
+    /* the travel: how far each axis deflects before the mount bottoms out */
+    int tg = read_values(e, blk, K_TRAVEL, 3, mrb_dim_length, "travel", mt.travel);
+    if (!tg)
+        bad = 1;
+    else if (tg > 0 && !(mt.travel[0] > 0 && mt.travel[1] > 0 && mt.travel[2] > 0)) {
+        mrb_error(e->d, mrbl_find_item(blk, K_TRAVEL)->a->loc, "a mount's travel is a clearance above 0 on each "
+                  "axis, got (%g, %g, %g) m", mt.travel[0], mt.travel[1], mt.travel[2]);
+        bad = 1;
+    }
     for (int i = 0; i < 3; i++)
         mt.loss = fmax(mt.loss, fmax(mt.lossv[i], mt.lossr[i]));
     if (bad) {

@@ -97,6 +97,9 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
         else if (mt->loss > 0)
             fprintf(f, "  loss factor  P, Q, R %.6g, %.6g, %.6g; rotational %.6g, %.6g, %.6g\n", mt->lossv[0],
                     mt->lossv[1], mt->lossv[2], mt->lossr[0], mt->lossr[1], mt->lossr[2]);
+        if (mt->travel[0] > 0)
+            fprintf(f, "  travel       %.6g, %.6g, %.6g mm along P, Q, R\n", 1e3 * mt->travel[0], 1e3 * mt->travel[1],
+                    1e3 * mt->travel[2]);
         static const char *const tname[4] = {"stiffness", "rotational stiffness", "loss", "rotational loss"};
         for (int w = 0; w < 4; w++) {
             const mrb_ftable *t = &mt->table[w];

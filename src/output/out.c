@@ -5,6 +5,7 @@
 #include "mrb.h"
 #include "base/util.h"
 #include "output/out.h"
+#include "element/element.h"
 
 #include <errno.h>
 #include <math.h>
@@ -346,4 +347,43 @@ void mrb_warn_tables(const mrb_model *m, const char *what, mrb_loc loc, mrb_diag
         mrb_warning(d, loc, "%s takes the stiffness and loss of %d mounts that depend on frequency ('%s' and others) "
                     "at their reference frequencies ('%s': %g Hz); only analysis frequency follows their tables",
                     what, n, mt->name, mt->name, ref);
+}
+
+void mrb_travel_check(mrb_travel *tr, const mrb_model *m, double t, const double *q)
+{
+    for (int i = 0; i < m->nmount; i++) {
+        const mrb_mount *mt = &m->mount[i];
+        if (!(mt->travel[0] > 0) || (tr->beyond && tr->beyond[i]))
+            continue;
+        double defl[3], force[3];
+        mrb_mount_ops.response(m, i, q, NULL, 0, defl, force);
+        for (int a = 0; a < 3; a++)
+            if (fabs(defl[a]) > mt->travel[a]) {
+                if (!tr->beyond)
+                    tr->beyond = mrb_xcalloc((size_t)m->nmount, 1);
+                tr->beyond[i] = 1;
+                if (!tr->count++) {
+                    tr->mount = i;
+                    tr->axis = a;
+                    tr->t = t;
+                    tr->defl = defl[a];
+                }
+                break;
+            }
+    }
+}
+
+void mrb_travel_warn(mrb_travel *tr, const mrb_model *m, const char *what, mrb_loc loc, mrb_diag *d)
+{
+    if (tr->count) {
+        const mrb_mount *mt = &m->mount[tr->mount];
+        char others[64] = "";
+        if (tr->count > 1)
+            snprintf(others, sizeof others, " (and %d other mount%s)", tr->count - 1, tr->count > 2 ? "s" : "");
+        mrb_warning(d, loc, "%s: mount '%s'%s deflects %.4g mm along %c at t = %.6g s, beyond its travel of %.4g mm: "
+                    "it would bottom out on its stops, which this linear model does not represent", what, mt->name,
+                    others, 1e3 * tr->defl, "PQR"[tr->axis], tr->t, 1e3 * mt->travel[tr->axis]);
+    }
+    free(tr->beyond);
+    memset(tr, 0, sizeof *tr);
 }

@@ -61,6 +61,15 @@ static inline double mrb_nz(double x) { return x == 0 ? 0 : x; }
 int *mrb_select_bodies(const mrb_model *m, const char *patterns, int *n);
 /* Say which bodies' histories are written, when not all. */
 void mrb_say_selection(FILE *f, const mrb_model *m, const mrb_analysis *a, int n);
+/* The mounts' travel: the first time a mount deflects beyond it along an
+ * axis (mrb_travel_check per output), and a warning that names it. */
+typedef struct mrb_travel {
+    int mount, axis, count;  /* the first; how many mounts went beyond */
+    double t, defl;
+    unsigned char *beyond;   /* per mount */
+} mrb_travel;
+void mrb_travel_check(mrb_travel *tr, const mrb_model *m, double t, const double *q);
+void mrb_travel_warn(mrb_travel *tr, const mrb_model *m, const char *what, mrb_loc loc, mrb_diag *d);
 /* Warn that what (an analysis other than the frequency response) takes
  * the mounts' tables of frequency at their reference frequencies. */
 void mrb_warn_tables(const mrb_model *m, const char *what, mrb_loc loc, mrb_diag *d);

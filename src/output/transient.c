@@ -35,6 +35,7 @@ typedef struct tctx {
     int njoint;
     mrb_reactions *re;
     double *g, *react;       /* 3 nfull: g and work; 6 per constraint */
+    mrb_travel travel;       /* the first mount beyond its travel */
     double *bpeak;           /* per body and DOF: peak |q| and its time, all bodies */
     int bpeak_given;         /* the modal method computes bpeak itself */
     int ncol;
@@ -187,6 +188,7 @@ static int on_output(void *user, double t, const double *q, const double *v, con
     for (int e = 0; e < c->njoint; e++)
         for (int j = 0; j < 6; j++)
             c->row[k++] = c->react[6L * c->joint[e] + j];
+    mrb_travel_check(&c->travel, m, t, q);
     for (long i = 0; !c->bpeak_given && i < 6L * m->nbody; i++)
         if (fabs(q[i]) > c->bpeak[2 * i]) {
             c->bpeak[2 * i] = fabs(q[i]);
@@ -323,6 +325,10 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
             memset(need + 6L * a->point[i].body, 1, 6);
         if (c.njoint)                        /* a reaction reads every body */
             memset(need, 1, (size_t)sys->nfull);
+        for (int i = 0; i < m->nmount; i++)  /* and a travel both ends of its mount */
+            for (int e = 0; e < 2 && m->mount[i].travel[0] > 0; e++)
+                if (m->mount[i].body[e] != MRB_GROUND)
+                    memset(need + 6L * m->mount[i].body[e], 1, 6);
         for (int k = 0; k < c.nmount; k++) {
             int i, body[2];
             mrb_element_at(m, c.mount[k], &i)->ends(m, i, body);
@@ -352,6 +358,7 @@ int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         goto done;
     }
     warn_large_rotation(m, a, c.bpeak, d);
+    mrb_travel_warn(&c.travel, m, "analysis transient", a->loc, d);
     fprintf(f, "\ntransient response, 0 to %g s, output every %g s (%s start)\n", a->t_end, a->dt,
             a->initial == MRB_IC_STATIC ? "static equilibrium" : "zero");
     if (a->method != MRB_TR_DIRECT) {
@@ -401,6 +408,7 @@ done:
     free(c.joint);
     free(c.g);
     free(c.react);
+    free(c.travel.beyond);
     mrb_reactions_free(&c.re);
     return rc;
 }
