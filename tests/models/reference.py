@@ -639,8 +639,32 @@ def genset():
     return rf
 
 
+def pivot():
+    # the hinged base: one rotation theta about the hinge line (the Y axis)
+    mp = 0.6 * 0.4 * 0.02 * 7850
+    parts = [  # (mass, centre, J_yy about its own centre)
+        (mp, np.array([0.3, 0.0, 0.01]), mp * (0.6 ** 2 + 0.02 ** 2) / 12),
+        (45.0, np.array([0.35, 0.0, 0.18]), 0.5),
+    ]
+    J = sum(jyy + m * (c[0] ** 2 + c[2] ** 2) for m, c, jyy in parts)
+    k = 80e3 * 0.6 ** 2 + 20e3 * 0.35 ** 2       # spring and belt, by their lever arms about the hinge
+    r = Ref("pivot", "a hinged motor base: the one-DOF closed form about the hinge line")
+    r.comment("closed form: w^2 = (k_s 0.6^2 + k_b 0.35^2) / (sum J_yy,i + m_i (x_i^2 + z_i^2))")
+    r.add("mode", hz(k / J), 1e-10)
+    r.add("zero", 0)
+    theta = G0 * sum(m * c[0] for m, c, jyy in parts) / k
+    m = sum(p[0] for p in parts)
+    c = sum(p[0] * p[1] for p in parts) / m
+    r.comment("closed form: theta = g sum m_i x_i / k; the centre moves by theta Y x c")
+    r.add("static", "base", "beta", theta, 1e-10)
+    r.add("static", "base", "x", theta * c[2], 1e-10)
+    r.add("static", "base", "z", -theta * c[0], 1e-10)
+    r.add("static", "base", "y", 0.0, 1e-12)
+    return r
+
+
 MODELS = [prism, engine, bar, quartercar, halfcar, twostage, lambda: chain(2), lambda: chain(8), freefree, train, grid,
-          genset]
+          genset, pivot]
 
 
 def selftest():
