@@ -576,6 +576,138 @@ static void test_travel(void)
     TRUE("travel: folder removed", system(cmd) == 0);
 }
 
+/* The CSV column labelled label (its index), or -1; header is the first line. */
+static int csv_col(const char *header, const char *label)
+{
+    int k = 0;
+    const char *p = header;
+    size_t n = strlen(label);
+    for (;;) {
+        const char *e = strpbrk(p, ",\n");
+        size_t len = e ? (size_t)(e - p) : strlen(p);
+        if (len == n && !strncmp(p, label, n))
+            return k;
+        if (!e || *e == '\n')
+            return -1;
+        p = e + 1;
+        k++;
+    }
+}
+
+/* Row r (from 0) of a CSV file into v[], up to nv values; returns the count. */
+static int csv_row(const char *path, int r, char *header, size_t hlen, double *v, int nv)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return 0;
+    static char line[1 << 16];
+    int n = 0;
+    if (fgets(header, (int)hlen, f))
+        for (int k = 0; k <= r && fgets(line, sizeof line, f); k++)
+            if (k == r) {
+                char *p = line;
+                while (n < nv && *p) {
+                    v[n++] = strtod(p, &p);
+                    if (*p == ',')
+                        p++;
+                    else
+                        break;
+                }
+            }
+    fclose(f);
+    return n;
+}
+
+/* Forces in the frequency response against Newton's law for the whole
+ * body (the force the ground takes is the applied force plus m w^2 X_c,
+ * X_c the motion of the centre) and, for a body on one mount, against the
+ * classical force transmissibility |k + i w c| / |k - m w^2 + i w c|. */
+static void test_frequency_forces(void)
+{
+    char dir[] = "/tmp/mrb-fforce-XXXXXX";
+    if (!TRUE("forces: a folder", mkdtemp(dir) != NULL))
+        return;
+    FILE *null = fopen("/dev/null", "w");
+    const char *one = "body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }\n"
+                      "mount m { connect ground to b at (0, 0, 0); stiffness (1e4, 1e4, 4e4) N/m; damping (20, 20, 40) N*s/m }\n"
+                      "load f { on b; force (0, 0, 100 N) * sine(freq = 1 Hz) }\n"
+                      "analysis frequency { from 1 Hz to 20 Hz; points 7; output mounts }\n";
+    const char *jointed = "body p { shape box(1 m, 0.6 m, 0.1 m); density 2700 kg/m^3; orient zyx(20 deg, 0, 0) }\n"
+                          "joint j { connect ground to p at (0, 0, 0); ball }\n"
+                          "mount a { connect ground to p at (1, 0.2, 0); stiffness (2e4, 3e4, 5e4) N/m; damping 30 N*s/m; loss 0.1 }\n"
+                          "mount b { connect ground to p at (0.3, 0.8, 0.05); stiffness (1e4, 1e4, 6e4) N/m; orient xyz(0, 30 deg, 0) }\n"
+                          "link l { connect p at (0.8, 0.5, 0.1) to ground at (0.8, 1.2, 0.4); stiffness 2e4 N/m }\n"
+                          "load f { on p at (0.9, 0.5, 0.1); force (30 N, -20 N, 100 N) * sine(freq = 1 Hz) }\n"
+                          "analysis frequency { from 2 Hz to 30 Hz; points 6; output mounts }\n";
+    const char *shaken = "body p { shape box(1 m, 0.6 m, 0.1 m); density 2700 kg/m^3 }\n"
+                         "mount a { connect ground to p at (1, 0.2, 0); stiffness (2e4, 3e4, 5e4) N/m; damping 30 N*s/m }\n"
+                         "mount b { connect ground to p at (0.1, 0.5, 0); stiffness (1e4, 1e4, 6e4) N/m; loss 0.2 }\n"
+                         "mount c { connect ground to p at (0.6, 0.1, 0); stiffness (3e4, 1e4, 4e4) N/m; orient xyz(0, 30 deg, 0) }\n"
+                         "base { acceleration (1 m/s^2, 0.5 m/s^2, 2 m/s^2) * sine(freq = 1 Hz) }\n"
+                         "analysis frequency { from 2 Hz to 30 Hz; points 6; output mounts }\n";
+    const char *srcs[3] = {one, jointed, shaken};
+    for (int w = 0; w < 3; w++) {
+        fixture fx;
+        if (!setup(&fx, srcs[w], NULL))
+            continue;
+        const mrb_analysis *an = &fx.m->analysis[0];
+        TRUE("forces: the sweep runs", mrb_run_frequency(null, fx.m, &fx.sys, an, dir, fx.d) == 0);
+        char path[256], header[1 << 14];
+        snprintf(path, sizeof path, "%s/frequency.csv", dir);
+        double worst = 0;
+        for (int r = 0; r < an->npoints; r++) {
+            double v[512] = {0};
+            int nv = csv_row(path, r, header, sizeof header, v, 512);
+            double hz = v[0], om = 2 * M_PI * hz;
+            int ok = nv > 0;
+            if (w == 0) {
+                double num = hypot(4e4, om * 40), den = hypot(4e4 - 10 * om * om, om * 40);
+                int ct = csv_col(header, "ground force transmissibility [1]");
+                int cf = csv_col(header, "m.FR amplitude [N]");
+                ok &= ct > 0 && cf > 0;
+                if (ok) {
+                    CLOSE("forces: force transmissibility, closed form", v[ct], num / den, 1e-8, 0);
+                    CLOSE("forces: the mount's force along R", v[cf], 100 * num / den, 1e-8, 0);
+                    worst = fmax(worst, fabs(v[ct] - num / den) / (num / den));
+                }
+            } else {
+                /* ground force = F + m w^2 X_c, by component, with the phases */
+                const mrb_body *b = &fx.m->body[0];
+                static const char *const ax[3] = {"x", "y", "z"};
+                const double F[3] = {w == 1 ? 30 : 0, w == 1 ? -20 : 0, w == 1 ? 100 : 0};
+                for (int j = 0; j < 3; j++) {
+                    char la[64], lp[64], ga[64], gp[64];
+                    snprintf(la, sizeof la, "p.%s amplitude [m]", ax[j]);
+                    snprintf(lp, sizeof lp, "p.%s phase [deg]", ax[j]);
+                    snprintf(ga, sizeof ga, "ground.F%s amplitude [N]", ax[j]);
+                    snprintf(gp, sizeof gp, "ground.F%s phase [deg]", ax[j]);
+                    int ia = csv_col(header, la), ip = csv_col(header, lp), iga = csv_col(header, ga),
+                        igp = csv_col(header, gp);
+                    if (!TRUE("forces: columns", ia > 0 && ip > 0 && iga > 0 && igp > 0))
+                        continue;
+                    double xr = v[ia] * cos(v[ip] * M_PI / 180), xi = v[ia] * sin(v[ip] * M_PI / 180);
+                    double wr = F[j] + b->mass * om * om * xr, wi = b->mass * om * om * xi;
+                    double gr = v[iga] * cos(v[igp] * M_PI / 180), gi = v[iga] * sin(v[igp] * M_PI / 180);
+                    /* to the CSV's digits, of the larger of the two terms */
+                    double scale = fabs(F[j]) + b->mass * om * om * v[ia];
+                    CLOSE("forces: ground force = F + m w^2 X (real)", gr, wr, 0, 1e-7 * scale);
+                    CLOSE("forces: ground force = F + m w^2 X (imaginary)", gi, wi, 0, 1e-7 * scale);
+                    worst = fmax(worst, hypot(gr - wr, gi - wi) / scale);
+                }
+            }
+            TRUE("forces: a row", ok);
+        }
+        static const char *const what[3] = {"one mount, force transmissibility", "jointed plate, its whole-body balance",
+                                            "shaken base, the force on it m w^2 X_abs"};
+        printf("frequency response forces, %s: agree to %.2g\n", what[w], worst);
+        teardown(&fx);
+    }
+    fclose(null);
+    char cmd[256];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    TRUE("forces: folder removed", system(cmd) == 0);
+}
+
 int main(void)
 {
     test_rigid_invariance();
@@ -587,5 +719,6 @@ int main(void)
     test_loss_per_axis();
     test_frequency_tables();
     test_travel();
+    test_frequency_forces();
     return check_done("test_elements");
 }

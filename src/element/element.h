@@ -36,6 +36,15 @@ typedef struct mrb_element_ops {
     void (*response)(const mrb_model *m, int i, const double *q, const double *v, double loss_freq,
                      double defl[3], double force[3]);
     int ncomp;                                           /* components of response that mean something: 3, or 1 (along a line) */
+    /* the complex force F and moment M (real and imaginary parts) it exerts
+     * on its second end, in its own axes, when its bodies move by
+     * Xr + i Xi at hz: -(k (1 + i eta) + i w c) times its deflection, with
+     * the values at hz of a mount that depends on frequency; M is zero for
+     * an element without rotational stiffness */
+    void (*harmonic)(const mrb_model *m, int i, double hz, const double *Xr, const double *Xi, double F[2][3],
+                     double M[2][3]);
+    /* its axes in global coordinates (columns); a link's first is its line */
+    void (*axes)(const mrb_model *m, int i, double T[9]);
 } mrb_element_ops;
 
 /* Every element type, NULL-terminated. */

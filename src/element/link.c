@@ -67,6 +67,41 @@ static void link_response(const mrb_model *m, int i, const double *q, const doub
     defl[1] = defl[2] = force[1] = force[2] = 0;
 }
 
+static void link_harmonic(const mrb_model *m, int i, double hz, const double *Xr, const double *Xi, double F[2][3],
+                          double M[2][3])
+{
+    const mrb_link *lk = &m->link[i];
+    const double *pt[2] = {lk->p[0], lk->p[1]};
+    double d[2][3], dv[3];
+    mrb_end_motion(m, lk->body, pt, Xr, NULL, d[0], dv);
+    mrb_end_motion(m, lk->body, pt, Xi, NULL, d[1], dv);
+    double lr = mrb_v3_dot(lk->e, d[0]), li = mrb_v3_dot(lk->e, d[1]);
+    double zr = lk->k, zi = lk->loss * lk->k + 2 * M_PI * hz * lk->c;
+    for (int c = 0; c < 2; c++)
+        for (int j = 0; j < 3; j++)
+            F[c][j] = M[c][j] = 0;
+    F[0][0] = -(zr * lr - zi * li);
+    F[1][0] = -(zr * li + zi * lr);
+}
+
+/* a frame whose first axis is the line */
+static void link_axes(const mrb_model *m, int i, double T[9])
+{
+    const double *e = m->link[i].e;
+    double a[3] = {0, 0, 0}, q[3], r[3];
+    a[fabs(e[0]) < 0.9 ? 0 : 1] = 1;
+    mrb_cross(e, a, q);
+    double l = mrb_v3_norm(q);
+    for (int j = 0; j < 3; j++)
+        q[j] /= l;
+    mrb_cross(e, q, r);
+    for (int j = 0; j < 3; j++) {
+        T[3 * j] = e[j];
+        T[3 * j + 1] = q[j];
+        T[3 * j + 2] = r[j];
+    }
+}
+
 const mrb_element_ops mrb_link_ops = {
     .kind = "link",
     .count = link_count,
@@ -78,4 +113,6 @@ const mrb_element_ops mrb_link_ops = {
     .stamps = link_stamps,
     .response = link_response,
     .ncomp = 1,
+    .harmonic = link_harmonic,
+    .axes = link_axes,
 };

@@ -139,6 +139,49 @@ void mrb_mount_stamp_axis(const mrb_model *m, int i, int axis, cholmod_triplet *
     mrb_stamp_pair(m, mt->body, pt, k3, kr3, T);
 }
 
+/* The relative rotation theta_j - theta_i of the ends' bodies (global). */
+static void relative_rotation(const int body[2], const double *q, double th[3])
+{
+    for (int j = 0; j < 3; j++)
+        th[j] = 0;
+    for (int e = 0; e < 2; e++)
+        if (body[e] != MRB_GROUND)
+            for (int j = 0; j < 3; j++)
+                th[j] += (e ? 1 : -1) * q[6L * body[e] + 3 + j];
+}
+
+static void mount_harmonic(const mrb_model *m, int i, double hz, const double *Xr, const double *Xi, double F[2][3],
+                           double M[2][3])
+{
+    const mrb_mount *mt = &m->mount[i];
+    const double *pt[2] = {mt->centre, mt->centre};
+    double d[2][3], th[2][3], dv[3], w = 2 * M_PI * hz;
+    mrb_end_motion(m, mt->body, pt, Xr, NULL, d[0], dv);
+    mrb_end_motion(m, mt->body, pt, Xi, NULL, d[1], dv);
+    relative_rotation(mt->body, Xr, th[0]);
+    relative_rotation(mt->body, Xi, th[1]);
+    for (int a = 0; a < 6; a++) {
+        int rot = a >= 3, j = a % 3;
+        double k, eta;
+        mrb_mount_axis_at(mt, a, hz, &k, &eta);
+        double zr = k, zi = eta * k + w * (rot ? mt->cr[j] : mt->c[j]);     /* k (1 + i eta) + i w c */
+        double (*x)[3] = rot ? th : d, lr = 0, li = 0;
+        for (int r = 0; r < 3; r++) {                                      /* T^T x: its own axes */
+            lr += mt->T[3 * r + j] * x[0][r];
+            li += mt->T[3 * r + j] * x[1][r];
+        }
+        double (*out)[3] = rot ? M : F;
+        out[0][j] = -(zr * lr - zi * li);
+        out[1][j] = -(zr * li + zi * lr);
+    }
+}
+
+static void mount_axes(const mrb_model *m, int i, double T[9])
+{
+    for (int k = 0; k < 9; k++)
+        T[k] = m->mount[i].T[k];
+}
+
 const mrb_element_ops mrb_mount_ops = {
     .kind = "mount",
     .count = mount_count,
@@ -150,4 +193,6 @@ const mrb_element_ops mrb_mount_ops = {
     .stamps = mount_stamps,
     .response = mount_response,
     .ncomp = 3,
+    .harmonic = mount_harmonic,
+    .axes = mount_axes,
 };

@@ -34,7 +34,7 @@ static const char *const setting_names[4][16] = {
     {"modes", "torque_roll"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
      "loss_frequency", "mounts", "method", "modes"},
-    {"from", "points", "log", "linear", "output", "point", "bodies"},
+    {"from", "points", "log", "linear", "output", "point", "bodies", "mounts"},
 };
 
 /* One setting of a transient analysis; returns 0 after an error. */
@@ -409,10 +409,6 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
         }
     }
     if (a.kind == MRB_AN_FREQUENCY && !bad) {
-        if (a.out_mounts) {
-            mrb_error(e->d, blk->loc, "analysis frequency writes bodies and points; 'output mounts' is for a transient");
-            bad = 1;
-        }
         if (!a.f_to && !bad) {
             mrb_error(e->d, blk->loc, "analysis frequency needs 'from F1 to F2'");
             bad = 1;

@@ -350,3 +350,52 @@ void mrb_load_vector_q(const mrb_model *m, const mrb_system *sys, double t, int 
     mrb_load_vector_side(m, t, side, with_gravity, work);
     mrb_system_reduce(sys, work, fq);
 }
+
+/* F: the harmonic (sine) load terms as phasors, sin(w t + phi) = Im(e^{i(w t + phi)}) */
+int mrb_harmonic_loads(const mrb_model *m, double *Fr, double *Fi)
+{
+    long n = 6L * m->nbody;
+    int count = 0;
+    memset(Fr, 0, (size_t)n * sizeof *Fr);
+    memset(Fi, 0, (size_t)n * sizeof *Fi);
+    for (int l = 0; l < m->nload; l++) {
+        const mrb_load *ld = &m->load[l];
+        for (int k = 0; k < ld->nterm; k++) {
+            const mrb_term *t = &ld->term[k];
+            if (t->f.kind != MRB_TF_SINE)
+                continue;
+            count++;
+            double g[6];
+            mrb_term_wrench(m, ld, t, g);
+            double c = cos(t->f.phase), s = sin(t->f.phase);
+            for (int i = 0; i < 6; i++) {
+                Fr[6L * ld->body + i] += c * g[i];
+                Fi[6L * ld->body + i] += s * g[i];
+            }
+        }
+    }
+    return count;
+}
+
+void mrb_base_phasor(const mrb_model *m, double w, double Dr[3], double Di[3])
+{
+    for (int i = 0; i < 3; i++)
+        Dr[i] = Di[i] = 0;
+    for (int j = 0; j < m->nbase; j++) {
+        const mrb_term *t = &m->base_term[j];
+        if (t->f.kind != MRB_TF_SINE || !(w > 0))
+            continue;
+        /* amp e^{i phase} turned into a displacement: 1, 1 / (i w) or -1 / w^2 */
+        double c = cos(t->f.phase), s = sin(t->f.phase), er, ei;
+        if (m->base == MRB_BASE_DISPLACEMENT)
+            er = c, ei = s;
+        else if (m->base == MRB_BASE_VELOCITY)
+            er = s / w, ei = -c / w;
+        else
+            er = -c / (w * w), ei = -s / (w * w);
+        for (int i = 0; i < 3; i++) {
+            Dr[i] += t->amp[i] * er;
+            Di[i] += t->amp[i] * ei;
+        }
+    }
+}

@@ -38,6 +38,14 @@ int mrb_constraints_update_c(mrb_system *sys);
 void mrb_load_vector_q(const mrb_model *m, const mrb_system *sys, double t, int side, int with_gravity,
                        double *fq, double *work);
 
+/* The harmonic (sine) load terms as phasors F = Fr + i Fi (sin(w t + phase)
+ * = Im(e^{i (w t + phase)})), 6 nbody values each; returns how many. */
+int mrb_harmonic_loads(const mrb_model *m, double *Fr, double *Fi);
+/* The base displacement phasor D = Dr + i Di at w (rad/s) of the base's
+ * sine terms (a velocity or acceleration history integrated: 1 / (i w),
+ * -1 / w^2); zero without one. */
+void mrb_base_phasor(const mrb_model *m, double w, double Dr[3], double Di[3]);
+
 /* Free what an analysis owns (its points, initial conditions, patterns). */
 void mrb_analysis_clear(mrb_analysis *a);
 

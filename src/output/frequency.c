@@ -7,6 +7,10 @@
 #include "base/util.h"
 #include "element/element.h"
 #include "output/out.h"
+#include "model/model.h"
+#include "base/sparse.h"
+
+#include <cholmod.h>
 
 #include <math.h>
 #include <stdlib.h>
@@ -24,7 +28,37 @@ typedef struct fctx {
     mrb_stream_err err;
     double *row;             /* the values of one row, for their check */
     int nrow;
+    const mrb_system *sys;
+    int *elem, nelem;        /* the elements whose forces are written */
+    int ground;              /* write the force passed to the ground */
+    int ntrans;              /* ... and its ratio to the applied force */
+    double applied;          /* |F applied|: the harmonic loads' force phasors */
+    mrb_reactions *re;       /* the joints to ground add their reactions */
+    double *g, *react;
+    double *xr, *xi;         /* the motion relative to a moving base */
 } fctx;
+
+static int amp_phase(fctx *c, int k, double hz, int p, double xr, double xi);
+
+/* Has an element rotational stiffness or damping (so a moment)? */
+static int has_moment(const mrb_model *m, int k)
+{
+    int i;
+    const mrb_element_ops *op = mrb_element_at(m, k, &i);
+    if (op != &mrb_mount_ops)
+        return 0;
+    const mrb_mount *mt = &m->mount[i];
+    for (int j = 0; j < 3; j++)
+        if (mt->kr[j] != 0 || mt->cr[j] != 0 || mt->table[MRB_FT_KR].n)
+            return 1;
+    return 0;
+}
+
+/* amplitude and phase of a complex value written, its peak kept */
+static int complex_out(fctx *c, int k, double hz, double xr, double xi)
+{
+    return amp_phase(c, k, hz, 0, xr, xi);
+}
 
 static void fcol(fctx *c, const char *name, const char *dof, const char *what, const char *unit)
 {
@@ -50,7 +84,7 @@ static int amp_phase(fctx *c, int k, double hz, int p, double xr, double xi)
 {
     double amp = pow(2 * M_PI * hz, p) * hypot(xr, xi);
     double ph = remainder(atan2(xi, xr) + p * M_PI / 2, 2 * M_PI) * 180 / M_PI;
-    fprintf(c->o.f, ",%.10g,%.6g", amp, amp > 0 ? ph : 0);
+    fprintf(c->o.f, ",%.10g,%.9g", amp, amp > 0 ? ph : 0);
     c->row[c->nrow++] = amp;
     c->row[c->nrow++] = ph;
     if (amp > c->peak[k]) {
@@ -58,6 +92,47 @@ static int amp_phase(fctx *c, int k, double hz, int p, double xr, double xi)
         c->fpeak[k] = hz;
     }
     return k + 1;
+}
+
+/* Add to (gr, gi) the force the joints to ground pass to it: their
+ * reactions from g = (K + i Kl - w^2 M + i w C) X - F (the bodies'
+ * matrices; both parts). */
+static int ground_reactions(fctx *c, double hz, const double *Xr, const double *Xi, double gr[3], double gi[3])
+{
+    const mrb_model *m = c->m;
+    const mrb_system *sys = c->sys;
+    long nf = sys->nfull;
+    double w = 2 * M_PI * hz, *g = c->g, *t = g + nf, *Fr = t + nf, *Fi = Fr + nf, Dr[3], Di[3];
+    mrb_harmonic_loads(m, Fr, Fi);
+    mrb_base_phasor(m, w, Dr, Di);                   /* relative to the base: -M R A, A = -w^2 D */
+    for (int b = 0; m->base && b < m->nbody; b++)
+        for (int j = 0; j < 3; j++) {
+            Fr[6L * b + j] += m->body[b].mass * w * w * Dr[j];
+            Fi[6L * b + j] += m->body[b].mass * w * w * Di[j];
+        }
+    for (int part = 0; part < 2; part++) {
+        const double *X = part ? Xi : Xr, *Y = part ? Xr : Xi;   /* i Y enters the real part as -Y */
+        double sy = part ? 1 : -1;
+        for (long j = 0; j < nf; j++)
+            g[j] = -(part ? Fi : Fr)[j];
+        const cholmod_sparse *A[4] = {sys->Kf, sys->Mf, sys->Cf, sys->Klf};
+        const double sc[4] = {1, -w * w, w, 1};
+        for (int a = 0; a < 4; a++) {
+            if (!A[a])
+                continue;
+            int imag = a >= 2;                /* w C and Kl multiply i X */
+            mrb_sym_mult(A[a], imag ? Y : X, t);
+            for (long j = 0; j < nf; j++)
+                g[j] += (imag ? sy : 1) * sc[a] * t[j];
+        }
+        if (mrb_reactions_eval(c->re, g, c->react))
+            return -1;
+        for (int k = 0; k < m->njoint; k++)
+            if (m->joint[k].body[0] == MRB_GROUND)
+                for (int j = 0; j < 3; j++)
+                    (part ? gi : gr)[j] -= c->react[6L * k + j];
+    }
+    return 0;
 }
 
 static int on_freq(void *user, double hz, const double *Xr, const double *Xi, double base)
@@ -86,6 +161,68 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
                 continue;
             for (int j = 0; j < 3; j++)
                 k = amp_phase(c, k, hz, p, ur[j], ui[j]);
+        }
+    }
+    /* the elements: force (and moment) in their axes and the force in global
+       axes, on their second end; what those to ground pass to it.  Their
+       deflections are relative to the base when it moves. */
+    double gr[3] = {0, 0, 0}, gi[3] = {0, 0, 0};
+    const double *ur = Xr, *ui = Xi;
+    if (m->base && (c->nelem || c->ground)) {
+        double Dr[3], Di[3];
+        mrb_base_phasor(m, 2 * M_PI * hz, Dr, Di);
+        memcpy(c->xr, Xr, (size_t)c->sys->nfull * sizeof *c->xr);
+        memcpy(c->xi, Xi, (size_t)c->sys->nfull * sizeof *c->xi);
+        for (int b = 0; b < m->nbody; b++)
+            for (int j = 0; j < 3; j++) {
+                c->xr[6L * b + j] -= Dr[j];
+                c->xi[6L * b + j] -= Di[j];
+            }
+        ur = c->xr;
+        ui = c->xi;
+    }
+    for (int e = 0, ne = mrb_element_total(m); e < ne && (c->nelem || c->ground); e++) {
+        int i, body[2], sel = 0;
+        const mrb_element_ops *op = mrb_element_at(m, e, &i);
+        for (int s = 0; s < c->nelem; s++)
+            sel |= c->elem[s] == e;
+        op->ends(m, i, body);
+        if (!sel && body[0] != MRB_GROUND)
+            continue;
+        double F[2][3], Mo[2][3], T[9], fg[2][3];
+        op->harmonic(m, i, hz, ur, ui, F, Mo);
+        op->axes(m, i, T);
+        for (int p = 0; p < 2; p++)
+            mrb_m3_vec(T, F[p], fg[p]);
+        if (sel) {
+            for (int j = 0; j < op->ncomp; j++)
+                k = complex_out(c, k, hz, F[0][j], F[1][j]);
+            for (int j = 0; j < 3 && has_moment(m, e); j++)
+                k = complex_out(c, k, hz, Mo[0][j], Mo[1][j]);
+            for (int j = 0; j < 3; j++)
+                k = complex_out(c, k, hz, fg[0][j], fg[1][j]);
+        }
+        if (body[0] == MRB_GROUND)
+            for (int j = 0; j < 3; j++) {     /* on the ground: the opposite of that on the body */
+                gr[j] -= fg[0][j];
+                gi[j] -= fg[1][j];
+            }
+    }
+    if (c->ground) {
+        if (c->re && ground_reactions(c, hz, ur, ui, gr, gi))
+            return 1;
+        double mag = 0;
+        for (int j = 0; j < 3; j++) {
+            k = complex_out(c, k, hz, gr[j], gi[j]);
+            mag += gr[j] * gr[j] + gi[j] * gi[j];
+        }
+        mag = sqrt(mag);
+        fprintf(c->o.f, ",%.10g", mag);
+        c->row[c->nrow++] = mag;
+        if (c->ntrans) {
+            double tr = mag / c->applied;
+            fprintf(c->o.f, ",%.10g", tr);
+            c->row[c->nrow++] = tr;
         }
     }
     if (c->m->base) {                        /* transmissibility |X| / |D| of translations */
@@ -145,6 +282,82 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
                 npeak++;
             }
         }
+    /* the elements' forces, and what reaches the ground */
+    c.sys = sys;
+    int ne = mrb_element_total(m), ground = 0, jground = 0;
+    c.elem = mrb_xmalloc((size_t)(ne + 1) * sizeof *c.elem);
+    static const char *const fl[3] = {".FP", ".FQ", ".FR"}, *const ml[3] = {".MP", ".MQ", ".MR"},
+                             *const fgl[3] = {".Fx", ".Fy", ".Fz"};
+    for (int k = 0; k < ne; k++) {
+        int i, body[2];
+        const mrb_element_ops *op = mrb_element_at(m, k, &i);
+        op->ends(m, i, body);
+        ground |= body[0] == MRB_GROUND;
+        if (!a->out_mounts || (a->mounts && !mrb_name_match(a->mounts, op->name(m, i))))
+            continue;
+        c.elem[c.nelem++] = k;
+        for (int j = 0; j < op->ncomp; j++) {
+            fcol(&c, op->name(m, i), op->ncomp == 1 ? ".F" : fl[j], "amplitude", "N");
+            fcol(&c, op->name(m, i), op->ncomp == 1 ? ".F" : fl[j], "phase", "deg");
+            npeak++;
+        }
+        for (int j = 0; j < 3 && has_moment(m, k); j++) {
+            fcol(&c, op->name(m, i), ml[j], "amplitude", "N*m");
+            fcol(&c, op->name(m, i), ml[j], "phase", "deg");
+            npeak++;
+        }
+        for (int j = 0; j < 3; j++) {
+            fcol(&c, op->name(m, i), fgl[j], "amplitude", "N");
+            fcol(&c, op->name(m, i), fgl[j], "phase", "deg");
+            npeak++;
+        }
+    }
+    for (int k = 0; k < m->njoint; k++)
+        jground |= m->joint[k].body[0] == MRB_GROUND;
+    c.ground = a->out_mounts && (ground || jground);
+    int gcol = 0;
+    if (c.ground) {
+        for (int j = 0; j < 3; j++) {
+            fcol(&c, "ground", fgl[j], "amplitude", "N");
+            fcol(&c, "ground", fgl[j], "phase", "deg");
+            npeak++;
+        }
+        gcol = c.ncol + 1;                   /* gnuplot column of |F| to ground */
+        fcol(&c, "ground", ".|F|", "amplitude", "N");
+        /* the force applied: the harmonic loads' force phasors */
+        double *Fr = mrb_xcalloc(2 * (size_t)sys->nfull + 1, sizeof *Fr), *Fi = Fr + sys->nfull, ap[6] = {0};
+        mrb_harmonic_loads(m, Fr, Fi);
+        for (int b = 0; b < m->nbody; b++)
+            for (int j = 0; j < 3; j++) {
+                ap[j] += Fr[6L * b + j];
+                ap[3 + j] += Fi[6L * b + j];
+            }
+        free(Fr);
+        c.applied = sqrt(ap[0] * ap[0] + ap[1] * ap[1] + ap[2] * ap[2] + ap[3] * ap[3] + ap[4] * ap[4] + ap[5] * ap[5]);
+        c.ntrans = c.applied > 0 && !m->base;
+        if (c.ntrans)
+            fcol(&c, "ground", "", "force transmissibility", "1");
+        if (jground) {
+            for (int k = 0; k < m->nmount; k++)
+                if (mrb_mount_varies(&m->mount[k])) {
+                    mrb_warning(d, a->loc, "the force to ground leaves out the joints' reactions: mount '%s' "
+                                "depends on frequency, and the reactions use the bodies' matrices at its "
+                                "reference", m->mount[k].name);
+                    jground = 0;
+                    break;
+                }
+            if (jground) {
+                c.re = mrb_reactions_new(m, sys, d);
+                c.g = mrb_xmalloc(4 * (size_t)sys->nfull * sizeof *c.g);
+                c.react = mrb_xmalloc((6 * (size_t)mrb_constraint_count(m) + 1) * sizeof *c.react);
+            }
+        }
+    }
+    if (m->base) {
+        c.xr = mrb_xmalloc((size_t)sys->nfull * sizeof *c.xr);
+        c.xi = mrb_xmalloc((size_t)sys->nfull * sizeof *c.xi);
+    }
+    (void)gcol;
     int tcol = 0;                            /* gnuplot mrb_column of the first transmissibility */
     if (m->base) {
         tcol = c.ncol + 2;
@@ -212,5 +425,11 @@ done:
     free(c.peak);
     free(c.fpeak);
     free(c.row);
+    free(c.elem);
+    free(c.g);
+    free(c.react);
+    free(c.xr);
+    free(c.xi);
+    mrb_reactions_free(&c.re);
     return rc;
 }

@@ -183,32 +183,6 @@ static void fill(fsys *f, double w)
     }
 }
 
-/* F: the harmonic (sine) load terms as phasors, sin(w t + phi) = Im(e^{i(w t + phi)}) */
-static int harmonic_loads(const mrb_model *m, double *Fr, double *Fi)
-{
-    long n = 6L * m->nbody;
-    int count = 0;
-    memset(Fr, 0, (size_t)n * sizeof *Fr);
-    memset(Fi, 0, (size_t)n * sizeof *Fi);
-    for (int l = 0; l < m->nload; l++) {
-        const mrb_load *ld = &m->load[l];
-        for (int k = 0; k < ld->nterm; k++) {
-            const mrb_term *t = &ld->term[k];
-            if (t->f.kind != MRB_TF_SINE)
-                continue;
-            count++;
-            double g[6];
-            mrb_term_wrench(m, ld, t, g);
-            double c = cos(t->f.phase), s = sin(t->f.phase);
-            for (int i = 0; i < 6; i++) {
-                Fr[6L * ld->body + i] += c * g[i];
-                Fi[6L * ld->body + i] += s * g[i];
-            }
-        }
-    }
-    return count;
-}
-
 double mrb_frequency_at(const mrb_analysis *a, int k)
 {
     if (a->npoints < 2)
@@ -237,7 +211,7 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     int nbase_sine = 0;
     for (int k = 0; k < m->nbase; k++)
         nbase_sine += m->base_term[k].f.kind == MRB_TF_SINE;
-    if (!harmonic_loads(m, Fr, Fi) && !nbase_sine) {
+    if (!mrb_harmonic_loads(m, Fr, Fi) && !nbase_sine) {
         mrb_error(d, mrb_noloc, "frequency: no load or base motion has a sine() history; the sweep uses the "
                   "amplitude and phase of each 'force (...) * sine(...)', moment or base motion at every frequency");
         goto done;
@@ -259,21 +233,13 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
         fill(&f, w);
         /* the base: its displacement phasor D; in coordinates relative to it
            the load is -M R A with A = -w^2 D */
-        double complex D[3] = {0, 0, 0};
-        double dnorm = 0;
-        for (int j = 0; j < m->nbase; j++) {
-            const mrb_term *t = &m->base_term[j];
-            if (t->f.kind != MRB_TF_SINE)
-                continue;
-            double complex e = cexp(I * t->f.phase);
-            double complex to_d = m->base == MRB_BASE_DISPLACEMENT ? 1
-                                : m->base == MRB_BASE_VELOCITY     ? 1 / (I * w)
-                                                                   : -1 / (w * w);
-            for (int i = 0; i < 3; i++)
-                D[i] += t->amp[i] * e * to_d;
+        double complex D[3];
+        double Dr[3], Di[3], dnorm = 0;
+        mrb_base_phasor(m, w, Dr, Di);
+        for (int i = 0; i < 3; i++) {
+            D[i] = Dr[i] + I * Di[i];
+            dnorm += Dr[i] * Dr[i] + Di[i] * Di[i];
         }
-        for (int i = 0; i < 3; i++)
-            dnorm += creal(D[i] * conj(D[i]));
         dnorm = sqrt(dnorm);
         memcpy(Br, Fr, (size_t)n * sizeof *Br);
         memcpy(Bi, Fi, (size_t)n * sizeof *Bi);
