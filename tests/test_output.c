@@ -1,12 +1,14 @@
 /* test_output.c -- the functions that make model text inert where it meets
  * another language: a CSV field a spreadsheet would run as a formula, a
  * gnuplot string with quotes, back-quotes and line breaks, and control
- * characters on a terminal (issue 17, item 1). */
+ * characters on a terminal (issue 17, item 1); and the torque-roll report's
+ * choice of the mode most like a roll about the TRA. */
 #include "config.h"
 #include "mrb.h"
 #include "base/util.h"
 #include "output/out.h"
 #include "check.h"
+#include "fixture.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -35,8 +37,56 @@ static void expect(const char *what, writer w, const char *in, const char *want)
     free(got);
 }
 
+/* A body on four mounts below its centre: its x and y translations couple
+ * with small pitch and roll, so the lowest mode turns a little exactly about
+ * the TRA (Y) while moving mostly along X (its angle 0, its rotation 0.6 %);
+ * the roll about Y is mode 4 at 15.6 Hz.  The report must name the roll mode, not the translation
+ * whose small rotation lies on the axis. */
+static void test_tra_choice(void)
+{
+    const char *src = "body e { mass 100 kg; inertia (10, 12, 14) kg*m^2 }\n"
+                      "for i in 0..1 { for j in 0..1 {\n"
+                      "  mount m[i, j] { connect ground to e at ((2 * i - 1) * 0.3, (2 * j - 1) * 0.3, -0.3) m; "
+                      "stiffness (2e4, 3e4, 3e5) N/m }\n"
+                      "} }\n"
+                      "analysis modal { torque_roll e = (0, 1, 0) }\n";
+    fixture fx;
+    if (!setup(&fx, src, stdout))
+        return;
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    TRUE("tra: modal runs", mrb_run_modal(f, fx.m, &fx.sys, &fx.m->analysis[0], NULL, fx.d) == 0);
+    fclose(f);
+    /* the mode whose rotation about Y carries most of its energy */
+    mrb_modal r;
+    int want = -1;
+    double best = 0;
+    if (mrb_modal_solve(&fx.sys, 0, &r, fx.d) == 0) {
+        for (int k = 0; k < r.nmodes; k++) {
+            double ey = r.energy[(size_t)k * 6 + 4];
+            if (ey > best) {
+                best = ey;
+                want = k + 1;
+            }
+        }
+        mrb_modal_free(&r);
+    }
+    char line[64];
+    snprintf(line, sizeof line, "most like a roll about the TRA: mode %d ", want);
+    TRUE("tra: the roll mode is named, not a translation with a little rotation on the axis",
+         buf && strstr(buf, line) != NULL);
+    const char *rep = buf ? strstr(buf, "torque-roll axis") : NULL, *l1 = rep ? strstr(rep, "\n     1 ") : NULL;
+    double f1 = 0, ang1 = -1, rot1 = -1;
+    TRUE("tra: mode 1 turns about the TRA (angle 0, little rotation) and is not named",
+         l1 && sscanf(l1 + 1, "%*d %lf %lf %lf", &f1, &ang1, &rot1) == 3 && ang1 == 0 && rot1 < 5 && want != 1);
+    free(buf);
+    teardown(&fx);
+}
+
 int main(void)
 {
+    test_tra_choice();
     /* CSV (RFC 4180; OWASP's advice on formula injection) */
     expect("csv: a plain field", mrb_csv_field, "b.x [m]", "b.x [m]");
     expect("csv: a comma quotes", mrb_csv_field, "c[3,4].x", "\"c[3,4].x\"");

@@ -17,8 +17,12 @@ static const char *const unit_of[6] = {"1/sqrt(kg)", "1/sqrt(kg)", "1/sqrt(kg)",
                                        "1/(m*sqrt(kg))", "1/(m*sqrt(kg))", "1/(m*sqrt(kg))"};
 
 /* The torque-roll axis of 'torque_roll BODY = e' and, for each mode, how far
- * the body's rotation axis is from it. */
-static void report_torque_roll(FILE *f, const mrb_model *m, const mrb_analysis *a, const mrb_modal *r)
+ * the body's rotation axis is from it; the mode most like a roll about it is
+ * the one with the largest share of its kinetic energy in rotation about
+ * the TRA, the body's rotational share times cos^2 of the angle.  The same
+ * table goes to modal_tra.csv in dir (NULL: none). */
+static int report_torque_roll(FILE *f, const mrb_model *m, const mrb_analysis *a, const mrb_modal *r, const char *dir,
+                              mrb_diag *d)
 {
     const mrb_body *bd = &m->body[a->tra_body];
     const double *e = a->tra_axis;
@@ -30,27 +34,42 @@ static void report_torque_roll(FILE *f, const mrb_model *m, const mrb_analysis *
     fprintf(f, "  direction    (%.6f, %.6f, %.6f), %.4g deg from the crankshaft\n", mrb_nz(tra[0]), mrb_nz(tra[1]),
             mrb_nz(tra[2]), off * 180 / M_PI);
     fprintf(f, "  through      (%.6g, %.6g, %.6g) m, the centre of mass\n", bd->c[0], bd->c[1], bd->c[2]);
-    fprintf(f, "  %4s %14s %12s %14s\n", "mode", "f [Hz]", "angle [deg]", "rotation [%]");
+    fprintf(f, "  %4s %14s %12s %14s %12s\n", "mode", "f [Hz]", "angle [deg]", "rotation [%]", "roll [%]");
+    mrb_out o;
+    char *path = dir ? mrb_result_path(dir, "modal_tra", a, ".csv") : NULL;
+    int rc = path ? mrb_out_open(&o, path, d) : 0;
+    free(path);
+    if (path && !rc)
+        fprintf(o.f, "mode,f [Hz],angle [deg],rotation [%%],roll about the TRA [%%]\n");
     int best = -1;
-    double best_angle = 0;
+    double best_roll = 0;
     for (int k = 0; k < r->nmodes; k++) {
         double ang = mrb_mode_axis_angle(r, k, a->tra_body, tra);
         const double *en = r->energy + (size_t)k * (size_t)r->n + 6 * a->tra_body + 3;
-        if (isnan(ang)) {
-            fprintf(f, "  %4d %14.6g %12s %14.1f\n", k + 1, r->freq[k], "-", mrb_nz(en[0] + en[1] + en[2]));
-            continue;
-        }
-        fprintf(f, "  %4d %14.6g %12.2f %14.1f\n", k + 1, r->freq[k], ang * 180 / M_PI, en[0] + en[1] + en[2]);
-        if (best < 0 || ang < best_angle) {
+        double rot = en[0] + en[1] + en[2], roll = isnan(ang) ? 0 : rot * cos(ang) * cos(ang);
+        if (isnan(ang))
+            fprintf(f, "  %4d %14.6g %12s %14.1f %12.1f\n", k + 1, r->freq[k], "-", mrb_nz(rot), 0.0);
+        else
+            fprintf(f, "  %4d %14.6g %12.2f %14.1f %12.1f\n", k + 1, r->freq[k], ang * 180 / M_PI, rot, roll);
+        if (path && !rc)
+            fprintf(o.f, "%d,%.10g,%.8g,%.8g,%.8g\n", k + 1, r->freq[k], isnan(ang) ? NAN : ang * 180 / M_PI,
+                    mrb_nz(rot), roll);
+        if (!isnan(ang) && (best < 0 || roll > best_roll)) {
             best = k;
-            best_angle = ang;
+            best_roll = roll;
         }
     }
     fprintf(f, "  (angle: of the body's rotation axis in the mode to the TRA; rotation: the body's rotational "
-               "share of the mode's kinetic energy)\n");
-    if (best >= 0)
-        fprintf(f, "  closest to the TRA: mode %d (%.6g Hz), %.2f deg\n", best + 1, r->freq[best],
-                best_angle * 180 / M_PI);
+               "share of the mode's kinetic energy; roll: rotation x cos^2 angle, how nearly the mode is a turn "
+               "about the TRA)\n");
+    if (best >= 0) {
+        double ang = mrb_mode_axis_angle(r, best, a->tra_body, tra);
+        fprintf(f, "  most like a roll about the TRA: mode %d (%.6g Hz), roll %.1f %%, its axis %.2f deg from the "
+                   "TRA\n", best + 1, r->freq[best], best_roll, ang * 180 / M_PI);
+    }
+    if (path && !rc)
+        rc = mrb_out_commit(&o, d);
+    return rc;
 }
 
 int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
@@ -103,10 +122,10 @@ int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mr
     else
         fprintf(f, "(no modal_energy.csv for more than %ld DOFs: the energy of DOF i in a mode is "
                 "100 phi_i (M phi)_i %%, from modal_shapes.csv and M)\n", MRB_DENSE_LIMIT);
-    if (a && a->tra_body >= 0)
-        report_torque_roll(f, m, a, &r);
     int rc = 0;
-    if (dir) {
+    if (a && a->tra_body >= 0)
+        rc = report_torque_roll(f, m, a, &r, dir, d);
+    if (dir && !rc) {
         static const char *const files[3] = {"modal_frequencies", "modal_shapes", "modal_energy"};
         for (int w = 0; w < 2 + energy_file && !rc; w++) {
             char *path = mrb_result_path(dir, files[w], a, ".csv");
