@@ -467,6 +467,13 @@ MRB_API int mrb_modal_solve(const mrb_system *sys, int nmodes, mrb_modal *r, mrb
 MRB_API int mrb_modal_lanczos(const mrb_system *sys, int nmodes, double shift, mrb_modal *r, mrb_diag *d);
 MRB_API void mrb_modal_free(mrb_modal *r);
 
+/* The strain energy of every element in every mode (NASTRAN's ESE), as a
+ * percent of the mode's strain energy phi' K phi: se[k * ne + e] for mode k
+ * and element e of mrb_element_total's numbering (0 for rigid-body modes).
+ * r holds the modes in the bodies' coordinates (mrb_modal_solve).  Returns
+ * 0, or -1 out of memory. */
+MRB_API int mrb_mode_strain_energy(const mrb_model *m, const mrb_system *sys, const mrb_modal *r, double *se);
+
 /* Torque-roll axis of a body (solve/modes.c): the direction J^-1 e, normalised,
  * about which the body, free in space, starts to turn under a torque about
  * the unit axis e (the crankshaft); the axis passes through its centre of

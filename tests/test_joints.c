@@ -377,6 +377,27 @@ static void test_oblique_chain(void)
             }
             printf("chain on an oblique line by %s: %d frequencies agree with the line's closed form to %.2g\n",
                    form ? "written constraints" : "slider joints", n, worst);
+            /* the strain energy of link i in mode j: its stretch squared,
+               phi = sin(i j pi / (n + 1)), over the sum (NASTRAN's ESE) */
+            int ne = n + 1;
+            double *se = malloc((size_t)ne * (size_t)r.nmodes * sizeof *se), sw = 0;
+            if (TRUE("oblique chain: strain energy", se && mrb_mode_strain_energy(fx.m, &fx.sys, &r, se) == 0))
+                for (int j = 1; j <= n; j++) {
+                    double tot = 0, d[16];
+                    for (int i = 0; i <= n; i++) {
+                        double a = sin(i * j * M_PI / (n + 1)), b = sin((i + 1) * j * M_PI / (n + 1));
+                        d[i] = (b - a) * (b - a);
+                        tot += d[i];
+                    }
+                    for (int i = 0; i <= n; i++) {
+                        CLOSE("oblique chain: a link's strain energy, closed form", se[(size_t)(j - 1) * (size_t)ne + i],
+                              100 * d[i] / tot, 0, 1e-9);
+                        sw = fmax(sw, fabs(se[(size_t)(j - 1) * (size_t)ne + i] - 100 * d[i] / tot));
+                    }
+                }
+            if (form == 0)
+                printf("strain energy of the links in the chain's modes: within %.2g %% of the closed form\n", sw);
+            free(se);
             mrb_modal_free(&r);
         }
         teardown(&fx);

@@ -6,6 +6,7 @@
 #include "base/linalg.h"
 #include "base/util.h"
 #include "output/out.h"
+#include "element/element.h"
 
 #include <cholmod.h>
 #include <math.h>
@@ -72,6 +73,67 @@ static int report_torque_roll(FILE *f, const mrb_model *m, const mrb_analysis *a
     return rc;
 }
 
+/* The strain energy of every element in every mode: a table (up to 40
+ * elements) and modal_strain.csv. */
+static int strain_energy(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                         const mrb_modal *r, const char *dir, mrb_diag *d)
+{
+    int ne = mrb_element_total(m), nm = r->nmodes;
+    if (ne == 0 || nm == 0)
+        return 0;
+    double *se = malloc((size_t)ne * (size_t)nm * sizeof *se);
+    if (!se || mrb_mode_strain_energy(m, sys, r, se)) {
+        free(se);
+        mrb_error(d, mrb_noloc, "modal: out of memory for the strain energy of the mounts");
+        return -1;
+    }
+    if (ne <= 40) {
+        fprintf(f, "\nstrain energy of the mounts and links [%% of each mode's strain energy]\n");
+        for (int k0 = 0; k0 < nm; k0 += 6) {
+            int k1 = k0 + 6 < nm ? k0 + 6 : nm;
+            fprintf(f, "  %-18s", "element \\ mode");
+            for (int k = k0; k < k1; k++)
+                fprintf(f, " %8d", k + 1);
+            fprintf(f, "\n");
+            for (int e = 0; e < ne; e++) {
+                int i;
+                const mrb_element_ops *op = mrb_element_at(m, e, &i);
+                fputs("  ", f);
+                mrb_fputs_printable(f, op->name(m, i));
+                fprintf(f, "%*s", (int)(18 - (strlen(op->name(m, i)) < 18 ? strlen(op->name(m, i)) : 18)), "");
+                for (int k = k0; k < k1; k++)
+                    fprintf(f, " %8.2f", mrb_nz(se[(size_t)k * (size_t)ne + e] < 0.005 ? 0 : se[(size_t)k * (size_t)ne + e]));
+                fprintf(f, "\n");
+            }
+        }
+    } else
+        fprintf(f, "(the strain energy of the %d mounts and links in each mode is in modal_strain.csv)\n", ne);
+    int rc = 0;
+    if (dir) {
+        char *path = mrb_result_path(dir, "modal_strain", a, ".csv");
+        mrb_out o;
+        if ((rc = mrb_out_open(&o, path, d)) == 0) {
+            fprintf(o.f, "element,kind");
+            for (int k = 0; k < nm; k++)
+                fprintf(o.f, ",mode %d [%%]", k + 1);
+            fprintf(o.f, "\n");
+            for (int e = 0; e < ne; e++) {
+                int i;
+                const mrb_element_ops *op = mrb_element_at(m, e, &i);
+                mrb_csv_field(o.f, op->name(m, i));
+                fprintf(o.f, ",%s", op->kind);
+                for (int k = 0; k < nm; k++)
+                    fprintf(o.f, ",%.10g", se[(size_t)k * (size_t)ne + e]);
+                fprintf(o.f, "\n");
+            }
+            rc = mrb_out_commit(&o, d);
+        }
+        free(path);
+    }
+    free(se);
+    return rc;
+}
+
 int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                     const mrb_modal *rp, const mrb_damped *dm, const char *dir, mrb_diag *d)
 {
@@ -122,8 +184,8 @@ int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mr
     else
         fprintf(f, "(no modal_energy.csv for more than %ld DOFs: the energy of DOF i in a mode is "
                 "100 phi_i (M phi)_i %%, from modal_shapes.csv and M)\n", MRB_DENSE_LIMIT);
-    int rc = 0;
-    if (a && a->tra_body >= 0)
+    int rc = strain_energy(f, m, sys, a, &r, dir, d);
+    if (a && a->tra_body >= 0 && !rc)
         rc = report_torque_roll(f, m, a, &r, dir, d);
     if (dir && !rc) {
         static const char *const files[3] = {"modal_frequencies", "modal_shapes", "modal_energy"};

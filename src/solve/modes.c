@@ -6,6 +6,7 @@
 #include "base/linalg.h"
 #include "solve/dense.h"
 #include "solve/modal.h"
+#include "element/element.h"
 
 #include <cholmod.h>
 #include <float.h>
@@ -134,4 +135,39 @@ int mrb_mode_rigid(const mrb_system *sys, const double *phi, double *work, doubl
         bound += fabs(phi[i]) * ya[i];
     }
     return fabs(q) <= MRB_RIGID_ROUNDOFF * bound;
+}
+
+int mrb_mode_strain_energy(const mrb_model *m, const mrb_system *sys, const mrb_modal *r, double *se)
+{
+    int ne = mrb_element_total(m);
+    long n = r->n;
+    for (int k = 0; k < r->nmodes; k++) {
+        const double *phi = r->phi + (size_t)k * (size_t)n;
+        double *out = se + (size_t)k * (size_t)ne;
+        /* each element's 1/2 phi' K_e phi from its own stamp */
+        double total = 0;
+        for (int e = 0; e < ne; e++) {
+            int i;
+            const mrb_element_ops *op = mrb_element_at(m, e, &i);
+            out[e] = 0;
+            if (!op->stamps(m, i, MRB_STAMP_K))
+                continue;
+            cholmod_triplet *T = cholmod_l_allocate_triplet((size_t)n, (size_t)n, (size_t)op->nnz(m, i) + 1, 1,
+                                                            CHOLMOD_REAL, sys->cc);
+            if (!T)
+                return -1;
+            op->stamp(m, i, MRB_STAMP_K, T);
+            const SuiteSparse_long *ti = T->i, *tj = T->j;
+            const double *tx = T->x;
+            double u = 0;
+            for (size_t z = 0; z < T->nnz; z++)
+                u += (ti[z] == tj[z] ? 0.5 : 1) * tx[z] * phi[ti[z]] * phi[tj[z]];
+            cholmod_l_free_triplet(&T, sys->cc);
+            out[e] = u;
+            total += u;
+        }
+        for (int e = 0; e < ne; e++)
+            out[e] = r->lambda[k] > 0 && total > 0 ? 100 * out[e] / total : 0;
+    }
+    return 0;
 }
