@@ -254,6 +254,12 @@ typedef struct mrb_analysis {
     int ordinal;             /* 1 for the first of its kind, 2 for the next...:
                                 results of the n-th go to NAME_n.csv */
     mrb_loc loc;
+    /* frequency response: 'at (f1, f2, ...)' instead of a sweep (nlist > 0,
+       increasing, Hz); and whether a sweep adds the undamped natural
+       frequencies inside it (1 unless 'resonances off') */
+    int nlist;
+    double *list;
+    int resonances;
 } mrb_analysis;
 
 typedef struct mrb_model {
@@ -542,6 +548,11 @@ MRB_API int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_a
  * sweep: the rows passed to out so far are complete.) */
 /* The k-th frequency of the sweep (linear or logarithmic). */
 MRB_API double mrb_frequency_at(const mrb_analysis *a, int k);
+/* The frequencies mrb_frequency computes, increasing, into *hz (to free):
+ * the 'at' list, or the sweep's points and, with 'resonances', the
+ * undamped natural frequencies inside it (models up to MRB_DENSE_LIMIT
+ * DOFs), *nres of them.  Returns their count, -1 after an error. */
+MRB_API int mrb_frequency_list(const mrb_system *sys, const mrb_analysis *a, double **hz, int *nres, mrb_diag *d);
 
 /* Damped modes: eigenvalues s of the first-order system (dense LAPACK
  * dgeev, models up to MRB_DENSE_LIMIT / 2 DOFs).  For each oscillating

@@ -169,7 +169,9 @@ analysis transient { end 0.1 s }
 EOM
 expect 0 "frequency command" -- "$MRB" --no-plot frequency "$tmp/fr.mrb" -o "$tmp/fr"
 head -1 "$tmp/fr/frequency.csv" | grep -q '^f \[Hz\],b.x amplitude \[m\],b.x phase \[deg\]' && ok || bad "frequency CSV header"
-[ "$(wc -l <"$tmp/fr/frequency.csv")" -eq 51 ] && ok || bad "frequency: 50 rows and a header"
+# 50 points, the natural frequencies inside (translations sqrt(6e4 / 10) / 2 pi = 12.3 Hz,
+# rotations sqrt(100 / 1) / 2 pi = 1.59 Hz, each repeated three times: counted once), a header
+[ "$(wc -l <"$tmp/fr/frequency.csv")" -eq 53 ] && ok || bad "frequency: 52 rows and a header"
 expect 1 "a loss factor in a transient without loss_frequency" -- "$MRB" --no-plot transient "$tmp/fr.mrb" -o "$tmp/fr"
 has "$tmp/err" "give 'loss_frequency F'" "loss_frequency asked for"
 printf 'body b { mass 1; inertia (1, 1, 1) }\nmount g { connect ground to b at b.cg; stiffness 1e4; rotational stiffness 1 }\nanalysis frequency { from 1 Hz to 2 Hz }\n' >"$tmp/nosine.mrb"

@@ -505,7 +505,7 @@ static void test_frequency_tables(void)
                       "  loss table((2 Hz, (0, 0, 0.05)), (10 Hz, (0, 0, 0.45)), (50 Hz, (0, 0, 0.1)))\n"
                       "  rotational stiffness (1e4, 1e4, 1e4) N*m/rad }\n"
                       "load f { on b; force (0, 0, 100 N) * sine(freq = 5 Hz) }\n"
-                      "analysis frequency { from 1 Hz to 100 Hz; points 8; log }\n";
+                      "analysis frequency { from 1 Hz to 100 Hz; points 8; log; resonances off }\n";
     fixture fx;
     if (!setup(&fx, src, stdout))
         return;

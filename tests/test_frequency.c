@@ -69,6 +69,50 @@ static void finish(run *r)
     mrb_diag_free(&r->d);
 }
 
+/* A coarse sweep of a damped two-mass chain computes the response at its
+ * two natural frequencies too, where the lightly damped peaks are, and an
+ * 'at' list gives exactly its frequencies. */
+static void test_resonances(void)
+{
+    const char *src =
+        "body a { mass 10 kg; inertia (1, 1, 1) }\n"
+        "body b { mass 5 kg; inertia (1, 1, 1); at (1, 0, 0) }\n"
+        "mount g { connect ground to a at a.cg; stiffness (1e5, 1e6, 1e6); damping (10, 0, 0); rotational stiffness 1e4 }\n"
+        "mount c { connect a to b at (0.5, 0, 0); stiffness (5e4, 1e6, 1e6); damping (5, 0, 0); rotational stiffness 1e4 }\n"
+        "load f { on b; force (10 N, 0, 0) * sine(freq = 5 Hz) }\n"
+        "analysis frequency { from 1 Hz to 40 Hz; points 5 }\n";
+    run r;
+    if (!sweep_model(&r, src))
+        return;
+    /* the x modes: w^2 of [k1 + k2, -k2; -k2, k2] against diag(m1, m2) */
+    double m1 = 10, m2 = 5, k1 = 1e5, k2 = 5e4, b = -((k1 + k2) / m1 + k2 / m2), c = k1 * k2 / (m1 * m2);
+    double f[2] = {sqrt((-b - sqrt(b * b - 4 * c)) / 2) / (2 * M_PI), sqrt((-b + sqrt(b * b - 4 * c)) / 2) / (2 * M_PI)};
+    int found = 0;
+    for (int k = 0; k < 2; k++)
+        for (int i = 0; i < r.sw.n; i++)
+            found += fabs(r.sw.hz[i] - f[k]) <= 1e-9 * f[k];
+    TRUE("resonances: both x natural frequencies are computed", found == 2);
+    int increasing = 1;
+    for (int i = 1; i < r.sw.n; i++)
+        increasing &= r.sw.hz[i] > r.sw.hz[i - 1];
+    TRUE("resonances: the rows increase in frequency", increasing);
+    printf("resonances: %d rows for 5 points; the x modes at %.6g and %.6g Hz are among them\n", r.sw.n, f[0], f[1]);
+    finish(&r);
+    const char *at = "body b { mass 10 kg; inertia (1, 1, 1) }\n"
+                     "mount g { connect ground to b at b.cg; stiffness 6e4; damping 40; rotational stiffness 100 }\n"
+                     "load f { on b; force (0, 0, 100 N) * sine(freq = 5 Hz) }\n"
+                     "analysis frequency { at (2, 12.5, 31.4 rad/s * 10) }\n";
+    if (!sweep_model(&r, at))
+        return;
+    TRUE("at: three frequencies", r.sw.n == 3);
+    if (r.sw.n == 3) {
+        CLOSE("at: 2 Hz", r.sw.hz[0], 2, 1e-15, 0);
+        CLOSE("at: 12.5 Hz", r.sw.hz[1], 12.5, 1e-15, 0);
+        CLOSE("at: 314 rad/s", r.sw.hz[2], 314 / (2 * M_PI), 1e-14, 0);
+    }
+    finish(&r);
+}
+
 static void test_sdof(void)
 {
     /* z: m = 10 kg, k = 6e4 N/m, c = 40 N s/m, F = 100 N sin(w t + 30 deg) */
@@ -77,7 +121,7 @@ static void test_sdof(void)
         "mount g { connect ground to b at b.cg; stiffness (4e4, 5e4, 6e4); damping (20, 30, 40)\n"
         "          rotational stiffness 100 }\n"
         "load f { on b; force (0, 0, 100 N) * sine(freq = 5 Hz, phase = 30 deg) }\n"
-        "analysis frequency { from 1 Hz to 30 Hz, points 117, log }\n";
+        "analysis frequency { from 1 Hz to 30 Hz, points 117, log, resonances off }\n";
     run r;
     if (!sweep_model(&r, src))
         return;
@@ -318,6 +362,7 @@ int main(void)
     test_transmissibility();
     test_loss_in_transient();
     test_sdof();
+    test_resonances();
     test_loss_factor();
     test_chain();
     test_damped_modes();

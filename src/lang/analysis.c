@@ -34,7 +34,7 @@ static const char *const setting_names[4][16] = {
     {"modes", "torque_roll"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
      "loss_frequency", "mounts", "method", "modes"},
-    {"from", "points", "log", "linear", "output", "point", "bodies", "mounts"},
+    {"from", "points", "log", "linear", "output", "point", "bodies", "mounts", "at", "resonances"},
 };
 
 /* One setting of a transient analysis; returns 0 after an error. */
@@ -270,6 +270,7 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
     memset(&a, 0, sizeof a);
     a.loc = blk->loc;
     a.kind = -1;
+    a.resonances = 1;
     for (int i = 0; i < 4; i++)
         if (!strcmp(blk->s, kinds[i]))
             a.kind = i;
@@ -360,6 +361,41 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             }
             continue;
         }
+        if (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "resonances")) {
+            const char *w = s->a->kind == N_ID ? s->a->s : "";
+            if (strcmp(w, "on") && strcmp(w, "off")) {
+                mrb_error(e->d, s->a->loc, "write 'resonances on' or 'resonances off' (on: the sweep adds the "
+                          "natural frequencies inside it)");
+                bad = 1;
+            } else
+                a.resonances = w[1] == 'n';
+            continue;
+        }
+        if (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "at")) {
+            /* a list of frequencies: a number or a tuple of them */
+            value v = mrbl_eval(e, s->a);
+            int nv = v.k == V_TUPLE ? v.n : 1;
+            if (v.k == V_ERR) {
+                bad = 1;
+                continue;
+            }
+            a.list = mrb_xmalloc((size_t)nv * sizeof *a.list);
+            for (int i = 0; i < nv && !bad; i++) {
+                value x = v.k == V_TUPLE ? v.it[i] : v;
+                if (x.k == V_NUM && x.free)
+                    x.d = mrb_dim_hz;             /* a plain list in Hz */
+                if (!mrbl_want_hz(e, s->a, &x, "at"))
+                    bad = 1;
+                else if (!(x.x > 0) || (i > 0 && !(x.x > a.list[i - 1]))) {
+                    mrb_error(e->d, s->a->loc, "the frequencies of 'at' are above 0 Hz and increasing; number %d is "
+                              "%g Hz", i + 1, x.x);
+                    bad = 1;
+                } else
+                    a.list[i] = x.x;
+            }
+            a.nlist = bad ? 0 : nv;
+            continue;
+        }
         if (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "points")) {
             value v = mrbl_eval(e, s->a);
             if (!mrbl_want_num(e, s->a, &v, mrb_dim_none, "points"))
@@ -409,8 +445,18 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
         }
     }
     if (a.kind == MRB_AN_FREQUENCY && !bad) {
-        if (!a.f_to && !bad) {
-            mrb_error(e->d, blk->loc, "analysis frequency needs 'from F1 to F2'");
+        if (a.nlist && a.f_to) {
+            mrb_error(e->d, blk->loc, "analysis frequency takes either a sweep, 'from F1 to F2', or a list, "
+                      "'at (f1, f2, ...)', not both");
+            bad = 1;
+        } else if (a.nlist) {
+            a.f_from = a.list[0];
+            a.f_to = a.list[a.nlist - 1];
+            a.npoints = a.nlist;
+            a.resonances = 0;
+        } else if (!a.f_to && !bad) {
+            mrb_error(e->d, blk->loc, "analysis frequency needs 'from F1 to F2' (a sweep) or 'at (f1, f2, ...)' "
+                      "(a list)");
             bad = 1;
         }
         if (!a.npoints)

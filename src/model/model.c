@@ -16,6 +16,9 @@ void mrb_analysis_clear(mrb_analysis *a)
     free(a->ic);
     free(a->bodies);
     free(a->mounts);
+    free(a->list);
+    a->list = NULL;
+    a->nlist = 0;
     a->point = NULL;
     a->ic = NULL;
     a->bodies = a->mounts = NULL;

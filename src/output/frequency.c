@@ -36,6 +36,7 @@ typedef struct fctx {
     mrb_reactions *re;       /* the joints to ground add their reactions */
     double *g, *react;
     double *xr, *xi;         /* the motion relative to a moving base */
+    int rows;                /* frequencies written */
 } fctx;
 
 static int amp_phase(fctx *c, int k, double hz, int p, double xr, double xi);
@@ -142,6 +143,7 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
     const mrb_model *m = c->m;
     int k = 0;
     c->nrow = 0;
+    c->rows++;
     fprintf(c->o.f, "%.10g", hz);
     /* order p: 0 displacement, 1 velocity, 2 acceleration */
     for (int p = 0; p < 3; p++) {
@@ -374,7 +376,7 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     c.fpeak = mrb_xcalloc((size_t)npeak + 1, sizeof *c.fpeak);
     char *csv = mrb_result_path(dir ? dir : ".", "frequency", a, ".csv");
     int rc = -1;
-    if (!mrb_output_fits("frequency", a->npoints, c.ncol, d, a->loc))
+    if (!mrb_output_fits("frequency", a->npoints + (a->resonances ? (double)sys->n : 0), c.ncol, d, a->loc))
         goto done;
     if (mrb_open_csv(&c.o, csv, "f [Hz]", c.col, c.ncol, d)) {
         rc = MRB_EOUTPUT;
@@ -393,8 +395,16 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         rc = MRB_EOUTPUT;
         goto done;
     }
-    fprintf(f, "\nfrequency response, %g to %g Hz, %d %s points (x(t) = Im(X exp(i w t)) for sin(w t + phase) "
-               "loads)\n", a->f_from, a->f_to, a->npoints, a->logspace ? "logarithmic" : "linear");
+    if (a->nlist)
+        fprintf(f, "\nfrequency response at %d frequenc%s from %g to %g Hz (x(t) = Im(X exp(i w t)) for sin(w t + "
+                   "phase) loads)\n", a->nlist, a->nlist == 1 ? "y" : "ies", a->f_from, a->f_to);
+    else if (c.rows > a->npoints)
+        fprintf(f, "\nfrequency response, %g to %g Hz, %d %s points and the %d natural frequenc%s inside (x(t) = "
+                   "Im(X exp(i w t)) for sin(w t + phase) loads)\n", a->f_from, a->f_to, a->npoints,
+                a->logspace ? "logarithmic" : "linear", c.rows - a->npoints, c.rows - a->npoints == 1 ? "y" : "ies");
+    else
+        fprintf(f, "\nfrequency response, %g to %g Hz, %d %s points (x(t) = Im(X exp(i w t)) for sin(w t + phase) "
+                   "loads)\n", a->f_from, a->f_to, a->npoints, a->logspace ? "logarithmic" : "linear");
     if (m->base)
         fprintf(f, "  the base moves: amplitudes are absolute; transmissibility = |X| / |base displacement|\n");
     mrb_say_selection(f, m, a, c.nbody);

@@ -10,6 +10,7 @@
 #include "element/element.h"
 #include "base/linalg.h"
 #include "base/util.h"
+#include "base/sparse.h"
 
 #include <cholmod.h>
 #include <complex.h>
@@ -191,12 +192,70 @@ double mrb_frequency_at(const mrb_analysis *a, int k)
     return a->logspace ? a->f_from * pow(a->f_to / a->f_from, u) : a->f_from + u * (a->f_to - a->f_from);
 }
 
+static int cmp_double(const void *x, const void *y)
+{
+    double a = *(const double *)x, b = *(const double *)y;
+    return a < b ? -1 : a > b;
+}
+
+int mrb_frequency_list(const mrb_system *sys, const mrb_analysis *a, double **hz, int *nres, mrb_diag *d)
+{
+    *nres = 0;
+    if (a->nlist > 0) {
+        *hz = mrb_xmalloc((size_t)a->nlist * sizeof **hz);
+        memcpy(*hz, a->list, (size_t)a->nlist * sizeof **hz);
+        return a->nlist;
+    }
+    int n = a->npoints;
+    mrb_modal r;
+    memset(&r, 0, sizeof r);
+    if (a->resonances && sys->n <= MRB_DENSE_LIMIT && mrb_modal_solve(sys, 0, &r, d))
+        return -1;
+    double *f = mrb_xmalloc(((size_t)n + (size_t)r.nmodes + 1) * sizeof *f);
+    for (int k = 0; k < n; k++)
+        f[k] = mrb_frequency_at(a, k);
+    int total = n;
+    /* only a damped mode has a finite peak: phi' (w C + Kl) phi > 0 */
+    const cholmod_sparse *C = mrb_system_full(sys, 'C'), *Kl = mrb_system_full(sys, 'L');
+    double *t = r.nmodes ? mrb_xmalloc((size_t)r.n * sizeof *t) : NULL;
+    for (int k = 0; k < r.nmodes; k++) {
+        if (!(r.lambda[k] > 0 && r.freq[k] > a->f_from && r.freq[k] < a->f_to))
+            continue;
+        const double *phi = r.phi + (size_t)k * (size_t)r.n;
+        double damp = 0;
+        for (int w = 0; w < 2; w++) {
+            const cholmod_sparse *A = w ? Kl : C;
+            if (!A)
+                continue;
+            mrb_sym_mult(A, phi, t);
+            for (long i = 0; i < r.n; i++)
+                damp += (w ? 1 : 2 * M_PI * r.freq[k]) * phi[i] * t[i];
+        }
+        if (damp > 1e-9 * r.lambda[k]) {
+            f[total++] = r.freq[k];
+            (*nres)++;
+        }
+    }
+    free(t);
+    mrb_modal_free(&r);
+    qsort(f, (size_t)total, sizeof *f, cmp_double);
+    int u = 0;                               /* a natural frequency on a grid point counts once */
+    for (int k = 0; k < total; k++)
+        if (u == 0 || f[k] > f[u - 1] * (1 + 1e-9))   /* repeated roots to roundoff count once */
+            f[u++] = f[k];
+        else
+            (*nres) -= *nres > 0;
+    *hz = f;
+    return u;
+}
+
 int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_freq_fn out, void *user,
                   mrb_diag *d)
 {
     long n = sys->nfull, nq = sys->n;    /* loads and results in the bodies' coordinates */
     fsys f;
-    int rc = -1, polling = 0;
+    int rc = -1, polling = 0, nf = 0;
+    double *freqs = NULL;
     double *Fr = malloc((size_t)n * sizeof *Fr), *Fi = malloc((size_t)n * sizeof *Fi);
     double *Xr = malloc((size_t)n * sizeof *Xr), *Xi = malloc((size_t)n * sizeof *Xi);
     double *Br = malloc((size_t)n * sizeof *Br), *Bi = malloc((size_t)n * sizeof *Bi);
@@ -221,14 +280,18 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
                     "in the sweep (its transmissibility columns are 0)");
     if (build(&f, m, sys, d))
         goto done;
+    int nres;
+    nf = mrb_frequency_list(sys, a, &freqs, &nres, d);
+    if (nf < 0)
+        goto done;
     mrb_interrupt_begin();
     polling = 1;
-    for (int k = 0; k < a->npoints; k++) {
+    for (int k = 0; k < nf; k++) {
         if (mrb_interrupted()) {
             rc = 1;                            /* stopped: the caller keeps the rows so far */
             goto done;
         }
-        double hz = mrb_frequency_at(a, k), w = 2 * M_PI * hz;
+        double hz = freqs[k], w = 2 * M_PI * hz;
         void *numeric = NULL;
         fill(&f, w);
         /* the base: its displacement phasor D; in coordinates relative to it
@@ -308,5 +371,6 @@ done:
     free(Br);
     free(Bi);
     free(Qr);
+    free(freqs);
     return rc;
 }
