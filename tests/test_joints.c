@@ -660,6 +660,83 @@ static void test_energy(void)
     teardown(&fx);
 }
 
+/* ---- a jointed transient three ways ------------------------------------------ */
+
+typedef struct hist { long nf; int rows, cap; double *q; } hist;
+
+static int on_hist(void *user, double t, const double *q, const double *v, const double *a)
+{
+    (void)t, (void)v, (void)a;
+    hist *h = user;
+    if (h->rows == h->cap) {
+        h->cap = h->cap ? 2 * h->cap : 256;
+        h->q = realloc(h->q, (size_t)h->cap * (size_t)h->nf * sizeof *h->q);
+    }
+    memcpy(h->q + (size_t)h->rows * (size_t)h->nf, q, (size_t)h->nf * sizeof *q);
+    h->rows++;
+    return 0;
+}
+
+/* The same jointed model under a step and a pulse, integrated directly
+ * (IDA), by modal superposition of all its modes and by Ritz vectors: the
+ * bodies' coordinates agree, so the reduction and the expansion of every
+ * method are the same. */
+static void test_transient_methods(void)
+{
+    const char *base =
+        "body cart { mass 5 kg; inertia (1, 1, 1) kg*m^2 }\n"
+        "body bob { mass 2 kg; inertia (0.02, 0.03, 0.04) kg*m^2; at (0.1, 0, -0.5) m }\n"
+        "body tip { mass 1 kg; inertia (0.01, 0.01, 0.01) kg*m^2; at (0.1, 0.2, -0.9) m }\n"
+        "joint rail { connect ground to cart at (0, 0, 0) m; slider (1, 1, 0) }\n"
+        "joint pin { connect cart to bob at (0, 0, 0) m; hinge (0.2, 1, 0) }\n"
+        "joint ball { connect bob to tip at (0.1, 0.1, -0.7) m; ball }\n"
+        "mount k1 { connect ground to cart at (0, 0, 0) m; stiffness (2000, 2000, 0) N/m; damping (8, 8, 0) N*s/m }\n"
+        "mount kt { connect cart to bob at (0, 0, 0) m; rotational stiffness (40, 40, 40) N*m/rad }\n"
+        "mount kb { connect bob to tip at (0.1, 0.1, -0.7) m; rotational stiffness (5, 6, 7) N*m/rad }\n"
+        "load f { on tip at (0.1, 0.2, -0.95) m; force (3 N, -2 N, 1 N) * step(0.05) + (0, 5 N, 0) * rect(0.1, 0.02) }\n"
+        "analysis transient { end 0.6 s; step 5 ms; rtol 1e-10; atol 1e-13; method %s }\n";
+    const char *methods[3] = {"direct", "modal", "ritz"};
+    hist h[3];
+    memset(h, 0, sizeof h);
+    int ok = 1;
+    for (int k = 0; k < 3 && ok; k++) {
+        char *src = fmt(base, methods[k]);
+        fixture fx;
+        ok = setup(&fx, src, stdout);
+        free(src);
+        if (!ok)
+            break;
+        h[k].nf = fx.sys.nfull;
+        const mrb_analysis *an = &fx.m->analysis[0];
+        mrb_transient_stats st;
+        if (k == 0)
+            ok = TRUE("methods: direct", mrb_transient(fx.m, &fx.sys, an, on_hist, &h[k], &st, fx.d) == 0);
+        else {
+            unsigned char *need = malloc((size_t)fx.sys.nfull);
+            memset(need, 1, (size_t)fx.sys.nfull);
+            mrb_modal_transient_info info;
+            ok = TRUE("methods: modal or ritz",
+                      mrb_transient_modal(fx.m, &fx.sys, an, need, on_hist, &h[k], NULL, &info, &st, fx.d) == 0);
+            free(need);
+        }
+        teardown(&fx);
+    }
+    if (ok && TRUE("methods: same rows", h[0].rows == h[1].rows && h[0].rows == h[2].rows)) {
+        double peak = 0, e1 = 0, e2 = 0;
+        for (long i = 0; i < (long)h[0].rows * h[0].nf; i++) {
+            peak = fmax(peak, fabs(h[0].q[i]));
+            e1 = fmax(e1, fabs(h[1].q[i] - h[0].q[i]));
+            e2 = fmax(e2, fabs(h[2].q[i] - h[0].q[i]));
+        }
+        CLOSE("methods: modal superposition = direct", e1, 0, 0, 1e-6 * peak);
+        CLOSE("methods: Ritz vectors = direct", e2, 0, 0, 1e-6 * peak);
+        printf("jointed transient: modal and Ritz against IDA within %.2g and %.2g of the peak %.3g\n", e1 / peak,
+               e2 / peak, peak);
+    }
+    for (int k = 0; k < 3; k++)
+        free(h[k].q);
+}
+
 int main(void)
 {
     test_rigid_is_one_body();
@@ -670,5 +747,6 @@ int main(void)
     test_reaction_balance();
     test_redundant_door();
     test_energy();
+    test_transient_methods();
     return check_done("test_joints");
 }
