@@ -546,6 +546,13 @@ MRB_API int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_a
                   void *user, mrb_diag *d);
 /* (It returns 1, reporting nothing, when SIGINT or SIGTERM stopped the
  * sweep: the rows passed to out so far are complete.) */
+/* With a base motion, the transmissibility from each global axis: before
+ * out at each frequency, base_out (may be NULL) gets for axis 0, 1, 2 the
+ * bodies' absolute motion T = Tr + i Ti when the base moves by 1 m along
+ * that axis alone (no loads). */
+typedef int (*mrb_freq_base_fn)(void *user, double hz, int axis, const double *Tr, const double *Ti);
+MRB_API int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_freq_fn out,
+                       mrb_freq_base_fn base_out, void *user, mrb_diag *d);
 /* The k-th frequency of the sweep (linear or logarithmic). */
 MRB_API double mrb_frequency_at(const mrb_analysis *a, int k);
 /* The frequencies mrb_frequency computes, increasing, into *hz (to free):

@@ -184,7 +184,7 @@ has "$tmp/out" "damped modes (eigenvalues s of the first-order system)" "damped 
 
 printf 'body b { mass 1; inertia (1, 1, 1) }\nmount g { connect ground to b at b.cg; stiffness 1e4; rotational stiffness 1 }\nbase { displacement (0, 0, 1 mm) * sine(freq = 1 Hz) }\nanalysis frequency { from 1 Hz to 20 Hz }\nanalysis transient { end 1 s }\n' >"$tmp/base.mrb"
 expect 0 "transmissibility" -- "$MRB" --no-plot frequency "$tmp/base.mrb" -o "$tmp/base"
-head -1 "$tmp/base/frequency.csv" | grep -q 'b.z transmissibility \[1\]' && ok || bad "transmissibility columns"
+head -1 "$tmp/base/frequency.csv" | grep -q 'b.z/base.z transmissibility \[1\]' && ok || bad "transmissibility columns"
 expect 1 "a displacement base in a transient" -- "$MRB" --no-plot transient "$tmp/base.mrb" -o "$tmp/base"
 has "$tmp/err" "give the base motion as an acceleration" "transient base input explained"
 

@@ -702,6 +702,43 @@ static void test_frequency_forces(void)
         printf("frequency response forces, %s: agree to %.2g\n", what[w], worst);
         teardown(&fx);
     }
+    /* the transmissibility matrix from each base axis: for a body on one
+       mount at its centre, the diagonal is |k + i w c| / |k - m w^2 + i w c|
+       of each axis, the rest 0, whatever the base vector of the model */
+    {
+        const char *src = "body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }\n"
+                          "mount m { connect ground to b at (0, 0, 0); stiffness (1e4, 2e4, 4e4) N/m; damping (20, 30, 40) N*s/m; "
+                          "rotational stiffness 1e3 }\n"
+                          "base { acceleration (0, 0, 9.81 m/s^2) * sine(freq = 1 Hz) }\n"
+                          "analysis frequency { from 1 Hz to 20 Hz; points 6 }\n";
+        fixture fx;
+        if (setup(&fx, src, NULL)) {
+            TRUE("base: the sweep runs", mrb_run_frequency(null, fx.m, &fx.sys, &fx.m->analysis[0], dir, fx.d) == 0);
+            char path[256], header[1 << 14];
+            snprintf(path, sizeof path, "%s/frequency.csv", dir);
+            const double k[3] = {1e4, 2e4, 4e4}, c[3] = {20, 30, 40};
+            static const char *const ax[3] = {"x", "y", "z"};
+            double worst = 0;
+            for (int r = 0; r < fx.m->analysis[0].npoints; r++) {
+                double v[512] = {0};
+                csv_row(path, r, header, sizeof header, v, 512);
+                double om = 2 * M_PI * v[0];
+                for (int i = 0; i < 3; i++)
+                    for (int j = 0; j < 3; j++) {
+                        char lab[64];
+                        snprintf(lab, sizeof lab, "b.%s/base.%s transmissibility [1]", ax[i], ax[j]);
+                        int col = csv_col(header, lab);
+                        if (!TRUE("base: a transmissibility column", col > 0))
+                            continue;
+                        double want = i == j ? hypot(k[i], om * c[i]) / hypot(k[i] - 10 * om * om, om * c[i]) : 0;
+                        CLOSE("base: transmissibility matrix, closed form", v[col], want, 1e-9, 1e-12);
+                        worst = fmax(worst, fabs(v[col] - want) / fmax(want, 1));
+                    }
+            }
+            printf("transmissibility matrix from each base axis: within %.2g of the closed form\n", worst);
+            teardown(&fx);
+        }
+    }
     fclose(null);
     char cmd[256];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);

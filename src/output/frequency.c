@@ -37,7 +37,19 @@ typedef struct fctx {
     double *g, *react;
     double *xr, *xi;         /* the motion relative to a moving base */
     int rows;                /* frequencies written */
+    double *tr[3];           /* the motion for a unit base motion along each axis: 2 nfull each */
 } fctx;
+
+/* the base's unit cases, kept for the row that follows */
+static int on_base(void *user, double hz, int axis, const double *Tr, const double *Ti)
+{
+    (void)hz;
+    fctx *c = user;
+    long nf = c->sys->nfull;
+    memcpy(c->tr[axis], Tr, (size_t)nf * sizeof *Tr);
+    memcpy(c->tr[axis] + nf, Ti, (size_t)nf * sizeof *Ti);
+    return 0;
+}
 
 static int amp_phase(fctx *c, int k, double hz, int p, double xr, double xi);
 
@@ -227,23 +239,27 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
             c->row[c->nrow++] = tr;
         }
     }
-    if (c->m->base) {                        /* transmissibility |X| / |D| of translations */
+    if (c->m->base) {                        /* the transmissibility matrix: each DOF from each base axis */
+        (void)base;
         for (int i = 0; i < c->nbody; i++)
-            for (int j = 0; j < 3; j++) {
-                long dof = 6L * c->body[i] + j;
-                double tr = base > 0 ? hypot(Xr[dof], Xi[dof]) / base : 0;
-                fprintf(c->o.f, ",%.10g", tr);
-                c->row[c->nrow++] = tr;
+            for (int j = 0; j < 6; j++)
+                for (int ax = 0; ax < 3; ax++) {
+                    long dof = 6L * c->body[i] + j;
+                    const double *T = c->tr[ax];
+                    double tr = hypot(T[dof], T[c->sys->nfull + dof]);
+                    fprintf(c->o.f, ",%.10g", tr);
+                    c->row[c->nrow++] = tr;
+                }
+        for (int i = 0; i < a->npoint; i++)
+            for (int ax = 0; ax < 3; ax++) {
+                double ur[3], ui[3];
+                point_phasor(m, &a->point[i], c->tr[ax], c->tr[ax] + c->sys->nfull, ur, ui);
+                for (int j = 0; j < 3; j++) {
+                    double tr = hypot(ur[j], ui[j]);
+                    fprintf(c->o.f, ",%.10g", tr);
+                    c->row[c->nrow++] = tr;
+                }
             }
-        for (int i = 0; i < a->npoint; i++) {
-            double ur[3], ui[3];
-            point_phasor(m, &a->point[i], Xr, Xi, ur, ui);
-            for (int j = 0; j < 3; j++) {
-                double tr = base > 0 ? hypot(ur[j], ui[j]) / base : 0;
-                fprintf(c->o.f, ",%.10g", tr);
-                c->row[c->nrow++] = tr;
-            }
-        }
     }
     fputc('\n', c->o.f);
     return mrb_stream_row(&c->err, c->o.f, c->row, c->nrow, hz);
@@ -363,13 +379,21 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     int tcol = 0;                            /* gnuplot mrb_column of the first transmissibility */
     if (m->base) {
         tcol = c.ncol + 2;
-        static const char *const ax[3] = {".x", ".y", ".z"};
+        static const char *const ax[3] = {"x", "y", "z"};
         for (int i = 0; i < c.nbody; i++)
-            for (int j = 0; j < 3; j++)
-                fcol(&c, m->body[c.body[i]].name, ax[j], "transmissibility", "1");
+            for (int j = 0; j < 6; j++)
+                for (int k = 0; k < 3; k++) {
+                    snprintf(name, sizeof name, "%s/base.%s", dof[j], ax[k]);
+                    fcol(&c, m->body[c.body[i]].name, name, "transmissibility", j < 3 ? "1" : "rad/m");
+                }
         for (int i = 0; i < a->npoint; i++)
-            for (int j = 0; j < 3; j++)
-                fcol(&c, a->point[i].name, ax[j], "transmissibility", "1");
+            for (int k = 0; k < 3; k++)
+                for (int j = 0; j < 3; j++) {
+                    snprintf(name, sizeof name, ".%s/base.%s", ax[j], ax[k]);
+                    fcol(&c, a->point[i].name, name, "transmissibility", "1");
+                }
+        for (int k = 0; k < 3; k++)
+            c.tr[k] = mrb_xcalloc(2 * (size_t)sys->nfull, sizeof *c.tr[k]);
     }
     c.row = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.row);
     c.peak = mrb_xcalloc((size_t)npeak + 1, sizeof *c.peak);
@@ -382,7 +406,7 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         rc = MRB_EOUTPUT;
         goto done;
     }
-    int frc = mrb_frequency(m, sys, a, on_freq, &c, d);
+    int frc = mrb_frequency_base(m, sys, a, on_freq, on_base, &c, d);
     if (frc > 0) {                           /* interrupted */
         rc = mrb_stream_partial(&c.o, dir, "frequency", a, "", d);
         goto done;
@@ -406,7 +430,8 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         fprintf(f, "\nfrequency response, %g to %g Hz, %d %s points (x(t) = Im(X exp(i w t)) for sin(w t + phase) "
                    "loads)\n", a->f_from, a->f_to, a->npoints, a->logspace ? "logarithmic" : "linear");
     if (m->base)
-        fprintf(f, "  the base moves: amplitudes are absolute; transmissibility = |X| / |base displacement|\n");
+        fprintf(f, "  the base moves: amplitudes are absolute; the transmissibility BODY.DOF/base.AXIS is |X| when "
+                   "the base moves by 1 m along AXIS alone\n");
     mrb_say_selection(f, m, a, c.nbody);
     if (npeak > 0 && npeak <= 60) {
         fprintf(f, "  %-36s %14s %12s\n", "output", "peak amplitude", "at f [Hz]");
@@ -440,6 +465,8 @@ done:
     free(c.react);
     free(c.xr);
     free(c.xi);
+    for (int k = 0; k < 3; k++)
+        free(c.tr[k]);
     mrb_reactions_free(&c.re);
     return rc;
 }

@@ -375,16 +375,17 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
             fprintf(f, "set title ");
             title_of(f, m, "transmissibility from the base to body %s", b);
             fprintf(f, " font ',14'\n"
-                       "set logscale y\nset autoscale y\nset ytics auto\nset ylabel 'transmissibility |X| / |base|'\n"
+                       "set logscale y\nset autoscale y\nset ytics auto\nset ylabel 'transmissibility |X| / |base| along the same axis'\n"
                        "plot 1 with lines dashtype 2 linewidth 2 linecolor rgb '#555555' title 'T = 1'");
-            for (int j = 0; j < 3; j++)
-                if (peak[6 * i + j] > 0) {
+            for (int j = 0; j < 3; j++) {                /* every direct term: the matrix is not the input */
+                {
                     fprintf(f, ", ");
                     mrb_gp_string(f, csv);
                     fprintf(f, " skip 1 using 1:(column(%d) > 0 ? column(%d) : 1/0) with lines linewidth 2 "
-                               "linecolor rgb '%s' title '%s'", tcol + 3 * i + j, tcol + 3 * i + j, color[j],
-                            name[j]);
+                               "linecolor rgb '%s' title '%s from the base along %s'", tcol + 18 * i + 4 * j,
+                            tcol + 18 * i + 4 * j, color[j], name[j], name[j]);
                 }
+            }
             fprintf(f, "\nset output\nunset title\n");
         }
     }

@@ -249,8 +249,30 @@ int mrb_frequency_list(const mrb_system *sys, const mrb_analysis *a, double **hz
     return u;
 }
 
+/* X = A^-1 B with the factor numeric, in the bodies' coordinates (through
+ * T' B and T q when the model has joints; Q and G hold 2 n values). */
+static int solve_one(fsys *f, const mrb_system *sys, void *numeric, const double *Br, const double *Bi, double *Xr,
+                     double *Xi, double *Q, double *G)
+{
+    if (!sys->T)
+        return umfpack_zl_solve(UMFPACK_A, f->P->p, f->P->i, f->Ax, f->Az, Xr, Xi, Br, Bi, numeric, NULL, NULL);
+    long nq = sys->n;
+    mrb_system_reduce(sys, Br, G);
+    mrb_system_reduce(sys, Bi, G + nq);
+    int st = umfpack_zl_solve(UMFPACK_A, f->P->p, f->P->i, f->Ax, f->Az, Q, Q + nq, G, G + nq, numeric, NULL, NULL);
+    mrb_system_expand(sys, Q, Xr);
+    mrb_system_expand(sys, Q + nq, Xi);
+    return st;
+}
+
 int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_freq_fn out, void *user,
                   mrb_diag *d)
+{
+    return mrb_frequency_base(m, sys, a, out, NULL, user, d);
+}
+
+int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_freq_fn out,
+                       mrb_freq_base_fn base_out, void *user, mrb_diag *d)
 {
     long n = sys->nfull, nq = sys->n;    /* loads and results in the bodies' coordinates */
     fsys f;
@@ -260,10 +282,10 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     double *Xr = malloc((size_t)n * sizeof *Xr), *Xi = malloc((size_t)n * sizeof *Xi);
     double *Br = malloc((size_t)n * sizeof *Br), *Bi = malloc((size_t)n * sizeof *Bi);
     /* with constraints: T' B and the solution q, expanded into X */
-    double *Qr = sys->T ? malloc(4 * (size_t)nq * sizeof *Qr) : NULL, *Qi = Qr ? Qr + nq : NULL;
-    double *Gr = Qr ? Qi + nq : NULL, *Gi = Qr ? Gr + nq : NULL;
+    double *Qr = sys->T ? malloc(4 * (size_t)nq * sizeof *Qr) : NULL, *Gr = Qr ? Qr + 2 * nq : NULL;
+    double *Tr = m->base && base_out ? malloc(2 * (size_t)n * sizeof *Tr) : NULL, *Ti = Tr ? Tr + n : NULL;
     memset(&f, 0, sizeof f);
-    if (!Fr || !Fi || !Xr || !Xi || !Br || !Bi || (sys->T && !Qr)) {
+    if (!Fr || !Fi || !Xr || !Xi || !Br || !Bi || (sys->T && !Qr) || (m->base && base_out && !Tr)) {
         mrb_error(d, mrb_noloc, "frequency: out of memory for %ld DOFs", n);
         goto done;
     }
@@ -332,14 +354,22 @@ int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
             mrb_error(d, mrb_noloc, "frequency: UMFPACK failed at %g Hz (status %d)", hz, st);
             goto done;
         }
-        if (sys->T) {
-            mrb_system_reduce(sys, Br, Gr);
-            mrb_system_reduce(sys, Bi, Gi);
-            st = umfpack_zl_solve(UMFPACK_A, f.P->p, f.P->i, f.Ax, f.Az, Qr, Qi, Gr, Gi, numeric, NULL, NULL);
-            mrb_system_expand(sys, Qr, Xr);
-            mrb_system_expand(sys, Qi, Xi);
-        } else
-            st = umfpack_zl_solve(UMFPACK_A, f.P->p, f.P->i, f.Ax, f.Az, Xr, Xi, Br, Bi, numeric, NULL, NULL);
+        st = solve_one(&f, sys, numeric, Br, Bi, Xr, Xi, Qr, Gr);
+        /* the base moved along each axis alone by 1 m: the transmissibility
+           from that axis, absolute motion over the base's */
+        for (int j = 0; st == UMFPACK_OK && m->base && base_out && j < 3; j++) {
+            memset(Br, 0, (size_t)n * sizeof *Br);
+            memset(Bi, 0, (size_t)n * sizeof *Bi);
+            for (int b = 0; b < m->nbody; b++)
+                Br[6L * b + j] = m->body[b].mass * w * w;
+            st = solve_one(&f, sys, numeric, Br, Bi, Tr, Ti, Qr, Gr);
+            for (int b = 0; b < m->nbody; b++)
+                Tr[6L * b + j] += 1;
+            if (st == UMFPACK_OK && base_out(user, hz, j, Tr, Ti)) {
+                umfpack_zl_free_numeric(&numeric);
+                goto done;
+            }
+        }
         umfpack_zl_free_numeric(&numeric);
         if (st != UMFPACK_OK) {
             mrb_error(d, mrb_noloc, "frequency: UMFPACK's solve failed at %g Hz (status %d)", hz, st);
@@ -371,6 +401,7 @@ done:
     free(Br);
     free(Bi);
     free(Qr);
+    free(Tr);
     free(freqs);
     return rc;
 }
