@@ -211,7 +211,7 @@ typedef struct mrb_load {
     mrb_loc loc;
 } mrb_load;
 
-enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY };
+enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY, MRB_AN_RANDOM };
 enum { MRB_IC_ZERO, MRB_IC_STATIC };
 enum { MRB_TR_DIRECT, MRB_TR_MODAL, MRB_TR_RITZ };
 
@@ -260,7 +260,15 @@ typedef struct mrb_analysis {
     int nlist;
     double *list;
     int resonances;
+    /* random: the base acceleration PSD along each global axis, breakpoints
+       (f Hz, S (m/s^2)^2/Hz) interpolated log-log; npsd[j] = 0: no input */
+    int npsd[3];
+    double *psd_f[3], *psd_s[3];
 } mrb_analysis;
+/* The PSD of input axis j of random analysis a at hz (0 outside its
+ * breakpoints), and its exact area over [f1, f2] (power law by segment). */
+MRB_API double mrb_psd_at(const mrb_analysis *a, int j, double hz);
+MRB_API double mrb_psd_area(const mrb_analysis *a, int j, double f1, double f2);
 
 typedef struct mrb_model {
     char *title;
@@ -624,6 +632,10 @@ MRB_API int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys
                       const mrb_analysis *a, const char *dir, mrb_diag *d);
 MRB_API int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys,
                       const mrb_analysis *a, const char *dir, mrb_diag *d);
+/* analysis random: the response PSDs, RMS and zero-crossing rates of the
+ * bodies' absolute accelerations to base acceleration PSDs (output/random.c). */
+MRB_API int mrb_run_random(FILE *f, const mrb_model *m, const mrb_system *sys,
+                   const mrb_analysis *a, const char *dir, mrb_diag *d);
 /* A, B, C, D of x' = A x + B u, y = C x + D u in Matrix Market and
  * statespace.mat, with states.txt, inputs.txt, outputs.txt: 0, -1 when
  * the model has none (reported), MRB_EOUTPUT when a file cannot be written. */

@@ -113,6 +113,118 @@ static void test_resonances(void)
     finish(&r);
 }
 
+/* The RMS of b.z'' in dir/random_rms.csv, or -1. */
+static double rms_of(const char *dir, const char *name)
+{
+    char path[256], line[512];
+    snprintf(path, sizeof path, "%s/random_rms.csv", dir);
+    FILE *f = fopen(path, "r");
+    double r = -1;
+    size_t n = strlen(name);
+    while (f && fgets(line, sizeof line, f))
+        if (!strncmp(line, name, n) && line[n] == ',') {
+            const char *p = strchr(line + n + 1, ',');
+            if (p)
+                r = atof(p + 1);
+        }
+    if (f)
+        fclose(f);
+    return r;
+}
+
+/* |T|^2 of an SDOF's absolute acceleration to its base's */
+static double sdof_t2(double f, double m, double k, double c)
+{
+    double w = 2 * M_PI * f;
+    return (k * k + (c * w) * (c * w)) / ((k - m * w * w) * (k - m * w * w) + (c * w) * (c * w));
+}
+
+/* Random vibration: an SDOF (f_n = 50 Hz, zeta = 0.05) on a white base
+ * acceleration W = 0.01 gn^2/Hz from 5 to 2000 Hz.  Its RMS acceleration
+ * against the integral of |T|^2 W by composite Simpson with 4e6 intervals
+ * (independent of mrb's grid), and against Miles' equation
+ * Grms^2 = pi/2 f_n Q W (1 + 4 zeta^2) for the infinite band; the grid
+ * converges (200 and 800 points agree); and a sloped input's RMS against
+ * the area of its log-log segments integrated numerically. */
+static void test_random(void)
+{
+    char dir[] = "/tmp/mrb-random-XXXXXX";
+    if (!TRUE("random: a folder", mkdtemp(dir) != NULL))
+        return;
+    const double m = 10, k = 9.8696044010893586e5, fn = 50, zeta = 0.05, c = 2 * zeta * sqrt(k * m);
+    const double W = 0.01 * 9.80665 * 9.80665;
+    FILE *null = fopen("/dev/null", "w");
+    double got[2] = {-1, -1};
+    for (int pass = 0; pass < 2; pass++) {
+        char src[1024];
+        snprintf(src, sizeof src,
+                 "body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }\n"
+                 "mount m { connect ground to b at (0, 0, 0); stiffness (1e5, 1e5, %.17g) N/m; damping (50, 50, %.17g) N*s/m; "
+                 "rotational stiffness 1e4; rotational damping 5 }\n"
+                 "analysis random { from 5 Hz to 2000 Hz; points %d\n"
+                 "  input z = psd((5 Hz, 0.01 gn^2/Hz), (2000 Hz, 0.01 gn^2/Hz)) }\n",
+                 k, c, pass ? 800 : 200);
+        run r;
+        memset(&r, 0, sizeof r);
+        r.d = mrb_diag_new(stdout);
+        r.m = mrb_parse_string("random.mrb", src, NULL, 0, r.d);
+        if (TRUE("random: parses", r.m != NULL) && TRUE("random: assembles", mrb_assemble(r.m, &r.sys, r.d) == 0)) {
+            TRUE("random: runs", mrb_run_random(null, r.m, &r.sys, &r.m->analysis[0], dir, r.d) == 0);
+            got[pass] = rms_of(dir, "b.z''");
+        }
+        finish(&r);
+    }
+    double sum = 0, a = 5, b = 2000;
+    long nsteps = 4000000;
+    double h = (b - a) / nsteps;
+    for (long i = 0; i <= nsteps; i++) {
+        double wgt = i == 0 || i == nsteps ? 1 : i % 2 ? 4 : 2;
+        sum += wgt * sdof_t2(a + i * h, m, k, c);
+    }
+    double exact = sqrt(W * sum * h / 3);
+    double miles = sqrt(M_PI / 2 * fn * (1 / (2 * zeta)) * W * (1 + 4 * zeta * zeta));
+    CLOSE("random: SDOF RMS against the integral of |T|^2 W", got[0], exact, 2e-4, 0);
+    CLOSE("random: 800 points as 200 (the grid has converged)", got[1], got[0], 2e-4, 0);
+    CLOSE("random: SDOF RMS near Miles' equation (infinite band)", got[0], miles, 5e-3, 0);
+    printf("random: SDOF Grms %.7g m/s^2, integral %.7g (%.1e), Miles %.7g (%.1e); 800 points %.7g\n", got[0], exact,
+           fabs(got[0] - exact) / exact, miles, fabs(got[0] - miles) / miles, got[1]);
+    /* a test profile with slopes: the input RMS from the breakpoints against
+       a numerical integral of the log-log interpolation */
+    const char *prof = "body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }\n"
+                       "mount m { connect ground to b at (0, 0, 0); stiffness 1e6 N/m; damping 300 N*s/m; "
+                       "rotational stiffness 1e4; rotational damping 5 }\n"
+                       "analysis random { from 20 Hz to 2000 Hz\n"
+                       "  input z = psd((20 Hz, 0.01 gn^2/Hz), (80 Hz, 0.04 gn^2/Hz), (350 Hz, 0.04 gn^2/Hz), "
+                       "(2000 Hz, 0.007 gn^2/Hz)) }\n";
+    run r;
+    memset(&r, 0, sizeof r);
+    r.d = mrb_diag_new(stdout);
+    r.m = mrb_parse_string("profile.mrb", prof, NULL, 0, r.d);
+    if (TRUE("random: a profile parses", r.m != NULL)) {
+        const double bf[4] = {20, 80, 350, 2000}, bs[4] = {0.01, 0.04, 0.04, 0.007};
+        double area = 0;
+        for (int seg = 0; seg < 3; seg++) {
+            long ns = 200000;
+            double lo = log(bf[seg]), hi = log(bf[seg + 1]), hh = (hi - lo) / ns, acc = 0;
+            for (long i = 0; i <= ns; i++) {
+                double u = lo + i * hh, t = (u - lo) / (hi - lo);
+                double sv = exp(log(bs[seg]) + t * (log(bs[seg + 1]) - log(bs[seg])));
+                double wgt = i == 0 || i == ns ? 1 : i % 2 ? 4 : 2;
+                acc += wgt * sv * exp(u);             /* df = f du */
+            }
+            area += acc * hh / 3;
+        }
+        double want = sqrt(area) * 9.80665, have = sqrt(mrb_psd_area(&r.m->analysis[0], 2, 20, 2000));
+        CLOSE("random: a profile's Grms from its breakpoints", have, want, 1e-9, 0);
+        printf("random: profile 20-2000 Hz, %.6g gn RMS (numerical %.6g)\n", have / 9.80665, want / 9.80665);
+    }
+    finish(&r);
+    fclose(null);
+    char cmd[256];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    TRUE("random: folder removed", system(cmd) == 0);
+}
+
 static void test_sdof(void)
 {
     /* z: m = 10 kg, k = 6e4 N/m, c = 40 N s/m, F = 100 N sin(w t + 30 deg) */
@@ -363,6 +475,7 @@ int main(void)
     test_loss_in_transient();
     test_sdof();
     test_resonances();
+    test_random();
     test_loss_factor();
     test_chain();
     test_damped_modes();

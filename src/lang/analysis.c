@@ -29,13 +29,78 @@ static int body_of(ev *e, const mrb_node *n)
 }
 
 
-static const char *const setting_names[4][16] = {
+static const char *const setting_names[5][16] = {
     {"time"},
     {"modes", "torque_roll"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
      "loss_frequency", "mounts", "method", "modes"},
     {"from", "points", "log", "linear", "output", "point", "bodies", "mounts", "at", "resonances"},
+    {"from", "points", "input", "point", "bodies"},
 };
+
+/* 'input AXIS = psd((f1, S1), (f2, S2), ...)': a base acceleration PSD
+ * along a global axis, S in (m/s^2)^2/Hz (gn^2/Hz), breakpoints with
+ * frequencies above 0 and increasing.  Returns 0 after an error. */
+static int random_input(ev *e, mrb_analysis *a, const mrb_node *s)
+{
+    static const char *const axes[3] = {"x", "y", "z"};
+    int j = -1;
+    for (int k = 0; s->b && k < 3; k++)
+        if (!strcmp(s->b->s, axes[k]))
+            j = k;
+    if (j < 0 || s->b->ix) {
+        mrb_error(e->d, s->loc, "write 'input x = psd(...)', 'input y = ...' or 'input z = ...': the base "
+                  "acceleration PSD along a global axis");
+        return 0;
+    }
+    if (a->npsd[j]) {
+        mrb_error(e->d, s->loc, "the input along %s is given twice", axes[j]);
+        return 0;
+    }
+    const mrb_node *c = s->a;
+    if (c->kind != N_CALL || strcmp(c->s, "psd")) {
+        mrb_error(e->d, c->loc, "an input is a spectrum: psd((f1, S1), (f2, S2), ...) with S in gn^2/Hz or "
+                  "(m/s^2)^2/Hz");
+        return 0;
+    }
+    const mrb_dim dpsd = {{0, 2, -3, 0, 0}};      /* (m/s^2)^2 / Hz */
+    int n = 0;
+    for (const mrb_node *p = c->list; p; p = p->next)
+        n++;
+    if (n < 2) {
+        mrb_error(e->d, c->loc, "psd() takes two or more breakpoints (frequency, value), got %d", n);
+        return 0;
+    }
+    a->psd_f[j] = mrb_xmalloc((size_t)n * sizeof *a->psd_f[j]);
+    a->psd_s[j] = mrb_xmalloc((size_t)n * sizeof *a->psd_s[j]);
+    int k = 0;
+    for (const mrb_node *p = c->list; p; p = p->next, k++) {
+        value v = mrbl_eval(e, p);
+        if (v.k == V_ERR)
+            return 0;
+        if (p->kind == N_ARG || v.k != V_TUPLE || v.n != 2) {
+            mrb_error(e->d, p->loc, "breakpoint %d of psd() is (frequency, value), such as (20 Hz, 0.01 gn^2/Hz)",
+                      k + 1);
+            return 0;
+        }
+        value f = v.it[0], x = v.it[1];
+        if (!mrbl_want_hz(e, p, &f, "a breakpoint's frequency") || !mrbl_want_num(e, p, &x, dpsd, "a PSD"))
+            return 0;
+        if (!(f.x > 0) || (k > 0 && !(f.x > a->psd_f[j][k - 1]))) {
+            mrb_error(e->d, p->loc, "the breakpoints of psd() are above 0 Hz and increasing; breakpoint %d is at "
+                      "%g Hz", k + 1, f.x);
+            return 0;
+        }
+        if (!(x.x > 0) || !isfinite(x.x)) {
+            mrb_error(e->d, p->loc, "a PSD is above 0 at each breakpoint (log-log interpolation), got %g", x.x);
+            return 0;
+        }
+        a->psd_f[j][k] = f.x;
+        a->psd_s[j][k] = x.x;
+    }
+    a->npsd[j] = n;
+    return 1;
+}
 
 /* One setting of a transient analysis; returns 0 after an error. */
 static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
@@ -260,7 +325,7 @@ static int modal_torque_roll(ev *e, mrb_analysis *a, const mrb_node *s)
 
 void mrbl_do_analysis(ev *e, const mrb_node *blk)
 {
-    static const char *const kinds[] = {"static", "modal", "transient", "frequency"};
+    static const char *const kinds[] = {"static", "modal", "transient", "frequency", "random"};
     static const char *const later[] = {"harmonic"};
     if (!strcmp(blk->s, "statespace")) {
         mrb_error(e->d, blk->loc, "the state-space form is a command, not an analysis: run 'mrb statespace FILE'");
@@ -271,18 +336,18 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
     a.loc = blk->loc;
     a.kind = -1;
     a.resonances = 1;
-    for (int i = 0; i < 4; i++)
+    for (int i = 0; i < 5; i++)
         if (!strcmp(blk->s, kinds[i]))
             a.kind = i;
     if (a.kind < 0) {
         for (int i = 0; i < 1; i++)
             if (!strcmp(blk->s, later[i])) {
                 mrb_error(e->d, blk->loc, "analysis '%s' is not available in this version of mrb "
-                          "(available: static, modal, transient, frequency)", blk->s);
+                          "(available: static, modal, transient, frequency, random)", blk->s);
                 return;
             }
-        const char *hint = mrb_suggest(blk->s, kinds, 4);
-        mrb_error(e->d, blk->loc, "unknown analysis '%s'%s%s%s (expected static, modal, transient or frequency)", blk->s,
+        const char *hint = mrb_suggest(blk->s, kinds, 5);
+        mrb_error(e->d, blk->loc, "unknown analysis '%s'%s%s%s (expected static, modal, transient, frequency or random)", blk->s,
                   hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
         return;
     }
@@ -317,7 +382,7 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             continue;
         }
         int repeats = !strcmp(s->s, "displacement") || !strcmp(s->s, "velocity") || !strcmp(s->s, "output") ||
-                      !strcmp(s->s, "point");
+                      !strcmp(s->s, "point") || !strcmp(s->s, "input");
         if (given[idx] && !repeats) {
             mrb_error(e->d, s->loc, "'%s' is given twice (first at line %d)", s->s, given[idx]->loc.line);
             bad = 1;
@@ -344,7 +409,7 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             bad = 1;
             continue;
         }
-        if (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "from")) {
+        if ((a.kind == MRB_AN_FREQUENCY || a.kind == MRB_AN_RANDOM) && !strcmp(s->s, "from")) {
             value v1 = mrbl_eval(e, s->a), v2 = s->op ? mrbl_eval(e, s->b) : err_value;
             if (!s->op) {
                 mrb_error(e->d, s->loc, "write 'from F1 to F2'");
@@ -396,7 +461,12 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             a.nlist = bad ? 0 : nv;
             continue;
         }
-        if (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "points")) {
+        if (a.kind == MRB_AN_RANDOM && !strcmp(s->s, "input")) {
+            if (!random_input(e, &a, s))
+                bad = 1;
+            continue;
+        }
+        if ((a.kind == MRB_AN_FREQUENCY || a.kind == MRB_AN_RANDOM) && !strcmp(s->s, "points")) {
             value v = mrbl_eval(e, s->a);
             if (!mrbl_want_num(e, s->a, &v, mrb_dim_none, "points"))
                 bad = 1;
@@ -465,6 +535,20 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             mrb_error(e->d, blk->loc, "a log sweep must start above 0 Hz");
             bad = 1;
         }
+    }
+    if (a.kind == MRB_AN_RANDOM && !bad) {
+        if (!a.f_to || !(a.f_from > 0)) {
+            mrb_error(e->d, blk->loc, "analysis random needs its band, 'from F1 to F2', F1 above 0 Hz");
+            bad = 1;
+        } else if (!a.npsd[0] && !a.npsd[1] && !a.npsd[2]) {
+            mrb_error(e->d, blk->loc, "analysis random needs an input: 'input z = psd((f1, S1), (f2, S2), ...)', "
+                      "a base acceleration PSD along x, y or z");
+            bad = 1;
+        }
+        if (!a.npoints)
+            a.npoints = 200;
+        a.logspace = 1;
+        a.resonances = 1;
     }
     if (a.kind == MRB_AN_TRANSIENT && !bad) {
         if (!a.t_end) {

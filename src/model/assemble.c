@@ -399,3 +399,34 @@ void mrb_base_phasor(const mrb_model *m, double w, double Dr[3], double Di[3])
         }
     }
 }
+
+double mrb_psd_at(const mrb_analysis *a, int j, double hz)
+{
+    int n = a->npsd[j];
+    const double *f = a->psd_f[j], *v = a->psd_s[j];
+    if (n < 2 || hz < f[0] || hz > f[n - 1])
+        return 0;
+    int k = 0;
+    while (k < n - 2 && hz > f[k + 1])
+        k++;
+    double b = log(v[k + 1] / v[k]) / log(f[k + 1] / f[k]);
+    return v[k] * pow(hz / f[k], b);
+}
+
+double mrb_psd_area(const mrb_analysis *a, int j, double f1, double f2)
+{
+    int n = a->npsd[j];
+    const double *f = a->psd_f[j], *v = a->psd_s[j];
+    double area = 0;
+    for (int k = 0; k + 1 < n; k++) {
+        double lo = fmax(f1, f[k]), hi = fmin(f2, f[k + 1]);
+        if (!(hi > lo))
+            continue;
+        double b = log(v[k + 1] / v[k]) / log(f[k + 1] / f[k]);   /* S = v_k (f / f_k)^b */
+        if (fabs(b + 1) < 1e-12)
+            area += v[k] * f[k] * log(hi / lo);
+        else
+            area += v[k] * f[k] / (b + 1) * (pow(hi / f[k], b + 1) - pow(lo / f[k], b + 1));
+    }
+    return area;
+}

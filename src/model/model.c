@@ -18,6 +18,12 @@ void mrb_analysis_clear(mrb_analysis *a)
     free(a->mounts);
     free(a->list);
     a->list = NULL;
+    for (int j = 0; j < 3; j++) {
+        free(a->psd_f[j]);
+        free(a->psd_s[j]);
+        a->psd_f[j] = a->psd_s[j] = NULL;
+        a->npsd[j] = 0;
+    }
     a->nlist = 0;
     a->point = NULL;
     a->ic = NULL;

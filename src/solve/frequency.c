@@ -231,9 +231,52 @@ int mrb_frequency_list(const mrb_system *sys, const mrb_analysis *a, double **hz
             for (long i = 0; i < r.n; i++)
                 damp += (w ? 1 : 2 * M_PI * r.freq[k]) * phi[i] * t[i];
         }
-        if (damp > 1e-9 * r.lambda[k]) {
+        /* an undamped mode the random inputs excite has an unbounded peak;
+           one they do not (no participation phi' M R_j along an input axis
+           j) has none */
+        double gam = 0;
+        if (a->kind == MRB_AN_RANDOM) {
+            mrb_sym_mult(mrb_system_full(sys, 'M'), phi, t);       /* M phi: its rows j of each body */
+            for (int j = 0; j < 3; j++)
+                if (a->npsd[j]) {
+                    double g = 0;
+                    for (long b = 0; b < r.n / 6; b++)
+                        g += t[6 * b + j];
+                    gam = fmax(gam, fabs(g));
+                }
+        }
+        if (!(damp > 1e-9 * r.lambda[k]) && a->kind == MRB_AN_RANDOM && gam > 1e-6) {
+            mrb_error(d, a->loc, "random: mode %d at %g Hz has no damping, so its response to a random input is "
+                      "unbounded: give the mounts 'damping' or 'loss', or the model 'damping rayleigh(...)'", k + 1,
+                      r.freq[k]);
+            mrb_modal_free(&r);
+            free(t);
+            free(f);
+            return -1;
+        }
+        if (damp > 1e-9 * r.lambda[k] && a->kind != MRB_AN_RANDOM) {
             f[total++] = r.freq[k];
             (*nres)++;
+        } else if (damp > 1e-9 * r.lambda[k]) {
+            /* a random analysis integrates across the peak: points at
+               f_n (1 +- d), d from zeta / 10 growing by 1.2 to 1, with
+               zeta = phi' (w C + Kl) phi / (2 w^2): dense where the peak
+               is, as sparse as its skirts allow further out */
+            double zeta = damp / (2 * r.lambda[k]);
+            for (int side = -1; side <= 1; side += 2)
+                for (double dd = zeta / 10; dd < 1; dd *= 1.2) {
+                    double fq = r.freq[k] * (1 + side * dd);
+                    if (fq > a->f_from && fq < a->f_to) {
+                        f = mrb_xrealloc(f, ((size_t)total + 2) * sizeof *f);
+                        f[total++] = fq;
+                        (*nres)++;
+                    }
+                }
+            if (r.freq[k] > a->f_from && r.freq[k] < a->f_to) {
+                f = mrb_xrealloc(f, ((size_t)total + 2) * sizeof *f);
+                f[total++] = r.freq[k];
+                (*nres)++;
+            }
         }
     }
     free(t);
@@ -283,21 +326,23 @@ int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_anal
     double *Br = malloc((size_t)n * sizeof *Br), *Bi = malloc((size_t)n * sizeof *Bi);
     /* with constraints: T' B and the solution q, expanded into X */
     double *Qr = sys->T ? malloc(4 * (size_t)nq * sizeof *Qr) : NULL, *Gr = Qr ? Qr + 2 * nq : NULL;
-    double *Tr = m->base && base_out ? malloc(2 * (size_t)n * sizeof *Tr) : NULL, *Ti = Tr ? Tr + n : NULL;
+    double *Tr = (m->base || a->kind == MRB_AN_RANDOM) && base_out ? malloc(2 * (size_t)n * sizeof *Tr) : NULL;
+    double *Ti = Tr ? Tr + n : NULL;
     memset(&f, 0, sizeof f);
-    if (!Fr || !Fi || !Xr || !Xi || !Br || !Bi || (sys->T && !Qr) || (m->base && base_out && !Tr)) {
+    if (!Fr || !Fi || !Xr || !Xi || !Br || !Bi || (sys->T && !Qr) || ((m->base || a->kind == MRB_AN_RANDOM) && base_out && !Tr)) {
         mrb_error(d, mrb_noloc, "frequency: out of memory for %ld DOFs", n);
         goto done;
     }
     int nbase_sine = 0;
     for (int k = 0; k < m->nbase; k++)
         nbase_sine += m->base_term[k].f.kind == MRB_TF_SINE;
-    if (!mrb_harmonic_loads(m, Fr, Fi) && !nbase_sine) {
+    int random = a->kind == MRB_AN_RANDOM;
+    if (!mrb_harmonic_loads(m, Fr, Fi) && !nbase_sine && !random) {
         mrb_error(d, mrb_noloc, "frequency: no load or base motion has a sine() history; the sweep uses the "
                   "amplitude and phase of each 'force (...) * sine(...)', moment or base motion at every frequency");
         goto done;
     }
-    if (m->base && !nbase_sine)
+    if (m->base && !nbase_sine && !random)
         mrb_warning(d, mrb_noloc, "frequency: the base motion has no sine() term, so the base does not move "
                     "in the sweep (its transmissibility columns are 0)");
     if (build(&f, m, sys, d))
@@ -354,10 +399,13 @@ int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_anal
             mrb_error(d, mrb_noloc, "frequency: UMFPACK failed at %g Hz (status %d)", hz, st);
             goto done;
         }
-        st = solve_one(&f, sys, numeric, Br, Bi, Xr, Xi, Qr, Gr);
+        st = random ? UMFPACK_OK : solve_one(&f, sys, numeric, Br, Bi, Xr, Xi, Qr, Gr);
         /* the base moved along each axis alone by 1 m: the transmissibility
-           from that axis, absolute motion over the base's */
-        for (int j = 0; st == UMFPACK_OK && m->base && base_out && j < 3; j++) {
+           from that axis, absolute motion over the base's (a random
+           analysis: the axes it has an input on) */
+        for (int j = 0; st == UMFPACK_OK && (m->base || random) && base_out && j < 3; j++) {
+            if (random && !a->npsd[j])
+                continue;
             memset(Br, 0, (size_t)n * sizeof *Br);
             memset(Bi, 0, (size_t)n * sizeof *Bi);
             for (int b = 0; b < m->nbody; b++)
@@ -386,7 +434,7 @@ int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_anal
                     Xr[6L * b + i] += creal(D[i]);
                     Xi[6L * b + i] += cimag(D[i]);
                 }
-        if (out(user, hz, Xr, Xi, m->base ? dnorm : 0))
+        if (!random && out(user, hz, Xr, Xi, m->base ? dnorm : 0))
             goto done;                         /* the writer says why */
     }
     rc = 0;
