@@ -17,6 +17,9 @@ static int body_of(ev *e, const mrb_node *n)
     if (n->kind == N_MEMBER && n->a && n->a->kind == N_ID && (n->a->ix || !mrbl_lookup(e, n->a->s))) {
         const char *bn = mrbl_ident(e, n->a);
         int b = bn ? mrbl_find_body(e, bn) : -1;
+        int pi = b < 0 && bn ? mrb_tab_get(&e->partnames, bn) : -1;
+        if (pi >= 0)
+            b = e->partused[pi];                 /* a part's point is on its body */
         if (b >= 0)
             return b;
     }
@@ -488,7 +491,7 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             bad = 1;
             continue;
         }
-        if (a.kind == MRB_AN_TRANSIENT || a.kind == MRB_AN_FREQUENCY) {
+        if (a.kind == MRB_AN_TRANSIENT || a.kind == MRB_AN_FREQUENCY || a.kind == MRB_AN_RANDOM) {
             if (!transient_setting(e, &a, s))
                 bad = 1;
             continue;

@@ -4,7 +4,7 @@
  * RMS (1 and 3 sigma) and their rate of zero crossings, written to
  * random_psd.csv and random_rms.csv.
  *
- * At every frequency of the grid (logarithmic points over the band and 33
+ * At every frequency of the grid (logarithmic points over the band and 59
  * more across every damped natural frequency in it, mrb_frequency_list)
  * the frequency response gives the transmissibility T_ij from base axis j
  * to output i, and S_i(f) = sum_j |T_ij|^2 S_j(f); the moments
@@ -142,7 +142,7 @@ int mrb_run_random(FILE *out, const mrb_model *m, const mrb_system *sys, const m
     flush(&c);
     /* the input's own RMS: exact from its breakpoints, and on the grid */
     fprintf(out, "\nrandom vibration, %g to %g Hz: base acceleration PSDs, uncorrelated; %d frequencies "
-                 "(%d logarithmic points and 33 across each damped natural frequency)\n", a->f_from, a->f_to,
+                 "(%d logarithmic points and 59 across each damped natural frequency in the band)\n", a->f_from, a->f_to,
             c.nrow, a->npoints);
     for (int j = 0; j < 3; j++) {
         if (!a->npsd[j])
