@@ -570,6 +570,21 @@ static void test_travel(void)
         printf("travel: first beyond 1 mm at t = %.6g s, closed form %.6g s\n", got, t);
         teardown(&fx);
     }
+    /* the frequency response: an amplitude of F / |k - m w^2 + i w c| = 1.25 mm
+       at 1 Hz passes 1 mm (and 1.4 mm near 4 Hz) */
+    const char *harm = "body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }\n"
+                       "mount m { connect ground to b at (0, 0, 0); stiffness 1e4 N/m; damping 50 N*s/m; rotational stiffness 1e3; travel 1 mm }\n"
+                       "load f { on b; force (0, 0, 12.5 N) * sine(freq = 1 Hz) }\n"
+                       "analysis frequency { from 1 Hz to 20 Hz; points 20 }\n";
+    if (setup(&fx, harm, NULL)) {
+        TRUE("travel: sweep runs", mrb_run_frequency(null, fx.m, &fx.sys, &fx.m->analysis[0], dir, fx.d) == 0);
+        double w = 2 * M_PI, amp = 12.5 / hypot(1e4 - 10 * w * w, 50 * w);
+        char want[160];
+        snprintf(want, sizeof want, "deflects with an amplitude of %.4g mm along R at f = 1 Hz", 1e3 * amp);
+        TRUE("travel: an amplitude beyond the travel in the frequency response warned",
+             strstr(mrb_diag_text(fx.d), want) != NULL);
+        teardown(&fx);
+    }
     fclose(null);
     char cmd[256];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);

@@ -37,6 +37,7 @@ typedef struct fctx {
     double *g, *react;
     double *xr, *xi;         /* the motion relative to a moving base */
     int rows;                /* frequencies written */
+    mrb_travel travel;       /* the first mount whose amplitude passes its travel */
     double *tr[3];           /* the motion for a unit base motion along each axis: 2 nfull each */
 } fctx;
 
@@ -182,7 +183,7 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
        deflections are relative to the base when it moves. */
     double gr[3] = {0, 0, 0}, gi[3] = {0, 0, 0};
     const double *ur = Xr, *ui = Xi;
-    if (m->base && (c->nelem || c->ground)) {
+    if (m->base) {
         double Dr[3], Di[3];
         mrb_base_phasor(m, 2 * M_PI * hz, Dr, Di);
         memcpy(c->xr, Xr, (size_t)c->sys->nfull * sizeof *c->xr);
@@ -195,6 +196,7 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
         ur = c->xr;
         ui = c->xi;
     }
+    mrb_travel_check(&c->travel, m, hz, ur, ui);
     for (int e = 0, ne = mrb_element_total(m); e < ne && (c->nelem || c->ground); e++) {
         int i, body[2], sel = 0;
         const mrb_element_ops *op = mrb_element_at(m, e, &i);
@@ -275,6 +277,7 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     memset(&c, 0, sizeof c);
     c.m = m;
     c.a = a;
+    c.travel.harmonic = 1;
     c.body = mrb_select_bodies(m, a->bodies, &c.nbody);
     char name[300];
     int npeak = 0;
@@ -419,6 +422,7 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         rc = MRB_EOUTPUT;
         goto done;
     }
+    mrb_travel_warn(&c.travel, m, "analysis frequency", a->loc, d);
     if (a->nlist)
         fprintf(f, "\nfrequency response at %d frequenc%s from %g to %g Hz (x(t) = Im(X exp(i w t)) for sin(w t + "
                    "phase) loads)\n", a->nlist, a->nlist == 1 ? "y" : "ies", a->f_from, a->f_to);
@@ -467,6 +471,7 @@ done:
     free(c.xi);
     for (int k = 0; k < 3; k++)
         free(c.tr[k]);
+    free(c.travel.beyond);
     mrb_reactions_free(&c.re);
     return rc;
 }

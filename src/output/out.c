@@ -349,14 +349,19 @@ void mrb_warn_tables(const mrb_model *m, const char *what, mrb_loc loc, mrb_diag
                     what, n, mt->name, mt->name, ref);
 }
 
-void mrb_travel_check(mrb_travel *tr, const mrb_model *m, double t, const double *q)
+void mrb_travel_check(mrb_travel *tr, const mrb_model *m, double t, const double *q, const double *qi)
 {
     for (int i = 0; i < m->nmount; i++) {
         const mrb_mount *mt = &m->mount[i];
         if (!(mt->travel[0] > 0) || (tr->beyond && tr->beyond[i]))
             continue;
-        double defl[3], force[3];
+        double defl[3], di[3] = {0, 0, 0}, force[3];
         mrb_mount_ops.response(m, i, q, NULL, 0, defl, force);
+        if (qi) {
+            mrb_mount_ops.response(m, i, qi, NULL, 0, di, force);
+            for (int a = 0; a < 3; a++)
+                defl[a] = hypot(defl[a], di[a]);
+        }
         for (int a = 0; a < 3; a++)
             if (fabs(defl[a]) > mt->travel[a]) {
                 if (!tr->beyond)
@@ -380,9 +385,15 @@ void mrb_travel_warn(mrb_travel *tr, const mrb_model *m, const char *what, mrb_l
         char others[64] = "";
         if (tr->count > 1)
             snprintf(others, sizeof others, " (and %d other mount%s)", tr->count - 1, tr->count > 2 ? "s" : "");
-        mrb_warning(d, loc, "%s: mount '%s'%s deflects %.4g mm along %c at t = %.6g s, beyond its travel of %.4g mm: "
-                    "it would bottom out on its stops, which this linear model does not represent", what, mt->name,
-                    others, 1e3 * tr->defl, "PQR"[tr->axis], tr->t, 1e3 * mt->travel[tr->axis]);
+        if (tr->harmonic)
+            mrb_warning(d, loc, "%s: mount '%s'%s deflects with an amplitude of %.4g mm along %c at f = %.6g Hz, beyond "
+                        "its travel of %.4g mm: it would bottom out on its stops, which this linear model does not "
+                        "represent", what, mt->name, others, 1e3 * tr->defl, "PQR"[tr->axis], tr->t,
+                        1e3 * mt->travel[tr->axis]);
+        else
+            mrb_warning(d, loc, "%s: mount '%s'%s deflects %.4g mm along %c at t = %.6g s, beyond its travel of %.4g mm: "
+                        "it would bottom out on its stops, which this linear model does not represent", what, mt->name,
+                        others, 1e3 * tr->defl, "PQR"[tr->axis], tr->t, 1e3 * mt->travel[tr->axis]);
     }
     free(tr->beyond);
     memset(tr, 0, sizeof *tr);

@@ -67,8 +67,11 @@ typedef struct mrb_travel {
     int mount, axis, count;  /* the first; how many mounts went beyond */
     double t, defl;
     unsigned char *beyond;   /* per mount */
+    int harmonic;            /* set by the caller: t is a frequency, defl an amplitude */
 } mrb_travel;
-void mrb_travel_check(mrb_travel *tr, const mrb_model *m, double t, const double *q);
+/* At t (s, or Hz when harmonic) with the bodies at q (and qi, the
+ * imaginary part of a harmonic motion, or NULL). */
+void mrb_travel_check(mrb_travel *tr, const mrb_model *m, double t, const double *q, const double *qi);
 void mrb_travel_warn(mrb_travel *tr, const mrb_model *m, const char *what, mrb_loc loc, mrb_diag *d);
 /* Warn that what (an analysis other than the frequency response) takes
  * the mounts' tables of frequency at their reference frequencies. */

@@ -113,7 +113,7 @@ int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb
     if (mrb_static_analysis(m, sys, a ? a->time : 0, &r, d))
         return -1;
     mrb_travel tr = {0};
-    mrb_travel_check(&tr, m, r.t, r.q);
+    mrb_travel_check(&tr, m, r.t, r.q, NULL);
     mrb_travel_warn(&tr, m, "analysis static", a ? a->loc : mrb_noloc, d);
     int rc = mrb_write_static(f, m, &r, a, dir, d);
     mrb_static_result_free(&r);

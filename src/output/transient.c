@@ -188,7 +188,7 @@ static int on_output(void *user, double t, const double *q, const double *v, con
     for (int e = 0; e < c->njoint; e++)
         for (int j = 0; j < 6; j++)
             c->row[k++] = c->react[6L * c->joint[e] + j];
-    mrb_travel_check(&c->travel, m, t, q);
+    mrb_travel_check(&c->travel, m, t, q, NULL);
     for (long i = 0; !c->bpeak_given && i < 6L * m->nbody; i++)
         if (fabs(q[i]) > c->bpeak[2 * i]) {
             c->bpeak[2 * i] = fabs(q[i]);
