@@ -159,9 +159,9 @@ int mrb_run_random(FILE *out, const mrb_model *m, const mrb_system *sys, const m
     fprintf(out, "  %-28s %14s %14s %14s\n", "output", "RMS (1 sigma)", "3 sigma", "nu0+ [1/s]");
     char *path = dir ? mrb_result_path(dir, "random_rms", a, ".csv") : NULL;
     mrb_out o;
-    int frc = path ? mrb_out_open(&o, path, d) : 0;
+    int frc = path ? mrb_out_open(&o, path, d) : 0, file = path != NULL;
     free(path);
-    if (path && !frc)
+    if (file && !frc)
         fprintf(o.f, "output,unit,rms,3 sigma,zero crossings [1/s]\n");
     for (int i = 0; i < c.ncol; i++) {
         double m0 = moment(c.f, c.S + i, c.nrow, c.ncol, 0), m2 = moment(c.f, c.S + i, c.nrow, c.ncol, 2);
@@ -174,12 +174,12 @@ int mrb_run_random(FILE *out, const mrb_model *m, const mrb_system *sys, const m
         int rot = i < 6 * c.nbody && i % 6 >= 3;
         const char *unit = rot ? "rad/s^2" : "m/s^2";
         fprintf(out, "  %-28s %14.6g %14.6g %14.6g  %s\n", lab, r, 3 * r, nu, unit);
-        if (path && !frc) {
+        if (file && !frc) {
             mrb_csv_field(o.f, lab);
             fprintf(o.f, ",%s,%.10g,%.10g,%.10g\n", unit, r, 3 * r, nu);
         }
     }
-    if (path && !frc)
+    if (file && !frc)
         frc = mrb_out_commit(&o, d);
     rc = frc ? MRB_EOUTPUT : 0;
     if (dir && !rc) {

@@ -413,6 +413,12 @@ int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_anal
             st = solve_one(&f, sys, numeric, Br, Bi, Tr, Ti, Qr, Gr);
             for (int b = 0; b < m->nbody; b++)
                 Tr[6L * b + j] += 1;
+            for (long i = 0; st == UMFPACK_OK && i < n; i++)
+                if (!isfinite(Tr[i]) || !isfinite(Ti[i])) {
+                    umfpack_zl_free_numeric(&numeric);
+                    mrb_error(d, mrb_noloc, "frequency: the response to the base at %g Hz is not finite", hz);
+                    goto done;
+                }
             if (st == UMFPACK_OK && base_out(user, hz, j, Tr, Ti)) {
                 umfpack_zl_free_numeric(&numeric);
                 goto done;
@@ -423,6 +429,8 @@ int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_anal
             mrb_error(d, mrb_noloc, "frequency: UMFPACK's solve failed at %g Hz (status %d)", hz, st);
             goto done;
         }
+        if (random)                            /* it reads the unit cases alone */
+            continue;
         for (long i = 0; i < n; i++)
             if (!isfinite(Xr[i]) || !isfinite(Xi[i])) {
                 mrb_error(d, mrb_noloc, "frequency: the response at %g Hz is not finite", hz);
@@ -434,7 +442,7 @@ int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_anal
                     Xr[6L * b + i] += creal(D[i]);
                     Xi[6L * b + i] += cimag(D[i]);
                 }
-        if (!random && out(user, hz, Xr, Xi, m->base ? dnorm : 0))
+        if (out(user, hz, Xr, Xi, m->base ? dnorm : 0))
             goto done;                         /* the writer says why */
     }
     rc = 0;
