@@ -663,8 +663,41 @@ def pivot():
     return r
 
 
+def cabinet():
+    # the parts, each about its own centre in global axes
+    mf = 0.6 * 0.5 * 1.2 * 600
+    parts = [
+        (mf, np.array([0.3, 0.25, 0.6]), box_inertia(mf, 0.6, 0.5, 1.2)),
+        (60.0, np.array([0.3, 0.25, 0.5]), np.diag([4.0, 4.0, 1.5])),
+        (15.0, np.array([0.3, 0.1, 0.15]), np.zeros((3, 3))),
+    ]
+    m = sum(p[0] for p in parts)
+    c = sum(p[0] * p[1] for p in parts) / m
+    J = np.zeros((3, 3))
+    for mi, ci, Ji in parts:
+        d = ci - c
+        J += Ji + mi * (d @ d * np.eye(3) - np.outer(d, d))
+    mdl = Model()
+    mdl.gravity = np.array([0, 0, -G0])
+    b = mdl.body("cab", m, c, J)
+    for i in (0, 1):
+        for j in (0, 1):
+            mdl.mount(None, b, (0.6 * i, 0.5 * j, 0.0), (120e3, 120e3, 200e3))
+    f, phi, energy = mdl.modes()
+    r = Ref("cabinet", "an electronics cabinet of three parts on four isolators, as one combined body")
+    r.comment("second method: one body of the parts' sums (parallel-axis rule), numpy 6 x 6: the six frequencies")
+    for x in f:
+        r.add("mode", x, 1e-9)
+    r.add("zero", 0)
+    q = mdl.static()
+    r.comment("second method: the static sag under gravity, K q = m g")
+    for i, d in enumerate(DOF):
+        r.add("static", "cab", d, q[i], 1e-8)
+    return r
+
+
 MODELS = [prism, engine, bar, quartercar, halfcar, twostage, lambda: chain(2), lambda: chain(8), freefree, train, grid,
-          genset, pivot]
+          genset, pivot, cabinet]
 
 
 def selftest():
