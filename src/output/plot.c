@@ -54,8 +54,16 @@ static void terminal(FILE *f, int fmt, int w, int h, const char *name)
 static void title_of(FILE *f, const mrb_model *m, const char *fmt, const char *name)
 {
     char what[600], full[1200];
+    const char *title = m->title ? m->title : m->file;
     snprintf(what, sizeof what, fmt, name);
-    snprintf(full, sizeof full, "%s: %s", m->title ? m->title : m->file, what);
+    if (strlen(title) + strlen(what) > 78) {      /* too wide for one line: the title above what it shows */
+        snprintf(full, sizeof full, "%s:", title);
+        mrb_gp_string(f, full);
+        fputs(" . \"\\n\" . ", f);
+        mrb_gp_string(f, what);
+        return;
+    }
+    snprintf(full, sizeof full, "%s: %s", title, what);
     mrb_gp_string(f, full);
 }
 
