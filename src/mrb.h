@@ -557,7 +557,8 @@ MRB_API int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_a
 /* With a base motion, the transmissibility from each global axis: before
  * out at each frequency, base_out (may be NULL) gets for axis 0, 1, 2 the
  * bodies' absolute motion T = Tr + i Ti when the base moves by 1 m along
- * that axis alone (no loads). */
+ * that axis alone (no loads).  An analysis random reads only these (for the
+ * axes it has an input on) and never calls out, which may then be NULL. */
 typedef int (*mrb_freq_base_fn)(void *user, double hz, int axis, const double *Tr, const double *Ti);
 MRB_API int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_freq_fn out,
                        mrb_freq_base_fn base_out, void *user, mrb_diag *d);

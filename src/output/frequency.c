@@ -35,6 +35,7 @@ typedef struct fctx {
     double applied;          /* |F applied|: the harmonic loads' force phasors */
     mrb_reactions *re;       /* the joints to ground add their reactions */
     double *g, *react;
+    double *F;               /* the harmonic loads' phasors: 2 nfull, real then imaginary */
     double *xr, *xi;         /* the motion relative to a moving base */
     int rows;                /* frequencies written */
     mrb_travel travel;       /* the first mount whose amplitude passes its travel */
@@ -68,11 +69,6 @@ static int has_moment(const mrb_model *m, int k)
     return 0;
 }
 
-/* amplitude and phase of a complex value written, its peak kept */
-static int complex_out(fctx *c, int k, double hz, double xr, double xi)
-{
-    return amp_phase(c, k, hz, 0, xr, xi);
-}
 
 static void fcol(fctx *c, const char *name, const char *dof, const char *what, const char *unit)
 {
@@ -116,19 +112,16 @@ static int ground_reactions(fctx *c, double hz, const double *Xr, const double *
     const mrb_model *m = c->m;
     const mrb_system *sys = c->sys;
     long nf = sys->nfull;
-    double w = 2 * M_PI * hz, *g = c->g, *t = g + nf, *Fr = t + nf, *Fi = Fr + nf, Dr[3], Di[3];
-    mrb_harmonic_loads(m, Fr, Fi);
-    mrb_base_phasor(m, w, Dr, Di);                   /* relative to the base: -M R A, A = -w^2 D */
-    for (int b = 0; m->base && b < m->nbody; b++)
-        for (int j = 0; j < 3; j++) {
-            Fr[6L * b + j] += m->body[b].mass * w * w * Dr[j];
-            Fi[6L * b + j] += m->body[b].mass * w * w * Di[j];
-        }
+    double w = 2 * M_PI * hz, *g = c->g, *t = g + nf, D[2][3];
+    mrb_base_phasor(m, w, D[0], D[1]);               /* relative to the base: -M R A, A = -w^2 D */
     for (int part = 0; part < 2; part++) {
         const double *X = part ? Xi : Xr, *Y = part ? Xr : Xi;   /* i Y enters the real part as -Y */
         double sy = part ? 1 : -1;
         for (long j = 0; j < nf; j++)
-            g[j] = -(part ? Fi : Fr)[j];
+            g[j] = -c->F[part * nf + j];
+        for (int b = 0; m->base && b < m->nbody; b++)
+            for (int j = 0; j < 3; j++)
+                g[6L * b + j] -= m->body[b].mass * w * w * D[part][j];
         const cholmod_sparse *A[4] = {sys->Kf, sys->Mf, sys->Cf, sys->Klf};
         const double sc[4] = {1, -w * w, w, 1};
         for (int a = 0; a < 4; a++) {
@@ -212,11 +205,11 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
             mrb_m3_vec(T, F[p], fg[p]);
         if (sel) {
             for (int j = 0; j < op->ncomp; j++)
-                k = complex_out(c, k, hz, F[0][j], F[1][j]);
+                k = amp_phase(c, k, hz, 0, F[0][j], F[1][j]);
             for (int j = 0; j < 3 && has_moment(m, e); j++)
-                k = complex_out(c, k, hz, Mo[0][j], Mo[1][j]);
+                k = amp_phase(c, k, hz, 0, Mo[0][j], Mo[1][j]);
             for (int j = 0; j < 3; j++)
-                k = complex_out(c, k, hz, fg[0][j], fg[1][j]);
+                k = amp_phase(c, k, hz, 0, fg[0][j], fg[1][j]);
         }
         if (body[0] == MRB_GROUND)
             for (int j = 0; j < 3; j++) {     /* on the ground: the opposite of that on the body */
@@ -229,7 +222,7 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
             return 1;
         double mag = 0;
         for (int j = 0; j < 3; j++) {
-            k = complex_out(c, k, hz, gr[j], gi[j]);
+            k = amp_phase(c, k, hz, 0, gr[j], gi[j]);
             mag += gr[j] * gr[j] + gi[j] * gi[j];
         }
         mag = sqrt(mag);
@@ -336,24 +329,23 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     for (int k = 0; k < m->njoint; k++)
         jground |= m->joint[k].body[0] == MRB_GROUND;
     c.ground = a->out_mounts && (ground || jground);
-    int gcol = 0;
     if (c.ground) {
         for (int j = 0; j < 3; j++) {
             fcol(&c, "ground", fgl[j], "amplitude", "N");
             fcol(&c, "ground", fgl[j], "phase", "deg");
             npeak++;
         }
-        gcol = c.ncol + 1;                   /* gnuplot column of |F| to ground */
         fcol(&c, "ground", ".|F|", "amplitude", "N");
-        /* the force applied: the harmonic loads' force phasors */
-        double *Fr = mrb_xcalloc(2 * (size_t)sys->nfull + 1, sizeof *Fr), *Fi = Fr + sys->nfull, ap[6] = {0};
-        mrb_harmonic_loads(m, Fr, Fi);
+        /* the force applied: the harmonic loads' force phasors, kept for the joints' reactions */
+        c.F = mrb_xcalloc(2 * (size_t)sys->nfull + 1, sizeof *c.F);
+        const double *Fr = c.F, *Fi = c.F + sys->nfull;
+        double ap[6] = {0};
+        mrb_harmonic_loads(m, c.F, c.F + sys->nfull);
         for (int b = 0; b < m->nbody; b++)
             for (int j = 0; j < 3; j++) {
                 ap[j] += Fr[6L * b + j];
                 ap[3 + j] += Fi[6L * b + j];
             }
-        free(Fr);
         c.applied = sqrt(ap[0] * ap[0] + ap[1] * ap[1] + ap[2] * ap[2] + ap[3] * ap[3] + ap[4] * ap[4] + ap[5] * ap[5]);
         c.ntrans = c.applied > 0 && !m->base;
         if (c.ntrans)
@@ -369,7 +361,7 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
                 }
             if (jground) {
                 c.re = mrb_reactions_new(m, sys, d);
-                c.g = mrb_xmalloc(4 * (size_t)sys->nfull * sizeof *c.g);
+                c.g = mrb_xmalloc(2 * (size_t)sys->nfull * sizeof *c.g);
                 c.react = mrb_xmalloc((6 * (size_t)mrb_constraint_count(m) + 1) * sizeof *c.react);
             }
         }
@@ -378,7 +370,6 @@ int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const 
         c.xr = mrb_xmalloc((size_t)sys->nfull * sizeof *c.xr);
         c.xi = mrb_xmalloc((size_t)sys->nfull * sizeof *c.xi);
     }
-    (void)gcol;
     int tcol = 0;                            /* gnuplot mrb_column of the first transmissibility */
     if (m->base) {
         tcol = c.ncol + 2;
@@ -466,6 +457,7 @@ done:
     free(c.row);
     free(c.elem);
     free(c.g);
+    free(c.F);
     free(c.react);
     free(c.xr);
     free(c.xi);

@@ -78,12 +78,6 @@ static int on_axis(void *user, double hz, int axis, const double *Tr, const doub
     return 0;
 }
 
-static int unused_out(void *user, double hz, const double *Xr, const double *Xi, double base)
-{
-    (void)user, (void)hz, (void)Xr, (void)Xi, (void)base;
-    return 0;
-}
-
 /* integral of f^k y df over the grid: Simpson's rule on each pair of
  * intervals (the parabola through three points, for unequal steps), the
  * trapezoid where the steps differ by more than 4 times or one is left */
@@ -137,7 +131,7 @@ int mrb_run_random(FILE *out, const mrb_model *m, const mrb_system *sys, const m
     for (int p = 0; p < a->npoint; p++)
         for (int j = 0; j < 3; j++)
             snprintf(col[k++].label, sizeof col[0].label, "%s%s PSD [(m/s^2)^2/Hz]", a->point[p].name, dof[j]);
-    if (mrb_frequency_base(m, sys, a, unused_out, on_axis, &c, d))
+    if (mrb_frequency_base(m, sys, a, NULL, on_axis, &c, d))
         goto done;
     flush(&c);
     /* the input's own RMS: exact from its breakpoints, and on the grid */
