@@ -81,6 +81,19 @@ def cylinder_inertia(m, r, L):
     return np.diag([j, j, m * r * r / 2])
 
 
+def combined(parts):
+    """One body of parts (mass, centre, inertia about that centre, global
+    axes): its mass, centre of mass and inertia tensor about it, by the
+    parallel-axis rule J = sum J_i + m_i (|d_i|^2 I - d_i d_i^T)."""
+    m = sum(p[0] for p in parts)
+    c = sum(p[0] * np.asarray(p[1], float) for p in parts) / m
+    J = np.zeros((3, 3))
+    for mi, ci, Ji in parts:
+        d = np.asarray(ci, float) - c
+        J += Ji + mi * (d @ d * np.eye(3) - np.outer(d, d))
+    return m, c, J
+
+
 def tensor(jxx, jyy, jzz, jxy, jyz, jzx):
     return np.array([[jxx, jxy, jzx], [jxy, jyy, jyz], [jzx, jyz, jzz]])
 
@@ -609,12 +622,7 @@ def genset():
     ca = np.array([1.0, 0.0, 0.4]) + Ry @ np.array([0.0, 0.0, L / 2])
     Ja = Ry @ cylinder_inertia(ma, r, L) @ Ry.T
     # ONE body: the combined mass, centre and inertia (parallel-axis rule)
-    m = me + ma
-    c = (me * ce + ma * ca) / m
-    J = np.zeros((3, 3))
-    for mi, ci, Ji in ((me, ce, Je), (ma, ca, Ja)):
-        d = ci - c
-        J += Ji + mi * (d @ d * np.eye(3) - np.outer(d, d))
+    m, c, J = combined([(me, ce, Je), (ma, ca, Ja)])
     mdl = Model()
     mdl.gravity = np.array([0, 0, -G0])
     b = mdl.body("set", m, c, J)
@@ -671,12 +679,7 @@ def cabinet():
         (60.0, np.array([0.3, 0.25, 0.5]), np.diag([4.0, 4.0, 1.5])),
         (15.0, np.array([0.3, 0.1, 0.15]), np.zeros((3, 3))),
     ]
-    m = sum(p[0] for p in parts)
-    c = sum(p[0] * p[1] for p in parts) / m
-    J = np.zeros((3, 3))
-    for mi, ci, Ji in parts:
-        d = ci - c
-        J += Ji + mi * (d @ d * np.eye(3) - np.outer(d, d))
+    m, c, J = combined(parts)
     mdl = Model()
     mdl.gravity = np.array([0, 0, -G0])
     b = mdl.body("cab", m, c, J)
