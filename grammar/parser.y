@@ -116,6 +116,10 @@ statement
     | BASE '{' settings '}'             { $3->op = K_BASE; $3->s = "base"; $3->loc = L(@1); $$ = $3; }
     | BASE '{' settings setting '}'     { mrb_node_append($3, $4); $3->op = K_BASE; $3->s = "base"; $3->loc = L(@1); $$ = $3; }
     | BASE '{' settings error '}'       { $3->broken = 1; yyerrok; $3->op = K_BASE; $3->s = "base"; $3->loc = L(@1); $$ = $3; }
+    | BASE name '{' settings '}'        { $$ = named(ps, $4, K_BASE, $2, NULL); $$->x = 1; }
+    | BASE name '{' settings setting '}'
+                                        { mrb_node_append($4, $5); $$ = named(ps, $4, K_BASE, $2, NULL); $$->x = 1; }
+    | BASE name '{' settings error '}'  { $4->broken = 1; yyerrok; $$ = named(ps, $4, K_BASE, $2, NULL); $$->x = 1; }
     | ANALYSIS IDENT '{' settings error '}'
                                         { $4->broken = 1; yyerrok; $4->op = K_ANALYSIS; $4->s = $2; $4->loc = L(@2); $4->loc2 = L(@3); $$ = $4; }
     | ANALYSIS IDENT '{' settings setting '}'

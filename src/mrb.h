@@ -202,6 +202,16 @@ typedef struct mrb_term {    /* amplitude x time function */
     mrb_tfunc f;
 } mrb_term;
 
+/* A base motion as declared: 'base NAME { acceleration ... }' (an
+ * unnamed base is called "base"). */
+typedef struct mrb_basemotion {
+    char *name;
+    int kind;                /* MRB_BASE_DISPLACEMENT, _VELOCITY or _ACCELERATION */
+    int nterm;
+    mrb_term *term;
+    mrb_loc loc;
+} mrb_basemotion;
+
 typedef struct mrb_load {
     char *name;
     int body;
@@ -246,6 +256,10 @@ typedef struct mrb_analysis {
     mrb_opoint *point;
     char *bodies;            /* patterns of the bodies written (mrb_name_match), NULL = default */
     char *mounts;            /* transient: patterns of the mounts whose forces are written */
+    char *loads;             /* static, transient, frequency: patterns of the loads and base
+                                motions applied (mrb_name_match), NULL = every load and the
+                                model's one base motion */
+    mrb_loc loads_loc;
     double loss_freq;        /* transient: Hz at which loss factors become viscous */
     int method;              /* transient: MRB_TR_DIRECT (IDA), MRB_TR_MODAL or MRB_TR_RITZ (modaltrans.c) */
     /* frequency response */
@@ -285,7 +299,11 @@ typedef struct mrb_model {
     int has_rayleigh;
     int base;                /* MRB_BASE_*: how the ground moves */
     int nbase;
-    mrb_term *base_term;     /* its history: amplitude (m, m/s or m/s^2) x time function */
+    mrb_term *base_term;     /* its history: amplitude (m, m/s or m/s^2) x time function;
+                                copies of the terms of bases[] (their tables shared) */
+    int nbases;
+    mrb_basemotion *bases;   /* every base motion declared; base, nbase and base_term
+                                are the one applied (of a model with one, that one) */
     int nlink;
     mrb_link *link;
     int njoint, nmpc;
@@ -312,6 +330,13 @@ MRB_API mrb_model *mrb_parse_string(const char *name, const char *text,
 MRB_API mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t len,
                             mrb_define *defs, int ndefs, mrb_diag *d);
 MRB_API void mrb_model_free(mrb_model **m);
+
+/* The model as analysis a sees it: *v is a shallow copy of m whose loads
+ * and base motion are those a->loads selects (all loads and the one base
+ * motion when it selects none).  Returns v; release with mrb_model_case_free,
+ * which frees only what mrb_model_case allocated. */
+MRB_API const mrb_model *mrb_model_case(const mrb_model *m, const mrb_analysis *a, mrb_model *v);
+MRB_API void mrb_model_case_free(mrb_model *v);
 
 /* Label of DOF i ("prism.x" ... "prism.gamma") written into buf. */
 MRB_API const char *mrb_dof_label(const mrb_model *m, long i, char *buf, size_t len);

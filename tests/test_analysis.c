@@ -182,6 +182,54 @@ static void test_static(void)
     teardown(&fx);
 }
 
+/* Load cases: each analysis applies the loads and base motions its
+ * 'loads' names.  The static response is linear, so the cases add up to
+ * the case of all of them; each one alone is its closed form. */
+static void test_cases(void)
+{
+    const char *src =
+        "body b { mass 3 kg; inertia (0.1, 0.1, 0.1) }\n"
+        "mount g { connect ground to b at b.cg; stiffness (1e4, 2e4, 4e4); rotational stiffness (10, 20, 40) }\n"
+        "load p1 { on b; force (100 N, 0, 0) }\n"
+        "load p2 { on b; force (0, 50 N, 0); moment (0, 0, 2) N*m }\n"
+        "base shock { acceleration (0, 0, -5) }\n"
+        "base sweep { acceleration (0, 0, 1) * sine(freq = 3 Hz) }\n"
+        "analysis static { loads \"p1\" }\n"
+        "analysis static { loads \"p2, shock\" }\n"
+        "analysis static { loads \"p? shock\" }\n"
+        "analysis static { loads none }\n"
+        "analysis frequency { from 1 Hz to 5 Hz; loads \"sweep\" }\n";
+    fixture fx;
+    if (!setup(&fx, src, stdout))
+        return;
+    mrb_model *m = fx.m;
+    TRUE("two base motions, none of them the model's own", m->nbases == 2 && m->base == MRB_BASE_NONE);
+    double q[5][6];
+    for (int i = 0; i < 5; i++) {
+        mrb_model v;
+        const mrb_model *c = mrb_model_case(m, &m->analysis[i], &v);
+        if (i < 4)
+            TRUE("static solves", mrb_static(c, &fx.sys, 0, q[i], fx.d) == 0);
+        if (i == 0)
+            TRUE("p1 applies one load, no base", c->nload == 1 && c->base == MRB_BASE_NONE);
+        if (i == 4)
+            TRUE("the sweep applies its base alone", c->nload == 0 && c->base == MRB_BASE_ACCELERATION &&
+                 c->nbase == 1 && c->base_term[0].f.kind == MRB_TF_SINE);
+        mrb_model_case_free(&v);
+    }
+    CLOSE("p1 alone: x = F / k", q[0][0], 100 / 1e4, 1e-14, 0);
+    TRUE("p1 alone: no y", q[0][1] == 0 && q[0][5] == 0);
+    CLOSE("p2: y = F / k", q[1][1], 50 / 2e4, 1e-14, 0);
+    CLOSE("p2: gamma = M / kr", q[1][5], 2.0 / 40, 1e-14, 0);
+    /* relative to a base accelerating at a, the load is -m a */
+    CLOSE("shock: z = -m a / k", q[1][2], 3 * 5 / 4e4, 1e-14, 0);
+    for (int j = 0; j < 6; j++)
+        CLOSE("the cases add up to all of them", q[0][j] + q[1][j], q[2][j], 1e-14, 1e-18);
+    for (int j = 0; j < 6; j++)
+        TRUE("loads none: at rest", q[3][j] == 0);
+    teardown(&fx);
+}
+
 static void test_unrestrained(void)
 {
     /* vertical stiffness only: free in x, y and about a vertical axis
@@ -406,6 +454,7 @@ int main(void)
     test_chain();
     test_free_free();
     test_static();
+    test_cases();
     test_unrestrained();
     test_above_dense_limit();
     return check_done("test_analysis");

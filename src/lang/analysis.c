@@ -33,11 +33,11 @@ static int body_of(ev *e, const mrb_node *n)
 
 
 static const char *const setting_names[5][16] = {
-    {"time"},
+    {"time", "loads"},
     {"modes", "torque_roll"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
-     "loss_frequency", "mounts", "method", "modes"},
-    {"from", "points", "log", "linear", "output", "point", "bodies", "mounts", "at", "resonances"},
+     "loss_frequency", "mounts", "method", "modes", "loads"},
+    {"from", "points", "log", "linear", "output", "point", "bodies", "mounts", "at", "resonances", "loads"},
     {"from", "points", "input", "point", "bodies"},
 };
 
@@ -410,6 +410,21 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
         if (!s->a) {
             mrb_error(e->d, s->loc, "'%s' needs a value", s->s);
             bad = 1;
+            continue;
+        }
+        if (!strcmp(s->s, "loads")) {
+            /* the loads and base motions applied: name patterns, or none */
+            value v = s->a->kind == N_STRING ? mrbl_eval(e, s->a) : err_value;
+            if (s->a->kind == N_ID && !strcmp(s->a->s, "none") && !s->a->ix)
+                v = (value){.k = V_STRING, .s = "none"};
+            if (v.k != V_STRING || s->b || s->op) {
+                mrb_error(e->d, s->a->loc, "loads expects names of loads and base motions in quotes, such as "
+                          "\"unbalance*\" or \"shock gravity_pull\", or 'none'");
+                bad = 1;
+            } else {
+                a.loads = mrb_xstrdup(v.s);
+                a.loads_loc = s->a->loc;
+            }
             continue;
         }
         if ((a.kind == MRB_AN_FREQUENCY || a.kind == MRB_AN_RANDOM) && !strcmp(s->s, "from")) {

@@ -287,10 +287,17 @@ static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, 
                       e.pdef[i].let->s);
     free(e.pdef);
     free(e.defnode);
-    for (int i = 0; e.m->base && i < e.m->nanalysis; i++)
-        if (e.m->analysis[i].kind == MRB_AN_FREQUENCY && !(e.m->analysis[i].f_from > 0))
-            mrb_error(d, e.m->analysis[i].loc, "a frequency sweep of a model with a base motion must start above "
+    mrbl_check_cases(&e);
+    for (int i = 0; i < e.m->nanalysis; i++) {
+        mrb_model cv = {0};
+        const mrb_analysis *a = &e.m->analysis[i];
+        if (a->kind != MRB_AN_FREQUENCY)
+            continue;
+        if (!(a->f_from > 0) && mrb_model_case(e.m, a, &cv)->base)
+            mrb_error(d, a->loc, "a frequency sweep of a model with a base motion must start above "
                       "0 Hz (the base displacement of an acceleration is -A / w^2)");
+        mrb_model_case_free(&cv);
+    }
     if (mrb_diag_errors(d) == before) {
         if (e.m->nbody == 0)
             mrb_error(d, (mrb_loc){src, 0, 0, 0, 0}, "the model has no body");

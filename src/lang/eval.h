@@ -151,6 +151,7 @@ void mrbl_ground_first(int body[2], double p[2][3]);
 
 /* load.c */
 void mrbl_do_base(ev *e, const mrb_node *blk);
+void mrbl_check_cases(ev *e);
 void mrbl_do_load(ev *e, const mrb_node *blk);
 
 /* analysis.c */

@@ -45,18 +45,38 @@ static int signal_terms(ev *e, const mrb_node *n, int what, mrb_dim d, const cha
     return 1;
 }
 
-/* base { acceleration (ax, ay, az) * halfsine(...) }: the ground moves. */
+/* base [NAME] { acceleration (ax, ay, az) * halfsine(...) }: a motion of
+ * the ground; each analysis applies the one its 'loads' names, or the
+ * model's only one. */
 void mrbl_do_base(ev *e, const mrb_node *blk)
 {
     static const char *const kinds[] = {"displacement", "velocity", "acceleration"};
     static const char *const units[] = {"m", "m/s", "m/s^2"};
     const mrb_dim dims[3] = {mrb_dim_length, {{0, 1, -1}}, mrb_dim_accel};
     mrb_model *m = e->m;
-    if (m->base) {
-        mrb_error(e->d, blk->loc, "the model already has a base motion");
+    const char *name = blk->x ? mrbl_ident(e, blk) : "base";
+    if (!name)
+        return;
+    for (int i = 0; i < m->nbases; i++) {
+        if (!blk->x || !strcmp(m->bases[i].name, "base")) {
+            mrb_error(e->d, blk->loc, "the model already has a base motion ('%s', line %d): name each one, "
+                      "'base shock { ... }', and choose it in each analysis with 'loads \"shock\"'",
+                      m->bases[i].name, m->bases[i].loc.line);
+            return;
+        }
+        if (!strcmp(m->bases[i].name, name)) {
+            mrb_error(e->d, blk->loc, "base motion '%s' is already defined at line %d", name, m->bases[i].loc.line);
+            return;
+        }
+    }
+    int li = mrb_tab_get(&e->loads, name);
+    if (li >= 0) {
+        mrb_error(e->d, blk->loc, "'%s' is already a load (line %d): a base motion and a load need different "
+                  "names, since 'loads' chooses among both", name, m->load[li].loc.line);
         return;
     }
-    int kind = -1;
+    int kind = -1, nterm = 0;
+    mrb_term *term = NULL;
     for (const mrb_node *s = blk->list; s; s = s->next) {
         int k = -1;
         for (int i = 0; i < 3; i++)
@@ -80,14 +100,92 @@ void mrbl_do_base(ev *e, const mrb_node *blk)
             continue;
         }
         kind = k;
-        if (!signal_terms(e, s->a, MRB_LOAD_FORCE, dims[k], kinds[k], units[k], &m->base_term, &m->nbase))
+        if (!signal_terms(e, s->a, MRB_LOAD_FORCE, dims[k], kinds[k], units[k], &term, &nterm))
             kind = -2;
     }
     if (kind == -1 && !blk->broken)
         mrb_error(e->d, blk->loc, "base has no motion: give 'acceleration (x, y, z) * halfsine(...)' or "
                   "a displacement or velocity");
-    if (kind >= 0)
-        m->base = MRB_BASE_DISPLACEMENT + kind;
+    if (kind < 0) {
+        for (int i = 0; i < nterm; i++) {
+            free(term[i].f.t);
+            free(term[i].f.v);
+        }
+        free(term);
+        return;
+    }
+    m->bases = mrb_xrealloc(m->bases, (size_t)(m->nbases + 1) * sizeof *m->bases);
+    mrb_basemotion *b = &m->bases[m->nbases++];
+    b->name = mrb_xstrdup(name);
+    b->kind = MRB_BASE_DISPLACEMENT + kind;
+    b->nterm = nterm;
+    b->term = term;
+    b->loc = blk->loc;
+}
+
+/* After the whole model: the one base motion is the model's own, and each
+ * analysis's 'loads' names loads or base motions that exist, of one kind. */
+void mrbl_check_cases(ev *e)
+{
+    mrb_model *m = e->m;
+    if (m->nbases == 1) {
+        m->base = m->bases[0].kind;
+        m->nbase = m->bases[0].nterm;
+        m->base_term = mrb_xcalloc((size_t)m->nbase + 1, sizeof *m->base_term);
+        memcpy(m->base_term, m->bases[0].term, (size_t)m->nbase * sizeof *m->base_term);
+    }
+    for (int i = 0; i < m->nanalysis; i++) {
+        mrb_analysis *a = &m->analysis[i];
+        int applies = a->kind == MRB_AN_STATIC || a->kind == MRB_AN_TRANSIENT || a->kind == MRB_AN_FREQUENCY;
+        if (!applies)
+            continue;
+        if (!a->loads) {
+            if (m->nbases > 1) {
+                mrb_buf l = {0};
+                for (int k = 0; k < m->nbases; k++) {
+                    mrb_buf_add(&l, k ? ", " : "");
+                    mrb_buf_add(&l, m->bases[k].name);
+                }
+                mrb_error(e->d, a->loc, "the model has %d base motions (%s): say which this analysis applies, "
+                          "with 'loads \"NAME\"'", m->nbases, l.s);
+                mrb_buf_free(&l);
+            }
+            continue;
+        }
+        /* every word of the list matches something */
+        const char *p = a->loads;
+        while (*p) {
+            while (*p == ' ' || *p == '\t' || *p == ',')
+                p++;
+            size_t len = strcspn(p, " \t,");
+            if (!len)
+                break;
+            char w[256];
+            snprintf(w, sizeof w, "%.*s", (int)(len < sizeof w ? len : sizeof w - 1), p);
+            int found = 0;
+            for (int k = 0; !found && k < m->nload; k++)
+                found = mrb_name_match(w, m->load[k].name);
+            for (int k = 0; !found && k < m->nbases; k++)
+                found = mrb_name_match(w, m->bases[k].name);
+            if (!found && strcmp(w, "none"))
+                mrb_error(e->d, a->loads_loc, "'%s' matches no load or base motion of the model (patterns use * "
+                          "and ?; 'none' applies nothing)", w);
+            p += len;
+        }
+        int kind = 0;
+        const char *first = NULL;
+        for (int k = 0; k < m->nbases; k++)
+            if (mrb_name_match(a->loads, m->bases[k].name)) {
+                if (kind && kind != m->bases[k].kind) {
+                    static const char *const kw[] = {"", "displacement", "velocity", "acceleration"};
+                    mrb_error(e->d, a->loads_loc, "base motions '%s' (%s) and '%s' (%s) cannot act together: "
+                              "give them as one kind", first, kw[kind], m->bases[k].name, kw[m->bases[k].kind]);
+                    break;
+                }
+                kind = m->bases[k].kind;
+                first = m->bases[k].name;
+            }
+    }
 }
 
 void mrbl_do_load(ev *e, const mrb_node *blk)
@@ -97,6 +195,12 @@ void mrbl_do_load(ev *e, const mrb_node *blk)
     int bad = !mrbl_check_items(e, blk, allowed, 3, "load");
     if (!mrbl_new_name(e, &e->loads, blk->s, blk->loc, "load", m->load, sizeof *m->load, offsetof(mrb_load, loc)))
         bad = 1;
+    for (int i = 0; blk->s && i < m->nbases; i++)
+        if (!strcmp(m->bases[i].name, blk->s)) {
+            mrb_error(e->d, blk->loc, "'%s' is already a base motion (line %d): a load and a base motion need "
+                      "different names, since 'loads' chooses among both", blk->s, m->bases[i].loc.line);
+            bad = 1;
+        }
     mrb_load ld;
     memset(&ld, 0, sizeof ld);
     ld.loc = blk->loc;

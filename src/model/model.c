@@ -1,10 +1,12 @@
 /* model.c -- the model's lifetime, DOF labels and time functions. */
 #include "config.h"
 #include "mrb.h"
+#include "base/util.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 const char *const mrb_dof_names[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
 
@@ -16,6 +18,8 @@ void mrb_analysis_clear(mrb_analysis *a)
     free(a->ic);
     free(a->bodies);
     free(a->mounts);
+    free(a->loads);
+    a->loads = NULL;
     free(a->list);
     a->list = NULL;
     for (int j = 0; j < 3; j++) {
@@ -73,11 +77,16 @@ void mrb_model_free(mrb_model **mp)
     }
     for (int i = 0; i < m->nanalysis; i++)
         mrb_analysis_clear(&m->analysis[i]);
-    for (int j = 0; j < m->nbase; j++) {
-        free(m->base_term[j].f.t);
-        free(m->base_term[j].f.v);
+    for (int i = 0; i < m->nbases; i++) {
+        for (int j = 0; j < m->bases[i].nterm; j++) {
+            free(m->bases[i].term[j].f.t);
+            free(m->bases[i].term[j].f.v);
+        }
+        free(m->bases[i].term);
+        free(m->bases[i].name);
     }
-    free(m->base_term);
+    free(m->bases);
+    free(m->base_term);                       /* copies: the tables are the bases' */
     free(m->body);
     free(m->mount);
     free(m->link);
@@ -87,6 +96,41 @@ void mrb_model_free(mrb_model **mp)
     free(m->file);
     free(m);
     *mp = NULL;
+}
+
+const mrb_model *mrb_model_case(const mrb_model *m, const mrb_analysis *a, mrb_model *v)
+{
+    *v = *m;
+    v->load = NULL;
+    v->base_term = NULL;
+    if (!a || !a->loads)
+        return m;
+    v->load = mrb_xcalloc((size_t)m->nload + 1, sizeof *v->load);
+    v->nload = 0;
+    for (int i = 0; i < m->nload; i++)
+        if (mrb_name_match(a->loads, m->load[i].name))
+            v->load[v->nload++] = m->load[i];
+    v->base = MRB_BASE_NONE;
+    v->nbase = 0;
+    int nt = 0;
+    for (int i = 0; i < m->nbases; i++)
+        nt += m->bases[i].nterm;
+    v->base_term = mrb_xcalloc((size_t)nt + 1, sizeof *v->base_term);
+    for (int i = 0; i < m->nbases; i++)    /* the parser saw that they are of one kind */
+        if (mrb_name_match(a->loads, m->bases[i].name)) {
+            v->base = m->bases[i].kind;
+            memcpy(v->base_term + v->nbase, m->bases[i].term, (size_t)m->bases[i].nterm * sizeof *v->base_term);
+            v->nbase += m->bases[i].nterm;
+        }
+    return v;
+}
+
+void mrb_model_case_free(mrb_model *v)
+{
+    free(v->load);
+    free(v->base_term);
+    v->load = NULL;
+    v->base_term = NULL;
 }
 
 const char *mrb_dof_label(const mrb_model *m, long i, char *buf, size_t len)

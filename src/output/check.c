@@ -154,13 +154,17 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
         fprintf(f, "\ndamping of the model: modal, zeta = %.6g for every mode\n", m->modal_zeta);
     else if (m->has_rayleigh)
         fprintf(f, "\ndamping of the model: Rayleigh, C += %.6g M + %.6g K\n", m->rayleigh[0], m->rayleigh[1]);
-    if (m->base) {
+    for (int i = 0; i < m->nbases; i++) {
         static const char *const kind[] = {"", "displacement", "velocity", "acceleration"};
         static const char *const unit[] = {"", "m", "m/s", "m/s^2"};
-        fprintf(f, "\nbase moves: %s, %d term%s", kind[m->base], m->nbase, m->nbase == 1 ? "" : "s");
-        for (int k = 0; k < m->nbase && k < 4; k++)
-            fprintf(f, "%s(%.6g, %.6g, %.6g) %s", k ? ", " : " ", m->base_term[k].amp[0], m->base_term[k].amp[1],
-                    m->base_term[k].amp[2], unit[m->base]);
+        const mrb_basemotion *b = &m->bases[i];
+        if (m->nbases == 1 && !strcmp(b->name, "base"))
+            fprintf(f, "\nbase moves: %s, %d term%s", kind[b->kind], b->nterm, b->nterm == 1 ? "" : "s");
+        else
+            fprintf(f, "\nbase motion %s: %s, %d term%s", b->name, kind[b->kind], b->nterm, b->nterm == 1 ? "" : "s");
+        for (int k = 0; k < b->nterm && k < 4; k++)
+            fprintf(f, "%s(%.6g, %.6g, %.6g) %s", k ? ", " : " ", b->term[k].amp[0], b->term[k].amp[1],
+                    b->term[k].amp[2], unit[b->kind]);
         fprintf(f, "\n");
     }
     char *desc = NULL;

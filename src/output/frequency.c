@@ -260,7 +260,7 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
     return mrb_stream_row(&c->err, c->o.f, c->row, c->nrow, hz);
 }
 
-int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                       const char *dir, mrb_diag *d)
 {
     static const char *const dof[6] = {".x", ".y", ".z", ".alpha", ".beta", ".gamma"};
@@ -465,5 +465,14 @@ done:
         free(c.tr[k]);
     free(c.travel.beyond);
     mrb_reactions_free(&c.re);
+    return rc;
+}
+
+int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                      const char *dir, mrb_diag *d)
+{
+    mrb_model v;                             /* the loads and base motion it applies */
+    int rc = run_frequency(f, mrb_model_case(m, a, &v), sys, a, dir, d);
+    mrb_model_case_free(&v);
     return rc;
 }

@@ -105,7 +105,7 @@ int mrb_write_static(FILE *f, const mrb_model *m, const mrb_static_result *r, co
     return rc ? MRB_EOUTPUT : 0;
 }
 
-int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+static int run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                    const char *dir, mrb_diag *d)
 {
     mrb_warn_tables(m, "analysis static", a ? a->loc : mrb_noloc, d);
@@ -117,5 +117,14 @@ int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb
     mrb_travel_warn(&tr, m, "analysis static", a ? a->loc : mrb_noloc, d);
     int rc = mrb_write_static(f, m, &r, a, dir, d);
     mrb_static_result_free(&r);
+    return rc;
+}
+
+int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                   const char *dir, mrb_diag *d)
+{
+    mrb_model v;                             /* the loads and base motion it applies */
+    int rc = run_static(f, mrb_model_case(m, a, &v), sys, a, dir, d);
+    mrb_model_case_free(&v);
     return rc;
 }

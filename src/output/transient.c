@@ -277,7 +277,7 @@ static void warn_large_rotation(const mrb_model *m, const mrb_analysis *a, const
                 bpeak[2 * worst], bpeak[2 * worst] * 180 / M_PI, bpeak[2 * worst + 1], MRB_LINEAR_ROTATION);
 }
 
-int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                       const char *dir, mrb_diag *d)
 {
     mrb_warn_tables(m, "analysis transient", a->loc, d);
@@ -410,5 +410,14 @@ done:
     free(c.react);
     free(c.travel.beyond);
     mrb_reactions_free(&c.re);
+    return rc;
+}
+
+int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                      const char *dir, mrb_diag *d)
+{
+    mrb_model v;                             /* the loads and base motion it applies */
+    int rc = run_transient(f, mrb_model_case(m, a, &v), sys, a, dir, d);
+    mrb_model_case_free(&v);
     return rc;
 }
