@@ -178,10 +178,11 @@ printf 'body b { mass 1; inertia (1, 1, 1) }\nmount g { connect ground to b at b
 expect 1 "a frequency sweep without a harmonic load" -- "$MRB" --no-plot frequency "$tmp/nosine.mrb" -o "$tmp/ns"
 has "$tmp/err" "no load or base motion has a sine() history" "missing harmonic load explained"
 # a long title goes above what a figure shows, on a line of its own, still as
-# one quoted string of the model's text (with its quote doubled)
+# one quoted string of the model's text (its quote written as U+2019)
 printf 'title "A title long enough that it and the name of a figure'"'"'s content do not fit on one line"\nbody b { mass 1; inertia (1, 1, 1) }\nmount g { connect ground to b at b.cg; stiffness 1e4; damping 10; rotational stiffness 1 }\nload f { on b; force (0, 0, 1 N) * sine(freq = 1 Hz) }\nanalysis frequency { from 1 Hz to 10 Hz; points 5 }\n' >"$tmp/long.mrb"
 expect 0 "a long title" -- "$MRB" --no-plot frequency "$tmp/long.mrb" -o "$tmp/long"
-grep -q "title 'A title long enough that it and the name of a figure''s content do not fit on one line:' \. \"\\\\n\" \. 'frequency response of body b'" "$tmp/long/frequency.gp" && ok || bad "a long title wraps above the figure's subject"
+prime=$(printf '\342\200\231')
+grep -q "title 'A title long enough that it and the name of a figure${prime}s content do not fit on one line:' \. \"\\\\n\" \. 'frequency response of body b'" "$tmp/long/frequency.gp" && ok || bad "a long title wraps above the figure's subject"
 printf 'body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }\nmount m { connect ground to b at (0, 0, 0); stiffness 1e5 N/m; rotational stiffness 1e4 }\nanalysis random { from 5 Hz to 2000 Hz; input z = psd((5 Hz, 0.01 gn^2/Hz), (2000 Hz, 0.01 gn^2/Hz)) }\n' >"$tmp/rnd.mrb"
 expect 1 "a random input on an undamped model" -- "$MRB" --no-plot run "$tmp/rnd.mrb" -o "$tmp/rnd"
 has "$tmp/err" "has no damping, so its response to a random input is unbounded" "undamped random refused"

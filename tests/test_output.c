@@ -96,11 +96,15 @@ int main(void)
     expect("csv: - starts no formula", mrb_csv_field, "-2+3", "\"'-2+3\"");
     expect("csv: @ starts no formula", mrb_csv_field, "@SUM(A1)", "\"'@SUM(A1)\"");
     expect("csv: a tab starts no formula", mrb_csv_field, "\t=1", "\"'\t=1\"");
-    /* gnuplot: single quotes run nothing; ' doubles; a line break would end the command */
+    /* gnuplot: single quotes run nothing; ' becomes U+2019 (gnuplot 5.4
+       misreads two doubled quotes in a row); a line break would end the
+       command */
     expect("gnuplot: plain", mrb_gp_string, "prism", "'prism'");
-    expect("gnuplot: a quote", mrb_gp_string, "x' . system('id') . '", "'x'' . system(''id'') . '''");
+    expect("gnuplot: a quote", mrb_gp_string, "x' . system('id') . '",
+           "'x\xe2\x80\x99 . system(\xe2\x80\x99id\xe2\x80\x99) . \xe2\x80\x99'");
+    expect("gnuplot: an acceleration's two primes", mrb_gp_string, "b.z''", "'b.z\xe2\x80\x99\xe2\x80\x99'");
     expect("gnuplot: back-quotes stay text", mrb_gp_string, "a `touch p` b", "'a `touch p` b'");
-    expect("gnuplot: a line break", mrb_gp_string, "x\nsystem 'id'\n#", "'x system ''id'' #'");
+    expect("gnuplot: a line break", mrb_gp_string, "x\nsystem 'id'\n#", "'x system \xe2\x80\x99id\xe2\x80\x99 #'");
     expect("gnuplot: a double quote and a backslash", mrb_gp_string, "a\"b\\", "'a\"b\\'");
     /* the terminal */
     expect("terminal: ESC and BEL", mrb_fputs_printable, "bell\a esc\033[31m", "bell? esc?[31m");

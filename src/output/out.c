@@ -3,6 +3,7 @@
  * result names, and the body selection of streamed results. */
 #include "config.h"
 #include "mrb.h"
+#include "base/linalg.h"
 #include "base/util.h"
 #include "output/out.h"
 #include "element/element.h"
@@ -210,13 +211,15 @@ int mrb_open_csv(mrb_out *o, const char *path, const char *first, const mrb_colu
 void mrb_gp_string(FILE *f, const char *s)
 {
     /* gnuplot does no backquote, macro or backslash substitution inside
-       single quotes, where ' is written ''; a line break would end the
-       command, so control characters become blanks */
+       single quotes; ' would be written '', but gnuplot 5.4 ends the string
+       at the second of two such pairs in a row ('a''''b' is 'a'' then 'b'),
+       so ' is written as the like-looking U+2019 instead; a line break
+       would end the command, so control characters become blanks */
     fputc('\'', f);
     for (; *s; s++) {
         unsigned char c = (unsigned char)*s;
         if (c == '\'')
-            fputs("''", f);
+            fputs("\xe2\x80\x99", f);
         else if (c < 32 || c == 127)
             fputc(' ', f);
         else
@@ -397,4 +400,27 @@ void mrb_travel_warn(mrb_travel *tr, const mrb_model *m, const char *what, mrb_l
     }
     free(tr->beyond);
     memset(tr, 0, sizeof *tr);
+}
+
+const mrb_element_ops *mrb_harmonic_element(const mrb_model *m, int e, const int *elem, int nelem, double hz,
+                                            const double *Xr, const double *Xi, int *sel, int *i,
+                                            double F[2][3], double Mo[2][3], double fg[2][3], double g[2][3])
+{
+    int body[2];
+    const mrb_element_ops *op = mrb_element_at(m, e, i);
+    *sel = 0;
+    for (int s = 0; s < nelem; s++)
+        *sel |= elem[s] == e;
+    op->ends(m, *i, body);
+    if (!*sel && body[0] != MRB_GROUND)
+        return NULL;
+    double T[9];
+    op->harmonic(m, *i, hz, Xr, Xi, F, Mo);
+    op->axes(m, *i, T);
+    for (int p = 0; p < 2; p++) {
+        mrb_m3_vec(T, F[p], fg[p]);
+        for (int j = 0; body[0] == MRB_GROUND && j < 3; j++)
+            g[p][j] -= fg[p][j];             /* on the ground: the opposite of that on the body */
+    }
+    return op;
 }
