@@ -230,6 +230,10 @@ setting
     | IDENT IDENT '[' exprlist ']' '=' expr
                                         { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $7;
                                           $$->b = mrb_node_new(ps, N_ID, L(@2)); $$->b->s = $2; $$->b->ix = $4; }
+    | IDENT '(' expr ',' exprlist ')' '=' expr
+                                        { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $8;
+                                          $$->b = $5; $3->next = $5->list; $5->list = $3; $5->n++;
+                                          if (!$5->tail) $5->tail = $3; $5->loc = L(@2); $$->op = 2; }
     | POINT IDENT AT expr               { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = "point"; $$->a = $4;
                                           $$->b = mrb_node_new(ps, N_ID, L(@2)); $$->b->s = $2; }
     | TO expr                           { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = "to"; $$->a = $2; }

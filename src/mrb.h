@@ -274,15 +274,39 @@ typedef struct mrb_analysis {
     int nlist;
     double *list;
     int resonances;
-    /* random: the base acceleration PSD along each global axis, breakpoints
-       (f Hz, S (m/s^2)^2/Hz) interpolated log-log; npsd[j] = 0: no input */
-    int npsd[3];
-    double *psd_f[3], *psd_s[3];
+    /* random: the inputs, their correlations, and how the response is
+       computed */
+    int nrin;
+    struct mrb_rinput *rin;
+    int nrcorr;
+    struct mrb_rcorr *rcorr;
+    int rmethod;             /* MRB_RANDOM_AUTO, _DIRECT or _MODAL */
 } mrb_analysis;
-/* The PSD of input axis j of random analysis a at hz (0 outside its
+/* analysis random: one stationary input with its PSD, breakpoints
+ * (f Hz, S) interpolated log-log. */
+typedef struct mrb_rinput {
+    char *name;              /* "x", "y", "z": the base acceleration along that
+                                global axis; any other: the load of that name */
+    int axis;                /* 0..2: a base axis; -1: a load */
+    int load;                /* a load: its index (set once the model is read) */
+    int moment;              /* a load: 1 if a moment, so S in (N*m)^2/Hz */
+    double dir[3];           /* a load: the unit direction of its force or moment */
+    int n;
+    double *f, *s;           /* Hz; (m/s^2)^2/Hz, N^2/Hz or (N*m)^2/Hz */
+    mrb_loc loc;
+} mrb_rinput;
+/* Two correlated inputs: their cross-spectral density is
+ * S_ij = rho sqrt(S_i S_j) at every frequency (rho = 1: one signal). */
+typedef struct mrb_rcorr {
+    int i, j;
+    double rho;
+    mrb_loc loc;
+} mrb_rcorr;
+enum { MRB_RANDOM_AUTO, MRB_RANDOM_DIRECT, MRB_RANDOM_MODAL };
+/* The PSD of input k of random analysis a at hz (0 outside its
  * breakpoints), and its exact area over [f1, f2] (power law by segment). */
-MRB_API double mrb_psd_at(const mrb_analysis *a, int j, double hz);
-MRB_API double mrb_psd_area(const mrb_analysis *a, int j, double f1, double f2);
+MRB_API double mrb_psd_at(const mrb_analysis *a, int k, double hz);
+MRB_API double mrb_psd_area(const mrb_analysis *a, int k, double f1, double f2);
 
 typedef struct mrb_model {
     char *title;
@@ -582,8 +606,10 @@ MRB_API int mrb_frequency(const mrb_model *m, const mrb_system *sys, const mrb_a
 /* With a base motion, the transmissibility from each global axis: before
  * out at each frequency, base_out (may be NULL) gets for axis 0, 1, 2 the
  * bodies' absolute motion T = Tr + i Ti when the base moves by 1 m along
- * that axis alone (no loads).  An analysis random reads only these (for the
- * axes it has an input on) and never calls out, which may then be NULL. */
+ * that axis alone (no loads).  For an analysis random it gets instead, for
+ * each input k of a->rin, the response to that input alone: to a base axis
+ * the same T, to a load the motion under 1 N (1 N*m) along its direction;
+ * out is then never called, and may be NULL. */
 typedef int (*mrb_freq_base_fn)(void *user, double hz, int axis, const double *Tr, const double *Ti);
 MRB_API int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_freq_fn out,
                        mrb_freq_base_fn base_out, void *user, mrb_diag *d);
@@ -593,7 +619,8 @@ MRB_API double mrb_frequency_at(const mrb_analysis *a, int k);
  * the 'at' list, or the sweep's points and, with 'resonances', the
  * undamped natural frequencies inside it (models up to MRB_DENSE_LIMIT
  * DOFs), *nres of them.  Returns their count, -1 after an error. */
-MRB_API int mrb_frequency_list(const mrb_system *sys, const mrb_analysis *a, double **hz, int *nres, mrb_diag *d);
+MRB_API int mrb_frequency_list(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, double **hz,
+                               int *nres, mrb_diag *d);
 
 /* Damped modes: eigenvalues s of the first-order system (dense LAPACK
  * dgeev, models up to MRB_DENSE_LIMIT / 2 DOFs).  For each oscillating
@@ -658,8 +685,31 @@ MRB_API int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys
                       const mrb_analysis *a, const char *dir, mrb_diag *d);
 MRB_API int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys,
                       const mrb_analysis *a, const char *dir, mrb_diag *d);
-/* analysis random: the response PSDs, RMS and zero-crossing rates of the
- * bodies' absolute accelerations to base acceleration PSDs (output/random.c). */
+/* The outputs of a random analysis. */
+enum { MRB_RO_ACCEL, MRB_RO_RACCEL, MRB_RO_REL, MRB_RO_FORCE, MRB_RO_MOMENT, MRB_RO_DEFL, MRB_RO_GROUND };
+typedef struct mrb_random_result {
+    int nrow, ncol;          /* frequencies of the grid, outputs */
+    double *f;               /* nrow, Hz */
+    double *S;               /* nrow x ncol (row-major): the response PSDs */
+    char **label;            /* ncol: "b.z''", "top.z relative", "m1.FR", "ground.Fz" ... */
+    const char **unit;       /* ncol: of the output itself ("m/s^2", "N" ...); its PSD is unit^2/Hz */
+    int *kind;               /* ncol: MRB_RO_* */
+    int *mount, *axis;       /* ncol: a mount's deflection: the mount and its axis, else -1 */
+    double *rms, *nu0;       /* ncol: RMS (1 sigma) and rate of zero crossings up, 1/s */
+    double *input_rms;       /* nrin: each input's RMS from its breakpoints */
+    int method;              /* MRB_RANDOM_DIRECT or MRB_RANDOM_MODAL: what ran */
+    int nmodes;              /* modal: the modes kept */
+    double mode_top;         /* modal: the highest of them, Hz */
+    int residual;            /* modal: 1 the static response of the others is added,
+                                0 every mode was kept, -1 none (rigid-body modes) */
+} mrb_random_result;
+/* analysis random: the response PSDs, their RMS and zero-crossing rates
+ * (output/random.c).  0, or -1 after an error reported through d. */
+MRB_API int mrb_random(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_random_result *r,
+                       mrb_diag *d);
+MRB_API void mrb_random_free(mrb_random_result *r);
+/* analysis random: mrb_random, printed, written to random_psd.csv and
+ * random_rms.csv, and drawn (random.gp). */
 MRB_API int mrb_run_random(FILE *f, const mrb_model *m, const mrb_system *sys,
                    const mrb_analysis *a, const char *dir, mrb_diag *d);
 /* A, B, C, D of x' = A x + B u, y = C x + D u in Matrix Market and

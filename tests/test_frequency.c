@@ -214,7 +214,7 @@ static void test_random(void)
             }
             area += acc * hh / 3;
         }
-        double want = sqrt(area) * 9.80665, have = sqrt(mrb_psd_area(&r.m->analysis[0], 2, 20, 2000));
+        double want = sqrt(area) * 9.80665, have = sqrt(mrb_psd_area(&r.m->analysis[0], 0, 20, 2000));
         CLOSE("random: a profile's Grms from its breakpoints", have, want, 1e-9, 0);
         printf("random: profile 20-2000 Hz, %.6g gn RMS (numerical %.6g)\n", have / 9.80665, want / 9.80665);
     }

@@ -28,6 +28,19 @@ const mrb_element_ops *mrb_element_at(const mrb_model *m, int k, int *i)
     return NULL;
 }
 
+int mrb_element_has_moment(const mrb_model *m, int k)
+{
+    int i;
+    const mrb_element_ops *op = mrb_element_at(m, k, &i);
+    if (op != &mrb_mount_ops)
+        return 0;
+    const mrb_mount *mt = &m->mount[i];
+    for (int j = 0; j < 3; j++)
+        if (mt->kr[j] != 0 || mt->cr[j] != 0 || mt->table[MRB_FT_KR].n)
+            return 1;
+    return 0;
+}
+
 void mrb_stamp_pair(const mrb_model *m, const int body[2], const double *pt[2], const double k3[9],
                     const double kr3[9], cholmod_triplet *T)
 {

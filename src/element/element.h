@@ -56,6 +56,10 @@ int mrb_element_total(const mrb_model *m);
 /* The type of element k of that numbering, and its index i in its type. */
 const mrb_element_ops *mrb_element_at(const mrb_model *m, int k, int *i);
 
+/* Does element k pass a moment (a mount with rotational stiffness or
+ * damping)? */
+int mrb_element_has_moment(const mrb_model *m, int k);
+
 /* Stamp the pair block of a spring k3 (3 x 3, global; kr3 rotational, may
  * be NULL) acting between the points pt[0] of body[0] and pt[1] of body[1]
  * (body[0] may be MRB_GROUND). */

@@ -1,5 +1,6 @@
 /* analysis.c -- the analysis statement and its settings: static, modal,
- * transient and frequency, each setting checked for its dimension and range. */
+ * transient, frequency and random, each setting checked for its dimension
+ * and range. */
 #include "config.h"
 #include "lang/eval.h"
 
@@ -38,35 +39,73 @@ static const char *const setting_names[5][16] = {
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
      "loss_frequency", "mounts", "method", "modes", "loads"},
     {"from", "points", "log", "linear", "output", "point", "bodies", "mounts", "at", "resonances", "loads"},
-    {"from", "points", "input", "point", "bodies"},
+    {"from", "points", "input", "correlation", "point", "bodies", "mounts", "output", "method", "modes"},
 };
 
 /* 'input AXIS = psd((f1, S1), (f2, S2), ...)': a base acceleration PSD
- * along a global axis, S in (m/s^2)^2/Hz (gn^2/Hz), breakpoints with
- * frequencies above 0 and increasing.  Returns 0 after an error. */
+ * along a global axis, S in (m/s^2)^2/Hz (gn^2/Hz); 'input LOAD = psd(...)':
+ * the force (N^2/Hz) or moment ((N*m)^2/Hz) of a load defined before,
+ * along its direction at its point.  Breakpoints have frequencies above 0
+ * and increasing.  Returns 0 after an error. */
 static int random_input(ev *e, mrb_analysis *a, const mrb_node *s)
 {
     static const char *const axes[3] = {"x", "y", "z"};
-    int j = -1;
-    for (int k = 0; s->b && k < 3; k++)
-        if (!strcmp(s->b->s, axes[k]))
-            j = k;
-    if (j < 0 || s->b->ix) {
-        mrb_error(e->d, s->loc, "write 'input x = psd(...)', 'input y = ...' or 'input z = ...': the base "
-                  "acceleration PSD along a global axis");
+    const mrb_model *m = e->m;
+    if (!s->b || s->op) {
+        mrb_error(e->d, s->loc, "write 'input z = psd(...)' (the base acceleration along x, y or z) or "
+                  "'input LOAD = psd(...)' (the force or moment of a load)");
         return 0;
     }
-    if (a->npsd[j]) {
-        mrb_error(e->d, s->loc, "the input along %s is given twice", axes[j]);
+    const char *name = mrbl_ident(e, s->b);
+    if (!name)
         return 0;
+    mrb_rinput in;
+    memset(&in, 0, sizeof in);
+    in.axis = -1;
+    in.load = -1;
+    in.loc = s->b->loc;
+    for (int k = 0; k < 3; k++)
+        if (!strcmp(name, axes[k]))
+            in.axis = k;
+    mrb_dim dpsd = {{0, 2, -3, 0, 0}};            /* (m/s^2)^2 / Hz */
+    const char *what = "a base acceleration PSD", *units = "gn^2/Hz or (m/s^2)^2/Hz";
+    if (in.axis < 0) {
+        in.load = mrb_tab_get(&e->loads, name);
+        if (in.load < 0) {
+            mrb_error(e->d, s->b->loc, "'%s' is neither a base axis (x, y or z) nor a load defined before this "
+                      "analysis", name);
+            return 0;
+        }
+        const mrb_load *ld = &m->load[in.load];
+        double F[2][3] = {{0}};
+        for (int t = 0; t < ld->nterm; t++)
+            for (int k = 0; k < 3; k++)
+                F[ld->term[t].what == MRB_LOAD_MOMENT][k] += ld->term[t].amp[k];
+        double nf = sqrt(F[0][0] * F[0][0] + F[0][1] * F[0][1] + F[0][2] * F[0][2]);
+        double nm = sqrt(F[1][0] * F[1][0] + F[1][1] * F[1][1] + F[1][2] * F[1][2]);
+        if ((nf > 0) == (nm > 0)) {
+            mrb_error(e->d, s->b->loc, nf > 0 ? "load '%s' has a force and a moment: a random input is one of them "
+                      "(give each its own load, and 'correlation' if they are one signal)"
+                      : "load '%s' has no force or moment to give the input's direction", name);
+            return 0;
+        }
+        in.moment = nm > 0;
+        for (int k = 0; k < 3; k++)
+            in.dir[k] = F[in.moment][k] / (in.moment ? nm : nf);
+        dpsd = in.moment ? (mrb_dim){{2, 4, -3, 0, 0}} : (mrb_dim){{2, 2, -3, 0, 0}};
+        what = in.moment ? "a moment PSD" : "a force PSD";
+        units = in.moment ? "(N*m)^2/Hz" : "N^2/Hz";
     }
+    for (int k = 0; k < a->nrin; k++)
+        if (!strcmp(a->rin[k].name, name)) {
+            mrb_error(e->d, s->loc, "the input %s%s is given twice", in.axis >= 0 ? "along " : "", name);
+            return 0;
+        }
     const mrb_node *c = s->a;
     if (c->kind != N_CALL || strcmp(c->s, "psd")) {
-        mrb_error(e->d, c->loc, "an input is a spectrum: psd((f1, S1), (f2, S2), ...) with S in gn^2/Hz or "
-                  "(m/s^2)^2/Hz");
+        mrb_error(e->d, c->loc, "an input is a spectrum: psd((f1, S1), (f2, S2), ...) with S in %s", units);
         return 0;
     }
-    const mrb_dim dpsd = {{0, 2, -3, 0, 0}};      /* (m/s^2)^2 / Hz */
     int n = 0;
     for (const mrb_node *p = c->list; p; p = p->next)
         n++;
@@ -74,35 +113,132 @@ static int random_input(ev *e, mrb_analysis *a, const mrb_node *s)
         mrb_error(e->d, c->loc, "psd() takes two or more breakpoints (frequency, value), got %d", n);
         return 0;
     }
-    a->psd_f[j] = mrb_xmalloc((size_t)n * sizeof *a->psd_f[j]);
-    a->psd_s[j] = mrb_xmalloc((size_t)n * sizeof *a->psd_s[j]);
-    int k = 0;
-    for (const mrb_node *p = c->list; p; p = p->next, k++) {
+    in.f = mrb_xmalloc((size_t)n * sizeof *in.f);
+    in.s = mrb_xmalloc((size_t)n * sizeof *in.s);
+    int k = 0, ok = 1;
+    for (const mrb_node *p = c->list; p && ok; p = p->next, k++) {
         value v = mrbl_eval(e, p);
+        ok = 0;
         if (v.k == V_ERR)
-            return 0;
+            break;
         if (p->kind == N_ARG || v.k != V_TUPLE || v.n != 2) {
             mrb_error(e->d, p->loc, "breakpoint %d of psd() is (frequency, value), such as (20 Hz, 0.01 gn^2/Hz)",
                       k + 1);
-            return 0;
+            break;
         }
         value f = v.it[0], x = v.it[1];
-        if (!mrbl_want_hz(e, p, &f, "a breakpoint's frequency") || !mrbl_want_num(e, p, &x, dpsd, "a PSD"))
-            return 0;
-        if (!(f.x > 0) || (k > 0 && !(f.x > a->psd_f[j][k - 1]))) {
+        if (!mrbl_want_hz(e, p, &f, "a breakpoint's frequency"))
+            break;
+        if (x.k == V_NUM && !x.free && !mrbl_dim_ok(&x, dpsd)) {
+            char got[64];
+            mrb_error(e->d, p->loc, "%s is in %s, got %s", what, units, mrb_dim_str(x.d, got, sizeof got));
+            break;
+        }
+        if (!mrbl_want_num(e, p, &x, dpsd, what))
+            break;
+        if (!(f.x > 0) || (k > 0 && !(f.x > in.f[k - 1]))) {
             mrb_error(e->d, p->loc, "the breakpoints of psd() are above 0 Hz and increasing; breakpoint %d is at "
                       "%g Hz", k + 1, f.x);
-            return 0;
+            break;
         }
         if (!(x.x > 0) || !isfinite(x.x)) {
             mrb_error(e->d, p->loc, "a PSD is above 0 at each breakpoint (log-log interpolation), got %g", x.x);
+            break;
+        }
+        in.f[k] = f.x;
+        in.s[k] = x.x;
+        ok = 1;
+    }
+    if (!ok) {
+        free(in.f);
+        free(in.s);
+        return 0;
+    }
+    in.n = n;
+    in.name = mrb_xstrdup(name);
+    a->rin = mrb_xrealloc(a->rin, (size_t)(a->nrin + 1) * sizeof *a->rin);
+    a->rin[a->nrin++] = in;
+    return 1;
+}
+
+/* 'correlation (A, B) = rho': inputs A and B given before are correlated,
+ * S_AB = rho sqrt(S_A S_B), -1 <= rho <= 1.  Returns 0 after an error. */
+static int random_correlation(ev *e, mrb_analysis *a, const mrb_node *s)
+{
+    if (s->op != 2 || !s->b || s->b->n != 2) {
+        mrb_error(e->d, s->loc, "write 'correlation (A, B) = rho': two inputs of this analysis and their "
+                  "correlation coefficient, from -1 to 1");
+        return 0;
+    }
+    int ix[2];
+    const mrb_node *nd = s->b->list;
+    for (int t = 0; t < 2; t++, nd = nd->next) {
+        const char *nm = nd->kind == N_ID ? mrbl_ident(e, nd) : NULL;
+        ix[t] = -1;
+        for (int k = 0; nm && k < a->nrin; k++)
+            if (!strcmp(a->rin[k].name, nm))
+                ix[t] = k;
+        if (ix[t] < 0) {
+            mrb_error(e->d, nd->loc, "a correlation joins two inputs given before it in this analysis ('input %s "
+                      "= psd(...)')", nm ? nm : "x");
             return 0;
         }
-        a->psd_f[j][k] = f.x;
-        a->psd_s[j][k] = x.x;
     }
-    a->npsd[j] = n;
+    if (ix[0] == ix[1]) {
+        mrb_error(e->d, s->b->loc, "a correlation joins two different inputs");
+        return 0;
+    }
+    for (int k = 0; k < a->nrcorr; k++)
+        if ((a->rcorr[k].i == ix[0] && a->rcorr[k].j == ix[1]) || (a->rcorr[k].i == ix[1] && a->rcorr[k].j == ix[0])) {
+            mrb_error(e->d, s->loc, "the correlation of %s and %s is given twice", a->rin[ix[0]].name,
+                      a->rin[ix[1]].name);
+            return 0;
+        }
+    value v = mrbl_eval(e, s->a);
+    if (!mrbl_want_num(e, s->a, &v, mrb_dim_none, "a correlation coefficient"))
+        return 0;
+    if (!(v.x >= -1 && v.x <= 1)) {
+        mrb_error(e->d, s->a->loc, "a correlation coefficient is from -1 to 1, got %g", v.x);
+        return 0;
+    }
+    a->rcorr = mrb_xrealloc(a->rcorr, (size_t)(a->nrcorr + 1) * sizeof *a->rcorr);
+    a->rcorr[a->nrcorr++] = (mrb_rcorr){ix[0] < ix[1] ? ix[0] : ix[1], ix[0] < ix[1] ? ix[1] : ix[0], v.x, s->loc};
     return 1;
+}
+
+/* The correlation matrix of the inputs is a covariance: positive
+ * semidefinite (Cholesky with a tolerance).  Returns 0 if not. */
+static int correlations_valid(const mrb_analysis *a)
+{
+    int n = a->nrin;
+    double *R = mrb_xcalloc((size_t)n * (size_t)n + 1, sizeof *R);
+    for (int i = 0; i < n; i++)
+        R[i * n + i] = 1;
+    for (int k = 0; k < a->nrcorr; k++)
+        R[a->rcorr[k].i * n + a->rcorr[k].j] = R[a->rcorr[k].j * n + a->rcorr[k].i] = a->rcorr[k].rho;
+    int ok = 1;
+    for (int j = 0; j < n && ok; j++) {
+        double d = R[j * n + j];
+        for (int k = 0; k < j; k++)
+            d -= R[j * n + k] * R[j * n + k];
+        if (d < -1e-12)
+            ok = 0;
+        d = d > 0 ? sqrt(d) : 0;
+        R[j * n + j] = d;
+        for (int i = j + 1; i < n && ok; i++) {
+            double x = R[i * n + j];
+            for (int k = 0; k < j; k++)
+                x -= R[i * n + k] * R[j * n + k];
+            if (d > 1e-9)
+                R[i * n + j] = x / d;
+            else if (fabs(x) > 1e-9)
+                ok = 0;                       /* a fully correlated pair, and a third that breaks it */
+            else
+                R[i * n + j] = 0;
+        }
+    }
+    free(R);
+    return ok;
 }
 
 /* One setting of a transient analysis; returns 0 after an error. */
@@ -385,7 +521,7 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             continue;
         }
         int repeats = !strcmp(s->s, "displacement") || !strcmp(s->s, "velocity") || !strcmp(s->s, "output") ||
-                      !strcmp(s->s, "point") || !strcmp(s->s, "input");
+                      !strcmp(s->s, "point") || !strcmp(s->s, "input") || !strcmp(s->s, "correlation");
         if (given[idx] && !repeats) {
             mrb_error(e->d, s->loc, "'%s' is given twice (first at line %d)", s->s, given[idx]->loc.line);
             bad = 1;
@@ -484,6 +620,30 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
                 bad = 1;
             continue;
         }
+        if (a.kind == MRB_AN_RANDOM && (!strcmp(s->s, "method") || !strcmp(s->s, "output"))) {
+            const char *w = s->a->kind == N_ID && !s->a->ix ? s->a->s : "";
+            if (s->s[0] == 'm' && (!strcmp(w, "direct") || !strcmp(w, "modal")))
+                a.rmethod = w[0] == 'd' ? MRB_RANDOM_DIRECT : MRB_RANDOM_MODAL;
+            else if (s->s[0] == 'o' && !strcmp(w, "mounts"))
+                a.out_mounts = 1;
+            else {
+                mrb_error(e->d, s->a->loc, s->s[0] == 'm' ? "method expects 'direct' (the complex frequency response "
+                          "of every DOF) or 'modal' (the modes in the band and a static residual)"
+                          : "output expects mounts (their force and deflection PSDs)");
+                bad = 1;
+            }
+            continue;
+        }
+        if (a.kind == MRB_AN_RANDOM && !strcmp(s->s, "correlation")) {
+            if (!random_correlation(e, &a, s))
+                bad = 1;
+            continue;
+        }
+        if (s->op == 2) {
+            mrb_error(e->d, s->loc, "'%s (...) = ...' is the form of 'correlation' in analysis random", s->s);
+            bad = 1;
+            continue;
+        }
         if ((a.kind == MRB_AN_FREQUENCY || a.kind == MRB_AN_RANDOM) && !strcmp(s->s, "points")) {
             value v = mrbl_eval(e, s->a);
             if (!mrbl_want_num(e, s->a, &v, mrb_dim_none, "points"))
@@ -558,9 +718,13 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
         if (!a.f_to || !(a.f_from > 0)) {
             mrb_error(e->d, blk->loc, "analysis random needs its band, 'from F1 to F2', F1 above 0 Hz");
             bad = 1;
-        } else if (!a.npsd[0] && !a.npsd[1] && !a.npsd[2]) {
+        } else if (!a.nrin) {
             mrb_error(e->d, blk->loc, "analysis random needs an input: 'input z = psd((f1, S1), (f2, S2), ...)', "
-                      "a base acceleration PSD along x, y or z");
+                      "a base acceleration PSD along x, y or z, or 'input LOAD = psd(...)'");
+            bad = 1;
+        } else if (!correlations_valid(&a)) {
+            mrb_error(e->d, blk->loc, "the correlations of the inputs cannot all hold at once (their matrix is "
+                      "not positive semidefinite): a covariance of real signals cannot be like that");
             bad = 1;
         }
         if (!a.npoints)

@@ -377,6 +377,29 @@ int mrb_harmonic_loads(const mrb_model *m, double *Fr, double *Fi)
     return count;
 }
 
+void mrb_input_vector(const mrb_model *m, const mrb_analysis *a, int k, double *B)
+{
+    memset(B, 0, 6 * (size_t)m->nbody * sizeof *B);
+    const mrb_rinput *in = &a->rin[k];
+    if (in->axis >= 0) {
+        for (int b = 0; b < m->nbody; b++)
+            B[6L * b + in->axis] = m->body[b].mass;
+        return;
+    }
+    const mrb_load *ld = &m->load[in->load];
+    double *g = B + 6L * ld->body, r[3];
+    for (int i = 0; i < 3; i++)
+        r[i] = ld->p[i] - m->body[ld->body].c[i];
+    if (in->moment) {
+        memcpy(g + 3, in->dir, 3 * sizeof *g);
+        return;
+    }
+    memcpy(g, in->dir, 3 * sizeof *g);
+    g[3] = r[1] * in->dir[2] - r[2] * in->dir[1];
+    g[4] = r[2] * in->dir[0] - r[0] * in->dir[2];
+    g[5] = r[0] * in->dir[1] - r[1] * in->dir[0];
+}
+
 void mrb_base_phasor(const mrb_model *m, double w, double Dr[3], double Di[3])
 {
     for (int i = 0; i < 3; i++)
@@ -402,8 +425,10 @@ void mrb_base_phasor(const mrb_model *m, double w, double Dr[3], double Di[3])
 
 double mrb_psd_at(const mrb_analysis *a, int j, double hz)
 {
-    int n = a->npsd[j];
-    const double *f = a->psd_f[j], *v = a->psd_s[j];
+    if (j < 0 || j >= a->nrin)
+        return 0;
+    int n = a->rin[j].n;
+    const double *f = a->rin[j].f, *v = a->rin[j].s;
     if (n < 2 || hz < f[0] || hz > f[n - 1])
         return 0;
     int k = 0;
@@ -415,8 +440,10 @@ double mrb_psd_at(const mrb_analysis *a, int j, double hz)
 
 double mrb_psd_area(const mrb_analysis *a, int j, double f1, double f2)
 {
-    int n = a->npsd[j];
-    const double *f = a->psd_f[j], *v = a->psd_s[j];
+    if (j < 0 || j >= a->nrin)
+        return 0;
+    int n = a->rin[j].n;
+    const double *f = a->rin[j].f, *v = a->rin[j].s;
     double area = 0;
     for (int k = 0; k + 1 < n; k++) {
         double lo = fmax(f1, f[k]), hi = fmin(f2, f[k + 1]);

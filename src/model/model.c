@@ -22,12 +22,16 @@ void mrb_analysis_clear(mrb_analysis *a)
     a->loads = NULL;
     free(a->list);
     a->list = NULL;
-    for (int j = 0; j < 3; j++) {
-        free(a->psd_f[j]);
-        free(a->psd_s[j]);
-        a->psd_f[j] = a->psd_s[j] = NULL;
-        a->npsd[j] = 0;
+    for (int j = 0; j < a->nrin; j++) {
+        free(a->rin[j].name);
+        free(a->rin[j].f);
+        free(a->rin[j].s);
     }
+    free(a->rin);
+    free(a->rcorr);
+    a->rin = NULL;
+    a->rcorr = NULL;
+    a->nrin = a->nrcorr = 0;
     a->nlist = 0;
     a->point = NULL;
     a->ic = NULL;

@@ -46,6 +46,12 @@ int mrb_harmonic_loads(const mrb_model *m, double *Fr, double *Fi);
  * -1 / w^2); zero without one. */
 void mrb_base_phasor(const mrb_model *m, double w, double Dr[3], double Di[3]);
 
+/* Input k of random analysis a as a load vector B (6 nbody, the bodies'
+ * coordinates): a base axis j gives the mass of each body on its rows j
+ * (the load is w^2 B per metre of base displacement, in coordinates
+ * relative to the base); a load its unit force (with r x u) or moment. */
+void mrb_input_vector(const mrb_model *m, const mrb_analysis *a, int k, double *B);
+
 /* Free what an analysis owns (its points, initial conditions, patterns). */
 void mrb_analysis_clear(mrb_analysis *a);
 

@@ -55,21 +55,6 @@ static int on_base(void *user, double hz, int axis, const double *Tr, const doub
 
 static int amp_phase(fctx *c, int k, double hz, int p, double xr, double xi);
 
-/* Has an element rotational stiffness or damping (so a moment)? */
-static int has_moment(const mrb_model *m, int k)
-{
-    int i;
-    const mrb_element_ops *op = mrb_element_at(m, k, &i);
-    if (op != &mrb_mount_ops)
-        return 0;
-    const mrb_mount *mt = &m->mount[i];
-    for (int j = 0; j < 3; j++)
-        if (mt->kr[j] != 0 || mt->cr[j] != 0 || mt->table[MRB_FT_KR].n)
-            return 1;
-    return 0;
-}
-
-
 static void fcol(fctx *c, const char *name, const char *dof, const char *what, const char *unit)
 {
     c->col = mrb_xrealloc(c->col, (size_t)(c->ncol + 1) * sizeof *c->col);
@@ -174,7 +159,7 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
     /* the elements: force (and moment) in their axes and the force in global
        axes, on their second end; what those to ground pass to it.  Their
        deflections are relative to the base when it moves. */
-    double gr[3] = {0, 0, 0}, gi[3] = {0, 0, 0};
+    double g[2][3] = {{0, 0, 0}, {0, 0, 0}}, *gr = g[0], *gi = g[1];
     const double *ur = Xr, *ui = Xi;
     if (m->base) {
         double Dr[3], Di[3];
@@ -191,31 +176,17 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
     }
     mrb_travel_check(&c->travel, m, hz, ur, ui);
     for (int e = 0, ne = mrb_element_total(m); e < ne && (c->nelem || c->ground); e++) {
-        int i, body[2], sel = 0;
-        const mrb_element_ops *op = mrb_element_at(m, e, &i);
-        for (int s = 0; s < c->nelem; s++)
-            sel |= c->elem[s] == e;
-        op->ends(m, i, body);
-        if (!sel && body[0] != MRB_GROUND)
+        int i, sel;
+        double F[2][3], Mo[2][3], fg[2][3];
+        const mrb_element_ops *op = mrb_harmonic_element(m, e, c->elem, c->nelem, hz, ur, ui, &sel, &i, F, Mo, fg, g);
+        if (!op || !sel)
             continue;
-        double F[2][3], Mo[2][3], T[9], fg[2][3];
-        op->harmonic(m, i, hz, ur, ui, F, Mo);
-        op->axes(m, i, T);
-        for (int p = 0; p < 2; p++)
-            mrb_m3_vec(T, F[p], fg[p]);
-        if (sel) {
-            for (int j = 0; j < op->ncomp; j++)
-                k = amp_phase(c, k, hz, 0, F[0][j], F[1][j]);
-            for (int j = 0; j < 3 && has_moment(m, e); j++)
-                k = amp_phase(c, k, hz, 0, Mo[0][j], Mo[1][j]);
-            for (int j = 0; j < 3; j++)
-                k = amp_phase(c, k, hz, 0, fg[0][j], fg[1][j]);
-        }
-        if (body[0] == MRB_GROUND)
-            for (int j = 0; j < 3; j++) {     /* on the ground: the opposite of that on the body */
-                gr[j] -= fg[0][j];
-                gi[j] -= fg[1][j];
-            }
+        for (int j = 0; j < op->ncomp; j++)
+            k = amp_phase(c, k, hz, 0, F[0][j], F[1][j]);
+        for (int j = 0; j < 3 && mrb_element_has_moment(m, e); j++)
+            k = amp_phase(c, k, hz, 0, Mo[0][j], Mo[1][j]);
+        for (int j = 0; j < 3; j++)
+            k = amp_phase(c, k, hz, 0, fg[0][j], fg[1][j]);
     }
     if (c->ground) {
         if (c->re && ground_reactions(c, hz, ur, ui, gr, gi))
@@ -315,7 +286,7 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
             fcol(&c, op->name(m, i), op->ncomp == 1 ? ".F" : fl[j], "phase", "deg");
             npeak++;
         }
-        for (int j = 0; j < 3 && has_moment(m, k); j++) {
+        for (int j = 0; j < 3 && mrb_element_has_moment(m, k); j++) {
             fcol(&c, op->name(m, i), ml[j], "amplitude", "N*m");
             fcol(&c, op->name(m, i), ml[j], "phase", "deg");
             npeak++;

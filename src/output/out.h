@@ -114,4 +114,21 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
                        const int *bodies, int nbodies, const mrb_analysis *a, const double *peak, int tcol,
                        mrb_diag *d);
 
+/* Element e of mrb_element_total's numbering in a harmonic response
+ * X = Xr + i Xi at hz, when it is one of the nelem elements elem (*sel set)
+ * or joins a body to ground: its force F and moment Mo on its second end in
+ * its axes, that force in global axes fg, and the force it passes to the
+ * ground added to g (real, then imaginary parts).  Returns its type, or
+ * NULL (nothing computed) when it is neither. */
+const struct mrb_element_ops *mrb_harmonic_element(const mrb_model *m, int e, const int *elem, int nelem, double hz,
+                                                   const double *Xr, const double *Xi, int *sel, int *i,
+                                                   double F[2][3], double Mo[2][3], double fg[2][3], double g[2][3]);
+
+/* The random analysis' figure from csv: its inputs, then ncol outputs
+ * with their labels, of kind MRB_RO_*, with their RMS and
+ * largest PSD. */
+int mrb_plot_random(const char *dir, const char *csv, const char *script, const mrb_model *m, const mrb_analysis *a,
+                    int ncol, const char *const *label, const int *kind, const double *rms, const double *peak,
+                    mrb_diag *d);
+
 #endif

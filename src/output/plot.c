@@ -9,6 +9,7 @@
 #include "output/out.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <dirent.h>
@@ -396,6 +397,107 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
             }
             fprintf(f, "\nset output\nunset title\n");
         }
+    }
+    return mrb_out_commit(&o, d);
+}
+
+int mrb_plot_random(const char *dir, const char *csv, const char *script, const mrb_model *m, const mrb_analysis *a,
+                    int ncol, const char *const *label, const int *kind, const double *rms, const double *peak,
+                    mrb_diag *d)
+{
+    static const char *const color[8] = {"#1f4e9c", "#b03a2e", "#2e8b57", "#8e44ad", "#d35400", "#16a085",
+                                         "#7f8c8d", "#2c3e50"};
+    const double g2 = 9.80665 * 9.80665;
+    mrb_out o;
+    char stem[256];
+    FILE *f = begin_script(&o, dir, script, csv, stem, sizeof stem, d);
+    if (!f)
+        return -1;
+    int nin = a->nrin, base = 0, load = 0, nacc = 0, nforce = 0;
+    for (int k = 0; k < nin; k++) {
+        base |= a->rin[k].axis >= 0;
+        load |= a->rin[k].axis < 0;
+    }
+    for (int i = 0; i < ncol; i++) {
+        nacc += kind[i] == MRB_RO_ACCEL && rms[i] > 0;
+        nforce += (kind[i] == MRB_RO_FORCE || kind[i] == MRB_RO_GROUND) && rms[i] > 0;
+    }
+    int panels = 1 + (nacc > 0) + (nforce > 0);
+    fprintf(f, "# The input PSDs (top), then the response PSDs of the translational\n"
+               "# accelerations and of the mounts' forces, log-log, with each curve's RMS in\n"
+               "# its legend (at most 8 curves a panel: the CSV has every output).\n");
+    fprintf(f, "set datafile separator ','\nset grid\nset logscale xy\nset xrange [%.9g:%.9g]\n"
+               "set format y '%%.0e'\nset key outside right top\nset lmargin at screen 0.09\n"
+               "set rmargin at screen 0.70\n", a->f_from, a->f_to);
+    for (int fmt = 0; fmt < 2; fmt++) {
+        char what[100];
+        snprintf(what, sizeof what, "random vibration, %.6g to %.6g Hz", a->f_from, a->f_to);
+        terminal(f, fmt, 1200, 320 * panels + 80, stem);
+        fprintf(f, "set multiplot layout %d,1 title ", panels);
+        title_of(f, m, "%s", what);
+        fprintf(f, " font ',14'\nunset xlabel\nset ylabel '%s'\nset autoscale y\nplot ",
+                base && load ? "input PSD [gn^2/Hz; loads N^2/Hz]" : base ? "input PSD [gn^2/Hz]"
+                                                                       : "input PSD [N^2/Hz, (N*m)^2/Hz]");
+        for (int k = 0; k < nin; k++) {
+            char t[300];
+            double r = sqrt(mrb_psd_area(a, k, a->f_from, a->f_to));
+            if (a->rin[k].axis >= 0)
+                snprintf(t, sizeof t, "base %s: %.4g gn RMS", a->rin[k].name, r / 9.80665);
+            else
+                snprintf(t, sizeof t, "%s: %.4g %s RMS", a->rin[k].name, r, a->rin[k].moment ? "N*m" : "N");
+            fprintf(f, "%s", k ? ", " : "");
+            mrb_gp_string(f, csv);
+            fprintf(f, " skip 1 using 1:(column(%d)/%.10g) with lines linewidth 2 linecolor rgb '%s' title ", 2 + k,
+                    a->rin[k].axis >= 0 ? g2 : 1.0, color[k % 8]);
+            mrb_gp_string(f, t);
+        }
+        fprintf(f, "\n");
+        for (int pass = 0; pass < 2; pass++) {
+            if (!(pass ? nforce : nacc))
+                continue;
+            /* the largest PSD drawn sets the range, to eight decades below it */
+            if (pass == 1 || !nforce)
+                fprintf(f, "set xlabel 'frequency [Hz]'\n");
+            fprintf(f, "set ylabel '%s'\n", pass ? "force PSD [N^2/Hz]" : "acceleration PSD [gn^2/Hz]");
+            /* the panel's curves: the force on the ground first, then the
+               largest RMS first, eight at most */
+            int sel[8], ns = 0;
+            for (int i = 0; i < ncol; i++) {
+                int k = kind[i];
+                if (!(rms[i] > 0) || (pass ? (k != MRB_RO_FORCE && k != MRB_RO_GROUND) : k != MRB_RO_ACCEL))
+                    continue;
+                double key = (k == MRB_RO_GROUND ? 1e300 : rms[i]);
+                int at = ns < 8 ? ns++ : 8;
+                while (at > 0 && (kind[sel[at - 1]] == MRB_RO_GROUND ? 1e300 : rms[sel[at - 1]]) < key) {
+                    if (at < 8)
+                        sel[at] = sel[at - 1];
+                    at--;
+                }
+                if (at < 8)
+                    sel[at] = i;
+            }
+            double top = 0;
+            for (int q = 0; q < ns; q++)
+                top = fmax(top, peak[sel[q]] / (pass ? 1 : g2));
+            fprintf(f, "set yrange [%.6g:%.6g]\n", top * 1e-8, top * 3);
+            for (int q = 0; q < ns; q++) {
+                int i = sel[q];
+                char t[500];
+                const char *lab = label[i];
+                if (pass)
+                    snprintf(t, sizeof t, "%s: %.4g N RMS", lab, rms[i]);
+                else
+                    snprintf(t, sizeof t, "%s: %.4g gn RMS", lab, rms[i] / 9.80665);
+                fprintf(f, "%s", q ? ", " : "plot ");
+                mrb_gp_string(f, csv);
+                int cc = 2 + nin + i;
+                fprintf(f, " skip 1 using 1:(column(%d) > 0 ? column(%d)/%.10g : 1/0) with lines linewidth 2 "
+                           "linecolor rgb '%s' title ", cc, cc, pass ? 1.0 : g2, color[q % 8]);
+                mrb_gp_string(f, t);
+            }
+            fprintf(f, "\n");
+        }
+        fprintf(f, "unset multiplot\nset output\n");
     }
     return mrb_out_commit(&o, d);
 }

@@ -1,80 +1,164 @@
-/* random.c -- the random vibration analysis: stationary base accelerations
- * given as PSDs along the global axes, uncorrelated; the response PSD of
- * the chosen bodies' absolute accelerations and of the output points, their
- * RMS (1 and 3 sigma) and their rate of zero crossings, written to
- * random_psd.csv and random_rms.csv.
+/* random.c -- the random vibration analysis: stationary inputs given as
+ * PSDs (base accelerations along the global axes, forces or moments of
+ * loads), uncorrelated or with given correlations; the response PSDs of
+ * the chosen bodies' absolute accelerations, of the output points'
+ * absolute accelerations and displacements relative to the base, and of
+ * the chosen mounts' forces and deflections and the force on the ground;
+ * their RMS (1 and 3 sigma) and rates of zero crossings, written to
+ * random_psd.csv, random_rms.csv and the figure random.gp.
  *
- * At every frequency of the grid (logarithmic points over the band and 59
- * more across every damped natural frequency in it, mrb_frequency_list)
- * the frequency response gives the transmissibility T_ij from base axis j
- * to output i, and S_i(f) = sum_j |T_ij|^2 S_j(f); the moments
- * m_k = integral of f^k S_i df are integrated on the grid by Simpson's
- * rule for unequal steps.
- * doc/theory.md "Random vibration". */
+ * At every frequency of the grid (a logarithmic step, made finer near
+ * every damped natural frequency, mrb_frequency_list)
+ * the frequency response gives H_ok, output o per unit of input k, and
+ *   S_o(f) = sum_k sum_l H_ok S_kl conj(H_ol),  S_kl = rho_kl sqrt(S_k S_l);
+ * the moments m_n = integral of f^n S_o df are integrated on the grid by
+ * Simpson's rule for unequal steps.  doc/theory.md "Random vibration". */
 #include "config.h"
 #include "mrb.h"
+#include "base/linalg.h"
 #include "base/util.h"
 #include "element/element.h"
+#include "model/model.h"
 #include "output/out.h"
+#include "solve/frequency.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#define GN 9.80665
+
 typedef struct rctx {
     const mrb_model *m;
     const mrb_system *sys;
     const mrb_analysis *a;
-    int *body, nbody, ncol;
+    int *body, nbody;
+    int *elem, nelem;        /* the elements whose forces and deflections are written */
+    int ground;              /* write the force on the ground */
+    int ncol;
+    char **label;            /* each output's */
+    const char **unit;
+    int *kind;               /* MRB_RO_* of each */
+    int *mount, *axis;       /* MRB_RO_DEFL: the mount and its axis, for its travel */
     int nrow, cap;
     double *f;               /* the grid */
     double *S;               /* nrow x ncol response PSDs */
-    double *row;             /* the row being summed */
-    double hz;               /* its frequency, -1 none yet */
+    double *Hr, *Hi;         /* nrin x ncol: the outputs per unit of each input, at hz */
+    double *xa, *xr;         /* 2 nfull: absolute and relative motion per unit input */
+    double hz;
 } rctx;
 
-static void flush(rctx *c)
+static void add_row(rctx *c)
 {
-    if (c->hz < 0)
-        return;
+    const mrb_analysis *a = c->a;
+    int nin = a->nrin, nc = c->ncol;
     if (c->nrow == c->cap) {
         c->cap = c->cap ? 2 * c->cap : 512;
         c->f = mrb_xrealloc(c->f, (size_t)c->cap * sizeof *c->f);
-        c->S = mrb_xrealloc(c->S, (size_t)c->cap * (size_t)c->ncol * sizeof *c->S);
+        c->S = mrb_xrealloc(c->S, (size_t)c->cap * (size_t)nc * sizeof *c->S);
     }
-    c->f[c->nrow] = c->hz;
-    memcpy(c->S + (size_t)c->nrow * (size_t)c->ncol, c->row, (size_t)c->ncol * sizeof *c->row);
-    c->nrow++;
-    memset(c->row, 0, (size_t)c->ncol * sizeof *c->row);
-    c->hz = -1;
+    double *row = c->S + (size_t)c->nrow * (size_t)nc, s[64], *sk = nin <= 64 ? s : mrb_xmalloc((size_t)nin * sizeof *sk);
+    for (int k = 0; k < nin; k++)
+        sk[k] = mrb_psd_at(a, k, c->hz);
+    for (int o = 0; o < nc; o++) {
+        double v = 0;
+        for (int k = 0; k < nin; k++) {
+            double hr = c->Hr[(size_t)k * nc + o], hi = c->Hi[(size_t)k * nc + o];
+            v += (hr * hr + hi * hi) * sk[k];
+        }
+        for (int q = 0; q < a->nrcorr; q++) {
+            int i = a->rcorr[q].i, j = a->rcorr[q].j;
+            double re = c->Hr[(size_t)i * nc + o] * c->Hr[(size_t)j * nc + o] +
+                        c->Hi[(size_t)i * nc + o] * c->Hi[(size_t)j * nc + o];     /* Re(H_i conj(H_j)) */
+            v += 2 * a->rcorr[q].rho * sqrt(sk[i] * sk[j]) * re;
+        }
+        row[o] = v > 0 ? v : 0;              /* roundoff of a correlated sum */
+    }
+    if (sk != s)
+        free(sk);
+    c->f[c->nrow++] = c->hz;
 }
 
-/* one base axis at one frequency: add |T|^2 S_j to each output */
-static int on_axis(void *user, double hz, int axis, const double *Tr, const double *Ti)
+/* The motion of a point of body b at p under motion X (2 nfull: real, then
+ * imaginary), into u[2][3]. */
+static void point_at(const mrb_model *m, long nf, const double *X, int b, const double p[3], double u[2][3])
+{
+    double r[3];
+    for (int j = 0; j < 3; j++)
+        r[j] = p[j] - m->body[b].c[j];
+    mrb_point_motion(X + 6L * b, r, u[0]);
+    mrb_point_motion(X + nf + 6L * b, r, u[1]);
+}
+
+/* Input k alone at hz: the outputs per unit of it into column k of H. */
+static int on_input(void *user, double hz, int k, const double *Tr, const double *Ti)
 {
     rctx *c = user;
-    if (c->hz >= 0 && hz != c->hz)
-        flush(c);
-    c->hz = hz;
     const mrb_model *m = c->m;
     const mrb_analysis *a = c->a;
-    double s = mrb_psd_at(a, axis, hz);
-    int k = 0;
+    long nf = c->sys->nfull;
+    double w = 2 * M_PI * hz;
+    c->hz = hz;
+    /* per unit input: a base acceleration A = 1 along j moves the base by
+       D = -1 / w^2, and T is the motion per metre of it */
+    int axis = a->rin[k].axis;
+    double sc = axis >= 0 ? -1 / (w * w) : 1;
+    for (long i = 0; i < nf; i++) {
+        c->xa[i] = c->xr[i] = sc * Tr[i];
+        c->xa[nf + i] = c->xr[nf + i] = sc * Ti[i];
+    }
+    for (int b = 0; axis >= 0 && b < m->nbody; b++)
+        c->xr[6L * b + axis] -= sc;
+    double *hr = c->Hr + (size_t)k * (size_t)c->ncol, *hi = c->Hi + (size_t)k * (size_t)c->ncol;
+    int o = 0;
     for (int i = 0; i < c->nbody; i++)
-        for (int j = 0; j < 6; j++) {
+        for (int j = 0; j < 6; j++, o++) {
             long dof = 6L * c->body[i] + j;
-            c->row[k++] += (Tr[dof] * Tr[dof] + Ti[dof] * Ti[dof]) * s;
+            hr[o] = -w * w * c->xa[dof];
+            hi[o] = -w * w * c->xa[nf + dof];
         }
     for (int p = 0; p < a->npoint; p++) {
-        const mrb_opoint *pt = &a->point[p];
-        double r[3], ur[3], ui[3];
-        for (int j = 0; j < 3; j++)
-            r[j] = pt->p[j] - m->body[pt->body].c[j];
-        mrb_point_motion(Tr + 6L * pt->body, r, ur);
-        mrb_point_motion(Ti + 6L * pt->body, r, ui);
-        for (int j = 0; j < 3; j++)
-            c->row[k++] += (ur[j] * ur[j] + ui[j] * ui[j]) * s;
+        double u[2][3], v[2][3];
+        point_at(m, nf, c->xa, a->point[p].body, a->point[p].p, u);
+        point_at(m, nf, c->xr, a->point[p].body, a->point[p].p, v);
+        for (int j = 0; j < 3; j++, o++) {
+            hr[o] = -w * w * u[0][j];
+            hi[o] = -w * w * u[1][j];
+        }
+        for (int j = 0; j < 3; j++, o++) {
+            hr[o] = v[0][j];
+            hi[o] = v[1][j];
+        }
     }
+    double g[2][3] = {{0, 0, 0}, {0, 0, 0}};
+    for (int e = 0, ne = mrb_element_total(m); e < ne && (c->nelem || c->ground); e++) {
+        int i, sel;
+        double F[2][3], Mo[2][3], fg[2][3], dr[3], di[3], dummy[3];
+        const mrb_element_ops *op = mrb_harmonic_element(m, e, c->elem, c->nelem, hz, c->xr, c->xr + nf, &sel, &i, F,
+                                                         Mo, fg, g);
+        if (!op || !sel)
+            continue;
+        op->response(m, i, c->xr, NULL, 0, dr, dummy);
+        op->response(m, i, c->xr + nf, NULL, 0, di, dummy);
+        for (int j = 0; j < op->ncomp; j++, o++) {
+            hr[o] = F[0][j];
+            hi[o] = F[1][j];
+        }
+        for (int j = 0; j < 3 && mrb_element_has_moment(m, e); j++, o++) {
+            hr[o] = Mo[0][j];
+            hi[o] = Mo[1][j];
+        }
+        for (int j = 0; j < op->ncomp; j++, o++) {
+            hr[o] = dr[j];
+            hi[o] = di[j];
+        }
+    }
+    for (int j = 0; c->ground && j < 3; j++, o++) {
+        hr[o] = g[0][j];
+        hi[o] = g[1][j];
+    }
+    if (k == a->nrin - 1)
+        add_row(c);
     return 0;
 }
 
@@ -103,102 +187,263 @@ static double moment(const double *f, const double *y, int n, int stride, int k)
     return s;
 }
 
-int mrb_run_random(FILE *out, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, const char *dir,
-                   mrb_diag *d)
+/* A new output column. */
+static void col(rctx *c, int kind, const char *name, const char *what, const char *unit)
+{
+    size_t n = (size_t)c->ncol + 1;
+    c->label = mrb_xrealloc(c->label, n * sizeof *c->label);
+    c->unit = mrb_xrealloc(c->unit, n * sizeof *c->unit);
+    c->kind = mrb_xrealloc(c->kind, n * sizeof *c->kind);
+    c->mount = mrb_xrealloc(c->mount, n * sizeof *c->mount);
+    c->axis = mrb_xrealloc(c->axis, n * sizeof *c->axis);
+    size_t len = strlen(name) + strlen(what) + 1;
+    c->label[c->ncol] = mrb_xmalloc(len);
+    snprintf(c->label[c->ncol], len, "%s%s", name, what);
+    c->unit[c->ncol] = unit;
+    c->kind[c->ncol] = kind;
+    c->mount[c->ncol] = c->axis[c->ncol] = -1;
+    c->ncol++;
+}
+
+void mrb_random_free(mrb_random_result *r)
+{
+    for (int i = 0; r->label && i < r->ncol; i++)
+        free(r->label[i]);
+    free(r->label);
+    free(r->unit);
+    free(r->kind);
+    free(r->mount);
+    free(r->axis);
+    free(r->f);
+    free(r->S);
+    free(r->rms);
+    free(r->nu0);
+    free(r->input_rms);
+    memset(r, 0, sizeof *r);
+}
+
+int mrb_random(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_random_result *r, mrb_diag *d)
 {
     static const char *const dof[6] = {".x''", ".y''", ".z''", ".alpha''", ".beta''", ".gamma''"};
-    static const char *const ax[3] = {"x", "y", "z"};
-    mrb_warn_tables(m, "analysis random", a->loc, d);
+    static const char *const pd[3] = {".x", ".y", ".z"};
+    static const char *const fl[3] = {".FP", ".FQ", ".FR"}, *const ml[3] = {".MP", ".MQ", ".MR"},
+                             *const dl[3] = {".dP", ".dQ", ".dR"}, *const gl[3] = {".Fx", ".Fy", ".Fz"};
+    memset(r, 0, sizeof *r);
     rctx c;
     memset(&c, 0, sizeof c);
     c.m = m;
     c.sys = sys;
     c.a = a;
-    c.hz = -1;
     c.body = mrb_select_bodies(m, a->bodies, &c.nbody);
-    c.ncol = 6 * c.nbody + 3 * a->npoint;
-    c.row = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.row);
-    mrb_column *col = mrb_xcalloc((size_t)c.ncol + 4, sizeof *col);
-    int k = 0, rc = -1;
-    for (int j = 0; j < 3; j++)
-        if (a->npsd[j])
-            snprintf(col[k++].label, sizeof col[0].label, "input %s PSD [(m/s^2)^2/Hz]", ax[j]);
-    int nin = k;
+    int nin = a->nrin, base = 0;
+    for (int k = 0; k < nin; k++)
+        base |= a->rin[k].axis >= 0;
     for (int i = 0; i < c.nbody; i++)
         for (int j = 0; j < 6; j++)
-            snprintf(col[k++].label, sizeof col[0].label, "%s%s PSD [%s]", m->body[c.body[i]].name, dof[j],
-                     j < 3 ? "(m/s^2)^2/Hz" : "(rad/s^2)^2/Hz");
-    for (int p = 0; p < a->npoint; p++)
+            col(&c, j < 3 ? MRB_RO_ACCEL : MRB_RO_RACCEL, m->body[c.body[i]].name, dof[j], j < 3 ? "m/s^2" : "rad/s^2");
+    for (int p = 0; p < a->npoint; p++) {
         for (int j = 0; j < 3; j++)
-            snprintf(col[k++].label, sizeof col[0].label, "%s%s PSD [(m/s^2)^2/Hz]", a->point[p].name, dof[j]);
-    if (mrb_frequency_base(m, sys, a, NULL, on_axis, &c, d))
-        goto done;
-    flush(&c);
-    /* the input's own RMS: exact from its breakpoints, and on the grid */
-    fprintf(out, "\nrandom vibration, %g to %g Hz: base acceleration PSDs, uncorrelated; %d frequencies "
-                 "(%d logarithmic points and 59 across each damped natural frequency in the band)\n", a->f_from, a->f_to,
-            c.nrow, a->npoints);
-    for (int j = 0; j < 3; j++) {
-        if (!a->npsd[j])
-            continue;
-        double *s = mrb_xmalloc((size_t)c.nrow * sizeof *s);
-        for (int i = 0; i < c.nrow; i++)
-            s[i] = mrb_psd_at(a, j, c.f[i]);
-        double exact = sqrt(mrb_psd_area(a, j, a->f_from, a->f_to)), grid = sqrt(moment(c.f, s, c.nrow, 1, 0));
-        fprintf(out, "  input along %s: %.6g m/s^2 RMS (%.6g gn) from its breakpoints; %.6g m/s^2 on the grid\n",
-                ax[j], exact, exact / 9.80665, grid);
-        free(s);
+            col(&c, MRB_RO_ACCEL, a->point[p].name, dof[j], "m/s^2");
+        for (int j = 0; j < 3; j++) {
+            char w[40];
+            snprintf(w, sizeof w, "%s%s", pd[j], base ? " relative" : "");
+            col(&c, MRB_RO_REL, a->point[p].name, w, "m");
+        }
     }
-    mrb_say_selection(out, m, a, c.nbody);
+    int ne = mrb_element_total(m), jground = 0;
+    c.elem = mrb_xmalloc((size_t)(ne + 1) * sizeof *c.elem);
+    for (int k = 0; k < ne; k++) {
+        int i, body[2];
+        const mrb_element_ops *op = mrb_element_at(m, k, &i);
+        op->ends(m, i, body);
+        c.ground |= body[0] == MRB_GROUND && a->out_mounts;
+        if (!a->out_mounts || (a->mounts && !mrb_name_match(a->mounts, op->name(m, i))))
+            continue;
+        c.elem[c.nelem++] = k;
+        const char *nm = op->name(m, i);
+        for (int j = 0; j < op->ncomp; j++)
+            col(&c, MRB_RO_FORCE, nm, op->ncomp == 1 ? ".F" : fl[j], "N");
+        for (int j = 0; j < 3 && mrb_element_has_moment(m, k); j++)
+            col(&c, MRB_RO_MOMENT, nm, ml[j], "N*m");
+        for (int j = 0; j < op->ncomp; j++) {
+            col(&c, MRB_RO_DEFL, nm, op->ncomp == 1 ? ".d" : dl[j], "m");
+            if (op == &mrb_mount_ops) {
+                c.mount[c.ncol - 1] = i;
+                c.axis[c.ncol - 1] = j;
+            }
+        }
+    }
+    for (int k = 0; k < m->njoint; k++)
+        jground |= m->joint[k].body[0] == MRB_GROUND;
+    if (jground)
+        c.ground = 0;                        /* its joints' share is not in the mounts' sum */
+    for (int j = 0; c.ground && j < 3; j++)
+        col(&c, MRB_RO_GROUND, "ground", gl[j], "N");
+    long nf = sys->nfull;
+    c.Hr = mrb_xcalloc((size_t)nin * (size_t)c.ncol + 1, sizeof *c.Hr);
+    c.Hi = mrb_xcalloc((size_t)nin * (size_t)c.ncol + 1, sizeof *c.Hi);
+    c.xa = mrb_xmalloc(2 * (size_t)nf * sizeof *c.xa);
+    c.xr = mrb_xmalloc(2 * (size_t)nf * sizeof *c.xr);
+    /* direct up to the size of a dense modal solve, modal beyond, or as asked */
+    r->method = a->rmethod != MRB_RANDOM_AUTO ? a->rmethod : sys->n > MRB_DENSE_LIMIT ? MRB_RANDOM_MODAL
+                                                                                   : MRB_RANDOM_DIRECT;
+    int rc;
+    if (r->method == MRB_RANDOM_MODAL) {
+        mrb_modal_freq_info info;
+        rc = mrb_frequency_modal(m, sys, a, on_input, &c, &info, d) ? -1 : 0;
+        r->nmodes = info.nmodes;
+        r->mode_top = info.fmax;
+        r->residual = info.residual;
+    } else
+        rc = mrb_frequency_base(m, sys, a, NULL, on_input, &c, d) ? -1 : 0;
+    r->nrow = c.nrow;
+    r->ncol = c.ncol;
+    r->f = c.f;
+    r->S = c.S;
+    r->label = c.label;
+    r->unit = c.unit;
+    r->kind = c.kind;
+    r->mount = c.mount;
+    r->axis = c.axis;
+    r->rms = mrb_xcalloc((size_t)c.ncol + 1, sizeof *r->rms);
+    r->nu0 = mrb_xcalloc((size_t)c.ncol + 1, sizeof *r->nu0);
+    r->input_rms = mrb_xcalloc((size_t)nin + 1, sizeof *r->input_rms);
+    for (int k = 0; k < nin; k++)
+        r->input_rms[k] = sqrt(mrb_psd_area(a, k, a->f_from, a->f_to));
+    for (int i = 0; !rc && i < c.ncol; i++) {
+        double m0 = moment(c.f, c.S + i, c.nrow, c.ncol, 0), m2 = moment(c.f, c.S + i, c.nrow, c.ncol, 2);
+        r->rms[i] = sqrt(m0);
+        r->nu0[i] = m0 > 0 ? sqrt(m2 / m0) : 0;
+    }
+    free(c.body);
+    free(c.elem);
+    free(c.Hr);
+    free(c.Hi);
+    free(c.xa);
+    free(c.xr);
+    if (rc)
+        mrb_random_free(r);
+    return rc;
+}
+
+int mrb_run_random(FILE *out, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, const char *dir,
+                   mrb_diag *d)
+{
+    mrb_random_result r;
+    if (mrb_random(m, sys, a, &r, d))
+        return -1;
+    if (r.method == MRB_RANDOM_MODAL)            /* the direct method follows the tables */
+        mrb_warn_tables(m, "analysis random by the modal method", a->loc, d);
+    int nin = a->nrin, nb;
+    free(mrb_select_bodies(m, a->bodies, &nb));
+    if (r.method == MRB_RANDOM_MODAL)
+        fprintf(out, "\nrandom vibration, %g to %g Hz: %d input%s, %s; %d frequencies (a logarithmic grid of %d points, "
+                     "closer near each damped natural frequency); modal: the %d modes up to %.6g Hz%s\n",
+                a->f_from, a->f_to, nin, nin == 1 ? "" : "s",
+                a->nrcorr ? "correlated as given" : nin > 1 ? "uncorrelated" : "alone", r.nrow, a->npoints, r.nmodes,
+                r.mode_top, r.residual > 0 ? " and the static response of the others"
+                            : r.residual == 0 ? " (every mode of the model)"
+                                              : " (no static residual: the model has rigid-body modes)");
+    else
+        fprintf(out, "\nrandom vibration, %g to %g Hz: %d input%s, %s; %d frequencies (a logarithmic grid of %d points, "
+                     "closer near each damped natural frequency); direct: the complex frequency response of "
+                     "every DOF\n", a->f_from, a->f_to, nin, nin == 1 ? "" : "s",
+                a->nrcorr ? "correlated as given" : nin > 1 ? "uncorrelated" : "alone", r.nrow, a->npoints);
+    /* the inputs' own RMS: exact from their breakpoints, and on the grid */
+    double *s = mrb_xmalloc(((size_t)r.nrow + 1) * sizeof *s);
+    for (int k = 0; k < nin; k++) {
+        const mrb_rinput *in = &a->rin[k];
+        for (int i = 0; i < r.nrow; i++)
+            s[i] = mrb_psd_at(a, k, r.f[i]);
+        double exact = r.input_rms[k], grid = sqrt(moment(r.f, s, r.nrow, 1, 0));
+        if (in->axis >= 0)
+            fprintf(out, "  input: base acceleration along %s, %.6g m/s^2 RMS (%.6g gn) from its breakpoints; %.6g "
+                         "on the grid\n", in->name, exact, exact / GN, grid);
+        else
+            fprintf(out, "  input: %s of load %s along (%.4g, %.4g, %.4g), %.6g %s RMS from its breakpoints; %.6g on "
+                         "the grid\n", in->moment ? "moment" : "force", in->name, in->dir[0], in->dir[1], in->dir[2],
+                    exact, in->moment ? "N*m" : "N", grid);
+    }
+    free(s);
+    for (int q = 0; q < a->nrcorr; q++)
+        fprintf(out, "  correlation of %s and %s: %g\n", a->rin[a->rcorr[q].i].name, a->rin[a->rcorr[q].j].name,
+                a->rcorr[q].rho);
+    mrb_say_selection(out, m, a, nb);
     fprintf(out, "  %-28s %14s %14s %14s\n", "output", "RMS (1 sigma)", "3 sigma", "nu0+ [1/s]");
     char *path = dir ? mrb_result_path(dir, "random_rms", a, ".csv") : NULL;
     mrb_out o;
-    int frc = path ? mrb_out_open(&o, path, d) : 0, file = path != NULL;
+    int frc = path ? mrb_out_open(&o, path, d) : 0, file = path != NULL, rc;
     free(path);
     if (file && !frc)
         fprintf(o.f, "output,unit,rms,3 sigma,zero crossings [1/s]\n");
-    for (int i = 0; i < c.ncol; i++) {
-        double m0 = moment(c.f, c.S + i, c.nrow, c.ncol, 0), m2 = moment(c.f, c.S + i, c.nrow, c.ncol, 2);
-        double r = sqrt(m0), nu = m0 > 0 ? sqrt(m2 / m0) : 0;
-        char lab[400];
-        snprintf(lab, sizeof lab, "%s", col[nin + i].label);
-        char *ps = strstr(lab, " PSD");
-        if (ps)
-            *ps = 0;
-        int rot = i < 6 * c.nbody && i % 6 >= 3;
-        const char *unit = rot ? "rad/s^2" : "m/s^2";
-        fprintf(out, "  %-28s %14.6g %14.6g %14.6g  %s\n", lab, r, 3 * r, nu, unit);
+    int worst = -1;
+    double over = 1;
+    for (int i = 0; i < r.ncol; i++) {
+        fprintf(out, "  %-28s %14.6g %14.6g %14.6g  %s\n", r.label[i], r.rms[i], 3 * r.rms[i], r.nu0[i], r.unit[i]);
         if (file && !frc) {
-            mrb_csv_field(o.f, lab);
-            fprintf(o.f, ",%s,%.10g,%.10g,%.10g\n", unit, r, 3 * r, nu);
+            mrb_csv_field(o.f, r.label[i]);
+            fprintf(o.f, ",%s,%.10g,%.10g,%.10g\n", r.unit[i], r.rms[i], 3 * r.rms[i], r.nu0[i]);
         }
+        /* a mount's 3 sigma deflection against its travel */
+        if (r.kind[i] == MRB_RO_DEFL && r.mount[i] >= 0) {
+            double t = m->mount[r.mount[i]].travel[r.axis[i]];
+            if (t > 0 && 3 * r.rms[i] / t > over) {
+                over = 3 * r.rms[i] / t;
+                worst = i;
+            }
+        }
+    }
+    if (worst >= 0) {
+        static const char ax[3] = {'P', 'Q', 'R'};
+        const mrb_mount *mt = &m->mount[r.mount[worst]];
+        mrb_warning(d, a->loc, "analysis random: mount '%s' deflects %.4g mm along %c at 3 sigma, beyond its travel "
+                    "of %.4g mm: it would strike its stops (a Gaussian response passes 3 sigma 0.27 %% of the "
+                    "time), which this linear model does not represent", mt->name, 3 * r.rms[worst] * 1e3,
+                    ax[r.axis[worst]], mt->travel[r.axis[worst]] * 1e3);
     }
     if (file && !frc)
         frc = mrb_out_commit(&o, d);
     rc = frc ? MRB_EOUTPUT : 0;
     if (dir && !rc) {
         char *pp = mrb_result_path(dir, "random_psd", a, ".csv");
-        if (mrb_open_csv(&o, pp, "f [Hz]", col, nin + c.ncol, d))
+        mrb_column *cols = mrb_xcalloc((size_t)(nin + r.ncol) + 1, sizeof *cols);
+        for (int k = 0; k < nin; k++) {
+            const mrb_rinput *in = &a->rin[k];
+            snprintf(cols[k].label, sizeof cols[0].label, "input %s%s PSD [%s]", in->axis >= 0 ? "base " : "",
+                     in->name, in->axis >= 0 ? "(m/s^2)^2/Hz" : in->moment ? "(N*m)^2/Hz" : "N^2/Hz");
+        }
+        for (int i = 0; i < r.ncol; i++)
+            snprintf(cols[nin + i].label, sizeof cols[0].label, "%s PSD [%s%s%s^2/Hz]", r.label[i],
+                     strchr(r.unit[i], '/') || strchr(r.unit[i], '*') ? "(" : "", r.unit[i],
+                     strchr(r.unit[i], '/') || strchr(r.unit[i], '*') ? ")" : "");
+        if (mrb_open_csv(&o, pp, "f [Hz]", cols, nin + r.ncol, d))
             rc = MRB_EOUTPUT;
         else {
-            for (int i = 0; i < c.nrow; i++) {
-                fprintf(o.f, "%.10g", c.f[i]);
-                for (int j = 0; j < 3; j++)
-                    if (a->npsd[j])
-                        fprintf(o.f, ",%.10g", mrb_psd_at(a, j, c.f[i]));
-                for (int q = 0; q < c.ncol; q++)
-                    fprintf(o.f, ",%.10g", c.S[(size_t)i * (size_t)c.ncol + (size_t)q]);
+            for (int i = 0; i < r.nrow; i++) {
+                fprintf(o.f, "%.10g", r.f[i]);
+                for (int k = 0; k < nin; k++)
+                    fprintf(o.f, ",%.10g", mrb_psd_at(a, k, r.f[i]));
+                for (int q = 0; q < r.ncol; q++)
+                    fprintf(o.f, ",%.10g", r.S[(size_t)i * (size_t)r.ncol + (size_t)q]);
                 fputc('\n', o.f);
             }
             rc = mrb_out_commit(&o, d) ? MRB_EOUTPUT : 0;
         }
+        if (!rc) {
+            char *csv = mrb_result_name("random_psd", a, ".csv"), *gp = mrb_result_name("random", a, ".gp");
+            double *peak = mrb_xcalloc((size_t)r.ncol + 1, sizeof *peak);
+            for (int i = 0; i < r.nrow; i++)
+                for (int q = 0; q < r.ncol; q++)
+                    peak[q] = fmax(peak[q], r.S[(size_t)i * (size_t)r.ncol + (size_t)q]);
+            int w = mrb_plot_random(dir, csv, gp, m, a, r.ncol, (const char *const *)r.label, r.kind, r.rms, peak, d);
+            rc = mrb_draw_script(out, dir, gp, w, d);
+            free(peak);
+            free(csv);
+            free(gp);
+        }
+        free(cols);
         free(pp);
     }
-done:
-    free(col);
-    free(c.body);
-    free(c.row);
-    free(c.f);
-    free(c.S);
+    mrb_random_free(&r);
     return rc;
 }

@@ -11,6 +11,7 @@
 #include "base/linalg.h"
 #include "base/util.h"
 #include "base/sparse.h"
+#include "solve/frequency.h"
 
 #include <cholmod.h>
 #include <complex.h>
@@ -198,7 +199,19 @@ static int cmp_double(const void *x, const void *y)
     return a < b ? -1 : a > b;
 }
 
-int mrb_frequency_list(const mrb_system *sys, const mrb_analysis *a, double **hz, int *nres, mrb_diag *d)
+int mrb_frequency_list(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, double **hz, int *nres, mrb_diag *d)
+{
+    mrb_modal r;
+    memset(&r, 0, sizeof r);
+    if (a->nlist <= 0 && a->resonances && sys->n <= MRB_DENSE_LIMIT && mrb_modal_solve(sys, 0, &r, d))
+        return -1;
+    int n = mrb_frequency_grid(m, sys, a, &r, hz, nres, d);
+    mrb_modal_free(&r);
+    return n;
+}
+
+int mrb_frequency_grid(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, const mrb_modal *rm,
+                       double **hz, int *nres, mrb_diag *d)
 {
     *nres = 0;
     if (a->nlist > 0) {
@@ -207,10 +220,7 @@ int mrb_frequency_list(const mrb_system *sys, const mrb_analysis *a, double **hz
         return a->nlist;
     }
     int n = a->npoints;
-    mrb_modal r;
-    memset(&r, 0, sizeof r);
-    if (a->resonances && sys->n <= MRB_DENSE_LIMIT && mrb_modal_solve(sys, 0, &r, d))
-        return -1;
+    const mrb_modal r = *rm;
     double *f = mrb_xmalloc(((size_t)n + (size_t)r.nmodes + 1) * sizeof *f);
     for (int k = 0; k < n; k++)
         f[k] = mrb_frequency_at(a, k);
@@ -218,8 +228,13 @@ int mrb_frequency_list(const mrb_system *sys, const mrb_analysis *a, double **hz
     /* only a damped mode has a finite peak: phi' (w C + Kl) phi > 0 */
     const cholmod_sparse *C = mrb_system_full(sys, 'C'), *Kl = mrb_system_full(sys, 'L');
     double *t = r.nmodes ? mrb_xmalloc((size_t)r.n * sizeof *t) : NULL;
+    int random = a->kind == MRB_AN_RANDOM, nd = 0;
+    double *fd = random ? mrb_xmalloc(2 * ((size_t)r.nmodes + 1) * sizeof *fd) : NULL, *zd = fd ? fd + r.nmodes + 1 : NULL;
     for (int k = 0; k < r.nmodes; k++) {
-        if (!(r.lambda[k] > 0 && r.freq[k] > a->f_from && r.freq[k] < a->f_to))
+        /* a random analysis also refines at a mode just outside its band:
+           its peak's skirt is inside */
+        double lo = random ? a->f_from / 2 : a->f_from, hi = random ? 2 * a->f_to : a->f_to;
+        if (!(r.lambda[k] > 0 && r.freq[k] > lo && r.freq[k] < hi))
             continue;
         const double *phi = r.phi + (size_t)k * (size_t)r.n;
         double damp = 0;
@@ -232,55 +247,70 @@ int mrb_frequency_list(const mrb_system *sys, const mrb_analysis *a, double **hz
                 damp += (w ? 1 : 2 * M_PI * r.freq[k]) * phi[i] * t[i];
         }
         /* an undamped mode the random inputs excite has an unbounded peak;
-           one they do not (no participation phi' M R_j along an input axis
-           j) has none */
-        double gam = 0;
-        if (a->kind == MRB_AN_RANDOM) {
-            mrb_sym_mult(mrb_system_full(sys, 'M'), phi, t);       /* M phi: its rows j of each body */
-            for (int j = 0; j < 3; j++)
-                if (a->npsd[j]) {
-                    double g = 0;
-                    for (long b = 0; b < r.n / 6; b++)
-                        g += t[6 * b + j];
-                    gam = fmax(gam, fabs(g));
-                }
+           one they do not (phi' B = 0 for every input's load vector B, to
+           roundoff of its terms) has none */
+        int excited = 0;
+        for (int j = 0; a->kind == MRB_AN_RANDOM && j < a->nrin; j++) {
+            double g = 0, sz = 0;
+            mrb_input_vector(m, a, j, t);
+            for (long i = 0; i < r.n; i++) {
+                g += phi[i] * t[i];
+                sz += fabs(phi[i] * t[i]);
+            }
+            excited |= fabs(g) > 1e-8 * sz && sz > 0;
         }
-        if (!(damp > 1e-9 * r.lambda[k]) && a->kind == MRB_AN_RANDOM && gam > 1e-6) {
+        if (!(damp > 1e-9 * r.lambda[k]) && random && excited && r.freq[k] > a->f_from && r.freq[k] < a->f_to) {
             mrb_error(d, a->loc, "random: mode %d at %g Hz has no damping, so its response to a random input is "
                       "unbounded: give the mounts 'damping' or 'loss', or the model 'damping rayleigh(...)'", k + 1,
                       r.freq[k]);
-            mrb_modal_free(&r);
             free(t);
             free(f);
+            free(fd);
             return -1;
         }
-        if (damp > 1e-9 * r.lambda[k] && a->kind != MRB_AN_RANDOM) {
+        if (damp > 1e-9 * r.lambda[k] && !random) {
             f[total++] = r.freq[k];
             (*nres)++;
         } else if (damp > 1e-9 * r.lambda[k]) {
-            /* a random analysis integrates across the peak: points at
-               f_n (1 +- d), d from zeta / 10 growing by 1.2 to 1, with
-               zeta = phi' (w C + Kl) phi / (2 w^2): dense where the peak
-               is, as sparse as its skirts allow further out */
-            double zeta = damp / (2 * r.lambda[k]);
-            for (int side = -1; side <= 1; side += 2)
-                for (double dd = zeta / 10; dd < 1; dd *= 1.2) {
-                    double fq = r.freq[k] * (1 + side * dd);
-                    if (fq > a->f_from && fq < a->f_to) {
-                        f = mrb_xrealloc(f, ((size_t)total + 2) * sizeof *f);
-                        f[total++] = fq;
-                        (*nres)++;
-                    }
-                }
-            if (r.freq[k] > a->f_from && r.freq[k] < a->f_to) {
-                f = mrb_xrealloc(f, ((size_t)total + 2) * sizeof *f);
-                f[total++] = r.freq[k];
-                (*nres)++;
-            }
+            fd[nd] = r.freq[k];
+            zd[nd++] = damp / (2 * r.lambda[k]);    /* zeta = phi' (w C + Kl) phi / (2 w^2) */
         }
     }
+    if (random) {
+        /* a random analysis integrates across the peaks: the grid marches
+           from the band's start with the step h(f) = the least of the
+           logarithmic step f (q - 1) and, for each damped mode,
+           max(zeta f_n / 10, |f - f_n| / 6) s: dense at a peak, as sparse as
+           its skirts allow further out, and smoothly graded, which
+           Simpson's rule needs to keep its order; s = 200 / points when
+           more than 200 points are asked, so that the whole grid refines */
+        double q = pow(a->f_to / a->f_from, 1.0 / (n > 1 ? n - 1 : 1)), x = a->f_from, sc = n > 200 ? 200.0 / n : 1;
+        int cap = n + 64;
+        total = 0;
+        f = mrb_xrealloc(f, (size_t)cap * sizeof *f);
+        f[total++] = x;
+        while (x < a->f_to) {
+            double h = x * (q - 1);
+            for (int j = 0; j < nd; j++)
+                h = fmin(h, sc * fmax(zd[j] * fd[j] / 10, fabs(x - fd[j]) / 6));
+            /* do not step over a natural frequency: land on it */
+            for (int j = 0; j < nd; j++)
+                if (x < fd[j] * (1 - 1e-12) && x + h > fd[j])
+                    h = fd[j] - x;
+            x = x + h >= a->f_to * (1 - 1e-9) ? a->f_to : x + h;
+            if (total == cap) {
+                cap *= 2;
+                f = mrb_xrealloc(f, (size_t)cap * sizeof *f);
+            }
+            f[total++] = x;
+        }
+        *nres = nd;
+        free(t);
+        free(fd);
+        *hz = f;
+        return total;
+    }
     free(t);
-    mrb_modal_free(&r);
     qsort(f, (size_t)total, sizeof *f, cmp_double);
     int u = 0;                               /* a natural frequency on a grid point counts once */
     for (int k = 0; k < total; k++)
@@ -348,7 +378,7 @@ int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_anal
     if (build(&f, m, sys, d))
         goto done;
     int nres;
-    nf = mrb_frequency_list(sys, a, &freqs, &nres, d);
+    nf = mrb_frequency_list(m, sys, a, &freqs, &nres, d);
     if (nf < 0)
         goto done;
     mrb_interrupt_begin();
@@ -401,22 +431,30 @@ int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_anal
         }
         st = random ? UMFPACK_OK : solve_one(&f, sys, numeric, Br, Bi, Xr, Xi, Qr, Gr);
         /* the base moved along each axis alone by 1 m: the transmissibility
-           from that axis, absolute motion over the base's (a random
-           analysis: the axes it has an input on) */
-        for (int j = 0; st == UMFPACK_OK && (m->base || random) && base_out && j < 3; j++) {
-            if (random && !a->npsd[j])
-                continue;
-            memset(Br, 0, (size_t)n * sizeof *Br);
+           from that axis, absolute motion over the base's; a random
+           analysis: each of its inputs, a base axis so or a load of 1 N
+           (1 N*m) along its direction */
+        int ncase = random ? a->nrin : (m->base && base_out) ? 3 : 0;
+        for (int j = 0; st == UMFPACK_OK && base_out && j < ncase; j++) {
+            int axis = random ? a->rin[j].axis : j;
             memset(Bi, 0, (size_t)n * sizeof *Bi);
-            for (int b = 0; b < m->nbody; b++)
-                Br[6L * b + j] = m->body[b].mass * w * w;
+            if (random)
+                mrb_input_vector(m, a, j, Br);
+            else {
+                memset(Br, 0, (size_t)n * sizeof *Br);
+                for (int b = 0; b < m->nbody; b++)
+                    Br[6L * b + j] = m->body[b].mass;
+            }
+            for (long i = 0; axis >= 0 && i < n; i++)
+                Br[i] *= w * w;
             st = solve_one(&f, sys, numeric, Br, Bi, Tr, Ti, Qr, Gr);
-            for (int b = 0; b < m->nbody; b++)
-                Tr[6L * b + j] += 1;
+            for (int b = 0; axis >= 0 && b < m->nbody; b++)
+                Tr[6L * b + axis] += 1;
             for (long i = 0; st == UMFPACK_OK && i < n; i++)
                 if (!isfinite(Tr[i]) || !isfinite(Ti[i])) {
                     umfpack_zl_free_numeric(&numeric);
-                    mrb_error(d, mrb_noloc, "frequency: the response to the base at %g Hz is not finite", hz);
+                    mrb_error(d, mrb_noloc, "frequency: the response to %s at %g Hz is not finite",
+                              random ? "a random input" : "the base", hz);
                     goto done;
                 }
             if (st == UMFPACK_OK && base_out(user, hz, j, Tr, Ti)) {

@@ -28,6 +28,12 @@ int mrb_modal_expand(const mrb_system *sys, mrb_modal *r);
 /* The kinetic-energy distribution (percent) of the shape phi (n values) with
  * mass matrix M into en; work: n values. */
 void mrb_mode_energy(const struct cholmod_sparse_struct *M, long n, const double *phi, double *en, double *work);
+/* The static response of the modes left out (the mode acceleration
+ * method): with R holding K^-1 F_s for ns shapes (r->n values each) and
+ * G[s k + j] = phi_j' F_s, R_s -= sum over the k kept modes of
+ * phi_j G_sj / w_j^2. */
+void mrb_modal_residual(const mrb_modal *r, int k, const double *G, double *R, int ns);
+
 /* For tests of the Sturm check and the deflated retries: when k > 0, the
  * sparse solver drops every k-th mode of its first ARPACK run, as if
  * ARPACK had missed it; when k < 0, every |k|-th of the first run and

@@ -622,14 +622,7 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
                         "static response to one of the loads; the rest enters quasi-statically, without its "
                         "dynamics: keep more modes (the load excites modes above %.6g Hz) or use the direct method",
                         k, r.freq[0], r.freq[k - 1], 100 * info->share, r.freq[k - 1]);
-        for (int s = 0; s < ns; s++)
-            for (int j = 0; j < k; j++) {
-                double c = G[(size_t)s * (size_t)k + (size_t)j] / r.lambda[j];
-                const double *phi = r.phi + (size_t)j * (size_t)n;
-                double *Rs = R + (size_t)s * (size_t)n;
-                for (long i = 0; i < n; i++)
-                    Rs[i] -= c * phi[i];
-            }
+        mrb_modal_residual(&r, k, G, R, ns);
         info->corrected = ns;
     } else
         info->corrected = 0;

@@ -171,3 +171,16 @@ int mrb_mode_strain_energy(const mrb_model *m, const mrb_system *sys, const mrb_
     }
     return 0;
 }
+
+void mrb_modal_residual(const mrb_modal *r, int k, const double *G, double *R, int ns)
+{
+    long n = r->n;
+    for (int s = 0; s < ns; s++)
+        for (int j = 0; j < k; j++) {
+            double c = G[(size_t)s * (size_t)k + (size_t)j] / r->lambda[j];
+            const double *phi = r->phi + (size_t)j * (size_t)n;
+            double *Rs = R + (size_t)s * (size_t)n;
+            for (long i = 0; i < n; i++)
+                Rs[i] -= c * phi[i];
+        }
+}
