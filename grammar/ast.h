@@ -20,7 +20,7 @@ enum {
     K_BODY, K_MOUNT, K_LOAD, K_LINK, K_JOINT, K_PART, K_ANALYSIS,
     K_SHAPE, K_DENSITY, K_MASS, K_INERTIA, K_AT, K_PLACE, K_ORIENT, K_POINT,
     K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_ON, K_FORCE, K_MOMENT, K_LOSS, K_BASE,
-    K_CENTRE, K_JKIND, K_RLOSS, K_TRAVEL,
+    K_CENTRE, K_JKIND, K_RLOSS, K_TRAVEL, K_UNBALANCE, K_SPEED, K_PHASE,
     K_FOR, K_IF          /* containers of statements, for the scanner's open blocks */
 };
 extern const char *const mrb_keyword_name[];

@@ -96,6 +96,7 @@ static const keyword keywords[] = {
     {"travel", TRAVEL, -1}, {"joint", JOINT, K_JOINT}, {"constraint", CONSTRAINT, -1}, {"part", PART, K_PART},
     {"rigid", JKIND, -1}, {"ball", JKIND, -1}, {"hinge", JKIND, -1}, {"slider", JKIND, -1},
     {"and", AND, -1}, {"or", OR, -1}, {"not", NOT, -1}, {"in", IN, -1},
+    {"unbalance", UNBALANCE, -1}, {"speed", SPEED, -1}, {"phase", PHASE, -1}, {"about", ABOUT, -1},
 };
 
 /* End of input: close the last line with an EOL, then end. */
@@ -297,6 +298,11 @@ else/[^A-Za-z0-9_]  { BACK(0); BEGIN(INITIAL); }
         }
         if (k && k->tok == TRAVEL && !(item_pos && PS->nopen > 0 && PS->open[PS->nopen - 1].kw == K_MOUNT))
             k = NULL;                    /* 'travel' is an item of a mount, a name elsewhere */
+        int in_load = PS->nopen > 0 && PS->open[PS->nopen - 1].kw == K_LOAD;
+        if (k && (k->tok == UNBALANCE || k->tok == SPEED || k->tok == PHASE) && !(item_pos && in_load))
+            k = NULL;                    /* items of a load, names elsewhere */
+        if (k && k->tok == ABOUT && !(in_load && !item_pos && PS->paren == 0))
+            k = NULL;                    /* 'unbalance ME about AXIS' */
         if (k && k->tok == CENTRE &&
             !(item_pos && PS->nopen > 0 &&
               (PS->open[PS->nopen - 1].kw == K_MOUNT || PS->open[PS->nopen - 1].kw == K_LINK)))

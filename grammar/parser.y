@@ -50,7 +50,7 @@ static mrb_node *typedef_node(mrb_pstate *ps, int kw, const char *name, YYLTYPE 
 %token CONNECT "'connect'" TO "'to'" STIFFNESS "'stiffness'" DAMPING "'damping'"
 %token LINK "'link'" CENTRE "'centre'" JOINT "'joint'" CONSTRAINT "'constraint'" PART "'part'"
 %token <kw> JKIND "joint kind"
-%token TRAVEL "'travel'"
+%token TRAVEL "'travel'" UNBALANCE "'unbalance'" SPEED "'speed'" PHASE "'phase'" ABOUT "'about'"
 %token ROTATIONAL "'rotational'" ON "'on'" FORCE "'force'" MOMENT "'moment'" LOSS "'loss'" BASE "'base'"
 %token FOR "'for'" IN "'in'" IF "'if'" THEN "'then'" ELSE "'else'" INCLUDE "'include'" TYPE "'type'"
 %token DOTDOT "'..'" EQ "'=='" NE "'!='" LE "'<='" GE "'>='" AND "'and'" OR "'or'" NOT "'not'"
@@ -192,6 +192,10 @@ item
     | LOSS expr                         { $$ = item(ps, K_LOSS, $2, NULL, @1); }
     | CENTRE expr                       { $$ = item(ps, K_CENTRE, $2, NULL, @1); }
     | TRAVEL expr                       { $$ = item(ps, K_TRAVEL, $2, NULL, @1); }
+    | UNBALANCE expr ABOUT expr         { $$ = item(ps, K_UNBALANCE, $2, $4, @1); }
+    | UNBALANCE expr                    { $$ = item(ps, K_UNBALANCE, $2, NULL, @1); }
+    | SPEED expr                        { $$ = item(ps, K_SPEED, $2, NULL, @1); }
+    | PHASE expr                        { $$ = item(ps, K_PHASE, $2, NULL, @1); }
     | PART name                         { $$ = item(ps, K_PART, NULL, $2, @1); }
     | JKIND                             { $$ = item(ps, K_JKIND, NULL, NULL, @1); $$->x = $1; }
     | JKIND expr                        { $$ = item(ps, K_JKIND, $2, NULL, @1); $$->x = $1; }

@@ -200,6 +200,9 @@ typedef struct mrb_term {    /* amplitude x time function */
     int what;                /* MRB_LOAD_FORCE or MRB_LOAD_MOMENT */
     double amp[3];           /* N or N*m, global axes */
     mrb_tfunc f;
+    int rotating;            /* 1: one of the two terms of an unbalance at its
+                                speed, which a frequency analysis replaces by
+                                the unbalance at each of its frequencies */
 } mrb_term;
 
 /* A base motion as declared: 'base NAME { acceleration ... }' (an
@@ -219,6 +222,14 @@ typedef struct mrb_load {
     int nterm;
     mrb_term *term;
     mrb_loc loc;
+    /* a rotating unbalance (0: none): m e in kg*m turning at p, so that the
+       force is m e w^2 (u cos w t + v sin w t); u, v unit and orthogonal
+       (v = spin x u, the turning direction).  A frequency analysis applies
+       it at each of its frequencies; with a speed (rad/s, 0: none) the load
+       also has the two terms of that speed, for the other analyses. */
+    double unbalance;
+    double spin[3], ub_u[3], ub_v[3];
+    double speed;
 } mrb_load;
 
 enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY, MRB_AN_RANDOM };

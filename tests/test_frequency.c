@@ -252,6 +252,42 @@ static void test_sdof(void)
     finish(&r);
 }
 
+/* A rotating unbalance m e about z at the centre of a body on an
+ * isotropic mount: in a sweep each of x and y is the SDOF's
+ * m e w^2 / (k - m w^2 + i c w), x a quarter turn ahead of y (a circular
+ * orbit turning with the unbalance, Den Hartog, Mechanical Vibrations,
+ * section 2.7); its speed gives the terms of the other analyses, whose
+ * static response at time t is m e W^2 (cos W t, sin W t) / k. */
+static void test_unbalance(void)
+{
+    const char *src =
+        "body b { mass 10 kg; inertia (1, 1, 1) }\n"
+        "mount g { connect ground to b at b.cg; stiffness (5e4, 5e4, 6e4); damping (30, 30, 40)\n"
+        "          rotational stiffness 1e5 }\n"
+        "load u { on b; unbalance 200 g*mm about (0, 0, 1); speed 600 rpm }\n"
+        "analysis frequency { from 60 rpm to 1800 rpm, points 57, log }\n"
+        "analysis static { time 12.5 ms }\n";
+    run r;
+    if (!sweep_model(&r, src))
+        return;
+    double m = 10, k = 5e4, c = 30, me = 2e-4;
+    for (int i = 0; i < r.sw.n; i++) {
+        double w = 2 * M_PI * r.sw.hz[i];
+        double complex want = me * w * w / (k - m * w * w + I * c * w);
+        double complex x = r.sw.X[(size_t)i * 6], y = r.sw.X[(size_t)i * 6 + 1];
+        CLOSE("unbalance: |x| is the SDOF's m e w^2 / |k - m w^2 + i c w|", cabs(x), cabs(want), 1e-10, 0);
+        CLOSE("unbalance: |y| = |x|", cabs(y), cabs(x), 1e-10, 0);
+        CLOSE("unbalance: x leads y by a quarter turn", cabs(x - I * y), 0, 0, 1e-10 * cabs(x));
+        CLOSE("unbalance: z does not move", cabs(r.sw.X[(size_t)i * 6 + 2]), 0, 0, 1e-18);
+    }
+    CLOSE("unbalance: the sweep runs in rpm, 1 to 30 Hz", r.sw.hz[r.sw.n - 1], 30, 1e-12, 0);
+    double q[6], W = 2 * M_PI * 10, t = 12.5e-3;
+    TRUE("unbalance: static at 12.5 ms", mrb_static(r.m, &r.sys, t, q, r.d) == 0);
+    CLOSE("unbalance at its speed: x = m e W^2 cos(W t) / k", q[0], me * W * W * cos(W * t) / k, 1e-12, 1e-18);
+    CLOSE("unbalance at its speed: y = m e W^2 sin(W t) / k", q[1], me * W * W * sin(W * t) / k, 1e-12, 1e-18);
+    finish(&r);
+}
+
 static void test_loss_factor(void)
 {
     /* structural damping: |X| = F / sqrt((k - m w^2)^2 + (eta k)^2) */
@@ -474,6 +510,7 @@ int main(void)
     test_transmissibility();
     test_loss_in_transient();
     test_sdof();
+    test_unbalance();
     test_resonances();
     test_random();
     test_loss_factor();

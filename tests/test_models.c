@@ -164,8 +164,10 @@ static int need_static(kase *c, const char *where, int line)
 {
     if (!c->have_static) {
         const mrb_analysis *a = first(c->m, MRB_AN_STATIC);
+        mrb_model v;                          /* the loads that analysis applies */
         c->q = calloc((size_t)c->sys.nfull, sizeof *c->q);
-        c->have_static = mrb_static(c->m, &c->sys, a ? a->time : 0, c->q, c->d) == 0 ? 1 : -1;
+        c->have_static = mrb_static(mrb_model_case(c->m, a, &v), &c->sys, a ? a->time : 0, c->q, c->d) == 0 ? 1 : -1;
+        mrb_model_case_free(&v);
         if (c->have_static < 0)
             fail(where, line, "the static analysis fails");
     }
@@ -177,14 +179,17 @@ static int need_transient(kase *c, const char *where, int line)
     if (!c->have_transient) {
         const mrb_analysis *a = first(c->m, MRB_AN_TRANSIENT);
         mrb_transient_stats st;
+        mrb_model v;
         c->have_transient = -1;
         c->tr.n = c->sys.nfull;
         if (!a)
             fail(where, line, "the model has no 'analysis transient'");
-        else if (mrb_transient(c->m, &c->sys, a, keep_row, &c->tr, &st, c->d))
+        else if (mrb_transient(mrb_model_case(c->m, a, &v), &c->sys, a, keep_row, &c->tr, &st, c->d))
             fail(where, line, "the transient fails");
         else
             c->have_transient = 1;
+        if (a)
+            mrb_model_case_free(&v);
     }
     return c->have_transient > 0;
 }

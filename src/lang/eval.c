@@ -16,7 +16,7 @@ const char *const mrb_keyword_name[] = {
     "body", "mount", "load", "link", "joint", "part", "analysis", "shape", "density", "mass", "inertia", "at",
     "place", "orient", "point", "stiffness", "damping", "rotational stiffness",
     "rotational damping", "on", "force", "moment", "loss", "base", "centre",
-    "kind (rigid, ball, hinge or slider)", "rotational loss", "travel",
+    "kind (rigid, ball, hinge or slider)", "rotational loss", "travel", "unbalance", "speed", "phase",
 };
 
 

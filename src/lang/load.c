@@ -188,11 +188,106 @@ void mrbl_check_cases(ev *e)
     }
 }
 
+/* 'unbalance ME about AXIS', 'speed W', 'phase P': a rotating unbalance
+ * m e turning about AXIS (right hand) at the load's point.  Its direction
+ * at t = 0 is the global axis least along AXIS, made square to it, turned
+ * by P about AXIS.  With a speed it adds the two terms of its force at that
+ * speed.  Returns 0 after an error. */
+static int unbalance_items(ev *e, const mrb_node *blk, mrb_load *ld)
+{
+    const mrb_node *ub = mrbl_find_item(blk, K_UNBALANCE), *sp = mrbl_find_item(blk, K_SPEED),
+                   *ph = mrbl_find_item(blk, K_PHASE);
+    if (!ub) {
+        const mrb_node *x = sp ? sp : ph;
+        if (x)
+            mrb_error(e->d, x->loc, "'%s' belongs to a rotating unbalance: give 'unbalance M_E about AXIS' in the "
+                      "load too", sp ? "speed" : "phase");
+        return !x;
+    }
+    static const mrb_dim dme = {{1, 1, 0}};          /* kg*m */
+    value v = mrbl_eval(e, ub->a);
+    if (!mrbl_want_num(e, ub->a, &v, dme, "an unbalance (its mass times its radius, such as 2 g*cm or 0.01 kg*m)"))
+        return 0;
+    if (!(v.x > 0) || !isfinite(v.x)) {
+        mrb_error(e->d, ub->a->loc, "an unbalance m e is above 0, got %g kg*m", v.x);
+        return 0;
+    }
+    if (!ub->b) {
+        mrb_error(e->d, ub->loc, "write 'unbalance M_E about (x, y, z)': the axis it turns about, right-handed");
+        return 0;
+    }
+    double ax[3];
+    value va = mrbl_eval(e, ub->b);
+    if (!mrbl_want_vec(e, ub->b, &va, 3, mrb_dim_none, "the axis of an unbalance", 0, ax))
+        return 0;
+    double len = sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+    if (!(len > 0)) {
+        mrb_error(e->d, ub->b->loc, "the axis of an unbalance needs a direction, got (0, 0, 0)");
+        return 0;
+    }
+    for (int i = 0; i < 3; i++)
+        ax[i] /= len;
+    int least = 0;
+    for (int i = 1; i < 3; i++)
+        if (fabs(ax[i]) < fabs(ax[least]) - 1e-12)
+            least = i;
+    double u0[3] = {0, 0, 0}, v0[3], phase = 0;
+    u0[least] = 1;
+    double dot = ax[least], nu = 0;
+    for (int i = 0; i < 3; i++) {
+        u0[i] -= dot * ax[i];
+        nu += u0[i] * u0[i];
+    }
+    for (int i = 0; i < 3; i++)
+        u0[i] /= sqrt(nu);
+    v0[0] = ax[1] * u0[2] - ax[2] * u0[1];
+    v0[1] = ax[2] * u0[0] - ax[0] * u0[2];
+    v0[2] = ax[0] * u0[1] - ax[1] * u0[0];
+    if (ph) {
+        value p = mrbl_eval(e, ph->a);
+        if (!mrbl_want_num(e, ph->a, &p, mrb_dim_none, "a phase (an angle, such as 30 deg)"))
+            return 0;
+        phase = p.x;
+    }
+    ld->unbalance = v.x;
+    for (int i = 0; i < 3; i++) {
+        ld->spin[i] = ax[i];
+        ld->ub_u[i] = cos(phase) * u0[i] + sin(phase) * v0[i];
+        ld->ub_v[i] = cos(phase) * v0[i] - sin(phase) * u0[i];
+    }
+    if (sp) {
+        value w = mrbl_eval(e, sp->a);
+        if (!mrbl_want_hz(e, sp->a, &w, "speed"))
+            return 0;
+        if (!(w.x > 0)) {
+            mrb_error(e->d, sp->a->loc, "a speed is above 0, got %g Hz", w.x);
+            return 0;
+        }
+        ld->speed = 2 * M_PI * w.x;
+        /* m e W^2 (u cos W t + v sin W t): cos is sine with phase pi/2 */
+        double f = ld->unbalance * ld->speed * ld->speed;
+        ld->term = mrb_xrealloc(ld->term, (size_t)(ld->nterm + 2) * sizeof *ld->term);
+        for (int k = 0; k < 2; k++) {
+            mrb_term *t = &ld->term[ld->nterm++];
+            memset(t, 0, sizeof *t);
+            t->what = MRB_LOAD_FORCE;
+            t->rotating = 1;
+            for (int i = 0; i < 3; i++)
+                t->amp[i] = f * (k ? ld->ub_v[i] : ld->ub_u[i]);
+            t->f.kind = MRB_TF_SINE;
+            t->f.freq = w.x;
+            t->f.phase = k ? 0 : M_PI / 2;
+            t->f.start = -INFINITY;
+        }
+    }
+    return 1;
+}
+
 void mrbl_do_load(ev *e, const mrb_node *blk)
 {
-    static const int allowed[] = {K_ON, K_FORCE, K_MOMENT};
+    static const int allowed[] = {K_ON, K_FORCE, K_MOMENT, K_UNBALANCE, K_SPEED, K_PHASE};
     mrb_model *m = e->m;
-    int bad = !mrbl_check_items(e, blk, allowed, 3, "load");
+    int bad = !mrbl_check_items(e, blk, allowed, 6, "load");
     if (!mrbl_new_name(e, &e->loads, blk->s, blk->loc, "load", m->load, sizeof *m->load, offsetof(mrb_load, loc)))
         bad = 1;
     for (int i = 0; blk->s && i < m->nbases; i++)
@@ -261,8 +356,10 @@ void mrbl_do_load(ev *e, const mrb_node *blk)
                           f ? "force" : "moment", f ? "N" : "N*m", &ld.term, &ld.nterm))
             bad = 1;
     }
-    if (!nf && !bad && !blk->broken) {
-        mrb_error(e->d, blk->loc, "load '%s' has no 'force' or 'moment'", blk->s);
+    if (!bad && !unbalance_items(e, blk, &ld))
+        bad = 1;
+    if (!nf && !ld.unbalance && !bad && !blk->broken) {
+        mrb_error(e->d, blk->loc, "load '%s' has no 'force', 'moment' or 'unbalance'", blk->s);
         bad = 1;
     }
     if (bad) {

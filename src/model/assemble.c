@@ -362,7 +362,7 @@ int mrb_harmonic_loads(const mrb_model *m, double *Fr, double *Fi)
         const mrb_load *ld = &m->load[l];
         for (int k = 0; k < ld->nterm; k++) {
             const mrb_term *t = &ld->term[k];
-            if (t->f.kind != MRB_TF_SINE)
+            if (t->f.kind != MRB_TF_SINE || t->rotating)
                 continue;
             count++;
             double g[6];
@@ -372,6 +372,30 @@ int mrb_harmonic_loads(const mrb_model *m, double *Fr, double *Fi)
                 Fr[6L * ld->body + i] += c * g[i];
                 Fi[6L * ld->body + i] += s * g[i];
             }
+        }
+    }
+    return count;
+}
+
+int mrb_unbalance_loads(const mrb_model *m, double w, double *Fr, double *Fi)
+{
+    int count = 0;
+    for (int l = 0; l < m->nload; l++) {
+        const mrb_load *ld = &m->load[l];
+        if (!(ld->unbalance > 0))
+            continue;
+        count++;
+        /* m e w^2 (u cos w t + v sin w t) = Im(m e w^2 (v + i u) e^{i w t}) */
+        mrb_term t;
+        memset(&t, 0, sizeof t);
+        t.what = MRB_LOAD_FORCE;
+        double g[6], f = ld->unbalance * w * w;
+        for (int part = 0; part < 2; part++) {
+            for (int i = 0; i < 3; i++)
+                t.amp[i] = f * (part ? ld->ub_u[i] : ld->ub_v[i]);
+            mrb_term_wrench(m, ld, &t, g);
+            for (int i = 0; i < 6; i++)
+                (part ? Fi : Fr)[6L * ld->body + i] += g[i];
         }
     }
     return count;

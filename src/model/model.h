@@ -39,12 +39,17 @@ void mrb_load_vector_q(const mrb_model *m, const mrb_system *sys, double t, int 
                        double *fq, double *work);
 
 /* The harmonic (sine) load terms as phasors F = Fr + i Fi (sin(w t + phase)
- * = Im(e^{i (w t + phase)})), 6 nbody values each; returns how many. */
+ * = Im(e^{i (w t + phase)})), 6 nbody values each; returns how many.  The
+ * terms of an unbalance at its speed are left out (mrb_unbalance_loads). */
 int mrb_harmonic_loads(const mrb_model *m, double *Fr, double *Fi);
 /* The base displacement phasor D = Dr + i Di at w (rad/s) of the base's
  * sine terms (a velocity or acceleration history integrated: 1 / (i w),
  * -1 / w^2); zero without one. */
 void mrb_base_phasor(const mrb_model *m, double w, double Dr[3], double Di[3]);
+
+/* Add to F = Fr + i Fi the rotating unbalances at w (rad/s): each
+ * m e w^2 (v + i u) at its point, x(t) = Im(X e^{i w t}).  Returns how many. */
+int mrb_unbalance_loads(const mrb_model *m, double w, double *Fr, double *Fi);
 
 /* Input k of random analysis a as a load vector B (6 nbody, the bodies'
  * coordinates): a base axis j gives the mass of each body on its rows j

@@ -147,6 +147,15 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
         const mrb_load *ld = &m->load[i];
         fprintf(f, "\nload %s: on %s at (%.6g, %.6g, %.6g) m, %d term%s\n", ld->name, m->body[ld->body].name,
                 ld->p[0], ld->p[1], ld->p[2], ld->nterm, ld->nterm == 1 ? "" : "s");
+        if (ld->unbalance > 0) {
+            fprintf(f, "  unbalance    %.6g kg*m turning about (%.6f, %.6f, %.6f), at t = 0 along (%.6f, %.6f, %.6f)\n",
+                    ld->unbalance, ld->spin[0], ld->spin[1], ld->spin[2], ld->ub_u[0], ld->ub_u[1], ld->ub_u[2]);
+            if (ld->speed > 0)
+                fprintf(f, "  speed        %.6g rpm (%.6g Hz): %.6g N turning, in its 2 terms\n", ld->speed * 30 / M_PI,
+                        ld->speed / (2 * M_PI), ld->unbalance * ld->speed * ld->speed);
+            else
+                fprintf(f, "  speed        none: it acts in frequency analyses, as m e w^2 at each frequency\n");
+        }
     }
     if (m->has_gravity)
         fprintf(f, "\ngravity (%.6g, %.6g, %.6g) m/s^2\n", m->gravity[0], m->gravity[1], m->gravity[2]);

@@ -36,6 +36,8 @@ typedef struct fctx {
     mrb_reactions *re;       /* the joints to ground add their reactions */
     double *g, *react;
     double *F;               /* the harmonic loads' phasors: 2 nfull, real then imaginary */
+    double *F0;              /* ... without the unbalances, which grow with w^2 */
+    int nunb;                /* the rotating unbalances */
     double *xr, *xi;         /* the motion relative to a moving base */
     int rows;                /* frequencies written */
     mrb_travel travel;       /* the first mount whose amplitude passes its travel */
@@ -127,6 +129,23 @@ static int ground_reactions(fctx *c, double hz, const double *Xr, const double *
     return 0;
 }
 
+/* The loads' phasors at hz into c->F, and the magnitude of their sum in
+ * c->applied. */
+static void applied_at(fctx *c, double hz)
+{
+    long nf = c->sys->nfull;
+    memcpy(c->F, c->F0, 2 * (size_t)nf * sizeof *c->F);
+    if (c->nunb)
+        mrb_unbalance_loads(c->m, 2 * M_PI * hz, c->F, c->F + nf);
+    double ap[6] = {0};
+    for (int b = 0; b < c->m->nbody; b++)
+        for (int j = 0; j < 3; j++) {
+            ap[j] += c->F[6L * b + j];
+            ap[3 + j] += c->F[nf + 6L * b + j];
+        }
+    c->applied = sqrt(ap[0] * ap[0] + ap[1] * ap[1] + ap[2] * ap[2] + ap[3] * ap[3] + ap[4] * ap[4] + ap[5] * ap[5]);
+}
+
 static int on_freq(void *user, double hz, const double *Xr, const double *Xi, double base)
 {
     fctx *c = user;
@@ -189,6 +208,8 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
             k = amp_phase(c, k, hz, 0, fg[0][j], fg[1][j]);
     }
     if (c->ground) {
+        if (c->nunb)
+            applied_at(c, hz);
         if (c->re && ground_reactions(c, hz, ur, ui, gr, gi))
             return 1;
         double mag = 0;
@@ -200,7 +221,7 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
         fprintf(c->o.f, ",%.10g", mag);
         c->row[c->nrow++] = mag;
         if (c->ntrans) {
-            double tr = mag / c->applied;
+            double tr = c->applied > 0 ? mag / c->applied : 0;
             fprintf(c->o.f, ",%.10g", tr);
             c->row[c->nrow++] = tr;
         }
@@ -307,18 +328,15 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
             npeak++;
         }
         fcol(&c, "ground", ".|F|", "amplitude", "N");
-        /* the force applied: the harmonic loads' force phasors, kept for the joints' reactions */
+        /* the force applied: the harmonic loads' force phasors, kept for the
+           joints' reactions (the unbalances' are added at each frequency) */
         c.F = mrb_xcalloc(2 * (size_t)sys->nfull + 1, sizeof *c.F);
-        const double *Fr = c.F, *Fi = c.F + sys->nfull;
-        double ap[6] = {0};
-        mrb_harmonic_loads(m, c.F, c.F + sys->nfull);
-        for (int b = 0; b < m->nbody; b++)
-            for (int j = 0; j < 3; j++) {
-                ap[j] += Fr[6L * b + j];
-                ap[3 + j] += Fi[6L * b + j];
-            }
-        c.applied = sqrt(ap[0] * ap[0] + ap[1] * ap[1] + ap[2] * ap[2] + ap[3] * ap[3] + ap[4] * ap[4] + ap[5] * ap[5]);
-        c.ntrans = c.applied > 0 && !m->base;
+        c.F0 = mrb_xcalloc(2 * (size_t)sys->nfull + 1, sizeof *c.F0);
+        mrb_harmonic_loads(m, c.F0, c.F0 + sys->nfull);
+        for (int l = 0; l < m->nload; l++)
+            c.nunb += m->load[l].unbalance > 0;
+        applied_at(&c, a->f_from > 0 ? a->f_from : a->f_to);
+        c.ntrans = (c.applied > 0 || c.nunb) && !m->base;
         if (c.ntrans)
             fcol(&c, "ground", "", "force transmissibility", "1");
         if (jground) {
@@ -429,6 +447,7 @@ done:
     free(c.elem);
     free(c.g);
     free(c.F);
+    free(c.F0);
     free(c.react);
     free(c.xr);
     free(c.xi);

@@ -424,3 +424,13 @@ const mrb_element_ops *mrb_harmonic_element(const mrb_model *m, int e, const int
     }
     return op;
 }
+
+void mrb_warn_unbalance(const mrb_model *m, const char *what, mrb_loc loc, mrb_diag *d)
+{
+    for (int l = 0; l < m->nload; l++)
+        if (m->load[l].unbalance > 0 && !(m->load[l].speed > 0)) {
+            mrb_warning(d, loc, "%s leaves out the unbalance of load '%s': it has no 'speed', so it turns only in "
+                        "frequency analyses (give it 'speed N rpm')", what, m->load[l].name);
+            return;
+        }
+}

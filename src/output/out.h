@@ -77,6 +77,10 @@ void mrb_travel_warn(mrb_travel *tr, const mrb_model *m, const char *what, mrb_l
  * the mounts' tables of frequency at their reference frequencies. */
 void mrb_warn_tables(const mrb_model *m, const char *what, mrb_loc loc, mrb_diag *d);
 
+/* Warn that what (a static or transient analysis) leaves out the
+ * unbalances that have no speed. */
+void mrb_warn_unbalance(const mrb_model *m, const char *what, mrb_loc loc, mrb_diag *d);
+
 /* A column label of a streamed result. */
 typedef struct mrb_column {
     char label[400];

@@ -109,6 +109,7 @@ static int run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const 
                    const char *dir, mrb_diag *d)
 {
     mrb_warn_tables(m, "analysis static", a ? a->loc : mrb_noloc, d);
+    mrb_warn_unbalance(m, "analysis static", a ? a->loc : mrb_noloc, d);
     mrb_static_result r;
     if (mrb_static_analysis(m, sys, a ? a->time : 0, &r, d))
         return -1;

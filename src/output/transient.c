@@ -281,6 +281,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
                       const char *dir, mrb_diag *d)
 {
     mrb_warn_tables(m, "analysis transient", a->loc, d);
+    mrb_warn_unbalance(m, "analysis transient", a->loc, d);
     tctx c;
     memset(&c, 0, sizeof c);
     c.m = m;

@@ -367,9 +367,13 @@ int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_anal
     for (int k = 0; k < m->nbase; k++)
         nbase_sine += m->base_term[k].f.kind == MRB_TF_SINE;
     int random = a->kind == MRB_AN_RANDOM;
-    if (!mrb_harmonic_loads(m, Fr, Fi) && !nbase_sine && !random) {
+    int nunb = 0;
+    for (int l = 0; l < m->nload; l++)
+        nunb += m->load[l].unbalance > 0;
+    if (!mrb_harmonic_loads(m, Fr, Fi) && !nbase_sine && !random && !nunb) {
         mrb_error(d, mrb_noloc, "frequency: no load or base motion has a sine() history; the sweep uses the "
-                  "amplitude and phase of each 'force (...) * sine(...)', moment or base motion at every frequency");
+                  "amplitude and phase of each 'force (...) * sine(...)', moment, base motion or 'unbalance' at every "
+                  "frequency");
         goto done;
     }
     if (m->base && !nbase_sine && !random)
@@ -403,6 +407,8 @@ int mrb_frequency_base(const mrb_model *m, const mrb_system *sys, const mrb_anal
         dnorm = sqrt(dnorm);
         memcpy(Br, Fr, (size_t)n * sizeof *Br);
         memcpy(Bi, Fi, (size_t)n * sizeof *Bi);
+        if (nunb)
+            mrb_unbalance_loads(m, w, Br, Bi);   /* m e w^2, turning */
         if (m->base) {
             if (!(w > 0)) {
                 mrb_error(d, mrb_noloc, "frequency: a base motion needs the sweep to start above 0 Hz");
