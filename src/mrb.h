@@ -233,6 +233,8 @@ typedef struct mrb_load {
 } mrb_load;
 
 enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY, MRB_AN_RANDOM };
+/* The quantities a frequency analysis writes in the units its 'units' asks. */
+enum { MRB_Q_DISP, MRB_Q_VEL, MRB_Q_ACC, MRB_Q_ANGLE, MRB_Q_AVEL, MRB_Q_AACC, MRB_Q_FORCE, MRB_Q_MOMENT, MRB_NQ };
 enum { MRB_IC_ZERO, MRB_IC_STATIC };
 enum { MRB_TR_DIRECT, MRB_TR_MODAL, MRB_TR_RITZ };
 
@@ -285,6 +287,13 @@ typedef struct mrb_analysis {
     int nlist;
     double *list;
     int resonances;
+    /* frequency response: each quantity MRB_Q_* written in the unit uname
+       of uscale SI units (m, m/s, m/s^2, rad, rad/s, rad/s^2, N, N*m
+       unless 'units' says otherwise), and with 'output complex' the real
+       and imaginary parts beside amplitude and phase */
+    double uscale[MRB_NQ];
+    char uname[MRB_NQ][24];
+    int out_complex;
     /* random: the inputs, their correlations, and how the response is
        computed */
     int nrin;

@@ -183,6 +183,30 @@ printf 'title "A title long enough that it and the name of a figure'"'"'s conten
 expect 0 "a long title" -- "$MRB" --no-plot frequency "$tmp/long.mrb" -o "$tmp/long"
 prime=$(printf '\342\200\231')
 grep -q "title 'A title long enough that it and the name of a figure${prime}s content do not fit on one line:' \. \"\\\\n\" \. 'frequency response of body b'" "$tmp/long/frequency.gp" && ok || bad "a long title wraps above the figure's subject"
+# units: the same sweep in SI and in mm, gn and kN with real and imaginary
+# parts; the first row of each (5 Hz), column by column
+for u in si mm; do
+    extra=; [ $u = mm ] && extra='; units "mm gn kN deg"; output complex'
+    printf 'body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }\nmount m { connect ground to b at (0.1, 0, 0); stiffness 1e5 N/m; damping 80 N*s/m; rotational stiffness 1e4 }\nload f { on b; force (0, 0, 100 N) * sine(freq = 5 Hz) }\nanalysis frequency { from 5 Hz to 50 Hz; points 4; output acceleration; output mounts%s }\n' "$extra" >"$tmp/units_$u.mrb"
+    expect 0 "a sweep in $u" -- "$MRB" --no-plot frequency "$tmp/units_$u.mrb" -o "$tmp/units_$u"
+done
+col() { awk -F, -v c="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == c) k = i; next } NR == 2 { print $k }' "$1"; }
+zs=$(col "$tmp/units_si/frequency.csv" "b.z amplitude [m]"); zm=$(col "$tmp/units_mm/frequency.csv" "b.z amplitude [mm]")
+close "$zm" "$(awk -v z="$zs" 'BEGIN { printf "%.17g", z * 1000 }')" 1e-9 "units: b.z in mm"
+as=$(col "$tmp/units_si/frequency.csv" "b.z'' amplitude [m/s^2]"); ag=$(col "$tmp/units_mm/frequency.csv" "b.z'' amplitude [gn]")
+close "$ag" "$(awk -v a="$as" 'BEGIN { printf "%.17g", a / 9.80665 }')" 1e-9 "units: b.z'' in gn"
+bs=$(col "$tmp/units_si/frequency.csv" "b.beta amplitude [rad]"); bd=$(col "$tmp/units_mm/frequency.csv" "b.beta amplitude [deg]")
+close "$bd" "$(awk -v b="$bs" 'BEGIN { printf "%.17g", b * 45 / atan2(1, 1) }')" 1e-9 "units: b.beta in deg"
+fs=$(col "$tmp/units_si/frequency.csv" "m.FR amplitude [N]"); fk=$(col "$tmp/units_mm/frequency.csv" "m.FR amplitude [kN]")
+close "$fk" "$(awk -v f="$fs" 'BEGIN { printf "%.17g", f / 1000 }')" 1e-9 "units: m.FR in kN"
+re=$(col "$tmp/units_mm/frequency.csv" "b.z'' real [gn]"); im=$(col "$tmp/units_mm/frequency.csv" "b.z'' imaginary [gn]")
+ph=$(col "$tmp/units_mm/frequency.csv" "b.z'' phase [deg]")
+close "$(awk -v r="$re" -v i="$im" 'BEGIN { printf "%.17g", sqrt(r * r + i * i) }')" "$ag" 1e-9 "complex: |real + i imaginary| is the amplitude"
+close "$(awk -v r="$re" -v i="$im" 'BEGIN { printf "%.17g", atan2(i, r) * 45 / atan2(1, 1) }')" "$ph" 1e-7 "complex: its angle is the phase"
+grep -q "b.z \[mm\]" "$tmp/out" && ok || bad "units: the peak table says mm"
+printf 'body b { mass 1; inertia (1, 1, 1) }\nmount m { connect ground to b at b.cg; stiffness 1e4; damping 1; rotational stiffness 1 }\nload f { on b; force (0, 0, 1) * sine(freq = 1 Hz) }\nanalysis frequency { from 1 Hz to 2 Hz; units "mm Hz" }\n' >"$tmp/badunit.mrb"
+expect 3 "a unit of frequency in units" -- "$MRB" check "$tmp/badunit.mrb"
+has "$tmp/err" "'Hz' is not a unit of displacement, velocity, acceleration, angle, force or moment" "units: a wrong kind named"
 printf 'body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }\nmount m { connect ground to b at (0, 0, 0); stiffness 1e5 N/m; rotational stiffness 1e4 }\nanalysis random { from 5 Hz to 2000 Hz; input z = psd((5 Hz, 0.01 gn^2/Hz), (2000 Hz, 0.01 gn^2/Hz)) }\n' >"$tmp/rnd.mrb"
 expect 1 "a random input on an undamped model" -- "$MRB" --no-plot run "$tmp/rnd.mrb" -o "$tmp/rnd"
 has "$tmp/err" "has no damping, so its response to a random input is unbounded" "undamped random refused"

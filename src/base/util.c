@@ -291,6 +291,17 @@ static int glob(const char *p, const char *pe, const char *s)
     return p == pe;
 }
 
+size_t mrb_next_word(const char **p, char *w, size_t wlen)
+{
+    const char *s = *p;
+    while (*s == ' ' || *s == '\t' || *s == ',')
+        s++;
+    size_t len = strcspn(s, " \t,");
+    snprintf(w, wlen, "%.*s", (int)(len < wlen ? len : wlen - 1), s);
+    *p = s + len;
+    return len;
+}
+
 int mrb_name_match(const char *list, const char *name)
 {
     const char *p = list;

@@ -36,6 +36,10 @@ void mrb_arena_reset(mrb_arena *a);
  * by commas outside [ ])?  A pattern is a glob with '*' (any run) and '?' (one character);
  * '[' and ']' are literal, as in the name "car[12]". */
 int mrb_name_match(const char *list, const char *name);
+/* The next word of a list of words separated by blanks or commas, from
+ * *p: copied into w (cut to wlen - 1 characters), its length returned (0
+ * at the end), *p moved past it. */
+size_t mrb_next_word(const char **p, char *w, size_t wlen);
 
 /* A point to release back to: everything allocated after the mark goes. */
 typedef struct { struct arena_block *block; size_t used; } mrb_arena_mark;

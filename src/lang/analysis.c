@@ -38,7 +38,7 @@ static const char *const setting_names[5][16] = {
     {"modes", "torque_roll"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
      "loss_frequency", "mounts", "method", "modes", "loads"},
-    {"from", "points", "log", "linear", "output", "point", "bodies", "mounts", "at", "resonances", "loads"},
+    {"from", "points", "log", "linear", "output", "point", "bodies", "mounts", "at", "resonances", "loads", "units"},
     {"from", "points", "input", "correlation", "point", "bodies", "mounts", "output", "method", "modes"},
 };
 
@@ -241,6 +241,62 @@ static int correlations_valid(const mrb_analysis *a)
     return ok;
 }
 
+/* 'units "mm gn kN deg"': the units a frequency analysis writes its
+ * quantities in, each word a unit of displacement, velocity, acceleration,
+ * angle, force or moment (mrb_unit_parse).  A displacement's unit carries
+ * to velocities and accelerations (mm: mm/s, mm/s^2) and an angle's to
+ * rotations' unless their own are given.  Returns 0 after an error. */
+static int output_units(ev *e, mrb_analysis *a, const mrb_node *s)
+{
+    value v = s->a && s->a->kind == N_STRING ? mrbl_eval(e, s->a) : err_value;
+    if (v.k != V_STRING) {
+        mrb_error(e->d, s->a ? s->a->loc : s->loc, "units expects unit names in quotes, such as \"mm gn kN\"");
+        return 0;
+    }
+    static const mrb_dim dims[MRB_NQ] = {{{0, 1, 0}}, {{0, 1, -1}}, {{0, 1, -2}}, {{0, 0, 0}}, {{0, 0, -1}},
+                                         {{0, 0, -2}}, {{1, 1, -2}}, {{1, 2, -2}}};
+    int given[MRB_NQ] = {0};
+    const char *p = v.s;
+    char w[24], bad[64];
+    size_t len;
+    while ((len = mrb_next_word(&p, w, sizeof w)) > 0) {
+        const char *hint = NULL;
+        double f;
+        mrb_dim dm;
+        if (len >= sizeof w || mrb_unit_parse(w, &f, &dm, bad, sizeof bad, &hint)) {
+            mrb_error(e->d, s->a->loc, "units: '%s' is not a unit%s%s%s", w, hint ? " (did you mean '" : "",
+                      hint ? hint : "", hint ? "'?)" : "");
+            return 0;
+        }
+        int q = -1;
+        for (int k = 0; k < MRB_NQ && q < 0; k++)
+            if (mrb_dim_eq(dm, dims[k]) && k != MRB_Q_AVEL && k != MRB_Q_AACC)
+                q = k;
+        if (q < 0) {
+            mrb_error(e->d, s->a->loc, "units: '%s' is not a unit of displacement, velocity, acceleration, angle, "
+                      "force or moment", w);
+            return 0;
+        }
+        if (given[q]) {
+            mrb_error(e->d, s->a->loc, "units: '%s' and another unit are both of %s", w,
+                      (const char *const[]){"displacement", "velocity", "acceleration", "angle", "", "", "force",
+                                            "moment"}[q]);
+            return 0;
+        }
+        given[q] = 1;
+        a->uscale[q] = f;
+        snprintf(a->uname[q], sizeof a->uname[q], "%s", w);
+    }
+    /* a displacement's or an angle's unit carries to its rates */
+    for (int base = MRB_Q_DISP; base <= MRB_Q_ANGLE; base += 3)
+        for (int r = 1; r <= 2; r++)
+            if (given[base] && !given[base + r]) {
+                a->uscale[base + r] = a->uscale[base];
+                snprintf(a->uname[base + r], sizeof a->uname[0], "%.16s/s%s", a->uname[base], r == 2 ? "^2" : "");
+            }
+    return 1;
+}
+
 /* One setting of a transient analysis; returns 0 after an error. */
 static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
 {
@@ -291,8 +347,11 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
             a->out_acceleration = 1;
         else if (w && !strcmp(w, "mounts"))
             a->out_mounts = 1;
+        else if (w && !strcmp(w, "complex") && a->kind == MRB_AN_FREQUENCY)
+            a->out_complex = 1;
         else {
-            mrb_error(e->d, s->loc, "output expects velocity, acceleration or mounts");
+            mrb_error(e->d, s->loc, a->kind == MRB_AN_FREQUENCY ? "output expects velocity, acceleration, mounts or "
+                      "complex (real and imaginary parts)" : "output expects velocity, acceleration or mounts");
             return 0;
         }
         return 1;
@@ -475,6 +534,11 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
     a.loc = blk->loc;
     a.kind = -1;
     a.resonances = 1;
+    static const char *const si[MRB_NQ] = {"m", "m/s", "m/s^2", "rad", "rad/s", "rad/s^2", "N", "N*m"};
+    for (int q = 0; q < MRB_NQ; q++) {
+        a.uscale[q] = 1;
+        snprintf(a.uname[q], sizeof a.uname[q], "%s", si[q]);
+    }
     for (int i = 0; i < 5; i++)
         if (!strcmp(blk->s, kinds[i]))
             a.kind = i;
@@ -546,6 +610,11 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
         if (!s->a) {
             mrb_error(e->d, s->loc, "'%s' needs a value", s->s);
             bad = 1;
+            continue;
+        }
+        if (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "units")) {
+            if (!output_units(e, &a, s))
+                bad = 1;
             continue;
         }
         if (!strcmp(s->s, "loads")) {

@@ -154,14 +154,8 @@ void mrbl_check_cases(ev *e)
         }
         /* every word of the list matches something */
         const char *p = a->loads;
-        while (*p) {
-            while (*p == ' ' || *p == '\t' || *p == ',')
-                p++;
-            size_t len = strcspn(p, " \t,");
-            if (!len)
-                break;
-            char w[256];
-            snprintf(w, sizeof w, "%.*s", (int)(len < sizeof w ? len : sizeof w - 1), p);
+        char w[256];
+        while (mrb_next_word(&p, w, sizeof w) > 0) {
             int found = 0;
             for (int k = 0; !found && k < m->nload; k++)
                 found = mrb_name_match(w, m->load[k].name);
@@ -170,7 +164,6 @@ void mrbl_check_cases(ev *e)
             if (!found && strcmp(w, "none"))
                 mrb_error(e->d, a->loads_loc, "'%s' matches no load or base motion of the model (patterns use * "
                           "and ?; 'none' applies nothing)", w);
-            p += len;
         }
         int kind = 0;
         const char *first = NULL;

@@ -25,6 +25,7 @@ typedef struct fctx {
     int *body, nbody, ncol;
     mrb_column *col;
     double *peak, *fpeak;
+    int *qty, nqty;          /* each peak's quantity (MRB_Q_*), for its unit */
     mrb_stream_err err;
     double *row;             /* the values of one row, for their check */
     int nrow;
@@ -64,6 +65,21 @@ static void fcol(fctx *c, const char *name, const char *dof, const char *what, c
     c->ncol++;
 }
 
+/* The columns of one output of quantity q (MRB_Q_*): amplitude in its
+ * unit, phase, and with 'output complex' the real and imaginary parts. */
+static void fpair(fctx *c, const char *name, const char *dof, int q)
+{
+    const char *u = c->a->uname[q];
+    fcol(c, name, dof, "amplitude", u);
+    fcol(c, name, dof, "phase", "deg");
+    if (c->a->out_complex) {
+        fcol(c, name, dof, "real", u);
+        fcol(c, name, dof, "imaginary", u);
+    }
+    c->qty = mrb_xrealloc(c->qty, (size_t)(c->nqty + 1) * sizeof *c->qty);
+    c->qty[c->nqty++] = q;
+}
+
 /* The complex motion (ur + i ui) of an output point. */
 static void point_phasor(const mrb_model *m, const mrb_opoint *pt, const double *Xr, const double *Xi,
                          double ur[3], double ui[3])
@@ -76,14 +92,29 @@ static void point_phasor(const mrb_model *m, const mrb_opoint *pt, const double 
     mrb_point_motion(Xi + 6L * pt->body, r, ui);
 }
 
-/* amplitude and phase (deg) of (i w)^p (xr + i xi), with its peak */
+/* amplitude and phase (deg) of (i w)^p (xr + i xi) in the unit of its
+ * quantity, with its peak; with 'output complex' its real and imaginary
+ * parts too */
 static int amp_phase(fctx *c, int k, double hz, int p, double xr, double xi)
 {
-    double amp = pow(2 * M_PI * hz, p) * hypot(xr, xi);
+    double sc = pow(2 * M_PI * hz, p) / c->a->uscale[c->qty[k]];
+    double amp = sc * hypot(xr, xi);
     double ph = remainder(atan2(xi, xr) + p * M_PI / 2, 2 * M_PI) * 180 / M_PI;
     fprintf(c->o.f, ",%.10g,%.9g", amp, amp > 0 ? ph : 0);
     c->row[c->nrow++] = amp;
     c->row[c->nrow++] = ph;
+    if (c->a->out_complex) {
+        /* (i w)^p X: i^p turns it by p quarter turns */
+        double re = sc * xr, im = sc * xi, t;
+        for (int q = 0; q < p; q++) {
+            t = re;
+            re = -im;
+            im = t;
+        }
+        fprintf(c->o.f, ",%.10g,%.10g", mrb_nz(re), mrb_nz(im));
+        c->row[c->nrow++] = re;
+        c->row[c->nrow++] = im;
+    }
     if (amp > c->peak[k]) {
         c->peak[k] = amp;
         c->fpeak[k] = hz;
@@ -218,7 +249,7 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
             mag += gr[j] * gr[j] + gi[j] * gi[j];
         }
         mag = sqrt(mag);
-        fprintf(c->o.f, ",%.10g", mag);
+        fprintf(c->o.f, ",%.10g", mag / c->a->uscale[MRB_Q_FORCE]);
         c->row[c->nrow++] = mag;
         if (c->ntrans) {
             double tr = c->applied > 0 ? mag / c->applied : 0;
@@ -256,7 +287,6 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
                       const char *dir, mrb_diag *d)
 {
     static const char *const dof[6] = {".x", ".y", ".z", ".alpha", ".beta", ".gamma"};
-    static const char *const u[3][2] = {{"m", "rad"}, {"m/s", "rad/s"}, {"m/s^2", "rad/s^2"}};
     static const char *const tick[3] = {"", "'", "''"};
     fctx c;
     memset(&c, 0, sizeof c);
@@ -272,8 +302,7 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
         for (int i = 0; i < c.nbody; i++)
             for (int j = 0; j < 6; j++) {
                 snprintf(name, sizeof name, "%s%s", dof[j], tick[p]);
-                fcol(&c, m->body[c.body[i]].name, name, "amplitude", u[p][j >= 3]);
-                fcol(&c, m->body[c.body[i]].name, name, "phase", "deg");
+                fpair(&c, m->body[c.body[i]].name, name, (j >= 3 ? MRB_Q_ANGLE : MRB_Q_DISP) + p);
                 npeak++;
             }
     }
@@ -283,8 +312,7 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
                 continue;
             for (int j = 0; j < 3; j++) {
                 snprintf(name, sizeof name, "%s%s", dof[j], tick[p]);
-                fcol(&c, a->point[i].name, name, "amplitude", u[p][0]);
-                fcol(&c, a->point[i].name, name, "phase", "deg");
+                fpair(&c, a->point[i].name, name, MRB_Q_DISP + p);
                 npeak++;
             }
         }
@@ -303,18 +331,15 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
             continue;
         c.elem[c.nelem++] = k;
         for (int j = 0; j < op->ncomp; j++) {
-            fcol(&c, op->name(m, i), op->ncomp == 1 ? ".F" : fl[j], "amplitude", "N");
-            fcol(&c, op->name(m, i), op->ncomp == 1 ? ".F" : fl[j], "phase", "deg");
+            fpair(&c, op->name(m, i), op->ncomp == 1 ? ".F" : fl[j], MRB_Q_FORCE);
             npeak++;
         }
         for (int j = 0; j < 3 && mrb_element_has_moment(m, k); j++) {
-            fcol(&c, op->name(m, i), ml[j], "amplitude", "N*m");
-            fcol(&c, op->name(m, i), ml[j], "phase", "deg");
+            fpair(&c, op->name(m, i), ml[j], MRB_Q_MOMENT);
             npeak++;
         }
         for (int j = 0; j < 3; j++) {
-            fcol(&c, op->name(m, i), fgl[j], "amplitude", "N");
-            fcol(&c, op->name(m, i), fgl[j], "phase", "deg");
+            fpair(&c, op->name(m, i), fgl[j], MRB_Q_FORCE);
             npeak++;
         }
     }
@@ -323,11 +348,10 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
     c.ground = a->out_mounts && (ground || jground);
     if (c.ground) {
         for (int j = 0; j < 3; j++) {
-            fcol(&c, "ground", fgl[j], "amplitude", "N");
-            fcol(&c, "ground", fgl[j], "phase", "deg");
+            fpair(&c, "ground", fgl[j], MRB_Q_FORCE);
             npeak++;
         }
-        fcol(&c, "ground", ".|F|", "amplitude", "N");
+        fcol(&c, "ground", ".|F|", "amplitude", a->uname[MRB_Q_FORCE]);
         /* the force applied: the harmonic loads' force phasors, kept for the
            joints' reactions (the unbalances' are added at each frequency) */
         c.F = mrb_xcalloc(2 * (size_t)sys->nfull + 1, sizeof *c.F);
@@ -421,7 +445,7 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
         fprintf(f, "  %-36s %14s %12s\n", "output", "peak amplitude", "at f [Hz]");
         for (int i = 0; i < npeak; i++) {
             char lab[400];
-            snprintf(lab, sizeof lab, "%s", c.col[2 * i].label);
+            snprintf(lab, sizeof lab, "%s", c.col[(a->out_complex ? 4 : 2) * i].label);
             char *amp = strstr(lab, " amplitude");
             if (amp)
                 memmove(amp, amp + 10, strlen(amp + 10) + 1);
@@ -448,6 +472,7 @@ done:
     free(c.g);
     free(c.F);
     free(c.F0);
+    free(c.qty);
     free(c.react);
     free(c.xr);
     free(c.xi);

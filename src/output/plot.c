@@ -345,7 +345,8 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
     static const char *const color[3] = {"#1f4e9c", "#b03a2e", "#2e8b57"};
     for (int i = 0; i < nbodies; i++) {
         const char *b = m->body[bodies[i]].name;
-        int c0 = 2 + 12 * i;                     /* amplitude of x; phase is the next column */
+        int w = a->out_complex ? 4 : 2;          /* columns per output: amplitude, phase (real, imaginary) */
+        int c0 = 2 + 6 * w * i;                  /* amplitude of x; phase is the next column */
         char fig[600];
         snprintf(fig, sizeof fig, "%s_%s", stem, b);
         for (int fmt = 0; fmt < 2; fmt++) {
@@ -354,9 +355,12 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
                 int rot = panel % 2, phase = panel / 2, any = 0;
                 for (int j = 0; j < 3; j++)
                     any |= peak[6 * i + 3 * rot + j] > 0;
-                fprintf(f, "%s\nset ylabel '%s'\n", phase ? "unset logscale y\nset yrange [-180:180]\nset ytics 90"
-                                                         : "set logscale y\nset autoscale y\nset ytics auto",
-                        phase ? "phase [deg]" : rot ? "amplitude [rad]" : "amplitude [m]");
+                char yl[80];
+                snprintf(yl, sizeof yl, "amplitude [%s]", a->uname[rot ? MRB_Q_ANGLE : MRB_Q_DISP]);
+                fprintf(f, "%s\nset ylabel ", phase ? "unset logscale y\nset yrange [-180:180]\nset ytics 90"
+                                                   : "set logscale y\nset autoscale y\nset ytics auto");
+                mrb_gp_string(f, phase ? "phase [deg]" : yl);
+                fprintf(f, "\n");
                 if (!any) {                      /* nothing moves: gnuplot cannot plot an empty log axis */
                     fprintf(f, "unset logscale y\nset yrange [-1:1]\nset label 1 'no response' at graph 0.5, 0.5 "
                                "center\nplot 1/0 notitle\nunset label 1\n");
@@ -364,7 +368,7 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
                 }
                 fprintf(f, "plot ");
                 for (int j = 0; j < 3; j++) {
-                    int ca = c0 + 2 * (3 * rot + j);   /* amplitude; the phase is the next column */
+                    int ca = c0 + w * (3 * rot + j);   /* amplitude; the phase is the next column */
                     /* a DOF that does not move has no phase, and log axes take no zeros */
                     fprintf(f, "%s", j ? ", " : "");
                     mrb_gp_string(f, csv);
