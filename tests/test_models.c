@@ -24,6 +24,8 @@
  *                              mrb's direction and (EX, EY, EZ) is at most TOL
  *   roll HZ DEG TOL            the angle (deg) between the body's rotation axis
  *                              in the mode closest to HZ and the torque-roll axis
+ *   random LABEL VALUE TOL     the RMS of output LABEL ("b.z''", "top.z relative",
+ *                              "m.FR": its words) of the first 'analysis random'
  *
  * DOF is x, y, z, alpha, beta or gamma.  A check passes when
  * |got - want| <= TOL |want|, or |got| <= TOL when want is 0 (TOL is then
@@ -95,7 +97,8 @@ typedef struct kase {
     mrb_diag *d;
     mrb_model *m;
     mrb_system sys;
-    int have_modal, have_static, have_transient;   /* 1 ok, -1 failed */
+    int have_modal, have_static, have_transient, have_random;   /* 1 ok, -1 failed */
+    mrb_random_result rnd;
     mrb_modal modal;
     double *q;
     rows tr;
@@ -194,12 +197,29 @@ static int need_transient(kase *c, const char *where, int line)
     return c->have_transient > 0;
 }
 
+static int need_random(kase *c, const char *where, int line)
+{
+    if (!c->have_random) {
+        const mrb_analysis *a = first(c->m, MRB_AN_RANDOM);
+        c->have_random = -1;
+        if (!a)
+            fail(where, line, "the model has no 'analysis random'");
+        else if (mrb_random(c->m, &c->sys, a, &c->rnd, c->d))
+            fail(where, line, "the random analysis fails");
+        else
+            c->have_random = 1;
+    }
+    return c->have_random > 0;
+}
+
 static void finish(kase *c, const char *where)
 {
     if (c->path && !c->nchecks)
         fail(where, c->line, "this case has no check");
     if (c->have_modal > 0)
         mrb_modal_free(&c->modal);
+    if (c->have_random > 0)
+        mrb_random_free(&c->rnd);
     free(c->q);
     free(c->tr.t);
     free(c->tr.q);
@@ -370,6 +390,22 @@ static void check_line(kase *c, const char *where, int line, char **w, int nw, c
         int mode = closest_mode(&c->modal, x[0]);
         snprintf(what, sizeof what, "mode %d (%.6g Hz) to the TRA, deg", mode + 1, c->modal.freq[mode]);
         compare(where, line, what, mrb_mode_axis_angle(&c->modal, mode, a->tra_body, tra) * 180 / M_PI, x[1], x[2]);
+    } else if (!strcmp(k, "random") && nw >= 4 && num(w[nw - 2], x) && num(w[nw - 1], x + 1)) {
+        char lab[256] = "";
+        for (int i = 1; i < nw - 2; i++)
+            snprintf(lab + strlen(lab), sizeof lab - strlen(lab), "%s%s", i > 1 ? " " : "", w[i]);
+        if (!need_random(c, where, line))
+            return;
+        int col = -1;
+        for (int i = 0; i < c->rnd.ncol && col < 0; i++)
+            if (!strcmp(c->rnd.label[i], lab))
+                col = i;
+        if (col < 0) {
+            fail(where, line, "the random analysis has no output of this label");
+            return;
+        }
+        snprintf(what, sizeof what, "random RMS of %s", lab);
+        compare(where, line, what, c->rnd.rms[col], x[0], x[1]);
     } else {
         c->nchecks--;
         snprintf(what, sizeof what, "cannot read this line (a '%s' with %d words)", k, nw);

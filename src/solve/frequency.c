@@ -293,10 +293,17 @@ int mrb_frequency_grid(const mrb_model *m, const mrb_system *sys, const mrb_anal
             double h = x * (q - 1);
             for (int j = 0; j < nd; j++)
                 h = fmin(h, sc * fmax(zd[j] * fd[j] / 10, fabs(x - fd[j]) / 6));
-            /* do not step over a natural frequency: land on it */
+            /* do not step over a natural frequency or a breakpoint of an
+               input (where its slope changes): land on it */
             for (int j = 0; j < nd; j++)
                 if (x < fd[j] * (1 - 1e-12) && x + h > fd[j])
                     h = fd[j] - x;
+            for (int k = 0; k < a->nrin; k++)
+                for (int j = 0; j < a->rin[k].n; j++) {
+                    double b = a->rin[k].f[j];
+                    if (x < b * (1 - 1e-12) && x + h > b)
+                        h = b - x;
+                }
             x = x + h >= a->f_to * (1 - 1e-9) ? a->f_to : x + h;
             if (total == cap) {
                 cap *= 2;

@@ -696,6 +696,44 @@ def cabinet():
     r.comment("second method: the static sag under gravity, K q = m g")
     for i, d in enumerate(DOF):
         r.add("static", "cab", d, q[i], 1e-8)
+    # the random profile along z: the 6 x 6 complex response to a unit base
+    # acceleration, (K (1 + 0.15 i) - w^2 M) X = M R (relative, per m/s^2
+    # of base acceleration: X = -(T - R) / w^2), and the RMS of each output
+    # by Simpson's rule in ln f with 400000 intervals
+    M, K, _ = mdl.matrices()
+    A = K * (1 + 0.15j)
+    R = np.zeros(6)
+    R[2] = 1
+    top = np.array([0.6, 0.5, 1.2]) - c
+    iso = np.array([0.0, 0.0, 0.0]) - c
+    bf = np.array([20.0, 80.0, 350.0, 2000.0])
+    bs = np.array([0.01, 0.04, 0.04, 0.007]) * 9.80665 ** 2
+    u = np.linspace(math.log(20.0), math.log(2000.0), 400001)
+    f = np.exp(u)
+    S = np.exp(np.interp(u, np.log(bf), np.log(bs)))
+    outs = {"cab.z''": [], "top.z''": [], "top.z relative": [], "iso[0,0].FR": [], "ground.Fz": []}
+    for fk in f:
+        w = 2 * math.pi * fk
+        X = np.linalg.solve(A - w * w * M, -M @ R)        # relative motion per unit base acceleration
+        a_abs = -w * w * X + R                            # absolute acceleration
+        def point(v, r):
+            return v[0:3] + np.cross(v[3:6], r)
+        d_iso = point(X, iso)
+        outs["cab.z''"].append(a_abs[2])
+        outs["top.z''"].append(point(a_abs, top)[2])
+        outs["top.z relative"].append(point(X, top)[2])
+        outs["iso[0,0].FR"].append(200e3 * (1 + 0.15j) * d_iso[2])
+        outs["ground.Fz"].append(-(K * (1 + 0.15j) @ X)[2])
+    h = u[1] - u[0]
+    wgt = np.ones_like(u)
+    wgt[1:-1:2] = 4
+    wgt[2:-1:2] = 2
+    r.comment("second method: the random profile along z by a 6 x 6 complex solve at 400001 frequencies "
+              "(Simpson in ln f): RMS of each output")
+    for lab, H in outs.items():
+        H = np.array(H)
+        rms = math.sqrt(h / 3 * np.sum(wgt * np.abs(H) ** 2 * S * f))
+        r.add("random", lab, rms, 1e-5)
     return r
 
 
