@@ -177,19 +177,32 @@ typedef struct mrb_mpc {
 } mrb_mpc;
 
 enum { MRB_TF_CONST, MRB_TF_STEP, MRB_TF_RECT, MRB_TF_RAMP, MRB_TF_HALFSINE,
-       MRB_TF_SINE, MRB_TF_TABLE };
+       MRB_TF_SINE, MRB_TF_TABLE, MRB_TF_HAVERSINE, MRB_TF_SAWTOOTH, MRB_TF_ISAWTOOTH,
+       MRB_TF_TRAPEZOID };
 
-/* A dimensionless time function f(t). */
+/* A dimensionless time function f(t).  The shock pulses of MIL-STD-810
+ * method 516 and IEC 60068-2-27, each of peak 1 from start:
+ *   haversine     (1 - cos(2 pi tau / width)) / 2 for 0 <= tau < width
+ *   sawtooth      terminal peak: tau / width, then down to 0 over fall
+ *                 (at once when fall is 0)
+ *   isawtooth     initial peak: up to 1 over rise (at once when 0), then
+ *                 down to 0 over width
+ *   trapezoid     up over rise, 1 for width, down over fall */
 typedef struct mrb_tfunc {
     int kind;                /* MRB_TF_* */
-    double start;            /* step, rect, ramp, halfsine, sine: start time */
-    double width;            /* rect, halfsine: duration; ramp: rise time */
+    double start;            /* step, rect, ramp, halfsine, sine and the pulses: start time */
+    double width;            /* rect, halfsine, the pulses: duration (trapezoid: its
+                                dwell at 1); ramp: rise time */
     double freq, phase;      /* sine: Hz, rad */
     int n;                   /* table: points */
     double *t, *v;           /* table: times (increasing) and values */
+    double rise, fall;       /* isawtooth, trapezoid: rise; sawtooth, trapezoid: fall */
 } mrb_tfunc;
 
 MRB_API double mrb_tfunc_eval(const mrb_tfunc *f, double t);
+/* The times where f has a corner or a jump (at most 4; a table's points are
+ * its own), into c; returns how many. */
+MRB_API int mrb_tfunc_corners(const mrb_tfunc *f, double c[4]);
 /* The limit from the left (the value just before t). */
 MRB_API double mrb_tfunc_eval_left(const mrb_tfunc *f, double t);
 

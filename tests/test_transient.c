@@ -109,6 +109,96 @@ static void test_sdof_pulse(int modal)
     finish(&r);
 }
 
+/* ---- the shock pulses of MIL-STD-810 method 516 --------------------------- */
+
+/* The undamped SDOF's response to F0 times each pulse.  A piecewise-linear
+ * pulse is a sum of steps dF_i and ramps ds_i at its corners t_i, each with
+ * its closed form, (1 - cos w tau) / k and (tau - sin(w tau) / w) / k
+ * (Harris' Shock and Vibration Handbook, chapter 8); a haversine of width
+ * T is g(tau) H(tau) - g(tau - T) H(tau - T) with the T-periodic
+ * g = (1 - cos(2 pi tau / T)) / 2, whose response from rest is
+ * ((1 - cos w tau) - (cos W tau - cos w tau) / (1 - r^2)) / (2 k), r = W / w. */
+typedef struct corner { double t, dF, ds; } corner;
+
+static double pl_response(const corner *c, int nc, double k, double w, double t)
+{
+    double x = 0;
+    for (int i = 0; i < nc; i++) {
+        double tau = t - c[i].t;
+        if (tau <= 0)
+            continue;
+        x += c[i].dF * (1 - cos(w * tau)) / k + c[i].ds * (tau - sin(w * tau) / w) / k;
+    }
+    return x;
+}
+
+static double hv_from_rest(double tau, double T, double k, double w)
+{
+    if (tau <= 0)
+        return 0;
+    double W = 2 * M_PI / T, r = W / w;
+    return ((1 - cos(w * tau)) - (cos(W * tau) - cos(w * tau)) / (1 - r * r)) / (2 * k);
+}
+
+static void test_shock_pulses(int modal)
+{
+    const double k = 4e4, m = 10, w = sqrt(k / m), F0 = 100, s0 = 0.0105;
+    static const char *const pulse[5] = {
+        "sawtooth(start = 10.5 ms, width = 18 ms)", "sawtooth(start = 10.5 ms, width = 18 ms, fall = 1.8 ms)",
+        "isawtooth(start = 10.5 ms, width = 18 ms)", "trapezoid(start = 10.5 ms, rise = 2 ms, width = 9 ms, fall = 3 ms)",
+        "haversine(start = 10.5 ms, width = 14 ms)"};
+    for (int p = 0; p < 5; p++) {
+        char text[1024];
+        snprintf(text, sizeof text,
+                 "body b { mass 10 kg; inertia (1, 1, 1) }\n"
+                 "mount g { connect ground to b at b.cg; stiffness 4e4 N/m; rotational stiffness 100 }\n"
+                 "load p { on b; force (0, 0, 100 N) * %s }\n"
+                 "analysis transient { end 0.2 s; step 0.5 ms; rtol 1e-10; atol 1e-14; METHOD }\n", pulse[p]);
+        corner c[4];
+        int nc = 0;
+        double T = 0.018;
+        switch (p) {
+        case 0:
+            c[nc++] = (corner){s0, 0, F0 / T};
+            c[nc++] = (corner){s0 + T, -F0, -F0 / T};
+            break;
+        case 1:
+            c[nc++] = (corner){s0, 0, F0 / T};
+            c[nc++] = (corner){s0 + T, 0, -F0 / T - F0 / 0.0018};
+            c[nc++] = (corner){s0 + T + 0.0018, 0, F0 / 0.0018};
+            break;
+        case 2:
+            c[nc++] = (corner){s0, F0, -F0 / T};
+            c[nc++] = (corner){s0 + T, 0, F0 / T};
+            break;
+        case 3:
+            c[nc++] = (corner){s0, 0, F0 / 0.002};
+            c[nc++] = (corner){s0 + 0.002, 0, -F0 / 0.002};
+            c[nc++] = (corner){s0 + 0.011, 0, -F0 / 0.003};
+            c[nc++] = (corner){s0 + 0.014, 0, F0 / 0.003};
+            break;
+        }
+        run r;
+        if (!simulate_by(&r, text, modal))
+            continue;
+        double peak = 0, err = 0;
+        for (long i = 0; i < r.rec.k; i++) {
+            double t = r.rec.t[i], x;
+            if (p < 4)
+                x = pl_response(c, nc, k, w, t);
+            else
+                x = F0 * (hv_from_rest(t - s0, 0.014, k, w) - hv_from_rest(t - s0 - 0.014, 0.014, k, w));
+            peak = fmax(peak, fabs(x));
+            err = fmax(err, fabs(r.rec.q[i * r.rec.n + 2] - x));
+        }
+        printf("SDOF %s (%s): max error %.3g of peak %.4g (%.2g relative)\n", pulse[p], modal ? "modal" : "IDA", err,
+               peak, err / peak);
+        CLOSE("shock pulse: the SDOF against its closed form", err / peak, 0, 0, modal && p < 4 ? 1e-12 : 1e-6);
+        (void)m;
+        finish(&r);
+    }
+}
+
 /* ---- the matrix exponential of a small dense matrix ----------------------------- */
 
 static void matmul(int n, const double *A, const double *B, double *C)
@@ -440,6 +530,8 @@ int main(void)
     test_floor_shock();
     test_sdof_pulse(0);
     test_sdof_pulse(1);
+    test_shock_pulses(0);
+    test_shock_pulses(1);
     test_prism_expm();
     test_energy();
     test_chain_step(0);

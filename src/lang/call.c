@@ -1,4 +1,5 @@
-/* call.c -- calls: the time functions (step, rect, ramp, halfsine, sine, table)
+/* call.c -- calls: the time functions (step, rect, ramp, halfsine, sine, table,
+ * and the shock pulses haversine, sawtooth, isawtooth, trapezoid)
  * and the mathematical functions, with their arguments bound by position or name. */
 #include "config.h"
 #include "lang/eval.h"
@@ -107,6 +108,43 @@ static value call_tfunc(ev *e, const mrb_node *n)
         f.kind = s[0] == 'r' ? MRB_TF_RECT : MRB_TF_HALFSINE;
         f.start = a[0];
         f.width = a[1];
+    } else if (!strcmp(s, "haversine") || !strcmp(s, "sawtooth") || !strcmp(s, "isawtooth") ||
+               !strcmp(s, "trapezoid")) {
+        /* the shock pulses: their duration, and the edges that may take time */
+        static const param ph[] = {{"start", {{0, 0, 1}}, 0, 0}, {"width", {{0, 0, 1}}, 1, 0}};
+        static const param ps[] = {{"start", {{0, 0, 1}}, 0, 0}, {"width", {{0, 0, 1}}, 1, 0},
+                                   {"fall", {{0, 0, 1}}, 0, 0}};
+        static const param pi[] = {{"start", {{0, 0, 1}}, 0, 0}, {"width", {{0, 0, 1}}, 1, 0},
+                                   {"rise", {{0, 0, 1}}, 0, 0}};
+        static const param pt[] = {{"start", {{0, 0, 1}}, 0, 0}, {"rise", {{0, 0, 1}}, 1, 0},
+                                   {"width", {{0, 0, 1}}, 1, 0}, {"fall", {{0, 0, 1}}, 1, 0}};
+        int kind = s[0] == 'h' ? MRB_TF_HAVERSINE : s[0] == 's' ? MRB_TF_SAWTOOTH : s[0] == 'i' ? MRB_TF_ISAWTOOTH
+                                                                                              : MRB_TF_TRAPEZOID;
+        const param *p = kind == MRB_TF_HAVERSINE ? ph : kind == MRB_TF_SAWTOOTH ? ps : kind == MRB_TF_ISAWTOOTH ? pi : pt;
+        int np = kind == MRB_TF_HAVERSINE ? 2 : kind == MRB_TF_TRAPEZOID ? 4 : 3;
+        if (!mrbl_bind(e, n, s, p, np, a))
+            return err_value;
+        f.kind = kind;
+        f.start = a[0];
+        if (kind == MRB_TF_TRAPEZOID) {
+            f.rise = a[1];
+            f.width = a[2];
+            f.fall = a[3];
+        } else {
+            f.width = a[1];
+            f.fall = kind == MRB_TF_SAWTOOTH ? a[2] : 0;
+            f.rise = kind == MRB_TF_ISAWTOOTH ? a[2] : 0;
+        }
+        if (kind == MRB_TF_TRAPEZOID && f.width > 0 && f.rise == 0 && f.fall == 0) {
+            mrb_error(e->d, n->loc, "trapezoid(): with no 'rise' and no 'fall' it is rect(start, width)");
+            return err_value;
+        }
+        if (!(f.width > 0) || f.rise < 0 || f.fall < 0) {
+            mrb_error(e->d, n->loc, "%s(): %s", s,
+                      kind == MRB_TF_TRAPEZOID ? "'rise', 'width' and 'fall' must not be negative, and 'width' "
+                                                 "positive" : "'width' must be positive, and its edges not negative");
+            return err_value;
+        }
     } else if (!strcmp(s, "step")) {
         static const param p[] = {{"start", {{0, 0, 1}}, 0, 0}};
         if (!mrbl_bind(e, n, s, p, 1, a))
@@ -458,7 +496,8 @@ value mrbl_call(ev *e, const mrb_node *n)
 {
     const char *s = n->s;
     if (!strcmp(s, "rect") || !strcmp(s, "step") || !strcmp(s, "ramp") || !strcmp(s, "halfsine") ||
-        !strcmp(s, "sine") || !strcmp(s, "table"))
+        !strcmp(s, "sine") || !strcmp(s, "table") || !strcmp(s, "haversine") || !strcmp(s, "sawtooth") ||
+        !strcmp(s, "isawtooth") || !strcmp(s, "trapezoid"))
         return call_tfunc(e, n);
     for (size_t i = 0; i < 17; i++)
         if (!strcmp(s, mrbl_functions[i]))

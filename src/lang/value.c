@@ -274,7 +274,7 @@ value mrbl_arith(ev *e, int op, value a, value b, mrb_loc loc)
 const char *const mrbl_functions[] = {
     "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sqrt", "abs", "exp", "log",
     "min", "max", "hypot", "norm", "dot", "cross",
-    "rect", "step", "ramp", "halfsine", "sine", "table",
+    "rect", "step", "ramp", "halfsine", "sine", "table", "haversine", "sawtooth", "isawtooth", "trapezoid",
 };
 const size_t mrbl_nfunctions = sizeof mrbl_functions / sizeof mrbl_functions[0];
 

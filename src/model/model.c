@@ -144,10 +144,22 @@ const char *mrb_dof_label(const mrb_model *m, long i, char *buf, size_t len)
 }
 
 /* The limit from the left at t: what an integrator stepping up to a
- * discontinuity at t must see.  Only rect, step and a started sine jump. */
+ * discontinuity at t must see.  Only rect, step, a started sine and the
+ * sawtooths' sudden edges jump. */
 double mrb_tfunc_eval_left(const mrb_tfunc *f, double t)
 {
     switch (f->kind) {
+    case MRB_TF_SAWTOOTH:
+        if (!(f->fall > 0) && t == f->start + f->width)
+            return 1;
+        return mrb_tfunc_eval(f, t);
+    case MRB_TF_ISAWTOOTH:
+    case MRB_TF_TRAPEZOID:
+        if (t == f->start)
+            return 0;
+        if (f->kind == MRB_TF_TRAPEZOID && !(f->fall > 0) && t == f->start + f->rise + f->width)
+            return 1;
+        return mrb_tfunc_eval(f, t);
     case MRB_TF_STEP:
         return t > f->start ? 1 : 0;
     case MRB_TF_RECT:
@@ -172,6 +184,64 @@ static void add_break(double **t, int *n, int *cap, double x)
     (*t)[(*n)++] = x;
 }
 
+int mrb_tfunc_corners(const mrb_tfunc *f, double c[4])
+{
+    double s = f->start;
+    switch (f->kind) {
+    case MRB_TF_STEP:
+        c[0] = s;
+        return 1;
+    case MRB_TF_SINE:
+        c[0] = s;
+        return isfinite(s) ? 1 : 0;
+    case MRB_TF_RECT:
+    case MRB_TF_RAMP:
+    case MRB_TF_HALFSINE:
+    case MRB_TF_HAVERSINE:
+        c[0] = s;
+        c[1] = s + f->width;
+        return 2;
+    case MRB_TF_SAWTOOTH:
+        c[0] = s;
+        c[1] = s + f->width;
+        c[2] = s + f->width + f->fall;
+        return f->fall > 0 ? 3 : 2;
+    case MRB_TF_ISAWTOOTH: {
+        int k = 0;
+        c[k++] = s;
+        if (f->rise > 0)
+            c[k++] = s + f->rise;
+        c[k++] = s + f->rise + f->width;
+        return k;
+    }
+    case MRB_TF_TRAPEZOID: {
+        int k = 0;
+        c[k++] = s;
+        if (f->rise > 0)
+            c[k++] = s + f->rise;
+        c[k++] = s + f->rise + f->width;
+        if (f->fall > 0)
+            c[k++] = s + f->rise + f->width + f->fall;
+        return k;
+    }
+    default:
+        return 0;
+    }
+}
+
+/* Add the corners of f (a table's points) to the list t. */
+static void add_corners(double **t, int *n, int *cap, const mrb_tfunc *f)
+{
+    if (f->kind == MRB_TF_TABLE) {
+        for (int i = 0; i < f->n; i++)
+            add_break(t, n, cap, f->t[i]);
+        return;
+    }
+    double c[4];
+    for (int i = 0, k = mrb_tfunc_corners(f, c); i < k; i++)
+        add_break(t, n, cap, c[i]);
+}
+
 static int cmpd(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -183,39 +253,10 @@ int mrb_breakpoints(const mrb_model *m, double t0, double t1, double **out)
     double *t = NULL;
     int n = 0, cap = 0;
     for (int l = 0; l < m->nload; l++)
-        for (int k = 0; k < m->load[l].nterm; k++) {
-            const mrb_tfunc *f = &m->load[l].term[k].f;
-            switch (f->kind) {
-            case MRB_TF_STEP:
-                add_break(&t, &n, &cap, f->start);
-                break;
-            case MRB_TF_RECT:
-            case MRB_TF_RAMP:
-            case MRB_TF_HALFSINE:
-                add_break(&t, &n, &cap, f->start);
-                add_break(&t, &n, &cap, f->start + f->width);
-                break;
-            case MRB_TF_SINE:
-                if (isfinite(f->start))
-                    add_break(&t, &n, &cap, f->start);
-                break;
-            case MRB_TF_TABLE:
-                for (int i = 0; i < f->n; i++)
-                    add_break(&t, &n, &cap, f->t[i]);
-                break;
-            }
-        }
-    for (int k = 0; k < m->nbase; k++) {              /* the base's history too */
-        const mrb_tfunc *f = &m->base_term[k].f;
-        if (f->kind == MRB_TF_RECT || f->kind == MRB_TF_RAMP || f->kind == MRB_TF_HALFSINE) {
-            add_break(&t, &n, &cap, f->start);
-            add_break(&t, &n, &cap, f->start + f->width);
-        } else if (f->kind == MRB_TF_STEP || (f->kind == MRB_TF_SINE && isfinite(f->start)))
-            add_break(&t, &n, &cap, f->start);
-        else if (f->kind == MRB_TF_TABLE)
-            for (int i = 0; i < f->n; i++)
-                add_break(&t, &n, &cap, f->t[i]);
-    }
+        for (int k = 0; k < m->load[l].nterm; k++)
+            add_corners(&t, &n, &cap, &m->load[l].term[k].f);
+    for (int k = 0; k < m->nbase; k++)                /* the base's history too */
+        add_corners(&t, &n, &cap, &m->base_term[k].f);
     if (n)
         qsort(t, (size_t)n, sizeof *t, cmpd);
     int k = 0;
@@ -244,6 +285,34 @@ double mrb_tfunc_eval(const mrb_tfunc *f, double t)
         return t < f->start ? 0 : t >= f->start + f->width ? 1 : (t - f->start) / f->width;
     case MRB_TF_HALFSINE:
         return t >= f->start && t < f->start + f->width ? sin(M_PI * (t - f->start) / f->width) : 0;
+    case MRB_TF_HAVERSINE:
+        return t >= f->start && t < f->start + f->width ? 0.5 * (1 - cos(2 * M_PI * (t - f->start) / f->width)) : 0;
+    case MRB_TF_SAWTOOTH: {
+        double tau = t - f->start;
+        if (tau < 0)
+            return 0;
+        if (tau < f->width)
+            return tau / f->width;
+        return tau < f->width + f->fall ? 1 - (tau - f->width) / f->fall : 0;
+    }
+    case MRB_TF_ISAWTOOTH: {
+        double tau = t - f->start;
+        if (tau < 0)
+            return 0;
+        if (tau < f->rise)
+            return tau / f->rise;
+        return tau < f->rise + f->width ? 1 - (tau - f->rise) / f->width : 0;
+    }
+    case MRB_TF_TRAPEZOID: {
+        double tau = t - f->start;
+        if (tau < 0)
+            return 0;
+        if (tau < f->rise)
+            return tau / f->rise;
+        if (tau < f->rise + f->width)
+            return 1;
+        return tau < f->rise + f->width + f->fall ? 1 - (tau - f->rise - f->width) / f->fall : 0;
+    }
     case MRB_TF_SINE:           /* the phase counts from start, when given */
         if (!isfinite(f->start))
             return sin(2 * M_PI * f->freq * t + f->phase);

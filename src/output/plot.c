@@ -79,19 +79,24 @@ static void begin_page(FILE *f, int fmt, int w, int h, const char *name, const c
     fprintf(f, " font ',14'\n");
 }
 
-/* The windows [start, start + width) of the loads, shaded in the plots. */
+/* The windows of the loads' and the base's pulses, from their first
+ * corner to their last, shaded in the plots. */
 static void load_windows(FILE *f, const mrb_model *m)
 {
     int k = 1;
-    for (int l = 0; l < m->nload; l++)
-        for (int j = 0; j < m->load[l].nterm; j++) {
-            const mrb_tfunc *t = &m->load[l].term[j].f;
-            if (t->kind != MRB_TF_RECT && t->kind != MRB_TF_HALFSINE && t->kind != MRB_TF_RAMP)
+    for (int l = 0; l <= m->nload; l++) {
+        int nt = l < m->nload ? m->load[l].nterm : m->nbase;
+        for (int j = 0; j < nt; j++) {
+            const mrb_tfunc *t = l < m->nload ? &m->load[l].term[j].f : &m->base_term[j].f;
+            double c[4];
+            int nc = t->kind == MRB_TF_STEP || t->kind == MRB_TF_SINE ? 0 : mrb_tfunc_corners(t, c);
+            if (nc < 2)
                 continue;
             fprintf(f, "set object %d rect from %.9g, graph 0 to %.9g, graph 1 behind "
                        "fillcolor rgb '#fde3c8' fillstyle solid 1.0 noborder\n",
-                    k++, 1e3 * t->start, 1e3 * (t->start + t->width));
+                    k++, 1e3 * c[0], 1e3 * c[nc - 1]);
         }
+    }
 }
 
 int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,
@@ -103,7 +108,7 @@ int mrb_plot_transient(const char *dir, const char *csv, const char *script, con
     if (!f)
         return -1;
     fprintf(f, "# One figure per body: translations in mm (left), rotations in mrad (right);\n"
-               "# the shaded band is the time window of the loads.\n");
+               "# the shaded bands are the windows of the loads' and the base's pulses.\n");
     fprintf(f, "set datafile separator ','\nset grid\nset xlabel 'time [ms]'\n");
     load_windows(f, m);
     static const char *const lab[6] = {"x [mm]", "alpha [mrad]", "y [mm]", "beta [mrad]", "z [mm]", "gamma [mrad]"};

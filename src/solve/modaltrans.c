@@ -344,8 +344,9 @@ static double smooth_step(const lshape *s, int ns, double t0, double t1)
             continue;
         if (f->kind == MRB_TF_SINE && f->freq > 0 && !(isfinite(f->start) && t1 <= f->start))
             h = fmin(h, 1 / f->freq / 4000);
-        if (f->kind == MRB_TF_HALFSINE && f->width > 0 && t1 > f->start && t0 < f->start + f->width)
-            h = fmin(h, 2 * f->width / 4000);
+        if ((f->kind == MRB_TF_HALFSINE || f->kind == MRB_TF_HAVERSINE) && f->width > 0 && t1 > f->start &&
+            t0 < f->start + f->width)
+            h = fmin(h, (f->kind == MRB_TF_HALFSINE ? 2 : 1) * f->width / 4000);
     }
     return h;
 }
