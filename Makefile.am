@@ -23,7 +23,7 @@ element_sources = src/element/element.h src/element/element.c src/element/mount.
 solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/modes.c \
 	src/solve/static.c src/solve/reaction.c src/solve/modal_dense.c src/solve/modal_sparse.c src/solve/rigid.c \
 	src/solve/damped.c src/solve/transient.c src/solve/modaltrans.c src/solve/frequency.h src/solve/frequency.c \
-	src/solve/modalfreq.c \
+	src/solve/modalfreq.c src/solve/srs.c \
 	src/solve/statespace.c src/solve/sundials_compat.h
 output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/check.c \
 	src/output/matrices.c src/output/static.c src/output/modal.c src/output/transient.c \
@@ -63,7 +63,7 @@ CLEANFILES = doc/mrb.1
 
 # ---- tests --------------------------------------------------------------
 check_PROGRAMS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient tests/test_frequency tests/test_random tests/test_modaltrans tests/test_models tests/test_lanczos \
+	tests/test_transient tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_models tests/test_lanczos \
 	tests/test_output tests/test_elements tests/test_joints
 tests_test_elements_SOURCES = tests/test_elements.c tests/check.h tests/fixture.h
 tests_test_elements_LDADD = libmrbcore.la
@@ -85,6 +85,8 @@ tests_test_frequency_SOURCES = tests/test_frequency.c tests/check.h
 tests_test_frequency_LDADD = libmrbcore.la
 tests_test_random_SOURCES = tests/test_random.c tests/check.h tests/fixture.h
 tests_test_random_LDADD = libmrbcore.la
+tests_test_shock_SOURCES = tests/test_shock.c tests/check.h tests/fixture.h
+tests_test_shock_LDADD = libmrbcore.la
 tests_test_modaltrans_SOURCES = tests/test_modaltrans.c tests/check.h tests/record.h
 tests_test_modaltrans_LDADD = libmrbcore.la
 tests_test_models_SOURCES = tests/test_models.c tests/check.h
@@ -93,7 +95,7 @@ tests_test_lanczos_SOURCES = tests/test_lanczos.c tests/check.h tests/fixture.h
 tests_test_lanczos_LDADD = libmrbcore.la
 
 TESTS = tests/test_geom tests/test_assembly tests/test_elements tests/test_joints tests/test_analysis tests/test_lang \
-	tests/test_transient tests/test_frequency tests/test_random tests/test_modaltrans tests/test_lanczos tests/test_models \
+	tests/test_transient tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_lanczos tests/test_models \
 	tests/test_output tests/cli.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh tests/security.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \

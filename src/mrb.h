@@ -307,6 +307,14 @@ typedef struct mrb_analysis {
     double uscale[MRB_NQ];
     char uname[MRB_NQ][24];
     int out_complex;
+    /* transient: the shock response spectrum of its accelerations ('srs
+       from F1 to F2'; srs_to 0: none), srs_n log-spaced frequencies,
+       quality factor Q, and a fragility curve (nfrag breakpoints, Hz and
+       m/s^2, log-log) to compare the equipment's with */
+    double srs_from, srs_to, srs_q;
+    int srs_n;
+    int nfrag;
+    double *frag_f, *frag_a;
     /* random: the inputs, their correlations, and how the response is
        computed */
     int nrin;
@@ -718,6 +726,18 @@ MRB_API int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys
                       const mrb_analysis *a, const char *dir, mrb_diag *d);
 MRB_API int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys,
                       const mrb_analysis *a, const char *dir, mrb_diag *d);
+/* The shock response spectrum of the acceleration history x[i * stride],
+ * i < n, sampled every dt (solve/srs.c): for each frequency f[k] the peak
+ * absolute acceleration of an SDOF of quality factor q (damping ratio
+ * 1 / (2 q)) on a base that accelerates by x, by Smallwood's ramp-invariant
+ * recursive filter (exact for x linear between samples).  out[5 k + 0..4]:
+ * maximax, primary positive and negative (samples i < nsplit, during the
+ * pulse), residual positive and negative (after it, with the record
+ * followed by zeros long enough for the free motion's first peaks);
+ * negative peaks as magnitudes. */
+MRB_API void mrb_srs(const double *x, long n, long stride, double dt, long nsplit, double q, const double *f,
+                     int nf, double *out);
+
 /* The outputs of a random analysis. */
 enum { MRB_RO_ACCEL, MRB_RO_RACCEL, MRB_RO_REL, MRB_RO_FORCE, MRB_RO_MOMENT, MRB_RO_DEFL, MRB_RO_GROUND };
 typedef struct mrb_random_result {

@@ -33,14 +33,73 @@ static int body_of(ev *e, const mrb_node *n)
 }
 
 
-static const char *const setting_names[5][16] = {
+static const char *const setting_names[5][24] = {
     {"time", "loads"},
     {"modes", "torque_roll"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
-     "loss_frequency", "mounts", "method", "modes", "loads"},
+     "loss_frequency", "mounts", "method", "modes", "loads", "srs", "srs_q", "srs_points", "fragility"},
     {"from", "points", "log", "linear", "output", "point", "bodies", "mounts", "at", "resonances", "loads", "units"},
     {"from", "points", "input", "correlation", "point", "bodies", "mounts", "output", "method", "modes"},
 };
+
+/* The breakpoints (frequency, value) of psd(...) or of a tuple of pairs
+ * (list: the node whose list they are): frequencies above 0 and
+ * increasing, values of dimension d above 0 (log-log interpolation), into
+ * *f and *v (malloc'd).  Returns their count, 0 after an error. */
+static int read_breakpoints(ev *e, const mrb_node *list, const char *fname, mrb_dim dim, const char *what,
+                            const char *units, double **fo, double **vo)
+{
+    int n = 0;
+    for (const mrb_node *p = list->list; p; p = p->next)
+        n++;
+    if (n < 2) {
+        mrb_error(e->d, list->loc, "%s takes two or more breakpoints (frequency, value), got %d", fname, n);
+        return 0;
+    }
+    double *f = mrb_xmalloc((size_t)n * sizeof *f), *v = mrb_xmalloc((size_t)n * sizeof *v);
+    int k = 0, ok = 1;
+    for (const mrb_node *p = list->list; p && ok; p = p->next, k++) {
+        value pv = mrbl_eval(e, p);
+        ok = 0;
+        if (pv.k == V_ERR)
+            break;
+        if (p->kind == N_ARG || pv.k != V_TUPLE || pv.n != 2) {
+            mrb_error(e->d, p->loc, "breakpoint %d of %s is (frequency, value), such as (20 Hz, %s)", k + 1, fname,
+                      units);
+            break;
+        }
+        value fx = pv.it[0], x = pv.it[1];
+        if (!mrbl_want_hz(e, p, &fx, "a breakpoint's frequency"))
+            break;
+        if (x.k == V_NUM && !x.free && !mrbl_dim_ok(&x, dim)) {
+            char got[64];
+            mrb_error(e->d, p->loc, "%s is in %s, got %s", what, units, mrb_dim_str(x.d, got, sizeof got));
+            break;
+        }
+        if (!mrbl_want_num(e, p, &x, dim, what))
+            break;
+        if (!(fx.x > 0) || (k > 0 && !(fx.x > f[k - 1]))) {
+            mrb_error(e->d, p->loc, "the breakpoints of %s are above 0 Hz and increasing; breakpoint %d is at %g Hz",
+                      fname, k + 1, fx.x);
+            break;
+        }
+        if (!(x.x > 0) || !isfinite(x.x)) {
+            mrb_error(e->d, p->loc, "%s is above 0 at each breakpoint (log-log interpolation), got %g", what, x.x);
+            break;
+        }
+        f[k] = fx.x;
+        v[k] = x.x;
+        ok = 1;
+    }
+    if (!ok) {
+        free(f);
+        free(v);
+        return 0;
+    }
+    *fo = f;
+    *vo = v;
+    return n;
+}
 
 /* 'input AXIS = psd((f1, S1), (f2, S2), ...)': a base acceleration PSD
  * along a global axis, S in (m/s^2)^2/Hz (gn^2/Hz); 'input LOAD = psd(...)':
@@ -106,54 +165,9 @@ static int random_input(ev *e, mrb_analysis *a, const mrb_node *s)
         mrb_error(e->d, c->loc, "an input is a spectrum: psd((f1, S1), (f2, S2), ...) with S in %s", units);
         return 0;
     }
-    int n = 0;
-    for (const mrb_node *p = c->list; p; p = p->next)
-        n++;
-    if (n < 2) {
-        mrb_error(e->d, c->loc, "psd() takes two or more breakpoints (frequency, value), got %d", n);
+    int n = read_breakpoints(e, c, "psd()", dpsd, what, units, &in.f, &in.s);
+    if (!n)
         return 0;
-    }
-    in.f = mrb_xmalloc((size_t)n * sizeof *in.f);
-    in.s = mrb_xmalloc((size_t)n * sizeof *in.s);
-    int k = 0, ok = 1;
-    for (const mrb_node *p = c->list; p && ok; p = p->next, k++) {
-        value v = mrbl_eval(e, p);
-        ok = 0;
-        if (v.k == V_ERR)
-            break;
-        if (p->kind == N_ARG || v.k != V_TUPLE || v.n != 2) {
-            mrb_error(e->d, p->loc, "breakpoint %d of psd() is (frequency, value), such as (20 Hz, 0.01 gn^2/Hz)",
-                      k + 1);
-            break;
-        }
-        value f = v.it[0], x = v.it[1];
-        if (!mrbl_want_hz(e, p, &f, "a breakpoint's frequency"))
-            break;
-        if (x.k == V_NUM && !x.free && !mrbl_dim_ok(&x, dpsd)) {
-            char got[64];
-            mrb_error(e->d, p->loc, "%s is in %s, got %s", what, units, mrb_dim_str(x.d, got, sizeof got));
-            break;
-        }
-        if (!mrbl_want_num(e, p, &x, dpsd, what))
-            break;
-        if (!(f.x > 0) || (k > 0 && !(f.x > in.f[k - 1]))) {
-            mrb_error(e->d, p->loc, "the breakpoints of psd() are above 0 Hz and increasing; breakpoint %d is at "
-                      "%g Hz", k + 1, f.x);
-            break;
-        }
-        if (!(x.x > 0) || !isfinite(x.x)) {
-            mrb_error(e->d, p->loc, "a PSD is above 0 at each breakpoint (log-log interpolation), got %g", x.x);
-            break;
-        }
-        in.f[k] = f.x;
-        in.s[k] = x.x;
-        ok = 1;
-    }
-    if (!ok) {
-        free(in.f);
-        free(in.s);
-        return 0;
-    }
     in.n = n;
     in.name = mrb_xstrdup(name);
     a->rin = mrb_xrealloc(a->rin, (size_t)(a->nrin + 1) * sizeof *a->rin);
@@ -294,6 +308,62 @@ static int output_units(ev *e, mrb_analysis *a, const mrb_node *s)
                 a->uscale[base + r] = a->uscale[base];
                 snprintf(a->uname[base + r], sizeof a->uname[0], "%.16s/s%s", a->uname[base], r == 2 ? "^2" : "");
             }
+    return 1;
+}
+
+/* 'srs F1 to F2', 'srs_q Q', 'srs_points N', 'fragility ((f, A), ...)':
+ * the shock response spectra of a transient's accelerations (Q 10 and
+ * twelve frequencies an octave unless given).  Returns 0 after an error. */
+static int srs_setting(ev *e, mrb_analysis *a, const mrb_node *s)
+{
+    const char *k = s->s;
+    if (!strcmp(k, "srs")) {
+        value v1 = mrbl_eval(e, s->a), v2 = s->op == 1 ? mrbl_eval(e, s->b) : err_value;
+        if (s->op != 1) {
+            mrb_error(e->d, s->loc, "write 'srs F1 to F2': the band of the shock response spectra");
+            return 0;
+        }
+        if (!mrbl_want_hz(e, s->a, &v1, "srs") || !mrbl_want_hz(e, s->b, &v2, "srs"))
+            return 0;
+        if (!(v1.x > 0) || !(v2.x > v1.x)) {
+            mrb_error(e->d, s->loc, "the band of the spectra runs from a frequency above 0 to a higher one, got %g Hz "
+                      "to %g Hz", v1.x, v2.x);
+            return 0;
+        }
+        a->srs_from = v1.x;
+        a->srs_to = v2.x;
+        return 1;
+    }
+    if (!strcmp(k, "fragility")) {
+        if (!s->a || s->a->kind != N_TUPLE) {
+            mrb_error(e->d, s->a ? s->a->loc : s->loc, "fragility is a curve: ((f1, A1), (f2, A2), ...), A the peak "
+                      "acceleration the equipment survives, in gn or m/s^2");
+            return 0;
+        }
+        free(a->frag_f);
+        free(a->frag_a);
+        a->frag_f = a->frag_a = NULL;
+        a->nfrag = read_breakpoints(e, s->a, "fragility", mrb_dim_accel, "a fragility", "gn or m/s^2", &a->frag_f,
+                                    &a->frag_a);
+        return a->nfrag > 0;
+    }
+    value v = mrbl_eval(e, s->a);
+    if (!mrbl_want_num(e, s->a, &v, mrb_dim_none, k))
+        return 0;
+    if (!strcmp(k, "srs_q")) {
+        if (!(v.x >= 0.5) || !(v.x <= 1e6)) {
+            mrb_error(e->d, s->a->loc, "srs_q is the quality factor 1 / (2 zeta), from 0.5 (critical damping) to 1e6; "
+                      "got %g (the usual value is 10)", v.x);
+            return 0;
+        }
+        a->srs_q = v.x;
+        return 1;
+    }
+    if (!(v.x >= 2) || v.x > 10000 || v.x != floor(v.x)) {
+        mrb_error(e->d, s->a->loc, "srs_points is a whole number from 2 to 10000, got %g", v.x);
+        return 0;
+    }
+    a->srs_n = (int)v.x;
     return 1;
 }
 
@@ -560,9 +630,9 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
     int bad = 0;
     const char *const *names = setting_names[a.kind];
     size_t nn = 0;
-    while (nn < 16 && names[nn])
+    while (nn < 24 && names[nn])
         nn++;
-    const mrb_node *given[16] = {0}, *spacing = NULL;
+    const mrb_node *given[24] = {0}, *spacing = NULL;
     for (const mrb_node *s = blk->list; s; s = s->next) {
         int idx = -1;
         for (size_t i = 0; i < nn; i++)
@@ -630,6 +700,12 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
                 a.loads = mrb_xstrdup(v.s);
                 a.loads_loc = s->a->loc;
             }
+            continue;
+        }
+        if (a.kind == MRB_AN_TRANSIENT && (!strcmp(s->s, "srs") || !strcmp(s->s, "srs_q") ||
+                                           !strcmp(s->s, "srs_points") || !strcmp(s->s, "fragility"))) {
+            if (!srs_setting(e, &a, s))
+                bad = 1;
             continue;
         }
         if ((a.kind == MRB_AN_FREQUENCY || a.kind == MRB_AN_RANDOM) && !strcmp(s->s, "from")) {

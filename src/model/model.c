@@ -20,6 +20,10 @@ void mrb_analysis_clear(mrb_analysis *a)
     free(a->mounts);
     free(a->loads);
     a->loads = NULL;
+    free(a->frag_f);
+    free(a->frag_a);
+    a->frag_f = a->frag_a = NULL;
+    a->nfrag = 0;
     free(a->list);
     a->list = NULL;
     for (int j = 0; j < a->nrin; j++) {
@@ -227,6 +231,32 @@ int mrb_tfunc_corners(const mrb_tfunc *f, double c[4])
     default:
         return 0;
     }
+}
+
+int mrb_pulse_windows(const mrb_model *m, double *t0, double *t1, int max)
+{
+    int k = 0;
+    for (int l = 0; l <= m->nload; l++) {
+        int nt = l < m->nload ? m->load[l].nterm : m->nbase;
+        for (int j = 0; j < nt; j++) {
+            const mrb_tfunc *f = l < m->nload ? &m->load[l].term[j].f : &m->base_term[j].f;
+            double c[4];
+            int nc = f->kind == MRB_TF_STEP || f->kind == MRB_TF_SINE ? 0 : mrb_tfunc_corners(f, c);
+            if (f->kind == MRB_TF_TABLE && f->n > 1) {
+                c[0] = f->t[0];
+                c[1] = f->t[f->n - 1];
+                nc = 2;
+            }
+            if (nc < 2)
+                continue;
+            if (k < max) {
+                t0[k] = c[0];
+                t1[k] = c[nc - 1];
+            }
+            k++;
+        }
+    }
+    return k;
 }
 
 /* Add the corners of f (a table's points) to the list t. */

@@ -57,6 +57,11 @@ int mrb_unbalance_loads(const mrb_model *m, double w, double *Fr, double *Fi);
  * relative to the base); a load its unit force (with r x u) or moment. */
 void mrb_input_vector(const mrb_model *m, const mrb_analysis *a, int k, double *B);
 
+/* The windows [t0, t1] of the loads' and the base's pulses (every term
+ * with a time function of two or more corners, a table from its first
+ * point to its last), the first max of them; returns how many there are. */
+int mrb_pulse_windows(const mrb_model *m, double *t0, double *t1, int max);
+
 /* Free what an analysis owns (its points, initial conditions, patterns). */
 void mrb_analysis_clear(mrb_analysis *a);
 

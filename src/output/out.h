@@ -128,6 +128,12 @@ const struct mrb_element_ops *mrb_harmonic_element(const mrb_model *m, int e, co
                                                    const double *Xr, const double *Xi, int *sel, int *i,
                                                    double F[2][3], double Mo[2][3], double fg[2][3], double g[2][3]);
 
+/* The shock response spectra's figure from csv (srs.csv): the maximax
+ * spectrum of each of the nsig signals labelled label (kind 0: the base
+ * input) with its peak, in gn, and the fragility curve of a. */
+int mrb_plot_srs(const char *dir, const char *csv, const char *script, const mrb_model *m, const mrb_analysis *a,
+                 int nsig, const char *const *label, const int *kind, const double *peak, double q, mrb_diag *d);
+
 /* The random analysis' figure from csv: its inputs, then ncol outputs
  * with their labels, of kind MRB_RO_*, with their RMS and
  * largest PSD. */

@@ -7,6 +7,7 @@
 #include "mrb.h"
 #include "base/util.h"
 #include "output/out.h"
+#include "model/model.h"
 
 #include <errno.h>
 #include <math.h>
@@ -83,20 +84,11 @@ static void begin_page(FILE *f, int fmt, int w, int h, const char *name, const c
  * corner to their last, shaded in the plots. */
 static void load_windows(FILE *f, const mrb_model *m)
 {
-    int k = 1;
-    for (int l = 0; l <= m->nload; l++) {
-        int nt = l < m->nload ? m->load[l].nterm : m->nbase;
-        for (int j = 0; j < nt; j++) {
-            const mrb_tfunc *t = l < m->nload ? &m->load[l].term[j].f : &m->base_term[j].f;
-            double c[4];
-            int nc = t->kind == MRB_TF_STEP || t->kind == MRB_TF_SINE ? 0 : mrb_tfunc_corners(t, c);
-            if (nc < 2)
-                continue;
-            fprintf(f, "set object %d rect from %.9g, graph 0 to %.9g, graph 1 behind "
-                       "fillcolor rgb '#fde3c8' fillstyle solid 1.0 noborder\n",
-                    k++, 1e3 * c[0], 1e3 * c[nc - 1]);
-        }
-    }
+    double t0[64], t1[64];
+    int n = mrb_pulse_windows(m, t0, t1, 64);
+    for (int k = 0; k < n && k < 64; k++)
+        fprintf(f, "set object %d rect from %.9g, graph 0 to %.9g, graph 1 behind "
+                   "fillcolor rgb '#fde3c8' fillstyle solid 1.0 noborder\n", k + 1, 1e3 * t0[k], 1e3 * t1[k]);
 }
 
 int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,
@@ -507,6 +499,59 @@ int mrb_plot_random(const char *dir, const char *csv, const char *script, const 
             fprintf(f, "\n");
         }
         fprintf(f, "unset multiplot\nset output\n");
+    }
+    return mrb_out_commit(&o, d);
+}
+
+int mrb_plot_srs(const char *dir, const char *csv, const char *script, const mrb_model *m, const mrb_analysis *a,
+                 int nsig, const char *const *label, const int *kind, const double *peak, double q, mrb_diag *d)
+{
+    static const char *const color[8] = {"#1f4e9c", "#b03a2e", "#2e8b57", "#8e44ad", "#d35400", "#16a085",
+                                         "#7f8c8d", "#2c3e50"};
+    mrb_out o;
+    char stem[256];
+    FILE *f = begin_script(&o, dir, script, csv, stem, sizeof stem, d);
+    if (!f)
+        return -1;
+    fprintf(f, "# The maximax shock response spectra (peak absolute acceleration of an SDOF\n"
+               "# of quality factor Q against its natural frequency), in gn: the base input\n"
+               "# dashed, the responses solid, the fragility curve black (at most 8 curves;\n"
+               "# the CSV has every spectrum, primary and residual, positive and negative).\n");
+    fprintf(f, "set datafile separator ','\nset grid\nset logscale xy\nset xrange [%.9g:%.9g]\n"
+               "set xlabel 'natural frequency [Hz]'\nset ylabel 'peak acceleration [gn]'\nset key outside right top\n"
+               "set rmargin at screen 0.72\n", a->srs_from, a->srs_to);
+    int ncol = 1 + 5 * nsig + (a->nfrag ? 1 : 0);
+    for (int fmt = 0; fmt < 2; fmt++) {
+        terminal(f, fmt, 1100, 650, stem);
+        char what[120];
+        snprintf(what, sizeof what, "shock response spectra, Q = %g", q);
+        fprintf(f, "set title ");
+        title_of(f, m, "%s", what);
+        fprintf(f, " font ',14'\nplot ");
+        int n = 0;
+        for (int s = 0; s < nsig && n < 8; s++) {
+            if (!(peak[s] > 0))
+                continue;
+            char t[300];
+            snprintf(t, sizeof t, "%s%s: %.4g gn peak", label[s], kind[s] == 0 ? " (input)" : "", peak[s] / 9.80665);
+            fprintf(f, "%s", n ? ", " : "");
+            mrb_gp_string(f, csv);
+            fprintf(f, " skip 1 using 1:(column(%d) > 0 ? column(%d)/9.80665 : 1/0) with lines linewidth 2 "
+                       "dashtype %d linecolor rgb '%s' title ", 2 + 5 * s, 2 + 5 * s, kind[s] == 0 ? 2 : 1,
+                    color[n % 8]);
+            mrb_gp_string(f, t);
+            n++;
+        }
+        if (a->nfrag) {
+            fprintf(f, "%s", n ? ", " : "");
+            mrb_gp_string(f, csv);
+            fprintf(f, " skip 1 using 1:(column(%d)/9.80665) with lines linewidth 3 linecolor rgb '#000000' "
+                       "title 'fragility'", ncol);
+            n++;
+        }
+        if (!n)
+            fprintf(f, "1/0 notitle");
+        fprintf(f, "\nset output\nunset title\n");
     }
     return mrb_out_commit(&o, d);
 }

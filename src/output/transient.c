@@ -44,6 +44,12 @@ typedef struct tctx {
     double t_end, last_print, t_start;
     int tty;
     mrb_stream_err err;
+    /* the shock response spectra: the signals' histories, one row an output time */
+    int nsig;
+    char (*siglab)[160];
+    int *sigkind, *sigi, *sigj;  /* 0: base axis sigj; 1: point sigi's sigj; 2: body sigi's sigj */
+    double *hist, *htime;
+    long nrows, caprows;
 } tctx;
 
 static double wall(void)
@@ -112,6 +118,220 @@ static void layout(tctx *c)
             for (int j = 0; j < 6; j++)
                 add_col(c, m->joint[k].name, rq[j], j < 3 ? "N" : "N*m");
         }
+}
+
+/* The accelerations whose shock response spectra are asked for: the base's
+ * along each axis it moves on, every output point's and every written
+ * body's translations. */
+static void srs_signals(tctx *c)
+{
+    const mrb_model *m = c->m;
+    const mrb_analysis *a = c->a;
+    static const char *const ax[3] = {".x''", ".y''", ".z''"};
+    if (!(a->srs_to > 0))
+        return;
+    int cap = 3 + 3 * a->npoint + 3 * c->nbody;
+    c->siglab = mrb_xcalloc((size_t)cap + 1, sizeof *c->siglab);
+    c->sigkind = mrb_xcalloc((size_t)cap + 1, sizeof *c->sigkind);
+    c->sigi = mrb_xcalloc((size_t)cap + 1, sizeof *c->sigi);
+    c->sigj = mrb_xcalloc((size_t)cap + 1, sizeof *c->sigj);
+    for (int j = 0; m->base == MRB_BASE_ACCELERATION && j < 3; j++) {
+        int moves = 0;
+        for (int k = 0; k < m->nbase; k++)
+            moves |= m->base_term[k].amp[j] != 0;
+        if (!moves)
+            continue;
+        snprintf(c->siglab[c->nsig], sizeof c->siglab[0], "base%s", ax[j]);
+        c->sigkind[c->nsig] = 0;
+        c->sigj[c->nsig++] = j;
+    }
+    for (int p = 0; p < a->npoint; p++)
+        for (int j = 0; j < 3; j++) {
+            snprintf(c->siglab[c->nsig], sizeof c->siglab[0], "%s%s", a->point[p].name, ax[j]);
+            c->sigkind[c->nsig] = 1;
+            c->sigi[c->nsig] = p;
+            c->sigj[c->nsig++] = j;
+        }
+    for (int i = 0; i < c->nbody; i++)
+        for (int j = 0; j < 3; j++) {
+            snprintf(c->siglab[c->nsig], sizeof c->siglab[0], "%s%s", m->body[c->body[i]].name, ax[j]);
+            c->sigkind[c->nsig] = 2;
+            c->sigi[c->nsig] = c->body[i];
+            c->sigj[c->nsig++] = j;
+        }
+}
+
+/* One row of the signals' histories at t. */
+static void srs_record(tctx *c, double t, const double *acc)
+{
+    if (!c->nsig)
+        return;
+    if (c->nrows == c->caprows) {
+        c->caprows = c->caprows ? 2 * c->caprows : 4096;
+        c->hist = mrb_xrealloc(c->hist, (size_t)c->caprows * (size_t)c->nsig * sizeof *c->hist);
+        c->htime = mrb_xrealloc(c->htime, (size_t)c->caprows * sizeof *c->htime);
+    }
+    double ag[3] = {0, 0, 0}, *row = c->hist + (size_t)c->nrows * (size_t)c->nsig;
+    mrb_base_accel(c->m, t, 1, ag);
+    for (int s = 0; s < c->nsig; s++) {
+        int j = c->sigj[s];
+        if (c->sigkind[s] == 0)
+            row[s] = ag[j];
+        else if (c->sigkind[s] == 2)
+            row[s] = acc[6L * c->sigi[s] + j];
+        else {
+            const mrb_opoint *p = &c->a->point[c->sigi[s]];
+            double r[3], u[3];
+            for (int k = 0; k < 3; k++)
+                r[k] = p->p[k] - c->m->body[p->body].c[k];
+            mrb_point_motion(acc + 6L * p->body, r, u);
+            row[s] = u[j];
+        }
+    }
+    c->htime[c->nrows++] = t;
+}
+
+/* The fragility curve of a at f (log-log between its breakpoints, its end
+ * values held outside them). */
+static double fragility_at(const mrb_analysis *a, double f)
+{
+    int n = a->nfrag;
+    if (f <= a->frag_f[0])
+        return a->frag_a[0];
+    if (f >= a->frag_f[n - 1])
+        return a->frag_a[n - 1];
+    int k = 0;
+    while (k < n - 2 && f > a->frag_f[k + 1])
+        k++;
+    double b = log(a->frag_a[k + 1] / a->frag_a[k]) / log(a->frag_f[k + 1] / a->frag_f[k]);
+    return a->frag_a[k] * pow(f / a->frag_f[k], b);
+}
+
+/* The spectra of the recorded signals: srs.csv, the summary, the margins
+ * to the fragility curve and the figure.  Returns the run status. */
+static int write_srs(FILE *f, tctx *c, const char *dir, mrb_diag *d)
+{
+    const mrb_model *m = c->m;
+    const mrb_analysis *a = c->a;
+    if (!c->nsig || c->nrows < 2)
+        return 0;
+    double q = a->srs_q > 0 ? a->srs_q : 10, dt = a->dt;
+    int nf = a->srs_n ? a->srs_n : (int)fmax(2, floor(12 * log2(a->srs_to / a->srs_from) + 0.5) + 1);
+    double *fr = mrb_xmalloc((size_t)nf * sizeof *fr), *out = mrb_xmalloc(5 * (size_t)nf * (size_t)c->nsig * sizeof *out);
+    for (int k = 0; k < nf; k++)
+        fr[k] = a->srs_from * pow(a->srs_to / a->srs_from, (double)k / (nf - 1));
+    /* the pulses' end: primary before it, residual after */
+    double tend = -1;
+    int nw = mrb_pulse_windows(m, NULL, NULL, 0);
+    double *w0 = mrb_xmalloc(((size_t)nw + 1) * sizeof *w0), *w1 = mrb_xmalloc(((size_t)nw + 1) * sizeof *w1);
+    mrb_pulse_windows(m, w0, w1, nw);
+    for (int k = 0; k < nw; k++)
+        tend = fmax(tend, w1[k]);
+    free(w0);
+    free(w1);
+    long nsplit = c->nrows;
+    for (long i = 0; tend >= 0 && i < c->nrows; i++)
+        if (c->htime[i] >= tend * (1 - 1e-12)) {
+            nsplit = i;
+            break;
+        }
+    for (int s = 0; s < c->nsig; s++)
+        mrb_srs(c->hist + s, c->nrows, c->nsig, dt, nsplit, q, fr, nf, out + 5L * (size_t)nf * (size_t)s);
+    /* a peak between two samples is missed by up to 1 - cos(pi f dt) */
+    double miss = 1 - cos(M_PI * a->srs_to * dt);
+    if (miss > 0.01)
+        mrb_warning(d, a->loc, "the output step %g s samples the %g Hz oscillator %.3g times a period, so the spectra "
+                    "near %g Hz may miss up to %.1f %% of a peak between samples: give 'step' at most %.3g s",
+                    dt, a->srs_to, 1 / (a->srs_to * dt), a->srs_to, 100 * miss, 0.045 / a->srs_to);
+    fprintf(f, "  shock response spectra, Q = %g, %d frequencies from %g to %g Hz (Smallwood's filter on the %g s "
+               "output step); primary until %s, residual after\n", q, nf, a->srs_from, a->srs_to, dt,
+            nsplit < c->nrows ? "the pulses end" : "the end (no pulse ends)");
+    if (nsplit < c->nrows)
+        fprintf(f, "  the pulses end at t = %.6g s\n", c->htime[nsplit]);
+    fprintf(f, "  %-28s %14s %12s %14s\n", "acceleration", "peak SRS [gn]", "at f [Hz]", a->nfrag ? "margin [1]" : "");
+    int rc = 0, worst = -1;
+    double wmargin = INFINITY, wf = 0;
+    for (int s = 0; s < c->nsig; s++) {
+        const double *o = out + 5L * (size_t)nf * (size_t)s;
+        int kmax = 0;
+        double margin = INFINITY, fm = 0;
+        for (int k = 0; k < nf; k++) {
+            if (o[5L * k] > o[5L * kmax])
+                kmax = k;
+            if (a->nfrag && c->sigkind[s] != 0 && o[5L * k] > 0) {
+                double mg = fragility_at(a, fr[k]) / o[5L * k];
+                if (mg < margin) {
+                    margin = mg;
+                    fm = fr[k];
+                }
+            }
+        }
+        if (!(o[5L * kmax] > 0))
+            continue;                        /* it does not move */
+        if (a->nfrag && c->sigkind[s] != 0 && isfinite(margin))
+            fprintf(f, "  %-28s %14.6g %12.6g %14.4g  (least at %.4g Hz)\n", c->siglab[s], o[5L * kmax] / 9.80665,
+                    fr[kmax], margin, fm);
+        else
+            fprintf(f, "  %-28s %14.6g %12.6g\n", c->siglab[s], o[5L * kmax] / 9.80665, fr[kmax]);
+        if (margin < wmargin) {
+            wmargin = margin;
+            worst = s;
+            wf = fm;
+        }
+    }
+    if (a->nfrag && worst >= 0 && wmargin < 1)
+        mrb_warning(d, a->loc, "the shock response spectrum of %s passes the fragility curve: at %.4g Hz it is %.3g "
+                    "times the fragility", c->siglab[worst], wf, 1 / wmargin);
+    if (dir) {
+        char *path = mrb_result_path(dir, "srs", c->a, ".csv");
+        mrb_out o;
+        if (mrb_out_open(&o, path, d))
+            rc = MRB_EOUTPUT;
+        else {
+            static const char *const part[5] = {"maximax", "primary+", "primary-", "residual+", "residual-"};
+            fputs("f [Hz]", o.f);
+            for (int s = 0; s < c->nsig; s++)
+                for (int p = 0; p < 5; p++) {
+                    char lab[240];
+                    snprintf(lab, sizeof lab, "%s %s [m/s^2]", c->siglab[s], part[p]);
+                    fputc(',', o.f);
+                    mrb_csv_field(o.f, lab);
+                }
+            if (a->nfrag)
+                fputs(",fragility [m/s^2]", o.f);
+            fputc('\n', o.f);
+            for (int k = 0; k < nf; k++) {
+                fprintf(o.f, "%.10g", fr[k]);
+                for (int s = 0; s < c->nsig; s++)
+                    for (int p = 0; p < 5; p++)
+                        fprintf(o.f, ",%.10g", out[5L * (size_t)nf * (size_t)s + 5L * k + p]);
+                if (a->nfrag)
+                    fprintf(o.f, ",%.10g", fragility_at(a, fr[k]));
+                fputc('\n', o.f);
+            }
+            rc = mrb_out_commit(&o, d) ? MRB_EOUTPUT : 0;
+        }
+        free(path);
+        if (!rc) {
+            char *csv = mrb_result_name("srs", a, ".csv"), *gp = mrb_result_name("srs", a, ".gp");
+            const char **labs = mrb_xmalloc((size_t)c->nsig * sizeof *labs);
+            double *peak = mrb_xmalloc((size_t)c->nsig * sizeof *peak);
+            for (int s = 0; s < c->nsig; s++) {
+                labs[s] = c->siglab[s];
+                peak[s] = 0;
+                for (int k = 0; k < nf; k++)
+                    peak[s] = fmax(peak[s], out[5L * (size_t)nf * (size_t)s + 5L * k]);
+            }
+            rc = mrb_draw_script(f, dir, gp, mrb_plot_srs(dir, csv, gp, m, a, c->nsig, labs, c->sigkind, peak, q, d), d);
+            free(labs);
+            free(peak);
+            free(csv);
+            free(gp);
+        }
+    }
+    free(fr);
+    free(out);
+    return rc;
 }
 
 /* The joints' reactions at t from g = M a + C v + K u - f, the
@@ -189,6 +409,7 @@ static int on_output(void *user, double t, const double *q, const double *v, con
         for (int j = 0; j < 6; j++)
             c->row[k++] = c->react[6L * c->joint[e] + j];
     mrb_travel_check(&c->travel, m, t, q, NULL);
+    srs_record(c, t, acc);
     for (long i = 0; !c->bpeak_given && i < 6L * m->nbody; i++)
         if (fabs(q[i]) > c->bpeak[2 * i]) {
             c->bpeak[2 * i] = fabs(q[i]);
@@ -289,6 +510,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
     c.t_end = a->t_end;
     c.sys = sys;
     layout(&c);
+    srs_signals(&c);
     c.row = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.row);
     c.peak = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.peak);
     c.tpeak = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.tpeak);
@@ -383,6 +605,9 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
     } else
         fprintf(f, "  (%d outputs: their peaks are not listed; select bodies with 'bodies \"pattern\"')\n", c.ncol);
     rc = write_peaks(f, m, a, dir, c.bpeak, d);
+    int src = write_srs(f, &c, dir, d);
+    if (src && !rc)
+        rc = src;
     if (dir && c.nbody > 0) {
         int nplot = c.nbody < 12 ? c.nbody : 12;
         int *colof = mrb_xmalloc((size_t)nplot * sizeof *colof);
@@ -410,6 +635,12 @@ done:
     free(c.g);
     free(c.react);
     free(c.travel.beyond);
+    free(c.siglab);
+    free(c.sigkind);
+    free(c.sigi);
+    free(c.sigj);
+    free(c.hist);
+    free(c.htime);
     mrb_reactions_free(&c.re);
     return rc;
 }

@@ -1,0 +1,192 @@
+/* test_shock.c -- shock response spectra against closed forms and a
+ * second method: Smallwood's filter against a direct integration of the
+ * SDOF, the spectra of a rectangular and of a half-sine pulse against
+ * their closed forms (maximax 2 of a long rectangle, residual zeros at
+ * f tau = 1, 2, 3; the half sine's residual 4 f tau |cos(pi f tau)| /
+ * |1 - 4 f^2 tau^2|), and the spectra a transient writes of its base. */
+#include "config.h"
+#include "mrb.h"
+#include "check.h"
+#include "fixture.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* The absolute acceleration of a base-driven SDOF (f, zeta), the base
+ * acceleration x linear between samples, by classical RK4 with 200 steps
+ * a sample: its largest magnitude, over every RK4 step or (at_samples)
+ * over the sample times only. */
+static double direct_peak(const double *x, long n, double dt, double f, double zeta, int at_samples)
+{
+    double w = 2 * M_PI * f, z = 0, v = 0, peak = 0;
+    const int sub = 200;
+    double h = dt / sub;
+    for (long i = 0; i + 1 < n + 4000; i++) {
+        double x0 = i < n ? x[i] : 0, x1 = i + 1 < n ? x[i + 1] : 0;
+        for (int s = 0; s < sub; s++) {
+            /* z'' = -2 zeta w z' - w^2 z - u, z relative; absolute = z'' + u */
+            double u0 = x0 + (x1 - x0) * s / sub, um = x0 + (x1 - x0) * (s + 0.5) / sub,
+                   u1 = x0 + (x1 - x0) * (s + 1.0) / sub;
+            double k1z = v, k1v = -2 * zeta * w * v - w * w * z - u0;
+            double k2z = v + h / 2 * k1v, k2v = -2 * zeta * w * k2z - w * w * (z + h / 2 * k1z) - um;
+            double k3z = v + h / 2 * k2v, k3v = -2 * zeta * w * k3z - w * w * (z + h / 2 * k2z) - um;
+            double k4z = v + h * k3v, k4v = -2 * zeta * w * k4z - w * w * (z + h * k3z) - u1;
+            z += h / 6 * (k1z + 2 * k2z + 2 * k3z + k4z);
+            v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+            if (!at_samples)
+                peak = fmax(peak, fabs(-2 * zeta * w * v - w * w * z));
+        }
+        peak = fmax(peak, fabs(-2 * zeta * w * v - w * w * z));
+    }
+    return peak;
+}
+
+/* The filter against the direct integration, on a record of no
+ * particular shape (a decaying chirp with a step in it), at five
+ * frequencies and two dampings. */
+static void test_filter(void)
+{
+    const double dt = 1e-4;
+    const long n = 3000;
+    double *x = malloc((size_t)n * sizeof *x);
+    for (long i = 0; i < n; i++) {
+        double t = (double)i * dt;
+        x[i] = exp(-8 * t) * sin(2 * M_PI * (20 + 400 * t) * t) + (t > 0.1 && t < 0.15 ? 0.3 : 0);
+    }
+    const double f[5] = {7, 33, 120, 400, 900}, q[2] = {10, 50};
+    double worst = 0, miss = 0;
+    for (int j = 0; j < 2; j++) {
+        double out[25];
+        mrb_srs(x, n, 1, dt, n, q[j], f, 5, out);
+        for (int k = 0; k < 5; k++) {
+            /* the filter is exact at the samples: its peak over them is the
+               direct one's over them; the continuous peak between samples
+               is at most (pi f dt)^2 / 2 above it */
+            double at = direct_peak(x, n, dt, f[k], 1 / (2 * q[j]), 1);
+            double cont = direct_peak(x, n, dt, f[k], 1 / (2 * q[j]), 0);
+            CLOSE("srs: Smallwood's filter against RK4 at the samples", out[5 * k], at, 1e-6, 0);
+            TRUE("srs: the peak between samples within (pi f dt)^2 / 2",
+                 cont >= out[5 * k] * (1 - 1e-9) && cont <= out[5 * k] * (1 + 0.5 * pow(M_PI * f[k] * dt, 2) + 1e-9));
+            worst = fmax(worst, fabs(out[5 * k] - at) / at);
+            miss = fmax(miss, (cont - out[5 * k]) / cont);
+        }
+    }
+    printf("srs filter: against RK4 at the samples within %.1e (7 to 900 Hz, Q 10 and 50); the peak between samples "
+           "at most %.1e above\n", worst, miss);
+    free(x);
+}
+
+/* Closed forms of an undamped oscillator (Q = 1e6): a rectangular pulse of
+ * duration tau has the residual 2 |sin(pi f tau)| and a maximax of 2 for
+ * f tau >= 1/2; with Q = 10 a long one peaks at 1 + exp(-pi zeta /
+ * sqrt(1 - zeta^2)); a half sine's residual is 4 f tau |cos(pi f tau)| /
+ * |1 - 4 f^2 tau^2| (Harris' Shock and Vibration Handbook, chapter 23). */
+static void test_closed_forms(void)
+{
+    const double dt = 1e-5, tau = 0.01;
+    const long n = 40000, np = (long)(tau / dt + 0.5);
+    double *rect = calloc((size_t)n, sizeof *rect), *hs = calloc((size_t)n, sizeof *hs);
+    for (long i = 0; i < np; i++) {
+        rect[i] = 1;
+        hs[i] = sin(M_PI * (double)i / (double)np);
+    }
+    rect[np] = 0;                             /* the edge: linear over one sample, both ways */
+    const double ft[7] = {0.3, 0.5, 1, 1.5, 2, 2.5, 3};
+    double f[7], out[35];
+    for (int k = 0; k < 7; k++)
+        f[k] = ft[k] / tau;
+    mrb_srs(rect, n, 1, dt, np + 1, 1e6, f, 7, out);
+    double worst = 0;
+    for (int k = 0; k < 7; k++) {
+        double res = 2 * fabs(sin(M_PI * ft[k]));
+        CLOSE("srs: rectangle's residual 2 |sin(pi f tau)|", out[5 * k + 3], res, 0, 2e-3 * 2);
+        worst = fmax(worst, fabs(out[5 * k + 3] - res) / 2);
+        if (ft[k] >= 0.5)
+            CLOSE("srs: a rectangle's maximax is 2 for f tau >= 1/2", out[5 * k], 2, 2e-3, 0);
+    }
+    printf("srs: rectangle's residual within %.1e of 2 |sin(pi f tau)|, zeros at f tau = 1, 2, 3: %.1e %.1e %.1e\n",
+           worst, out[5 * 2 + 3], out[5 * 4 + 3], out[5 * 6 + 3]);
+    /* with damping (Q = 10) a long rectangle's primary peak is the step's:
+       the absolute acceleration 1 - exp(-zeta w t) (cos w_d t - zeta' sin
+       w_d t), zeta' = zeta / sqrt(1 - zeta^2), largest in its first half
+       period (found on 1e6 points of that closed form) */
+    double zeta = 0.05, zp = zeta / sqrt(1 - zeta * zeta), o1[5], f1 = 10 / tau, best = 0;
+    for (long i = 0; i <= 1000000; i++) {
+        double th = M_PI * 1.5 * (double)i / 1e6;  /* w_d t */
+        best = fmax(best, 1 - exp(-zp * th) * (cos(th) - zp * sin(th)));
+    }
+    mrb_srs(rect, n, 1, dt, np + 1, 10, &f1, 1, o1);
+    CLOSE("srs: a long rectangle at Q = 10 peaks as the step's absolute acceleration", o1[1], best, 2e-3, 0);
+    printf("srs: a long rectangle at Q = 10: primary peak %.6f, the step's %.6f (1 + exp(-pi zeta') = %.6f is the "
+           "relative motion's)\n", o1[1], best, 1 + exp(-M_PI * zp));
+    mrb_srs(hs, n, 1, dt, np, 1e6, f, 7, out);
+    worst = 0;
+    for (int k = 0; k < 7; k++) {
+        double x = ft[k], res = fabs(1 - 4 * x * x) > 1e-9 ? 4 * x * fabs(cos(M_PI * x)) / fabs(1 - 4 * x * x) : M_PI / 2;
+        CLOSE("srs: half sine's residual 4 f tau |cos(pi f tau)| / |1 - 4 f^2 tau^2|", out[5 * k + 3], res, 0, 1e-4);
+        worst = fmax(worst, fabs(out[5 * k + 3] - res));
+    }
+    printf("srs: half sine's residual within %.1e of its closed form (f tau = 0.5 is pi / 2)\n", worst);
+    free(rect);
+    free(hs);
+}
+
+/* Through a transient: the spectra written for a base half sine are the
+ * filter's of the same pulse, and the response of a stiff isolator is
+ * the input (its spectrum follows the input's). */
+static void test_transient_srs(void)
+{
+    char dir[] = "/tmp/mrb-srs-XXXXXX";
+    if (!TRUE("srs: a folder", mkdtemp(dir) != NULL))
+        return;
+    const char *src =
+        "body box { mass 20 kg; inertia (0.3, 0.3, 0.3) }\n"
+        "mount m { connect ground to box at box.cg; stiffness 2e5 N/m; damping 60 N*s/m; rotational stiffness 1e3 }\n"
+        "base shock { acceleration (0, 0, 20 gn) * halfsine(start = 5 ms, width = 10 ms) }\n"
+        "analysis transient { end 0.3 s; step 0.01 ms; srs 5 Hz to 2000 Hz; srs_points 25; srs_q 1e6 }\n";
+    fixture fx;
+    if (setup(&fx, src, stdout)) {
+        FILE *null = fopen("/dev/null", "w");
+        TRUE("srs: the transient runs", mrb_run_transient(null, fx.m, &fx.sys, &fx.m->analysis[0], dir, fx.d) == 0);
+        fclose(null);
+        char path[300];
+        snprintf(path, sizeof path, "%s/srs.csv", dir);
+        FILE *f = fopen(path, "r");
+        TRUE("srs: srs.csv written", f != NULL);
+        char line[8192];
+        int rows = 0;
+        double worst = 0;
+        while (f && fgets(line, sizeof line, f)) {
+            if (rows++ == 0)
+                continue;
+            double fr = strtod(line, NULL), v[5];
+            char *p = strchr(line, ',');
+            for (int k = 0; k < 5 && p; k++) {
+                v[k] = strtod(p + 1, NULL);
+                p = strchr(p + 1, ',');
+            }
+            double x = fr * 0.01, res = fabs(1 - 4 * x * x) > 1e-9 ? 4 * x * fabs(cos(M_PI * x)) / fabs(1 - 4 * x * x)
+                                                                   : M_PI / 2;
+            worst = fmax(worst, fabs(v[3] / (20 * 9.80665) - res));
+        }
+        if (f)
+            fclose(f);
+        TRUE("srs: 25 frequencies and a header", rows == 26);
+        CLOSE("srs: the base's residual spectrum through the transient", worst, 0, 0, 2e-3);
+        printf("srs: a transient's base half sine, residual within %.1e of the closed form (the 0.01 ms step)\n", worst);
+    }
+    teardown(&fx);
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    TRUE("srs: folder removed", system(cmd) == 0);
+}
+
+int main(void)
+{
+    test_filter();
+    test_closed_forms();
+    test_transient_srs();
+    return check_done("test_shock");
+}
