@@ -197,6 +197,7 @@ typedef struct mrb_tfunc {
     int n;                   /* table: points */
     double *t, *v;           /* table: times (increasing) and values */
     double rise, fall;       /* isawtooth, trapezoid: rise; sawtooth, trapezoid: fall */
+    int measured;            /* table: read from a file (a measured history) */
 } mrb_tfunc;
 
 MRB_API double mrb_tfunc_eval(const mrb_tfunc *f, double t);

@@ -3,7 +3,9 @@
 An mrb block followed directly by a ```text block must produce exactly that
 text on stderr (and exit 3); otherwise `mrb check` must accept it (exit 0).
 A ```console block runs its '$ ' command lines in the folder of the last mrb
-example and compares the combined output with the remaining lines."""
+example and compares the combined output with the remaining lines.  A
+```csv NAME block is a data file the next mrb example reads: it is written
+as NAME into that example's folder."""
 import os, re, subprocess, sys, shutil, tempfile
 MRB = os.path.abspath(os.environ.get('MRB', './mrb'))
 ENV = dict(os.environ, PATH=os.path.dirname(MRB) + os.pathsep + os.environ.get('PATH', ''))
@@ -11,21 +13,29 @@ doc = open(sys.argv[1]).read().split('\n')
 blocks = []  # (lang, lines, start_line)
 i = 0
 while i < len(doc):
-    m = re.match(r'^```(\w*)\s*$', doc[i])
+    m = re.match(r'^```(\w*)\s*(\S*)\s*$', doc[i])
     if m:
         lang = m.group(1); start = i + 1; body = []
+        if m.group(2):
+            lang = (lang, m.group(2))
         i += 1
         while not doc[i].startswith('```'):
             body.append(doc[i]); i += 1
         blocks.append((lang, body, start, i))
     i += 1
 root = tempfile.mkdtemp(prefix='mrb-doc-')
-fails = 0; n = 0; last = None
+fails = 0; n = 0; last = None; pending = []
 for k, (lang, body, start, end) in enumerate(blocks):
+    if isinstance(lang, tuple) and lang[0] == 'csv':
+        pending.append((os.path.basename(lang[1]), body))
+        continue
     if lang == 'mrb':
         n += 1
         d = os.path.join(root, '%03d-L%d' % (n, start))
         os.makedirs(d)
+        for name, data in pending:
+            open(os.path.join(d, name), 'w').write('\n'.join(data) + '\n')
+        pending = []
         open(os.path.join(d, 'model.mrb'), 'w').write('\n'.join(body) + '\n')
         last = d
         nxt = blocks[k + 1] if k + 1 < len(blocks) else None

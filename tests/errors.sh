@@ -14,7 +14,7 @@ pass=0
 fail=0
 bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 
-files=$(cd "$dir" && ls | grep -v '^EXPECTED$')
+files=$(cd "$dir" && ls | grep -v '^EXPECTED$' | grep -v '\.csv$')   # a .csv is the data of a case
 for f in $files; do
     grep -q "^$f |" "$dir/EXPECTED" || bad "$f is not listed in EXPECTED"
 done

@@ -313,6 +313,15 @@ printf 'include "x\033]0;pwned\007.mrb"\n' > escinc.mrb
 expect 3 "an include name with control characters" -- "$MRB" check escinc.mrb
 if LC_ALL=C grep -q "$(printf '\033')" err; then bad "ESC reaches the terminal in a message"; else ok; fi
 
+# a table reads only a .csv file, by the file it is: a link named x.csv to a
+# secret is refused, and nothing of the secret is quoted
+printf 'secret-line-1\nsecret-line-2\n' > secret.txt
+ln -s secret.txt stolen.csv
+printf 'body b { mass 1; inertia (1, 1, 1) }\nbase s { acceleration (0, 0, 1) * table("stolen.csv") }\n' > steal.mrb
+expect 3 "a table through a link to a non-CSV file" -- "$MRB" check steal.mrb
+has err "is not a .csv file" "the table's file is refused"
+hasnt err "secret-line" "nothing of the file is quoted"
+
 # statespace.mat on a full disk: libmatio does not say so; mrb reads it back
 if command -v prlimit >/dev/null 2>&1; then
     (trap '' XFSZ; exec prlimit --fsize=2048 "$MRB" -q statespace "$top_srcdir/models/prism.mrb" -o ssfull) >out 2>err

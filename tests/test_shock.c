@@ -183,10 +183,84 @@ static void test_transient_srs(void)
     TRUE("srs: folder removed", system(cmd) == 0);
 }
 
+/* The same pulse as a half sine and as a table read from a CSV file (in
+ * ms and gn, by column names): the same spectra, and the record's net
+ * velocity change is named. */
+static void test_csv_pulse(void)
+{
+    char dir[] = "/tmp/mrb-csv-XXXXXX";
+    if (!TRUE("csv: a folder", mkdtemp(dir) != NULL))
+        return;
+    char path[300], model[300];
+    snprintf(path, sizeof path, "%s/shock.csv", dir);
+    snprintf(model, sizeof model, "%s/m.mrb", dir);
+    FILE *f = fopen(path, "w");
+    fprintf(f, "# a half sine of 20 gn for 11 ms from 5 ms, every 0.01 ms\nt [ms],a [g]\n");
+    for (int i = 0; i <= 3000; i++) {
+        double t = 0.01 * i;
+        fprintf(f, "%.4f,%.15g\n", t, t >= 5 && t < 16 ? 20 * sin(M_PI * (t - 5) / 11) : 0.0);
+    }
+    fclose(f);
+    const char *src =
+        "body box { mass 20 kg; inertia (0.3, 0.3, 0.3) }\n"
+        "mount m { connect ground to box at box.cg; stiffness 2e5 N/m; damping 60 N*s/m; rotational stiffness 1e3 }\n"
+        "base rec { acceleration (0, 0, 1 gn) * table(\"shock.csv\", time = \"t [ms]\", value = \"a [g]\", "
+        "time_unit = 1 ms) }\n"
+        "base hs { acceleration (0, 0, 20 gn) * halfsine(start = 5 ms, width = 11 ms) }\n"
+        "analysis transient { loads \"rec\"; end 0.2 s; step 0.05 ms; srs 5 Hz to 2000 Hz; srs_points 40 }\n"
+        "analysis transient { loads \"hs\"; end 0.2 s; step 0.05 ms; srs 5 Hz to 2000 Hz; srs_points 40 }\n";
+    mrb_diag *d = mrb_diag_new(NULL);
+    mrb_model *m = mrb_parse_string(model, src, NULL, 0, d);
+    TRUE("csv: the model with a table read from a file parses", m != NULL);
+    TRUE("csv: the record's net velocity change is named", strstr(mrb_diag_text(d), "changes the base's velocity by 1.37") != NULL);
+    mrb_system sys;
+    memset(&sys, 0, sizeof sys);
+    if (m && mrb_assemble(m, &sys, d) == 0) {
+        FILE *null = fopen("/dev/null", "w");
+        for (int k = 0; k < 2; k++)
+            TRUE("csv: the transients run", mrb_run_transient(null, m, &sys, &m->analysis[k], dir, d) == 0);
+        fclose(null);
+        double worst = 0;
+        char p1[320], p2[320], l1[8192], l2[8192];
+        snprintf(p1, sizeof p1, "%s/srs.csv", dir);
+        snprintf(p2, sizeof p2, "%s/srs_2.csv", dir);
+        FILE *a = fopen(p1, "r"), *b = fopen(p2, "r");
+        int rows = 0;
+        while (a && b && fgets(l1, sizeof l1, a) && fgets(l2, sizeof l2, b)) {
+            if (rows++ == 0)
+                continue;
+            char *x = l1, *y = l2;
+            for (int c = 0; c < 21; c++) {            /* f, then base and box's 3 axes: maximax is each fifth */
+                double u = strtod(x, &x), v = strtod(y, &y);
+                if (c > 0 && (c - 1) % 5 == 0 && fabs(v) > 0)
+                    worst = fmax(worst, fabs(u - v) / fabs(v));
+                x += *x == ',';
+                y += *y == ',';
+            }
+        }
+        if (a)
+            fclose(a);
+        if (b)
+            fclose(b);
+        TRUE("csv: 40 frequencies each", rows == 41);
+        /* the table is the half sine linear between its 0.01 ms points: the
+           box's motion differs by that interpolation, (pi 0.01 / 11)^2 / 8 ~ 1e-7 */
+        CLOSE("csv: the maximax spectra of the CSV pulse and the half sine", worst, 0, 0, 5e-6);
+        printf("csv: the same pulse from a CSV file and as halfsine(): maximax spectra within %.1e\n", worst);
+    }
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    TRUE("csv: folder removed", system(cmd) == 0);
+}
+
 int main(void)
 {
     test_filter();
     test_closed_forms();
     test_transient_srs();
+    test_csv_pulse();
     return check_done("test_shock");
 }

@@ -167,8 +167,10 @@ static void emit(mrb_diag *d, mrb_loc loc, const char *kind, const char *fmt, va
         show_line(d, loc);
     for (int s = loc.src, hops = 0; s >= 0 && s < d->nsrc && d->src[s].parent.src >= 0 && hops < 1000; hops++) {
         mrb_loc p = d->src[s].parent;
-        mrb_buf_printf(&d->buf, "  (%s is included from %s:%d:%d)\n", d->src[s].name, d->src[p.src].name,
-                       p.line, p.col);
+        size_t nl = strlen(d->src[s].name);
+        int table = nl >= 4 && !strcmp(d->src[s].name + nl - 4, ".csv");
+        mrb_buf_printf(&d->buf, "  (%s is %s from %s:%d:%d)\n", d->src[s].name, table ? "a table read" : "included",
+                       d->src[p.src].name, p.line, p.col);
         s = p.src;
     }
     mrb_printable(d->buf.s + start);  /* names and strings of the model drive no terminal */

@@ -80,7 +80,7 @@ int mrbl_bind(ev *e, const mrb_node *n, const char *fname, const param *p, int n
     return ok;
 }
 
-static value tfunc_value(ev *e, mrb_tfunc f)
+value mrbl_tfunc_value(ev *e, mrb_tfunc f)
 {
     mrb_tfunc *p = mrb_arena_alloc(&e->perm, sizeof *p);
     *p = f;
@@ -175,6 +175,8 @@ static value call_tfunc(ev *e, const mrb_node *n)
         f.freq = a[0];
         f.phase = a[1];
         f.start = a[2];
+    } else if (n->list && n->list->kind == N_STRING) {  /* table("file.csv", ...) */
+        return mrbl_table_file(e, n);
     } else {                                        /* table((t, v), ...) */
         f.kind = MRB_TF_TABLE;
         f.n = n->n;
@@ -211,7 +213,7 @@ static value call_tfunc(ev *e, const mrb_node *n)
             }
         }
     }
-    return tfunc_value(e, f);
+    return mrbl_tfunc_value(e, f);
 }
 
 const char *mrbl_dim_hint(mrb_dim want, mrb_dim got)

@@ -131,6 +131,10 @@ int mrbl_new_name(ev *e, mrb_tab *t, const char *name, mrb_loc loc, const char *
 int mrbl_valid_inertia(ev *e, const mrb_node *n, const double J[9]);
 void mrbl_on_statement(void *user, const mrb_node *n);
 int mrbl_read_file(const char *path, mrb_buf *b, mrb_diag *d, mrb_loc loc, const char *shown);
+/* A time function as a value; table("file.csv", ...) read from its file
+ * (csvtable.c). */
+value mrbl_tfunc_value(ev *e, mrb_tfunc f);
+value mrbl_table_file(ev *e, const mrb_node *n);
 
 /* body.c */
 void mrbl_do_body(ev *e, const mrb_node *blk);

@@ -114,6 +114,31 @@ void mrbl_do_base(ev *e, const mrb_node *blk)
         free(term);
         return;
     }
+    /* a measured acceleration record that drifts: its net velocity change
+       against what its magnitude would give, and a last value that the
+       table would hold for ever */
+    for (int i = 0; kind == 2 && i < nterm; i++) {
+        const mrb_tfunc *f = &term[i].f;
+        if (f->kind != MRB_TF_TABLE || !f->measured)
+            continue;
+        double net = 0, abs = 0, big = 0, amp = sqrt(term[i].amp[0] * term[i].amp[0] + term[i].amp[1] * term[i].amp[1] +
+                                                    term[i].amp[2] * term[i].amp[2]);
+        for (int k = 0; k + 1 < f->n; k++) {
+            double h = f->t[k + 1] - f->t[k];
+            net += 0.5 * h * (f->v[k] + f->v[k + 1]);
+            abs += 0.5 * h * (fabs(f->v[k]) + fabs(f->v[k + 1]));
+        }
+        for (int k = 0; k < f->n; k++)
+            big = fmax(big, fabs(f->v[k]));
+        if (fabs(net) > 0.05 * abs)
+            mrb_warning(e->d, blk->loc, "base motion '%s': the acceleration record changes the base's velocity by %.4g "
+                        "m/s over its %.4g s (%.0f %% of its area): a measured shock that drifts (baseline-correct it), "
+                        "unless it is the impact velocity of a drop", name, amp * net, f->t[f->n - 1] - f->t[0],
+                        100 * fabs(net) / abs);
+        if (fabs(f->v[f->n - 1]) > 1e-3 * big)
+            mrb_warning(e->d, blk->loc, "base motion '%s': the record ends at %.3g of its peak, and a table holds its "
+                        "last value after its end: the base goes on accelerating", name, f->v[f->n - 1] / big);
+    }
     m->bases = mrb_xrealloc(m->bases, (size_t)(m->nbases + 1) * sizeof *m->bases);
     mrb_basemotion *b = &m->bases[m->nbases++];
     b->name = mrb_xstrdup(name);

@@ -1,0 +1,257 @@
+/* csvtable.c -- a time function read from a CSV file, a measured history:
+ *   table("shock.csv", time = 1, value = "a [g]", time_unit = 1 ms)
+ * The file is found beside the model file (as an include is), must be a
+ * regular file whose real name ends in .csv, and is read as a source of
+ * the diagnostics, so that a bad row is reported at its line and column.
+ * A first line that is not all numbers is the header, whose fields name
+ * the columns; '#' lines and blank lines are skipped. */
+#include "config.h"
+#include "lang/eval.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_ROWS 10000000L
+
+/* The field of line [s, e) numbered col (0-based): its start and end. */
+static int field(const char *s, const char *e, int col, const char **fs, const char **fe)
+{
+    int k = 0;
+    const char *p = s;
+    for (;;) {
+        const char *q = p;
+        while (q < e && *q != ',')
+            q++;
+        if (k == col) {
+            while (p < q && isspace((unsigned char)*p))
+                p++;
+            const char *r = q;
+            while (r > p && isspace((unsigned char)r[-1]))
+                r--;
+            if (r - p >= 2 && *p == '"' && r[-1] == '"') {
+                p++;
+                r--;
+            }
+            *fs = p;
+            *fe = r;
+            return 1;
+        }
+        if (q >= e)
+            return 0;
+        p = q + 1;
+        k++;
+    }
+}
+
+/* Is [s, e) a finite number, into *x? */
+static int number(const char *s, const char *e, double *x)
+{
+    char buf[64];
+    size_t n = (size_t)(e - s);
+    if (n == 0 || n >= sizeof buf)
+        return 0;
+    memcpy(buf, s, n);
+    buf[n] = 0;
+    char *end;
+    errno = 0;
+    *x = strtod(buf, &end);
+    return *end == 0 && errno != ERANGE && isfinite(*x);
+}
+
+/* A column given as a number (1-based) or a header's name; -1 after an
+ * error. */
+static int column(ev *e, const mrb_node *arg, value v, const char *what, const char *hdr, const char *hdre,
+                  const char *file)
+{
+    if (v.k == V_NUM && mrbl_dim_ok(&v, mrb_dim_none)) {
+        if (!(v.x >= 1) || v.x != floor(v.x) || v.x > 10000) {
+            mrb_error(e->d, arg->loc, "table(): the %s column is a number from 1 or a name in the header, got %g",
+                      what, v.x);
+            return -1;
+        }
+        return (int)v.x - 1;
+    }
+    if (v.k != V_STRING) {
+        mrb_error(e->d, arg->loc, "table(): the %s column is a number from 1 or a name in quotes", what);
+        return -1;
+    }
+    if (!hdr) {
+        mrb_error(e->d, arg->loc, "table(): '%s' has no header line to find the column \"%s\" in", file, v.s);
+        return -1;
+    }
+    for (int c = 0;; c++) {
+        const char *fs, *fe;
+        if (!field(hdr, hdre, c, &fs, &fe))
+            break;
+        if ((size_t)(fe - fs) == strlen(v.s) && !strncmp(fs, v.s, strlen(v.s)))
+            return c;
+    }
+    mrb_error(e->d, arg->loc, "table(): '%s' has no column \"%s\" in its header", file, v.s);
+    return -1;
+}
+
+value mrbl_table_file(ev *e, const mrb_node *n)
+{
+    const mrb_node *fnode = n->list, *targ = NULL, *varg = NULL, *uarg = NULL;
+    value tv = {.k = V_NUM, .x = 1, .free = 1}, vv = {.k = V_NUM, .x = 2, .free = 1};
+    double unit = 1;
+    for (const mrb_node *a = fnode->next; a; a = a->next) {
+        if (a->kind != N_ARG) {
+            mrb_error(e->d, a->loc, "table(FILE, ...) takes its other arguments by name: time = COLUMN, value = "
+                      "COLUMN, time_unit = UNIT");
+            return err_value;
+        }
+        const mrb_node **slot = !strcmp(a->s, "time") ? &targ : !strcmp(a->s, "value") ? &varg
+                                : !strcmp(a->s, "time_unit") ? &uarg : NULL;
+        if (!slot) {
+            mrb_error(e->d, a->loc, "table(FILE, ...) has no parameter '%s' (expected time, value or time_unit)", a->s);
+            return err_value;
+        }
+        if (*slot) {
+            mrb_error(e->d, a->loc, "table(): '%s' is given twice", a->s);
+            return err_value;
+        }
+        *slot = a;
+    }
+    if (targ && (tv = mrbl_eval(e, targ->a)).k == V_ERR)
+        return err_value;
+    if (varg && (vv = mrbl_eval(e, varg->a)).k == V_ERR)
+        return err_value;
+    if (uarg) {
+        value u = mrbl_eval(e, uarg->a);
+        if (!mrbl_want_num(e, uarg->a, &u, mrb_dim_time, "time_unit"))
+            return err_value;
+        if (!(u.x > 0)) {
+            mrb_error(e->d, uarg->a->loc, "table(): time_unit must be above 0, got %g s", u.x);
+            return err_value;
+        }
+        unit = u.x;
+    }
+    /* the file, beside the model that names it */
+    value fv = mrbl_eval(e, fnode);
+    const char *from = mrb_diag_source_name(e->d, fnode->loc.src), *slash = strrchr(from, '/');
+    mrb_buf path = {0};
+    if (fv.s[0] != '/' && slash)
+        mrb_buf_addn(&path, from, (size_t)(slash - from + 1));
+    mrb_buf_add(&path, fv.s);
+    char *real = realpath(path.s, NULL);
+    size_t rl = real ? strlen(real) : 0;
+    if (!real || rl < 4 || strcmp(real + rl - 4, ".csv")) {
+        if (real)
+            mrb_error(e->d, fnode->loc, "table(): '%s' is not a .csv file (a table is read only from a file named "
+                      "*.csv, whatever a link calls it)", fv.s);
+        else
+            mrb_error(e->d, fnode->loc, "table(): cannot open '%s': %s (looked for %s)", fv.s, strerror(errno), path.s);
+        free(real);
+        mrb_buf_free(&path);
+        return err_value;
+    }
+    free(real);
+    mrb_buf text = {0};
+    if (mrbl_read_file(path.s, &text, e->d, fnode->loc, fv.s) <= 0) {
+        mrb_buf_free(&path);
+        mrb_buf_free(&text);
+        return err_value;
+    }
+    size_t len = text.len;
+    int src = mrb_diag_adopt_source(e->d, path.s, text.s, len);
+    mrb_diag_set_parent(e->d, src, fnode->loc);
+    mrb_buf_free(&path);
+    const char *s = mrb_diag_source_text(e->d, src, &len), *end = s + len;
+    /* the header: the first line that is not a comment, when not all numbers */
+    const char *hdr = NULL, *hdre = NULL, *p = s;
+    int line = 1, tc = -1, vc = -1;
+    long cap = 1024, rows = 0;
+    double *t = mrb_xmalloc((size_t)cap * sizeof *t), *v = mrb_xmalloc((size_t)cap * sizeof *v);
+    for (; p < end; line++) {
+        const char *le = memchr(p, '\n', (size_t)(end - p));
+        if (!le)
+            le = end;
+        const char *q = p, *qe = le > p && le[-1] == '\r' ? le - 1 : le;
+        while (q < qe && isspace((unsigned char)*q))
+            q++;
+        if (q == qe || *q == '#') {
+            p = le + 1;
+            continue;
+        }
+        if (!hdr && rows == 0 && tc < 0) {
+            int allnum = 1;
+            double x;
+            for (int c = 0;; c++) {
+                const char *fs, *fe;
+                if (!field(q, qe, c, &fs, &fe))
+                    break;
+                allnum &= number(fs, fe, &x);
+            }
+            if (!allnum) {
+                hdr = q;
+                hdre = qe;
+            }
+            if ((tc = column(e, targ ? targ->a : fnode, tv, "time", hdr, hdre, fv.s)) < 0 ||
+                (vc = column(e, varg ? varg->a : fnode, vv, "value", hdr, hdre, fv.s)) < 0)
+                goto fail;
+            if (hdr) {
+                p = le + 1;
+                continue;
+            }
+        }
+        const char *fs, *fe;
+        double x[2];
+        for (int k = 0; k < 2; k++) {
+            int c = k ? vc : tc;
+            mrb_loc at = {src, line, (int)(q - p) + 1, line, (int)(qe - p)};
+            if (!field(q, qe, c, &fs, &fe)) {
+                mrb_error(e->d, at, "this row has no column %d (the %s)", c + 1, k ? "value" : "time");
+                goto fail;
+            }
+            at.col = (int)(fs - p) + 1;
+            at.ecol = (int)(fe - p) > at.col ? (int)(fe - p) : at.col;
+            if (!number(fs, fe, &x[k])) {
+                mrb_error(e->d, at, "expected a number in column %d (the %s), got '%.*s'", c + 1, k ? "value" : "time",
+                          (int)(fe - fs > 40 ? 40 : fe - fs), fs);
+                goto fail;
+            }
+            if (!k && rows > 0 && !(x[0] * unit > t[rows - 1])) {
+                mrb_error(e->d, at, "the times must increase: %g is not after the row before's %g", x[0],
+                          t[rows - 1] / unit);
+                goto fail;
+            }
+        }
+        if (rows == cap) {
+            if (cap >= MAX_ROWS) {
+                mrb_error(e->d, (mrb_loc){src, line, 1, line, 1}, "the table has more than %ld rows", MAX_ROWS);
+                goto fail;
+            }
+            cap *= 2;
+            t = mrb_xrealloc(t, (size_t)cap * sizeof *t);
+            v = mrb_xrealloc(v, (size_t)cap * sizeof *v);
+        }
+        t[rows] = x[0] * unit;
+        v[rows++] = x[1];
+        p = le + 1;
+    }
+    if (rows < 2) {
+        mrb_error(e->d, fnode->loc, "table(): '%s' has %ld row%s of numbers; a history needs two or more", fv.s, rows,
+                  rows == 1 ? "" : "s");
+        goto fail;
+    }
+    mrb_tfunc f;
+    memset(&f, 0, sizeof f);
+    f.kind = MRB_TF_TABLE;
+    f.n = (int)rows;
+    f.measured = 1;
+    f.t = mrb_arena_alloc(&e->perm, (size_t)rows * sizeof *f.t);
+    f.v = mrb_arena_alloc(&e->perm, (size_t)rows * sizeof *f.v);
+    memcpy(f.t, t, (size_t)rows * sizeof *t);
+    memcpy(f.v, v, (size_t)rows * sizeof *v);
+    free(t);
+    free(v);
+    return mrbl_tfunc_value(e, f);
+fail:
+    free(t);
+    free(v);
+    return err_value;
+}
