@@ -23,11 +23,11 @@ element_sources = src/element/element.h src/element/element.c src/element/mount.
 solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/modes.c \
 	src/solve/static.c src/solve/reaction.c src/solve/modal_dense.c src/solve/modal_sparse.c src/solve/rigid.c \
 	src/solve/damped.c src/solve/transient.c src/solve/modaltrans.c src/solve/frequency.h src/solve/frequency.c \
-	src/solve/modalfreq.c src/solve/srs.c \
+	src/solve/modalfreq.c src/solve/srs.c src/solve/spectrum.c \
 	src/solve/statespace.c src/solve/sundials_compat.h
 output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/check.c \
 	src/output/matrices.c src/output/static.c src/output/modal.c src/output/transient.c \
-	src/output/frequency.c src/output/random.c src/output/statespace.c
+	src/output/frequency.c src/output/random.c src/output/spectrum.c src/output/statespace.c
 
 libmrbcore_la_SOURCES = src/mrb.h $(base_sources) $(lang_sources) $(model_sources) \
 	$(element_sources) $(solve_sources) $(output_sources)

@@ -246,7 +246,8 @@ typedef struct mrb_load {
     double speed;
 } mrb_load;
 
-enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY, MRB_AN_RANDOM };
+enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY, MRB_AN_RANDOM, MRB_AN_SPECTRUM };
+enum { MRB_COMBINE_SRSS, MRB_COMBINE_CQC, MRB_COMBINE_ABS };
 /* The quantities a frequency analysis writes in the units its 'units' asks. */
 enum { MRB_Q_DISP, MRB_Q_VEL, MRB_Q_ACC, MRB_Q_ANGLE, MRB_Q_AVEL, MRB_Q_AACC, MRB_Q_FORCE, MRB_Q_MOMENT, MRB_NQ };
 enum { MRB_IC_ZERO, MRB_IC_STATIC };
@@ -323,6 +324,12 @@ typedef struct mrb_analysis {
     int nrcorr;
     struct mrb_rcorr *rcorr;
     int rmethod;             /* MRB_RANDOM_AUTO, _DIRECT or _MODAL */
+    /* spectrum: its inputs are rin (base axes, the design spectrum's peak
+       acceleration against frequency in s), combined over the modes by
+       combine (MRB_COMBINE_*) with the damping ratio zeta of every mode
+       (0: the model's own modal damping) */
+    int combine;
+    double zeta;
 } mrb_analysis;
 /* analysis random: one stationary input with its PSD, breakpoints
  * (f Hz, S) interpolated log-log. */
@@ -738,6 +745,29 @@ MRB_API int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys
  * negative peaks as magnitudes. */
 MRB_API void mrb_srs(const double *x, long n, long stride, double dt, long nsplit, double q, const double *f,
                      int nf, double *out);
+
+/* The response spectrum analysis (solve/spectrum.c). */
+typedef struct mrb_spectrum_result {
+    int nmodes, nrigid;
+    double *freq, *zeta;     /* nmodes: Hz, and the damping ratio used */
+    double *gamma, *meff;    /* 3 nmodes: participation phi' M R_d and effective mass (kg) along x, y, z */
+    double mtotal[3];        /* the model's mass along each axis */
+    int combine;             /* MRB_COMBINE_* */
+    int ncol;                /* outputs: relative displacements, pseudo-accelerations, mounts */
+    char **label;
+    const char **unit;
+    int *kind;               /* 0 displacement, 1 acceleration, 2 force, 3 deflection */
+    int *mount, *axis;       /* a mount's deflection: the mount and its axis, else -1 */
+    double *peak;            /* the combined peak of each output */
+} mrb_spectrum_result;
+MRB_API int mrb_spectrum(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_spectrum_result *r,
+                         mrb_diag *d);
+MRB_API void mrb_spectrum_free(mrb_spectrum_result *r);
+/* Der Kiureghian's CQC correlation of two modes of angular frequencies wi,
+ * wj and damping ratios zi, zj (1 for i = j). */
+MRB_API double mrb_cqc_rho(double wi, double wj, double zi, double zj);
+MRB_API int mrb_run_spectrum(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                             const char *dir, mrb_diag *d);
 
 /* The outputs of a random analysis. */
 enum { MRB_RO_ACCEL, MRB_RO_RACCEL, MRB_RO_REL, MRB_RO_FORCE, MRB_RO_MOMENT, MRB_RO_DEFL, MRB_RO_GROUND };

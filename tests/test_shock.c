@@ -256,8 +256,108 @@ static void test_csv_pulse(void)
     TRUE("csv: folder removed", system(cmd) == 0);
 }
 
+/* Response spectrum analysis of a cabinet on four isolators: the bounce
+ * mode alone answers a vertical spectrum, so its acceleration is the
+ * spectrum's value at its frequency (Gamma phi_z = 1) and its
+ * displacement that over w^2; the effective masses of all modes sum to
+ * the mass along each axis; for the lateral input two modes answer, and
+ * SRSS, CQC and the absolute sum obey CQC^2 - SRSS^2 = rho (ABS^2 - SRSS^2)
+ * with Der Kiureghian's rho (Der Kiureghian, Earthquake Engineering and
+ * Structural Dynamics 9, 1981), close to SRSS for these well-separated
+ * modes. */
+static void test_spectrum(void)
+{
+    static const char *const how[3] = {"srss", "cqc", "abs"};
+    double peak[3][2] = {{0}};
+    for (int c = 0; c < 3; c++) {
+        char src[2048];
+        snprintf(src, sizeof src,
+                 "body cab { shape box(0.6, 0.5, 1.2); density 800 kg/m^3; place corner(0, 0, 0) at (0, 0, 0) }\n"
+                 "for i in 0..1 { for j in 0..1 {\n"
+                 "  mount iso[i, j] { connect ground to cab at cab.corner(i, j, 0); stiffness (120, 120, 200) kN/m; loss 0.15 }\n"
+                 "} }\n"
+                 "analysis spectrum { combine %s; output mounts\n"
+                 "  input z = spectrum((1 Hz, 2 gn), (10 Hz, 20 gn), (100 Hz, 50 gn))\n"
+                 "  input y = spectrum((1 Hz, 1 gn), (10 Hz, 10 gn), (100 Hz, 25 gn)) }\n", how[c]);
+        fixture fx;
+        if (!setup(&fx, src, stdout))
+            continue;
+        mrb_spectrum_result r;
+        if (TRUE("spectrum runs", mrb_spectrum(fx.m, &fx.sys, &fx.m->analysis[0], &r, fx.d) == 0)) {
+            double mass = fx.m->body[0].mass, sum[3] = {0, 0, 0};
+            for (int i = 0; i < r.nmodes; i++)
+                for (int j = 0; j < 3; j++)
+                    sum[j] += r.meff[3L * i + j];
+            for (int j = 0; j < 3 && c == 0; j++)
+                CLOSE("spectrum: the effective masses sum to the mass", sum[j], mass, 1e-12, 0);
+            /* the bounce mode: the one with the whole vertical mass */
+            int b = 0;
+            for (int i = 0; i < r.nmodes; i++)
+                if (r.meff[3L * i + 2] > r.meff[3L * b + 2])
+                    b = i;
+            CLOSE("spectrum: the bounce mode carries the whole mass", r.meff[3L * b + 2], mass, 1e-12, 0);
+            double f = r.freq[b], sa = 2 * f * 9.80665, w = 2 * M_PI * f;   /* 2 gn at 1 Hz rising as f: log-log */
+            for (int i = 0; i < r.ncol; i++) {
+                if (!strcmp(r.label[i], "cab.z''"))
+                    CLOSE("spectrum: one mode's acceleration is the spectrum at its frequency", r.peak[i], sa, 1e-12, 0);
+                if (!strcmp(r.label[i], "cab.z"))
+                    CLOSE("spectrum: its displacement is that over w^2", r.peak[i], sa / (w * w), 1e-12, 0);
+                if (!strcmp(r.label[i], "cab.y"))
+                    peak[c][0] = r.peak[i];
+            }
+            /* the two lateral modes, for rho */
+            int m1 = -1, m2 = -1;
+            for (int i = 0; i < r.nmodes; i++)
+                if (r.meff[3L * i + 1] > 1e-9 * mass)
+                    m1 < 0 ? (m1 = i) : (m2 = i);
+            if (TRUE("spectrum: two modes answer the lateral input", m1 >= 0 && m2 >= 0))
+                peak[c][1] = mrb_cqc_rho(2 * M_PI * r.freq[m1], 2 * M_PI * r.freq[m2], r.zeta[m1], r.zeta[m2]);
+            mrb_spectrum_free(&r);
+        }
+        teardown(&fx);
+    }
+    /* cab.y answers the lateral input only (the vertical one moves it not) */
+    double S = peak[0][0], C = peak[1][0], A = peak[2][0], rho = peak[1][1];
+    CLOSE("spectrum: CQC^2 - SRSS^2 = rho (ABS^2 - SRSS^2)", fabs(C * C - S * S), rho * (A * A - S * S), 1e-9, 1e-30);
+    CLOSE("spectrum: CQC near SRSS for well-separated modes", C, S, 0.02, 0);
+    TRUE("spectrum: SRSS <= CQC here (the modes in phase) <= ABS", S <= C * (1 + 1e-12) && C <= A);
+    /* rho: 1 for one mode, symmetric, small for separated modes */
+    CLOSE("cqc: rho(w, w) = 1", mrb_cqc_rho(10, 10, 0.05, 0.05), 1, 1e-14, 0);
+    CLOSE("cqc: rho is symmetric", mrb_cqc_rho(10, 12, 0.05, 0.02), mrb_cqc_rho(12, 10, 0.02, 0.05), 1e-12, 0);
+    /* r = 2, zeta = 0.05: 8 zeta^2 (1 + r) r^1.5 / ((1 - r^2)^2 + 4 zeta^2 r (1 + r^2) + 8 zeta^2 r^2) */
+    CLOSE("cqc: rho at a frequency ratio 2, zeta 5 %", mrb_cqc_rho(10, 20, 0.05, 0.05),
+          8 * 0.0025 * 3 * pow(2, 1.5) / (9 + 4 * 0.0025 * 2 * 5 + 8 * 0.0025 * 4), 1e-12, 0);
+    printf("spectrum: SRSS %.6g, CQC %.6g, ABS %.6g m; rho %.4g; CQC/SRSS - 1 = %.2e\n", S, C, A, rho, C / S - 1);
+    /* one mode kept of the two the lateral input excites: 79 % of the mass,
+       and a warning that says so */
+    const char *src1 =
+        "body cab { shape box(0.6, 0.5, 1.2); density 800 kg/m^3; place corner(0, 0, 0) at (0, 0, 0) }\n"
+        "for i in 0..1 { for j in 0..1 {\n"
+        "  mount iso[i, j] { connect ground to cab at cab.corner(i, j, 0); stiffness (120, 120, 200) kN/m; loss 0.15 }\n"
+        "} }\n"
+        "analysis spectrum { modes 1; input y = spectrum((1 Hz, 1 gn), (100 Hz, 25 gn)) }\n";
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&buf, &len), *null = fopen("/dev/null", "w");
+    mrb_diag *d = mrb_diag_new(mem);
+    mrb_model *m = mrb_parse_string("one.mrb", src1, NULL, 0, d);
+    mrb_system sys;
+    memset(&sys, 0, sizeof sys);
+    if (m && mrb_assemble(m, &sys, d) == 0)
+        TRUE("spectrum: one mode runs", mrb_run_spectrum(null, m, &sys, &m->analysis[0], NULL, d) == 0);
+    fflush(mem);
+    TRUE("spectrum: less than 90 % of the mass along y is named", buf && strstr(buf, "carry 79.2 % of the mass along y"));
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+    fclose(mem);
+    fclose(null);
+    free(buf);
+}
+
 int main(void)
 {
+    test_spectrum();
     test_filter();
     test_closed_forms();
     test_transient_srs();

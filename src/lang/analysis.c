@@ -33,13 +33,14 @@ static int body_of(ev *e, const mrb_node *n)
 }
 
 
-static const char *const setting_names[5][24] = {
+static const char *const setting_names[6][24] = {
     {"time", "loads"},
     {"modes", "torque_roll"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
      "loss_frequency", "mounts", "method", "modes", "loads", "srs", "srs_q", "srs_points", "fragility"},
     {"from", "points", "log", "linear", "output", "point", "bodies", "mounts", "at", "resonances", "loads", "units"},
     {"from", "points", "input", "correlation", "point", "bodies", "mounts", "output", "method", "modes"},
+    {"input", "combine", "modes", "zeta", "point", "bodies", "mounts", "output"},
 };
 
 /* The breakpoints (frequency, value) of psd(...) or of a tuple of pairs
@@ -367,6 +368,68 @@ static int srs_setting(ev *e, mrb_analysis *a, const mrb_node *s)
     return 1;
 }
 
+/* 'input AXIS = spectrum((f1, A1), ...)', 'combine srss|cqc|abs', 'zeta Z':
+ * a response spectrum analysis.  Returns 0 after an error. */
+static int spectrum_setting(ev *e, mrb_analysis *a, const mrb_node *s)
+{
+    if (!strcmp(s->s, "input")) {
+        static const char *const axes[3] = {"x", "y", "z"};
+        int j = -1;
+        for (int k = 0; s->b && !s->op && k < 3; k++)
+            if (!strcmp(s->b->s, axes[k]) && !s->b->ix)
+                j = k;
+        if (j < 0) {
+            mrb_error(e->d, s->loc, "write 'input x = spectrum(...)', 'input y = ...' or 'input z = ...': the design "
+                      "shock spectrum along a global axis of the base");
+            return 0;
+        }
+        for (int k = 0; k < a->nrin; k++)
+            if (a->rin[k].axis == j) {
+                mrb_error(e->d, s->loc, "the input along %s is given twice", axes[j]);
+                return 0;
+            }
+        const mrb_node *c = s->a;
+        if (c->kind != N_CALL || strcmp(c->s, "spectrum")) {
+            mrb_error(e->d, c->loc, "an input is a design spectrum: spectrum((f1, A1), (f2, A2), ...), A the peak "
+                      "acceleration in gn or m/s^2");
+            return 0;
+        }
+        mrb_rinput in;
+        memset(&in, 0, sizeof in);
+        in.axis = j;
+        in.load = -1;
+        in.loc = s->b->loc;
+        in.n = read_breakpoints(e, c, "spectrum()", mrb_dim_accel, "a design spectrum", "gn or m/s^2", &in.f, &in.s);
+        if (!in.n)
+            return 0;
+        in.name = mrb_xstrdup(axes[j]);
+        a->rin = mrb_xrealloc(a->rin, (size_t)(a->nrin + 1) * sizeof *a->rin);
+        a->rin[a->nrin++] = in;
+        return 1;
+    }
+    if (!strcmp(s->s, "combine")) {
+        static const char *const how[3] = {"srss", "cqc", "abs"};
+        const char *w = s->a && s->a->kind == N_ID && !s->a->ix ? s->a->s : "";
+        for (int k = 0; k < 3; k++)
+            if (!strcmp(w, how[k])) {
+                a->combine = k;
+                return 1;
+            }
+        mrb_error(e->d, s->a ? s->a->loc : s->loc, "combine expects srss (square root of the sum of squares), cqc "
+                  "(complete quadratic combination, with the modes' damping) or abs (the absolute sum)");
+        return 0;
+    }
+    value v = mrbl_eval(e, s->a);
+    if (!mrbl_want_num(e, s->a, &v, mrb_dim_none, "zeta"))
+        return 0;
+    if (!(v.x > 0) || !(v.x < 1)) {
+        mrb_error(e->d, s->a->loc, "zeta is a damping ratio above 0 and below 1, got %g (5 %% is 0.05)", v.x);
+        return 0;
+    }
+    a->zeta = v.x;
+    return 1;
+}
+
 /* One setting of a transient analysis; returns 0 after an error. */
 static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
 {
@@ -593,7 +656,7 @@ static int modal_torque_roll(ev *e, mrb_analysis *a, const mrb_node *s)
 
 void mrbl_do_analysis(ev *e, const mrb_node *blk)
 {
-    static const char *const kinds[] = {"static", "modal", "transient", "frequency", "random"};
+    static const char *const kinds[] = {"static", "modal", "transient", "frequency", "random", "spectrum"};
     static const char *const later[] = {"harmonic"};
     if (!strcmp(blk->s, "statespace")) {
         mrb_error(e->d, blk->loc, "the state-space form is a command, not an analysis: run 'mrb statespace FILE'");
@@ -609,18 +672,19 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
         a.uscale[q] = 1;
         snprintf(a.uname[q], sizeof a.uname[q], "%s", si[q]);
     }
-    for (int i = 0; i < 5; i++)
+    for (int i = 0; i < 6; i++)
         if (!strcmp(blk->s, kinds[i]))
             a.kind = i;
     if (a.kind < 0) {
         for (int i = 0; i < 1; i++)
             if (!strcmp(blk->s, later[i])) {
                 mrb_error(e->d, blk->loc, "analysis '%s' is not available in this version of mrb "
-                          "(available: static, modal, transient, frequency, random)", blk->s);
+                          "(available: static, modal, transient, frequency, random, spectrum)", blk->s);
                 return;
             }
-        const char *hint = mrb_suggest(blk->s, kinds, 5);
-        mrb_error(e->d, blk->loc, "unknown analysis '%s'%s%s%s (expected static, modal, transient, frequency or random)", blk->s,
+        const char *hint = mrb_suggest(blk->s, kinds, 6);
+        mrb_error(e->d, blk->loc, "unknown analysis '%s'%s%s%s (expected static, modal, transient, frequency, random "
+                  "or spectrum)", blk->s,
                   hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
         return;
     }
@@ -700,6 +764,12 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
                 a.loads = mrb_xstrdup(v.s);
                 a.loads_loc = s->a->loc;
             }
+            continue;
+        }
+        if (a.kind == MRB_AN_SPECTRUM && (!strcmp(s->s, "input") || !strcmp(s->s, "combine") ||
+                                          !strcmp(s->s, "zeta"))) {
+            if (!spectrum_setting(e, &a, s))
+                bad = 1;
             continue;
         }
         if (a.kind == MRB_AN_TRANSIENT && (!strcmp(s->s, "srs") || !strcmp(s->s, "srs_q") ||
@@ -811,7 +881,14 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             bad = 1;
             continue;
         }
-        if (a.kind == MRB_AN_TRANSIENT || a.kind == MRB_AN_FREQUENCY || a.kind == MRB_AN_RANDOM) {
+        if (a.kind == MRB_AN_TRANSIENT || a.kind == MRB_AN_FREQUENCY || a.kind == MRB_AN_RANDOM ||
+            a.kind == MRB_AN_SPECTRUM) {
+            if (a.kind == MRB_AN_SPECTRUM && !strcmp(s->s, "output") &&
+                !(s->a->kind == N_ID && !strcmp(s->a->s, "mounts"))) {
+                mrb_error(e->d, s->a->loc, "output expects mounts (their peak forces and deflections)");
+                bad = 1;
+                continue;
+            }
             if (!transient_setting(e, &a, s))
                 bad = 1;
             continue;
@@ -876,6 +953,11 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             a.npoints = 200;
         a.logspace = 1;
         a.resonances = 1;
+    }
+    if (a.kind == MRB_AN_SPECTRUM && !bad && !a.nrin) {
+        mrb_error(e->d, blk->loc, "analysis spectrum needs an input: 'input z = spectrum((f1, A1), (f2, A2), ...)', "
+                  "the design shock spectrum along x, y or z");
+        bad = 1;
     }
     if (a.kind == MRB_AN_TRANSIENT && !bad) {
         if (!a.t_end) {

@@ -434,3 +434,32 @@ void mrb_warn_unbalance(const mrb_model *m, const char *what, mrb_loc loc, mrb_d
             return;
         }
 }
+
+void mrb_outcol_add(int *ncol, char ***label, const char ***unit, int **kind, int **mount, int **axis, int k,
+                    const char *name, const char *what, const char *u)
+{
+    size_t n = (size_t)*ncol + 1;
+    *label = mrb_xrealloc(*label, n * sizeof **label);
+    *unit = mrb_xrealloc(*unit, n * sizeof **unit);
+    *kind = mrb_xrealloc(*kind, n * sizeof **kind);
+    *mount = mrb_xrealloc(*mount, n * sizeof **mount);
+    *axis = mrb_xrealloc(*axis, n * sizeof **axis);
+    size_t len = strlen(name) + strlen(what) + 1;
+    (*label)[*ncol] = mrb_xmalloc(len);
+    snprintf((*label)[*ncol], len, "%s%s", name, what);
+    (*unit)[*ncol] = u;
+    (*kind)[*ncol] = k;
+    (*mount)[*ncol] = (*axis)[*ncol] = -1;
+    (*ncol)++;
+}
+
+void mrb_outcol_free(int ncol, char **label, const char **unit, int *kind, int *mount, int *axis)
+{
+    for (int i = 0; label && i < ncol; i++)
+        free(label[i]);
+    free(label);
+    free((void *)unit);
+    free(kind);
+    free(mount);
+    free(axis);
+}

@@ -134,6 +134,13 @@ const struct mrb_element_ops *mrb_harmonic_element(const mrb_model *m, int e, co
 int mrb_plot_srs(const char *dir, const char *csv, const char *script, const mrb_model *m, const mrb_analysis *a,
                  int nsig, const char *const *label, const int *kind, const double *peak, double q, mrb_diag *d);
 
+/* The labelled outputs of the random and spectrum results: a new one of
+ * kind k, labelled name + what, in unit u (not copied), its mount and axis
+ * -1; and their release. */
+void mrb_outcol_add(int *ncol, char ***label, const char ***unit, int **kind, int **mount, int **axis, int k,
+                    const char *name, const char *what, const char *u);
+void mrb_outcol_free(int ncol, char **label, const char **unit, int *kind, int *mount, int *axis);
+
 /* The random analysis' figure from csv: its inputs, then ncol outputs
  * with their labels, of kind MRB_RO_*, with their RMS and
  * largest PSD. */

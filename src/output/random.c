@@ -190,30 +190,12 @@ static double moment(const double *f, const double *y, int n, int stride, int k)
 /* A new output column. */
 static void col(rctx *c, int kind, const char *name, const char *what, const char *unit)
 {
-    size_t n = (size_t)c->ncol + 1;
-    c->label = mrb_xrealloc(c->label, n * sizeof *c->label);
-    c->unit = mrb_xrealloc(c->unit, n * sizeof *c->unit);
-    c->kind = mrb_xrealloc(c->kind, n * sizeof *c->kind);
-    c->mount = mrb_xrealloc(c->mount, n * sizeof *c->mount);
-    c->axis = mrb_xrealloc(c->axis, n * sizeof *c->axis);
-    size_t len = strlen(name) + strlen(what) + 1;
-    c->label[c->ncol] = mrb_xmalloc(len);
-    snprintf(c->label[c->ncol], len, "%s%s", name, what);
-    c->unit[c->ncol] = unit;
-    c->kind[c->ncol] = kind;
-    c->mount[c->ncol] = c->axis[c->ncol] = -1;
-    c->ncol++;
+    mrb_outcol_add(&c->ncol, &c->label, &c->unit, &c->kind, &c->mount, &c->axis, kind, name, what, unit);
 }
 
 void mrb_random_free(mrb_random_result *r)
 {
-    for (int i = 0; r->label && i < r->ncol; i++)
-        free(r->label[i]);
-    free(r->label);
-    free(r->unit);
-    free(r->kind);
-    free(r->mount);
-    free(r->axis);
+    mrb_outcol_free(r->ncol, r->label, r->unit, r->kind, r->mount, r->axis);
     free(r->f);
     free(r->S);
     free(r->rms);
