@@ -199,6 +199,46 @@ static void test_shock_pulses(int modal)
     }
 }
 
+/* ---- rattle space ------------------------------------------------------------ */
+
+/* A step force F on an undamped SDOF deflects its mount to 2 F / k at
+ * t = pi / w (and every odd multiple): the rattle-space table says so,
+ * against the travel. */
+static void test_rattle_space(void)
+{
+    const char *src =
+        "body b { mass 10 kg; inertia (1, 1, 1) }\n"
+        "mount g { connect ground to b at b.cg; stiffness 4e4 N/m; rotational stiffness 100; travel (5, 5, 4) mm }\n"
+        "load p { on b; force (0, 0, 100 N) * step() }\n"
+        "analysis transient { end 0.2 s; step 0.01 ms; rtol 1e-10; atol 1e-14 }\n";
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&buf, &len);
+    mrb_diag *d = mrb_diag_new(NULL);
+    mrb_model *m = mrb_parse_string("rattle.mrb", src, NULL, 0, d);
+    mrb_system sys;
+    memset(&sys, 0, sizeof sys);
+    if (m && mrb_assemble(m, &sys, d) == 0)
+        TRUE("rattle: the transient runs", mrb_run_transient(mem, m, &sys, &m->analysis[0], NULL, d) == 0);
+    fflush(mem);
+    const char *row = buf ? strstr(buf, "rattle space") : NULL;
+    row = row ? strstr(row, "\n                          R ") : NULL;
+    double dmm = 0, tr = 0, use = 0, t = 0;
+    TRUE("rattle: the table has the R axis", row && sscanf(row + 29, "%lf %lf %lf %lf", &dmm, &tr, &use, &t) == 4);
+    double k = 4e4, w = sqrt(k / 10);
+    CLOSE("rattle: the peak deflection is 2 F / k", dmm, 1e3 * 2 * 100 / k, 1e-5, 0);
+    /* undamped, every odd multiple of pi / w is the same peak to roundoff */
+    CLOSE("rattle: at a time where cos(w t) = -1", cos(w * t), -1, 0, 1e-6);
+    CLOSE("rattle: its use of the 4 mm travel", use, 100 * 5.0 / 4, 1e-3, 0);
+    TRUE("rattle: over its travel, flagged", row && strstr(row, "OVER") && strstr(row, "OVER") < strchr(row + 1, '\n') + 1);
+    TRUE("rattle: and warned", strstr(mrb_diag_text(d), "beyond its travel of 4 mm") != NULL);
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+    fclose(mem);
+    free(buf);
+}
+
 /* ---- the matrix exponential of a small dense matrix ----------------------------- */
 
 static void matmul(int n, const double *A, const double *B, double *C)
@@ -532,6 +572,7 @@ int main(void)
     test_sdof_pulse(1);
     test_shock_pulses(0);
     test_shock_pulses(1);
+    test_rattle_space();
     test_prism_expm();
     test_energy();
     test_chain_step(0);

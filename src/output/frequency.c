@@ -426,7 +426,6 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
         rc = MRB_EOUTPUT;
         goto done;
     }
-    mrb_travel_warn(&c.travel, m, "analysis frequency", a->loc, d);
     if (a->nlist)
         fprintf(f, "\nfrequency response at %d frequenc%s from %g to %g Hz (x(t) = Im(X exp(i w t)) for sin(w t + "
                    "phase) loads)\n", a->nlist, a->nlist == 1 ? "y" : "ies", a->f_from, a->f_to);
@@ -452,6 +451,8 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
             fprintf(f, "  %-36s %14.6g %12.6g\n", lab, c.peak[i], c.fpeak[i]);
         }
     }
+    mrb_travel_report(f, &c.travel, m);
+    mrb_travel_warn(&c.travel, m, "analysis frequency", a->loc, d);
     rc = 0;
     if (dir && c.nbody > 0) {
         char *script = mrb_result_name("frequency", a, ".gp");
@@ -479,6 +480,7 @@ done:
     for (int k = 0; k < 3; k++)
         free(c.tr[k]);
     free(c.travel.beyond);
+    free(c.travel.peak);
     mrb_reactions_free(&c.re);
     return rc;
 }

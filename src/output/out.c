@@ -356,7 +356,7 @@ void mrb_travel_check(mrb_travel *tr, const mrb_model *m, double t, const double
 {
     for (int i = 0; i < m->nmount; i++) {
         const mrb_mount *mt = &m->mount[i];
-        if (!(mt->travel[0] > 0) || (tr->beyond && tr->beyond[i]))
+        if (!(mt->travel[0] > 0))
             continue;
         double defl[3], di[3] = {0, 0, 0}, force[3];
         mrb_mount_ops.response(m, i, q, NULL, 0, defl, force);
@@ -365,6 +365,15 @@ void mrb_travel_check(mrb_travel *tr, const mrb_model *m, double t, const double
             for (int a = 0; a < 3; a++)
                 defl[a] = hypot(defl[a], di[a]);
         }
+        if (!tr->peak)
+            tr->peak = mrb_xcalloc(6 * (size_t)m->nmount + 1, sizeof *tr->peak);
+        for (int a = 0; a < 3; a++)
+            if (fabs(defl[a]) > tr->peak[6L * i + 2 * a]) {
+                tr->peak[6L * i + 2 * a] = fabs(defl[a]);
+                tr->peak[6L * i + 2 * a + 1] = t;
+            }
+        if (tr->beyond && tr->beyond[i])
+            continue;
         for (int a = 0; a < 3; a++)
             if (fabs(defl[a]) > mt->travel[a]) {
                 if (!tr->beyond)
@@ -378,6 +387,26 @@ void mrb_travel_check(mrb_travel *tr, const mrb_model *m, double t, const double
                 }
                 break;
             }
+    }
+}
+
+void mrb_travel_report(FILE *f, const mrb_travel *tr, const mrb_model *m)
+{
+    if (!tr->peak)
+        return;
+    const char *at = tr->harmonic ? "f [Hz]" : "t [s]";
+    fprintf(f, "  rattle space: the mounts' largest deflection%s against their travel\n",
+            tr->harmonic ? " amplitudes" : "s");
+    fprintf(f, "  %-20s %4s %12s %12s %8s %12s\n", "mount", "axis", "|d| [mm]", "travel [mm]", "use [%]", at);
+    for (int i = 0; i < m->nmount; i++) {
+        const mrb_mount *mt = &m->mount[i];
+        if (!(mt->travel[0] > 0))
+            continue;
+        for (int a = 0; a < 3; a++) {
+            double p = tr->peak[6L * i + 2 * a], use = 100 * p / mt->travel[a];
+            fprintf(f, "  %-20s %4c %12.6g %12.6g %8.1f %12.6g%s\n", a ? "" : mt->name, "PQR"[a], 1e3 * p,
+                    1e3 * mt->travel[a], use, tr->peak[6L * i + 2 * a + 1], use > 100 ? "  OVER" : "");
+        }
     }
 }
 
@@ -399,6 +428,7 @@ void mrb_travel_warn(mrb_travel *tr, const mrb_model *m, const char *what, mrb_l
                         others, 1e3 * tr->defl, "PQR"[tr->axis], tr->t, 1e3 * mt->travel[tr->axis]);
     }
     free(tr->beyond);
+    free(tr->peak);
     memset(tr, 0, sizeof *tr);
 }
 

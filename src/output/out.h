@@ -68,11 +68,15 @@ typedef struct mrb_travel {
     double t, defl;
     unsigned char *beyond;   /* per mount */
     int harmonic;            /* set by the caller: t is a frequency, defl an amplitude */
+    double *peak;            /* 6 per mount: the largest |d| along P, Q, R and its t */
 } mrb_travel;
 /* At t (s, or Hz when harmonic) with the bodies at q (and qi, the
  * imaginary part of a harmonic motion, or NULL). */
 void mrb_travel_check(mrb_travel *tr, const mrb_model *m, double t, const double *q, const double *qi);
 void mrb_travel_warn(mrb_travel *tr, const mrb_model *m, const char *what, mrb_loc loc, mrb_diag *d);
+/* The rattle-space table of the mounts that declare a travel: each axis's
+ * largest deflection, the travel, the share used, and when. */
+void mrb_travel_report(FILE *f, const mrb_travel *tr, const mrb_model *m);
 /* Warn that what (an analysis other than the frequency response) takes
  * the mounts' tables of frequency at their reference frequencies. */
 void mrb_warn_tables(const mrb_model *m, const char *what, mrb_loc loc, mrb_diag *d);

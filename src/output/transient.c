@@ -581,7 +581,6 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         goto done;
     }
     warn_large_rotation(m, a, c.bpeak, d);
-    mrb_travel_warn(&c.travel, m, "analysis transient", a->loc, d);
     fprintf(f, "\ntransient response, 0 to %g s, output every %g s (%s start)\n", a->t_end, a->dt,
             a->initial == MRB_IC_STATIC ? "static equilibrium" : "zero");
     if (a->method != MRB_TR_DIRECT) {
@@ -600,10 +599,16 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
     mrb_say_selection(f, m, a, c.nbody);
     if (c.ncol <= 120) {
         fprintf(f, "  %-28s %14s %12s\n", "output", "peak |value|", "at t [s]");
-        for (int i = 0; i < c.ncol; i++)
-            fprintf(f, "  %-28s %14.6g %12.6g\n", c.col[i].label, c.peak[i], c.tpeak[i]);
+        for (int i = 0; i < c.ncol; i++) {
+            fprintf(f, "  %-28s %14.6g %12.6g", c.col[i].label, c.peak[i], c.tpeak[i]);
+            if (strstr(c.col[i].label, "'' [m/s^2]"))       /* an acceleration: in gn too */
+                fprintf(f, "  (%.4g gn)", c.peak[i] / 9.80665);
+            fputc('\n', f);
+        }
     } else
         fprintf(f, "  (%d outputs: their peaks are not listed; select bodies with 'bodies \"pattern\"')\n", c.ncol);
+    mrb_travel_report(f, &c.travel, m);
+    mrb_travel_warn(&c.travel, m, "analysis transient", a->loc, d);
     rc = write_peaks(f, m, a, dir, c.bpeak, d);
     int src = write_srs(f, &c, dir, d);
     if (src && !rc)
@@ -635,6 +640,7 @@ done:
     free(c.g);
     free(c.react);
     free(c.travel.beyond);
+    free(c.travel.peak);
     free(c.siglab);
     free(c.sigkind);
     free(c.sigi);
