@@ -344,25 +344,16 @@ static void test_travel(void)
         "  rotational stiffness 1e4; rotational damping 5; travel (10, 10, 0.2) mm }\n"
         "analysis random { from 5 Hz to 500 Hz; output mounts\n"
         "  input z = psd((5 Hz, 0.02 gn^2/Hz), (500 Hz, 0.02 gn^2/Hz)) }\n";
-    char *buf = NULL;
-    size_t len = 0;
-    FILE *mem = open_memstream(&buf, &len);
-    mrb_diag *d = mrb_diag_new(mem);
-    mrb_model *m = mrb_parse_string("travel.mrb", src, NULL, 0, d);
-    mrb_system sys;
-    memset(&sys, 0, sizeof sys);
+    fixture fx;
+    if (!setup(&fx, src, NULL))
+        return;
     FILE *null = fopen("/dev/null", "w");
-    if (m && mrb_assemble(m, &sys, d) == 0)
-        TRUE("travel: runs", mrb_run_random(null, m, &sys, &m->analysis[0], NULL, d) == 0);
+    TRUE("travel: runs", mrb_run_random(null, fx.m, &fx.sys, &fx.m->analysis[0], NULL, fx.d) == 0);
     fclose(null);
-    fflush(mem);
+    const char *msg = mrb_diag_text(fx.d);
     TRUE("travel: the 3-sigma deflection passes 0.2 mm and is named",
-         buf && strstr(buf, "mount 'm' deflects") && strstr(buf, "along R at 3 sigma"));
-    mrb_system_free(&sys);
-    mrb_model_free(&m);
-    mrb_diag_free(&d);
-    fclose(mem);
-    free(buf);
+         strstr(msg, "mount 'm' deflects") && strstr(msg, "along R at 3 sigma"));
+    teardown(&fx);
 }
 
 int main(void)

@@ -336,23 +336,15 @@ static void test_spectrum(void)
         "  mount iso[i, j] { connect ground to cab at cab.corner(i, j, 0); stiffness (120, 120, 200) kN/m; loss 0.15 }\n"
         "} }\n"
         "analysis spectrum { modes 1; input y = spectrum((1 Hz, 1 gn), (100 Hz, 25 gn)) }\n";
-    char *buf = NULL;
-    size_t len = 0;
-    FILE *mem = open_memstream(&buf, &len), *null = fopen("/dev/null", "w");
-    mrb_diag *d = mrb_diag_new(mem);
-    mrb_model *m = mrb_parse_string("one.mrb", src1, NULL, 0, d);
-    mrb_system sys;
-    memset(&sys, 0, sizeof sys);
-    if (m && mrb_assemble(m, &sys, d) == 0)
-        TRUE("spectrum: one mode runs", mrb_run_spectrum(null, m, &sys, &m->analysis[0], NULL, d) == 0);
-    fflush(mem);
-    TRUE("spectrum: less than 90 % of the mass along y is named", buf && strstr(buf, "carry 79.2 % of the mass along y"));
-    mrb_system_free(&sys);
-    mrb_model_free(&m);
-    mrb_diag_free(&d);
-    fclose(mem);
+    fixture fx;
+    if (!setup(&fx, src1, NULL))
+        return;
+    FILE *null = fopen("/dev/null", "w");
+    TRUE("spectrum: one mode runs", mrb_run_spectrum(null, fx.m, &fx.sys, &fx.m->analysis[0], NULL, fx.d) == 0);
     fclose(null);
-    free(buf);
+    TRUE("spectrum: less than 90 % of the mass along y is named",
+         strstr(mrb_diag_text(fx.d), "carry 79.2 % of the mass along y") != NULL);
+    teardown(&fx);
 }
 
 int main(void)

@@ -211,15 +211,15 @@ static void test_rattle_space(void)
         "mount g { connect ground to b at b.cg; stiffness 4e4 N/m; rotational stiffness 100; travel (5, 5, 4) mm }\n"
         "load p { on b; force (0, 0, 100 N) * step() }\n"
         "analysis transient { end 0.2 s; step 0.01 ms; rtol 1e-10; atol 1e-14 }\n";
+    run r;
+    memset(&r, 0, sizeof r);
+    r.d = mrb_diag_new(NULL);
+    r.m = mrb_parse_string("rattle.mrb", src, NULL, 0, r.d);
     char *buf = NULL;
     size_t len = 0;
     FILE *mem = open_memstream(&buf, &len);
-    mrb_diag *d = mrb_diag_new(NULL);
-    mrb_model *m = mrb_parse_string("rattle.mrb", src, NULL, 0, d);
-    mrb_system sys;
-    memset(&sys, 0, sizeof sys);
-    if (m && mrb_assemble(m, &sys, d) == 0)
-        TRUE("rattle: the transient runs", mrb_run_transient(mem, m, &sys, &m->analysis[0], NULL, d) == 0);
+    if (r.m && mrb_assemble(r.m, &r.sys, r.d) == 0)
+        TRUE("rattle: the transient runs", mrb_run_transient(mem, r.m, &r.sys, &r.m->analysis[0], NULL, r.d) == 0);
     fflush(mem);
     const char *row = buf ? strstr(buf, "rattle space") : NULL;
     row = row ? strstr(row, "\n                          R ") : NULL;
@@ -231,12 +231,10 @@ static void test_rattle_space(void)
     CLOSE("rattle: at a time where cos(w t) = -1", cos(w * t), -1, 0, 1e-6);
     CLOSE("rattle: its use of the 4 mm travel", use, 100 * 5.0 / 4, 1e-3, 0);
     TRUE("rattle: over its travel, flagged", row && strstr(row, "OVER") && strstr(row, "OVER") < strchr(row + 1, '\n') + 1);
-    TRUE("rattle: and warned", strstr(mrb_diag_text(d), "beyond its travel of 4 mm") != NULL);
-    mrb_system_free(&sys);
-    mrb_model_free(&m);
-    mrb_diag_free(&d);
+    TRUE("rattle: and warned", strstr(mrb_diag_text(r.d), "beyond its travel of 4 mm") != NULL);
     fclose(mem);
     free(buf);
+    finish(&r);
 }
 
 /* ---- the matrix exponential of a small dense matrix ----------------------------- */
