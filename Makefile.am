@@ -53,7 +53,8 @@ dist_doc_DATA = README.md HACKING.md doc/language.md doc/theory.md doc/statespac
 modelsdir = $(pkgdatadir)/models
 dist_models_DATA = models/bar.mrb models/chain.mrb models/chain2.mrb models/chain8.mrb \
 	models/engine.mrb models/freefree.mrb models/grid.mrb models/halfcar.mrb models/prism.mrb \
-	models/quartercar.mrb models/twostage.mrb models/genset.mrb models/pivot.mrb models/cabinet.mrb
+	models/quartercar.mrb models/twostage.mrb models/genset.mrb models/pivot.mrb models/cabinet.mrb \
+	models/shockmount.mrb models/shockmount_record.csv
 
 # The man page names the installed copies of the documents and models.
 doc/mrb.1: $(top_srcdir)/doc/mrb.1.in Makefile

@@ -766,6 +766,11 @@ MRB_API void mrb_spectrum_free(mrb_spectrum_result *r);
 /* Der Kiureghian's CQC correlation of two modes of angular frequencies wi,
  * wj and damping ratios zi, zj (1 for i = j). */
 MRB_API double mrb_cqc_rho(double wi, double wj, double zi, double zj);
+/* Combine the modes' responses resp[j * nc + o] (nm modes, nc outputs) of
+ * each output o by how (MRB_COMBINE_*) into out[o]; modes with lambda <= 0
+ * (rigid) take no part in CQC. */
+MRB_API void mrb_modal_combine(const double *resp, int nm, int nc, const double *lambda, const double *zeta, int how,
+                               double *out);
 MRB_API int mrb_run_spectrum(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                              const char *dir, mrb_diag *d);
 

@@ -26,6 +26,11 @@
  *                              in the mode closest to HZ and the torque-roll axis
  *   random LABEL VALUE TOL     the RMS of output LABEL ("b.z''", "top.z relative",
  *                              "m.FR": its words) of the first 'analysis random'
+ *   spectrum LABEL VALUE TOL   the combined peak of output LABEL of the first
+ *                              'analysis spectrum'
+ *   srs base.AXIS'' HZ VALUE TOL  the maximax shock response spectrum at HZ of the
+ *                              base acceleration of the first transient with 'srs'
+ *                              (its loads, sampled at its step, its Q)
  *
  * DOF is x, y, z, alpha, beta or gamma.  A check passes when
  * |got - want| <= TOL |want|, or |got| <= TOL when want is 0 (TOL is then
@@ -97,8 +102,9 @@ typedef struct kase {
     mrb_diag *d;
     mrb_model *m;
     mrb_system sys;
-    int have_modal, have_static, have_transient, have_random;   /* 1 ok, -1 failed */
+    int have_modal, have_static, have_transient, have_random, have_spectrum;   /* 1 ok, -1 failed */
     mrb_random_result rnd;
+    mrb_spectrum_result spc;
     mrb_modal modal;
     double *q;
     rows tr;
@@ -212,6 +218,46 @@ static int need_random(kase *c, const char *where, int line)
     return c->have_random > 0;
 }
 
+static int need_spectrum(kase *c, const char *where, int line)
+{
+    if (!c->have_spectrum) {
+        const mrb_analysis *a = first(c->m, MRB_AN_SPECTRUM);
+        c->have_spectrum = -1;
+        if (!a)
+            fail(where, line, "the model has no 'analysis spectrum'");
+        else if (mrb_spectrum(c->m, &c->sys, a, &c->spc, c->d))
+            fail(where, line, "the spectrum analysis fails");
+        else
+            c->have_spectrum = 1;
+    }
+    return c->have_spectrum > 0;
+}
+
+/* The maximax SRS at hz of the base acceleration along axis j of the first
+ * transient with 'srs', sampled at its output step; -1 without one. */
+static double base_srs(kase *c, int j, double hz, const char *where, int line)
+{
+    const mrb_analysis *a = NULL;
+    for (int i = 0; i < c->m->nanalysis && !a; i++)
+        if (c->m->analysis[i].kind == MRB_AN_TRANSIENT && c->m->analysis[i].srs_to > 0)
+            a = &c->m->analysis[i];
+    if (!a) {
+        fail(where, line, "no 'analysis transient' has 'srs'");
+        return -1;
+    }
+    mrb_model v;
+    const mrb_model *vm = mrb_model_case(c->m, a, &v);
+    long n = (long)floor(a->t_end / a->dt + 0.5) + 1;
+    double *x = calloc((size_t)n, sizeof *x), out[5];
+    for (long i = 0; i < n; i++)
+        for (int k = 0; k < vm->nbase; k++)
+            x[i] += vm->base_term[k].amp[j] * mrb_tfunc_eval(&vm->base_term[k].f, (double)i * a->dt);
+    mrb_srs(x, n, 1, a->dt, n, a->srs_q > 0 ? a->srs_q : 10, &hz, 1, out);
+    free(x);
+    mrb_model_case_free(&v);
+    return out[0];
+}
+
 static void finish(kase *c, const char *where)
 {
     if (c->path && !c->nchecks)
@@ -220,6 +266,8 @@ static void finish(kase *c, const char *where)
         mrb_modal_free(&c->modal);
     if (c->have_random > 0)
         mrb_random_free(&c->rnd);
+    if (c->have_spectrum > 0)
+        mrb_spectrum_free(&c->spc);
     free(c->q);
     free(c->tr.t);
     free(c->tr.q);
@@ -406,6 +454,30 @@ static void check_line(kase *c, const char *where, int line, char **w, int nw, c
         }
         snprintf(what, sizeof what, "random RMS of %s", lab);
         compare(where, line, what, c->rnd.rms[col], x[0], x[1]);
+    } else if (!strcmp(k, "spectrum") && nw == 4 && num(w[2], x) && num(w[3], x + 1)) {
+        if (!need_spectrum(c, where, line))
+            return;
+        int col = -1;
+        for (int i = 0; i < c->spc.ncol && col < 0; i++)
+            if (!strcmp(c->spc.label[i], w[1]))
+                col = i;
+        if (col < 0) {
+            fail(where, line, "the spectrum analysis has no output of this label");
+            return;
+        }
+        snprintf(what, sizeof what, "spectrum peak of %s", w[1]);
+        compare(where, line, what, c->spc.peak[col], x[0], x[1]);
+    } else if (!strcmp(k, "srs") && nw == 5 && num(w[2], x) && num(w[3], x + 1) && num(w[4], x + 2)) {
+        int j = !strcmp(w[1], "base.x''") ? 0 : !strcmp(w[1], "base.y''") ? 1 : !strcmp(w[1], "base.z''") ? 2 : -1;
+        if (j < 0) {
+            fail(where, line, "srs checks the base's acceleration: base.x'', base.y'' or base.z''");
+            return;
+        }
+        double got = base_srs(c, j, x[0], where, line);
+        if (got < 0)
+            return;
+        snprintf(what, sizeof what, "input SRS of %s at %.6g Hz", w[1], x[0]);
+        compare(where, line, what, got, x[1], x[2]);
     } else {
         c->nchecks--;
         snprintf(what, sizeof what, "cannot read this line (a '%s' with %d words)", k, nw);

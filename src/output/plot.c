@@ -524,7 +524,10 @@ int mrb_plot_srs(const char *dir, const char *csv, const char *script, const mrb
     for (int fmt = 0; fmt < 2; fmt++) {
         terminal(f, fmt, 1100, 650, stem);
         char what[120];
-        snprintf(what, sizeof what, "shock response spectra, Q = %g", q);
+        if (a->loads)
+            snprintf(what, sizeof what, "shock response spectra, Q = %g (loads %.60s)", q, a->loads);
+        else
+            snprintf(what, sizeof what, "shock response spectra, Q = %g", q);
         fprintf(f, "set title ");
         title_of(f, m, "%s", what);
         fprintf(f, " font ',14'\nplot ");

@@ -416,8 +416,10 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     memset(&s, 0, sizeof s);             /* every exit frees it */
     double t0 = now();
     if (m->base && m->base != MRB_BASE_ACCELERATION) {
-        mrb_error(d, mrb_noloc, "transient: give the base motion as an acceleration; a displacement or velocity "
-                  "history is for analysis frequency");
+        mrb_error(d, mrb_noloc, "transient: give the base motion as an acceleration: the transient is solved "
+                  "relative to the base, whose load is -M R a_g, and the acceleration of a displacement or "
+                  "velocity history is its derivative, which has impulses at the corners of a pulse or a table "
+                  "that no integrator can take (a displacement or velocity history is for analysis frequency)");
         goto done;
     }
     if (init_solver(&s, m, sys, an->loss_freq, d))

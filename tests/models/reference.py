@@ -737,8 +737,101 @@ def cabinet():
     return r
 
 
+def shockmount():
+    m = 45.0
+    c = np.array([0.25, 0.2, 0.15])
+    mdl = Model()
+    b = mdl.body("box", m, c, box_inertia(m, 0.5, 0.4, 0.3))
+    for i in (0, 1):
+        for j in (0, 1):
+            mdl.mount(None, b, (0.5 * i, 0.4 * j, 0.0), (60e3, 60e3, 150e3))
+    f, phi, energy = mdl.modes()
+    r = Ref("shockmount", "an equipment box on four shock isolators")
+    r.comment("second method: numpy 6 x 6, the six frequencies")
+    for x in f:
+        r.add("mode", x, 1e-9)
+    r.add("zero", 0)
+    # the response spectrum analysis, CQC, every mode damped by half the
+    # isolators' loss factor 0.2, the inputs along z and y combined by SRSS
+    M, K, _ = mdl.matrices()
+    gn = 9.80665
+    def spec(fr, pts):
+        fs = np.array([p[0] for p in pts])
+        a = np.array([p[1] for p in pts]) * gn
+        if fr <= fs[0]:
+            return a[0]
+        if fr >= fs[-1]:
+            return a[-1]
+        return math.exp(np.interp(math.log(fr), np.log(fs), np.log(a)))
+    inputs = {2: [(2, 4), (40, 60), (1000, 60)], 1: [(2, 2), (40, 30), (1000, 30)]}
+    w = 2 * math.pi * f
+    zeta = np.full(6, 0.1)
+    def rho(i, j):
+        rr = w[j] / w[i]
+        zi, zj = zeta[i], zeta[j]
+        return 8 * math.sqrt(zi * zj) * (zi + rr * zj) * rr ** 1.5 / (
+            (1 - rr * rr) ** 2 + 4 * zi * zj * rr * (1 + rr * rr) + 4 * (zi * zi + zj * zj) * rr * rr)
+    corner = np.array([0.5, 0.4, 0.3]) - c
+    iso = np.array([0.0, 0.0, 0.0]) - c
+    def point(u, rr):
+        return u[0:3] + np.cross(u[3:6], rr)
+    outs = {"corner.z": lambda u, w2: point(u, corner)[2], "corner.y": lambda u, w2: point(u, corner)[1],
+            "corner.z''": lambda u, w2: w2 * point(u, corner)[2], "box.alpha": lambda u, w2: u[3],
+            "iso[0,0].dR": lambda u, w2: point(u, iso)[2], "iso[0,0].FR": lambda u, w2: 150e3 * point(u, iso)[2]}
+    peaks = {k: 0.0 for k in outs}
+    for d, pts in inputs.items():
+        R = np.zeros(6)
+        R[d] = 1
+        gam = phi.T @ M @ R
+        for k, fn in outs.items():
+            rj = np.array([fn(gam[j] * spec(f[j], pts) / w[j] ** 2 * phi[:, j], w[j] ** 2) for j in range(6)])
+            v = sum(rj[i] * rj[j] * (1 if i == j else rho(i, j)) for i in range(6) for j in range(6))
+            peaks[k] += v
+    r.comment("second method: the spectrum analysis by CQC (Der Kiureghian's rho, zeta 0.1), SRSS over y and z")
+    for k in outs:
+        r.add("spectrum", k, math.sqrt(peaks[k]), 1e-9)
+    # the input spectrum of the sawtooth: 20 gn from 2 ms rising for 11 ms,
+    # falling in 1 ms; a base-driven SDOF (Q = 10) integrated exactly for the
+    # piecewise-linear pulse (expm of the augmented 4 x 4), its peak on a
+    # 0.002 ms grid (a tenth of mrb's output step)
+    from scipy.linalg import expm
+    A0 = 20 * gn
+    def pulse(t):
+        if t < 0.002 or t >= 0.014:
+            return 0.0
+        return A0 * (t - 0.002) / 0.011 if t < 0.013 else A0 * (1 - (t - 0.013) / 0.001)
+    r.comment("second method: the sawtooth's input spectrum (maximax, Q = 10) by an exact SDOF integration")
+    for k in (12, 36, 60, 84, 100):
+        fr = 2 * 500 ** (k / 108)
+        wn = 2 * math.pi * fr
+        z = 0.05
+        dt = 2e-6
+        Mx = np.zeros((4, 4))
+        Mx[0, 1] = 1
+        Mx[1, 0] = -wn * wn
+        Mx[1, 1] = -2 * z * wn
+        Mx[1, 2] = -1
+        Mx[2, 3] = 1
+        P = expm(Mx * dt)
+        st = np.zeros(4)
+        best = 0.0
+        nsteps = int(round(max(0.014 + 3.0 / fr, 0.05) / dt))
+        prev = pulse(0.0)
+        for i in range(1, nsteps + 1):
+            cur = pulse(i * dt)
+            st[2] = prev
+            st[3] = (cur - prev) / dt
+            st = P @ st
+            prev = cur
+            best = max(best, abs(2 * z * wn * st[1] + wn * wn * st[0]))
+        # mrb's peak is over its 0.02 ms samples: at most (pi f dt)^2 / 2,
+        # 8e-4 at 631 Hz, below the continuous one
+        r.add("srs", "base.z''", "%.12g" % fr, best, 1e-3)
+    return r
+
+
 MODELS = [prism, engine, bar, quartercar, halfcar, twostage, lambda: chain(2), lambda: chain(8), freefree, train, grid,
-          genset, pivot, cabinet]
+          genset, pivot, cabinet, shockmount]
 
 
 def selftest():
