@@ -220,6 +220,9 @@ expect 0 "transmissibility" -- "$MRB" --no-plot frequency "$tmp/base.mrb" -o "$t
 head -1 "$tmp/base/frequency.csv" | grep -q 'b.z/base.z transmissibility \[1\]' && ok || bad "transmissibility columns"
 expect 1 "a displacement base in a transient" -- "$MRB" --no-plot transient "$tmp/base.mrb" -o "$tmp/base"
 has "$tmp/err" "give the base motion as an acceleration" "transient base input explained"
+sed 's/analysis transient { end 1 s }/analysis transient { end 1 s; method modal }/' "$tmp/base.mrb" >"$tmp/basem.mrb"
+expect 1 "a displacement base in a modal transient" -- "$MRB" --no-plot transient "$tmp/basem.mrb" -o "$tmp/basem"
+has "$tmp/err" "impulses at the corners" "the modal transient refuses it too, and says why"
 
 # ---- resource limits a user can raise --------------------------------------------------------
 awk 'BEGIN { for (i = 1; i <= 12; i++) printf "body b%d { mass 1; inertia (1, 1, 1) }\n", i }' >"$tmp/twelve.mrb"

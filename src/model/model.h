@@ -62,6 +62,10 @@ void mrb_input_vector(const mrb_model *m, const mrb_analysis *a, int k, double *
  * point to its last), the first max of them; returns how many there are. */
 int mrb_pulse_windows(const mrb_model *m, double *t0, double *t1, int max);
 
+/* 0 when the model's base motion (if any) is one a transient takes, an
+ * acceleration; else -1, with the reason reported. */
+int mrb_transient_base_ok(const mrb_model *m, mrb_diag *d);
+
 /* Free what an analysis owns (its points, initial conditions, patterns). */
 void mrb_analysis_clear(mrb_analysis *a);
 

@@ -521,6 +521,8 @@ int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_ana
                   "initial displacements and velocities to the direct method");
         return -1;
     }
+    if (mrb_transient_base_ok(m, d))
+        return -1;
     ns = load_shapes(m, sys, &sh);
     if (ns < 0)
         goto oom;

@@ -401,6 +401,17 @@ static const char *ida_advice(int flag)
     }
 }
 
+int mrb_transient_base_ok(const mrb_model *m, mrb_diag *d)
+{
+    if (!m->base || m->base == MRB_BASE_ACCELERATION)
+        return 0;
+    mrb_error(d, mrb_noloc, "transient: give the base motion as an acceleration: the transient is solved relative to "
+              "the base, whose load is -M R a_g, and the acceleration of a displacement or velocity history is its "
+              "derivative, which has impulses at the corners of a pulse or a table that no integrator can take (a "
+              "displacement or velocity history is for analysis frequency)");
+    return -1;
+}
+
 int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_output_fn out,
                   void *user, mrb_transient_stats *st, mrb_diag *d)
 {
@@ -415,13 +426,8 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     memset(st, 0, sizeof *st);
     memset(&s, 0, sizeof s);             /* every exit frees it */
     double t0 = now();
-    if (m->base && m->base != MRB_BASE_ACCELERATION) {
-        mrb_error(d, mrb_noloc, "transient: give the base motion as an acceleration: the transient is solved "
-                  "relative to the base, whose load is -M R a_g, and the acceleration of a displacement or "
-                  "velocity history is its derivative, which has impulses at the corners of a pulse or a table "
-                  "that no integrator can take (a displacement or velocity history is for analysis frequency)");
+    if (mrb_transient_base_ok(m, d))
         goto done;
-    }
     if (init_solver(&s, m, sys, an->loss_freq, d))
         goto done;
     if (SUNContext_Create(SUN_COMM_NULL, &ctx)) {
