@@ -145,7 +145,7 @@ static void test_transient_srs(void)
         "body box { mass 20 kg; inertia (0.3, 0.3, 0.3) }\n"
         "mount m { connect ground to box at box.cg; stiffness 2e5 N/m; damping 60 N*s/m; rotational stiffness 1e3 }\n"
         "base shock { acceleration (0, 0, 20 gn) * halfsine(start = 5 ms, width = 10 ms) }\n"
-        "analysis transient { end 0.3 s; step 0.01 ms; srs 5 Hz to 2000 Hz; srs_points 25; srs_q 1e6 }\n";
+        "analysis transient { end 0.3 s; step 0.01 ms; srs 5 Hz to 2000 Hz; srs_points 25; srs_q 1e6; output mounts }\n";
     fixture fx;
     if (setup(&fx, src, stdout)) {
         FILE *null = fopen("/dev/null", "w");
@@ -157,16 +157,20 @@ static void test_transient_srs(void)
         TRUE("srs: srs.csv written", f != NULL);
         char line[8192];
         int rows = 0;
-        double worst = 0;
+        double worst = 0, ratio = 0;
         while (f && fgets(line, sizeof line, f)) {
             if (rows++ == 0)
                 continue;
-            double fr = strtod(line, NULL), v[5];
+            /* f, base.z'' (5), box.x'' box.y'' box.z'' (5 each), m.FP m.FQ m.FR (5 each) */
+            double fr = strtod(line, NULL), v[35];
             char *p = strchr(line, ',');
-            for (int k = 0; k < 5 && p; k++) {
+            for (int k = 0; k < 35 && p; k++) {
                 v[k] = strtod(p + 1, NULL);
                 p = strchr(p + 1, ',');
             }
+            /* the mount is the only force on the box: m.FR = -m box.z'', so
+               its spectrum is the mass times the box's */
+            ratio = fmax(ratio, fabs(v[30] / (20 * v[15]) - 1));
             double x = fr * 0.01, res = fabs(1 - 4 * x * x) > 1e-9 ? 4 * x * fabs(cos(M_PI * x)) / fabs(1 - 4 * x * x)
                                                                    : M_PI / 2;
             worst = fmax(worst, fabs(v[3] / (20 * 9.80665) - res));
@@ -176,6 +180,7 @@ static void test_transient_srs(void)
         TRUE("srs: 25 frequencies and a header", rows == 26);
         CLOSE("srs: the base's residual spectrum through the transient", worst, 0, 0, 2e-3);
         printf("srs: a transient's base half sine, residual within %.1e of the closed form (the 0.01 ms step)\n", worst);
+        CLOSE("srs: the mount's force spectrum is the box's mass times its acceleration's", ratio, 0, 0, 1e-9);
     }
     teardown(&fx);
     char cmd[300];

@@ -159,10 +159,26 @@ static void srs_signals(tctx *c)
             c->sigi[c->nsig] = c->body[i];
             c->sigj[c->nsig++] = j;
         }
+    /* the forces of the mounts written (output mounts): their spectra in N */
+    static const char *const fq[3] = {".FP", ".FQ", ".FR"};
+    for (int e = 0; e < c->nmount; e++) {
+        int i;
+        const mrb_element_ops *op = mrb_element_at(m, c->mount[e], &i);
+        c->siglab = mrb_xrealloc(c->siglab, (size_t)(c->nsig + op->ncomp + 1) * sizeof *c->siglab);
+        c->sigkind = mrb_xrealloc(c->sigkind, (size_t)(c->nsig + op->ncomp + 1) * sizeof *c->sigkind);
+        c->sigi = mrb_xrealloc(c->sigi, (size_t)(c->nsig + op->ncomp + 1) * sizeof *c->sigi);
+        c->sigj = mrb_xrealloc(c->sigj, (size_t)(c->nsig + op->ncomp + 1) * sizeof *c->sigj);
+        for (int j = 0; j < op->ncomp; j++) {
+            snprintf(c->siglab[c->nsig], sizeof c->siglab[0], "%s%s", op->name(m, i), op->ncomp == 1 ? ".F" : fq[j]);
+            c->sigkind[c->nsig] = 3;
+            c->sigi[c->nsig] = c->mount[e];
+            c->sigj[c->nsig++] = j;
+        }
+    }
 }
 
 /* One row of the signals' histories at t. */
-static void srs_record(tctx *c, double t, const double *acc)
+static void srs_record(tctx *c, double t, const double *q, const double *v, const double *acc)
 {
     if (!c->nsig)
         return;
@@ -179,7 +195,12 @@ static void srs_record(tctx *c, double t, const double *acc)
             row[s] = ag[j];
         else if (c->sigkind[s] == 2)
             row[s] = acc[6L * c->sigi[s] + j];
-        else {
+        else if (c->sigkind[s] == 3) {
+            int i;
+            double defl[3], force[3];
+            mrb_element_at(c->m, c->sigi[s], &i)->response(c->m, i, q, v, c->a->loss_freq, defl, force);
+            row[s] = force[j];
+        } else {
             const mrb_opoint *p = &c->a->point[c->sigi[s]];
             double r[3], u[3];
             for (int k = 0; k < 3; k++)
@@ -248,7 +269,7 @@ static int write_srs(FILE *f, tctx *c, const char *dir, mrb_diag *d)
             nsplit < c->nrows ? "the pulses end" : "the end (no pulse ends)");
     if (nsplit < c->nrows)
         fprintf(f, "  the pulses end at t = %.6g s\n", c->htime[nsplit]);
-    fprintf(f, "  %-28s %14s %12s %14s\n", "acceleration", "peak SRS [gn]", "at f [Hz]", a->nfrag ? "margin [1]" : "");
+    fprintf(f, "  %-28s %14s %12s %14s\n", "signal", "peak SRS [gn]", "at f [Hz]", a->nfrag ? "margin [1]" : "");
     int rc = 0, worst = -1;
     double wmargin = INFINITY, wf = 0;
     for (int s = 0; s < c->nsig; s++) {
@@ -258,7 +279,7 @@ static int write_srs(FILE *f, tctx *c, const char *dir, mrb_diag *d)
         for (int k = 0; k < nf; k++) {
             if (o[5L * k] > o[5L * kmax])
                 kmax = k;
-            if (a->nfrag && c->sigkind[s] != 0 && o[5L * k] > 0) {
+            if (a->nfrag && (c->sigkind[s] == 1 || c->sigkind[s] == 2) && o[5L * k] > 0) {
                 double mg = fragility_at(a, fr[k]) / o[5L * k];
                 if (mg < margin) {
                     margin = mg;
@@ -268,6 +289,10 @@ static int write_srs(FILE *f, tctx *c, const char *dir, mrb_diag *d)
         }
         if (!(o[5L * kmax] > 0))
             continue;                        /* it does not move */
+        if (c->sigkind[s] == 3) {            /* a force: its spectrum in N */
+            fprintf(f, "  %-28s %14.6g %12.6g  (N, a force's spectrum)\n", c->siglab[s], o[5L * kmax], fr[kmax]);
+            continue;
+        }
         if (a->nfrag && c->sigkind[s] != 0 && isfinite(margin))
             fprintf(f, "  %-28s %14.6g %12.6g %14.4g  (least at %.4g Hz)\n", c->siglab[s], o[5L * kmax] / 9.80665,
                     fr[kmax], margin, fm);
@@ -293,7 +318,7 @@ static int write_srs(FILE *f, tctx *c, const char *dir, mrb_diag *d)
             for (int s = 0; s < c->nsig; s++)
                 for (int p = 0; p < 5; p++) {
                     char lab[240];
-                    snprintf(lab, sizeof lab, "%s %s [m/s^2]", c->siglab[s], part[p]);
+                    snprintf(lab, sizeof lab, "%s %s [%s]", c->siglab[s], part[p], c->sigkind[s] == 3 ? "N" : "m/s^2");
                     fputc(',', o.f);
                     mrb_csv_field(o.f, lab);
                 }
@@ -318,8 +343,8 @@ static int write_srs(FILE *f, tctx *c, const char *dir, mrb_diag *d)
             double *peak = mrb_xmalloc((size_t)c->nsig * sizeof *peak);
             for (int s = 0; s < c->nsig; s++) {
                 labs[s] = c->siglab[s];
-                peak[s] = 0;
-                for (int k = 0; k < nf; k++)
+                peak[s] = 0;                 /* a force's spectrum is not drawn with the accelerations */
+                for (int k = 0; k < nf && c->sigkind[s] != 3; k++)
                     peak[s] = fmax(peak[s], out[5L * (size_t)nf * (size_t)s + 5L * k]);
             }
             rc = mrb_draw_script(f, dir, gp, mrb_plot_srs(dir, csv, gp, m, a, c->nsig, labs, c->sigkind, peak, q, d), d);
@@ -409,7 +434,7 @@ static int on_output(void *user, double t, const double *q, const double *v, con
         for (int j = 0; j < 6; j++)
             c->row[k++] = c->react[6L * c->joint[e] + j];
     mrb_travel_check(&c->travel, m, t, q, NULL);
-    srs_record(c, t, acc);
+    srs_record(c, t, q, v, acc);
     for (long i = 0; !c->bpeak_given && i < 6L * m->nbody; i++)
         if (fabs(q[i]) > c->bpeak[2 * i]) {
             c->bpeak[2 * i] = fabs(q[i]);
