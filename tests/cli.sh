@@ -204,6 +204,19 @@ ph=$(col "$tmp/units_mm/frequency.csv" "b.z'' phase [deg]")
 close "$(awk -v r="$re" -v i="$im" 'BEGIN { printf "%.17g", sqrt(r * r + i * i) }')" "$ag" 1e-9 "complex: |real + i imaginary| is the amplitude"
 close "$(awk -v r="$re" -v i="$im" 'BEGIN { printf "%.17g", atan2(i, r) * 45 / atan2(1, 1) }')" "$ph" 1e-7 "complex: its angle is the phase"
 grep -q "b.z \[mm\]" "$tmp/out" && ok || bad "units: the peak table says mm"
+# the same in a transient: a row of the SI file and of the mm, gn, kN one
+for u in si mm; do
+    extra=; [ $u = mm ] && extra='; units "mm gn kN deg"'
+    printf 'body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }\nmount m { connect ground to b at (0.1, 0, 0); stiffness 1e5 N/m; damping 80 N*s/m; rotational stiffness 1e4 }\nload f { on b; force (0, 0, 100 N) * rect(width = 5 ms) }\nanalysis transient { end 20 ms; step 1 ms; output acceleration; output mounts%s }\n' "$extra" >"$tmp/tunits_$u.mrb"
+    expect 0 "a transient in $u" -- "$MRB" --no-plot transient "$tmp/tunits_$u.mrb" -o "$tmp/tunits_$u"
+done
+trow() { awk -F, -v c="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == c) k = i; next } NR == 12 { print $k }' "$1"; }
+zs=$(trow "$tmp/tunits_si/transient.csv" "b.z [m]"); zm=$(trow "$tmp/tunits_mm/transient.csv" "b.z [mm]")
+close "$zm" "$(awk -v z="$zs" 'BEGIN { printf "%.17g", z * 1000 }')" 1e-9 "transient units: b.z in mm"
+as=$(trow "$tmp/tunits_si/transient.csv" "b.z'' [m/s^2]"); ag=$(trow "$tmp/tunits_mm/transient.csv" "b.z'' [gn]")
+close "$ag" "$(awk -v a="$as" 'BEGIN { printf "%.17g", a / 9.80665 }')" 1e-9 "transient units: b.z'' in gn"
+fs=$(trow "$tmp/tunits_si/transient.csv" "m.FR [N]"); fk=$(trow "$tmp/tunits_mm/transient.csv" "m.FR [kN]")
+close "$fk" "$(awk -v f="$fs" 'BEGIN { printf "%.17g", f / 1000 }')" 1e-9 "transient units: m.FR in kN"
 printf 'body b { mass 1; inertia (1, 1, 1) }\nmount m { connect ground to b at b.cg; stiffness 1e4; damping 1; rotational stiffness 1 }\nload f { on b; force (0, 0, 1) * sine(freq = 1 Hz) }\nanalysis frequency { from 1 Hz to 2 Hz; units "mm Hz" }\n' >"$tmp/badunit.mrb"
 expect 3 "a unit of frequency in units" -- "$MRB" check "$tmp/badunit.mrb"
 has "$tmp/err" "'Hz' is not a unit of displacement, velocity, acceleration, angle, force or moment" "units: a wrong kind named"

@@ -37,7 +37,7 @@ static const char *const setting_names[6][24] = {
     {"time", "loads"},
     {"modes", "torque_roll"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
-     "loss_frequency", "mounts", "method", "modes", "loads", "srs", "srs_q", "srs_points", "fragility"},
+     "loss_frequency", "mounts", "method", "modes", "loads", "srs", "srs_q", "srs_points", "fragility", "units"},
     {"from", "points", "log", "linear", "output", "point", "bodies", "mounts", "at", "resonances", "loads", "units"},
     {"from", "points", "input", "correlation", "point", "bodies", "mounts", "output", "method", "modes"},
     {"input", "combine", "modes", "zeta", "point", "bodies", "mounts", "output"},
@@ -746,7 +746,7 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             bad = 1;
             continue;
         }
-        if (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "units")) {
+        if ((a.kind == MRB_AN_FREQUENCY || a.kind == MRB_AN_TRANSIENT) && !strcmp(s->s, "units")) {
             if (!output_units(e, &a, s))
                 bad = 1;
             continue;

@@ -117,7 +117,7 @@ int mrb_output_fits(const char *what, double rows, int cols, mrb_diag *d, mrb_lo
 
 /* The figure scripts (plot.c). */
 int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,
-                       const int *bodies, int nbodies, const int *col, mrb_diag *d);
+                       const mrb_analysis *a, const int *bodies, int nbodies, const int *col, mrb_diag *d);
 int mrb_plot_frequency(const char *dir, const char *csv, const char *script, const mrb_model *m,
                        const int *bodies, int nbodies, const mrb_analysis *a, const double *peak, int tcol,
                        mrb_diag *d);

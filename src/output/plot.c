@@ -92,7 +92,7 @@ static void load_windows(FILE *f, const mrb_model *m)
 }
 
 int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,
-                       const int *bodies, int nbodies, const int *col, mrb_diag *d)
+                       const mrb_analysis *a, const int *bodies, int nbodies, const int *col, mrb_diag *d)
 {
     mrb_out o;
     char stem[256];
@@ -114,8 +114,10 @@ int mrb_plot_transient(const char *dir, const char *csv, const char *script, con
             for (int p = 0; p < 6; p++) {
                 fprintf(f, "set ylabel '%s'\nplot ", lab[p]);
                 mrb_gp_string(f, csv);
-                fprintf(f, " skip 1 using ($1*1e3):(column(%d)*1e3) with lines linewidth 2 linecolor rgb '%s' "
-                           "notitle\n", col[i] + off[p], off[p] < 3 ? "#1f4e9c" : "#b03a2e");
+                /* the file's unit ('units') back to SI, then mm or mrad */
+                double sc = 1e3 * a->uscale[off[p] < 3 ? MRB_Q_DISP : MRB_Q_ANGLE];
+                fprintf(f, " skip 1 using ($1*1e3):(column(%d)*%.12g) with lines linewidth 2 linecolor rgb '%s' "
+                           "notitle\n", col[i] + off[p], sc, off[p] < 3 ? "#1f4e9c" : "#b03a2e");
             }
             fprintf(f, "unset multiplot\nset output\n");
         }

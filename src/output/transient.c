@@ -40,6 +40,7 @@ typedef struct tctx {
     int bpeak_given;         /* the modal method computes bpeak itself */
     int ncol;
     mrb_column *col;
+    double *scale;           /* each column's unit in SI ('units'): the file holds value / scale */
     double *row, *peak, *tpeak;
     double t_end, last_print, t_start;
     int tty;
@@ -59,10 +60,18 @@ static double wall(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static void add_col(tctx *c, const char *a, const char *b, const char *unit)
+/* A column of SI unit si ("m", "rad/s", "N" ...), written in the unit the
+ * analysis's 'units' gives its quantity. */
+static void add_col(tctx *c, const char *a, const char *b, const char *si)
 {
+    static const char *const q[MRB_NQ] = {"m", "m/s", "m/s^2", "rad", "rad/s", "rad/s^2", "N", "N*m"};
+    int k = 0;
+    while (k < MRB_NQ && strcmp(q[k], si))
+        k++;
     c->col = mrb_xrealloc(c->col, (size_t)(c->ncol + 1) * sizeof *c->col);
-    snprintf(c->col[c->ncol].label, sizeof c->col[0].label, "%s%s [%s]", a, b, unit);
+    c->scale = mrb_xrealloc(c->scale, (size_t)(c->ncol + 1) * sizeof *c->scale);
+    snprintf(c->col[c->ncol].label, sizeof c->col[0].label, "%s%s [%s]", a, b, k < MRB_NQ ? c->a->uname[k] : si);
+    c->scale[c->ncol] = k < MRB_NQ ? c->a->uscale[k] : 1;
     c->ncol++;
 }
 
@@ -442,7 +451,7 @@ static int on_output(void *user, double t, const double *q, const double *v, con
         }
     fprintf(c->o.f, "%.10g", t);
     for (int i = 0; i < c->ncol; i++) {
-        double x = c->row[i];
+        double x = c->row[i] /= c->scale[i];
         fprintf(c->o.f, ",%.10g", x == 0 ? 0 : x);
         if (fabs(x) > c->peak[i]) {
             c->peak[i] = fabs(x);
@@ -628,6 +637,8 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
             fprintf(f, "  %-28s %14.6g %12.6g", c.col[i].label, c.peak[i], c.tpeak[i]);
             if (strstr(c.col[i].label, "'' [m/s^2]"))       /* an acceleration: in gn too */
                 fprintf(f, "  (%.4g gn)", c.peak[i] / 9.80665);
+            else if (strstr(c.col[i].label, " [m]") && c.peak[i] < 1)
+                fprintf(f, "  (%.4g mm)", 1e3 * c.peak[i]);
             fputc('\n', f);
         }
     } else
@@ -645,7 +656,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
             colof[i] = 2 + 6 * i;                  /* gnuplot columns count from 1; time is 1 */
         char *script = mrb_result_name("transient", a, ".gp");
         char *csvname = strrchr(csv, '/') + 1;
-        int drc = mrb_draw_script(f, dir, script, mrb_plot_transient(dir, csvname, script, m, c.body, nplot,
+        int drc = mrb_draw_script(f, dir, script, mrb_plot_transient(dir, csvname, script, m, a, c.body, nplot,
                                                                      colof, d), d);
         if (drc)
             rc = drc;
@@ -658,6 +669,7 @@ done:
     free(c.mount);
     free(c.bpeak);
     free(c.col);
+    free(c.scale);
     free(c.row);
     free(c.peak);
     free(c.tpeak);
