@@ -21,6 +21,25 @@ expect 0 "help" -- "$MRB" --help
 expect 2 "no arguments" -- "$MRB"
 expect 2 "unknown command" -- "$MRB" frobnicate "$prism"
 expect 2 "unknown option" -- "$MRB" --bogus check "$prism"
+has "$tmp/err" "unknown option '--bogus'" "the unknown option is named"
+expect 2 "an unknown short option" -- "$MRB" -x check "$prism"
+has "$tmp/err" "unknown option '-x'" "the unknown short option is named"
+expect 2 "-o without its folder" -- "$MRB" check "$prism" -o
+has "$tmp/err" "option '-o' expects a folder" "the missing argument is named"
+expect 0 "long options after the file" -- "$MRB" check "$prism" --quiet --output "$tmp/lo" --define kz=700kN/m
+expect 0 "--define=NAME=VALUE" -- "$MRB" --quiet --define=kz=700kN/m check "$prism"
+expect 0 "help COMMAND" -- "$MRB" help transient
+has "$tmp/out" "transient FILE" "help names the command"
+expect 2 "help of an unknown command" -- "$MRB" help bogus
+(cd "$tmp" && "$MRB" --no-plot --quiet run - < "$prism") >"$tmp/out" 2>"$tmp/err"
+[ $? -eq 0 ] && ok || bad "a model on standard input runs"
+[ -s "$tmp/stdin/modal_frequencies.csv" ] && ok || bad "a model on standard input writes to stdin/"
+printf 'body b { mass 1; inertia (1, 1, 1) }\nbody b { mass 2; inertia (1, 1, 1) }\n' | "$MRB" check - >"$tmp/out" 2>"$tmp/err"
+[ $? -eq 3 ] && ok || bad "a bad model on standard input: exit 3"
+has "$tmp/err" "stdin:2:" "stdin names the model in its messages"
+cp "$prism" "$tmp/-q.mrb"
+(cd "$tmp" && "$MRB" --no-plot check -- -q.mrb) >"$tmp/out" 2>"$tmp/err"
+[ $? -eq 0 ] && ok || bad "-- ends the options: a file named -q.mrb"
 expect 2 "missing file argument" -- "$MRB" check
 expect 2 "-D without =" -- "$MRB" -D kz check "$prism"
 expect 2 "-D with a blank name" -- "$MRB" -D " =5" check "$prism"

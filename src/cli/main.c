@@ -3,6 +3,7 @@
 #include "config.h"
 #include "mrb.h"
 
+#include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,13 +25,17 @@ static const char usage_text[] =
     "  transient FILE  the time response of the file's 'analysis transient'\n"
     "  statespace FILE A, B, C, D of the first-order form (Matrix Market and statespace.mat)\n"
     "  frequency FILE  the steady-state response of the file's 'analysis frequency'\n"
+    "  help COMMAND    what COMMAND does\n"
+    "FILE '-' reads the model from standard input; '--' ends the options.\n"
     "\n"
     "options:\n"
-    "  -D NAME=VALUE   override 'let NAME' (VALUE is an expression, e.g. -D kz=600kN/m)\n"
-    "  -P FILE         override lets from a parameter file of 'let NAME = VALUE' lines\n"
-    "                  (-D wins over it); also --param FILE\n"
-    "  -o DIR          output folder (default: the model's file name without .mrb)\n"
-    "  -q              print only errors\n"
+    "  -D, --define NAME=VALUE  override 'let NAME' (VALUE is an expression, e.g.\n"
+    "                  -D kz=600kN/m)\n"
+    "  -P, --param FILE  override lets from a parameter file of 'let NAME = VALUE' lines\n"
+    "                  (-D wins over it)\n"
+    "  -o, --output DIR  output folder (default: the model's file name without .mrb;\n"
+    "                  'stdin' for a model read from standard input)\n"
+    "  -q, --quiet     print only errors\n"
     "  --no-plot       write the gnuplot scripts but do not run gnuplot\n"
     "  --max-bodies N  refuse models of more than N bodies (default 2000000)\n"
     "  --max-iterations N  refuse models whose loops run more than N times in all\n"
@@ -46,25 +51,6 @@ static const char usage_text[] =
     "\n"
     "exit status: 0 ok, 1 an analysis failed or was interrupted, 2 usage error,\n"
     "  3 model error, 4 cannot write output, 5 out of memory\n";
-
-/* The options that raise a limit of the library. */
-typedef struct limit_opt {
-    const char *name;
-    int which;
-} limit_opt;
-
-static const limit_opt *limit_option(const char *a)
-{
-    static const limit_opt opts[] = {
-        {"--max-bodies", MRB_LIMIT_BODIES},       {"--max-iterations", MRB_LIMIT_ITERATIONS},
-        {"--max-evaluations", MRB_LIMIT_EVALUATIONS}, {"--max-includes", MRB_LIMIT_INCLUDES},
-        {"--max-output", MRB_LIMIT_OUTPUT_MB},
-    };
-    for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
-        if (!strcmp(a, opts[i].name))
-            return &opts[i];
-    return NULL;
-}
 
 static int usage(const char *msg)
 {
@@ -113,75 +99,125 @@ static char *trimmed(const char *s, size_t n)
     return strndup(s, n);
 }
 
+/* The help of one command, for 'mrb help COMMAND'. */
+static int help_command(const char *c)
+{
+    const char *p = strstr(usage_text, "commands:\n");
+    size_t n = strlen(c);
+    for (p = p ? strchr(p, '\n') : NULL; p && *++p == ' ';) {
+        const char *e = strchr(p, '\n');
+        if (!e)
+            break;
+        /* "  NAME FILE ..." lines start a command; indented lines continue it */
+        if (!strncmp(p + 2, c, n) && p[2 + n] == ' ') {
+            fputs("usage: mrb [options] ", stdout);
+            fwrite(p + 2, 1, (size_t)(e - p - 1), stdout);
+            for (const char *q = e + 1; !strncmp(q, "        ", 8); q = strchr(q, '\n') + 1)
+                fwrite(q, 1, (size_t)(strchr(q, '\n') - q + 1), stdout);
+            fputs("\nmrb --help lists the options.\n", stdout);
+            return EXIT_OK;
+        }
+        p = e;
+    }
+    fprintf(stderr, "mrb: help: unknown command '%s' (expected check, matrices, run, static, modal, transient, "
+                    "statespace or frequency)\n", c);
+    return EXIT_USAGE;
+}
+
 int main(int argc, char **argv)
 {
     mrb_define defs[64];
     int ndefs = 0, quiet = 0;
     long limits[MRB_NLIMITS] = {0};          /* 0: the library's default */
     const char *cmd = NULL, *file = NULL, *outdir = NULL;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+    enum { O_NOPLOT = 256, O_VERSION, O_LIMIT };
+    static const struct option longopts[] = {
+        {"help", no_argument, NULL, 'h'},         {"version", no_argument, NULL, O_VERSION},
+        {"quiet", no_argument, NULL, 'q'},        {"no-plot", no_argument, NULL, O_NOPLOT},
+        {"output", required_argument, NULL, 'o'}, {"define", required_argument, NULL, 'D'},
+        {"param", required_argument, NULL, 'P'},
+        {"max-bodies", required_argument, NULL, O_LIMIT + MRB_LIMIT_BODIES},
+        {"max-iterations", required_argument, NULL, O_LIMIT + MRB_LIMIT_ITERATIONS},
+        {"max-evaluations", required_argument, NULL, O_LIMIT + MRB_LIMIT_EVALUATIONS},
+        {"max-includes", required_argument, NULL, O_LIMIT + MRB_LIMIT_INCLUDES},
+        {"max-output", required_argument, NULL, O_LIMIT + MRB_LIMIT_OUTPUT_MB},
+        {NULL, 0, NULL, 0}};
+    opterr = 0;                              /* the messages are ours, and name the option */
+    int o, li;
+    /* '+' would stop at the command; options may follow it, so getopt
+       permutes, and '--' ends the options */
+    while ((o = getopt_long(argc, argv, ":hqD:P:o:", longopts, &li)) != -1) {
+        char msg[200];
+        switch (o) {
+        case 'h':
             fputs(usage_text, stdout);
             return EXIT_OK;
-        }
-        if (!strcmp(a, "--version")) {
+        case O_VERSION:
             printf("mrb %s\n", PACKAGE_VERSION);
             return EXIT_OK;
-        }
-        if (!strcmp(a, "-q"))
+        case 'q':
             quiet = 1;
-        else if (!strcmp(a, "--no-plot"))
+            break;
+        case O_NOPLOT:
             mrb_plot = 0;
-        else if (limit_option(a)) {
-            const limit_opt *o = limit_option(a);
-            char *end;
-            long v = i + 1 < argc ? strtol(argv[++i], &end, 10) : 0;
-            if (v < 1 || *end) {
-                char msg[80];
-                snprintf(msg, sizeof msg, "%s expects a whole number of at least 1", o->name);
-                return usage(msg);
-            }
-            limits[o->which] = v;
-        }
-        else if (!strncmp(a, "-D", 2)) {
-            const char *def = a[2] ? a + 2 : (i + 1 < argc ? argv[++i] : NULL);
-            const char *eq = def ? strchr(def, '=') : NULL;
-            if (!eq || eq == def)
+            break;
+        case 'o':
+            outdir = optarg;
+            break;
+        case 'D': {
+            const char *eq = strchr(optarg, '=');
+            if (!eq || eq == optarg)
                 return usage("-D expects NAME=VALUE");
             if (ndefs == 64)
                 return usage("too many -D and -P options (at most 64)");
-            char *name = trimmed(def, (size_t)(eq - def));
+            char *name = trimmed(optarg, (size_t)(eq - optarg));
             if (!name[0]) {
                 free(name);
                 return usage("-D expects NAME=VALUE");
             }
-            defs[ndefs].name = name;
-            defs[ndefs].value = eq + 1;
-            defs[ndefs].used = 0;
-            defs[ndefs].file = NULL;
-            ndefs++;
-        } else if (!strcmp(a, "-P") || !strcmp(a, "--param")) {
-            if (i + 1 >= argc)
-                return usage("-P expects a parameter file");
+            defs[ndefs++] = (mrb_define){.name = name, .value = eq + 1};
+            break;
+        }
+        case 'P':
             if (ndefs == 64)
                 return usage("too many -D and -P options (at most 64)");
             memmove(defs + 1, defs, (size_t)ndefs * sizeof *defs);    /* files first: -D wins */
-            defs[0] = (mrb_define){ .file = argv[++i] };
+            defs[0] = (mrb_define){.file = optarg};
             ndefs++;
-        } else if (!strcmp(a, "-o")) {
-            if (i + 1 >= argc)
-                return usage("-o expects a folder");
-            outdir = argv[++i];
-        } else if (a[0] == '-' && a[1])
-            return usage("unknown option");
-        else if (!cmd)
-            cmd = a;
+            break;
+        case ':':
+            snprintf(msg, sizeof msg, "option '%s' expects %s", argv[optind - 1],
+                     optopt == 'o' || !strcmp(argv[optind - 1], "--output") ? "a folder"
+                     : optopt == 'P' || !strcmp(argv[optind - 1], "--param") ? "a parameter file"
+                     : optopt == 'D' || !strcmp(argv[optind - 1], "--define") ? "NAME=VALUE" : "a value");
+            return usage(msg);
+        case '?':
+            if (optopt && optopt < 256)
+                snprintf(msg, sizeof msg, "unknown option '-%c'", optopt);
+            else
+                snprintf(msg, sizeof msg, "unknown option '%s'", argv[optind - 1]);
+            return usage(msg);
+        default: {                           /* a limit */
+            char *end;
+            long v = strtol(optarg, &end, 10);
+            if (v < 1 || *end || end == optarg) {
+                snprintf(msg, sizeof msg, "--%s expects a whole number of at least 1", longopts[li].name);
+                return usage(msg);
+            }
+            limits[o - O_LIMIT] = v;
+        }
+        }
+    }
+    for (int i = optind; i < argc; i++) {
+        if (!cmd)
+            cmd = argv[i];
         else if (!file)
-            file = a;
+            file = argv[i];
         else
             return usage("too many arguments");
     }
+    if (cmd && !strcmp(cmd, "help"))
+        return file ? help_command(file) : (fputs(usage_text, stdout), EXIT_OK);
     if (!cmd)
         return usage(NULL);
     static const char *const cmds[] = {"check", "matrices", "run", "static", "modal", "transient", "statespace",
@@ -209,7 +245,34 @@ int main(int argc, char **argv)
     FILE *out = quiet ? fopen("/dev/null", "w") : stdout;
     if (!out)
         out = stdout;
-    mrb_model *m = mrb_parse_file(file, defs, ndefs, d);
+    mrb_model *m = NULL;
+    if (!strcmp(file, "-")) {                /* the model on standard input */
+        size_t len = 0, cap = 65536;
+        char *text = malloc(cap);
+        size_t got;
+        while (text && (got = fread(text + len, 1, cap - len, stdin)) > 0) {
+            len += got;
+            if (len == cap) {
+                char *t = cap < ((size_t)1 << 30) ? realloc(text, cap *= 2) : NULL;
+                if (!t) {
+                    free(text);
+                    text = NULL;
+                }
+                text = t;
+            }
+        }
+        if (!text) {
+            fprintf(stderr, "mrb: error: the model on standard input is too large\n");
+            status = EXIT_MODEL;
+            goto done;
+        }
+        m = mrb_parse_buffer("stdin", text, len, defs, ndefs, d);
+        free(text);
+        file = "stdin";                      /* its name in messages, and its default folder */
+        if (!outdir)
+            outdir = "stdin";
+    } else
+        m = mrb_parse_file(file, defs, ndefs, d);
     if (!m) {
         status = EXIT_MODEL;
         goto done;
