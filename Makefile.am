@@ -56,6 +56,10 @@ dist_models_DATA = models/bar.mrb models/chain.mrb models/chain2.mrb models/chai
 	models/quartercar.mrb models/twostage.mrb models/genset.mrb models/pivot.mrb models/cabinet.mrb \
 	models/shockmount.mrb models/shockmount_record.csv
 
+# Editor support: Vim syntax, a TextMate grammar, bash completion.
+editorsdir = $(pkgdatadir)/editors
+dist_editors_DATA = doc/editors/mrb.vim doc/editors/mrb.tmLanguage.json doc/editors/mrb.bash
+
 # The man page names the installed copies of the documents and models.
 doc/mrb.1: $(top_srcdir)/doc/mrb.1.in Makefile
 	$(AM_V_GEN)$(MKDIR_P) doc && sed -e 's|@docdir[@]|$(docdir)|g' -e 's|@modelsdir[@]|$(modelsdir)|g' \
@@ -97,7 +101,8 @@ tests_test_lanczos_LDADD = libmrbcore.la
 
 TESTS = tests/test_geom tests/test_assembly tests/test_elements tests/test_joints tests/test_analysis tests/test_lang \
 	tests/test_transient tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_lanczos tests/test_models \
-	tests/test_output tests/cli.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh tests/security.sh
+	tests/test_output tests/cli.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh tests/security.sh \
+	tests/editors.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \
 	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; MAKE='$(MAKE)'; CC='$(CC)'; CFLAGS='$(CFLAGS)'; LDFLAGS='$(LDFLAGS)'; \
@@ -106,7 +111,7 @@ AM_TESTS_ENVIRONMENT = \
 EXTRA_DIST = COPYING setup.sh .ci/run doc/mrb.1.in mrb.pc.in tools/debian13-check.sh \
 	tests/cli.sh tests/statespace.sh tests/lang tests/doc.sh tests/doc_examples.py \
 	tests/layout.sh tests/installed.sh tests/installed_example.c tests/security.sh tests/lib.sh \
-	tests/fuzz tests/errors.sh tests/errors tests/models \
+	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh \
 	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/loops.sh bench/modal.sh bench/large.sh
 
 # ---- fuzzing (clang's libFuzzer) --------------------------------------------

@@ -1,0 +1,35 @@
+# mrb.bash -- bash completion for mrb: its commands, its options and model
+# files.  Install: source it from ~/.bashrc, or copy it to
+# /usr/share/bash-completion/completions/mrb.  tests/editors.sh checks the
+# lists against mrb's own.
+_mrb()
+{
+    local cur prev
+    cur=${COMP_WORDS[COMP_CWORD]}
+    prev=${COMP_WORDS[COMP_CWORD-1]}
+    local commands="check matrices run static modal transient statespace frequency help"
+    local options="-D --define -P --param -o --output -q --quiet --no-plot --max-bodies --max-iterations
+                   --max-evaluations --max-includes --max-output -h --help --version"
+    case $prev in
+        -o|--output) COMPREPLY=($(compgen -d -- "$cur")); return ;;
+        -P|--param) COMPREPLY=($(compgen -f -- "$cur")); return ;;
+        -D|--define|--max-*) return ;;
+        help) COMPREPLY=($(compgen -W "${commands% help}" -- "$cur")); return ;;
+    esac
+    if [[ $cur == -* ]]; then
+        COMPREPLY=($(compgen -W "$options" -- "$cur"))
+        return
+    fi
+    local i have_cmd=
+    for ((i = 1; i < COMP_CWORD; i++)); do
+        case ${COMP_WORDS[i]} in
+            check|matrices|run|static|modal|transient|statespace|frequency) have_cmd=1 ;;
+        esac
+    done
+    if [[ -z $have_cmd ]]; then
+        COMPREPLY=($(compgen -W "$commands" -- "$cur"))
+    else
+        COMPREPLY=($(compgen -f -X '!*.mrb' -- "$cur") $(compgen -d -- "$cur"))
+    fi
+}
+complete -F _mrb -o filenames mrb
