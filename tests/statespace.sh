@@ -17,6 +17,29 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 "$MRB" -q statespace "$top_srcdir/models/prism.mrb" -o "$tmp/ss" || { echo "FAIL: mrb statespace"; exit 1; }
 "$MRB" -q transient "$top_srcdir/models/prism.mrb" -o "$tmp/tr" || { echo "FAIL: mrb transient"; exit 1; }
+# matrices.mat beside M.mtx, C.mtx, K.mtx: of the jointed genset too (T and two label lists)
+for mdl in prism genset; do
+    "$MRB" -q matrices "$top_srcdir/models/$mdl.mrb" -o "$tmp/mx_$mdl" || { echo "FAIL: mrb matrices $mdl"; exit 1; }
+done
+"$PY" - "$tmp" <<'EOP' || exit 1
+import sys, numpy as np, scipy.io as sio
+d = sys.argv[1]
+bad = 0
+for mdl, ndof, nfull in (("prism", 6, 6), ("genset", 6, 12)):
+    mat = sio.loadmat("%s/mx_%s/matrices.mat" % (d, mdl))
+    for name in ("M", "C", "K"):
+        A = sio.mmread("%s/mx_%s/%s.mtx" % (d, mdl, name)).toarray()
+        B = mat[name].toarray()
+        if B.shape != (ndof, ndof) or not np.allclose(B, A, rtol=1e-15, atol=0) or not np.allclose(B, B.T, rtol=0, atol=0):
+            print("FAIL: %s: matrices.mat %s is not the symmetric %s.mtx" % (mdl, name, name)); bad += 1
+    dofs = [str(s[0][0]) for s in mat["dofs"]]
+    if dofs != [l.strip() for l in open("%s/mx_%s/dofs.txt" % (d, mdl))]:
+        print("FAIL: %s: the labels of matrices.mat are not dofs.txt" % mdl); bad += 1
+    if nfull != ndof and (mat["T"].shape != (nfull, ndof) or len(mat["body_dofs"]) != nfull):
+        print("FAIL: %s: T and body_dofs in matrices.mat" % mdl); bad += 1
+print("statespace.sh: matrices.mat read by SciPy: %s" % ("as M.mtx, C.mtx, K.mtx and dofs.txt" if not bad else "FAILED"))
+sys.exit(1 if bad else 0)
+EOP
 "$PY" - "$tmp/ss" "$tmp/tr/transient.csv" <<'EOP'
 import sys, numpy as np, scipy.io as sio, scipy.linalg as sla
 d, csv = sys.argv[1], sys.argv[2]

@@ -17,7 +17,8 @@ static const char usage_text[] =
     "commands:\n"
     "  check FILE      parse and validate; print mass properties, mount axes and stiffness,\n"
     "                  the DOF count and the rigid-body modes the supports leave\n"
-    "  matrices FILE   write M, C, K (Matrix Market) and dofs.txt to the output folder\n"
+    "  matrices FILE   write M, C, K (Matrix Market and matrices.mat) and dofs.txt to the\n"
+    "                  output folder\n"
     "  run FILE        the check summary, then every analysis the file declares\n"
     "  static FILE     static deflection under gravity and the loads at t = 0 (or at the\n"
     "                  time of the file's 'analysis static { time T }')\n"
@@ -305,7 +306,7 @@ int main(int argc, char **argv)
         if (mrb_write_matrices(m, &sys, dir, d))
             status = EXIT_OUTPUT;
         else
-            fprintf(out, "wrote %s/M.mtx, C.mtx, K.mtx and dofs.txt (%ld DOFs)\n", dir, sys.n);
+            fprintf(out, "wrote %s/M.mtx, C.mtx, K.mtx, dofs.txt and matrices.mat (%ld DOFs)\n", dir, sys.n);
         break;
     case 2: {
         mrb_report_check(out, m, &sys);

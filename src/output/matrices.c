@@ -83,5 +83,38 @@ int mrb_write_matrices(const mrb_model *m, const mrb_system *sys, const char *di
         rc = write_mtx(sys, dir, "C.mtx", sys->C, "mrb damping matrix (SI); DOF order in dofs.txt", d);
     if (!rc)
         rc = write_mtx(sys, dir, "K.mtx", sys->K, "mrb stiffness matrix (SI); DOF order in dofs.txt", d);
+    /* matrices.mat for Octave and MATLAB, which read no Matrix Market: M, C,
+       K with both triangles (and T), the DOF labels as cell arrays */
+    if (!rc) {
+        cholmod_sparse *A[4] = {NULL, NULL, NULL, NULL};
+        const cholmod_sparse *src[4] = {sys->M, sys->C, sys->K, sys->T};
+        const char *const names[4] = {"M", "C", "K", "T"};
+        int na = sys->T ? 4 : 3;
+        for (int k = 0; k < na; k++)
+            A[k] = src[k]->stype ? cholmod_l_copy((cholmod_sparse *)src[k], 0, 1, sys->cc)
+                                 : cholmod_l_copy_sparse((cholmod_sparse *)src[k], sys->cc);
+        mrb_labels lab[2] = {{(int)sys->n, NULL}, {(int)sys->nfull, NULL}};
+        char buf[300];
+        for (int j = 0; j < (sys->T ? 2 : 1); j++) {
+            lab[j].s = mrb_xcalloc((size_t)lab[j].n + 1, sizeof *lab[j].s);
+            for (long i = 0; i < lab[j].n; i++)
+                lab[j].s[i] = mrb_xstrdup(mrb_dof_label(m, j == 0 && sys->master ? sys->master[i] : i, buf, sizeof buf));
+        }
+        static const char *const lnames[2] = {"dofs", "body_dofs"};
+        int ok = A[0] && A[1] && A[2] && (!sys->T || A[3]);
+        rc = ok ? mrb_write_mat(dir, "matrices.mat", "mrb mass, damping and stiffness matrices", na, names, A,
+                                sys->T ? 2 : 1, lnames, lab, d)
+                : -1;
+        if (!ok)
+            mrb_error(d, mrb_noloc, "matrices.mat: out of memory");
+        for (int k = 0; k < 4; k++)
+            if (A[k])
+                cholmod_l_free_sparse(&A[k], sys->cc);
+        for (int j = 0; j < 2; j++) {
+            for (long i = 0; lab[j].s && i < lab[j].n; i++)
+                free(lab[j].s[i]);
+            free(lab[j].s);
+        }
+    }
     return rc;
 }

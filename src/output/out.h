@@ -145,6 +145,14 @@ void mrb_outcol_add(int *ncol, char ***label, const char ***unit, int **kind, in
                     const char *name, const char *what, const char *u);
 void mrb_outcol_free(int ncol, char **label, const char **unit, int *kind, int *mount, int *axis);
 
+/* dir/file, a MATLAB level 5 .mat file (libmatio) under a temporary name
+ * renamed when it reads back complete: the sparse matrices mats named
+ * names, and the labels lab as cell arrays of strings named lnames. */
+struct cholmod_sparse_struct;
+int mrb_write_mat(const char *dir, const char *file, const char *header, int nmat, const char *const *names,
+                  struct cholmod_sparse_struct *const *mats, int nlab, const char *const *lnames,
+                  const mrb_labels *lab, mrb_diag *d);
+
 /* The random analysis' figure from csv: its inputs, then ncol outputs
  * with their labels, of kind MRB_RO_*, with their RMS and
  * largest PSD. */

@@ -79,32 +79,30 @@ static matvar_t *mat_cell(const char *name, const mrb_labels *l)
     return cell;
 }
 
-static int write_mat(const char *dir, cholmod_sparse *const *mats, const mrb_labels *lab, mrb_diag *d)
+int mrb_write_mat(const char *dir, const char *file, const char *header, int nmat, const char *const *names,
+                  cholmod_sparse *const *mats, int nlab, const char *const *lnames, const mrb_labels *lab, mrb_diag *d)
 {
-    static const char *const names[4] = {"A", "B", "C", "D"};
-    static const char *const lnames[3] = {"states", "inputs", "outputs"};
-    char *path = mrb_xmalloc(strlen(dir) + 40), *tmp = mrb_xmalloc(strlen(dir) + 80);
-    sprintf(path, "%s/statespace.mat", dir);
-    sprintf(tmp, "%s/statespace.mat.tmp.%ld.XXXXXX", dir, (long)getpid());
+    char *path = mrb_path_join(dir, file), *tmp = mrb_xmalloc(strlen(path) + 40);
+    sprintf(tmp, "%s.tmp.%ld.XXXXXX", path, (long)getpid());
     int fd = mkstemp(tmp), rc = -1;
     if (fd >= 0) {
         fchmod(fd, 0644);
         close(fd);
         mrb_tmp_register(tmp);
     }
-    mat_t *mf = fd >= 0 ? Mat_CreateVer(tmp, "mrb state-space model", MAT_FT_MAT5) : NULL;
+    mat_t *mf = fd >= 0 ? Mat_CreateVer(tmp, header, MAT_FT_MAT5) : NULL;
     if (!mf) {
         mrb_error(d, mrb_noloc, "cannot write '%s': %s", path, strerror(errno));
         goto done;
     }
     rc = 0;
-    for (int i = 0; i < 4 && !rc; i++) {
+    for (int i = 0; i < nmat && !rc; i++) {
         matvar_t *v = mat_sparse(names[i], mats[i]);
         if (!v || Mat_VarWrite(mf, v, MAT_COMPRESSION_NONE))
             rc = -1;
         Mat_VarFree(v);
     }
-    for (int i = 0; i < 3 && !rc; i++) {
+    for (int i = 0; i < nlab && !rc; i++) {
         matvar_t *v = mat_cell(lnames[i], &lab[i]);
         if (!v || Mat_VarWrite(mf, v, MAT_COMPRESSION_NONE))
             rc = -1;
@@ -113,7 +111,7 @@ static int write_mat(const char *dir, cholmod_sparse *const *mats, const mrb_lab
     if (Mat_Close(mf))
         rc = -1;
     /* libmatio does not report every failed write (a full disk cuts the
-       file short): read the file back, all seven variables */
+       file short): read the file back, every variable */
     mat_t *chk = rc ? NULL : Mat_Open(tmp, MAT_ACC_RDONLY);
     int nvar = 0;
     if (chk) {
@@ -124,9 +122,9 @@ static int write_mat(const char *dir, cholmod_sparse *const *mats, const mrb_lab
         }
         Mat_Close(chk);
     }
-    if (rc || nvar != 7 || rename(tmp, path)) {
-        mrb_error(d, mrb_noloc, "cannot write '%s'%s", path, nvar != 7 && !rc ? ": it could not be read back "
-                  "complete (is the disk full?)" : "");
+    if (rc || nvar != nmat + nlab || rename(tmp, path)) {
+        mrb_error(d, mrb_noloc, "cannot write '%s'%s", path, nvar != nmat + nlab && !rc ? ": it could not be read "
+                  "back complete (is the disk full?)" : "");
         rc = -1;
     }
 done:
@@ -137,6 +135,13 @@ done:
     free(path);
     free(tmp);
     return rc;
+}
+
+static int write_mat(const char *dir, cholmod_sparse *const *mats, const mrb_labels *lab, mrb_diag *d)
+{
+    static const char *const names[4] = {"A", "B", "C", "D"};
+    static const char *const lnames[3] = {"states", "inputs", "outputs"};
+    return mrb_write_mat(dir, "statespace.mat", "mrb state-space model", 4, names, mats, 3, lnames, lab, d);
 }
 
 int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d)
