@@ -13,6 +13,7 @@
 #include <cholmod.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "record.h"
 
@@ -215,11 +216,12 @@ static void test_rattle_space(void)
     memset(&r, 0, sizeof r);
     r.d = mrb_diag_new(NULL);
     r.m = mrb_parse_string("rattle.mrb", src, NULL, 0, r.d);
-    char *buf = NULL;
+    char *buf = NULL, dir[] = "/tmp/mrb-rattle-XXXXXX";
     size_t len = 0;
     FILE *mem = open_memstream(&buf, &len);
-    if (r.m && mrb_assemble(r.m, &r.sys, r.d) == 0)
-        TRUE("rattle: the transient runs", mrb_run_transient(mem, r.m, &r.sys, &r.m->analysis[0], NULL, r.d) == 0);
+    /* a folder of its own: without one the CSV would go to the current one */
+    if (TRUE("rattle: a folder", mkdtemp(dir) != NULL) && r.m && mrb_assemble(r.m, &r.sys, r.d) == 0)
+        TRUE("rattle: the transient runs", mrb_run_transient(mem, r.m, &r.sys, &r.m->analysis[0], dir, r.d) == 0);
     fflush(mem);
     const char *row = buf ? strstr(buf, "rattle space") : NULL;
     row = row ? strstr(row, "\n                          R ") : NULL;
@@ -235,6 +237,9 @@ static void test_rattle_space(void)
     fclose(mem);
     free(buf);
     finish(&r);
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    TRUE("rattle: folder removed", system(cmd) == 0);
 }
 
 /* ---- the matrix exponential of a small dense matrix ----------------------------- */
