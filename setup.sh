@@ -9,10 +9,29 @@ packages="build-essential autoconf automake libtool pkg-config flex bison
   libsuitesparse-dev libsundials-dev liblapack-dev libblas-dev libmatio-dev
   libarpack2-dev gnuplot-nox python3-scipy valgrind clang"
 
-missing=""
-for p in $packages; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
-done
+if ! command -v apt-get >/dev/null 2>&1 || ! command -v dpkg-query >/dev/null 2>&1; then
+    # not Debian or Ubuntu: say what to install, in the names other systems
+    # use, and build if it is all there
+    cat >&2 <<'NOTE'
+setup: this script installs packages with apt-get (Debian, Ubuntu), which
+this machine does not have.  Install these with your system's tool:
+  Fedora:   sudo dnf install gcc make autoconf automake libtool pkgconf flex bison
+              suitesparse-devel sundials-devel lapack-devel blas-devel matio-devel
+              arpack-devel gnuplot python3-scipy valgrind clang
+  Arch:     sudo pacman -S base-devel flex bison suitesparse sundials lapack blas
+              libmatio arpack gnuplot python-scipy valgrind clang
+  Homebrew: brew install autoconf automake libtool pkg-config flex bison suite-sparse
+              sundials lapack libmatio arpack gnuplot scipy
+(python3-scipy, valgrind and clang are needed by the tests only.)  configure
+names anything still missing.
+NOTE
+    missing=""
+else
+    missing=""
+    for p in $packages; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+    done
+fi
 if [ -n "$missing" ]; then
     echo "setup: installing$missing"
     SUDO=""
