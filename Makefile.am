@@ -27,7 +27,8 @@ solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/
 	src/solve/statespace.c src/solve/sundials_compat.h
 output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/check.c \
 	src/output/matrices.c src/output/static.c src/output/modal.c src/output/transient.c \
-	src/output/frequency.c src/output/random.c src/output/spectrum.c src/output/statespace.c
+	src/output/frequency.c src/output/random.c src/output/spectrum.c src/output/statespace.c \
+	src/output/summary.c
 
 libmrbcore_la_SOURCES = src/mrb.h $(base_sources) $(lang_sources) $(model_sources) \
 	$(element_sources) $(solve_sources) $(output_sources)

@@ -81,6 +81,12 @@ AC_SEARCH_LIBS([SUNSparseMatrix], [sundials_sunmatrixsparse], [],
 AC_SEARCH_LIBS([SUNLinSol_KLU], [sundials_sunlinsolklu], [],
   [AC_MSG_ERROR([SUNDIALS KLU linear solver not found: install the Debian package 'libsundials-dev'])])
 
+dnl ---- jansson: summary.json ----------------------------------------------------
+AC_CHECK_HEADERS([jansson.h], [],
+  [AC_MSG_ERROR([jansson.h missing: install the Debian package 'libjansson-dev'])])
+AC_SEARCH_LIBS([json_dumpf], [jansson], [],
+  [AC_MSG_ERROR([libjansson not found: install the Debian package 'libjansson-dev'])])
+
 dnl ---- libmatio: state-space models as MATLAB .mat files -------------------
 AC_CHECK_HEADERS([matio.h], [],
   [AC_MSG_ERROR([matio.h missing: install the Debian package 'libmatio-dev'])])

@@ -774,6 +774,13 @@ MRB_API void mrb_modal_combine(const double *resp, int nm, int nc, const double 
 MRB_API int mrb_run_spectrum(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                              const char *dir, mrb_diag *d);
 
+/* summary.json (output/summary.c): open it before the analyses of a run,
+ * which then add their headline results to it, and close it after them:
+ * it gets the run's warnings from d and is written to dir/summary.json
+ * (dir NULL: not written).  Close returns 0 or MRB_EOUTPUT. */
+MRB_API void mrb_summary_open(const mrb_model *m, const mrb_system *sys);
+MRB_API int mrb_summary_close(const char *dir, mrb_diag *d);
+
 /* The outputs of a random analysis. */
 enum { MRB_RO_ACCEL, MRB_RO_RACCEL, MRB_RO_REL, MRB_RO_FORCE, MRB_RO_MOMENT, MRB_RO_DEFL, MRB_RO_GROUND };
 typedef struct mrb_random_result {

@@ -256,6 +256,43 @@ sed 's/analysis transient { end 1 s }/analysis transient { end 1 s; method modal
 expect 1 "a displacement base in a modal transient" -- "$MRB" --no-plot transient "$tmp/basem.mrb" -o "$tmp/basem"
 has "$tmp/err" "impulses at the corners" "the modal transient refuses it too, and says why"
 
+# summary.json: valid JSON to an independent parser, and the same numbers as
+# the CSV files (the cabinet: modes, random RMS, warnings; the shock mount:
+# spectrum peaks and shock response spectra)
+if command -v python3 >/dev/null 2>&1; then
+    for mdl in cabinet shockmount; do
+        expect 0 "mrb run $mdl" -- "$MRB" -q --no-plot run "$top_srcdir/models/$mdl.mrb" -o "$tmp/sj_$mdl"
+    done
+    python3 - "$tmp" <<'EOP' && ok || bad "summary.json does not match the CSV files"
+import csv, json, sys
+d = sys.argv[1]
+c = json.load(open(d + "/sj_cabinet/summary.json"))
+assert c["model"]["bodies"] == 1 and abs(c["model"]["mass"] - 291) < 1e-9 and c["model"]["dofs"] == 6
+kinds = [a["kind"] for a in c["analyses"]]
+assert kinds == ["modal", "static", "frequency", "transient", "random"], kinds
+rows = list(csv.reader(open(d + "/sj_cabinet/modal_frequencies.csv")))[1:]
+modes = c["analyses"][0]["modes"]
+assert len(modes) == len(rows) == 6
+for m, r in zip(modes, rows):
+    assert abs(m["f"] - float(r[1])) <= 1e-9 * float(r[1]), (m, r)
+assert modes[2]["output"] == "cab.z" and modes[2]["share"] > 99
+rms = {r[0]: float(r[2]) for r in list(csv.reader(open(d + "/sj_cabinet/random_rms.csv")))[1:]}
+for r in c["analyses"][4]["rms"]:
+    assert abs(r["rms"] - rms[r["output"]]) <= 1e-9 * max(rms[r["output"]], 1e-300), r
+assert c["analyses"][3]["loads"] == "shock"
+assert any("beyond its travel" in w for w in c["warnings"])
+s = json.load(open(d + "/sj_shockmount/summary.json"))
+sp = [a for a in s["analyses"] if a["kind"] == "spectrum"][0]
+peaks = {r[0]: float(r[2]) for r in list(csv.reader(open(d + "/sj_shockmount/spectrum.csv")))[1:]}
+for p in sp["peaks"]:
+    assert abs(p["peak"] - peaks[p["output"]]) <= 1e-9 * max(peaks[p["output"]], 1e-300), p
+assert abs(sum(m["m_eff z"] for m in sp["modes"]) - 45) < 1e-9
+tr = [a for a in s["analyses"] if a["kind"] == "transient"]
+assert len(tr) == 2 and all(any(x["output"] == "base.z''" for x in t["srs"]) for t in tr)
+assert any("fragility" in w for w in s["warnings"])
+EOP
+fi
+
 # ---- resource limits a user can raise --------------------------------------------------------
 awk 'BEGIN { for (i = 1; i <= 12; i++) printf "body b%d { mass 1; inertia (1, 1, 1) }\n", i }' >"$tmp/twelve.mrb"
 expect 3 "more bodies than --max-bodies" -- "$MRB" --max-bodies 10 check "$tmp/twelve.mrb"

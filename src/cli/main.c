@@ -310,6 +310,7 @@ int main(int argc, char **argv)
         break;
     case 2: {
         mrb_report_check(out, m, &sys);
+        mrb_summary_open(m, &sys);
         if (!m->nanalysis)
             fprintf(out, "\nthe model declares no analysis: add 'analysis static', 'analysis modal' or "
                          "'analysis transient { end T }'\n");
@@ -328,6 +329,8 @@ int main(int argc, char **argv)
                 break;
             }
         }
+        if (mrb_summary_close(dir, d) && status == EXIT_OK)
+            status = EXIT_OUTPUT;
         if (m->nanalysis && status == EXIT_OK)
             fprintf(out, "\nresults in %s/\n", dir);
         break;

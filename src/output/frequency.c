@@ -451,6 +451,12 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
             fprintf(f, "  %-36s %14.6g %12.6g\n", lab, c.peak[i], c.fpeak[i]);
         }
     }
+    void *so = mrb_summary_analysis("frequency", a);
+    for (int i = 0; so && i < npeak; i++) {
+        static const char *const key[2] = {"peak", "f"};
+        double val[2] = {c.peak[i], c.fpeak[i]};
+        mrb_summary_row(so, "peaks", c.col[(a->out_complex ? 4 : 2) * i].label, NULL, 2, key, val);
+    }
     mrb_travel_report(f, &c.travel, m);
     mrb_travel_warn(&c.travel, m, "analysis frequency", a->loc, d);
     rc = 0;

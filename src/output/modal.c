@@ -262,6 +262,17 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_
     if (drc)
         dm.state = MRB_DAMPED_NONE;          /* reported; the undamped modes are still written */
     int rc = mrb_write_modal(f, m, sys, a, &r, &dm, dir, d);
+    void *so = mrb_summary_analysis("modal", a);
+    for (int k = 0; so && k < r.nmodes; k++) {
+        long big = 0;
+        for (long i = 1; i < r.n; i++)
+            if (r.energy[(size_t)k * (size_t)r.n + (size_t)i] > r.energy[(size_t)k * (size_t)r.n + (size_t)big])
+                big = i;
+        char lab[300];
+        static const char *const key[2] = {"f", "share"};
+        double val[2] = {r.freq[k], r.energy[(size_t)k * (size_t)r.n + (size_t)big]};
+        mrb_summary_row(so, "modes", mrb_dof_label(m, big, lab, sizeof lab), NULL, 2, key, val);
+    }
     mrb_damped_free(&dm);
     mrb_modal_free(&r);
     return rc;

@@ -153,6 +153,15 @@ int mrb_write_mat(const char *dir, const char *file, const char *header, int nma
                   struct cholmod_sparse_struct *const *mats, int nlab, const char *const *lnames,
                   const mrb_labels *lab, mrb_diag *d);
 
+/* summary.json (summary.c): opened by 'mrb run' with the model's part;
+ * while it is open each analysis adds an object (mrb_summary_analysis,
+ * NULL when none is open) and rows of numbers to its lists; closing adds
+ * the run's warnings and writes dir/summary.json.  Close returns the run
+ * status (0 or MRB_EOUTPUT). */
+void *mrb_summary_analysis(const char *kind, const mrb_analysis *a);
+void mrb_summary_row(void *analysis, const char *list, const char *label, const char *unit, int n,
+                     const char *const *key, const double *val);
+
 /* The random analysis' figure from csv: its inputs, then ncol outputs
  * with their labels, of kind MRB_RO_*, with their RMS and
  * largest PSD. */

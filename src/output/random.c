@@ -360,7 +360,16 @@ int mrb_run_random(FILE *out, const mrb_model *m, const mrb_system *sys, const m
         fprintf(o.f, "output,unit,rms,3 sigma,zero crossings [1/s]\n");
     int worst = -1;
     double over = 1;
+    void *so = mrb_summary_analysis("random", a);
+    for (int k = 0; so && k < nin; k++) {
+        static const char *const ikey[1] = {"rms"};
+        mrb_summary_row(so, "inputs", a->rin[k].name, a->rin[k].axis >= 0 ? "m/s^2" : a->rin[k].moment ? "N*m" : "N",
+                        1, ikey, &r.input_rms[k]);
+    }
     for (int i = 0; i < r.ncol; i++) {
+        static const char *const key[3] = {"rms", "3 sigma", "nu0+"};
+        double val[3] = {r.rms[i], 3 * r.rms[i], r.nu0[i]};
+        mrb_summary_row(so, "rms", r.label[i], r.unit[i], 3, key, val);
         fprintf(out, "  %-28s %14.6g %14.6g %14.6g  %s\n", r.label[i], r.rms[i], 3 * r.rms[i], r.nu0[i], r.unit[i]);
         if (file && !frc) {
             mrb_csv_field(o.f, r.label[i]);

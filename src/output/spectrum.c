@@ -253,6 +253,16 @@ int mrb_run_spectrum(FILE *f, const mrb_model *m, const mrb_system *sys, const m
             mrb_warning(d, a->loc, "analysis spectrum: the %d modes kept carry %.1f %% of the mass along %s (less than "
                         "90 %%): the response to the input along %s is short of what the rest would add; keep more "
                         "modes", r.nmodes, 100 * cum[j] / r.mtotal[j], ax[j], ax[j]);
+    void *so = mrb_summary_analysis("spectrum", a);
+    for (int i = 0; so && i < r.nmodes; i++) {
+        static const char *const key[4] = {"f", "m_eff x", "m_eff y", "m_eff z"};
+        double val[4] = {r.freq[i], r.meff[3L * i], r.meff[3L * i + 1], r.meff[3L * i + 2]};
+        mrb_summary_row(so, "modes", NULL, "kg", 4, key, val);
+    }
+    for (int i = 0; so && i < r.ncol; i++) {
+        static const char *const key[1] = {"peak"};
+        mrb_summary_row(so, "peaks", r.label[i], r.unit[i], 1, key, &r.peak[i]);
+    }
     int nb;
     free(mrb_select_bodies(m, a->bodies, &nb));
     mrb_say_selection(f, m, a, nb);

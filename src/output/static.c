@@ -117,6 +117,10 @@ static int run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const 
     mrb_travel_check(&tr, m, r.t, r.q, NULL);
     mrb_travel_warn(&tr, m, "analysis static", a ? a->loc : mrb_noloc, d);
     int rc = mrb_write_static(f, m, &r, a, dir, d);
+    void *so = mrb_summary_analysis("static", a);
+    static const char *const key[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
+    for (int b = 0; so && b < m->nbody && b < 1000; b++)
+        mrb_summary_row(so, "bodies", m->body[b].name, "m, rad", 6, key, r.q + 6L * b);
     mrb_static_result_free(&r);
     return rc;
 }

@@ -51,6 +51,7 @@ typedef struct tctx {
     int *sigkind, *sigi, *sigj;  /* 0: base axis sigj; 1: point sigi's sigj; 2: body sigi's sigj */
     double *hist, *htime;
     long nrows, caprows;
+    void *so;                /* its part of summary.json, or NULL */
 } tctx;
 
 static double wall(void)
@@ -298,6 +299,9 @@ static int write_srs(FILE *f, tctx *c, const char *dir, mrb_diag *d)
         }
         if (!(o[5L * kmax] > 0))
             continue;                        /* it does not move */
+        static const char *const skey[2] = {"peak", "f"};
+        double sval[2] = {o[5L * kmax], fr[kmax]};
+        mrb_summary_row(c->so, "srs", c->siglab[s], c->sigkind[s] == 3 ? "N" : "m/s^2", 2, skey, sval);
         if (c->sigkind[s] == 3) {            /* a force: its spectrum in N */
             fprintf(f, "  %-28s %14.6g %12.6g  (N, a force's spectrum)\n", c->siglab[s], o[5L * kmax], fr[kmax]);
             continue;
@@ -643,6 +647,12 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         }
     } else
         fprintf(f, "  (%d outputs: their peaks are not listed; select bodies with 'bodies \"pattern\"')\n", c.ncol);
+    c.so = mrb_summary_analysis("transient", a);
+    for (int i = 0; c.so && i < c.ncol; i++) {
+        static const char *const key[2] = {"peak", "t"};
+        double val[2] = {c.peak[i], c.tpeak[i]};
+        mrb_summary_row(c.so, "peaks", c.col[i].label, NULL, 2, key, val);
+    }
     mrb_travel_report(f, &c.travel, m);
     mrb_travel_warn(&c.travel, m, "analysis transient", a->loc, d);
     rc = write_peaks(f, m, a, dir, c.bpeak, d);
