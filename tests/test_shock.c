@@ -256,6 +256,32 @@ static void test_csv_pulse(void)
     mrb_system_free(&sys);
     mrb_model_free(&m);
     mrb_diag_free(&d);
+    /* what spreadsheets write: a byte-order mark, CRLF, a trailing comma,
+       no newline at the end; and one line of 300000 fields read in one pass */
+    char bom[320], lng[320], m2[320];
+    snprintf(bom, sizeof bom, "%s/bom.csv", dir);
+    snprintf(lng, sizeof lng, "%s/long.csv", dir);
+    snprintf(m2, sizeof m2, "%s/m2.mrb", dir);
+    f = fopen(bom, "w");
+    fputs("\xef\xbb\xbft,a,\r\n0,0,\r\n0.001,1,\r\n0.002,0,", f);
+    fclose(f);
+    f = fopen(lng, "w");
+    for (int i = 0; i < 300000; i++)
+        fputs(i ? ",1" : "0,1", f);
+    fputs("\n1,0\n", f);
+    fclose(f);
+    d = mrb_diag_new(NULL);
+    m = mrb_parse_string(m2, "body b { mass 1; inertia (1, 1, 1) }\n"
+                             "load p { on b; force (0, 0, 1) * table(\"bom.csv\") }\n"
+                             "load q { on b; force (0, 0, 1) * table(\"long.csv\") }\n", NULL, 0, d);
+    TRUE("csv: a spreadsheet's file and a long line are read", m != NULL);
+    if (m) {
+        TRUE("csv: three rows, the header after the byte-order mark", m->load[0].term[0].f.n == 3 &&
+             m->load[0].term[0].f.t[2] == 0.002 && m->load[0].term[0].f.v[1] == 1);
+        TRUE("csv: two rows of the long file", m->load[1].term[0].f.n == 2);
+    }
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
     char cmd[300];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     TRUE("csv: folder removed", system(cmd) == 0);

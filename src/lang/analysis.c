@@ -331,6 +331,11 @@ static int srs_setting(ev *e, mrb_analysis *a, const mrb_node *s)
                       "to %g Hz", v1.x, v2.x);
             return 0;
         }
+        if (!(v1.x >= 1e-3) || !(v2.x <= 1e8 * v1.x)) {
+            mrb_error(e->d, s->loc, "the band of the spectra is from 0.001 Hz, and its top at most 1e8 times its "
+                      "bottom; got %g Hz to %g Hz", v1.x, v2.x);
+            return 0;
+        }
         a->srs_from = v1.x;
         a->srs_to = v2.x;
         return 1;

@@ -9,6 +9,7 @@
 #include "lang/eval.h"
 
 #include <ctype.h>
+#include <limits.h>
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -16,34 +17,35 @@
 
 #define MAX_ROWS 10000000L
 
-/* The field of line [s, e) numbered col (0-based): its start and end. */
-static int field(const char *s, const char *e, int col, const char **fs, const char **fe)
+#define MAX_COLS 10000
+
+/* The fields of line [s, e), in one pass: the start and end of each of
+ * the first max (blanks and one pair of quotes trimmed) into fs, fe;
+ * returns how many there are, at most max. */
+static int split(const char *s, const char *e, const char **fs, const char **fe, int max)
 {
     int k = 0;
     const char *p = s;
-    for (;;) {
-        const char *q = p;
-        while (q < e && *q != ',')
-            q++;
-        if (k == col) {
-            while (p < q && isspace((unsigned char)*p))
-                p++;
-            const char *r = q;
-            while (r > p && isspace((unsigned char)r[-1]))
-                r--;
-            if (r - p >= 2 && *p == '"' && r[-1] == '"') {
-                p++;
-                r--;
-            }
-            *fs = p;
-            *fe = r;
-            return 1;
+    while (k < max) {
+        const char *q = memchr(p, ',', (size_t)(e - p));
+        if (!q)
+            q = e;
+        const char *a = p, *r = q;
+        while (a < r && isspace((unsigned char)*a))
+            a++;
+        while (r > a && isspace((unsigned char)r[-1]))
+            r--;
+        if (r - a >= 2 && *a == '"' && r[-1] == '"') {
+            a++;
+            r--;
         }
+        fs[k] = a;
+        fe[k++] = r;
         if (q >= e)
-            return 0;
+            break;
         p = q + 1;
-        k++;
     }
+    return k;
 }
 
 /* Is [s, e) a finite number, into *x? */
@@ -67,7 +69,7 @@ static int column(ev *e, const mrb_node *arg, value v, const char *what, const c
                   const char *file)
 {
     if (v.k == V_NUM && mrbl_dim_ok(&v, mrb_dim_none)) {
-        if (!(v.x >= 1) || v.x != floor(v.x) || v.x > 10000) {
+        if (!(v.x >= 1) || v.x != floor(v.x) || v.x > MAX_COLS) {
             mrb_error(e->d, arg->loc, "table(): the %s column is a number from 1 or a name in the header, got %g",
                       what, v.x);
             return -1;
@@ -82,13 +84,15 @@ static int column(ev *e, const mrb_node *arg, value v, const char *what, const c
         mrb_error(e->d, arg->loc, "table(): '%s' has no header line to find the column \"%s\" in", file, v.s);
         return -1;
     }
-    for (int c = 0;; c++) {
-        const char *fs, *fe;
-        if (!field(hdr, hdre, c, &fs, &fe))
-            break;
-        if ((size_t)(fe - fs) == strlen(v.s) && !strncmp(fs, v.s, strlen(v.s)))
-            return c;
-    }
+    const char **fs = mrb_xmalloc(MAX_COLS * sizeof *fs), **fe = mrb_xmalloc(MAX_COLS * sizeof *fe);
+    int nf = split(hdr, hdre, fs, fe, MAX_COLS), found = -1;
+    for (int c = 0; c < nf && found < 0; c++)
+        if ((size_t)(fe[c] - fs[c]) == strlen(v.s) && !strncmp(fs[c], v.s, strlen(v.s)))
+            found = c;
+    free(fs);
+    free(fe);
+    if (found >= 0)
+        return found;
     mrb_error(e->d, arg->loc, "table(): '%s' has no column \"%s\" in its header", file, v.s);
     return -1;
 }
@@ -149,9 +153,10 @@ value mrbl_table_file(ev *e, const mrb_node *n)
         mrb_buf_free(&path);
         return err_value;
     }
-    free(real);
     mrb_buf text = {0};
-    if (mrbl_read_file(path.s, &text, e->d, fnode->loc, fv.s) <= 0) {
+    int got = mrbl_read_file(real, &text, e->d, fnode->loc, fv.s);   /* the file checked, not a name swapped in */
+    free(real);
+    if (got <= 0) {
         mrb_buf_free(&path);
         mrb_buf_free(&text);
         return err_value;
@@ -161,31 +166,33 @@ value mrbl_table_file(ev *e, const mrb_node *n)
     mrb_diag_set_parent(e->d, src, fnode->loc);
     mrb_buf_free(&path);
     const char *s = mrb_diag_source_text(e->d, src, &len), *end = s + len;
-    /* the header: the first line that is not a comment, when not all numbers */
+    if (len >= 3 && !memcmp(s, "\xef\xbb\xbf", 3))
+        s += 3;                              /* a UTF-8 byte-order mark, as spreadsheets write */
     const char *hdr = NULL, *hdre = NULL, *p = s;
-    int line = 1, tc = -1, vc = -1;
-    long cap = 1024, rows = 0;
+    const char **fs = mrb_xmalloc(MAX_COLS * sizeof *fs), **fe = mrb_xmalloc(MAX_COLS * sizeof *fe);
+    int tc = -1, vc = -1, first = 1;
+    long line = 1, cap = 1024, rows = 0;
     double *t = mrb_xmalloc((size_t)cap * sizeof *t), *v = mrb_xmalloc((size_t)cap * sizeof *v);
     for (; p < end; line++) {
         const char *le = memchr(p, '\n', (size_t)(end - p));
         if (!le)
             le = end;
-        const char *q = p, *qe = le > p && le[-1] == '\r' ? le - 1 : le;
+        const char *q = p, *qe = le > p && le[-1] == '\r' ? le - 1 : le, *next = le < end ? le + 1 : end;
         while (q < qe && isspace((unsigned char)*q))
             q++;
         if (q == qe || *q == '#') {
-            p = le + 1;
+            p = next;
             continue;
         }
-        if (!hdr && rows == 0 && tc < 0) {
+        int lc = line > INT_MAX ? INT_MAX : (int)line, nf;
+        if (first) {
+            /* the header: a first line with a field, not empty, that is not a number */
+            first = 0;
+            nf = split(q, qe, fs, fe, MAX_COLS);
             int allnum = 1;
             double x;
-            for (int c = 0;; c++) {
-                const char *fs, *fe;
-                if (!field(q, qe, c, &fs, &fe))
-                    break;
-                allnum &= number(fs, fe, &x);
-            }
+            for (int c = 0; c < nf; c++)
+                allnum &= fe[c] == fs[c] || number(fs[c], fe[c], &x);
             if (!allnum) {
                 hdr = q;
                 hdre = qe;
@@ -194,24 +201,24 @@ value mrbl_table_file(ev *e, const mrb_node *n)
                 (vc = column(e, varg ? varg->a : fnode, vv, "value", hdr, hdre, fv.s)) < 0)
                 goto fail;
             if (hdr) {
-                p = le + 1;
+                p = next;
                 continue;
             }
         }
-        const char *fs, *fe;
+        nf = split(q, qe, fs, fe, (tc > vc ? tc : vc) + 1);
         double x[2];
         for (int k = 0; k < 2; k++) {
             int c = k ? vc : tc;
-            mrb_loc at = {src, line, (int)(q - p) + 1, line, (int)(qe - p)};
-            if (!field(q, qe, c, &fs, &fe)) {
+            mrb_loc at = {src, lc, (int)(q - p) + 1, lc, (int)(qe - p)};
+            if (c >= nf) {
                 mrb_error(e->d, at, "this row has no column %d (the %s)", c + 1, k ? "value" : "time");
                 goto fail;
             }
-            at.col = (int)(fs - p) + 1;
-            at.ecol = (int)(fe - p) > at.col ? (int)(fe - p) : at.col;
-            if (!number(fs, fe, &x[k])) {
+            at.col = (int)(fs[c] - p) + 1;
+            at.ecol = (int)(fe[c] - p) > at.col ? (int)(fe[c] - p) : at.col;
+            if (!number(fs[c], fe[c], &x[k]) || (!k && !isfinite(x[0] * unit))) {
                 mrb_error(e->d, at, "expected a number in column %d (the %s), got '%.*s'", c + 1, k ? "value" : "time",
-                          (int)(fe - fs > 40 ? 40 : fe - fs), fs);
+                          (int)(fe[c] - fs[c] > 40 ? 40 : fe[c] - fs[c]), fs[c]);
                 goto fail;
             }
             if (!k && rows > 0 && !(x[0] * unit > t[rows - 1])) {
@@ -220,19 +227,22 @@ value mrbl_table_file(ev *e, const mrb_node *n)
                 goto fail;
             }
         }
+        if (rows >= MAX_ROWS) {
+            mrb_error(e->d, (mrb_loc){src, lc, 1, lc, 1}, "the table has more than %ld rows", MAX_ROWS);
+            goto fail;
+        }
         if (rows == cap) {
-            if (cap >= MAX_ROWS) {
-                mrb_error(e->d, (mrb_loc){src, line, 1, line, 1}, "the table has more than %ld rows", MAX_ROWS);
-                goto fail;
-            }
             cap *= 2;
             t = mrb_xrealloc(t, (size_t)cap * sizeof *t);
             v = mrb_xrealloc(v, (size_t)cap * sizeof *v);
         }
         t[rows] = x[0] * unit;
         v[rows++] = x[1];
-        p = le + 1;
+        p = next;
     }
+    free(fs);
+    free(fe);
+    fs = fe = NULL;
     if (rows < 2) {
         mrb_error(e->d, fnode->loc, "table(): '%s' has %ld row%s of numbers; a history needs two or more", fv.s, rows,
                   rows == 1 ? "" : "s");
@@ -251,6 +261,8 @@ value mrbl_table_file(ev *e, const mrb_node *n)
     free(v);
     return mrbl_tfunc_value(e, f);
 fail:
+    free(fs);
+    free(fe);
     free(t);
     free(v);
     return err_value;

@@ -236,13 +236,14 @@ int mrb_run_spectrum(FILE *f, const mrb_model *m, const mrb_system *sys, const m
         if (r.nmodes > 60 && i >= 30) {
             if (i == 30)
                 fprintf(f, "  ... (%d modes: every one in spectrum_modes.csv)\n", r.nmodes);
-            for (int j = 0; j < 3; j++)
+            for (int j = 0; j < 3 && r.freq[i] > 0; j++)
                 cum[j] += r.meff[3L * i + j];
             continue;
         }
         fprintf(f, "  %4d %12.6g %8.4g", i + 1, r.freq[i], r.zeta[i]);
         for (int j = 0; j < 3; j++) {
-            cum[j] += r.meff[3L * i + j];
+            if (r.freq[i] > 0)                   /* a rigid-body mode carries no response */
+                cum[j] += r.meff[3L * i + j];
             if (excited[j])
                 fprintf(f, " %12.6g %14.6g %10.2f", r.gamma[3L * i + j], r.meff[3L * i + j], 100 * cum[j] / r.mtotal[j]);
         }
@@ -257,7 +258,7 @@ int mrb_run_spectrum(FILE *f, const mrb_model *m, const mrb_system *sys, const m
     for (int i = 0; so && i < r.nmodes; i++) {
         static const char *const key[4] = {"f", "m_eff x", "m_eff y", "m_eff z"};
         double val[4] = {r.freq[i], r.meff[3L * i], r.meff[3L * i + 1], r.meff[3L * i + 2]};
-        mrb_summary_row(so, "modes", NULL, "kg", 4, key, val);
+        mrb_summary_row(so, "modes", NULL, NULL, 4, key, val);     /* Hz and kg */
     }
     for (int i = 0; so && i < r.ncol; i++) {
         static const char *const key[1] = {"peak"};

@@ -190,7 +190,9 @@ static void srs_signals(tctx *c)
 /* One row of the signals' histories at t. */
 static void srs_record(tctx *c, double t, const double *q, const double *v, const double *acc)
 {
-    if (!c->nsig)
+    /* the filter takes samples a step apart: the last row, at the end time
+       when that is not a whole number of steps, is left out */
+    if (!c->nsig || fabs(t - (double)c->nrows * c->a->dt) > 1e-6 * c->a->dt)
         return;
     if (c->nrows == c->caprows) {
         c->caprows = c->caprows ? 2 * c->caprows : 4096;

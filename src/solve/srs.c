@@ -21,11 +21,13 @@ void mrb_srs(const double *x, long n, long stride, double dt, long nsplit, doubl
     double zeta = 1 / (2 * q);
     for (int k = 0; k < nf; k++) {
         double w = 2 * M_PI * f[k], wd = w * sqrt(1 - zeta * zeta);
-        double E = exp(-zeta * w * dt), K = wd * dt, C = E * cos(K), Sp = E * sin(K) / K;
+        /* at critical damping (Q = 1/2) w_d = 0 and sin K / K is 1 */
+        double E = exp(-zeta * w * dt), K = wd * dt, C = E * cos(K), Sp = K > 0 ? E * sin(K) / K : E;
         double a1 = 2 * C, a2 = -E * E, b0 = 1 - Sp, b1 = 2 * (Sp - C), b2 = E * E - Sp;
         /* after the record, zeros for 1.5 periods: the free motion's largest
            peaks come within its first period */
-        long npad = (long)ceil(1.5 / (f[k] * dt)) + 2;
+        double pad = ceil(1.5 / (f[k] * dt)) + 2;
+        long npad = pad < 1e8 ? (long)pad : 100000000L;   /* the band's check keeps it well below */
         double y1 = 0, y2 = 0, x1 = 0, x2 = 0, pp = 0, pn = 0, rp = 0, rn = 0;
         for (long i = 0; i < n + npad; i++) {
             double xi = i < n ? x[i * stride] : 0;
