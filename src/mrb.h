@@ -715,7 +715,9 @@ MRB_API int mrb_mkdir_p(const char *dir, mrb_diag *d);
  * MRB_EOUTPUT when a result file cannot be written. */
 #define MRB_EOUTPUT (-2)
 
-MRB_API void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys);
+/* The check summary of mrb check and mrb run.  Returns the rigid-body
+ * modes it counted, as mrb_rigid_modes does (negative: not counted). */
+MRB_API int mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys);
 MRB_API int mrb_write_matrices(const mrb_model *m, const mrb_system *sys, const char *dir,
                        mrb_diag *d);
 /* Writers: a result structure turned into tables on f and files in dir
@@ -775,10 +777,12 @@ MRB_API int mrb_run_spectrum(FILE *f, const mrb_model *m, const mrb_system *sys,
                              const char *dir, mrb_diag *d);
 
 /* summary.json (output/summary.c): open it before the analyses of a run,
- * which then add their headline results to it, and close it after them:
- * it gets the run's warnings from d and is written to dir/summary.json
- * (dir NULL: not written).  Close returns 0 or MRB_EOUTPUT. */
-MRB_API void mrb_summary_open(const mrb_model *m, const mrb_system *sys);
+ * with the rigid-body modes counted (mrb_report_check's count; negative:
+ * not counted), and the analyses then add their headline results to it;
+ * close it after them: it gets the run's warnings from d and is written to
+ * dir/summary.json (dir NULL: not written).  Close returns 0 or
+ * MRB_EOUTPUT. */
+MRB_API void mrb_summary_open(const mrb_model *m, const mrb_system *sys, int rigid);
 MRB_API int mrb_summary_close(const char *dir, mrb_diag *d);
 
 /* The outputs of a random analysis. */

@@ -309,8 +309,7 @@ int main(int argc, char **argv)
             fprintf(out, "wrote %s/M.mtx, C.mtx, K.mtx, dofs.txt and matrices.mat (%ld DOFs)\n", dir, sys.n);
         break;
     case 2: {
-        mrb_report_check(out, m, &sys);
-        mrb_summary_open(m, &sys);
+        mrb_summary_open(m, &sys, mrb_report_check(out, m, &sys));
         if (!m->nanalysis)
             fprintf(out, "\nthe model declares no analysis: add 'analysis static', 'analysis modal' or "
                          "'analysis transient { end T }'\n");

@@ -23,7 +23,7 @@ static void m3_print(FILE *f, const char *indent, const char *label, const doubl
                 A[3 * i + 1], A[3 * i + 2], i == 0 ? " " : "", i == 0 ? unit : "");
 }
 
-void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
+int mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
 {
     fputs("model: ", f);
     mrb_fputs_printable(f, m->file);
@@ -188,4 +188,5 @@ void mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
     else
         fprintf(f, "\nrigid-body modes: %d (%s)\n", r, desc ? desc : "");
     free(desc);
+    return r;
 }

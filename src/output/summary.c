@@ -41,7 +41,7 @@ static json_t *vec(const double *x, int n)
     return a;
 }
 
-void mrb_summary_open(const mrb_model *m, const mrb_system *sys)
+void mrb_summary_open(const mrb_model *m, const mrb_system *sys, int rigid)
 {
     json_decref(summary);
     summary = json_object();
@@ -56,11 +56,8 @@ void mrb_summary_open(const mrb_model *m, const mrb_system *sys)
     json_object_set_new(mo, "joints", json_integer(m->njoint));
     json_object_set_new(mo, "dofs", json_integer(sys->nfull));
     json_object_set_new(mo, "free_dofs", json_integer(sys->n));
-    char *desc = NULL;
-    int r = sys->n <= MRB_DENSE_LIMIT ? mrb_rigid_modes(m, sys, &desc) : -1;
-    if (r >= 0)
-        json_object_set_new(mo, "rigid_body_modes", json_integer(r));
-    free(desc);
+    if (rigid >= 0)
+        json_object_set_new(mo, "rigid_body_modes", json_integer(rigid));
     double mass = 0;
     json_t *bl = json_array();
     for (int b = 0; b < m->nbody; b++) {
