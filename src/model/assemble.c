@@ -447,19 +447,27 @@ void mrb_base_phasor(const mrb_model *m, double w, double Dr[3], double Di[3])
     }
 }
 
+double mrb_loglog(const double *f, const double *v, int n, double x)
+{
+    if (x <= f[0])
+        return v[0];
+    if (x >= f[n - 1])
+        return v[n - 1];
+    int k = 0;
+    while (k < n - 2 && x > f[k + 1])
+        k++;
+    double b = log(v[k + 1] / v[k]) / log(f[k + 1] / f[k]);
+    return v[k] * pow(x / f[k], b);
+}
+
 double mrb_psd_at(const mrb_analysis *a, int j, double hz)
 {
     if (j < 0 || j >= a->nrin)
         return 0;
-    int n = a->rin[j].n;
-    const double *f = a->rin[j].f, *v = a->rin[j].s;
-    if (n < 2 || hz < f[0] || hz > f[n - 1])
+    const mrb_rinput *in = &a->rin[j];
+    if (in->n < 2 || hz < in->f[0] || hz > in->f[in->n - 1])
         return 0;
-    int k = 0;
-    while (k < n - 2 && hz > f[k + 1])
-        k++;
-    double b = log(v[k + 1] / v[k]) / log(f[k + 1] / f[k]);
-    return v[k] * pow(hz / f[k], b);
+    return mrb_loglog(in->f, in->s, in->n, hz);
 }
 
 double mrb_psd_area(const mrb_analysis *a, int j, double f1, double f2)

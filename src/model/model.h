@@ -66,6 +66,10 @@ int mrb_pulse_windows(const mrb_model *m, double *t0, double *t1, int max);
  * acceleration; else -1, with the reason reported. */
 int mrb_transient_base_ok(const mrb_model *m, mrb_diag *d);
 
+/* The curve of n breakpoints (f increasing, v above 0) at x: linear on
+ * log-log axes between them, its end values held outside them. */
+double mrb_loglog(const double *f, const double *v, int n, double x);
+
 /* Free what an analysis owns (its points, initial conditions, patterns). */
 void mrb_analysis_clear(mrb_analysis *a);
 

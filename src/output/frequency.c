@@ -494,8 +494,5 @@ done:
 int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                       const char *dir, mrb_diag *d)
 {
-    mrb_model v;                             /* the loads and base motion it applies */
-    int rc = run_frequency(f, mrb_model_case(m, a, &v), sys, a, dir, d);
-    mrb_model_case_free(&v);
-    return rc;
+    return mrb_run_case(run_frequency, f, m, sys, a, dir, d);
 }

@@ -493,3 +493,12 @@ void mrb_outcol_free(int ncol, char **label, const char **unit, int *kind, int *
     free(mount);
     free(axis);
 }
+
+int mrb_run_case(mrb_run_fn run, FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                 const char *dir, mrb_diag *d)
+{
+    mrb_model v;                             /* the loads and base motion it applies */
+    int rc = run(f, mrb_model_case(m, a, &v), sys, a, dir, d);
+    mrb_model_case_free(&v);
+    return rc;
+}

@@ -162,6 +162,16 @@ void *mrb_summary_analysis(const char *kind, const mrb_analysis *a);
 void mrb_summary_row(void *analysis, const char *list, const char *label, const char *unit, int n,
                      const char *const *key, const double *val);
 
+/* The standard gravity, the unit gn (m/s^2): accelerations shown in gn. */
+#define MRB_GN 9.80665
+
+/* Run an analysis's writer on the model as the analysis sees it: its load
+ * case (mrb_model_case). */
+typedef int (*mrb_run_fn)(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                          const char *dir, mrb_diag *d);
+int mrb_run_case(mrb_run_fn run, FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                 const char *dir, mrb_diag *d);
+
 /* The random analysis' figure from csv: its inputs, then ncol outputs
  * with their labels, of kind MRB_RO_*, with their RMS and
  * largest PSD. */

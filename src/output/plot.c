@@ -410,7 +410,7 @@ int mrb_plot_random(const char *dir, const char *csv, const char *script, const 
 {
     static const char *const color[8] = {"#1f4e9c", "#b03a2e", "#2e8b57", "#8e44ad", "#d35400", "#16a085",
                                          "#7f8c8d", "#2c3e50"};
-    const double g2 = 9.80665 * 9.80665;
+    const double g2 = MRB_GN * MRB_GN;
     mrb_out o;
     char stem[256];
     FILE *f = begin_script(&o, dir, script, csv, stem, sizeof stem, d);
@@ -445,7 +445,7 @@ int mrb_plot_random(const char *dir, const char *csv, const char *script, const 
             char t[300];
             double r = sqrt(mrb_psd_area(a, k, a->f_from, a->f_to));
             if (a->rin[k].axis >= 0)
-                snprintf(t, sizeof t, "base %s: %.4g gn RMS", a->rin[k].name, r / 9.80665);
+                snprintf(t, sizeof t, "base %s: %.4g gn RMS", a->rin[k].name, r / MRB_GN);
             else
                 snprintf(t, sizeof t, "%s: %.4g %s RMS", a->rin[k].name, r, a->rin[k].moment ? "N*m" : "N");
             fprintf(f, "%s", k ? ", " : "");
@@ -490,7 +490,7 @@ int mrb_plot_random(const char *dir, const char *csv, const char *script, const 
                 if (pass)
                     snprintf(t, sizeof t, "%s: %.4g N RMS", lab, rms[i]);
                 else
-                    snprintf(t, sizeof t, "%s: %.4g gn RMS", lab, rms[i] / 9.80665);
+                    snprintf(t, sizeof t, "%s: %.4g gn RMS", lab, rms[i] / MRB_GN);
                 fprintf(f, "%s", q ? ", " : "plot ");
                 mrb_gp_string(f, csv);
                 int cc = 2 + nin + i;
@@ -538,11 +538,11 @@ int mrb_plot_srs(const char *dir, const char *csv, const char *script, const mrb
             if (!(peak[s] > 0))
                 continue;
             char t[300];
-            snprintf(t, sizeof t, "%s%s: %.4g gn peak", label[s], kind[s] == 0 ? " (input)" : "", peak[s] / 9.80665);
+            snprintf(t, sizeof t, "%s%s: %.4g gn peak", label[s], kind[s] == 0 ? " (input)" : "", peak[s] / MRB_GN);
             fprintf(f, "%s", n ? ", " : "");
             mrb_gp_string(f, csv);
-            fprintf(f, " skip 1 using 1:(column(%d) > 0 ? column(%d)/9.80665 : 1/0) with lines linewidth 2 "
-                       "dashtype %d linecolor rgb '%s' title ", 2 + 5 * s, 2 + 5 * s, kind[s] == 0 ? 2 : 1,
+            fprintf(f, " skip 1 using 1:(column(%d) > 0 ? column(%d)/%.10g : 1/0) with lines linewidth 2 "
+                       "dashtype %d linecolor rgb '%s' title ", 2 + 5 * s, 2 + 5 * s, MRB_GN, kind[s] == 0 ? 2 : 1,
                     color[n % 8]);
             mrb_gp_string(f, t);
             n++;
@@ -550,8 +550,8 @@ int mrb_plot_srs(const char *dir, const char *csv, const char *script, const mrb
         if (a->nfrag) {
             fprintf(f, "%s", n ? ", " : "");
             mrb_gp_string(f, csv);
-            fprintf(f, " skip 1 using 1:(column(%d)/9.80665) with lines linewidth 3 linecolor rgb '#000000' "
-                       "title 'fragility'", ncol);
+            fprintf(f, " skip 1 using 1:(column(%d)/%.10g) with lines linewidth 3 linecolor rgb '#000000' "
+                       "title 'fragility'", ncol, MRB_GN);
             n++;
         }
         if (!n)

@@ -26,7 +26,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define GN 9.80665
 
 typedef struct rctx {
     const mrb_model *m;
@@ -340,7 +339,7 @@ int mrb_run_random(FILE *out, const mrb_model *m, const mrb_system *sys, const m
         double exact = r.input_rms[k], grid = sqrt(moment(r.f, s, r.nrow, 1, 0));
         if (in->axis >= 0)
             fprintf(out, "  input: base acceleration along %s, %.6g m/s^2 RMS (%.6g gn) from its breakpoints; %.6g "
-                         "on the grid\n", in->name, exact, exact / GN, grid);
+                         "on the grid\n", in->name, exact, exact / MRB_GN, grid);
         else
             fprintf(out, "  input: %s of load %s along (%.4g, %.4g, %.4g), %.6g %s RMS from its breakpoints; %.6g on "
                          "the grid\n", in->moment ? "moment" : "force", in->name, in->dir[0], in->dir[1], in->dir[2],

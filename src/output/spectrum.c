@@ -17,18 +17,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The design spectrum of input k at f: log-log between its breakpoints,
- * its end values held outside them. */
-static double spectrum_at(const mrb_analysis *a, int k, double f)
-{
-    const mrb_rinput *in = &a->rin[k];
-    if (f <= in->f[0])
-        return in->s[0];
-    if (f >= in->f[in->n - 1])
-        return in->s[in->n - 1];
-    return mrb_psd_at(a, k, f);
-}
-
 static void add_out(mrb_spectrum_result *r, int kind, const char *name, const char *what, const char *unit)
 {
     mrb_outcol_add(&r->ncol, &r->label, &r->unit, &r->kind, &r->mount, &r->axis, kind, name, what, unit);
@@ -179,7 +167,7 @@ int mrb_spectrum(const mrb_model *m, const mrb_system *sys, const mrb_analysis *
                 memset(o, 0, (size_t)nc * sizeof *o);
                 continue;
             }
-            double w2 = md.lambda[j], sa = spectrum_at(a, k, md.freq[j]), c = r->gamma[3L * j + dd] * sa / w2;
+            double w2 = md.lambda[j], sa = mrb_loglog(a->rin[k].f, a->rin[k].s, a->rin[k].n, md.freq[j]), c = r->gamma[3L * j + dd] * sa / w2;
             const double *phi = md.phi + (size_t)j * (size_t)nf;
             for (long i = 0; i < nf; i++)
                 u[i] = c * phi[i];
@@ -272,7 +260,7 @@ int mrb_run_spectrum(FILE *f, const mrb_model *m, const mrb_system *sys, const m
     double over = 1;
     for (int i = 0; i < r.ncol; i++) {
         if (r.kind[i] == 1 && strstr(r.unit[i], "m/s"))
-            fprintf(f, "  %-28s %14.6g  %s (%.4g gn)\n", r.label[i], r.peak[i], r.unit[i], r.peak[i] / 9.80665);
+            fprintf(f, "  %-28s %14.6g  %s (%.4g gn)\n", r.label[i], r.peak[i], r.unit[i], r.peak[i] / MRB_GN);
         else if (!strcmp(r.unit[i], "m"))
             fprintf(f, "  %-28s %14.6g  m (%.4g mm)\n", r.label[i], r.peak[i], 1e3 * r.peak[i]);
         else

@@ -133,57 +133,46 @@ static void layout(tctx *c)
 /* The accelerations whose shock response spectra are asked for: the base's
  * along each axis it moves on, every output point's and every written
  * body's translations. */
+/* One signal more: kind (see tctx), its index and axis, named name + what. */
+static void add_sig(tctx *c, int kind, int i, int j, const char *name, const char *what)
+{
+    size_t n = (size_t)c->nsig + 1;
+    c->siglab = mrb_xrealloc(c->siglab, n * sizeof *c->siglab);
+    c->sigkind = mrb_xrealloc(c->sigkind, n * sizeof *c->sigkind);
+    c->sigi = mrb_xrealloc(c->sigi, n * sizeof *c->sigi);
+    c->sigj = mrb_xrealloc(c->sigj, n * sizeof *c->sigj);
+    snprintf(c->siglab[c->nsig], sizeof c->siglab[0], "%s%s", name, what);
+    c->sigkind[c->nsig] = kind;
+    c->sigi[c->nsig] = i;
+    c->sigj[c->nsig++] = j;
+}
+
 static void srs_signals(tctx *c)
 {
     const mrb_model *m = c->m;
     const mrb_analysis *a = c->a;
-    static const char *const ax[3] = {".x''", ".y''", ".z''"};
+    static const char *const ax[3] = {".x''", ".y''", ".z''"}, *const fq[3] = {".FP", ".FQ", ".FR"};
     if (!(a->srs_to > 0))
         return;
-    int cap = 3 + 3 * a->npoint + 3 * c->nbody;
-    c->siglab = mrb_xcalloc((size_t)cap + 1, sizeof *c->siglab);
-    c->sigkind = mrb_xcalloc((size_t)cap + 1, sizeof *c->sigkind);
-    c->sigi = mrb_xcalloc((size_t)cap + 1, sizeof *c->sigi);
-    c->sigj = mrb_xcalloc((size_t)cap + 1, sizeof *c->sigj);
     for (int j = 0; m->base == MRB_BASE_ACCELERATION && j < 3; j++) {
         int moves = 0;
         for (int k = 0; k < m->nbase; k++)
             moves |= m->base_term[k].amp[j] != 0;
-        if (!moves)
-            continue;
-        snprintf(c->siglab[c->nsig], sizeof c->siglab[0], "base%s", ax[j]);
-        c->sigkind[c->nsig] = 0;
-        c->sigj[c->nsig++] = j;
+        if (moves)
+            add_sig(c, 0, 0, j, "base", ax[j]);
     }
     for (int p = 0; p < a->npoint; p++)
-        for (int j = 0; j < 3; j++) {
-            snprintf(c->siglab[c->nsig], sizeof c->siglab[0], "%s%s", a->point[p].name, ax[j]);
-            c->sigkind[c->nsig] = 1;
-            c->sigi[c->nsig] = p;
-            c->sigj[c->nsig++] = j;
-        }
+        for (int j = 0; j < 3; j++)
+            add_sig(c, 1, p, j, a->point[p].name, ax[j]);
     for (int i = 0; i < c->nbody; i++)
-        for (int j = 0; j < 3; j++) {
-            snprintf(c->siglab[c->nsig], sizeof c->siglab[0], "%s%s", m->body[c->body[i]].name, ax[j]);
-            c->sigkind[c->nsig] = 2;
-            c->sigi[c->nsig] = c->body[i];
-            c->sigj[c->nsig++] = j;
-        }
+        for (int j = 0; j < 3; j++)
+            add_sig(c, 2, c->body[i], j, m->body[c->body[i]].name, ax[j]);
     /* the forces of the mounts written (output mounts): their spectra in N */
-    static const char *const fq[3] = {".FP", ".FQ", ".FR"};
     for (int e = 0; e < c->nmount; e++) {
         int i;
         const mrb_element_ops *op = mrb_element_at(m, c->mount[e], &i);
-        c->siglab = mrb_xrealloc(c->siglab, (size_t)(c->nsig + op->ncomp + 1) * sizeof *c->siglab);
-        c->sigkind = mrb_xrealloc(c->sigkind, (size_t)(c->nsig + op->ncomp + 1) * sizeof *c->sigkind);
-        c->sigi = mrb_xrealloc(c->sigi, (size_t)(c->nsig + op->ncomp + 1) * sizeof *c->sigi);
-        c->sigj = mrb_xrealloc(c->sigj, (size_t)(c->nsig + op->ncomp + 1) * sizeof *c->sigj);
-        for (int j = 0; j < op->ncomp; j++) {
-            snprintf(c->siglab[c->nsig], sizeof c->siglab[0], "%s%s", op->name(m, i), op->ncomp == 1 ? ".F" : fq[j]);
-            c->sigkind[c->nsig] = 3;
-            c->sigi[c->nsig] = c->mount[e];
-            c->sigj[c->nsig++] = j;
-        }
+        for (int j = 0; j < op->ncomp; j++)
+            add_sig(c, 3, c->mount[e], j, op->name(m, i), op->ncomp == 1 ? ".F" : fq[j]);
     }
 }
 
@@ -222,22 +211,6 @@ static void srs_record(tctx *c, double t, const double *q, const double *v, cons
         }
     }
     c->htime[c->nrows++] = t;
-}
-
-/* The fragility curve of a at f (log-log between its breakpoints, its end
- * values held outside them). */
-static double fragility_at(const mrb_analysis *a, double f)
-{
-    int n = a->nfrag;
-    if (f <= a->frag_f[0])
-        return a->frag_a[0];
-    if (f >= a->frag_f[n - 1])
-        return a->frag_a[n - 1];
-    int k = 0;
-    while (k < n - 2 && f > a->frag_f[k + 1])
-        k++;
-    double b = log(a->frag_a[k + 1] / a->frag_a[k]) / log(a->frag_f[k + 1] / a->frag_f[k]);
-    return a->frag_a[k] * pow(f / a->frag_f[k], b);
 }
 
 /* The spectra of the recorded signals: srs.csv, the summary, the margins
@@ -292,7 +265,7 @@ static int write_srs(FILE *f, tctx *c, const char *dir, mrb_diag *d)
             if (o[5L * k] > o[5L * kmax])
                 kmax = k;
             if (a->nfrag && (c->sigkind[s] == 1 || c->sigkind[s] == 2) && o[5L * k] > 0) {
-                double mg = fragility_at(a, fr[k]) / o[5L * k];
+                double mg = mrb_loglog(a->frag_f, a->frag_a, a->nfrag, fr[k]) / o[5L * k];
                 if (mg < margin) {
                     margin = mg;
                     fm = fr[k];
@@ -309,10 +282,10 @@ static int write_srs(FILE *f, tctx *c, const char *dir, mrb_diag *d)
             continue;
         }
         if (a->nfrag && c->sigkind[s] != 0 && isfinite(margin))
-            fprintf(f, "  %-28s %14.6g %12.6g %14.4g  (least at %.4g Hz)\n", c->siglab[s], o[5L * kmax] / 9.80665,
+            fprintf(f, "  %-28s %14.6g %12.6g %14.4g  (least at %.4g Hz)\n", c->siglab[s], o[5L * kmax] / MRB_GN,
                     fr[kmax], margin, fm);
         else
-            fprintf(f, "  %-28s %14.6g %12.6g\n", c->siglab[s], o[5L * kmax] / 9.80665, fr[kmax]);
+            fprintf(f, "  %-28s %14.6g %12.6g\n", c->siglab[s], o[5L * kmax] / MRB_GN, fr[kmax]);
         if (margin < wmargin) {
             wmargin = margin;
             worst = s;
@@ -346,7 +319,7 @@ static int write_srs(FILE *f, tctx *c, const char *dir, mrb_diag *d)
                     for (int p = 0; p < 5; p++)
                         fprintf(o.f, ",%.10g", out[5L * (size_t)nf * (size_t)s + 5L * k + p]);
                 if (a->nfrag)
-                    fprintf(o.f, ",%.10g", fragility_at(a, fr[k]));
+                    fprintf(o.f, ",%.10g", mrb_loglog(a->frag_f, a->frag_a, a->nfrag, fr[k]));
                 fputc('\n', o.f);
             }
             rc = mrb_out_commit(&o, d) ? MRB_EOUTPUT : 0;
@@ -642,7 +615,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         for (int i = 0; i < c.ncol; i++) {
             fprintf(f, "  %-28s %14.6g %12.6g", c.col[i].label, c.peak[i], c.tpeak[i]);
             if (strstr(c.col[i].label, "'' [m/s^2]"))       /* an acceleration: in gn too */
-                fprintf(f, "  (%.4g gn)", c.peak[i] / 9.80665);
+                fprintf(f, "  (%.4g gn)", c.peak[i] / MRB_GN);
             else if (strstr(c.col[i].label, " [m]") && c.peak[i] < 1)
                 fprintf(f, "  (%.4g mm)", 1e3 * c.peak[i]);
             fputc('\n', f);
@@ -703,8 +676,5 @@ done:
 int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                       const char *dir, mrb_diag *d)
 {
-    mrb_model v;                             /* the loads and base motion it applies */
-    int rc = run_transient(f, mrb_model_case(m, a, &v), sys, a, dir, d);
-    mrb_model_case_free(&v);
-    return rc;
+    return mrb_run_case(run_transient, f, m, sys, a, dir, d);
 }
