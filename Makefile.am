@@ -17,7 +17,7 @@ base_sources = src/base/util.h src/base/util.c src/base/diag.c src/base/linalg.h
 lang_sources = grammar/ast.h grammar/parser.y grammar/lexer.l \
 	src/lang/units.h src/lang/units.c src/lang/eval.h src/lang/eval.c src/lang/value.c \
 	src/lang/call.c src/lang/expr.c src/lang/body.c src/lang/mount.c src/lang/joint.c src/lang/load.c \
-	src/lang/analysis.c src/lang/control.c src/lang/csvtable.c
+	src/lang/analysis.c src/lang/inputs.c src/lang/control.c src/lang/csvtable.c
 model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/model/constraint.c src/model/model.h
 element_sources = src/element/element.h src/element/element.c src/element/mount.c src/element/link.c src/element/joint.c
 solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/modes.c \
@@ -28,7 +28,7 @@ solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/
 output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/check.c \
 	src/output/matrices.c src/output/static.c src/output/modal.c src/output/transient.c \
 	src/output/frequency.c src/output/random.c src/output/spectrum.c src/output/statespace.c \
-	src/output/summary.c
+	src/output/summary.c src/output/scene.h src/output/scene.c src/output/draw.c src/output/vtk.c
 
 libmrbcore_la_SOURCES = src/mrb.h $(base_sources) $(lang_sources) $(model_sources) \
 	$(element_sources) $(solve_sources) $(output_sources)
@@ -103,7 +103,7 @@ tests_test_lanczos_LDADD = libmrbcore.la
 TESTS = tests/test_geom tests/test_assembly tests/test_elements tests/test_joints tests/test_analysis tests/test_lang \
 	tests/test_transient tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_lanczos tests/test_models \
 	tests/test_output tests/cli.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh tests/security.sh \
-	tests/editors.sh
+	tests/editors.sh tests/draw.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \
 	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; MAKE='$(MAKE)'; CC='$(CC)'; CFLAGS='$(CFLAGS)'; LDFLAGS='$(LDFLAGS)'; \
@@ -112,7 +112,7 @@ AM_TESTS_ENVIRONMENT = \
 EXTRA_DIST = COPYING setup.sh .ci/run doc/mrb.1.in mrb.pc.in tools/debian13-check.sh \
 	tests/cli.sh tests/statespace.sh tests/lang tests/doc.sh tests/doc_examples.py \
 	tests/layout.sh tests/installed.sh tests/installed_example.c tests/security.sh tests/lib.sh \
-	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh \
+	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh tests/draw.sh \
 	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/loops.sh bench/modal.sh bench/large.sh
 
 # ---- fuzzing (clang's libFuzzer) --------------------------------------------

@@ -280,6 +280,8 @@ typedef struct mrb_analysis {
     int nic;
     mrb_ic *ic;              /* added to the initial state */
     int out_velocity, out_acceleration, out_mounts;
+    int out_vtk;             /* modal, transient: 'output vtk', a ParaView series of
+                                the shapes or of the motion (output/vtk.c) */
     int npoint;
     mrb_opoint *point;
     char *bodies;            /* patterns of the bodies written (mrb_name_match), NULL = default */
@@ -816,6 +818,16 @@ MRB_API int mrb_run_random(FILE *f, const mrb_model *m, const mrb_system *sys,
  * statespace.mat, with states.txt, inputs.txt, outputs.txt: 0, -1 when
  * the model has none (reported), MRB_EOUTPUT when a file cannot be written. */
 MRB_API int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d);
+
+/* Pictures of the model ('mrb draw', output/draw.c): dir/draw.gp drawn
+ * into model.png and model.svg (the isometric and three orthographic
+ * views) and dir/model.vtu for ParaView; with nmodes != 0 also the lowest
+ * nmodes modes (nmodes < 0: all, as the modal analysis reports them): each
+ * at rest and displaced (modes.gp: mode_K.png) and animated (mode_K.gif),
+ * and modes.pvd.  Reports on f.  0, MRB_EOUTPUT, or -1 when the modes
+ * cannot be computed or the run was interrupted. */
+MRB_API int mrb_draw_model(FILE *f, const mrb_model *m, const mrb_system *sys, const char *dir, int nmodes,
+                           mrb_diag *d);
 /* SIGINT and SIGTERM remove the temporary files of the results being
  * written before they end the process; the transient and the frequency
  * sweep stop at the next output and keep what they have. */

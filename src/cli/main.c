@@ -26,6 +26,9 @@ static const char usage_text[] =
     "  transient FILE  the time response of the file's 'analysis transient'\n"
     "  statespace FILE A, B, C, D of the first-order form (Matrix Market and statespace.mat)\n"
     "  frequency FILE  the steady-state response of the file's 'analysis frequency'\n"
+    "  draw FILE       pictures of the model (model.png, model.svg: isometric, front, side and\n"
+    "                  top views) and model.vtu for ParaView; with --modes also each mode at\n"
+    "                  rest and displaced (mode_K.png), animated (mode_K.gif), and modes.pvd\n"
     "  help COMMAND    what COMMAND does\n"
     "FILE '-' reads the model from standard input; '--' ends the options.\n"
     "\n"
@@ -38,6 +41,8 @@ static const char usage_text[] =
     "                  'stdin' for a model read from standard input)\n"
     "  -q, --quiet     print only errors\n"
     "  --no-plot       write the gnuplot scripts but do not run gnuplot\n"
+    "  --modes[=N]     draw: the lowest N modes too (without N: as many as the model's\n"
+    "                  'analysis modal { modes N }' asks, at most 24)\n"
     "  --max-bodies N  refuse models of more than N bodies (default 2000000)\n"
     "  --max-iterations N  refuse models whose loops run more than N times in all\n"
     "                  (default 50000000)\n"
@@ -121,7 +126,7 @@ static int help_command(const char *c)
         p = e;
     }
     fprintf(stderr, "mrb: help: unknown command '%s' (expected check, matrices, run, static, modal, transient, "
-                    "statespace or frequency)\n", c);
+                    "statespace, frequency or draw)\n", c);
     return EXIT_USAGE;
 }
 
@@ -131,12 +136,13 @@ int main(int argc, char **argv)
     int ndefs = 0, quiet = 0;
     long limits[MRB_NLIMITS] = {0};          /* 0: the library's default */
     const char *cmd = NULL, *file = NULL, *outdir = NULL;
-    enum { O_NOPLOT = 256, O_VERSION, O_LIMIT };
+    int draw_modes = 0;                      /* draw: 0 none, -1 the modal analysis's, N */
+    enum { O_NOPLOT = 256, O_VERSION, O_MODES, O_LIMIT };
     static const struct option longopts[] = {
         {"help", no_argument, NULL, 'h'},         {"version", no_argument, NULL, O_VERSION},
         {"quiet", no_argument, NULL, 'q'},        {"no-plot", no_argument, NULL, O_NOPLOT},
         {"output", required_argument, NULL, 'o'}, {"define", required_argument, NULL, 'D'},
-        {"param", required_argument, NULL, 'P'},
+        {"param", required_argument, NULL, 'P'},  {"modes", optional_argument, NULL, O_MODES},
         {"max-bodies", required_argument, NULL, O_LIMIT + MRB_LIMIT_BODIES},
         {"max-iterations", required_argument, NULL, O_LIMIT + MRB_LIMIT_ITERATIONS},
         {"max-evaluations", required_argument, NULL, O_LIMIT + MRB_LIMIT_EVALUATIONS},
@@ -165,6 +171,14 @@ int main(int argc, char **argv)
         case 'o':
             outdir = optarg;
             break;
+        case O_MODES: {
+            char *end;
+            long v = optarg ? strtol(optarg, &end, 10) : -1;
+            if (optarg && (v < 1 || v > 100000 || *end || end == optarg))
+                return usage("--modes=N expects a whole number of modes from 1 to 100000");
+            draw_modes = (int)v;
+            break;
+        }
         case 'D': {
             const char *eq = strchr(optarg, '=');
             if (!eq || eq == optarg)
@@ -222,17 +236,19 @@ int main(int argc, char **argv)
     if (!cmd)
         return usage(NULL);
     static const char *const cmds[] = {"check", "matrices", "run", "static", "modal", "transient", "statespace",
-                                       "frequency"};
+                                       "frequency", "draw"};
     int c = -1;
-    for (int i = 0; i < 8; i++)
+    for (int i = 0; i < 9; i++)
         if (!strcmp(cmd, cmds[i]))
             c = i;
     if (c < 0) {
-        fprintf(stderr, "mrb: unknown command '%s' (expected check, matrices, run, static, modal, transient, statespace or frequency)\n", cmd);
+        fprintf(stderr, "mrb: unknown command '%s' (expected check, matrices, run, static, modal, transient, statespace, frequency or draw)\n", cmd);
         return EXIT_USAGE;
     }
     if (!file)
         return usage("a model FILE is expected after the command");
+    if (draw_modes && c != 8)
+        return usage("--modes goes with the command draw");
 
     int status = EXIT_OK;
     mrb_interrupt_install();
@@ -365,6 +381,22 @@ int main(int argc, char **argv)
             break;
         }
         int rc = mrb_run_frequency(out, m, &sys, a, dir, d);
+        if (rc)
+            status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
+        break;
+    }
+    case 8: {
+        int nm = draw_modes;
+        if (nm < 0) {                        /* as many as the modal analysis reports, at most 24 */
+            nm = 24;
+            for (int i = 0; i < m->nanalysis; i++)
+                if (m->analysis[i].kind == MRB_AN_MODAL) {
+                    if (m->analysis[i].nmodes > 0)
+                        nm = m->analysis[i].nmodes;
+                    break;
+                }
+        }
+        int rc = mrb_draw_model(out, m, &sys, dir, nm, d);
         if (rc)
             status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
         break;

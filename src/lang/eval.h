@@ -161,6 +161,16 @@ void mrbl_do_load(ev *e, const mrb_node *blk);
 /* analysis.c */
 void mrbl_do_analysis(ev *e, const mrb_node *blk);
 
+/* inputs.c: each returns 0 after an error (mrbl_read_breakpoints: the
+ * count of breakpoints read, into *f and *v, malloc'd) */
+int mrbl_read_breakpoints(ev *e, const mrb_node *list, const char *fname, mrb_dim dim, const char *what,
+                          const char *units, double **f, double **v);
+int mrbl_random_input(ev *e, mrb_analysis *a, const mrb_node *s);
+int mrbl_random_correlation(ev *e, mrb_analysis *a, const mrb_node *s);
+/* Is the correlation matrix of a's random inputs positive semidefinite? */
+int mrbl_correlations_valid(const mrb_analysis *a);
+int mrbl_spectrum_setting(ev *e, mrb_analysis *a, const mrb_node *s);
+
 /* control.c */
 mrb_node *mrbl_copy_tree(ev *e, const mrb_node *n, int depth);
 void mrbl_read_source(ev *e, int src, void (*fn)(void *user, const mrb_node *n));

@@ -6,6 +6,7 @@
 #include "base/linalg.h"
 #include "base/util.h"
 #include "output/out.h"
+#include "output/scene.h"
 #include "element/element.h"
 
 #include <cholmod.h>
@@ -134,6 +135,31 @@ static int strain_energy(FILE *f, const mrb_model *m, const mrb_system *sys, con
     return rc;
 }
 
+const char *mrb_mode_dominant(const mrb_model *m, const mrb_system *sys, const mrb_modal *r, int k, double *share,
+                              char *lab, size_t len)
+{
+    long best = 0;
+    const double *e = r->energy + (size_t)k * (size_t)r->n;
+    for (long i = 1; i < r->n; i++)
+        if (e[i] > e[best])
+            best = i;
+    *share = e[best];
+    return mrb_dof_label(m, r->n == sys->nfull || !sys->master ? best : sys->master[best], lab, len);
+}
+
+double *mrb_mode_shapes(const mrb_system *sys, const mrb_modal *r)
+{
+    long nf = sys->nfull;
+    double *phi = mrb_xmalloc((size_t)nf * (size_t)(r->nmodes > 0 ? r->nmodes : 1) * sizeof *phi);
+    for (int k = 0; k < r->nmodes; k++) {
+        if (r->n == nf)
+            memcpy(phi + (size_t)k * (size_t)nf, r->phi + (size_t)k * (size_t)r->n, (size_t)nf * sizeof *phi);
+        else
+            mrb_system_expand(sys, r->phi + (size_t)k * (size_t)r->n, phi + (size_t)k * (size_t)nf);
+    }
+    return phi;
+}
+
 int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                     const mrb_modal *rp, const mrb_damped *dm, const char *dir, mrb_diag *d)
 {
@@ -144,13 +170,9 @@ int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mr
     fprintf(f, "\nnatural frequencies (%d mode%s, %d rigid-body)\n", r.nmodes, r.nmodes == 1 ? "" : "s", r.nrigid);
     fprintf(f, "  %4s %14s %14s   %s\n", "mode", "f [Hz]", "omega [rad/s]", "largest kinetic energy share");
     for (int k = 0; k < r.nmodes; k++) {
-        const double *en = r.energy + (size_t)k * (size_t)n;
-        long big = 0;
-        for (long i = 1; i < n; i++)
-            if (en[i] > en[big])
-                big = i;
-        fprintf(f, "  %4d %14.6g %14.6g   %5.1f %% %s\n", k + 1, r.freq[k], 2 * M_PI * r.freq[k], en[big],
-                mrb_dof_label(m, big, lab, sizeof lab));
+        double share;
+        mrb_mode_dominant(m, sys, rp, k, &share, lab, sizeof lab);
+        fprintf(f, "  %4d %14.6g %14.6g   %5.1f %% %s\n", k + 1, r.freq[k], 2 * M_PI * r.freq[k], share, lab);
     }
     if (r.sparse)
         fprintf(f, "  (the lowest %d of %ld modes, by shift-invert Lanczos at shift %.3g rad^2/s^2: %d ARPACK "
@@ -264,14 +286,20 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_
     int rc = mrb_write_modal(f, m, sys, a, &r, &dm, dir, d);
     void *so = mrb_summary_analysis("modal", a);
     for (int k = 0; so && k < r.nmodes; k++) {
-        long big = 0;
-        for (long i = 1; i < r.n; i++)
-            if (r.energy[(size_t)k * (size_t)r.n + (size_t)i] > r.energy[(size_t)k * (size_t)r.n + (size_t)big])
-                big = i;
         char lab[300];
         static const char *const key[2] = {"f", "share"};
-        double val[2] = {r.freq[k], r.energy[(size_t)k * (size_t)r.n + (size_t)big]};
-        mrb_summary_row(so, "modes", mrb_dof_label(m, big, lab, sizeof lab), NULL, 2, key, val);
+        double val[2] = {r.freq[k], 0};
+        mrb_mode_dominant(m, sys, &r, k, &val[1], lab, sizeof lab);
+        mrb_summary_row(so, "modes", lab, NULL, 2, key, val);
+    }
+    if (!rc && dir && a && a->out_vtk) {
+        double *phi = mrb_mode_shapes(sys, &r);
+        char *stem = mrb_result_name("modes", a, "");
+        rc = mrb_vtk_modes(dir, stem, m, &r, phi, r.nmodes, d);
+        if (!rc)
+            fprintf(f, "  ParaView: %s/%s.pvd (each mode's shape as the point data 'displacement')\n", dir, stem);
+        free(stem);
+        free(phi);
     }
     mrb_damped_free(&dm);
     mrb_modal_free(&r);

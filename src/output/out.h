@@ -29,6 +29,13 @@ void mrb_out_abort(mrb_out *o);
  * for a readable heat map (nothing written), -1 on error. */
 int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, const mrb_modal *r, mrb_diag *d);
 
+/* The coordinate that holds the largest share of mode k's kinetic energy:
+ * its label (into lab) and that share (percent). */
+const char *mrb_mode_dominant(const mrb_model *m, const mrb_system *sys, const mrb_modal *r, int k, double *share,
+                              char *lab, size_t len);
+/* The modes' shapes in the bodies' coordinates (sys->nfull each), malloc'd. */
+double *mrb_mode_shapes(const mrb_system *sys, const mrb_modal *r);
+
 /* Draw the figures of dir/script (or, with mrb_plot off, say how) and
  * report it on f; a missing or failing gnuplot is a warning (0).
  * MRB_EOUTPUT when a figure could not be written, -1 when interrupted. */

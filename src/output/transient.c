@@ -8,6 +8,7 @@
 #include "base/util.h"
 #include "element/element.h"
 #include "output/out.h"
+#include "output/scene.h"
 #include "model/model.h"
 #include "base/sparse.h"
 
@@ -52,6 +53,9 @@ typedef struct tctx {
     double *hist, *htime;
     long nrows, caprows;
     void *so;                /* its part of summary.json, or NULL */
+    mrb_vtk_series *vtk;     /* 'output vtk': the ParaView series, or NULL */
+    int vtk_failed;
+    mrb_diag *d;
 } tctx;
 
 static double wall(void)
@@ -383,6 +387,10 @@ static int on_output(void *user, double t, const double *q, const double *v, con
     tctx *c = user;
     const mrb_model *m = c->m;
     const mrb_analysis *a = c->a;
+    if (c->vtk && mrb_vtk_step(c->vtk, t, q, "time", t, c->d)) {
+        c->vtk_failed = 1;
+        return 1;
+    }
     int k = 0;
     for (int i = 0; i < c->nbody; i++)
         for (int j = 0; j < 6; j++)
@@ -546,6 +554,18 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         rc = MRB_EOUTPUT;
         goto done;
     }
+    c.d = d;
+    char *vstem = a->out_vtk && dir ? mrb_result_name("transient", a, "") : NULL;
+    if (vstem) {
+        int why;
+        c.vtk = mrb_vtk_begin(dir, vstem, m, floor(a->t_end / a->dt + 0.5) + 1, a->loc, &why, d);
+        free(vstem);
+        if (!c.vtk) {
+            mrb_out_abort(&c.o);
+            rc = why;
+            goto done;
+        }
+    }
     if (m->has_gravity && a->initial == MRB_IC_ZERO)
         mrb_warning(d, a->loc, "the model has gravity and the transient starts from 'initial zero': the bodies "
                     "start away from their equilibrium and drop onto their mounts; 'initial static' starts them "
@@ -559,7 +579,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
             memset(need + 6L * c.body[i], 1, 6);
         for (int i = 0; i < a->npoint; i++)
             memset(need + 6L * a->point[i].body, 1, 6);
-        if (c.njoint)                        /* a reaction reads every body */
+        if (c.njoint || c.vtk)               /* a reaction or the ParaView series reads every body */
             memset(need, 1, (size_t)sys->nfull);
         for (int i = 0; i < m->nmount; i++)  /* and a travel both ends of its mount */
             for (int e = 0; e < 2 && m->mount[i].travel[0] > 0; e++)
@@ -579,11 +599,18 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         trc = mrb_transient(m, sys, a, on_output, &c, &st, d);
     if (c.tty)
         fprintf(stderr, "\r%70s\r", "");
+    if (trc && c.vtk_failed) {
+        mrb_out_abort(&c.o);
+        rc = MRB_EOUTPUT;
+        goto done;
+    }
     if (trc) {
         rc = mrb_stream_fail(&c.o, csv, &c.err, "transient", "s", c.col, d);
         goto done;
     }
     if (st.partial) {                         /* keep earlier complete results: these go beside them */
+        mrb_vtk_end(c.vtk, 1, d);             /* the steps so far are whole files */
+        c.vtk = NULL;
         char at[64];
         snprintf(at, sizeof at, " at t = %.6g s", st.t_reached);
         rc = mrb_stream_partial(&c.o, dir, "transient", a, at, d);
@@ -592,6 +619,16 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
     if (mrb_out_commit(&c.o, d)) {
         rc = MRB_EOUTPUT;
         goto done;
+    }
+    if (c.vtk) {
+        int n = mrb_vtk_count(c.vtk);
+        rc = mrb_vtk_end(c.vtk, 1, d);
+        c.vtk = NULL;
+        if (rc)
+            goto done;
+        char *pvd = mrb_result_name("transient", a, ".pvd");
+        fprintf(f, "  ParaView: %s/%s (%d steps; the motion as the point data 'displacement')\n", dir, pvd, n);
+        free(pvd);
     }
     warn_large_rotation(m, a, c.bpeak, d);
     fprintf(f, "\ntransient response, 0 to %g s, output every %g s (%s start)\n", a->t_end, a->dt,
@@ -649,6 +686,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         free(colof);
     }
 done:
+    mrb_vtk_end(c.vtk, 0, d);
     free(csv);
     free(c.body);
     free(c.mount);
