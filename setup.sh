@@ -1,13 +1,24 @@
 #!/bin/sh
-# setup.sh -- on a fresh Debian machine: install what mrb needs, build it,
-# and run the reference model.  Run from the top of the source tree, as root
+# setup.sh -- on a fresh Debian machine: install what mrb needs to build and
+# run, build it, and run the reference model.  'sh setup.sh --tests' also
+# installs what the test suite uses (NumPy, SciPy and meshio as independent
+# readers, valgrind, clang for the sanitizers and the fuzzer) and builds,
+# without running the model.  Run from the top of the source tree, as root
 # (or with sudo available).  Safe to run again.
 set -eu
 cd "$(dirname "$0")"
 
+tests=0
+case "${1:-}" in
+    --tests) tests=1 ;;
+    "") ;;
+    *) echo "usage: sh setup.sh [--tests]" >&2; exit 2 ;;
+esac
 packages="build-essential autoconf automake libtool pkg-config flex bison
   libsuitesparse-dev libsundials-dev liblapack-dev libblas-dev libmatio-dev
-  libarpack2-dev libjansson-dev gnuplot-nox python3-scipy valgrind clang"
+  libarpack2-dev libjansson-dev gnuplot-nox"
+test_packages="python3-numpy python3-scipy python3-meshio valgrind clang"
+[ "$tests" -eq 0 ] || packages="$packages $test_packages"
 
 if ! command -v apt-get >/dev/null 2>&1 || ! command -v dpkg-query >/dev/null 2>&1; then
     # not Debian or Ubuntu: say what to install, in the names other systems
@@ -17,13 +28,15 @@ setup: this script installs packages with apt-get (Debian, Ubuntu), which
 this machine does not have.  Install these with your system's tool:
   Fedora:   sudo dnf install gcc make autoconf automake libtool pkgconf flex bison
               suitesparse-devel sundials-devel lapack-devel blas-devel matio-devel
-              arpack-devel jansson-devel gnuplot python3-scipy valgrind clang
+              arpack-devel jansson-devel gnuplot
   Arch:     sudo pacman -S base-devel flex bison suitesparse sundials lapack blas
-              libmatio arpack jansson gnuplot python-scipy valgrind clang
+              libmatio arpack jansson gnuplot
   Homebrew: brew install autoconf automake libtool pkg-config flex bison suite-sparse
-              sundials lapack libmatio arpack jansson gnuplot scipy
-(python3-scipy, valgrind and clang are needed by the tests only.)  configure
-names anything still missing.
+              sundials lapack libmatio arpack jansson gnuplot
+and for the tests: NumPy, SciPy and meshio for Python 3, valgrind and clang
+(Fedora: python3-scipy python3-meshio valgrind clang; Arch: python-scipy
+python-meshio valgrind clang; Homebrew: scipy, and 'pip install meshio').
+configure names anything still missing.
 NOTE
     missing=""
 else
@@ -43,6 +56,10 @@ fi
 [ -x configure ] || autoreconf -fi
 [ -f Makefile ] || ./configure
 make -j"$(nproc 2>/dev/null || echo 2)"
+if [ "$tests" -eq 1 ]; then
+    echo "setup: mrb and the test tools are ready; 'make check' runs the tests"
+    exit 0
+fi
 
 echo
 echo "setup: mrb is built; running the reference model"

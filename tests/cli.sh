@@ -380,5 +380,12 @@ has "$tmp/out" "no modal_energy.csv for more than 3000 DOFs" "energy file skippe
 echo x >"$tmp/file"
 expect 4 "output folder is a file" -- "$MRB" run "$prism" -o "$tmp/file"
 
+# setup.sh takes --tests (the test tools too) and nothing else; the check
+# stops before it installs or builds anything
+expect 2 "setup.sh with an unknown option" -- sh "$top_srcdir/setup.sh" --bogus
+has "$tmp/err" "usage: sh setup.sh [--tests]" "setup.sh's usage"
+grep -q 'test_packages=.*python3-scipy' "$top_srcdir/setup.sh" && ! grep -q '^  libarpack2-dev.*scipy' "$top_srcdir/setup.sh" \
+    && ok || bad "setup.sh installs the test tools only with --tests"
+
 echo "cli.sh: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
