@@ -196,12 +196,13 @@ has "$tmp/err" "give 'loss_frequency F'" "loss_frequency asked for"
 printf 'body b { mass 1; inertia (1, 1, 1) }\nmount g { connect ground to b at b.cg; stiffness 1e4; rotational stiffness 1 }\nanalysis frequency { from 1 Hz to 2 Hz }\n' >"$tmp/nosine.mrb"
 expect 1 "a frequency sweep without a harmonic load" -- "$MRB" --no-plot frequency "$tmp/nosine.mrb" -o "$tmp/ns"
 has "$tmp/err" "no load or base motion has a sine() history" "missing harmonic load explained"
-# a long title goes above what a figure shows, on a line of its own, still as
-# one quoted string of the model's text (its quote written as U+2019)
+# a long title goes above what a figure shows, wrapped by words into lines
+# of at most 78 characters, each a quoted string of the model's text (its
+# quote written as U+2019)
 printf 'title "A title long enough that it and the name of a figure'"'"'s content do not fit on one line"\nbody b { mass 1; inertia (1, 1, 1) }\nmount g { connect ground to b at b.cg; stiffness 1e4; damping 10; rotational stiffness 1 }\nload f { on b; force (0, 0, 1 N) * sine(freq = 1 Hz) }\nanalysis frequency { from 1 Hz to 10 Hz; points 5 }\n' >"$tmp/long.mrb"
 expect 0 "a long title" -- "$MRB" --no-plot frequency "$tmp/long.mrb" -o "$tmp/long"
 prime=$(printf '\342\200\231')
-grep -q "title 'A title long enough that it and the name of a figure${prime}s content do not fit on one line:' \. \"\\\\n\" \. 'frequency response of body b'" "$tmp/long/frequency.gp" && ok || bad "a long title wraps above the figure's subject"
+grep -q "title 'A title long enough that it and the name of a figure${prime}s content do not fit on' \. \"\\\\n\" \. 'one line:' \. \"\\\\n\" \. 'frequency response of body b'" "$tmp/long/frequency.gp" && ok || bad "a long title wraps above the figure's subject"
 # units: the same sweep in SI and in mm, gn and kN with real and imaginary
 # parts; the first row of each (5 Hz), column by column
 for u in si mm; do

@@ -233,7 +233,7 @@ int mrb_tfunc_corners(const mrb_tfunc *f, double c[4])
     }
 }
 
-int mrb_pulse_windows(const mrb_model *m, double *t0, double *t1, int max)
+int mrb_pulse_windows(const mrb_model *m, double *t0, double *t1, int *base, int max)
 {
     int k = 0;
     for (int l = 0; l <= m->nload; l++) {
@@ -252,6 +252,8 @@ int mrb_pulse_windows(const mrb_model *m, double *t0, double *t1, int max)
             if (k < max) {
                 t0[k] = c[0];
                 t1[k] = c[nc - 1];
+                if (base)
+                    base[k] = l == m->nload;
             }
             k++;
         }

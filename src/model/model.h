@@ -59,8 +59,9 @@ void mrb_input_vector(const mrb_model *m, const mrb_analysis *a, int k, double *
 
 /* The windows [t0, t1] of the loads' and the base's pulses (every term
  * with a time function of two or more corners, a table from its first
- * point to its last), the first max of them; returns how many there are. */
-int mrb_pulse_windows(const mrb_model *m, double *t0, double *t1, int max);
+ * point to its last), the first max of them, and whether each is the
+ * base's (base, or NULL); returns how many there are. */
+int mrb_pulse_windows(const mrb_model *m, double *t0, double *t1, int *base, int max);
 
 /* 0 when the model's base motion (if any) is one a transient takes, an
  * acceleration; else -1, with the reason reported. */

@@ -116,8 +116,21 @@ int mrb_stream_partial(mrb_out *o, const char *dir, const char *base, const mrb_
 int mrb_output_fits(const char *what, double rows, int cols, mrb_diag *d, mrb_loc loc);
 
 /* The figure scripts (plot.c). */
+/* What a transient's figures draw, as columns of its CSV counted from 1
+ * the way gnuplot counts them (0: not written). */
+typedef struct mrb_tplot {
+    int nbody;                 /* the bodies drawn, a figure each */
+    const int *body;           /* their indices in the model */
+    const int *col[3];         /* per body, the column of its x, its x', its x'' */
+    int npoint;                /* the output points, drawn on one figure */
+    const char *const *pname;
+    const int *pcol[2];        /* per point, the column of its x and of its x'' */
+    int nmount;                /* the mounts whose forces are written, on one figure */
+    const char *const *mname;
+    const int *mcol, *mncomp;  /* per mount, its first column and its number of components */
+} mrb_tplot;
 int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,
-                       const mrb_analysis *a, const int *bodies, int nbodies, const int *col, mrb_diag *d);
+                       const mrb_analysis *a, const mrb_tplot *t, mrb_diag *d);
 int mrb_plot_frequency(const char *dir, const char *csv, const char *script, const mrb_model *m,
                        const int *bodies, int nbodies, const mrb_analysis *a, const double *peak, int tcol,
                        mrb_diag *d);

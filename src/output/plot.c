@@ -52,21 +52,97 @@ static void terminal(FILE *f, int fmt, int w, int h, const char *name)
     fprintf(f, ".mrb_suffix\n");
 }
 
-/* A page or plot title: "TITLE: what", inert. */
-static void title_of(FILE *f, const mrb_model *m, const char *fmt, const char *name)
+/* The characters (not bytes) of UTF-8 text s[0..n). */
+static size_t chars(const char *s, size_t n)
 {
-    char what[600], full[1200];
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++)
+        k += ((unsigned char)s[i] & 0xC0) != 0x80;
+    return k;
+}
+
+/* s wrapped by words into lines of at most maxc characters (a word longer
+ * than a line is cut), at most maxl of them, the last shortened to end in
+ * "..." when the text goes on: each line an inert string, joined by "\n"
+ * (after a join when more is true).  Returns the lines written. */
+static int wrap(FILE *f, const char *s, size_t maxc, int maxl, int more)
+{
+    int nl = 0;
+    char *line = mrb_xmalloc(strlen(s) + 4);
+    while (*s) {
+        while (*s == ' ')
+            s++;
+        if (!*s)
+            break;
+        const char *q = s;                 /* q: maxc characters on, or the end */
+        for (size_t k = 0; *q && k < maxc; k++)
+            do
+                q++;
+            while (((unsigned char)*q & 0xC0) == 0x80);
+        const char *cut = q;
+        if (*q && *q != ' ') {             /* inside a word: break at the last blank before it */
+            const char *b = q;
+            while (b > s && b[-1] != ' ')
+                b--;
+            if (b > s)
+                cut = b;
+        }
+        size_t n = (size_t)(cut - s);
+        while (n && s[n - 1] == ' ')
+            n--;
+        const char *rest = cut;
+        while (*rest == ' ')
+            rest++;
+        memcpy(line, s, n);
+        line[n] = '\0';
+        if (nl == maxl - 1 && *rest) {     /* the last line allowed: say that the text goes on */
+            while (n && chars(line, n) > maxc - 3)
+                do
+                    n--;
+                while (n && ((unsigned char)line[n] & 0xC0) == 0x80);
+            while (n && line[n - 1] == ' ')
+                n--;
+            memcpy(line + n, "...", 4);
+            rest = "";
+        }
+        fputs(nl || more ? " . \"\\n\" . " : "", f);
+        mrb_gp_string(f, line);
+        nl++;
+        s = rest;
+    }
+    free(line);
+    return nl;
+}
+
+/* The characters of a line of a title in font 14 on a figure w pixels
+ * wide: about 9 pixels each, at most 78 for the eye. */
+static size_t title_width(int w)
+{
+    int c = (w - 60) / 9;
+    return c > 78 ? 78 : c < 20 ? 20 : (size_t)c;
+}
+
+/* A page or plot title on a figure w pixels wide, its lines returned: "TITLE: what" on one
+ * line when it fits, else the title wrapped by words (three lines at most)
+ * above what the figure shows, inert. */
+static int title_of(FILE *f, const mrb_model *m, const char *fmt, const char *name, int w)
+{
+    int nl = 1;
+    char what[600];
     const char *title = m->title ? m->title : m->file;
     snprintf(what, sizeof what, fmt, name);
-    if (strlen(title) + strlen(what) > 78) {      /* too wide for one line: the title above what it shows */
-        snprintf(full, sizeof full, "%s:", title);
+    size_t maxc = title_width(w), lt = strlen(title), lw = strlen(what);
+    char *full = mrb_xmalloc(lt + lw + 3);
+    if (chars(title, lt) + 2 + chars(what, lw) <= maxc) {
+        sprintf(full, "%s: %s", title, what);
         mrb_gp_string(f, full);
-        fputs(" . \"\\n\" . ", f);
-        mrb_gp_string(f, what);
-        return;
+    } else {                              /* too wide for one line: the title above what it shows */
+        sprintf(full, "%s:", title);
+        nl = wrap(f, full, maxc, 3, 0);
+        nl += wrap(f, what, maxc, 2, nl > 0);
     }
-    snprintf(full, sizeof full, "%s: %s", title, what);
-    mrb_gp_string(f, full);
+    free(full);
+    return nl;
 }
 
 /* Figure NAME in format fmt as a page of panels (layout "3,2") under the
@@ -76,48 +152,162 @@ static void begin_page(FILE *f, int fmt, int w, int h, const char *name, const c
 {
     terminal(f, fmt, w, h, name);
     fprintf(f, "set multiplot layout %s title ", layout);
-    title_of(f, m, what, arg);
+    title_of(f, m, what, arg, w);
     fprintf(f, " font ',14'\n");
 }
 
+/* The shading of the loads' pulses and of the base's, and their legend. */
+static const char *const window_color[2] = {"#fde3c8", "#d5e5f5"};
+static const char *const window_title[2] = {"load pulse", "base pulse"};
+
 /* The windows of the loads' and the base's pulses, from their first
- * corner to their last, shaded in the plots. */
-static void load_windows(FILE *f, const mrb_model *m)
+ * corner to their last, shaded in the plots (the loads' orange, the
+ * base's blue).  Returns which there are: 1 loads', 2 the base's. */
+static int load_windows(FILE *f, const mrb_model *m)
 {
     double t0[64], t1[64];
-    int n = mrb_pulse_windows(m, t0, t1, 64);
-    for (int k = 0; k < n && k < 64; k++)
+    int base[64], kinds = 0;
+    int n = mrb_pulse_windows(m, t0, t1, base, 64);
+    for (int k = 0; k < n && k < 64; k++) {
         fprintf(f, "set object %d rect from %.9g, graph 0 to %.9g, graph 1 behind "
-                   "fillcolor rgb '#fde3c8' fillstyle solid 1.0 noborder\n", k + 1, 1e3 * t0[k], 1e3 * t1[k]);
+                   "fillcolor rgb '%s' fillstyle solid 1.0 noborder\n", k + 1, 1e3 * t0[k], 1e3 * t1[k],
+                window_color[base[k]]);
+        kinds |= 1 << base[k];
+    }
+    return kinds;
+}
+
+/* The legend's entries of the shaded windows (kinds from load_windows),
+ * after the curves of a plot command. */
+static void window_keys(FILE *f, int kinds)
+{
+    for (int b = 0; b < 2; b++)
+        if (kinds & 1 << b)
+            fprintf(f, ", keyentry with boxes fillcolor rgb '%s' fillstyle solid 1.0 noborder title '%s'",
+                    window_color[b], window_title[b]);
+}
+
+/* One curve of a time history: column col of csv times scale, in color,
+ * titled title (NULL: none), after a comma unless it is the first. */
+static void time_curve(FILE *f, const char *csv, int first, int col, double scale, const char *color,
+                       const char *title)
+{
+    fputs(first ? "plot " : ", ", f);
+    mrb_gp_string(f, csv);
+    fprintf(f, " skip 1 using ($1*1e3):(column(%d)*%.12g) with lines linewidth 2 linecolor rgb '%s' ", col, scale,
+            color);
+    if (title)
+        fprintf(f, "title '%s'", title);
+    else
+        fputs("notitle", f);
+}
+
+/* The legend of a page: at the page's top right corner, out of the plots. */
+static void corner_key(FILE *f)
+{
+    fputs("set key at screen 0.995, 0.995 right top vertical maxrows 4 samplen 2\n", f);
 }
 
 int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,
-                       const mrb_analysis *a, const int *bodies, int nbodies, const int *col, mrb_diag *d)
+                       const mrb_analysis *a, const mrb_tplot *t, mrb_diag *d)
 {
     mrb_out o;
     char stem[256];
     FILE *f = begin_script(&o, dir, script, csv, stem, sizeof stem, d);
     if (!f)
         return -1;
-    fprintf(f, "# One figure per body: translations in mm (left), rotations in mrad (right);\n"
-               "# the shaded bands are the windows of the loads' and the base's pulses.\n");
-    fprintf(f, "set datafile separator ','\nset grid\nset xlabel 'time [ms]'\n");
-    load_windows(f, m);
-    static const char *const lab[6] = {"x [mm]", "alpha [mrad]", "y [mm]", "beta [mrad]", "z [mm]", "gamma [mrad]"};
-    static const int off[6] = {0, 3, 1, 4, 2, 5};
-    for (int i = 0; i < nbodies; i++) {
-        const char *name = m->body[bodies[i]].name;
-        char fig[600];
+    fprintf(f, "# One figure per body: translations in mm and rotations in mrad, then (when written)\n"
+               "# the velocities and the accelerations in the units of the CSV, in columns of panels;\n"
+               "# one figure of the output points and one of the mounts' forces.  The shaded bands are\n"
+               "# the windows of the loads' pulses (orange) and the base's (blue).\n");
+    fprintf(f, "set datafile separator ','\nset grid\nset xlabel 'time [ms]'\nunset key\n");
+    int kinds = load_windows(f, m);
+    static const char *const dof[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
+    static const char *const tick[3] = {"", "'", "''"};
+    static const char *const xyz_color[3] = {"#1f4e9c", "#b03a2e", "#2e8b57"};
+    static const int qty[3][2] = {{MRB_Q_DISP, MRB_Q_ANGLE}, {MRB_Q_VEL, MRB_Q_AVEL}, {MRB_Q_ACC, MRB_Q_AACC}};
+    int ngroup = 1 + (t->nbody && t->col[1][0]) + (t->nbody && t->col[2][0]);
+    char fig[600], lab[300], layout[32];
+    for (int i = 0; i < t->nbody; i++) {
+        const char *name = m->body[t->body[i]].name;
         snprintf(fig, sizeof fig, "%s_%s", stem, name);
+        snprintf(layout, sizeof layout, "3,%d", 2 * ngroup);
         for (int fmt = 0; fmt < 2; fmt++) {
-            begin_page(f, fmt, 1400, 1000, fig, "3,2", m, "response of body %s", name);
-            for (int p = 0; p < 6; p++) {
-                fprintf(f, "set ylabel '%s'\nplot ", lab[p]);
-                mrb_gp_string(f, csv);
-                /* the file's unit ('units') back to SI, then mm or mrad */
-                double sc = 1e3 * a->uscale[off[p] < 3 ? MRB_Q_DISP : MRB_Q_ANGLE];
-                fprintf(f, " skip 1 using ($1*1e3):(column(%d)*%.12g) with lines linewidth 2 linecolor rgb '%s' "
-                           "notitle\n", col[i] + off[p], sc, off[p] < 3 ? "#1f4e9c" : "#b03a2e");
+            begin_page(f, fmt, 800 + 600 * ngroup, 1000, fig, layout, m, "response of body %s", name);
+            for (int j = 0; j < 3; j++)          /* a row an axis: its translation and its rotation a group */
+                for (int g = 0; g < 3; g++)
+                    for (int r = 0; r < 2 && t->col[g][i]; r++) {
+                        int q = qty[g][r];
+                        /* the displacements in mm and mrad, the rest in the file's units */
+                        double sc = g ? 1 : 1e3 * a->uscale[q];
+                        snprintf(lab, sizeof lab, "%s%s [%s]", dof[3 * r + j], tick[g], g ? a->uname[q] : r ? "mrad" : "mm");
+                        fputs("set ylabel ", f);
+                        mrb_gp_string(f, lab);
+                        fputc('\n', f);
+                        int first = kinds && j == 0 && g == 0 && r == 0;
+                        if (first)
+                            corner_key(f);
+                        time_curve(f, csv, 1, t->col[g][i] + 3 * r + j, sc, r ? "#b03a2e" : "#1f4e9c", NULL);
+                        if (first)
+                            window_keys(f, kinds);
+                        fputs(first ? "\nunset key\n" : "\n", f);
+                    }
+            fprintf(f, "unset multiplot\nset output\n");
+        }
+    }
+    if (t->npoint) {                             /* a row a point: its motion, then its acceleration */
+        int acc = t->pcol[1][0] > 0;
+        snprintf(fig, sizeof fig, "%s-points", stem);
+        snprintf(layout, sizeof layout, "%d,%d", t->npoint, 1 + acc);
+        for (int fmt = 0; fmt < 2; fmt++) {
+            begin_page(f, fmt, 1400, 160 + 260 * t->npoint, fig, layout, m, "%s", "motion of the output points");
+            for (int p = 0; p < t->npoint; p++)
+                for (int g = 0; g < 1 + acc; g++) {
+                    snprintf(lab, sizeof lab, "%s%s [%s]", t->pname[p], g ? " acceleration" : " motion",
+                             g ? a->uname[MRB_Q_ACC] : "mm");
+                    fputs("set ylabel ", f);
+                    mrb_gp_string(f, lab);
+                    fputc('\n', f);
+                    if (p == 0 && g == 0)
+                        corner_key(f);
+                    for (int j = 0; j < 3; j++) {
+                        char title[8];
+                        snprintf(title, sizeof title, "%s%s", dof[j], g ? "''" : "");
+                        time_curve(f, csv, j == 0, t->pcol[g][p] + j, g ? 1 : 1e3 * a->uscale[MRB_Q_DISP],
+                                   xyz_color[j], p == 0 && g == 0 ? title : NULL);
+                    }
+                    if (p == 0 && g == 0)
+                        window_keys(f, kinds);
+                    fputs(p == 0 && g == 0 ? "\nunset key\n" : "\n", f);
+                }
+            fprintf(f, "unset multiplot\nset output\n");
+        }
+    }
+    if (t->nmount) {                             /* a panel a mount, two across, each with its legend */
+        static const char *const fq[3] = {"FP", "FQ", "FR"};
+        int rows = (t->nmount + 1) / 2;
+        snprintf(fig, sizeof fig, "%s-mounts", stem);
+        snprintf(layout, sizeof layout, "%d,%d", rows, t->nmount > 1 ? 2 : 1);
+        for (int fmt = 0; fmt < 2; fmt++) {
+            begin_page(f, fmt, 1400, 160 + 260 * rows, fig, layout, m, "%s", "forces of the mounts");
+            for (int k = 0; k < t->nmount; k++) {
+                snprintf(lab, sizeof lab, "%s force [%s]", t->mname[k], a->uname[MRB_Q_FORCE]);
+                fputs("set ylabel ", f);
+                mrb_gp_string(f, lab);
+                fputc('\n', f);
+                /* the first mount's legend at the page's corner, and only a mount of
+                   other components its own */
+                int own = k && t->mncomp[k] != t->mncomp[0];
+                if (k == 0)
+                    corner_key(f);
+                else if (own)
+                    fputs("set key inside top right samplen 2\n", f);
+                for (int j = 0; j < t->mncomp[k]; j++)
+                    time_curve(f, csv, j == 0, t->mcol[k] + j, 1, xyz_color[j],
+                               k && !own ? NULL : t->mncomp[k] == 1 ? "F" : fq[j]);
+                if (k == 0)
+                    window_keys(f, kinds);
+                fputs(k == 0 || own ? "\nunset key\n" : "\n", f);
             }
             fprintf(f, "unset multiplot\nset output\n");
         }
@@ -276,8 +466,22 @@ int mrb_gnuplot(const char *dir, const char *script, mrb_diag *d)
     return settle(dir, suffix, 1, d) ? -2 : 0;
 }
 
+/* How many labels of w pixels fit on an axis of n items spread over px
+ * pixels: every stride-th item is labelled; 1 when all fit. */
+static int stride(double px, int n, double w)
+{
+    double per = n > 0 ? px / n : px;
+    return per >= w ? 1 : (int)ceil(w / per);
+}
+
 /* modal.gp: the frequencies as a bar chart and the kinetic-energy
- * distribution as a heat map (DOFs down, modes across), data inline. */
+ * distribution as a heat map (DOFs down, modes across), data inline.  The
+ * panels sit at fixed places on the page, so the room a mode has is known
+ * and no labels overlap: the frequencies above the bars and under the
+ * heat map turn upright when they do not fit across, and then only every
+ * few modes are labelled; the percentages in the cells are left out when a
+ * cell is too narrow for them (the colour says it, modal_energy.csv has
+ * them).  A character of font 11 is taken as 7 pixels wide, 15 high. */
 int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, const mrb_modal *r, mrb_diag *d)
 {
     if (r->n > 60 || r->nmodes > 60)
@@ -287,41 +491,74 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
     FILE *f = begin_script(&o, dir, script, NULL, stem, sizeof stem, d);
     if (!f)
         return -1;
-    fprintf(f, "# Left: natural frequencies.  Right: kinetic energy per DOF and mode, percent.\n");
+    int nm = r->nmodes;
+    size_t flen = 1, dlen = 1;           /* the longest frequency label and DOF name */
+    double ftop = 0;
+    for (int k = 0; k < nm; k++) {
+        snprintf(lab, sizeof lab, "%.3g", r->freq[k]);
+        flen = strlen(lab) > flen ? strlen(lab) : flen;
+        ftop = ftop > r->freq[k] ? ftop : r->freq[k];
+    }
+    for (long i = 0; i < r->n; i++)
+        dlen = fmax(dlen, chars(mrb_dof_label(m, i, lab, sizeof lab), strlen(lab)));
+    int w = nm <= 20 ? 1400 : nm < 50 ? 1400 + 33 * (nm - 20) : 2400, h = 300 + 22 * (int)r->n;
+    double bl = 0.06, br = 0.46, hl = 0.52 + (7.0 * (double)dlen + 20) / w, hr = 0.90;
+    double bpx = (br - bl) * w, hpx = (hr - hl) * w, ppx = h - 200;   /* the plots' widths, the bars' height */
+    /* the labels over the bars: across, upright, or upright every few */
+    double across = 7.0 * (double)flen + 6;
+    int bup = bpx / nm < across, bstep = bup ? stride(bpx, nm, 15) : 1;
+    int xstep = stride(bpx, nm, 7.0 * floor(log10(nm) + 1) + 8);          /* the bars' mode numbers */
+    /* the heat map's mode and frequency, one above the other, or upright "k: f" */
+    double two = 7.0 * fmax((double)flen, floor(log10(nm) + 1)) + 8;
+    int hup = hpx / nm < two, hstep = hup ? stride(hpx, nm, 15) : 1, cells = hpx / nm >= 26;
+    double room = bup ? 7.0 * (double)flen + 10 : 20;                    /* above the tallest bar */
+    double ytop = ftop > 0 ? ftop * ppx / (ppx - room) : 1;
+    fprintf(f, "# Left: natural frequencies.  Right: kinetic energy per DOF and mode, percent%s.\n",
+            cells ? "" : " (by colour only: the cells are too narrow for their numbers; see modal_energy.csv)");
     fprintf(f, "$F << EOD\n");
-    for (int k = 0; k < r->nmodes; k++)
+    for (int k = 0; k < nm; k++)
         fprintf(f, "%d %.9g\n", k + 1, r->freq[k]);
+    fprintf(f, "EOD\n# the labelled bars: mode, frequency, label\n$L << EOD\n");
+    for (int k = 0; k < nm; k += bstep)
+        fprintf(f, "%d %.9g %.3g\n", k + 1, r->freq[k], r->freq[k]);
     fprintf(f, "EOD\n$E << EOD\n");
     for (long i = 0; i < r->n; i++) {
-        for (int k = 0; k < r->nmodes; k++)
+        for (int k = 0; k < nm; k++)
             fprintf(f, "%s%.4f", k ? " " : "", r->energy[(size_t)k * (size_t)r->n + (size_t)i]);
         fprintf(f, "\n");
     }
     fprintf(f, "EOD\n");
-    int h = 300 + 22 * (int)r->n;
     for (int fmt = 0; fmt < 2; fmt++) {
-        begin_page(f, fmt, 1400, h, stem, "1,2", m, "%s", "modes");
+        terminal(f, fmt, w, h, stem);
+        fprintf(f, "set multiplot title ");
+        int nl = title_of(f, m, "%s", "modes", w);
+        fprintf(f, " font ',14'\nset tmargin at screen %.4f\nset bmargin at screen %.4f\n", 1 - (20.0 + 20 * nl) / h,
+                (hup ? 70 + 7.0 * (double)(flen + 3) + 7 * floor(log10(nm) + 1) : 90) / h);
+        fprintf(f, "set lmargin at screen %.4f\nset rmargin at screen %.4f\n", bl, br);
         fprintf(f, "set xlabel 'mode'\nset ylabel 'frequency [Hz]'\nset grid ytics\nset xrange [0.5:%g]\n"
-                   "set yrange [0:*]\nset boxwidth 0.6\nset style fill solid 0.8\nset xtics 1\n"
+                   "set yrange [0:%.9g]\nset boxwidth 0.6\nset style fill solid 0.8\nset xtics 1, %d\n"
                    "plot $F using 1:2 with boxes linecolor rgb '#1f4e9c' notitle, "
-                   "$F using 1:2:(sprintf('%%.3g', $2)) with labels offset 0,0.8 notitle\n",
-                r->nmodes + 0.5);
+                   "$L using 1:2:3 with labels %s notitle\n",
+                nm + 0.5, ytop, xstep, bup ? "rotate by 90 left offset 0,0.5" : "offset 0,0.8");
+        fprintf(f, "set lmargin at screen %.4f\nset rmargin at screen %.4f\n", hl, hr);
         fprintf(f, "unset grid\nset xrange [-0.5:%g]\nset yrange [%g:-0.5]\nset cbrange [0:100]\n"
                    "set cblabel 'kinetic energy [%%]'\nset palette defined (0 '#ffffff', 20 '#fde3c8', "
-                   "60 '#e8743b', 100 '#8c1d18')\nset xlabel 'mode, frequency [Hz]' offset 0,-1.2\nset ylabel ''\n",
-                r->nmodes - 0.5, r->n - 0.5);
-        fprintf(f, "set xtics (");
-        for (int k = 0; k < r->nmodes; k++)
-            fprintf(f, "%s\"%d\\n%.3g\" %d", k ? ", " : "", k + 1, r->freq[k], k);
+                   "60 '#e8743b', 100 '#8c1d18')\nset xlabel 'mode, frequency [Hz]' offset 0,%s\nset ylabel ''\n",
+                nm - 0.5, r->n - 0.5, hup ? "0" : "-1.2");
+        fprintf(f, "set xtics %s(", hup ? "rotate by 90 right " : "");
+        for (int k = 0, n = 0; k < nm; k += hstep)
+            fprintf(f, "%s\"%d%s%.3g\" %d", n++ ? ", " : "", k + 1, hup ? ": " : "\\n", r->freq[k], k);
         fprintf(f, ")\nset ytics (");
         for (long i = 0; i < r->n; i++) {
             fprintf(f, "%s", i ? ", " : "");
             mrb_gp_string(f, mrb_dof_label(m, i, lab, sizeof lab));
             fprintf(f, " %ld", i);
         }
-        fprintf(f, ")\nplot $E matrix with image notitle, $E matrix using 1:2:($3 >= 0.5 ? sprintf('%%.0f', $3) : '') "
-                   "with labels font ',9' notitle\nunset multiplot\nset output\n"
-                   "set xtics autofreq\nset ytics autofreq\n");
+        fprintf(f, ")\nplot $E matrix with image notitle");
+        if (cells)
+            fprintf(f, ", $E matrix using 1:2:($3 >= 0.5 ? sprintf('%%.0f', $3) : '') with labels font ',9' notitle");
+        fprintf(f, "\nunset multiplot\nset output\nset xtics autofreq norotate\nset ytics autofreq\n"
+                   "set lmargin -1\nset rmargin -1\nset tmargin -1\nset bmargin -1\n");
     }
     return mrb_out_commit(&o, d);
 }
@@ -356,8 +593,8 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
                     any |= peak[6 * i + 3 * rot + j] > 0;
                 char yl[80];
                 snprintf(yl, sizeof yl, "amplitude [%s]", a->uname[rot ? MRB_Q_ANGLE : MRB_Q_DISP]);
-                fprintf(f, "%s\nset ylabel ", phase ? "unset logscale y\nset yrange [-180:180]\nset ytics 90"
-                                                   : "set logscale y\nset autoscale y\nset ytics auto");
+                fprintf(f, "%s\nset ylabel ", phase ? "unset logscale y\nset yrange [-180:180]\nset ytics 90\nset format y '%g'"
+                                                   : "set logscale y\nset autoscale y\nset ytics auto\nset format y '%.0e'");
                 mrb_gp_string(f, phase ? "phase [deg]" : yl);
                 fprintf(f, "\n");
                 if (!any) {                      /* nothing moves: gnuplot cannot plot an empty log axis */
@@ -366,10 +603,13 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
                     continue;
                 }
                 fprintf(f, "plot ");
-                for (int j = 0; j < 3; j++) {
+                for (int j = 0, n = 0; j < 3; j++) {
                     int ca = c0 + w * (3 * rot + j);   /* amplitude; the phase is the next column */
-                    /* a DOF that does not move has no phase, and log axes take no zeros */
-                    fprintf(f, "%s", j ? ", " : "");
+                    /* a DOF that does not move has no phase, and log axes take no zeros: it
+                       is not drawn, nor named in the legend */
+                    if (!(peak[6 * i + 3 * rot + j] > 0))
+                        continue;
+                    fprintf(f, "%s", n++ ? ", " : "");
                     mrb_gp_string(f, csv);
                     fprintf(f, " skip 1 using 1:(column(%d) > 0 ? column(%d) : 1/0) with lines linewidth 2 "
                                "linecolor rgb '%s' title '%s'", ca, ca + phase, color[j], name[3 * rot + j]);
@@ -385,7 +625,7 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
         for (int fmt = 0; fmt < 2; fmt++) {
             terminal(f, fmt, 1000, 700, fig);
             fprintf(f, "set title ");
-            title_of(f, m, "transmissibility from the base to body %s", b);
+            title_of(f, m, "transmissibility from the base to body %s", b, 1000);
             fprintf(f, " font ',14'\n"
                        "set logscale y\nset autoscale y\nset ytics auto\nset ylabel 'transmissibility |X| / |base| along the same axis'\n"
                        "plot 1 with lines dashtype 2 linewidth 2 linecolor rgb '#555555' title 'T = 1'");
@@ -437,7 +677,7 @@ int mrb_plot_random(const char *dir, const char *csv, const char *script, const 
         snprintf(what, sizeof what, "random vibration, %.6g to %.6g Hz", a->f_from, a->f_to);
         terminal(f, fmt, 1200, 320 * panels + 80, stem);
         fprintf(f, "set multiplot layout %d,1 title ", panels);
-        title_of(f, m, "%s", what);
+        title_of(f, m, "%s", what, 1200);
         fprintf(f, " font ',14'\nunset xlabel\nset ylabel '%s'\nset autoscale y\nplot ",
                 base && load ? "input PSD [gn^2/Hz; loads N^2/Hz]" : base ? "input PSD [gn^2/Hz]"
                                                                        : "input PSD [N^2/Hz, (N*m)^2/Hz]");
@@ -531,7 +771,7 @@ int mrb_plot_srs(const char *dir, const char *csv, const char *script, const mrb
         else
             snprintf(what, sizeof what, "shock response spectra, Q = %g", q);
         fprintf(f, "set title ");
-        title_of(f, m, "%s", what);
+        title_of(f, m, "%s", what, 1100);
         fprintf(f, " font ',14'\nplot ");
         int n = 0;
         for (int s = 0; s < nsig && n < 8; s++) {

@@ -40,6 +40,7 @@ typedef struct tctx {
     int bpeak_given;         /* the modal method computes bpeak itself */
     int ncol;
     mrb_column *col;
+    int *fcol[3], *pcol[2], *mcol;   /* the figures' columns (mrb_tplot), counted from 1 with the time */
     double *scale;           /* each column's unit in SI ('units'): the file holds value / scale */
     double *row, *peak, *tpeak;
     double t_end, last_print, t_start;
@@ -85,23 +86,36 @@ static void layout(tctx *c)
     const mrb_model *m = c->m;
     const mrb_analysis *a = c->a;
     c->body = mrb_select_bodies(m, a->bodies, &c->nbody);
+    for (int p = 0; p < 3; p++)
+        c->fcol[p] = mrb_xcalloc((size_t)c->nbody + 1, sizeof *c->fcol[p]);
+    for (int p = 0; p < 2; p++)
+        c->pcol[p] = mrb_xcalloc((size_t)a->npoint + 1, sizeof *c->pcol[p]);
     char name[200];
-    for (int i = 0; i < c->nbody; i++)
+    for (int i = 0; i < c->nbody; i++) {
+        c->fcol[0][i] = c->ncol + 2;
         for (int k = 0; k < 6; k++)
             add_col(c, m->body[c->body[i]].name, dof[k], u0[k]);
-    for (int i = 0; a->out_velocity && i < c->nbody; i++)
+    }
+    for (int i = 0; a->out_velocity && i < c->nbody; i++) {
+        c->fcol[1][i] = c->ncol + 2;
         for (int k = 0; k < 6; k++) {
             snprintf(name, sizeof name, "%s'", dof[k]);
             add_col(c, m->body[c->body[i]].name, name, u1[k]);
         }
-    for (int i = 0; a->out_acceleration && i < c->nbody; i++)
+    }
+    for (int i = 0; a->out_acceleration && i < c->nbody; i++) {
+        c->fcol[2][i] = c->ncol + 2;
         for (int k = 0; k < 6; k++) {
             snprintf(name, sizeof name, "%s''", dof[k]);
             add_col(c, m->body[c->body[i]].name, name, u2[k]);
         }
+    }
     for (int i = 0; i < a->npoint; i++) {
+        c->pcol[0][i] = c->ncol + 2;
         for (int k = 0; k < 3; k++)
             add_col(c, a->point[i].name, dof[k], "m");
+        if (a->out_acceleration)
+            c->pcol[1][i] = c->ncol + 2;
         for (int k = 0; a->out_acceleration && k < 3; k++) {
             snprintf(name, sizeof name, "%s''", dof[k]);
             add_col(c, a->point[i].name, name, "m/s^2");
@@ -110,10 +124,12 @@ static void layout(tctx *c)
     static const char *const fq[3] = {".FP", ".FQ", ".FR"};
     int ne = mrb_element_total(m);
     c->mount = mrb_xmalloc((size_t)(ne + 1) * sizeof *c->mount);
+    c->mcol = mrb_xmalloc((size_t)(ne + 1) * sizeof *c->mcol);
     for (int k = 0; a->out_mounts && k < ne; k++) {
         int i;
         const mrb_element_ops *op = mrb_element_at(m, k, &i);
         if (!a->mounts || mrb_name_match(a->mounts, op->name(m, i))) {
+            c->mcol[c->nmount] = c->ncol + 2;
             c->mount[c->nmount++] = k;
             for (int j = 0; j < op->ncomp; j++)
                 add_col(c, op->name(m, i), op->ncomp == 1 ? ".F" : fq[j], "N");
@@ -228,9 +244,9 @@ static int write_srs(FILE *f, tctx *c, const char *dir, mrb_diag *d)
         fr[k] = a->srs_from * pow(a->srs_to / a->srs_from, (double)k / (nf - 1));
     /* the pulses' end: primary before it, residual after */
     double tend = -1;
-    int nw = mrb_pulse_windows(m, NULL, NULL, 0);
+    int nw = mrb_pulse_windows(m, NULL, NULL, NULL, 0);
     double *w0 = mrb_xmalloc(((size_t)nw + 1) * sizeof *w0), *w1 = mrb_xmalloc(((size_t)nw + 1) * sizeof *w1);
-    mrb_pulse_windows(m, w0, w1, nw);
+    mrb_pulse_windows(m, w0, w1, NULL, nw);
     for (int k = 0; k < nw; k++)
         tend = fmax(tend, w1[k]);
     free(w0);
@@ -634,24 +650,44 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
     int src = write_srs(f, &c, dir, d);
     if (src && !rc)
         rc = src;
-    if (dir && c.nbody > 0) {
-        int nplot = c.nbody < 12 ? c.nbody : 12;
-        int *colof = mrb_xmalloc((size_t)nplot * sizeof *colof);
-        for (int i = 0; i < nplot; i++)
-            colof[i] = 2 + 6 * i;                  /* gnuplot columns count from 1; time is 1 */
+    if (dir && (c.nbody > 0 || a->npoint > 0 || c.nmount > 0)) {
+        /* the first 12 bodies, 8 points and 12 mounts: a figure of more says little */
+        mrb_tplot t = {c.nbody < 12 ? c.nbody : 12, c.body, {c.fcol[0], c.fcol[1], c.fcol[2]},
+                       a->npoint < 8 ? a->npoint : 8, NULL, {c.pcol[0], c.pcol[1]},
+                       c.nmount < 12 ? c.nmount : 12, NULL, c.mcol, NULL};
+        const char **pname = mrb_xmalloc(((size_t)t.npoint + 1) * sizeof *pname);
+        const char **mname = mrb_xmalloc(((size_t)t.nmount + 1) * sizeof *mname);
+        int *mncomp = mrb_xmalloc(((size_t)t.nmount + 1) * sizeof *mncomp);
+        for (int i = 0; i < t.npoint; i++)
+            pname[i] = a->point[i].name;
+        for (int k = 0; k < t.nmount; k++) {
+            int i;
+            const mrb_element_ops *op = mrb_element_at(m, c.mount[k], &i);
+            mname[k] = op->name(m, i);
+            mncomp[k] = op->ncomp;
+        }
+        t.pname = pname;
+        t.mname = mname;
+        t.mncomp = mncomp;
         char *script = mrb_result_name("transient", a, ".gp");
         char *csvname = strrchr(csv, '/') + 1;
-        int drc = mrb_draw_script(f, dir, script, mrb_plot_transient(dir, csvname, script, m, a, c.body, nplot,
-                                                                     colof, d), d);
+        int drc = mrb_draw_script(f, dir, script, mrb_plot_transient(dir, csvname, script, m, a, &t, d), d);
         if (drc)
             rc = drc;
         free(script);
-        free(colof);
+        free(pname);
+        free(mname);
+        free(mncomp);
     }
 done:
     free(csv);
     free(c.body);
     free(c.mount);
+    free(c.mcol);
+    for (int p = 0; p < 3; p++)
+        free(c.fcol[p]);
+    for (int p = 0; p < 2; p++)
+        free(c.pcol[p]);
     free(c.bpeak);
     free(c.col);
     free(c.scale);
