@@ -202,10 +202,11 @@ static void time_curve(FILE *f, const char *csv, int first, int col, double scal
         fputs("notitle", f);
 }
 
-/* The legend of a page: at the page's top right corner, out of the plots. */
+/* The legend of a page: at its top right corner, beside the title (two
+ * rows, so that it stays above the plots of a page of one row). */
 static void corner_key(FILE *f)
 {
-    fputs("set key at screen 0.995, 0.995 right top vertical maxrows 4 samplen 2\n", f);
+    fputs("set key at screen 0.995, 0.995 right top vertical maxrows 2 samplen 2\n", f);
 }
 
 int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,
