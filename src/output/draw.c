@@ -271,23 +271,6 @@ static void clause(FILE *f, int *first)
 static const char *const axis_colour[3] = {"#c0392b", "#1e8449", "#2457b3"};
 static const char *const axis_name[3] = {"P", "Q", "R"};
 
-/* The page title "TITLE: what", on two lines when it is wider than
- * width characters. */
-static void page_title(FILE *f, const mrb_model *m, const char *what, size_t width)
-{
-    char t[1400];
-    const char *title = m->title ? m->title : m->file;
-    if (strlen(title) + strlen(what) + 2 > width) {
-        snprintf(t, sizeof t, "%s:", title);
-        mrb_gp_string(f, t);
-        fputs(" . \"\\n\" . ", f);
-        mrb_gp_string(f, what);
-        return;
-    }
-    snprintf(t, sizeof t, "%s: %s", title, what);
-    mrb_gp_string(f, t);
-}
-
 static void set_terminal(FILE *f, int fmt, int w, int h, const char *name)
 {
     if (fmt == 0)
@@ -308,7 +291,7 @@ static void set_terminal(FILE *f, int fmt, int w, int h, const char *name)
 static void begin_views(FILE *f, const mrb_model *m, const char *what)
 {
     fprintf(f, "set multiplot layout 2,2 margins 0.05,0.98,0.1,0.93 spacing 0.07,0.09 title ");
-    page_title(f, m, what, 150);
+    mrb_gp_title(f, m, "%s", what, 1500);
     fprintf(f, " font ',14'\n");
 }
 
@@ -558,7 +541,7 @@ static int modes_script(const char *dir, const mrb_model *m, const mrb_system *s
         fprintf(f, "unset multiplot\nset output\n\n");
         set_terminal(f, 2, 900, 720, name);
         fprintf(f, "v = 0\nset title ");
-        page_title(f, m, what, 95);
+        mrb_gp_title(f, m, "%s", what, 900);
         fprintf(f, " font ',12'\nset size ratio -1\nunset xtics\nunset ytics\nunset border\nunset grid\n"
                    "set xlabel ''\nset ylabel ''\nunset key\n");
         ranges(f, &ba, 0, us);

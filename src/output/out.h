@@ -57,6 +57,10 @@ char *mrb_result_path(const char *dir, const char *base, const mrb_analysis *a, 
 char *mrb_result_name(const char *base, const mrb_analysis *a, const char *ext);
 /* dir/name, malloc'd. */
 char *mrb_path_join(const char *dir, const char *name);
+/* A page or plot title on a figure w pixels wide, inert: "TITLE: what"
+ * (what = fmt with name) on one line when it fits, else the title wrapped
+ * by words above what the figure shows.  Returns its lines. */
+int mrb_gp_title(FILE *f, const mrb_model *m, const char *fmt, const char *name, int w);
 /* Write s as a gnuplot string literal that runs nothing: single-quoted,
  * ' doubled, control characters as blanks. */
 void mrb_gp_string(FILE *f, const char *s);

@@ -125,7 +125,7 @@ static size_t title_width(int w)
 /* A page or plot title on a figure w pixels wide, its lines returned: "TITLE: what" on one
  * line when it fits, else the title wrapped by words (three lines at most)
  * above what the figure shows, inert. */
-static int title_of(FILE *f, const mrb_model *m, const char *fmt, const char *name, int w)
+int mrb_gp_title(FILE *f, const mrb_model *m, const char *fmt, const char *name, int w)
 {
     int nl = 1;
     char what[600];
@@ -152,7 +152,7 @@ static void begin_page(FILE *f, int fmt, int w, int h, const char *name, const c
 {
     terminal(f, fmt, w, h, name);
     fprintf(f, "set multiplot layout %s title ", layout);
-    title_of(f, m, what, arg, w);
+    mrb_gp_title(f, m, what, arg, w);
     fprintf(f, " font ',14'\n");
 }
 
@@ -532,7 +532,7 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
     for (int fmt = 0; fmt < 2; fmt++) {
         terminal(f, fmt, w, h, stem);
         fprintf(f, "set multiplot title ");
-        int nl = title_of(f, m, "%s", "modes", w);
+        int nl = mrb_gp_title(f, m, "%s", "modes", w);
         fprintf(f, " font ',14'\nset tmargin at screen %.4f\nset bmargin at screen %.4f\n", 1 - (20.0 + 20 * nl) / h,
                 (hup ? 70 + 7.0 * (double)(flen + 3) + 7 * floor(log10(nm) + 1) : 90) / h);
         fprintf(f, "set lmargin at screen %.4f\nset rmargin at screen %.4f\n", bl, br);
@@ -626,7 +626,7 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
         for (int fmt = 0; fmt < 2; fmt++) {
             terminal(f, fmt, 1000, 700, fig);
             fprintf(f, "set title ");
-            title_of(f, m, "transmissibility from the base to body %s", b, 1000);
+            mrb_gp_title(f, m, "transmissibility from the base to body %s", b, 1000);
             fprintf(f, " font ',14'\n"
                        "set logscale y\nset autoscale y\nset ytics auto\nset ylabel 'transmissibility |X| / |base| along the same axis'\n"
                        "plot 1 with lines dashtype 2 linewidth 2 linecolor rgb '#555555' title 'T = 1'");
@@ -678,7 +678,7 @@ int mrb_plot_random(const char *dir, const char *csv, const char *script, const 
         snprintf(what, sizeof what, "random vibration, %.6g to %.6g Hz", a->f_from, a->f_to);
         terminal(f, fmt, 1200, 320 * panels + 80, stem);
         fprintf(f, "set multiplot layout %d,1 title ", panels);
-        title_of(f, m, "%s", what, 1200);
+        mrb_gp_title(f, m, "%s", what, 1200);
         fprintf(f, " font ',14'\nunset xlabel\nset ylabel '%s'\nset autoscale y\nplot ",
                 base && load ? "input PSD [gn^2/Hz; loads N^2/Hz]" : base ? "input PSD [gn^2/Hz]"
                                                                        : "input PSD [N^2/Hz, (N*m)^2/Hz]");
@@ -772,7 +772,7 @@ int mrb_plot_srs(const char *dir, const char *csv, const char *script, const mrb
         else
             snprintf(what, sizeof what, "shock response spectra, Q = %g", q);
         fprintf(f, "set title ");
-        title_of(f, m, "%s", what, 1100);
+        mrb_gp_title(f, m, "%s", what, 1100);
         fprintf(f, " font ',14'\nplot ");
         int n = 0;
         for (int s = 0; s < nsig && n < 8; s++) {
