@@ -22,6 +22,7 @@ typedef struct fctx {
     const mrb_model *m;
     const mrb_analysis *a;
     mrb_out o;
+    mrb_table *tab;          /* the rows go here instead of o when not NULL */
     int *body, nbody, ncol;
     mrb_column *col;
     double *peak, *fpeak;
@@ -62,6 +63,7 @@ static void fcol(fctx *c, const char *name, const char *dof, const char *what, c
 {
     c->col = mrb_xrealloc(c->col, (size_t)(c->ncol + 1) * sizeof *c->col);
     snprintf(c->col[c->ncol].label, sizeof c->col[0].label, "%s%s %s [%s]", name, dof, what, unit);
+    c->col[c->ncol].digits = strcmp(what, "phase") ? 10 : 9;
     c->ncol++;
 }
 
@@ -100,9 +102,8 @@ static int amp_phase(fctx *c, int k, double hz, int p, double xr, double xi)
     double sc = pow(2 * M_PI * hz, p) / c->a->uscale[c->qty[k]];
     double amp = sc * hypot(xr, xi);
     double ph = remainder(atan2(xi, xr) + p * M_PI / 2, 2 * M_PI) * 180 / M_PI;
-    fprintf(c->o.f, ",%.10g,%.9g", amp, amp > 0 ? ph : 0);
     c->row[c->nrow++] = amp;
-    c->row[c->nrow++] = ph;
+    c->row[c->nrow++] = amp > 0 ? ph : 0;
     if (c->a->out_complex) {
         /* (i w)^p X: i^p turns it by p quarter turns */
         double re = sc * xr, im = sc * xi, t;
@@ -111,7 +112,6 @@ static int amp_phase(fctx *c, int k, double hz, int p, double xr, double xi)
             re = -im;
             im = t;
         }
-        fprintf(c->o.f, ",%.10g,%.10g", mrb_nz(re), mrb_nz(im));
         c->row[c->nrow++] = re;
         c->row[c->nrow++] = im;
     }
@@ -185,7 +185,6 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
     int k = 0;
     c->nrow = 0;
     c->rows++;
-    fprintf(c->o.f, "%.10g", hz);
     /* order p: 0 displacement, 1 velocity, 2 acceleration */
     for (int p = 0; p < 3; p++) {
         if ((p == 1 && !a->out_velocity) || (p == 2 && !a->out_acceleration))
@@ -249,11 +248,9 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
             mag += gr[j] * gr[j] + gi[j] * gi[j];
         }
         mag = sqrt(mag);
-        fprintf(c->o.f, ",%.10g", mag / c->a->uscale[MRB_Q_FORCE]);
-        c->row[c->nrow++] = mag;
+        c->row[c->nrow++] = mag / c->a->uscale[MRB_Q_FORCE];
         if (c->ntrans) {
             double tr = c->applied > 0 ? mag / c->applied : 0;
-            fprintf(c->o.f, ",%.10g", tr);
             c->row[c->nrow++] = tr;
         }
     }
@@ -265,7 +262,6 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
                     long dof = 6L * c->body[i] + j;
                     const double *T = c->tr[ax];
                     double tr = hypot(T[dof], T[c->sys->nfull + dof]);
-                    fprintf(c->o.f, ",%.10g", tr);
                     c->row[c->nrow++] = tr;
                 }
         for (int i = 0; i < a->npoint; i++)
@@ -274,17 +270,15 @@ static int on_freq(void *user, double hz, const double *Xr, const double *Xi, do
                 point_phasor(m, &a->point[i], c->tr[ax], c->tr[ax] + c->sys->nfull, ur, ui);
                 for (int j = 0; j < 3; j++) {
                     double tr = hypot(ur[j], ui[j]);
-                    fprintf(c->o.f, ",%.10g", tr);
                     c->row[c->nrow++] = tr;
                 }
             }
     }
-    fputc('\n', c->o.f);
-    return mrb_stream_row(&c->err, c->o.f, c->row, c->nrow, hz);
+    return mrb_stream_put(&c->o, c->tab, &c->err, hz, c->row, c->col, c->nrow);
 }
 
 static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
-                      const char *dir, mrb_diag *d)
+                         const char *dir, mrb_table *tab, mrb_diag *d)
 {
     static const char *const dof[6] = {".x", ".y", ".z", ".alpha", ".beta", ".gamma"};
     static const char *const tick[3] = {"", "'", "''"};
@@ -292,6 +286,7 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
     memset(&c, 0, sizeof c);
     c.m = m;
     c.a = a;
+    c.tab = tab;
     c.travel.harmonic = 1;
     c.body = mrb_select_bodies(m, a->bodies, &c.nbody);
     char name[300];
@@ -409,7 +404,7 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
     int rc = -1;
     if (!mrb_output_fits("frequency", a->npoints + (a->resonances ? (double)sys->n : 0), c.ncol, d, a->loc))
         goto done;
-    if (mrb_open_csv(&c.o, csv, "f [Hz]", c.col, c.ncol, d)) {
+    if (mrb_stream_open(&c.o, tab, csv, "f [Hz]", c.col, c.ncol, d)) {
         rc = MRB_EOUTPUT;
         goto done;
     }
@@ -422,7 +417,7 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
         rc = mrb_stream_fail(&c.o, csv, &c.err, "frequency", "Hz", c.col, d);
         goto done;
     }
-    if (mrb_out_commit(&c.o, d)) {
+    if (mrb_stream_commit(&c.o, tab, d)) {
         rc = MRB_EOUTPUT;
         goto done;
     }
@@ -494,5 +489,11 @@ done:
 int mrb_run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                       const char *dir, mrb_diag *d)
 {
-    return mrb_run_case(run_frequency, f, m, sys, a, dir, d);
+    return mrb_run_case(run_frequency, f, m, sys, a, dir, NULL, d);
+}
+
+int mrb_frequency_table(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_table *tab,
+                        mrb_diag *d)
+{
+    return mrb_run_case(run_frequency, f, m, sys, a, NULL, tab, d);
 }

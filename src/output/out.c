@@ -282,19 +282,65 @@ int mrb_output_fits(const char *what, double rows, int cols, mrb_diag *d, mrb_lo
     return 0;
 }
 
-int mrb_stream_row(mrb_stream_err *e, FILE *f, const double *row, int n, double at)
+void mrb_table_free(mrb_table *t)
+{
+    for (int j = 0; t->label && j < t->ncol; j++)
+        free(t->label[j]);
+    free(t->label);
+    free(t->v);
+    memset(t, 0, sizeof *t);
+}
+
+int mrb_stream_open(mrb_out *o, mrb_table *tab, const char *path, const char *first, const mrb_column *col, int ncol,
+                    mrb_diag *d)
+{
+    if (!tab)
+        return mrb_open_csv(o, path, first, col, ncol, d);
+    memset(o, 0, sizeof *o);
+    mrb_table_free(tab);
+    tab->ncol = ncol + 1;
+    tab->label = mrb_xmalloc((size_t)tab->ncol * sizeof *tab->label);
+    tab->label[0] = mrb_xstrdup(first);
+    for (int j = 0; j < ncol; j++)
+        tab->label[j + 1] = mrb_xstrdup(col[j].label);
+    return 0;
+}
+
+int mrb_stream_put(mrb_out *o, mrb_table *tab, mrb_stream_err *e, double at, const double *row, const mrb_column *col,
+                   int n)
 {
     for (int i = 0; i < n && !e->bad; i++)
         if (!isfinite(row[i])) {
             e->bad = 1 + i;
             e->at = at;
         }
+    if (tab) {
+        if (tab->nrow == tab->cap) {
+            tab->cap = tab->cap ? 2 * tab->cap : 256;
+            tab->v = mrb_xrealloc(tab->v, (size_t)tab->cap * (size_t)tab->ncol * sizeof *tab->v);
+        }
+        double *r = tab->v + (size_t)tab->nrow++ * (size_t)tab->ncol;
+        r[0] = at;
+        for (int i = 0; i < n; i++)
+            r[i + 1] = mrb_nz(row[i]);
+        return e->bad ? -1 : 0;
+    }
+    FILE *f = o->f;
+    fprintf(f, "%.10g", at);
+    for (int i = 0; i < n; i++)
+        fprintf(f, ",%.*g", col[i].digits ? col[i].digits : 10, mrb_nz(row[i]));
+    fputc('\n', f);
     if (ferror(f)) {
         if (!e->werr)
             e->werr = errno ? errno : EIO;
         return -1;
     }
     return e->bad ? -1 : 0;
+}
+
+int mrb_stream_commit(mrb_out *o, mrb_table *tab, mrb_diag *d)
+{
+    return tab ? 0 : mrb_out_commit(o, d);
 }
 
 int mrb_stream_fail(mrb_out *o, const char *path, const mrb_stream_err *e, const char *what, const char *unit,
@@ -314,6 +360,10 @@ int mrb_stream_fail(mrb_out *o, const char *path, const mrb_stream_err *e, const
 int mrb_stream_partial(mrb_out *o, const char *dir, const char *base, const mrb_analysis *a, const char *at,
                        mrb_diag *d)
 {
+    if (!o->f) {                     /* the rows went into a table, which keeps them */
+        mrb_error(d, mrb_noloc, "%s: interrupted%s", base, at);
+        return -1;
+    }
     char *part = mrb_result_path(dir ? dir : ".", base, a, ".partial.csv");
     free(o->path);
     o->path = mrb_xstrdup(part);     /* the commit frees its own copy */
@@ -495,10 +545,10 @@ void mrb_outcol_free(int ncol, char **label, const char **unit, int *kind, int *
 }
 
 int mrb_run_case(mrb_run_fn run, FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
-                 const char *dir, mrb_diag *d)
+                 const char *dir, mrb_table *tab, mrb_diag *d)
 {
     mrb_model v;                             /* the loads and base motion it applies */
-    int rc = run(f, mrb_model_case(m, a, &v), sys, a, dir, d);
+    int rc = run(f, mrb_model_case(m, a, &v), sys, a, dir, tab, d);
     mrb_model_case_free(&v);
     return rc;
 }

@@ -85,12 +85,25 @@ void mrb_warn_tables(const mrb_model *m, const char *what, mrb_loc loc, mrb_diag
  * unbalances that have no speed. */
 void mrb_warn_unbalance(const mrb_model *m, const char *what, mrb_loc loc, mrb_diag *d);
 
-/* A column label of a streamed result. */
+/* A column of a streamed result: its label, and the significant digits
+ * its CSV field is written with (0: 10). */
 typedef struct mrb_column {
     char label[400];
+    int digits;
 } mrb_column;
 /* Open path and write the header line: first, then the labels. */
 int mrb_open_csv(mrb_out *o, const char *path, const char *first, const mrb_column *col, int ncol, mrb_diag *d);
+
+/* A streamed result kept in memory instead of its CSV file (the flat API,
+ * flat.c): ncol labels, the first the row coordinate ("time [s]", "f [Hz]"),
+ * and nrow rows of ncol numbers, row-major, the values the CSV would hold. */
+typedef struct mrb_table {
+    int ncol;
+    char **label;
+    long nrow, cap;
+    double *v;
+} mrb_table;
+void mrb_table_free(mrb_table *t);
 
 /* Why a streamed result (transient, frequency) stopped: a write that failed
  * (its errno) or a value that is not finite (1 + its column, and where). */
@@ -99,15 +112,23 @@ typedef struct mrb_stream_err {
     int bad;
     double at;
 } mrb_stream_err;
-/* After a row: -1 (and recorded) when the file has an error or a value of
- * row[0..n) is not finite, else 0. */
-int mrb_stream_row(mrb_stream_err *e, FILE *f, const double *row, int n, double at);
+/* A streamed result's rows go to its CSV file o or, when tab is not NULL,
+ * into the table tab (o is then left closed).  Open: the header (first,
+ * then the labels of col). */
+int mrb_stream_open(mrb_out *o, mrb_table *tab, const char *path, const char *first, const mrb_column *col, int ncol,
+                    mrb_diag *d);
+/* One row: at, then row[0..n) in the digits of col.  -1 (and recorded in e)
+ * when the file has an error or a value is not finite, else 0. */
+int mrb_stream_put(mrb_out *o, mrb_table *tab, mrb_stream_err *e, double at, const double *row, const mrb_column *col,
+                   int n);
+/* The rows are complete: the file renamed into place (a table: nothing to do). */
+int mrb_stream_commit(mrb_out *o, mrb_table *tab, mrb_diag *d);
 /* The solver stopped on a row: abort the file and say why.  what names the
  * analysis, unit the row coordinate ("s", "Hz").  Returns the run status. */
 int mrb_stream_fail(mrb_out *o, const char *path, const mrb_stream_err *e, const char *what, const char *unit,
                     const mrb_column *col, mrb_diag *d);
 /* Interrupted: keep the rows so far as BASE.partial.csv beside the complete
- * results, and say so.  Returns the run status. */
+ * results (a table keeps them itself), and say so.  Returns the run status. */
 int mrb_stream_partial(mrb_out *o, const char *dir, const char *base, const mrb_analysis *a, const char *at,
                        mrb_diag *d);
 
@@ -166,11 +187,18 @@ void mrb_summary_row(void *analysis, const char *list, const char *label, const 
 #define MRB_GN 9.80665
 
 /* Run an analysis's writer on the model as the analysis sees it: its load
- * case (mrb_model_case). */
+ * case (mrb_model_case).  tab (NULL: none) takes the rows of a streamed
+ * result instead of its CSV file. */
 typedef int (*mrb_run_fn)(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
-                          const char *dir, mrb_diag *d);
+                          const char *dir, mrb_table *tab, mrb_diag *d);
 int mrb_run_case(mrb_run_fn run, FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
-                 const char *dir, mrb_diag *d);
+                 const char *dir, mrb_table *tab, mrb_diag *d);
+/* The transient and the frequency response with their rows into tab, no
+ * file written (dir NULL); the tables of the run go to f as with the files. */
+int mrb_transient_table(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_table *tab,
+                        mrb_diag *d);
+int mrb_frequency_table(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_table *tab,
+                        mrb_diag *d);
 
 /* The random analysis' figure from csv: its inputs, then ncol outputs
  * with their labels, of kind MRB_RO_*, with their RMS and

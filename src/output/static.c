@@ -106,8 +106,9 @@ int mrb_write_static(FILE *f, const mrb_model *m, const mrb_static_result *r, co
 }
 
 static int run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
-                   const char *dir, mrb_diag *d)
+                   const char *dir, mrb_table *tab, mrb_diag *d)
 {
+    (void)tab;                               /* no streamed rows */
     mrb_warn_tables(m, "analysis static", a ? a->loc : mrb_noloc, d);
     mrb_warn_unbalance(m, "analysis static", a ? a->loc : mrb_noloc, d);
     mrb_static_result r;
@@ -128,5 +129,5 @@ static int run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const 
 int mrb_run_static(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                    const char *dir, mrb_diag *d)
 {
-    return mrb_run_case(run_static, f, m, sys, a, dir, d);
+    return mrb_run_case(run_static, f, m, sys, a, dir, NULL, d);
 }

@@ -26,6 +26,7 @@ typedef struct tctx {
     const mrb_model *m;
     const mrb_analysis *a;
     mrb_out o;
+    mrb_table *tab;          /* the rows go here instead of o when not NULL */
     int *body;               /* the bodies written */
     int nbody;
     int *mount;              /* the mounts whose forces are written */
@@ -72,6 +73,7 @@ static void add_col(tctx *c, const char *a, const char *b, const char *si)
     c->col = mrb_xrealloc(c->col, (size_t)(c->ncol + 1) * sizeof *c->col);
     c->scale = mrb_xrealloc(c->scale, (size_t)(c->ncol + 1) * sizeof *c->scale);
     snprintf(c->col[c->ncol].label, sizeof c->col[0].label, "%s%s [%s]", a, b, k < MRB_NQ ? c->a->uname[k] : si);
+    c->col[c->ncol].digits = 10;
     c->scale[c->ncol] = k < MRB_NQ ? c->a->uscale[k] : 1;
     c->ncol++;
 }
@@ -428,16 +430,14 @@ static int on_output(void *user, double t, const double *q, const double *v, con
             c->bpeak[2 * i] = fabs(q[i]);
             c->bpeak[2 * i + 1] = t;
         }
-    fprintf(c->o.f, "%.10g", t);
     for (int i = 0; i < c->ncol; i++) {
         double x = c->row[i] /= c->scale[i];
-        fprintf(c->o.f, ",%.10g", x == 0 ? 0 : x);
         if (fabs(x) > c->peak[i]) {
             c->peak[i] = fabs(x);
             c->tpeak[i] = t;
         }
     }
-    fputc('\n', c->o.f);
+    int rc = mrb_stream_put(&c->o, c->tab, &c->err, t, c->row, c->col, c->ncol);
     if (c->tty) {
         double w = wall();
         if (w - c->last_print > 0.2 || t >= c->t_end) {
@@ -448,7 +448,7 @@ static int on_output(void *user, double t, const double *q, const double *v, con
             c->last_print = w;
         }
     }
-    return mrb_stream_row(&c->err, c->o.f, c->row, c->ncol, t);
+    return rc;
 }
 
 /* NAME_peaks.csv: the peak of every DOF of every body, one row a body, and
@@ -512,7 +512,7 @@ static void warn_large_rotation(const mrb_model *m, const mrb_analysis *a, const
 }
 
 static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
-                      const char *dir, mrb_diag *d)
+                         const char *dir, mrb_table *tab, mrb_diag *d)
 {
     mrb_warn_tables(m, "analysis transient", a->loc, d);
     mrb_warn_unbalance(m, "analysis transient", a->loc, d);
@@ -522,6 +522,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
     c.a = a;
     c.t_end = a->t_end;
     c.sys = sys;
+    c.tab = tab;
     layout(&c);
     srs_signals(&c);
     c.row = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.row);
@@ -542,7 +543,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
     }
     if (!mrb_output_fits("transient", floor(a->t_end / a->dt + 0.5) + 1, c.ncol, d, a->loc))
         goto done;
-    if (mrb_open_csv(&c.o, csv, "time [s]", c.col, c.ncol, d)) {
+    if (mrb_stream_open(&c.o, tab, csv, "time [s]", c.col, c.ncol, d)) {
         rc = MRB_EOUTPUT;
         goto done;
     }
@@ -589,7 +590,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         rc = mrb_stream_partial(&c.o, dir, "transient", a, at, d);
         goto done;
     }
-    if (mrb_out_commit(&c.o, d)) {
+    if (mrb_stream_commit(&c.o, tab, d)) {
         rc = MRB_EOUTPUT;
         goto done;
     }
@@ -676,5 +677,11 @@ done:
 int mrb_run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                       const char *dir, mrb_diag *d)
 {
-    return mrb_run_case(run_transient, f, m, sys, a, dir, d);
+    return mrb_run_case(run_transient, f, m, sys, a, dir, NULL, d);
+}
+
+int mrb_transient_table(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_table *tab,
+                        mrb_diag *d)
+{
+    return mrb_run_case(run_transient, f, m, sys, a, NULL, tab, d);
 }
