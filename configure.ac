@@ -104,6 +104,33 @@ AC_SEARCH_LIBS([dsaupd_], [arpack], [],
   [AC_MSG_ERROR([ARPACK not found: install the Debian package 'libarpack2-dev'])])
 AC_SEARCH_LIBS([sqrt], [m])
 
+dnl ---- Python: the module over libmrb (src/python/mrb, ctypes) -----------------
+dnl Debian's own interpreter is preferred: a python3 earlier on PATH (pyenv,
+dnl a virtualenv) often lacks Debian's python3-numpy and python3-scipy.
+dnl PYTHON=... chooses another; --disable-python installs no module.
+AC_ARG_ENABLE([python], [AS_HELP_STRING([--disable-python], [do not install the Python module])])
+mrb_python_numpy=no
+AS_IF([test "x$enable_python" != "xno"],
+  [AS_IF([test -z "$PYTHON" && test -x /usr/bin/python3], [PYTHON=/usr/bin/python3])
+   AM_PATH_PYTHON([3.6], [], [:])
+   dnl Debian's python3 reads PREFIX/lib/python3.N/dist-packages, never the
+   dnl site-packages automake names (it forces the posix_prefix scheme)
+   AS_IF([test "x$PYTHON" != "x:" &&
+          "$PYTHON" -c 'import sys, sysconfig; sys.exit(sysconfig.get_default_scheme() != "posix_local")' 2>/dev/null],
+     [pythondir="\${PYTHON_PREFIX}/lib/python$PYTHON_VERSION/dist-packages"
+      AC_MSG_NOTICE([Debian's python3: the module goes to $pythondir])])])
+AS_IF([test "x$enable_python" != "xno" && test "x$PYTHON" != "x:"],
+  [AC_MSG_CHECKING([whether $PYTHON imports numpy and scipy.sparse])
+   AS_IF(["$PYTHON" -c 'import numpy, scipy.sparse' >/dev/null 2>&1], [mrb_python_numpy=yes])
+   AC_MSG_RESULT([$mrb_python_numpy])
+   AS_IF([test "x$mrb_python_numpy" = "xno"],
+     [AC_MSG_WARN([$PYTHON cannot import numpy and scipy: the Python module is installed but needs them to load, and tests/python.sh is skipped; install the Debian packages 'python3-numpy' and 'python3-scipy', or give PYTHON=/path/to/python3])])],
+  [AS_IF([test "x$enable_python" != "xno"],
+     [AC_MSG_WARN([no python3 found: the Python module is not installed (install the Debian package 'python3')])])])
+AM_CONDITIONAL([MRB_PYTHON], [test "x$enable_python" != "xno" && test "x$PYTHON" != "x:"])
+AC_SUBST([MRB_PYTHON_NUMPY], [$mrb_python_numpy])
+AC_SUBST([MRB_ASAN], [${enable_asan:-no}])
+
 AC_CONFIG_HEADERS([config.h])
 AC_CONFIG_FILES([Makefile mrb.pc])
 AC_OUTPUT

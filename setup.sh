@@ -7,7 +7,7 @@ cd "$(dirname "$0")"
 
 packages="build-essential autoconf automake libtool pkg-config flex bison
   libsuitesparse-dev libsundials-dev liblapack-dev libblas-dev libmatio-dev
-  libarpack2-dev libjansson-dev gnuplot-nox python3-scipy valgrind clang"
+  libarpack2-dev libjansson-dev gnuplot-nox python3-numpy python3-scipy valgrind clang"
 
 if ! command -v apt-get >/dev/null 2>&1 || ! command -v dpkg-query >/dev/null 2>&1; then
     # not Debian or Ubuntu: say what to install, in the names other systems
@@ -17,13 +17,13 @@ setup: this script installs packages with apt-get (Debian, Ubuntu), which
 this machine does not have.  Install these with your system's tool:
   Fedora:   sudo dnf install gcc make autoconf automake libtool pkgconf flex bison
               suitesparse-devel sundials-devel lapack-devel blas-devel matio-devel
-              arpack-devel jansson-devel gnuplot python3-scipy valgrind clang
+              arpack-devel jansson-devel gnuplot python3-numpy python3-scipy valgrind clang
   Arch:     sudo pacman -S base-devel flex bison suitesparse sundials lapack blas
-              libmatio arpack jansson gnuplot python-scipy valgrind clang
+              libmatio arpack jansson gnuplot python-numpy python-scipy valgrind clang
   Homebrew: brew install autoconf automake libtool pkg-config flex bison suite-sparse
-              sundials lapack libmatio arpack jansson gnuplot scipy
-(python3-scipy, valgrind and clang are needed by the tests only.)  configure
-names anything still missing.
+              sundials lapack libmatio arpack jansson gnuplot numpy scipy
+(numpy and scipy are needed by the Python module and the tests, valgrind and
+clang by the tests only.)  configure names anything still missing.
 NOTE
     missing=""
 else
