@@ -50,7 +50,7 @@ mrb_LDADD = libmrb.la
 
 # ---- documentation and the model library, installed ------------------------
 man_MANS = doc/mrb.1
-dist_doc_DATA = README.md HACKING.md doc/language.md doc/theory.md doc/statespace.md
+dist_doc_DATA = README.md HACKING.md doc/language.md doc/theory.md doc/statespace.md doc/python.md
 modelsdir = $(pkgdatadir)/models
 dist_models_DATA = models/bar.mrb models/chain.mrb models/chain2.mrb models/chain8.mrb \
 	models/engine.mrb models/freefree.mrb models/grid.mrb models/halfcar.mrb models/prism.mrb \
@@ -68,9 +68,10 @@ doc/mrb.1: $(top_srcdir)/doc/mrb.1.in Makefile
 CLEANFILES = doc/mrb.1
 
 # ---- the Python module (src/python/mrb, doc/python.md) ----------------------
-# Installed into the site-packages folder of the python3 configure chose,
-# with _paths.py naming the installed library; the tests load the module
-# from the source tree and the library from the build tree (MRB_LIBRARY).
+# Installed into the package folder (dist- or site-packages) of the python3
+# configure chose, with _paths.py naming the installed library; the tests
+# load the module from the source tree and the library from the build tree
+# (MRB_LIBRARY).
 if MRB_PYTHON
 pkgpython_PYTHON = src/python/mrb/__init__.py
 nodist_pkgpython_PYTHON = src/python/mrb/_paths.py
