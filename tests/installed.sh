@@ -3,8 +3,8 @@
 # then a program built against the installed files with pkg-config alone
 # (tests/installed_example.c: a block's modes against their closed form, and
 # the installed prism model's static analysis), the installed CLI run on an
-# installed model, and the documents, models and man page where the man
-# page says they are.
+# installed model, the documents, models and man page where the man page
+# says they are, and the Python module where configure's python3 reads it.
 set -eu
 : "${top_srcdir:?}" "${top_builddir:?}"
 MAKE=${MAKE:-make}
@@ -59,4 +59,21 @@ done
 grep -q "${docdir#"$tmp/root"}/theory.md" "$man" || fail "the man page does not name the installed theory.md"
 grep -q "${models#"$tmp/root"}" "$man" || fail "the man page does not name the installed models"
 grep -q '@docdir@\|@modelsdir@' "$man" && fail "the man page has unsubstituted placeholders"
-echo "installed: libmrb ($soname), pkg-config, the example program, the CLI, docs, models and man page"
+[ -f "$docdir/python.md" ] || fail "doc/python.md is not installed in the doc folder"
+# the Python module, where configure's python3 reads packages, naming the
+# installed library; imported from there (with the DESTDIR's library)
+py="no module"
+if [ -n "${PYTHON:-}" ] && [ "$PYTHON" != ":" ]; then
+    init=$(find "$tmp/root" -path '*/mrb/__init__.py' | head -1)
+    [ -n "$init" ] || fail "the Python module is not installed"
+    grep -q "^LIBRARY = '${libdir#"$tmp/root"}/$soname'\$" "$(dirname "$init")/_paths.py" ||
+        fail "the installed mrb/_paths.py does not name the installed $soname"
+    py="the Python module"
+    if [ "${MRB_PYTHON_NUMPY:-no}" = yes ] && [ "${MRB_ASAN:-no}" != yes ]; then
+        PYTHONPATH=$(dirname "$(dirname "$init")") MRB_LIBRARY="$libdir/$soname" PYTHONDONTWRITEBYTECODE=1 \
+            "$PYTHON" -c 'import sys, mrb; f = mrb.Model(sys.argv[1]).modes().freq; sys.exit(len(f) != 6 or not f[0] > 1)' \
+            "$models/prism.mrb" || fail "the installed Python module does not give the prism's modes"
+        py="the Python module (imported)"
+    fi
+fi
+echo "installed: libmrb ($soname), pkg-config, the example program, the CLI, docs, models, man page and $py"

@@ -6,6 +6,8 @@
 # - a folder includes headers only of the folders below it (base <- element
 #   <- model <- lang, solve <- output <- cli), and the CLI only the public mrb.h;
 # - the installed header mrb.h includes only the C library's headers;
+# - the Python module (src/python/) opens each file with a docstring that
+#   says what it owns, and calls only the flat API (mrb_handle_*);
 # - every source file is built (listed in Makefile.am);
 # - no file of the repository refers to a document outside it, and no
 #   document or model to any path above the repository.
@@ -82,6 +84,13 @@ PY
 
 incs=$(sed -n 's/^#include \(.*\)/\1/p' src/mrb.h | tr '\n' ' ')
 [ "$incs" = "<stddef.h> <stdio.h> " ] || fail "src/mrb.h includes $incs: the installed header needs only <stddef.h> and <stdio.h>"
+
+for f in $(find src/python -name '*.py' ! -name '_paths.py' | sort); do
+    head -1 "$f" | grep -q '^"""' || fail "$f does not open with a docstring that says what it owns"
+    other=$(grep -o '"mrb_[a-z_0-9]*"' "$f" | grep -v '"mrb_handle_' | sort -u | tr '\n' ' ')
+    [ -z "$other" ] || fail "$f calls $other: the Python module uses only the flat API (mrb_handle_*)"
+done
+grep -q 'src/python/mrb/__init__.py' Makefile.am || fail "src/python/mrb/__init__.py is not installed (not in Makefile.am)"
 
 for f in $(find src -name '*.c' | sort); do
     grep -q "$f" Makefile.am || fail "$f is not built (not in Makefile.am)"
