@@ -1,8 +1,10 @@
 /* test_output.c -- the functions that make model text inert where it meets
  * another language: a CSV field a spreadsheet would run as a formula, a
  * gnuplot string with quotes, back-quotes and line breaks, and control
- * characters on a terminal (issue 17, item 1); and the torque-roll report's
- * choice of the mode most like a roll about the TRA. */
+ * characters on a terminal (issue 17, item 1); the torque-roll report's
+ * choice of the mode most like a roll about the TRA; and the flat API of
+ * flat.c, its handle, matrices, modes, rows and messages (under ASan, with
+ * no leak). */
 #include "config.h"
 #include "mrb.h"
 #include "base/util.h"
@@ -84,9 +86,74 @@ static void test_tra_choice(void)
     teardown(&fx);
 }
 
+/* The flat API on a block on one mount: a -D override, M and K with both
+ * triangles, the modes, the rows of a transient and a frequency response,
+ * and the messages of calls that fail. */
+static void test_flat(void)
+{
+    static const char src[] =
+        "let k = 10 kN/m\n"
+        "body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }\n"
+        "mount m { connect ground to b at (0, 0, 0); stiffness (k, k, k); damping (20 N*s/m, 20 N*s/m, 20 N*s/m) }\n"
+        "load push { on b at (0, 0, 0); force (0, 0, 10 N) * step(0 s) }\n"
+        "load shake { on b at (0, 0, 0); force (0, 0, 1 N) * sine(5 Hz) }\n"
+        "analysis modal\n"
+        "analysis transient { loads \"push\"; end 0.1 s; step 10 ms }\n"
+        "analysis frequency { loads \"shake\"; from 1 Hz to 10 Hz; points 5 }\n";
+    const char *names[1] = {"k"}, *values[1] = {"40 kN/m"};
+    mrb_handle *h = mrb_handle_open("flat.mrb", src, names, values, 1, NULL);
+    if (!TRUE("flat: the model opens", mrb_handle_ok(h))) {
+        printf("%s", mrb_handle_messages(h));
+        mrb_handle_close(&h);
+        return;
+    }
+    TRUE("flat: 6 DOFs", mrb_handle_ndof(h, 0) == 6 && mrb_handle_ndof(h, 1) == 6);
+    TRUE("flat: DOF labels", !strcmp(mrb_handle_dof(h, 0, 2), "b.z") && !mrb_handle_dof(h, 0, 6));
+    long nr, nc;
+    const long *p, *i;
+    const double *x;
+    TRUE("flat: K", mrb_handle_matrix(h, 'K', &nr, &nc, &p, &i, &x) == 0 && nr == 6 && nc == 6);
+    CLOSE("flat: K_zz is the overridden k", x[p[2]], 4e4, 1e-15, 0);
+    TRUE("flat: M", mrb_handle_matrix(h, 'M', &nr, &nc, &p, &i, &x) == 0 && p[6] == 6);
+    CLOSE("flat: M_xx", x[0], 10, 1e-15, 0);
+    TRUE("flat: T is the identity", mrb_handle_matrix(h, 'T', &nr, &nc, &p, &i, &x) == 0 && p[6] == 6 && x[5] == 1);
+    TRUE("flat: no matrix Q", mrb_handle_matrix(h, 'Q', &nr, &nc, &p, &i, &x) == -1 &&
+                                  strstr(mrb_handle_messages(h), "no matrix 'Q'"));
+    int ord, nm, nrig;
+    long nd;
+    const double *f, *phi, *en;
+    TRUE("flat: three analyses", mrb_handle_nanalysis(h) == 3 && mrb_handle_analysis(h, 1, &ord) == MRB_AN_TRANSIENT &&
+                                     ord == 1 && mrb_handle_analysis(h, 3, &ord) == -1);
+    TRUE("flat: modes", mrb_handle_modes(h, -1, 0, &nm, &nrig, &nd, &f, &phi, &en) == 0 && nm == 6 && nd == 6);
+    CLOSE("flat: the highest mode is sqrt(k / m)", f[5], sqrt(4e4 / 10) / (2 * M_PI), 1e-10, 0);
+    int ncol;
+    const double *v;
+    TRUE("flat: a transient", mrb_handle_run(h, -1, MRB_AN_TRANSIENT, &nr, &ncol, &v) == 0 && nr == 11 && ncol == 7);
+    TRUE("flat: its columns",
+         !strcmp(mrb_handle_column(h, 0), "time [s]") && !strcmp(mrb_handle_column(h, 3), "b.z [m]"));
+    CLOSE("flat: its last time", v[10 * 7], 0.1, 1e-12, 0);
+    TRUE("flat: its report", strstr(mrb_handle_report(h), "transient response") != NULL);
+    TRUE("flat: a frequency response", mrb_handle_run(h, 2, MRB_AN_FREQUENCY, &nr, &ncol, &v) == 0 && nr == 5 &&
+                                           !strcmp(mrb_handle_column(h, 0), "f [Hz]"));
+    TRUE("flat: the transient is not a frequency response",
+         mrb_handle_run(h, 1, MRB_AN_FREQUENCY, &nr, &ncol, &v) == -1 &&
+             strstr(mrb_handle_messages(h), "is not an 'analysis frequency'"));
+    TRUE("flat: no static rows", mrb_handle_run(h, 0, MRB_AN_STATIC, &nr, &ncol, &v) == -1);
+    mrb_handle_close(&h);
+    TRUE("flat: closed", h == NULL);
+    h = mrb_handle_open("bad.mrb", "body b { mass 1 kg; inertia (1, 1, 1) kg*m^2; color red }\n", NULL, NULL, 0, NULL);
+    TRUE("flat: a bad model gives a located error", h && !mrb_handle_ok(h) &&
+                                                       strstr(mrb_handle_messages(h), "bad.mrb:1:") &&
+                                                       mrb_handle_ndof(h, 0) == 0);
+    TRUE("flat: and refuses matrices", mrb_handle_matrix(h, 'K', &nr, &nc, &p, &i, &x) == -1);
+    mrb_handle_close(&h);
+    mrb_handle_close(&h);
+}
+
 int main(void)
 {
     test_tra_choice();
+    test_flat();
     /* CSV (RFC 4180; OWASP's advice on formula injection) */
     expect("csv: a plain field", mrb_csv_field, "b.x [m]", "b.x [m]");
     expect("csv: a comma quotes", mrb_csv_field, "c[3,4].x", "\"c[3,4].x\"");
