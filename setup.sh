@@ -1,9 +1,9 @@
 #!/bin/sh
 # setup.sh -- on a fresh Debian machine: install what mrb needs to build and
-# run, build it, and run the reference model.  'sh setup.sh --tests' also
-# installs what the test suite uses (NumPy, SciPy and meshio as independent
-# readers, valgrind, clang for the sanitizers and the fuzzer) and builds,
-# without running the model.  Run from the top of the source tree, as root
+# run (NumPy and SciPy for its Python module), build it, and run the
+# reference model.  'sh setup.sh --tests' also installs what only the test
+# suite uses (meshio, a second reader of the ParaView files; valgrind; clang
+# for the sanitizers and the fuzzer) and builds, without running the model.  Run from the top of the source tree, as root
 # (or with sudo available).  Safe to run again.
 set -eu
 cd "$(dirname "$0")"
@@ -16,8 +16,8 @@ case "${1:-}" in
 esac
 packages="build-essential autoconf automake libtool pkg-config flex bison
   libsuitesparse-dev libsundials-dev liblapack-dev libblas-dev libmatio-dev
-  libarpack2-dev libjansson-dev gnuplot-nox"
-test_packages="python3-numpy python3-scipy python3-meshio valgrind clang"
+  libarpack2-dev libjansson-dev gnuplot-nox python3-numpy python3-scipy"
+test_packages="python3-meshio valgrind clang"
 [ "$tests" -eq 0 ] || packages="$packages $test_packages"
 
 if ! command -v apt-get >/dev/null 2>&1 || ! command -v dpkg-query >/dev/null 2>&1; then
@@ -28,14 +28,14 @@ setup: this script installs packages with apt-get (Debian, Ubuntu), which
 this machine does not have.  Install these with your system's tool:
   Fedora:   sudo dnf install gcc make autoconf automake libtool pkgconf flex bison
               suitesparse-devel sundials-devel lapack-devel blas-devel matio-devel
-              arpack-devel jansson-devel gnuplot
+              arpack-devel jansson-devel gnuplot python3-numpy python3-scipy
   Arch:     sudo pacman -S base-devel flex bison suitesparse sundials lapack blas
-              libmatio arpack jansson gnuplot
+              libmatio arpack jansson gnuplot python-numpy python-scipy
   Homebrew: brew install autoconf automake libtool pkg-config flex bison suite-sparse
-              sundials lapack libmatio arpack jansson gnuplot
-and for the tests: NumPy, SciPy and meshio for Python 3, valgrind and clang
-(Fedora: python3-scipy python3-meshio valgrind clang; Arch: python-scipy
-python-meshio valgrind clang; Homebrew: scipy, and 'pip install meshio').
+              sundials lapack libmatio arpack jansson gnuplot numpy scipy
+(numpy and scipy are needed by the Python module.)  The tests also use
+meshio for Python 3, valgrind and clang (Fedora: python3-meshio valgrind
+clang; Arch: python-meshio valgrind clang; Homebrew: 'pip install meshio').
 configure names anything still missing.
 NOTE
     missing=""

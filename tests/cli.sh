@@ -385,7 +385,7 @@ expect 4 "output folder is a file" -- "$MRB" run "$prism" -o "$tmp/file"
 # stops before it installs or builds anything
 expect 2 "setup.sh with an unknown option" -- sh "$top_srcdir/setup.sh" --bogus
 has "$tmp/err" "usage: sh setup.sh [--tests]" "setup.sh's usage"
-grep -q 'test_packages=.*python3-scipy' "$top_srcdir/setup.sh" && ! grep -q '^  libarpack2-dev.*scipy' "$top_srcdir/setup.sh" \
+grep -q 'test_packages=.*valgrind' "$top_srcdir/setup.sh" && ! grep -q '^  libarpack2-dev.*valgrind' "$top_srcdir/setup.sh" \
     && ok || bad "setup.sh installs the test tools only with --tests"
 
 echo "cli.sh: $pass passed, $fail failed"
