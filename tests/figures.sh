@@ -123,6 +123,36 @@ has "$tmp/fr/frequency.gp" "title 'z'" "the curve drawn is in the legend"
 hasnt "$tmp/fr/frequency.gp" "title 'x'" "x does not move: not in the legend"
 hasnt "$tmp/fr/frequency.gp" "title 'y'" "y does not move: not in the legend"
 
+# ---- a frequency response that asks for accelerations in gn, a point and the mounts' forces --
+cat >"$tmp/fa.mrb" <<'EOM'
+body b { shape box(0.4, 0.3, 0.2); density 1000 }
+mount m { connect ground to b at b.bottom; stiffness 1e5; damping 50; rotational stiffness 1e3 }
+load f { on b at b.corner(1, 1, 1); force (0, 50 N, 100 N) * sine(freq = 5 Hz) }
+analysis frequency {
+  from 2 Hz to 50 Hz; points 40; log; output acceleration; point p at b.corner(1, 1, 1); output mounts
+  units "mm gn"
+}
+EOM
+expect 0 "a frequency response with accelerations, a point and mount forces" -- \
+    "$MRB" -q --no-plot frequency "$tmp/fa.mrb" -o "$tmp/fa"
+# fplotted WHAT LABEL: frequency.gp draws the amplitude column named LABEL
+fplotted() {
+    k=$(head -1 "$tmp/fa/frequency.csv" | tr , '\n' | grep -nxF -- "$2" | cut -d: -f1)
+    [ -n "$k" ] && grep -q "using 1:(column($k) > 0 ? column($k) : 1/0)" "$tmp/fa/frequency.gp" && ok ||
+        bad "$1: column '$2' ($k) is not plotted in frequency.gp"
+}
+fplotted "the body's displacement" "b.z amplitude [mm]"
+fplotted "the body's acceleration" "b.z'' amplitude [gn]"
+fplotted "the body's rotational acceleration" "b.alpha'' amplitude [rad/s^2]"
+fplotted "the point's motion" "p.z amplitude [mm]"
+fplotted "the point's acceleration" "p.y'' amplitude [gn]"
+fplotted "the mount's force" "m.FR amplitude [N]"
+has "$tmp/fa/frequency.gp" "set ylabel 'acceleration amplitude [gn]'" "the body's acceleration axis in gn"
+has "$tmp/fa/frequency.gp" "set ylabel 'p acceleration amplitude [gn]'" "the point's acceleration axis in gn"
+has "$tmp/fa/frequency.gp" "set ylabel 'm force amplitude [N]'" "the mount's force named on its axis"
+has "$tmp/fa/frequency.gp" "'frequency-points.svg'" "a figure of the points"
+has "$tmp/fa/frequency.gp" "'frequency-mounts.svg'" "a figure of the mounts"
+
 # ---- a modal figure of 48 modes: a chain of 8 bodies ----------------------------------------
 {
     echo 'title "Chain of 8 blocks for the modal figure"'
@@ -167,6 +197,11 @@ if [ "$have_gnuplot" = 1 ]; then
     apart "$tmp/tr/transient_b.svg" && ok || bad "the texts of the transient's figure overlap"
     # the frequency response's legends: only the curves drawn
     (cd "$tmp/fr" && gnuplot frequency.gp) >"$tmp/out" 2>&1 && ok || bad "gnuplot frequency.gp by hand"
+    (cd "$tmp/fa" && gnuplot frequency.gp) >"$tmp/out" 2>&1 && ok || bad "gnuplot frequency.gp of the points and mounts"
+    svgtext "$tmp/fa/frequency-mounts.svg" "$tmp/fa/frequency-points.svg" "$tmp/fa/frequency_b.svg" >"$tmp/text"
+    for t in "m force amplitude [N]" "FR" "p acceleration amplitude [gn]" "acceleration amplitude [gn]"; do
+        grep -qF -- " $t" "$tmp/text" && ok || bad "the frequency figures do not show '$t'"
+    done
     svgtext "$tmp/fr/frequency_b.svg" >"$tmp/text"
     has "$tmp/text" " z" "z in the drawn legend"
     hasnt "$tmp/text" " x" "x, not drawn, not in the drawn legend"

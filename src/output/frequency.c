@@ -291,11 +291,23 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
     c.body = mrb_select_bodies(m, a->bodies, &c.nbody);
     char name[300];
     int npeak = 0;
+    /* what the figures draw: the outputs of each body's x, x', x'', each
+       point's x and x'', each element's forces */
+    int nplot = c.nbody < 12 ? c.nbody : 12;
+    int *bout[3], *pout[2];
+    for (int p = 0; p < 3; p++)
+        bout[p] = mrb_xmalloc((size_t)(c.nbody + 1) * sizeof *bout[p]);
+    for (int p = 0; p < 2; p++)
+        pout[p] = mrb_xmalloc((size_t)(a->npoint + 1) * sizeof *pout[p]);
     for (int p = 0; p < 3; p++) {
+        for (int i = 0; i < c.nbody; i++)
+            bout[p][i] = -1;
         if ((p == 1 && !a->out_velocity) || (p == 2 && !a->out_acceleration))
             continue;
         for (int i = 0; i < c.nbody; i++)
             for (int j = 0; j < 6; j++) {
+                if (j == 0)
+                    bout[p][i] = npeak;
                 snprintf(name, sizeof name, "%s%s", dof[j], tick[p]);
                 fpair(&c, m->body[c.body[i]].name, name, (j >= 3 ? MRB_Q_ANGLE : MRB_Q_DISP) + p);
                 npeak++;
@@ -303,18 +315,27 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
     }
     for (int i = 0; i < a->npoint; i++)
         for (int p = 0; p < 3; p++) {
+            if (p != 1)
+                pout[p / 2][i] = -1;
             if ((p == 1 && !a->out_velocity) || (p == 2 && !a->out_acceleration))
                 continue;
             for (int j = 0; j < 3; j++) {
+                if (j == 0 && p != 1)
+                    pout[p / 2][i] = npeak;
                 snprintf(name, sizeof name, "%s%s", dof[j], tick[p]);
                 fpair(&c, a->point[i].name, name, MRB_Q_DISP + p);
                 npeak++;
             }
         }
+    const char **pname = mrb_xmalloc((size_t)(a->npoint + 1) * sizeof *pname);
+    for (int i = 0; i < a->npoint; i++)
+        pname[i] = a->point[i].name;
     /* the elements' forces, and what reaches the ground */
     c.sys = sys;
     int ne = mrb_element_total(m), ground = 0, jground = 0;
     c.elem = mrb_xmalloc((size_t)(ne + 1) * sizeof *c.elem);
+    int *mout = mrb_xmalloc((size_t)(ne + 1) * sizeof *mout), *mncomp = mrb_xmalloc((size_t)(ne + 1) * sizeof *mncomp);
+    const char **mname = mrb_xmalloc((size_t)(ne + 1) * sizeof *mname);
     static const char *const fl[3] = {".FP", ".FQ", ".FR"}, *const ml[3] = {".MP", ".MQ", ".MR"},
                              *const fgl[3] = {".Fx", ".Fy", ".Fz"};
     for (int k = 0; k < ne; k++) {
@@ -324,6 +345,9 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
         ground |= body[0] == MRB_GROUND;
         if (!a->out_mounts || (a->mounts && !mrb_name_match(a->mounts, op->name(m, i))))
             continue;
+        mout[c.nelem] = npeak;
+        mncomp[c.nelem] = op->ncomp;
+        mname[c.nelem] = op->name(m, i);
         c.elem[c.nelem++] = k;
         for (int j = 0; j < op->ncomp; j++) {
             fpair(&c, op->name(m, i), op->ncomp == 1 ? ".F" : fl[j], MRB_Q_FORCE);
@@ -455,15 +479,24 @@ static int run_frequency(FILE *f, const mrb_model *m, const mrb_system *sys, con
     mrb_travel_report(f, &c.travel, m);
     mrb_travel_warn(&c.travel, m, "analysis frequency", a->loc, d);
     rc = 0;
-    if (dir && c.nbody > 0) {
+    if (dir && (c.nbody > 0 || a->npoint > 0 || c.nelem > 0)) {
         char *script = mrb_result_name("frequency", a, ".gp");
-        int nplot = c.nbody < 12 ? c.nbody : 12;
-        rc = mrb_draw_script(f, dir, script,
-                             mrb_plot_frequency(dir, strrchr(csv, '/') + 1, script, m, c.body, nplot, a, c.peak,
-                                                tcol, d), d);
+        mrb_fplot t = {.w = a->out_complex ? 4 : 2, .nbody = nplot, .body = c.body,
+                       .out = {bout[0], bout[1], bout[2]}, .npoint = a->npoint < 8 ? a->npoint : 8, .pname = pname,
+                       .pout = {pout[0], pout[1]}, .nmount = c.nelem < 12 ? c.nelem : 12, .mname = mname,
+                       .mout = mout, .mncomp = mncomp, .peak = c.peak, .tcol = tcol};
+        rc = mrb_draw_script(f, dir, script, mrb_plot_frequency(dir, strrchr(csv, '/') + 1, script, m, a, &t, d), d);
         free(script);
     }
 done:
+    for (int p = 0; p < 3; p++)
+        free(bout[p]);
+    free(pout[0]);
+    free(pout[1]);
+    free(pname);
+    free(mout);
+    free(mncomp);
+    free(mname);
     free(csv);
     free(c.body);
     free(c.col);

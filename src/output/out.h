@@ -163,9 +163,26 @@ typedef struct mrb_tplot {
 } mrb_tplot;
 int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,
                        const mrb_analysis *a, const mrb_tplot *t, mrb_diag *d);
+/* What a frequency response's figures draw: its outputs counted in the
+ * order of the CSV, each w columns (amplitude, phase, and with 'output
+ * complex' the real and imaginary parts), the first output's amplitude in
+ * column 2; -1: not written. */
+typedef struct mrb_fplot {
+    int w;
+    int nbody;                 /* the bodies drawn, a figure each */
+    const int *body;
+    const int *out[3];         /* per body, the output of its x, its x', its x'' */
+    int npoint;                /* the output points, on one figure */
+    const char *const *pname;
+    const int *pout[2];        /* per point, the output of its x and of its x'' */
+    int nmount;                /* the mounts and links whose forces are written, on one figure */
+    const char *const *mname;
+    const int *mout, *mncomp;  /* per element, its first force and its number of force components */
+    const double *peak;        /* per output, its largest amplitude: 0 draws nothing */
+    int tcol;                  /* the column of the first transmissibility, 0 none */
+} mrb_fplot;
 int mrb_plot_frequency(const char *dir, const char *csv, const char *script, const mrb_model *m,
-                       const int *bodies, int nbodies, const mrb_analysis *a, const double *peak, int tcol,
-                       mrb_diag *d);
+                       const mrb_analysis *a, const mrb_fplot *t, mrb_diag *d);
 
 /* Element e of mrb_element_total's numbering in a harmonic response
  * X = Xr + i Xi at hz, when it is one of the nelem elements elem (*sel set)

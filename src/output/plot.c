@@ -156,6 +156,17 @@ static void begin_page(FILE *f, int fmt, int w, int h, const char *name, const c
     fprintf(f, " font ',14'\n");
 }
 
+/* The page of figure STEM-suffix in format fmt: rows x cols panels,
+ * h pixels high, under the title "TITLE: what". */
+static void grid_page(FILE *f, int fmt, const char *stem, const char *suffix, int rows, int cols, int h,
+                      const mrb_model *m, const char *what)
+{
+    char fig[600], layout[32];
+    snprintf(fig, sizeof fig, "%s-%s", stem, suffix);
+    snprintf(layout, sizeof layout, "%d,%d", rows, cols);
+    begin_page(f, fmt, 1400, h, fig, layout, m, "%s", what);
+}
+
 /* The shading of the loads' pulses and of the base's, and their legend. */
 static const char *const window_color[2] = {"#fde3c8", "#d5e5f5"};
 static const char *const window_title[2] = {"load pulse", "base pulse"};
@@ -258,10 +269,8 @@ int mrb_plot_transient(const char *dir, const char *csv, const char *script, con
     }
     if (t->npoint) {                             /* a row a point: its motion, then its acceleration */
         int acc = t->pcol[1][0] > 0;
-        snprintf(fig, sizeof fig, "%s-points", stem);
-        snprintf(layout, sizeof layout, "%d,%d", t->npoint, 1 + acc);
         for (int fmt = 0; fmt < 2; fmt++) {
-            begin_page(f, fmt, 1400, 160 + 260 * t->npoint, fig, layout, m, "%s", "motion of the output points");
+            grid_page(f, fmt, stem, "points", t->npoint, 1 + acc, 160 + 260 * t->npoint, m, "motion of the output points");
             for (int p = 0; p < t->npoint; p++)
                 for (int g = 0; g < 1 + acc; g++) {
                     snprintf(lab, sizeof lab, "%s%s [%s]", t->pname[p], g ? " acceleration" : " motion",
@@ -287,10 +296,8 @@ int mrb_plot_transient(const char *dir, const char *csv, const char *script, con
     if (t->nmount) {                             /* a panel a mount, two across, each with its legend */
         static const char *const fq[3] = {"FP", "FQ", "FR"};
         int rows = (t->nmount + 1) / 2;
-        snprintf(fig, sizeof fig, "%s-mounts", stem);
-        snprintf(layout, sizeof layout, "%d,%d", rows, t->nmount > 1 ? 2 : 1);
         for (int fmt = 0; fmt < 2; fmt++) {
-            begin_page(f, fmt, 1400, 160 + 260 * rows, fig, layout, m, "%s", "forces of the mounts");
+            grid_page(f, fmt, stem, "mounts", rows, t->nmount > 1 ? 2 : 1, 160 + 260 * rows, m, "forces of the mounts");
             for (int k = 0; k < t->nmount; k++) {
                 snprintf(lab, sizeof lab, "%s force [%s]", t->mname[k], a->uname[MRB_Q_FORCE]);
                 fputs("set ylabel ", f);
@@ -564,11 +571,50 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
     return mrb_out_commit(&o, d);
 }
 
+/* One panel of amplitudes against frequency (log): the n curves of the
+ * outputs out, out + 1, ... that move, titled by title[j] (NULL: none), or
+ * "no response"; or their phases (phase != 0). */
+static void freq_panel(FILE *f, const char *csv, const mrb_fplot *t, int out, int n, const char *const *title,
+                       const char *ylabel, int phase)
+{
+    static const char *const color[3] = {"#1f4e9c", "#b03a2e", "#2e8b57"};
+    int any = 0;
+    for (int j = 0; j < n; j++)
+        any |= t->peak[out + j] > 0;
+    fprintf(f, "%s\nset ylabel ", phase ? "unset logscale y\nset yrange [-180:180]\nset ytics 90\nset format y '%g'"
+                                       : "set logscale y\nset autoscale y\nset ytics auto\nset format y '%.0e'");
+    mrb_gp_string(f, phase ? "phase [deg]" : ylabel);
+    fprintf(f, "\n");
+    if (!any) {                      /* nothing moves: gnuplot cannot plot an empty log axis */
+        fprintf(f, "unset logscale y\nset yrange [-1:1]\nset label 1 'no response' at graph 0.5, 0.5 "
+                   "center\nplot 1/0 notitle\nunset label 1\n");
+        return;
+    }
+    fprintf(f, "plot ");
+    for (int j = 0, k = 0; j < n; j++) {
+        int ca = 2 + t->w * (out + j);   /* amplitude; the phase is the next column */
+        /* an output that does not move has no phase, and log axes take no zeros: it
+           is not drawn, nor named in the legend */
+        if (!(t->peak[out + j] > 0))
+            continue;
+        fprintf(f, "%s", k++ ? ", " : "");
+        mrb_gp_string(f, csv);
+        fprintf(f, " skip 1 using 1:(column(%d) > 0 ? column(%d) : 1/0) with lines linewidth 2 linecolor rgb '%s' ",
+                ca, ca + phase, color[j % 3]);
+        if (title && title[j]) {
+            fputs("title ", f);
+            mrb_gp_string(f, title[j]);
+        } else
+            fputs("notitle", f);
+    }
+    fprintf(f, "\n");
+}
+
 /* frequency.gp: per body, amplitudes (log scale) and phases of the
- * translations and the rotations against frequency. */
+ * translations and the rotations against frequency, and the amplitudes of
+ * the rates asked for; the points' and the mounts' amplitudes. */
 int mrb_plot_frequency(const char *dir, const char *csv, const char *script, const mrb_model *m,
-                       const int *bodies, int nbodies, const mrb_analysis *a, const double *peak, int tcol,
-                       mrb_diag *d)
+                       const mrb_analysis *a, const mrb_fplot *t, mrb_diag *d)
 {
     int logx = a->logspace;
     mrb_out o;
@@ -576,50 +622,40 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
     FILE *f = begin_script(&o, dir, script, csv, stem, sizeof stem, d);
     if (!f)
         return -1;
+    fprintf(f, "# One figure per body: the amplitudes (log) and phases of its translations and rotations,\n"
+               "# then (when written) the amplitudes of its velocities and accelerations in the units of\n"
+               "# the CSV; one figure of the output points and one of the mounts' forces; the\n"
+               "# transmissibility from a moving base.\n");
     fprintf(f, "set datafile separator ','\nset grid\nset xlabel 'frequency [Hz]'\n%sset xrange [%.9g:%.9g]\n",
             logx ? "set logscale x\n" : "", a->f_from, a->f_to);
     static const char *const name[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
+    static const char *const tname[2][6] = {{"x'", "y'", "z'", "alpha'", "beta'", "gamma'"},
+                                            {"x''", "y''", "z''", "alpha''", "beta''", "gamma''"}};
     static const char *const color[3] = {"#1f4e9c", "#b03a2e", "#2e8b57"};
-    for (int i = 0; i < nbodies; i++) {
-        const char *b = m->body[bodies[i]].name;
-        int w = a->out_complex ? 4 : 2;          /* columns per output: amplitude, phase (real, imaginary) */
-        int c0 = 2 + 6 * w * i;                  /* amplitude of x; phase is the next column */
-        char fig[600];
+    static const int qty[3][2] = {{MRB_Q_DISP, MRB_Q_ANGLE}, {MRB_Q_VEL, MRB_Q_AVEL}, {MRB_Q_ACC, MRB_Q_AACC}};
+    char fig[600], yl[300], layout[32];
+    int nrate = t->nbody ? (t->out[1][0] >= 0) + (t->out[2][0] >= 0) : 0;
+    for (int i = 0; i < t->nbody; i++) {
+        const char *b = m->body[t->body[i]].name;
         snprintf(fig, sizeof fig, "%s_%s", stem, b);
+        snprintf(layout, sizeof layout, "%d,2", 2 + nrate);
         for (int fmt = 0; fmt < 2; fmt++) {
-            begin_page(f, fmt, 1400, 900, fig, "2,2", m, "frequency response of body %s", b);
+            begin_page(f, fmt, 1400, 500 + 400 * nrate + 400 * (nrate == 0), fig, layout, m,
+                       "frequency response of body %s", b);
             for (int panel = 0; panel < 4; panel++) {
-                int rot = panel % 2, phase = panel / 2, any = 0;
-                for (int j = 0; j < 3; j++)
-                    any |= peak[6 * i + 3 * rot + j] > 0;
-                char yl[80];
+                int rot = panel % 2, phase = panel / 2;
                 snprintf(yl, sizeof yl, "amplitude [%s]", a->uname[rot ? MRB_Q_ANGLE : MRB_Q_DISP]);
-                fprintf(f, "%s\nset ylabel ", phase ? "unset logscale y\nset yrange [-180:180]\nset ytics 90\nset format y '%g'"
-                                                   : "set logscale y\nset autoscale y\nset ytics auto\nset format y '%.0e'");
-                mrb_gp_string(f, phase ? "phase [deg]" : yl);
-                fprintf(f, "\n");
-                if (!any) {                      /* nothing moves: gnuplot cannot plot an empty log axis */
-                    fprintf(f, "unset logscale y\nset yrange [-1:1]\nset label 1 'no response' at graph 0.5, 0.5 "
-                               "center\nplot 1/0 notitle\nunset label 1\n");
-                    continue;
-                }
-                fprintf(f, "plot ");
-                for (int j = 0, n = 0; j < 3; j++) {
-                    int ca = c0 + w * (3 * rot + j);   /* amplitude; the phase is the next column */
-                    /* a DOF that does not move has no phase, and log axes take no zeros: it
-                       is not drawn, nor named in the legend */
-                    if (!(peak[6 * i + 3 * rot + j] > 0))
-                        continue;
-                    fprintf(f, "%s", n++ ? ", " : "");
-                    mrb_gp_string(f, csv);
-                    fprintf(f, " skip 1 using 1:(column(%d) > 0 ? column(%d) : 1/0) with lines linewidth 2 "
-                               "linecolor rgb '%s' title '%s'", ca, ca + phase, color[j], name[3 * rot + j]);
-                }
-                fprintf(f, "\n");
+                freq_panel(f, csv, t, t->out[0][i] + 3 * rot, 3, name + 3 * rot, yl, phase);
             }
+            for (int g = 1; g < 3; g++)          /* the rates asked for: a row each */
+                for (int rot = 0; rot < 2 && t->out[g][i] >= 0; rot++) {
+                    snprintf(yl, sizeof yl, "%s amplitude [%s]", g == 1 ? "velocity" : "acceleration",
+                             a->uname[qty[g][rot]]);
+                    freq_panel(f, csv, t, t->out[g][i] + 3 * rot, 3, tname[g - 1] + 3 * rot, yl, 0);
+                }
             fprintf(f, "unset multiplot\nset output\n");
         }
-        if (!tcol)
+        if (!t->tcol)
             continue;
         /* transmissibility from the base, with the line T = 1 marked */
         snprintf(fig, sizeof fig, "transmissibility_%s", b);
@@ -631,20 +667,47 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
                        "set logscale y\nset autoscale y\nset ytics auto\nset ylabel 'transmissibility |X| / |base| along the same axis'\n"
                        "plot 1 with lines dashtype 2 linewidth 2 linecolor rgb '#555555' title 'T = 1'");
             for (int j = 0; j < 3; j++) {                /* every direct term: the matrix is not the input */
-                {
-                    fprintf(f, ", ");
-                    mrb_gp_string(f, csv);
-                    fprintf(f, " skip 1 using 1:(column(%d) > 0 ? column(%d) : 1/0) with lines linewidth 2 "
-                               "linecolor rgb '%s' title '%s from the base along %s'", tcol + 18 * i + 4 * j,
-                            tcol + 18 * i + 4 * j, color[j], name[j], name[j]);
-                }
+                fprintf(f, ", ");
+                mrb_gp_string(f, csv);
+                fprintf(f, " skip 1 using 1:(column(%d) > 0 ? column(%d) : 1/0) with lines linewidth 2 "
+                           "linecolor rgb '%s' title '%s from the base along %s'", t->tcol + 18 * i + 4 * j,
+                        t->tcol + 18 * i + 4 * j, color[j], name[j], name[j]);
             }
             fprintf(f, "\nset output\nunset title\n");
+        }
+    }
+    fprintf(f, "set key top right samplen 2\n");
+    if (t->npoint) {                             /* a row a point: its motion, then its acceleration */
+        int acc = t->pout[1][0] >= 0;
+        for (int fmt = 0; fmt < 2; fmt++) {
+            grid_page(f, fmt, stem, "points", t->npoint, 1 + acc, 160 + 300 * t->npoint, m,
+                      "amplitudes of the output points");
+            for (int p = 0; p < t->npoint; p++)
+                for (int g = 0; g < 1 + acc; g++) {
+                    snprintf(yl, sizeof yl, "%s %s amplitude [%s]", t->pname[p], g ? "acceleration" : "motion",
+                             a->uname[g ? MRB_Q_ACC : MRB_Q_DISP]);
+                    freq_panel(f, csv, t, t->pout[g][p], 3, g ? tname[1] : name, yl, 0);
+                }
+            fprintf(f, "unset multiplot\nset output\n");
+        }
+    }
+    if (t->nmount) {                             /* a panel a mount, two across */
+        static const char *const fq[3] = {"FP", "FQ", "FR"}, *const f1[1] = {"F"};
+        int rows = (t->nmount + 1) / 2;
+        for (int fmt = 0; fmt < 2; fmt++) {
+            grid_page(f, fmt, stem, "mounts", rows, t->nmount > 1 ? 2 : 1, 160 + 300 * rows, m,
+                      "force amplitudes of the mounts");
+            for (int k = 0; k < t->nmount; k++) {
+                snprintf(yl, sizeof yl, "%s force amplitude [%s]", t->mname[k], a->uname[MRB_Q_FORCE]);
+                freq_panel(f, csv, t, t->mout[k], t->mncomp[k], t->mncomp[k] == 1 ? f1 : fq, yl, 0);
+            }
+            fprintf(f, "unset multiplot\nset output\n");
         }
     }
     return mrb_out_commit(&o, d);
 }
 
+/* random.gp: the inputs, the outputs' PSDs and their RMS. */
 int mrb_plot_random(const char *dir, const char *csv, const char *script, const mrb_model *m, const mrb_analysis *a,
                     int ncol, const char *const *label, const int *kind, const double *rms, const double *peak,
                     mrb_diag *d)
