@@ -22,11 +22,12 @@ set -u
 MRB=${MRB:-./mrb}
 top_srcdir=${top_srcdir:-.}
 PY=/usr/bin/python3
-if ! [ -x "$PY" ] || ! "$PY" -c 'import numpy' 2>/dev/null; then
-    echo "draw.sh: SKIP: NumPy is not installed (apt-get install python3-numpy)"
-    exit 77
-fi
 . "$top_srcdir/tests/lib.sh"
+havepy=1
+if ! [ -x "$PY" ] || ! "$PY" -c 'import numpy' 2>/dev/null; then
+    echo "draw.sh: NumPy is not installed (apt-get install python3-numpy): the contents are not checked"
+    havepy=0
+fi
 
 expect 0 "draw the prism" -- "$MRB" -q draw "$top_srcdir/models/prism.mrb" -o "$tmp/prism"
 expect 0 "draw the engine's modes" -- "$MRB" -q draw --modes "$top_srcdir/models/engine.mrb" -o "$tmp/engine"
@@ -45,7 +46,34 @@ for k in 1 2 3 4 5 6; do
 done
 [ -e "$tmp/engine/mode_7.png" ] && bad "a seventh mode of a six-DOF model" || ok
 
-"$PY" - "$tmp" <<'EOP' && ok || bad "the pictures' and the ParaView files' contents"
+# a small knob that turns much in its mode; a left-handed parallelepiped; bodies given by inertia
+cat > "$tmp/rot.mrb" <<'EOM'
+body frame { shape box(4, 1, 0.2); density 7850 kg/m^3 }
+body knob { shape box(50 mm, 50 mm, 50 mm); density 1000 kg/m^3; at (2, 0.5, 0.3) }
+body left { shape parallelepiped((0.3, 0, 0), (0, 0, 0.2), (0, 0.2, 0)); density 1000 kg/m^3; at (3, 0.5, 0.6) }
+mount f1 { connect ground to frame at frame.corner(0, 0, 0); stiffness (1e6, 1e6, 1e6) }
+mount f2 { connect ground to frame at frame.corner(1, 0, 0); stiffness (1e6, 1e6, 1e6) }
+mount f3 { connect ground to frame at frame.corner(1, 1, 0); stiffness (1e6, 1e6, 1e6) }
+mount f4 { connect ground to frame at frame.corner(0, 1, 0); stiffness (1e6, 1e6, 1e6) }
+mount k { connect frame to knob at knob.bottom; stiffness (1e5, 1e5, 1e5); rotational stiffness (1, 1, 1) }
+mount l { connect frame to left at left.center; stiffness (1e5, 1e5, 1e5); rotational stiffness (1e3, 1e3, 1e3) }
+EOM
+expect 0 "draw a knob that turns" -- "$MRB" -q --no-plot draw --modes=8 "$tmp/rot.mrb" -o "$tmp/rot"
+for mdl in freefree halfcar; do
+    expect 0 "draw $mdl" -- "$MRB" -q --no-plot draw "$top_srcdir/models/$mdl.mrb" -o "$tmp/$mdl"
+done
+
+# the hostile title (below) is drawn first: the checks read its script
+cat > "$tmp/hostile.mrb" <<'EOF'
+title "it's'; system('touch PWNED'); print '\" `touch PWNED2`"
+body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }
+mount m { connect ground to b at (0, 0, 0); stiffness (1e4, 1e4, 1e4) }
+EOF
+expect 0 "draw a hostile title" -- "$MRB" -q draw --modes=2 "$tmp/hostile.mrb" -o "$tmp/h"
+ls "$tmp/h"/PWNED* "$tmp"/PWNED* >/dev/null 2>&1 && bad "the title ran a command" || ok
+[ -s "$tmp/h/model.png" ] && [ -s "$tmp/h/mode_2.gif" ] && ok || bad "the hostile model's figures"
+
+if [ "$havepy" = 1 ]; then "$PY" - "$tmp" <<'EOP' && ok || bad "the pictures' and the ParaView files' contents"; fi
 import sys, re, math, csv, glob, os
 import xml.etree.ElementTree as ET
 import numpy as np
@@ -199,20 +227,42 @@ try:
     check(me.point_data['displacement'].shape == (len(me.points), 3), 'meshio: the displacement')
 except ImportError:
     print('draw.sh: meshio is not installed (python3-meshio): the ParaView files were read by xml only')
+# every hexahedron right-handed (positive volume) as VTK wants, also of a
+# left-handed parallelepiped and of the boxes standing for given inertia;
+# the point data 'body': 0 on the ground, else the body's number
+for path in (tmp + '/rot/model.vtu', tmp + '/freefree/model.vtu', tmp + '/halfcar/model.vtu', tmp + '/prism/model.vtu'):
+    A = vtu(path)
+    pts, conn = A['Points'].reshape(-1, 3), A['connectivity'].astype(int)
+    start = 0
+    for o_, t_ in zip(A['offsets'].astype(int), A['types'].astype(int)):
+        c = conn[start:o_]
+        start = o_
+        if t_ == 12:
+            v = np.linalg.det(np.array([pts[c[1]] - pts[c[0]], pts[c[3]] - pts[c[0]], pts[c[4]] - pts[c[0]]]))
+            check(v > 0, '%s: a hexahedron of volume %g' % (path, v))
+    body = A['body'].astype(int)
+    grounded = 'freefree' not in path           # the free-free model has no ground
+    check(body.min() >= 0 and body.max() >= 1 and ((body == 0).any() == grounded),
+          '%s: point data body %s' % (path, sorted(set(body))))
+# a mode drawn turns no body more than 0.35 rad: the knob's edges at rest and displaced
+s, B = blocks(tmp + '/rot/modes.gp')
+rest = segments(B['REST'])
+for k in range(1, 9):
+    moved = segments(B['M%d' % k])
+    worst = 0
+    for a_, b_ in zip(rest, moved):
+        u, w = a_[-1] - a_[0], b_[-1] - b_[0]
+        if np.linalg.norm(u) > 1e-9:
+            worst = max(worst, math.acos(max(-1, min(1, u @ w / (np.linalg.norm(u) * np.linalg.norm(w))))))
+    check(worst <= 0.35 + 1e-3, 'mode %d turns an edge %.3f rad' % (k, worst))
+# the hostile title is in the script as text
+hs = open(tmp + '/h/draw.gp', encoding='utf-8').read()
+check("system(\u2019touch PWNED\u2019)" in hs, 'the hostile title is not in draw.gp as text')
 for f in fails:
     print('FAIL:', f)
 sys.exit(1 if fails else 0)
 EOP
 
-# a title is text in the script, never a command
-cat > "$tmp/hostile.mrb" <<'EOF'
-title "it's'; system('touch PWNED'); print '\" `touch PWNED2`"
-body b { mass 10 kg; inertia (1, 1, 1) kg*m^2 }
-mount m { connect ground to b at (0, 0, 0); stiffness (1e4, 1e4, 1e4) }
-EOF
-expect 0 "draw a hostile title" -- "$MRB" -q draw --modes=2 "$tmp/hostile.mrb" -o "$tmp/h"
-ls "$tmp/h"/PWNED* "$tmp"/PWNED* >/dev/null 2>&1 && bad "the title ran a command" || ok
-[ -s "$tmp/h/model.png" ] && [ -s "$tmp/h/mode_2.gif" ] && ok || bad "the hostile model's figures"
 
 # the options
 expect 2 "--modes without draw" -- "$MRB" --modes check "$top_srcdir/models/prism.mrb"
@@ -225,7 +275,29 @@ expect 3 "output vtk where it has no meaning" -- "$MRB" check "$top_srcdir/tests
 { cat "$top_srcdir/models/prism.mrb"
   echo 'analysis transient { end 5 s; step 0.1 ms; output vtk }'; } > "$tmp/prism3.mrb"
 expect 1 "a ParaView series beyond --max-output" -- "$MRB" -q --max-output 20 run "$tmp/prism3.mrb" -o "$tmp/big"
-has "$tmp/err" "the ParaView series ('output vtk') would write" "--max-output"
+has "$tmp/err" "the ParaView series ('output vtk', 'mrb draw --modes') would write" "--max-output"
+# mrb draw checks its own scripts' size before it writes anything
+expect 1 "mrb draw beyond --max-output" -- "$MRB" -q --max-output 1 draw --modes=6 -D NX=30 -D NY=30 \
+    "$top_srcdir/models/grid.mrb" -o "$tmp/gbig"
+has "$tmp/err" "mrb draw's figures (draw.gp, modes.gp) would write" "mrb draw's --max-output"
+[ -e "$tmp/gbig/draw.gp" ] && bad "mrb draw wrote draw.gp beyond --max-output" || ok
+
+# an interrupted transient keeps the earlier whole series, and says where the new steps are
+expect 0 "a whole series first" -- "$MRB" -q run "$tmp/prism2.mrb" -o "$tmp/intr"
+before=$(cksum <"$tmp/intr/transient_2.pvd")
+{ cat "$top_srcdir/models/prism.mrb"
+  echo 'analysis transient { end 400 s; step 1 ms; output vtk }'; } > "$tmp/prism4.mrb"
+"$MRB" -q --no-plot run "$tmp/prism4.mrb" -o "$tmp/intr" >"$tmp/out" 2>"$tmp/err" &
+pid=$!
+sleep 3
+kill -INT $pid
+wait $pid
+[ "$(cksum <"$tmp/intr/transient_2.pvd")" = "$before" ] && ok || bad "the interrupted run changed the whole series"
+if [ -s "$tmp/intr/transient_2.partial.pvd" ] && [ -d "$tmp/intr/transient_2.partial_vtk" ]; then ok; else
+    bad "no transient_2.partial.pvd after the interrupt"; sed 's/^/  /' "$tmp/err"; fi
+has "$tmp/err" "transient_2.partial.pvd" "the interrupt names the partial series"
+[ "$(ls "$tmp/intr/transient_2_vtk" | wc -l)" -eq 41 ] && ok || bad "the whole series' steps changed"
+ls -d "$tmp/intr"/*.tmp.* >/dev/null 2>&1 && bad "a temporary folder is left" || ok
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -21,6 +21,9 @@
 #define FRAMES 24                /* of an animation, one period */
 #define LABEL_BODIES 12          /* names drawn up to this many bodies */
 #define LABEL_MOUNTS 16          /* ... and mounts, links and joints */
+#define MRB_ANIMATE_BODIES 500   /* modes animated up to this many bodies */
+#define MRB_XSTR(x) #x
+#define MRB_STR(x) MRB_XSTR(x)
 
 /* The four views, each seen from outside the model: isometric from
  * (+x, -y, +z), front from -y, side from +x, top from +z.  (u, v) on the
@@ -364,9 +367,12 @@ static int model_script(const char *dir, const mrb_model *m, const mrb_scene *s,
     bounds_add(&bb, o3);
     fprintf(f, "EOD\n");
     char what[200];
-    snprintf(what, sizeof what, "%d bod%s, %d mount%s%s", m->nbody, m->nbody == 1 ? "y" : "ies", m->nmount,
-             m->nmount == 1 ? "" : "s",
-             m->nlink ? (m->nlink == 1 ? ", 1 link" : ", links") : "");
+    int nw = snprintf(what, sizeof what, "%d bod%s, %d mount%s", m->nbody, m->nbody == 1 ? "y" : "ies", m->nmount,
+                      m->nmount == 1 ? "" : "s");
+    if (m->nlink)
+        nw += snprintf(what + nw, sizeof what - (size_t)nw, ", %d link%s", m->nlink, m->nlink == 1 ? "" : "s");
+    if (m->njoint)
+        snprintf(what + nw, sizeof what - (size_t)nw, ", %d joint%s", m->njoint, m->njoint == 1 ? "" : "s");
     for (int fmt = 0; fmt < 2; fmt++) {
         fputc('\n', f);
         set_terminal(f, fmt, 1500, 1250, "model");
@@ -452,7 +458,7 @@ static void moved(FILE *f, const mrb_model *m, const mrb_scene *s, const double 
 /* modes.gp: mode k (of the nm drawn) at rest and displaced in four views
  * (mode_K.png) and animated in the isometric view (mode_K.gif). */
 static int modes_script(const char *dir, const mrb_model *m, const mrb_system *sys, const mrb_scene *s,
-                        const mrb_modal *r, const double *phi, int nm, mrb_diag *d)
+                        const mrb_modal *r, const double *phi, int nm, int animate, mrb_diag *d)
 {
     mrb_out o;
     if (mrb_out_open_in(&o, dir, "modes.gp", d))
@@ -475,7 +481,17 @@ static int modes_script(const char *dir, const mrb_model *m, const mrb_system *s
     fprintf(f, "EOD\n");
     for (int k = 0; k < nm; k++) {
         const double *u = phi + (size_t)k * (size_t)sys->nfull;
-        double reach = mrb_scene_reach(m, s, u), scale = reach > 0 ? 0.15 * s->size / reach : 0;
+        /* the point that moves most moves 15 % of the model's size, and no
+           body turns more than 0.35 rad (20 deg), so that the picture stays a
+           picture of the mode */
+        double reach = mrb_scene_reach(m, s, u), scale = reach > 0 ? 0.15 * s->size / reach : 0, turn = 0;
+        for (int b = 0; b < m->nbody; b++) {
+            const double *q = u + 6L * b;
+            double t = sqrt(q[3] * q[3] + q[4] * q[4] + q[5] * q[5]);
+            turn = t > turn ? t : turn;
+        }
+        if (turn * scale > 0.35)
+            scale = 0.35 / turn;
         char lab[300], what[600];
         double share;
         mrb_mode_dominant(m, sys, r, k, &share, lab, sizeof lab);
@@ -501,7 +517,7 @@ static int modes_script(const char *dir, const mrb_model *m, const mrb_system *s
             }
         /* the animation's frames, one index each: the solids, then the mounts and links */
         bounds ba = rest;
-        for (int part = 0; part < 2; part++) {
+        for (int part = 0; part < 2 * animate; part++) {
             fprintf(f, "EOD\n$%c%d << EOD\n", part ? 'B' : 'A', k + 1);
             for (int fr = 0; fr < FRAMES; fr++) {
                 double sc = scale * sin(2 * M_PI * fr / FRAMES);
@@ -539,6 +555,8 @@ static int modes_script(const char *dir, const mrb_model *m, const mrb_system *s
             fputc('\n', f);
         }
         fprintf(f, "unset multiplot\nset output\n\n");
+        if (!animate)
+            continue;
         set_terminal(f, 2, 900, 720, name);
         fprintf(f, "v = 0\nset title ");
         mrb_gp_title(f, m, "%s", what, 900);
@@ -556,37 +574,64 @@ static int modes_script(const char *dir, const mrb_model *m, const mrb_system *s
     return mrb_out_commit(&o, d);
 }
 
+/* The points one drawing of the scene writes (a line each). */
+static double drawn_points(const mrb_scene *s)
+{
+    double n = 0;
+    for (int k = 0; k < s->nsolid; k++)
+        n += s->solid[k].kind == MRB_SCENE_BOX ? 24 : s->solid[k].kind == MRB_SCENE_CYLINDER ? 2 * (MRB_SCENE_RING + 1) + 12 : 1;
+    return n + 2.0 * s->nline;
+}
+
 int mrb_draw_model(FILE *f, const mrb_model *m, const mrb_system *sys, const char *dir, int nmodes, mrb_diag *d)
 {
     mrb_scene s;
     mrb_scene_build(m, &s);
-    int rc = model_script(dir, m, &s, d) ? MRB_EOUTPUT : 0;
+    double pts = drawn_points(&s);
+    /* the modes: how many, and whether they are animated; everything
+       checked against --max-output before anything is written */
+    int nm = 0, animate = m->nbody <= MRB_ANIMATE_BODIES;
+    if (nmodes) {
+        long most = mrb_vtk_modes_count(sys, nmodes > 0 ? nmodes : 0);
+        if (sys->n > MRB_DENSE_LIMIT && most > sys->n - 2)
+            most = sys->n - 2;               /* what the sparse solver can give */
+        nm = (int)most;
+    }
+    int rc = 0;
+    if (!mrb_output_fits("mrb draw's figures (draw.gp, modes.gp)", pts * (2 + nm * (1.0 + animate * FRAMES)), 3, d,
+                         mrb_noloc) || (nm && !mrb_vtk_fits(m, nm, mrb_noloc, d)))
+        rc = -1;
+    if (!rc)
+        rc = model_script(dir, m, &s, d) ? MRB_EOUTPUT : 0;
     if (!rc)
         rc = mrb_draw(f, dir, "draw.gp", d);
     if (!rc)
         rc = mrb_vtk_model(dir, m, &s, d);
     if (!rc)
         fprintf(f, "  ParaView: %s/model.vtu\n", dir);
-    if (rc || !nmodes) {
+    if (rc || !nm) {
         mrb_scene_free(&s);
         return rc;
     }
     mrb_modal r = {0};
-    if (mrb_modal_solve(sys, nmodes > 0 ? nmodes : 0, &r, d)) {
+    if (mrb_modal_solve(sys, nm, &r, d)) {
         mrb_scene_free(&s);
         return -1;
     }
-    int nm = nmodes > 0 && nmodes < r.nmodes ? nmodes : r.nmodes;
-    double *phi = mrb_mode_shapes(sys, &r);
-    fprintf(f, "drawing %d mode%s\n", nm, nm == 1 ? "" : "s");
-    rc = modes_script(dir, m, sys, &s, &r, phi, nm, d) ? MRB_EOUTPUT : 0;
+    nm = nm < r.nmodes ? nm : r.nmodes;
+    double *owned;
+    const double *phi = mrb_mode_shapes(sys, &r, &owned);
+    fprintf(f, "drawing %d mode%s%s\n", nm, nm == 1 ? "" : "s",
+            animate ? "" : " (not animated: the model has more than " MRB_STR(MRB_ANIMATE_BODIES)
+                           " bodies; modes.pvd plays them in ParaView)");
+    rc = modes_script(dir, m, sys, &s, &r, phi, nm, animate, d) ? MRB_EOUTPUT : 0;
     if (!rc)
         rc = mrb_draw(f, dir, "modes.gp", d);
     if (!rc)
         rc = mrb_vtk_modes(dir, "modes", m, &r, phi, nm, d);
     if (!rc)
         fprintf(f, "  ParaView: %s/modes.pvd (each mode's shape as the point data 'displacement')\n", dir);
-    free(phi);
+    free(owned);
     mrb_modal_free(&r);
     mrb_scene_free(&s);
     return rc;

@@ -147,17 +147,16 @@ const char *mrb_mode_dominant(const mrb_model *m, const mrb_system *sys, const m
     return mrb_dof_label(m, r->n == sys->nfull || !sys->master ? best : sys->master[best], lab, len);
 }
 
-double *mrb_mode_shapes(const mrb_system *sys, const mrb_modal *r)
+const double *mrb_mode_shapes(const mrb_system *sys, const mrb_modal *r, double **owned)
 {
     long nf = sys->nfull;
+    *owned = NULL;
+    if (r->n == nf)                          /* already the bodies' coordinates */
+        return r->phi;
     double *phi = mrb_xmalloc((size_t)nf * (size_t)(r->nmodes > 0 ? r->nmodes : 1) * sizeof *phi);
-    for (int k = 0; k < r->nmodes; k++) {
-        if (r->n == nf)
-            memcpy(phi + (size_t)k * (size_t)nf, r->phi + (size_t)k * (size_t)r->n, (size_t)nf * sizeof *phi);
-        else
-            mrb_system_expand(sys, r->phi + (size_t)k * (size_t)r->n, phi + (size_t)k * (size_t)nf);
-    }
-    return phi;
+    for (int k = 0; k < r->nmodes; k++)
+        mrb_system_expand(sys, r->phi + (size_t)k * (size_t)r->n, phi + (size_t)k * (size_t)nf);
+    return *owned = phi;
 }
 
 int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
@@ -276,6 +275,8 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_
                   const char *dir, mrb_diag *d)
 {
     mrb_warn_tables(m, "analysis modal", a ? a->loc : mrb_noloc, d);
+    if (dir && a && a->out_vtk && !mrb_vtk_fits(m, mrb_vtk_modes_count(sys, a->nmodes), a->loc, d))
+        return -1;
     mrb_modal r;
     if (mrb_modal_solve(sys, a ? a->nmodes : 0, &r, d))
         return -1;
@@ -293,13 +294,14 @@ int mrb_run_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_
         mrb_summary_row(so, "modes", lab, NULL, 2, key, val);
     }
     if (!rc && dir && a && a->out_vtk) {
-        double *phi = mrb_mode_shapes(sys, &r);
+        double *owned;
+        const double *phi = mrb_mode_shapes(sys, &r, &owned);
         char *stem = mrb_result_name("modes", a, "");
         rc = mrb_vtk_modes(dir, stem, m, &r, phi, r.nmodes, d);
         if (!rc)
             fprintf(f, "  ParaView: %s/%s.pvd (each mode's shape as the point data 'displacement')\n", dir, stem);
         free(stem);
-        free(phi);
+        free(owned);
     }
     mrb_damped_free(&dm);
     mrb_modal_free(&r);

@@ -33,8 +33,10 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
  * its label (into lab) and that share (percent). */
 const char *mrb_mode_dominant(const mrb_model *m, const mrb_system *sys, const mrb_modal *r, int k, double *share,
                               char *lab, size_t len);
-/* The modes' shapes in the bodies' coordinates (sys->nfull each), malloc'd. */
-double *mrb_mode_shapes(const mrb_system *sys, const mrb_modal *r);
+/* The modes' shapes in the bodies' coordinates (sys->nfull each): r's own,
+ * or expanded from the solver's into *owned (NULL otherwise), which the
+ * caller frees. */
+const double *mrb_mode_shapes(const mrb_system *sys, const mrb_modal *r, double **owned);
 
 /* Draw the figures of dir/script (or, with mrb_plot off, say how) and
  * report it on f; a missing or failing gnuplot is a warning (0).

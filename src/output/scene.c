@@ -29,15 +29,26 @@ static long add_point(mrb_scene *s, int body, const double p[3])
 
 static void add_solid(mrb_scene *s, int body, int kind, int given, long first)
 {
-    s->solid = mrb_xrealloc(s->solid, (size_t)(s->nsolid + 1) * sizeof *s->solid);
+    if (s->nsolid == s->capsolid) {
+        s->capsolid = s->capsolid ? 2 * s->capsolid : 16;
+        s->solid = mrb_xrealloc(s->solid, (size_t)s->capsolid * sizeof *s->solid);
+    }
     s->solid[s->nsolid++] = (mrb_scene_solid){.body = body, .kind = kind, .given = given, .first = first,
                                               .nv = (int)(s->np - first)};
 }
 
 static void add_line(mrb_scene *s, int kind, int elem, long a, long b)
 {
-    s->line = mrb_xrealloc(s->line, (size_t)(s->nline + 1) * sizeof *s->line);
+    if (s->nline == s->capline) {
+        s->capline = s->capline ? 2 * s->capline : 16;
+        s->line = mrb_xrealloc(s->line, (size_t)s->capline * sizeof *s->line);
+    }
     s->line[s->nline++] = (mrb_scene_line){.kind = kind, .elem = elem, .a = a, .b = b};
+}
+
+static double det3(const double A[9])
+{
+    return A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
 }
 
 /* origin + T x (local), T row-major with the body axes as its columns */
@@ -77,6 +88,9 @@ static void shape_solid(mrb_scene *s, int body, int shape, const double E[9], co
         add_point(s, body, g);
     }
     add_solid(s, body, MRB_SCENE_BOX, 0, first);
+    double TE[9];                           /* edges spanning a left-handed solid */
+    mrb_m3_mul(T, E, TE);
+    s->solid[s->nsolid - 1].left = det3(TE) < 0;
 }
 
 /* The uniform box of mass m with the principal moments w (axes V, columns)
@@ -87,6 +101,9 @@ static void inertia_box(mrb_scene *s, int body, double mass, const double J[9], 
 {
     double w[3], V[9], a[3], E[9] = {0}, o[3];
     mrb_sym3_eig(J, w, V);
+    if (det3(V) < 0)                        /* right-handed principal axes */
+        for (int j = 0; j < 3; j++)
+            V[3 * j + 2] = -V[3 * j + 2];
     for (int i = 0; i < 3; i++) {
         double a2 = mass > 0 ? 6 * (w[(i + 1) % 3] + w[(i + 2) % 3] - w[i]) / mass : 0;
         a[i] = a2 > floor * floor ? sqrt(a2) : floor;

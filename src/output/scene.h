@@ -19,6 +19,7 @@ typedef struct mrb_scene_solid {
                                 MRB_SCENE_RING, bottom then top; _MARK: the
                                 centre of mass */
     int given;               /* a box standing for a body given by its inertia */
+    int left;                /* a box whose edges e1, e2, e3 are left-handed */
     long first;
     int nv;
 } mrb_scene_solid;
@@ -31,6 +32,7 @@ typedef struct mrb_scene_line {  /* an element from end i (a) to end j (b) */
 
 typedef struct mrb_scene {
     long np, cap;
+    int capsolid, capline;
     double *p;               /* 3 x np: the points at rest, global (m) */
     int *pb;                 /* np: their body, MRB_GROUND for the ground */
     int nsolid, nline;
@@ -66,8 +68,14 @@ mrb_vtk_series *mrb_vtk_begin(const char *dir, const char *stem, const mrb_model
 int mrb_vtk_step(mrb_vtk_series *v, double step, const double *u, const char *what, double value, mrb_diag *d);
 /* The steps written so far. */
 int mrb_vtk_count(const mrb_vtk_series *v);
-/* Write STEM.pvd (when ok) and release v (NULL: nothing). */
-int mrb_vtk_end(mrb_vtk_series *v, int ok, mrb_diag *d);
+/* Finish the series and release v (NULL: nothing): how 1, it is whole:
+ * STEM_vtk/ and STEM.pvd; 2, interrupted: STEM.partial_vtk/ and
+ * STEM.partial.pvd; 0, an error: its steps are removed. */
+int mrb_vtk_end(mrb_vtk_series *v, int how, mrb_diag *d);
+/* Would steps of model m's series stay within --max-output?  An error at
+ * loc when not.  And how many modes a modal analysis of nmodes gives. */
+int mrb_vtk_fits(const mrb_model *m, double steps, mrb_loc loc, mrb_diag *d);
+long mrb_vtk_modes_count(const mrb_system *sys, int nmodes);
 int mrb_vtk_modes(const char *dir, const char *stem, const mrb_model *m, const mrb_modal *r, const double *phi, int nm,
                   mrb_diag *d);
 

@@ -626,7 +626,12 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         goto done;
     }
     if (st.partial) {                         /* keep earlier complete results: these go beside them */
-        mrb_vtk_end(c.vtk, 1, d);             /* the steps so far are whole files */
+        if (c.vtk) {                          /* the steps so far, beside the earlier whole series */
+            char *pvd = mrb_result_name("transient", a, ".partial.pvd");
+            mrb_note(d, mrb_noloc, "the ParaView series up to then is %s/%s", dir, pvd);
+            free(pvd);
+        }
+        mrb_vtk_end(c.vtk, 2, d);
         c.vtk = NULL;
         char at[64];
         snprintf(at, sizeof at, " at t = %.6g s", st.t_reached);

@@ -5,23 +5,28 @@
  * ParaView data collection (.pvd) that makes a series of them: the model
  * (model.vtu), its modes (modes.pvd, one step per mode) and a transient
  * (transient.pvd, one step per output time).  ParaView's Warp By Vector
- * filter on 'displacement' plays the motion.  No model text enters them. */
+ * filter on 'displacement' plays the motion.  No model text enters them.
+ * A series is written into a temporary folder renamed when it is whole. */
 #include "config.h"
 #include "mrb.h"
 #include "base/util.h"
 #include "output/out.h"
 #include "output/scene.h"
 
+#include <dirent.h>
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 enum { VTK_VERTEX = 1, VTK_LINE = 3, VTK_POLYGON = 7, VTK_QUAD = 9, VTK_HEXAHEDRON = 12 };
 /* what a cell is, in the cell data 'part' (doc/language.md, mrb draw) */
 enum { PART_BODY, PART_GIVEN, PART_CENTRE, PART_MOUNT, PART_LINK, PART_JOINT };
 
 typedef struct cells {
-    long n, nconn;
+    long n, nconn, cap, capconn;
     long *conn, *off;
     unsigned char *type;
     int *part, *index;
@@ -29,11 +34,17 @@ typedef struct cells {
 
 static void cell(cells *c, int type, int part, int index, const long *pt, int np)
 {
-    c->conn = mrb_xrealloc(c->conn, (size_t)(c->nconn + np) * sizeof *c->conn);
-    c->off = mrb_xrealloc(c->off, (size_t)(c->n + 1) * sizeof *c->off);
-    c->type = mrb_xrealloc(c->type, (size_t)(c->n + 1));
-    c->part = mrb_xrealloc(c->part, (size_t)(c->n + 1) * sizeof *c->part);
-    c->index = mrb_xrealloc(c->index, (size_t)(c->n + 1) * sizeof *c->index);
+    if (c->nconn + np > c->capconn) {
+        c->capconn = 2 * (c->nconn + np);
+        c->conn = mrb_xrealloc(c->conn, (size_t)c->capconn * sizeof *c->conn);
+    }
+    if (c->n == c->cap) {
+        c->cap = c->cap ? 2 * c->cap : 64;
+        c->off = mrb_xrealloc(c->off, (size_t)c->cap * sizeof *c->off);
+        c->type = mrb_xrealloc(c->type, (size_t)c->cap);
+        c->part = mrb_xrealloc(c->part, (size_t)c->cap * sizeof *c->part);
+        c->index = mrb_xrealloc(c->index, (size_t)c->cap * sizeof *c->index);
+    }
     memcpy(c->conn + c->nconn, pt, (size_t)np * sizeof *pt);
     c->nconn += np;
     c->off[c->n] = c->nconn;
@@ -45,14 +56,17 @@ static void cell(cells *c, int type, int part, int index, const long *pt, int np
 static void build_cells(const mrb_scene *s, cells *c)
 {
     memset(c, 0, sizeof *c);
-    static const int hex[8] = {0, 1, 3, 2, 4, 5, 7, 6};     /* corner (i, j, k) -> VTK's order */
+    /* corner (i, j, k) -> VTK's order, which wants the first face turning
+       about the third edge; a left-handed box takes its first two edges
+       the other way round */
+    static const int hex[2][8] = {{0, 1, 3, 2, 4, 5, 7, 6}, {0, 2, 3, 1, 4, 6, 7, 5}};
     for (int k = 0; k < s->nsolid; k++) {
         const mrb_scene_solid *so = &s->solid[k];
         long pt[MRB_SCENE_RING];
         int part = so->kind == MRB_SCENE_MARK ? PART_CENTRE : so->given ? PART_GIVEN : PART_BODY;
         if (so->kind == MRB_SCENE_BOX) {
             for (int i = 0; i < 8; i++)
-                pt[i] = so->first + hex[i];
+                pt[i] = so->first + hex[so->left][i];
             cell(c, VTK_HEXAHEDRON, part, so->body, pt, 8);
         } else if (so->kind == MRB_SCENE_MARK)
             cell(c, VTK_VERTEX, part, so->body, &so->first, 1);
@@ -114,7 +128,7 @@ static int write_vtu(const char *path, const mrb_model *m, const mrb_scene *s, c
     }
     fprintf(f, "</DataArray>\n<DataArray type=\"Int32\" Name=\"body\" format=\"ascii\">\n");
     for (long i = 0; i < s->np; i++)
-        fprintf(f, "%d\n", s->pb[i] == MRB_GROUND ? -1 : s->pb[i] + 1);
+        fprintf(f, "%d\n", s->pb[i] == MRB_GROUND ? 0 : s->pb[i] + 1);
     fprintf(f, "</DataArray>\n</PointData>\n<CellData Scalars=\"part\">\n"
                "<DataArray type=\"Int32\" Name=\"part\" format=\"ascii\">\n");
     for (long i = 0; i < c->n; i++)
@@ -150,9 +164,13 @@ int mrb_vtk_model(const char *dir, const mrb_model *m, const mrb_scene *s, mrb_d
     return rc ? MRB_EOUTPUT : 0;
 }
 
-/* A series: dir/sub/stem_K.vtu files and dir/stem.pvd listing them. */
+/* A series: its steps written into dir/STEM_vtk.tmp.PID as
+ * STEM_NNNNNN.vtu, the folder renamed to STEM_vtk (or, interrupted, to
+ * STEM.partial_vtk) when the series is whole, then STEM.pvd (or
+ * STEM.partial.pvd) listing them.  An earlier series of the same name
+ * stays as it was until then. */
 struct mrb_vtk_series {
-    char *dir, *sub, *stem;
+    char *dir, *tmp, *stem;
     cells c;
     const mrb_model *m;
     mrb_scene s;
@@ -160,30 +178,75 @@ struct mrb_vtk_series {
     double *t;
 };
 
+/* Remove the series folder path of an earlier run: its .vtu files and
+ * temporary files, then the folder.  0, or -1 when something else is in
+ * it (then it stays). */
+static int remove_series(const char *path)
+{
+    DIR *dp = opendir(path);
+    if (!dp)
+        return errno == ENOENT ? 0 : -1;
+    struct dirent *e;
+    while ((e = readdir(dp))) {
+        size_t l = strlen(e->d_name);
+        if ((l > 4 && !strcmp(e->d_name + l - 4, ".vtu")) || strstr(e->d_name, ".tmp.")) {
+            char *f = mrb_path_join(path, e->d_name);
+            struct stat st;
+            if (lstat(f, &st) == 0 && S_ISREG(st.st_mode))
+                unlink(f);
+            free(f);
+        }
+    }
+    closedir(dp);
+    return rmdir(path) ? -1 : 0;
+}
+
+int mrb_vtk_fits(const mrb_model *m, double steps, mrb_loc loc, mrb_diag *d)
+{
+    /* each step: every point with its displacement and body (7 numbers),
+       every cell with its connectivity, offset, type, part and index */
+    double np = 0;
+    for (int b = 0; b < m->nbody; b++)
+        np += 8.0 * (m->body[b].npart > 1 ? m->body[b].npart : 1) + 1;
+    np += 2.0 * (m->nmount + m->nlink + m->njoint);
+    double per = 7 * np + 12.0 * m->nbody + 6.0 * (m->nmount + m->nlink + m->njoint);
+    return mrb_output_fits("the ParaView series ('output vtk', 'mrb draw --modes')", steps,
+                           per < 2e9 ? (int)per : 2000000000, d, loc);
+}
+
+long mrb_vtk_modes_count(const mrb_system *sys, int nmodes)
+{
+    if (nmodes > 0)
+        return nmodes < sys->n ? nmodes : sys->n;
+    return sys->n <= MRB_DENSE_LIMIT ? sys->n : MRB_LANCZOS_MODES;
+}
+
 mrb_vtk_series *mrb_vtk_begin(const char *dir, const char *stem, const mrb_model *m, double steps, mrb_loc loc,
                               int *why, mrb_diag *d)
 {
+    *why = 0;
+    if (!mrb_vtk_fits(m, steps, loc, d)) {
+        *why = -1;
+        return NULL;
+    }
     mrb_vtk_series *v = mrb_xcalloc(1, sizeof *v);
     v->dir = mrb_xstrdup(dir);
     v->stem = mrb_xstrdup(stem);
-    size_t len = strlen(stem) + 8;
+    size_t len = strlen(stem) + 48;
     char *sub = mrb_xmalloc(len);
-    snprintf(sub, len, "%s_vtk", stem);
-    v->sub = mrb_path_join(dir, sub);
+    snprintf(sub, len, "%s_vtk.tmp.%ld", stem, (long)getpid());
+    v->tmp = mrb_path_join(dir, sub);
     free(sub);
     v->m = m;
-    mrb_scene_build(m, &v->s);
-    build_cells(&v->s, &v->c);
-    /* each step: the points and their displacement, 3 numbers each, the
-       body of each point, and the cells */
-    double per = 7.0 * (double)v->s.np + 3.0 * (double)v->c.n + (double)v->c.nconn;
-    *why = !mrb_output_fits("the ParaView series ('output vtk')", steps, per < 2e9 ? (int)per : 2000000000, d, loc)
-               ? -1 : mrb_mkdir_p(v->sub, d) ? MRB_EOUTPUT : 0;
-    if (*why) {
+    if (remove_series(v->tmp) || mrb_mkdir_p(v->tmp, d)) {
+        if (!mrb_diag_errors(d))
+            mrb_error(d, mrb_noloc, "cannot make the folder '%s': %s", v->tmp, strerror(errno));
+        *why = MRB_EOUTPUT;
         mrb_vtk_end(v, 0, d);
         return NULL;
     }
-    mrb_clean_stale(v->sub);
+    mrb_scene_build(m, &v->s);
+    build_cells(&v->s, &v->c);
     return v;
 }
 
@@ -191,7 +254,7 @@ int mrb_vtk_step(mrb_vtk_series *v, double t, const double *u, const char *what,
 {
     char name[96];
     snprintf(name, sizeof name, "%s_%06d.vtu", v->stem, v->n);
-    char *path = mrb_path_join(v->sub, name);
+    char *path = mrb_path_join(v->tmp, name);
     int rc = write_vtu(path, v->m, &v->s, &v->c, u, what, value, d);
     free(path);
     if (rc)
@@ -209,33 +272,42 @@ int mrb_vtk_count(const mrb_vtk_series *v)
     return v->n;
 }
 
-int mrb_vtk_end(mrb_vtk_series *v, int ok, mrb_diag *d)
+int mrb_vtk_end(mrb_vtk_series *v, int how, mrb_diag *d)
 {
     if (!v)
         return 0;
     int rc = 0;
-    if (ok) {
-        size_t len = strlen(v->stem) + 8;
-        char *pvd = mrb_xmalloc(len);
-        snprintf(pvd, len, "%s.pvd", v->stem);
+    if (how) {
+        size_t len = strlen(v->stem) + 24;
+        char *sub = mrb_xmalloc(len), *pvd = mrb_xmalloc(len);
+        snprintf(sub, len, "%s%s_vtk", v->stem, how == 2 ? ".partial" : "");
+        snprintf(pvd, len, "%s%s.pvd", v->stem, how == 2 ? ".partial" : "");
+        char *final = mrb_path_join(v->dir, sub);
+        if (remove_series(final) || rename(v->tmp, final)) {
+            mrb_error(d, mrb_noloc, "cannot replace the ParaView series '%s' (it holds files of its own, or: %s); "
+                      "the new one is in '%s'", final, strerror(errno), v->tmp);
+            rc = -1;
+        }
+        free(final);
         mrb_out o;
-        rc = mrb_out_open_in(&o, v->dir, pvd, d);
-        free(pvd);
-        if (!rc) {
+        if (!rc && !(rc = mrb_out_open_in(&o, v->dir, pvd, d))) {
             fprintf(o.f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
                          "byte_order=\"LittleEndian\">\n<Collection>\n");
             for (int i = 0; i < v->n; i++)
-                fprintf(o.f, "<DataSet timestep=\"%.12g\" group=\"\" part=\"0\" file=\"%s_vtk/%s_%06d.vtu\"/>\n",
-                        v->t[i], v->stem, v->stem, i);
+                fprintf(o.f, "<DataSet timestep=\"%.12g\" group=\"\" part=\"0\" file=\"%s/%s_%06d.vtu\"/>\n",
+                        v->t[i], sub, v->stem, i);
             fprintf(o.f, "</Collection>\n</VTKFile>\n");
             rc = mrb_out_commit(&o, d);
         }
-    }
+        free(sub);
+        free(pvd);
+    } else
+        remove_series(v->tmp);
     free_cells(&v->c);
     mrb_scene_free(&v->s);
     free(v->t);
     free(v->dir);
-    free(v->sub);
+    free(v->tmp);
     free(v->stem);
     free(v);
     return rc ? MRB_EOUTPUT : 0;
