@@ -28,7 +28,7 @@ solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/
 output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/check.c \
 	src/output/matrices.c src/output/static.c src/output/modal.c src/output/transient.c \
 	src/output/frequency.c src/output/random.c src/output/spectrum.c src/output/statespace.c \
-	src/output/summary.c src/output/scene.h src/output/scene.c src/output/draw.c src/output/vtk.c src/output/flat.c
+	src/output/summary.c src/output/scene.h src/output/scene.c src/output/draw.c src/output/vtk.c src/output/flat.c src/output/study.c
 
 libmrbcore_la_SOURCES = src/mrb.h $(base_sources) $(lang_sources) $(model_sources) \
 	$(element_sources) $(solve_sources) $(output_sources)
@@ -46,7 +46,8 @@ pkgconfig_DATA = mrb.pc
 # ---- the command line -----------------------------------------------------
 bin_PROGRAMS = mrb
 mrb_SOURCES = src/cli/main.c
-mrb_LDADD = libmrb.la
+mrb_CPPFLAGS = $(AM_CPPFLAGS) $(STUDY_MPI_CFLAGS)
+mrb_LDADD = libmrb.la $(STUDY_MPI_LIBS)
 
 # ---- documentation and the model library, installed ------------------------
 man_MANS = doc/mrb.1
@@ -119,7 +120,7 @@ tests_test_lanczos_LDADD = libmrbcore.la
 TESTS = tests/test_geom tests/test_assembly tests/test_elements tests/test_joints tests/test_analysis tests/test_lang \
 	tests/test_transient tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_lanczos tests/test_models \
 	tests/test_output tests/cli.sh tests/figures.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh tests/security.sh \
-	tests/editors.sh tests/draw.sh tests/python.sh
+	tests/editors.sh tests/draw.sh tests/python.sh tests/study.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \
 	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; MAKE='$(MAKE)'; CC='$(CC)'; CFLAGS='$(CFLAGS)'; LDFLAGS='$(LDFLAGS)'; \
@@ -130,7 +131,7 @@ EXTRA_DIST = COPYING setup.sh .ci/run doc/mrb.1.in mrb.pc.in tools/debian13-chec
 	tests/cli.sh tests/figures.sh tests/statespace.sh tests/lang tests/doc.sh tests/doc_examples.py \
 	tests/python.sh tests/python_check.py src/python/mrb/__init__.py \
 	tests/layout.sh tests/installed.sh tests/installed_example.c tests/security.sh tests/lib.sh \
-	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh tests/draw.sh \
+	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh tests/draw.sh tests/study.sh bench/study.sh \
 	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/loops.sh bench/modal.sh bench/large.sh
 
 # ---- fuzzing (clang's libFuzzer) --------------------------------------------

@@ -67,6 +67,16 @@ AS_IF([test "x$sun_mpi" = "xyes"],
     [AC_MSG_ERROR([SUNDIALS was built with MPI, whose mpi-c.pc is missing: install the Debian package 'mpi-default-dev'])])
    CPPFLAGS="$CPPFLAGS $MPI_CFLAGS"
    LIBS="$MPI_LIBS $LIBS"])
+dnl ---- Open MPI: 'mrb study' across machines (mpirun -n N mrb study ...) ------
+AC_ARG_WITH([mpi], [AS_HELP_STRING([--without-mpi], [build 'mrb study' without MPI (one machine only)])],
+  [], [with_mpi=yes])
+have_mpi=no
+AS_IF([test "x$with_mpi" != "xno"],
+  [PKG_CHECK_MODULES([STUDY_MPI], [mpi-c], [have_mpi=yes],
+     [PKG_CHECK_MODULES([STUDY_MPI], [ompi-c], [have_mpi=yes],
+        [AC_MSG_ERROR([MPI (for 'mrb study' across machines) not found: install the Debian packages 'libopenmpi-dev' and 'openmpi-bin', or configure --without-mpi])])])])
+AS_IF([test "x$have_mpi" = "xyes"], [AC_DEFINE([HAVE_MPI], [1], [Define to 1 when mrb study runs across MPI ranks.])])
+AC_SUBST([have_mpi])
 AC_CHECK_HEADERS([ida/ida.h sunmatrix/sunmatrix_sparse.h sunlinsol/sunlinsol_klu.h nvector/nvector_serial.h], [],
   [AC_MSG_ERROR([SUNDIALS header $ac_header missing: install the Debian package 'libsundials-dev'])])
 AC_SEARCH_LIBS([IDACreate], [sundials_ida], [],

@@ -394,6 +394,8 @@ typedef struct mrb_define {
     const char *file;        /* instead of name and value: a parameter file of
                                 'let NAME = VALUE' lines, each overriding the
                                 model's 'let NAME' (-D NAME=VALUE wins over it) */
+    double scale;            /* with a name and no value: the let's own value
+                                (a number) times scale, as a study varies it */
 } mrb_define;
 
 /* Parse and evaluate a model.  Returns NULL and reports through d on any
@@ -818,6 +820,40 @@ MRB_API int mrb_run_random(FILE *f, const mrb_model *m, const mrb_system *sys,
  * statespace.mat, with states.txt, inputs.txt, outputs.txt: 0, -1 when
  * the model has none (reported), MRB_EOUTPUT when a file cannot be written. */
 MRB_API int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, const char *dir, mrb_diag *d);
+
+/* A study ('mrb study', output/study.c): one model over many parameter
+ * sets.  mrb_study_table reads a CSV whose header names lets and whose rows
+ * give their values (expressions, as -D takes); mrb_study_monte_carlo draws
+ * n cases of factors on the lets' own values, each vary "NAME=normal(R%)"
+ * (1 + R/100 z, z standard normal) or "NAME=uniform(R%)" (1 plus or minus
+ * R/100), from seed, all drawn before any case runs.  base (-D, -P) applies
+ * to every case and must outlive the study.  mrb_study_prepare runs the
+ * nominal model, whose modes fix the families (the coordinate that
+ * dominates each mode) and so the columns: each family's frequency and the
+ * energy share of its coordinate, the static deflection of the first 8
+ * bodies (with an 'analysis static'), the RMS of the first 'analysis
+ * random' (0; -1 the nominal model fails; -2 a parameter names no let of
+ * the model).  mrb_study_run computes the cases first, first + stride, ... into
+ * rows (ncase x columns) and status (0 ran, 1 failed, -1 not computed
+ * here), in jobs processes; 0, 1 interrupted, -1 an error.  mrb_study_write
+ * writes study.csv, study_stats.csv and study.gp with its figures into
+ * dir and a summary on f; mrb_study_report_failed says why each failed
+ * case failed, with its parameters. */
+typedef struct mrb_study mrb_study;
+MRB_API mrb_study *mrb_study_table(const char *model, const char *csv, const mrb_define *base, int nbase,
+                                   mrb_diag *d);
+MRB_API mrb_study *mrb_study_monte_carlo(const char *model, int n, unsigned long seed, const char *const *vary,
+                                         int nvary, const mrb_define *base, int nbase, mrb_diag *d);
+MRB_API int mrb_study_prepare(mrb_study *s, mrb_diag *d);
+MRB_API int mrb_study_cases(const mrb_study *s);
+MRB_API int mrb_study_columns(const mrb_study *s);
+/* Case k into row (d NULL: its messages are kept quiet); 0 or -1. */
+MRB_API int mrb_study_case(mrb_study *s, int k, double *row, mrb_diag *d);
+MRB_API int mrb_study_run(mrb_study *s, int first, int stride, int jobs, double *rows, int *status, mrb_diag *d);
+MRB_API int mrb_study_write(FILE *f, mrb_study *s, const double *rows, const int *status, const char *dir,
+                            mrb_diag *d);
+MRB_API void mrb_study_report_failed(FILE *f, mrb_study *s, const int *status);
+MRB_API void mrb_study_free(mrb_study *s);
 
 /* Pictures of the model ('mrb draw', output/draw.c): dir/draw.gp drawn
  * into model.png and model.svg (the isometric and three orthographic

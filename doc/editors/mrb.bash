@@ -7,12 +7,15 @@ _mrb()
     local cur prev
     cur=${COMP_WORDS[COMP_CWORD]}
     prev=${COMP_WORDS[COMP_CWORD-1]}
-    local commands="check matrices run static modal transient statespace frequency draw help"
+    local commands="check matrices run static modal transient statespace frequency draw study help"
     local options="-D --define -P --param -o --output -q --quiet --no-plot --max-bodies --max-iterations
-                   --max-evaluations --max-includes --max-output --modes -h --help --version"
+                   --max-evaluations --max-includes --max-output --modes --table --monte-carlo --vary --seed
+                   -j --jobs -h --help --version"
     case $prev in
         -o|--output) COMPREPLY=($(compgen -d -- "$cur")); return ;;
         -P|--param) COMPREPLY=($(compgen -f -- "$cur")); return ;;
+        --table) COMPREPLY=($(compgen -f -X '!*.csv' -- "$cur") $(compgen -d -- "$cur")); return ;;
+        --monte-carlo|--vary|--seed|-j|--jobs) return ;;
         -D|--define|--max-*) return ;;
         help) COMPREPLY=($(compgen -W "${commands% help}" -- "$cur")); return ;;
     esac
@@ -23,7 +26,7 @@ _mrb()
     local i have_cmd=
     for ((i = 1; i < COMP_CWORD; i++)); do
         case ${COMP_WORDS[i]} in
-            check|matrices|run|static|modal|transient|statespace|frequency|draw) have_cmd=1 ;;
+            check|matrices|run|static|modal|transient|statespace|frequency|draw|study) have_cmd=1 ;;
         esac
     done
     if [[ -z $have_cmd ]]; then

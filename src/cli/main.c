@@ -4,8 +4,12 @@
 #include "mrb.h"
 
 #include <getopt.h>
+#ifdef HAVE_MPI
+#include <mpi.h>
+#endif
 #include <stdio.h>
 #include <stdlib.h>
+#include <errno.h>
 #include <string.h>
 #include <sys/stat.h>
 
@@ -26,6 +30,10 @@ static const char usage_text[] =
     "  transient FILE  the time response of the file's 'analysis transient'\n"
     "  statespace FILE A, B, C, D of the first-order form (Matrix Market and statespace.mat)\n"
     "  frequency FILE  the steady-state response of the file's 'analysis frequency'\n"
+    "  study FILE      the model over many parameter sets: --table PARAMS.csv, or\n"
+    "                  --monte-carlo N with --vary NAME=normal(R%) or NAME=uniform(R%);\n"
+    "                  study.csv (a row a case), study_stats.csv and study.png; -j N runs\n"
+    "                  N processes, and 'mpirun -n N mrb study ...' shares the cases out\n"
     "  draw FILE       pictures of the model (model.png, model.svg: isometric, front, side and\n"
     "                  top views) and model.vtu for ParaView; with --modes also each mode at\n"
     "                  rest and displaced (mode_K.png), animated (mode_K.gif), and modes.pvd\n"
@@ -41,6 +49,11 @@ static const char usage_text[] =
     "                  'stdin' for a model read from standard input)\n"
     "  -q, --quiet     print only errors\n"
     "  --no-plot       write the gnuplot scripts but do not run gnuplot\n"
+    "  --table FILE    study: the cases, a CSV of let names and their values\n"
+    "  --monte-carlo N study: N cases of random factors on the lets of --vary\n"
+    "  --vary NAME=DIST  study: normal(R%) or uniform(R%) on let NAME's own value\n"
+    "  --seed S        study: the random seed of --monte-carlo (default 1)\n"
+    "  -j, --jobs N    study: run the cases in N processes\n"
     "  --modes[=N]     draw: the lowest N modes too (without N: as many as the model's\n"
     "                  'analysis modal { modes N }' asks, at most 24)\n"
     "  --max-bodies N  refuse models of more than N bodies (default 2000000)\n"
@@ -56,7 +69,8 @@ static const char usage_text[] =
     "  --version       the version\n"
     "\n"
     "exit status: 0 ok, 1 an analysis failed or was interrupted, 2 usage error,\n"
-    "  3 model error, 4 cannot write output, 5 out of memory\n";
+    "  3 model error, 4 cannot write output, 5 out of memory; a study: 64 + the\n"
+    "  number of cases that failed (127: 63 or more)\n";
 
 static int usage(const char *msg)
 {
@@ -126,8 +140,89 @@ static int help_command(const char *c)
         p = e;
     }
     fprintf(stderr, "mrb: help: unknown command '%s' (expected check, matrices, run, static, modal, transient, "
-                    "statespace, frequency or draw)\n", c);
+                    "statespace, frequency, draw or study)\n", c);
     return EXIT_USAGE;
+}
+
+/* mrb study: the cases of this rank (all of them without MPI) in jobs
+ * processes; rank 0 gathers the others' rows, reports and writes. */
+static int run_study(FILE *out, const char *file, const mrb_define *defs, int ndefs, const char *table, int ncases,
+                     unsigned long seed, const char *const *vary, int nvary, int jobs, int rank, int nranks,
+                     const char *dir, mrb_diag *d)
+{
+    mrb_study *s = table ? mrb_study_table(file, table, defs, ndefs, d)
+                         : mrb_study_monte_carlo(file, ncases, seed, vary, nvary, defs, ndefs, d);
+    if (!s)
+        return EXIT_USAGE;
+    int status = EXIT_OK;
+    int prc = mrb_study_prepare(s, d);
+    if (prc) {
+        mrb_study_free(s);
+        return prc == -2 ? EXIT_MODEL : EXIT_ANALYSIS;
+    }
+    int n = mrb_study_cases(s), nc = mrb_study_columns(s);
+    double *rows = calloc((size_t)n * (size_t)nc + 1, sizeof *rows);
+    int *st = calloc((size_t)n + 1, sizeof *st);
+    if (!rows || !st) {
+        fprintf(stderr, "mrb: error: out of memory for %d cases of %d results\n", n, nc);
+        free(rows);
+        free(st);
+        mrb_study_free(s);
+        return 5;
+    }
+    int rc = mrb_study_run(s, rank, nranks, jobs, rows, st, d);
+#ifdef HAVE_MPI
+    if (nranks > 1) {                        /* rank r's cases are r, r + nranks, ...: status and row each */
+        int mine = rank < n ? (n - rank + nranks - 1) / nranks : 0;
+        if (rank) {
+            double *buf = malloc(((size_t)mine * (size_t)(nc + 1) + 1) * sizeof *buf);
+            for (int i = 0, k = rank; buf && k < n; i++, k += nranks) {
+                buf[(size_t)i * (size_t)(nc + 1)] = rc ? 1 : st[k];
+                memcpy(buf + (size_t)i * (size_t)(nc + 1) + 1, rows + (size_t)k * (size_t)nc, (size_t)nc * sizeof *buf);
+            }
+            MPI_Send(buf, buf ? mine * (nc + 1) : 0, MPI_DOUBLE, 0, 1, MPI_COMM_WORLD);
+            free(buf);
+        } else
+            for (int r = 1; r < nranks; r++) {
+                int theirs = r < n ? (n - r + nranks - 1) / nranks : 0;
+                double *buf = malloc(((size_t)theirs * (size_t)(nc + 1) + 1) * sizeof *buf);
+                MPI_Status ms;
+                int got = 0;
+                MPI_Recv(buf, buf ? theirs * (nc + 1) : 0, MPI_DOUBLE, r, 1, MPI_COMM_WORLD, &ms);
+                MPI_Get_count(&ms, MPI_DOUBLE, &got);
+                for (int i = 0, k = r; k < n; i++, k += nranks) {
+                    if (!buf || got != theirs * (nc + 1)) {
+                        st[k] = -1;
+                        continue;
+                    }
+                    st[k] = (int)buf[(size_t)i * (size_t)(nc + 1)];
+                    memcpy(rows + (size_t)k * (size_t)nc, buf + (size_t)i * (size_t)(nc + 1) + 1,
+                           (size_t)nc * sizeof *rows);
+                }
+                free(buf);
+            }
+    }
+#endif
+    if (rank == 0) {
+        int failed = 0, missing = 0;
+        for (int k = 0; k < n; k++) {
+            failed += st[k] > 0;
+            missing += st[k] < 0;
+        }
+        if (missing)
+            fprintf(stderr, "mrb: study: %d cases were not computed%s\n", missing,
+                    rc > 0 ? " (interrupted)" : "");
+        mrb_study_report_failed(stderr, s, st);
+        int wrc = mrb_study_write(out, s, rows, st, dir, d);
+        status = wrc == MRB_EOUTPUT ? EXIT_OUTPUT : rc || missing || wrc ? EXIT_ANALYSIS
+               : failed ? 64 + (failed < 63 ? failed : 63) : EXIT_OK;
+        if (status == EXIT_OK || status >= 64)
+            fprintf(out, "\nresults in %s/\n", dir);
+    }
+    free(rows);
+    free(st);
+    mrb_study_free(s);
+    return status;
 }
 
 int main(int argc, char **argv)
@@ -137,12 +232,18 @@ int main(int argc, char **argv)
     long limits[MRB_NLIMITS] = {0};          /* 0: the library's default */
     const char *cmd = NULL, *file = NULL, *outdir = NULL;
     int draw_modes = 0;                      /* draw: 0 none, -1 the modal analysis's, N */
-    enum { O_NOPLOT = 256, O_VERSION, O_MODES, O_LIMIT };
+    const char *table = NULL, *vary[64];     /* study */
+    int nvary = 0, ncases = 0, jobs = 1;
+    unsigned long seed = 1;
+    enum { O_NOPLOT = 256, O_VERSION, O_MODES, O_TABLE, O_MC, O_VARY, O_SEED, O_LIMIT };
     static const struct option longopts[] = {
         {"help", no_argument, NULL, 'h'},         {"version", no_argument, NULL, O_VERSION},
         {"quiet", no_argument, NULL, 'q'},        {"no-plot", no_argument, NULL, O_NOPLOT},
         {"output", required_argument, NULL, 'o'}, {"define", required_argument, NULL, 'D'},
         {"param", required_argument, NULL, 'P'},  {"modes", optional_argument, NULL, O_MODES},
+        {"table", required_argument, NULL, O_TABLE}, {"monte-carlo", required_argument, NULL, O_MC},
+        {"vary", required_argument, NULL, O_VARY}, {"seed", required_argument, NULL, O_SEED},
+        {"jobs", required_argument, NULL, 'j'},
         {"max-bodies", required_argument, NULL, O_LIMIT + MRB_LIMIT_BODIES},
         {"max-iterations", required_argument, NULL, O_LIMIT + MRB_LIMIT_ITERATIONS},
         {"max-evaluations", required_argument, NULL, O_LIMIT + MRB_LIMIT_EVALUATIONS},
@@ -153,14 +254,18 @@ int main(int argc, char **argv)
     int o, li;
     /* '+' would stop at the command; options may follow it, so getopt
        permutes, and '--' ends the options */
-    while ((o = getopt_long(argc, argv, ":hqD:P:o:", longopts, &li)) != -1) {
+    while ((o = getopt_long(argc, argv, ":hqD:P:o:j:", longopts, &li)) != -1) {
         char msg[200];
         switch (o) {
         case 'h':
             fputs(usage_text, stdout);
             return EXIT_OK;
         case O_VERSION:
+#ifdef HAVE_MPI
+            printf("mrb %s (with MPI for mrb study)\n", PACKAGE_VERSION);
+#else
             printf("mrb %s\n", PACKAGE_VERSION);
+#endif
             return EXIT_OK;
         case 'q':
             quiet = 1;
@@ -171,6 +276,33 @@ int main(int argc, char **argv)
         case 'o':
             outdir = optarg;
             break;
+        case O_TABLE:
+            table = optarg;
+            break;
+        case O_VARY:
+            if (nvary == 64)
+                return usage("too many --vary options (at most 64)");
+            vary[nvary++] = optarg;
+            break;
+        case O_MC:
+        case O_SEED:
+        case 'j': {
+            char *end;
+            errno = 0;
+            unsigned long long v = strtoull(optarg, &end, 10);
+            long most = o == O_MC ? 10000000 : o == 'j' ? 1024 : 0;
+            if (*end || end == optarg || errno || optarg[0] == '-' || (most && (v < 1 || v > (unsigned long long)most)))
+                return usage(o == O_MC ? "--monte-carlo N expects a whole number of cases from 1 to 10000000"
+                             : o == 'j' ? "-j N expects a whole number of processes from 1 to 1024"
+                                        : "--seed S expects a whole number of at least 0");
+            if (o == O_MC)
+                ncases = (int)v;
+            else if (o == 'j')
+                jobs = (int)v;
+            else
+                seed = (unsigned long)v;
+            break;
+        }
         case O_MODES: {
             char *end;
             long v = optarg ? strtol(optarg, &end, 10) : -1;
@@ -202,7 +334,10 @@ int main(int argc, char **argv)
             break;
         case ':':
             snprintf(msg, sizeof msg, "option '%s' expects %s", argv[optind - 1],
-                     optopt == 'o' || !strcmp(argv[optind - 1], "--output") ? "a folder"
+                     optopt == 'j' || !strcmp(argv[optind - 1], "--jobs") ? "a number of processes"
+                     : !strcmp(argv[optind - 1], "--table") ? "a CSV file of cases"
+                     : !strcmp(argv[optind - 1], "--vary") ? "NAME=normal(R%) or NAME=uniform(R%)"
+                     : optopt == 'o' || !strcmp(argv[optind - 1], "--output") ? "a folder"
                      : optopt == 'P' || !strcmp(argv[optind - 1], "--param") ? "a parameter file"
                      : optopt == 'D' || !strcmp(argv[optind - 1], "--define") ? "NAME=VALUE" : "a value");
             return usage(msg);
@@ -236,19 +371,37 @@ int main(int argc, char **argv)
     if (!cmd)
         return usage(NULL);
     static const char *const cmds[] = {"check", "matrices", "run", "static", "modal", "transient", "statespace",
-                                       "frequency", "draw"};
+                                       "frequency", "draw", "study"};
     int c = -1;
-    for (int i = 0; i < 9; i++)
+    for (int i = 0; i < 10; i++)
         if (!strcmp(cmd, cmds[i]))
             c = i;
     if (c < 0) {
-        fprintf(stderr, "mrb: unknown command '%s' (expected check, matrices, run, static, modal, transient, statespace, frequency or draw)\n", cmd);
+        fprintf(stderr, "mrb: unknown command '%s' (expected check, matrices, run, static, modal, transient, statespace, frequency, draw or study)\n", cmd);
         return EXIT_USAGE;
     }
     if (!file)
         return usage("a model FILE is expected after the command");
     if (draw_modes && c != 8)
         return usage("--modes goes with the command draw");
+    if ((table || ncases || nvary || jobs != 1) && c != 9)
+        return usage("--table, --monte-carlo, --vary and -j go with the command study");
+    if (c == 9 && !table == !ncases)
+        return usage("mrb study takes either --table PARAMS.csv or --monte-carlo N");
+    if (c == 9 && table && nvary)
+        return usage("--vary goes with --monte-carlo, not with --table");
+    int rank = 0, nranks = 1;
+#ifdef HAVE_MPI
+    /* under mpirun (Open MPI, or a PMI launcher), the ranks share the cases */
+    int under_mpi = c == 9 && (getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMI_SIZE") || getenv("PMIX_RANK"));
+    if (under_mpi) {
+        MPI_Init(&argc, &argv);
+        MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+        MPI_Comm_size(MPI_COMM_WORLD, &nranks);
+        if (rank)
+            quiet = 1;                       /* rank 0 speaks and writes */
+    }
+#endif
 
     int status = EXIT_OK;
     mrb_interrupt_install();
@@ -298,7 +451,7 @@ int main(int argc, char **argv)
         status = EXIT_ANALYSIS;
         goto done;
     }
-    if (c != 0 && (c != 2 || m->nanalysis > 0)) {
+    if (c != 0 && (c != 2 || m->nanalysis > 0) && rank == 0) {
         dir = outdir ? strdup(outdir) : default_dir(file);
         struct stat st;
         if (dir && !outdir && lstat(dir, &st) == 0 && S_ISLNK(st.st_mode)) {
@@ -401,6 +554,9 @@ int main(int argc, char **argv)
             status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
         break;
     }
+    case 9:
+        status = run_study(out, file, defs, ndefs, table, ncases, seed, vary, nvary, jobs, rank, nranks, dir, d);
+        break;
     case 6: {
         int rc = mrb_write_statespace(m, &sys, dir, d);
         if (rc)
@@ -424,5 +580,9 @@ done:
     mrb_diag_free(&d);
     for (int i = 0; i < ndefs; i++)
         free((char *)defs[i].name);
+#ifdef HAVE_MPI
+    if (under_mpi)
+        MPI_Finalize();
+#endif
     return status;
 }

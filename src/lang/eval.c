@@ -24,6 +24,20 @@ const char *const mrb_keyword_name[] = {
 
 static int parse_define(ev *e, mrb_define *def, mrb_node **out);
 
+/* The value of 'let' n times a study's factor scale (0: none): a number
+ * only. */
+static value scaled(ev *e, const mrb_node *n, value v, double scale)
+{
+    if (scale == 0 || v.k == V_ERR)
+        return v;
+    if (v.k != V_NUM) {
+        mrb_error(e->d, n->loc, "'%s' is varied by a factor, but its value is not a number", n->s);
+        return err_value;
+    }
+    v.x *= scale;
+    return v;
+}
+
 void mrbl_do_let(ev *e, const mrb_node *n)
 {
     if (n->broken) {                 /* a syntax error, reported: uses stay quiet */
@@ -55,8 +69,14 @@ void mrbl_do_let(ev *e, const mrb_node *n)
             e->pdef[i].used = 1;
             x = e->pdef[i].let->a;
         }
+    double scale = 0;
     for (int i = 0; i < e->ndefs; i++)
         if (e->defs[i].name && !strcmp(e->defs[i].name, n->s)) {
+            if (!e->defs[i].value) {     /* a study's factor on the let's own value */
+                e->defs[i].used = 1;
+                scale = e->defs[i].scale;
+                continue;
+            }
             /* parsed once, also for a local let that runs in every pass */
             if (!e->defs[i].used && !parse_define(e, &e->defs[i], &e->defnode[i]))
                 e->defnode[i] = NULL;
@@ -66,12 +86,12 @@ void mrbl_do_let(ev *e, const mrb_node *n)
             x = e->defnode[i];
         }
     if (e->nest) {                   /* inside for / if: local to the block */
-        value v = mrbl_eval(e, x);
+        value v = scaled(e, n, mrbl_eval(e, x), scale);
         if (v.k != V_ERR)
             mrbl_bind_local(e, n->s, v, n->loc);
         return;
     }
-    value v = mrbl_eval(e, x);
+    value v = scaled(e, n, mrbl_eval(e, x), scale);
     if (v.k == V_ERR) {
         mrb_tab_put(&e->failed_lets, mrb_arena_strdup(&e->perm, n->s, strlen(n->s)), 1);
         return;
@@ -280,7 +300,8 @@ static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, 
     mrb_tab_free(&e.types);
     for (int i = 0; i < ndefs; i++)
         if (!defs[i].used && !defs[i].file)
-            mrb_error(d, mrb_noloc, "-D %s: the model has no 'let %s' to override", defs[i].name, defs[i].name);
+            mrb_error(d, mrb_noloc, defs[i].value ? "-D %s: the model has no 'let %s' to override"
+                      : "'%s', which the study varies: the model has no 'let %s'", defs[i].name, defs[i].name);
     for (int i = 0; i < e.npdef; i++)
         if (!e.pdef[i].used)
             mrb_error(d, e.pdef[i].let->loc, "the model has no 'let %s' for this parameter to override",

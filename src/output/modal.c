@@ -135,8 +135,7 @@ static int strain_energy(FILE *f, const mrb_model *m, const mrb_system *sys, con
     return rc;
 }
 
-const char *mrb_mode_dominant(const mrb_model *m, const mrb_system *sys, const mrb_modal *r, int k, double *share,
-                              char *lab, size_t len)
+long mrb_mode_dominant_dof(const mrb_system *sys, const mrb_modal *r, int k, double *share)
 {
     long best = 0;
     const double *e = r->energy + (size_t)k * (size_t)r->n;
@@ -144,7 +143,13 @@ const char *mrb_mode_dominant(const mrb_model *m, const mrb_system *sys, const m
         if (e[i] > e[best])
             best = i;
     *share = e[best];
-    return mrb_dof_label(m, r->n == sys->nfull || !sys->master ? best : sys->master[best], lab, len);
+    return r->n == sys->nfull || !sys->master ? best : sys->master[best];
+}
+
+const char *mrb_mode_dominant(const mrb_model *m, const mrb_system *sys, const mrb_modal *r, int k, double *share,
+                              char *lab, size_t len)
+{
+    return mrb_dof_label(m, mrb_mode_dominant_dof(sys, r, k, share), lab, len);
 }
 
 const double *mrb_mode_shapes(const mrb_system *sys, const mrb_modal *r, double **owned)

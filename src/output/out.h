@@ -33,6 +33,8 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
  * its label (into lab) and that share (percent). */
 const char *mrb_mode_dominant(const mrb_model *m, const mrb_system *sys, const mrb_modal *r, int k, double *share,
                               char *lab, size_t len);
+/* The same coordinate as an index of the bodies' coordinates. */
+long mrb_mode_dominant_dof(const mrb_system *sys, const mrb_modal *r, int k, double *share);
 /* The modes' shapes in the bodies' coordinates (sys->nfull each): r's own,
  * or expanded from the solver's into *owned (NULL otherwise), which the
  * caller frees. */
@@ -242,6 +244,13 @@ int mrb_transient_table(FILE *f, const mrb_model *m, const mrb_system *sys, cons
                         mrb_diag *d);
 int mrb_frequency_table(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_table *tab,
                         mrb_diag *d);
+
+/* study.gp: the spread of the first families' frequencies (columns 2 f of
+ * rows, nc each) over the ncase cases, and against the factor of param[0]
+ * when factors; drawn, and reported on out. */
+int mrb_plot_study(FILE *out, const char *dir, const char *model, int np, const char *const *param, int factors,
+                   int nc, const char *const *col, int nfam, const double *rows, const int *status, int ncase,
+                   mrb_diag *d);
 
 /* The random analysis' figure from csv: its inputs, then ncol outputs
  * with their labels, of kind MRB_RO_*, with their RMS and

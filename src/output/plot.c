@@ -864,3 +864,60 @@ int mrb_plot_srs(const char *dir, const char *csv, const char *script, const mrb
     }
     return mrb_out_commit(&o, d);
 }
+
+/* study.gp: histograms of the first six families' frequencies over the
+ * cases of study.csv and, for a Monte Carlo study, each one against the
+ * factor of the first parameter varied. */
+int mrb_plot_study(FILE *out, const char *dir, const char *model, int np, const char *const *param, int factors,
+                   int nc, const char *const *col, int nfam, const double *rows, const int *status, int ncase,
+                   mrb_diag *d)
+{
+    int nh = nfam < 6 ? nfam : 6;
+    if (nh == 0)
+        return 0;
+    mrb_out o;
+    char stem[256];
+    FILE *f = begin_script(&o, dir, "study.gp", "study.csv", stem, sizeof stem, d);
+    if (!f)
+        return MRB_EOUTPUT;
+    mrb_model title = {.file = (char *)model};
+    fprintf(f, "# Above: how the frequency of each mode family spreads over the cases; below (a Monte\n"
+               "# Carlo study): each against the factor on the first parameter varied.\n"
+               "set datafile separator ','\nset grid\nset style fill solid 0.7 border rgb '#1f4e9c'\nunset key\n");
+    int rows_ = factors ? 2 : 1;
+    char layout[32], lab[700];
+    snprintf(layout, sizeof layout, "%d,%d", rows_, nh);
+    for (int fmt = 0; fmt < 2; fmt++) {
+        begin_page(f, fmt, 300 + 330 * nh, 150 + 380 * rows_, "study", layout, &title, "%s", "spread of the modes");
+        for (int r = 0; r < rows_; r++)
+            for (int h = 0; h < nh; h++) {
+                int c = 2 * h, k = 3 + np + c;   /* a family's frequency: its column in study.csv */
+                double lo = HUGE_VAL, hi = -HUGE_VAL;
+                for (int i = 0; i < ncase; i++) {
+                    double v = rows[(size_t)i * (size_t)nc + (size_t)c];
+                    if (status[i] == 0 && isfinite(v)) {
+                        lo = v < lo ? v : lo;
+                        hi = v > hi ? v : hi;
+                    }
+                }
+                double w = hi > lo ? (hi - lo) / 20 : (hi > 0 ? hi * 1e-3 : 1);
+                fputs("set xlabel ", f);
+                snprintf(lab, sizeof lab, "%s factor", param[0]);
+                mrb_gp_string(f, r ? lab : col[c]);
+                fputc('\n', f);
+                if (r == 0) {
+                    fprintf(f, "set ylabel 'cases'\nset boxwidth %.10g absolute\nplot 'study.csv' skip 1 using "
+                               "(%.10g * floor(column(%d) / %.10g) + %.10g):(1.0) smooth frequency with boxes "
+                               "linecolor rgb '#8fb3e0'\n", 0.9 * w, w, k, w, w / 2);
+                } else {
+                    fputs("set ylabel ", f);
+                    mrb_gp_string(f, col[c]);
+                    fprintf(f, "\nplot 'study.csv' skip 1 using 3:%d with points pointtype 7 pointsize 0.5 "
+                               "linecolor rgb '#1f4e9c'\n", k);
+                }
+            }
+        fprintf(f, "unset multiplot\nset output\n");
+    }
+    int rc = mrb_out_commit(&o, d);
+    return rc ? MRB_EOUTPUT : mrb_draw(out, dir, "study.gp", d);
+}
