@@ -28,7 +28,8 @@ solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/
 output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/check.c \
 	src/output/matrices.c src/output/static.c src/output/modal.c src/output/transient.c \
 	src/output/frequency.c src/output/random.c src/output/spectrum.c src/output/statespace.c \
-	src/output/summary.c src/output/scene.h src/output/scene.c src/output/draw.c src/output/vtk.c src/output/flat.c
+	src/output/summary.c src/output/scene.h src/output/scene.c src/output/draw.c src/output/vtk.c src/output/flat.c \
+	src/output/regress.c
 
 libmrbcore_la_SOURCES = src/mrb.h $(base_sources) $(lang_sources) $(model_sources) \
 	$(element_sources) $(solve_sources) $(output_sources)
@@ -49,13 +50,19 @@ mrb_SOURCES = src/cli/main.c
 mrb_LDADD = libmrb.la
 
 # ---- documentation and the model library, installed ------------------------
+# Each model with its reference values (NAME.ref), so that 'mrb regress' runs
+# on the installed library too.
 man_MANS = doc/mrb.1
-dist_doc_DATA = README.md HACKING.md doc/language.md doc/theory.md doc/statespace.md doc/python.md
+dist_doc_DATA = README.md HACKING.md doc/language.md doc/theory.md doc/statespace.md doc/python.md doc/regress.md
 modelsdir = $(pkgdatadir)/models
 dist_models_DATA = models/bar.mrb models/chain.mrb models/chain2.mrb models/chain8.mrb \
 	models/engine.mrb models/freefree.mrb models/grid.mrb models/halfcar.mrb models/prism.mrb \
 	models/quartercar.mrb models/twostage.mrb models/genset.mrb models/pivot.mrb models/cabinet.mrb \
-	models/shockmount.mrb models/shockmount_record.csv
+	models/shockmount.mrb models/shockmount_record.csv \
+	models/bar.ref models/chain.ref models/chain2.ref models/chain8.ref \
+	models/engine.ref models/freefree.ref models/grid.ref models/halfcar.ref models/prism.ref \
+	models/quartercar.ref models/twostage.ref models/genset.ref models/pivot.ref models/cabinet.ref \
+	models/shockmount.ref
 
 # Editor support: Vim syntax, a TextMate grammar, bash completion.
 editorsdir = $(pkgdatadir)/editors

@@ -828,6 +828,36 @@ MRB_API int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, cons
  * cannot be computed or the run was interrupted. */
 MRB_API int mrb_draw_model(FILE *f, const mrb_model *m, const mrb_system *sys, const char *dir, int nmodes,
                            mrb_diag *d);
+/* Regression against reference files ('mrb regress', output/regress.c;
+ * doc/regress.md has the format).  A reference file NAME.ref names models
+ * (relative to its own folder; without a 'model' line, NAME.mrb beside it)
+ * and the quantities to compute of each, with their reference values and
+ * tolerances.  mrb_regress_file runs one, mrb_regress_dir every NAME.ref
+ * of a folder (and names each NAME.mrb there without one); both print on
+ * out one line per difference ("DIFF FILE:LINE: MODEL: QUANTITY: reference
+ * R, value V, relative error E, tolerance T") and per failure ("FAIL ...":
+ * a model that does not run, a line that cannot be read), the models'
+ * own errors going to d's stream, and add to *st (zero it first).  flags:
+ * MRB_REGRESS_ALL prints the quantities that agree too ("ok ..."),
+ * MRB_REGRESS_QUIET only the DIFF and FAIL lines,
+ * MRB_REGRESS_UPDATE rewrites each file without failures with the values
+ * computed (its comments, keys, order and tolerances kept) through a
+ * temporary file.  Returns 0 when everything agrees (or was updated), 1 on
+ * a difference or a failure, MRB_EOUTPUT when a file cannot be rewritten. */
+typedef struct mrb_regress_stats {
+    int files;               /* reference files read */
+    int models;              /* models run: 'model' lines, or files without one */
+    int checks;              /* quantities compared */
+    int differences;         /* of them outside their tolerance */
+    int failures;            /* models that did not run, lines not read or not computed */
+    int missing;             /* models of a folder without a reference file */
+    int updated, values;     /* files rewritten and values changed by MRB_REGRESS_UPDATE */
+} mrb_regress_stats;
+enum { MRB_REGRESS_UPDATE = 1, MRB_REGRESS_ALL = 2, MRB_REGRESS_QUIET = 4 };
+MRB_API int mrb_regress_file(FILE *out, const char *path, int flags, mrb_regress_stats *st, mrb_diag *d);
+MRB_API int mrb_regress_dir(FILE *out, const char *dir, int flags, mrb_regress_stats *st, mrb_diag *d);
+/* "regress: N models, N quantities checked, N differences, N failures". */
+MRB_API void mrb_regress_summary(FILE *out, const mrb_regress_stats *st);
 /* SIGINT and SIGTERM remove the temporary files of the results being
  * written before they end the process; the transient and the frequency
  * sweep stop at the next output and keep what they have. */

@@ -41,6 +41,14 @@ mrb_diag *mrb_diag_new(FILE *out)
     return d;
 }
 
+mrb_diag *mrb_diag_new_like(const mrb_diag *d)
+{
+    mrb_diag *n = mrb_diag_new(d->out);
+    n->max_errors = d->max_errors;
+    memcpy(n->limit, d->limit, sizeof n->limit);
+    return n;
+}
+
 void mrb_diag_free(mrb_diag **dp)
 {
     mrb_diag *d = *dp;

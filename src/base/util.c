@@ -48,6 +48,15 @@ char *mrb_xstrdup(const char *s)
     return p;
 }
 
+char *mrb_xstrndup(const char *s, size_t n)
+{
+    size_t l = strnlen(s, n);
+    char *p = mrb_xmalloc(l + 1);
+    memcpy(p, s, l);
+    p[l] = 0;
+    return p;
+}
+
 void mrb_buf_addn(mrb_buf *b, const char *s, size_t n)
 {
     if (b->len + n + 1 > b->cap) {

@@ -11,6 +11,7 @@ void *mrb_xmalloc(size_t n);
 void *mrb_xcalloc(size_t n, size_t size);
 void *mrb_xrealloc(void *p, size_t n);
 char *mrb_xstrdup(const char *s);
+char *mrb_xstrndup(const char *s, size_t n);   /* at most n bytes of s */
 
 /* Growing, always NUL-terminated string. */
 typedef struct mrb_buf {
@@ -66,6 +67,9 @@ void mrb_printable(char *s);
  * is not named like a model may be anything, a password file included. */
 struct mrb_diag;
 void mrb_diag_hide_source(struct mrb_diag *d, int src);
+/* A new mrb_diag that writes where d does, with d's limits (diag.c): one
+ * for each model of a run of several, so each counts its own errors. */
+struct mrb_diag *mrb_diag_new_like(const struct mrb_diag *d);
 
 /* SIGINT and SIGTERM (interrupt.c).  mrb_interrupt_install (mrb.h): a signal removes the
  * registered temporary files and ends the process by it.  Between begin and

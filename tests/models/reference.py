@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """reference.py -- the independent reference values of the model library.
 
-Every number in tests/models/*.ref that this script writes comes from here:
+Every number in models/*.ref that this script writes comes from here:
 closed forms evaluated in double precision, or a second method built with
 numpy alone from the physics (doc/theory.md), never
 from mrb's output and without calling mrb or reading its matrices:
@@ -29,7 +29,7 @@ does not parse .mrb files.
 
 Run from the top of the source tree:
 
-    python3 tests/models/reference.py            # rewrite tests/models/NAME.ref
+    python3 tests/models/reference.py            # rewrite models/NAME.ref
     python3 tests/models/reference.py --print    # only print them
 
 It is not run by 'make check' (the suite needs no Python); run it after
@@ -273,7 +273,7 @@ class Ref:
     def __init__(self, name, about):
         self.name = name
         self.lines = ["# %s.ref -- written by tests/models/reference.py; edit that, not this." % name,
-                      "# " + about, "model models/%s.mrb" % name]
+                      "# " + about, "model %s.mrb" % name]
 
     def comment(self, text):
         self.lines.append("# " + text)
@@ -470,7 +470,7 @@ def chain(n):
         r.add("static", "b%d" % (i + 1), "beta", *((beta, 1e-9) if abs(beta) > 1e-12 else (0.0, 1e-12)))
     if n == 2:
         r.comment("the same model with k four times stiffer (a -D override): the X frequencies double")
-        r.add("model", "models/chain2.mrb")
+        r.add("model", "chain2.mrb")
         r.add("define", "k", "(400, 160, 280) kN/m")
         for j in range(1, n + 1):
             r.add("mode", 2 * math.sqrt(4 * k[0] / m) * math.sin(j * math.pi / (2 * (n + 1))) / (2 * math.pi), 1e-9)
@@ -494,7 +494,7 @@ def train():
         if N != 200:
             r.lines.append("")
             r.comment("the same chain ten times longer: 12 000 DOFs, above the dense limit, the sparse eigensolver")
-            r.add("model", "models/chain.mrb")
+            r.add("model", "chain.mrb")
             r.add("define", "N", "%d" % N)
         r.comment("closed form: omega_j = 2 sqrt(k/m) sin(j pi / (2 (N + 1))), N = %d" % N)
         r.comment("x: k = 400 kN/m, m = 250 kg")
@@ -860,7 +860,7 @@ def selftest():
 
 def main():
     selftest()
-    here = os.path.dirname(os.path.abspath(__file__))
+    here = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "models")
     only_print = "--print" in sys.argv[1:]
     for make in MODELS:
         ref = make()
@@ -869,7 +869,7 @@ def main():
         else:
             with open(os.path.join(here, ref.name + ".ref"), "w") as f:
                 f.write(ref.text())
-            print("wrote tests/models/%s.ref" % ref.name)
+            print("wrote models/%s.ref" % ref.name)
 
 
 if __name__ == "__main__":
