@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
-"""Extract every ```mrb example of doc/language.md and check it with mrb.
+"""Extract every ```mrb example of a document (doc/language.md,
+doc/regress.md) and check it with mrb.
 An mrb block followed directly by a ```text block must produce exactly that
 text on stderr (and exit 3); otherwise `mrb check` must accept it (exit 0).
 A ```console block runs its '$ ' command lines in the folder of the last mrb
 example and compares the combined output with the remaining lines.  A
-```csv NAME block is a data file the next mrb example reads: it is written
-as NAME into that example's folder."""
+```csv NAME or ```ref NAME block is a data file (a table, a reference file)
+the next mrb example reads: it is written as NAME into that example's
+folder."""
 import os, re, subprocess, sys, shutil, tempfile
 MRB = os.path.abspath(os.environ.get('MRB', './mrb'))
 ENV = dict(os.environ, PATH=os.path.dirname(MRB) + os.pathsep + os.environ.get('PATH', ''))
@@ -26,7 +28,7 @@ while i < len(doc):
 root = tempfile.mkdtemp(prefix='mrb-doc-')
 fails = 0; n = 0; last = None; pending = []
 for k, (lang, body, start, end) in enumerate(blocks):
-    if isinstance(lang, tuple) and lang[0] == 'csv':
+    if isinstance(lang, tuple) and lang[0] in ('csv', 'ref'):
         pending.append((os.path.basename(lang[1]), body))
         continue
     if lang == 'mrb':

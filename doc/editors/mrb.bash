@@ -1,15 +1,15 @@
-# mrb.bash -- bash completion for mrb: its commands, its options and model
-# files.  Install: source it from ~/.bashrc, or copy it to
-# /usr/share/bash-completion/completions/mrb.  tests/editors.sh checks the
-# lists against mrb's own.
+# mrb.bash -- bash completion for mrb: its commands, its options, model
+# files and, after regress, folders and reference files.  Install: source
+# it from ~/.bashrc, or copy it to /usr/share/bash-completion/completions/mrb.
+# tests/editors.sh checks the lists against mrb's own.
 _mrb()
 {
     local cur prev
     cur=${COMP_WORDS[COMP_CWORD]}
     prev=${COMP_WORDS[COMP_CWORD-1]}
-    local commands="check matrices run static modal transient statespace frequency draw help"
+    local commands="check matrices run static modal transient statespace frequency draw regress help"
     local options="-D --define -P --param -o --output -q --quiet --no-plot --max-bodies --max-iterations
-                   --max-evaluations --max-includes --max-output --modes -h --help --version"
+                   --max-evaluations --max-includes --max-output --modes --update -h --help --version"
     case $prev in
         -o|--output) COMPREPLY=($(compgen -d -- "$cur")); return ;;
         -P|--param) COMPREPLY=($(compgen -f -- "$cur")); return ;;
@@ -24,10 +24,14 @@ _mrb()
     for ((i = 1; i < COMP_CWORD; i++)); do
         case ${COMP_WORDS[i]} in
             check|matrices|run|static|modal|transient|statespace|frequency|draw) have_cmd=1 ;;
+            regress) have_cmd=regress ;;
         esac
     done
     if [[ -z $have_cmd ]]; then
         COMPREPLY=($(compgen -W "$commands" -- "$cur"))
+    elif [[ $have_cmd == regress ]]; then
+        # folders of models and their reference files, or one reference file
+        COMPREPLY=($(compgen -f -X '!*.ref' -- "$cur") $(compgen -d -- "$cur"))
     else
         COMPREPLY=($(compgen -f -X '!*.mrb' -- "$cur") $(compgen -d -- "$cur"))
     fi

@@ -13,6 +13,7 @@ enum { EXIT_OK = 0, EXIT_ANALYSIS = 1, EXIT_USAGE = 2, EXIT_MODEL = 3, EXIT_OUTP
 
 static const char usage_text[] =
     "usage: mrb [options] COMMAND FILE\n"
+    "       mrb [options] regress [--update] DIR|FILE.ref...\n"
     "\n"
     "commands:\n"
     "  check FILE      parse and validate; print mass properties, mount axes and stiffness,\n"
@@ -29,6 +30,9 @@ static const char usage_text[] =
     "  draw FILE       pictures of the model (model.png, model.svg: isometric, front, side and\n"
     "                  top views) and model.vtu for ParaView; with --modes also each mode at\n"
     "                  rest and displaced (mode_K.png), animated (mode_K.gif), and modes.pvd\n"
+    "  regress DIR     run every model of DIR that has a reference file NAME.ref beside\n"
+    "                  it and compare the quantities it names with their reference values;\n"
+    "                  print each difference and a summary (FILE.ref: only that file)\n"
     "  help COMMAND    what COMMAND does\n"
     "FILE '-' reads the model from standard input; '--' ends the options.\n"
     "\n"
@@ -41,6 +45,8 @@ static const char usage_text[] =
     "                  'stdin' for a model read from standard input)\n"
     "  -q, --quiet     print only errors\n"
     "  --no-plot       write the gnuplot scripts but do not run gnuplot\n"
+    "  --update        regress: rewrite the reference values with those computed now\n"
+    "                  (comments, keys, order and tolerances kept)\n"
     "  --modes[=N]     draw: the lowest N modes too (without N: as many as the model's\n"
     "                  'analysis modal { modes N }' asks, at most 24)\n"
     "  --max-bodies N  refuse models of more than N bodies (default 2000000)\n"
@@ -55,8 +61,9 @@ static const char usage_text[] =
     "  -h, --help      this text\n"
     "  --version       the version\n"
     "\n"
-    "exit status: 0 ok, 1 an analysis failed or was interrupted, 2 usage error,\n"
-    "  3 model error, 4 cannot write output, 5 out of memory\n";
+    "exit status: 0 ok, 1 an analysis failed or was interrupted (regress: a difference, or a\n"
+    "  model that does not run), 2 usage error, 3 model error, 4 cannot write output,\n"
+    "  5 out of memory\n";
 
 static int usage(const char *msg)
 {
@@ -105,6 +112,35 @@ static char *trimmed(const char *s, size_t n)
     return strndup(s, n);
 }
 
+static const char command_list[] =
+    "check, matrices, run, static, modal, transient, statespace, frequency, draw or regress";
+
+/* 'mrb regress': each path a folder of models and their reference files,
+ * or one reference file. */
+static int regress(char **path, int n, int flags, const long *limits)
+{
+    mrb_regress_stats st = {0};
+    mrb_interrupt_install();
+    mrb_diag *d = mrb_diag_new(stderr);
+    for (int i = 0; i < MRB_NLIMITS; i++)
+        if (limits[i])
+            mrb_diag_set_limit(d, i, limits[i]);
+    int rc = 0;
+    for (int i = 0; i < n && !mrb_was_interrupted(); i++) {
+        struct stat sb;
+        int r = stat(path[i], &sb) == 0 && S_ISDIR(sb.st_mode) ? mrb_regress_dir(stdout, path[i], flags, &st, d)
+                                                               : mrb_regress_file(stdout, path[i], flags, &st, d);
+        if (r == MRB_EOUTPUT || (r && !rc))
+            rc = r;
+    }
+    if (!(flags & MRB_REGRESS_QUIET))
+        mrb_regress_summary(stdout, &st);
+    mrb_diag_free(&d);
+    if (mrb_was_interrupted() && !rc)
+        rc = 1;
+    return rc == MRB_EOUTPUT ? EXIT_OUTPUT : rc ? EXIT_ANALYSIS : EXIT_OK;
+}
+
 /* The help of one command, for 'mrb help COMMAND'. */
 static int help_command(const char *c)
 {
@@ -125,8 +161,7 @@ static int help_command(const char *c)
         }
         p = e;
     }
-    fprintf(stderr, "mrb: help: unknown command '%s' (expected check, matrices, run, static, modal, transient, "
-                    "statespace, frequency or draw)\n", c);
+    fprintf(stderr, "mrb: help: unknown command '%s' (expected %s)\n", c, command_list);
     return EXIT_USAGE;
 }
 
@@ -137,12 +172,14 @@ int main(int argc, char **argv)
     long limits[MRB_NLIMITS] = {0};          /* 0: the library's default */
     const char *cmd = NULL, *file = NULL, *outdir = NULL;
     int draw_modes = 0;                      /* draw: 0 none, -1 the modal analysis's, N */
-    enum { O_NOPLOT = 256, O_VERSION, O_MODES, O_LIMIT };
+    int update = 0;                          /* regress --update */
+    enum { O_NOPLOT = 256, O_VERSION, O_MODES, O_UPDATE, O_LIMIT };
     static const struct option longopts[] = {
         {"help", no_argument, NULL, 'h'},         {"version", no_argument, NULL, O_VERSION},
         {"quiet", no_argument, NULL, 'q'},        {"no-plot", no_argument, NULL, O_NOPLOT},
         {"output", required_argument, NULL, 'o'}, {"define", required_argument, NULL, 'D'},
         {"param", required_argument, NULL, 'P'},  {"modes", optional_argument, NULL, O_MODES},
+        {"update", no_argument, NULL, O_UPDATE},
         {"max-bodies", required_argument, NULL, O_LIMIT + MRB_LIMIT_BODIES},
         {"max-iterations", required_argument, NULL, O_LIMIT + MRB_LIMIT_ITERATIONS},
         {"max-evaluations", required_argument, NULL, O_LIMIT + MRB_LIMIT_EVALUATIONS},
@@ -170,6 +207,9 @@ int main(int argc, char **argv)
             break;
         case 'o':
             outdir = optarg;
+            break;
+        case O_UPDATE:
+            update = 1;
             break;
         case O_MODES: {
             char *end;
@@ -223,28 +263,38 @@ int main(int argc, char **argv)
         }
         }
     }
-    for (int i = optind; i < argc; i++) {
-        if (!cmd)
-            cmd = argv[i];
-        else if (!file)
-            file = argv[i];
-        else
-            return usage("too many arguments");
-    }
+    char **pos = argv + optind;              /* the command and its arguments */
+    int npos = argc - optind;
+    cmd = npos ? pos[0] : NULL;
+    file = npos > 1 ? pos[1] : NULL;
     if (cmd && !strcmp(cmd, "help"))
-        return file ? help_command(file) : (fputs(usage_text, stdout), EXIT_OK);
+        return npos > 2 ? usage("too many arguments")
+               : file   ? help_command(file)
+                        : (fputs(usage_text, stdout), EXIT_OK);
     if (!cmd)
         return usage(NULL);
-    static const char *const cmds[] = {"check", "matrices", "run", "static", "modal", "transient", "statespace",
-                                       "frequency", "draw"};
+    static const char *const cmds[] = {"check", "matrices", "run",       "static", "modal",
+                                       "transient", "statespace", "frequency", "draw", "regress"};
     int c = -1;
-    for (int i = 0; i < 9; i++)
+    for (int i = 0; i < (int)(sizeof cmds / sizeof *cmds); i++)
         if (!strcmp(cmd, cmds[i]))
             c = i;
     if (c < 0) {
-        fprintf(stderr, "mrb: unknown command '%s' (expected check, matrices, run, static, modal, transient, statespace, frequency or draw)\n", cmd);
+        fprintf(stderr, "mrb: unknown command '%s' (expected %s)\n", cmd, command_list);
         return EXIT_USAGE;
     }
+    if (c == 9) {
+        if (ndefs || outdir || draw_modes)
+            return usage("regress takes its overrides from the reference files ('define NAME VALUE') and writes "
+                         "no results: -D, -P, -o and --modes go with the other commands");
+        if (npos < 2)
+            return usage("regress expects a folder of models and reference files, or a reference file");
+        return regress(pos + 1, npos - 1, (update ? MRB_REGRESS_UPDATE : 0) | (quiet ? MRB_REGRESS_QUIET : 0), limits);
+    }
+    if (npos > 2)
+        return usage("too many arguments");
+    if (update)
+        return usage("--update goes with the command regress");
     if (!file)
         return usage("a model FILE is expected after the command");
     if (draw_modes && c != 8)
