@@ -46,13 +46,17 @@ grep -q 'static deflection' "$tmp/example.out" || fail "the example ran no stati
 # the installed CLI on an installed model
 bin=$(find "$tmp/root" -type f -name mrb -perm -u+x | head -1)
 LD_LIBRARY_PATH="$libdir" "$bin" -q check "$models/prism.mrb" >/dev/null || fail "the installed mrb check"
+# the installed models carry their reference values, relative to their folder
+[ -f "$models/prism.ref" ] || fail "the reference files are not installed beside the models"
+(cd "$tmp" && LD_LIBRARY_PATH="$libdir" "$bin" -q regress "$models/prism.ref" "$models/engine.ref") ||
+    fail "mrb regress on installed models"
 # documents, and a man page that names their installed place
 man=$(find "$tmp/root" -name mrb.1 | head -1)
 [ -n "$man" ] || fail "no man page installed"
 docs=$(find "$tmp/root" -type f -name theory.md | head -1)
 [ -n "$docs" ] || fail "doc/theory.md is not installed"
 docdir=$(dirname "$docs")
-for f in language.md theory.md statespace.md HACKING.md README.md; do
+for f in language.md theory.md statespace.md regress.md HACKING.md README.md; do
     [ -f "$docdir/$f" ] || fail "$f is not installed in the doc folder"
 done
 # the page names the folders relative to the prefix the DESTDIR stands for
