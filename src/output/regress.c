@@ -803,10 +803,12 @@ int mrb_regress_dir(FILE *out, const char *dir, int flags, mrb_regress_stats *st
     if (n)
         qsort(name, (size_t)n, sizeof *name, by_name);
     int rc = 0, nref = 0;
-    for (int i = 0; i < n; i++) {             /* NAME.mrb sorts just before NAME.ref */
+    for (int i = 0; i < n; i++) {
         size_t l = strlen(name[i]);
-        if (ends(name[i], ".mrb") &&
-            !(i + 1 < n && strlen(name[i + 1]) == l && !strncmp(name[i], name[i + 1], l - 4) && ends(name[i + 1], ".ref"))) {
+        int has = 0;
+        for (int j = 0; j < n && ends(name[i], ".mrb") && !has; j++)
+            has = strlen(name[j]) == l && !strncmp(name[i], name[j], l - 4) && ends(name[j], ".ref");
+        if (ends(name[i], ".mrb") && !has) {
             char *p = in_dir(top, name[i]);
             if (!(flags & MRB_REGRESS_QUIET))
                 fprintf(out, "no reference: %s (no %.*s.ref beside it)\n", p, (int)(l - 4), name[i]);
@@ -815,7 +817,7 @@ int mrb_regress_dir(FILE *out, const char *dir, int flags, mrb_regress_stats *st
         }
     }
     for (int i = 0; i < n; i++) {
-        if (ends(name[i], ".ref")) {
+        if (ends(name[i], ".ref") && !mrb_was_interrupted()) {
             char *p = in_dir(top, name[i]);
             int r = mrb_regress_file(out, p, flags, st, d);
             if (r == MRB_EOUTPUT || (r && !rc))
