@@ -28,7 +28,8 @@ solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/
 output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/check.c \
 	src/output/matrices.c src/output/static.c src/output/modal.c src/output/transient.c \
 	src/output/frequency.c src/output/random.c src/output/spectrum.c src/output/statespace.c \
-	src/output/summary.c src/output/scene.h src/output/scene.c src/output/draw.c src/output/vtk.c src/output/flat.c src/output/study.c
+	src/output/summary.c src/output/scene.h src/output/scene.c src/output/draw.c src/output/vtk.c src/output/flat.c \
+	src/output/regress.c src/output/study.c
 
 libmrbcore_la_SOURCES = src/mrb.h $(base_sources) $(lang_sources) $(model_sources) \
 	$(element_sources) $(solve_sources) $(output_sources)
@@ -50,13 +51,19 @@ mrb_CPPFLAGS = $(AM_CPPFLAGS) $(STUDY_MPI_CFLAGS)
 mrb_LDADD = libmrb.la $(STUDY_MPI_LIBS)
 
 # ---- documentation and the model library, installed ------------------------
+# Each model with its reference values (NAME.ref), so that 'mrb regress' runs
+# on the installed library too.
 man_MANS = doc/mrb.1
-dist_doc_DATA = README.md HACKING.md doc/language.md doc/theory.md doc/statespace.md doc/python.md
+dist_doc_DATA = README.md HACKING.md doc/language.md doc/theory.md doc/statespace.md doc/python.md doc/regress.md
 modelsdir = $(pkgdatadir)/models
 dist_models_DATA = models/bar.mrb models/chain.mrb models/chain2.mrb models/chain8.mrb \
 	models/engine.mrb models/freefree.mrb models/grid.mrb models/halfcar.mrb models/prism.mrb \
 	models/quartercar.mrb models/twostage.mrb models/genset.mrb models/pivot.mrb models/cabinet.mrb \
-	models/shockmount.mrb models/shockmount_record.csv
+	models/shockmount.mrb models/shockmount_record.csv \
+	models/bar.ref models/chain.ref models/chain2.ref models/chain8.ref \
+	models/engine.ref models/freefree.ref models/grid.ref models/halfcar.ref models/prism.ref \
+	models/quartercar.ref models/twostage.ref models/genset.ref models/pivot.ref models/cabinet.ref \
+	models/shockmount.ref
 
 # Editor support: Vim syntax, a TextMate grammar, bash completion.
 editorsdir = $(pkgdatadir)/editors
@@ -120,7 +127,7 @@ tests_test_lanczos_LDADD = libmrbcore.la
 TESTS = tests/test_geom tests/test_assembly tests/test_elements tests/test_joints tests/test_analysis tests/test_lang \
 	tests/test_transient tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_lanczos tests/test_models \
 	tests/test_output tests/cli.sh tests/figures.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh tests/security.sh \
-	tests/editors.sh tests/draw.sh tests/python.sh tests/study.sh
+	tests/editors.sh tests/draw.sh tests/python.sh tests/regress.sh tests/study.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \
 	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; MAKE='$(MAKE)'; CC='$(CC)'; CFLAGS='$(CFLAGS)'; LDFLAGS='$(LDFLAGS)'; \
@@ -131,7 +138,7 @@ EXTRA_DIST = COPYING setup.sh .ci/run doc/mrb.1.in mrb.pc.in tools/debian13-chec
 	tests/cli.sh tests/figures.sh tests/statespace.sh tests/lang tests/doc.sh tests/doc_examples.py \
 	tests/python.sh tests/python_check.py src/python/mrb/__init__.py \
 	tests/layout.sh tests/installed.sh tests/installed_example.c tests/security.sh tests/lib.sh \
-	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh tests/draw.sh tests/study.sh bench/study.sh \
+	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh tests/draw.sh tests/regress.sh tests/study.sh bench/study.sh \
 	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/loops.sh bench/modal.sh bench/large.sh
 
 # ---- fuzzing (clang's libFuzzer) --------------------------------------------

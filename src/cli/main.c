@@ -17,6 +17,7 @@ enum { EXIT_OK = 0, EXIT_ANALYSIS = 1, EXIT_USAGE = 2, EXIT_MODEL = 3, EXIT_OUTP
 
 static const char usage_text[] =
     "usage: mrb [options] COMMAND FILE\n"
+    "       mrb [options] regress [--update] DIR|FILE.ref...\n"
     "\n"
     "commands:\n"
     "  check FILE      parse and validate; print mass properties, mount axes and stiffness,\n"
@@ -37,6 +38,9 @@ static const char usage_text[] =
     "  draw FILE       pictures of the model (model.png, model.svg: isometric, front, side and\n"
     "                  top views) and model.vtu for ParaView; with --modes also each mode at\n"
     "                  rest and displaced (mode_K.png), animated (mode_K.gif), and modes.pvd\n"
+    "  regress DIR     run every model of DIR that has a reference file NAME.ref beside\n"
+    "                  it and compare the quantities it names with their reference values;\n"
+    "                  print each difference and a summary (FILE.ref: only that file)\n"
     "  help COMMAND    what COMMAND does\n"
     "FILE '-' reads the model from standard input; '--' ends the options.\n"
     "\n"
@@ -54,6 +58,8 @@ static const char usage_text[] =
     "  --vary NAME=DIST  study: normal(R%) or uniform(R%) on let NAME's own value\n"
     "  --seed S        study: the random seed of --monte-carlo (default 1)\n"
     "  -j, --jobs N    study: run the cases in N processes\n"
+    "  --update        regress: rewrite the reference values with those computed now\n"
+    "                  (comments, keys, order and tolerances kept)\n"
     "  --modes[=N]     draw: the lowest N modes too (without N: as many as the model's\n"
     "                  'analysis modal { modes N }' asks, at most 24)\n"
     "  --max-bodies N  refuse models of more than N bodies (default 2000000)\n"
@@ -68,9 +74,9 @@ static const char usage_text[] =
     "  -h, --help      this text\n"
     "  --version       the version\n"
     "\n"
-    "exit status: 0 ok, 1 an analysis failed or was interrupted, 2 usage error,\n"
-    "  3 model error, 4 cannot write output, 5 out of memory; a study: 64 + the\n"
-    "  number of cases that failed (127: 63 or more)\n";
+    "exit status: 0 ok, 1 an analysis failed or was interrupted (regress: a difference, or a\n"
+    "  model that does not run), 2 usage error, 3 model error, 4 cannot write output,\n"
+    "  5 out of memory; a study: 64 + the number of cases that failed (127: 63 or more)\n";
 
 static int usage(const char *msg)
 {
@@ -119,6 +125,35 @@ static char *trimmed(const char *s, size_t n)
     return strndup(s, n);
 }
 
+static const char command_list[] =
+    "check, matrices, run, static, modal, transient, statespace, frequency, draw, regress or study";
+
+/* 'mrb regress': each path a folder of models and their reference files,
+ * or one reference file. */
+static int regress(char **path, int n, int flags, const long *limits)
+{
+    mrb_regress_stats st = {0};
+    mrb_interrupt_install();
+    mrb_diag *d = mrb_diag_new(stderr);
+    for (int i = 0; i < MRB_NLIMITS; i++)
+        if (limits[i])
+            mrb_diag_set_limit(d, i, limits[i]);
+    int rc = 0;
+    for (int i = 0; i < n && !mrb_was_interrupted(); i++) {
+        struct stat sb;
+        int r = stat(path[i], &sb) == 0 && S_ISDIR(sb.st_mode) ? mrb_regress_dir(stdout, path[i], flags, &st, d)
+                                                               : mrb_regress_file(stdout, path[i], flags, &st, d);
+        if (r == MRB_EOUTPUT || (r && !rc))
+            rc = r;
+    }
+    if (!(flags & MRB_REGRESS_QUIET))
+        mrb_regress_summary(stdout, &st);
+    mrb_diag_free(&d);
+    if (mrb_was_interrupted() && !rc)
+        rc = 1;
+    return rc == MRB_EOUTPUT ? EXIT_OUTPUT : rc ? EXIT_ANALYSIS : EXIT_OK;
+}
+
 /* The help of one command, for 'mrb help COMMAND'. */
 static int help_command(const char *c)
 {
@@ -139,8 +174,7 @@ static int help_command(const char *c)
         }
         p = e;
     }
-    fprintf(stderr, "mrb: help: unknown command '%s' (expected check, matrices, run, static, modal, transient, "
-                    "statespace, frequency, draw or study)\n", c);
+    fprintf(stderr, "mrb: help: unknown command '%s' (expected %s)\n", c, command_list);
     return EXIT_USAGE;
 }
 
@@ -235,7 +269,8 @@ int main(int argc, char **argv)
     const char *table = NULL, *vary[64];     /* study */
     int nvary = 0, ncases = 0, jobs = 1;
     unsigned long seed = 1;
-    enum { O_NOPLOT = 256, O_VERSION, O_MODES, O_TABLE, O_MC, O_VARY, O_SEED, O_LIMIT };
+    int update = 0;                          /* regress --update */
+    enum { O_NOPLOT = 256, O_VERSION, O_MODES, O_TABLE, O_MC, O_VARY, O_SEED, O_UPDATE, O_LIMIT };
     static const struct option longopts[] = {
         {"help", no_argument, NULL, 'h'},         {"version", no_argument, NULL, O_VERSION},
         {"quiet", no_argument, NULL, 'q'},        {"no-plot", no_argument, NULL, O_NOPLOT},
@@ -244,6 +279,7 @@ int main(int argc, char **argv)
         {"table", required_argument, NULL, O_TABLE}, {"monte-carlo", required_argument, NULL, O_MC},
         {"vary", required_argument, NULL, O_VARY}, {"seed", required_argument, NULL, O_SEED},
         {"jobs", required_argument, NULL, 'j'},
+        {"update", no_argument, NULL, O_UPDATE},
         {"max-bodies", required_argument, NULL, O_LIMIT + MRB_LIMIT_BODIES},
         {"max-iterations", required_argument, NULL, O_LIMIT + MRB_LIMIT_ITERATIONS},
         {"max-evaluations", required_argument, NULL, O_LIMIT + MRB_LIMIT_EVALUATIONS},
@@ -303,6 +339,9 @@ int main(int argc, char **argv)
                 seed = (unsigned long)v;
             break;
         }
+        case O_UPDATE:
+            update = 1;
+            break;
         case O_MODES: {
             char *end;
             long v = optarg ? strtol(optarg, &end, 10) : -1;
@@ -358,42 +397,52 @@ int main(int argc, char **argv)
         }
         }
     }
-    for (int i = optind; i < argc; i++) {
-        if (!cmd)
-            cmd = argv[i];
-        else if (!file)
-            file = argv[i];
-        else
-            return usage("too many arguments");
-    }
+    char **pos = argv + optind;              /* the command and its arguments */
+    int npos = argc - optind;
+    cmd = npos ? pos[0] : NULL;
+    file = npos > 1 ? pos[1] : NULL;
     if (cmd && !strcmp(cmd, "help"))
-        return file ? help_command(file) : (fputs(usage_text, stdout), EXIT_OK);
+        return npos > 2 ? usage("too many arguments")
+               : file   ? help_command(file)
+                        : (fputs(usage_text, stdout), EXIT_OK);
     if (!cmd)
         return usage(NULL);
-    static const char *const cmds[] = {"check", "matrices", "run", "static", "modal", "transient", "statespace",
-                                       "frequency", "draw", "study"};
+    static const char *const cmds[] = {"check", "matrices", "run",       "static", "modal",
+                                       "transient", "statespace", "frequency", "draw", "regress", "study"};
     int c = -1;
-    for (int i = 0; i < 10; i++)
+    for (int i = 0; i < (int)(sizeof cmds / sizeof *cmds); i++)
         if (!strcmp(cmd, cmds[i]))
             c = i;
     if (c < 0) {
-        fprintf(stderr, "mrb: unknown command '%s' (expected check, matrices, run, static, modal, transient, statespace, frequency, draw or study)\n", cmd);
+        fprintf(stderr, "mrb: unknown command '%s' (expected %s)\n", cmd, command_list);
         return EXIT_USAGE;
     }
+    if (c == 9) {
+        if (ndefs || outdir || draw_modes || table || ncases || nvary || jobs != 1)
+            return usage("regress takes its overrides from the reference files ('define NAME VALUE') and writes "
+                         "no results: -D, -P, -o, --modes and the study's options go with the other commands");
+        if (npos < 2)
+            return usage("regress expects a folder of models and reference files, or a reference file");
+        return regress(pos + 1, npos - 1, (update ? MRB_REGRESS_UPDATE : 0) | (quiet ? MRB_REGRESS_QUIET : 0), limits);
+    }
+    if (npos > 2)
+        return usage("too many arguments");
+    if (update)
+        return usage("--update goes with the command regress");
     if (!file)
         return usage("a model FILE is expected after the command");
     if (draw_modes && c != 8)
         return usage("--modes goes with the command draw");
-    if ((table || ncases || nvary || jobs != 1) && c != 9)
+    if ((table || ncases || nvary || jobs != 1) && c != 10)
         return usage("--table, --monte-carlo, --vary and -j go with the command study");
-    if (c == 9 && !table == !ncases)
+    if (c == 10 && !table == !ncases)
         return usage("mrb study takes either --table PARAMS.csv or --monte-carlo N");
-    if (c == 9 && table && nvary)
+    if (c == 10 && table && nvary)
         return usage("--vary goes with --monte-carlo, not with --table");
     int rank = 0, nranks = 1;
 #ifdef HAVE_MPI
     /* under mpirun (Open MPI, or a PMI launcher), the ranks share the cases */
-    int under_mpi = c == 9 && (getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMI_SIZE") || getenv("PMIX_RANK"));
+    int under_mpi = c == 10 && (getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMI_SIZE") || getenv("PMIX_RANK"));
     if (under_mpi) {
         MPI_Init(&argc, &argv);
         MPI_Comm_rank(MPI_COMM_WORLD, &rank);
@@ -554,7 +603,7 @@ int main(int argc, char **argv)
             status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;
         break;
     }
-    case 9:
+    case 10:
         status = run_study(out, file, defs, ndefs, table, ncases, seed, vary, nvary, jobs, rank, nranks, dir, d);
         break;
     case 6: {
