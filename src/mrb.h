@@ -384,7 +384,28 @@ typedef struct mrb_model {
     int njoint, nmpc;
     mrb_joint *joint;
     mrb_mpc *mpc;
+    /* the parameters: every 'let' outside for and if whose value is a
+       number, in the order of the model (the sensitivity analysis's
+       parameters) */
+    int nlet;
+    struct mrb_let *let;
+    /* what the model was read from, so that it can be read again with other
+       values of its lets (mrb_model_reread): its text and its overrides */
+    char *text;
+    size_t textlen;
+    int ndef;
+    struct mrb_define *def;  /* copies, owned by the model */
 } mrb_model;
+
+/* A parameter: 'let NAME = EXPRESSION' of a number. */
+typedef struct mrb_let {
+    char *name;
+    double value;            /* SI (an angle in rad, a frequency in Hz) */
+    char unit[48];           /* its SI unit: "N/m", "m", "rad", "Hz", "1" (dimensionless);
+                                "SI" for a plain number, which takes the unit of its use */
+    int plain;               /* a plain number (section 2 of doc/language.md) */
+    mrb_loc loc;
+} mrb_let;
 
 /* A -D override: name=value, value is an expression of the language. */
 typedef struct mrb_define {
@@ -394,6 +415,10 @@ typedef struct mrb_define {
     const char *file;        /* instead of name and value: a parameter file of
                                 'let NAME = VALUE' lines, each overriding the
                                 model's 'let NAME' (-D NAME=VALUE wins over it) */
+    int si;                  /* 1: instead of value, the number x in SI units with
+                                the dimension of the let's own value, which must
+                                be a number (value is then ignored) */
+    double x;
 } mrb_define;
 
 /* Parse and evaluate a model.  Returns NULL and reports through d on any
@@ -405,6 +430,11 @@ MRB_API mrb_model *mrb_parse_string(const char *name, const char *text,
 MRB_API mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t len,
                             mrb_define *defs, int ndefs, mrb_diag *d);
 MRB_API void mrb_model_free(mrb_model **m);
+/* m read again from the text it was read from, with its overrides and then
+ * defs[0 .. ndefs) (which win over them): the same model at other values of
+ * its lets, such as {.name = "kz", .si = 1, .x = 6e5}.  NULL after an error
+ * reported through d. */
+MRB_API mrb_model *mrb_model_reread(const mrb_model *m, const mrb_define *defs, int ndefs, mrb_diag *d);
 
 /* The model as analysis a sees it: *v is a shallow copy of m whose loads
  * and base motion are those a->loads selects (all loads and the one base

@@ -24,6 +24,34 @@ const char *const mrb_keyword_name[] = {
 
 static int parse_define(ev *e, mrb_define *def, mrb_node **out);
 
+/* A number-valued let outside for and if: a parameter of the model
+ * (mrb_model.let), with its SI unit for the sensitivity's headers. */
+static void record_let(ev *e, const mrb_node *n, const value *v)
+{
+    mrb_model *m = e->m;
+    m->let = mrbl_grow(m->let, m->nlet, &e->caplets, sizeof *m->let);
+    mrb_let *l = &m->let[m->nlet++];
+    memset(l, 0, sizeof *l);
+    l->name = mrb_xstrdup(n->s);
+    l->value = v->x;
+    l->plain = v->free;
+    l->loc = n->loc;
+    mrb_dim d = v->d;
+    int base = d.e[0] || d.e[1] || d.e[2];
+    if (v->free)
+        snprintf(l->unit, sizeof l->unit, "SI");
+    else if (!base)
+        snprintf(l->unit, sizeof l->unit, "%s", d.e[MRB_DIM_ANGLE] ? "rad" : "1");
+    else if (mrb_dim_eq(d, mrb_dim_freq))
+        snprintf(l->unit, sizeof l->unit, "%s", d.e[MRB_DIM_CYCLE] ? "Hz" : "rad/s");
+    else {
+        mrb_dim_str(d, l->unit, sizeof l->unit);
+        char *paren = strstr(l->unit, " (");
+        if (paren)
+            *paren = '\0';
+    }
+}
+
 void mrbl_do_let(ev *e, const mrb_node *n)
 {
     if (n->broken) {                 /* a syntax error, reported: uses stay quiet */
@@ -50,6 +78,7 @@ void mrbl_do_let(ev *e, const mrb_node *n)
         return;
     }
     const mrb_node *x = n->a;
+    const mrb_define *si = NULL;     /* the last override, when it is a number in SI */
     for (int i = 0; i < e->npdef; i++)
         if (!strcmp(e->pdef[i].let->s, n->s)) {
             e->pdef[i].used = 1;
@@ -57,6 +86,11 @@ void mrbl_do_let(ev *e, const mrb_node *n)
         }
     for (int i = 0; i < e->ndefs; i++)
         if (e->defs[i].name && !strcmp(e->defs[i].name, n->s)) {
+            si = e->defs[i].si ? &e->defs[i] : NULL;
+            if (si) {                /* x stays: it gives the dimension */
+                e->defs[i].used = 1;
+                continue;
+            }
             /* parsed once, also for a local let that runs in every pass */
             if (!e->defs[i].used && !parse_define(e, &e->defs[i], &e->defnode[i]))
                 e->defnode[i] = NULL;
@@ -65,17 +99,24 @@ void mrbl_do_let(ev *e, const mrb_node *n)
                 return;              /* its error is reported */
             x = e->defnode[i];
         }
+    value v = mrbl_eval(e, x);
+    if (si && v.k != V_ERR && v.k != V_NUM) {
+        mrb_error(e->d, n->loc, "-D %s: a value in SI units replaces a number, and 'let %s' is %s", n->s, n->s,
+                  mrbl_kind_name(&v));
+        v = err_value;
+    } else if (si && v.k == V_NUM)
+        v.x = si->x;                 /* the let's own dimension, and plain if it was */
     if (e->nest) {                   /* inside for / if: local to the block */
-        value v = mrbl_eval(e, x);
         if (v.k != V_ERR)
             mrbl_bind_local(e, n->s, v, n->loc);
         return;
     }
-    value v = mrbl_eval(e, x);
     if (v.k == V_ERR) {
         mrb_tab_put(&e->failed_lets, mrb_arena_strdup(&e->perm, n->s, strlen(n->s)), 1);
         return;
     }
+    if (v.k == V_NUM)
+        record_let(e, n, &v);
     if (e->nlet == e->caplet) {
         e->caplet = e->caplet ? 2 * e->caplet : 64;
         e->letname = mrb_xrealloc(e->letname, (size_t)e->caplet * sizeof *e->letname);
@@ -246,6 +287,40 @@ void mrbl_on_statement(void *user, const mrb_node *n)
     mrb_arena_reset(&e->tmp);
 }
 
+/* What m was read from, for mrb_model_reread: its text (d's copy of it)
+ * and copies of its overrides. */
+static void keep_source(mrb_model *m, const mrb_diag *d, int src, const mrb_define *defs, int ndefs)
+{
+    size_t len = 0;
+    const char *text = mrb_diag_source_text(d, src, &len);
+    m->text = mrb_xmalloc(len + 1);
+    memcpy(m->text, text ? text : "", len);
+    m->text[len] = '\0';
+    m->textlen = len;
+    m->def = mrb_xcalloc((size_t)ndefs + 1, sizeof *m->def);
+    m->ndef = ndefs;
+    for (int i = 0; i < ndefs; i++) {
+        m->def[i] = defs[i];
+        m->def[i].used = 0;
+        m->def[i].name = defs[i].name ? mrb_xstrdup(defs[i].name) : NULL;
+        m->def[i].value = defs[i].value ? mrb_xstrdup(defs[i].value) : NULL;
+        m->def[i].file = defs[i].file ? mrb_xstrdup(defs[i].file) : NULL;
+    }
+}
+
+mrb_model *mrb_model_reread(const mrb_model *m, const mrb_define *defs, int ndefs, mrb_diag *d)
+{
+    int n = m->ndef + ndefs;
+    mrb_define *all = mrb_xcalloc((size_t)n + 1, sizeof *all);
+    if (m->ndef)
+        memcpy(all, m->def, (size_t)m->ndef * sizeof *all);
+    if (ndefs)
+        memcpy(all + m->ndef, defs, (size_t)ndefs * sizeof *all);
+    mrb_model *r = mrb_parse_buffer(m->file, m->text ? m->text : "", m->textlen, all, n, d);
+    free(all);
+    return r;
+}
+
 /* src: the text's index in d, which holds the text for the messages. */
 static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, mrb_diag *d)
 {
@@ -327,6 +402,7 @@ static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, 
         mrb_model_free(&e.m);
         return NULL;
     }
+    keep_source(e.m, d, src, defs, ndefs);
     return e.m;
 }
 

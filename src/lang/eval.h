@@ -37,6 +37,7 @@ typedef struct ev {
     mrb_arena perm;          /* let values and time functions */
     mrb_tab lets, bodies, mounts, links, loads, failed, failed_lets, joints, mpcs, partnames;
     int nlet, caplet;
+    int caplets;             /* of m->let */
     const char **letname;
     value *letval;
     mrb_loc *letloc;

@@ -100,6 +100,16 @@ void mrb_model_free(mrb_model **mp)
     free(m->link);
     free(m->load);
     free(m->analysis);
+    for (int i = 0; i < m->nlet; i++)
+        free(m->let[i].name);
+    free(m->let);
+    for (int i = 0; i < m->ndef; i++) {
+        free((char *)m->def[i].name);
+        free((char *)m->def[i].value);
+        free((char *)m->def[i].file);
+    }
+    free(m->def);
+    free(m->text);
     free(m->title);
     free(m->file);
     free(m);
