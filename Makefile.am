@@ -23,11 +23,11 @@ element_sources = src/element/element.h src/element/element.c src/element/mount.
 solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/modes.c \
 	src/solve/static.c src/solve/reaction.c src/solve/modal_dense.c src/solve/modal_sparse.c src/solve/rigid.c \
 	src/solve/damped.c src/solve/transient.c src/solve/modaltrans.c src/solve/frequency.h src/solve/frequency.c \
-	src/solve/modalfreq.c src/solve/srs.c src/solve/spectrum.c \
+	src/solve/modalfreq.c src/solve/srs.c src/solve/spectrum.c src/solve/sensitivity.c \
 	src/solve/statespace.c src/solve/sundials_compat.h
 output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/check.c \
 	src/output/matrices.c src/output/static.c src/output/modal.c src/output/transient.c \
-	src/output/frequency.c src/output/random.c src/output/spectrum.c src/output/statespace.c \
+	src/output/frequency.c src/output/random.c src/output/spectrum.c src/output/sensitivity.c src/output/statespace.c \
 	src/output/summary.c src/output/scene.h src/output/scene.c src/output/draw.c src/output/vtk.c src/output/flat.c
 
 libmrbcore_la_SOURCES = src/mrb.h $(base_sources) $(lang_sources) $(model_sources) \
@@ -38,7 +38,7 @@ BUILT_SOURCES = grammar/parser.h
 libmrb_la_SOURCES =
 nodist_EXTRA_libmrb_la_SOURCES = dummy.c
 libmrb_la_LIBADD = libmrbcore.la
-libmrb_la_LDFLAGS = -version-info 3:0:3 -no-undefined
+libmrb_la_LDFLAGS = -version-info 4:0:4 -no-undefined
 
 pkgconfigdir = $(libdir)/pkgconfig
 pkgconfig_DATA = mrb.pc
@@ -86,7 +86,9 @@ CLEANFILES += src/python/mrb/_paths.py
 # ---- tests --------------------------------------------------------------
 check_PROGRAMS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
 	tests/test_transient tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_models tests/test_lanczos \
-	tests/test_output tests/test_elements tests/test_joints
+	tests/test_output tests/test_elements tests/test_joints tests/test_sensitivity
+tests_test_sensitivity_SOURCES = tests/test_sensitivity.c tests/check.h
+tests_test_sensitivity_LDADD = libmrbcore.la
 tests_test_elements_SOURCES = tests/test_elements.c tests/check.h tests/fixture.h
 tests_test_elements_LDADD = libmrbcore.la
 tests_test_joints_SOURCES = tests/test_joints.c tests/check.h tests/fixture.h
@@ -117,6 +119,7 @@ tests_test_lanczos_SOURCES = tests/test_lanczos.c tests/check.h tests/fixture.h
 tests_test_lanczos_LDADD = libmrbcore.la
 
 TESTS = tests/test_geom tests/test_assembly tests/test_elements tests/test_joints tests/test_analysis tests/test_lang \
+	tests/test_sensitivity \
 	tests/test_transient tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_lanczos tests/test_models \
 	tests/test_output tests/cli.sh tests/figures.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh tests/security.sh \
 	tests/editors.sh tests/draw.sh tests/python.sh

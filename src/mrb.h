@@ -246,7 +246,8 @@ typedef struct mrb_load {
     double speed;
 } mrb_load;
 
-enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY, MRB_AN_RANDOM, MRB_AN_SPECTRUM };
+enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY, MRB_AN_RANDOM, MRB_AN_SPECTRUM,
+       MRB_AN_SENSITIVITY };
 enum { MRB_COMBINE_SRSS, MRB_COMBINE_CQC, MRB_COMBINE_ABS };
 /* The quantities a frequency analysis writes in the units its 'units' asks. */
 enum { MRB_Q_DISP, MRB_Q_VEL, MRB_Q_ACC, MRB_Q_ANGLE, MRB_Q_AVEL, MRB_Q_AACC, MRB_Q_FORCE, MRB_Q_MOMENT, MRB_NQ };
@@ -332,6 +333,8 @@ typedef struct mrb_analysis {
        (0: the model's own modal damping) */
     int combine;
     double zeta;
+    char *params;            /* sensitivity: patterns of its lets, NULL = every one */
+    mrb_loc params_loc;
 } mrb_analysis;
 /* analysis random: one stationary input with its PSD, breakpoints
  * (f Hz, S) interpolated log-log. */
@@ -384,13 +387,9 @@ typedef struct mrb_model {
     int njoint, nmpc;
     mrb_joint *joint;
     mrb_mpc *mpc;
-    /* the parameters: every 'let' outside for and if whose value is a
-       number, in the order of the model (the sensitivity analysis's
-       parameters) */
-    int nlet;
+    int nlet;                /* the parameters: each 'let' of a number outside for and if */
     struct mrb_let *let;
-    /* what the model was read from, so that it can be read again with other
-       values of its lets (mrb_model_reread): its text and its overrides */
+    /* what it was read from, for mrb_model_reread: its text and overrides */
     char *text;
     size_t textlen;
     int ndef;
@@ -627,6 +626,56 @@ MRB_API void mrb_torque_roll_axis(const mrb_body *b, const double e[3], double t
  * body b in mode k and the unit axis ax; NAN when the body's rotation holds
  * less than 1e-6 of the mode's kinetic energy (its axis is then noise). */
 MRB_API double mrb_mode_axis_angle(const mrb_modal *r, int k, int b, const double ax[3]);
+
+/* ---- sensitivity (solve/sensitivity.c, output/sensitivity.c, doc/theory.md) */
+
+#define MRB_SENS_REPEATED 1e-6        /* frequencies closer than this (relative) are one */
+#define MRB_SENS_STEP 1e-6            /* the differences' step: h = this x |p|, this when p = 0 */
+#define MRB_SENS_ROUNDOFF 1e-12       /* a change 2 h dx/dp below this x |x| (omega^2; max |q|) is 0 */
+#define MRB_SENS_SHARE_ROUNDOFF 1e-11 /* and a share's below this many percentage points */
+#define MRB_SENS_ENERGY_MAX 20000000L /* numbers of denergy kept at most */
+
+/* dlam[k] = d omega_k^2 / dp of the modes r of sys (sys->n or sys->nfull
+ * coordinates) from sp, sm, the model assembled at p + h and p - h:
+ * phi_k' (dK - omega_k^2 dM) phi_k, dK = (K(p + h) - K(p - h)) / 2h of the
+ * solver's T' K T, dM alike; a cluster of repeated frequencies gets the
+ * eigenvalues of Phi' (dK - omega^2 dM) Phi over it, increasing.  cluster[k]
+ * (may be NULL): the size of mode k's cluster, 1 alone, 0 rigid (dlam 0).
+ * 0, or -1 after an error (a step changes the joints' free coordinates). */
+MRB_API int mrb_eigen_derivatives(const mrb_system *sys, const mrb_modal *r, const mrb_system *sp,
+                                  const mrb_system *sm, double h, double *dlam, int *cluster, mrb_diag *d);
+
+/* The sensitivity to each parameter j, per SI unit of it: of the frequencies
+ * (analytic), the energy shares and the static deflection (central
+ * differences).  dfreq[j nmodes + k], denergy[(j nmodes + k) n + i], dq[j n + i]. */
+typedef struct mrb_sensitivity_result {
+    int nparam;
+    int *param;              /* each one's index in m->let */
+    double *step;            /* each one's step h */
+    int nmodes, nrigid;
+    long n;                  /* the bodies' coordinates, sys->nfull */
+    double *freq;            /* nmodes, Hz */
+    int *cluster;            /* nmodes: its cluster's size (1 alone), 0 rigid */
+    double *dfreq;           /* nparam x nmodes: Hz per unit */
+    double *energy;          /* n x nmodes: percent (modal_energy.csv) */
+    double *denergy;         /* nparam x nmodes x n: percent per unit, NAN where not defined (rigid,
+                                repeated, the mode changed); NULL above MRB_SENS_ENERGY_MAX */
+    int has_static;          /* 0: the supports leave rigid-body motions, no deflection */
+    double *q, *dq;          /* n: the static deflection (m, rad); nparam x n: its derivatives */
+} mrb_sensitivity_result;
+/* The sensitivity of m to the lets matching params[0 .. nparams)
+ * (mrb_name_match; nparams 0: a->params, else every let), each pattern
+ * matching one; a (may be NULL): a->nmodes reported, a->loads the static
+ * case.  m is read again quietly at p +- h (mrb_model_reread, in SI); an
+ * error there is reported once.  0, or -1 after an error. */
+MRB_API int mrb_sensitivity(const mrb_model *m, const mrb_analysis *a, const char *const *params, int nparams,
+                            mrb_sensitivity_result *r, mrb_diag *d);
+MRB_API void mrb_sensitivity_free(mrb_sensitivity_result *r);
+/* Tables on f; sensitivity.csv, _energy.csv and _static.csv in dir (NULL: none). */
+MRB_API int mrb_write_sensitivity(FILE *f, const mrb_model *m, const mrb_analysis *a,
+                                  const mrb_sensitivity_result *r, const char *dir, mrb_diag *d);
+MRB_API int mrb_run_sensitivity(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                                const char *dir, mrb_diag *d);
 
 /* ---- transient (transient.c) ------------------------------------------ */
 

@@ -37,7 +37,14 @@ static int query(const mrb_model *m, char *q, double *out)
         if (!strcmp(w[0], "nmount")) return *out = m->nmount, 1;
         if (!strcmp(w[0], "nload")) return *out = m->nload, 1;
         if (!strcmp(w[0], "nanalysis")) return *out = m->nanalysis, 1;
+        if (!strcmp(w[0], "nlet")) return *out = m->nlet, 1;
     }
+    if (n == 3 && !strcmp(w[0], "let"))          /* "let kz value", "let kz plain" */
+        for (int i = 0; i < m->nlet; i++)
+            if (!strcmp(m->let[i].name, w[1])) {
+                if (!strcmp(w[2], "value")) return *out = m->let[i].value, 1;
+                if (!strcmp(w[2], "plain")) return *out = m->let[i].plain, 1;
+            }
     if (n == 2 && !strcmp(w[0], "rayleigh") && (!strcmp(w[1], "alpha") || !strcmp(w[1], "beta")))
         return *out = m->rayleigh[w[1][0] == 'b'], 1;
     if (n == 2 && !strcmp(w[0], "gravity") && axis(w[1]) >= 0)

@@ -336,6 +336,7 @@ int main(int argc, char **argv)
                    : a->kind == MRB_AN_TRANSIENT   ? mrb_run_transient(out, m, &sys, a, dir, d)
                    : a->kind == MRB_AN_RANDOM      ? mrb_run_random(out, m, &sys, a, dir, d)
                    : a->kind == MRB_AN_SPECTRUM    ? mrb_run_spectrum(out, m, &sys, a, dir, d)
+                   : a->kind == MRB_AN_SENSITIVITY ? mrb_run_sensitivity(out, m, &sys, a, dir, d)
                                                    : mrb_run_frequency(out, m, &sys, a, dir, d);
             if (rc && status == EXIT_OK)
                 status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;

@@ -33,7 +33,7 @@ static int body_of(ev *e, const mrb_node *n)
 }
 
 
-static const char *const setting_names[6][24] = {
+static const char *const setting_names[7][24] = {
     {"time", "loads"},
     {"modes", "torque_roll", "output"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
@@ -41,7 +41,47 @@ static const char *const setting_names[6][24] = {
     {"from", "points", "log", "linear", "output", "point", "bodies", "mounts", "at", "resonances", "loads", "units"},
     {"from", "points", "input", "correlation", "point", "bodies", "mounts", "output", "method", "modes"},
     {"input", "combine", "modes", "zeta", "point", "bodies", "mounts", "output"},
+    {"parameters", "modes", "loads"},
 };
+
+/* 'parameters "k* tilt"': the lets a sensitivity analysis differentiates
+ * by, each word matching a number-valued let defined before it.  Returns 0
+ * after an error. */
+static int sensitivity_parameters(ev *e, mrb_analysis *a, const mrb_node *s)
+{
+    value v = s->a->kind == N_STRING ? mrbl_eval(e, s->a) : err_value;
+    if (v.k != V_STRING || s->b || s->op) {
+        mrb_error(e->d, s->a->loc, "parameters expects names of lets in quotes, such as \"k*\" or \"kz tilt\"");
+        return 0;
+    }
+    const char *p = v.s;
+    char w[256];
+    size_t len;
+    int nw = 0;
+    while ((len = mrb_next_word(&p, w, sizeof w)) > 0) {
+        nw++;
+        int found = 0;
+        for (int i = 0; !found && i < e->m->nlet; i++)
+            found = mrb_name_match(w, e->m->let[i].name);
+        if (found)
+            continue;
+        const value *other = len < sizeof w ? mrbl_lookup(e, w) : NULL;
+        if (other && other->k != V_NUM)
+            mrb_error(e->d, s->a->loc, "parameter '%s' is %s: a sensitivity is to a number", w,
+                      mrbl_kind_name(other));
+        else
+            mrb_error(e->d, s->a->loc, "\"%s\" matches no 'let' of a number defined before this analysis (patterns "
+                      "use * and ?)", w);
+        return 0;
+    }
+    if (!nw) {
+        mrb_error(e->d, s->a->loc, "parameters names no let: write the names of lets in quotes, such as \"k*\"");
+        return 0;
+    }
+    a->params = mrb_xstrdup(v.s);
+    a->params_loc = s->a->loc;
+    return 1;
+}
 
 /* 'units "mm gn kN deg"': the units a frequency analysis writes its
  * quantities in, each word a unit of displacement, velocity, acceleration,
@@ -389,7 +429,8 @@ static int modal_torque_roll(ev *e, mrb_analysis *a, const mrb_node *s)
 
 void mrbl_do_analysis(ev *e, const mrb_node *blk)
 {
-    static const char *const kinds[] = {"static", "modal", "transient", "frequency", "random", "spectrum"};
+    static const char *const kinds[] = {"static", "modal", "transient", "frequency", "random", "spectrum",
+                                        "sensitivity"};
     static const char *const later[] = {"harmonic"};
     if (!strcmp(blk->s, "statespace")) {
         mrb_error(e->d, blk->loc, "the state-space form is a command, not an analysis: run 'mrb statespace FILE'");
@@ -405,19 +446,19 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
         a.uscale[q] = 1;
         snprintf(a.uname[q], sizeof a.uname[q], "%s", si[q]);
     }
-    for (int i = 0; i < 6; i++)
+    for (int i = 0; i < 7; i++)
         if (!strcmp(blk->s, kinds[i]))
             a.kind = i;
     if (a.kind < 0) {
         for (int i = 0; i < 1; i++)
             if (!strcmp(blk->s, later[i])) {
                 mrb_error(e->d, blk->loc, "analysis '%s' is not available in this version of mrb "
-                          "(available: static, modal, transient, frequency, random, spectrum)", blk->s);
+                          "(available: static, modal, transient, frequency, random, spectrum, sensitivity)", blk->s);
                 return;
             }
-        const char *hint = mrb_suggest(blk->s, kinds, 6);
-        mrb_error(e->d, blk->loc, "unknown analysis '%s'%s%s%s (expected static, modal, transient, frequency, random "
-                  "or spectrum)", blk->s,
+        const char *hint = mrb_suggest(blk->s, kinds, 7);
+        mrb_error(e->d, blk->loc, "unknown analysis '%s'%s%s%s (expected static, modal, transient, frequency, random, "
+                  "spectrum or sensitivity)", blk->s,
                   hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
         return;
     }
@@ -497,6 +538,11 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
                 a.loads = mrb_xstrdup(v.s);
                 a.loads_loc = s->a->loc;
             }
+            continue;
+        }
+        if (a.kind == MRB_AN_SENSITIVITY && !strcmp(s->s, "parameters")) {
+            if (!sensitivity_parameters(e, &a, s))
+                bad = 1;
             continue;
         }
         if (a.kind == MRB_AN_SPECTRUM && (!strcmp(s->s, "input") || !strcmp(s->s, "combine") ||

@@ -366,6 +366,9 @@ static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, 
     for (int i = 0; i < e.m->nanalysis; i++) {
         mrb_model cv = {0};
         const mrb_analysis *a = &e.m->analysis[i];
+        if (a->kind == MRB_AN_SENSITIVITY && !a->params && !e.m->nlet)
+            mrb_error(d, a->loc, "analysis sensitivity differentiates by the model's parameters, and it has none: "
+                      "give a value a name with 'let NAME = VALUE' and use the name");
         if (a->kind != MRB_AN_FREQUENCY)
             continue;
         if (!(a->f_from > 0) && mrb_model_case(e.m, a, &cv)->base)

@@ -161,7 +161,8 @@ void mrbl_check_cases(ev *e)
     }
     for (int i = 0; i < m->nanalysis; i++) {
         mrb_analysis *a = &m->analysis[i];
-        int applies = a->kind == MRB_AN_STATIC || a->kind == MRB_AN_TRANSIENT || a->kind == MRB_AN_FREQUENCY;
+        int applies = a->kind == MRB_AN_STATIC || a->kind == MRB_AN_TRANSIENT || a->kind == MRB_AN_FREQUENCY ||
+                      a->kind == MRB_AN_SENSITIVITY;
         if (!applies)
             continue;
         if (!a->loads) {

@@ -20,6 +20,8 @@ void mrb_analysis_clear(mrb_analysis *a)
     free(a->mounts);
     free(a->loads);
     a->loads = NULL;
+    free(a->params);
+    a->params = NULL;
     free(a->frag_f);
     free(a->frag_a);
     a->frag_f = a->frag_a = NULL;

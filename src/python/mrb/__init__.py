@@ -29,7 +29,7 @@ import scipy.sparse
 __all__ = ["Model", "Modes", "Response", "MrbError", "MrbWarning", "ANALYSES"]
 
 # the kinds of analysis, in the order of mrb.h's MRB_AN_*
-ANALYSES = ("static", "modal", "transient", "frequency", "random", "spectrum")
+ANALYSES = ("static", "modal", "transient", "frequency", "random", "spectrum", "sensitivity")
 _TRANSIENT, _FREQUENCY = 2, 3
 
 
