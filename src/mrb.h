@@ -246,7 +246,8 @@ typedef struct mrb_load {
     double speed;
 } mrb_load;
 
-enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY, MRB_AN_RANDOM, MRB_AN_SPECTRUM };
+enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY, MRB_AN_RANDOM, MRB_AN_SPECTRUM,
+       MRB_AN_SENSITIVITY };
 enum { MRB_COMBINE_SRSS, MRB_COMBINE_CQC, MRB_COMBINE_ABS };
 /* The quantities a frequency analysis writes in the units its 'units' asks. */
 enum { MRB_Q_DISP, MRB_Q_VEL, MRB_Q_ACC, MRB_Q_ANGLE, MRB_Q_AVEL, MRB_Q_AACC, MRB_Q_FORCE, MRB_Q_MOMENT, MRB_NQ };
@@ -332,6 +333,8 @@ typedef struct mrb_analysis {
        (0: the model's own modal damping) */
     int combine;
     double zeta;
+    char *params;            /* sensitivity: patterns of its lets, NULL = every one */
+    mrb_loc params_loc;
 } mrb_analysis;
 /* analysis random: one stationary input with its PSD, breakpoints
  * (f Hz, S) interpolated log-log. */
@@ -384,7 +387,24 @@ typedef struct mrb_model {
     int njoint, nmpc;
     mrb_joint *joint;
     mrb_mpc *mpc;
+    int nlet;                /* the parameters: each 'let' of a number outside for and if */
+    struct mrb_let *let;
+    /* what it was read from, for mrb_model_reread: its text and overrides */
+    char *text;
+    size_t textlen;
+    int ndef;
+    struct mrb_define *def;  /* copies, owned by the model */
 } mrb_model;
+
+/* A parameter: 'let NAME = EXPRESSION' of a number. */
+typedef struct mrb_let {
+    char *name;
+    double value;            /* SI (an angle in rad, a frequency in Hz) */
+    char unit[48];           /* its SI unit: "N/m", "m", "rad", "Hz", "1" (dimensionless);
+                                "SI" for a plain number, which takes the unit of its use */
+    int plain;               /* a plain number (section 2 of doc/language.md) */
+    mrb_loc loc;
+} mrb_let;
 
 /* A -D override: name=value, value is an expression of the language. */
 typedef struct mrb_define {
@@ -394,8 +414,10 @@ typedef struct mrb_define {
     const char *file;        /* instead of name and value: a parameter file of
                                 'let NAME = VALUE' lines, each overriding the
                                 model's 'let NAME' (-D NAME=VALUE wins over it) */
-    double scale;            /* with a name and no value: the let's own value
-                                (a number) times scale, as a study varies it */
+    int si;                  /* 1: instead of value, the number x in SI units with
+                                the dimension of the let's own value, which must
+                                be a number (value is then ignored) */
+    double x;
 } mrb_define;
 
 /* Parse and evaluate a model.  Returns NULL and reports through d on any
@@ -407,6 +429,11 @@ MRB_API mrb_model *mrb_parse_string(const char *name, const char *text,
 MRB_API mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t len,
                             mrb_define *defs, int ndefs, mrb_diag *d);
 MRB_API void mrb_model_free(mrb_model **m);
+/* m read again from the text it was read from, with its overrides and then
+ * defs[0 .. ndefs) (which win over them): the same model at other values of
+ * its lets, such as {.name = "kz", .si = 1, .x = 6e5}.  NULL after an error
+ * reported through d. */
+MRB_API mrb_model *mrb_model_reread(const mrb_model *m, const mrb_define *defs, int ndefs, mrb_diag *d);
 
 /* The model as analysis a sees it: *v is a shallow copy of m whose loads
  * and base motion are those a->loads selects (all loads and the one base
@@ -599,6 +626,56 @@ MRB_API void mrb_torque_roll_axis(const mrb_body *b, const double e[3], double t
  * body b in mode k and the unit axis ax; NAN when the body's rotation holds
  * less than 1e-6 of the mode's kinetic energy (its axis is then noise). */
 MRB_API double mrb_mode_axis_angle(const mrb_modal *r, int k, int b, const double ax[3]);
+
+/* ---- sensitivity (solve/sensitivity.c, output/sensitivity.c, doc/theory.md) */
+
+#define MRB_SENS_REPEATED 1e-6        /* frequencies closer than this (relative) are one */
+#define MRB_SENS_STEP 1e-6            /* the differences' step: h = this x |p|, this when p = 0 */
+#define MRB_SENS_ROUNDOFF 1e-12       /* a change 2 h dx/dp below this x |x| (omega^2; max |q|) is 0 */
+#define MRB_SENS_SHARE_ROUNDOFF 1e-11 /* and a share's below this many percentage points */
+#define MRB_SENS_ENERGY_MAX 20000000L /* numbers of denergy kept at most */
+
+/* dlam[k] = d omega_k^2 / dp of the modes r of sys (sys->n or sys->nfull
+ * coordinates) from sp, sm, the model assembled at p + h and p - h:
+ * phi_k' (dK - omega_k^2 dM) phi_k, dK = (K(p + h) - K(p - h)) / 2h of the
+ * solver's T' K T, dM alike; a cluster of repeated frequencies gets the
+ * eigenvalues of Phi' (dK - omega^2 dM) Phi over it, increasing.  cluster[k]
+ * (may be NULL): the size of mode k's cluster, 1 alone, 0 rigid (dlam 0).
+ * 0, or -1 after an error (a step changes the joints' free coordinates). */
+MRB_API int mrb_eigen_derivatives(const mrb_system *sys, const mrb_modal *r, const mrb_system *sp,
+                                  const mrb_system *sm, double h, double *dlam, int *cluster, mrb_diag *d);
+
+/* The sensitivity to each parameter j, per SI unit of it: of the frequencies
+ * (analytic), the energy shares and the static deflection (central
+ * differences).  dfreq[j nmodes + k], denergy[(j nmodes + k) n + i], dq[j n + i]. */
+typedef struct mrb_sensitivity_result {
+    int nparam;
+    int *param;              /* each one's index in m->let */
+    double *step;            /* each one's step h */
+    int nmodes, nrigid;
+    long n;                  /* the bodies' coordinates, sys->nfull */
+    double *freq;            /* nmodes, Hz */
+    int *cluster;            /* nmodes: its cluster's size (1 alone), 0 rigid */
+    double *dfreq;           /* nparam x nmodes: Hz per unit */
+    double *energy;          /* n x nmodes: percent (modal_energy.csv) */
+    double *denergy;         /* nparam x nmodes x n: percent per unit, NAN where not defined (rigid,
+                                repeated, the mode changed); NULL above MRB_SENS_ENERGY_MAX */
+    int has_static;          /* 0: the supports leave rigid-body motions, no deflection */
+    double *q, *dq;          /* n: the static deflection (m, rad); nparam x n: its derivatives */
+} mrb_sensitivity_result;
+/* The sensitivity of m to the lets matching params[0 .. nparams)
+ * (mrb_name_match; nparams 0: a->params, else every let), each pattern
+ * matching one; a (may be NULL): a->nmodes reported, a->loads the static
+ * case.  m is read again quietly at p +- h (mrb_model_reread, in SI); an
+ * error there is reported once.  0, or -1 after an error. */
+MRB_API int mrb_sensitivity(const mrb_model *m, const mrb_analysis *a, const char *const *params, int nparams,
+                            mrb_sensitivity_result *r, mrb_diag *d);
+MRB_API void mrb_sensitivity_free(mrb_sensitivity_result *r);
+/* Tables on f; sensitivity.csv, _energy.csv and _static.csv in dir (NULL: none). */
+MRB_API int mrb_write_sensitivity(FILE *f, const mrb_model *m, const mrb_analysis *a,
+                                  const mrb_sensitivity_result *r, const char *dir, mrb_diag *d);
+MRB_API int mrb_run_sensitivity(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                                const char *dir, mrb_diag *d);
 
 /* ---- transient (transient.c) ------------------------------------------ */
 
@@ -824,7 +901,7 @@ MRB_API int mrb_write_statespace(const mrb_model *m, const mrb_system *sys, cons
 /* A study ('mrb study', output/study.c): one model over many parameter
  * sets.  mrb_study_table reads a CSV whose header names lets and whose rows
  * give their values (expressions, as -D takes); mrb_study_monte_carlo draws
- * n cases of factors on the lets' own values, each vary "NAME=normal(R%)"
+ * n cases of factors on the lets' own values (mrb_model.let), each vary "NAME=normal(R%)"
  * (1 + R/100 z, z standard normal) or "NAME=uniform(R%)" (1 plus or minus
  * R/100), from seed, all drawn before any case runs.  base (-D, -P) applies
  * to every case and must outlive the study.  mrb_study_prepare runs the
@@ -909,73 +986,7 @@ extern MRB_API int mrb_progress;
 /* Run gnuplot on the scripts (default 1). */
 extern MRB_API int mrb_plot;
 
-/* ---- the flat API, for callers through a foreign-function interface
- * (output/flat.c; Python's ctypes in src/python/mrb, doc/python.md) -------
- *
- * Plain pointers, ints and strings, and no structure to mirror.  A handle
- * holds a model read and assembled, its messages and the last result of
- * each kind asked of it; every pointer it returns belongs to it and stays
- * valid until the next call for the same kind of result, or until
- * mrb_handle_close.  Nothing is printed: errors and warnings (each
- * "file:line:col: error: ..." with its source line and a caret) gather in
- * mrb_handle_messages, and a call that fails returns -1 (or NULL) after
- * adding its error there. */
-typedef struct mrb_handle mrb_handle;
-/* Read the model in the file path (text NULL), or the model text named
- * path, with the overrides names[k] = values[k], k < ndefs, each as -D
- * takes it (the value an expression: "600 kN/m"), after those of the
- * parameter file param_file as -P takes it (NULL: none); then assemble it.
- * Returns a handle even when the model has errors (mrb_handle_ok is then
- * 0, the messages say why), NULL only when out of memory. */
-MRB_API mrb_handle *mrb_handle_open(const char *path, const char *text, const char *const *names,
-                                    const char *const *values, int ndefs, const char *param_file);
-MRB_API int mrb_handle_ok(const mrb_handle *h);
-MRB_API const char *mrb_handle_messages(const mrb_handle *h);
-MRB_API void mrb_handle_close(mrb_handle **h);
-/* The model and its system, for a C caller that goes on with the rest of
- * this header (NULL when the model did not read or assemble). */
-MRB_API const mrb_model *mrb_handle_model(const mrb_handle *h);
-MRB_API const mrb_system *mrb_handle_system(const mrb_handle *h);
-/* The coordinates and their labels ("prism.x" ... "prism.gamma"): full 0
- * the solver's, those of M, C, K (with joints or constraints the free
- * ones, sys->n; dofs.txt of mrb matrices), full 1 the bodies' own, six a
- * body (sys->nfull; those of mode shapes, of the rows of T, and
- * body_dofs.txt).  The label is NULL for i out of range. */
-MRB_API long mrb_handle_ndof(const mrb_handle *h, int full);
-MRB_API const char *mrb_handle_dof(const mrb_handle *h, int full, long i);
-/* Matrix which of the system, as mrb matrices writes it: 'M', 'C', 'K'
- * (the solver's coordinates: T' A T of the bodies' matrices with joints),
- * 'L' the loss stiffness sum eta k of the mounts (zero without loss
- * factors), 'T' of u = T q (nfull x n; the identity without joints).  In
- * compressed columns with both triangles, rows sorted in each column:
- * column j holds rowind[colptr[j] .. colptr[j + 1]) with the values val. */
-MRB_API int mrb_handle_matrix(mrb_handle *h, char which, long *nrow, long *ncol, const long **colptr,
-                              const long **rowind, const double **val);
-/* The analyses the model declares, in its order: the kind of analysis i
- * (MRB_AN_*, -1 out of range) and its ordinal among those of its kind
- * (1, 2 ...: its results go to NAME.csv, NAME_2.csv ...). */
-MRB_API int mrb_handle_nanalysis(const mrb_handle *h);
-MRB_API int mrb_handle_analysis(const mrb_handle *h, int i, int *ordinal);
-/* The modes as mrb modal gives them, with the settings of the model's
- * analysis number `analysis` (-1: its first analysis modal, or none):
- * nmodes of them (nmodes <= 0: the analysis's count, all when it gives
- * none), *nrigid at zero frequency; freq in Hz, phi and energy ndof x
- * nout column-major in the bodies' coordinates (mrb_handle_dof full 1):
- * the mass-normalised shapes of modal_shapes.csv and the percent kinetic
- * energy of modal_energy.csv. */
-MRB_API int mrb_handle_modes(mrb_handle *h, int analysis, int nmodes, int *nout, int *nrigid, long *ndof,
-                             const double **freq, const double **phi, const double **energy);
-/* Run the model's analysis number `analysis` of kind MRB_AN_TRANSIENT or
- * MRB_AN_FREQUENCY (-1: its first of that kind) with its own settings,
- * its rows kept instead of written: *nrow rows of *ncol numbers, row-major,
- * what transient.csv or frequency.csv would hold (the first column time in
- * s or frequency in Hz, then the outputs in the units of the analysis's
- * 'units').  mrb_handle_column gives the labels of the CSV's header (NULL
- * out of range), mrb_handle_report what the run prints (peaks and solver
- * statistics).  No file is written. */
-MRB_API int mrb_handle_run(mrb_handle *h, int analysis, int kind, long *nrow, int *ncol, const double **data);
-MRB_API const char *mrb_handle_column(const mrb_handle *h, int j);
-MRB_API const char *mrb_handle_report(const mrb_handle *h);
+/* The flat API for foreign callers (mrb_handle_*) is in mrb_handle.h. */
 
 #ifdef __cplusplus
 }

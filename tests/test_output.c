@@ -7,6 +7,7 @@
  * no leak). */
 #include "config.h"
 #include "mrb.h"
+#include "mrb_handle.h"
 #include "base/util.h"
 #include "output/out.h"
 #include "check.h"

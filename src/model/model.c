@@ -20,6 +20,8 @@ void mrb_analysis_clear(mrb_analysis *a)
     free(a->mounts);
     free(a->loads);
     a->loads = NULL;
+    free(a->params);
+    a->params = NULL;
     free(a->frag_f);
     free(a->frag_a);
     a->frag_f = a->frag_a = NULL;
@@ -100,6 +102,16 @@ void mrb_model_free(mrb_model **mp)
     free(m->link);
     free(m->load);
     free(m->analysis);
+    for (int i = 0; i < m->nlet; i++)
+        free(m->let[i].name);
+    free(m->let);
+    for (int i = 0; i < m->ndef; i++) {
+        free((char *)m->def[i].name);
+        free((char *)m->def[i].value);
+        free((char *)m->def[i].file);
+    }
+    free(m->def);
+    free(m->text);
     free(m->title);
     free(m->file);
     free(m);

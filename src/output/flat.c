@@ -5,6 +5,7 @@
  * pointers, ints and strings, with every message kept as text. */
 #include "config.h"
 #include "mrb.h"
+#include "mrb_handle.h"
 #include "base/util.h"
 #include "output/out.h"
 

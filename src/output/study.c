@@ -36,6 +36,7 @@ struct mrb_study {
     double *factor;          /* Monte Carlo: ncase x nparam factors on the lets' values */
     int *dist;
     double *spread;          /* the relative standard deviation, or half-width */
+    double *nominal;         /* Monte Carlo: each let's own value in SI, of the nominal model */
     /* the results, fixed by the nominal case */
     int ncol;
     char **col;
@@ -293,8 +294,10 @@ static int eval_case(mrb_study *s, int k, double *row, mrb_diag *d)
         df->name = s->param[j];
         if (s->value)
             df->value = s->value[(size_t)k * (size_t)s->nparam + (size_t)j];
-        else
-            df->scale = s->factor[(size_t)k * (size_t)s->nparam + (size_t)j];
+        else {                           /* the nominal value times the factor, in SI, the let's dimension */
+            df->si = 1;
+            df->x = s->nominal[j] * s->factor[(size_t)k * (size_t)s->nparam + (size_t)j];
+        }
     }
     int rc = -1;
     mrb_system sys = {0};
@@ -407,18 +410,28 @@ int mrb_study_prepare(mrb_study *s, mrb_diag *d)
         return 0;
     if (eval_case(s, -1, NULL, d))
         return -1;
-    /* every parameter must name a let of the model: the lets, each at its
-       own value, said once here rather than in every case */
-    int nd = s->nbase + s->nparam;
-    mrb_define *defs = mrb_xcalloc((size_t)nd + 1, sizeof *defs);
-    memcpy(defs, s->base, (size_t)s->nbase * sizeof *defs);
-    for (int j = 0; j < s->nparam; j++)
-        defs[s->nbase + j] = (mrb_define){.name = s->param[j], .scale = 1};
-    mrb_model *m = mrb_parse_file(s->model, defs, nd, d);
-    free(defs);
+    /* every parameter must name a let of the model, and one the study can
+       vary: said once here rather than in every case */
+    mrb_model *m = mrb_parse_file(s->model, (mrb_define *)s->base, s->nbase, d);
     if (!m)
-        return -2;
+        return -1;
+    int bad = 0;
+    s->nominal = mrb_xcalloc((size_t)s->nparam + 1, sizeof *s->nominal);
+    for (int j = 0; j < s->nparam; j++) {
+        int found = -1;
+        for (int i = 0; i < m->nlet; i++)
+            if (!strcmp(m->let[i].name, s->param[j]))
+                found = i;
+        if (found < 0) {
+            mrb_error(d, mrb_noloc, "'%s': the model has no 'let %s' of a number outside 'for' and 'if' to vary",
+                      s->param[j], s->param[j]);
+            bad = 1;
+        } else
+            s->nominal[j] = m->let[found].value;
+    }
     mrb_model_free(&m);
+    if (bad)
+        return -2;
     s->prepared = 1;
     return 0;
 }
@@ -720,6 +733,7 @@ void mrb_study_free(mrb_study *s)
     free(s->factor);
     free(s->dist);
     free(s->spread);
+    free(s->nominal);
     free(s->col);
     free(s->model);
     free(s);
