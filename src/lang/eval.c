@@ -355,8 +355,7 @@ static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, 
     mrb_tab_free(&e.types);
     for (int i = 0; i < ndefs; i++)
         if (!defs[i].used && !defs[i].file)
-            mrb_error(d, mrb_noloc, defs[i].value ? "-D %s: the model has no 'let %s' to override"
-                      : "'%s': the model has no 'let %s' to vary", defs[i].name, defs[i].name);
+            mrb_error(d, mrb_noloc, "-D %s: the model has no 'let %s' to override", defs[i].name, defs[i].name);
     for (int i = 0; i < e.npdef; i++)
         if (!e.pdef[i].used)
             mrb_error(d, e.pdef[i].let->loc, "the model has no 'let %s' for this parameter to override",
