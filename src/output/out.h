@@ -247,9 +247,10 @@ int mrb_frequency_table(FILE *f, const mrb_model *m, const mrb_system *sys, cons
 
 /* study.gp: the spread of the first families' frequencies (columns 2 f of
  * rows, nc each) over the ncase cases, and against the factor of param[0]
- * when factors; drawn, and reported on out. */
-int mrb_plot_study(FILE *out, const char *dir, const char *model, int np, const char *const *param, int factors,
-                   int nc, const char *const *col, int nfam, const double *rows, const int *status, int ncase,
+ * when factors; titled by the model's title (or file); drawn, and reported
+ * on out. */
+int mrb_plot_study(FILE *out, const char *dir, const char *model, const char *mtitle, int np,
+                   const char *const *param, int factors, int nc, const char *const *col, int nfam, const double *rows, const int *status, int ncase,
                    mrb_diag *d);
 
 /* The random analysis' figure from csv: its inputs, then ncol outputs

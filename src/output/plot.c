@@ -868,7 +868,7 @@ int mrb_plot_srs(const char *dir, const char *csv, const char *script, const mrb
 /* study.gp: histograms of the first six families' frequencies over the
  * cases of study.csv and, for a Monte Carlo study, each one against the
  * factor of the first parameter varied. */
-int mrb_plot_study(FILE *out, const char *dir, const char *model, int np, const char *const *param, int factors,
+int mrb_plot_study(FILE *out, const char *dir, const char *model, const char *mtitle, int np, const char *const *param, int factors,
                    int nc, const char *const *col, int nfam, const double *rows, const int *status, int ncase,
                    mrb_diag *d)
 {
@@ -880,7 +880,7 @@ int mrb_plot_study(FILE *out, const char *dir, const char *model, int np, const 
     FILE *f = begin_script(&o, dir, "study.gp", "study.csv", stem, sizeof stem, d);
     if (!f)
         return MRB_EOUTPUT;
-    mrb_model title = {.file = (char *)model};
+    mrb_model title = {.file = (char *)model, .title = (char *)mtitle};
     fprintf(f, "# Above: how the frequency of each mode family spreads over the cases; below (a Monte\n"
                "# Carlo study): each against the factor on the first parameter varied.\n"
                "set datafile separator ','\nset grid\nset style fill solid 0.7 border rgb '#1f4e9c'\nunset key\n");

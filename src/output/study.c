@@ -25,7 +25,7 @@
 enum { DIST_NORMAL, DIST_UNIFORM };
 
 struct mrb_study {
-    char *model;
+    char *model, *title;     /* the model's file and title */
     const mrb_define *base;  /* the user's -D and -P, applied to every case */
     int nbase;
     long limit[MRB_NLIMITS];
@@ -314,6 +314,8 @@ static int eval_case(mrb_study *s, int k, double *row, mrb_diag *d)
     }
     if (k < 0) {                             /* the nominal case fixes what is written */
         s->nbody = m->nbody;
+        free(s->title);
+        s->title = m->title ? mrb_xstrdup(m->title) : NULL;
         for (int i = 0; i < m->nanalysis; i++) {
             const mrb_analysis *a = &m->analysis[i];
             if (a->kind == MRB_AN_STATIC && !s->has_static) {
@@ -679,7 +681,7 @@ int mrb_study_write(FILE *f, mrb_study *s, const double *rows, const int *status
     if (mrb_out_commit(&o, d))
         return MRB_EOUTPUT;
     fprintf(f, "  (every case in %s/study.csv, the statistics in study_stats.csv)\n", dir);
-    return mrb_plot_study(f, dir, s->model, np, (const char *const *)s->param, s->value == NULL, (int)nc,
+    return mrb_plot_study(f, dir, s->model, s->title, np, (const char *const *)s->param, s->value == NULL, (int)nc,
                           (const char *const *)s->col, s->nfam, rows, status, s->ncase, d);
 }
 
@@ -736,5 +738,6 @@ void mrb_study_free(mrb_study *s)
     free(s->nominal);
     free(s->col);
     free(s->model);
+    free(s->title);
     free(s);
 }
