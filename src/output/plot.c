@@ -868,8 +868,8 @@ int mrb_plot_srs(const char *dir, const char *csv, const char *script, const mrb
 /* study.gp: histograms of the first six families' frequencies over the
  * cases of study.csv and, for a Monte Carlo study, each one against the
  * factor of the first parameter varied. */
-int mrb_plot_study(FILE *out, const char *dir, const char *model, const char *mtitle, int np, const char *const *param, int factors,
-                   int nc, const char *const *col, int nfam, const double *rows, const int *status, int ncase,
+int mrb_plot_study(FILE *out, const char *dir, const char *model, const char *mtitle, int np,
+                   const char *const *param, int factors, int nc, const char *const *col, int nfam, const double *rows, const int *status, int ncase,
                    mrb_diag *d)
 {
     int nh = nfam < 6 ? nfam : 6;
