@@ -115,14 +115,16 @@ static char *default_dir(const char *file)
     return d;
 }
 
-/* Copy of s[0..n) without surrounding blanks. */
-static char *trimmed(const char *s, size_t n)
+/* s[0..n) without surrounding blanks, cut in place (s is an argument of
+ * the command line: nothing to free on any way out). */
+static char *trimmed(char *s, size_t n)
 {
     while (n && (*s == ' ' || *s == '\t'))
         s++, n--;
     while (n && (s[n - 1] == ' ' || s[n - 1] == '\t'))
         n--;
-    return strndup(s, n);
+    s[n] = '\0';
+    return s;
 }
 
 static const char command_list[] =
@@ -351,16 +353,14 @@ int main(int argc, char **argv)
             break;
         }
         case 'D': {
-            const char *eq = strchr(optarg, '=');
+            char *eq = strchr(optarg, '=');
             if (!eq || eq == optarg)
                 return usage("-D expects NAME=VALUE");
             if (ndefs == 64)
                 return usage("too many -D and -P options (at most 64)");
             char *name = trimmed(optarg, (size_t)(eq - optarg));
-            if (!name[0]) {
-                free(name);
+            if (!name[0])
                 return usage("-D expects NAME=VALUE");
-            }
             defs[ndefs++] = (mrb_define){.name = name, .value = eq + 1};
             break;
         }
@@ -628,8 +628,6 @@ done:
     mrb_system_free(&sys);
     mrb_model_free(&m);
     mrb_diag_free(&d);
-    for (int i = 0; i < ndefs; i++)
-        free((char *)defs[i].name);
 #ifdef HAVE_MPI
     if (under_mpi)
         MPI_Finalize();
