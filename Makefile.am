@@ -10,14 +10,14 @@ AM_YFLAGS = -d -Wall -Wno-yacc
 # marked MRB_API in src/mrb.h (everything is built with hidden visibility).
 noinst_LTLIBRARIES = libmrbcore.la
 lib_LTLIBRARIES = libmrb.la
-include_HEADERS = src/mrb.h src/mrb_handle.h
+include_HEADERS = src/mrb.h src/mrb_handle.h src/mrb_design.h
 
 base_sources = src/base/util.h src/base/util.c src/base/diag.c src/base/linalg.h src/base/linalg.c \
 	src/base/sparse.h src/base/sparse.c src/base/interrupt.c
 lang_sources = grammar/ast.h grammar/parser.y grammar/lexer.l \
 	src/lang/units.h src/lang/units.c src/lang/eval.h src/lang/eval.c src/lang/value.c \
 	src/lang/call.c src/lang/expr.c src/lang/body.c src/lang/mount.c src/lang/joint.c src/lang/load.c \
-	src/lang/analysis.c src/lang/inputs.c src/lang/control.c src/lang/csvtable.c
+	src/lang/analysis.c src/lang/optimize.c src/lang/inputs.c src/lang/control.c src/lang/csvtable.c
 model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/model/constraint.c src/model/model.h
 element_sources = src/element/element.h src/element/element.c src/element/mount.c src/element/link.c src/element/joint.c
 solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/modes.c \
@@ -29,9 +29,9 @@ output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/
 	src/output/matrices.c src/output/static.c src/output/modal.c src/output/transient.c \
 	src/output/frequency.c src/output/random.c src/output/spectrum.c src/output/sensitivity.c src/output/statespace.c \
 	src/output/summary.c src/output/scene.h src/output/scene.c src/output/draw.c src/output/vtk.c src/output/flat.c \
-	src/output/regress.c src/output/study.c
+	src/output/regress.c src/output/study.c src/output/optimize.c
 
-libmrbcore_la_SOURCES = src/mrb.h src/mrb_handle.h $(base_sources) $(lang_sources) $(model_sources) \
+libmrbcore_la_SOURCES = src/mrb.h src/mrb_handle.h src/mrb_design.h $(base_sources) $(lang_sources) $(model_sources) \
 	$(element_sources) $(solve_sources) $(output_sources)
 BUILT_SOURCES = grammar/parser.h
 

@@ -109,6 +109,12 @@ AC_SEARCH_LIBS([dsygvd_], [lapack], [],
 AC_SEARCH_LIBS([dgemm_], [blas], [],
   [AC_MSG_ERROR([BLAS not found: install the Debian package 'libblas-dev'])])
 
+dnl ---- NLopt (the design optimisation, analysis optimize) --------------------
+AC_CHECK_HEADERS([nlopt.h], [],
+  [AC_MSG_ERROR([nlopt.h missing: install the Debian package 'libnlopt-dev'])])
+AC_SEARCH_LIBS([nlopt_create], [nlopt], [],
+  [AC_MSG_ERROR([libnlopt not found: install the Debian package 'libnlopt-dev'])])
+
 dnl ---- ARPACK (shift-invert Lanczos for the lowest modes of large models) ----
 AC_SEARCH_LIBS([dsaupd_], [arpack], [],
   [AC_MSG_ERROR([ARPACK not found: install the Debian package 'libarpack2-dev'])])

@@ -247,7 +247,7 @@ typedef struct mrb_load {
 } mrb_load;
 
 enum { MRB_AN_STATIC, MRB_AN_MODAL, MRB_AN_TRANSIENT, MRB_AN_FREQUENCY, MRB_AN_RANDOM, MRB_AN_SPECTRUM,
-       MRB_AN_SENSITIVITY };
+       MRB_AN_SENSITIVITY, MRB_AN_OPTIMIZE };
 enum { MRB_COMBINE_SRSS, MRB_COMBINE_CQC, MRB_COMBINE_ABS };
 /* The quantities a frequency analysis writes in the units its 'units' asks. */
 enum { MRB_Q_DISP, MRB_Q_VEL, MRB_Q_ACC, MRB_Q_ANGLE, MRB_Q_AVEL, MRB_Q_AACC, MRB_Q_FORCE, MRB_Q_MOMENT, MRB_NQ };
@@ -335,6 +335,7 @@ typedef struct mrb_analysis {
     double zeta;
     char *params;            /* sensitivity: patterns of its lets, NULL = every one */
     mrb_loc params_loc;
+    struct mrb_optspec *opt; /* optimize: its problem (mrb_design.h), owned */
 } mrb_analysis;
 /* analysis random: one stationary input with its PSD, breakpoints
  * (f Hz, S) interpolated log-log. */

@@ -86,6 +86,8 @@ incs=$(sed -n 's/^#include \(.*\)/\1/p' src/mrb.h | tr '\n' ' ')
 [ "$incs" = "<stddef.h> <stdio.h> " ] || fail "src/mrb.h includes $incs: the installed header needs only <stddef.h> and <stdio.h>"
 incs=$(sed -n 's/^#include \(.*\)/\1/p' src/mrb_handle.h | tr '\n' ' ')
 [ "$incs" = '"mrb.h" ' ] || fail "src/mrb_handle.h includes $incs: the installed flat API needs only mrb.h"
+incs=$(sed -n 's/^#include \(.*\)/\1/p' src/mrb_design.h | tr '\n' ' ')
+[ "$incs" = '"mrb.h" ' ] || fail "src/mrb_design.h includes $incs: the installed design API needs only mrb.h"
 
 for f in $(find src/python -name '*.py' ! -name '_paths.py' | sort); do
     head -1 "$f" | grep -q '^"""' || fail "$f does not open with a docstring that says what it owns"

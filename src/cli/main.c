@@ -2,6 +2,7 @@
  * maps results to exit statuses.  Everything else lives in libmrb. */
 #include "config.h"
 #include "mrb.h"
+#include "mrb_design.h"
 
 #include <getopt.h>
 #ifdef HAVE_MPI
@@ -539,6 +540,7 @@ int main(int argc, char **argv)
                    : a->kind == MRB_AN_RANDOM      ? mrb_run_random(out, m, &sys, a, dir, d)
                    : a->kind == MRB_AN_SPECTRUM    ? mrb_run_spectrum(out, m, &sys, a, dir, d)
                    : a->kind == MRB_AN_SENSITIVITY ? mrb_run_sensitivity(out, m, &sys, a, dir, d)
+                   : a->kind == MRB_AN_OPTIMIZE    ? mrb_run_optimize(out, m, a, dir, d)
                                                    : mrb_run_frequency(out, m, &sys, a, dir, d);
             if (rc && status == EXIT_OK)
                 status = rc == MRB_EOUTPUT ? EXIT_OUTPUT : EXIT_ANALYSIS;

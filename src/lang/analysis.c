@@ -1,6 +1,7 @@
 /* analysis.c -- the analysis statement and its settings: static, modal,
  * transient, frequency, random and spectrum, each setting checked for its
- * dimension and range (the random and spectrum inputs: inputs.c). */
+ * dimension and range (the random and spectrum inputs: inputs.c; the
+ * optimisation's problem: optimize.c). */
 #include "config.h"
 #include "lang/eval.h"
 
@@ -33,7 +34,7 @@ static int body_of(ev *e, const mrb_node *n)
 }
 
 
-static const char *const setting_names[7][24] = {
+static const char *const setting_names[8][24] = {
     {"time", "loads"},
     {"modes", "torque_roll", "output"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
@@ -42,6 +43,7 @@ static const char *const setting_names[7][24] = {
     {"from", "points", "input", "correlation", "point", "bodies", "mounts", "output", "method", "modes"},
     {"input", "combine", "modes", "zeta", "point", "bodies", "mounts", "output"},
     {"parameters", "modes", "loads"},
+    {"vary", "window", "decouple", "method", "tolerance", "evaluations"},
 };
 
 /* 'parameters "k* tilt"': the lets a sensitivity analysis differentiates
@@ -430,7 +432,7 @@ static int modal_torque_roll(ev *e, mrb_analysis *a, const mrb_node *s)
 void mrbl_do_analysis(ev *e, const mrb_node *blk)
 {
     static const char *const kinds[] = {"static", "modal", "transient", "frequency", "random", "spectrum",
-                                        "sensitivity"};
+                                        "sensitivity", "optimize"};
     static const char *const later[] = {"harmonic"};
     if (!strcmp(blk->s, "statespace")) {
         mrb_error(e->d, blk->loc, "the state-space form is a command, not an analysis: run 'mrb statespace FILE'");
@@ -446,19 +448,20 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
         a.uscale[q] = 1;
         snprintf(a.uname[q], sizeof a.uname[q], "%s", si[q]);
     }
-    for (int i = 0; i < 7; i++)
+    for (int i = 0; i < 8; i++)
         if (!strcmp(blk->s, kinds[i]))
             a.kind = i;
     if (a.kind < 0) {
         for (int i = 0; i < 1; i++)
             if (!strcmp(blk->s, later[i])) {
                 mrb_error(e->d, blk->loc, "analysis '%s' is not available in this version of mrb "
-                          "(available: static, modal, transient, frequency, random, spectrum, sensitivity)", blk->s);
+                          "(available: static, modal, transient, frequency, random, spectrum, sensitivity, "
+                          "optimize)", blk->s);
                 return;
             }
-        const char *hint = mrb_suggest(blk->s, kinds, 7);
+        const char *hint = mrb_suggest(blk->s, kinds, 8);
         mrb_error(e->d, blk->loc, "unknown analysis '%s'%s%s%s (expected static, modal, transient, frequency, random, "
-                  "spectrum or sensitivity)", blk->s,
+                  "spectrum, sensitivity or optimize)", blk->s,
                   hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
         return;
     }
@@ -493,7 +496,8 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             continue;
         }
         int repeats = !strcmp(s->s, "displacement") || !strcmp(s->s, "velocity") || !strcmp(s->s, "output") ||
-                      !strcmp(s->s, "point") || !strcmp(s->s, "input") || !strcmp(s->s, "correlation");
+                      !strcmp(s->s, "point") || !strcmp(s->s, "input") || !strcmp(s->s, "correlation") ||
+                      (a.kind == MRB_AN_OPTIMIZE && s->s[0] != 'm' && s->s[0] != 't' && s->s[0] != 'e');
         if (given[idx] && !repeats) {
             mrb_error(e->d, s->loc, "'%s' is given twice (first at line %d)", s->s, given[idx]->loc.line);
             bad = 1;
@@ -513,6 +517,11 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
                 a.logspace = s->s[1] == 'o';
                 spacing = s;
             }
+            continue;
+        }
+        if (a.kind == MRB_AN_OPTIMIZE) {
+            if (!mrbl_optimize_setting(e, &a, s))
+                bad = 1;
             continue;
         }
         if (!s->a) {
@@ -761,6 +770,8 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             bad = 1;
         }
     }
+    if (a.kind == MRB_AN_OPTIMIZE && !bad && !mrbl_optimize_check(e, &a, blk))
+        bad = 1;
     if (bad) {
         mrb_analysis_clear(&a);
         return;

@@ -172,6 +172,11 @@ int mrbl_random_correlation(ev *e, mrb_analysis *a, const mrb_node *s);
 int mrbl_correlations_valid(const mrb_analysis *a);
 int mrbl_spectrum_setting(ev *e, mrb_analysis *a, const mrb_node *s);
 
+/* optimize.c: a setting of analysis optimize, and the whole problem once
+ * read (a variable and a target at least); each 0 after an error */
+int mrbl_optimize_setting(ev *e, mrb_analysis *a, const mrb_node *s);
+int mrbl_optimize_check(ev *e, mrb_analysis *a, const mrb_node *blk);
+
 /* control.c */
 mrb_node *mrbl_copy_tree(ev *e, const mrb_node *n, int depth);
 void mrbl_read_source(ev *e, int src, void (*fn)(void *user, const mrb_node *n));

@@ -1,6 +1,7 @@
-/* model.c -- the model's lifetime, DOF labels and time functions. */
+/* model.c -- the model's lifetime (an optimisation's problem too), DOF labels and time functions. */
 #include "config.h"
 #include "mrb.h"
+#include "mrb_design.h"
 #include "base/util.h"
 
 #include <math.h>
@@ -9,6 +10,17 @@
 #include <string.h>
 
 const char *const mrb_dof_names[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
+
+void mrb_optspec_free(mrb_optspec *s)
+{
+    if (!s)
+        return;
+    for (int i = 0; i < s->nvar; i++)
+        free(s->var[i].name);
+    free(s->var);
+    free(s->target);
+    free(s);
+}
 
 void mrb_analysis_clear(mrb_analysis *a)
 {
@@ -22,6 +34,8 @@ void mrb_analysis_clear(mrb_analysis *a)
     a->loads = NULL;
     free(a->params);
     a->params = NULL;
+    mrb_optspec_free(a->opt);
+    a->opt = NULL;
     free(a->frag_f);
     free(a->frag_a);
     a->frag_f = a->frag_a = NULL;

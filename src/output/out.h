@@ -29,6 +29,11 @@ void mrb_out_abort(mrb_out *o);
  * for a readable heat map (nothing written), -1 on error. */
 int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, const mrb_modal *r, mrb_diag *d);
 
+/* Write dir/script for the convergence of analysis optimize from csv
+ * (optimize_history.csv); 0, or -1 on error. */
+int mrb_plot_optimize(const char *dir, const char *csv, const char *script, const mrb_model *m, int nvar,
+                      mrb_diag *d);
+
 /* The coordinate that holds the largest share of mode k's kinetic energy:
  * its label (into lab) and that share (percent). */
 const char *mrb_mode_dominant(const mrb_model *m, const mrb_system *sys, const mrb_modal *r, int k, double *share,

@@ -921,3 +921,34 @@ int mrb_plot_study(FILE *out, const char *dir, const char *model, int np, const 
     int rc = mrb_out_commit(&o, d);
     return rc ? MRB_EOUTPUT : mrb_draw(out, dir, "study.gp", d);
 }
+
+int mrb_plot_optimize(const char *dir, const char *csv, const char *script, const mrb_model *m, int nvar,
+                      mrb_diag *d)
+{
+    mrb_out o;
+    char stem[256];
+    FILE *f = begin_script(&o, dir, script, csv, stem, sizeof stem, d);
+    if (!f)
+        return -1;
+    int obj = 2 + nvar, fe = 3 + nvar, best = 4 + nvar;   /* their columns in the history */
+    fprintf(f, "# The objective of each evaluation of the optimisation (points: feasible filled,\n"
+               "# infeasible open) and the best feasible one so far (line).\n"
+               "set datafile separator ','\nset grid\nset xlabel 'evaluation'\nset ylabel 'objective [%%]'\n"
+               "set key bottom right\n");
+    for (int fmt = 0; fmt < 2; fmt++) {
+        terminal(f, fmt, 1000, 600, stem);
+        fprintf(f, "set title ");
+        mrb_gp_title(f, m, "%s", "convergence of the optimisation", 1000);
+        fprintf(f, " font ',14'\nplot ");
+        mrb_gp_string(f, csv);
+        fprintf(f, " skip 1 using 1:(column(%d) > 0.5 ? column(%d) : 1/0) with points pointtype 7 linecolor rgb "
+                   "'#1f4e9c' title 'feasible', ", fe, obj);
+        mrb_gp_string(f, csv);
+        fprintf(f, " skip 1 using 1:(column(%d) > 0.5 ? 1/0 : column(%d)) with points pointtype 6 linecolor rgb "
+                   "'#b03a2e' title 'infeasible', ", fe, obj);
+        mrb_gp_string(f, csv);
+        fprintf(f, " skip 1 using 1:%d with steps linewidth 2 linecolor rgb '#000000' title 'best feasible'\n"
+                   "set output\nunset title\n", best);
+    }
+    return mrb_out_commit(&o, d);
+}
