@@ -57,11 +57,11 @@ man_MANS = doc/mrb.1
 dist_doc_DATA = README.md HACKING.md doc/language.md doc/theory.md doc/statespace.md doc/python.md doc/regress.md
 modelsdir = $(pkgdatadir)/models
 dist_models_DATA = models/bar.mrb models/chain.mrb models/chain2.mrb models/chain8.mrb \
-	models/engine.mrb models/freefree.mrb models/grid.mrb models/halfcar.mrb models/prism.mrb \
+	models/engine.mrb models/engine_design.mrb models/freefree.mrb models/grid.mrb models/halfcar.mrb models/prism.mrb \
 	models/quartercar.mrb models/twostage.mrb models/genset.mrb models/pivot.mrb models/cabinet.mrb \
 	models/shockmount.mrb models/shockmount_record.csv \
 	models/bar.ref models/chain.ref models/chain2.ref models/chain8.ref \
-	models/engine.ref models/freefree.ref models/grid.ref models/halfcar.ref models/prism.ref \
+	models/engine.ref models/engine_design.ref models/freefree.ref models/grid.ref models/halfcar.ref models/prism.ref \
 	models/quartercar.ref models/twostage.ref models/genset.ref models/pivot.ref models/cabinet.ref \
 	models/shockmount.ref
 
@@ -130,7 +130,7 @@ TESTS = tests/test_geom tests/test_assembly tests/test_elements tests/test_joint
 	tests/test_sensitivity \
 	tests/test_transient tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_lanczos tests/test_models \
 	tests/test_output tests/cli.sh tests/figures.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh tests/security.sh \
-	tests/editors.sh tests/draw.sh tests/python.sh tests/regress.sh tests/study.sh
+	tests/editors.sh tests/draw.sh tests/python.sh tests/regress.sh tests/study.sh tests/optimize.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \
 	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; MAKE='$(MAKE)'; CC='$(CC)'; CFLAGS='$(CFLAGS)'; LDFLAGS='$(LDFLAGS)'; \
@@ -141,7 +141,7 @@ EXTRA_DIST = COPYING setup.sh .ci/run doc/mrb.1.in mrb.pc.in tools/debian13-chec
 	tests/cli.sh tests/figures.sh tests/statespace.sh tests/lang tests/doc.sh tests/doc_examples.py \
 	tests/python.sh tests/python_check.py src/python/mrb/__init__.py \
 	tests/layout.sh tests/installed.sh tests/installed_example.c tests/security.sh tests/lib.sh \
-	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh tests/draw.sh tests/regress.sh tests/study.sh bench/study.sh \
+	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh tests/draw.sh tests/regress.sh tests/study.sh tests/optimize.sh bench/study.sh \
 	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/loops.sh bench/modal.sh bench/large.sh
 
 # ---- fuzzing (clang's libFuzzer) --------------------------------------------

@@ -41,6 +41,7 @@ static mrb_node *typedef_node(mrb_pstate *ps, int kw, const char *name, YYLTYPE 
 
 %token <num> NUMBER "number"
 %token <str> IDENT "name" STRING "string" UNIT "unit"
+%token <str> LINKWORD "'from' or 'share' after a name"
 %token EOL "end of line"
 %token BADCHAR "invalid character"
 %token TITLE "'title'" LET "'let'" GRAVITY "'gravity'" ANALYSIS "'analysis'"
@@ -229,9 +230,9 @@ setting
     : IDENT                             { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; }
     | IDENT expr                        { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; }
     | IDENT expr TO expr                { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; $$->b = $4; $$->op = 1; }
-    | IDENT expr IDENT expr TO expr     { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; $$->op = 3;
+    | IDENT expr LINKWORD expr TO expr     { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; $$->op = 3;
                                           $$->b = mrb_node_new(ps, N_ID, L(@3)); $$->b->s = $3; $$->b->a = $4; $$->b->b = $6; }
-    | IDENT expr IDENT expr             { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; $$->op = 3;
+    | IDENT expr LINKWORD expr          { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; $$->op = 3;
                                           $$->b = mrb_node_new(ps, N_ID, L(@3)); $$->b->s = $3; $$->b->a = $4; }
     | IDENT IDENT '=' expr              { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $4;
                                           $$->b = mrb_node_new(ps, N_ID, L(@2)); $$->b->s = $2; }

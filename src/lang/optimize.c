@@ -39,7 +39,7 @@ static long coordinate(ev *e, const mrb_node *n, const char *what)
         if (!strcmp(n->s, mrb_dof_names[j]))
             return 6L * b + j;
     const char *hint = mrb_suggest(n->s, mrb_dof_names, 6);
-    mrb_error(e->d, n->loc, "body %s has no coordinate '%s'%s%s%s: no mode has it (its coordinates are x, y, z, "
+    mrb_error(e->d, n->loc, "body %s has no coordinate '%s', so no mode has it%s%s%s (its coordinates are x, y, z, "
               "alpha, beta and gamma)", n->a->s, n->s, hint ? " (did you mean '" : "", hint ? hint : "",
               hint ? "'?)" : "");
     return -1;

@@ -579,16 +579,21 @@ def freefree():
     return r
 
 
-def engine():
-    m = 175.0
+def engine_model():
+    """engine.mrb's powertrain on its four mounts: the model and J."""
     J = tensor(11.5, 7.0, 10.0, -0.6, 0.8, -1.6)
     mdl = Model()
     mdl.gravity = np.array([0, 0, -G0])
-    e = mdl.body("engine", m, (0, 0, 0), J)
+    e = mdl.body("engine", 175.0, (0, 0, 0), J)
     mdl.mount(None, e, (-0.02, -0.42, 0.15), (90e3, 110e3, 300e3), euler("xyz", deg(-15), 0, 0))
     mdl.mount(None, e, (0.02, 0.40, 0.07), (80e3, 100e3, 260e3), euler("xyz", deg(15), 0, 0))
     mdl.mount(None, e, (0.32, 0, -0.10), (60e3, 60e3, 250e3), euler("yxz", deg(-45), 0, 0))
     mdl.mount(None, e, (-0.30, 0, -0.12), (60e3, 60e3, 250e3), euler("yxz", deg(45), 0, 0))
+    return mdl, J
+
+
+def engine():
+    mdl, J = engine_model()
     f, phi, energy = mdl.modes()
     r = Ref("engine", "a transverse powertrain on four inclined mounts, and its torque-roll axis")
     r.comment("second method (numpy 6 x 6, K = sum of G^T k G): the six frequencies")
@@ -610,6 +615,17 @@ def engine():
     r.comment("second method: static deflection under gravity, K q = m g")
     for i, d in enumerate(DOF):
         r.add("static", "engine", d, q[i], 1e-8)
+    return r
+
+
+def engine_design():
+    """engine_design.mrb's starting design is engine.mrb's: its six frequencies."""
+    f, _, _ = engine_model()[0].modes()
+    r = Ref("engine_design", "the starting design of the mount optimisation (engine.mrb's)")
+    r.comment("second method (numpy 6 x 6, K = sum of G^T k G): the six frequencies")
+    for x in f:
+        r.add("mode", x, 1e-9)
+    r.add("zero", 0)
     return r
 
 
@@ -830,7 +846,7 @@ def shockmount():
     return r
 
 
-MODELS = [prism, engine, bar, quartercar, halfcar, twostage, lambda: chain(2), lambda: chain(8), freefree, train, grid,
+MODELS = [prism, engine, engine_design, bar, quartercar, halfcar, twostage, lambda: chain(2), lambda: chain(8), freefree, train, grid,
           genset, pivot, cabinet, shockmount]
 
 
