@@ -346,8 +346,9 @@ else/[^A-Za-z0-9_]  { BACK(0); BEGIN(INITIAL); }
             PS->block_id[bn] = '\0';
             PS->block_name = PS->block_id;
         }
-        if (PS->last_tok == IDENT && (!strcmp(yytext, "from") || !strcmp(yytext, "share")))
-            RET(LINKWORD);               /* 'vary k from ...', 'decouple engine.z share ...' */
+        if (PS->last_tok == IDENT && (!strcmp(yytext, "from") || !strcmp(yytext, "share") ||
+                                    !strcmp(yytext, "within")))
+            RET(LINKWORD);               /* 'vary k from ...', 'decouple engine.z share ...', 'roll engine within ...' */
         PS->ident_after_value = after;
         size_t nl = (size_t)yyleng < sizeof PS->last_ident - 1 ? (size_t)yyleng : sizeof PS->last_ident - 1;
         memcpy(PS->last_ident, yytext, nl);

@@ -41,7 +41,7 @@ static mrb_node *typedef_node(mrb_pstate *ps, int kw, const char *name, YYLTYPE 
 
 %token <num> NUMBER "number"
 %token <str> IDENT "name" STRING "string" UNIT "unit"
-%token <str> LINKWORD "'from' or 'share' after a name"
+%token <str> LINKWORD "'from', 'share' or 'within' after a name"
 %token EOL "end of line"
 %token BADCHAR "invalid character"
 %token TITLE "'title'" LET "'let'" GRAVITY "'gravity'" ANALYSIS "'analysis'"

@@ -15,14 +15,16 @@ typedef struct mrb_optvar {
     mrb_loc loc;
 } mrb_optvar;
 
-enum { MRB_OPT_WINDOW, MRB_OPT_DECOUPLE };
+enum { MRB_OPT_WINDOW, MRB_OPT_DECOUPLE, MRB_OPT_ROLL };
 
 /* A target on the mode family of one body coordinate: the mode with the
- * largest kinetic-energy share of that coordinate. */
+ * largest kinetic-energy share of that coordinate; or (MRB_OPT_ROLL) on
+ * the mode most like a roll about a body's torque-roll axis. */
 typedef struct mrb_opttarget {
     int kind;                /* MRB_OPT_WINDOW or MRB_OPT_DECOUPLE */
-    long dof;                /* 6 body + 0..5 (x, y, z, alpha, beta, gamma) */
-    double lo, hi;           /* window: Hz; decouple: lo = the share in percent */
+    long dof;                /* 6 body + 0..5 (x, y, z, alpha, beta, gamma); roll: the body */
+    double lo, hi;           /* window: Hz; decouple: lo = the share in percent; roll: lo = the angle, rad */
+    double axis[3];          /* roll: the crankshaft direction (unit), of the modal analysis's torque_roll */
     mrb_loc loc;
 } mrb_opttarget;
 

@@ -11,10 +11,12 @@
 #      sits in its window at sqrt((k1 + k2) / m) / 2 pi, to 1e-6;
 #   2. the same run twice gives the same optimum, byte for byte;
 #   3. models/engine_design.mrb goes from a coupled design that misses its
-#      targets to one that meets them all;
+#      targets to one that meets them all (windows, shares, the roll axis
+#      within 5 deg of the torque-roll axis);
 #   4. its optimum.param, run with 'mrb -P optimum.param modal', gives the
 #      optimum's frequencies of the families again (to 1e-7: the table's
-#      eight digits);
+#      eight digits), and the modal analysis's own angle of the roll mode
+#      to the torque-roll axis (to 2e-3: it prints two decimals);
 #   5. errors: a vary of no let, reversed bounds, a window of a coordinate
 #      no mode has.
 # No published engine-mount example with its numbers is used here.
@@ -88,8 +90,8 @@ eng=$top_srcdir/models/engine_design.mrb
 expect 0 "the engine's optimisation" -- "$MRB" --no-plot run "$eng" -o "$tmp/e"
 cp "$tmp/out" "$tmp/e.txt"
 has "$tmp/e.txt" "every target met" "the engine"
-nmet=$(awk '/^  target/ { t = 1; next } t && /^  (f|share) / { n++; if ($NF == "yes") y++ } END { print y "/" n }' "$tmp/e.txt")
-[ "$nmet" = "5/5" ] && ok || bad "the engine meets $nmet targets"
+nmet=$(awk '/^  target/ { t = 1; next } t && /^  (f|share|roll) / { n++; if ($NF == "yes") y++ } END { print y "/" n }' "$tmp/e.txt")
+[ "$nmet" = "6/6" ] && ok || bad "the engine meets $nmet targets"
 # at the start the roll and the fore-aft shares miss their 85 %
 awk '$1 == "share" && ($2 == "engine.beta" || $2 == "engine.x") && $3 >= 85 { exit 1 }' "$tmp/e.txt" && ok ||
     bad "the engine's starting design is already decoupled"
@@ -109,6 +111,10 @@ for c in engine.z engine.beta engine.x; do
 done
 
 [ "$nw" -eq 2 ] && ok || bad "$nw windows compared, want 2 (engine.z, engine.beta)"
+want=$(awk '$1 == "roll" && $2 == "engine" { print $4 }' "$tmp/e.txt")
+"$MRB" --no-plot -P "$tmp/e/optimum.param" modal "$eng" -o "$tmp/p2" >"$tmp/p2.txt" 2>&1
+got=$(sed -n 's/.*most like a roll about the TRA: .*its axis \([0-9.]*\) deg from the TRA/\1/p' "$tmp/p2.txt")
+[ -n "$want" ] && near "$got" "$want" 2e-3 && ok || bad "-P gives the roll axis $got deg from the TRA, the optimum $want deg"
 
 # 5. errors, located
 printf 'body b { mass 1 kg; inertia (1, 1, 1) kg*m^2 }\nmount m { connect ground to b at (0, 0, 0); stiffness (1, 1, 1) kN/m; rotational stiffness 1 }\nlet k = 1 kN/m\n' >"$tmp/base.mrb"
@@ -121,6 +127,9 @@ has "$tmp/err" "the bounds of 'k' are reversed or equal: 2000 to 1000 N/m" "reve
 { cat "$tmp/base.mrb"; printf 'analysis optimize {\n  vary k from 1 kN/m to 2 kN/m\n  window b.w from 1 Hz to 2 Hz\n}\n'; } >"$tmp/e3.mrb"
 expect 3 "a coordinate no mode has" -- "$MRB" check "$tmp/e3.mrb"
 has "$tmp/err" "e3.mrb:6:12: error: body b has no coordinate 'w', so no mode has it" "no coordinate"
+{ cat "$tmp/base.mrb"; printf 'analysis optimize {\n  vary k from 1 kN/m to 2 kN/m\n  roll b within 5 deg\n}\n'; } >"$tmp/e4.mrb"
+expect 3 "a roll without a crankshaft" -- "$MRB" check "$tmp/e4.mrb"
+has "$tmp/err" "e4.mrb:6:8: error: roll b needs its crankshaft: give 'torque_roll b = (ex, ey, ez)' in an analysis modal before this one" "no torque_roll"
 
 echo "optimize.sh: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -43,7 +43,7 @@ static const char *const setting_names[8][24] = {
     {"from", "points", "input", "correlation", "point", "bodies", "mounts", "output", "method", "modes"},
     {"input", "combine", "modes", "zeta", "point", "bodies", "mounts", "output"},
     {"parameters", "modes", "loads"},
-    {"vary", "window", "decouple", "method", "tolerance", "evaluations"},
+    {"vary", "window", "decouple", "roll", "method", "tolerance", "evaluations"},
 };
 
 /* 'parameters "k* tilt"': the lets a sensitivity analysis differentiates

@@ -1,8 +1,8 @@
 /* optimize.c -- the settings of analysis optimize: its design variables
  * ('vary NAME from LO to HI', a let of a number with bounds in its units),
  * its targets on mode families ('window COORD from F1 to F2', 'decouple
- * COORD share S'), 'method', 'tolerance' and 'evaluations', each checked
- * and located. */
+ * COORD share S', 'roll BODY within ANGLE'), 'method', 'tolerance' and
+ * 'evaluations', each checked and located. */
 #include "config.h"
 #include "lang/eval.h"
 #include "mrb_design.h"
@@ -127,8 +127,49 @@ static int target(ev *e, mrb_analysis *a, const mrb_node *s)
     return 1;
 }
 
+/* 'roll BODY within ANGLE': the crankshaft is that of a modal analysis
+ * before this one with 'torque_roll BODY = e'. */
+static int roll(ev *e, mrb_analysis *a, const mrb_node *s)
+{
+    const mrb_node *w = s->b;
+    if (s->op != 3 || strcmp(w->s, "within") || w->b || s->a->kind != N_ID || s->a->ix) {
+        mrb_error(e->d, s->loc, "write 'roll BODY within ANGLE' (the mode most like a roll about the body's "
+                  "torque-roll axis turns about an axis within ANGLE of it)");
+        return 0;
+    }
+    int b = mrbl_find_body(e, s->a->s);
+    if (b < 0) {
+        mrbl_unknown_body(e, s->a->s, s->a->loc);
+        return 0;
+    }
+    const mrb_analysis *md = NULL;
+    for (int i = 0; i < e->m->nanalysis; i++)
+        if (e->m->analysis[i].kind == MRB_AN_MODAL && e->m->analysis[i].tra_body == b)
+            md = &e->m->analysis[i];
+    if (!md) {
+        mrb_error(e->d, s->a->loc, "roll %s needs its crankshaft: give 'torque_roll %s = (ex, ey, ez)' in an "
+                  "analysis modal before this one", s->a->s, s->a->s);
+        return 0;
+    }
+    value v = mrbl_eval(e, w->a);
+    if (!mrbl_want_num(e, w->a, &v, mrb_dim_none, "within"))
+        return 0;
+    if (!(v.x > 0 && v.x < M_PI / 2)) {
+        mrb_error(e->d, w->a->loc, "within is an angle above 0 and below 90 deg, got %g deg", v.x * 180 / M_PI);
+        return 0;
+    }
+    mrb_optspec *o = spec(a);
+    mrb_opttarget t = {.kind = MRB_OPT_ROLL, .dof = b, .lo = v.x, .loc = s->a->loc};
+    memcpy(t.axis, md->tra_axis, sizeof t.axis);
+    o->target = mrb_xrealloc(o->target, (size_t)(o->ntarget + 1) * sizeof *o->target);
+    o->target[o->ntarget++] = t;
+    return 1;
+}
+
 int mrbl_optimize_setting(ev *e, mrb_analysis *a, const mrb_node *s)
 {
+    if (!strcmp(s->s, "roll"))
+        return s->a ? roll(e, a, s) : (mrb_error(e->d, s->loc, "write 'roll BODY within ANGLE'"), 0);
     if (!strcmp(s->s, "vary"))
         return s->a ? vary(e, a, s) : (mrb_error(e->d, s->loc, "write 'vary NAME from LO to HI'"), 0);
     if (!strcmp(s->s, "window") || !strcmp(s->s, "decouple")) {

@@ -39,6 +39,41 @@ static double share_of(const mrb_system *sys, const mrb_modal *r, int k, long do
     return 0;
 }
 
+/* A roll target: the angle (deg) between the torque-roll axis and the
+ * rotation axis of the mode most like a roll about it (the body's
+ * rotational share times cos^2 of that angle, as the modal analysis
+ * says), its margin and its constraint; NAN when there is no such mode. */
+static void roll_target(ctx *c, const mrb_model *m, const mrb_system *sys, const mrb_modal *r, int ok,
+                        const mrb_opttarget *tg, double *value, double *margin, double *g)
+{
+    *value = *margin = NAN;
+    *g = 1;
+    if (!ok)
+        return;
+    if (r->n != sys->nfull) {
+        if (!c->failed)
+            snprintf(c->why, sizeof c->why, "a roll target needs a model without joints or constraints");
+        c->failed = 1;
+        return;
+    }
+    int b = (int)tg->dof;
+    double tra[3], best_roll = -1;
+    mrb_torque_roll_axis(&m->body[b], tg->axis, tra);
+    for (int k = r->nrigid; k < r->nmodes; k++) {
+        double ang = mrb_mode_axis_angle(r, k, b, tra);
+        const double *en = r->energy + (size_t)k * (size_t)r->n + 6 * (size_t)b + 3;
+        double rl = isnan(ang) ? -1 : (en[0] + en[1] + en[2]) * cos(ang) * cos(ang);
+        if (rl > best_roll) {
+            best_roll = rl;
+            *value = ang * 180 / M_PI;
+        }
+    }
+    if (isnan(*value))
+        return;
+    *margin = tg->lo * 180 / M_PI - *value;
+    *g = -*margin / 90;
+}
+
 /* Evaluate the design u (scaled) into the point p and the constraints g. */
 static void evaluate(ctx *c, const double *u, mrb_optpoint *p, double *g)
 {
@@ -62,6 +97,11 @@ static void evaluate(ctx *c, const double *u, mrb_optpoint *p, double *g)
     int ndec = 0;
     for (int t = 0; t < o->ntarget; t++) {
         const mrb_opttarget *tg = &o->target[t];
+        if (tg->kind == MRB_OPT_ROLL) {
+            roll_target(c, m, &sys, &r, ok, tg, &p->value[t], &p->margin[t], &g[t]);
+            p->mode_ok &= !isnan(p->value[t]);
+            continue;
+        }
         int best = -1;
         double bs = -1;
         for (int k = ok ? r.nrigid : 0; ok && k < r.nmodes; k++) {
@@ -139,7 +179,7 @@ static double violation(const mrb_optspec *o, const mrb_optpoint *p)
     double v = 0;
     for (int t = 0; t < o->ntarget; t++) {
         const mrb_opttarget *tg = &o->target[t];
-        double s = tg->kind == MRB_OPT_WINDOW ? (tg->hi - tg->lo) / 2 : 100;
+        double s = tg->kind == MRB_OPT_WINDOW ? (tg->hi - tg->lo) / 2 : tg->kind == MRB_OPT_ROLL ? 90 : 100;
         v = fmax(v, isnan(p->margin[t]) ? HUGE_VAL : -p->margin[t] / s);
     }
     return v;
@@ -275,7 +315,11 @@ void mrb_optimum_free(mrb_optimum *r)
 static const char *target_name(const mrb_model *m, const mrb_opttarget *t, char *buf, size_t len)
 {
     char lab[300];
-    snprintf(buf, len, "%s %s", t->kind == MRB_OPT_WINDOW ? "f" : "share", mrb_dof_label(m, t->dof, lab, sizeof lab));
+    if (t->kind == MRB_OPT_ROLL)
+        snprintf(buf, len, "roll %s", m->body[t->dof].name);
+    else
+        snprintf(buf, len, "%s %s", t->kind == MRB_OPT_WINDOW ? "f" : "share",
+                 mrb_dof_label(m, t->dof, lab, sizeof lab));
     return buf;
 }
 
@@ -309,7 +353,7 @@ static int write_history(const mrb_model *m, const mrb_analysis *a, const mrb_op
     for (int t = 0; t < o->ntarget; t++) {
         char tn[340];
         snprintf(buf, sizeof buf, "%s [%s]", target_name(m, &o->target[t], tn, sizeof tn),
-                 o->target[t].kind == MRB_OPT_WINDOW ? "Hz" : "%");
+                 o->target[t].kind == MRB_OPT_WINDOW ? "Hz" : o->target[t].kind == MRB_OPT_ROLL ? "deg" : "%");
         fputc(',', f);
         mrb_csv_field(f, buf);
     }
@@ -369,6 +413,8 @@ int mrb_write_optimize(FILE *f, const mrb_model *m, const mrb_analysis *a, const
         char bound[64];
         if (tg->kind == MRB_OPT_WINDOW)
             snprintf(bound, sizeof bound, "%.4g-%.4g Hz", tg->lo, tg->hi);
+        else if (tg->kind == MRB_OPT_ROLL)
+            snprintf(bound, sizeof bound, "<= %.4g deg", tg->lo * 180 / M_PI);
         else
             snprintf(bound, sizeof bound, ">= %.4g %%", tg->lo);
         fprintf(f, "  %-24s %16.8g %16.8g %16s %16.6g  %s\n", target_name(m, tg, buf, sizeof buf), r->start.value[t],
