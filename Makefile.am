@@ -39,7 +39,7 @@ BUILT_SOURCES = grammar/parser.h
 libmrb_la_SOURCES =
 nodist_EXTRA_libmrb_la_SOURCES = dummy.c
 libmrb_la_LIBADD = libmrbcore.la
-libmrb_la_LDFLAGS = -version-info 4:0:4 -no-undefined
+libmrb_la_LDFLAGS = -version-info 5:0:5 -no-undefined
 
 pkgconfigdir = $(libdir)/pkgconfig
 pkgconfig_DATA = mrb.pc
