@@ -10,14 +10,14 @@ AM_YFLAGS = -d -Wall -Wno-yacc
 # marked MRB_API in src/mrb.h (everything is built with hidden visibility).
 noinst_LTLIBRARIES = libmrbcore.la
 lib_LTLIBRARIES = libmrb.la
-include_HEADERS = src/mrb.h src/mrb_handle.h
+include_HEADERS = src/mrb.h src/mrb_handle.h src/mrb_design.h
 
 base_sources = src/base/util.h src/base/util.c src/base/diag.c src/base/linalg.h src/base/linalg.c \
 	src/base/sparse.h src/base/sparse.c src/base/interrupt.c
 lang_sources = grammar/ast.h grammar/parser.y grammar/lexer.l \
 	src/lang/units.h src/lang/units.c src/lang/eval.h src/lang/eval.c src/lang/value.c \
 	src/lang/call.c src/lang/expr.c src/lang/body.c src/lang/mount.c src/lang/joint.c src/lang/load.c \
-	src/lang/analysis.c src/lang/inputs.c src/lang/control.c src/lang/csvtable.c
+	src/lang/analysis.c src/lang/optimize.c src/lang/inputs.c src/lang/control.c src/lang/csvtable.c
 model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/model/constraint.c src/model/model.h
 element_sources = src/element/element.h src/element/element.c src/element/mount.c src/element/link.c src/element/joint.c
 solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/modes.c \
@@ -29,9 +29,9 @@ output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/
 	src/output/matrices.c src/output/static.c src/output/modal.c src/output/transient.c \
 	src/output/frequency.c src/output/random.c src/output/spectrum.c src/output/sensitivity.c src/output/statespace.c \
 	src/output/summary.c src/output/scene.h src/output/scene.c src/output/draw.c src/output/vtk.c src/output/flat.c \
-	src/output/regress.c src/output/study.c
+	src/output/regress.c src/output/study.c src/output/optimize.c
 
-libmrbcore_la_SOURCES = src/mrb.h src/mrb_handle.h $(base_sources) $(lang_sources) $(model_sources) \
+libmrbcore_la_SOURCES = src/mrb.h src/mrb_handle.h src/mrb_design.h $(base_sources) $(lang_sources) $(model_sources) \
 	$(element_sources) $(solve_sources) $(output_sources)
 BUILT_SOURCES = grammar/parser.h
 
@@ -39,7 +39,7 @@ BUILT_SOURCES = grammar/parser.h
 libmrb_la_SOURCES =
 nodist_EXTRA_libmrb_la_SOURCES = dummy.c
 libmrb_la_LIBADD = libmrbcore.la
-libmrb_la_LDFLAGS = -version-info 4:0:4 -no-undefined
+libmrb_la_LDFLAGS = -version-info 5:0:5 -no-undefined
 
 pkgconfigdir = $(libdir)/pkgconfig
 pkgconfig_DATA = mrb.pc
@@ -57,11 +57,11 @@ man_MANS = doc/mrb.1
 dist_doc_DATA = README.md HACKING.md doc/language.md doc/theory.md doc/statespace.md doc/python.md doc/regress.md
 modelsdir = $(pkgdatadir)/models
 dist_models_DATA = models/bar.mrb models/chain.mrb models/chain2.mrb models/chain8.mrb \
-	models/engine.mrb models/freefree.mrb models/grid.mrb models/halfcar.mrb models/prism.mrb \
+	models/engine.mrb models/engine_design.mrb models/freefree.mrb models/grid.mrb models/halfcar.mrb models/prism.mrb \
 	models/quartercar.mrb models/twostage.mrb models/genset.mrb models/pivot.mrb models/cabinet.mrb \
 	models/shockmount.mrb models/shockmount_record.csv \
 	models/bar.ref models/chain.ref models/chain2.ref models/chain8.ref \
-	models/engine.ref models/freefree.ref models/grid.ref models/halfcar.ref models/prism.ref \
+	models/engine.ref models/engine_design.ref models/freefree.ref models/grid.ref models/halfcar.ref models/prism.ref \
 	models/quartercar.ref models/twostage.ref models/genset.ref models/pivot.ref models/cabinet.ref \
 	models/shockmount.ref
 
@@ -130,7 +130,7 @@ TESTS = tests/test_geom tests/test_assembly tests/test_elements tests/test_joint
 	tests/test_sensitivity \
 	tests/test_transient tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_lanczos tests/test_models \
 	tests/test_output tests/cli.sh tests/figures.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh tests/security.sh \
-	tests/editors.sh tests/draw.sh tests/python.sh tests/regress.sh tests/study.sh
+	tests/editors.sh tests/draw.sh tests/python.sh tests/regress.sh tests/study.sh tests/optimize.sh
 AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; top_builddir='$(abs_top_builddir)'; \
 	MRB='$(abs_top_builddir)/mrb$(EXEEXT)'; MAKE='$(MAKE)'; CC='$(CC)'; CFLAGS='$(CFLAGS)'; LDFLAGS='$(LDFLAGS)'; \
@@ -141,7 +141,7 @@ EXTRA_DIST = COPYING setup.sh .ci/run doc/mrb.1.in mrb.pc.in tools/debian13-chec
 	tests/cli.sh tests/figures.sh tests/statespace.sh tests/lang tests/doc.sh tests/doc_examples.py \
 	tests/python.sh tests/python_check.py src/python/mrb/__init__.py \
 	tests/layout.sh tests/installed.sh tests/installed_example.c tests/security.sh tests/lib.sh \
-	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh tests/draw.sh tests/regress.sh tests/study.sh bench/study.sh \
+	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh tests/draw.sh tests/regress.sh tests/study.sh tests/optimize.sh bench/study.sh \
 	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/loops.sh bench/modal.sh bench/large.sh
 
 # ---- fuzzing (clang's libFuzzer) --------------------------------------------
