@@ -45,6 +45,21 @@ else
     echo "study.sh: mrb is built without MPI or mpirun is missing: the run across ranks is not checked"
 fi
 
+# the engine-mount design model with rubber tolerances on its three axial
+# rates: the same table serially, with -j 2 and across two MPI ranks
+eng=$top_srcdir/models/engine_design.mrb
+emc="--monte-carlo 200 --seed 11 --vary ke=normal(15%) --vary kg=normal(15%) --vary kfr=normal(15%)"
+expect 0 "the engine's Monte Carlo study" -- "$MRB" -q --no-plot study $emc "$eng" -o "$tmp/e1"
+expect 0 "the same with -j 2" -- "$MRB" -q --no-plot study -j 2 $emc "$eng" -o "$tmp/e2"
+cmp -s "$tmp/e1/study.csv" "$tmp/e2/study.csv" && ok || bad "the engine study: -j 2 gives another table"
+has "$tmp/e1/study.csv" "f engine.z [Hz]" "the engine study follows the bounce family"
+if "$MRB" --version | grep -q "with MPI" && command -v mpirun >/dev/null 2>&1; then
+    ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0" OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 \
+        OMPI_MCA_rmaps_base_oversubscribe=1 mpirun -n 2 "$MRB" -q --no-plot study $emc "$eng" -o "$tmp/empi" \
+        >"$tmp/mpi.out" 2>&1 && ok || { bad "mpirun -n 2 on the engine"; sed 's/^/  /' "$tmp/mpi.out"; }
+    cmp -s "$tmp/e1/study.csv" "$tmp/empi/study.csv" && ok || bad "the engine study: mpirun -n 2 gives another table"
+fi
+
 # a table of cases; the second cannot be read
 cat >"$tmp/cases.csv" <<'EOF'
 # kz and tilt of each case
