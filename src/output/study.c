@@ -16,6 +16,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <poll.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -452,7 +453,7 @@ int mrb_study_case(mrb_study *s, int k, double *row, mrb_diag *d)
 }
 
 /* One worker's cases, first, first + step, ...: each record the case, its
- * status and its row, to fd. */
+ * status and its row, to fd (the parent polls every worker's pipe). */
 static void worker(mrb_study *s, int first, int step, int fd, double *row)
 {
     for (int k = first; k < s->ncase; k += step) {
@@ -524,18 +525,38 @@ int mrb_study_run(mrb_study *s, int first, int stride, int jobs, double *rows, i
         }
         fd[w] = p[0];
     }
-    /* a worker that blocks on a full pipe waits for its turn: no deadlock */
-    for (int w = 0; w < jobs; w++) {
-        int head[2];
-        while (read_all(fd[w], head, sizeof head) == 0) {
-            if (head[0] < 0 || head[0] >= s->ncase || read_all(fd[w], row, nc * sizeof *row)) {
-                rc = -1;
-                break;
-            }
-            status[head[0]] = head[1];
-            memcpy(rows + (size_t)head[0] * nc, row, nc * sizeof *row);
+    /* read whichever worker has a row, so that none waits on a full pipe */
+    struct pollfd *pf = mrb_xcalloc((size_t)jobs + 1, sizeof *pf);
+    int open = jobs;
+    for (int w = 0; w < jobs; w++)
+        pf[w] = (struct pollfd){.fd = fd[w], .events = POLLIN};
+    while (open > 0) {
+        if (poll(pf, (nfds_t)jobs, -1) < 0) {
+            if (errno == EINTR)
+                continue;
+            rc = -1;
+            break;
         }
-        close(fd[w]);
+        for (int w = 0; w < jobs; w++) {
+            if (pf[w].fd < 0 || !(pf[w].revents & (POLLIN | POLLHUP | POLLERR)))
+                continue;
+            int head[2];
+            if (read_all(fd[w], head, sizeof head) == 0 && head[0] >= 0 && head[0] < s->ncase &&
+                read_all(fd[w], row, nc * sizeof *row) == 0) {
+                status[head[0]] = head[1];
+                memcpy(rows + (size_t)head[0] * nc, row, nc * sizeof *row);
+                continue;
+            }
+            close(fd[w]);                    /* the worker is done (or broke its record) */
+            pf[w].fd = -1;
+            open--;
+        }
+    }
+    for (int w = 0; w < jobs; w++)
+        if (pf[w].fd >= 0)
+            close(pf[w].fd);
+    free(pf);
+    for (int w = 0; w < jobs; w++) {
         int st;
         while (waitpid(pid[w], &st, 0) < 0 && errno == EINTR)
             ;
