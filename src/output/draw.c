@@ -274,21 +274,6 @@ static void clause(FILE *f, int *first)
 static const char *const axis_colour[3] = {"#c0392b", "#1e8449", "#2457b3"};
 static const char *const axis_name[3] = {"P", "Q", "R"};
 
-static void set_terminal(FILE *f, int fmt, int w, int h, const char *name)
-{
-    if (fmt == 0)
-        fprintf(f, "set terminal pngcairo size %d,%d font ',11' noenhanced\n", w, h);
-    else if (fmt == 1)
-        fprintf(f, "set terminal svg size %d,%d font 'sans,11' background '#ffffff' noenhanced\n", w, h);
-    else
-        fprintf(f, "set terminal gif animate delay 8 loop 0 size %d,%d font ',11' noenhanced\n", w, h);
-    char file[700];
-    snprintf(file, sizeof file, "%s.%s", name, fmt == 0 ? "png" : fmt == 1 ? "svg" : "gif");
-    fprintf(f, "set output ");
-    mrb_gp_string(f, file);
-    fprintf(f, ".mrb_suffix\n");
-}
-
 /* A page of the four views under "TITLE: what", room below them for the
  * key of the first, which lies along the page's foot. */
 static void begin_views(FILE *f, const mrb_model *m, const char *what)
@@ -375,7 +360,7 @@ static int model_script(const char *dir, const mrb_model *m, const mrb_scene *s,
         snprintf(what + nw, sizeof what - (size_t)nw, ", %d joint%s", m->njoint, m->njoint == 1 ? "" : "s");
     for (int fmt = 0; fmt < 2; fmt++) {
         fputc('\n', f);
-        set_terminal(f, fmt, 1500, 1250, "model");
+        mrb_gp_terminal(f, fmt, 1500, 1250, "model");
         begin_views(f, m, what);
         for (int v = 0; v < 4; v++) {
             fprintf(f, "v = %d\n", v);
@@ -533,7 +518,7 @@ static int modes_script(const char *dir, const mrb_model *m, const mrb_system *s
         char name[64];
         snprintf(name, sizeof name, "mode_%d", k + 1);
         fputc('\n', f);
-        set_terminal(f, 0, 1500, 1250, name);
+        mrb_gp_terminal(f, 0, 1500, 1250, name);
         begin_views(f, m, what);
         for (int v = 0; v < 4; v++) {
             fprintf(f, "v = %d\n", v);
@@ -557,7 +542,7 @@ static int modes_script(const char *dir, const mrb_model *m, const mrb_system *s
         fprintf(f, "unset multiplot\nset output\n\n");
         if (!animate)
             continue;
-        set_terminal(f, 2, 900, 720, name);
+        mrb_gp_terminal(f, 2, 900, 720, name);
         fprintf(f, "v = 0\nset title ");
         mrb_gp_title(f, m, "%s", what, 900);
         fprintf(f, " font ',12'\nset size ratio -1\nunset xtics\nunset ytics\nunset border\nunset grid\n"

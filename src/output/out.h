@@ -66,6 +66,9 @@ char *mrb_result_path(const char *dir, const char *base, const mrb_analysis *a, 
 char *mrb_result_name(const char *base, const mrb_analysis *a, const char *ext);
 /* dir/name, malloc'd. */
 char *mrb_path_join(const char *dir, const char *name);
+/* Point a script at figure NAME.png (fmt 0), NAME.svg (1) or the animated
+ * NAME.gif (2), w x h pixels, drawn under mrb_gnuplot's temporary suffix. */
+void mrb_gp_terminal(FILE *f, int fmt, int w, int h, const char *name);
 /* A page or plot title on a figure w pixels wide, inert: "TITLE: what"
  * (what = fmt with name) on one line when it fits, else the title wrapped
  * by words above what the figure shows.  Returns its lines. */

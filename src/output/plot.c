@@ -39,15 +39,17 @@ static FILE *begin_script(mrb_out *o, const char *dir, const char *script, const
     return o->f;
 }
 
-/* Point the script at figure NAME.png (fmt 0) or NAME.svg (fmt 1). */
-static void terminal(FILE *f, int fmt, int w, int h, const char *name)
+/* Point the script at figure NAME.png (fmt 0), NAME.svg (1) or the animated NAME.gif (2). */
+void mrb_gp_terminal(FILE *f, int fmt, int w, int h, const char *name)
 {
     if (fmt == 0)
         fprintf(f, "\nset terminal pngcairo size %d,%d font ',11' noenhanced\nset output ", w, h);
-    else
+    else if (fmt == 1)
         fprintf(f, "\nset terminal svg size %d,%d font 'sans,11' background '#ffffff' noenhanced\nset output ", w, h);
+    else
+        fprintf(f, "\nset terminal gif animate delay 8 loop 0 size %d,%d font ',11' noenhanced\nset output ", w, h);
     char file[700];
-    snprintf(file, sizeof file, "%s.%s", name, fmt ? "svg" : "png");
+    snprintf(file, sizeof file, "%s.%s", name, fmt == 0 ? "png" : fmt == 1 ? "svg" : "gif");
     mrb_gp_string(f, file);
     fprintf(f, ".mrb_suffix\n");
 }
@@ -150,7 +152,7 @@ int mrb_gp_title(FILE *f, const mrb_model *m, const char *fmt, const char *name,
 static void begin_page(FILE *f, int fmt, int w, int h, const char *name, const char *layout, const mrb_model *m,
                        const char *what, const char *arg)
 {
-    terminal(f, fmt, w, h, name);
+    mrb_gp_terminal(f, fmt, w, h, name);
     fprintf(f, "set multiplot layout %s title ", layout);
     mrb_gp_title(f, m, what, arg, w);
     fprintf(f, " font ',14'\n");
@@ -537,7 +539,7 @@ int mrb_plot_modal(const char *dir, const char *script, const mrb_model *m, cons
     }
     fprintf(f, "EOD\n");
     for (int fmt = 0; fmt < 2; fmt++) {
-        terminal(f, fmt, w, h, stem);
+        mrb_gp_terminal(f, fmt, w, h, stem);
         fprintf(f, "set multiplot title ");
         int nl = mrb_gp_title(f, m, "%s", "modes", w);
         fprintf(f, " font ',14'\nset tmargin at screen %.4f\nset bmargin at screen %.4f\n", 1 - (20.0 + 20 * nl) / h,
@@ -660,7 +662,7 @@ int mrb_plot_frequency(const char *dir, const char *csv, const char *script, con
         /* transmissibility from the base, with the line T = 1 marked */
         snprintf(fig, sizeof fig, "transmissibility_%s", b);
         for (int fmt = 0; fmt < 2; fmt++) {
-            terminal(f, fmt, 1000, 700, fig);
+            mrb_gp_terminal(f, fmt, 1000, 700, fig);
             fprintf(f, "set title ");
             mrb_gp_title(f, m, "transmissibility from the base to body %s", b, 1000);
             fprintf(f, " font ',14'\n"
@@ -739,7 +741,7 @@ int mrb_plot_random(const char *dir, const char *csv, const char *script, const 
     for (int fmt = 0; fmt < 2; fmt++) {
         char what[100];
         snprintf(what, sizeof what, "random vibration, %.6g to %.6g Hz", a->f_from, a->f_to);
-        terminal(f, fmt, 1200, 320 * panels + 80, stem);
+        mrb_gp_terminal(f, fmt, 1200, 320 * panels + 80, stem);
         fprintf(f, "set multiplot layout %d,1 title ", panels);
         mrb_gp_title(f, m, "%s", what, 1200);
         fprintf(f, " font ',14'\nunset xlabel\nset ylabel '%s'\nset autoscale y\nplot ",
@@ -828,7 +830,7 @@ int mrb_plot_srs(const char *dir, const char *csv, const char *script, const mrb
                "set rmargin at screen 0.72\n", a->srs_from, a->srs_to);
     int ncol = 1 + 5 * nsig + (a->nfrag ? 1 : 0);
     for (int fmt = 0; fmt < 2; fmt++) {
-        terminal(f, fmt, 1100, 650, stem);
+        mrb_gp_terminal(f, fmt, 1100, 650, stem);
         char what[120];
         if (a->loads)
             snprintf(what, sizeof what, "shock response spectra, Q = %g (loads %.60s)", q, a->loads);
@@ -936,7 +938,7 @@ int mrb_plot_optimize(const char *dir, const char *csv, const char *script, cons
                "set datafile separator ','\nset grid\nset xlabel 'evaluation'\nset ylabel 'objective [%%]'\n"
                "set key bottom right\n");
     for (int fmt = 0; fmt < 2; fmt++) {
-        terminal(f, fmt, 1000, 600, stem);
+        mrb_gp_terminal(f, fmt, 1000, 600, stem);
         fprintf(f, "set title ");
         mrb_gp_title(f, m, "%s", "convergence of the optimisation", 1000);
         fprintf(f, " font ',14'\nplot ");
