@@ -10,7 +10,7 @@ AM_YFLAGS = -d -Wall -Wno-yacc
 # marked MRB_API in src/mrb.h (everything is built with hidden visibility).
 noinst_LTLIBRARIES = libmrbcore.la
 lib_LTLIBRARIES = libmrb.la
-include_HEADERS = src/mrb.h src/mrb_handle.h src/mrb_design.h
+include_HEADERS = src/mrb.h src/mrb_handle.h src/mrb_design.h src/mrb_transient.h
 
 base_sources = src/base/util.h src/base/util.c src/base/diag.c src/base/linalg.h src/base/linalg.c \
 	src/base/sparse.h src/base/sparse.c src/base/interrupt.c
@@ -31,7 +31,7 @@ output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/
 	src/output/summary.c src/output/scene.h src/output/scene.c src/output/draw.c src/output/vtk.c src/output/flat.c \
 	src/output/regress.c src/output/study.c src/output/optimize.c
 
-libmrbcore_la_SOURCES = src/mrb.h src/mrb_handle.h src/mrb_design.h $(base_sources) $(lang_sources) $(model_sources) \
+libmrbcore_la_SOURCES = src/mrb.h src/mrb_handle.h src/mrb_design.h src/mrb_transient.h $(base_sources) $(lang_sources) $(model_sources) \
 	$(element_sources) $(solve_sources) $(output_sources)
 BUILT_SOURCES = grammar/parser.h
 

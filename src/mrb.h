@@ -678,49 +678,6 @@ MRB_API int mrb_write_sensitivity(FILE *f, const mrb_model *m, const mrb_analysi
 MRB_API int mrb_run_sensitivity(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                                 const char *dir, mrb_diag *d);
 
-/* ---- transient (transient.c) ------------------------------------------ */
-
-/* Called at t = 0 and at every output time with the state and the
- * accelerations, sys->nfull values each (the bodies' coordinates, also with
- * joints); a non-zero return stops the integration. */
-typedef int (*mrb_output_fn)(void *user, double t, const double *q, const double *v, const double *a);
-
-typedef struct mrb_transient_stats {
-    long steps, nres;        /* IDA steps and residual evaluations */
-    long nfact, nsolve;      /* CHOLMOD numeric factorisations, solves */
-    long restarts;           /* IDA restarts at load discontinuities */
-    double wall;             /* seconds */
-    double t_reached;
-    int partial;             /* stopped by SIGINT */
-} mrb_transient_stats;
-
-/* Rotations beyond this (rad) draw a warning from mrb_run_transient: the
- * model's kinematics are linear in them. */
-#define MRB_LINEAR_ROTATION 0.1
-
-MRB_API int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_output_fn out,
-                  void *user, mrb_transient_stats *st, mrb_diag *d);
-
-/* The same by modal superposition (solve/modaltrans.c, 'method modal'): the
- * lowest a->nmodes modes (50 when 0) integrated exactly for loads linear
- * between samples, plus the static correction of the modes left out.  The
- * output callback sees only the DOFs marked in need (the others are 0);
- * bpeak (2 per DOF: peak |x| and its time, zeroed by the caller) receives
- * the peaks of every DOF when not NULL.  st->steps counts the samples. */
-typedef struct mrb_modal_transient_info {
-    int nmodes;              /* modes kept */
-    double fmin, fmax;       /* their range, Hz */
-    int nshapes;             /* load shapes (terms, gravity, base terms) */
-    int corrected;           /* shapes with a static correction (0: rigid modes, none) */
-    int coupled;             /* the damping coupled the modes, and they were stepped together */
-    double share;            /* the least share of a shape's static response the kept modes carry */
-    double coupling;         /* max |c_ij| / sqrt(c_ii c_jj) of Phi' C Phi */
-} mrb_modal_transient_info;
-#define MRB_MODAL_COUPLED_MAX 200   /* modes stepped together at most (a dense exponential) */
-MRB_API int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
-                        const unsigned char *need, mrb_output_fn out, void *user, double *bpeak,
-                        mrb_modal_transient_info *info, mrb_transient_stats *st, mrb_diag *d);
-
 /* ---- frequency response (frequency.c) ---------------------------------- */
 
 /* Called at every frequency with the complex amplitudes X = Xr + i Xi of
@@ -987,7 +944,8 @@ extern MRB_API int mrb_progress;
 /* Run gnuplot on the scripts (default 1). */
 extern MRB_API int mrb_plot;
 
-/* The flat API for foreign callers (mrb_handle_*) is in mrb_handle.h. */
+/* The flat API for foreign callers (mrb_handle_*) is in mrb_handle.h; the
+ * time response (mrb_transient, mrb_transient_modal) in mrb_transient.h. */
 
 #ifdef __cplusplus
 }

@@ -88,6 +88,8 @@ incs=$(sed -n 's/^#include \(.*\)/\1/p' src/mrb_handle.h | tr '\n' ' ')
 [ "$incs" = '"mrb.h" ' ] || fail "src/mrb_handle.h includes $incs: the installed flat API needs only mrb.h"
 incs=$(sed -n 's/^#include \(.*\)/\1/p' src/mrb_design.h | tr '\n' ' ')
 [ "$incs" = '"mrb.h" ' ] || fail "src/mrb_design.h includes $incs: the installed design API needs only mrb.h"
+incs=$(sed -n 's/^#include \(.*\)/\1/p' src/mrb_transient.h | tr '\n' ' ')
+[ "$incs" = '"mrb.h" ' ] || fail "src/mrb_transient.h includes $incs: the installed time-response API needs only mrb.h"
 
 for f in $(find src/python -name '*.py' ! -name '_paths.py' | sort); do
     head -1 "$f" | grep -q '^"""' || fail "$f does not open with a docstring that says what it owns"

@@ -6,6 +6,7 @@
  * forms, and the mount with stiffness on one axis along that line). */
 #include "config.h"
 #include "mrb.h"
+#include "mrb_transient.h"
 #include "check.h"
 #include "fixture.h"
 #include "element/element.h"

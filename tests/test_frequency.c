@@ -6,6 +6,7 @@
  * run at the same frequency. */
 #include "config.h"
 #include "mrb.h"
+#include "mrb_transient.h"
 #include "check.h"
 
 #include <complex.h>

@@ -18,6 +18,7 @@
  * - an undamped jointed transient keeps its energy. */
 #include "config.h"
 #include "mrb.h"
+#include "mrb_transient.h"
 #include "check.h"
 #include "fixture.h"
 #include "base/linalg.h"

@@ -6,6 +6,7 @@
  * error; with few modes and the static correction it follows a slow load. */
 #include "config.h"
 #include "mrb.h"
+#include "mrb_transient.h"
 #include "check.h"
 
 #include <stdlib.h>

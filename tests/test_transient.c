@@ -7,6 +7,7 @@
  * must meet the closed forms to roundoff. */
 #include "config.h"
 #include "mrb.h"
+#include "mrb_transient.h"
 #include "check.h"
 #include "solve/dense.h"
 

@@ -5,6 +5,7 @@
  * place (doc/regress.md has the format). */
 #include "config.h"
 #include "mrb.h"
+#include "mrb_transient.h"
 #include "base/linalg.h"
 #include "base/util.h"
 #include "output/out.h"

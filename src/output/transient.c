@@ -4,6 +4,7 @@
  * partial file when interrupted, the peaks of every body and the figures. */
 #include "config.h"
 #include "mrb.h"
+#include "mrb_transient.h"
 #include "base/linalg.h"
 #include "base/util.h"
 #include "element/element.h"

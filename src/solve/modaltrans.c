@@ -30,6 +30,7 @@
  */
 #include "config.h"
 #include "mrb.h"
+#include "mrb_transient.h"
 #include "model/model.h"
 #include "solve/dense.h"
 #include "solve/modal.h"

@@ -6,6 +6,7 @@
  * discontinuity of a load is a stop time, after which IDA restarts. */
 #include "config.h"
 #include "mrb.h"
+#include "mrb_transient.h"
 #include "model/model.h"
 #include "solve/dense.h"
 #include "solve/sundials_compat.h"

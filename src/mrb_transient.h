@@ -1,0 +1,60 @@
+/* mrb_transient.h -- the public interface of the time response: the
+ * direct integration (solve/transient.c) and modal superposition
+ * (solve/modaltrans.c), their output callback and their statistics.
+ * Installed beside mrb.h; included only by the files that use it. */
+#ifndef MRB_TRANSIENT_H
+#define MRB_TRANSIENT_H
+
+#include "mrb.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- transient (transient.c) ------------------------------------------ */
+
+/* Called at t = 0 and at every output time with the state and the
+ * accelerations, sys->nfull values each (the bodies' coordinates, also with
+ * joints); a non-zero return stops the integration. */
+typedef int (*mrb_output_fn)(void *user, double t, const double *q, const double *v, const double *a);
+
+typedef struct mrb_transient_stats {
+    long steps, nres;        /* IDA steps and residual evaluations */
+    long nfact, nsolve;      /* CHOLMOD numeric factorisations, solves */
+    long restarts;           /* IDA restarts at load discontinuities */
+    double wall;             /* seconds */
+    double t_reached;
+    int partial;             /* stopped by SIGINT */
+} mrb_transient_stats;
+
+/* Rotations beyond this (rad) draw a warning from mrb_run_transient: the
+ * model's kinematics are linear in them. */
+#define MRB_LINEAR_ROTATION 0.1
+
+MRB_API int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_output_fn out,
+                  void *user, mrb_transient_stats *st, mrb_diag *d);
+
+/* The same by modal superposition (solve/modaltrans.c, 'method modal'): the
+ * lowest a->nmodes modes (50 when 0) integrated exactly for loads linear
+ * between samples, plus the static correction of the modes left out.  The
+ * output callback sees only the DOFs marked in need (the others are 0);
+ * bpeak (2 per DOF: peak |x| and its time, zeroed by the caller) receives
+ * the peaks of every DOF when not NULL.  st->steps counts the samples. */
+typedef struct mrb_modal_transient_info {
+    int nmodes;              /* modes kept */
+    double fmin, fmax;       /* their range, Hz */
+    int nshapes;             /* load shapes (terms, gravity, base terms) */
+    int corrected;           /* shapes with a static correction (0: rigid modes, none) */
+    int coupled;             /* the damping coupled the modes, and they were stepped together */
+    double share;            /* the least share of a shape's static response the kept modes carry */
+    double coupling;         /* max |c_ij| / sqrt(c_ii c_jj) of Phi' C Phi */
+} mrb_modal_transient_info;
+#define MRB_MODAL_COUPLED_MAX 200   /* modes stepped together at most (a dense exponential) */
+MRB_API int mrb_transient_modal(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                        const unsigned char *need, mrb_output_fn out, void *user, double *bpeak,
+                        mrb_modal_transient_info *info, mrb_transient_stats *st, mrb_diag *d);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
