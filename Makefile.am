@@ -22,7 +22,7 @@ model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/mode
 element_sources = src/element/element.h src/element/element.c src/element/mount.c src/element/link.c src/element/joint.c
 solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/modes.c \
 	src/solve/static.c src/solve/reaction.c src/solve/modal_dense.c src/solve/modal_sparse.c src/solve/rigid.c \
-	src/solve/damped.c src/solve/transient.c src/solve/modaltrans.c src/solve/frequency.h src/solve/frequency.c \
+	src/solve/damped.c src/solve/tbase.h src/solve/tbase.c src/solve/transient.c src/solve/modaltrans.c src/solve/frequency.h src/solve/frequency.c \
 	src/solve/modalfreq.c src/solve/srs.c src/solve/spectrum.c src/solve/sensitivity.c \
 	src/solve/statespace.c src/solve/sundials_compat.h
 output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/check.c \

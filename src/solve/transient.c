@@ -9,6 +9,7 @@
 #include "mrb_transient.h"
 #include "model/model.h"
 #include "solve/dense.h"
+#include "solve/tbase.h"
 #include "solve/sundials_compat.h"
 #include "base/util.h"
 #include "base/sparse.h"
@@ -24,57 +25,32 @@
 #include <unistd.h>
 
 typedef struct tsolver {
-    const mrb_model *m;
-    const mrb_system *sys;
-    cholmod_common *cc;
+    mrb_tbase b;                     /* M, C, the mass factor, the initial state, the output */
     void *ida;
-    long n;
     cholmod_sparse *P;               /* pattern of K + C + M, values of the reduced matrix */
     SuiteSparse_long *mapK, *mapC, *mapM;
-    cholmod_factor *L, *LM;          /* reduced matrix; mass matrix */
+    cholmod_factor *L;               /* the reduced matrix */
     double cj;                       /* cj of the current factorisation, 0 none */
-    cholmod_dense *B, *X, *Y, *E;    /* workspaces of cholmod_l_solve2 */
-    double *f, *tmp;
-    double *ffull, *ufull;      /* nfull and 3 nfull: loads and outputs in the bodies' coordinates */
-    const cholmod_sparse *C;         /* damping used: C, or C + Kl / w_ref with loss factors */
-    cholmod_sparse *Cown;
+    double *f;
     long nfact, nsolve;
     int lsfail;
     N_Vector resid;                  /* zero: the solve is exact */
 } tsolver;
 
-/* y += alpha A x, A symmetric with its upper triangle stored */
-static void symv(const cholmod_sparse *A, double alpha, const double *x, double *y)
-{
-    long n = (long)A->ncol;
-    const SuiteSparse_long *p = A->p, *ix = A->i;
-    const double *v = A->x;
-    for (long j = 0; j < n; j++) {
-        double xj = alpha * x[j], s = 0;
-        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
-            long r = ix[k];
-            y[r] += v[k] * xj;
-            if (r != j)
-                s += v[k] * x[r];
-        }
-        y[j] += alpha * s;
-    }
-}
-
 static int refactor(tsolver *s, double cj)
 {
     double *px = s->P->x;
-    const double *kx = s->sys->K->x, *cx = s->C->x, *mx = s->sys->M->x;
-    long nk = ((SuiteSparse_long *)s->sys->K->p)[s->n], nc = ((SuiteSparse_long *)s->C->p)[s->n],
-         nm = ((SuiteSparse_long *)s->sys->M->p)[s->n];
-    memset(px, 0, (size_t)((SuiteSparse_long *)s->P->p)[s->n] * sizeof *px);
+    const double *kx = s->b.sys->K->x, *cx = s->b.C->x, *mx = s->b.sys->M->x;
+    long nk = ((SuiteSparse_long *)s->b.sys->K->p)[s->b.n], nc = ((SuiteSparse_long *)s->b.C->p)[s->b.n],
+         nm = ((SuiteSparse_long *)s->b.sys->M->p)[s->b.n];
+    memset(px, 0, (size_t)((SuiteSparse_long *)s->P->p)[s->b.n] * sizeof *px);
     for (long k = 0; k < nk; k++)
         px[s->mapK[k]] += kx[k];
     for (long k = 0; k < nc; k++)
         px[s->mapC[k]] += cj * cx[k];
     for (long k = 0; k < nm; k++)
         px[s->mapM[k]] += cj * cj * mx[k];
-    if (!cholmod_l_factorize(s->P, s->L, s->cc) || s->cc->status != CHOLMOD_OK)
+    if (!cholmod_l_factorize(s->P, s->L, s->b.cc) || s->b.cc->status != CHOLMOD_OK)
         return -1;
     s->cj = cj;
     s->nfact++;
@@ -131,15 +107,15 @@ static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector x, N_Vector b, sun
         s->lsfail = 1;
         return SUN_ERR_EXT_FAIL;
     }
-    long n = s->n;
+    long n = s->b.n;
     const double *bb = N_VGetArrayPointer(b);
-    double *xx = N_VGetArrayPointer(x), *r = s->B->x;
+    double *xx = N_VGetArrayPointer(x), *r = s->b.B->x;
     memcpy(r, bb + n, (size_t)n * sizeof *r);
-    symv(s->C, 1, bb, r);
-    symv(s->sys->M, cj, bb, r);
-    if (!cholmod_l_solve2(CHOLMOD_A, s->L, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc))
+    mrb_symv(s->b.C, 1, bb, r);
+    mrb_symv(s->b.sys->M, cj, bb, r);
+    if (!cholmod_l_solve2(CHOLMOD_A, s->L, s->b.B, NULL, &s->b.X, NULL, &s->b.Y, &s->b.E, s->b.cc))
         return SUN_ERR_EXT_FAIL;
-    const double *dq = s->X->x;
+    const double *dq = s->b.X->x;
     for (long i = 0; i < n; i++) {
         xx[i] = dq[i];
         xx[n + i] = cj * dq[i] - bb[i];
@@ -153,36 +129,22 @@ static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector x, N_Vector b, sun
 static int residual(sunrealtype t, N_Vector yy, N_Vector yp, N_Vector rr, void *user)
 {
     tsolver *s = user;
-    long n = s->n;
+    long n = s->b.n;
     const double *y = N_VGetArrayPointer(yy), *p = N_VGetArrayPointer(yp);
     double *r = N_VGetArrayPointer(rr);
     /* between two breakpoints the loads take their value from the left, so
        a step that ends on a discontinuity integrates the side it came from */
-    mrb_load_vector_q(s->m, s->sys, t, -1, 1, s->f, s->ffull);
+    mrb_load_vector_q(s->b.m, s->b.sys, t, -1, 1, s->f, s->b.ffull);
     for (long i = 0; i < n; i++) {
         r[i] = p[i] - y[n + i];
         r[n + i] = -s->f[i];
     }
-    symv(s->sys->M, 1, p + n, r + n);
-    symv(s->C, 1, y + n, r + n);
-    symv(s->sys->K, 1, y, r + n);
+    mrb_symv(s->b.sys->M, 1, p + n, r + n);
+    mrb_symv(s->b.C, 1, y + n, r + n);
+    mrb_symv(s->b.sys->K, 1, y, r + n);
     for (long i = 0; i < 2 * n; i++)
         if (!isfinite(r[i]))
             return 1;                    /* recoverable: IDA cuts the step */
-    return 0;
-}
-
-/* a = M^-1 (f(t) - C v - K q), with the loads from the right of t */
-static int accel(tsolver *s, double t, const double *q, const double *v, double *a)
-{
-    long n = s->n;
-    double *r = s->B->x;
-    mrb_load_vector_q(s->m, s->sys, t, 1, 1, r, s->ffull);
-    symv(s->C, -1, v, r);
-    symv(s->sys->K, -1, q, r);
-    if (!cholmod_l_solve2(CHOLMOD_A, s->LM, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc))
-        return -1;
-    memcpy(a, s->X->x, (size_t)n * sizeof *a);
     return 0;
 }
 
@@ -225,153 +187,47 @@ static int quiet_errors(SUNContext ctx, void *ida)
 #endif
 
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static void free_solver(tsolver *s)
 {
-    if (!s->cc)
+    cholmod_common *cc = s->b.cc;
+    if (!cc)
         return;
-    cholmod_l_free_sparse(&s->P, s->cc);
-    cholmod_l_free_sparse(&s->Cown, s->cc);
-    cholmod_l_free_factor(&s->L, s->cc);
-    cholmod_l_free_factor(&s->LM, s->cc);
-    cholmod_l_free_dense(&s->B, s->cc);
-    cholmod_l_free_dense(&s->X, s->cc);
-    cholmod_l_free_dense(&s->Y, s->cc);
-    cholmod_l_free_dense(&s->E, s->cc);
+    cholmod_l_free_sparse(&s->P, cc);
+    cholmod_l_free_factor(&s->L, cc);
     free(s->mapK);
     free(s->mapC);
     free(s->mapM);
     free(s->f);
-    free(s->ffull);
-    free(s->ufull);
-    free(s->tmp);
+    mrb_tbase_free(&s->b);
 }
 
 static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, double loss_freq, mrb_diag *d)
 {
     memset(s, 0, sizeof *s);
-    s->m = m;
-    s->sys = sys;
-    s->cc = sys->cc;
-    s->n = sys->n;
-    cholmod_common *cc = s->cc;
-    s->C = sys->C;
-    if (sys->Kl) {
-        /* hysteretic loss eta k as the viscous damping that dissipates the
-           same energy per cycle at the reference frequency: c = eta k / w */
-        if (!(loss_freq > 0)) {
-            mrb_error(d, mrb_noloc, "transient: the model has mounts with a loss factor; give 'loss_frequency F' "
-                      "(their damping in the time domain is eta k / (2 pi F))");
-            return -1;
-        }
-        double one[2] = {1, 0}, w[2] = {1 / (2 * M_PI * loss_freq), 0};
-        s->Cown = cholmod_l_add(sys->C, sys->Kl, one, w, 1, 1, cc);
-        if (!s->Cown) {
-            mrb_error(d, mrb_noloc, "transient: out of memory");
-            return -1;
-        }
-        s->C = s->Cown;
-    }
+    if (mrb_tbase_init(&s->b, m, sys, loss_freq, d))
+        return -1;
+    cholmod_common *cc = s->b.cc;
     double one[2] = {1, 0};
-    cholmod_sparse *KC = cholmod_l_add(sys->K, (cholmod_sparse *)s->C, one, one, 1, 1, cc);
+    cholmod_sparse *KC = cholmod_l_add(sys->K, (cholmod_sparse *)s->b.C, one, one, 1, 1, cc);
     if (KC)
         s->P = cholmod_l_add(KC, sys->M, one, one, 1, 1, cc);
     cholmod_l_free_sparse(&KC, cc);
-    s->B = cholmod_l_zeros((size_t)s->n, 1, CHOLMOD_REAL, cc);
-    s->f = malloc((size_t)s->n * sizeof *s->f);
-    s->ffull = malloc((size_t)sys->nfull * sizeof *s->ffull);
-    s->ufull = malloc(3 * (size_t)sys->nfull * sizeof *s->ufull);
-    s->tmp = malloc((size_t)s->n * sizeof *s->tmp);
-    if (!s->P || !s->B || !s->f || !s->ffull || !s->ufull || !s->tmp) {
-        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", s->n);
+    s->f = malloc((size_t)s->b.n * sizeof *s->f);
+    if (!s->P || !s->f) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", s->b.n);
         return -1;
     }
     s->mapK = mrb_pattern_map(sys->K, s->P);
-    s->mapC = mrb_pattern_map(s->C, s->P);
+    s->mapC = mrb_pattern_map(s->b.C, s->P);
     s->mapM = mrb_pattern_map(sys->M, s->P);
     if (!s->mapK || !s->mapC || !s->mapM) {
         mrb_error(d, mrb_noloc, "transient: cannot map K, C, M into the pattern of K + cj C + cj^2 M");
         return -1;
     }
-    cc->quick_return_if_not_posdef = 0;
     s->L = cholmod_l_analyze(s->P, cc);           /* the symbolic analysis, once */
-    s->LM = cholmod_l_analyze(sys->M, cc);
-    if (!s->L || !s->LM || !cholmod_l_factorize(sys->M, s->LM, cc) || cc->status != CHOLMOD_OK) {
-        mrb_error(d, mrb_noloc, "transient: the mass matrix is not positive definite");
+    if (!s->L) {
+        mrb_error(d, mrb_noloc, "transient: CHOLMOD cannot analyse K + cj C + cj^2 M");
         return -1;
-    }
-    return 0;
-}
-
-/* The output callback sees the bodies' coordinates, u = T q, and
- * absolute accelerations. */
-static int emit(tsolver *s, mrb_output_fn out, void *user, double t, const double *y, double *acc)
-{
-    long n = s->n;
-    if (!s->sys->T)
-        return out(user, t, y, y + n, mrb_absolute_accel(s->m, t, acc));
-    long nf = s->sys->nfull;
-    double *u = s->ufull, *v = u + nf, *a = v + nf;
-    mrb_system_expand(s->sys, y, u);
-    mrb_system_expand(s->sys, y + n, v);
-    mrb_system_expand(s->sys, acc, a);
-    return out(user, t, u, v, mrb_absolute_accel(s->m, t, a));
-}
-
-/* Add the analysis' initial displacements and velocities, given for the
- * bodies, to y.  With constraints they are projected onto the motions the
- * joints allow, q = (T' M T)^-1 T' M u (the nearest in kinetic-energy
- * measure), with a warning when that changes them. */
-static int initial_conditions(tsolver *s, const mrb_analysis *an, double *y, mrb_diag *d)
-{
-    long n = s->n;
-    const mrb_system *sys = s->sys;
-    if (!sys->T) {
-        for (int i = 0; i < an->nic; i++)
-            for (int k = 0; k < 6; k++)
-                y[(an->ic[i].velocity ? n : 0) + 6L * an->ic[i].body + k] += an->ic[i].v[k];
-        return 0;
-    }
-    if (an->nic == 0)
-        return 0;
-    long nf = sys->nfull;
-    double *u = s->ufull, *mu = u + nf, *back = mu + nf;
-    for (int vel = 0; vel < 2; vel++) {
-        memset(u, 0, (size_t)nf * sizeof *u);
-        int any = 0;
-        for (int i = 0; i < an->nic; i++)
-            if (an->ic[i].velocity == vel) {
-                any = 1;
-                for (int k = 0; k < 6; k++)
-                    u[6L * an->ic[i].body + k] += an->ic[i].v[k];
-            }
-        if (!any)
-            continue;
-        mrb_sym_mult(sys->Mf, u, mu);
-        mrb_system_reduce(sys, mu, s->B->x);
-        if (!cholmod_l_solve2(CHOLMOD_A, s->LM, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc)) {
-            mrb_error(d, mrb_noloc, "transient: CHOLMOD failed projecting the initial state onto the joints");
-            return -1;
-        }
-        const double *q = s->X->x;
-        for (long i = 0; i < n; i++)
-            y[(vel ? n : 0) + i] += q[i];
-        mrb_system_expand(sys, q, back);
-        double du = 0, un = 0;
-        for (long i = 0; i < nf; i++) {
-            du = fmax(du, fabs(back[i] - u[i]));
-            un = fmax(un, fabs(u[i]));
-        }
-        if (du > 1e-9 * un)
-            mrb_warning(d, an->loc, "transient: the initial %s breaks the joints or constraints; mrb starts from "
-                        "the nearest motion they allow (it differs by up to %.3g %s)",
-                        vel ? "velocity" : "displacement", du, vel ? "m/s or rad/s" : "m or rad");
     }
     return 0;
 }
@@ -426,7 +282,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     double *breaks = NULL, *acc = NULL;
     memset(st, 0, sizeof *st);
     memset(&s, 0, sizeof s);             /* every exit frees it */
-    double t0 = now();
+    double t0 = mrb_tbase_clock();
     if (mrb_transient_base_ok(m, d))
         goto done;
     if (init_solver(&s, m, sys, an->loss_freq, d))
@@ -445,16 +301,11 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     }
     double *y = N_VGetArrayPointer(yy), *p = N_VGetArrayPointer(yp);
     memset(y, 0, (size_t)(2 * n) * sizeof *y);
-    if (an->initial == MRB_IC_STATIC) {
-        mrb_load_vector_q(m, sys, 0, 1, 1, y, s.ffull);
-        if (mrb_static_solve(m, sys, y, 1, d))
-            goto done;
-    }
-    if (initial_conditions(&s, an, y, d))
+    if (mrb_tbase_initial(&s.b, an, y, d))
         goto done;
     /* consistent y'(0) = (v, a) */
     memcpy(p, y + n, (size_t)n * sizeof *p);
-    if (accel(&s, 0, y, y + n, p + n))
+    if (mrb_tbase_accel(&s.b, 0, y, y + n, p + n))
         goto done;
     double *atol = N_VGetArrayPointer(av);
     for (long i = 0; i < 2 * n; i++)
@@ -494,17 +345,13 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     long nout = (long)floor(an->t_end / an->dt + 0.5 + 1e-9);
     if (nout < 1)
         nout = 1;
-    if (accel(&s, 0, y, y + n, acc) || emit(&s, out, user, 0, y, acc))
+    if (mrb_tbase_accel(&s.b, 0, y, y + n, acc) || mrb_tbase_emit(&s.b, out, user, 0, y, acc))
         goto done;
     mrb_interrupt_begin();
     double t = 0;
     int failed = 0;
     for (long k = 1; k <= nout && !failed; k++) {
-        double tout = k == nout ? an->t_end : (double)k * an->dt;
-        /* k * dt may miss a breakpoint by a rounding error: snap to it */
-        for (int j = ib > 0 ? ib - 1 : 0; j < nb && j <= ib + 1; j++)
-            if (fabs(tout - breaks[j]) <= 1e-9 * an->dt)
-                tout = breaks[j];
+        double tout = mrb_tbase_tout(an, k, nout, breaks, nb, ib);
         while (t < tout - 1e-13 * (fabs(tout) + an->dt)) {
             sunrealtype tret;
             int flag = IDASolve(ida, tout, &tret, yy, yp, IDA_NORMAL);
@@ -520,7 +367,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
                     st->steps += ns;
                     st->nres += nr;
                     memcpy(p, y + n, (size_t)n * sizeof *p);
-                    if (accel(&s, t, y, y + n, p + n) || IDAReInit(ida, t, yy, yp)) {
+                    if (mrb_tbase_accel(&s.b, t, y, y + n, p + n) || IDAReInit(ida, t, yy, yp)) {
                         failed = 1;
                         break;
                     }
@@ -545,7 +392,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
         if (failed)
             break;
         t = tout;
-        if (accel(&s, t, y, y + n, acc) || emit(&s, out, user, t, y, acc)) {
+        if (mrb_tbase_accel(&s.b, t, y, y + n, acc) || mrb_tbase_emit(&s.b, out, user, t, y, acc)) {
             failed = 1;
             break;
         }
@@ -563,7 +410,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     st->nres += nres;
     st->nfact = s.nfact + 1;             /* and the mass matrix, once */
     st->nsolve = s.nsolve;
-    st->wall = now() - t0;
+    st->wall = mrb_tbase_clock() - t0;
     status = failed ? -1 : 0;
 done:
     IDAFree(&ida);

@@ -1,0 +1,52 @@
+/* tbase.h -- what every direct integrator of M q'' + C q' + K q = f(t)
+ * shares (internal): the damping it uses, the factorised mass matrix, the
+ * consistent accelerations, the initial state, and the output in the
+ * bodies' coordinates.  transient.c (IDA) is built on it. */
+#ifndef MRB_SOLVE_TBASE_H
+#define MRB_SOLVE_TBASE_H
+
+#include "mrb.h"
+#include "mrb_transient.h"
+#include <cholmod.h>
+
+typedef struct mrb_tbase {
+    const mrb_model *m;
+    const mrb_system *sys;
+    cholmod_common *cc;
+    long n;                          /* DOFs, sys->n */
+    const cholmod_sparse *C;         /* damping used: C, or C + Kl / w_ref with loss factors */
+    cholmod_sparse *Cown;
+    cholmod_factor *LM;              /* the mass matrix, factorised once */
+    cholmod_dense *B, *X, *Y, *E;    /* workspaces of cholmod_l_solve2; B->x holds n */
+    double *ffull;                   /* nfull: the loads in the bodies' coordinates */
+    double *ufull;                   /* 3 nfull: the outputs in the bodies' coordinates */
+} mrb_tbase;
+
+/* Set up b for sys; loss_freq is the analysis's loss_frequency (the
+ * viscous equivalent of loss factors).  0, or -1 (reported). */
+int mrb_tbase_init(mrb_tbase *b, const mrb_model *m, const mrb_system *sys, double loss_freq, mrb_diag *d);
+void mrb_tbase_free(mrb_tbase *b);
+
+/* y += alpha A x, A symmetric with its upper triangle stored. */
+void mrb_symv(const cholmod_sparse *A, double alpha, const double *x, double *y);
+
+/* a = M^-1 (f(t) - C v - K q), with the loads from the right of t. */
+int mrb_tbase_accel(mrb_tbase *b, double t, const double *q, const double *v, double *a);
+
+/* y (2n, zeroed by the caller) = the analysis's initial state (q, v):
+ * static under the loads at t = 0 when it asks, plus the initial
+ * displacements and velocities projected onto the joints.  0 or -1. */
+int mrb_tbase_initial(mrb_tbase *b, const mrb_analysis *an, double *y, mrb_diag *d);
+
+/* Call out with the state y = (q, v) and the accelerations acc in the
+ * bodies' coordinates (acc absolute with a base motion). */
+int mrb_tbase_emit(mrb_tbase *b, mrb_output_fn out, void *user, double t, const double *y, double *acc);
+
+/* The k-th of nout output times of the analysis, snapped to a breakpoint
+ * (of breaks[0..nb), the next one ib) that k dt misses by rounding. */
+double mrb_tbase_tout(const mrb_analysis *an, long k, long nout, const double *breaks, int nb, int ib);
+
+/* Seconds of a monotonic clock. */
+double mrb_tbase_clock(void);
+
+#endif
