@@ -205,8 +205,8 @@ def statespace(n, d):
     subprocess.run([MRB, "-q", "statespace", MODEL, "-D", "N=%d" % n, "-o", d], check=True)
     mat = os.path.join(d, "statespace.mat")
     ss = sio.loadmat(mat)
-    if [str(s[0][0]) for s in ss["inputs"]] != ["shock.force1"]:
-        sys.exit("peers.py: the model's inputs are not the one pulse shock.force1")
+    if ss["B"].shape[1] != 1:
+        sys.exit("peers.py: the model has %d inputs; the peers integrate one pulse" % ss["B"].shape[1])
     states = [str(s[0][0]) for s in ss["states"]]
     return dict(mat=mat, A=ss["A"].tocsc(), b=ss["B"].toarray()[:, 0], states=states,
                 idx=[states.index(lab) for lab in LABELS])
@@ -382,7 +382,7 @@ def table():
             say("  %s (%.1f s)" % ("cached" if refs[m][3] else "computed", refs[m][2]))
         return refs[m][1], m
 
-    rows = []
+    rows, failed = [], []
     for n in sizes:
         d = os.path.join(OUT, "n%d" % n)
         os.makedirs(d, exist_ok=True)
@@ -395,7 +395,12 @@ def table():
             if name in skip:
                 continue
             say("N = %d: %s ..." % (n, name))
-            p = run_peer(name, cmd(ss, d), d, repeats, cheap)
+            try:
+                p = run_peer(name, cmd(ss, d), d, repeats, cheap)
+            except RunFailed as e:          # the table goes on without it
+                say(str(e))
+                failed.append("%s at N = %d (%s)" % (name, n, os.path.join(d, name + ".log")))
+                continue
             p["err"] = rel_err(p["y"], ref)
             row[name] = p
         rows.append(row)
@@ -432,6 +437,8 @@ def table():
             w["n"], r["steps"] if r["steps"] else "-", cell(o, lambda p: fmt_s(p["wall"])),
             cell(s, lambda p: fmt_s(p["wall"])), cell(s, lambda p: p["extra"]),
             fmt_s(refs[w["refn"]][2]) + (" (cached)" if refs[w["refn"]][3] else "")))
+    if failed:
+        print("\nFailed (the cells '-'): " + "; ".join(failed) + ".")
     truncated = [w["n"] for w in rows if w["refn"] != w["n"]]
     if truncated:
         print("\nExact answer of N = %s from the truncated chain of %d prisms (see below)."

@@ -33,6 +33,9 @@ fi
 
 mkdir -p "$out"
 export MRB="$mrb" BUILD_DIR="$build" OUT_DIR="$out"
-/usr/bin/python3 "$here/peers.py" table > "$out/table.md.tmp"
+status=0
+/usr/bin/python3 "$here/peers.py" table > "$out/table.md.tmp" || status=$?
 mv "$out/table.md.tmp" "$out/table.md"
 cat "$out/table.md"
+[ "$status" -eq 0 ] || echo "peers.sh: failed (status $status); the table above is what was done" >&2
+exit "$status"
