@@ -18,7 +18,8 @@ lang_sources = grammar/ast.h grammar/parser.y grammar/lexer.l \
 	src/lang/units.h src/lang/units.c src/lang/eval.h src/lang/eval.c src/lang/value.c \
 	src/lang/call.c src/lang/expr.c src/lang/body.c src/lang/mount.c src/lang/joint.c src/lang/load.c \
 	src/lang/analysis.c src/lang/optimize.c src/lang/inputs.c src/lang/control.c src/lang/csvtable.c
-model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/model/constraint.c src/model/model.h
+model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/model/blocks.c src/model/constraint.c src/model/model.h \
+	src/model/blocks.h
 element_sources = src/element/element.h src/element/element.c src/element/mount.c src/element/link.c src/element/joint.c
 solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/modes.c \
 	src/solve/static.c src/solve/reaction.c src/solve/modal_dense.c src/solve/modal_sparse.c src/solve/rigid.c \

@@ -1,10 +1,12 @@
 /* test_assembly.c -- the global sparse M, C, K against an independent dense
  * assembly from explicit D matrices, symmetry and semi-definiteness, rigid
- * motions in the null space of a free-free K, and the load vector. */
+ * motions in the null space of a free-free K, the one pattern K, C, Kl and
+ * M share against CHOLMOD's own summing of triplets, and the load vector. */
 #include "config.h"
 #include "mrb.h"
 #include "check.h"
 #include "solve/dense.h"
+#include "element/element.h"
 
 #include <cholmod.h>
 #include <stdlib.h>
@@ -153,6 +155,113 @@ static void test_against_reference(void)
     mrb_diag_free(&d);
 }
 
+/* The matrix of `what` (MRB_STAMP_*, or 'M' for the masses) summed by
+ * CHOLMOD from the upper-triangle triplets of every stamp, the assembly
+ * mrb had before blocks.c. */
+static cholmod_sparse *by_triplets(const mrb_model *m, int what, cholmod_common *cc)
+{
+    long n = 6L * m->nbody;
+    cholmod_triplet *T = cholmod_l_allocate_triplet((size_t)n, (size_t)n, 200 * (size_t)(m->nmount + m->nlink) + 36 * (size_t)n,
+                                                    1, CHOLMOD_REAL, cc);
+    if (what == 'M')
+        for (int b = 0; b < m->nbody; b++) {
+            for (int i = 0; i < 3; i++)
+                mrb_triplet_add(T, 6L * b + i, 6L * b + i, m->body[b].mass);
+            for (int i = 0; i < 3; i++)
+                for (int j = i; j < 3; j++)
+                    mrb_triplet_add(T, 6L * b + 3 + i, 6L * b + 3 + j, m->body[b].J[3 * i + j]);
+        }
+    else
+        for (int k = 0, ne = mrb_element_total(m); k < ne; k++) {
+            int i;
+            const mrb_element_ops *op = mrb_element_at(m, k, &i);
+            mrb_element_stamp(op, m, i, what, T);
+        }
+    cholmod_sparse *A = cholmod_l_triplet_to_sparse(T, T->nnz, cc);
+    cholmod_l_free_triplet(&T, cc);
+    return A;
+}
+
+/* Each stored entry of R at the same place in A with exactly its value,
+ * and A zero wherever R stores nothing. */
+static int same_entries(const cholmod_sparse *A, const cholmod_sparse *R)
+{
+    const SuiteSparse_long *Ap = A->p, *Ai = A->i, *Rp = R->p, *Ri = R->i;
+    const double *Ax = A->x, *Rx = R->x;
+    for (size_t j = 0; j < A->ncol; j++) {
+        SuiteSparse_long r = Rp[j];
+        for (SuiteSparse_long k = Ap[j]; k < Ap[j + 1]; k++) {
+            if (r < Rp[j + 1] && Ri[r] == Ai[k]) {
+                if (Ax[k] != Rx[r++])
+                    return 0;
+            } else if (Ax[k] != 0)
+                return 0;
+        }
+        if (r != Rp[j + 1])                          /* an entry of R that A does not store */
+            return 0;
+    }
+    return 1;
+}
+
+/* K, C and the loss stiffness on one pattern (identical p and i, rows
+ * sorted, upper triangle), M on its diagonal blocks as the last entries of
+ * every column, each with the values CHOLMOD sums from the triplets of the
+ * same stamps, bit for bit (the same sums in the same order).  The model
+ * joins bodies both ways round, twice over one pair, and to the ground at
+ * either end. */
+static void test_shared_pattern(void)
+{
+    char *src = malloc(strlen(model3) + 400);
+    strcpy(src, model3);
+    strcat(src, "body e {\n mass 5 kg\n inertia (0.1, 0.2, 0.3, 0.01, 0, 0)\n at (2.4, 0.3, 0.2)\n}\n"
+                "mount ea {\n connect e at e.center to a at a.corner(1,1,1)\n stiffness (1e4, 2e4, 3e4)\n loss 0.2\n"
+                " orient xyz(10 deg, 0, 0)\n}\n"
+                "mount ea2 {\n connect e to a at (2.0, 0.0, 0.3)\n stiffness 2e4\n damping 7\n}\n"
+                "mount eg {\n connect e at e.center to ground\n stiffness (0, 3e4, 3e4)\n}\n");
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = mrb_parse_string("shared.mrb", src, NULL, 0, d);
+    free(src);
+    TRUE("model with reversed and repeated pairs parses", m != NULL);
+    if (!m)
+        return;
+    mrb_system sys;
+    TRUE("assembles", mrb_assemble(m, &sys, d) == 0);
+    TRUE("no constraints: the bodies' own matrices", sys.T == NULL && sys.Kl != NULL);
+    const cholmod_sparse *A[3] = {sys.C, sys.Kl, sys.M};
+    const SuiteSparse_long *Kp = sys.K->p, *Ki = sys.K->i, *Mp = sys.M->p, *Mi = sys.M->i;
+    long n = sys.n;
+    for (int a = 0; a < 2; a++) {
+        TRUE("C and Kl have K's column pointers", !memcmp(A[a]->p, Kp, ((size_t)n + 1) * sizeof *Kp));
+        TRUE("C and Kl have K's rows", !memcmp(A[a]->i, Ki, (size_t)Kp[n] * sizeof *Ki));
+    }
+    int sorted = 1, upper = 1, tail = 1;
+    for (long j = 0; j < n; j++) {
+        for (SuiteSparse_long k = Kp[j]; k < Kp[j + 1]; k++) {
+            sorted &= k == Kp[j] || Ki[k - 1] < Ki[k];
+            upper &= Ki[k] <= j;
+        }
+        SuiteSparse_long nm = Mp[j + 1] - Mp[j], off = Kp[j + 1] - nm;
+        tail &= nm >= 1 && nm <= Kp[j + 1] - Kp[j] && !memcmp(Mi + Mp[j], Ki + off, (size_t)nm * sizeof *Mi) &&
+                Mi[Mp[j + 1] - 1] == j && Mi[Mp[j]] >= j - j % 6;
+    }
+    TRUE("rows sorted in each column", sorted);
+    TRUE("upper triangle only", upper);
+    TRUE("M's entries: the last of K's column, in the diagonal block", tail);
+    static const int what[4] = {MRB_STAMP_K, MRB_STAMP_C, MRB_STAMP_KLOSS, 'M'};
+    const cholmod_sparse *got[4] = {sys.K, sys.C, sys.Kl, sys.M};
+    static const char *const name[4] = {"K", "C", "Kl", "M"};
+    for (int w = 0; w < 4; w++) {
+        cholmod_sparse *R = by_triplets(m, what[w], sys.cc);
+        char msg[80];
+        snprintf(msg, sizeof msg, "%s equals CHOLMOD's sum of the triplets, bit for bit", name[w]);
+        TRUE(msg, R && same_entries(got[w], R));
+        cholmod_l_free_sparse(&R, sys.cc);
+    }
+    mrb_system_free(&sys);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
 static void test_load_vector(void)
 {
     const char *src =
@@ -186,6 +295,7 @@ static void test_load_vector(void)
 int main(void)
 {
     test_against_reference();
+    test_shared_pattern();
     test_load_vector();
     return check_done("test_assembly");
 }

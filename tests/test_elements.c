@@ -211,7 +211,7 @@ static void test_element_balance(void)
                     continue;
                 cholmod_triplet *T = cholmod_l_allocate_triplet((size_t)n, (size_t)n, (size_t)op->nnz(m, i), 1,
                                                                 CHOLMOD_REAL, fx.sys.cc);
-                op->stamp(m, i, w, T);
+                mrb_element_stamp(op, m, i, w, T);
                 cholmod_sparse *S = cholmod_l_triplet_to_sparse(T, 0, fx.sys.cc);
                 double *A = mrb_dense_sym(S, n), fmag = 0;
                 for (long r = 0; r < n; r++) {

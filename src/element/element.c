@@ -41,25 +41,25 @@ int mrb_element_has_moment(const mrb_model *m, int k)
     return 0;
 }
 
-void mrb_stamp_pair(const mrb_model *m, const int body[2], const double *pt[2], const double k3[9],
-                    const double kr3[9], cholmod_triplet *T)
+int mrb_pair_block(const mrb_model *m, const int body[2], const double *pt[2], const double k3[9],
+                   const double kr3[9], double B[144], int out[2])
 {
-    double r[2][3] = {{0, 0, 0}, {0, 0, 0}}, B[144];
+    double r[2][3] = {{0, 0, 0}, {0, 0, 0}};
     int nb, gi = body[0] == MRB_GROUND;
     for (int e = gi; e < 2; e++)
         for (int k = 0; k < 3; k++)
             r[e][k] = pt[e][k] - m->body[body[e]].c[k];
     mrb_mount_block(k3, kr3, gi, r[0], r[1], B, &nb);
-    long dof[12];
-    for (int a = 0; a < 6; a++) {
-        if (gi)
-            dof[a] = 6L * body[1] + a;
-        else {
-            dof[a] = 6L * body[0] + a;
-            dof[6 + a] = 6L * body[1] + a;
-        }
-    }
-    mrb_triplet_add_block(T, dof, nb, B);
+    out[0] = body[gi];
+    out[1] = body[1];
+    return nb / 6;
+}
+
+void mrb_element_stamp(const mrb_element_ops *op, const mrb_model *m, int i, int what, cholmod_triplet *T)
+{
+    double B[144];
+    int body[2], nb = op->block(m, i, what, B, body);
+    mrb_triplet_add_block(T, body, nb, B);
 }
 
 void mrb_end_motion(const mrb_model *m, const int body[2], const double *pt[2], const double *q, const double *v,
@@ -94,11 +94,15 @@ void mrb_triplet_add(cholmod_triplet *T, long i, long j, double x)
     ((double *)T->x)[k] = x;
 }
 
-void mrb_triplet_add_block(cholmod_triplet *T, const long *dof, int nb, const double *B)
+void mrb_triplet_add_block(cholmod_triplet *T, const int *body, int nb, const double *B)
 {
-    for (int a = 0; a < nb; a++)
-        for (int b = 0; b < nb; b++)
-            mrb_triplet_add(T, dof[a], dof[b], B[a * nb + b]);
+    long dof[12];
+    for (int g = 0; g < nb; g++)
+        for (int a = 0; a < 6; a++)
+            dof[6 * g + a] = 6L * body[g] + a;
+    for (int a = 0; a < 6 * nb; a++)
+        for (int b = 0; b < 6 * nb; b++)
+            mrb_triplet_add(T, dof[a], dof[b], B[a * 6 * nb + b]);
 }
 
 void mrb_point_motion(const double *q6, const double r[3], double out[3])

@@ -25,8 +25,11 @@ typedef struct mrb_element_ops {
     void (*ends)(const mrb_model *m, int i, int body[2]);
     /* upper bound on the upper-triangle triplets one stamp adds */
     long (*nnz)(const mrb_model *m, int i);
-    /* add its contribution to matrix `what` (MRB_STAMP_*): upper triangle */
-    void (*stamp)(const mrb_model *m, int i, int what, cholmod_triplet *T);
+    /* its contribution to matrix `what` (MRB_STAMP_*): the symmetric block B,
+     * (6 nb) x (6 nb) row-major, over the six coordinates of each of
+     * body[0 .. nb-1] (nb = 1 to the ground, 2 between two bodies); returns
+     * nb, or 0 when it adds nothing to `what` */
+    int (*block)(const mrb_model *m, int i, int what, double B[144], int body[2]);
     /* does it stamp anything into `what`? */
     int (*stamps)(const mrb_model *m, int i, int what);
     /* deflection of its second end relative to its first, in its own axes,
@@ -60,11 +63,13 @@ const mrb_element_ops *mrb_element_at(const mrb_model *m, int k, int *i);
  * damping)? */
 int mrb_element_has_moment(const mrb_model *m, int k);
 
-/* Stamp the pair block of a spring k3 (3 x 3, global; kr3 rotational, may
- * be NULL) acting between the points pt[0] of body[0] and pt[1] of body[1]
- * (body[0] may be MRB_GROUND). */
-void mrb_stamp_pair(const mrb_model *m, const int body[2], const double *pt[2], const double k3[9],
-                    const double kr3[9], cholmod_triplet *T);
+/* The pair block (the `block` operation's B, nb and bodies out[]) of a
+ * spring k3 (3 x 3, global; kr3 rotational, may be NULL) acting between the
+ * points pt[0] of body[0] and pt[1] of body[1] (body[0] may be MRB_GROUND). */
+int mrb_pair_block(const mrb_model *m, const int body[2], const double *pt[2], const double k3[9],
+                   const double kr3[9], double B[144], int out[2]);
+/* Add element i's block of `what` to the upper-triangle triplets T. */
+void mrb_element_stamp(const mrb_element_ops *op, const mrb_model *m, int i, int what, cholmod_triplet *T);
 /* The displacement d and velocity dv (v may be NULL: dv = 0) of point
  * pt[1] of body[1] relative to point pt[0] of body[0], global axes. */
 void mrb_end_motion(const mrb_model *m, const int body[2], const double *pt[2], const double *q, const double *v,
@@ -103,14 +108,16 @@ int mrb_mount_varies(const mrb_mount *mt);
 /* Stiffness and loss factor of axis 0..5 (P, Q, R, then the rotations
  * about them) of mt at hz. */
 void mrb_mount_axis_at(const mrb_mount *mt, int axis, double hz, double *k, double *eta);
-/* The stamp of mount i with a unit stiffness on that axis alone. */
-void mrb_mount_stamp_axis(const mrb_model *m, int i, int axis, cholmod_triplet *T);
+/* The block (as the `block` operation's) of mount i with a unit stiffness
+ * on that axis alone. */
+int mrb_mount_axis_block(const mrb_model *m, int i, int axis, double B[144], int body[2]);
 
 /* Add x at (i, j) of an upper-triangle triplet matrix (i <= j; zeros and the
  * lower triangle are skipped). */
 void mrb_triplet_add(cholmod_triplet *T, long i, long j, double x);
-/* Add the nb x nb row-major block B at the DOFs dof[0..nb-1]. */
-void mrb_triplet_add_block(cholmod_triplet *T, const long *dof, int nb, const double *B);
+/* Add the block B of the `block` operation, over the six coordinates of
+ * each of body[0 .. nb-1]. */
+void mrb_triplet_add_block(cholmod_triplet *T, const int *body, int nb, const double *B);
 /* Small-motion displacement of the point at r from the centre of a body with
  * coordinates q6 (x, y, z, alpha, beta, gamma): u + theta x r. */
 void mrb_point_motion(const double *q6, const double r[3], double out[3]);

@@ -35,18 +35,18 @@ static double axial(const mrb_link *lk, int what)
 
 static int link_stamps(const mrb_model *m, int i, int what) { return axial(&m->link[i], what) != 0; }
 
-static void link_stamp(const mrb_model *m, int i, int what, cholmod_triplet *T)
+static int link_block(const mrb_model *m, int i, int what, double B[144], int body[2])
 {
     const mrb_link *lk = &m->link[i];
     double s = axial(lk, what);
     if (s == 0)
-        return;
+        return 0;
     double k3[9];
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < 3; b++)
             k3[3 * a + b] = s * lk->e[a] * lk->e[b];      /* s e e^T */
     const double *pt[2] = {lk->p[0], lk->p[1]};
-    mrb_stamp_pair(m, lk->body, pt, k3, NULL, T);
+    return mrb_pair_block(m, lk->body, pt, k3, NULL, B, body);
 }
 
 /* Its axes are (the line, -, -): the stretch and the tension-signed force
@@ -109,7 +109,7 @@ const mrb_element_ops mrb_link_ops = {
     .loc = link_loc,
     .ends = link_ends,
     .nnz = link_nnz,
-    .stamp = link_stamp,
+    .block = link_block,
     .stamps = link_stamps,
     .response = link_response,
     .ncomp = 1,

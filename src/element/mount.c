@@ -50,18 +50,18 @@ static int mount_stamps(const mrb_model *m, int i, int what)
     return 0;
 }
 
-static void mount_stamp(const mrb_model *m, int i, int what, cholmod_triplet *T)
+static int mount_block(const mrb_model *m, int i, int what, double B[144], int body[2])
 {
     const mrb_mount *mt = &m->mount[i];
     double d[3], dr[3];
     principal(mt, what, d, dr);
     if (!mount_stamps(m, i, what))
-        return;
+        return 0;
     double k3[9], kr3[9];
     mrb_axes_matrix(mt->T, d, k3);
     mrb_axes_matrix(mt->T, dr, kr3);
     const double *pt[2] = {mt->centre, mt->centre};
-    mrb_stamp_pair(m, mt->body, pt, k3, kr3, T);
+    return mrb_pair_block(m, mt->body, pt, k3, kr3, B, body);
 }
 
 static void mount_response(const mrb_model *m, int i, const double *q, const double *v, double loss_freq,
@@ -128,7 +128,7 @@ void mrb_mount_axis_at(const mrb_mount *mt, int axis, double hz, double *k, doub
         *eta = rot ? mt->lossr[a] : mt->lossv[a];
 }
 
-void mrb_mount_stamp_axis(const mrb_model *m, int i, int axis, cholmod_triplet *T)
+int mrb_mount_axis_block(const mrb_model *m, int i, int axis, double B[144], int body[2])
 {
     const mrb_mount *mt = &m->mount[i];
     double d[3] = {0, 0, 0}, z[3] = {0, 0, 0}, k3[9], kr3[9];
@@ -136,7 +136,7 @@ void mrb_mount_stamp_axis(const mrb_model *m, int i, int axis, cholmod_triplet *
     mrb_axes_matrix(mt->T, axis < 3 ? d : z, k3);
     mrb_axes_matrix(mt->T, axis < 3 ? z : d, kr3);
     const double *pt[2] = {mt->centre, mt->centre};
-    mrb_stamp_pair(m, mt->body, pt, k3, kr3, T);
+    return mrb_pair_block(m, mt->body, pt, k3, kr3, B, body);
 }
 
 /* The relative rotation theta_j - theta_i of the ends' bodies (global). */
@@ -189,7 +189,7 @@ const mrb_element_ops mrb_mount_ops = {
     .loc = mount_loc,
     .ends = mount_ends,
     .nnz = mount_nnz,
-    .stamp = mount_stamp,
+    .block = mount_block,
     .stamps = mount_stamps,
     .response = mount_response,
     .ncomp = 3,

@@ -1,11 +1,13 @@
-/* assemble.c -- the global sparse M, C and K from the bodies and the stamps
- * of every element (src/element/), summed by CHOLMOD from triplets; and the
- * load vector, load breakpoints and base motion the solvers read. */
+/* assemble.c -- the global sparse M, C and K from the bodies and the blocks
+ * of every element (src/element/), added straight into the one pattern of
+ * blocks.c; and the load vector, load breakpoints and base motion the
+ * solvers read. */
 #include "config.h"
 #include "mrb.h"
 #include "base/linalg.h"
 #include "element/element.h"
 #include "model/model.h"
+#include "model/blocks.h"
 #include "base/sparse.h"
 
 #include <math.h>
@@ -110,7 +112,7 @@ static int finite_system(const mrb_model *m, const mrb_system *sys, mrb_diag *d)
                                                                 (size_t)(*t)->nnz(m, i), 1, CHOLMOD_REAL, sys->cc);
                 if (!T)
                     continue;
-                (*t)->stamp(m, i, w, T);
+                mrb_element_stamp(*t, m, i, w, T);
                 int ok = 1;
                 for (size_t k = 0; k < T->nnz; k++)
                     ok &= isfinite(((double *)T->x)[k]);
@@ -148,7 +150,9 @@ static int variable_mounts(const mrb_model *m, mrb_system *sys)
                                                             (size_t)mrb_mount_ops.nnz(m, i), 1, CHOLMOD_REAL, sys->cc);
             if (!T)
                 return -1;
-            mrb_mount_stamp_axis(m, i, a, T);
+            double B[144];
+            int body[2], nb = mrb_mount_axis_block(m, i, a, B, body);
+            mrb_triplet_add_block(T, body, nb, B);
             sys->S[sys->nvar] = finish(&T, sys->cc);
             if (!sys->S[sys->nvar])
                 return -1;
@@ -156,6 +160,26 @@ static int variable_mounts(const mrb_model *m, mrb_system *sys)
             sys->var_axis[sys->nvar++] = a;
         }
     return 0;
+}
+
+/* Proportional damping of the whole model, C += alpha M + beta K, in
+ * place: C and K share the pattern, and M's entries are the last ones of
+ * each column (blocks.h).  The same sums, in the same order, as
+ * cholmod_l_add(cholmod_l_add(C, M, 1, alpha), K, 1, beta). */
+static void rayleigh(mrb_system *sys, double alpha, double beta)
+{
+    const SuiteSparse_long *Kp = sys->K->p, *Mp = sys->M->p;
+    const double *kx = sys->K->x, *mx = sys->M->x;
+    double *cx = sys->C->x;
+    for (long j = 0; j < sys->n; j++) {
+        SuiteSparse_long first_m = Kp[j + 1] - (Mp[j + 1] - Mp[j]);
+        for (SuiteSparse_long k = Kp[j]; k < Kp[j + 1]; k++) {
+            double c = cx[k];
+            if (k >= first_m)
+                c += alpha * mx[Mp[j] + (k - first_m)];
+            cx[k] = c + beta * kx[k];
+        }
+    }
 }
 
 int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
@@ -171,63 +195,43 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
     cholmod_common *cc = sys->cc;
     cholmod_l_start(cc);
     cc->print = 0;
-    size_t nzm = 12 * (size_t)m->nbody, nzk = 24 * (size_t)m->nbody;
+    int lossy = 0;
+    for (const mrb_element_ops *const *t = mrb_element_types; *t && !lossy; t++)
+        for (int i = 0, ne = (*t)->count(m); i < ne && !lossy; i++)
+            lossy |= (*t)->stamps(m, i, MRB_STAMP_KLOSS);
+    /* one pattern for all four, the element blocks added into its values */
+    mrb_blocks bl;
+    if (mrb_blocks_build(&bl, m, lossy)) {
+        mrb_error(d, mrb_noloc, "out of memory assembling %ld DOFs", n);
+        mrb_system_free(sys);
+        return -1;
+    }
+    sys->M = mrb_blocks_matrix(&bl, 1, cc);
+    sys->K = mrb_blocks_matrix(&bl, 0, cc);
+    sys->C = mrb_blocks_matrix(&bl, 0, cc);
+    if (lossy)
+        sys->Kl = mrb_blocks_matrix(&bl, 0, cc);
+    if (!sys->M || !sys->K || !sys->C || (lossy && !sys->Kl)) {
+        mrb_blocks_free(&bl);
+        mrb_error(d, mrb_noloc, "out of memory assembling %ld DOFs", n);
+        mrb_system_free(sys);
+        return -1;
+    }
+    double B[144];
+    for (int b = 0; b < m->nbody; b++) {
+        mrb_blocks_mass(&m->body[b], B);
+        mrb_blocks_add(&bl, sys->M, 1, &b, 1, B);
+    }
+    cholmod_sparse *A[3] = {sys->K, sys->C, sys->Kl};
     for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
         for (int i = 0, ne = (*t)->count(m); i < ne; i++)
-            nzk += (*t)->nnz(m, i);
-    cholmod_triplet *TM = cholmod_l_allocate_triplet((size_t)n, (size_t)n, nzm, 1, CHOLMOD_REAL, cc);
-    cholmod_triplet *TK = cholmod_l_allocate_triplet((size_t)n, (size_t)n, nzk, 1, CHOLMOD_REAL, cc);
-    cholmod_triplet *TC = cholmod_l_allocate_triplet((size_t)n, (size_t)n, nzk, 1, CHOLMOD_REAL, cc);
-    if (!TM || !TK || !TC) {
-        cholmod_l_free_triplet(&TM, cc);
-        cholmod_l_free_triplet(&TK, cc);
-        cholmod_l_free_triplet(&TC, cc);
-        mrb_error(d, mrb_noloc, "out of memory assembling %ld DOFs", n);
-        mrb_system_free(sys);
-        return -1;
-    }
-    for (int b = 0; b < m->nbody; b++) {
-        const mrb_body *bd = &m->body[b];
-        long o = 6L * b;
-        for (int i = 0; i < 3; i++)
-            mrb_triplet_add(TM, o + i, o + i, bd->mass);
-        for (int i = 0; i < 3; i++)
-            for (int j = i; j < 3; j++)
-                mrb_triplet_add(TM, o + 3 + i, o + 3 + j, bd->J[3 * i + j]);
-    }
-    int lossy = 0;
-    for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
-        for (int i = 0, ne = (*t)->count(m); i < ne; i++) {
-            (*t)->stamp(m, i, MRB_STAMP_K, TK);
-            (*t)->stamp(m, i, MRB_STAMP_C, TC);
-            lossy |= (*t)->stamps(m, i, MRB_STAMP_KLOSS);
-        }
-    cholmod_triplet *TL = NULL;
-    if (lossy) {
-        TL = cholmod_l_allocate_triplet((size_t)n, (size_t)n, nzk, 1, CHOLMOD_REAL, cc);
-        for (const mrb_element_ops *const *t = mrb_element_types; TL && *t; t++)
-            for (int i = 0, ne = (*t)->count(m); i < ne; i++)
-                (*t)->stamp(m, i, MRB_STAMP_KLOSS, TL);
-    }
-    sys->M = finish(&TM, cc);
-    sys->K = finish(&TK, cc);
-    sys->C = finish(&TC, cc);
-    if (TL)
-        sys->Kl = finish(&TL, cc);
-    if (sys->M && sys->K && sys->C && m->has_rayleigh) {
-        /* proportional damping of the whole model: C += alpha M + beta K */
-        double one[2] = {1, 0}, a[2] = {m->rayleigh[0], 0}, b[2] = {m->rayleigh[1], 0};
-        cholmod_sparse *CM = cholmod_l_add(sys->C, sys->M, one, a, 1, 1, cc);
-        cholmod_sparse *CK = CM ? cholmod_l_add(CM, sys->K, one, b, 1, 1, cc) : NULL;
-        cholmod_l_free_sparse(&CM, cc);
-        cholmod_l_free_sparse(&sys->C, cc);
-        sys->C = CK;
-    }
-    if (!sys->M || !sys->K || !sys->C || (lossy && !sys->Kl)) {
-        mrb_error(d, mrb_noloc, "out of memory assembling %ld DOFs", n);
-        mrb_system_free(sys);
-        return -1;
-    }
+            for (int w = MRB_STAMP_K; w <= (lossy ? MRB_STAMP_KLOSS : MRB_STAMP_C); w++) {
+                int body[2], nb = (*t)->block(m, i, w, B, body);
+                mrb_blocks_add(&bl, A[w], 0, body, nb, B);
+            }
+    mrb_blocks_free(&bl);
+    if (m->has_rayleigh)
+        rayleigh(sys, m->rayleigh[0], m->rayleigh[1]);
     if (variable_mounts(m, sys)) {
         mrb_error(d, mrb_noloc, "out of memory assembling the mounts that depend on frequency");
         mrb_system_free(sys);

@@ -156,7 +156,7 @@ int mrb_mode_strain_energy(const mrb_model *m, const mrb_system *sys, const mrb_
                                                             CHOLMOD_REAL, sys->cc);
             if (!T)
                 return -1;
-            op->stamp(m, i, MRB_STAMP_K, T);
+            mrb_element_stamp(op, m, i, MRB_STAMP_K, T);
             const SuiteSparse_long *ti = T->i, *tj = T->j;
             const double *tx = T->x;
             double u = 0;

@@ -1,0 +1,239 @@
+/* blocks.c -- the one pattern of K, C, the loss stiffness and M (blocks.h):
+ * built from the elements' ends and blocks, and the adding of an element's
+ * block straight into the values of a matrix on it, with no triplets. */
+#include "config.h"
+#include "model/blocks.h"
+#include "element/element.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static int by_int(const void *a, const void *b)
+{
+    int x = *(const int *)a, y = *(const int *)b;
+    return (x > y) - (x < y);
+}
+
+static void sort_ints(int *v, SuiteSparse_long n)
+{
+    if (n > 16) {
+        qsort(v, (size_t)n, sizeof *v, by_int);
+        return;
+    }
+    for (SuiteSparse_long k = 1; k < n; k++) {
+        int x = v[k];
+        SuiteSparse_long j = k;
+        for (; j > 0 && v[j - 1] > x; j--)
+            v[j] = v[j - 1];
+        v[j] = x;
+    }
+}
+
+/* The block of column block cb in row block rb (rb <= cb); -1 when there
+ * is none. */
+static SuiteSparse_long find(const mrb_blocks *bl, int rb, int cb)
+{
+    SuiteSparse_long lo = bl->bp[cb], hi = bl->bp[cb + 1] - 1;     /* hi: the diagonal block */
+    if (rb == cb)
+        return hi;
+    while (lo < hi) {
+        SuiteSparse_long mid = lo + (hi - lo) / 2;
+        if (bl->row[mid] < rb)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return bl->row[lo] == rb ? lo : -1;
+}
+
+/* The 6 bits of column c of a block's mask, and how many are set. */
+static unsigned column_bits(uint64_t mask, int c) { return (unsigned)(mask >> (6 * c)) & 63u; }
+
+static int ones(unsigned bits6)
+{
+    static const unsigned char n[64] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 1, 2, 2, 3, 2, 3, 3, 4,
+                                        2, 3, 3, 4, 3, 4, 4, 5, 1, 2, 2, 3, 2, 3, 3, 4, 2, 3, 3, 4, 3, 4, 4, 5,
+                                        2, 3, 3, 4, 3, 4, 4, 5, 3, 4, 4, 5, 4, 5, 5, 6};
+    return n[bits6 & 63u];
+}
+
+static int block_ones(uint64_t mask)
+{
+    int k = 0;
+    for (int c = 0; c < 6; c++)
+        k += ones(column_bits(mask, c));
+    return k;
+}
+
+/* Visit the upper-triangle entries of block B (the six coordinates of each
+ * of body[0 .. nb-1]) that are not zero, as mrb_triplet_add would keep
+ * them: with mark, set their bits in mark[]; else add them into A (on the
+ * diagonal blocks only when diag). */
+static void visit(const mrb_blocks *bl, uint64_t *mark, cholmod_sparse *A, int diag, const int *body, int nb,
+                  const double *B)
+{
+    const SuiteSparse_long *Ap = A ? A->p : NULL;
+    double *Ax = A ? A->x : NULL;
+    int ld = 6 * nb;
+    for (int ga = 0; ga < nb; ga++)
+        for (int gb = 0; gb < nb; gb++) {
+            int rb = body[ga], cb = body[gb];
+            if (rb > cb || (diag && rb != cb))
+                continue;
+            SuiteSparse_long t = find(bl, rb, cb);
+            if (t < 0)
+                continue;
+            for (int c = 0; c < 6; c++) {
+                SuiteSparse_long at = 0;
+                unsigned bits = 0;
+                if (A) {
+                    at = Ap[6L * cb + c];
+                    for (SuiteSparse_long u = diag ? t : bl->bp[cb]; u < t; u++)
+                        at += ones(column_bits(bl->mask[u], c));
+                    bits = column_bits(bl->mask[t], c);
+                }
+                for (int r = 0; r <= (rb == cb ? c : 5); r++) {
+                    double v = B[(6 * ga + r) * ld + 6 * gb + c];
+                    if (v == 0)
+                        continue;
+                    if (mark)
+                        mark[t] |= (uint64_t)1 << (6 * c + r);
+                    else
+                        Ax[at + ones(bits & ((1u << r) - 1))] += v;
+                }
+            }
+        }
+}
+
+void mrb_blocks_add(const mrb_blocks *bl, cholmod_sparse *A, int diag, const int *body, int nb, const double *B)
+{
+    visit(bl, NULL, A, diag, body, nb, B);
+}
+
+void mrb_blocks_mass(const mrb_body *bd, double B[36])
+{
+    memset(B, 0, 36 * sizeof *B);
+    for (int i = 0; i < 3; i++)
+        B[7 * i] = bd->mass;
+    for (int i = 0; i < 3; i++)
+        for (int j = i; j < 3; j++)
+            B[6 * (3 + i) + 3 + j] = bd->J[3 * i + j];
+}
+
+/* The body-pair blocks: each body's diagonal block and one for every pair
+ * an element joins, sorted and without repeats. */
+static int pair_blocks(mrb_blocks *bl, const mrb_model *m)
+{
+    long nb = bl->nb;
+    bl->bp = calloc((size_t)nb + 1, sizeof *bl->bp);
+    SuiteSparse_long *fill = malloc(((size_t)nb + 1) * sizeof *fill);
+    if (!bl->bp || !fill) {
+        free(fill);
+        return -1;
+    }
+    for (long j = 0; j < nb; j++)
+        bl->bp[j + 1] = 1;
+    for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
+        for (int i = 0, ne = (*t)->count(m); i < ne; i++) {
+            int e[2];
+            (*t)->ends(m, i, e);
+            if (e[0] != MRB_GROUND && e[1] != MRB_GROUND && e[0] != e[1])
+                bl->bp[(e[0] > e[1] ? e[0] : e[1]) + 1]++;
+        }
+    for (long j = 0; j < nb; j++)
+        bl->bp[j + 1] += bl->bp[j];
+    bl->row = malloc(((size_t)bl->bp[nb] + 1) * sizeof *bl->row);
+    if (!bl->row) {
+        free(fill);
+        return -1;
+    }
+    memcpy(fill, bl->bp, ((size_t)nb + 1) * sizeof *fill);
+    for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
+        for (int i = 0, ne = (*t)->count(m); i < ne; i++) {
+            int e[2];
+            (*t)->ends(m, i, e);
+            if (e[0] != MRB_GROUND && e[1] != MRB_GROUND && e[0] != e[1]) {
+                int lo = e[0] < e[1] ? e[0] : e[1], hi = e[0] ^ e[1] ^ lo;
+                bl->row[fill[hi]++] = lo;
+            }
+        }
+    free(fill);
+    /* sort each column block's rows, drop repeats, the diagonal last */
+    SuiteSparse_long w = 0, s = 0;
+    for (long j = 0; j < nb; j++) {
+        SuiteSparse_long e = bl->bp[j + 1] - 1, first = w;
+        sort_ints(bl->row + s, e - s);
+        bl->bp[j] = w;
+        for (SuiteSparse_long k = s; k < e; k++)
+            if (w == first || bl->row[w - 1] != bl->row[k])
+                bl->row[w++] = bl->row[k];
+        bl->row[w++] = (int)j;
+        s = e + 1;
+    }
+    bl->bp[nb] = w;
+    return 0;
+}
+
+int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int lossy)
+{
+    memset(bl, 0, sizeof *bl);
+    bl->nb = m->nbody;
+    if (pair_blocks(bl, m))
+        goto oom;
+    bl->mask = calloc((size_t)bl->bp[bl->nb] + 1, sizeof *bl->mask);
+    if (!bl->mask)
+        goto oom;
+    double B[144];
+    for (int b = 0; b < m->nbody; b++) {
+        mrb_blocks_mass(&m->body[b], B);
+        visit(bl, bl->mask, NULL, 1, &b, 1, B);
+    }
+    for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
+        for (int i = 0, ne = (*t)->count(m); i < ne; i++)
+            for (int w = MRB_STAMP_K; w <= (lossy ? MRB_STAMP_KLOSS : MRB_STAMP_C); w++) {
+                int body[2], nb = (*t)->block(m, i, w, B, body);
+                visit(bl, bl->mask, NULL, 0, body, nb, B);
+            }
+    for (SuiteSparse_long t = 0; t < bl->bp[bl->nb]; t++)
+        bl->nnz += block_ones(bl->mask[t]);
+    return 0;
+oom:
+    mrb_blocks_free(bl);
+    return -1;
+}
+
+void mrb_blocks_free(mrb_blocks *bl)
+{
+    free(bl->bp);
+    free(bl->row);
+    free(bl->mask);
+    memset(bl, 0, sizeof *bl);
+}
+
+cholmod_sparse *mrb_blocks_matrix(const mrb_blocks *bl, int diag, cholmod_common *cc)
+{
+    size_t n = 6 * (size_t)bl->nb;
+    SuiteSparse_long nz = 0;
+    if (diag)
+        for (long j = 0; j < bl->nb; j++)
+            nz += block_ones(bl->mask[bl->bp[j + 1] - 1]);
+    else
+        nz = bl->nnz;
+    cholmod_sparse *A = cholmod_l_allocate_sparse(n, n, (size_t)nz, 1, 1, 1, CHOLMOD_REAL, cc);
+    if (!A)
+        return NULL;
+    SuiteSparse_long *Ap = A->p, *Ai = A->i, k = 0;
+    for (long j = 0; j < bl->nb; j++)
+        for (int c = 0; c < 6; c++) {
+            Ap[6 * j + c] = k;
+            for (SuiteSparse_long t = diag ? bl->bp[j + 1] - 1 : bl->bp[j]; t < bl->bp[j + 1]; t++) {
+                unsigned bits = column_bits(bl->mask[t], c);
+                for (int r = 0; r < 6; r++)
+                    if (bits >> r & 1)
+                        Ai[k++] = 6L * bl->row[t] + r;
+            }
+        }
+    Ap[n] = k;
+    memset(A->x, 0, (size_t)k * sizeof(double));
+    return A;
+}

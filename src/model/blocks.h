@@ -1,0 +1,49 @@
+/* blocks.h -- the one sparsity pattern of K, C, the loss stiffness and M
+ * (internal): 6 x 6 blocks of the body pairs that elements join, and
+ * within each block the entries that anything fills.
+ *
+ * Column block j (the columns 6 j .. 6 j + 5) holds the blocks of the
+ * bodies i <= j that an element joins to j, rows increasing, the diagonal
+ * block j last.  mask[t] has bit 6 c + r set when entry (r, c) of block t
+ * is stored (on the diagonal only r <= c: the upper triangle, CHOLMOD's
+ * stype = 1).  An entry is stored when some element's block of K, C or the
+ * loss stiffness, or a body's mass, is non-zero there, so the matrices on
+ * the pattern hold the sums of those numbers and zeros elsewhere.  M uses
+ * the diagonal blocks only: in every column its entries are the last ones
+ * of K's column. */
+#ifndef MRB_MODEL_BLOCKS_H
+#define MRB_MODEL_BLOCKS_H
+
+#include "mrb.h"
+
+#include <cholmod.h>
+#include <stdint.h>
+
+typedef struct mrb_blocks {
+    long nb;                    /* bodies: block rows and columns */
+    SuiteSparse_long *bp;       /* nb + 1: column block j has blocks bp[j] .. bp[j + 1] - 1 */
+    int *row;                   /* the row block (body) of each block */
+    uint64_t *mask;             /* the entries each block stores */
+    SuiteSparse_long nnz;       /* entries stored in all blocks */
+} mrb_blocks;
+
+/* The pattern of model m: its blocks from the elements' ends, the entries
+ * from their blocks of K and C (and the loss stiffness when lossy) and
+ * from the masses.  Returns 0, or -1 out of memory. */
+int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int lossy);
+void mrb_blocks_free(mrb_blocks *bl);
+
+/* A new symmetric (upper) CHOLMOD matrix on the pattern, all zeros, or on
+ * its diagonal blocks only when diag; NULL out of memory. */
+cholmod_sparse *mrb_blocks_matrix(const mrb_blocks *bl, int diag, cholmod_common *cc);
+
+/* Add the block B of an element's `block` operation (over the six
+ * coordinates of each of body[0 .. nb-1]) into A, a matrix of
+ * mrb_blocks_matrix (diag as it was made).  Its non-zero entries must lie
+ * in the pattern, as every block that mrb_blocks_build saw does. */
+void mrb_blocks_add(const mrb_blocks *bl, cholmod_sparse *A, int diag, const int *body, int nb, const double *B);
+/* A body's block of M: its mass on the translations, its inertia J
+ * (upper triangle) on the rotations. */
+void mrb_blocks_mass(const mrb_body *bd, double B[36]);
+
+#endif
