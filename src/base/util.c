@@ -195,12 +195,25 @@ int mrb_tab_get(const mrb_tab *t, const char *key)
 {
     if (!t->cap)
         return -1;
-    for (size_t i = hash(key) & (t->cap - 1);; i = (i + 1) & (t->cap - 1)) {
+    unsigned h = (unsigned)hash(key);         /* the slot from the same bits tab_insert uses */
+    for (size_t i = h & (t->cap - 1);; i = (i + 1) & (t->cap - 1)) {
         if (!t->key[i])
             return -1;
-        if (!strcmp(t->key[i], key))
+        if (t->hash[i] == h && !strcmp(t->key[i], key))
             return t->val[i];
     }
+}
+
+static void tab_insert(mrb_tab *t, const char *key, int val, unsigned h)
+{
+    size_t i = h & (t->cap - 1);
+    while (t->key[i] && (t->hash[i] != h || strcmp(t->key[i], key)))
+        i = (i + 1) & (t->cap - 1);
+    if (!t->key[i])
+        t->n++;
+    t->key[i] = key;
+    t->val[i] = val;
+    t->hash[i] = h;
 }
 
 void mrb_tab_put(mrb_tab *t, const char *key, int val)
@@ -210,28 +223,26 @@ void mrb_tab_put(mrb_tab *t, const char *key, int val)
         t->cap = old.cap ? 2 * old.cap : 64;
         t->key = mrb_xcalloc(t->cap, sizeof *t->key);
         t->val = mrb_xcalloc(t->cap, sizeof *t->val);
+        t->hash = mrb_xcalloc(t->cap, sizeof *t->hash);
         t->n = 0;
         for (size_t i = 0; i < old.cap; i++)
             if (old.key[i])
-                mrb_tab_put(t, old.key[i], old.val[i]);
+                tab_insert(t, old.key[i], old.val[i], old.hash[i]);
         free(old.key);
         free(old.val);
+        free(old.hash);
     }
-    size_t i = hash(key) & (t->cap - 1);
-    while (t->key[i] && strcmp(t->key[i], key))
-        i = (i + 1) & (t->cap - 1);
-    if (!t->key[i])
-        t->n++;
-    t->key[i] = key;
-    t->val[i] = val;
+    tab_insert(t, key, val, (unsigned)hash(key));
 }
 
 void mrb_tab_free(mrb_tab *t)
 {
     free(t->key);
     free(t->val);
+    free(t->hash);
     t->key = NULL;
     t->val = NULL;
+    t->hash = NULL;
     t->cap = t->n = 0;
 }
 

@@ -51,6 +51,7 @@ void mrb_arena_release(mrb_arena *a, mrb_arena_mark m);
 typedef struct mrb_tab {
     const char **key;        /* not owned */
     int *val;
+    unsigned *hash;          /* of each key: most probes that miss skip strcmp */
     size_t cap, n;
 } mrb_tab;
 int mrb_tab_get(const mrb_tab *t, const char *key);   /* -1 when absent */

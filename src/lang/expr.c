@@ -237,25 +237,45 @@ int mrbl_whole(ev *e, const mrb_node *n, const char *what, long long *out)
     return 1;
 }
 
+/* The decimal digits of i, written backwards from end; returns where they
+ * start. */
+static char *digits(char *end, long long i)
+{
+    unsigned long long u = i < 0 ? 0ULL - (unsigned long long)i : (unsigned long long)i;
+    do
+        *--end = (char)('0' + u % 10);
+    while (u /= 10);
+    if (i < 0)
+        *--end = '-';
+    return end;
+}
+
 /* The name a body, mount or load reference gives: NAME or NAME[i, j]
- * with its indices evaluated.  NULL after an error. */
+ * with its indices evaluated (NAME[i,j] without blanks, as printf's %lld
+ * writes them).  NULL after an error. */
 const char *mrbl_ident(ev *e, const mrb_node *n)
 {
     if (!n->ix)
         return n->s;
-    mrb_buf b = {0};
-    mrb_buf_printf(&b, "%s[", n->s);
+    size_t len = strlen(n->s), cap = len + 3;
+    for (const mrb_node *x = n->ix->list; x; x = x->next)
+        cap += 21;                               /* a comma, a sign and 19 digits */
+    char *r = mrb_arena_alloc(&e->tmp, cap), *w = r, num[24];
+    memcpy(w, n->s, len);
+    w += len;
+    *w++ = '[';
     for (const mrb_node *x = n->ix->list; x; x = x->next) {
         long long i;
-        if (!mrbl_whole(e, x, "an index", &i)) {
-            mrb_buf_free(&b);
+        if (!mrbl_whole(e, x, "an index", &i))
             return NULL;
-        }
-        mrb_buf_printf(&b, "%s%lld", x == n->ix->list ? "" : ",", i);
+        if (x != n->ix->list)
+            *w++ = ',';
+        char *d = digits(num + sizeof num, i);
+        memcpy(w, d, (size_t)(num + sizeof num - d));
+        w += num + sizeof num - d;
     }
-    mrb_buf_add(&b, "]");
-    char *r = mrb_arena_strdup(&e->tmp, b.s, b.len);
-    mrb_buf_free(&b);
+    *w++ = ']';
+    *w = '\0';
     return r;
 }
 
