@@ -195,13 +195,10 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
     cholmod_common *cc = sys->cc;
     cholmod_l_start(cc);
     cc->print = 0;
-    int lossy = 0;
-    for (const mrb_element_ops *const *t = mrb_element_types; *t && !lossy; t++)
-        for (int i = 0, ne = (*t)->count(m); i < ne && !lossy; i++)
-            lossy |= (*t)->stamps(m, i, MRB_STAMP_KLOSS);
     /* one pattern for all four, the element blocks added into its values */
     mrb_blocks bl;
-    if (mrb_blocks_build(&bl, m, lossy)) {
+    int lossy;
+    if (mrb_blocks_build(&bl, m, &lossy)) {
         mrb_error(d, mrb_noloc, "out of memory assembling %ld DOFs", n);
         mrb_system_free(sys);
         return -1;

@@ -174,8 +174,9 @@ static int pair_blocks(mrb_blocks *bl, const mrb_model *m)
     return 0;
 }
 
-int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int lossy)
+int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
 {
+    *lossy = 0;
     memset(bl, 0, sizeof *bl);
     bl->nb = m->nbody;
     if (pair_blocks(bl, m))
@@ -190,9 +191,10 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int lossy)
     }
     for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
         for (int i = 0, ne = (*t)->count(m); i < ne; i++)
-            for (int w = MRB_STAMP_K; w <= (lossy ? MRB_STAMP_KLOSS : MRB_STAMP_C); w++) {
+            for (int w = MRB_STAMP_K; w <= MRB_STAMP_KLOSS; w++) {
                 int body[2], nb = (*t)->block(m, i, w, B, body);
                 visit(bl, bl->mask, NULL, 0, body, nb, B);
+                *lossy |= w == MRB_STAMP_KLOSS && nb > 0;
             }
     for (SuiteSparse_long t = 0; t < bl->bp[bl->nb]; t++)
         bl->nnz += block_ones(bl->mask[t]);

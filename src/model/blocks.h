@@ -28,9 +28,10 @@ typedef struct mrb_blocks {
 } mrb_blocks;
 
 /* The pattern of model m: its blocks from the elements' ends, the entries
- * from their blocks of K and C (and the loss stiffness when lossy) and
- * from the masses.  Returns 0, or -1 out of memory. */
-int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int lossy);
+ * from their blocks of K, C and the loss stiffness and from the masses;
+ * *lossy tells whether any element has a loss stiffness.  Returns 0, or -1
+ * out of memory. */
+int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy);
 void mrb_blocks_free(mrb_blocks *bl);
 
 /* A new symmetric (upper) CHOLMOD matrix on the pattern, all zeros, or on
