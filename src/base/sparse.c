@@ -83,3 +83,12 @@ int mrb_sparse_finite(const cholmod_sparse *A)
             return 0;
     return 1;
 }
+
+cholmod_sparse *mrb_sparse_export(const cholmod_sparse *A, int both, cholmod_common *cc)
+{
+    cholmod_sparse *B = both && A->stype ? cholmod_l_copy((cholmod_sparse *)A, 0, 1, cc)
+                                         : cholmod_l_copy_sparse((cholmod_sparse *)A, cc);
+    if (B && !cholmod_l_drop(0, B, cc))
+        cholmod_l_free_sparse(&B, cc);
+    return B;
+}

@@ -18,4 +18,10 @@ SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse 
 /* Are all of A's stored entries finite?  (NULL: yes.) */
 int mrb_sparse_finite(const cholmod_sparse *A);
 
+/* A copy of A for a reader outside: without the entries that are exactly
+ * zero (the one pattern of the assembly stores K's zeros where only C or M
+ * has a value), and with both triangles of a symmetric A when both; NULL
+ * out of memory. */
+cholmod_sparse *mrb_sparse_export(const cholmod_sparse *A, int both, cholmod_common *cc);
+
 #endif

@@ -6,6 +6,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "mrb_handle.h"
+#include "base/sparse.h"
 #include "base/util.h"
 #include "output/out.h"
 
@@ -152,8 +153,7 @@ static int fill_matrix(mrb_handle *h, int k)
     const cholmod_sparse *src[FLAT_NMAT] = {h->sys.M, h->sys.C, h->sys.K, h->sys.Kl, h->sys.T};
     cholmod_sparse *A;
     if (src[k])
-        A = src[k]->stype ? cholmod_l_copy((cholmod_sparse *)src[k], 0, 1, cc)
-                          : cholmod_l_copy_sparse((cholmod_sparse *)src[k], cc);
+        A = mrb_sparse_export(src[k], 1, cc);
     else if (k == FLAT_T)                    /* no constraints: u = q */
         A = cholmod_l_speye((size_t)h->sys.nfull, (size_t)h->sys.n, CHOLMOD_REAL, cc);
     else                                     /* no loss factors */

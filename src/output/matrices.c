@@ -3,6 +3,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "base/linalg.h"
+#include "base/sparse.h"
 #include "base/util.h"
 #include "output/out.h"
 
@@ -31,12 +32,14 @@ static int write_mtx(const mrb_system *sys, const char *dir, const char *name, c
                 crc = -1;
             }
         }
-        if (cholmod_l_write_sparse(o.f, A, NULL, crc ? NULL : c.tmp, sys->cc) < 0) {
+        cholmod_sparse *W = mrb_sparse_export(A, 0, sys->cc);
+        if (!W || cholmod_l_write_sparse(o.f, W, NULL, crc ? NULL : c.tmp, sys->cc) < 0) {
             mrb_error(d, mrb_noloc, "cannot write '%s': CHOLMOD status %d", path, sys->cc->status);
             mrb_out_abort(&o);
             rc = -1;
         } else
             rc = mrb_out_commit(&o, d);
+        cholmod_l_free_sparse(&W, sys->cc);
         if (!crc)
             mrb_out_abort(&c);
     }
@@ -91,8 +94,7 @@ int mrb_write_matrices(const mrb_model *m, const mrb_system *sys, const char *di
         const char *const names[4] = {"M", "C", "K", "T"};
         int na = sys->T ? 4 : 3;
         for (int k = 0; k < na; k++)
-            A[k] = src[k]->stype ? cholmod_l_copy((cholmod_sparse *)src[k], 0, 1, sys->cc)
-                                 : cholmod_l_copy_sparse((cholmod_sparse *)src[k], sys->cc);
+            A[k] = mrb_sparse_export(src[k], 1, sys->cc);
         mrb_labels lab[2] = {{(int)sys->n, NULL}, {(int)sys->nfull, NULL}};
         char buf[300];
         for (int j = 0; j < (sys->T ? 2 : 1); j++) {
