@@ -143,7 +143,8 @@ EXTRA_DIST = COPYING setup.sh .ci/run doc/mrb.1.in mrb.pc.in tools/debian13-chec
 	tests/python.sh tests/python_check.py src/python/mrb/__init__.py \
 	tests/layout.sh tests/installed.sh tests/installed_example.c tests/security.sh tests/lib.sh \
 	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh tests/draw.sh tests/regress.sh tests/study.sh tests/optimize.sh bench/study.sh \
-	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/loops.sh bench/modal.sh bench/large.sh bench/prism_chain.mrb
+	bench/README.md bench/run.sh bench/gen_chain.sh bench/transient.py bench/loops.sh bench/modal.sh bench/large.sh bench/prism_chain.mrb \
+	bench/firsttouch.py
 
 # ---- fuzzing (clang's libFuzzer) --------------------------------------------
 # make fuzz [FUZZ_TIME=seconds]: see tests/fuzz/run.sh.
