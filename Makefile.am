@@ -18,7 +18,8 @@ lang_sources = grammar/ast.h grammar/parser.y grammar/lexer.l \
 	src/lang/units.h src/lang/units.c src/lang/eval.h src/lang/eval.c src/lang/value.c \
 	src/lang/call.c src/lang/expr.c src/lang/body.c src/lang/mount.c src/lang/joint.c src/lang/load.c \
 	src/lang/analysis.c src/lang/optimize.c src/lang/inputs.c src/lang/control.c src/lang/csvtable.c
-model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/model/constraint.c src/model/model.h
+model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/model/blocks.c src/model/constraint.c src/model/model.h \
+	src/model/blocks.h
 element_sources = src/element/element.h src/element/element.c src/element/mount.c src/element/link.c src/element/joint.c
 solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/modes.c \
 	src/solve/static.c src/solve/reaction.c src/solve/modal_dense.c src/solve/modal_sparse.c src/solve/rigid.c \
@@ -142,7 +143,8 @@ EXTRA_DIST = COPYING setup.sh .ci/run doc/mrb.1.in mrb.pc.in tools/debian13-chec
 	tests/python.sh tests/python_check.py src/python/mrb/__init__.py \
 	tests/layout.sh tests/installed.sh tests/installed_example.c tests/security.sh tests/lib.sh \
 	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh tests/draw.sh tests/regress.sh tests/study.sh tests/optimize.sh bench/study.sh \
-	bench/README.md bench/run.sh bench/gen_chain.sh bench/peers.sh bench/peers.py bench/ode15s.m bench/loops.sh bench/modal.sh bench/large.sh bench/prism_chain.mrb bench/setup.sh
+	bench/README.md bench/run.sh bench/gen_chain.sh bench/peers.sh bench/peers.py bench/ode15s.m bench/loops.sh bench/modal.sh bench/large.sh bench/prism_chain.mrb bench/setup.sh \
+	bench/firsttouch.py
 
 # ---- fuzzing (clang's libFuzzer) --------------------------------------------
 # make fuzz [FUZZ_TIME=seconds]: see tests/fuzz/run.sh.
