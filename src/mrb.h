@@ -336,6 +336,7 @@ typedef struct mrb_analysis {
     char *params;            /* sensitivity: patterns of its lets, NULL = every one */
     mrb_loc params_loc;
     struct mrb_optspec *opt; /* optimize: its problem (mrb_design.h), owned */
+    int no_window;           /* transient, direct: 'window off', integrate every DOF from the start */
 } mrb_analysis;
 /* analysis random: one stationary input with its PSD, breakpoints
  * (f Hz, S) interpolated log-log. */

@@ -25,6 +25,8 @@ typedef struct mrb_transient_stats {
     double wall;             /* seconds */
     double t_reached;
     int partial;             /* stopped by SIGINT */
+    long window;             /* direct: DOFs integrated at the end (the moving window), sys->n without */
+    int growths;             /* direct: times the window grew */
 } mrb_transient_stats;
 
 /* Rotations beyond this (rad) draw a warning from mrb_run_transient: the

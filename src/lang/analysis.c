@@ -38,7 +38,8 @@ static const char *const setting_names[8][24] = {
     {"time", "loads"},
     {"modes", "torque_roll", "output"},
     {"end", "step", "rtol", "atol", "initial", "displacement", "velocity", "output", "point", "bodies",
-     "loss_frequency", "mounts", "method", "modes", "loads", "srs", "srs_q", "srs_points", "fragility", "units"},
+     "loss_frequency", "mounts", "method", "modes", "loads", "srs", "srs_q", "srs_points", "fragility", "units",
+     "window"},
     {"from", "points", "log", "linear", "output", "point", "bodies", "mounts", "at", "resonances", "loads", "units"},
     {"from", "points", "input", "correlation", "point", "bodies", "mounts", "output", "method", "modes"},
     {"input", "combine", "modes", "zeta", "point", "bodies", "mounts", "output"},
@@ -200,6 +201,17 @@ static int srs_setting(ev *e, mrb_analysis *a, const mrb_node *s)
     }
     a->srs_n = (int)v.x;
     return 1;
+}
+
+/* 'NAME on' (1) or 'NAME off' (0) of setting s; -1 after an error, whose
+ * text says what on means. */
+static int on_off(ev *e, const mrb_node *s, const char *meaning)
+{
+    const char *w = s->a->kind == N_ID ? s->a->s : "";
+    if (!strcmp(w, "on") || !strcmp(w, "off"))
+        return w[1] == 'n';
+    mrb_error(e->d, s->a->loc, "write '%s on' or '%s off' (%s)", s->s, s->s, meaning);
+    return -1;
 }
 
 /* One setting of a transient analysis; returns 0 after an error. */
@@ -583,14 +595,17 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
             }
             continue;
         }
-        if (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "resonances")) {
-            const char *w = s->a->kind == N_ID ? s->a->s : "";
-            if (strcmp(w, "on") && strcmp(w, "off")) {
-                mrb_error(e->d, s->a->loc, "write 'resonances on' or 'resonances off' (on: the sweep adds the "
-                          "natural frequencies inside it)");
+        if ((a.kind == MRB_AN_TRANSIENT && !strcmp(s->s, "window")) ||
+            (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "resonances"))) {
+            int win = s->s[0] == 'w', on = on_off(e, s, win ? "on, the default: the direct method integrates only "
+                                                  "the DOFs the response has reached" : "on: the sweep adds the "
+                                                  "natural frequencies inside it");
+            if (on < 0)
                 bad = 1;
-            } else
-                a.resonances = w[1] == 'n';
+            else if (win)
+                a.no_window = !on;
+            else
+                a.resonances = on;
             continue;
         }
         if (a.kind == MRB_AN_FREQUENCY && !strcmp(s->s, "at")) {

@@ -667,8 +667,14 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         else if (mi.nshapes && mi.nmodes < sys->n)
             fprintf(f, "  no static correction for the modes left out: the model has rigid-body modes\n");
     } else
+    {
         fprintf(f, "  IDA: %ld steps, %ld restarts at load discontinuities, %ld residuals, %ld factorisations, "
                    "%ld solves, %.3g s\n", st.steps, st.restarts, st.nres, st.nfact, st.nsolve, st.wall);
+        if (st.window < sys->n)
+            fprintf(f, "  moving window: %ld of %ld DOFs integrated, grown %d times\n", st.window, sys->n, st.growths);
+        else if (st.growths)
+            fprintf(f, "  moving window: grown %d times, then every DOF\n", st.growths);
+    }
     mrb_say_selection(f, m, a, c.nbody);
     if (c.ncol <= 120) {
         fprintf(f, "  %-28s %14s %12s\n", "output", "peak |value|", "at t [s]");

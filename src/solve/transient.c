@@ -3,13 +3,17 @@
  * with a linear solver of our own: the Newton system is reduced to the
  * symmetric positive definite K + cj C + cj^2 M, whose pattern is built and
  * analysed once and refactorised by CHOLMOD only when cj changes.  Every
- * discontinuity of a load is a stop time, after which IDA restarts. */
+ * discontinuity of a load is a stop time, after which IDA restarts.  IDA
+ * integrates the DOFs of a moving window (window.c): the sub-system of the
+ * DOFs the response has reached, grown and the output interval redone when
+ * the window's edge moves. */
 #include "config.h"
 #include "mrb.h"
 #include "mrb_transient.h"
 #include "model/model.h"
 #include "solve/dense.h"
 #include "solve/tbase.h"
+#include "solve/window.h"
 #include "solve/sundials_compat.h"
 #include "base/util.h"
 #include "base/sparse.h"
@@ -25,31 +29,56 @@
 #include <unistd.h>
 
 typedef struct tsolver {
-    mrb_tbase b;                     /* M, C, the mass factor, the initial state, the output */
-    void *ida;
+    mrb_tbase b;                     /* C, the mass factor, the initial state, the output */
+    mrb_window w;                    /* the DOFs integrated */
+    cholmod_sparse *Pall;            /* pattern of K + C + M of the system */
+    double *kcm_all;                 /* K, C, M on it, three values an entry */
+    /* the sub-system on the window, n DOFs */
+    long n;
     cholmod_sparse *P;               /* pattern of K + C + M, values of the reduced matrix */
-    SuiteSparse_long *mapK, *mapC, *mapM;
-    cholmod_factor *L;               /* the reduced matrix */
+    double *kcm;                     /* K, C, M on P, interleaved */
+    cholmod_sparse *Mw;              /* M on P */
+    cholmod_factor *L, *LM;          /* the reduced matrix, the mass matrix */
+    cholmod_dense *B, *X, *Y, *E;    /* workspaces of cholmod_l_solve2 (n) */
     double cj;                       /* cj of the current factorisation, 0 none */
     double *f;
     long nfact, nsolve;
     int lsfail;
-    N_Vector resid;                  /* zero: the solve is exact */
+    void *ida;
+    SUNContext ctx;
+    SUNLinearSolver LS;
+    N_Vector yy, yp, av, resid;      /* resid zero: the solve is exact */
+    long steps, nres;                /* of the IDA instances freed */
+    double *yfull, *afull;           /* (q, v) and a of the system, zero outside the window */
+    double *ykeep;                   /* (q, v) on the window at the start of the output interval */
 } tsolver;
+
+/* r += ck K q + cc C v + cm M a, the three in one sweep of their pattern
+ * (upper triangle of a symmetric pattern, values interleaved in kcm). */
+static void kcm_apply(const cholmod_sparse *P, const double *kcm, double ck, double cc, double cm, const double *q,
+                      const double *v, const double *a, double *r)
+{
+    long n = (long)P->ncol;
+    const SuiteSparse_long *p = P->p, *ix = P->i;
+    for (long j = 0; j < n; j++) {
+        double qj = ck * q[j], vj = cc * v[j], aj = cm * a[j], s = 0;
+        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
+            long i = ix[k];
+            const double *e = kcm + 3 * k;
+            r[i] += e[0] * qj + e[1] * vj + e[2] * aj;
+            if (i != j)
+                s += ck * e[0] * q[i] + cc * e[1] * v[i] + cm * e[2] * a[i];
+        }
+        r[j] += s;
+    }
+}
 
 static int refactor(tsolver *s, double cj)
 {
     double *px = s->P->x;
-    const double *kx = s->b.sys->K->x, *cx = s->b.C->x, *mx = s->b.sys->M->x;
-    long nk = ((SuiteSparse_long *)s->b.sys->K->p)[s->b.n], nc = ((SuiteSparse_long *)s->b.C->p)[s->b.n],
-         nm = ((SuiteSparse_long *)s->b.sys->M->p)[s->b.n];
-    memset(px, 0, (size_t)((SuiteSparse_long *)s->P->p)[s->b.n] * sizeof *px);
-    for (long k = 0; k < nk; k++)
-        px[s->mapK[k]] += kx[k];
-    for (long k = 0; k < nc; k++)
-        px[s->mapC[k]] += cj * cx[k];
-    for (long k = 0; k < nm; k++)
-        px[s->mapM[k]] += cj * cj * mx[k];
+    long nz = ((SuiteSparse_long *)s->P->p)[s->n];
+    for (long k = 0; k < nz; k++)
+        px[k] = s->kcm[3 * k] + cj * s->kcm[3 * k + 1] + cj * cj * s->kcm[3 * k + 2];
     if (!cholmod_l_factorize(s->P, s->L, s->b.cc) || s->b.cc->status != CHOLMOD_OK)
         return -1;
     s->cj = cj;
@@ -107,15 +136,14 @@ static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector x, N_Vector b, sun
         s->lsfail = 1;
         return SUN_ERR_EXT_FAIL;
     }
-    long n = s->b.n;
+    long n = s->n;
     const double *bb = N_VGetArrayPointer(b);
-    double *xx = N_VGetArrayPointer(x), *r = s->b.B->x;
+    double *xx = N_VGetArrayPointer(x), *r = s->B->x;
     memcpy(r, bb + n, (size_t)n * sizeof *r);
-    mrb_symv(s->b.C, 1, bb, r);
-    mrb_symv(s->b.sys->M, cj, bb, r);
-    if (!cholmod_l_solve2(CHOLMOD_A, s->L, s->b.B, NULL, &s->b.X, NULL, &s->b.Y, &s->b.E, s->b.cc))
+    kcm_apply(s->P, s->kcm, 0, 1, cj, bb, bb, bb, r);
+    if (!cholmod_l_solve2(CHOLMOD_A, s->L, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->b.cc))
         return SUN_ERR_EXT_FAIL;
-    const double *dq = s->b.X->x;
+    const double *dq = s->X->x;
     for (long i = 0; i < n; i++) {
         xx[i] = dq[i];
         xx[n + i] = cj * dq[i] - bb[i];
@@ -129,25 +157,34 @@ static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector x, N_Vector b, sun
 static int residual(sunrealtype t, N_Vector yy, N_Vector yp, N_Vector rr, void *user)
 {
     tsolver *s = user;
-    long n = s->b.n;
+    long n = s->n;
     const double *y = N_VGetArrayPointer(yy), *p = N_VGetArrayPointer(yp);
     double *r = N_VGetArrayPointer(rr);
     /* between two breakpoints the loads take their value from the left, so
        a step that ends on a discontinuity integrates the side it came from */
-    mrb_load_vector_q(s->b.m, s->b.sys, t, -1, 1, s->f, s->b.ffull);
+    mrb_window_loads(&s->w, t, -1, 1, s->f);
     for (long i = 0; i < n; i++) {
         r[i] = p[i] - y[n + i];
         r[n + i] = -s->f[i];
     }
-    mrb_symv(s->b.sys->M, 1, p + n, r + n);
-    mrb_symv(s->b.C, 1, y + n, r + n);
-    mrb_symv(s->b.sys->K, 1, y, r + n);
+    kcm_apply(s->P, s->kcm, 1, 1, 1, y, y + n, p + n, r + n);
     for (long i = 0; i < 2 * n; i++)
         if (!isfinite(r[i]))
             return 1;                    /* recoverable: IDA cuts the step */
     return 0;
 }
 
+/* a = M^-1 (f(t) - C v - K q) on the window, the loads from the right of t. */
+static int accel(tsolver *s, double t, const double *q, const double *v, double *a)
+{
+    double *r = s->B->x;
+    mrb_window_loads(&s->w, t, 1, 1, r);
+    kcm_apply(s->P, s->kcm, -1, -1, 0, q, v, v, r);
+    if (!cholmod_l_solve2(CHOLMOD_A, s->LM, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->b.cc))
+        return -1;
+    memcpy(a, s->X->x, (size_t)s->n * sizeof *a);
+    return 0;
+}
 
 /* mrb reports IDA's failures itself: SUNDIALS prints none */
 #if SUNDIALS_VERSION_MAJOR >= 7
@@ -187,20 +224,59 @@ static int quiet_errors(SUNContext ctx, void *ida)
 #endif
 
 
+/* Free the sub-system and its IDA, adding IDA's counters to the totals. */
+static void close_window(tsolver *s)
+{
+    cholmod_common *cc = s->b.cc;
+    if (s->ida) {
+        long ns = 0, nr = 0;
+        IDAGetNumSteps(s->ida, &ns);
+        IDAGetNumResEvals(s->ida, &nr);
+        s->steps += ns;
+        s->nres += nr;
+    }
+    IDAFree(&s->ida);
+    if (s->LS) {
+        s->LS->content = NULL;
+        SUNLinSolFreeEmpty(s->LS);
+        s->LS = NULL;
+    }
+    N_VDestroy(s->yy);
+    N_VDestroy(s->yp);
+    N_VDestroy(s->av);
+    N_VDestroy(s->resid);
+    s->yy = s->yp = s->av = s->resid = NULL;
+    cholmod_l_free_sparse(&s->P, cc);
+    cholmod_l_free_sparse(&s->Mw, cc);
+    cholmod_l_free_factor(&s->L, cc);
+    cholmod_l_free_factor(&s->LM, cc);
+    cholmod_l_free_dense(&s->B, cc);
+    cholmod_l_free_dense(&s->X, cc);
+    cholmod_l_free_dense(&s->Y, cc);
+    cholmod_l_free_dense(&s->E, cc);
+    free(s->kcm);
+    free(s->f);
+    s->kcm = s->f = NULL;
+    s->cj = 0;
+}
+
 static void free_solver(tsolver *s)
 {
     cholmod_common *cc = s->b.cc;
     if (!cc)
         return;
-    cholmod_l_free_sparse(&s->P, cc);
-    cholmod_l_free_factor(&s->L, cc);
-    free(s->mapK);
-    free(s->mapC);
-    free(s->mapM);
-    free(s->f);
+    close_window(s);
+    SUNContext_Free(&s->ctx);
+    cholmod_l_free_sparse(&s->Pall, cc);
+    free(s->kcm_all);
+    free(s->yfull);
+    free(s->afull);
+    free(s->ykeep);
+    mrb_window_free(&s->w);
     mrb_tbase_free(&s->b);
 }
 
+/* K, C and M of the system on the pattern of their sum, interleaved. */
 static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, double loss_freq, mrb_diag *d)
 {
     memset(s, 0, sizeof *s);
@@ -210,25 +286,106 @@ static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, do
     double one[2] = {1, 0};
     cholmod_sparse *KC = cholmod_l_add(sys->K, (cholmod_sparse *)s->b.C, one, one, 1, 1, cc);
     if (KC)
-        s->P = cholmod_l_add(KC, sys->M, one, one, 1, 1, cc);
+        s->Pall = cholmod_l_add(KC, sys->M, one, one, 1, 1, cc);
     cholmod_l_free_sparse(&KC, cc);
-    s->f = malloc((size_t)s->b.n * sizeof *s->f);
-    if (!s->P || !s->f) {
-        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", s->b.n);
+    long n = sys->n, nz = s->Pall ? ((SuiteSparse_long *)s->Pall->p)[n] : 0;
+    s->kcm_all = calloc(3 * (size_t)(nz ? nz : 1), sizeof *s->kcm_all);
+    s->yfull = calloc(2 * (size_t)n, sizeof *s->yfull);
+    s->afull = calloc((size_t)(n ? n : 1), sizeof *s->afull);
+    s->ykeep = malloc(2 * (size_t)(n ? n : 1) * sizeof *s->ykeep);
+    if (!s->Pall || !s->kcm_all || !s->yfull || !s->afull || !s->ykeep) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
         return -1;
     }
-    s->mapK = mrb_pattern_map(sys->K, s->P);
-    s->mapC = mrb_pattern_map(s->b.C, s->P);
-    s->mapM = mrb_pattern_map(sys->M, s->P);
-    if (!s->mapK || !s->mapC || !s->mapM) {
-        mrb_error(d, mrb_noloc, "transient: cannot map K, C, M into the pattern of K + cj C + cj^2 M");
+    const cholmod_sparse *mat[3] = {sys->K, s->b.C, sys->M};
+    for (int w = 0; w < 3; w++) {
+        SuiteSparse_long *map = mrb_pattern_map(mat[w], s->Pall);
+        if (!map) {
+            mrb_error(d, mrb_noloc, "transient: cannot map K, C, M into the pattern of K + cj C + cj^2 M");
+            return -1;
+        }
+        const double *x = mat[w]->x;
+        for (long k = 0; k < ((SuiteSparse_long *)mat[w]->p)[n]; k++)
+            s->kcm_all[3 * map[k] + w] += x[k];
+        free(map);
+    }
+    return 0;
+}
+
+/* The sub-system on the window and an IDA on it, from the system's state
+ * yfull at t (consistent: the accelerations from the right of t), with the
+ * next stop time tstop. */
+static int open_window(tsolver *s, const mrb_analysis *an, double t, double tstop, mrb_diag *d)
+{
+    cholmod_common *cc = s->b.cc;
+    long nsys = s->b.n, n = s->w.n;
+    close_window(s);
+    s->n = n;
+    s->P = mrb_window_submatrix(&s->w, s->Pall, s->kcm_all, 3, &s->kcm, cc);
+    s->Mw = s->P ? cholmod_l_copy_sparse(s->P, cc) : NULL;
+    s->B = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
+    s->f = malloc((size_t)(n ? n : 1) * sizeof *s->f);
+    if (!s->Mw || !s->B || !s->f) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
         return -1;
     }
-    s->L = cholmod_l_analyze(s->P, cc);           /* the symbolic analysis, once */
-    if (!s->L) {
-        mrb_error(d, mrb_noloc, "transient: CHOLMOD cannot analyse K + cj C + cj^2 M");
+    double *mx = s->Mw->x;
+    for (long k = 0; k < ((SuiteSparse_long *)s->P->p)[n]; k++)
+        mx[k] = s->kcm[3 * k + 2];
+    s->L = cholmod_l_analyze(s->P, cc);            /* the symbolic analysis, once a window */
+    s->LM = cholmod_l_analyze(s->Mw, cc);
+    if (!s->L || !s->LM || !cholmod_l_factorize(s->Mw, s->LM, cc) || cc->status != CHOLMOD_OK) {
+        mrb_error(d, mrb_noloc, "transient: CHOLMOD cannot analyse K + cj C + cj^2 M or factorise M");
         return -1;
     }
+    s->nfact++;
+    s->yy = N_VNew_Serial(2 * n, s->ctx);
+    s->yp = N_VNew_Serial(2 * n, s->ctx);
+    s->av = N_VNew_Serial(2 * n, s->ctx);
+    s->resid = N_VNew_Serial(2 * n, s->ctx);
+    s->LS = SUNLinSolNewEmpty(s->ctx);
+    if (!s->yy || !s->yp || !s->av || !s->resid || !s->LS) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
+        return -1;
+    }
+    double *y = N_VGetArrayPointer(s->yy), *p = N_VGetArrayPointer(s->yp), *atol = N_VGetArrayPointer(s->av);
+    mrb_window_gather(&s->w, s->yfull, y);
+    mrb_window_gather(&s->w, s->yfull + nsys, y + n);
+    memcpy(p, y + n, (size_t)n * sizeof *p);          /* consistent y'(t) = (v, a) */
+    if (accel(s, t, y, y + n, p + n))
+        return -1;
+    for (long i = 0; i < 2 * n; i++)
+        atol[i] = i < n ? an->atol : 100 * an->atol;  /* velocities: per 10 ms of motion */
+    N_VConst(0, s->resid);
+    s->LS->content = s;
+    s->LS->ops->gettype = ls_type;
+    s->LS->ops->setatimes = ls_setatimes;
+    s->LS->ops->setup = ls_setup;
+    s->LS->ops->solve = ls_solve;
+    s->LS->ops->numiters = ls_numiters;
+    s->LS->ops->resid = ls_resid;
+    s->ida = IDACreate(s->ctx);
+    if (!s->ida || IDAInit(s->ida, residual, t, s->yy, s->yp) || IDASVtolerances(s->ida, an->rtol, s->av) ||
+        IDASetUserData(s->ida, s) || IDASetMaxNumSteps(s->ida, 50000) || quiet_errors(s->ctx, s->ida) ||
+        IDASetLinearSolver(s->ida, s->LS, NULL) || IDASetStopTime(s->ida, tstop)) {
+        mrb_error(d, mrb_noloc, "transient: cannot set up IDA");
+        return -1;
+    }
+    return 0;
+}
+
+/* The window's state to the system's, with its accelerations when a is
+ * not NULL. */
+static int to_system(tsolver *s, double t, double *a)
+{
+    const double *y = N_VGetArrayPointer(s->yy);
+    mrb_window_scatter(&s->w, y, s->yfull);
+    mrb_window_scatter(&s->w, y + s->n, s->yfull + s->b.n);
+    if (!a)
+        return 0;
+    if (accel(s, t, y, y + s->n, s->f))
+        return -1;
+    mrb_window_scatter(&s->w, s->f, a);
     return 0;
 }
 
@@ -269,17 +426,57 @@ int mrb_transient_base_ok(const mrb_model *m, mrb_diag *d)
     return -1;
 }
 
+/* Integrate from *t to tout, restarting IDA at the breakpoints on the way
+ * (breaks[*ib] the next one).  0, or -1 (reported). */
+static int integrate(tsolver *s, const mrb_analysis *an, double tout, double *t, const double *breaks, int nb,
+                     int *ib, mrb_transient_stats *st, mrb_diag *d)
+{
+    double *y = N_VGetArrayPointer(s->yy), *p = N_VGetArrayPointer(s->yp);
+    long n = s->n;
+    while (*t < tout - 1e-13 * (fabs(tout) + an->dt)) {
+        sunrealtype tret;
+        int flag = IDASolve(s->ida, tout, &tret, s->yy, s->yp, IDA_NORMAL);
+        if (flag == IDA_TSTOP_RETURN) {
+            *t = tret;
+            if (*ib < nb && fabs(*t - breaks[*ib]) <= 1e-12 * (fabs(*t) + 1)) {
+                /* a discontinuity: restart from the state, with the
+                   accelerations of the loads after it */
+                *t = breaks[(*ib)++];
+                long ns = 0, nr = 0;
+                IDAGetNumSteps(s->ida, &ns);      /* IDAReInit zeroes the counters */
+                IDAGetNumResEvals(s->ida, &nr);
+                s->steps += ns;
+                s->nres += nr;
+                memcpy(p, y + n, (size_t)n * sizeof *p);
+                if (accel(s, *t, y, y + n, p + n) || IDAReInit(s->ida, *t, s->yy, s->yp))
+                    return -1;
+                st->restarts++;
+                IDASetStopTime(s->ida, *ib < nb ? breaks[*ib] : an->t_end);
+            }
+            if (*t >= an->t_end * (1 - 1e-15))
+                *t = tout;
+        } else if (flag >= 0) {
+            *t = tret;
+        } else if (tout - *t <= 1e-9 * an->dt) {
+            *t = tout;                       /* a sliver left over from rounding */
+        } else {
+            char *fname = IDAGetReturnFlagName(flag);
+            mrb_error(d, mrb_noloc, "transient: IDA failed at t = %.6g s: %s (%s)", (double)tret,
+                      ida_advice(flag), fname ? fname : "?");
+            free(fname);
+            return -1;
+        }
+    }
+    *t = tout;
+    return 0;
+}
+
 int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_output_fn out,
                   void *user, mrb_transient_stats *st, mrb_diag *d)
 {
-    long n = sys->n;
     int status = -1;
     tsolver s;
-    SUNContext ctx = NULL;
-    N_Vector yy = NULL, yp = NULL, av = NULL;
-    SUNLinearSolver LS = NULL;
-    void *ida = NULL;
-    double *breaks = NULL, *acc = NULL;
+    double *breaks = NULL;
     memset(st, 0, sizeof *st);
     memset(&s, 0, sizeof s);             /* every exit frees it */
     double t0 = mrb_tbase_clock();
@@ -287,112 +484,55 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
         goto done;
     if (init_solver(&s, m, sys, an->loss_freq, d))
         goto done;
-    if (SUNContext_Create(SUN_COMM_NULL, &ctx)) {
+    if (SUNContext_Create(SUN_COMM_NULL, &s.ctx)) {
         mrb_error(d, mrb_noloc, "transient: cannot create a SUNDIALS context");
         goto done;
     }
-    yy = N_VNew_Serial(2 * n, ctx);
-    yp = N_VNew_Serial(2 * n, ctx);
-    av = N_VNew_Serial(2 * n, ctx);
-    acc = malloc((size_t)n * sizeof *acc);
-    if (!yy || !yp || !av || !acc) {
-        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
+    if (mrb_tbase_initial(&s.b, an, s.yfull, d))
         goto done;
-    }
-    double *y = N_VGetArrayPointer(yy), *p = N_VGetArrayPointer(yp);
-    memset(y, 0, (size_t)(2 * n) * sizeof *y);
-    if (mrb_tbase_initial(&s.b, an, y, d))
-        goto done;
-    /* consistent y'(0) = (v, a) */
-    memcpy(p, y + n, (size_t)n * sizeof *p);
-    if (mrb_tbase_accel(&s.b, 0, y, y + n, p + n))
-        goto done;
-    double *atol = N_VGetArrayPointer(av);
-    for (long i = 0; i < 2 * n; i++)
-        atol[i] = i < n ? an->atol : 100 * an->atol;  /* velocities: per 10 ms of motion */
-    ida = IDACreate(ctx);
-    if (!ida || IDAInit(ida, residual, 0, yy, yp) || IDASVtolerances(ida, an->rtol, av) ||
-        IDASetUserData(ida, &s) || IDASetMaxNumSteps(ida, 50000) ||
-        quiet_errors(ctx, ida)) {
-        mrb_error(d, mrb_noloc, "transient: cannot set up IDA");
-        goto done;
-    }
-    s.ida = ida;
-    LS = SUNLinSolNewEmpty(ctx);
-    if (!LS) {
-        mrb_error(d, mrb_noloc, "transient: out of memory");
-        goto done;
-    }
-    LS->content = &s;
-    LS->ops->gettype = ls_type;
-    LS->ops->setatimes = ls_setatimes;
-    LS->ops->setup = ls_setup;
-    LS->ops->solve = ls_solve;
-    LS->ops->numiters = ls_numiters;
-    LS->ops->resid = ls_resid;
-    s.resid = N_VNew_Serial(2 * n, ctx);
-    if (!s.resid) {
-        mrb_error(d, mrb_noloc, "transient: out of memory");
-        goto done;
-    }
-    N_VConst(0, s.resid);
-    if (IDASetLinearSolver(ida, LS, NULL)) {
-        mrb_error(d, mrb_noloc, "transient: IDA does not accept the linear solver");
+    if (mrb_window_init(&s.w, m, sys, s.Pall, s.yfull, !an->no_window)) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for the window of %ld DOFs", sys->n);
         goto done;
     }
     int nb = mrb_breakpoints(m, 0, an->t_end, &breaks), ib = 0;
-    IDASetStopTime(ida, nb ? breaks[0] : an->t_end);
     long nout = (long)floor(an->t_end / an->dt + 0.5 + 1e-9);
     if (nout < 1)
         nout = 1;
-    if (mrb_tbase_accel(&s.b, 0, y, y + n, acc) || mrb_tbase_emit(&s.b, out, user, 0, y, acc))
+    if (open_window(&s, an, 0, nb ? breaks[0] : an->t_end, d) || to_system(&s, 0, s.afull) ||
+        mrb_tbase_emit(&s.b, out, user, 0, s.yfull, s.afull))
         goto done;
+    /* the window's edge may move by this much: the force it would put on
+       the DOFs outside, K_edge q_edge, moves them by less than 1e-3 atol */
+    double qtol = 1e-3 * an->atol, vtol = 1e-3 * 100 * an->atol;
     mrb_interrupt_begin();
     double t = 0;
     int failed = 0;
     for (long k = 1; k <= nout && !failed; k++) {
-        double tout = mrb_tbase_tout(an, k, nout, breaks, nb, ib);
-        while (t < tout - 1e-13 * (fabs(tout) + an->dt)) {
-            sunrealtype tret;
-            int flag = IDASolve(ida, tout, &tret, yy, yp, IDA_NORMAL);
-            if (flag == IDA_TSTOP_RETURN) {
-                t = tret;
-                if (ib < nb && fabs(t - breaks[ib]) <= 1e-12 * (fabs(t) + 1)) {
-                    /* a discontinuity: restart from the state, with the
-                       accelerations of the loads after it */
-                    t = breaks[ib++];
-                    long ns = 0, nr = 0;
-                    IDAGetNumSteps(ida, &ns);      /* IDAReInit zeroes the counters */
-                    IDAGetNumResEvals(ida, &nr);
-                    st->steps += ns;
-                    st->nres += nr;
-                    memcpy(p, y + n, (size_t)n * sizeof *p);
-                    if (mrb_tbase_accel(&s.b, t, y, y + n, p + n) || IDAReInit(ida, t, yy, yp)) {
-                        failed = 1;
-                        break;
-                    }
-                    st->restarts++;
-                    IDASetStopTime(ida, ib < nb ? breaks[ib] : an->t_end);
-                }
-                if (t >= an->t_end * (1 - 1e-15))
-                    t = tout;
-            } else if (flag >= 0) {
-                t = tret;
-            } else if (tout - t <= 1e-9 * an->dt) {
-                t = tout;                    /* a sliver left over from rounding */
-            } else {
-                char *fname = IDAGetReturnFlagName(flag);
-                mrb_error(d, mrb_noloc, "transient: IDA failed at t = %.6g s: %s (%s)", (double)tret,
-                          ida_advice(flag), fname ? fname : "?");
-                free(fname);
+        double tout = mrb_tbase_tout(an, k, nout, breaks, nb, ib), tkeep = t;
+        int ibkeep = ib;
+        memcpy(s.ykeep, N_VGetArrayPointer(s.yy), 2 * (size_t)s.n * sizeof *s.ykeep);
+        for (;;) {
+            if (integrate(&s, an, tout, &t, breaks, nb, &ib, st, d)) {
                 failed = 1;
                 break;
             }
+            if (!mrb_window_edge_moves(&s.w, N_VGetArrayPointer(s.yy), qtol, vtol))
+                break;
+            /* the response reached the edge: a larger window from the state
+               kept at the start of the interval, which is redone */
+            mrb_window_scatter(&s.w, s.ykeep, s.yfull);
+            mrb_window_scatter(&s.w, s.ykeep + s.n, s.yfull + sys->n);
+            t = tkeep;
+            ib = ibkeep;
+            if (mrb_window_grow(&s.w) || open_window(&s, an, t, ib < nb ? breaks[ib] : an->t_end, d)) {
+                failed = 1;
+                break;
+            }
+            memcpy(s.ykeep, N_VGetArrayPointer(s.yy), 2 * (size_t)s.n * sizeof *s.ykeep);
         }
         if (failed)
             break;
-        t = tout;
-        if (mrb_tbase_accel(&s.b, t, y, y + n, acc) || mrb_tbase_emit(&s.b, out, user, t, y, acc)) {
+        if (to_system(&s, t, s.afull) || mrb_tbase_emit(&s.b, out, user, t, s.yfull, s.afull)) {
             failed = 1;
             break;
         }
@@ -403,28 +543,17 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
         }
     }
     mrb_interrupt_end();
-    long steps = 0, nres = 0;
-    IDAGetNumSteps(ida, &steps);
-    IDAGetNumResEvals(ida, &nres);
-    st->steps += steps;
-    st->nres += nres;
-    st->nfact = s.nfact + 1;             /* and the mass matrix, once */
+    close_window(&s);
+    st->steps = s.steps;
+    st->nres = s.nres;
+    st->nfact = s.nfact + 1;             /* and the system's mass matrix, once */
     st->nsolve = s.nsolve;
+    st->window = s.w.n;
+    st->growths = s.w.growths;
     st->wall = mrb_tbase_clock() - t0;
     status = failed ? -1 : 0;
 done:
-    IDAFree(&ida);
-    if (LS) {
-        LS->content = NULL;
-        SUNLinSolFreeEmpty(LS);
-    }
-    N_VDestroy(yy);
-    N_VDestroy(yp);
-    N_VDestroy(av);
-    N_VDestroy(s.resid);
-    SUNContext_Free(&ctx);
     free(breaks);
-    free(acc);
     free_solver(&s);
     return status;
 }

@@ -1,0 +1,301 @@
+/* window.c -- the moving window of a direct transient: the load shapes and
+ * the seeds, the BFS layers from them through the graph of K + C + M, the
+ * window's growth and its edge test, the principal submatrices and the
+ * loads on it, gather and scatter (see window.h, doc/theory.md). */
+#include "config.h"
+#include "solve/window.h"
+#include "model/model.h"
+#include "base/util.h"
+
+#include <limits.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define FIRST_DEPTH 4    /* BFS layers of the first window */
+
+void mrb_window_free(mrb_window *w)
+{
+    for (int k = 0; k < w->nshape; k++) {
+        free(w->shape[k].i);
+        free(w->shape[k].x);
+        free(w->shape[k].wi);
+        free(w->shape[k].wx);
+    }
+    free(w->shape);
+    free(w->idx);
+    free(w->pos);
+    free(w->level);
+    memset(w, 0, sizeof *w);
+}
+
+/* Keep the nonzeros of the dense fq (nsys) as shape sh; 0 or -1. */
+static int keep_shape(mrb_window *w, const double *fq, const mrb_term *tm, int axis)
+{
+    mrb_wshape *sh = &w->shape[w->nshape++];
+    memset(sh, 0, sizeof *sh);
+    sh->tm = tm;
+    sh->axis = axis;
+    long nz = 0;
+    for (long j = 0; j < w->nsys; j++)
+        nz += fq[j] != 0;
+    sh->i = malloc((size_t)(nz ? nz : 1) * sizeof *sh->i);
+    sh->x = malloc((size_t)(nz ? nz : 1) * sizeof *sh->x);
+    sh->wi = malloc((size_t)(nz ? nz : 1) * sizeof *sh->wi);
+    sh->wx = malloc((size_t)(nz ? nz : 1) * sizeof *sh->wx);
+    if (!sh->i || !sh->x || !sh->wi || !sh->wx)
+        return -1;
+    for (long j = 0; j < w->nsys; j++)
+        if (fq[j] != 0) {
+            sh->i[sh->nnz] = j;
+            sh->x[sh->nnz++] = fq[j];
+        }
+    return 0;
+}
+
+/* The shapes of the loads in the solver's coordinates, g_q = T' g.  A load
+ * term's g has six entries on its body; its T' g is gathered from the rows
+ * of T (the columns of Tt) into fq, which is zero on entry and on return. */
+static int build_shapes(mrb_window *w, const mrb_model *m, const mrb_system *sys, double *fq, double *ffull)
+{
+    int nterm = 0;
+    for (int l = 0; l < m->nload; l++)
+        nterm += m->load[l].nterm;
+    w->shape = calloc((size_t)nterm + 4, sizeof *w->shape);
+    if (!w->shape)
+        return -1;
+    cholmod_sparse *Tt = sys->T ? cholmod_l_transpose(sys->T, 1, sys->cc) : NULL;
+    if (sys->T && !Tt)
+        return -1;
+    int rc = 0;
+    for (int l = 0; l < m->nload && !rc; l++) {
+        const mrb_load *ld = &m->load[l];
+        for (int k = 0; k < ld->nterm && !rc; k++) {
+            double g[6];
+            mrb_term_wrench(m, ld, &ld->term[k], g);
+            long b0 = 6L * ld->body;
+            for (int r = 0; r < 6; r++) {
+                if (!Tt) {
+                    fq[b0 + r] += g[r];
+                    continue;
+                }
+                const SuiteSparse_long *p = Tt->p, *ix = Tt->i;
+                const double *x = Tt->x;
+                for (SuiteSparse_long e = p[b0 + r]; e < p[b0 + r + 1]; e++)
+                    fq[ix[e]] += x[e] * g[r];
+            }
+            rc = keep_shape(w, fq, &ld->term[k], 0);
+            /* back to zero: a touched entry is either kept or exactly 0 */
+            for (long e = 0; !rc && e < w->shape[w->nshape - 1].nnz; e++)
+                fq[w->shape[w->nshape - 1].i[e]] = 0;
+        }
+    }
+    cholmod_l_free_sparse(&Tt, sys->cc);
+    /* gravity (axis -1) and the base's three axes: m g, -m e_i on every body */
+    for (int a = -1; a < 3 && !rc; a++) {
+        if (a < 0 ? !m->has_gravity : m->base != MRB_BASE_ACCELERATION)
+            continue;
+        memset(ffull, 0, (size_t)sys->nfull * sizeof *ffull);
+        for (int b = 0; b < m->nbody; b++)
+            for (int i = 0; i < 3; i++)
+                ffull[6L * b + i] = a < 0 ? m->body[b].mass * m->gravity[i] : i == a ? -m->body[b].mass : 0;
+        mrb_system_reduce(sys, ffull, fq);
+        rc = keep_shape(w, fq, NULL, a);
+        memset(fq, 0, (size_t)w->nsys * sizeof *fq);
+    }
+    return rc;
+}
+
+/* level[] = BFS layers from the seeds (level 0) through the graph of the
+ * pattern P (upper triangle, so both directions of each entry). */
+static int bfs_levels(mrb_window *w, const cholmod_sparse *P, cholmod_common *cc)
+{
+    cholmod_sparse *G = cholmod_l_copy((cholmod_sparse *)P, 0, 0, cc);   /* both triangles, pattern */
+    long n = w->nsys, *queue = malloc((size_t)(n ? n : 1) * sizeof *queue);
+    if (!G || !queue) {
+        cholmod_l_free_sparse(&G, cc);
+        free(queue);
+        return -1;
+    }
+    const SuiteSparse_long *p = G->p, *ix = G->i;
+    long head = 0, tail = 0;
+    for (long j = 0; j < n; j++)
+        if (w->level[j] == 0)
+            queue[tail++] = j;
+    w->maxlevel = 0;
+    while (head < tail) {
+        long j = queue[head++];
+        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
+            long r = ix[k];
+            if (w->level[r] == INT_MAX) {
+                w->level[r] = w->level[j] + 1;
+                w->maxlevel = w->level[r];
+                queue[tail++] = r;
+            }
+        }
+    }
+    cholmod_l_free_sparse(&G, cc);
+    free(queue);
+    return 0;
+}
+
+/* The window of the current depth: every DOF within depth layers, or the
+ * whole system when that is more than half of it. */
+static void set_window(mrb_window *w)
+{
+    long count = 0;
+    if (!w->whole) {
+        for (long j = 0; j < w->nsys; j++)
+            count += w->level[j] <= w->depth;
+        if (2 * count > w->nsys)
+            w->whole = 1;
+    }
+    w->n = 0;
+    for (long j = 0; j < w->nsys; j++) {
+        w->pos[j] = -1;
+        if (w->whole || w->level[j] <= w->depth) {
+            w->pos[j] = w->n;
+            w->idx[w->n++] = j;
+        }
+    }
+    for (int k = 0; k < w->nshape; k++) {
+        mrb_wshape *sh = &w->shape[k];
+        sh->wnnz = 0;
+        for (long e = 0; e < sh->nnz; e++)
+            if (w->pos[sh->i[e]] >= 0) {
+                sh->wi[sh->wnnz] = w->pos[sh->i[e]];
+                sh->wx[sh->wnnz++] = sh->x[e];
+            }
+    }
+}
+
+int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, const cholmod_sparse *P,
+                    const double *y0, int enabled)
+{
+    memset(w, 0, sizeof *w);
+    long n = sys->n;
+    w->m = m;
+    w->nsys = n;
+    w->idx = malloc((size_t)(n ? n : 1) * sizeof *w->idx);
+    w->pos = malloc((size_t)(n ? n : 1) * sizeof *w->pos);
+    w->level = malloc((size_t)(n ? n : 1) * sizeof *w->level);
+    double *fq = calloc((size_t)(n ? n : 1), sizeof *fq), *ffull = malloc((size_t)sys->nfull * sizeof *ffull);
+    int rc = -1;
+    if (!w->idx || !w->pos || !w->level || !fq || !ffull || build_shapes(w, m, sys, fq, ffull))
+        goto done;
+    long nseed = 0;
+    for (long j = 0; j < n; j++)
+        w->level[j] = y0[j] != 0 || y0[n + j] != 0 ? 0 : INT_MAX;
+    for (int k = 0; k < w->nshape; k++)
+        for (long e = 0; e < w->shape[k].nnz; e++)
+            w->level[w->shape[k].i[e]] = 0;
+    for (long j = 0; j < n; j++)
+        nseed += w->level[j] == 0;
+    w->whole = !enabled || nseed == 0;
+    w->depth = FIRST_DEPTH;
+    if (!w->whole && bfs_levels(w, P, sys->cc))
+        goto done;
+    if (w->depth >= w->maxlevel)
+        w->depth = w->maxlevel;
+    set_window(w);
+    rc = 0;
+done:
+    free(fq);
+    free(ffull);
+    return rc;
+}
+
+int mrb_window_grow(mrb_window *w)
+{
+    if (w->whole)
+        return 0;
+    w->depth = w->depth > w->maxlevel / 2 ? w->maxlevel : 2 * w->depth;
+    w->growths++;
+    set_window(w);
+    return 0;
+}
+
+int mrb_window_edge_moves(const mrb_window *w, const double *y, double qtol, double vtol)
+{
+    if (w->whole || w->depth >= w->maxlevel)
+        return 0;                        /* nothing outside is coupled to it */
+    /* the BFS layers differ by at most one across an entry, so the DOFs with
+       a neighbour outside are those of the last layer */
+    for (long i = 0; i < w->n; i++)
+        if (w->level[w->idx[i]] == w->depth && (fabs(y[i]) > qtol || fabs(y[w->n + i]) > vtol))
+            return 1;
+    return 0;
+}
+
+cholmod_sparse *mrb_window_submatrix(const mrb_window *w, const cholmod_sparse *A, const double *vals, int nv,
+                                     double **subvals, cholmod_common *cc)
+{
+    const SuiteSparse_long *p = A->p, *ix = A->i;
+    long nz = 0, n = w->n;
+    *subvals = NULL;
+    for (long c = 0; c < n; c++) {
+        long j = w->idx[c];
+        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++)
+            nz += w->pos[ix[k]] >= 0;
+    }
+    cholmod_sparse *S = cholmod_l_allocate_sparse((size_t)n, (size_t)n, (size_t)(nz ? nz : 1), 1, 1, 1,
+                                                  CHOLMOD_REAL, cc);
+    double *sv = malloc((size_t)(nz ? nz : 1) * (size_t)nv * sizeof *sv);
+    if (!S || !sv) {
+        cholmod_l_free_sparse(&S, cc);
+        free(sv);
+        return NULL;
+    }
+    SuiteSparse_long *sp = S->p, *si = S->i;
+    long e = 0;
+    for (long c = 0; c < n; c++) {
+        long j = w->idx[c];
+        sp[c] = e;
+        /* pos is increasing in the system's index, so the rows stay sorted */
+        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
+            long r = w->pos[ix[k]];
+            if (r < 0)
+                continue;
+            si[e] = r;
+            memcpy(sv + (size_t)e * nv, vals + (size_t)k * nv, (size_t)nv * sizeof *sv);
+            e++;
+        }
+    }
+    sp[n] = e;
+    memset(S->x, 0, (size_t)(nz ? nz : 1) * sizeof(double));
+    *subvals = sv;
+    return S;
+}
+
+void mrb_window_gather(const mrb_window *w, const double *full, double *sub)
+{
+    for (long i = 0; i < w->n; i++)
+        sub[i] = full[w->idx[i]];
+}
+
+void mrb_window_scatter(const mrb_window *w, const double *sub, double *full)
+{
+    for (long i = 0; i < w->n; i++)
+        full[w->idx[i]] = sub[i];
+}
+
+void mrb_window_loads(const mrb_window *w, double t, int side, int with_gravity, double *f)
+{
+    memset(f, 0, (size_t)w->n * sizeof *f);
+    double ag[3];
+    int base = mrb_base_accel(w->m, t, side, ag);
+    for (int k = 0; k < w->nshape; k++) {
+        const mrb_wshape *sh = &w->shape[k];
+        double s;
+        if (sh->tm)
+            s = side < 0 ? mrb_tfunc_eval_left(&sh->tm->f, t) : mrb_tfunc_eval(&sh->tm->f, t);
+        else if (sh->axis < 0)
+            s = with_gravity;
+        else
+            s = base ? ag[sh->axis] : 0;
+        if (s == 0)
+            continue;
+        for (long e = 0; e < sh->wnnz; e++)
+            f[sh->wi[e]] += s * sh->wx[e];
+    }
+}

@@ -1,0 +1,72 @@
+/* window.h -- the moving window of a direct transient (internal): the DOFs
+ * a local load's response has reached, grown from the loaded DOFs through
+ * the graph of K + C + M while the DOFs outside stay exactly at rest, with
+ * the principal submatrices and the loads restricted to it (window.c).  It
+ * knows nothing of the integrator: transient.c (IDA) drives it, and any
+ * other integrator of M q'' + C q' + K q = f(t) can. */
+#ifndef MRB_SOLVE_WINDOW_H
+#define MRB_SOLVE_WINDOW_H
+
+#include "mrb.h"
+#include <cholmod.h>
+
+/* The loads as a sum of fixed shapes in the solver's coordinates times
+ * scalars of time, f(t) = sum_k s_k(t) g_k: one shape per load term, one
+ * for gravity, one per axis of a base acceleration. */
+typedef struct mrb_wshape {
+    const mrb_term *tm;              /* a load term, or NULL */
+    int axis;                        /* -1 gravity, 0..2 a base axis (tm NULL) */
+    long nnz, *i;                    /* the shape: system DOFs and values */
+    double *x;
+    long wnnz, *wi;                  /* restricted to the window: window positions */
+    double *wx;
+} mrb_wshape;
+
+typedef struct mrb_window {
+    long nsys;                       /* the system's DOFs */
+    long n;                          /* the window's */
+    long *idx;                       /* n: the system DOF of each window DOF, increasing */
+    long *pos;                       /* nsys: the window position of each system DOF, -1 outside */
+    int *level;                      /* nsys: BFS layers from the seeds, INT_MAX unreached */
+    int depth, maxlevel;             /* layers the window holds; the deepest reachable */
+    int whole;                       /* 1: the window is the system (no edge) */
+    int growths;
+    const mrb_model *m;
+    int nshape;
+    mrb_wshape *shape;
+} mrb_window;
+
+/* Set up w for the system sys whose matrices have the pattern P (upper
+ * triangle): the load shapes, and the seeds -- the DOFs the loads touch and
+ * those where y0 = (q0, v0) (2 nsys) is not zero.  With enabled 0, with no
+ * seed, or when the first window would hold more than half the DOFs, the
+ * window is the whole system.  0, or -1 out of memory. */
+int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, const cholmod_sparse *P,
+                    const double *y0, int enabled);
+void mrb_window_free(mrb_window *w);
+
+/* 1 when the window's edge (the DOFs coupled to DOFs outside) moves:
+ * |q_i| > qtol or |v_i| > vtol there, y = (q, v) on the window (2 n). */
+int mrb_window_edge_moves(const mrb_window *w, const double *y, double qtol, double vtol);
+
+/* Double the window's depth (the whole system when it would hold more than
+ * half the DOFs, or every DOF reachable).  0, or -1 out of memory. */
+int mrb_window_grow(mrb_window *w);
+
+/* The principal submatrix of A (upper triangle, rows sorted) on the window,
+ * with nv values per entry taken from vals (nv per entry of A, in A's
+ * order) into *subvals (allocated); the result's x is zeroed, for the
+ * caller's values.  NULL out of memory. */
+cholmod_sparse *mrb_window_submatrix(const mrb_window *w, const cholmod_sparse *A, const double *vals, int nv,
+                                     double **subvals, cholmod_common *cc);
+
+/* sub[i] = full[idx[i]] and full[idx[i]] = sub[i], for the window's n DOFs;
+ * full holds nsys values.  scatter leaves the DOFs outside untouched. */
+void mrb_window_gather(const mrb_window *w, const double *full, double *sub);
+void mrb_window_scatter(const mrb_window *w, const double *sub, double *full);
+
+/* f = the load vector at t on the window (n values): time functions from
+ * the left when side < 0; gravity when with_gravity. */
+void mrb_window_loads(const mrb_window *w, double t, int side, int with_gravity, double *f);
+
+#endif

@@ -1,0 +1,370 @@
+/* test_window.c -- the moving window of the direct transient
+ * (src/solve/window.c): its load shapes against mrb_load_vector_q, its
+ * submatrices against the system's matrices, and transients with it
+ * against the same without it ('window off') and against IDA at tight
+ * tolerance: a chain of box prisms under a local pulse (the window must
+ * stay smaller than the model), a base shock on a long chain (the window is
+ * the whole model, and the answers are the same), and a stiff oscillator
+ * (1e9 N/m on 1 kg) against its closed form. */
+#include "config.h"
+#include "mrb.h"
+#include "mrb_transient.h"
+#include "check.h"
+#include "fixture.h"
+#include "model/model.h"
+#include "solve/window.h"
+
+#include <cholmod.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- what a transient keeps of its rows --------------------------------- */
+
+/* The history of the first nhist DOFs and the peak |q| of every DOF. */
+typedef struct hist {
+    long nfull, nhist, k, cap;
+    double *t, *h, *peak;
+} hist;
+
+static int on_row(void *user, double t, const double *q, const double *v, const double *a)
+{
+    (void)v;
+    (void)a;
+    hist *r = user;
+    if (r->k == r->cap) {
+        r->cap = r->cap ? 2 * r->cap : 1024;
+        r->t = realloc(r->t, (size_t)r->cap * sizeof *r->t);
+        r->h = realloc(r->h, (size_t)(r->cap * r->nhist) * sizeof *r->h);
+    }
+    r->t[r->k] = t;
+    memcpy(r->h + r->k * r->nhist, q, (size_t)r->nhist * sizeof *q);
+    r->k++;
+    for (long i = 0; i < r->nfull; i++)
+        if (fabs(q[i]) > r->peak[i])
+            r->peak[i] = fabs(q[i]);
+    return 0;
+}
+
+static void hist_free(hist *r)
+{
+    free(r->t);
+    free(r->h);
+    free(r->peak);
+}
+
+/* Run the model's last analysis, with "%s" in src replaced by extra (its
+ * window and tolerance settings), keeping nhist DOFs. */
+static int run(const char *src, const char *extra, long nhist, hist *r, mrb_transient_stats *st, long *ndof)
+{
+    size_t len = strlen(src) + strlen(extra) + 1;
+    char *text = malloc(len);
+    snprintf(text, len, src, extra);
+    fixture f;
+    memset(r, 0, sizeof *r);
+    int ok = setup(&f, text, stdout);
+    free(text);
+    if (!ok)
+        return 0;
+    r->nfull = f.sys.nfull;
+    r->nhist = nhist;
+    r->peak = calloc((size_t)r->nfull, sizeof *r->peak);
+    *ndof = f.sys.n;
+    ok = TRUE("transient runs", mrb_transient(f.m, &f.sys, &f.m->analysis[f.m->nanalysis - 1], on_row, r, st,
+                                              f.d) == 0);
+    teardown(&f);
+    return ok;
+}
+
+/* max |a - b| over the histories, and over the peaks of every DOF */
+static double hist_diff(const hist *a, const hist *b, double *peakdiff)
+{
+    double d = 0;
+    for (long i = 0; i < a->k * a->nhist && a->k == b->k; i++)
+        d = fmax(d, fabs(a->h[i] - b->h[i]));
+    *peakdiff = 0;
+    for (long i = 0; i < a->nfull; i++)
+        *peakdiff = fmax(*peakdiff, fabs(a->peak[i] - b->peak[i]));
+    return a->k == b->k ? d : INFINITY;
+}
+
+static double hist_peak(const hist *a)
+{
+    double p = 0;
+    for (long i = 0; i < a->k * a->nhist; i++)
+        p = fmax(p, fabs(a->h[i]));
+    return p;
+}
+
+/* ---- the chain of box prisms (bench/prism_chain.mrb) ---------------------- */
+
+#define PRISMS(N, LOAD, END) \
+    "let N = " #N "\n" \
+    "let a = 600 mm;  let b = 400 mm;  let h = 250 mm;  let gap = 100 mm\n" \
+    "let kz = 500 kN/m;  let cz = 500 N*s/m;  let tilt = 15 deg;  let kc = 200 kN/m;  let cc = 200 N*s/m\n" \
+    "body type block { shape box(a, b, h); density 7850 kg/m^3 }\n" \
+    "mount type foot { stiffness (0.4*kz, 0.4*kz, kz); damping (0.4*cz, 0.4*cz, cz) }\n" \
+    "mount type joint { stiffness (kc, kc, kc); damping (cc, cc, cc) }\n" \
+    "for i in 1..N {\n" \
+    "  body p[i] : block { place corner(0, 0, 0) at ((a + gap) * (i - 1), 0, 0) }\n" \
+    "  mount f1[i] : foot { connect ground to p[i] at p[i].corner(0, 0, 0); orient xyz(0, tilt, 0) }\n" \
+    "  mount f2[i] : foot { connect ground to p[i] at p[i].corner(1, 0, 0); orient xyz(0, -tilt, 0) }\n" \
+    "  mount f3[i] : foot { connect ground to p[i] at p[i].corner(1, 1, 0); orient xyz(0, -tilt, 0) }\n" \
+    "  mount f4[i] : foot { connect ground to p[i] at p[i].corner(0, 1, 0); orient xyz(0, tilt, 0) }\n" \
+    "  if i > 1 {\n" \
+    "    mount j1[i] : joint { connect p[i-1] at p[i-1].corner(1, 0, 0) to p[i] at p[i].corner(0, 0, 0) }\n" \
+    "    mount j2[i] : joint { connect p[i-1] at p[i-1].corner(1, 1, 0) to p[i] at p[i].corner(0, 1, 0) }\n" \
+    "    mount j3[i] : joint { connect p[i-1] at p[i-1].corner(1, 0, 1) to p[i] at p[i].corner(0, 0, 1) }\n" \
+    "    mount j4[i] : joint { connect p[i-1] at p[i-1].corner(1, 1, 1) to p[i] at p[i].corner(0, 1, 1) }\n" \
+    "  }\n" \
+    "}\n" LOAD \
+    "analysis transient { end " END "; step 1 ms; %s }\n"
+
+/* A pulse on a corner of the first prism of 300: the wave reaches a few
+ * dozen prisms in 0.3 s.  The window's answer and the whole model's, both
+ * at rtol 1e-6 and atol 1e-9, must agree with IDA on the whole model at
+ * rtol 1e-11 and atol 1e-15 to 1e-4 of the peak (100 rtol: the accumulated
+ * global error of a local test at 1e-6 over ~300 steps, measured 1.6e-5 for
+ * the window, 1.2e-4 for the whole model at 10^4 prisms, which is why the
+ * whole model gets 5e-4); and every DOF the window left at rest must have
+ * stayed below 10^-2 atol = 1e-11 m in the reference (its edge test is
+ * 1e-3 atol). */
+static void test_chain(void)
+{
+    const char *src = PRISMS(300, "load shock { on p[1] at p[1].corner(1, 1, 1); force (0, 0, -5 kN) * "
+                                  "rect(start = 10 ms, width = 5 ms) }\n", "0.3 s");
+    hist w, off, ref;
+    mrb_transient_stats sw, soff, sref;
+    long n = 0;
+    if (!run(src, "rtol 1e-6; atol 1e-9", 12, &w, &sw, &n) ||
+        !run(src, "rtol 1e-6; atol 1e-9; window off", 12, &off, &soff, &n) ||
+        !run(src, "rtol 1e-11; atol 1e-15; window off", 12, &ref, &sref, &n))
+        return;
+    TRUE("chain: the window is smaller than the model", sw.window > 0 && sw.window < n / 4);
+    TRUE("chain: the window grew", sw.growths >= 1);
+    TRUE("chain: window off integrates every DOF", soff.window == n && soff.growths == 0);
+    double pk = hist_peak(&ref), dp, d;
+    d = hist_diff(&w, &ref, &dp);
+    CLOSE("chain: window against IDA at rtol 1e-11 (history)", d / pk, 0, 0, 1e-4);
+    CLOSE("chain: window against IDA at rtol 1e-11 (every DOF's peak)", dp / pk, 0, 0, 1e-4);
+    d = hist_diff(&off, &ref, &dp);
+    CLOSE("chain: whole model against IDA at rtol 1e-11 (history)", d / pk, 0, 0, 5e-4);
+    d = hist_diff(&w, &off, &dp);
+    CLOSE("chain: window against window off", d / pk, 0, 0, 6e-4);
+    double outside = 0;
+    long atrest = 0;
+    for (long i = 0; i < n; i++)
+        if (w.peak[i] == 0) {
+            atrest++;
+            outside = fmax(outside, ref.peak[i]);
+        }
+    TRUE("chain: the DOFs outside the window are at rest", atrest == n - sw.window);
+    CLOSE("chain: what the reference moves them by (m or rad)", outside, 0, 0, 1e-11);
+    printf("chain of 300: window %ld of %ld DOFs after %d growths; error %.2g (window), %.2g (whole), "
+           "reference outside the window %.2g\n", sw.window, n, sw.growths, hist_diff(&w, &ref, &dp) / pk,
+           hist_diff(&off, &ref, &dp) / pk, outside);
+    hist_free(&w);
+    hist_free(&off);
+    hist_free(&ref);
+}
+
+/* A half-sine base shock reaches every DOF at once: the window is the whole
+ * model from the start, and the answer is the one without it to roundoff
+ * (the same sub-system, the same steps). */
+static void test_base_shock(void)
+{
+    const char *src = PRISMS(2000, "base { acceleration (0, 0, 5 gn) * halfsine(start = 2 ms, width = 11 ms) }\n",
+                             "50 ms");
+    hist w, off;
+    mrb_transient_stats sw, soff;
+    long n = 0;
+    if (!run(src, "rtol 1e-6; atol 1e-9", 12, &w, &sw, &n) ||
+        !run(src, "rtol 1e-6; atol 1e-9; window off", 12, &off, &soff, &n))
+        return;
+    TRUE("base shock: the window is the whole model", sw.window == n && sw.growths == 0);
+    double dp, d = hist_diff(&w, &off, &dp), pk = hist_peak(&off);
+    CLOSE("base shock: window against window off (history)", d / pk, 0, 0, 1e-12);
+    CLOSE("base shock: window against window off (every DOF's peak)", dp / pk, 0, 0, 1e-12);
+    TRUE("base shock: the same steps", sw.steps == soff.steps);
+    hist_free(&w);
+    hist_free(&off);
+}
+
+/* 1e9 N/m under 1 kg (w = 31623 rad/s) and a step of 1 kN at 0.1 ms:
+ * x = F/k (1 - cos w (t - t0)), undamped, 20 periods.  IDA's BDF at the
+ * default tolerances (rtol 1e-8) keeps it to 2e-5 of the peak 2 F/k: its
+ * phase error grows with the periods (measured 8e-6 here, 4e-5 over 100
+ * periods; test_transient.c's slower SDOF 3e-7 over 4). */
+static void test_stiff(void)
+{
+    const char *src = "body b { shape box(0.1, 0.1, 0.1); mass 1 kg; inertia (1e-3, 1e-3, 1e-3) }\n"
+                      "mount m { connect ground to b at b.center; stiffness 1e9 N/m; rotational stiffness 1e6 }\n"
+                      "load l { on b; force (0, 0, 1 kN) * step(start = 0.1 ms) }\n"
+                      "analysis transient { end 4 ms; step 0.01 ms; %s }\n";
+    hist w;
+    mrb_transient_stats st;
+    long n = 0;
+    if (!run(src, "", 6, &w, &st, &n))
+        return;
+    double wn = sqrt(1e9), xs = 1e3 / 1e9, worst = 0;
+    for (long k = 0; k < w.k; k++) {
+        double t = w.t[k], x = t > 1e-4 ? xs * (1 - cos(wn * (t - 1e-4))) : 0;
+        worst = fmax(worst, fabs(w.h[6 * k + 2] - x));
+    }
+    CLOSE("stiff oscillator against x = F/k (1 - cos w t)", worst / (2 * xs), 0, 0, 2e-5);
+    printf("stiff oscillator: %ld steps, %ld factorisations, error %.2g of the peak\n", st.steps, st.nfact,
+           worst / (2 * xs));
+    hist_free(&w);
+}
+
+/* ---- the window's pieces ---------------------------------------------------- */
+
+/* The loads as shapes: on the whole system (every kind, with joints,
+ * gravity and a base acceleration) and on a window, against
+ * mrb_load_vector_q at times on both sides of the edges. */
+static void test_loads(void)
+{
+    const char *src = "gravity 9.81 m/s^2\n"
+                      "body A { shape box(1, 0.5, 0.4); mass 200 }\n"
+                      "body B { shape box(0.6, 0.5, 0.4); mass 80; place center at (1.2, 0, 0) }\n"
+                      "body C { shape box(0.6, 0.5, 0.4); mass 50; place center at (2.4, 0, 0) }\n"
+                      "mount a { connect ground to A at A.bottom; stiffness 1e6 }\n"
+                      "mount b { connect B to C at C.left; stiffness 1e5 }\n"
+                      "joint h { connect A to B at (0.6, 0, 0); hinge (0, 1, 0) }\n"
+                      "load p { on B at B.corner(1, 1, 1); force (1 kN, -2 kN, 3 kN) * rect(start = 1 ms, width = 2 ms) }\n"
+                      "load s { on C; moment (0, 50, 0) * sine(freq = 30 Hz) }\n"
+                      "base { acceleration (0, 1 gn, 2 gn) * halfsine(start = 0, width = 4 ms) }\n"
+                      "analysis transient { end 10 ms }\n";
+    fixture f;
+    if (!setup(&f, src, stdout))
+        return;
+    long n = f.sys.n;
+    double *y0 = calloc(2 * (size_t)n, sizeof *y0), *fq = malloc((size_t)n * sizeof *fq),
+           *fw = malloc((size_t)n * sizeof *fw), *work = malloc((size_t)f.sys.nfull * sizeof *work);
+    double one[2] = {1, 0};
+    cholmod_sparse *P = cholmod_l_add(f.sys.K, f.sys.M, one, one, 1, 1, f.sys.cc);
+    mrb_window w;
+    TRUE("loads: the system has joints", f.sys.T != NULL);
+    for (int enabled = 0; enabled < 2; enabled++) {
+        TRUE("loads: window set up", mrb_window_init(&w, f.m, &f.sys, P, y0, enabled) == 0);
+        TRUE("loads: a base and gravity make the window whole", w.whole && w.n == n);
+        double worst = 0, big = 0;
+        for (int k = 0; k < 40; k++) {
+            double t = 1e-3 * (0.25 * k);
+            for (int side = -1; side <= 1; side += 2)
+                for (int grav = 0; grav < 2; grav++) {
+                    mrb_load_vector_q(f.m, &f.sys, t, side, grav, fq, work);
+                    mrb_window_loads(&w, t, side, grav, fw);
+                    for (long i = 0; i < n; i++) {
+                        worst = fmax(worst, fabs(fw[i] - fq[i]));
+                        big = fmax(big, fabs(fq[i]));
+                    }
+                }
+        }
+        CLOSE("loads: the shapes' sum against mrb_load_vector_q", worst / big, 0, 0, 1e-14);
+        mrb_window_free(&w);
+    }
+    cholmod_l_free_sparse(&P, f.sys.cc);
+    teardown(&f);
+    free(y0);
+    free(fq);
+    free(fw);
+    free(work);
+}
+
+/* A window on a chain: it holds the loaded body's DOFs, is closed under
+ * depth layers of the graph, its submatrix is K's entries on it, and its
+ * loads are the system's restricted to it. */
+static void test_pieces(void)
+{
+    const char *src = PRISMS(60, "load shock { on p[3] at p[3].corner(1, 1, 1); force (0, 0, -5 kN) * "
+                                 "rect(start = 1 ms, width = 5 ms) }\n", "0.1 s");
+    char *text = malloc(strlen(src) + 8);
+    snprintf(text, strlen(src) + 8, src, "");
+    fixture f;
+    int ok = setup(&f, text, stdout);
+    free(text);
+    if (!ok)
+        return;
+    long n = f.sys.n;
+    double *y0 = calloc(2 * (size_t)n, sizeof *y0), *fq = malloc((size_t)n * sizeof *fq),
+           *fw = malloc((size_t)n * sizeof *fw), *work = malloc((size_t)f.sys.nfull * sizeof *work);
+    mrb_window w;
+    TRUE("pieces: window set up", mrb_window_init(&w, f.m, &f.sys, f.sys.K, y0, 1) == 0);
+    TRUE("pieces: a local load gives a window smaller than the model", !w.whole && w.n < n);
+    int has = 1;
+    for (int k = 0; k < 6; k++)
+        has &= w.pos[6 * 2 + k] >= 0;
+    TRUE("pieces: the window holds the loaded body", has);
+    /* closed: a DOF within depth - 1 layers has every neighbour inside */
+    const SuiteSparse_long *p = f.sys.K->p, *ix = f.sys.K->i;
+    int closed = 1, sorted = 1;
+    for (long j = 0; j < n; j++)
+        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
+            long i = ix[k];
+            if ((w.level[j] < w.depth && w.pos[i] < 0) || (w.level[i] < w.depth && w.pos[j] < 0))
+                closed = 0;
+        }
+    for (long i = 1; i < w.n; i++)
+        sorted &= w.idx[i] > w.idx[i - 1];
+    TRUE("pieces: the window is closed under its inner layers", closed);
+    TRUE("pieces: the window's DOFs are in order", sorted);
+    double *sub = NULL;
+    cholmod_sparse *S = mrb_window_submatrix(&w, f.sys.K, f.sys.K->x, 1, &sub, f.sys.cc);
+    TRUE("pieces: submatrix", S != NULL);
+    /* every entry of K with both ends inside, and nothing else */
+    long want = 0, bad = 0;
+    const SuiteSparse_long *sp = S->p, *si = S->i;
+    for (long j = 0; j < n; j++)
+        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++)
+            if (w.pos[j] >= 0 && w.pos[ix[k]] >= 0) {
+                want++;
+                long c = w.pos[j], r = w.pos[ix[k]], e = sp[c];
+                while (e < sp[c + 1] && si[e] != r)
+                    e++;
+                if (e == sp[c + 1] || sub[e] != ((double *)f.sys.K->x)[k])
+                    bad++;
+            }
+    for (long c = 0; c < w.n; c++)
+        for (SuiteSparse_long e = sp[c] + 1; e < sp[c + 1]; e++)
+            if (si[e] <= si[e - 1])
+                bad++;
+    TRUE("pieces: the submatrix is K on the window, rows sorted", bad == 0 && sp[w.n] == want);
+    double worst = 0;
+    for (int k = 0; k < 20; k++) {
+        double t = 0.5e-3 * k;
+        mrb_load_vector_q(f.m, &f.sys, t, 1, 1, fq, work);
+        mrb_window_loads(&w, t, 1, 1, fw);
+        double inside = 0, out = 0;
+        for (long i = 0; i < n; i++) {
+            if (w.pos[i] >= 0)
+                inside = fmax(inside, fabs(fw[w.pos[i]] - fq[i]));
+            else
+                out = fmax(out, fabs(fq[i]));
+        }
+        worst = fmax(worst, fmax(inside, out));
+    }
+    CLOSE("pieces: the loads on the window are the system's, none outside", worst, 0, 0, 1e-9);
+    long before = w.n;
+    mrb_window_grow(&w);
+    TRUE("pieces: growing doubles the depth", w.n > before && w.growths == 1);
+    cholmod_l_free_sparse(&S, f.sys.cc);
+    free(sub);
+    mrb_window_free(&w);
+    teardown(&f);
+    free(y0);
+    free(fq);
+    free(fw);
+    free(work);
+}
+
+int main(void)
+{
+    test_loads();
+    test_pieces();
+    test_stiff();
+    test_chain();
+    test_base_shock();
+    return check_done("test_window");
+}
