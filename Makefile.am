@@ -22,7 +22,7 @@ model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/mode
 element_sources = src/element/element.h src/element/element.c src/element/mount.c src/element/link.c src/element/joint.c
 solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/modes.c \
 	src/solve/static.c src/solve/reaction.c src/solve/modal_dense.c src/solve/modal_sparse.c src/solve/rigid.c \
-	src/solve/damped.c src/solve/tbase.h src/solve/tbase.c src/solve/window.h src/solve/window.c src/solve/transient.c src/solve/modaltrans.c src/solve/frequency.h src/solve/frequency.c \
+	src/solve/damped.c src/solve/tbase.h src/solve/tbase.c src/solve/window.h src/solve/window.c src/solve/nvector.h src/solve/nvector.c src/solve/transient.c src/solve/modaltrans.c src/solve/frequency.h src/solve/frequency.c \
 	src/solve/modalfreq.c src/solve/srs.c src/solve/spectrum.c src/solve/sensitivity.c \
 	src/solve/statespace.c src/solve/sundials_compat.h
 output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/check.c \
@@ -93,7 +93,7 @@ CLEANFILES += src/python/mrb/_paths.py
 
 # ---- tests --------------------------------------------------------------
 check_PROGRAMS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient tests/test_window tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_models tests/test_lanczos \
+	tests/test_transient tests/test_window tests/test_nvector tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_models tests/test_lanczos \
 	tests/test_output tests/test_elements tests/test_joints tests/test_sensitivity
 tests_test_sensitivity_SOURCES = tests/test_sensitivity.c tests/check.h
 tests_test_sensitivity_LDADD = libmrbcore.la
@@ -115,6 +115,8 @@ tests_test_transient_SOURCES = tests/test_transient.c tests/check.h tests/record
 tests_test_transient_LDADD = libmrbcore.la
 tests_test_window_SOURCES = tests/test_window.c tests/check.h tests/fixture.h
 tests_test_window_LDADD = libmrbcore.la
+tests_test_nvector_SOURCES = tests/test_nvector.c tests/check.h
+tests_test_nvector_LDADD = libmrbcore.la
 tests_test_frequency_SOURCES = tests/test_frequency.c tests/check.h
 tests_test_frequency_LDADD = libmrbcore.la
 tests_test_random_SOURCES = tests/test_random.c tests/check.h tests/fixture.h
@@ -130,7 +132,7 @@ tests_test_lanczos_LDADD = libmrbcore.la
 
 TESTS = tests/test_geom tests/test_assembly tests/test_elements tests/test_joints tests/test_analysis tests/test_lang \
 	tests/test_sensitivity \
-	tests/test_transient tests/test_window tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_lanczos tests/test_models \
+	tests/test_transient tests/test_window tests/test_nvector tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_lanczos tests/test_models \
 	tests/test_output tests/cli.sh tests/figures.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh tests/security.sh \
 	tests/editors.sh tests/draw.sh tests/python.sh tests/regress.sh tests/study.sh tests/optimize.sh
 AM_TESTS_ENVIRONMENT = \

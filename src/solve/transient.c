@@ -14,6 +14,7 @@
 #include "solve/dense.h"
 #include "solve/tbase.h"
 #include "solve/window.h"
+#include "solve/nvector.h"
 #include "solve/sundials_compat.h"
 #include "base/util.h"
 #include "base/sparse.h"
@@ -61,15 +62,18 @@ static void kcm_apply(const cholmod_sparse *P, const double *kcm, double ck, dou
     long n = (long)P->ncol;
     const SuiteSparse_long *p = P->p, *ix = P->i;
     for (long j = 0; j < n; j++) {
-        double qj = ck * q[j], vj = cc * v[j], aj = cm * a[j], s = 0;
+        double qj = ck * q[j], vj = cc * v[j], aj = cm * a[j], sq = 0, sv = 0, sa = 0;
         for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
             long i = ix[k];
             const double *e = kcm + 3 * k;
             r[i] += e[0] * qj + e[1] * vj + e[2] * aj;
-            if (i != j)
-                s += ck * e[0] * q[i] + cc * e[1] * v[i] + cm * e[2] * a[i];
+            if (i != j) {
+                sq += e[0] * q[i];
+                sv += e[1] * v[i];
+                sa += e[2] * a[i];
+            }
         }
-        r[j] += s;
+        r[j] += ck * sq + cc * sv + cm * sa;
     }
 }
 
@@ -332,6 +336,12 @@ static int open_window(tsolver *s, const mrb_analysis *an, double t, double tsto
     double *mx = s->Mw->x;
     for (long k = 0; k < ((SuiteSparse_long *)s->P->p)[n]; k++)
         mx[k] = s->kcm[3 * k + 2];
+    /* M on its own pattern (block diagonal without joints): the zeros of
+       P's other entries would give its factor the fill of K's */
+    if (!cholmod_l_drop(0, s->Mw, cc)) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
+        return -1;
+    }
     s->L = cholmod_l_analyze(s->P, cc);            /* the symbolic analysis, once a window */
     s->LM = cholmod_l_analyze(s->Mw, cc);
     if (!s->L || !s->LM || !cholmod_l_factorize(s->Mw, s->LM, cc) || cc->status != CHOLMOD_OK) {
@@ -339,10 +349,10 @@ static int open_window(tsolver *s, const mrb_analysis *an, double t, double tsto
         return -1;
     }
     s->nfact++;
-    s->yy = N_VNew_Serial(2 * n, s->ctx);
-    s->yp = N_VNew_Serial(2 * n, s->ctx);
-    s->av = N_VNew_Serial(2 * n, s->ctx);
-    s->resid = N_VNew_Serial(2 * n, s->ctx);
+    s->yy = mrb_nvector_new(2 * n, s->ctx);
+    s->yp = mrb_nvector_new(2 * n, s->ctx);
+    s->av = mrb_nvector_new(2 * n, s->ctx);
+    s->resid = mrb_nvector_new(2 * n, s->ctx);
     s->LS = SUNLinSolNewEmpty(s->ctx);
     if (!s->yy || !s->yp || !s->av || !s->resid || !s->LS) {
         mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
@@ -524,6 +534,8 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
             mrb_window_scatter(&s.w, s.ykeep + s.n, s.yfull + sys->n);
             t = tkeep;
             ib = ibkeep;
+            while (ib < nb && breaks[ib] <= t + 1e-12 * (fabs(t) + 1))
+                ib++;                        /* one at tkeep: IDA starts after it */
             if (mrb_window_grow(&s.w) || open_window(&s, an, t, ib < nb ? breaks[ib] : an->t_end, d)) {
                 failed = 1;
                 break;
