@@ -15,8 +15,16 @@ extern "C" {
 
 /* Called at t = 0 and at every output time with the state and the
  * accelerations, sys->nfull values each (the bodies' coordinates, also with
- * joints); a non-zero return stops the integration. */
+ * joints); a non-zero return stops the integration.  a is NULL when the
+ * analysis asks for no acceleration (mrb_transient_needs_accel is 0): the
+ * direct method then computes none. */
 typedef int (*mrb_output_fn)(void *user, double t, const double *q, const double *v, const double *a);
+
+/* 1 when analysis a of m writes something made of accelerations: 'output
+ * acceleration' (the bodies' and the points'), shock response spectra
+ * ('srs'), or the reactions of joints ('output mounts' on a model with
+ * joints or constraints, from M a + C v + K u - f). */
+MRB_API int mrb_transient_needs_accel(const mrb_model *m, const mrb_analysis *a);
 
 typedef struct mrb_transient_stats {
     long steps, nres;        /* IDA steps and residual evaluations */

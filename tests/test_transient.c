@@ -532,7 +532,7 @@ static void test_floor_shock(void)
         "body b { mass 10 kg; inertia (1, 1, 1) }\n"
         "mount g { connect ground to b at b.cg; stiffness 4e4; rotational stiffness 100 }\n"
         "base { acceleration (0, 0, 15 gn) * halfsine(start = 5 ms, width = 11 ms) }\n"
-        "analysis transient { end 0.3 s; step 0.25 ms }\n";
+        "analysis transient { end 0.3 s; step 0.25 ms; output acceleration }\n";
     mrb_diag *d = mrb_diag_new(stdout);
     mrb_model *m = mrb_parse_string("shock.mrb", src, NULL, 0, d);
     if (!TRUE("floor shock model parses", m != NULL)) {

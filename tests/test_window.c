@@ -218,6 +218,52 @@ static void test_stiff(void)
     hist_free(&w);
 }
 
+/* Accelerations reach the callback only when the analysis asks for them
+ * (mrb_transient_needs_accel): none without, and with 'output
+ * acceleration' the equation of motion's a = (F(t) - c v - k x) / m of a
+ * body on one vertical spring and damper, to 1e-9 of its peak. */
+typedef struct accrec {
+    int nulls, rows;
+    double worst, peak;
+} accrec;
+
+static int on_accel(void *user, double t, const double *q, const double *v, const double *a)
+{
+    accrec *r = user;
+    r->rows++;
+    if (!a) {
+        r->nulls++;
+        return 0;
+    }
+    double f = t >= 1e-3 && t < 6e-3 ? 100.0 : 0.0, want = (f - 50 * v[2] - 4e4 * q[2]) / 10;
+    r->worst = fmax(r->worst, fabs(a[2] - want));
+    r->peak = fmax(r->peak, fabs(want));
+    return 0;
+}
+
+static void test_accel_contract(void)
+{
+    const char *src = "body b { shape box(0.1, 0.1, 0.1); mass 10 kg; inertia (1, 1, 1) }\n"
+                      "mount m { connect ground to b at b.center; stiffness 4e4; damping 50; rotational stiffness 1e3 }\n"
+                      "load l { on b; force (0, 0, 100 N) * rect(start = 1 ms, width = 5 ms) }\n"
+                      "analysis transient { end 50 ms; step 1 ms }\n"
+                      "analysis transient { end 50 ms; step 1 ms; output acceleration }\n";
+    fixture f;
+    if (!setup(&f, src, stdout))
+        return;
+    for (int k = 0; k < 2; k++) {
+        accrec r = {0, 0, 0, 0};
+        mrb_transient_stats st;
+        TRUE("accelerations: transient runs", mrb_transient(f.m, &f.sys, &f.m->analysis[k], on_accel, &r, &st, f.d) == 0);
+        TRUE("accelerations: asked for by the analysis", mrb_transient_needs_accel(f.m, &f.m->analysis[k]) == k);
+        TRUE(k ? "accelerations: every row has them" : "accelerations: no row has them",
+             r.rows == 51 && r.nulls == (k ? 0 : 51));
+        if (k)
+            CLOSE("accelerations: a = (F - c v - k x) / m", r.worst / r.peak, 0, 0, 1e-9);
+    }
+    teardown(&f);
+}
+
 /* ---- the window's pieces ---------------------------------------------------- */
 
 /* The loads as shapes: on the whole system (every kind, with joints,
@@ -363,6 +409,7 @@ int main(void)
 {
     test_loads();
     test_pieces();
+    test_accel_contract();
     test_stiff();
     test_chain();
     test_base_shock();

@@ -107,19 +107,25 @@ int mrb_tbase_accel(mrb_tbase *s, double t, const double *q, const double *v, do
     return 0;
 }
 
+int mrb_transient_needs_accel(const mrb_model *m, const mrb_analysis *a)
+{
+    return a->out_acceleration || a->srs_to > 0 || (a->out_mounts && (m->njoint > 0 || m->nmpc > 0));
+}
+
 /* The output callback sees the bodies' coordinates, u = T q, and
- * absolute accelerations. */
+ * absolute accelerations (none when acc is NULL). */
 int mrb_tbase_emit(mrb_tbase *s, mrb_output_fn out, void *user, double t, const double *y, double *acc)
 {
     long n = s->n;
     if (!s->sys->T)
-        return out(user, t, y, y + n, mrb_absolute_accel(s->m, t, acc));
+        return out(user, t, y, y + n, acc ? mrb_absolute_accel(s->m, t, acc) : NULL);
     long nf = s->sys->nfull;
     double *u = s->ufull, *v = u + nf, *a = v + nf;
     mrb_system_expand(s->sys, y, u);
     mrb_system_expand(s->sys, y + n, v);
-    mrb_system_expand(s->sys, acc, a);
-    return out(user, t, u, v, mrb_absolute_accel(s->m, t, a));
+    if (acc)
+        mrb_system_expand(s->sys, acc, a);
+    return out(user, t, u, v, acc ? mrb_absolute_accel(s->m, t, a) : NULL);
 }
 
 /* Add the analysis' initial displacements and velocities, given for the

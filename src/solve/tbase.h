@@ -39,7 +39,8 @@ int mrb_tbase_accel(mrb_tbase *b, double t, const double *q, const double *v, do
 int mrb_tbase_initial(mrb_tbase *b, const mrb_analysis *an, double *y, mrb_diag *d);
 
 /* Call out with the state y = (q, v) and the accelerations acc in the
- * bodies' coordinates (acc absolute with a base motion). */
+ * bodies' coordinates (acc absolute with a base motion; NULL: none, for an
+ * analysis that does not need them, mrb_transient_needs_accel). */
 int mrb_tbase_emit(mrb_tbase *b, mrb_output_fn out, void *user, double t, const double *y, double *acc);
 
 /* The k-th of nout output times of the analysis, snapped to a breakpoint

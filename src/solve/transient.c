@@ -508,8 +508,9 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     long nout = (long)floor(an->t_end / an->dt + 0.5 + 1e-9);
     if (nout < 1)
         nout = 1;
-    if (open_window(&s, an, 0, nb ? breaks[0] : an->t_end, d) || to_system(&s, 0, s.afull) ||
-        mrb_tbase_emit(&s.b, out, user, 0, s.yfull, s.afull))
+    double *acc = mrb_transient_needs_accel(m, an) ? s.afull : NULL;   /* else none are computed */
+    if (open_window(&s, an, 0, nb ? breaks[0] : an->t_end, d) || to_system(&s, 0, acc) ||
+        mrb_tbase_emit(&s.b, out, user, 0, s.yfull, acc))
         goto done;
     /* the window's edge may move by this much: the force it would put on
        the DOFs outside, K_edge q_edge, moves them by less than 1e-3 atol */
@@ -544,7 +545,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
         }
         if (failed)
             break;
-        if (to_system(&s, t, s.afull) || mrb_tbase_emit(&s.b, out, user, t, s.yfull, s.afull)) {
+        if (to_system(&s, t, acc) || mrb_tbase_emit(&s.b, out, user, t, s.yfull, acc)) {
             failed = 1;
             break;
         }
