@@ -404,10 +404,16 @@ void mrb_warn_tables(const mrb_model *m, const char *what, mrb_loc loc, mrb_diag
 
 void mrb_travel_check(mrb_travel *tr, const mrb_model *m, double t, const double *q, const double *qi)
 {
-    for (int i = 0; i < m->nmount; i++) {
+    if (!tr->listed) {                   /* once: a check per output row need not visit every mount */
+        tr->listed = 1;
+        tr->with = mrb_xmalloc((size_t)m->nmount * sizeof *tr->with + 1);
+        for (int i = 0; i < m->nmount; i++)
+            if (m->mount[i].travel[0] > 0)
+                tr->with[tr->nwith++] = i;
+    }
+    for (int w = 0; w < tr->nwith; w++) {
+        int i = tr->with[w];
         const mrb_mount *mt = &m->mount[i];
-        if (!(mt->travel[0] > 0))
-            continue;
         double defl[3], di[3] = {0, 0, 0}, force[3];
         mrb_mount_ops.response(m, i, q, NULL, 0, defl, force);
         if (qi) {
@@ -479,6 +485,7 @@ void mrb_travel_warn(mrb_travel *tr, const mrb_model *m, const char *what, mrb_l
     }
     free(tr->beyond);
     free(tr->peak);
+    free(tr->with);
     memset(tr, 0, sizeof *tr);
 }
 

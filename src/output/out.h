@@ -92,6 +92,7 @@ typedef struct mrb_travel {
     unsigned char *beyond;   /* per mount */
     int harmonic;            /* set by the caller: t is a frequency, defl an amplitude */
     double *peak;            /* 6 per mount: the largest |d| along P, Q, R and its t */
+    int listed, nwith, *with; /* the mounts that declare a travel, found at the first check */
 } mrb_travel;
 /* At t (s, or Hz when harmonic) with the bodies at q (and qi, the
  * imaginary part of a harmonic motion, or NULL). */
