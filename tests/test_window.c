@@ -13,6 +13,7 @@
 #include "fixture.h"
 #include "model/model.h"
 #include "solve/window.h"
+#include "base/sparse.h"
 
 #include <cholmod.h>
 #include <math.h>
@@ -392,6 +393,30 @@ static void test_pieces(void)
         worst = fmax(worst, fmax(inside, out));
     }
     CLOSE("pieces: the loads on the window are the system's, none outside", worst, 0, 0, 1e-9);
+    /* the union of K, C, M: each one's entries where mrb_pattern_map puts
+       them, and every entry of the union one of theirs */
+    const cholmod_sparse *mat[3] = {f.sys.K, f.sys.C, f.sys.M};
+    double *kcm = NULL;
+    cholmod_sparse *U = mrb_pattern_union(mat, 3, &kcm, f.sys.cc);
+    long wrong = U ? 0 : 1, seen = 0, nu = U ? ((SuiteSparse_long *)U->p)[n] : 0;
+    unsigned char *hit = calloc((size_t)nu + 1, 1);
+    for (int k = 0; U && k < 3; k++) {
+        SuiteSparse_long *map = mrb_pattern_map(mat[k], U);
+        const double *x = mat[k]->x;
+        for (long e = 0; map && e < ((SuiteSparse_long *)mat[k]->p)[n]; e++) {
+            wrong += kcm[3 * map[e] + k] != x[e];
+            seen += !hit[map[e]];
+            hit[map[e]] = 1;
+        }
+        wrong += !map;
+        free(map);
+    }
+    for (long e = 0; e < nu; e++)
+        wrong += !hit[e];
+    TRUE("pieces: K, C, M on the union of their patterns", wrong == 0 && seen == nu);
+    free(hit);
+    free(kcm);
+    cholmod_l_free_sparse(&U, f.sys.cc);
     long before = w.n;
     mrb_window_grow(&w);
     TRUE("pieces: growing doubles the depth", w.n > before && w.growths == 1);

@@ -72,6 +72,55 @@ SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse 
     return map;
 }
 
+cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *A, int na, double **vals, cholmod_common *cc)
+{
+    long n = (long)A[0]->ncol, cap = 0;
+    *vals = NULL;
+    for (int k = 0; k < na; k++) {
+        if (!A[k]->sorted || (long)A[k]->ncol != n)
+            return NULL;
+        cap += ((const SuiteSparse_long *)A[k]->p)[n];
+    }
+    cholmod_sparse *P = cholmod_l_allocate_sparse((size_t)n, (size_t)n, (size_t)(cap ? cap : 1), 1, 1, 1,
+                                                  CHOLMOD_REAL, cc);
+    double *v = calloc((size_t)(cap ? cap : 1) * (size_t)na, sizeof *v);
+    SuiteSparse_long *head = malloc((size_t)na * sizeof *head);
+    if (!P || !v || !head) {
+        cholmod_l_free_sparse(&P, cc);
+        free(v);
+        free(head);
+        return NULL;
+    }
+    SuiteSparse_long *pp = P->p, *pi = P->i, e = 0;
+    for (long j = 0; j < n; j++) {
+        pp[j] = e;
+        for (int k = 0; k < na; k++)
+            head[k] = ((const SuiteSparse_long *)A[k]->p)[j];
+        for (;;) {                       /* the least row among the heads of column j */
+            SuiteSparse_long r = -1;
+            for (int k = 0; k < na; k++)
+                if (head[k] < ((const SuiteSparse_long *)A[k]->p)[j + 1]) {
+                    SuiteSparse_long rk = ((const SuiteSparse_long *)A[k]->i)[head[k]];
+                    if (r < 0 || rk < r)
+                        r = rk;
+                }
+            if (r < 0)
+                break;
+            pi[e] = r;
+            for (int k = 0; k < na; k++)
+                if (head[k] < ((const SuiteSparse_long *)A[k]->p)[j + 1] &&
+                    ((const SuiteSparse_long *)A[k]->i)[head[k]] == r)
+                    v[(size_t)e * (size_t)na + (size_t)k] = ((const double *)A[k]->x)[head[k]++];
+            e++;
+        }
+    }
+    pp[n] = e;
+    free(head);
+    memset(P->x, 0, (size_t)(cap ? cap : 1) * sizeof(double));
+    *vals = v;
+    return P;
+}
+
 int mrb_sparse_finite(const cholmod_sparse *A)
 {
     if (!A)

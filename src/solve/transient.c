@@ -286,32 +286,15 @@ static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, do
     memset(s, 0, sizeof *s);
     if (mrb_tbase_init(&s->b, m, sys, loss_freq, d))
         return -1;
-    cholmod_common *cc = s->b.cc;
-    double one[2] = {1, 0};
-    cholmod_sparse *KC = cholmod_l_add(sys->K, (cholmod_sparse *)s->b.C, one, one, 1, 1, cc);
-    if (KC)
-        s->Pall = cholmod_l_add(KC, sys->M, one, one, 1, 1, cc);
-    cholmod_l_free_sparse(&KC, cc);
-    long n = sys->n, nz = s->Pall ? ((SuiteSparse_long *)s->Pall->p)[n] : 0;
-    s->kcm_all = calloc(3 * (size_t)(nz ? nz : 1), sizeof *s->kcm_all);
+    long n = sys->n;
+    const cholmod_sparse *mat[3] = {sys->K, s->b.C, sys->M};
+    s->Pall = mrb_pattern_union(mat, 3, &s->kcm_all, s->b.cc);
     s->yfull = calloc(2 * (size_t)n, sizeof *s->yfull);
     s->afull = calloc((size_t)(n ? n : 1), sizeof *s->afull);
     s->ykeep = malloc(2 * (size_t)(n ? n : 1) * sizeof *s->ykeep);
-    if (!s->Pall || !s->kcm_all || !s->yfull || !s->afull || !s->ykeep) {
-        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
+    if (!s->Pall || !s->yfull || !s->afull || !s->ykeep) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs (or K, C, M not sorted)", n);
         return -1;
-    }
-    const cholmod_sparse *mat[3] = {sys->K, s->b.C, sys->M};
-    for (int w = 0; w < 3; w++) {
-        SuiteSparse_long *map = mrb_pattern_map(mat[w], s->Pall);
-        if (!map) {
-            mrb_error(d, mrb_noloc, "transient: cannot map K, C, M into the pattern of K + cj C + cj^2 M");
-            return -1;
-        }
-        const double *x = mat[w]->x;
-        for (long k = 0; k < ((SuiteSparse_long *)mat[w]->p)[n]; k++)
-            s->kcm_all[3 * map[k] + w] += x[k];
-        free(map);
     }
     return 0;
 }
