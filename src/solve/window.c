@@ -191,7 +191,7 @@ int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, co
             w->level[w->shape[k].i[e]] = 0;
     for (long j = 0; j < n; j++)
         nseed += w->level[j] == 0;
-    w->whole = !enabled || nseed == 0;
+    w->whole = !enabled || nseed == 0 || 2 * nseed > n;    /* a load on most DOFs: no BFS */
     w->depth = FIRST_DEPTH;
     if (!w->whole && bfs_levels(w, P, sys->cc))
         goto done;
