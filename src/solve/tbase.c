@@ -85,12 +85,21 @@ int mrb_tbase_init(mrb_tbase *b, const mrb_model *m, const mrb_system *sys, doub
         return -1;
     }
     cc->quick_return_if_not_posdef = 0;
-    b->LM = cholmod_l_analyze(sys->M, cc);
-    if (!b->LM || !cholmod_l_factorize(sys->M, b->LM, cc) || cc->status != CHOLMOD_OK) {
-        mrb_error(d, mrb_noloc, "transient: the mass matrix is not positive definite");
-        return -1;
-    }
     return 0;
+}
+
+cholmod_factor *mrb_tbase_mass(mrb_tbase *b, mrb_diag *d)
+{
+    if (b->LM)
+        return b->LM;
+    b->LM = cholmod_l_analyze(b->sys->M, b->cc);
+    if (!b->LM || !cholmod_l_factorize(b->sys->M, b->LM, b->cc) || b->cc->status != CHOLMOD_OK) {
+        if (d)
+            mrb_error(d, mrb_noloc, "transient: the mass matrix is not positive definite");
+        cholmod_l_free_factor(&b->LM, b->cc);
+        return NULL;
+    }
+    return b->LM;
 }
 
 
@@ -101,7 +110,8 @@ int mrb_tbase_accel(mrb_tbase *s, double t, const double *q, const double *v, do
     mrb_load_vector_q(s->m, s->sys, t, 1, 1, r, s->ffull);
     mrb_symv(s->C, -1, v, r);
     mrb_symv(s->sys->K, -1, q, r);
-    if (!cholmod_l_solve2(CHOLMOD_A, s->LM, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc))
+    if (!mrb_tbase_mass(s, NULL) ||
+        !cholmod_l_solve2(CHOLMOD_A, s->LM, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc))
         return -1;
     memcpy(a, s->X->x, (size_t)n * sizeof *a);
     return 0;
@@ -159,6 +169,8 @@ static int initial_conditions(mrb_tbase *s, const mrb_analysis *an, double *y, m
             continue;
         mrb_sym_mult(sys->Mf, u, mu);
         mrb_system_reduce(sys, mu, s->B->x);
+        if (!mrb_tbase_mass(s, d))
+            return -1;
         if (!cholmod_l_solve2(CHOLMOD_A, s->LM, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc)) {
             mrb_error(d, mrb_noloc, "transient: CHOLMOD failed projecting the initial state onto the joints");
             return -1;

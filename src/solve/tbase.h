@@ -16,7 +16,7 @@ typedef struct mrb_tbase {
     long n;                          /* DOFs, sys->n */
     const cholmod_sparse *C;         /* damping used: C, or C + Kl / w_ref with loss factors */
     cholmod_sparse *Cown;
-    cholmod_factor *LM;              /* the mass matrix, factorised once */
+    cholmod_factor *LM;              /* the mass matrix, factorised at its first use (mrb_tbase_mass) */
     cholmod_dense *B, *X, *Y, *E;    /* workspaces of cholmod_l_solve2; B->x holds n */
     double *ffull;                   /* nfull: the loads in the bodies' coordinates */
     double *ufull;                   /* 3 nfull: the outputs in the bodies' coordinates */
@@ -26,6 +26,11 @@ typedef struct mrb_tbase {
  * viscous equivalent of loss factors).  0, or -1 (reported). */
 int mrb_tbase_init(mrb_tbase *b, const mrb_model *m, const mrb_system *sys, double loss_freq, mrb_diag *d);
 void mrb_tbase_free(mrb_tbase *b);
+
+/* The factorised mass matrix of the system, factorised at the first call
+ * (a window's integrator may never need the whole one); NULL when M is not
+ * positive definite (reported to d when not NULL). */
+cholmod_factor *mrb_tbase_mass(mrb_tbase *b, mrb_diag *d);
 
 /* y += alpha A x, A symmetric with its upper triangle stored. */
 void mrb_symv(const cholmod_sparse *A, double alpha, const double *x, double *y);

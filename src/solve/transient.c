@@ -327,8 +327,12 @@ static int open_window(tsolver *s, const mrb_analysis *an, double t, double tsto
     }
     s->L = cholmod_l_analyze(s->P, cc);            /* the symbolic analysis, once a window */
     s->LM = cholmod_l_analyze(s->Mw, cc);
-    if (!s->L || !s->LM || !cholmod_l_factorize(s->Mw, s->LM, cc) || cc->status != CHOLMOD_OK) {
-        mrb_error(d, mrb_noloc, "transient: CHOLMOD cannot analyse K + cj C + cj^2 M or factorise M");
+    if (!s->L || !s->LM) {
+        mrb_error(d, mrb_noloc, "transient: CHOLMOD cannot analyse K + cj C + cj^2 M or M");
+        return -1;
+    }
+    if (!cholmod_l_factorize(s->Mw, s->LM, cc) || cc->status != CHOLMOD_OK) {
+        mrb_error(d, mrb_noloc, "transient: the mass matrix is not positive definite");
         return -1;
     }
     s->nfact++;
