@@ -3,7 +3,8 @@
  * submatrices against the system's matrices, and transients with it
  * against the same without it ('window off') and against IDA at tight
  * tolerance: a chain of box prisms under a local pulse (the window must
- * stay smaller than the model), a base shock on a long chain (the window is
+ * stay smaller than the model; again with ball joints, whose reduced M is
+ * stored as its lower triangle), a base shock on a long chain (the window is
  * the whole model, and the answers are the same), and a stiff oscillator
  * (1e9 N/m on 1 kg) against its closed form. */
 #include "config.h"
@@ -131,39 +132,45 @@ static double hist_peak(const hist *a)
  * whole model gets 5e-4); and every DOF the window left at rest must have
  * stayed below 10^-2 atol = 1e-11 m in the reference (its edge test is
  * 1e-3 atol). */
-static void test_chain(void)
+#define SHOCK "load shock { on p[1] at p[1].corner(1, 1, 1); force (0, 0, -5 kN) * rect(start = 10 ms, width = 5 ms) }\n"
+/* every third pair of prisms also held by a ball joint: a reduced M stored
+   as its lower triangle, and a window grown through T */
+#define BALLS "for i in 1..100 { joint jb[i] { connect p[3*i-1] to p[3*i] at p[3*i].corner(0, 0, 0); ball } }\n"
+
+static void test_chain(const char *src, const char *what)
 {
-    const char *src = PRISMS(300, "load shock { on p[1] at p[1].corner(1, 1, 1); force (0, 0, -5 kN) * "
-                                  "rect(start = 10 ms, width = 5 ms) }\n", "0.3 s");
     hist w, off, ref;
     mrb_transient_stats sw, soff, sref;
     long n = 0;
+    char label[160];
     if (!run(src, "rtol 1e-6; atol 1e-9", 12, &w, &sw, &n) ||
         !run(src, "rtol 1e-6; atol 1e-9; window off", 12, &off, &soff, &n) ||
         !run(src, "rtol 1e-11; atol 1e-15; window off", 12, &ref, &sref, &n))
         return;
-    TRUE("chain: the window is smaller than the model", sw.window > 0 && sw.window < n / 4);
-    TRUE("chain: the window grew", sw.growths >= 1);
-    TRUE("chain: window off integrates every DOF", soff.window == n && soff.growths == 0);
+#define L(s) (snprintf(label, sizeof label, "%s: %s", what, s), label)
+    TRUE(L("the window is smaller than the model"), sw.window > 0 && sw.window < n / 4);
+    TRUE(L("the window grew"), sw.growths >= 1);
+    TRUE(L("window off integrates every DOF"), soff.window == n && soff.growths == 0);
     double pk = hist_peak(&ref), dp, d;
     d = hist_diff(&w, &ref, &dp);
-    CLOSE("chain: window against IDA at rtol 1e-11 (history)", d / pk, 0, 0, 1e-4);
-    CLOSE("chain: window against IDA at rtol 1e-11 (every DOF's peak)", dp / pk, 0, 0, 1e-4);
+    CLOSE(L("window against IDA at rtol 1e-11 (history)"), d / pk, 0, 0, 1e-4);
+    CLOSE(L("window against IDA at rtol 1e-11 (every DOF's peak)"), dp / pk, 0, 0, 1e-4);
     d = hist_diff(&off, &ref, &dp);
-    CLOSE("chain: whole model against IDA at rtol 1e-11 (history)", d / pk, 0, 0, 5e-4);
+    CLOSE(L("whole model against IDA at rtol 1e-11 (history)"), d / pk, 0, 0, 5e-4);
     d = hist_diff(&w, &off, &dp);
-    CLOSE("chain: window against window off", d / pk, 0, 0, 6e-4);
+    CLOSE(L("window against window off"), d / pk, 0, 0, 6e-4);
     double outside = 0;
     long atrest = 0;
-    for (long i = 0; i < n; i++)
+    for (long i = 0; i < w.nfull; i++)
         if (w.peak[i] == 0) {
             atrest++;
             outside = fmax(outside, ref.peak[i]);
         }
-    TRUE("chain: the DOFs outside the window are at rest", atrest == n - sw.window);
-    CLOSE("chain: what the reference moves them by (m or rad)", outside, 0, 0, 1e-11);
-    printf("chain of 300: window %ld of %ld DOFs after %d growths; error %.2g (window), %.2g (whole), "
-           "reference outside the window %.2g\n", sw.window, n, sw.growths, hist_diff(&w, &ref, &dp) / pk,
+    TRUE(L("bodies' coordinates outside the window are at rest"), atrest > 0 && atrest <= w.nfull - sw.window);
+    CLOSE(L("what the reference moves them by (m or rad)"), outside, 0, 0, 1e-11);
+#undef L
+    printf("%s: window %ld of %ld DOFs after %d growths; error %.2g (window), %.2g (whole), "
+           "reference outside the window %.2g\n", what, sw.window, n, sw.growths, hist_diff(&w, &ref, &dp) / pk,
            hist_diff(&off, &ref, &dp) / pk, outside);
     hist_free(&w);
     hist_free(&off);
@@ -436,7 +443,8 @@ int main(void)
     test_pieces();
     test_accel_contract();
     test_stiff();
-    test_chain();
+    test_chain(PRISMS(300, SHOCK, "0.3 s"), "chain of 300");
+    test_chain(PRISMS(300, BALLS SHOCK, "0.3 s"), "chain of 300 with ball joints");
     test_base_shock();
     return check_done("test_window");
 }

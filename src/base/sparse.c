@@ -72,25 +72,54 @@ SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse 
     return map;
 }
 
-cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *A, int na, double **vals, cholmod_common *cc)
+/* The union of the upper triangles of A[0..na) (sorted, each stored as
+ * its upper triangle) into P and v, na values an entry. */
+static void merge_upper(const cholmod_sparse *const *A, int na, long n, cholmod_sparse *P, double *v,
+                        SuiteSparse_long *head);
+
+cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *Ain, int na, double **vals, cholmod_common *cc)
 {
-    long n = (long)A[0]->ncol, cap = 0;
+    long n = (long)Ain[0]->ncol, cap = 0;
     *vals = NULL;
+    /* a matrix stored as its lower triangle (the reduced M of a model with
+       joints is) is merged as its transpose, the same upper triangle */
+    const cholmod_sparse *A[MRB_UNION_MAX];
+    cholmod_sparse *own[MRB_UNION_MAX];
+    if (na > MRB_UNION_MAX)
+        return NULL;
+    int bad = 0;
     for (int k = 0; k < na; k++) {
-        if (!A[k]->sorted || (long)A[k]->ncol != n)
-            return NULL;
-        cap += ((const SuiteSparse_long *)A[k]->p)[n];
+        own[k] = Ain[k]->stype < 0 ? cholmod_l_transpose((cholmod_sparse *)Ain[k], 1, cc) : NULL;
+        A[k] = own[k] ? own[k] : Ain[k];
+        bad |= (Ain[k]->stype < 0 && !own[k]) || !A[k]->sorted || (long)A[k]->ncol != n;
+        if (!bad)
+            cap += ((const SuiteSparse_long *)A[k]->p)[n];
     }
-    cholmod_sparse *P = cholmod_l_allocate_sparse((size_t)n, (size_t)n, (size_t)(cap ? cap : 1), 1, 1, 1,
-                                                  CHOLMOD_REAL, cc);
-    double *v = calloc((size_t)(cap ? cap : 1) * (size_t)na, sizeof *v);
-    SuiteSparse_long *head = malloc((size_t)na * sizeof *head);
-    if (!P || !v || !head) {
+    cholmod_sparse *P = NULL;
+    double *v = NULL;
+    SuiteSparse_long *head = NULL;
+    if (!bad) {
+        P = cholmod_l_allocate_sparse((size_t)n, (size_t)n, (size_t)(cap ? cap : 1), 1, 1, 1, CHOLMOD_REAL, cc);
+        v = calloc((size_t)(cap ? cap : 1) * (size_t)na, sizeof *v);
+        head = malloc((size_t)na * sizeof *head);
+    }
+    if (P && v && head) {
+        merge_upper(A, na, n, P, v, head);
+        memset(P->x, 0, (size_t)(cap ? cap : 1) * sizeof(double));
+        *vals = v;
+    } else {
         cholmod_l_free_sparse(&P, cc);
         free(v);
-        free(head);
-        return NULL;
     }
+    free(head);
+    for (int k = 0; k < na; k++)
+        cholmod_l_free_sparse(&own[k], cc);
+    return P;
+}
+
+static void merge_upper(const cholmod_sparse *const *A, int na, long n, cholmod_sparse *P, double *v,
+                        SuiteSparse_long *head)
+{
     SuiteSparse_long *pp = P->p, *pi = P->i, e = 0;
     for (long j = 0; j < n; j++) {
         pp[j] = e;
@@ -115,10 +144,6 @@ cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *A, int na, double
         }
     }
     pp[n] = e;
-    free(head);
-    memset(P->x, 0, (size_t)(cap ? cap : 1) * sizeof(double));
-    *vals = v;
-    return P;
 }
 
 int mrb_sparse_finite(const cholmod_sparse *A)

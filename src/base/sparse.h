@@ -14,10 +14,13 @@ void mrb_sym_mult_abs(const struct cholmod_sparse_struct *A, const double *x, do
  * sorted by row): A->p[n] positions into P->i and P->x; NULL when an entry
  * is not in P or out of memory. */
 SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse *P);
-/* The union P of the patterns of the na matrices A[k] (n x n, upper
- * triangle, rows sorted), with their values on it in *vals (allocated), na
- * an entry side by side (zero where A[k] has none), in one merge; P's own
- * x is zeroed.  NULL when an A[k] is not sorted or out of memory. */
+/* The union P (upper triangle) of the patterns of the na symmetric
+ * matrices A[k] (n x n, rows sorted; one stored as its lower triangle is
+ * taken as its transpose), with their values on it in *vals (allocated),
+ * na an entry side by side (zero where A[k] has none), in one merge; P's
+ * own x is zeroed.  NULL when an A[k] is not sorted, na > MRB_UNION_MAX or
+ * out of memory. */
+#define MRB_UNION_MAX 4
 cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *A, int na, double **vals, cholmod_common *cc);
 
 /* Are all of A's stored entries finite?  (NULL: yes.) */
