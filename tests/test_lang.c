@@ -162,6 +162,7 @@ static int query(const mrb_model *m, char *q, double *out)
         if (!strcmp(w[2], "time")) return *out = m->analysis[k].time, 1;
         if (!strcmp(w[2], "modes")) return *out = m->analysis[k].nmodes, 1;
         if (!strcmp(w[2], "method")) return *out = m->analysis[k].method, 1;
+        if (!strcmp(w[2], "no_window")) return *out = m->analysis[k].no_window, 1;
         if (!strcmp(w[2], "from")) return *out = m->analysis[k].f_from, 1;
         if (!strcmp(w[2], "to")) return *out = m->analysis[k].f_to, 1;
         if (!strcmp(w[2], "loss_frequency")) return *out = m->analysis[k].loss_freq, 1;
