@@ -22,7 +22,7 @@ model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/mode
 element_sources = src/element/element.h src/element/element.c src/element/mount.c src/element/link.c src/element/joint.c
 solve_sources = src/solve/dense.h src/solve/dense.c src/solve/modal.h src/solve/modes.c \
 	src/solve/static.c src/solve/reaction.c src/solve/modal_dense.c src/solve/modal_sparse.c src/solve/rigid.c \
-	src/solve/damped.c src/solve/tbase.h src/solve/tbase.c src/solve/transient.c src/solve/modaltrans.c src/solve/frequency.h src/solve/frequency.c \
+	src/solve/damped.c src/solve/tbase.h src/solve/tbase.c src/solve/transient.c src/solve/expint.h src/solve/expint.c src/solve/exptrans.c src/solve/modaltrans.c src/solve/frequency.h src/solve/frequency.c \
 	src/solve/modalfreq.c src/solve/srs.c src/solve/spectrum.c src/solve/sensitivity.c \
 	src/solve/statespace.c src/solve/sundials_compat.h
 output_sources = src/output/out.h src/output/out.c src/output/plot.c src/output/check.c \
@@ -39,7 +39,7 @@ BUILT_SOURCES = grammar/parser.h
 libmrb_la_SOURCES =
 nodist_EXTRA_libmrb_la_SOURCES = dummy.c
 libmrb_la_LIBADD = libmrbcore.la
-libmrb_la_LDFLAGS = -version-info 5:0:5 -no-undefined
+libmrb_la_LDFLAGS = -version-info 6:0:6 -no-undefined
 
 pkgconfigdir = $(libdir)/pkgconfig
 pkgconfig_DATA = mrb.pc
@@ -93,7 +93,7 @@ CLEANFILES += src/python/mrb/_paths.py
 
 # ---- tests --------------------------------------------------------------
 check_PROGRAMS = tests/test_geom tests/test_assembly tests/test_analysis tests/test_lang \
-	tests/test_transient tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_models tests/test_lanczos \
+	tests/test_transient tests/test_expint tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_models tests/test_lanczos \
 	tests/test_output tests/test_elements tests/test_joints tests/test_sensitivity
 tests_test_sensitivity_SOURCES = tests/test_sensitivity.c tests/check.h
 tests_test_sensitivity_LDADD = libmrbcore.la
@@ -111,8 +111,10 @@ tests_test_analysis_SOURCES = tests/test_analysis.c tests/check.h tests/fixture.
 tests_test_analysis_LDADD = libmrbcore.la
 tests_test_lang_SOURCES = tests/test_lang.c tests/check.h
 tests_test_lang_LDADD = libmrbcore.la
-tests_test_transient_SOURCES = tests/test_transient.c tests/check.h tests/record.h
+tests_test_transient_SOURCES = tests/test_transient.c tests/check.h tests/record.h tests/trun.h tests/dense_ref.h
 tests_test_transient_LDADD = libmrbcore.la
+tests_test_expint_SOURCES = tests/test_expint.c tests/check.h tests/record.h tests/trun.h tests/dense_ref.h
+tests_test_expint_LDADD = libmrbcore.la
 tests_test_frequency_SOURCES = tests/test_frequency.c tests/check.h
 tests_test_frequency_LDADD = libmrbcore.la
 tests_test_random_SOURCES = tests/test_random.c tests/check.h tests/fixture.h
@@ -128,7 +130,7 @@ tests_test_lanczos_LDADD = libmrbcore.la
 
 TESTS = tests/test_geom tests/test_assembly tests/test_elements tests/test_joints tests/test_analysis tests/test_lang \
 	tests/test_sensitivity \
-	tests/test_transient tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_lanczos tests/test_models \
+	tests/test_transient tests/test_expint tests/test_frequency tests/test_random tests/test_shock tests/test_modaltrans tests/test_lanczos tests/test_models \
 	tests/test_output tests/cli.sh tests/figures.sh tests/errors.sh tests/statespace.sh tests/doc.sh tests/layout.sh tests/installed.sh tests/security.sh \
 	tests/editors.sh tests/draw.sh tests/python.sh tests/regress.sh tests/study.sh tests/optimize.sh
 AM_TESTS_ENVIRONMENT = \

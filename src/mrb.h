@@ -252,7 +252,9 @@ enum { MRB_COMBINE_SRSS, MRB_COMBINE_CQC, MRB_COMBINE_ABS };
 /* The quantities a frequency analysis writes in the units its 'units' asks. */
 enum { MRB_Q_DISP, MRB_Q_VEL, MRB_Q_ACC, MRB_Q_ANGLE, MRB_Q_AVEL, MRB_Q_AACC, MRB_Q_FORCE, MRB_Q_MOMENT, MRB_NQ };
 enum { MRB_IC_ZERO, MRB_IC_STATIC };
-enum { MRB_TR_DIRECT, MRB_TR_MODAL, MRB_TR_RITZ };
+/* transient methods: MRB_TR_AUTO (the default) runs MRB_TR_DIRECT (IDA) or
+ * MRB_TR_EXPONENTIAL (solve/exptrans.c), whichever its estimate says is cheaper */
+enum { MRB_TR_DIRECT, MRB_TR_MODAL, MRB_TR_RITZ, MRB_TR_EXPONENTIAL, MRB_TR_AUTO };
 
 /* Transient: a body's initial displacement or velocity. */
 typedef struct mrb_ic {
@@ -292,7 +294,8 @@ typedef struct mrb_analysis {
                                 model's one base motion */
     mrb_loc loads_loc;
     double loss_freq;        /* transient: Hz at which loss factors become viscous */
-    int method;              /* transient: MRB_TR_DIRECT (IDA), MRB_TR_MODAL or MRB_TR_RITZ (modaltrans.c) */
+    int method;              /* transient: MRB_TR_AUTO (the default), MRB_TR_DIRECT (IDA), MRB_TR_EXPONENTIAL,
+                                MRB_TR_MODAL or MRB_TR_RITZ (modaltrans.c) */
     /* frequency response */
     double f_from, f_to;     /* Hz */
     int npoints, logspace;

@@ -25,6 +25,17 @@ typedef struct mrb_transient_stats {
     double wall;             /* seconds */
     double t_reached;
     int partial;             /* stopped by SIGINT */
+    /* mrb_transient_direct: which method ran, and the exponential's work */
+    int method;              /* MRB_TR_DIRECT (IDA) or MRB_TR_EXPONENTIAL */
+    int chosen;              /* 1: chosen by the estimates below ('method' not given) */
+    double cost_exp, cost_ida; /* the estimates, in products with the first-order A */
+    double f_excited;        /* the frequency the estimates take as excited (Hz) */
+    long matvecs;            /* exponential: products with A, the norm estimates' too */
+    long intervals;          /* exponential: pieces between outputs and breakpoints */
+    long substeps, terms;    /* exponential: Taylor sub-steps and terms, summed */
+    int mmax;                /* exponential: the most terms of one sub-step */
+    int degmax;              /* exponential: the highest degree of a load's polynomial */
+    double anorm;            /* exponential: ||A||_1 of the scaled first-order A (1/s) */
 } mrb_transient_stats;
 
 /* Rotations beyond this (rad) draw a warning from mrb_run_transient: the
@@ -33,6 +44,19 @@ typedef struct mrb_transient_stats {
 
 MRB_API int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a, mrb_output_fn out,
                   void *user, mrb_transient_stats *st, mrb_diag *d);
+
+/* The same by the exponential integrator (solve/exptrans.c, 'method
+ * exponential'): exact, to a tolerance of rtol / 100 at every output time,
+ * for loads polynomial between breakpoints (smooth ones fitted by
+ * polynomials to that tolerance).  st->steps counts its pieces. */
+MRB_API int mrb_transient_exponential(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                                      mrb_output_fn out, void *user, mrb_transient_stats *st, mrb_diag *d);
+
+/* The direct time response of a->method: IDA (MRB_TR_DIRECT), the
+ * exponential (MRB_TR_EXPONENTIAL), or for MRB_TR_AUTO the cheaper of the
+ * two by their estimates (st->chosen, st->cost_*; doc/theory.md). */
+MRB_API int mrb_transient_direct(const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
+                                 mrb_output_fn out, void *user, mrb_transient_stats *st, mrb_diag *d);
 
 /* The same by modal superposition (solve/modaltrans.c, 'method modal'): the
  * lowest a->nmodes modes (50 when 0) integrated exactly for loads linear

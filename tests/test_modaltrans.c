@@ -36,7 +36,7 @@ static int simulate(run *r, const char *src, const mrb_define *def, int ndef)
         return 0;
     r->rec.n = r->sys.n;
     const mrb_analysis *a = &r->m->analysis[r->m->nanalysis - 1];
-    if (a->method == MRB_TR_DIRECT)
+    if (a->method == MRB_TR_DIRECT || a->method == MRB_TR_AUTO)   /* the reference: IDA */
         return TRUE("direct transient runs", mrb_transient(r->m, &r->sys, a, keep, &r->rec, &r->st, r->d) == 0);
     unsigned char *need = malloc((size_t)r->sys.n);
     memset(need, 1, (size_t)r->sys.n);

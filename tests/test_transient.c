@@ -17,14 +17,9 @@
 #include <unistd.h>
 
 #include "record.h"
+#include "trun.h"
+#include "dense_ref.h"
 
-typedef struct run {
-    mrb_diag *d;
-    mrb_model *m;
-    mrb_system sys;
-    record rec;
-    mrb_transient_stats st;
-} run;
 
 static int simulate(run *r, const char *src)
 {
@@ -61,13 +56,6 @@ static int simulate_by(run *r, const char *src, int modal)
     return ok;
 }
 
-static void finish(run *r)
-{
-    record_free(&r->rec);
-    mrb_system_free(&r->sys);
-    mrb_model_free(&r->m);
-    mrb_diag_free(&r->d);
-}
 
 
 /* ---- SDOF rectangular pulse ------------------------------------------------ */
@@ -243,87 +231,6 @@ static void test_rattle_space(void)
     TRUE("rattle: folder removed", system(cmd) == 0);
 }
 
-/* ---- the matrix exponential of a small dense matrix ----------------------------- */
-
-static void matmul(int n, const double *A, const double *B, double *C)
-{
-    double *T = calloc((size_t)(n * n), sizeof *T);
-    for (int i = 0; i < n; i++)
-        for (int k = 0; k < n; k++)
-            for (int j = 0; j < n; j++)
-                T[i * n + j] += A[i * n + k] * B[k * n + j];
-    memcpy(C, T, (size_t)(n * n) * sizeof *C);
-    free(T);
-}
-
-/* exp(A): scaling and squaring with a 24-term Taylor series */
-static void expm(int n, const double *A, double *E)
-{
-    double norm = 0;
-    for (int i = 0; i < n; i++) {
-        double s = 0;
-        for (int j = 0; j < n; j++)
-            s += fabs(A[i * n + j]);
-        norm = fmax(norm, s);
-    }
-    int sq = 0;
-    while (norm > 0.25) {
-        norm /= 2;
-        sq++;
-    }
-    double scale = ldexp(1, -sq);
-    double *X = malloc((size_t)(n * n) * sizeof *X), *T = malloc((size_t)(n * n) * sizeof *T);
-    for (int i = 0; i < n * n; i++) {
-        X[i] = A[i] * scale;
-        E[i] = i % (n + 1) == 0;
-        T[i] = E[i];
-    }
-    for (int k = 1; k <= 24; k++) {
-        matmul(n, T, X, T);
-        for (int i = 0; i < n * n; i++)
-            T[i] /= k;
-        for (int i = 0; i < n * n; i++)
-            E[i] += T[i];
-    }
-    for (int s = 0; s < sq; s++)
-        matmul(n, E, E, E);
-    free(X);
-    free(T);
-}
-
-/* inverse of a small SPD matrix by Gauss-Jordan */
-static void inverse(int n, const double *A, double *Ai)
-{
-    double *W = malloc((size_t)(2 * n * n) * sizeof *W);
-    for (int i = 0; i < n; i++)
-        for (int j = 0; j < 2 * n; j++)
-            W[i * 2 * n + j] = j < n ? A[i * n + j] : (j - n == i);
-    for (int c = 0; c < n; c++) {
-        int p = c;
-        for (int i = c + 1; i < n; i++)
-            if (fabs(W[i * 2 * n + c]) > fabs(W[p * 2 * n + c]))
-                p = i;
-        for (int j = 0; j < 2 * n; j++) {
-            double t = W[c * 2 * n + j];
-            W[c * 2 * n + j] = W[p * 2 * n + j];
-            W[p * 2 * n + j] = t;
-        }
-        double d = W[c * 2 * n + c];
-        for (int j = 0; j < 2 * n; j++)
-            W[c * 2 * n + j] /= d;
-        for (int i = 0; i < n; i++)
-            if (i != c) {
-                double f = W[i * 2 * n + c];
-                for (int j = 0; j < 2 * n; j++)
-                    W[i * 2 * n + j] -= f * W[c * 2 * n + j];
-            }
-    }
-    for (int i = 0; i < n; i++)
-        for (int j = 0; j < n; j++)
-            Ai[i * n + j] = W[i * 2 * n + n + j];
-    free(W);
-}
-
 /* ---- the prism against exp(A h) -------------------------------------------------- */
 
 static void test_prism_expm(void)
@@ -375,15 +282,7 @@ static void test_prism_expm(void)
         for (int i = 0; i < n; i++)
             for (int j = 0; j < n; j++)
                 mf[i] += Mi[i * n + j] * f[j];
-        memset(Aa, 0, (size_t)(N * N) * sizeof *Aa);
-        for (int i = 0; i < n; i++) {
-            Aa[i * N + n + i] = 1;
-            for (int j = 0; j < n; j++) {
-                Aa[(n + i) * N + j] = -MiK[i * n + j];
-                Aa[(n + i) * N + n + j] = -MiC[i * n + j];
-            }
-            Aa[(n + i) * N + 2 * n] = mf[i];
-        }
+        first_order(n, MiK, MiC, mf, N, Aa);
         for (int i = 0; i < N * N; i++)
             Aa[i] *= t1 - t0;
         expm(N, Aa, E);

@@ -214,9 +214,15 @@ static int transient_setting(ev *e, mrb_analysis *a, const mrb_node *s)
             a->method = MRB_TR_MODAL;
         else if (w && !strcmp(w, "ritz"))
             a->method = MRB_TR_RITZ;
+        else if (w && !strcmp(w, "exponential"))
+            a->method = MRB_TR_EXPONENTIAL;
         else {
-            mrb_error(e->d, s->loc, "method expects 'direct' (the integration of every DOF, the default), "
-                      "'modal' (superposition of the lowest modes) or 'ritz' (of load-dependent Ritz vectors)");
+            static const char *const methods[] = {"direct", "exponential", "modal", "ritz"};
+            const char *hint = w ? mrb_suggest(w, methods, 4) : NULL;
+            mrb_error(e->d, s->loc, "method expects 'direct' (IDA on every DOF), 'exponential' (the exact "
+                      "exponential integrator on every DOF), 'modal' (superposition of the lowest modes) or 'ritz' "
+                      "(of load-dependent Ritz vectors); without one mrb picks direct or exponential%s%s%s",
+                      hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
             return 0;
         }
         return 1;
@@ -467,6 +473,7 @@ void mrbl_do_analysis(ev *e, const mrb_node *blk)
     }
     a.rtol = 1e-8;
     a.atol = 1e-12;
+    a.method = MRB_TR_AUTO;
     a.tra_body = -1;
     int bad = 0;
     const char *const *names = setting_names[a.kind];

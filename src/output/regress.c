@@ -266,7 +266,7 @@ static int need_transient(const lctx *x)
         c->tr.n = c->sys.nfull;
         if (!a)
             fail(x, "the model has no 'analysis transient'");
-        else if (mrb_transient(mrb_model_case(c->m, a, &v), &c->sys, a, keep_row, &c->tr, &st, c->d))
+        else if (mrb_transient_direct(mrb_model_case(c->m, a, &v), &c->sys, a, keep_row, &c->tr, &st, c->d))
             fail(x, "the transient fails");
         else
             c->have_transient = 1;

@@ -536,6 +536,22 @@ static void warn_large_rotation(const mrb_model *m, const mrb_analysis *a, const
                 bpeak[2 * worst], bpeak[2 * worst] * 180 / M_PI, bpeak[2 * worst + 1], MRB_LINEAR_ROTATION);
 }
 
+/* The direct method's line: which one ran, its work, and why it was chosen. */
+static void say_direct(FILE *f, const mrb_transient_stats *st)
+{
+    if (st->method == MRB_TR_EXPONENTIAL)
+        fprintf(f, "  exponential (Taylor, up to %d terms, %ld sub-steps over %ld pieces, %ld products with A, "
+                   "||A|| t = %.3g, loads of degree up to %d), %.3g s\n", st->mmax, st->substeps, st->intervals,
+                st->matvecs, st->anorm * st->t_reached, st->degmax, st->wall);
+    else
+        fprintf(f, "  IDA: %ld steps, %ld restarts at load discontinuities, %ld residuals, %ld factorisations, "
+                   "%ld solves, %.3g s\n", st->steps, st->restarts, st->nres, st->nfact, st->nsolve, st->wall);
+    if (st->chosen)
+        fprintf(f, "  chosen because its estimated work is the smaller, with the response up to about %.3g Hz: "
+                   "%.3g products with A by the exponential against %.3g by IDA ('method direct' or 'method "
+                   "exponential' picks one)\n", st->f_excited, st->cost_exp, st->cost_ida);
+}
+
 static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
                          const char *dir, mrb_table *tab, mrb_diag *d)
 {
@@ -590,7 +606,8 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
                     "at rest on it");
     mrb_modal_transient_info mi;
     int trc;
-    if (a->method != MRB_TR_DIRECT) {
+    int modal = a->method == MRB_TR_MODAL || a->method == MRB_TR_RITZ;
+    if (modal) {
         /* the DOFs the columns read: the bodies written, the points' and the mounts' bodies */
         unsigned char *need = mrb_xcalloc((size_t)sys->nfull + 1, 1);
         for (int i = 0; i < c.nbody; i++)
@@ -614,7 +631,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         trc = mrb_transient_modal(m, sys, a, need, on_output, &c, c.bpeak, &mi, &st, d);
         free(need);
     } else
-        trc = mrb_transient(m, sys, a, on_output, &c, &st, d);
+        trc = mrb_transient_direct(m, sys, a, on_output, &c, &st, d);
     if (c.tty)
         fprintf(stderr, "\r%70s\r", "");
     if (trc && c.vtk_failed) {
@@ -656,7 +673,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
     warn_large_rotation(m, a, c.bpeak, d);
     fprintf(f, "\ntransient response, 0 to %g s, output every %g s (%s start)\n", a->t_end, a->dt,
             a->initial == MRB_IC_STATIC ? "static equilibrium" : "zero");
-    if (a->method != MRB_TR_DIRECT) {
+    if (modal) {
         fprintf(f, "  %s superposition: %d %s, %.6g to %.6g Hz, %ld samples, %.3g s\n",
                 a->method == MRB_TR_RITZ ? "Ritz vector" : "modal", mi.nmodes,
                 a->method == MRB_TR_RITZ ? "load-dependent Ritz vectors" : "modes", mi.fmin, mi.fmax, st.steps,
@@ -667,8 +684,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         else if (mi.nshapes && mi.nmodes < sys->n)
             fprintf(f, "  no static correction for the modes left out: the model has rigid-body modes\n");
     } else
-        fprintf(f, "  IDA: %ld steps, %ld restarts at load discontinuities, %ld residuals, %ld factorisations, "
-                   "%ld solves, %.3g s\n", st.steps, st.restarts, st.nres, st.nfact, st.nsolve, st.wall);
+        say_direct(f, &st);
     mrb_say_selection(f, m, a, c.nbody);
     if (c.ncol <= 120) {
         fprintf(f, "  %-28s %14s %12s\n", "output", "peak |value|", "at t [s]");
