@@ -247,13 +247,18 @@ static void test_versus_ida(void)
     strcpy(an, "analysis transient { end 0.1 s; step 1 ms; METHOD }\n");
     mrb_define def = {.name = "N", .value = "30"};
     versus_ida("prism chain, 30 prisms", text, &def, 1, "method exponential; rtol 1e-8");
-    /* a hinge: M = T' M T is not block-diagonal, M^-1 goes through its factor */
-    versus_ida("hinged plate",
-               "body p {\n shape box(0.8, 0.5, 0.05)\n density 7850\n}\n"
-               "joint pivot { connect ground to p at (-0.4, 0, 0); hinge (0, 1, 0) }\n"
-               "mount s { connect ground to p at (0.4, 0.2, -0.025); stiffness (0, 0, 8e4); damping (0, 0, 100) }\n"
-               "mount t { connect ground to p at (0.4, -0.2, -0.025); stiffness (1e4, 1e4, 5e4) }\n"
-               "load l { on p at (0.4, 0, 0); force (0, 0, -1 kN) * halfsine(start = 5 ms, width = 20 ms) }\n"
+    /* a flap hinged to a plate on mounts: 7 coordinates, M = T' M T is not
+       block-diagonal, and M^-1 goes through its factor */
+    versus_ida("hinged flap",
+               "body p { shape box(0.8, 0.5, 0.05); density 7850 }\n"
+               "body q { shape box(0.3, 0.5, 0.02); density 2700; place center at (0.55, 0, 0) }\n"
+               "joint h { connect p to q at (0.4, 0, 0); hinge (0, 1, 0) }\n"
+               "mount s1 { connect ground to p at (-0.4, 0.25, -0.025); stiffness (2e4, 2e4, 8e4); damping (20, 20, 100) }\n"
+               "mount s2 { connect ground to p at (-0.4, -0.25, -0.025); stiffness (2e4, 2e4, 8e4); damping (20, 20, 100) }\n"
+               "mount s3 { connect ground to p at (0.4, 0.25, -0.025); stiffness (2e4, 2e4, 8e4); damping (20, 20, 100) }\n"
+               "mount s4 { connect ground to p at (0.4, -0.25, -0.025); stiffness (2e4, 2e4, 8e4); damping (20, 20, 100) }\n"
+               "mount t { connect ground to q at (0.7, 0, -0.01); stiffness (0, 0, 5e3); damping (0, 0, 10) }\n"
+               "load l { on q at (0.7, 0.2, 0); force (0, 0, -100 N) * halfsine(start = 5 ms, width = 20 ms) }\n"
                "analysis transient { end 0.3 s; step 1 ms; METHOD }\n",
                NULL, 0, "method exponential; rtol 1e-8");
 }

@@ -38,6 +38,8 @@ struct mrb_expint {
     long n;
     cholmod_sparse *P;                   /* the pattern of K + C */
     double *kx, *cx;                     /* K~ = D^-1 K D^-1 / omega, C~ = D^-1 C D^-1 on it */
+    long *bp, *bi;                       /* the same by 6 x 6 blocks (NULL: too sparse for them): */
+    double *bv;                          /*   block column J holds rows bi[bp[J]..bp[J+1]), K~ then C~, 72 each */
     double *d;                           /* D */
     double omega;
     double *binv;                        /* 36 a block: D M^-1 D, NULL: by the factor */
@@ -76,6 +78,96 @@ static void kc_mult(const mrb_expint *e, const double *q, const double *v, doubl
             s -= kx[end - 1] * qj + cx[end - 1] * vj;
         y[j] -= s;
     }
+}
+
+/* kc_mult by 6 x 6 blocks: the diagonal block is stored whole, the others
+ * above it once and applied with their transposes */
+static void kc_mult_blocks(const mrb_expint *e, const double *q, const double *v, double *y)
+{
+    long nb = e->n / 6;
+    memset(y, 0, (size_t)e->n * sizeof *y);
+    for (long J = 0; J < nb; J++) {
+        const double *qJ = q + 6 * J, *vJ = v + 6 * J;
+        double *yJ = y + 6 * J;
+        for (long k = e->bp[J]; k < e->bp[J + 1]; k++) {
+            long I = e->bi[k];
+            const double *Kb = e->bv + 72 * k, *Cb = Kb + 36, *qI = q + 6 * I, *vI = v + 6 * I;
+            double *yI = y + 6 * I;
+            for (int r = 0; r < 6; r++) {
+                double s = 0;
+                for (int c = 0; c < 6; c++)
+                    s += Kb[6 * r + c] * qJ[c] + Cb[6 * r + c] * vJ[c];
+                yI[r] -= s;
+            }
+            if (I != J)
+                for (int c = 0; c < 6; c++) {
+                    double s = 0;
+                    for (int r = 0; r < 6; r++)
+                        s += Kb[6 * r + c] * qI[r] + Cb[6 * r + c] * vI[r];
+                    yJ[c] -= s;
+                }
+        }
+    }
+}
+
+/* The blocks of kc_mult_blocks from the pattern, when n is a multiple of 6
+ * and the stored entries fill at least half the blocks; 0, or -1 out of
+ * memory. */
+static int make_blocks(mrb_expint *e)
+{
+    long n = e->n, nb = n / 6, nblk = 0, *mark;
+    const SuiteSparse_long *p = e->P->p, *ix = e->P->i;
+    if (n % 6 || !(mark = malloc((size_t)nb * sizeof *mark)))
+        return n % 6 ? 0 : -1;
+    for (long I = 0; I < nb; I++)
+        mark[I] = -1;
+    if (!(e->bp = calloc((size_t)nb + 1, sizeof *e->bp))) {
+        free(mark);
+        return -1;
+    }
+    for (long J = 0; J < nb; J++) {      /* count the blocks of each block column */
+        for (long j = 6 * J; j < 6 * J + 6; j++)
+            for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++)
+                if (mark[ix[k] / 6] != J) {
+                    mark[ix[k] / 6] = J;
+                    nblk++;
+                }
+        e->bp[J + 1] = nblk;
+    }
+    if ((double)p[n] < 0.5 * 36 * (double)nblk) {
+        free(mark);
+        free(e->bp);
+        e->bp = NULL;
+        return 0;
+    }
+    e->bi = malloc((size_t)nblk * sizeof *e->bi + 1);
+    e->bv = calloc((size_t)nblk * 72 + 1, sizeof *e->bv);
+    if (!e->bi || !e->bv) {
+        free(mark);
+        return -1;
+    }
+    for (long I = 0; I < nb; I++)
+        mark[I] = -1;
+    for (long J = 0; J < nb; J++) {
+        long next = e->bp[J];
+        for (long j = 6 * J; j < 6 * J + 6; j++)
+            for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
+                long i = ix[k], I = i / 6;
+                if (mark[I] < e->bp[J]) {
+                    mark[I] = next;
+                    e->bi[next++] = I;
+                }
+                double *Kb = e->bv + 72 * mark[I], *Cb = Kb + 36;
+                Kb[6 * (i % 6) + j % 6] = e->kx[k];
+                Cb[6 * (i % 6) + j % 6] = e->cx[k];
+                if (I == J) {            /* the diagonal block whole */
+                    Kb[6 * (j % 6) + i % 6] = e->kx[k];
+                    Cb[6 * (j % 6) + i % 6] = e->cx[k];
+                }
+            }
+    }
+    free(mark);
+    return 0;
 }
 
 /* y = a K~ x1 + c C~ x2 (n values; a or c may be 0, its x then unread). */
@@ -138,7 +230,10 @@ static int apply(mrb_expint *e, const aug *g, const double *x, double *y)
 {
     long n = e->n;
     const double *q = x, *v = x + n, *z = x + 2 * n;
-    kc_mult(e, q, v, e->r);
+    if (e->bp)
+        kc_mult_blocks(e, q, v, e->r);
+    else
+        kc_mult(e, q, v, e->r);
     for (int k = 0; k < g->np; k++)
         if (z[k] != 0) {
             const double *G = e->G + (size_t)k * (size_t)n;
@@ -641,6 +736,9 @@ void mrb_expint_free(mrb_expint *e)
     cholmod_l_free_dense(&e->E, cc);
     free(e->kx);
     free(e->cx);
+    free(e->bp);
+    free(e->bi);
+    free(e->bv);
     free(e->d);
     free(e->binv);
     free(e->r);
@@ -753,6 +851,8 @@ mrb_expint *mrb_expint_new(const mrb_expint_sys *s)
     }
     free(mk);
     free(mc);
+    if (make_blocks(e))
+        goto fail;
     if (!e->binv) {
         if (!e->s.LM) {
             cc->quick_return_if_not_posdef = 0;
