@@ -1,6 +1,7 @@
 /* test_expint.c -- the exponential integrator ('method exponential',
  * solve/expint.c) against independent references: a two-body model's
- * response to a rect pulse, a ramp, a half sine and a base shock against
+ * response to a rect pulse, a ramp, a half sine, a sine far above its
+ * frequencies and a base shock against
  * the dense exp() of the first-order system augmented with the exact
  * generator of each time function (dense_ref.h), at every output time to
  * 1e-9 of the peak; a damped 1-DOF oscillator's step response against its
@@ -117,11 +118,12 @@ static double dense_error(const run *r, const gen *g, const double *F, double *p
     "mount f3 { connect ground to b at (0.8, 0.1, -0.1); stiffness (1e5, 1e5, 3e5); damping (20, 20, 60) }\n"      \
     "mount j { connect a at (0.3, 0, 0) to b at (0.6, 0.1, 0); stiffness (4e5, 2e5, 2e5); damping (40, 40, 40) }\n"
 
-static void dense_case(const char *what, const char *load, const gen *g, const double dir[3], int base)
+/* step: the output step in ms, a divisor of 120; rtol 1e-10 unless step > 1 (1e-8) */
+static void dense_case(const char *what, const char *load, const gen *g, const double dir[3], int base, int step)
 {
     char text[4096];
-    snprintf(text, sizeof text, "%s%s\nanalysis transient { end 0.12 s; step 1 ms; rtol 1e-10; method exponential }\n",
-             TWO_BODIES, load);
+    snprintf(text, sizeof text, "%s%s\nanalysis transient { end 0.12 s; step %d ms; rtol %s; method exponential }\n",
+             TWO_BODIES, load, step, step > 1 ? "1e-8" : "1e-10");
     run r;
     if (!simulate(&r, text, NULL, 0)) {
         finish(&r);
@@ -144,7 +146,7 @@ static void dense_case(const char *what, const char *load, const gen *g, const d
     double peak, err = dense_error(&r, g, F, &peak);
     printf("%s vs dense exp(): max error %.3g of peak %.3g (%.2g relative); %ld products, up to %d terms, "
            "degree %d\n", what, err, peak, err / peak, r.st.matvecs, r.st.mmax, r.st.degmax);
-    TRUE("exponential: 121 outputs", r.rec.k == 121);
+    TRUE("exponential: every output", r.rec.k == 120 / step + 1);
     TRUE("exponential ran", r.st.method == MRB_TR_EXPONENTIAL);
     TRUE("exponential: within 1e-9 of the peak of the dense exp()", peak > 0 && err <= 1e-9 * peak);
     finish(&r);
@@ -155,15 +157,23 @@ static void test_dense(void)
     double fz[3] = {0, 0, -5000}, fy[3] = {0, 2000, 0}, ag[3] = {0, 0, 100};
     gen rect = {0, 0.01, 0.015, 0, 1, 0, 0};
     dense_case("rect pulse", "load l { on a at (0.3, 0.2, 0.125); force (0, 0, -5 kN) * rect(start = 10 ms, width = 5 ms) }",
-               &rect, fz, 0);
+               &rect, fz, 0, 1);
     gen ramp = {0, 0.02, 0.05, 0, 0, 1 / 0.03, 1};
     dense_case("ramp", "load l { on a at (0.3, 0.2, 0.125); force (0, 2 kN, 0) * ramp(start = 20 ms, duration = 30 ms) }",
-               &ramp, fy, 0);
+               &ramp, fy, 0, 1);
     gen hs = {1, 0.005, 0.016, M_PI / 0.011, 0, 0, 0};
     dense_case("half sine", "load l { on a at (0.3, 0.2, 0.125); force (0, 0, -5 kN) * halfsine(start = 5 ms, width = 11 ms) }",
-               &hs, fz, 0);
+               &hs, fz, 0, 1);
+    /* far above the model's frequencies the response is 1e-4 of the load's
+       static one, and the series must be exact relative to the response:
+       on pieces of 10 ms, 2.3 periods, split for the load's polynomial,
+       at rtol 1e-8: tol 1e-10 of the response, not of the load (the
+       state and the load's polynomial stopped on one test reached 3.7e-9) */
+    gen sine = {1, 0, INFINITY, 2 * M_PI * 230, 0, 0, 0};
+    dense_case("sine at 230 Hz", "load l { on a at (0.3, 0.2, 0.125); force (0, 0, -5 kN) * sine(freq = 230 Hz) }",
+               &sine, fz, 0, 10);
     dense_case("base shock", "base shock { acceleration (0, 0, 100) * halfsine(start = 5 ms, width = 11 ms) }", &hs,
-               ag, 1);
+               ag, 1, 1);
 }
 
 /* ---- a damped 1-DOF oscillator ------------------------------------------------------ */

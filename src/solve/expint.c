@@ -21,6 +21,7 @@
 
 #define DEGMAX 8                         /* the load's polynomials: degree 1, 2, 4 or 8 */
 #define PMAX 8                           /* AMH: p_max for m_max = 55 */
+#define MMAX 55                          /* AMH: m_max */
 #define NTHETA 35
 
 /* theta_m of AMH's table (their Table A.3, unit roundoff 2^-53): the
@@ -493,8 +494,11 @@ static double misfit(mrb_expint *e, int fst, int cst)
  * and 8 whose misfit at the next finer nodes is within tol of the load's
  * size (degree 8: its last two Chebyshev coefficients), in G (monomials of
  * x = (t - mid) / (h / 2), D^-1 scaled).  Returns its degree, -1 for a
- * zero load, -2 when degree 8 is not enough. */
-static int fit_load(mrb_expint *e, double t0, double t1)
+ * zero load, -2 when degree 8 is not enough and its tail, relative to the
+ * load, is below 1/4 of *tail (the parent piece's, halved; 0: none): then
+ * halving pays.  Otherwise degree 8 is taken as it is, the tail is left
+ * in *tail, and info.fit_err keeps the worst. */
+static int fit_load(mrb_expint *e, double t0, double t1, double *tailp)
 {
     if (!e->s.load)
         return -1;
@@ -540,8 +544,16 @@ static int fit_load(mrb_expint *e, double t0, double t1)
                 }
                 tail = fmax(tail, 2.0 / DEGMAX * (fabs(c7) + 0.5 * fabs(c8)));
             }
-            if (tail > tol)
-                return -2;
+            if (tail > tol) {
+                /* the roundoff of the load's own values (sin of a large
+                   argument) bounds what halving can reach */
+                double rel = tail / scale, parent = *tailp;
+                *tailp = rel;
+                if (!(parent > 0) || rel < parent / 4)
+                    return -2;
+                if (rel > e->info.fit_err)
+                    e->info.fit_err = rel;
+            }
             deg = 8;
         }
     }
@@ -568,17 +580,16 @@ static int fit_load(mrb_expint *e, double t0, double t1)
 /* ---- one piece ------------------------------------------------------------------ */
 
 /* x~ (2n, scaled) from t0 to t1, between which the load is smooth */
-static int advance(mrb_expint *e, double *x, double t0, double t1, int depth)
+static int advance(mrb_expint *e, double *x, double t0, double t1, double parent_tail)
 {
     long n = e->n;
     double h = t1 - t0;
-    int deg = fit_load(e, t0, t1);
-    if (deg == -2 && depth < 40) {
+    double tail = parent_tail;
+    int deg = fit_load(e, t0, t1, &tail);
+    if (deg == -2) {
         double mid = t0 + h / 2;
-        return advance(e, x, t0, mid, depth + 1) || advance(e, x, mid, t1, depth + 1);
+        return advance(e, x, t0, mid, tail) || advance(e, x, mid, t1, tail);
     }
-    if (deg == -2)
-        deg = DEGMAX;                     /* a piece 2^-40 of the step: as good as it gets */
     e->info.intervals++;
     aug g = {deg + 1, h / 2};
     double alpha = e->info.anorm;
@@ -613,30 +624,44 @@ static int advance(mrb_expint *e, double *x, double t0, double t1, int depth)
     double tol = e->s.tol, em = exp(h * e->mu / s);
     memcpy(b, F, (size_t)N * sizeof *b);
     for (int i = 0; i < s; i++) {
-        double c1 = norminf(b, N);
+        /* AMH's early stop, on the state and on the load's polynomial
+           apart: each to tol of its own size, so that a small response to
+           a large load is as exact as the load; for the same reason the
+           series goes on past m (up to MMAX terms) while the state's last
+           terms are above tol of it */
+        double c1 = norminf(b, 2 * n), d1 = norminf(b + 2 * n, g.np);
         int j;
-        for (j = 1; j <= m; j++) {
+        for (j = 1; j <= (m > MMAX ? m : MMAX); j++) {
             if (apply(e, &g, b, e->w2))
                 return -1;
-            double c = h / ((double)s * j), c2 = 0, fn = 0;
-            for (long r = 0; r < N; r++) {
+            double c = h / ((double)s * j), c2 = 0, fn = 0, d2 = 0, gn = 0;
+            for (long r = 0; r < 2 * n; r++) {
                 double br = c * e->w2[r], fr = F[r] + br;
                 b[r] = br;
                 F[r] = fr;
                 c2 = fabs(br) > c2 ? fabs(br) : c2;
                 fn = fabs(fr) > fn ? fabs(fr) : fn;
             }
-            if (c1 + c2 <= tol * fn)
+            for (long r = 2 * n; r < N; r++) {
+                b[r] = c * e->w2[r];
+                F[r] += b[r];
+                d2 = fmax(d2, fabs(b[r]));
+                gn = fmax(gn, fabs(F[r]));
+            }
+            if (c1 + c2 <= tol * fn && d1 + d2 <= tol * gn)
                 break;
             c1 = c2;
+            d1 = d2;
         }
-        e->info.terms += j > m ? m : j;
+        if (j > (m > MMAX ? m : MMAX))
+            j--;
+        e->info.terms += j;
+        if (j > e->info.mmax)
+            e->info.mmax = j;
         for (long r = 0; r < N; r++)
             b[r] = F[r] *= em;
     }
     e->info.substeps += s;
-    if (m > e->info.mmax)
-        e->info.mmax = m;
     memcpy(x, F, (size_t)(2 * n) * sizeof *x);
     return 0;
 }

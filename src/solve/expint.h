@@ -36,8 +36,10 @@ typedef struct mrb_expint_info {
     long intervals;          /* pieces between outputs and breakpoints */
     long substeps;           /* Taylor sub-steps s summed over the pieces */
     long terms;              /* Taylor terms summed over the sub-steps */
-    int mmax;                /* the most terms one sub-step was given */
+    int mmax;                /* the most terms one sub-step took */
     int degmax;              /* the highest degree of a load's polynomial */
+    double fit_err;          /* the worst misfit of a polynomial beyond tol, relative to
+                                the load (the roundoff of its values); 0: none */
     double anorm;            /* ||A||_1 (1/s), estimated, of the scaled, shifted A */
     double rho;              /* ||A^p||_1^(1/p) of the highest p estimated (1/s) */
     double omega;            /* the scale of q against v (rad/s) */
@@ -63,8 +65,8 @@ int mrb_expint_run(mrb_expint *e, double t0, double *x, const double *tout, long
                    void *user);
 
 /* The products with A that mrb_expint_run over the same times would take
- * at most (every term, without the series' early stops), after the norm
- * estimates. */
+ * with m terms a sub-step (the early stops take fewer, a response small
+ * against its load a few more), after the norm estimates. */
 double mrb_expint_cost(mrb_expint *e, double t0, const double *tout, long nout);
 
 /* sqrt(u' K u / u' M u) for u = M^-1 f (rad/s): the frequency at which

@@ -144,6 +144,11 @@ static int run(xsetup *s, const mrb_analysis *an, mrb_output_fn out, void *user,
         mrb_error(d, mrb_noloc, "transient: the exponential integrator failed at t = %.6g s (CHOLMOD could not "
                   "solve with the mass matrix, or the output stopped it)", st->t_reached);
     rc = rc < 0 ? -1 : 0;
+    double fe = mrb_expint_stats(s->e)->fit_err;
+    if (!rc && fe > 0)
+        mrb_warning(d, an->loc, "transient: the exponential integrator fitted the loads only to %.3g of their size on "
+                    "some pieces, not to rtol / 100, because of the roundoff of their values (the sine of a large "
+                    "argument); the response is exact to about that", fe);
 done:
     take_stats(s, st);
     st->wall = mrb_tbase_clock() - t0;
