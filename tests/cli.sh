@@ -137,7 +137,8 @@ close "$z1" -0.0023249815074 1e-9 "first static: gravity only"
 # ---- transient: CSV, peaks, the figure script; Ctrl-C keeps what was computed ----------------
 expect 0 "transient of the prism" -- "$MRB" --no-plot transient "$prism" -o "$tmp/tr"
 has "$tmp/out" "prism.z [m]" "peak table"
-has "$tmp/out" "restarts at load discontinuities" "IDA statistics"
+has "$tmp/out" "products with A" "the exponential integrator's statistics (chosen for the prism)"
+has "$tmp/out" "chosen because its estimated work is the smaller" "the reason for the choice"
 [ -s "$tmp/tr/transient.csv" ] && [ -s "$tmp/tr/transient.gp" ] && ok || bad "transient.csv and transient.gp"
 head -1 "$tmp/tr/transient.csv" | grep -q '^time \[s\],prism.x \[m\]' && ok || bad "transient CSV header"
 rows=$(wc -l <"$tmp/tr/transient.csv")
@@ -168,7 +169,7 @@ cat >"$tmp/ida.mrb" <<'EOM'
 body p { mass 1 g; inertia (1e-6, 1e-6, 1e-6) }
 mount m { connect ground to p at p.cg; stiffness 1e12; rotational stiffness 1e6 }
 load f { on p; force (0, 0, 1) * step(start = 1 ms) }
-analysis transient { end 1 s; step 0.5 s }
+analysis transient { end 1 s; step 0.5 s; method direct }
 EOM
 expect 1 "IDA failure" -- "$MRB" --no-plot transient "$tmp/ida.mrb" -o "$tmp/ida"
 has "$tmp/err" "transient: IDA failed at t =" "IDA failure located in time"

@@ -50,23 +50,27 @@ static int on_output(void *user, long k, double t, const double *y)
     return 0;
 }
 
-/* The output times of an, snapped to its breakpoints, into *tout; their count. */
-static long output_times(const mrb_analysis *an, const double *breaks, int nb, double **tout)
+/* Output times go to the core in chunks of CHUNK, so that 1e8 rows need
+ * no 1e8 times at once. */
+#define CHUNK 4096
+
+static long output_count(const mrb_analysis *an)
 {
     long nout = (long)floor(an->t_end / an->dt + 0.5 + 1e-9);
-    if (nout < 1)
-        nout = 1;
-    double *t = malloc((size_t)nout * sizeof *t);
-    if (!t)
-        return -1;
-    int ib = 0;
-    for (long k = 1; k <= nout; k++) {
-        t[k - 1] = mrb_tbase_tout(an, k, nout, breaks, nb, ib);
-        while (ib < nb && breaks[ib] <= t[k - 1])
-            ib++;
+    return nout < 1 ? 1 : nout;
+}
+
+/* The output times k0 + 1 .. k0 + len of an (from 1 to nout), snapped to
+ * its breakpoints, into t; *ib is the next breakpoint, kept from chunk to
+ * chunk. */
+static void output_times(const mrb_analysis *an, long nout, const double *breaks, int nb, long k0, long len,
+                         int *ib, double *t)
+{
+    for (long k = k0 + 1; k <= k0 + len; k++) {
+        t[k - k0 - 1] = mrb_tbase_tout(an, k, nout, breaks, nb, *ib);
+        while (*ib < nb && breaks[*ib] <= t[k - k0 - 1])
+            (*ib)++;
     }
-    *tout = t;
-    return nout;
 }
 
 /* Everything both the run and the estimate need: the base, the operator,
@@ -95,12 +99,13 @@ static int xsetup_init(xsetup *s, const mrb_model *m, const mrb_system *sys, con
         return -1;
     s->x.an = an;
     s->nb = mrb_breakpoints(m, 0, an->t_end, &s->breaks);
-    s->nout = output_times(an, s->breaks, s->nb, &s->tout);
+    s->nout = output_count(an);
+    s->tout = malloc(CHUNK * sizeof *s->tout);
     s->x.acc = malloc((size_t)sys->n * sizeof *s->x.acc + 1);
     mrb_expint_sys es = {.n = sys->n, .K = sys->K, .C = s->x.b.C, .M = sys->M, .LM = s->x.b.LM, .cc = sys->cc,
                          .load = load_q, .load_user = &s->x, .breaks = s->breaks, .nb = s->nb,
                          .tol = fmax(an->rtol / 100, 0x1p-53)};
-    if (s->nout < 0 || !s->x.acc || !(s->e = mrb_expint_new(&es))) {
+    if (!s->tout || !s->x.acc || !(s->e = mrb_expint_new(&es))) {
         mrb_error(d, mrb_noloc, "transient: out of memory for the exponential integrator of %ld DOFs, or a mass "
                   "matrix that is not positive definite", sys->n);
         return -1;
@@ -138,7 +143,15 @@ static int run(xsetup *s, const mrb_analysis *an, mrb_output_fn out, void *user,
     if (mrb_tbase_initial(&s->x.b, an, y, d) || emit(&s->x, 0, y))
         goto done;
     mrb_interrupt_begin();
-    rc = mrb_expint_run(s->e, 0, y, s->tout, s->nout, on_output, &s->x);
+    double t = 0;
+    int ib = 0;
+    rc = 0;
+    for (long k0 = 0; k0 < s->nout && !rc; k0 += CHUNK) {
+        long len = s->nout - k0 < CHUNK ? s->nout - k0 : CHUNK;
+        output_times(an, s->nout, s->breaks, s->nb, k0, len, &ib, s->tout);
+        rc = mrb_expint_run(s->e, t, y, s->tout, len, on_output, &s->x);
+        t = s->tout[len - 1];
+    }
     mrb_interrupt_end();
     if (rc < 0)
         mrb_error(d, mrb_noloc, "transient: the exponential integrator failed at t = %.6g s (CHOLMOD could not "
@@ -176,9 +189,11 @@ static double excited(xsetup *s, const mrb_analysis *an, mrb_diag *d)
     double *f = malloc((size_t)(4 * n) * sizeof *f), *y = f + n, *last = y + 2 * n, w = 0, lnorm = 0;
     if (!f)
         return 0;
-    for (long k = 0; k < s->nout + s->nb; k++)
+    /* the breakpoints, and up to 4096 times evenly spread */
+    long ns = s->nout < CHUNK ? s->nout : CHUNK;
+    for (long k = 0; k < ns + s->nb; k++)
         for (int side = -1; side <= 1; side += 2) {
-            load_q(&s->x, k < s->nout ? s->tout[k] : s->breaks[k - s->nout], side, f);
+            load_q(&s->x, k < ns ? an->t_end * (double)(k + 1) / (double)ns : s->breaks[k - ns], side, f);
             /* a shape only once: most loads are one shape times a function */
             double fn = 0, dot = 0;
             for (long i = 0; i < n; i++) {
@@ -200,6 +215,29 @@ static double excited(xsetup *s, const mrb_analysis *an, mrb_diag *d)
         }
     free(f);
     return isfinite(w) ? w : 0;
+}
+
+/* The exponential's estimate, chunk by chunk: a chunk without a breakpoint
+ * is CHUNK pieces of one output step. */
+static double exp_cost(xsetup *s, const mrb_analysis *an)
+{
+    double t = 0, cost = 0;
+    int ib = 0;
+    for (long k0 = 0; k0 < s->nout; k0 += CHUNK) {
+        long len = s->nout - k0 < CHUNK ? s->nout - k0 : CHUNK;
+        double t1 = k0 + len == s->nout ? an->t_end : (double)(k0 + len) * an->dt;
+        while (ib < s->nb && s->breaks[ib] <= t)
+            ib++;
+        if (k0 > 0 && len == CHUNK && k0 + len < s->nout && !(ib < s->nb && s->breaks[ib] <= t1 + an->dt)) {
+            double one[1] = {t + an->dt};
+            cost += (double)len * mrb_expint_cost(s->e, t, one, 1);
+        } else {
+            output_times(an, s->nout, s->breaks, s->nb, k0, len, &ib, s->tout);
+            cost += mrb_expint_cost(s->e, t, s->tout, len);
+        }
+        t = t1;
+    }
+    return cost;
 }
 
 /* IDA's work in products with A: IDA_STEP_COST a step (a residual, a solve
@@ -229,7 +267,7 @@ int mrb_transient_direct(const mrb_model *m, const mrb_system *sys, const mrb_an
         return -1;
     }
     double we = excited(&s, an, d);
-    double ce = mrb_expint_cost(s.e, 0, s.tout, s.nout) + (double)mrb_expint_stats(s.e)->estimate_matvecs;
+    double ce = exp_cost(&s, an) + (double)mrb_expint_stats(s.e)->estimate_matvecs;
     double ci = IDA_STEP_COST * (IDA_STEPS_PER_RAD * pow(an->rtol / 1e-8, -1.0 / 6) * we * an->t_end +
                                  IDA_STEPS_PER_BREAK * (s.nb + 1));
     int rc;
