@@ -73,8 +73,9 @@ SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse 
 }
 
 /* The union of the upper triangles of A[0..na) (sorted, each stored as
- * its upper triangle) into P and v, na values an entry. */
-static void merge_upper(const cholmod_sparse *const *A, int na, long n, cholmod_sparse *P, double *v,
+ * its upper triangle) into P and v, na values an entry; with P NULL only
+ * its number of entries.  Returns that number. */
+static long merge_upper(const cholmod_sparse *const *A, int na, long n, cholmod_sparse *P, double *v,
                         SuiteSparse_long *head);
 
 cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *Ain, int na, double **vals, cholmod_common *cc)
@@ -92,16 +93,14 @@ cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *Ain, int na, doub
         own[k] = Ain[k]->stype < 0 ? cholmod_l_transpose((cholmod_sparse *)Ain[k], 1, cc) : NULL;
         A[k] = own[k] ? own[k] : Ain[k];
         bad |= (Ain[k]->stype < 0 && !own[k]) || !A[k]->sorted || (long)A[k]->ncol != n;
-        if (!bad)
-            cap += ((const SuiteSparse_long *)A[k]->p)[n];
     }
     cholmod_sparse *P = NULL;
     double *v = NULL;
-    SuiteSparse_long *head = NULL;
-    if (!bad) {
+    SuiteSparse_long *head = bad ? NULL : malloc((size_t)na * sizeof *head);
+    if (head) {
+        cap = merge_upper(A, na, n, NULL, NULL, head);     /* a pass to count: allocate no more */
         P = cholmod_l_allocate_sparse((size_t)n, (size_t)n, (size_t)(cap ? cap : 1), 1, 1, 1, CHOLMOD_REAL, cc);
         v = calloc((size_t)(cap ? cap : 1) * (size_t)na, sizeof *v);
-        head = malloc((size_t)na * sizeof *head);
     }
     if (P && v && head) {
         merge_upper(A, na, n, P, v, head);
@@ -117,12 +116,13 @@ cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *Ain, int na, doub
     return P;
 }
 
-static void merge_upper(const cholmod_sparse *const *A, int na, long n, cholmod_sparse *P, double *v,
+static long merge_upper(const cholmod_sparse *const *A, int na, long n, cholmod_sparse *P, double *v,
                         SuiteSparse_long *head)
 {
-    SuiteSparse_long *pp = P->p, *pi = P->i, e = 0;
+    SuiteSparse_long *pp = P ? P->p : NULL, *pi = P ? P->i : NULL, e = 0;
     for (long j = 0; j < n; j++) {
-        pp[j] = e;
+        if (P)
+            pp[j] = e;
         for (int k = 0; k < na; k++)
             head[k] = ((const SuiteSparse_long *)A[k]->p)[j];
         for (;;) {                       /* the least row among the heads of column j */
@@ -135,15 +135,21 @@ static void merge_upper(const cholmod_sparse *const *A, int na, long n, cholmod_
                 }
             if (r < 0)
                 break;
-            pi[e] = r;
+            if (P)
+                pi[e] = r;
             for (int k = 0; k < na; k++)
                 if (head[k] < ((const SuiteSparse_long *)A[k]->p)[j + 1] &&
-                    ((const SuiteSparse_long *)A[k]->i)[head[k]] == r)
-                    v[(size_t)e * (size_t)na + (size_t)k] = ((const double *)A[k]->x)[head[k]++];
+                    ((const SuiteSparse_long *)A[k]->i)[head[k]] == r) {
+                    if (P)
+                        v[(size_t)e * (size_t)na + (size_t)k] = ((const double *)A[k]->x)[head[k]];
+                    head[k]++;
+                }
             e++;
         }
     }
-    pp[n] = e;
+    if (P)
+        pp[n] = e;
+    return e;
 }
 
 int mrb_sparse_finite(const cholmod_sparse *A)
