@@ -73,8 +73,8 @@ static int run(const char *src, const char *extra, long nhist, hist *r, mrb_tran
     r->nhist = nhist;
     r->peak = calloc((size_t)r->nfull, sizeof *r->peak);
     *ndof = f.sys.n;
-    ok = TRUE("transient runs", mrb_transient(f.m, &f.sys, &f.m->analysis[f.m->nanalysis - 1], on_row, r, st,
-                                              f.d) == 0);
+    ok = TRUE("transient runs", mrb_transient_direct(f.m, &f.sys, &f.m->analysis[f.m->nanalysis - 1], on_row, r,
+                                                     st, f.d) == 0);
     teardown(&f);
     return ok;
 }
@@ -143,9 +143,9 @@ static void test_chain(const char *src, const char *what)
     mrb_transient_stats sw, soff, sref;
     long n = 0;
     char label[160];
-    if (!run(src, "rtol 1e-6; atol 1e-9", 12, &w, &sw, &n) ||
-        !run(src, "rtol 1e-6; atol 1e-9; window off", 12, &off, &soff, &n) ||
-        !run(src, "rtol 1e-11; atol 1e-15; window off", 12, &ref, &sref, &n))
+    if (!run(src, "method direct; rtol 1e-6; atol 1e-9", 12, &w, &sw, &n) ||
+        !run(src, "method direct; rtol 1e-6; atol 1e-9; window off", 12, &off, &soff, &n) ||
+        !run(src, "method direct; rtol 1e-11; atol 1e-15; window off", 12, &ref, &sref, &n))
         return;
 #define L(s) (snprintf(label, sizeof label, "%s: %s", what, s), label)
     TRUE(L("the window is smaller than the model"), sw.window > 0 && sw.window < n / 4);
@@ -177,6 +177,41 @@ static void test_chain(const char *src, const char *what)
     hist_free(&ref);
 }
 
+/* The exponential integrator on the same window (exptrans.c): exact to
+ * rtol / 100 on its sub-system, so against IDA at rtol 1e-11 on the whole
+ * model its error is the window's alone, what the DOFs left at rest would
+ * have moved (below 1e-11 m against a peak of 5e-4 m) and their pull on
+ * the window: asserted 1e-7 of the peak, with the reference's own error
+ * about 1e-9 (test_expint). */
+static void test_chain_exponential(const char *src, const char *what)
+{
+    hist w, off, ref;
+    mrb_transient_stats sw, soff, sref;
+    long n = 0;
+    char label[160];
+    if (!run(src, "method exponential; rtol 1e-6; atol 1e-9", 12, &w, &sw, &n) ||
+        !run(src, "method exponential; rtol 1e-6; atol 1e-9; window off", 12, &off, &soff, &n) ||
+        !run(src, "method direct; rtol 1e-11; atol 1e-15; window off", 12, &ref, &sref, &n))
+        return;
+#define L(s) (snprintf(label, sizeof label, "%s, exponential: %s", what, s), label)
+    TRUE(L("the method is the exponential"), sw.method == MRB_TR_EXPONENTIAL && soff.method == MRB_TR_EXPONENTIAL);
+    TRUE(L("the window is smaller than the model"), sw.window > 0 && sw.window < n / 4);
+    TRUE(L("the window grew"), sw.growths >= 1);
+    TRUE(L("window off integrates every DOF"), soff.window == n && soff.growths == 0);
+    double pk = hist_peak(&ref), dp, d;
+    d = hist_diff(&w, &ref, &dp);
+    CLOSE(L("window against IDA at rtol 1e-11 (history)"), d / pk, 0, 0, 1e-7);
+    CLOSE(L("window against IDA at rtol 1e-11 (every DOF's peak)"), dp / pk, 0, 0, 1e-7);
+    d = hist_diff(&w, &off, &dp);
+    CLOSE(L("window against window off"), d / pk, 0, 0, 1e-7);
+#undef L
+    printf("%s, exponential: window %ld of %ld DOFs after %d growths; error %.2g (window), %.2g (whole)\n", what,
+           sw.window, n, sw.growths, hist_diff(&w, &ref, &dp) / pk, hist_diff(&off, &ref, &dp) / pk);
+    hist_free(&w);
+    hist_free(&off);
+    hist_free(&ref);
+}
+
 /* A half-sine base shock reaches every DOF at once: the window is the whole
  * model from the start, and the answer is the one without it to roundoff
  * (the same sub-system, the same steps). */
@@ -187,8 +222,8 @@ static void test_base_shock(void)
     hist w, off;
     mrb_transient_stats sw, soff;
     long n = 0;
-    if (!run(src, "rtol 1e-6; atol 1e-9", 12, &w, &sw, &n) ||
-        !run(src, "rtol 1e-6; atol 1e-9; window off", 12, &off, &soff, &n))
+    if (!run(src, "method direct; rtol 1e-6; atol 1e-9", 12, &w, &sw, &n) ||
+        !run(src, "method direct; rtol 1e-6; atol 1e-9; window off", 12, &off, &soff, &n))
         return;
     TRUE("base shock: the window is the whole model", sw.window == n && sw.growths == 0);
     double dp, d = hist_diff(&w, &off, &dp), pk = hist_peak(&off);
@@ -213,7 +248,7 @@ static void test_stiff(void)
     hist w;
     mrb_transient_stats st;
     long n = 0;
-    if (!run(src, "", 6, &w, &st, &n))
+    if (!run(src, "method direct", 6, &w, &st, &n))
         return;
     double wn = sqrt(1e9), xs = 1e3 / 1e9, worst = 0;
     for (long k = 0; k < w.k; k++) {
@@ -445,6 +480,8 @@ int main(void)
     test_stiff();
     test_chain(PRISMS(300, SHOCK, "0.3 s"), "chain of 300");
     test_chain(PRISMS(300, BALLS SHOCK, "0.3 s"), "chain of 300 with ball joints");
+    test_chain_exponential(PRISMS(300, SHOCK, "0.3 s"), "chain of 300");
+    test_chain_exponential(PRISMS(300, BALLS SHOCK, "0.3 s"), "chain of 300 with ball joints");
     test_base_shock();
     return check_done("test_window");
 }

@@ -8,6 +8,8 @@
 #include "model/model.h"
 #include "solve/expint.h"
 #include "solve/tbase.h"
+#include "solve/window.h"
+#include "base/sparse.h"
 #include "base/util.h"
 
 #include <math.h>
@@ -113,9 +115,8 @@ static int xsetup_init(xsetup *s, const mrb_model *m, const mrb_system *sys, con
     return 0;
 }
 
-static void take_stats(const xsetup *s, mrb_transient_stats *st)
+static void take_stats(const mrb_expint_info *in, mrb_transient_stats *st)
 {
-    const mrb_expint_info *in = mrb_expint_stats(s->e);
     st->method = MRB_TR_EXPONENTIAL;
     st->matvecs = in->matvecs;
     st->intervals = st->steps = in->intervals;
@@ -126,46 +127,219 @@ static void take_stats(const xsetup *s, mrb_transient_stats *st)
     st->anorm = in->anorm;
 }
 
+/* The exponential on the moving window of window.c, as IDA runs on it
+ * (transient.c): the sub-system of the DOFs the response has reached, its
+ * own operator, and after each output time the test of the window's edge;
+ * when the edge moves, the window grows and the run goes on from the state
+ * of the output before, which the larger window redoes. */
+typedef struct xwin {
+    mrb_window w;
+    cholmod_sparse *Pall, *P, *K, *C, *M;
+    double *kcm_all, *kcm;
+    cholmod_factor *LM;
+    cholmod_dense *B, *X, *Y, *E;
+    mrb_expint *e;
+    double *y, *keep, *acc, *aw;     /* the system's state (2 nsys) and accelerations; the window's kept state */
+    double tkeep, qtol, vtol;
+    long kkeep;                      /* outputs emitted */
+    xsetup *s;
+    mrb_expint_info sum;             /* of the windows closed */
+} xwin;
+
+static void wload(void *user, double t, int side, double *f)
+{
+    xwin *x = user;
+    mrb_window_loads(&x->w, t, side, 1, f);
+}
+
+static void add_info(mrb_expint_info *a, const mrb_expint_info *b)
+{
+    a->matvecs += b->matvecs;
+    a->estimate_matvecs += b->estimate_matvecs;
+    a->intervals += b->intervals;
+    a->substeps += b->substeps;
+    a->terms += b->terms;
+    a->mmax = a->mmax > b->mmax ? a->mmax : b->mmax;
+    a->degmax = a->degmax > b->degmax ? a->degmax : b->degmax;
+    a->fit_err = fmax(a->fit_err, b->fit_err);
+    a->anorm = fmax(a->anorm, b->anorm);
+}
+
+static void xwin_close(xwin *x)
+{
+    cholmod_common *cc = x->s->x.b.cc;
+    if (x->e)
+        add_info(&x->sum, mrb_expint_stats(x->e));
+    mrb_expint_free(x->e);
+    x->e = NULL;
+    cholmod_l_free_sparse(&x->P, cc);
+    cholmod_l_free_sparse(&x->K, cc);
+    cholmod_l_free_sparse(&x->C, cc);
+    cholmod_l_free_sparse(&x->M, cc);
+    cholmod_l_free_factor(&x->LM, cc);
+    cholmod_l_free_dense(&x->B, cc);
+    cholmod_l_free_dense(&x->X, cc);
+    cholmod_l_free_dense(&x->Y, cc);
+    cholmod_l_free_dense(&x->E, cc);
+    free(x->kcm);
+    free(x->keep);
+    free(x->aw);
+    x->kcm = x->keep = x->aw = NULL;
+}
+
+/* The window's sub-system and operator; its state (q, v) from the system's. */
+static int xwin_open(xwin *x, const mrb_analysis *an)
+{
+    cholmod_common *cc = x->s->x.b.cc;
+    long n = x->w.n;
+    xwin_close(x);
+    x->P = mrb_window_submatrix(&x->w, x->Pall, x->kcm_all, 3, &x->kcm, cc);
+    if (!x->P)
+        return -1;
+    x->K = mrb_window_split(x->P, x->kcm, 3, 0, cc);
+    x->C = mrb_window_split(x->P, x->kcm, 3, 1, cc);
+    x->M = mrb_window_split(x->P, x->kcm, 3, 2, cc);
+    x->B = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
+    x->keep = malloc(2 * (size_t)(n ? n : 1) * sizeof *x->keep);
+    x->aw = malloc((size_t)(n ? n : 1) * sizeof *x->aw);
+    if (!x->K || !x->C || !x->M || !x->B || !x->keep || !x->aw)
+        return -1;
+    x->LM = cholmod_l_analyze(x->M, cc);
+    if (!x->LM || !cholmod_l_factorize(x->M, x->LM, cc) || cc->status != CHOLMOD_OK)
+        return -1;
+    mrb_expint_sys es = {.n = n, .K = x->K, .C = x->C, .M = x->M, .LM = x->LM, .cc = cc, .load = wload,
+                         .load_user = x, .breaks = x->s->breaks, .nb = x->s->nb,
+                         .tol = fmax(an->rtol / 100, 0x1p-53)};
+    if (!(x->e = mrb_expint_new(&es)))
+        return -1;
+    mrb_window_gather(&x->w, x->y, x->keep);
+    mrb_window_gather(&x->w, x->y + x->w.nsys, x->keep + n);
+    return 0;
+}
+
+/* After each output time: the edge's test (2: the window must grow), then
+ * the output in the system's coordinates. */
+static int xwin_out(void *user, long k, double t, const double *xw)
+{
+    (void)k;
+    xwin *x = user;
+    long n = x->w.n, nsys = x->w.nsys;
+    if (mrb_window_edge_moves(&x->w, xw, x->qtol, x->vtol))
+        return 2;
+    memcpy(x->keep, xw, 2 * (size_t)n * sizeof *xw);
+    x->tkeep = t;
+    x->kkeep++;
+    mrb_window_scatter(&x->w, xw, x->y);
+    mrb_window_scatter(&x->w, xw + n, x->y + nsys);
+    if (x->acc) {
+        /* a = M^-1 (f(t+) - C v - K q) on the window; zero outside */
+        double *r = x->B->x;
+        mrb_window_loads(&x->w, t, 1, 1, r);
+        mrb_symv(x->C, -1, xw + n, r);
+        mrb_symv(x->K, -1, xw, r);
+        if (!cholmod_l_solve2(CHOLMOD_A, x->LM, x->B, NULL, &x->X, NULL, &x->Y, &x->E, x->s->x.b.cc))
+            return -1;
+        mrb_window_scatter(&x->w, x->X->x, x->acc);
+    }
+    if (mrb_tbase_emit(&x->s->x.b, x->s->x.out, x->s->x.user, t, x->y, x->acc))
+        return -1;
+    x->s->x.st->t_reached = t;
+    if (mrb_interrupted()) {
+        x->s->x.st->partial = 1;
+        return 1;
+    }
+    return 0;
+}
+
 static int run(xsetup *s, const mrb_analysis *an, mrb_output_fn out, void *user, mrb_transient_stats *st,
                mrb_diag *d)
 {
-    long n = s->x.b.n;
+    const mrb_system *sys = s->x.b.sys;
+    long nsys = sys->n;
     double t0 = mrb_tbase_clock();
-    double *y = calloc((size_t)(2 * n), sizeof *y);
+    xwin x;
+    memset(&x, 0, sizeof x);
+    x.s = s;
     int rc = -1;
     s->x.out = out;
     s->x.user = user;
     s->x.st = st;
-    if (!y) {
-        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
-        return -1;
+    const cholmod_sparse *mat[3] = {sys->K, s->x.b.C, sys->M};
+    x.y = calloc((size_t)(2 * nsys) + 1, sizeof *x.y);
+    x.acc = mrb_transient_needs_accel(s->x.b.m, an) ? calloc((size_t)nsys + 1, sizeof *x.acc) : NULL;
+    x.Pall = mrb_pattern_union(mat, 3, &x.kcm_all, s->x.b.cc);
+    if (!x.y || !x.Pall || (mrb_transient_needs_accel(s->x.b.m, an) && !x.acc)) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", nsys);
+        goto done;
     }
-    if (mrb_tbase_initial(&s->x.b, an, y, d) || emit(&s->x, 0, y))
+    if (mrb_tbase_initial(&s->x.b, an, x.y, d))
+        goto done;
+    if (mrb_window_init(&x.w, s->x.b.m, sys, x.Pall, x.y, !an->no_window)) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for the window of %ld DOFs", nsys);
+        goto done;
+    }
+    /* the edge's tolerance of the direct method (transient.c, doc/theory.md) */
+    x.qtol = 1e-3 * an->atol;
+    x.vtol = 1e-3 * 100 * an->atol;
+    if (xwin_open(&x, an)) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for the exponential integrator of %ld DOFs, or a mass "
+                  "matrix that is not positive definite", x.w.n);
+        goto done;
+    }
+    if (x.acc && mrb_tbase_accel(&s->x.b, 0, x.y, x.y + nsys, x.acc))
+        goto done;
+    if (mrb_tbase_emit(&s->x.b, out, user, 0, x.y, x.acc))
         goto done;
     mrb_interrupt_begin();
-    double t = 0;
-    int ib = 0;
     rc = 0;
-    for (long k0 = 0; k0 < s->nout && !rc; k0 += CHUNK) {
-        long len = s->nout - k0 < CHUNK ? s->nout - k0 : CHUNK;
+    while (x.kkeep < s->nout && !rc) {
+        long k0 = x.kkeep, len = s->nout - k0 < CHUNK ? s->nout - k0 : CHUNK;
+        int ib = 0;
+        while (ib < s->nb && s->breaks[ib] <= x.tkeep + 1e-12 * (fabs(x.tkeep) + 1))
+            ib++;
         output_times(an, s->nout, s->breaks, s->nb, k0, len, &ib, s->tout);
-        rc = mrb_expint_run(s->e, t, y, s->tout, len, on_output, &s->x);
-        t = s->tout[len - 1];
+        double *xw = malloc(2 * (size_t)(x.w.n ? x.w.n : 1) * sizeof *xw);
+        if (!xw) {
+            rc = -1;
+            break;
+        }
+        memcpy(xw, x.keep, 2 * (size_t)x.w.n * sizeof *xw);
+        rc = mrb_expint_run(x.e, x.tkeep, xw, s->tout, len, xwin_out, &x);
+        free(xw);
+        if (rc == 2) {
+            /* the response reached the edge: a larger window from the last
+               output's state */
+            mrb_window_scatter(&x.w, x.keep, x.y);
+            mrb_window_scatter(&x.w, x.keep + x.w.n, x.y + nsys);
+            if (mrb_window_grow(&x.w) || xwin_open(&x, an)) {
+                mrb_error(d, mrb_noloc, "transient: out of memory for the exponential integrator's window of %ld "
+                          "DOFs", x.w.n);
+                rc = -1;
+                break;
+            }
+            rc = 0;
+        }
     }
     mrb_interrupt_end();
     if (rc < 0)
         mrb_error(d, mrb_noloc, "transient: the exponential integrator failed at t = %.6g s (CHOLMOD could not "
                   "solve with the mass matrix, or the output stopped it)", st->t_reached);
     rc = rc < 0 ? -1 : 0;
-    double fe = mrb_expint_stats(s->e)->fit_err;
-    if (!rc && fe > 0)
+done:
+    xwin_close(&x);
+    if (!rc && x.sum.fit_err > 0)
         mrb_warning(d, an->loc, "transient: the exponential integrator fitted the loads only to %.3g of their size on "
                     "some pieces, not to rtol / 100, because of the roundoff of their values (the sine of a large "
-                    "argument); the response is exact to about that", fe);
-done:
-    take_stats(s, st);
+                    "argument); the response is exact to about that", x.sum.fit_err);
+    take_stats(&x.sum, st);
+    st->window = x.w.n;
+    st->growths = x.w.growths;
     st->wall = mrb_tbase_clock() - t0;
-    free(y);
+    mrb_window_free(&x.w);
+    cholmod_l_free_sparse(&x.Pall, s->x.b.cc);
+    free(x.kcm_all);
+    free(x.y);
+    free(x.acc);
     return rc;
 }
 

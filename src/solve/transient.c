@@ -309,19 +309,10 @@ static int open_window(tsolver *s, const mrb_analysis *an, double t, double tsto
     close_window(s);
     s->n = n;
     s->P = mrb_window_submatrix(&s->w, s->Pall, s->kcm_all, 3, &s->kcm, cc);
-    s->Mw = s->P ? cholmod_l_copy_sparse(s->P, cc) : NULL;
+    s->Mw = s->P ? mrb_window_split(s->P, s->kcm, 3, 2, cc) : NULL;
     s->B = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
     s->f = malloc((size_t)(n ? n : 1) * sizeof *s->f);
     if (!s->Mw || !s->B || !s->f) {
-        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
-        return -1;
-    }
-    double *mx = s->Mw->x;
-    for (long k = 0; k < ((SuiteSparse_long *)s->P->p)[n]; k++)
-        mx[k] = s->kcm[3 * k + 2];
-    /* M on its own pattern (block diagonal without joints): the zeros of
-       P's other entries would give its factor the fill of K's */
-    if (!cholmod_l_drop(0, s->Mw, cc)) {
         mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
         return -1;
     }

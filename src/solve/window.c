@@ -299,3 +299,16 @@ void mrb_window_loads(const mrb_window *w, double t, int side, int with_gravity,
             f[sh->wi[e]] += s * sh->wx[e];
     }
 }
+
+cholmod_sparse *mrb_window_split(const cholmod_sparse *P, const double *vals, int nv, int which, cholmod_common *cc)
+{
+    cholmod_sparse *A = cholmod_l_copy_sparse((cholmod_sparse *)P, cc);
+    if (!A)
+        return NULL;
+    double *x = A->x;
+    for (SuiteSparse_long k = 0; k < ((SuiteSparse_long *)P->p)[P->ncol]; k++)
+        x[k] = vals[(SuiteSparse_long)nv * k + which];
+    if (!cholmod_l_drop(0, A, cc))
+        cholmod_l_free_sparse(&A, cc);
+    return A;
+}

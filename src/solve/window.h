@@ -60,6 +60,12 @@ int mrb_window_grow(mrb_window *w);
 cholmod_sparse *mrb_window_submatrix(const mrb_window *w, const cholmod_sparse *A, const double *vals, int nv,
                                      double **subvals, cholmod_common *cc);
 
+/* The matrix of values `which` (of nv per entry, vals in P's order) on
+ * P's pattern without its zeros: on the window's P of K, C and M, M on its
+ * own pattern (block-diagonal without joints; the zeros of K's entries
+ * would give its factor their fill).  NULL out of memory. */
+cholmod_sparse *mrb_window_split(const cholmod_sparse *P, const double *vals, int nv, int which, cholmod_common *cc);
+
 /* sub[i] = full[idx[i]] and full[idx[i]] = sub[i], for the window's n DOFs;
  * full holds nsys values.  scatter leaves the DOFs outside untouched. */
 void mrb_window_gather(const mrb_window *w, const double *full, double *sub);
