@@ -354,32 +354,27 @@ int mrb_transient_exponential(const mrb_model *m, const mrb_system *sys, const m
 }
 
 /* The frequency the analysis sets moving (rad/s): the largest of the
- * Rayleigh frequencies of the impulse shapes M^-1 f of the load at its
- * breakpoints and output times (either side), and of the initial
- * displacements and velocities. */
+ * Rayleigh frequencies of the impulse shapes M^-1 g of the loads' fixed
+ * shapes g (each load term's, gravity's, each base axis's: the load is a
+ * sum of them times functions of time, window.c), and of the initial
+ * displacements and velocities.  One product a shape, whatever the number
+ * of output times. */
 static double excited(xsetup *s, const mrb_analysis *an, mrb_diag *d)
 {
     long n = s->x.b.n;
-    double *f = malloc((size_t)(4 * n) * sizeof *f), *y = f + n, *last = y + 2 * n, w = 0, lnorm = 0;
-    if (!f)
+    double *f = malloc((size_t)(3 * n + 1) * sizeof *f), *y = f + n, w = 0;
+    mrb_window sh;
+    if (!f || mrb_window_shapes(&sh, s->x.b.m, s->x.b.sys)) {
+        free(f);
         return 0;
-    /* the breakpoints, and up to 4096 times evenly spread */
-    long ns = s->nout < CHUNK ? s->nout : CHUNK;
-    for (long k = 0; k < ns + s->nb; k++)
-        for (int side = -1; side <= 1; side += 2) {
-            load_q(&s->x, k < ns ? an->t_end * (double)(k + 1) / (double)ns : s->breaks[k - ns], side, f);
-            /* a shape only once: most loads are one shape times a function */
-            double fn = 0, dot = 0;
-            for (long i = 0; i < n; i++) {
-                fn += f[i] * f[i];
-                dot += f[i] * last[i];
-            }
-            if (fn == 0 || (lnorm > 0 && dot * dot >= (1 - 1e-12) * fn * lnorm))
-                continue;
-            memcpy(last, f, (size_t)n * sizeof *f);
-            lnorm = fn;
-            w = fmax(w, mrb_expint_rayleigh(s->e, f));
-        }
+    }
+    for (int k = 0; k < sh.nshape; k++) {
+        memset(f, 0, (size_t)n * sizeof *f);
+        for (long e = 0; e < sh.shape[k].nnz; e++)
+            f[sh.shape[k].i[e]] = sh.shape[k].x[e];
+        w = fmax(w, mrb_expint_rayleigh(s->e, f));
+    }
+    mrb_window_free(&sh);
     memset(y, 0, (size_t)(2 * n) * sizeof *y);
     if (an->nic && !mrb_tbase_initial(&s->x.b, an, y, d))
         for (int v = 0; v < 2; v++) {
