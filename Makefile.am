@@ -13,7 +13,7 @@ lib_LTLIBRARIES = libmrb.la
 include_HEADERS = src/mrb.h src/mrb_handle.h src/mrb_design.h src/mrb_transient.h
 
 base_sources = src/base/util.h src/base/util.c src/base/diag.c src/base/linalg.h src/base/linalg.c \
-	src/base/sparse.h src/base/sparse.c src/base/interrupt.c
+	src/base/sparse.h src/base/sparse.c src/base/interrupt.c src/base/fmt.c
 lang_sources = grammar/ast.h grammar/parser.y grammar/lexer.l \
 	src/lang/units.h src/lang/units.c src/lang/eval.h src/lang/eval.c src/lang/value.c \
 	src/lang/call.c src/lang/expr.c src/lang/body.c src/lang/mount.c src/lang/joint.c src/lang/load.c \

@@ -4,7 +4,7 @@
  * characters on a terminal (issue 17, item 1); the torque-roll report's
  * choice of the mode most like a roll about the TRA; and the flat API of
  * flat.c, its handle, matrices, modes, rows and messages (under ASan, with
- * no leak). */
+ * no leak); and mrb_fmt_g against glibc's printf, which rounds exactly. */
 #include "config.h"
 #include "mrb.h"
 #include "mrb_handle.h"
@@ -13,6 +13,9 @@
 #include "check.h"
 #include "fixture.h"
 
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -151,8 +154,67 @@ static void test_flat(void)
     mrb_handle_close(&h);
 }
 
+/* mrb_fmt_g(x, p) must be the text of snprintf's "%.*g" (C11 7.21.6.1,
+ * glibc rounds the exact binary value, ties to even) for every x and p:
+ * random bit patterns over the whole range, random values of each decade
+ * from 1e-40 to 1e40, decimal ties that are exact in binary (k + 1/2 at
+ * every precision, 1234567890125 at 12 digits, 0.125, 2.5), and the
+ * neighbours of the powers of ten and of 9.99..95, where the exponent of
+ * the rounded value changes. */
+static void check_fmt(double x, int p, long *bad)
+{
+    char want[64], got[MRB_FMT_G_SIZE];
+    int nw = snprintf(want, sizeof want, "%.*g", p, x), ng = mrb_fmt_g(got, x, p);
+    if (ng != nw || strcmp(got, want)) {
+        if (*bad < 5)
+            printf("  mrb_fmt_g(%a, %d) = [%s], printf [%s]\n", x, p, got, want);
+        ++*bad;
+    }
+}
+
+static void test_fmt_g(void)
+{
+    long bad = 0, n = 0;
+    uint64_t s = 0x243f6a8885a308d3ULL;
+    for (int i = 0; i < 300000; i++, n++) {
+        s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+        uint64_t bits = s;
+        double x;
+        memcpy(&x, &bits, sizeof x);
+        check_fmt(x, 1 + i % 17, &bad);
+        double u = (double)(s >> 11) / 9007199254740992.0;  /* [0, 1) */
+        check_fmt((i & 1 ? -1 : 1) * (1 + 9 * u) * pow(10, i % 81 - 40), 1 + i % 17, &bad);
+        check_fmt((1 + 9 * u) * pow(10, i % 31 - 15), 12, &bad);
+    }
+    static const double fixed[] = {0.0, -0.0, 0.5, 1.5, 2.5, 0.125, 1234567890125.0, 1e-5, 1e-4, 9.5, 0.0001,
+                                   99999999999.5, 999999999999.5, 9.9999999999995, 0.00099999999999995,
+                                   1e22, 1e23, DBL_MAX, DBL_MIN, 5e-324, INFINITY, -INFINITY, NAN};
+    for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++)
+        for (int p = 0; p <= 18; p++, n++)
+            check_fmt(fixed[i], p, &bad);
+    for (int e = -30; e <= 30; e++)
+        for (int p = 1; p <= 17; p++) {
+            double t = pow(10, e);
+            for (int k = -3; k <= 3; k++, n++) {
+                double x = t;
+                for (int j = 0; j < abs(k); j++)
+                    x = nextafter(x, k < 0 ? 0 : INFINITY);
+                check_fmt(x, p, &bad);
+            }
+            for (int k = 1; k <= 19; k += 2, n++) {             /* the ties (k + 1/2) 10^e, exact for e >= 0 */
+                double x = (k / 2 + 0.5) * t;
+                check_fmt(x, p, &bad);
+                check_fmt(nextafter(x, 0), p, &bad);
+            }
+        }
+    if (bad)
+        printf("  %ld of %ld values differ from printf\n", bad, n);
+    TRUE("mrb_fmt_g writes what printf's %.*g writes", bad == 0);
+}
+
 int main(void)
 {
+    test_fmt_g();
     test_tra_choice();
     test_flat();
     /* CSV (RFC 4180; OWASP's advice on formula injection) */

@@ -85,6 +85,11 @@ void mrb_tmp_cleanup(void);
 /* The status of a process that ran out of memory (mrb_xmalloc). */
 #define MRB_EXIT_NOMEM 5
 
+/* x as snprintf(buf, MRB_FMT_G_SIZE, "%.*g", prec, x) writes it, the same
+ * characters, several times faster (fmt.c); returns the length. */
+#define MRB_FMT_G_SIZE 32
+int mrb_fmt_g(char *buf, double x, int prec);
+
 /* Best near match of name among cand[0..n-1], or NULL. */
 const char *mrb_suggest(const char *name, const char *const *cand, size_t n);
 

@@ -124,7 +124,7 @@ static int strain_energy(FILE *f, const mrb_model *m, const mrb_system *sys, con
                 mrb_csv_field(o.f, op->name(m, i));
                 fprintf(o.f, ",%s", op->kind);
                 for (int k = 0; k < nm; k++)
-                    fprintf(o.f, ",%.10g", se[(size_t)k * (size_t)ne + e]);
+                    mrb_csv_g(o.f, se[(size_t)k * (size_t)ne + e], 10);
                 fprintf(o.f, "\n");
             }
             rc = mrb_out_commit(&o, d);
@@ -234,7 +234,7 @@ int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mr
                         mrb_csv_field(o.f, mrb_dof_label(m, i, lab, sizeof lab));
                         fprintf(o.f, ",%s", w == 1 ? unit_of[i % 6] : "%");
                         for (int k = 0; k < r.nmodes; k++)
-                            fprintf(o.f, ",%.12g", src[(size_t)k * (size_t)n + i]);
+                            mrb_csv_g(o.f, src[(size_t)k * (size_t)n + i], 12);
                         fprintf(o.f, "\n");
                     }
                 }

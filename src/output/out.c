@@ -144,6 +144,14 @@ void mrb_csv_field(FILE *f, const char *s)
     fputc('"', f);
 }
 
+void mrb_csv_g(FILE *f, double x, int prec)
+{
+    char buf[MRB_FMT_G_SIZE + 1];
+    buf[0] = ',';
+    int n = mrb_fmt_g(buf + 1, x, prec);
+    fwrite(buf, 1, (size_t)n + 1, f);
+}
+
 char *mrb_path_join(const char *dir, const char *name)
 {
     char *p = mrb_xmalloc(strlen(dir) + strlen(name) + 2);

@@ -17,6 +17,8 @@ int mrb_out_open(mrb_out *o, const char *path, mrb_diag *d);
 /* Write s as one CSV field: quoted when it holds a comma (c[3,4].x), and
  * inert in a spreadsheet (a field that would start a formula starts with '). */
 void mrb_csv_field(FILE *f, const char *s);
+/* ",x" with x as "%.*g" writes it (mrb_fmt_g: the same text, faster). */
+void mrb_csv_g(FILE *f, double x, int prec);
 
 /* The same for dir/name. */
 int mrb_out_open_in(mrb_out *o, const char *dir, const char *name, mrb_diag *d);
