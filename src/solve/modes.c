@@ -139,36 +139,45 @@ int mrb_mode_rigid(const mrb_system *sys, const double *phi, double *work, doubl
 
 int mrb_mode_strain_energy(const mrb_model *m, const mrb_system *sys, const mrb_modal *r, double *se)
 {
-    int ne = mrb_element_total(m);
+    int ne = mrb_element_total(m), nm = r->nmodes;
     long n = r->n;
-    for (int k = 0; k < r->nmodes; k++) {
-        const double *phi = r->phi + (size_t)k * (size_t)n;
-        double *out = se + (size_t)k * (size_t)ne;
-        /* each element's 1/2 phi' K_e phi from its own stamp */
-        double total = 0;
-        for (int e = 0; e < ne; e++) {
-            int i;
-            const mrb_element_ops *op = mrb_element_at(m, e, &i);
-            out[e] = 0;
-            if (!op->stamps(m, i, MRB_STAMP_K))
-                continue;
-            cholmod_triplet *T = cholmod_l_allocate_triplet((size_t)n, (size_t)n, (size_t)op->nnz(m, i) + 1, 1,
-                                                            CHOLMOD_REAL, sys->cc);
-            if (!T)
-                return -1;
-            op->stamp(m, i, MRB_STAMP_K, T);
-            const SuiteSparse_long *ti = T->i, *tj = T->j;
-            const double *tx = T->x;
+    double *total = calloc((size_t)(nm > 0 ? nm : 1), sizeof *total);
+    if (!total)
+        return -1;
+    /* each element's 1/2 phi' K_e phi from its own stamp, stamped once for
+       all the modes */
+    for (int e = 0; e < ne; e++) {
+        int i;
+        const mrb_element_ops *op = mrb_element_at(m, e, &i);
+        for (int k = 0; k < nm; k++)
+            se[(size_t)k * (size_t)ne + e] = 0;
+        if (!op->stamps(m, i, MRB_STAMP_K))
+            continue;
+        cholmod_triplet *T = cholmod_l_allocate_triplet((size_t)n, (size_t)n, (size_t)op->nnz(m, i) + 1, 1,
+                                                        CHOLMOD_REAL, sys->cc);
+        if (!T) {
+            free(total);
+            return -1;
+        }
+        op->stamp(m, i, MRB_STAMP_K, T);
+        const SuiteSparse_long *ti = T->i, *tj = T->j;
+        const double *tx = T->x;
+        for (int k = 0; k < nm; k++) {
+            const double *phi = r->phi + (size_t)k * (size_t)n;
             double u = 0;
             for (size_t z = 0; z < T->nnz; z++)
                 u += (ti[z] == tj[z] ? 0.5 : 1) * tx[z] * phi[ti[z]] * phi[tj[z]];
-            cholmod_l_free_triplet(&T, sys->cc);
-            out[e] = u;
-            total += u;
+            se[(size_t)k * (size_t)ne + e] = u;
+            total[k] += u;
         }
-        for (int e = 0; e < ne; e++)
-            out[e] = r->lambda[k] > 0 && total > 0 ? 100 * out[e] / total : 0;
+        cholmod_l_free_triplet(&T, sys->cc);
     }
+    for (int k = 0; k < nm; k++)
+        for (int e = 0; e < ne; e++) {
+            double *out = se + (size_t)k * (size_t)ne + e;
+            *out = r->lambda[k] > 0 && total[k] > 0 ? 100 * *out / total[k] : 0;
+        }
+    free(total);
     return 0;
 }
 
