@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/mman.h>
 
 /* ARPACK and BLAS (Fortran: the lengths of the strings come last) */
 extern void dsaupd_(int *ido, const char *bmat, const int *n, const char *which, const int *nev,
@@ -55,11 +56,13 @@ typedef struct lz {
     int in;                     /* n as ARPACK's and BLAS's int */
     double scale;               /* max_i K_ii / M_ii */
     double sigma;
-    cholmod_sparse *A;          /* K - s M on the pattern of K + M */
+    cholmod_sparse *A;          /* P (K - s M) P' on the pattern of P (K + M) P' */
     SuiteSparse_long *mapK, *mapM;  /* where K's and M's entries sit in A */
-    cholmod_factor *Lsym;       /* symbolic LDL' of A */
+    SuiteSparse_long *perm;     /* P: row i of A is DOF perm[i] */
+    cholmod_factor *Lsym;       /* symbolic LDL' of A in its own (natural) order */
     cholmod_factor *Ls, *Lc;    /* K - sigma M; K - s M for the Sturm counts */
     cholmod_dense *B, *X, *Y, *E;
+    double *w0;                 /* n: the right-hand side before P */
     double *phi, *lam;          /* the modes found: n x p, M-orthonormal, lam ascending after ritz() */
     int p, cap;
     double *w1, *w2, *c;        /* n, n and cap of workspace */
@@ -132,7 +135,7 @@ static void project(lz *z, double *v, const double *Mv)
 static int op(lz *z, const double *x, const double *Bx, double *y)
 {
     size_t bytes = (size_t)z->n * sizeof *y;
-    double *b = z->B->x;
+    double *b = z->w0, *pb = z->B->x;
     const cholmod_sparse *M = z->sys->M;
     if (z->p) {
         if (!Bx) {
@@ -143,18 +146,41 @@ static int op(lz *z, const double *x, const double *Bx, double *y)
         project(z, z->w2, Bx);
         mrb_sym_mult(M, z->w2, b);
     } else if (Bx)
-        memcpy(b, Bx, bytes);
+        b = (double *)Bx;
     else
         mrb_sym_mult(M, x, b);
+    const SuiteSparse_long *perm = z->perm;
+    for (long i = 0; i < z->n; i++)
+        pb[i] = b[perm[i]];
     if (!cholmod_l_solve2(CHOLMOD_A, z->Ls, z->B, NULL, &z->X, NULL, &z->Y, &z->E, z->cc))
         return -1;
     z->nsolve++;
-    memcpy(y, z->X->x, bytes);
+    const double *px = z->X->x;
+    for (long i = 0; i < z->n; i++)
+        y[perm[i]] = px[i];
     if (z->p) {
         mrb_sym_mult(M, y, z->w1);
         project(z, y, z->w1);
     }
     return 0;
+}
+
+/* An array of many MB on transparent huge pages where the kernel gives
+ * them for the asking (THP "madvise"): the Lanczos basis and the modes are
+ * hundreds of MB written once from fresh memory, and on a virtual machine
+ * every 4 KiB page fault is costly.  Free with free(). */
+static void *big_alloc(size_t bytes)
+{
+    const size_t huge = (size_t)2 << 20;
+    if (bytes < 4 * huge)
+        return malloc(bytes);
+    void *p = NULL;
+    if (posix_memalign(&p, huge, bytes))
+        return NULL;
+#ifdef MADV_HUGEPAGE
+    madvise(p, bytes / huge * huge, MADV_HUGEPAGE);     /* advice only: a refusal is harmless */
+#endif
+    return p;
 }
 
 /* Room for k more modes. */
@@ -163,9 +189,12 @@ static int grow(lz *z, int k)
     if (z->p + k <= z->cap)
         return 0;
     int cap = z->p + k + EXTRA;
-    double *phi = realloc(z->phi, (size_t)z->n * (size_t)cap * sizeof *phi);
+    double *phi = big_alloc((size_t)z->n * (size_t)cap * sizeof *phi);
     if (!phi)
         return -1;
+    if (z->p)
+        memcpy(phi, z->phi, (size_t)z->n * (size_t)z->p * sizeof *phi);
+    free(z->phi);
     z->phi = phi;
     double *lam = realloc(z->lam, (size_t)cap * sizeof *lam), *c = lam ? realloc(z->c, (size_t)cap * sizeof *c) : NULL;
     if (lam)
@@ -213,7 +242,7 @@ static int arpack_round(lz *z, int nev, int ncv, int maxit, int first, mrb_diag 
 {
     long n = z->n;
     int lworkl = ncv * (ncv + 8), added = -1;
-    double *resid = malloc((size_t)n * sizeof *resid), *v = malloc((size_t)n * (size_t)ncv * sizeof *v);
+    double *resid = malloc((size_t)n * sizeof *resid), *v = big_alloc((size_t)n * (size_t)ncv * sizeof *v);
     double *workd = malloc(3 * (size_t)n * sizeof *workd), *workl = malloc((size_t)lworkl * sizeof *workl);
     double *dv = malloc((size_t)ncv * sizeof *dv);
     int *select = malloc((size_t)ncv * sizeof *select);
@@ -423,6 +452,63 @@ static double omega2_scale(const mrb_system *sys)
     return scale > 0 ? scale : 1;       /* no stiffness at all: every mode is rigid */
 }
 
+/* The pattern A = P (K + M) P', upper, with P the fill-reducing order of
+ * CHOLMOD's analysis of K + M, the maps of K's and M's entries into it,
+ * and A's symbolic factor in A's own order.  Every factorisation then
+ * takes A as it stands, where with the order kept in the factor each one
+ * would first permute K - s M (two transposes of the whole matrix). */
+static int permuted_pattern(lz *z)
+{
+    cholmod_common *cc = z->cc;
+    long n = z->n;
+    double one[2] = {1, 0};
+    cholmod_sparse *A0 = cholmod_l_add(z->sys->K, z->sys->M, one, one, 1, 1, cc), *T = NULL;
+    cholmod_factor *L0 = A0 ? cholmod_l_analyze(A0, cc) : NULL;
+    SuiteSparse_long *at = NULL;
+    int rc = -1;
+    if (!L0)
+        goto done;
+    z->perm = malloc((size_t)n * sizeof *z->perm);
+    SuiteSparse_long nz = ((SuiteSparse_long *)A0->p)[n];
+    at = malloc((size_t)(nz > 0 ? nz : 1) * sizeof *at);
+    if (!z->perm || !at)
+        goto done;
+    memcpy(z->perm, L0->Perm, (size_t)n * sizeof *z->perm);
+    double *x0 = A0->x;
+    for (SuiteSparse_long k = 0; k < nz; k++)
+        x0[k] = (double)k;                     /* each entry carries its position through P */
+    T = cholmod_l_ptranspose(A0, 1, z->perm, NULL, 0, cc);     /* tril (P A0 P') */
+    z->A = T ? cholmod_l_transpose(T, 1, cc) : NULL;          /* triu */
+    if (!z->A || ((SuiteSparse_long *)z->A->p)[n] != nz)
+        goto done;
+    const double *x = z->A->x;
+    for (SuiteSparse_long q = 0; q < nz; q++)
+        at[(SuiteSparse_long)x[q]] = q;
+    z->mapK = mrb_pattern_map(z->sys->K, A0);
+    z->mapM = mrb_pattern_map(z->sys->M, A0);
+    if (!z->mapK || !z->mapM)
+        goto done;
+    for (SuiteSparse_long k = 0; k < ((SuiteSparse_long *)z->sys->K->p)[n]; k++)
+        z->mapK[k] = at[z->mapK[k]];
+    for (SuiteSparse_long k = 0; k < ((SuiteSparse_long *)z->sys->M->p)[n]; k++)
+        z->mapM[k] = at[z->mapM[k]];
+    int nmethods = cc->nmethods, ordering = cc->method[0].ordering, postorder = cc->postorder;
+    cc->nmethods = 1;
+    cc->method[0].ordering = CHOLMOD_NATURAL;
+    cc->postorder = 0;
+    z->Lsym = cholmod_l_analyze(z->A, cc);
+    cc->nmethods = nmethods;
+    cc->method[0].ordering = ordering;
+    cc->postorder = postorder;
+    rc = z->Lsym && z->Lsym->ordering == CHOLMOD_NATURAL ? 0 : -1;
+done:
+    cholmod_l_free_sparse(&A0, cc);
+    cholmod_l_free_sparse(&T, cc);
+    cholmod_l_free_factor(&L0, cc);
+    free(at);
+    return rc;
+}
+
 /* Set up the solver: the scale, the shift and the factor of K - sigma M.
  * A default shift that turns out not to leave K - sigma M positive
  * definite (roundoff in a singular K) moves down 100 times, at most 3
@@ -440,15 +526,11 @@ static int setup(lz *z, const mrb_system *sys, double shift, mrb_diag *d)
         return -1;
     }
     cholmod_common *cc = z->cc;
-    double one[2] = {1, 0};
-    z->A = cholmod_l_add(sys->K, sys->M, one, one, 1, 1, cc);
-    z->mapK = z->A ? mrb_pattern_map(sys->K, z->A) : NULL;
-    z->mapM = z->A ? mrb_pattern_map(sys->M, z->A) : NULL;
-    z->Lsym = z->A ? cholmod_l_analyze(z->A, cc) : NULL;
     z->B = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
+    z->w0 = malloc((size_t)n * sizeof *z->w0);
     z->w1 = malloc((size_t)n * sizeof *z->w1);
     z->w2 = malloc((size_t)n * sizeof *z->w2);
-    if (!z->mapK || !z->mapM || !z->Lsym || !z->B || !z->w1 || !z->w2) {
+    if (permuted_pattern(z) || !z->B || !z->w0 || !z->w1 || !z->w2) {
         mrb_error(d, mrb_noloc, "modal: out of memory for the sparse eigensolver (%ld DOFs)", n);
         return -1;
     }
@@ -768,6 +850,7 @@ done:
     cholmod_l_free_sparse(&z.A, cc);
     free(z.mapK);
     free(z.mapM);
+    free(z.perm);
     cholmod_l_free_factor(&z.Lsym, cc);
     cholmod_l_free_factor(&z.Ls, cc);
     cholmod_l_free_factor(&z.Lc, cc);
@@ -778,6 +861,7 @@ done:
     free(z.phi);
     free(z.lam);
     free(z.c);
+    free(z.w0);
     free(z.w1);
     free(z.w2);
     return status;
