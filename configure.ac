@@ -103,11 +103,29 @@ AC_CHECK_HEADERS([matio.h], [],
 AC_SEARCH_LIBS([Mat_CreateVer], [matio], [],
   [AC_MSG_ERROR([libmatio not found: install the Debian package 'libmatio-dev'])])
 
-dnl ---- LAPACK (dense symmetric eigenproblems) ------------------------------
-AC_SEARCH_LIBS([dsygvd_], [lapack], [],
-  [AC_MSG_ERROR([LAPACK not found: install the Debian package 'liblapack-dev'])])
-AC_SEARCH_LIBS([dgemm_], [blas], [],
-  [AC_MSG_ERROR([BLAS not found: install the Debian package 'libblas-dev'])])
+dnl ---- BLAS and LAPACK (dense eigenproblems, ARPACK's vector work) ----------
+dnl --with-openblas links OpenBLAS (Debian's libopenblas-dev, which carries
+dnl LAPACK too) instead of the reference BLAS and LAPACK: the dense modal
+dnl solver of 3000 DOFs runs 7 times faster on it (bench/README.md), and
+dnl linked directly its routines also serve ARPACK and CHOLMOD, whatever
+dnl libblas.so.3 the system's alternatives point to.  Not yet the default:
+dnl the coupled modal transient of a mount of 1e20 N/m or more
+dnl (tests/test_modaltrans) is at the mercy of the rounding of dgemm.
+AC_ARG_WITH([openblas], [AS_HELP_STRING([--with-openblas],
+  [link OpenBLAS instead of the reference BLAS and LAPACK])])
+mrb_blas=reference
+AS_IF([test "x$with_openblas" = "xyes"],
+  [AC_CHECK_LIB([openblas], [dsygvd_], [LIBS="-lopenblas $LIBS"; mrb_blas=OpenBLAS],
+     [AC_MSG_ERROR([--with-openblas: OpenBLAS not found: install the Debian package 'libopenblas-dev'])])])
+AS_IF([test "x$mrb_blas" = "xreference" && test "x$with_openblas" != "xno"],
+  [AC_CHECK_LIB([openblas], [dsygvd_],
+     [AC_MSG_NOTICE([OpenBLAS is installed but not linked: configure --with-openblas links it])])])
+AS_IF([test "x$mrb_blas" = "xreference"],
+  [AC_SEARCH_LIBS([dsygvd_], [lapack], [],
+     [AC_MSG_ERROR([LAPACK not found: install the Debian package 'liblapack-dev'])])
+   AC_SEARCH_LIBS([dgemm_], [blas], [],
+     [AC_MSG_ERROR([BLAS not found: install the Debian package 'libblas-dev'])])])
+AC_MSG_NOTICE([BLAS and LAPACK: $mrb_blas])
 
 dnl ---- NLopt (the design optimisation, analysis optimize) --------------------
 AC_CHECK_HEADERS([nlopt.h], [],
