@@ -46,11 +46,14 @@ static int digits(double ax, int prec, int *e, uint64_t *q)
             (*e)++;
             continue;
         }
-        uint64_t t = (uint64_t)r;
-        long double frac = r - (long double)t, err = r * 0x1p-61L;
-        if (fabsl(frac - 0.5L) <= err)
+        /* r to the nearest integer by adding 2^63 (where the spacing of
+           long doubles is 1) and taking it away again, both exact but the
+           rounding: no change of the x87 rounding mode, as a conversion
+           to an integer type would make */
+        long double n = (r + 0x1p63L) - 0x1p63L, frac = r - n, err = r * 0x1p-61L;
+        if (fabsl(fabsl(frac) - 0.5L) <= err)
             return 0;                           /* a midpoint, or too near one */
-        t += frac > 0.5L;
+        uint64_t t = prec <= 15 ? (uint64_t)(double)n : (uint64_t)n;   /* n < 2^53: the double is exact */
         if (t < u10[prec - 1])
             return 0;                           /* below the range by a hair: printf decides */
         if (t == u10[prec]) {
@@ -72,15 +75,21 @@ int mrb_fmt_g(char *buf, double x, int prec)
         return (int)(stpcpy(buf, signbit(x) ? "-0" : "0") - buf);
     if (prec > 17 || LDBL_MANT_DIG < 64 || !(ax >= 1e-290 && ax <= 1e290))
         return snprintf(buf, MRB_FMT_G_SIZE, "%.*g", prec, x);
-    int e = (int)floor(log10(ax));
+    int e = (int)floor((ilogb(ax) + 1) * 0.30102999566398120);  /* floor(log10 ax) or one above; digits() steps */
     uint64_t q;
     if (!digits(ax, prec, &e, &q))
         return snprintf(buf, MRB_FMT_G_SIZE, "%.*g", prec, x);
+    static const char pairs[201] = "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+                                   "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+                                   "8081828384858687888990919293949596979899";
     char d[20];
-    for (int i = prec - 1; i >= 0; i--) {
-        d[i] = (char)('0' + q % 10);
-        q /= 10;
+    int i = prec;
+    for (; i >= 2; i -= 2) {                    /* two digits a division */
+        memcpy(d + i - 2, pairs + 2 * (q % 100), 2);
+        q /= 100;
     }
+    if (i)
+        d[0] = (char)('0' + q);
     int nd = prec;
     char *p = buf;
     if (x < 0)
