@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 /* Out of memory where no caller could recover: say so, remove the
  * temporary files of the results being written, and end with status 5. */
@@ -345,4 +346,18 @@ void mrb_fputs_printable(FILE *f, const char *s)
 {
     for (; *s; s++)
         fputc(control((unsigned char)*s) ? '?' : *s, f);
+}
+
+void *mrb_big_alloc(size_t bytes)
+{
+    const size_t huge = (size_t)2 << 20;
+    if (bytes < 4 * huge)
+        return malloc(bytes);
+    void *p = NULL;
+    if (posix_memalign(&p, huge, bytes))
+        return NULL;
+#ifdef MADV_HUGEPAGE
+    madvise(p, bytes / huge * huge, MADV_HUGEPAGE);     /* advice only: a refusal is harmless */
+#endif
+    return p;
 }

@@ -12,6 +12,12 @@ void *mrb_xcalloc(size_t n, size_t size);
 void *mrb_xrealloc(void *p, size_t n);
 char *mrb_xstrdup(const char *s);
 char *mrb_xstrndup(const char *s, size_t n);   /* at most n bytes of s */
+/* malloc for an array of many MB written once from fresh memory (a
+ * Lanczos basis, mode shapes): on transparent huge pages where the kernel
+ * gives them for the asking (THP "madvise"), 2 MiB a page fault instead of
+ * 4 KiB, which on a virtual machine saves seconds at 10^5 bodies.  NULL
+ * when out of memory; free with free(). */
+void *mrb_big_alloc(size_t bytes);
 
 /* Growing, always NUL-terminated string. */
 typedef struct mrb_buf {

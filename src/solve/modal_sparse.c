@@ -8,6 +8,7 @@
  * analysis) states the rules. */
 #include "config.h"
 #include "mrb.h"
+#include "base/util.h"
 #include "solve/dense.h"
 #include "solve/modal.h"
 
@@ -18,7 +19,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <sys/mman.h>
 
 /* ARPACK and BLAS (Fortran: the lengths of the strings come last) */
 extern void dsaupd_(int *ido, const char *bmat, const int *n, const char *which, const int *nev,
@@ -165,31 +165,13 @@ static int op(lz *z, const double *x, const double *Bx, double *y)
     return 0;
 }
 
-/* An array of many MB on transparent huge pages where the kernel gives
- * them for the asking (THP "madvise"): the Lanczos basis and the modes are
- * hundreds of MB written once from fresh memory, and on a virtual machine
- * every 4 KiB page fault is costly.  Free with free(). */
-static void *big_alloc(size_t bytes)
-{
-    const size_t huge = (size_t)2 << 20;
-    if (bytes < 4 * huge)
-        return malloc(bytes);
-    void *p = NULL;
-    if (posix_memalign(&p, huge, bytes))
-        return NULL;
-#ifdef MADV_HUGEPAGE
-    madvise(p, bytes / huge * huge, MADV_HUGEPAGE);     /* advice only: a refusal is harmless */
-#endif
-    return p;
-}
-
 /* Room for k more modes. */
 static int grow(lz *z, int k)
 {
     if (z->p + k <= z->cap)
         return 0;
     int cap = z->p + k + EXTRA;
-    double *phi = big_alloc((size_t)z->n * (size_t)cap * sizeof *phi);
+    double *phi = mrb_big_alloc((size_t)z->n * (size_t)cap * sizeof *phi);
     if (!phi)
         return -1;
     if (z->p)
@@ -242,7 +224,7 @@ static int arpack_round(lz *z, int nev, int ncv, int maxit, int first, mrb_diag 
 {
     long n = z->n;
     int lworkl = ncv * (ncv + 8), added = -1;
-    double *resid = malloc((size_t)n * sizeof *resid), *v = big_alloc((size_t)n * (size_t)ncv * sizeof *v);
+    double *resid = malloc((size_t)n * sizeof *resid), *v = mrb_big_alloc((size_t)n * (size_t)ncv * sizeof *v);
     double *workd = malloc(3 * (size_t)n * sizeof *workd), *workl = malloc((size_t)lworkl * sizeof *workl);
     double *dv = malloc((size_t)ncv * sizeof *dv);
     int *select = malloc((size_t)ncv * sizeof *select);

@@ -4,6 +4,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "base/linalg.h"
+#include "base/util.h"
 #include "solve/dense.h"
 #include "solve/modal.h"
 #include "element/element.h"
@@ -30,8 +31,8 @@ int mrb_modal_alloc(mrb_modal *r, long n, int nmodes)
     r->nmodes = nmodes;
     r->freq = malloc((size_t)nmodes * sizeof *r->freq);
     r->lambda = malloc((size_t)nmodes * sizeof *r->lambda);
-    r->phi = malloc((size_t)n * (size_t)nmodes * sizeof *r->phi);
-    r->energy = malloc((size_t)n * (size_t)nmodes * sizeof *r->energy);
+    r->phi = mrb_big_alloc((size_t)n * (size_t)nmodes * sizeof *r->phi);
+    r->energy = mrb_big_alloc((size_t)n * (size_t)nmodes * sizeof *r->energy);
     if (!r->freq || !r->lambda || !r->phi || !r->energy) {
         mrb_modal_free(r);
         return -1;
@@ -73,7 +74,7 @@ int mrb_modal_expand(const mrb_system *sys, mrb_modal *r)
         return 0;
     long nf = sys->nfull;
     size_t nm = (size_t)r->nmodes;
-    double *phi = malloc((size_t)nf * nm * sizeof *phi + 1), *en = malloc((size_t)nf * nm * sizeof *en + 1);
+    double *phi = mrb_big_alloc((size_t)nf * nm * sizeof *phi + 1), *en = mrb_big_alloc((size_t)nf * nm * sizeof *en + 1);
     double *work = malloc((size_t)nf * sizeof *work);
     if (!phi || !en || !work) {
         free(phi);
