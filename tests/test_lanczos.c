@@ -4,7 +4,8 @@
  * fixed-fixed chain of 20000 bodies, the rigid-body modes of a free model
  * and of a mechanism above the dense limit, modes that ARPACK missed
  * (dropped on purpose) found again, mass normalisation and residuals of
- * every mode, and its refusals. */
+ * every mode, and its refusals; and mrb_sym_add, which forms the pattern
+ * of K + M it factors, against the dense sum and cholmod_l_add. */
 #include "config.h"
 #include "mrb.h"
 #include "check.h"
@@ -12,6 +13,8 @@
 #include "solve/dense.h"
 #include "solve/modal.h"
 
+#include <float.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -203,6 +206,50 @@ static void test_against_dense(void)
     }
 }
 
+/* a A + b B by mrb_sym_add: every entry the dense a A + b B to the
+ * roundoff of one sum (2 eps of the largest term; exact unless the
+ * compiler fuses a product into the sum), the pattern the union of the
+ * two, as cholmod_l_add's, each column sorted. */
+static void check_sym_add(const mrb_system *sys, const cholmod_sparse *A, const cholmod_sparse *B, double a,
+                          double b, const char *what)
+{
+    long n = sys->n;
+    cholmod_sparse *S = mrb_sym_add(A, B, a, b, sys->cc);
+    double ca[2] = {a, 0}, cb[2] = {b, 0};
+    cholmod_sparse *R = cholmod_l_add((cholmod_sparse *)A, (cholmod_sparse *)B, ca, cb, 1, 1, sys->cc);
+    if (!TRUE(what, S && R))
+        return;
+    const SuiteSparse_long *sp = S->p, *si = S->i, *rp = R->p, *ri = R->i;
+    int same = sp[n] == rp[n] && S->stype == A->stype && S->sorted && S->packed;
+    for (long k = 0; same && k < sp[n]; k++)
+        same = si[k] == ri[k];
+    for (long j = 0; same && j <= n; j++)
+        same = sp[j] == rp[j];
+    TRUE(what, same);
+    double *Sd = mrb_dense_sym(S, n), *Ad = mrb_dense_sym(A, n), *Bd = mrb_dense_sym(B, n);
+    double worst = 0, big = 0;
+    for (long i = 0; i < n * n; i++) {
+        worst = fmax(worst, fabs(Sd[i] - (a * Ad[i] + b * Bd[i])));
+        big = fmax(big, fabs(a * Ad[i]) + fabs(b * Bd[i]));
+    }
+    CLOSE(what, worst, 0, 0, 2 * DBL_EPSILON * big);
+    free(Sd);
+    free(Ad);
+    free(Bd);
+    cholmod_l_free_sparse(&S, sys->cc);
+    cholmod_l_free_sparse(&R, sys->cc);
+}
+
+static void test_sym_add(void)
+{
+    fixture fx;
+    if (setup_chain(&fx, 40, 1e4, 3000, 0.02, 1, 1)) {
+        check_sym_add(&fx.sys, fx.sys.K, fx.sys.M, 1, 1, "K + M by mrb_sym_add");
+        check_sym_add(&fx.sys, fx.sys.M, fx.sys.K, -0.25, 3, "-M / 4 + 3 K by mrb_sym_add");
+        teardown(&fx);
+    }
+}
+
 static int cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -341,6 +388,7 @@ static void test_refusals(void)
 int main(void)
 {
     test_refusals();
+    test_sym_add();
     test_against_dense();
     test_missed();
     test_free();

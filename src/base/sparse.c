@@ -72,6 +72,39 @@ SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse 
     return map;
 }
 
+cholmod_sparse *mrb_sym_add(const cholmod_sparse *A, const cholmod_sparse *B, double a, double b,
+                            cholmod_common *cc)
+{
+    double ca[2] = {a, 0}, cb[2] = {b, 0};
+    if (!A->sorted || !A->packed || !B->sorted || !B->packed || A->ncol != B->ncol || A->stype != B->stype)
+        return cholmod_l_add((cholmod_sparse *)A, (cholmod_sparse *)B, ca, cb, 1, 1, cc);
+    const SuiteSparse_long *ap = A->p, *ai = A->i, *bp = B->p, *bi = B->i;
+    const double *ax = A->x, *bx = B->x;
+    long n = (long)A->ncol;
+    cholmod_sparse *C = cholmod_l_allocate_sparse(A->nrow, A->ncol, (size_t)(ap[n] + bp[n]), 1, 1, A->stype,
+                                                  CHOLMOD_REAL, cc);
+    if (!C)
+        return NULL;
+    SuiteSparse_long *cp = C->p, *ci = C->i, q = 0;
+    double *cx = C->x;
+    for (long j = 0; j < n; j++) {             /* merge the two sorted columns */
+        cp[j] = q;
+        SuiteSparse_long k = ap[j], l = bp[j];
+        while (k < ap[j + 1] || l < bp[j + 1]) {
+            SuiteSparse_long r = l == bp[j + 1] || (k < ap[j + 1] && ai[k] < bi[l]) ? ai[k] : bi[l];
+            double v = 0;
+            if (k < ap[j + 1] && ai[k] == r)
+                v += a * ax[k++];
+            if (l < bp[j + 1] && bi[l] == r)
+                v += b * bx[l++];
+            ci[q] = r;
+            cx[q++] = v;
+        }
+    }
+    cp[n] = q;
+    return C;
+}
+
 int mrb_sparse_finite(const cholmod_sparse *A)
 {
     if (!A)

@@ -15,6 +15,13 @@ void mrb_sym_mult_abs(const struct cholmod_sparse_struct *A, const double *x, do
  * is not in P or out of memory. */
 SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse *P);
 
+/* a A + b B for two matrices of the same shape and stype, in one pass
+ * when both are packed with sorted columns (what mrb_assemble builds),
+ * else by cholmod_l_add; the result is sorted and packed.  NULL when out
+ * of memory. */
+cholmod_sparse *mrb_sym_add(const cholmod_sparse *A, const cholmod_sparse *B, double a, double b,
+                            cholmod_common *cc);
+
 /* Are all of A's stored entries finite?  (NULL: yes.) */
 int mrb_sparse_finite(const cholmod_sparse *A);
 

@@ -443,8 +443,7 @@ static int permuted_pattern(lz *z)
 {
     cholmod_common *cc = z->cc;
     long n = z->n;
-    double one[2] = {1, 0};
-    cholmod_sparse *A0 = cholmod_l_add(z->sys->K, z->sys->M, one, one, 1, 1, cc), *T = NULL;
+    cholmod_sparse *A0 = mrb_sym_add(z->sys->K, z->sys->M, 1, 1, cc), *T = NULL;
     cholmod_factor *L0 = A0 ? cholmod_l_analyze(A0, cc) : NULL;
     SuiteSparse_long *at = NULL;
     int rc = -1;
