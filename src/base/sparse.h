@@ -23,6 +23,13 @@ SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse 
 #define MRB_UNION_MAX 4
 cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *A, int na, double **vals, cholmod_common *cc);
 
+/* a A + b B for two matrices of the same shape and stype, in one pass
+ * when both are packed with sorted columns (what mrb_assemble builds),
+ * else by cholmod_l_add; the result is sorted and packed.  NULL when out
+ * of memory. */
+cholmod_sparse *mrb_sym_add(const cholmod_sparse *A, const cholmod_sparse *B, double a, double b,
+                            cholmod_common *cc);
+
 /* Are all of A's stored entries finite?  (NULL: yes.) */
 int mrb_sparse_finite(const cholmod_sparse *A);
 
