@@ -515,6 +515,7 @@ done:
         free(c.tr[k]);
     free(c.travel.beyond);
     free(c.travel.peak);
+    free(c.travel.with);
     mrb_reactions_free(&c.re);
     return rc;
 }

@@ -764,6 +764,7 @@ done:
     free(c.react);
     free(c.travel.beyond);
     free(c.travel.peak);
+    free(c.travel.with);
     free(c.siglab);
     free(c.sigkind);
     free(c.sigi);
