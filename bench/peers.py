@@ -224,7 +224,13 @@ def run_mrb(n, d, repeats, cheap):
         if wall > cheap:
             break
     wall, mib, out = best
-    m = re.search(r"(\d+) steps", out)
+    # the method mrb ran (its report's first line after the header) and its work
+    m = re.search(r"IDA: (\d+) steps", out)
+    e = re.search(r"exponential \(.*?(\d+) products with A", out)
+    w = re.search(r"moving window: (\d+) of (\d+) DOFs", out)
+    work = ("IDA, %s steps" % m.group(1)) if m else ("exponential, %s products" % e.group(1)) if e else None
+    if work and w:
+        work += ", window %s of %s DOFs" % (w.group(1), w.group(2))
     csv = os.path.join(d, "transient.csv")
     head = open(csv).readline().strip().split(",")
     names = [re.sub(r" \[.*\]$", "", h) for h in head]
@@ -236,7 +242,7 @@ def run_mrb(n, d, repeats, cheap):
     if missing:
         sys.exit("peers.py: %s has no column %s" % (csv, ", ".join(missing)))
     y = data[:, [names.index(lab) for lab in LABELS]]
-    return dict(wall=wall, mib=mib, steps=int(m.group(1)) if m else None, y=y)
+    return dict(wall=wall, mib=mib, steps=work, y=y)
 
 
 # ---- the peers ---------------------------------------------------------------
@@ -426,10 +432,10 @@ def table():
             cell(o, lambda p: "%.1f" % (p["secs"] / r["wall"])),
             cell(s, lambda p: "%.1f" % (p["secs"] / r["wall"])),
             w["err_mrb"], cell(o, lambda p: "%.1e" % p["err"]), cell(s, lambda p: "%.1e" % p["err"])))
-    print("\nThe same runs: mrb's steps (from its report), the peers' whole processes (start-up, "
+    print("\nThe same runs: mrb's method and its work (from its report), the peers' whole processes (start-up, "
           "loading statespace.mat, integration, writing), SciPy's work, and the exact answer's time "
           "(expm_multiply, once per N, then cached).\n")
-    print("| N | mrb steps | ode15s process s | SciPy process s | SciPy f-evals, LUs | exact s |")
+    print("| N | mrb method and work | ode15s process s | SciPy process s | SciPy f-evals, LUs | exact s |")
     print("|--:|--:|--:|--:|--:|--:|")
     for w in rows:
         o, s, r = w.get("ode15s"), w.get("scipy"), w["mrb"]
@@ -446,7 +452,7 @@ def table():
 
     if alone:
         print("\n## mrb alone\n")
-        print("| N | states | mrb s | mrb MiB | IDA steps | error |")
+        print("| N | states | mrb s | mrb MiB | mrb method and work | error |")
         print("|--:|--:|--:|--:|--:|--:|")
         last = max(rows, key=lambda w: w["n"]) if rows else None
         for n in alone:
