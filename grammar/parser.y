@@ -229,6 +229,8 @@ settings
 setting
     : IDENT                             { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; }
     | IDENT expr                        { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; }
+    | IDENT ON                          { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1;   /* window on */
+                                          $$->a = mrb_node_new(ps, N_ID, L(@2)); $$->a->s = "on"; }
     | IDENT expr TO expr                { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; $$->b = $4; $$->op = 1; }
     | IDENT expr LINKWORD expr TO expr     { $$ = mrb_node_new(ps, N_SETTING, L(@1)); $$->s = $1; $$->a = $2; $$->op = 3;
                                           $$->b = mrb_node_new(ps, N_ID, L(@3)); $$->b->s = $3; $$->b->a = $4; $$->b->b = $6; }
