@@ -16,42 +16,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef struct xrun {
-    mrb_tbase b;
-    const mrb_analysis *an;
-    mrb_output_fn out;
-    void *user;
-    double *acc;
-    mrb_transient_stats *st;
-} xrun;
-
-static void load_q(void *user, double t, int side, double *f)
-{
-    xrun *x = user;
-    mrb_load_vector_q(x->b.m, x->b.sys, t, side, 1, f, x->b.ffull);
-}
-
-static int emit(xrun *x, double t, const double *y)
-{
-    if (mrb_tbase_accel(&x->b, t, y, y + x->b.n, x->acc))
-        return -1;
-    return mrb_tbase_emit(&x->b, x->out, x->user, t, y, x->acc);
-}
-
-static int on_output(void *user, long k, double t, const double *y)
-{
-    (void)k;
-    xrun *x = user;
-    if (emit(x, t, y))
-        return -1;
-    x->st->t_reached = t;
-    if (mrb_interrupted()) {
-        x->st->partial = 1;
-        return 1;
-    }
-    return 0;
-}
-
 /* Output times go to the core in chunks of CHUNK, so that 1e8 rows need
  * no 1e8 times at once. */
 #define CHUNK 4096
@@ -75,63 +39,14 @@ static void output_times(const mrb_analysis *an, long nout, const double *breaks
     }
 }
 
-/* Everything both the run and the estimate need: the base, the operator,
- * the breakpoints and the output times. */
-typedef struct xsetup {
-    xrun x;
-    mrb_expint *e;
-    double *breaks, *tout;
-    int nb;
-    long nout;
-} xsetup;
-
-static void xsetup_free(xsetup *s)
-{
-    mrb_expint_free(s->e);
-    free(s->breaks);
-    free(s->tout);
-    free(s->x.acc);
-    mrb_tbase_free(&s->x.b);
-}
-
-static int xsetup_init(xsetup *s, const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_diag *d)
-{
-    memset(s, 0, sizeof *s);
-    if (mrb_transient_base_ok(m, d) || mrb_tbase_init(&s->x.b, m, sys, an->loss_freq, d))
-        return -1;
-    s->x.an = an;
-    s->nb = mrb_breakpoints(m, 0, an->t_end, &s->breaks);
-    s->nout = output_count(an);
-    s->tout = malloc(CHUNK * sizeof *s->tout);
-    s->x.acc = malloc((size_t)sys->n * sizeof *s->x.acc + 1);
-    mrb_expint_sys es = {.n = sys->n, .K = sys->K, .C = s->x.b.C, .M = sys->M, .LM = s->x.b.LM, .cc = sys->cc,
-                         .load = load_q, .load_user = &s->x, .breaks = s->breaks, .nb = s->nb,
-                         .tol = fmax(an->rtol / 100, 0x1p-53)};
-    if (!s->tout || !s->x.acc || !(s->e = mrb_expint_new(&es))) {
-        mrb_error(d, mrb_noloc, "transient: out of memory for the exponential integrator of %ld DOFs, or a mass "
-                  "matrix that is not positive definite", sys->n);
-        return -1;
-    }
-    return 0;
-}
-
-static void take_stats(const mrb_expint_info *in, mrb_transient_stats *st)
-{
-    st->method = MRB_TR_EXPONENTIAL;
-    st->matvecs = in->matvecs;
-    st->intervals = st->steps = in->intervals;
-    st->substeps = in->substeps;
-    st->terms = in->terms;
-    st->mmax = in->mmax;
-    st->degmax = in->degmax;
-    st->anorm = in->anorm;
-}
-
 /* The exponential on the moving window of window.c, as IDA runs on it
  * (transient.c): the sub-system of the DOFs the response has reached, its
  * own operator, and after each output time the test of the window's edge;
  * when the edge moves, the window grows and the run goes on from the state
- * of the output before, which the larger window redoes. */
+ * of the output before, which the larger window redoes.  The estimates of
+ * the automatic choice are made on the first window's operator, the one
+ * the run starts on. */
+typedef struct xsetup xsetup;
 typedef struct xwin {
     mrb_window w;
     cholmod_sparse *Pall, *P, *K, *C, *M;
@@ -139,12 +54,26 @@ typedef struct xwin {
     cholmod_factor *LM;
     cholmod_dense *B, *X, *Y, *E;
     mrb_expint *e;
-    double *y, *keep, *acc, *aw;     /* the system's state (2 nsys) and accelerations; the window's kept state */
+    double *y, *keep, *acc;          /* the system's state (2 nsys) and accelerations; the window's kept state */
     double tkeep, qtol, vtol;
     long kkeep;                      /* outputs emitted */
     xsetup *s;
     mrb_expint_info sum;             /* of the windows closed */
 } xwin;
+
+/* Everything the run and the estimates need: the base, the window and its
+ * operator, the breakpoints and the output times. */
+struct xsetup {
+    mrb_tbase b;
+    const mrb_analysis *an;
+    mrb_output_fn out;
+    void *user;
+    mrb_transient_stats *st;
+    xwin w;
+    double *breaks, *tout;
+    int nb;
+    long nout;
+};
 
 static void wload(void *user, double t, int side, double *f)
 {
@@ -167,7 +96,7 @@ static void add_info(mrb_expint_info *a, const mrb_expint_info *b)
 
 static void xwin_close(xwin *x)
 {
-    cholmod_common *cc = x->s->x.b.cc;
+    cholmod_common *cc = x->s->b.cc;
     if (x->e)
         add_info(&x->sum, mrb_expint_stats(x->e));
     mrb_expint_free(x->e);
@@ -183,14 +112,13 @@ static void xwin_close(xwin *x)
     cholmod_l_free_dense(&x->E, cc);
     free(x->kcm);
     free(x->keep);
-    free(x->aw);
-    x->kcm = x->keep = x->aw = NULL;
+    x->kcm = x->keep = NULL;
 }
 
 /* The window's sub-system and operator; its state (q, v) from the system's. */
 static int xwin_open(xwin *x, const mrb_analysis *an)
 {
-    cholmod_common *cc = x->s->x.b.cc;
+    cholmod_common *cc = x->s->b.cc;
     long n = x->w.n;
     xwin_close(x);
     x->P = mrb_window_submatrix(&x->w, x->Pall, x->kcm_all, 3, &x->kcm, cc);
@@ -201,8 +129,7 @@ static int xwin_open(xwin *x, const mrb_analysis *an)
     x->M = mrb_window_split(x->P, x->kcm, 3, 2, cc);
     x->B = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
     x->keep = malloc(2 * (size_t)(n ? n : 1) * sizeof *x->keep);
-    x->aw = malloc((size_t)(n ? n : 1) * sizeof *x->aw);
-    if (!x->K || !x->C || !x->M || !x->B || !x->keep || !x->aw)
+    if (!x->K || !x->C || !x->M || !x->B || !x->keep)
         return -1;
     x->LM = cholmod_l_analyze(x->M, cc);
     if (!x->LM || !cholmod_l_factorize(x->M, x->LM, cc) || cc->status != CHOLMOD_OK)
@@ -217,12 +144,79 @@ static int xwin_open(xwin *x, const mrb_analysis *an)
     return 0;
 }
 
+static void xsetup_free(xsetup *s)
+{
+    xwin *x = &s->w;
+    if (s->b.cc) {
+        xwin_close(x);
+        cholmod_l_free_sparse(&x->Pall, s->b.cc);
+    }
+    mrb_window_free(&x->w);
+    free(x->kcm_all);
+    free(x->y);
+    free(x->acc);
+    free(s->breaks);
+    free(s->tout);
+    mrb_tbase_free(&s->b);
+}
+
+/* The base, the initial state, the first window and its operator. */
+static int xsetup_init(xsetup *s, const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_diag *d)
+{
+    memset(s, 0, sizeof *s);
+    xwin *x = &s->w;
+    x->s = s;
+    if (mrb_transient_base_ok(m, d) || mrb_tbase_init(&s->b, m, sys, an->loss_freq, d))
+        return -1;
+    s->an = an;
+    s->nb = mrb_breakpoints(m, 0, an->t_end, &s->breaks);
+    s->nout = output_count(an);
+    s->tout = malloc(CHUNK * sizeof *s->tout);
+    const cholmod_sparse *mat[3] = {sys->K, s->b.C, sys->M};
+    int need_acc = mrb_transient_needs_accel(m, an);
+    x->y = calloc((size_t)(2 * sys->n) + 1, sizeof *x->y);
+    x->acc = need_acc ? calloc((size_t)sys->n + 1, sizeof *x->acc) : NULL;
+    x->Pall = mrb_pattern_union(mat, 3, &x->kcm_all, s->b.cc);
+    if (!s->tout || !x->y || !x->Pall || (need_acc && !x->acc)) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", sys->n);
+        return -1;
+    }
+    if (mrb_tbase_initial(&s->b, an, x->y, d))
+        return -1;
+    if (mrb_window_init(&x->w, m, sys, x->Pall, x->y, !an->no_window)) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for the window of %ld DOFs", sys->n);
+        return -1;
+    }
+    /* the edge's tolerance of the direct method (transient.c, doc/theory.md) */
+    x->qtol = 1e-3 * an->atol;
+    x->vtol = 1e-3 * 100 * an->atol;
+    if (xwin_open(x, an)) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for the exponential integrator of %ld DOFs, or a mass "
+                  "matrix that is not positive definite", x->w.n);
+        return -1;
+    }
+    return 0;
+}
+
+static void take_stats(const mrb_expint_info *in, mrb_transient_stats *st)
+{
+    st->method = MRB_TR_EXPONENTIAL;
+    st->matvecs = in->matvecs;
+    st->intervals = st->steps = in->intervals;
+    st->substeps = in->substeps;
+    st->terms = in->terms;
+    st->mmax = in->mmax;
+    st->degmax = in->degmax;
+    st->anorm = in->anorm;
+}
+
 /* After each output time: the edge's test (2: the window must grow), then
  * the output in the system's coordinates. */
 static int xwin_out(void *user, long k, double t, const double *xw)
 {
     (void)k;
     xwin *x = user;
+    xsetup *s = x->s;
     long n = x->w.n, nsys = x->w.nsys;
     if (mrb_window_edge_moves(&x->w, xw, x->qtol, x->vtol))
         return 2;
@@ -237,15 +231,15 @@ static int xwin_out(void *user, long k, double t, const double *xw)
         mrb_window_loads(&x->w, t, 1, 1, r);
         mrb_symv(x->C, -1, xw + n, r);
         mrb_symv(x->K, -1, xw, r);
-        if (!cholmod_l_solve2(CHOLMOD_A, x->LM, x->B, NULL, &x->X, NULL, &x->Y, &x->E, x->s->x.b.cc))
+        if (!cholmod_l_solve2(CHOLMOD_A, x->LM, x->B, NULL, &x->X, NULL, &x->Y, &x->E, s->b.cc))
             return -1;
         mrb_window_scatter(&x->w, x->X->x, x->acc);
     }
-    if (mrb_tbase_emit(&x->s->x.b, x->s->x.out, x->s->x.user, t, x->y, x->acc))
+    if (mrb_tbase_emit(&s->b, s->out, s->user, t, x->y, x->acc))
         return -1;
-    x->s->x.st->t_reached = t;
+    s->st->t_reached = t;
     if (mrb_interrupted()) {
-        x->s->x.st->partial = 1;
+        s->st->partial = 1;
         return 1;
     }
     return 0;
@@ -254,66 +248,41 @@ static int xwin_out(void *user, long k, double t, const double *xw)
 static int run(xsetup *s, const mrb_analysis *an, mrb_output_fn out, void *user, mrb_transient_stats *st,
                mrb_diag *d)
 {
-    const mrb_system *sys = s->x.b.sys;
-    long nsys = sys->n;
+    xwin *x = &s->w;
+    long nsys = s->b.n;
     double t0 = mrb_tbase_clock();
-    xwin x;
-    memset(&x, 0, sizeof x);
-    x.s = s;
     int rc = -1;
-    s->x.out = out;
-    s->x.user = user;
-    s->x.st = st;
-    const cholmod_sparse *mat[3] = {sys->K, s->x.b.C, sys->M};
-    x.y = calloc((size_t)(2 * nsys) + 1, sizeof *x.y);
-    x.acc = mrb_transient_needs_accel(s->x.b.m, an) ? calloc((size_t)nsys + 1, sizeof *x.acc) : NULL;
-    x.Pall = mrb_pattern_union(mat, 3, &x.kcm_all, s->x.b.cc);
-    if (!x.y || !x.Pall || (mrb_transient_needs_accel(s->x.b.m, an) && !x.acc)) {
-        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", nsys);
+    s->out = out;
+    s->user = user;
+    s->st = st;
+    if (x->acc && mrb_tbase_accel(&s->b, 0, x->y, x->y + nsys, x->acc))
         goto done;
-    }
-    if (mrb_tbase_initial(&s->x.b, an, x.y, d))
-        goto done;
-    if (mrb_window_init(&x.w, s->x.b.m, sys, x.Pall, x.y, !an->no_window)) {
-        mrb_error(d, mrb_noloc, "transient: out of memory for the window of %ld DOFs", nsys);
-        goto done;
-    }
-    /* the edge's tolerance of the direct method (transient.c, doc/theory.md) */
-    x.qtol = 1e-3 * an->atol;
-    x.vtol = 1e-3 * 100 * an->atol;
-    if (xwin_open(&x, an)) {
-        mrb_error(d, mrb_noloc, "transient: out of memory for the exponential integrator of %ld DOFs, or a mass "
-                  "matrix that is not positive definite", x.w.n);
-        goto done;
-    }
-    if (x.acc && mrb_tbase_accel(&s->x.b, 0, x.y, x.y + nsys, x.acc))
-        goto done;
-    if (mrb_tbase_emit(&s->x.b, out, user, 0, x.y, x.acc))
+    if (mrb_tbase_emit(&s->b, out, user, 0, x->y, x->acc))
         goto done;
     mrb_interrupt_begin();
     rc = 0;
-    while (x.kkeep < s->nout && !rc) {
-        long k0 = x.kkeep, len = s->nout - k0 < CHUNK ? s->nout - k0 : CHUNK;
+    while (x->kkeep < s->nout && !rc) {
+        long k0 = x->kkeep, len = s->nout - k0 < CHUNK ? s->nout - k0 : CHUNK;
         int ib = 0;
-        while (ib < s->nb && s->breaks[ib] <= x.tkeep + 1e-12 * (fabs(x.tkeep) + 1))
+        while (ib < s->nb && s->breaks[ib] <= x->tkeep + 1e-12 * (fabs(x->tkeep) + 1))
             ib++;
         output_times(an, s->nout, s->breaks, s->nb, k0, len, &ib, s->tout);
-        double *xw = malloc(2 * (size_t)(x.w.n ? x.w.n : 1) * sizeof *xw);
+        double *xw = malloc(2 * (size_t)(x->w.n ? x->w.n : 1) * sizeof *xw);
         if (!xw) {
             rc = -1;
             break;
         }
-        memcpy(xw, x.keep, 2 * (size_t)x.w.n * sizeof *xw);
-        rc = mrb_expint_run(x.e, x.tkeep, xw, s->tout, len, xwin_out, &x);
+        memcpy(xw, x->keep, 2 * (size_t)x->w.n * sizeof *xw);
+        rc = mrb_expint_run(x->e, x->tkeep, xw, s->tout, len, xwin_out, x);
         free(xw);
         if (rc == 2) {
             /* the response reached the edge: a larger window from the last
                output's state */
-            mrb_window_scatter(&x.w, x.keep, x.y);
-            mrb_window_scatter(&x.w, x.keep + x.w.n, x.y + nsys);
-            if (mrb_window_grow(&x.w) || xwin_open(&x, an)) {
+            mrb_window_scatter(&x->w, x->keep, x->y);
+            mrb_window_scatter(&x->w, x->keep + x->w.n, x->y + nsys);
+            if (mrb_window_grow(&x->w) || xwin_open(x, an)) {
                 mrb_error(d, mrb_noloc, "transient: out of memory for the exponential integrator's window of %ld "
-                          "DOFs", x.w.n);
+                          "DOFs", x->w.n);
                 rc = -1;
                 break;
             }
@@ -326,20 +295,15 @@ static int run(xsetup *s, const mrb_analysis *an, mrb_output_fn out, void *user,
                   "solve with the mass matrix, or the output stopped it)", st->t_reached);
     rc = rc < 0 ? -1 : 0;
 done:
-    xwin_close(&x);
-    if (!rc && x.sum.fit_err > 0)
+    xwin_close(x);
+    if (!rc && x->sum.fit_err > 0)
         mrb_warning(d, an->loc, "transient: the exponential integrator fitted the loads only to %.3g of their size on "
                     "some pieces, not to rtol / 100, because of the roundoff of their values (the sine of a large "
-                    "argument); the response is exact to about that", x.sum.fit_err);
-    take_stats(&x.sum, st);
-    st->window = x.w.n;
-    st->growths = x.w.growths;
+                    "argument); the response is exact to about that", x->sum.fit_err);
+    take_stats(&x->sum, st);
+    st->window = x->w.n;
+    st->growths = x->w.growths;
     st->wall = mrb_tbase_clock() - t0;
-    mrb_window_free(&x.w);
-    cholmod_l_free_sparse(&x.Pall, s->x.b.cc);
-    free(x.kcm_all);
-    free(x.y);
-    free(x.acc);
     return rc;
 }
 
@@ -355,33 +319,30 @@ int mrb_transient_exponential(const mrb_model *m, const mrb_system *sys, const m
 
 /* The frequency the analysis sets moving (rad/s): the largest of the
  * Rayleigh frequencies of the impulse shapes M^-1 g of the loads' fixed
- * shapes g (each load term's, gravity's, each base axis's: the load is a
- * sum of them times functions of time, window.c), and of the initial
- * displacements and velocities.  One product a shape, whatever the number
- * of output times. */
-static double excited(xsetup *s, const mrb_analysis *an, mrb_diag *d)
+ * shapes g on the first window (each load term's, gravity's, each base
+ * axis's: the load is a sum of them times functions of time, window.c),
+ * and of the initial displacements and velocities.  One product a shape,
+ * whatever the number of output times. */
+static double excited(xsetup *s)
 {
-    long n = s->x.b.n;
+    xwin *x = &s->w;
+    long n = x->w.n;
     double *f = malloc((size_t)(3 * n + 1) * sizeof *f), *y = f + n, w = 0;
-    mrb_window sh;
-    if (!f || mrb_window_shapes(&sh, s->x.b.m, s->x.b.sys)) {
-        free(f);
+    if (!f)
         return 0;
-    }
-    for (int k = 0; k < sh.nshape; k++) {
+    for (int k = 0; k < x->w.nshape; k++) {
+        const mrb_wshape *sh = &x->w.shape[k];
         memset(f, 0, (size_t)n * sizeof *f);
-        for (long e = 0; e < sh.shape[k].nnz; e++)
-            f[sh.shape[k].i[e]] = sh.shape[k].x[e];
-        w = fmax(w, mrb_expint_rayleigh(s->e, f));
+        for (long e = 0; e < sh->wnnz; e++)
+            f[sh->wi[e]] = sh->wx[e];
+        w = fmax(w, mrb_expint_rayleigh(x->e, f));
     }
-    mrb_window_free(&sh);
-    memset(y, 0, (size_t)(2 * n) * sizeof *y);
-    if (an->nic && !mrb_tbase_initial(&s->x.b, an, y, d))
-        for (int v = 0; v < 2; v++) {
-            memset(f, 0, (size_t)n * sizeof *f);
-            mrb_symv(s->x.b.sys->M, 1, y + v * n, f);
-            w = fmax(w, mrb_expint_rayleigh(s->e, f));
-        }
+    memcpy(y, x->keep, 2 * (size_t)n * sizeof *y);   /* the initial state on the window */
+    for (int v = 0; v < 2; v++) {
+        memset(f, 0, (size_t)n * sizeof *f);
+        mrb_symv(x->M, 1, y + v * n, f);
+        w = fmax(w, mrb_expint_rayleigh(x->e, f));
+    }
     free(f);
     return isfinite(w) ? w : 0;
 }
@@ -399,15 +360,25 @@ static double exp_cost(xsetup *s, const mrb_analysis *an)
             ib++;
         if (k0 > 0 && len == CHUNK && k0 + len < s->nout && !(ib < s->nb && s->breaks[ib] <= t1 + an->dt)) {
             double one[1] = {t + an->dt};
-            cost += (double)len * mrb_expint_cost(s->e, t, one, 1);
+            cost += (double)len * mrb_expint_cost(s->w.e, t, one, 1);
         } else {
             output_times(an, s->nout, s->breaks, s->nb, k0, len, &ib, s->tout);
-            cost += mrb_expint_cost(s->e, t, s->tout, len);
+            cost += mrb_expint_cost(s->w.e, t, s->tout, len);
         }
         t = t1;
     }
     return cost;
 }
+
+/* IDA's work in products with A: IDA_STEP_COST a step (a residual, a solve
+ * with the factor of K + cj C + cj^2 M, a share of its refactorisations),
+ * IDA_STEPS_PER_RAD (rtol / 1e-8)^(-1/6) steps a radian of the excited
+ * frequency (BDF of order 5: the local error goes as (h w)^6), and
+ * IDA_STEPS_PER_BREAK a restart; calibrated on the models of models/ and
+ * bench/prism_chain.mrb (bench/README.md, "Exponential integrator"). */
+#define IDA_STEP_COST 12.0
+#define IDA_STEPS_PER_RAD 25.0
+#define IDA_STEPS_PER_BREAK 20.0
 
 /* IDA's work in products with A: IDA_STEP_COST a step (a residual, a solve
  * with the factor of K + cj C + cj^2 M, a share of its refactorisations),
@@ -435,18 +406,19 @@ int mrb_transient_direct(const mrb_model *m, const mrb_system *sys, const mrb_an
         xsetup_free(&s);
         return -1;
     }
-    double we = excited(&s, an, d);
-    double ce = exp_cost(&s, an) + (double)mrb_expint_stats(s.e)->estimate_matvecs;
+    double we = excited(&s);
+    double ce = exp_cost(&s, an) + (double)mrb_expint_stats(s.w.e)->estimate_matvecs;
     double ci = IDA_STEP_COST * (IDA_STEPS_PER_RAD * pow(an->rtol / 1e-8, -1.0 / 6) * we * an->t_end +
                                  IDA_STEPS_PER_BREAK * (s.nb + 1));
     int rc;
-    if (ce <= ci)
+    if (ce <= ci) {
         rc = run(&s, an, out, user, st, d);
-    else {
+        xsetup_free(&s);
+    } else {
+        xsetup_free(&s);             /* IDA sets up its own window */
         rc = mrb_transient(m, sys, an, out, user, st, d);
         st->method = MRB_TR_DIRECT;
     }
-    xsetup_free(&s);
     st->chosen = 1;
     st->f_excited = we / (2 * M_PI);
     st->cost_exp = ce;

@@ -169,18 +169,6 @@ static void set_window(mrb_window *w)
     }
 }
 
-int mrb_window_shapes(mrb_window *w, const mrb_model *m, const mrb_system *sys)
-{
-    memset(w, 0, sizeof *w);
-    w->m = m;
-    w->nsys = sys->n;
-    double *fq = calloc((size_t)(sys->n ? sys->n : 1), sizeof *fq), *ffull = malloc((size_t)sys->nfull * sizeof *ffull);
-    int rc = !fq || !ffull || build_shapes(w, m, sys, fq, ffull) ? -1 : 0;
-    free(fq);
-    free(ffull);
-    return rc;
-}
-
 int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, const cholmod_sparse *P,
                     const double *y0, int enabled)
 {

@@ -45,10 +45,6 @@ int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, co
                     const double *y0, int enabled);
 void mrb_window_free(mrb_window *w);
 
-/* Only w's load shapes (w->shape, w->nshape: their entries in system DOFs),
- * for what needs the loads' directions without a window.  0, or -1 out of
- * memory; free with mrb_window_free. */
-int mrb_window_shapes(mrb_window *w, const mrb_model *m, const mrb_system *sys);
 
 /* 1 when the window's edge (the DOFs coupled to DOFs outside) moves:
  * |q_i| > qtol or |v_i| > vtol there, y = (q, v) on the window (2 n). */
