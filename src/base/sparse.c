@@ -78,6 +78,50 @@ SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse 
 static long merge_upper(const cholmod_sparse *const *A, int na, long n, cholmod_sparse *P, double *v,
                         SuiteSparse_long *head);
 
+/* The union when A[0]'s pattern holds every other A[k]'s (K, C and M of
+ * the assembly, which share K's pattern): P is a copy of A[0]'s pattern and
+ * v its values side by side, in one pass.  NULL when an A[k] has an entry
+ * A[0] has not (v is then freed), or out of memory. */
+static cholmod_sparse *superset_union(const cholmod_sparse *const *A, int na, long n, double **vals,
+                                      cholmod_common *cc)
+{
+    const SuiteSparse_long *p0 = A[0]->p, *i0 = A[0]->i;
+    const double *x0 = A[0]->x;
+    SuiteSparse_long nz = p0[n];
+    double *v = calloc((size_t)(nz ? nz : 1) * (size_t)na, sizeof *v);
+    if (!v)
+        return NULL;
+    for (SuiteSparse_long e = 0; e < nz; e++)
+        v[(size_t)e * (size_t)na] = x0[e];
+    for (int k = 1; k < na; k++) {
+        const SuiteSparse_long *pk = A[k]->p, *ik = A[k]->i;
+        const double *xk = A[k]->x;
+        for (long j = 0; j < n; j++) {
+            SuiteSparse_long e = p0[j];
+            for (SuiteSparse_long q = pk[j]; q < pk[j + 1]; q++) {
+                while (e < p0[j + 1] && i0[e] < ik[q])
+                    e++;
+                if (e == p0[j + 1] || i0[e] != ik[q]) {
+                    free(v);
+                    return NULL;
+                }
+                v[(size_t)e * (size_t)na + (size_t)k] = xk[q];
+            }
+        }
+    }
+    cholmod_sparse *P = cholmod_l_allocate_sparse((size_t)n, (size_t)n, (size_t)(nz ? nz : 1), 1, 1, 1,
+                                                  CHOLMOD_REAL, cc);
+    if (!P) {
+        free(v);
+        return NULL;
+    }
+    memcpy(P->p, p0, (size_t)(n + 1) * sizeof *p0);
+    memcpy(P->i, i0, (size_t)nz * sizeof *i0);
+    memset(P->x, 0, (size_t)(nz ? nz : 1) * sizeof(double));
+    *vals = v;
+    return P;
+}
+
 cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *Ain, int na, double **vals, cholmod_common *cc)
 {
     long n = (long)Ain[0]->ncol, cap = 0;
@@ -97,6 +141,13 @@ cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *Ain, int na, doub
     cholmod_sparse *P = NULL;
     double *v = NULL;
     SuiteSparse_long *head = bad ? NULL : malloc((size_t)na * sizeof *head);
+    if (head && (P = superset_union(A, na, n, &v, cc))) {
+        *vals = v;                       /* the assembly's shared pattern: one pass, no merge */
+        free(head);
+        for (int k = 0; k < na; k++)
+            cholmod_l_free_sparse(&own[k], cc);
+        return P;
+    }
     if (head) {
         cap = merge_upper(A, na, n, NULL, NULL, head);     /* a pass to count: allocate no more */
         P = cholmod_l_allocate_sparse((size_t)n, (size_t)n, (size_t)(cap ? cap : 1), 1, 1, 1, CHOLMOD_REAL, cc);
