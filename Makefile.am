@@ -150,7 +150,7 @@ EXTRA_DIST = COPYING setup.sh .ci/run doc/mrb.1.in mrb.pc.in tools/debian13-chec
 	tests/layout.sh tests/installed.sh tests/installed_example.c tests/security.sh tests/lib.sh \
 	tests/fuzz tests/errors.sh tests/errors tests/models tests/editors.sh tests/draw.sh tests/regress.sh tests/study.sh tests/optimize.sh bench/study.sh \
 	bench/README.md bench/run.sh bench/gen_chain.sh bench/peers.sh bench/peers.py bench/ode15s.m bench/loops.sh bench/modal.sh bench/large.sh bench/prism_chain.mrb bench/setup.sh \
-	bench/firsttouch.py
+	bench/firsttouch.py bench/window.sh bench/expint.sh
 
 # ---- fuzzing (clang's libFuzzer) --------------------------------------------
 # make fuzz [FUZZ_TIME=seconds]: see tests/fuzz/run.sh.
