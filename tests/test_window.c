@@ -331,12 +331,11 @@ static void test_loads(void)
     long n = f.sys.n;
     double *y0 = calloc(2 * (size_t)n, sizeof *y0), *fq = malloc((size_t)n * sizeof *fq),
            *fw = malloc((size_t)n * sizeof *fw), *work = malloc((size_t)f.sys.nfull * sizeof *work);
-    double one[2] = {1, 0};
-    cholmod_sparse *P = cholmod_l_add(f.sys.K, f.sys.M, one, one, 1, 1, f.sys.cc);
+    const cholmod_sparse *km[2] = {f.sys.K, f.sys.M};
     mrb_window w;
     TRUE("loads: the system has joints", f.sys.T != NULL);
     for (int enabled = 0; enabled < 2; enabled++) {
-        TRUE("loads: window set up", mrb_window_init(&w, f.m, &f.sys, P, y0, enabled) == 0);
+        TRUE("loads: window set up", mrb_window_init(&w, f.m, &f.sys, km, 2, y0, enabled) == 0);
         TRUE("loads: a base and gravity make the window whole", w.whole && w.n == n);
         double worst = 0, big = 0;
         for (int k = 0; k < 40; k++) {
@@ -354,7 +353,6 @@ static void test_loads(void)
         CLOSE("loads: the shapes' sum against mrb_load_vector_q", worst / big, 0, 0, 1e-14);
         mrb_window_free(&w);
     }
-    cholmod_l_free_sparse(&P, f.sys.cc);
     teardown(&f);
     free(y0);
     free(fq);
@@ -380,7 +378,7 @@ static void test_pieces(void)
     double *y0 = calloc(2 * (size_t)n, sizeof *y0), *fq = malloc((size_t)n * sizeof *fq),
            *fw = malloc((size_t)n * sizeof *fw), *work = malloc((size_t)f.sys.nfull * sizeof *work);
     mrb_window w;
-    TRUE("pieces: window set up", mrb_window_init(&w, f.m, &f.sys, f.sys.K, y0, 1) == 0);
+    TRUE("pieces: window set up", mrb_window_init(&w, f.m, &f.sys, (const cholmod_sparse *[]){f.sys.K}, 1, y0, 1) == 0);
     TRUE("pieces: a local load gives a window smaller than the model", !w.whole && w.n < n);
     int has = 1;
     for (int k = 0; k < 6; k++)
@@ -400,7 +398,7 @@ static void test_pieces(void)
     TRUE("pieces: the window is closed under its inner layers", closed);
     TRUE("pieces: the window's DOFs are in order", sorted);
     double *sub = NULL;
-    cholmod_sparse *S = mrb_window_submatrix(&w, f.sys.K, f.sys.K->x, 1, &sub, f.sys.cc);
+    cholmod_sparse *S = mrb_window_submatrix(&w, (const cholmod_sparse *[]){f.sys.K}, 1, &sub, f.sys.cc);
     TRUE("pieces: submatrix", S != NULL);
     /* every entry of K with both ends inside, and nothing else */
     long want = 0, bad = 0;
@@ -456,6 +454,30 @@ static void test_pieces(void)
     for (long e = 0; e < nu; e++)
         wrong += !hit[e];
     TRUE("pieces: K, C, M on the union of their patterns", wrong == 0 && seen == nu);
+    /* the window's submatrix of the three, straight from them: the union's
+       entries with both ends inside, the same three values, rows sorted */
+    double *sub3 = NULL;
+    cholmod_sparse *S3 = mrb_window_submatrix(&w, mat, 3, &sub3, f.sys.cc);
+    long inside = 0, differ = S3 ? 0 : 1;
+    for (long j = 0; S3 && U && j < n; j++) {
+        const SuiteSparse_long *up = U->p, *ui = U->i, *s3p = S3->p, *s3i = S3->i;
+        for (SuiteSparse_long k = up[j]; k < up[j + 1]; k++) {
+            if (w.pos[j] < 0 || w.pos[ui[k]] < 0)
+                continue;
+            inside++;
+            long c = w.pos[j], r = w.pos[ui[k]], e = s3p[c];
+            while (e < s3p[c + 1] && s3i[e] != r)
+                e++;
+            differ += e == s3p[c + 1] || memcmp(sub3 + 3 * e, kcm + 3 * k, 3 * sizeof *kcm) != 0;
+        }
+    }
+    for (long c = 0; S3 && c < w.n; c++)
+        for (SuiteSparse_long e = ((SuiteSparse_long *)S3->p)[c] + 1; e < ((SuiteSparse_long *)S3->p)[c + 1]; e++)
+            differ += ((SuiteSparse_long *)S3->i)[e] <= ((SuiteSparse_long *)S3->i)[e - 1];
+    TRUE("pieces: the window's submatrix of K, C, M is their union restricted to it",
+         differ == 0 && S3 && ((SuiteSparse_long *)S3->p)[w.n] == inside);
+    cholmod_l_free_sparse(&S3, f.sys.cc);
+    free(sub3);
     free(hit);
     free(kcm);
     cholmod_l_free_sparse(&U, f.sys.cc);

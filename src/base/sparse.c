@@ -72,10 +72,18 @@ SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse 
     return map;
 }
 
+/* The restriction of the union: the columns idx[0..n) of the system
+ * (NULL: all n), their rows through pos (system row -> 0..n-1, -1 to leave
+ * out; NULL: the same row). */
+typedef struct sub_view {
+    long n;
+    const long *idx, *pos;
+} sub_view;
+
 /* The union of the upper triangles of A[0..na) (sorted, each stored as
- * its upper triangle) into P and v, na values an entry; with P NULL only
- * its number of entries.  Returns that number. */
-static long merge_upper(const cholmod_sparse *const *A, int na, long n, cholmod_sparse *P, double *v,
+ * its upper triangle) on the view into P and v, na values an entry; with P
+ * NULL only its number of entries.  Returns that number. */
+static long merge_upper(const cholmod_sparse *const *A, int na, sub_view w, cholmod_sparse *P, double *v,
                         SuiteSparse_long *head);
 
 /* The union when A[0]'s pattern holds every other A[k]'s (K, C and M of
@@ -122,9 +130,11 @@ static cholmod_sparse *superset_union(const cholmod_sparse *const *A, int na, lo
     return P;
 }
 
-cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *Ain, int na, double **vals, cholmod_common *cc)
+cholmod_sparse *mrb_pattern_union_sub(const cholmod_sparse *const *Ain, int na, long n, const long *idx,
+                                      const long *pos, double **vals, cholmod_common *cc)
 {
-    long n = (long)Ain[0]->ncol, cap = 0;
+    long cap = 0;
+    sub_view w = {idx ? n : (long)Ain[0]->ncol, idx, idx ? pos : NULL};
     *vals = NULL;
     /* a matrix stored as its lower triangle (the reduced M of a model with
        joints is) is merged as its transpose, the same upper triangle */
@@ -136,12 +146,12 @@ cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *Ain, int na, doub
     for (int k = 0; k < na; k++) {
         own[k] = Ain[k]->stype < 0 ? cholmod_l_transpose((cholmod_sparse *)Ain[k], 1, cc) : NULL;
         A[k] = own[k] ? own[k] : Ain[k];
-        bad |= (Ain[k]->stype < 0 && !own[k]) || !A[k]->sorted || (long)A[k]->ncol != n;
+        bad |= (Ain[k]->stype < 0 && !own[k]) || !A[k]->sorted || A[k]->ncol != Ain[0]->ncol;
     }
     cholmod_sparse *P = NULL;
     double *v = NULL;
     SuiteSparse_long *head = bad ? NULL : malloc((size_t)na * sizeof *head);
-    if (head && (P = superset_union(A, na, n, &v, cc))) {
+    if (head && !idx && (P = superset_union(A, na, w.n, &v, cc))) {
         *vals = v;                       /* the assembly's shared pattern: one pass, no merge */
         free(head);
         for (int k = 0; k < na; k++)
@@ -149,12 +159,13 @@ cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *Ain, int na, doub
         return P;
     }
     if (head) {
-        cap = merge_upper(A, na, n, NULL, NULL, head);     /* a pass to count: allocate no more */
-        P = cholmod_l_allocate_sparse((size_t)n, (size_t)n, (size_t)(cap ? cap : 1), 1, 1, 1, CHOLMOD_REAL, cc);
+        cap = merge_upper(A, na, w, NULL, NULL, head);     /* a pass to count: allocate no more */
+        P = cholmod_l_allocate_sparse((size_t)w.n, (size_t)w.n, (size_t)(cap ? cap : 1), 1, 1, 1, CHOLMOD_REAL,
+                                      cc);
         v = calloc((size_t)(cap ? cap : 1) * (size_t)na, sizeof *v);
     }
     if (P && v && head) {
-        merge_upper(A, na, n, P, v, head);
+        merge_upper(A, na, w, P, v, head);
         memset(P->x, 0, (size_t)(cap ? cap : 1) * sizeof(double));
         *vals = v;
     } else {
@@ -167,27 +178,34 @@ cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *Ain, int na, doub
     return P;
 }
 
-static long merge_upper(const cholmod_sparse *const *A, int na, long n, cholmod_sparse *P, double *v,
+cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *A, int na, double **vals, cholmod_common *cc)
+{
+    return mrb_pattern_union_sub(A, na, 0, NULL, NULL, vals, cc);
+}
+
+static long merge_upper(const cholmod_sparse *const *A, int na, sub_view w, cholmod_sparse *P, double *v,
                         SuiteSparse_long *head)
 {
     SuiteSparse_long *pp = P ? P->p : NULL, *pi = P ? P->i : NULL, e = 0;
-    for (long j = 0; j < n; j++) {
+    for (long c = 0; c < w.n; c++) {
+        long j = w.idx ? w.idx[c] : c;
         if (P)
-            pp[j] = e;
+            pp[c] = e;
         for (int k = 0; k < na; k++)
             head[k] = ((const SuiteSparse_long *)A[k]->p)[j];
-        for (;;) {                       /* the least row among the heads of column j */
+        for (;;) {                       /* the least row kept among the heads of column j */
             SuiteSparse_long r = -1;
-            for (int k = 0; k < na; k++)
-                if (head[k] < ((const SuiteSparse_long *)A[k]->p)[j + 1]) {
-                    SuiteSparse_long rk = ((const SuiteSparse_long *)A[k]->i)[head[k]];
-                    if (r < 0 || rk < r)
-                        r = rk;
-                }
+            for (int k = 0; k < na; k++) {
+                const SuiteSparse_long *ik = A[k]->i, end = ((const SuiteSparse_long *)A[k]->p)[j + 1];
+                while (w.pos && head[k] < end && w.pos[ik[head[k]]] < 0)
+                    head[k]++;           /* rows outside the view */
+                if (head[k] < end && (r < 0 || ik[head[k]] < r))
+                    r = ik[head[k]];
+            }
             if (r < 0)
                 break;
             if (P)
-                pi[e] = r;
+                pi[e] = w.pos ? w.pos[r] : r;    /* pos increases with r: the rows stay sorted */
             for (int k = 0; k < na; k++)
                 if (head[k] < ((const SuiteSparse_long *)A[k]->p)[j + 1] &&
                     ((const SuiteSparse_long *)A[k]->i)[head[k]] == r) {
@@ -199,7 +217,7 @@ static long merge_upper(const cholmod_sparse *const *A, int na, long n, cholmod_
         }
     }
     if (P)
-        pp[n] = e;
+        pp[w.n] = e;
     return e;
 }
 

@@ -22,6 +22,13 @@ SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse 
  * out of memory. */
 #define MRB_UNION_MAX 4
 cholmod_sparse *mrb_pattern_union(const cholmod_sparse *const *A, int na, double **vals, cholmod_common *cc);
+/* The same union restricted to a principal submatrix: the n columns idx[]
+ * of the system (increasing), their rows renumbered by pos[] (system index
+ * -> 0..n-1, increasing, or -1 for a row left out), so P is n x n (a
+ * moving window's sub-system, straight from K, C and M).  idx NULL: the
+ * whole union, as mrb_pattern_union. */
+cholmod_sparse *mrb_pattern_union_sub(const cholmod_sparse *const *A, int na, long n, const long *idx,
+                                      const long *pos, double **vals, cholmod_common *cc);
 
 /* a A + b B for two matrices of the same shape and stype, in one pass
  * when both are packed with sorted columns (what mrb_assemble builds),

@@ -49,8 +49,9 @@ static void output_times(const mrb_analysis *an, long nout, const double *breaks
 typedef struct xsetup xsetup;
 typedef struct xwin {
     mrb_window w;
-    cholmod_sparse *Pall, *P, *K, *C, *M;
-    double *kcm_all, *kcm;
+    const cholmod_sparse *mat[3];      /* the system's K, C, M */
+    cholmod_sparse *P, *K, *C, *M;
+    double *kcm;
     cholmod_factor *LM;
     cholmod_dense *B, *X, *Y, *E;
     mrb_expint *e;
@@ -121,7 +122,7 @@ static int xwin_open(xwin *x, const mrb_analysis *an)
     cholmod_common *cc = x->s->b.cc;
     long n = x->w.n;
     xwin_close(x);
-    x->P = mrb_window_submatrix(&x->w, x->Pall, x->kcm_all, 3, &x->kcm, cc);
+    x->P = mrb_window_submatrix(&x->w, x->mat, 3, &x->kcm, cc);
     if (!x->P)
         return -1;
     x->K = mrb_window_split(x->P, x->kcm, 3, 0, cc);
@@ -147,12 +148,9 @@ static int xwin_open(xwin *x, const mrb_analysis *an)
 static void xsetup_free(xsetup *s)
 {
     xwin *x = &s->w;
-    if (s->b.cc) {
+    if (s->b.cc)
         xwin_close(x);
-        cholmod_l_free_sparse(&x->Pall, s->b.cc);
-    }
     mrb_window_free(&x->w);
-    free(x->kcm_all);
     free(x->y);
     free(x->acc);
     free(s->breaks);
@@ -172,18 +170,19 @@ static int xsetup_init(xsetup *s, const mrb_model *m, const mrb_system *sys, con
     s->nb = mrb_breakpoints(m, 0, an->t_end, &s->breaks);
     s->nout = output_count(an);
     s->tout = malloc(CHUNK * sizeof *s->tout);
-    const cholmod_sparse *mat[3] = {sys->K, s->b.C, sys->M};
+    x->mat[0] = sys->K;
+    x->mat[1] = s->b.C;
+    x->mat[2] = sys->M;
     int need_acc = mrb_transient_needs_accel(m, an);
     x->y = calloc((size_t)(2 * sys->n) + 1, sizeof *x->y);
     x->acc = need_acc ? calloc((size_t)sys->n + 1, sizeof *x->acc) : NULL;
-    x->Pall = mrb_pattern_union(mat, 3, &x->kcm_all, s->b.cc);
-    if (!s->tout || !x->y || !x->Pall || (need_acc && !x->acc)) {
+    if (!s->tout || !x->y || (need_acc && !x->acc)) {
         mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", sys->n);
         return -1;
     }
     if (mrb_tbase_initial(&s->b, an, x->y, d))
         return -1;
-    if (mrb_window_init(&x->w, m, sys, x->Pall, x->y, !an->no_window)) {
+    if (mrb_window_init(&x->w, m, sys, x->mat, 3, x->y, !an->no_window)) {
         mrb_error(d, mrb_noloc, "transient: out of memory for the window of %ld DOFs", sys->n);
         return -1;
     }

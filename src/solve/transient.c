@@ -32,8 +32,7 @@
 typedef struct tsolver {
     mrb_tbase b;                     /* C, the mass factor, the initial state, the output */
     mrb_window w;                    /* the DOFs integrated */
-    cholmod_sparse *Pall;            /* pattern of K + C + M of the system */
-    double *kcm_all;                 /* K, C, M on it, three values an entry */
+    const cholmod_sparse *mat[3];    /* the system's K, C, M */
     /* the sub-system on the window, n DOFs */
     long n;
     cholmod_sparse *P;               /* pattern of K + C + M, values of the reduced matrix */
@@ -271,8 +270,6 @@ static void free_solver(tsolver *s)
         return;
     close_window(s);
     SUNContext_Free(&s->ctx);
-    cholmod_l_free_sparse(&s->Pall, cc);
-    free(s->kcm_all);
     free(s->yfull);
     free(s->afull);
     free(s->ykeep);
@@ -280,20 +277,21 @@ static void free_solver(tsolver *s)
     mrb_tbase_free(&s->b);
 }
 
-/* K, C and M of the system on the pattern of their sum, interleaved. */
+/* The base (K, C, M of the system) and the state vectors of the system. */
 static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, double loss_freq, mrb_diag *d)
 {
     memset(s, 0, sizeof *s);
     if (mrb_tbase_init(&s->b, m, sys, loss_freq, d))
         return -1;
     long n = sys->n;
-    const cholmod_sparse *mat[3] = {sys->K, s->b.C, sys->M};
-    s->Pall = mrb_pattern_union(mat, 3, &s->kcm_all, s->b.cc);
+    s->mat[0] = sys->K;
+    s->mat[1] = s->b.C;
+    s->mat[2] = sys->M;
     s->yfull = calloc(2 * (size_t)n, sizeof *s->yfull);
     s->afull = calloc((size_t)(n ? n : 1), sizeof *s->afull);
     s->ykeep = malloc(2 * (size_t)(n ? n : 1) * sizeof *s->ykeep);
-    if (!s->Pall || !s->yfull || !s->afull || !s->ykeep) {
-        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs (or K, C, M not sorted)", n);
+    if (!s->yfull || !s->afull || !s->ykeep) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
         return -1;
     }
     return 0;
@@ -308,7 +306,7 @@ static int open_window(tsolver *s, const mrb_analysis *an, double t, double tsto
     long nsys = s->b.n, n = s->w.n;
     close_window(s);
     s->n = n;
-    s->P = mrb_window_submatrix(&s->w, s->Pall, s->kcm_all, 3, &s->kcm, cc);
+    s->P = mrb_window_submatrix(&s->w, s->mat, 3, &s->kcm, cc);
     s->Mw = s->P ? mrb_window_split(s->P, s->kcm, 3, 2, cc) : NULL;
     s->B = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
     s->f = malloc((size_t)(n ? n : 1) * sizeof *s->f);
@@ -478,7 +476,7 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
     }
     if (mrb_tbase_initial(&s.b, an, s.yfull, d))
         goto done;
-    if (mrb_window_init(&s.w, m, sys, s.Pall, s.yfull, !an->no_window)) {
+    if (mrb_window_init(&s.w, m, sys, s.mat, 3, s.yfull, !an->no_window)) {
         mrb_error(d, mrb_noloc, "transient: out of memory for the window of %ld DOFs", sys->n);
         goto done;
     }

@@ -5,6 +5,7 @@
 #include "config.h"
 #include "solve/window.h"
 #include "model/model.h"
+#include "base/sparse.h"
 #include "base/util.h"
 
 #include <limits.h>
@@ -106,18 +107,67 @@ static int build_shapes(mrb_window *w, const mrb_model *m, const mrb_system *sys
     return rc;
 }
 
-/* level[] = BFS layers from the seeds (level 0) through the graph of the
- * pattern P (upper triangle, so both directions of each entry). */
-static int bfs_levels(mrb_window *w, const cholmod_sparse *P, cholmod_common *cc)
+/* Does P's pattern hold A's (both upper triangles, rows sorted)? */
+static int holds(const cholmod_sparse *P, const cholmod_sparse *A)
 {
-    cholmod_sparse *G = cholmod_l_copy((cholmod_sparse *)P, 0, 0, cc);   /* both triangles, pattern */
-    long n = w->nsys, *queue = malloc((size_t)(n ? n : 1) * sizeof *queue);
-    if (!G || !queue) {
-        cholmod_l_free_sparse(&G, cc);
-        free(queue);
-        return -1;
+    if (P->stype != A->stype || P->ncol != A->ncol)
+        return 0;
+    const SuiteSparse_long *pp = P->p, *pi = P->i, *ap = A->p, *ai = A->i;
+    for (size_t j = 0; j < A->ncol; j++) {
+        SuiteSparse_long e = pp[j];
+        for (SuiteSparse_long q = ap[j]; q < ap[j + 1]; q++) {
+            while (e < pp[j + 1] && pi[e] < ai[q])
+                e++;
+            if (e == pp[j + 1] || pi[e] != ai[q])
+                return 0;
+        }
     }
-    const SuiteSparse_long *p = G->p, *ix = G->i;
+    return 1;
+}
+
+/* level[] = BFS layers from the seeds (level 0) through the graph of the
+ * union of the patterns of A[0..na) (each one triangle, so both directions
+ * of each entry; a matrix whose pattern A[0]'s holds adds nothing). */
+static int bfs_levels(mrb_window *w, const cholmod_sparse *const *A, int na)
+{
+    long n = w->nsys;
+    int use[MRB_WINDOW_MAX];
+    size_t nz = 0;
+    for (int k = 0; k < na; k++) {
+        use[k] = k == 0 || !holds(A[0], A[k]);
+        nz += use[k] ? 2 * (size_t)((const SuiteSparse_long *)A[k]->p)[A[k]->ncol] : 0;
+    }
+    long *start = calloc((size_t)n + 1, sizeof *start), *adj = malloc((nz ? nz : 1) * sizeof *adj),
+         *queue = malloc((size_t)(n ? n : 1) * sizeof *queue);
+    int rc = -1;
+    if (!start || !adj || !queue)
+        goto done;
+    for (int pass = 0; pass < 2; pass++) {     /* count the neighbours of each DOF, then list them */
+        for (int k = 0; k < na; k++) {
+            const SuiteSparse_long *p = A[k]->p, *ix = A[k]->i;
+            for (long j = 0; use[k] && j < n; j++)
+                for (SuiteSparse_long e = p[j]; e < p[j + 1]; e++) {
+                    long r = ix[e];
+                    if (r == j)
+                        continue;
+                    if (pass == 0) {
+                        start[r + 1]++;
+                        start[j + 1]++;
+                    } else {
+                        adj[start[r]++] = j;
+                        adj[start[j]++] = r;
+                    }
+                }
+        }
+        if (pass == 0)
+            for (long j = 0; j < n; j++)
+                start[j + 1] += start[j];
+        else
+            for (long j = n; j > 0; j--)    /* each start[j] has moved to the end of its list */
+                start[j] = start[j - 1];
+        if (pass == 1)
+            start[0] = 0;
+    }
     long head = 0, tail = 0;
     for (long j = 0; j < n; j++)
         if (w->level[j] == 0)
@@ -125,8 +175,8 @@ static int bfs_levels(mrb_window *w, const cholmod_sparse *P, cholmod_common *cc
     w->maxlevel = 0;
     while (head < tail) {
         long j = queue[head++];
-        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
-            long r = ix[k];
+        for (long e = start[j]; e < start[j + 1]; e++) {
+            long r = adj[e];
             if (w->level[r] == INT_MAX) {
                 w->level[r] = w->level[j] + 1;
                 w->maxlevel = w->level[r];
@@ -134,9 +184,12 @@ static int bfs_levels(mrb_window *w, const cholmod_sparse *P, cholmod_common *cc
             }
         }
     }
-    cholmod_l_free_sparse(&G, cc);
+    rc = 0;
+done:
+    free(start);
+    free(adj);
     free(queue);
-    return 0;
+    return rc;
 }
 
 /* The window of the current depth: every DOF within depth layers, or the
@@ -169,8 +222,8 @@ static void set_window(mrb_window *w)
     }
 }
 
-int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, const cholmod_sparse *P,
-                    const double *y0, int enabled)
+int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, const cholmod_sparse *const *A,
+                    int na, const double *y0, int enabled)
 {
     memset(w, 0, sizeof *w);
     long n = sys->n;
@@ -193,7 +246,7 @@ int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, co
         nseed += w->level[j] == 0;
     w->whole = !enabled || nseed == 0 || 2 * nseed > n;    /* a load on most DOFs: no BFS */
     w->depth = FIRST_DEPTH;
-    if (!w->whole && bfs_levels(w, P, sys->cc))
+    if (!w->whole && (na > MRB_WINDOW_MAX || bfs_levels(w, A, na)))
         goto done;
     if (w->depth >= w->maxlevel)
         w->depth = w->maxlevel;
@@ -227,44 +280,10 @@ int mrb_window_edge_moves(const mrb_window *w, const double *y, double qtol, dou
     return 0;
 }
 
-cholmod_sparse *mrb_window_submatrix(const mrb_window *w, const cholmod_sparse *A, const double *vals, int nv,
-                                     double **subvals, cholmod_common *cc)
+cholmod_sparse *mrb_window_submatrix(const mrb_window *w, const cholmod_sparse *const *A, int na, double **vals,
+                                     cholmod_common *cc)
 {
-    const SuiteSparse_long *p = A->p, *ix = A->i;
-    long nz = 0, n = w->n;
-    *subvals = NULL;
-    for (long c = 0; c < n; c++) {
-        long j = w->idx[c];
-        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++)
-            nz += w->pos[ix[k]] >= 0;
-    }
-    cholmod_sparse *S = cholmod_l_allocate_sparse((size_t)n, (size_t)n, (size_t)(nz ? nz : 1), 1, 1, 1,
-                                                  CHOLMOD_REAL, cc);
-    double *sv = malloc((size_t)(nz ? nz : 1) * (size_t)nv * sizeof *sv);
-    if (!S || !sv) {
-        cholmod_l_free_sparse(&S, cc);
-        free(sv);
-        return NULL;
-    }
-    SuiteSparse_long *sp = S->p, *si = S->i;
-    long e = 0;
-    for (long c = 0; c < n; c++) {
-        long j = w->idx[c];
-        sp[c] = e;
-        /* pos is increasing in the system's index, so the rows stay sorted */
-        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
-            long r = w->pos[ix[k]];
-            if (r < 0)
-                continue;
-            si[e] = r;
-            memcpy(sv + (size_t)e * nv, vals + (size_t)k * nv, (size_t)nv * sizeof *sv);
-            e++;
-        }
-    }
-    sp[n] = e;
-    memset(S->x, 0, (size_t)(nz ? nz : 1) * sizeof(double));
-    *subvals = sv;
-    return S;
+    return mrb_pattern_union_sub(A, na, w->n, w->whole ? NULL : w->idx, w->pos, vals, cc);
 }
 
 void mrb_window_gather(const mrb_window *w, const double *full, double *sub)

@@ -36,13 +36,15 @@ typedef struct mrb_window {
     mrb_wshape *shape;
 } mrb_window;
 
-/* Set up w for the system sys whose matrices have the pattern P (upper
- * triangle): the load shapes, and the seeds -- the DOFs the loads touch and
+/* Set up w for the system sys whose matrices are A[0..na) (K, C, M; each
+ * one triangle, na <= MRB_WINDOW_MAX), through whose patterns the window
+ * grows: the load shapes, and the seeds -- the DOFs the loads touch and
  * those where y0 = (q0, v0) (2 nsys) is not zero.  With enabled 0, with no
  * seed, or when the first window would hold more than half the DOFs, the
  * window is the whole system.  0, or -1 out of memory. */
-int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, const cholmod_sparse *P,
-                    const double *y0, int enabled);
+#define MRB_WINDOW_MAX 4
+int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, const cholmod_sparse *const *A,
+                    int na, const double *y0, int enabled);
 void mrb_window_free(mrb_window *w);
 
 
@@ -54,12 +56,12 @@ int mrb_window_edge_moves(const mrb_window *w, const double *y, double qtol, dou
  * half the DOFs, or every DOF reachable).  0, or -1 out of memory. */
 int mrb_window_grow(mrb_window *w);
 
-/* The principal submatrix of A (upper triangle, rows sorted) on the window,
- * with nv values per entry taken from vals (nv per entry of A, in A's
- * order) into *subvals (allocated); the result's x is zeroed, for the
- * caller's values.  NULL out of memory. */
-cholmod_sparse *mrb_window_submatrix(const mrb_window *w, const cholmod_sparse *A, const double *vals, int nv,
-                                     double **subvals, cholmod_common *cc);
+/* The principal submatrix on the window of the union of A[0..na) (K, C,
+ * M), straight from them: its pattern, with A[k]'s values side by side in
+ * *vals (allocated, na an entry), as mrb_pattern_union; the result's x is
+ * zeroed, for the caller's values.  NULL out of memory. */
+cholmod_sparse *mrb_window_submatrix(const mrb_window *w, const cholmod_sparse *const *A, int na, double **vals,
+                                     cholmod_common *cc);
 
 /* The matrix of values `which` (of nv per entry, vals in P's order) on
  * P's pattern without its zeros: on the window's P of K, C and M, M on its
