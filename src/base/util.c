@@ -198,23 +198,25 @@ int mrb_tab_get(const mrb_tab *t, const char *key)
         return -1;
     unsigned h = (unsigned)hash(key);         /* the slot from the same bits tab_insert uses */
     for (size_t i = h & (t->cap - 1);; i = (i + 1) & (t->cap - 1)) {
-        if (!t->key[i])
+        const mrb_tab_slot *s = &t->slot[i];
+        if (!s->key)
             return -1;
-        if (t->hash[i] == h && !strcmp(t->key[i], key))
-            return t->val[i];
+        if (s->hash == h && !strcmp(s->key, key))
+            return s->val;
     }
 }
 
 static void tab_insert(mrb_tab *t, const char *key, int val, unsigned h)
 {
     size_t i = h & (t->cap - 1);
-    while (t->key[i] && (t->hash[i] != h || strcmp(t->key[i], key)))
+    while (t->slot[i].key && (t->slot[i].hash != h || strcmp(t->slot[i].key, key)))
         i = (i + 1) & (t->cap - 1);
-    if (!t->key[i])
+    mrb_tab_slot *s = &t->slot[i];
+    if (!s->key)
         t->n++;
-    t->key[i] = key;
-    t->val[i] = val;
-    t->hash[i] = h;
+    s->key = key;
+    s->val = val;
+    s->hash = h;
 }
 
 void mrb_tab_put(mrb_tab *t, const char *key, int val)
@@ -222,28 +224,24 @@ void mrb_tab_put(mrb_tab *t, const char *key, int val)
     if (2 * (t->n + 1) > t->cap) {
         mrb_tab old = *t;
         t->cap = old.cap ? 2 * old.cap : 64;
-        t->key = mrb_xcalloc(t->cap, sizeof *t->key);
-        t->val = mrb_xcalloc(t->cap, sizeof *t->val);
-        t->hash = mrb_xcalloc(t->cap, sizeof *t->hash);
+        size_t bytes = t->cap * sizeof *t->slot;
+        t->slot = mrb_big_alloc(bytes);       /* one slot a probe: key, hash and value together */
+        if (!t->slot)
+            oom();
+        memset(t->slot, 0, bytes);
         t->n = 0;
         for (size_t i = 0; i < old.cap; i++)
-            if (old.key[i])
-                tab_insert(t, old.key[i], old.val[i], old.hash[i]);
-        free(old.key);
-        free(old.val);
-        free(old.hash);
+            if (old.slot[i].key)
+                tab_insert(t, old.slot[i].key, old.slot[i].val, old.slot[i].hash);
+        free(old.slot);
     }
     tab_insert(t, key, val, (unsigned)hash(key));
 }
 
 void mrb_tab_free(mrb_tab *t)
 {
-    free(t->key);
-    free(t->val);
-    free(t->hash);
-    t->key = NULL;
-    t->val = NULL;
-    t->hash = NULL;
+    free(t->slot);
+    t->slot = NULL;
     t->cap = t->n = 0;
 }
 

@@ -54,10 +54,13 @@ mrb_arena_mark mrb_arena_here(const mrb_arena *a);
 void mrb_arena_release(mrb_arena *a, mrb_arena_mark m);
 
 /* Open-addressing table from string to int (the index of a named thing). */
+typedef struct mrb_tab_slot {
+    const char *key;         /* not owned; NULL: an empty slot */
+    unsigned hash;           /* of the key: most probes that miss skip strcmp */
+    int val;
+} mrb_tab_slot;
 typedef struct mrb_tab {
-    const char **key;        /* not owned */
-    int *val;
-    unsigned *hash;          /* of each key: most probes that miss skip strcmp */
+    mrb_tab_slot *slot;      /* cap, a power of two; open addressing */
     size_t cap, n;
 } mrb_tab;
 int mrb_tab_get(const mrb_tab *t, const char *key);   /* -1 when absent */

@@ -179,8 +179,19 @@ void *mrbl_grow(void *p, int n, int *cap, size_t size)
 {
     if (n < *cap)
         return p;
+    size_t old = (size_t)*cap * size;
     *cap = *cap ? 2 * *cap : 16;
-    return mrb_xrealloc(p, (size_t)*cap * size);
+    if ((size_t)*cap * size < (size_t)8 << 20)
+        return mrb_xrealloc(p, (size_t)*cap * size);
+    /* a large array (10^5 mounts): moved to a block on huge pages, which
+       a few page faults fill and the assembly's passes read with few TLB
+       misses (realloc's mremap would split its huge pages) */
+    void *q = mrb_big_alloc((size_t)*cap * size);
+    if (!q)
+        return mrb_xrealloc(p, (size_t)*cap * size);
+    memcpy(q, p, old);
+    free(p);
+    return q;
 }
 
 /* Is name new in table t?  locs/stride find the earlier definition. */
