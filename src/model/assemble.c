@@ -195,7 +195,7 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
     cholmod_common *cc = sys->cc;
     cholmod_l_start(cc);
     cc->print = 0;
-    /* one pattern for all four, the element blocks added into its values */
+    /* one pattern for all four, each element block made once and summed on it */
     mrb_blocks bl;
     int lossy;
     if (mrb_blocks_build(&bl, m, &lossy)) {
@@ -203,29 +203,17 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
         mrb_system_free(sys);
         return -1;
     }
-    sys->M = mrb_blocks_matrix(&bl, 1, cc);
-    sys->K = mrb_blocks_matrix(&bl, 0, cc);
-    sys->C = mrb_blocks_matrix(&bl, 0, cc);
+    sys->M = mrb_blocks_matrix(&bl, MRB_BLOCKS_M, cc);
+    sys->K = mrb_blocks_matrix(&bl, MRB_BLOCKS_K, cc);
+    sys->C = mrb_blocks_matrix(&bl, MRB_BLOCKS_C, cc);
     if (lossy)
-        sys->Kl = mrb_blocks_matrix(&bl, 0, cc);
+        sys->Kl = mrb_blocks_matrix(&bl, MRB_BLOCKS_KL, cc);
     if (!sys->M || !sys->K || !sys->C || (lossy && !sys->Kl)) {
         mrb_blocks_free(&bl);
         mrb_error(d, mrb_noloc, "out of memory assembling %ld DOFs", n);
         mrb_system_free(sys);
         return -1;
     }
-    double B[144];
-    for (int b = 0; b < m->nbody; b++) {
-        mrb_blocks_mass(&m->body[b], B);
-        mrb_blocks_add(&bl, sys->M, 1, &b, 1, B);
-    }
-    cholmod_sparse *A[3] = {sys->K, sys->C, sys->Kl};
-    for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
-        for (int i = 0, ne = (*t)->count(m); i < ne; i++)
-            for (int w = MRB_STAMP_K; w <= (lossy ? MRB_STAMP_KLOSS : MRB_STAMP_C); w++) {
-                int body[2], nb = (*t)->block(m, i, w, B, body);
-                mrb_blocks_add(&bl, A[w], 0, body, nb, B);
-            }
     mrb_blocks_free(&bl);
     if (m->has_rayleigh)
         rayleigh(sys, m->rayleigh[0], m->rayleigh[1]);

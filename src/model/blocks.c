@@ -4,6 +4,7 @@
 #include "config.h"
 #include "model/blocks.h"
 #include "element/element.h"
+#include "base/util.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -65,15 +66,14 @@ static int block_ones(uint64_t mask)
     return k;
 }
 
-/* Visit the upper-triangle entries of block B (the six coordinates of each
+/* Add the upper-triangle entries of block B (the six coordinates of each
  * of body[0 .. nb-1]) that are not zero, as mrb_triplet_add would keep
- * them: with mark, set their bits in mark[]; else add them into A (on the
- * diagonal blocks only when diag). */
-static void visit(const mrb_blocks *bl, uint64_t *mark, cholmod_sparse *A, int diag, const int *body, int nb,
-                  const double *B)
+ * them, into the sums sum (36 a block, entry (r, c) at 6 c + r; indexed by
+ * block, or by body on the diagonal blocks only when diag), and set their
+ * bits in the blocks' masks.  Each entry's sum takes its numbers in the
+ * elements' order, as adding into a matrix would. */
+static void add_block(mrb_blocks *bl, double *sum, int diag, const int *body, int nb, const double *B)
 {
-    const SuiteSparse_long *Ap = A ? A->p : NULL;
-    double *Ax = A ? A->x : NULL;
     int ld = 6 * nb;
     for (int ga = 0; ga < nb; ga++)
         for (int gb = 0; gb < nb; gb++) {
@@ -83,31 +83,19 @@ static void visit(const mrb_blocks *bl, uint64_t *mark, cholmod_sparse *A, int d
             SuiteSparse_long t = find(bl, rb, cb);
             if (t < 0)
                 continue;
-            for (int c = 0; c < 6; c++) {
-                SuiteSparse_long at = 0;
-                unsigned bits = 0;
-                if (A) {
-                    at = Ap[6L * cb + c];
-                    for (SuiteSparse_long u = diag ? t : bl->bp[cb]; u < t; u++)
-                        at += ones(column_bits(bl->mask[u], c));
-                    bits = column_bits(bl->mask[t], c);
-                }
+            uint64_t bits = 0;
+            double *S = sum + 36 * (diag ? (SuiteSparse_long)cb : t);
+            const double *Bb = B + 6 * ga * ld + 6 * gb;
+            for (int c = 0; c < 6; c++)
                 for (int r = 0; r <= (rb == cb ? c : 5); r++) {
-                    double v = B[(6 * ga + r) * ld + 6 * gb + c];
+                    double v = Bb[r * ld + c];
                     if (v == 0)
                         continue;
-                    if (mark)
-                        mark[t] |= (uint64_t)1 << (6 * c + r);
-                    else
-                        Ax[at + ones(bits & ((1u << r) - 1))] += v;
+                    bits |= (uint64_t)1 << (6 * c + r);
+                    S[6 * c + r] += v;
                 }
-            }
+            bl->mask[t] |= bits;
         }
-}
-
-void mrb_blocks_add(const mrb_blocks *bl, cholmod_sparse *A, int diag, const int *body, int nb, const double *B)
-{
-    visit(bl, NULL, A, diag, body, nb, B);
 }
 
 void mrb_blocks_mass(const mrb_body *bd, double B[36])
@@ -174,6 +162,15 @@ static int pair_blocks(mrb_blocks *bl, const mrb_model *m)
     return 0;
 }
 
+/* n doubles of zeros, on huge pages when large (mrb_big_alloc). */
+static double *zeros(size_t n)
+{
+    double *x = mrb_big_alloc((n + 1) * sizeof *x);
+    if (x)
+        memset(x, 0, (n + 1) * sizeof *x);
+    return x;
+}
+
 int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
 {
     *lossy = 0;
@@ -181,22 +178,32 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
     bl->nb = m->nbody;
     if (pair_blocks(bl, m))
         goto oom;
-    bl->mask = calloc((size_t)bl->bp[bl->nb] + 1, sizeof *bl->mask);
-    if (!bl->mask)
+    SuiteSparse_long nblk = bl->bp[bl->nb];
+    bl->mask = calloc((size_t)nblk + 1, sizeof *bl->mask);
+    bl->sum[MRB_BLOCKS_M] = zeros(36 * (size_t)bl->nb);
+    for (int w = MRB_BLOCKS_K; w <= MRB_BLOCKS_C; w++)
+        bl->sum[w] = zeros(36 * (size_t)nblk);
+    if (!bl->mask || !bl->sum[MRB_BLOCKS_M] || !bl->sum[MRB_BLOCKS_K] || !bl->sum[MRB_BLOCKS_C])
         goto oom;
     double B[144];
     for (int b = 0; b < m->nbody; b++) {
         mrb_blocks_mass(&m->body[b], B);
-        visit(bl, bl->mask, NULL, 1, &b, 1, B);
+        add_block(bl, bl->sum[MRB_BLOCKS_M], 1, &b, 1, B);
     }
+    /* each element's block of each matrix made once, summed on its blocks */
     for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
         for (int i = 0, ne = (*t)->count(m); i < ne; i++)
             for (int w = MRB_STAMP_K; w <= MRB_STAMP_KLOSS; w++) {
                 int body[2], nb = (*t)->block(m, i, w, B, body);
-                visit(bl, bl->mask, NULL, 0, body, nb, B);
-                *lossy |= w == MRB_STAMP_KLOSS && nb > 0;
+                if (!nb)
+                    continue;
+                int which = MRB_BLOCKS_K + w;
+                if (!bl->sum[which] && !(bl->sum[which] = zeros(36 * (size_t)nblk)))
+                    goto oom;
+                add_block(bl, bl->sum[which], 0, body, nb, B);
             }
-    for (SuiteSparse_long t = 0; t < bl->bp[bl->nb]; t++)
+    *lossy = bl->sum[MRB_BLOCKS_KL] != NULL;
+    for (SuiteSparse_long t = 0; t < nblk; t++)
         bl->nnz += block_ones(bl->mask[t]);
     return 0;
 oom:
@@ -209,12 +216,15 @@ void mrb_blocks_free(mrb_blocks *bl)
     free(bl->bp);
     free(bl->row);
     free(bl->mask);
+    for (int w = 0; w < MRB_BLOCKS_NMAT; w++)
+        free(bl->sum[w]);
     memset(bl, 0, sizeof *bl);
 }
 
-cholmod_sparse *mrb_blocks_matrix(const mrb_blocks *bl, int diag, cholmod_common *cc)
+cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc)
 {
     size_t n = 6 * (size_t)bl->nb;
+    int diag = which == MRB_BLOCKS_M;
     SuiteSparse_long nz = 0;
     if (diag)
         for (long j = 0; j < bl->nb; j++)
@@ -225,17 +235,23 @@ cholmod_sparse *mrb_blocks_matrix(const mrb_blocks *bl, int diag, cholmod_common
     if (!A)
         return NULL;
     SuiteSparse_long *Ap = A->p, *Ai = A->i, k = 0;
+    double *Ax = A->x;
+    const double *sum = bl->sum[which];
     for (long j = 0; j < bl->nb; j++)
         for (int c = 0; c < 6; c++) {
             Ap[6 * j + c] = k;
             for (SuiteSparse_long t = diag ? bl->bp[j + 1] - 1 : bl->bp[j]; t < bl->bp[j + 1]; t++) {
                 unsigned bits = column_bits(bl->mask[t], c);
+                const double *S = sum ? sum + 36 * (diag ? (SuiteSparse_long)j : t) + 6 * c : NULL;
                 for (int r = 0; r < 6; r++)
-                    if (bits >> r & 1)
-                        Ai[k++] = 6L * bl->row[t] + r;
+                    if (bits >> r & 1) {
+                        Ai[k] = 6L * bl->row[t] + r;
+                        Ax[k++] = S ? S[r] : 0;
+                    }
             }
         }
     Ap[n] = k;
-    memset(A->x, 0, (size_t)k * sizeof(double));
+    free(bl->sum[which]);               /* its numbers are in A now */
+    bl->sum[which] = NULL;
     return A;
 }

@@ -19,30 +19,32 @@
 #include <cholmod.h>
 #include <stdint.h>
 
+enum { MRB_BLOCKS_M, MRB_BLOCKS_K, MRB_BLOCKS_C, MRB_BLOCKS_KL, MRB_BLOCKS_NMAT };  /* K + MRB_STAMP_* */
 typedef struct mrb_blocks {
     long nb;                    /* bodies: block rows and columns */
     SuiteSparse_long *bp;       /* nb + 1: column block j has blocks bp[j] .. bp[j + 1] - 1 */
     int *row;                   /* the row block (body) of each block */
     uint64_t *mask;             /* the entries each block stores */
     SuiteSparse_long nnz;       /* entries stored in all blocks */
+    double *sum[MRB_BLOCKS_NMAT];   /* MRB_BLOCKS_*: the sums of the elements' blocks, 36 a
+                                   block (entry (r, c) at 6 c + r), M's 36 a body; NULL
+                                   when no element has that matrix (KL) or once made */
 } mrb_blocks;
 
-/* The pattern of model m: its blocks from the elements' ends, the entries
- * from their blocks of K, C and the loss stiffness and from the masses;
- * *lossy tells whether any element has a loss stiffness.  Returns 0, or -1
- * out of memory. */
+/* The pattern of model m and its four matrices' numbers: the blocks from
+ * the elements' ends, then every element's block of K, C and the loss
+ * stiffness made once and summed on its blocks (and the masses on the
+ * diagonal ones), the entries they fill marked.  *lossy tells whether any
+ * element has a loss stiffness.  Returns 0, or -1 out of memory. */
 int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy);
 void mrb_blocks_free(mrb_blocks *bl);
 
-/* A new symmetric (upper) CHOLMOD matrix on the pattern, all zeros, or on
- * its diagonal blocks only when diag; NULL out of memory. */
-cholmod_sparse *mrb_blocks_matrix(const mrb_blocks *bl, int diag, cholmod_common *cc);
+/* Matrix `which` (MRB_BLOCKS_*) as a symmetric (upper) CHOLMOD matrix on
+ * the pattern (M on its diagonal blocks), with the sums' numbers and zeros
+ * where only another matrix has an entry; its sums are freed.  NULL out of
+ * memory. */
+cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc);
 
-/* Add the block B of an element's `block` operation (over the six
- * coordinates of each of body[0 .. nb-1]) into A, a matrix of
- * mrb_blocks_matrix (diag as it was made).  Its non-zero entries must lie
- * in the pattern, as every block that mrb_blocks_build saw does. */
-void mrb_blocks_add(const mrb_blocks *bl, cholmod_sparse *A, int diag, const int *body, int nb, const double *B);
 /* A body's block of M: its mass on the translations, its inertia J
  * (upper triangle) on the rotations. */
 void mrb_blocks_mass(const mrb_body *bd, double B[36]);
