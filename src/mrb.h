@@ -118,6 +118,7 @@ typedef struct mrb_ftable {
 } mrb_ftable;
 enum { MRB_FT_K, MRB_FT_KR, MRB_FT_LOSS, MRB_FT_RLOSS };
 MRB_API void mrb_ftable_eval(const mrb_ftable *t, double hz, double out[3]);
+#define MRB_FT_N 4
 
 typedef struct mrb_mount {
     char *name;
@@ -132,11 +133,16 @@ typedef struct mrb_mount {
                                 there, joined to each body by a rigid arm */
     double lossv[3], lossr[3]; /* loss factor of each axis: of k and of kr
                                 (loss above is the largest of them) */
-    mrb_ftable table[4];     /* MRB_FT_*: k, kr, loss, rotational loss against
-                                frequency; n = 0 when constant */
+    mrb_ftable *table;       /* NULL when every property is constant, else four
+                                tables (MRB_FT_*: k, kr, loss, rotational loss
+                                against frequency; n = 0 when constant): read
+                                them with mrb_mount_table */
     double travel[3];        /* m: the deflection along P, Q, R it allows before
                                 it bottoms out (0: not given) */
 } mrb_mount;
+/* Table `which` (MRB_FT_*) of mount mt: n = 0 when that property is a
+ * constant. */
+MRB_API const mrb_ftable *mrb_mount_table(const mrb_mount *mt, int which);
 
 /* A link (strut, torque rod): stiffness and damping along the line from
  * its point on end i to its point on end j, nothing across it. */

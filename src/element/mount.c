@@ -102,10 +102,16 @@ void mrb_ftable_eval(const mrb_ftable *t, double hz, double out[3])
         out[i] = (1 - u) * t->v[3 * k + i] + u * t->v[3 * (k + 1) + i];
 }
 
+const mrb_ftable *mrb_mount_table(const mrb_mount *mt, int which)
+{
+    static const mrb_ftable constant;
+    return mt->table && which >= 0 && which < MRB_FT_N ? &mt->table[which] : &constant;
+}
+
 int mrb_mount_varies(const mrb_mount *mt)
 {
-    for (int w = 0; w < 4; w++)
-        if (mt->table[w].n)
+    for (int w = 0; w < MRB_FT_N; w++)
+        if (mrb_mount_table(mt, w)->n)
             return 1;
     return 0;
 }
@@ -114,8 +120,8 @@ void mrb_mount_axis_at(const mrb_mount *mt, int axis, double hz, double *k, doub
 {
     int rot = axis >= 3, a = axis % 3;
     double v[3];
-    const mrb_ftable *tk = &mt->table[rot ? MRB_FT_KR : MRB_FT_K];
-    const mrb_ftable *tl = &mt->table[rot ? MRB_FT_RLOSS : MRB_FT_LOSS];
+    const mrb_ftable *tk = mrb_mount_table(mt, rot ? MRB_FT_KR : MRB_FT_K);
+    const mrb_ftable *tl = mrb_mount_table(mt, rot ? MRB_FT_RLOSS : MRB_FT_LOSS);
     if (tk->n) {
         mrb_ftable_eval(tk, hz, v);
         *k = v[a];

@@ -232,12 +232,12 @@ static int read_table(ev *e, const mrb_node *call, mrb_dim d, const char *what, 
  * (the same in each table that gives one), else the first point of the
  * stiffness table, else of the first table; the mount's constant values are
  * the tables' values there.  Returns 0 after an error. */
-static int one_reference(ev *e, const mrb_node *blk, mrb_mount *mt)
+static int one_reference(ev *e, const mrb_node *blk, mrb_mount *mt, mrb_ftable tab[MRB_FT_N])
 {
     double ref = 0;
     int first = -1;
-    for (int w = 0; w < 4; w++) {
-        const mrb_ftable *t = &mt->table[w];
+    for (int w = 0; w < MRB_FT_N; w++) {
+        const mrb_ftable *t = &tab[w];
         if (!t->n)
             continue;
         if (first < 0)
@@ -253,10 +253,10 @@ static int one_reference(ev *e, const mrb_node *blk, mrb_mount *mt)
     if (first < 0)
         return 1;
     if (!(ref > 0))
-        ref = mt->table[mt->table[MRB_FT_K].n ? MRB_FT_K : first].f[0];
-    double *dst[4] = {mt->k, mt->kr, mt->lossv, mt->lossr};
-    for (int w = 0; w < 4; w++) {
-        mrb_ftable *t = &mt->table[w];
+        ref = tab[tab[MRB_FT_K].n ? MRB_FT_K : first].f[0];
+    double *dst[MRB_FT_N] = {mt->k, mt->kr, mt->lossv, mt->lossr};
+    for (int w = 0; w < MRB_FT_N; w++) {
+        mrb_ftable *t = &tab[w];
         if (!t->n)
             continue;
         t->ref = ref;
@@ -292,6 +292,8 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
         bad = 1;
     mrb_mount mt;
     memset(&mt, 0, sizeof mt);
+    mrb_ftable tab[MRB_FT_N];        /* against frequency: kept only when one is given */
+    memset(tab, 0, sizeof tab);
     mt.loc = blk->loc;
     mrb_m3_eye(mt.T);
     const mrb_node *it;
@@ -316,7 +318,7 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
         double *dst = (double *)((char *)&mt + props[k].off);
         it = mrbl_find_item(blk, props[k].kw);
         if (is_table(it) && (k == 0 || k == 2))      /* stiffness against frequency */
-            given[k] = read_table(e, it->a, dims[k], props[k].what, 0, &mt.table[k ? MRB_FT_KR : MRB_FT_K], dst);
+            given[k] = read_table(e, it->a, dims[k], props[k].what, 0, &tab[k ? MRB_FT_KR : MRB_FT_K], dst);
         else if (is_table(it)) {
             mrb_error(e->d, it->a->loc, "%s is a constant: tables of frequency are for the stiffness and the loss "
                       "factor, as data sheets give them", props[k].what);
@@ -342,16 +344,16 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
             continue;
         if (is_table(x)) {
             if (!read_table(e, x->a, mrb_dim_none, r ? "rotational loss" : "loss", 1,
-                            &mt.table[r ? MRB_FT_RLOSS : MRB_FT_LOSS], dst))
+                            &tab[r ? MRB_FT_RLOSS : MRB_FT_LOSS], dst))
                 bad = 1;
         } else if (!loss_value(e, x->a, r ? "rotational loss" : "loss", dst))
             bad = 1;
     }
     if (ln && !rn && !bad) {
         memcpy(mt.lossr, mt.lossv, sizeof mt.lossr);
-        const mrb_ftable *t = &mt.table[MRB_FT_LOSS];
+        const mrb_ftable *t = &tab[MRB_FT_LOSS];
         if (t->n) {
-            mrb_ftable *u = &mt.table[MRB_FT_RLOSS];
+            mrb_ftable *u = &tab[MRB_FT_RLOSS];
             *u = *t;
             u->f = mrb_xmalloc((size_t)t->n * sizeof *u->f);
             u->v = mrb_xmalloc(3 * (size_t)t->n * sizeof *u->v);
@@ -359,7 +361,7 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
             memcpy(u->v, t->v, 3 * (size_t)t->n * sizeof *u->v);
         }
     }
-    if (!bad && !one_reference(e, blk, &mt))
+    if (!bad && !one_reference(e, blk, &mt, tab))
         bad = 1;
     /* the travel: how far each axis deflects before the mount bottoms out */
     int tg = read_values(e, blk, K_TRAVEL, 3, mrb_dim_length, "travel", mt.travel);
@@ -373,12 +375,17 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
     for (int i = 0; i < 3; i++)
         mt.loss = fmax(mt.loss, fmax(mt.lossv[i], mt.lossr[i]));
     if (bad) {
-        for (int w = 0; w < 4; w++) {
-            free(mt.table[w].f);
-            free(mt.table[w].v);
+        for (int w = 0; w < MRB_FT_N; w++) {
+            free(tab[w].f);
+            free(tab[w].v);
         }
         return;
     }
+    for (int w = 0; w < MRB_FT_N && !mt.table; w++)
+        if (tab[w].n) {
+            mt.table = mrb_xmalloc(sizeof tab);
+            memcpy(mt.table, tab, sizeof tab);
+        }
     mrbl_ground_first(mt.body, mt.p);
     m->mount = mrbl_grow(m->mount, m->nmount, &e->capmount, sizeof *m->mount);
     mt.name = mrb_xstrdup(blk->s);

@@ -75,10 +75,11 @@ void mrb_model_free(mrb_model **mp)
     }
     for (int i = 0; i < m->nmount; i++) {
         free(m->mount[i].name);
-        for (int w = 0; w < 4; w++) {
+        for (int w = 0; m->mount[i].table && w < MRB_FT_N; w++) {
             free(m->mount[i].table[w].f);
             free(m->mount[i].table[w].v);
         }
+        free(m->mount[i].table);
     }
     for (int i = 0; i < m->nlink; i++)
         free(m->link[i].name);

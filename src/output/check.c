@@ -101,8 +101,8 @@ int mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
             fprintf(f, "  travel       %.6g, %.6g, %.6g mm along P, Q, R\n", 1e3 * mt->travel[0], 1e3 * mt->travel[1],
                     1e3 * mt->travel[2]);
         static const char *const tname[4] = {"stiffness", "rotational stiffness", "loss", "rotational loss"};
-        for (int w = 0; w < 4; w++) {
-            const mrb_ftable *t = &mt->table[w];
+        for (int w = 0; w < MRB_FT_N; w++) {
+            const mrb_ftable *t = mrb_mount_table(mt, w);
             if (!t->n)
                 continue;
             fprintf(f, "  %s against frequency: %d points, %.6g to %.6g Hz; the values above are at %.6g Hz\n",

@@ -388,19 +388,17 @@ void mrb_warn_tables(const mrb_model *m, const char *what, mrb_loc loc, mrb_diag
 {
     int n = 0, first = -1;
     for (int i = 0; i < m->nmount; i++)
-        for (int w = 0; w < 4; w++)
-            if (m->mount[i].table[w].n) {
-                if (first < 0)
-                    first = i;
-                n++;
-                break;
-            }
+        if (mrb_mount_varies(&m->mount[i])) {
+            if (first < 0)
+                first = i;
+            n++;
+        }
     if (first < 0)
         return;
     const mrb_mount *mt = &m->mount[first];
     double ref = 0;
-    for (int w = 0; w < 4 && !(ref > 0); w++)
-        ref = mt->table[w].ref;
+    for (int w = 0; w < MRB_FT_N && !(ref > 0); w++)
+        ref = mrb_mount_table(mt, w)->ref;
     if (n == 1)
         mrb_warning(d, loc, "%s takes the stiffness and loss of mount '%s' at %g Hz, its reference frequency: they "
                     "depend on frequency, and only analysis frequency follows their tables", what, mt->name, ref);

@@ -161,9 +161,9 @@ static void fill(fsys *f, double w)
         default: {
             int v = a - 4;
             const mrb_mount *mt = &f->m->mount[f->sys->var_mount[v]];
-            double k, eta, k0, eta0, ref = mt->table[0].n ? mt->table[0].ref : 0;
-            for (int t = 1; !(ref > 0) && t < 4; t++)
-                ref = mt->table[t].ref;
+            double k, eta, k0, eta0, ref = 0;
+            for (int t = 0; !(ref > 0) && t < MRB_FT_N; t++)
+                ref = mrb_mount_table(mt, t)->n ? mrb_mount_table(mt, t)->ref : 0;
             mrb_mount_axis_at(mt, f->sys->var_axis[v], w / (2 * M_PI), &k, &eta);
             mrb_mount_axis_at(mt, f->sys->var_axis[v], ref, &k0, &eta0);
             re = k - k0;
