@@ -5,6 +5,7 @@
 #include "lang/eval.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -179,13 +180,18 @@ void *mrbl_grow(void *p, int n, int *cap, size_t size)
 {
     if (n < *cap)
         return p;
-    size_t old = (size_t)*cap * size;
-    *cap = *cap ? 2 * *cap : 16;
-    if ((size_t)*cap * size < (size_t)8 << 20)
+    size_t old = (size_t)*cap * size, big = (size_t)8 << 20;
+    if (*cap && old >= big / 2 && *cap <= INT_MAX / 8)
+        *cap *= 8;
+    else
+        *cap = *cap ? 2 * *cap : 16;
+    if ((size_t)*cap * size < big)
         return mrb_xrealloc(p, (size_t)*cap * size);
-    /* a large array (10^5 mounts): moved to a block on huge pages, which
-       a few page faults fill and the assembly's passes read with few TLB
-       misses (realloc's mremap would split its huge pages) */
+    /* a large array (10^5 mounts): moved to a block on huge pages, which a
+       few page faults fill and the assembly's passes read with few TLB
+       misses (realloc's mremap would split its huge pages).  It grows
+       eightfold, so that the copies touch a seventh of it: the pages
+       beyond its end are never touched and cost nothing. */
     void *q = mrb_big_alloc((size_t)*cap * size);
     if (!q)
         return mrb_xrealloc(p, (size_t)*cap * size);
