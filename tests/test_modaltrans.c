@@ -371,19 +371,25 @@ static void test_stiff(void)
 
 /* The same with damping that couples the modes (one damped mount among
  * stiff ones: the modes are stepped together through one exponential).  A
- * mount of 1e24 N/m along x only pins the corner in x: the y response is the
- * one of a mount of 1e10 N/m, to 1e-4 (before the balancing: 2.6e142 m). */
+ * mount of 1e16 N/m along x on a body of 1.9 mg only pins the corner in x:
+ * w h = 7e7 over a step, and the y response is the one of a mount of 1e10
+ * N/m, to 1e-4 (without the balancing: 1.5e24 m).  The stiffness ratio is
+ * kept at 1e11 because beyond about 1e16 / 1e5 the model itself is lost,
+ * not the step: K's entries on the DOFs the stiff mount shares with the
+ * soft one carry its roundoff, eps k (1e8 N/m at 1e24 N/m) beside the soft
+ * 1e5 N/m, and LAPACK's soft modes are whatever that roundoff makes them
+ * (a y peak of 0.0016 m on the reference BLAS, 0.0074 m on OpenBLAS). */
 static void test_stiff_coupled(void)
 {
     const char *fmt =
-        "body b { shape box(0.4 m, 0.3 m, 0.2 m); density 7850 kg/m^3 }\n"
+        "body b { shape box(0.4 m, 0.3 m, 0.2 m); density 7.85e-5 kg/m^3 }\n"
         "mount hard { connect ground to b at b.corner(0, 0, 0); stiffness (%s, 1e5, 1e5) N/m }\n"
         "mount soft { connect ground to b at b.corner(1, 1, 1); stiffness (1e5, 1e5, 1e5) N/m;\n"
-        "             damping (500, 50, 5) N*s/m; rotational stiffness (1e3, 1e3, 1e3) }\n"
+        "             damping (5e-6, 5e-7, 5e-8) N*s/m; rotational stiffness (1e3, 1e3, 1e3) }\n"
         "load f { on b; force (0, 1 kN, 0) * rect(0, 10 ms) }\n"
         "analysis transient { end 0.2 s; step 1 ms; method modal; modes 6 }\n";
     double peak[2] = {0, 0};
-    const char *k[2] = {"1e10", "1e24"};
+    const char *k[2] = {"1e10", "1e16"};
     for (int c = 0; c < 2; c++) {
         char src[1024];
         snprintf(src, sizeof src, fmt, k[c]);
@@ -395,7 +401,7 @@ static void test_stiff_coupled(void)
         }
         finish(&r);
     }
-    CLOSE("a 1e24 N/m mount among coupled modes: the y peak", peak[1], peak[0], 1e-4, 0);
+    CLOSE("a 1e16 N/m mount among coupled modes: the y peak", peak[1], peak[0], 1e-4, 0);
 }
 
 int main(void)
