@@ -23,25 +23,44 @@ double *mrb_dense_sym(const cholmod_sparse *A, long n)
     return D;
 }
 
+void mrb_symv(const cholmod_sparse *A, double alpha, const double *x, double *y)
+{
+    long n = (long)A->ncol;
+    const SuiteSparse_long *p = A->p, *ix = A->i;
+    const double *v = A->x;
+    for (long j = 0; j < n; j++) {
+        double xj = alpha * x[j], s = 0;
+        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
+            long r = ix[k];
+            y[r] += v[k] * xj;
+            if (r != j)
+                s += v[k] * x[r];
+        }
+        y[j] += alpha * s;
+    }
+}
+
 void mrb_sym_mult_abs(const cholmod_sparse *A, const double *x, double *y, double *ya)
 {
+    if (!ya) {
+        memset(y, 0, A->ncol * sizeof *y);
+        mrb_symv(A, 1, x, y);
+        return;
+    }
     long n = (long)A->ncol;
     const SuiteSparse_long *p = A->p, *i = A->i;
     const double *v = A->x;
     memset(y, 0, (size_t)n * sizeof *y);
-    if (ya)
-        memset(ya, 0, (size_t)n * sizeof *ya);
+    memset(ya, 0, (size_t)n * sizeof *ya);
     for (long j = 0; j < n; j++)
         for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
             long r = i[k];
             y[r] += v[k] * x[j];
             if (r != j)
                 y[j] += v[k] * x[r];
-            if (ya) {
-                ya[r] += fabs(v[k] * x[j]);
-                if (r != j)
-                    ya[j] += fabs(v[k] * x[r]);
-            }
+            ya[r] += fabs(v[k] * x[j]);
+            if (r != j)
+                ya[j] += fabs(v[k] * x[r]);
         }
 }
 

@@ -6,6 +6,9 @@
 
 /* Full n x n column-major copy of a symmetric CHOLMOD matrix (upper stored). */
 double *mrb_dense_sym(const struct cholmod_sparse_struct *A, long n);
+/* y += alpha A x, A symmetric with its upper triangle stored: column j's
+ * entries scattered into y and, off the diagonal, gathered for y[j]. */
+void mrb_symv(const struct cholmod_sparse_struct *A, double alpha, const double *x, double *y);
 /* y = A x for a symmetric CHOLMOD matrix. */
 void mrb_sym_mult(const struct cholmod_sparse_struct *A, const double *x, double *y);
 /* The same, and ya = |A| |x| (the size of the roundoff in y) unless ya is NULL. */

@@ -13,23 +13,6 @@
 #include <string.h>
 #include <time.h>
 
-void mrb_symv(const cholmod_sparse *A, double alpha, const double *x, double *y)
-{
-    long n = (long)A->ncol;
-    const SuiteSparse_long *p = A->p, *ix = A->i;
-    const double *v = A->x;
-    for (long j = 0; j < n; j++) {
-        double xj = alpha * x[j], s = 0;
-        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
-            long r = ix[k];
-            y[r] += v[k] * xj;
-            if (r != j)
-                s += v[k] * x[r];
-        }
-        y[j] += alpha * s;
-    }
-}
-
 double mrb_tbase_clock(void)
 {
     struct timespec ts;

@@ -32,8 +32,6 @@ void mrb_tbase_free(mrb_tbase *b);
  * positive definite (reported to d when not NULL). */
 cholmod_factor *mrb_tbase_mass(mrb_tbase *b, mrb_diag *d);
 
-/* y += alpha A x, A symmetric with its upper triangle stored. */
-void mrb_symv(const cholmod_sparse *A, double alpha, const double *x, double *y);
 
 /* a = M^-1 (f(t) - C v - K q), with the loads from the right of t. */
 int mrb_tbase_accel(mrb_tbase *b, double t, const double *q, const double *v, double *a);
