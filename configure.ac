@@ -104,22 +104,22 @@ AC_SEARCH_LIBS([Mat_CreateVer], [matio], [],
   [AC_MSG_ERROR([libmatio not found: install the Debian package 'libmatio-dev'])])
 
 dnl ---- BLAS and LAPACK (dense eigenproblems, ARPACK's vector work) ----------
-dnl --with-openblas links OpenBLAS (Debian's libopenblas-dev, which carries
-dnl LAPACK too) instead of the reference BLAS and LAPACK: the dense modal
-dnl solver of 3000 DOFs runs 7 times faster on it (bench/README.md), and
-dnl linked directly its routines also serve ARPACK and CHOLMOD, whatever
-dnl libblas.so.3 the system's alternatives point to.  Not yet the default:
-dnl the coupled modal transient of a mount of 1e20 N/m or more
-dnl (tests/test_modaltrans) is at the mercy of the rounding of dgemm.
-AC_ARG_WITH([openblas], [AS_HELP_STRING([--with-openblas],
-  [link OpenBLAS instead of the reference BLAS and LAPACK])])
+dnl OpenBLAS (Debian's libopenblas-dev, which carries LAPACK too) is linked
+dnl when it is installed: the dense modal solver of 3000 DOFs runs 7 times
+dnl faster on it and the 12 lowest modes of 10^5 bodies 1.2 times
+dnl (bench/README.md), and linked directly its routines also serve ARPACK
+dnl and CHOLMOD, whatever libblas.so.3 the system's alternatives point to.
+dnl --without-openblas links the reference BLAS and LAPACK; --with-openblas
+dnl insists on OpenBLAS.
+AC_ARG_WITH([openblas], [AS_HELP_STRING([--without-openblas],
+  [link the reference BLAS and LAPACK even when OpenBLAS is installed (default: OpenBLAS when found)])])
 mrb_blas=reference
-AS_IF([test "x$with_openblas" = "xyes"],
-  [AC_CHECK_LIB([openblas], [dsygvd_], [LIBS="-lopenblas $LIBS"; mrb_blas=OpenBLAS],
-     [AC_MSG_ERROR([--with-openblas: OpenBLAS not found: install the Debian package 'libopenblas-dev'])])])
-AS_IF([test "x$mrb_blas" = "xreference" && test "x$with_openblas" != "xno"],
+AS_IF([test "x$with_openblas" != "xno"],
   [AC_CHECK_LIB([openblas], [dsygvd_],
-     [AC_MSG_NOTICE([OpenBLAS is installed but not linked: configure --with-openblas links it])])])
+     [LIBS="-lopenblas $LIBS"; mrb_blas=OpenBLAS
+      AC_DEFINE([MRB_OPENBLAS], [1], [Define when libmrb is linked with OpenBLAS])],
+     [AS_IF([test "x$with_openblas" = "xyes"],
+        [AC_MSG_ERROR([--with-openblas: OpenBLAS not found: install the Debian package 'libopenblas-dev'])])])])
 AS_IF([test "x$mrb_blas" = "xreference"],
   [AC_SEARCH_LIBS([dsygvd_], [lapack], [],
      [AC_MSG_ERROR([LAPACK not found: install the Debian package 'liblapack-dev'])])

@@ -15,7 +15,7 @@ case "${1:-}" in
     *) echo "usage: sh setup.sh [--tests]" >&2; exit 2 ;;
 esac
 packages="build-essential autoconf automake libtool pkg-config flex bison
-  libsuitesparse-dev libsundials-dev liblapack-dev libblas-dev libmatio-dev
+  libsuitesparse-dev libsundials-dev liblapack-dev libblas-dev libopenblas-dev libmatio-dev
   libarpack2-dev libjansson-dev libnlopt-dev gnuplot-nox python3-numpy python3-scipy libopenmpi-dev openmpi-bin"
 test_packages="python3-meshio valgrind clang"
 [ "$tests" -eq 0 ] || packages="$packages $test_packages"
@@ -27,12 +27,12 @@ if ! command -v apt-get >/dev/null 2>&1 || ! command -v dpkg-query >/dev/null 2>
 setup: this script installs packages with apt-get (Debian, Ubuntu), which
 this machine does not have.  Install these with your system's tool:
   Fedora:   sudo dnf install gcc make autoconf automake libtool pkgconf flex bison
-              suitesparse-devel sundials-devel lapack-devel blas-devel matio-devel
+              suitesparse-devel sundials-devel lapack-devel blas-devel openblas-devel matio-devel
               arpack-devel jansson-devel NLopt-devel gnuplot python3-numpy python3-scipy openmpi-devel
-  Arch:     sudo pacman -S base-devel flex bison suitesparse sundials lapack blas
+  Arch:     sudo pacman -S base-devel flex bison suitesparse sundials lapack blas openblas
               libmatio arpack jansson nlopt gnuplot python-numpy python-scipy openmpi
   Homebrew: brew install autoconf automake libtool pkg-config flex bison suite-sparse
-              sundials lapack libmatio arpack jansson nlopt gnuplot numpy scipy open-mpi
+              sundials lapack openblas libmatio arpack jansson nlopt gnuplot numpy scipy open-mpi
 (numpy and scipy are needed by the Python module.)  The tests also use
 meshio for Python 3, valgrind and clang (Fedora: python3-meshio valgrind
 clang; Arch: python-meshio valgrind clang; Homebrew: 'pip install meshio').

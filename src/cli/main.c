@@ -262,8 +262,16 @@ static int run_study(FILE *out, const char *file, const mrb_define *defs, int nd
     return status;
 }
 
+#ifdef MRB_OPENBLAS
+void openblas_set_num_threads(int n);        /* OpenBLAS's own, not in any BLAS header */
+#endif
+
 int main(int argc, char **argv)
 {
+#ifdef MRB_OPENBLAS
+    if (!getenv("OPENBLAS_NUM_THREADS") && !getenv("OMP_NUM_THREADS"))
+        openblas_set_num_threads(1);         /* mrb.1, ENVIRONMENT */
+#endif
     mrb_define defs[64];
     int ndefs = 0, quiet = 0;
     long limits[MRB_NLIMITS] = {0};          /* 0: the library's default */
