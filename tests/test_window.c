@@ -137,78 +137,69 @@ static double hist_peak(const hist *a)
    as its lower triangle, and a window grown through T */
 #define BALLS "for i in 1..100 { joint jb[i] { connect p[3*i-1] to p[3*i] at p[3*i].corner(0, 0, 0); ball } }\n"
 
+/* Each method on the window and on the whole model against one reference,
+ * IDA at rtol 1e-11 on the whole model.  IDA's bounds are those above; the
+ * exponential integrator (exptrans.c) is exact to rtol / 100 on its
+ * sub-system, so its error is the window's alone, what the DOFs left at
+ * rest would have moved (below 1e-11 m against a peak of 5e-4 m) and their
+ * pull on the window: asserted 1e-7 of the peak, with the reference's own
+ * error about 1e-9 (test_expint). */
 static void test_chain(const char *src, const char *what)
 {
-    hist w, off, ref;
-    mrb_transient_stats sw, soff, sref;
+    static const struct {
+        const char *name, *setting;
+        int method;
+        double window, whole, between;   /* against the reference, and window against window off */
+    } meth[] = {
+        {"IDA", "method direct", MRB_TR_DIRECT, 1e-4, 5e-4, 6e-4},
+        {"exponential", "method exponential", MRB_TR_EXPONENTIAL, 1e-7, 1e-7, 1e-7},
+    };
+    hist ref;
+    mrb_transient_stats sref;
     long n = 0;
-    char label[160];
-    if (!run(src, "method direct; rtol 1e-6; atol 1e-9", 12, &w, &sw, &n) ||
-        !run(src, "method direct; rtol 1e-6; atol 1e-9; window off", 12, &off, &soff, &n) ||
-        !run(src, "method direct; rtol 1e-11; atol 1e-15; window off", 12, &ref, &sref, &n))
+    if (!run(src, "method direct; rtol 1e-11; atol 1e-15; window off", 12, &ref, &sref, &n))
         return;
-#define L(s) (snprintf(label, sizeof label, "%s: %s", what, s), label)
-    TRUE(L("the window is smaller than the model"), sw.window > 0 && sw.window < n / 4);
-    TRUE(L("the window grew"), sw.growths >= 1);
-    TRUE(L("window off integrates every DOF"), soff.window == n && soff.growths == 0);
-    double pk = hist_peak(&ref), dp, d;
-    d = hist_diff(&w, &ref, &dp);
-    CLOSE(L("window against IDA at rtol 1e-11 (history)"), d / pk, 0, 0, 1e-4);
-    CLOSE(L("window against IDA at rtol 1e-11 (every DOF's peak)"), dp / pk, 0, 0, 1e-4);
-    d = hist_diff(&off, &ref, &dp);
-    CLOSE(L("whole model against IDA at rtol 1e-11 (history)"), d / pk, 0, 0, 5e-4);
-    d = hist_diff(&w, &off, &dp);
-    CLOSE(L("window against window off"), d / pk, 0, 0, 6e-4);
-    double outside = 0;
-    long atrest = 0;
-    for (long i = 0; i < w.nfull; i++)
-        if (w.peak[i] == 0) {
-            atrest++;
-            outside = fmax(outside, ref.peak[i]);
+    double pk = hist_peak(&ref);
+    for (size_t k = 0; k < sizeof meth / sizeof *meth; k++) {
+        hist w, off;
+        mrb_transient_stats sw, soff;
+        char label[160], set[2][80];
+        snprintf(set[0], sizeof set[0], "%s; rtol 1e-6; atol 1e-9", meth[k].setting);
+        snprintf(set[1], sizeof set[1], "%s; rtol 1e-6; atol 1e-9; window off", meth[k].setting);
+        if (!run(src, set[0], 12, &w, &sw, &n))
+            continue;
+        if (!run(src, set[1], 12, &off, &soff, &n)) {
+            hist_free(&w);
+            continue;
         }
-    TRUE(L("bodies' coordinates outside the window are at rest"), atrest > 0 && atrest <= w.nfull - sw.window);
-    CLOSE(L("what the reference moves them by (m or rad)"), outside, 0, 0, 1e-11);
+#define L(s) (snprintf(label, sizeof label, "%s, %s: %s", what, meth[k].name, s), label)
+        TRUE(L("the method asked for ran"), sw.method == meth[k].method && soff.method == meth[k].method);
+        TRUE(L("the window is smaller than the model"), sw.window > 0 && sw.window < n / 4);
+        TRUE(L("the window grew"), sw.growths >= 1);
+        TRUE(L("window off integrates every DOF"), soff.window == n && soff.growths == 0);
+        double dp, d = hist_diff(&w, &ref, &dp), dw = d;
+        CLOSE(L("window against IDA at rtol 1e-11 (history)"), d / pk, 0, 0, meth[k].window);
+        CLOSE(L("window against IDA at rtol 1e-11 (every DOF's peak)"), dp / pk, 0, 0, meth[k].window);
+        double dwhole = hist_diff(&off, &ref, &dp);
+        CLOSE(L("whole model against IDA at rtol 1e-11 (history)"), dwhole / pk, 0, 0, meth[k].whole);
+        d = hist_diff(&w, &off, &dp);
+        CLOSE(L("window against window off"), d / pk, 0, 0, meth[k].between);
+        double outside = 0;
+        long atrest = 0;
+        for (long i = 0; i < w.nfull; i++)
+            if (w.peak[i] == 0) {
+                atrest++;
+                outside = fmax(outside, ref.peak[i]);
+            }
+        TRUE(L("bodies' coordinates outside the window are at rest"), atrest > 0 && atrest <= w.nfull - sw.window);
+        CLOSE(L("what the reference moves them by (m or rad)"), outside, 0, 0, 1e-11);
 #undef L
-    printf("%s: window %ld of %ld DOFs after %d growths; error %.2g (window), %.2g (whole), "
-           "reference outside the window %.2g\n", what, sw.window, n, sw.growths, hist_diff(&w, &ref, &dp) / pk,
-           hist_diff(&off, &ref, &dp) / pk, outside);
-    hist_free(&w);
-    hist_free(&off);
-    hist_free(&ref);
-}
-
-/* The exponential integrator on the same window (exptrans.c): exact to
- * rtol / 100 on its sub-system, so against IDA at rtol 1e-11 on the whole
- * model its error is the window's alone, what the DOFs left at rest would
- * have moved (below 1e-11 m against a peak of 5e-4 m) and their pull on
- * the window: asserted 1e-7 of the peak, with the reference's own error
- * about 1e-9 (test_expint). */
-static void test_chain_exponential(const char *src, const char *what)
-{
-    hist w, off, ref;
-    mrb_transient_stats sw, soff, sref;
-    long n = 0;
-    char label[160];
-    if (!run(src, "method exponential; rtol 1e-6; atol 1e-9", 12, &w, &sw, &n) ||
-        !run(src, "method exponential; rtol 1e-6; atol 1e-9; window off", 12, &off, &soff, &n) ||
-        !run(src, "method direct; rtol 1e-11; atol 1e-15; window off", 12, &ref, &sref, &n))
-        return;
-#define L(s) (snprintf(label, sizeof label, "%s, exponential: %s", what, s), label)
-    TRUE(L("the method is the exponential"), sw.method == MRB_TR_EXPONENTIAL && soff.method == MRB_TR_EXPONENTIAL);
-    TRUE(L("the window is smaller than the model"), sw.window > 0 && sw.window < n / 4);
-    TRUE(L("the window grew"), sw.growths >= 1);
-    TRUE(L("window off integrates every DOF"), soff.window == n && soff.growths == 0);
-    double pk = hist_peak(&ref), dp, d;
-    d = hist_diff(&w, &ref, &dp);
-    CLOSE(L("window against IDA at rtol 1e-11 (history)"), d / pk, 0, 0, 1e-7);
-    CLOSE(L("window against IDA at rtol 1e-11 (every DOF's peak)"), dp / pk, 0, 0, 1e-7);
-    d = hist_diff(&w, &off, &dp);
-    CLOSE(L("window against window off"), d / pk, 0, 0, 1e-7);
-#undef L
-    printf("%s, exponential: window %ld of %ld DOFs after %d growths; error %.2g (window), %.2g (whole)\n", what,
-           sw.window, n, sw.growths, hist_diff(&w, &ref, &dp) / pk, hist_diff(&off, &ref, &dp) / pk);
-    hist_free(&w);
-    hist_free(&off);
+        printf("%s, %s: window %ld of %ld DOFs after %d growths; error %.2g (window), %.2g (whole), "
+               "reference outside the window %.2g\n", what, meth[k].name, sw.window, n, sw.growths, dw / pk,
+               dwhole / pk, outside);
+        hist_free(&w);
+        hist_free(&off);
+    }
     hist_free(&ref);
 }
 
@@ -502,8 +493,6 @@ int main(void)
     test_stiff();
     test_chain(PRISMS(300, SHOCK, "0.3 s"), "chain of 300");
     test_chain(PRISMS(300, BALLS SHOCK, "0.3 s"), "chain of 300 with ball joints");
-    test_chain_exponential(PRISMS(300, SHOCK, "0.3 s"), "chain of 300");
-    test_chain_exponential(PRISMS(300, BALLS SHOCK, "0.3 s"), "chain of 300 with ball joints");
     test_base_shock();
     return check_done("test_window");
 }
