@@ -50,12 +50,11 @@ typedef struct xsetup xsetup;
 typedef struct xwin {
     mrb_window w;
     const cholmod_sparse *mat[3];      /* the system's K, C, M */
-    cholmod_sparse *P, *K, *C, *M;
-    double *kcm;
-    cholmod_factor *LM;
-    cholmod_dense *B, *X, *Y, *E;
+    mrb_wsys ws;                     /* K, C, M on the window, M's factor */
+    cholmod_sparse *K, *C;           /* K and C on their own patterns, for the operator */
     mrb_expint *e;
     double *y, *keep, *acc;          /* the system's state (2 nsys) and accelerations; the window's kept state */
+    double *aw;                      /* the window's accelerations (n) */
     double tkeep, qtol, vtol;
     long kkeep;                      /* outputs emitted */
     xsetup *s;
@@ -102,18 +101,12 @@ static void xwin_close(xwin *x)
         add_info(&x->sum, mrb_expint_stats(x->e));
     mrb_expint_free(x->e);
     x->e = NULL;
-    cholmod_l_free_sparse(&x->P, cc);
+    mrb_wsys_close(&x->ws);
     cholmod_l_free_sparse(&x->K, cc);
     cholmod_l_free_sparse(&x->C, cc);
-    cholmod_l_free_sparse(&x->M, cc);
-    cholmod_l_free_factor(&x->LM, cc);
-    cholmod_l_free_dense(&x->B, cc);
-    cholmod_l_free_dense(&x->X, cc);
-    cholmod_l_free_dense(&x->Y, cc);
-    cholmod_l_free_dense(&x->E, cc);
-    free(x->kcm);
     free(x->keep);
-    x->kcm = x->keep = NULL;
+    free(x->aw);
+    x->keep = x->aw = NULL;
 }
 
 /* The window's sub-system and operator; its state (q, v) from the system's. */
@@ -122,20 +115,15 @@ static int xwin_open(xwin *x, const mrb_analysis *an)
     cholmod_common *cc = x->s->b.cc;
     long n = x->w.n;
     xwin_close(x);
-    x->P = mrb_window_submatrix(&x->w, x->mat, 3, &x->kcm, cc);
-    if (!x->P)
+    if (mrb_wsys_open(&x->ws, &x->w, x->mat, cc))
         return -1;
-    x->K = mrb_window_split(x->P, x->kcm, 3, 0, cc);
-    x->C = mrb_window_split(x->P, x->kcm, 3, 1, cc);
-    x->M = mrb_window_split(x->P, x->kcm, 3, 2, cc);
-    x->B = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
+    x->K = mrb_window_split(x->ws.P, x->ws.kcm, 3, 0, cc);
+    x->C = mrb_window_split(x->ws.P, x->ws.kcm, 3, 1, cc);
     x->keep = malloc(2 * (size_t)(n ? n : 1) * sizeof *x->keep);
-    if (!x->K || !x->C || !x->M || !x->B || !x->keep)
+    x->aw = malloc((size_t)(n ? n : 1) * sizeof *x->aw);
+    if (!x->K || !x->C || !x->keep || !x->aw)
         return -1;
-    x->LM = cholmod_l_analyze(x->M, cc);
-    if (!x->LM || !cholmod_l_factorize(x->M, x->LM, cc) || cc->status != CHOLMOD_OK)
-        return -1;
-    mrb_expint_sys es = {.n = n, .K = x->K, .C = x->C, .M = x->M, .LM = x->LM, .cc = cc, .load = wload,
+    mrb_expint_sys es = {.n = n, .K = x->K, .C = x->C, .M = x->ws.M, .LM = x->ws.LM, .cc = cc, .load = wload,
                          .load_user = x, .breaks = x->s->breaks, .nb = x->s->nb,
                          .tol = fmax(an->rtol / 100, 0x1p-53)};
     if (!(x->e = mrb_expint_new(&es)))
@@ -226,13 +214,9 @@ static int xwin_out(void *user, long k, double t, const double *xw)
     mrb_window_scatter(&x->w, xw + n, x->y + nsys);
     if (x->acc) {
         /* a = M^-1 (f(t+) - C v - K q) on the window; zero outside */
-        double *r = x->B->x;
-        mrb_window_loads(&x->w, t, 1, 1, r);
-        mrb_symv(x->C, -1, xw + n, r);
-        mrb_symv(x->K, -1, xw, r);
-        if (!cholmod_l_solve2(CHOLMOD_A, x->LM, x->B, NULL, &x->X, NULL, &x->Y, &x->E, s->b.cc))
+        if (mrb_wsys_accel(&x->ws, &x->w, t, xw, xw + n, x->aw))
             return -1;
-        mrb_window_scatter(&x->w, x->X->x, x->acc);
+        mrb_window_scatter(&x->w, x->aw, x->acc);
     }
     if (mrb_tbase_emit(&s->b, s->out, s->user, t, x->y, x->acc))
         return -1;
@@ -339,7 +323,7 @@ static double excited(xsetup *s)
     memcpy(y, x->keep, 2 * (size_t)n * sizeof *y);   /* the initial state on the window */
     for (int v = 0; v < 2; v++) {
         memset(f, 0, (size_t)n * sizeof *f);
-        mrb_symv(x->M, 1, y + v * n, f);
+        mrb_symv(x->ws.M, 1, y + v * n, f);
         w = fmax(w, mrb_expint_rayleigh(x->e, f));
     }
     free(f);

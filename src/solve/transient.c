@@ -35,11 +35,8 @@ typedef struct tsolver {
     const cholmod_sparse *mat[3];    /* the system's K, C, M */
     /* the sub-system on the window, n DOFs */
     long n;
-    cholmod_sparse *P;               /* pattern of K + C + M, values of the reduced matrix */
-    double *kcm;                     /* K, C, M on P, interleaved */
-    cholmod_sparse *Mw;              /* M on P */
-    cholmod_factor *L, *LM;          /* the reduced matrix, the mass matrix */
-    cholmod_dense *B, *X, *Y, *E;    /* workspaces of cholmod_l_solve2 (n) */
+    mrb_wsys ws;                     /* K, C, M on it; its P's x holds the reduced matrix */
+    cholmod_factor *L;               /* the reduced matrix's */
     double cj;                       /* cj of the current factorisation, 0 none */
     double *f;
     long nfact, nsolve;
@@ -53,36 +50,14 @@ typedef struct tsolver {
     double *ykeep;                   /* (q, v) on the window at the start of the output interval */
 } tsolver;
 
-/* r += ck K q + cc C v + cm M a, the three in one sweep of their pattern
- * (upper triangle of a symmetric pattern, values interleaved in kcm). */
-static void kcm_apply(const cholmod_sparse *P, const double *kcm, double ck, double cc, double cm, const double *q,
-                      const double *v, const double *a, double *r)
-{
-    long n = (long)P->ncol;
-    const SuiteSparse_long *p = P->p, *ix = P->i;
-    for (long j = 0; j < n; j++) {
-        double qj = ck * q[j], vj = cc * v[j], aj = cm * a[j], sq = 0, sv = 0, sa = 0;
-        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
-            long i = ix[k];
-            const double *e = kcm + 3 * k;
-            r[i] += e[0] * qj + e[1] * vj + e[2] * aj;
-            if (i != j) {
-                sq += e[0] * q[i];
-                sv += e[1] * v[i];
-                sa += e[2] * a[i];
-            }
-        }
-        r[j] += ck * sq + cc * sv + cm * sa;
-    }
-}
-
 static int refactor(tsolver *s, double cj)
 {
-    double *px = s->P->x;
-    long nz = ((SuiteSparse_long *)s->P->p)[s->n];
+    double *px = s->ws.P->x;
+    const double *kcm = s->ws.kcm;
+    long nz = ((SuiteSparse_long *)s->ws.P->p)[s->n];
     for (long k = 0; k < nz; k++)
-        px[k] = s->kcm[3 * k] + cj * s->kcm[3 * k + 1] + cj * cj * s->kcm[3 * k + 2];
-    if (!cholmod_l_factorize(s->P, s->L, s->b.cc) || s->b.cc->status != CHOLMOD_OK)
+        px[k] = kcm[3 * k] + cj * kcm[3 * k + 1] + cj * cj * kcm[3 * k + 2];
+    if (!cholmod_l_factorize(s->ws.P, s->L, s->b.cc) || s->b.cc->status != CHOLMOD_OK)
         return -1;
     s->cj = cj;
     s->nfact++;
@@ -141,12 +116,13 @@ static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector x, N_Vector b, sun
     }
     long n = s->n;
     const double *bb = N_VGetArrayPointer(b);
-    double *xx = N_VGetArrayPointer(x), *r = s->B->x;
+    mrb_wsys *ws = &s->ws;
+    double *xx = N_VGetArrayPointer(x), *r = ws->B->x;
     memcpy(r, bb + n, (size_t)n * sizeof *r);
-    kcm_apply(s->P, s->kcm, 0, 1, cj, bb, bb, bb, r);
-    if (!cholmod_l_solve2(CHOLMOD_A, s->L, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->b.cc))
+    mrb_wsys_apply(ws, 0, 1, cj, bb, bb, bb, r);
+    if (!cholmod_l_solve2(CHOLMOD_A, s->L, ws->B, NULL, &ws->X, NULL, &ws->Y, &ws->E, s->b.cc))
         return SUN_ERR_EXT_FAIL;
-    const double *dq = s->X->x;
+    const double *dq = ws->X->x;
     for (long i = 0; i < n; i++) {
         xx[i] = dq[i];
         xx[n + i] = cj * dq[i] - bb[i];
@@ -170,22 +146,10 @@ static int residual(sunrealtype t, N_Vector yy, N_Vector yp, N_Vector rr, void *
         r[i] = p[i] - y[n + i];
         r[n + i] = -s->f[i];
     }
-    kcm_apply(s->P, s->kcm, 1, 1, 1, y, y + n, p + n, r + n);
+    mrb_wsys_apply(&s->ws, 1, 1, 1, y, y + n, p + n, r + n);
     for (long i = 0; i < 2 * n; i++)
         if (!isfinite(r[i]))
             return 1;                    /* recoverable: IDA cuts the step */
-    return 0;
-}
-
-/* a = M^-1 (f(t) - C v - K q) on the window, the loads from the right of t. */
-static int accel(tsolver *s, double t, const double *q, const double *v, double *a)
-{
-    double *r = s->B->x;
-    mrb_window_loads(&s->w, t, 1, 1, r);
-    kcm_apply(s->P, s->kcm, -1, -1, 0, q, v, v, r);
-    if (!cholmod_l_solve2(CHOLMOD_A, s->LM, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->b.cc))
-        return -1;
-    memcpy(a, s->X->x, (size_t)s->n * sizeof *a);
     return 0;
 }
 
@@ -249,17 +213,10 @@ static void close_window(tsolver *s)
     N_VDestroy(s->av);
     N_VDestroy(s->resid);
     s->yy = s->yp = s->av = s->resid = NULL;
-    cholmod_l_free_sparse(&s->P, cc);
-    cholmod_l_free_sparse(&s->Mw, cc);
+    mrb_wsys_close(&s->ws);
     cholmod_l_free_factor(&s->L, cc);
-    cholmod_l_free_factor(&s->LM, cc);
-    cholmod_l_free_dense(&s->B, cc);
-    cholmod_l_free_dense(&s->X, cc);
-    cholmod_l_free_dense(&s->Y, cc);
-    cholmod_l_free_dense(&s->E, cc);
-    free(s->kcm);
     free(s->f);
-    s->kcm = s->f = NULL;
+    s->f = NULL;
     s->cj = 0;
 }
 
@@ -306,25 +263,22 @@ static int open_window(tsolver *s, const mrb_analysis *an, double t, double tsto
     long nsys = s->b.n, n = s->w.n;
     close_window(s);
     s->n = n;
-    s->P = mrb_window_submatrix(&s->w, s->mat, 3, &s->kcm, cc);
-    s->Mw = s->P ? mrb_window_split(s->P, s->kcm, 3, 2, cc) : NULL;
-    s->B = cholmod_l_zeros((size_t)n, 1, CHOLMOD_REAL, cc);
+    int rc = mrb_wsys_open(&s->ws, &s->w, s->mat, cc);
     s->f = malloc((size_t)(n ? n : 1) * sizeof *s->f);
-    if (!s->Mw || !s->B || !s->f) {
-        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
-        return -1;
-    }
-    s->L = cholmod_l_analyze(s->P, cc);            /* the symbolic analysis, once a window */
-    s->LM = cholmod_l_analyze(s->Mw, cc);
-    if (!s->L || !s->LM) {
-        mrb_error(d, mrb_noloc, "transient: CHOLMOD cannot analyse K + cj C + cj^2 M or M");
-        return -1;
-    }
-    if (!cholmod_l_factorize(s->Mw, s->LM, cc) || cc->status != CHOLMOD_OK) {
+    if (rc == -2) {
         mrb_error(d, mrb_noloc, "transient: the mass matrix is not positive definite");
         return -1;
     }
+    if (rc || !s->f) {
+        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
+        return -1;
+    }
     s->nfact++;
+    s->L = cholmod_l_analyze(s->ws.P, cc);         /* the symbolic analysis, once a window */
+    if (!s->L) {
+        mrb_error(d, mrb_noloc, "transient: CHOLMOD cannot analyse K + cj C + cj^2 M");
+        return -1;
+    }
     s->yy = mrb_nvector_new(2 * n, s->ctx);
     s->yp = mrb_nvector_new(2 * n, s->ctx);
     s->av = mrb_nvector_new(2 * n, s->ctx);
@@ -338,7 +292,7 @@ static int open_window(tsolver *s, const mrb_analysis *an, double t, double tsto
     mrb_window_gather(&s->w, s->yfull, y);
     mrb_window_gather(&s->w, s->yfull + nsys, y + n);
     memcpy(p, y + n, (size_t)n * sizeof *p);          /* consistent y'(t) = (v, a) */
-    if (accel(s, t, y, y + n, p + n))
+    if (mrb_wsys_accel(&s->ws, &s->w, t, y, y + n, p + n))
         return -1;
     for (long i = 0; i < 2 * n; i++)
         atol[i] = i < n ? an->atol : 100 * an->atol;  /* velocities: per 10 ms of motion */
@@ -369,7 +323,7 @@ static int to_system(tsolver *s, double t, double *a)
     mrb_window_scatter(&s->w, y + s->n, s->yfull + s->b.n);
     if (!a)
         return 0;
-    if (accel(s, t, y, y + s->n, s->f))
+    if (mrb_wsys_accel(&s->ws, &s->w, t, y, y + s->n, s->f))
         return -1;
     mrb_window_scatter(&s->w, s->f, a);
     return 0;
@@ -434,7 +388,7 @@ static int integrate(tsolver *s, const mrb_analysis *an, double tout, double *t,
                 s->steps += ns;
                 s->nres += nr;
                 memcpy(p, y + n, (size_t)n * sizeof *p);
-                if (accel(s, *t, y, y + n, p + n) || IDAReInit(s->ida, *t, s->yy, s->yp))
+                if (mrb_wsys_accel(&s->ws, &s->w, *t, y, y + n, p + n) || IDAReInit(s->ida, *t, s->yy, s->yp))
                     return -1;
                 st->restarts++;
                 IDASetStopTime(s->ida, *ib < nb ? breaks[*ib] : an->t_end);

@@ -331,3 +331,70 @@ cholmod_sparse *mrb_window_split(const cholmod_sparse *P, const double *vals, in
         cholmod_l_free_sparse(&A, cc);
     return A;
 }
+
+int mrb_wsys_open(mrb_wsys *ws, const mrb_window *w, const cholmod_sparse *const mat[3], cholmod_common *cc)
+{
+    memset(ws, 0, sizeof *ws);
+    ws->cc = cc;
+    ws->n = w->n;
+    ws->P = mrb_window_submatrix(w, mat, 3, &ws->kcm, cc);
+    ws->M = ws->P ? mrb_window_split(ws->P, ws->kcm, 3, 2, cc) : NULL;
+    ws->B = cholmod_l_zeros((size_t)w->n, 1, CHOLMOD_REAL, cc);
+    if (!ws->M || !ws->B)
+        return -1;
+    ws->LM = cholmod_l_analyze(ws->M, cc);
+    if (!ws->LM)
+        return -1;
+    if (!cholmod_l_factorize(ws->M, ws->LM, cc) || cc->status != CHOLMOD_OK)
+        return -2;
+    return 0;
+}
+
+void mrb_wsys_close(mrb_wsys *ws)
+{
+    cholmod_common *cc = ws->cc;
+    if (!cc)
+        return;
+    cholmod_l_free_sparse(&ws->P, cc);
+    cholmod_l_free_sparse(&ws->M, cc);
+    cholmod_l_free_factor(&ws->LM, cc);
+    cholmod_l_free_dense(&ws->B, cc);
+    cholmod_l_free_dense(&ws->X, cc);
+    cholmod_l_free_dense(&ws->Y, cc);
+    cholmod_l_free_dense(&ws->E, cc);
+    free(ws->kcm);
+    memset(ws, 0, sizeof *ws);
+}
+
+void mrb_wsys_apply(const mrb_wsys *ws, double ck, double cc, double cm, const double *q, const double *v,
+                    const double *a, double *r)
+{
+    long n = ws->n;
+    const SuiteSparse_long *p = ws->P->p, *ix = ws->P->i;
+    const double *kcm = ws->kcm;
+    for (long j = 0; j < n; j++) {
+        double qj = ck * q[j], vj = cc * v[j], aj = cm * a[j], sq = 0, sv = 0, sa = 0;
+        for (SuiteSparse_long k = p[j]; k < p[j + 1]; k++) {
+            long i = ix[k];
+            const double *e = kcm + 3 * k;
+            r[i] += e[0] * qj + e[1] * vj + e[2] * aj;
+            if (i != j) {
+                sq += e[0] * q[i];
+                sv += e[1] * v[i];
+                sa += e[2] * a[i];
+            }
+        }
+        r[j] += ck * sq + cc * sv + cm * sa;
+    }
+}
+
+int mrb_wsys_accel(mrb_wsys *ws, const mrb_window *w, double t, const double *q, const double *v, double *a)
+{
+    double *r = ws->B->x;
+    mrb_window_loads(w, t, 1, 1, r);
+    mrb_wsys_apply(ws, -1, -1, 0, q, v, v, r);
+    if (!cholmod_l_solve2(CHOLMOD_A, ws->LM, ws->B, NULL, &ws->X, NULL, &ws->Y, &ws->E, ws->cc))
+        return -1;
+    memcpy(a, ws->X->x, (size_t)ws->n * sizeof *a);
+    return 0;
+}

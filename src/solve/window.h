@@ -69,6 +69,34 @@ cholmod_sparse *mrb_window_submatrix(const mrb_window *w, const cholmod_sparse *
  * would give its factor their fill).  NULL out of memory. */
 cholmod_sparse *mrb_window_split(const cholmod_sparse *P, const double *vals, int nv, int which, cholmod_common *cc);
 
+/* The window's sub-system, what both integrators of the direct method
+ * (IDA in transient.c, the exponential in exptrans.c) stand on: K, C and M
+ * on the window, on their union pattern P with the three values of an
+ * entry side by side, M alone on its own pattern and factorised, and the
+ * workspaces of a solve of order n. */
+typedef struct mrb_wsys {
+    long n;
+    cholmod_sparse *P;               /* the union pattern; its x is the caller's */
+    double *kcm;                     /* K, C, M on P, interleaved */
+    cholmod_sparse *M;               /* M on its own pattern */
+    cholmod_factor *LM;              /* M's factor */
+    cholmod_dense *B, *X, *Y, *E;    /* cholmod_l_solve2's (n) */
+    cholmod_common *cc;
+} mrb_wsys;
+
+/* Set up ws on window w of the system whose K, C, M are mat[0..2]: 0, -1
+ * out of memory, -2 M not positive definite. */
+int mrb_wsys_open(mrb_wsys *ws, const mrb_window *w, const cholmod_sparse *const mat[3], cholmod_common *cc);
+void mrb_wsys_close(mrb_wsys *ws);
+
+/* r += ck K q + cc C v + cm M a on ws, the three in one sweep of P. */
+void mrb_wsys_apply(const mrb_wsys *ws, double ck, double cc, double cm, const double *q, const double *v,
+                    const double *a, double *r);
+
+/* a = M^-1 (f(t) - C v - K q) on the window (n values each), the loads
+ * from the right of t with gravity.  0, or -1 when the solve fails. */
+int mrb_wsys_accel(mrb_wsys *ws, const mrb_window *w, double t, const double *q, const double *v, double *a);
+
 /* sub[i] = full[idx[i]] and full[idx[i]] = sub[i], for the window's n DOFs;
  * full holds nsys values.  scatter leaves the DOFs outside untouched. */
 void mrb_window_gather(const mrb_window *w, const double *full, double *sub);
