@@ -632,20 +632,30 @@ static int on_energy(void *user, double t, const double *q, const double *v, con
     return 0;
 }
 
+/* How many times needle occurs in text. */
+static int count_of(const char *text, const char *needle)
+{
+    int k = 0;
+    for (const char *p = text; (p = strstr(p, needle)); p += strlen(needle))
+        k++;
+    return k;
+}
+
 static void test_energy(void)
 {
-    const char *src =
-        "body cart { mass 5 kg; inertia (1, 1, 1) kg*m^2 }\n"
-        "body bob { mass 2 kg; inertia (0.02, 0.03, 0.04) kg*m^2; at (0.1, 0, -0.5) m }\n"
-        "body tip { mass 1 kg; inertia (0.01, 0.01, 0.01) kg*m^2; at (0.1, 0.2, -0.9) m }\n"
-        "joint rail { connect ground to cart at (0, 0, 0) m; slider (1, 1, 0) }\n"
-        "joint pin { connect cart to bob at (0, 0, 0) m; hinge (0.2, 1, 0) }\n"
-        "joint ball { connect bob to tip at (0.1, 0.1, -0.7) m; ball }\n"
-        "mount k1 { connect ground to cart at (0, 0, 0) m; stiffness (2000, 2000, 0) N/m }\n"
-        "mount kt { connect cart to bob at (0, 0, 0) m; rotational stiffness (40, 40, 40) N*m/rad }\n"
-        "mount kb { connect bob to tip at (0.1, 0.1, -0.7) m; rotational stiffness (5, 6, 7) N*m/rad }\n"
-        "analysis transient { end 1 s; step 5 ms; rtol 1e-10; atol 1e-12\n"
-        "  velocity cart = (0.3, 0.3, 0, 0, 0, 0); displacement tip = (0.01, 0, 0, 0, 0, 0.1) }\n";
+#define ENERGY_MODEL(TOL) \
+        "body cart { mass 5 kg; inertia (1, 1, 1) kg*m^2 }\n" \
+        "body bob { mass 2 kg; inertia (0.02, 0.03, 0.04) kg*m^2; at (0.1, 0, -0.5) m }\n" \
+        "body tip { mass 1 kg; inertia (0.01, 0.01, 0.01) kg*m^2; at (0.1, 0.2, -0.9) m }\n" \
+        "joint rail { connect ground to cart at (0, 0, 0) m; slider (1, 1, 0) }\n" \
+        "joint pin { connect cart to bob at (0, 0, 0) m; hinge (0.2, 1, 0) }\n" \
+        "joint ball { connect bob to tip at (0.1, 0.1, -0.7) m; ball }\n" \
+        "mount k1 { connect ground to cart at (0, 0, 0) m; stiffness (2000, 2000, 0) N/m }\n" \
+        "mount kt { connect cart to bob at (0, 0, 0) m; rotational stiffness (40, 40, 40) N*m/rad }\n" \
+        "mount kb { connect bob to tip at (0.1, 0.1, -0.7) m; rotational stiffness (5, 6, 7) N*m/rad }\n" \
+        "analysis transient { end 1 s; step 5 ms; " TOL "\n" \
+        "  velocity cart = (0.3, 0.3, 0, 0, 0, 0); displacement tip = (0.01, 0, 0, 0, 0, 0.1) }\n"
+    const char *src = ENERGY_MODEL("rtol 1e-10; atol 1e-12");
     fixture fx;
     if (!setup(&fx, src, NULL))
         return;
@@ -657,8 +667,24 @@ static void test_energy(void)
     TRUE("energy: rows", c.rows == 201);
     CLOSE("energy: kept without damping", c.dE, 0, 0, 1e-7);
     printf("undamped jointed transient (3 bodies, 3 joints, 1 s): energy drift %.2g (relative)\n", c.dE);
-    free(c.w);
+    int warned = count_of(mrb_diag_text(fx.d), "breaks the joints");
     teardown(&fx);
+    /* at rtol 1e-4 the automatic choice takes IDA (1.2e3 products with A
+       against 2.4e3 by the exponential), after the exponential's set-up
+       made the initial state: IDA starts from it, with the same warnings
+       as IDA alone, not twice as many */
+    if (setup(&fx, ENERGY_MODEL("rtol 1e-4; atol 1e-6"), NULL)) {
+        c.rows = 0;
+        TRUE("energy: the automatic choice takes IDA at rtol 1e-4",
+             mrb_transient_direct(fx.m, &fx.sys, &fx.m->analysis[0], on_energy, &c, &st, fx.d) == 0 &&
+                 st.chosen && st.method == MRB_TR_DIRECT);
+        TRUE("energy: the automatic choice warns as often as IDA alone",
+             warned == 2 && count_of(mrb_diag_text(fx.d), "breaks the joints") == warned);
+        TRUE("energy: the automatic choice's rows", c.rows == 201);
+        teardown(&fx);
+    }
+#undef ENERGY_MODEL
+    free(c.w);
 }
 
 /* ---- a jointed transient three ways ------------------------------------------ */
@@ -685,7 +711,7 @@ static int on_hist(void *user, double t, const double *q, const double *v, const
 static void test_transient_methods(void)
 {
     const char *base =
-        "body cart { mass 5 kg; inertia (1, 1, 1) kg*m^2 }\n"
+        "body cart { mass 5 kg; inertia (1, 1, 1) kg*m^2 }\n" \
         "body bob { mass 2 kg; inertia (0.02, 0.03, 0.04) kg*m^2; at (0.1, 0, -0.5) m }\n"
         "body tip { mass 1 kg; inertia (0.01, 0.01, 0.01) kg*m^2; at (0.1, 0.2, -0.9) m }\n"
         "joint rail { connect ground to cart at (0, 0, 0) m; slider (1, 1, 0) }\n"

@@ -363,16 +363,6 @@ static double exp_cost(xsetup *s, const mrb_analysis *an)
 #define IDA_STEPS_PER_RAD 25.0
 #define IDA_STEPS_PER_BREAK 20.0
 
-/* IDA's work in products with A: IDA_STEP_COST a step (a residual, a solve
- * with the factor of K + cj C + cj^2 M, a share of its refactorisations),
- * IDA_STEPS_PER_RAD (rtol / 1e-8)^(-1/6) steps a radian of the excited
- * frequency (BDF of order 5: the local error goes as (h w)^6), and
- * IDA_STEPS_PER_BREAK a restart; calibrated on the models of models/ and
- * bench/prism_chain.mrb (bench/README.md, "Exponential integrator"). */
-#define IDA_STEP_COST 12.0
-#define IDA_STEPS_PER_RAD 25.0
-#define IDA_STEPS_PER_BREAK 20.0
-
 int mrb_transient_direct(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_output_fn out,
                          void *user, mrb_transient_stats *st, mrb_diag *d)
 {
@@ -398,8 +388,11 @@ int mrb_transient_direct(const mrb_model *m, const mrb_system *sys, const mrb_an
         rc = run(&s, an, out, user, st, d);
         xsetup_free(&s);
     } else {
+        double *y0 = s.w.y;          /* the initial state, made and warned about once */
+        s.w.y = NULL;
         xsetup_free(&s);             /* IDA sets up its own window */
-        rc = mrb_transient(m, sys, an, out, user, st, d);
+        rc = mrb_transient_ida(m, sys, an, out, user, st, d, y0);
+        free(y0);
         st->method = MRB_TR_DIRECT;
     }
     st->chosen = 1;

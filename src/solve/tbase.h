@@ -41,6 +41,13 @@ int mrb_tbase_accel(mrb_tbase *b, double t, const double *q, const double *v, do
  * displacements and velocities projected onto the joints.  0 or -1. */
 int mrb_tbase_initial(mrb_tbase *b, const mrb_analysis *an, double *y, mrb_diag *d);
 
+/* mrb_transient (IDA) from the initial state y0 (2n, the system's q and v)
+ * that mrb_tbase_initial gave an earlier set-up, so that the automatic
+ * choice, which made it, neither solves it again nor warns twice; y0 NULL:
+ * made here. */
+int mrb_transient_ida(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_output_fn out,
+                      void *user, mrb_transient_stats *st, mrb_diag *d, const double *y0);
+
 /* Call out with the state y = (q, v) and the accelerations acc in the
  * bodies' coordinates (acc absolute with a base motion; NULL: none, for an
  * analysis that does not need them, mrb_transient_needs_accel). */

@@ -414,6 +414,12 @@ static int integrate(tsolver *s, const mrb_analysis *an, double tout, double *t,
 int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_output_fn out,
                   void *user, mrb_transient_stats *st, mrb_diag *d)
 {
+    return mrb_transient_ida(m, sys, an, out, user, st, d, NULL);
+}
+
+int mrb_transient_ida(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_output_fn out,
+                      void *user, mrb_transient_stats *st, mrb_diag *d, const double *y0)
+{
     int status = -1;
     tsolver s;
     double *breaks = NULL;
@@ -428,7 +434,9 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
         mrb_error(d, mrb_noloc, "transient: cannot create a SUNDIALS context");
         goto done;
     }
-    if (mrb_tbase_initial(&s.b, an, s.yfull, d))
+    if (y0)
+        memcpy(s.yfull, y0, 2 * (size_t)sys->n * sizeof *y0);
+    else if (mrb_tbase_initial(&s.b, an, s.yfull, d))
         goto done;
     if (mrb_window_init(&s.w, m, sys, s.mat, 3, s.yfull, !an->no_window)) {
         mrb_error(d, mrb_noloc, "transient: out of memory for the window of %ld DOFs", sys->n);
