@@ -711,7 +711,7 @@ static int on_hist(void *user, double t, const double *q, const double *v, const
 static void test_transient_methods(void)
 {
     const char *base =
-        "body cart { mass 5 kg; inertia (1, 1, 1) kg*m^2 }\n" \
+        "body cart { mass 5 kg; inertia (1, 1, 1) kg*m^2 }\n"
         "body bob { mass 2 kg; inertia (0.02, 0.03, 0.04) kg*m^2; at (0.1, 0, -0.5) m }\n"
         "body tip { mass 1 kg; inertia (0.01, 0.01, 0.01) kg*m^2; at (0.1, 0.2, -0.9) m }\n"
         "joint rail { connect ground to cart at (0, 0, 0) m; slider (1, 1, 0) }\n"

@@ -133,8 +133,8 @@ static double hist_peak(const hist *a)
  * stayed below 10^-2 atol = 1e-11 m in the reference (its edge test is
  * 1e-3 atol). */
 #define SHOCK "load shock { on p[1] at p[1].corner(1, 1, 1); force (0, 0, -5 kN) * rect(start = 10 ms, width = 5 ms) }\n"
-/* every third pair of prisms also held by a ball joint: a reduced M stored
-   as its lower triangle, and a window grown through T */
+/* every third pair of prisms also held by a ball joint: the window grows
+   in the reduced coordinates q = T u */
 #define BALLS "for i in 1..100 { joint jb[i] { connect p[3*i-1] to p[3*i] at p[3*i].corner(0, 0, 0); ball } }\n"
 
 /* Each method on the window and on the whole model against one reference,
@@ -157,19 +157,20 @@ static void test_chain(const char *src, const char *what)
     hist ref;
     mrb_transient_stats sref;
     long n = 0;
-    if (!run(src, "method direct; rtol 1e-11; atol 1e-15; window off", 12, &ref, &sref, &n))
+    if (!run(src, "method direct; rtol 1e-11; atol 1e-15; window off", 12, &ref, &sref, &n)) {
+        hist_free(&ref);
         return;
+    }
     double pk = hist_peak(&ref);
     for (size_t k = 0; k < sizeof meth / sizeof *meth; k++) {
-        hist w, off;
+        hist w = {0}, off = {0};
         mrb_transient_stats sw, soff;
         char label[160], set[2][80];
         snprintf(set[0], sizeof set[0], "%s; rtol 1e-6; atol 1e-9", meth[k].setting);
         snprintf(set[1], sizeof set[1], "%s; rtol 1e-6; atol 1e-9; window off", meth[k].setting);
-        if (!run(src, set[0], 12, &w, &sw, &n))
-            continue;
-        if (!run(src, set[1], 12, &off, &soff, &n)) {
-            hist_free(&w);
+        if (!run(src, set[0], 12, &w, &sw, &n) || !run(src, set[1], 12, &off, &soff, &n)) {
+            hist_free(&w);               /* what a failed run allocated, too */
+            hist_free(&off);
             continue;
         }
 #define L(s) (snprintf(label, sizeof label, "%s, %s: %s", what, meth[k].name, s), label)
@@ -351,6 +352,47 @@ static void test_loads(void)
     free(work);
 }
 
+/* The window's submatrix of mat[0..2], straight from them, against their
+ * union U (values kcm) restricted to the window: the union's entries with
+ * both ends inside, the same three values, rows sorted. */
+static void submatrix_is_union(const mrb_window *w, const cholmod_sparse *const mat[3], const cholmod_sparse *U,
+                               const double *kcm, cholmod_common *cc, const char *what)
+{
+    double *sub3 = NULL;
+    cholmod_sparse *S3 = mrb_window_submatrix(w, mat, 3, &sub3, cc);
+    long inside = 0, differ = S3 && U ? 0 : 1, n = w->nsys;
+    for (long j = 0; S3 && U && j < n; j++) {
+        const SuiteSparse_long *up = U->p, *ui = U->i, *s3p = S3->p, *s3i = S3->i;
+        for (SuiteSparse_long k = up[j]; k < up[j + 1]; k++) {
+            if (w->pos[j] < 0 || w->pos[ui[k]] < 0)
+                continue;
+            inside++;
+            long c = w->pos[j], r = w->pos[ui[k]], e = s3p[c];
+            while (e < s3p[c + 1] && s3i[e] != r)
+                e++;
+            differ += e == s3p[c + 1] || memcmp(sub3 + 3 * e, kcm + 3 * k, 3 * sizeof *kcm) != 0;
+        }
+    }
+    for (long c = 0; S3 && c < w->n; c++)
+        for (SuiteSparse_long e = ((SuiteSparse_long *)S3->p)[c] + 1; e < ((SuiteSparse_long *)S3->p)[c + 1]; e++)
+            differ += ((SuiteSparse_long *)S3->i)[e] <= ((SuiteSparse_long *)S3->i)[e - 1];
+    char label[160];
+    snprintf(label, sizeof label, "%s: the window's submatrix of K, C, M is their union restricted to it", what);
+    TRUE(label, differ == 0 && S3 && ((SuiteSparse_long *)S3->p)[w->n] == inside);
+    cholmod_l_free_sparse(&S3, cc);
+    free(sub3);
+}
+
+/* setup() on src with its analysis's "%s" left empty. */
+static int setup_plain(fixture *f, const char *src)
+{
+    char *text = malloc(strlen(src) + 8);
+    snprintf(text, strlen(src) + 8, src, "");
+    int ok = setup(f, text, stdout);
+    free(text);
+    return ok;
+}
+
 /* A window on a chain: it holds the loaded body's DOFs, is closed under
  * depth layers of the graph, its submatrix is K's entries on it, and its
  * loads are the system's restricted to it. */
@@ -358,12 +400,8 @@ static void test_pieces(void)
 {
     const char *src = PRISMS(60, "load shock { on p[3] at p[3].corner(1, 1, 1); force (0, 0, -5 kN) * "
                                  "rect(start = 1 ms, width = 5 ms) }\n", "0.1 s");
-    char *text = malloc(strlen(src) + 8);
-    snprintf(text, strlen(src) + 8, src, "");
     fixture f;
-    int ok = setup(&f, text, stdout);
-    free(text);
-    if (!ok)
+    if (!setup_plain(&f, src))
         return;
     long n = f.sys.n;
     double *y0 = calloc(2 * (size_t)n, sizeof *y0), *fq = malloc((size_t)n * sizeof *fq),
@@ -445,30 +483,7 @@ static void test_pieces(void)
     for (long e = 0; e < nu; e++)
         wrong += !hit[e];
     TRUE("pieces: K, C, M on the union of their patterns", wrong == 0 && seen == nu);
-    /* the window's submatrix of the three, straight from them: the union's
-       entries with both ends inside, the same three values, rows sorted */
-    double *sub3 = NULL;
-    cholmod_sparse *S3 = mrb_window_submatrix(&w, mat, 3, &sub3, f.sys.cc);
-    long inside = 0, differ = S3 ? 0 : 1;
-    for (long j = 0; S3 && U && j < n; j++) {
-        const SuiteSparse_long *up = U->p, *ui = U->i, *s3p = S3->p, *s3i = S3->i;
-        for (SuiteSparse_long k = up[j]; k < up[j + 1]; k++) {
-            if (w.pos[j] < 0 || w.pos[ui[k]] < 0)
-                continue;
-            inside++;
-            long c = w.pos[j], r = w.pos[ui[k]], e = s3p[c];
-            while (e < s3p[c + 1] && s3i[e] != r)
-                e++;
-            differ += e == s3p[c + 1] || memcmp(sub3 + 3 * e, kcm + 3 * k, 3 * sizeof *kcm) != 0;
-        }
-    }
-    for (long c = 0; S3 && c < w.n; c++)
-        for (SuiteSparse_long e = ((SuiteSparse_long *)S3->p)[c] + 1; e < ((SuiteSparse_long *)S3->p)[c + 1]; e++)
-            differ += ((SuiteSparse_long *)S3->i)[e] <= ((SuiteSparse_long *)S3->i)[e - 1];
-    TRUE("pieces: the window's submatrix of K, C, M is their union restricted to it",
-         differ == 0 && S3 && ((SuiteSparse_long *)S3->p)[w.n] == inside);
-    cholmod_l_free_sparse(&S3, f.sys.cc);
-    free(sub3);
+    submatrix_is_union(&w, mat, U, kcm, f.sys.cc, "pieces");
     free(hit);
     free(kcm);
     cholmod_l_free_sparse(&U, f.sys.cc);
@@ -485,10 +500,50 @@ static void test_pieces(void)
     free(work);
 }
 
+/* The same on a chain reduced by ball joints (q = T u): the window grows
+ * through the patterns of the reduced K, C and M, and its submatrix is
+ * their union restricted to it. */
+static void test_pieces_joints(void)
+{
+    const char *src = PRISMS(60, "for i in 1..20 { joint jb[i] { connect p[3*i-1] to p[3*i] at p[3*i].corner(0, 0, 0); "
+                                 "ball } }\n"
+                                 "load shock { on p[3] at p[3].corner(1, 1, 1); force (0, 0, -5 kN) * "
+                                 "rect(start = 1 ms, width = 5 ms) }\n", "0.1 s");
+    fixture f;
+    if (!setup_plain(&f, src))
+        return;
+    long n = f.sys.n;
+    double *y0 = calloc(2 * (size_t)n, sizeof *y0);
+    const cholmod_sparse *mat[3] = {f.sys.K, f.sys.C, f.sys.M};
+    TRUE("pieces with joints: the system is reduced by the joints", f.sys.T != NULL && n < f.sys.nfull);
+    mrb_window w;
+    TRUE("pieces with joints: window set up", mrb_window_init(&w, f.m, &f.sys, mat, 3, y0, 1) == 0);
+    TRUE("pieces with joints: a local load gives a window smaller than the model", !w.whole && w.n < n);
+    double *kcm = NULL;
+    cholmod_sparse *U = mrb_pattern_union(mat, 3, &kcm, f.sys.cc);
+    submatrix_is_union(&w, mat, U, kcm, f.sys.cc, "pieces with joints");
+    /* closed under the union's graph: a DOF within depth - 1 layers has
+       every neighbour of the union inside */
+    int closed = U != NULL;
+    for (long j = 0; U && j < n; j++)
+        for (SuiteSparse_long k = ((SuiteSparse_long *)U->p)[j]; k < ((SuiteSparse_long *)U->p)[j + 1]; k++) {
+            long i = ((SuiteSparse_long *)U->i)[k];
+            if ((w.level[j] < w.depth && w.pos[i] < 0) || (w.level[i] < w.depth && w.pos[j] < 0))
+                closed = 0;
+        }
+    TRUE("pieces with joints: the window is closed under the union of K, C and M", closed);
+    free(kcm);
+    cholmod_l_free_sparse(&U, f.sys.cc);
+    mrb_window_free(&w);
+    teardown(&f);
+    free(y0);
+}
+
 int main(void)
 {
     test_loads();
     test_pieces();
+    test_pieces_joints();
     test_accel_contract();
     test_stiff();
     test_chain(PRISMS(300, SHOCK, "0.3 s"), "chain of 300");

@@ -181,6 +181,7 @@ void *mrbl_grow(void *p, int n, int *cap, size_t size)
     if (n < *cap)
         return p;
     size_t old = (size_t)*cap * size, big = (size_t)8 << 20;
+    int was = *cap;
     if (*cap && old >= big / 2 && *cap <= INT_MAX / 8)
         *cap *= 8;
     else
@@ -193,8 +194,10 @@ void *mrbl_grow(void *p, int n, int *cap, size_t size)
        eightfold, so that the copies touch a seventh of it: the pages
        beyond its end are never touched and cost nothing. */
     void *q = mrb_big_alloc((size_t)*cap * size);
-    if (!q)
+    if (!q) {                            /* no room for eight times: twice, as before */
+        *cap = was ? 2 * was : 16;
         return mrb_xrealloc(p, (size_t)*cap * size);
+    }
     memcpy(q, p, old);
     free(p);
     return q;

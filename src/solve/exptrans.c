@@ -160,7 +160,7 @@ static int xsetup_init(xsetup *s, const mrb_model *m, const mrb_system *sys, con
     s->tout = malloc(CHUNK * sizeof *s->tout);
     x->mat[0] = sys->K;
     x->mat[1] = s->b.C;
-    x->mat[2] = sys->M;
+    x->mat[2] = s->b.Mu;
     int need_acc = mrb_transient_needs_accel(m, an);
     x->y = calloc((size_t)(2 * sys->n) + 1, sizeof *x->y);
     x->acc = need_acc ? calloc((size_t)sys->n + 1, sizeof *x->acc) : NULL;

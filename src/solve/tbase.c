@@ -25,6 +25,7 @@ void mrb_tbase_free(mrb_tbase *b)
     if (!b->cc)
         return;
     cholmod_l_free_sparse(&b->Cown, b->cc);
+    cholmod_l_free_sparse(&b->Muown, b->cc);
     cholmod_l_free_factor(&b->LM, b->cc);
     cholmod_l_free_dense(&b->B, b->cc);
     cholmod_l_free_dense(&b->X, b->cc);
@@ -59,6 +60,14 @@ int mrb_tbase_init(mrb_tbase *b, const mrb_model *m, const mrb_system *sys, doub
             return -1;
         }
         b->C = b->Cown;
+    }
+    b->Mu = sys->M;
+    if (sys->M->stype < 0) {
+        if (!(b->Muown = cholmod_l_transpose((cholmod_sparse *)sys->M, 1, cc))) {
+            mrb_error(d, mrb_noloc, "transient: out of memory");
+            return -1;
+        }
+        b->Mu = b->Muown;
     }
     b->B = cholmod_l_zeros((size_t)b->n, 1, CHOLMOD_REAL, cc);
     b->ffull = malloc((size_t)sys->nfull * sizeof *b->ffull);

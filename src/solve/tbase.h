@@ -16,6 +16,10 @@ typedef struct mrb_tbase {
     long n;                          /* DOFs, sys->n */
     const cholmod_sparse *C;         /* damping used: C, or C + Kl / w_ref with loss factors */
     cholmod_sparse *Cown;
+    const cholmod_sparse *Mu;        /* M as its upper triangle, as K and C: sys->M, or a
+                                        transpose of it made once (a reduced M with joints
+                                        is stored as its lower triangle) */
+    cholmod_sparse *Muown;
     cholmod_factor *LM;              /* the mass matrix, factorised at its first use (mrb_tbase_mass) */
     cholmod_dense *B, *X, *Y, *E;    /* workspaces of cholmod_l_solve2; B->x holds n */
     double *ffull;                   /* nfull: the loads in the bodies' coordinates */

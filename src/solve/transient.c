@@ -243,7 +243,7 @@ static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, do
     long n = sys->n;
     s->mat[0] = sys->K;
     s->mat[1] = s->b.C;
-    s->mat[2] = sys->M;
+    s->mat[2] = s->b.Mu;
     s->yfull = calloc(2 * (size_t)n, sizeof *s->yfull);
     s->afull = calloc((size_t)(n ? n : 1), sizeof *s->afull);
     s->ykeep = malloc(2 * (size_t)(n ? n : 1) * sizeof *s->ykeep);
@@ -270,7 +270,7 @@ static int open_window(tsolver *s, const mrb_analysis *an, double t, double tsto
         return -1;
     }
     if (rc || !s->f) {
-        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", n);
+        mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs (or K, C, M not sorted)", n);
         return -1;
     }
     s->nfact++;
