@@ -90,6 +90,12 @@ plotted "the point's acceleration" "$gp" "p.z'' [gn]"
 plotted "the mount's force" "$gp" "m.FR [N]"
 plotted "the body's displacement" "$gp" "b.z [mm]"
 has "$gp" "set ylabel 'z${prime}${prime} [gn]'" "the acceleration's axis in gn, as 'units' asks"
+# the mount under the centre and the loads along z leave x, y and the
+# rotations exactly at rest: their panels say so on a fixed scale, z's not
+has "$gp" "set label 2 'no motion' at graph 0.5, 0.85 center" "a coordinate that never moves is said to"
+k=$(head -1 "$tmp/tr/transient.csv" | tr , '\n' | grep -nxF -- "b.z [mm]" | cut -d: -f1)
+awk -v k="$k" 'index($0, "(column(" k ")*") { exit prev ~ /^set label 2/ } { prev = $0 }' "$gp" && ok ||
+    bad "the moving coordinate b.z is drawn as if at rest"
 has "$gp" "set ylabel 'p acceleration [gn]'" "the point's acceleration in gn"
 has "$gp" "set ylabel 'm force [N]'" "the mount's force named on its axis"
 has "$gp" "'transient-points.svg'" "a figure of the points"

@@ -175,6 +175,8 @@ typedef struct mrb_tplot {
     int nmount;                /* the mounts whose forces are written, on one figure */
     const char *const *mname;
     const int *mcol, *mncomp;  /* per mount, its first column and its number of components */
+    const double *peak;        /* per column k (counted from 1 with the time) at k - 2, its
+                                  largest |value| in the file's units; NULL: not known */
 } mrb_tplot;
 int mrb_plot_transient(const char *dir, const char *csv, const char *script, const mrb_model *m,
                        const mrb_analysis *a, const mrb_tplot *t, mrb_diag *d);

@@ -243,7 +243,16 @@ int mrb_plot_transient(const char *dir, const char *csv, const char *script, con
     int ngroup = 1 + (t->nbody && t->col[1][0]) + (t->nbody && t->col[2][0]);
     char fig[600], lab[300], layout[32];
     for (int i = 0; i < t->nbody; i++) {
-        const char *name = m->body[t->body[i]].name;
+        const mrb_body *bd = &m->body[t->body[i]];
+        const char *name = bd->name;
+        /* a curve below 1e-9 of the body's largest motion of its kind (the
+           rotations times the body's radius of gyration) is roundoff, as a
+           symmetric model's rotations are: drawn on a fixed scale and said
+           so, not blown up into waves of 1e-13 */
+        double rg = bd->mass > 0 ? sqrt((bd->J[0] + bd->J[4] + bd->J[8]) / bd->mass) : 1, big[3] = {0, 0, 0};
+        for (int g = 0; t->peak && g < 3; g++)
+            for (int k = 0; k < 6 && t->col[g][i]; k++)
+                big[g] = fmax(big[g], t->peak[t->col[g][i] + k - 2] * (k >= 3 ? rg : 1));
         snprintf(fig, sizeof fig, "%s_%s", stem, name);
         snprintf(layout, sizeof layout, "3,%d", 2 * ngroup);
         for (int fmt = 0; fmt < 2; fmt++) {
@@ -258,13 +267,20 @@ int mrb_plot_transient(const char *dir, const char *csv, const char *script, con
                         fputs("set ylabel ", f);
                         mrb_gp_string(f, lab);
                         fputc('\n', f);
-                        int first = kinds && j == 0 && g == 0 && r == 0;
+                        int first = kinds && j == 0 && g == 0 && r == 0, col = t->col[g][i] + 3 * r + j;
+                        double pk = t->peak ? t->peak[col - 2] : 1;
+                        int noise = t->peak && big[g] > 0 && pk * (r ? rg : 1) <= 1e-9 * big[g];
+                        if (noise)
+                            fprintf(f, "set yrange [-1:1]\nset label 2 '%s' at graph 0.5, 0.85 center\n",
+                                    pk > 0 ? "roundoff only: below 1e-9 of the largest motion" : "no motion");
                         if (first)
                             corner_key(f);
-                        time_curve(f, csv, 1, t->col[g][i] + 3 * r + j, sc, r ? "#b03a2e" : "#1f4e9c", NULL);
+                        time_curve(f, csv, 1, col, sc, r ? "#b03a2e" : "#1f4e9c", NULL);
                         if (first)
                             window_keys(f, kinds);
                         fputs(first ? "\nunset key\n" : "\n", f);
+                        if (noise)
+                            fputs("set autoscale y\nunset label 2\n", f);
                     }
             fprintf(f, "unset multiplot\nset output\n");
         }

@@ -677,6 +677,8 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
     warn_large_rotation(m, a, c.bpeak, d);
     fprintf(f, "\ntransient response, 0 to %g s, output every %g s (%s start)\n", a->t_end, a->dt,
             a->initial == MRB_IC_STATIC ? "static equilibrium" : "zero");
+    if (m->base != MRB_BASE_NONE)
+        fprintf(f, "  the base moves: displacements and velocities are relative to it, accelerations absolute\n");
     if (modal) {
         fprintf(f, "  %s superposition: %d %s, %.6g to %.6g Hz, %ld samples, %.3g s\n",
                 a->method == MRB_TR_RITZ ? "Ritz vector" : "modal", mi.nmodes,
@@ -718,7 +720,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         /* the first 12 bodies, 8 points and 12 mounts: a figure of more says little */
         mrb_tplot t = {c.nbody < 12 ? c.nbody : 12, c.body, {c.fcol[0], c.fcol[1], c.fcol[2]},
                        a->npoint < 8 ? a->npoint : 8, NULL, {c.pcol[0], c.pcol[1]},
-                       c.nmount < 12 ? c.nmount : 12, NULL, c.mcol, NULL};
+                       c.nmount < 12 ? c.nmount : 12, NULL, c.mcol, NULL, c.peak};
         const char **pname = mrb_xmalloc(((size_t)t.npoint + 1) * sizeof *pname);
         const char **mname = mrb_xmalloc(((size_t)t.nmount + 1) * sizeof *mname);
         int *mncomp = mrb_xmalloc(((size_t)t.nmount + 1) * sizeof *mncomp);
