@@ -37,6 +37,9 @@ int mrb_out_open(mrb_out *o, const char *path, mrb_diag *d)
         return -1;
     }
     fchmod(fd, 0644);
+    /* a MiB at a time: the 142 MiB of a modal_shapes.csv of 10^5 bodies took
+       35 000 writes of stdio's 4 KiB */
+    setvbuf(o->f, NULL, _IOFBF, (size_t)1 << 20);
     mrb_tmp_register(o->tmp);
     return 0;
 }
