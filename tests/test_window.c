@@ -3,8 +3,9 @@
  * submatrices against the system's matrices, and transients with it
  * against the same without it ('window off') and against IDA at tight
  * tolerance: a chain of box prisms under a local pulse (the window must
- * stay smaller than the model; again with ball joints, whose reduced M is
- * stored as its lower triangle), a base shock on a long chain (the window is
+ * stay smaller than the model; again with ball joints, which reduce the
+ * system to q = T u; and the writer's range, outside which every row is
+ * exactly zero), a base shock on a long chain (the window is
  * the whole model, and the answers are the same), and a stiff oscillator
  * (1e9 N/m on 1 kg) against its closed form. */
 #include "config.h"
@@ -14,6 +15,7 @@
 #include "fixture.h"
 #include "model/model.h"
 #include "solve/window.h"
+#include "solve/tbase.h"
 #include "base/sparse.h"
 
 #include <cholmod.h>
@@ -28,11 +30,20 @@
 typedef struct hist {
     long nfull, nhist, k, cap;
     double *t, *h, *peak;
+    long lo, hi;             /* the range the integrator last gave (mrb_tdirect) */
+    long ranges, outside;    /* how many it gave; non-zero coordinates outside it */
 } hist;
+
+static void on_range(void *user, long lo, long hi)
+{
+    hist *r = user;
+    r->lo = lo;
+    r->hi = hi;
+    r->ranges++;
+}
 
 static int on_row(void *user, double t, const double *q, const double *v, const double *a)
 {
-    (void)v;
     (void)a;
     hist *r = user;
     if (r->k == r->cap) {
@@ -43,9 +54,11 @@ static int on_row(void *user, double t, const double *q, const double *v, const 
     r->t[r->k] = t;
     memcpy(r->h + r->k * r->nhist, q, (size_t)r->nhist * sizeof *q);
     r->k++;
-    for (long i = 0; i < r->nfull; i++)
+    for (long i = 0; i < r->nfull; i++) {
         if (fabs(q[i]) > r->peak[i])
             r->peak[i] = fabs(q[i]);
+        r->outside += (i < r->lo || i >= r->hi) && (q[i] != 0 || v[i] != 0);
+    }
     return 0;
 }
 
@@ -73,8 +86,14 @@ static int run(const char *src, const char *extra, long nhist, hist *r, mrb_tran
     r->nhist = nhist;
     r->peak = calloc((size_t)r->nfull, sizeof *r->peak);
     *ndof = f.sys.n;
-    ok = TRUE("transient runs", mrb_transient_direct(f.m, &f.sys, &f.m->analysis[f.m->nanalysis - 1], on_row, r,
-                                                     st, f.d) == 0);
+    r->hi = r->nfull;
+    mrb_tdirect opt = {NULL, on_range, r};
+    ok = TRUE("transient runs", mrb_transient_direct_with(f.m, &f.sys, &f.m->analysis[f.m->nanalysis - 1], on_row,
+                                                          r, st, f.d, &opt) == 0);
+    /* the writer visits only the range it is given: every coordinate
+       outside it must be exactly zero at every row */
+    TRUE("the integrator gives the range of the coordinates it moves", r->ranges >= 1);
+    TRUE("every row is exactly zero outside the range given", r->outside == 0);
     teardown(&f);
     return ok;
 }

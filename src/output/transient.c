@@ -12,6 +12,7 @@
 #include "output/scene.h"
 #include "model/model.h"
 #include "base/sparse.h"
+#include "solve/tbase.h"
 
 #include <cholmod.h>
 
@@ -41,6 +42,8 @@ typedef struct tctx {
     mrb_travel travel;       /* the first mount beyond its travel */
     double *bpeak;           /* per body and DOF: peak |q| and its time, all bodies */
     int bpeak_given;         /* the modal method computes bpeak itself */
+    long blo, bhi;           /* the coordinates q can hold non-zero (the direct method's
+                                window, mrb_tdirect): bpeak visits only those */
     int ncol;
     mrb_column *col;
     int *fcol[3], *pcol[2], *mcol;   /* the figures' columns (mrb_tplot), counted from 1 with the time */
@@ -401,6 +404,15 @@ static int reactions_at(tctx *c, double t, const double *q, const double *v, con
     return mrb_reactions_eval(c->re, g, c->react);
 }
 
+/* The direct method's window changed: the coordinates outside [lo, hi)
+ * stay at zero until it changes again. */
+static void moved_range(void *user, long lo, long hi)
+{
+    tctx *c = user;
+    c->blo = lo;
+    c->bhi = hi;
+}
+
 static int on_output(void *user, double t, const double *q, const double *v, const double *acc)
 {
     tctx *c = user;
@@ -450,7 +462,7 @@ static int on_output(void *user, double t, const double *q, const double *v, con
             c->row[k++] = c->react[6L * c->joint[e] + j];
     mrb_travel_check(&c->travel, m, t, q, NULL);
     srs_record(c, t, q, v, acc);
-    for (long i = 0; !c->bpeak_given && i < 6L * m->nbody; i++)
+    for (long i = c->blo; !c->bpeak_given && i < c->bhi; i++)
         if (fabs(q[i]) > c->bpeak[2 * i]) {
             c->bpeak[2 * i] = fabs(q[i]);
             c->bpeak[2 * i + 1] = t;
@@ -574,6 +586,8 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
     c.peak = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.peak);
     c.tpeak = mrb_xcalloc((size_t)c.ncol + 1, sizeof *c.tpeak);
     c.bpeak = mrb_xcalloc(12 * (size_t)m->nbody + 1, sizeof *c.bpeak);
+    c.blo = 0;
+    c.bhi = 6L * m->nbody;
     c.tty = mrb_progress && isatty(STDERR_FILENO);
     c.t_start = wall();
     char *csv = mrb_result_path(dir ? dir : ".", "transient", a, ".csv");
@@ -634,8 +648,10 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         c.bpeak_given = 1;
         trc = mrb_transient_modal(m, sys, a, need, on_output, &c, c.bpeak, &mi, &st, d);
         free(need);
-    } else
-        trc = mrb_transient_direct(m, sys, a, on_output, &c, &st, d);
+    } else {
+        mrb_tdirect opt = {NULL, moved_range, &c};
+        trc = mrb_transient_direct_with(m, sys, a, on_output, &c, &st, d, &opt);
+    }
     if (c.tty)
         fprintf(stderr, "\r%70s\r", "");
     if (trc && c.vtk_failed) {

@@ -115,6 +115,7 @@ static int xwin_open(xwin *x, const mrb_analysis *an)
     cholmod_common *cc = x->s->b.cc;
     long n = x->w.n;
     xwin_close(x);
+    mrb_tbase_range(&x->s->b, &x->w);
     if (mrb_wsys_open(&x->ws, &x->w, x->mat, cc))
         return -1;
     x->K = mrb_window_split(x->ws.P, x->ws.kcm, 3, 0, cc);
@@ -147,13 +148,18 @@ static void xsetup_free(xsetup *s)
 }
 
 /* The base, the initial state, the first window and its operator. */
-static int xsetup_init(xsetup *s, const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_diag *d)
+static int xsetup_init(xsetup *s, const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_diag *d,
+                       const mrb_tdirect *opt)
 {
     memset(s, 0, sizeof *s);
     xwin *x = &s->w;
     x->s = s;
     if (mrb_transient_base_ok(m, d) || mrb_tbase_init(&s->b, m, sys, an->loss_freq, d))
         return -1;
+    if (opt) {
+        s->b.range = opt->range;
+        s->b.range_user = opt->range_user;
+    }
     s->an = an;
     s->nb = mrb_breakpoints(m, 0, an->t_end, &s->breaks);
     s->nout = output_count(an);
@@ -293,9 +299,16 @@ done:
 int mrb_transient_exponential(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_output_fn out,
                               void *user, mrb_transient_stats *st, mrb_diag *d)
 {
+    return mrb_transient_exponential_with(m, sys, an, out, user, st, d, NULL);
+}
+
+int mrb_transient_exponential_with(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an,
+                                   mrb_output_fn out, void *user, mrb_transient_stats *st, mrb_diag *d,
+                                   const mrb_tdirect *opt)
+{
     xsetup s;
     memset(st, 0, sizeof *st);
-    int rc = xsetup_init(&s, m, sys, an, d) ? -1 : run(&s, an, out, user, st, d);
+    int rc = xsetup_init(&s, m, sys, an, d, opt) ? -1 : run(&s, an, out, user, st, d);
     xsetup_free(&s);
     return rc;
 }
@@ -366,16 +379,22 @@ static double exp_cost(xsetup *s, const mrb_analysis *an)
 int mrb_transient_direct(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_output_fn out,
                          void *user, mrb_transient_stats *st, mrb_diag *d)
 {
+    return mrb_transient_direct_with(m, sys, an, out, user, st, d, NULL);
+}
+
+int mrb_transient_direct_with(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_output_fn out,
+                              void *user, mrb_transient_stats *st, mrb_diag *d, const mrb_tdirect *opt)
+{
     if (an->method == MRB_TR_EXPONENTIAL)
-        return mrb_transient_exponential(m, sys, an, out, user, st, d);
+        return mrb_transient_exponential_with(m, sys, an, out, user, st, d, opt);
     if (an->method != MRB_TR_AUTO) {
-        int rc = mrb_transient(m, sys, an, out, user, st, d);
+        int rc = mrb_transient_ida(m, sys, an, out, user, st, d, opt);
         st->method = MRB_TR_DIRECT;
         return rc;
     }
     xsetup s;
     memset(st, 0, sizeof *st);
-    if (xsetup_init(&s, m, sys, an, d)) {
+    if (xsetup_init(&s, m, sys, an, d, opt)) {
         xsetup_free(&s);
         return -1;
     }
@@ -391,7 +410,8 @@ int mrb_transient_direct(const mrb_model *m, const mrb_system *sys, const mrb_an
         double *y0 = s.w.y;          /* the initial state, made and warned about once */
         s.w.y = NULL;
         xsetup_free(&s);             /* IDA sets up its own window */
-        rc = mrb_transient_ida(m, sys, an, out, user, st, d, y0);
+        mrb_tdirect ida = {y0, opt ? opt->range : NULL, opt ? opt->range_user : NULL};
+        rc = mrb_transient_ida(m, sys, an, out, user, st, d, &ida);
         free(y0);
         st->method = MRB_TR_DIRECT;
     }

@@ -203,3 +203,28 @@ double mrb_tbase_tout(const mrb_analysis *an, long k, long nout, const double *b
             tout = breaks[j];
     return tout;
 }
+
+void mrb_tbase_range(const mrb_tbase *b, const mrb_window *w)
+{
+    if (!b->range)
+        return;
+    const mrb_system *sys = b->sys;
+    long lo = sys->nfull, hi = 0;
+    if (w->whole || w->n == 0) {
+        lo = 0;
+        hi = sys->nfull;
+    } else if (!sys->T) {
+        lo = w->idx[0];
+        hi = w->idx[w->n - 1] + 1;
+    } else {
+        const SuiteSparse_long *p = sys->T->p, *ix = sys->T->i;
+        for (long c = 0; c < w->n; c++)
+            for (SuiteSparse_long k = p[w->idx[c]]; k < p[w->idx[c] + 1]; k++) {
+                lo = ix[k] < lo ? ix[k] : lo;
+                hi = ix[k] + 1 > hi ? ix[k] + 1 : hi;
+            }
+        if (hi <= lo)
+            lo = hi = 0;
+    }
+    b->range(b->range_user, lo, hi);
+}

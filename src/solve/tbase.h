@@ -7,6 +7,7 @@
 
 #include "mrb.h"
 #include "mrb_transient.h"
+#include "solve/window.h"
 #include <cholmod.h>
 
 typedef struct mrb_tbase {
@@ -16,6 +17,8 @@ typedef struct mrb_tbase {
     long n;                          /* DOFs, sys->n */
     const cholmod_sparse *C;         /* damping used: C, or C + Kl / w_ref with loss factors */
     cholmod_sparse *Cown;
+    void (*range)(void *user, long lo, long hi);  /* mrb_tdirect's, or NULL */
+    void *range_user;
     const cholmod_sparse *Mu;        /* M as its upper triangle, as K and C: sys->M, or a
                                         transpose of it made once (a reduced M with joints
                                         is stored as its lower triangle) */
@@ -45,12 +48,32 @@ int mrb_tbase_accel(mrb_tbase *b, double t, const double *q, const double *v, do
  * displacements and velocities projected onto the joints.  0 or -1. */
 int mrb_tbase_initial(mrb_tbase *b, const mrb_analysis *an, double *y, mrb_diag *d);
 
-/* mrb_transient (IDA) from the initial state y0 (2n, the system's q and v)
- * that mrb_tbase_initial gave an earlier set-up, so that the automatic
- * choice, which made it, neither solves it again nor warns twice; y0 NULL:
- * made here. */
+/* What an internal caller adds to a direct transient (all may be NULL):
+ * the initial state y0 (2n, the system's q and v) that mrb_tbase_initial
+ * gave an earlier set-up, so that the automatic choice, which made it,
+ * neither solves it again nor warns twice; and range, told whenever the
+ * DOFs integrated change the range [lo, hi) of the bodies' coordinates
+ * (nfull) outside which the state handed to out stays exactly zero, so
+ * that a writer's per-row work need not visit them all. */
+typedef struct mrb_tdirect {
+    const double *y0;
+    void (*range)(void *user, long lo, long hi);
+    void *range_user;
+} mrb_tdirect;
+
+/* mrb_transient (IDA), mrb_transient_exponential and mrb_transient_direct
+ * with opt (NULL: none). */
 int mrb_transient_ida(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_output_fn out,
-                      void *user, mrb_transient_stats *st, mrb_diag *d, const double *y0);
+                      void *user, mrb_transient_stats *st, mrb_diag *d, const mrb_tdirect *opt);
+int mrb_transient_exponential_with(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an,
+                                   mrb_output_fn out, void *user, mrb_transient_stats *st, mrb_diag *d,
+                                   const mrb_tdirect *opt);
+int mrb_transient_direct_with(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_output_fn out,
+                              void *user, mrb_transient_stats *st, mrb_diag *d, const mrb_tdirect *opt);
+
+/* Tell b's range function (if any) the bodies' coordinates that window w
+ * can move: the window's DOFs, through T when joints reduce the system. */
+void mrb_tbase_range(const mrb_tbase *b, const mrb_window *w);
 
 /* Call out with the state y = (q, v) and the accelerations acc in the
  * bodies' coordinates (acc absolute with a base motion; NULL: none, for an

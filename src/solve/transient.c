@@ -263,6 +263,7 @@ static int open_window(tsolver *s, const mrb_analysis *an, double t, double tsto
     long nsys = s->b.n, n = s->w.n;
     close_window(s);
     s->n = n;
+    mrb_tbase_range(&s->b, &s->w);
     int rc = mrb_wsys_open(&s->ws, &s->w, s->mat, cc);
     s->f = malloc((size_t)(n ? n : 1) * sizeof *s->f);
     if (rc == -2) {
@@ -418,8 +419,9 @@ int mrb_transient(const mrb_model *m, const mrb_system *sys, const mrb_analysis 
 }
 
 int mrb_transient_ida(const mrb_model *m, const mrb_system *sys, const mrb_analysis *an, mrb_output_fn out,
-                      void *user, mrb_transient_stats *st, mrb_diag *d, const double *y0)
+                      void *user, mrb_transient_stats *st, mrb_diag *d, const mrb_tdirect *opt)
 {
+    const double *y0 = opt ? opt->y0 : NULL;
     int status = -1;
     tsolver s;
     double *breaks = NULL;
@@ -430,6 +432,10 @@ int mrb_transient_ida(const mrb_model *m, const mrb_system *sys, const mrb_analy
         goto done;
     if (init_solver(&s, m, sys, an->loss_freq, d))
         goto done;
+    if (opt) {
+        s.b.range = opt->range;
+        s.b.range_user = opt->range_user;
+    }
     if (SUNContext_Create(SUN_COMM_NULL, &s.ctx)) {
         mrb_error(d, mrb_noloc, "transient: cannot create a SUNDIALS context");
         goto done;
