@@ -301,6 +301,45 @@ static void run_file(const char *path)
     fclose(f);
 }
 
+/* Two stiffnesses on one body more than 1e12 apart: double precision
+ * keeps the larger's roundoff, eps k, and loses the smaller below it (a
+ * 1e24 N/m mount beside 1e5 N/m: 1e8 N/m of roundoff), so the parse
+ * warns, naming both; 1e11 apart it does not, nor across two bodies. */
+static void test_stiffness_span(void)
+{
+    static const struct {
+        const char *what, *src;
+        int warns;
+    } c[] = {
+        {"a 1e24 N/m axis beside 1e5 N/m on one body",
+         "body b { shape box(0.4 m, 0.3 m, 0.2 m); density 7850 kg/m^3 }\n"
+         "mount hard { connect ground to b at b.corner(0, 0, 0); stiffness (1e24, 1e5, 1e5) N/m }\n"
+         "mount soft { connect ground to b at b.corner(1, 1, 1); stiffness (2e5, 2e5, 2e5) N/m }\n", 1},
+        {"1e16 N/m beside 1e5 N/m (1e11 apart)",
+         "body b { shape box(0.4 m, 0.3 m, 0.2 m); density 7850 kg/m^3 }\n"
+         "mount hard { connect ground to b at b.corner(0, 0, 0); stiffness (1e16, 1e5, 1e5) N/m }\n"
+         "mount soft { connect ground to b at b.corner(1, 1, 1); stiffness (2e5, 2e5, 2e5) N/m }\n", 0},
+        {"1e24 N/m on one body, 1e5 N/m on another",
+         "body a { mass 1 kg; inertia (1, 1, 1) kg*m^2 }\n"
+         "body b { mass 1 kg; inertia (1, 1, 1) kg*m^2; at (1, 0, 0) m }\n"
+         "mount hard { connect ground to a at (0, 0, 0) m; stiffness 1e24 N/m }\n"
+         "mount soft { connect ground to b at (1, 0, 0) m; stiffness 1e5 N/m }\n", 0},
+    };
+    for (size_t i = 0; i < sizeof c / sizeof *c; i++) {
+        mrb_diag *d = mrb_diag_new(NULL);
+        mrb_model *m = mrb_parse_string("test.mrb", c[i].src, NULL, 0, d);
+        const char *t = mrb_diag_text(d);
+        char label[200];
+        snprintf(label, sizeof label, "stiffness span: %s: %s", c[i].what, c[i].warns ? "warned" : "no warning");
+        int warned = strstr(t, "times stiffer") != NULL;
+        check_true(label, m != NULL && warned == c[i].warns && (!warned || (strstr(t, "mount 'hard' along P") &&
+                                                                           strstr(t, "1e+19 times"))),
+                   __FILE__, __LINE__);
+        mrb_model_free(&m);
+        mrb_diag_free(&d);
+    }
+}
+
 int main(int argc, char **argv)
 {
     const char *dir = getenv("top_srcdir");
@@ -308,7 +347,8 @@ int main(int argc, char **argv)
     if (argc > 1) {
         for (int i = 1; i < argc; i++)
             run_file(argv[i]);
-        return check_done("test_lang");
+        test_stiffness_span();
+    return check_done("test_lang");
     }
     snprintf(path, sizeof path, "%s/tests/lang", dir ? dir : ".");
     DIR *dd = opendir(path);
@@ -331,5 +371,6 @@ int main(int argc, char **argv)
         run_file(p2);
         free(names[i]);
     }
+    test_stiffness_span();
     return check_done("test_lang");
 }

@@ -399,6 +399,8 @@ static mrb_model *parse(const char *name, int src, mrb_define *defs, int ndefs, 
     if (mrb_diag_errors(d) == before) {
         if (e.m->nbody == 0)
             mrb_error(d, (mrb_loc){src, 0, 0, 0, 0}, "the model has no body");
+        else
+            mrbl_stiffness_span(&e);
     }
     mrb_arena_free(&e.perm);
     mrb_tab_free(&e.lets);

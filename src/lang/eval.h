@@ -128,6 +128,10 @@ void mrbl_do_let(ev *e, const mrb_node *n);
 const mrb_node *mrbl_find_item(const mrb_node *blk, int kw);
 int mrbl_check_items(ev *e, const mrb_node *blk, const int *allowed, int na, const char *kind);
 void *mrbl_grow(void *p, int n, int *cap, size_t size);
+/* Warn when two translational stiffnesses of the mounts on one body are
+ * more than MRB_SPAN_MAX apart: double precision loses the smaller. */
+#define MRB_SPAN_MAX 1e12
+void mrbl_stiffness_span(ev *e);
 int mrbl_new_name(ev *e, mrb_tab *t, const char *name, mrb_loc loc, const char *kind, const void *items, size_t stride, size_t locoff);
 int mrbl_valid_inertia(ev *e, const mrb_node *n, const double J[9]);
 void mrbl_on_statement(void *user, const mrb_node *n);

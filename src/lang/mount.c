@@ -450,3 +450,57 @@ void mrbl_do_link(ev *e, const mrb_node *blk)
     mrb_tab_put(&e->links, m->link[m->nlink].name, m->nlink);
     m->nlink++;
 }
+
+/* A mount's stiffness along one axis, on the body at one of its ends: the
+ * largest and the smallest above zero of every body, with where they are. */
+typedef struct span {
+    double k;
+    int mount, axis;
+} span;
+
+void mrbl_stiffness_span(ev *e)
+{
+    const mrb_model *m = e->m;
+    span *hi = mrb_xcalloc((size_t)m->nbody + 1, sizeof *hi), *lo = mrb_xcalloc((size_t)m->nbody + 1, sizeof *lo);
+    for (int i = 0; i < m->nmount; i++)
+        for (int end = 0; end < 2; end++) {
+            int b = m->mount[i].body[end];
+            if (b == MRB_GROUND || (end == 1 && b == m->mount[i].body[0]))
+                continue;
+            for (int a = 0; a < 3; a++) {
+                double k = m->mount[i].k[a];
+                if (!(k > 0))
+                    continue;
+                if (k > hi[b].k)
+                    hi[b] = (span){k, i, a};
+                if (!(lo[b].k > 0) || k < lo[b].k)
+                    lo[b] = (span){k, i, a};
+            }
+        }
+    int worst = -1, count = 0;
+    double ratio = 0;
+    for (int b = 0; b < m->nbody; b++) {
+        if (!(lo[b].k > 0) || !(hi[b].k > MRB_SPAN_MAX * lo[b].k))
+            continue;
+        count++;
+        if (hi[b].k / lo[b].k > ratio) {
+            ratio = hi[b].k / lo[b].k;
+            worst = b;
+        }
+    }
+    if (worst >= 0) {
+        static const char axis[3] = {'P', 'Q', 'R'};
+        const mrb_mount *s = &m->mount[hi[worst].mount], *w = &m->mount[lo[worst].mount];
+        char others[64] = "";
+        if (count > 1)
+            snprintf(others, sizeof others, " (and on %d other bod%s)", count - 1, count == 2 ? "y" : "ies");
+        mrb_warning(e->d, s->loc, "on body '%s'%s, mount '%s' along %c is %.3g times stiffer (%.4g N/m) than mount '%s' "
+                    "along %c (%.4g N/m): in double precision the softer stiffness is lost to the roundoff of the "
+                    "stiffer one where they share coordinates, and the motions it governs are not to be trusted; "
+                    "make the stiff mount a joint, or soften it below %.3g N/m",
+                    m->body[worst].name, others, s->name, axis[hi[worst].axis], ratio, hi[worst].k, w->name,
+                    axis[lo[worst].axis], lo[worst].k, MRB_SPAN_MAX * lo[worst].k);
+    }
+    free(hi);
+    free(lo);
+}
