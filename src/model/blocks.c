@@ -181,16 +181,17 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
     SuiteSparse_long nblk = bl->bp[bl->nb];
     bl->mask = calloc((size_t)nblk + 1, sizeof *bl->mask);
     bl->sum[MRB_BLOCKS_M] = zeros(36 * (size_t)bl->nb);
-    for (int w = MRB_BLOCKS_K; w <= MRB_BLOCKS_C; w++)
-        bl->sum[w] = zeros(36 * (size_t)nblk);
-    if (!bl->mask || !bl->sum[MRB_BLOCKS_M] || !bl->sum[MRB_BLOCKS_K] || !bl->sum[MRB_BLOCKS_C])
+    bl->sum[MRB_BLOCKS_K] = zeros(36 * (size_t)nblk);
+    if (!bl->mask || !bl->sum[MRB_BLOCKS_M] || !bl->sum[MRB_BLOCKS_K])
         goto oom;
     double B[144];
     for (int b = 0; b < m->nbody; b++) {
         mrb_blocks_mass(&m->body[b], B);
         add_block(bl, bl->sum[MRB_BLOCKS_M], 1, &b, 1, B);
     }
-    /* each element's block of each matrix made once, summed on its blocks */
+    /* each element's block of each matrix made once, summed on its blocks;
+       the sums of C and the loss stiffness are made at the first element
+       that has one (an undamped model's C is its pattern's zeros) */
     for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
         for (int i = 0, ne = (*t)->count(m); i < ne; i++)
             for (int w = MRB_STAMP_K; w <= MRB_STAMP_KLOSS; w++) {

@@ -28,7 +28,8 @@ typedef struct mrb_blocks {
     SuiteSparse_long nnz;       /* entries stored in all blocks */
     double *sum[MRB_BLOCKS_NMAT];   /* MRB_BLOCKS_*: the sums of the elements' blocks, 36 a
                                    block (entry (r, c) at 6 c + r), M's 36 a body; NULL
-                                   when no element has that matrix (KL) or once made */
+                                   when no element has that matrix (C of an undamped
+                                   model, KL without loss) or once made */
 } mrb_blocks;
 
 /* The pattern of model m and its four matrices' numbers: the blocks from
