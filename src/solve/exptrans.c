@@ -203,6 +203,21 @@ static void take_stats(const mrb_expint_info *in, mrb_transient_stats *st)
     st->anorm = in->anorm;
 }
 
+/* The output at t of the window's state xw = (q, v), with the system's
+ * state y already holding it: the accelerations, when wanted, from the
+ * window's sub-system, a = M^-1 (f(t+) - C v - K q) there and zero outside,
+ * as IDA takes them (transient.c). */
+static int xwin_emit(xwin *x, double t, const double *xw)
+{
+    xsetup *s = x->s;
+    if (x->acc) {
+        if (mrb_wsys_accel(&x->ws, &x->w, t, xw, xw + x->w.n, x->aw))
+            return -1;
+        mrb_window_scatter(&x->w, x->aw, x->acc);
+    }
+    return mrb_tbase_emit(&s->b, s->out, s->user, t, x->y, x->acc);
+}
+
 /* After each output time: the edge's test (2: the window must grow), then
  * the output in the system's coordinates. */
 static int xwin_out(void *user, long k, double t, const double *xw)
@@ -218,13 +233,7 @@ static int xwin_out(void *user, long k, double t, const double *xw)
     x->kkeep++;
     mrb_window_scatter(&x->w, xw, x->y);
     mrb_window_scatter(&x->w, xw + n, x->y + nsys);
-    if (x->acc) {
-        /* a = M^-1 (f(t+) - C v - K q) on the window; zero outside */
-        if (mrb_wsys_accel(&x->ws, &x->w, t, xw, xw + n, x->aw))
-            return -1;
-        mrb_window_scatter(&x->w, x->aw, x->acc);
-    }
-    if (mrb_tbase_emit(&s->b, s->out, s->user, t, x->y, x->acc))
+    if (xwin_emit(x, t, xw))
         return -1;
     s->st->t_reached = t;
     if (mrb_interrupted()) {
@@ -238,15 +247,12 @@ static int run(xsetup *s, const mrb_analysis *an, mrb_output_fn out, void *user,
                mrb_diag *d)
 {
     xwin *x = &s->w;
-    long nsys = s->b.n;
     double t0 = mrb_tbase_clock();
     int rc = -1;
     s->out = out;
     s->user = user;
     s->st = st;
-    if (x->acc && mrb_tbase_accel(&s->b, 0, x->y, x->y + nsys, x->acc))
-        goto done;
-    if (mrb_tbase_emit(&s->b, out, user, 0, x->y, x->acc))
+    if (xwin_emit(x, 0, x->keep))       /* keep: the initial state on the first window */
         goto done;
     mrb_interrupt_begin();
     rc = 0;
@@ -268,7 +274,7 @@ static int run(xsetup *s, const mrb_analysis *an, mrb_output_fn out, void *user,
             /* the response reached the edge: a larger window from the last
                output's state */
             mrb_window_scatter(&x->w, x->keep, x->y);
-            mrb_window_scatter(&x->w, x->keep + x->w.n, x->y + nsys);
+            mrb_window_scatter(&x->w, x->keep + x->w.n, x->y + x->w.nsys);
             if (mrb_window_grow(&x->w) || xwin_open(x, an)) {
                 mrb_error(d, mrb_noloc, "transient: out of memory for the exponential integrator's window of %ld "
                           "DOFs", x->w.n);

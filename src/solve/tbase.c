@@ -95,20 +95,6 @@ cholmod_factor *mrb_tbase_mass(mrb_tbase *b, mrb_diag *d)
 }
 
 
-int mrb_tbase_accel(mrb_tbase *s, double t, const double *q, const double *v, double *a)
-{
-    long n = s->n;
-    double *r = s->B->x;
-    mrb_load_vector_q(s->m, s->sys, t, 1, 1, r, s->ffull);
-    mrb_symv(s->C, -1, v, r);
-    mrb_symv(s->sys->K, -1, q, r);
-    if (!mrb_tbase_mass(s, NULL) ||
-        !cholmod_l_solve2(CHOLMOD_A, s->LM, s->B, NULL, &s->X, NULL, &s->Y, &s->E, s->cc))
-        return -1;
-    memcpy(a, s->X->x, (size_t)n * sizeof *a);
-    return 0;
-}
-
 int mrb_transient_needs_accel(const mrb_model *m, const mrb_analysis *a)
 {
     return a->out_acceleration || a->srs_to > 0 || (a->out_mounts && (m->njoint > 0 || m->nmpc > 0));

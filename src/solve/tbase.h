@@ -1,7 +1,8 @@
 /* tbase.h -- what every direct integrator of M q'' + C q' + K q = f(t)
  * shares (internal): the damping it uses, the factorised mass matrix, the
- * consistent accelerations, the initial state, and the output in the
- * bodies' coordinates.  transient.c (IDA) is built on it. */
+ * initial state, and the output in the bodies' coordinates (the
+ * accelerations come from the window's sub-system, mrb_wsys in window.h).
+ * transient.c (IDA) and exptrans.c (the exponential) are built on it. */
 #ifndef MRB_SOLVE_TBASE_H
 #define MRB_SOLVE_TBASE_H
 
@@ -40,8 +41,6 @@ void mrb_tbase_free(mrb_tbase *b);
 cholmod_factor *mrb_tbase_mass(mrb_tbase *b, mrb_diag *d);
 
 
-/* a = M^-1 (f(t) - C v - K q), with the loads from the right of t. */
-int mrb_tbase_accel(mrb_tbase *b, double t, const double *q, const double *v, double *a);
 
 /* y (2n, zeroed by the caller) = the analysis's initial state (q, v):
  * static under the loads at t = 0 when it asks, plus the initial
