@@ -69,26 +69,38 @@ void mrb_sym_mult(const cholmod_sparse *A, const double *x, double *y)
     mrb_sym_mult_abs(A, x, y, NULL);
 }
 
-SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse *P)
+/* Walk A's entries through P's (both sorted by row): 1 when each is in P,
+ * its position there in map[k] unless map is NULL. */
+static int pattern_walk(const cholmod_sparse *A, const cholmod_sparse *P, SuiteSparse_long *map)
 {
     const SuiteSparse_long *ap = A->p, *ai = A->i, *pp = P->p, *pi = P->i;
-    long n = (long)A->ncol;
-    SuiteSparse_long *map = malloc(((size_t)ap[n] + 1) * sizeof *map);
-    if (!map)
-        return NULL;
-    for (long j = 0; j < n; j++) {
+    for (long j = 0; j < (long)A->ncol; j++) {
         SuiteSparse_long q = pp[j];
         for (SuiteSparse_long k = ap[j]; k < ap[j + 1]; k++) {
             while (q < pp[j + 1] && pi[q] < ai[k])
                 q++;
-            if (q == pp[j + 1] || pi[q] != ai[k]) {
-                free(map);
-                return NULL;
-            }
-            map[k] = q;
+            if (q == pp[j + 1] || pi[q] != ai[k])
+                return 0;
+            if (map)
+                map[k] = q;
         }
     }
+    return 1;
+}
+
+SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse *P)
+{
+    SuiteSparse_long *map = malloc(((size_t)((const SuiteSparse_long *)A->p)[A->ncol] + 1) * sizeof *map);
+    if (map && !pattern_walk(A, P, map)) {
+        free(map);
+        return NULL;
+    }
     return map;
+}
+
+int mrb_pattern_holds(const cholmod_sparse *P, const cholmod_sparse *A)
+{
+    return P->stype == A->stype && P->ncol == A->ncol && pattern_walk(A, P, NULL);
 }
 
 /* The restriction of the union: the columns idx[0..n) of the system

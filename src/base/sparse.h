@@ -17,6 +17,8 @@ void mrb_sym_mult_abs(const struct cholmod_sparse_struct *A, const double *x, do
  * sorted by row): A->p[n] positions into P->i and P->x; NULL when an entry
  * is not in P or out of memory. */
 SuiteSparse_long *mrb_pattern_map(const cholmod_sparse *A, const cholmod_sparse *P);
+/* Does P's pattern hold A's (the same shape and stype, rows sorted)? */
+int mrb_pattern_holds(const cholmod_sparse *P, const cholmod_sparse *A);
 /* The union P (upper triangle) of the patterns of the na symmetric
  * matrices A[k] (n x n, rows sorted; one stored as its lower triangle is
  * taken as its transpose), with their values on it in *vals (allocated),

@@ -107,24 +107,6 @@ static int build_shapes(mrb_window *w, const mrb_model *m, const mrb_system *sys
     return rc;
 }
 
-/* Does P's pattern hold A's (both upper triangles, rows sorted)? */
-static int holds(const cholmod_sparse *P, const cholmod_sparse *A)
-{
-    if (P->stype != A->stype || P->ncol != A->ncol)
-        return 0;
-    const SuiteSparse_long *pp = P->p, *pi = P->i, *ap = A->p, *ai = A->i;
-    for (size_t j = 0; j < A->ncol; j++) {
-        SuiteSparse_long e = pp[j];
-        for (SuiteSparse_long q = ap[j]; q < ap[j + 1]; q++) {
-            while (e < pp[j + 1] && pi[e] < ai[q])
-                e++;
-            if (e == pp[j + 1] || pi[e] != ai[q])
-                return 0;
-        }
-    }
-    return 1;
-}
-
 /* level[] = BFS layers from the seeds (level 0) through the graph of the
  * union of the patterns of A[0..na) (each one triangle, so both directions
  * of each entry; a matrix whose pattern A[0]'s holds adds nothing). */
@@ -134,7 +116,7 @@ static int bfs_levels(mrb_window *w, const cholmod_sparse *const *A, int na)
     int use[MRB_WINDOW_MAX];
     size_t nz = 0;
     for (int k = 0; k < na; k++) {
-        use[k] = k == 0 || !holds(A[0], A[k]);
+        use[k] = k == 0 || !mrb_pattern_holds(A[0], A[k]);
         nz += use[k] ? 2 * (size_t)((const SuiteSparse_long *)A[k]->p)[A[k]->ncol] : 0;
     }
     long *start = calloc((size_t)n + 1, sizeof *start), *adj = malloc((nz ? nz : 1) * sizeof *adj),
