@@ -225,10 +225,9 @@ void mrb_tab_put(mrb_tab *t, const char *key, int val)
         mrb_tab old = *t;
         t->cap = old.cap ? 2 * old.cap : 64;
         size_t bytes = t->cap * sizeof *t->slot;
-        t->slot = mrb_big_alloc(bytes);       /* one slot a probe: key, hash and value together */
+        t->slot = mrb_big_zalloc(bytes);      /* one slot a probe: key, hash and value together */
         if (!t->slot)
             oom();
-        memset(t->slot, 0, bytes);
         t->n = 0;
         for (size_t i = 0; i < old.cap; i++)
             if (old.slot[i].key)
@@ -357,6 +356,20 @@ void mrb_fputs_printable(FILE *f, const char *s)
         fputc(control((unsigned char)*s) ? '?' : *s, f);
 }
 
+/* Ask for transparent huge pages on the whole 2 MiB pages of [p, p + bytes)
+ * (advice only: a refusal is harmless). */
+static void huge_advice(void *p, size_t bytes)
+{
+#ifdef MADV_HUGEPAGE
+    const size_t huge = (size_t)2 << 20;
+    uintptr_t a = ((uintptr_t)p + huge - 1) / huge * huge, e = ((uintptr_t)p + bytes) / huge * huge;
+    if (e > a)
+        madvise((void *)a, e - a, MADV_HUGEPAGE);
+#else
+    (void)p, (void)bytes;
+#endif
+}
+
 void *mrb_big_alloc(size_t bytes)
 {
     const size_t huge = (size_t)2 << 20;
@@ -365,8 +378,14 @@ void *mrb_big_alloc(size_t bytes)
     void *p = NULL;
     if (posix_memalign(&p, huge, bytes))
         return NULL;
-#ifdef MADV_HUGEPAGE
-    madvise(p, bytes / huge * huge, MADV_HUGEPAGE);     /* advice only: a refusal is harmless */
-#endif
+    huge_advice(p, bytes);
+    return p;
+}
+
+void *mrb_big_zalloc(size_t bytes)
+{
+    void *p = calloc(1, bytes);
+    if (p && bytes >= (size_t)8 << 20)
+        huge_advice(p, bytes);
     return p;
 }

@@ -18,6 +18,10 @@ char *mrb_xstrndup(const char *s, size_t n);   /* at most n bytes of s */
  * 4 KiB, which on a virtual machine saves seconds at 10^5 bodies.  NULL
  * when out of memory; free with free(). */
 void *mrb_big_alloc(size_t bytes);
+/* The same, cleared: calloc's, so that fresh pages are not written twice
+ * (the kernel gives them cleared), with the same huge-page advice on the
+ * whole 2 MiB pages inside the block. */
+void *mrb_big_zalloc(size_t bytes);
 
 /* Growing, always NUL-terminated string. */
 typedef struct mrb_buf {

@@ -162,14 +162,8 @@ static int pair_blocks(mrb_blocks *bl, const mrb_model *m)
     return 0;
 }
 
-/* n doubles of zeros, on huge pages when large (mrb_big_alloc). */
-static double *zeros(size_t n)
-{
-    double *x = mrb_big_alloc((n + 1) * sizeof *x);
-    if (x)
-        memset(x, 0, (n + 1) * sizeof *x);
-    return x;
-}
+/* n doubles of zeros, on huge pages when large (mrb_big_zalloc). */
+static double *zeros(size_t n) { return mrb_big_zalloc((n + 1) * sizeof(double)); }
 
 int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
 {
