@@ -403,9 +403,10 @@ static value call_math(ev *e, const mrb_node *n)
     return res;
 }
 
+/* An orientation as a value of the statement (e->tmp: a let copies it). */
 static value rot_value(ev *e, const double T[9])
 {
-    double *p = mrb_arena_alloc(&e->perm, 9 * sizeof *p);
+    double *p = mrb_arena_alloc(&e->tmp, 9 * sizeof *p);
     memcpy(p, T, 9 * sizeof *p);
     value v = err_value;
     v.k = V_ROT;

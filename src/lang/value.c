@@ -67,6 +67,10 @@ value mrbl_copy_value(mrb_arena *a, const value *v)
         r.it = mrb_arena_alloc(a, (size_t)v->n * sizeof *r.it);
         for (int i = 0; i < v->n; i++)
             r.it[i] = mrbl_copy_value(a, &v->it[i]);
+    } else if (v->k == V_ROT) {
+        double *T = mrb_arena_alloc(a, 9 * sizeof *T);
+        memcpy(T, v->rot, 9 * sizeof *T);
+        r.rot = T;
     } else if (v->k == V_SIGNAL) {
         r.t = mrb_arena_alloc(a, (size_t)v->n * sizeof *r.t);
         for (int i = 0; i < v->n; i++) {
