@@ -120,25 +120,33 @@ enum { MRB_FT_K, MRB_FT_KR, MRB_FT_LOSS, MRB_FT_RLOSS };
 MRB_API void mrb_ftable_eval(const mrb_ftable *t, double hz, double out[3]);
 #define MRB_FT_N 4
 
-typedef struct mrb_mount {
-    char *name;
-    int body[2];             /* end i, end j; MRB_GROUND for ground */
-    double p[2][3];          /* attachment points at rest, global */
+/* What the mounts of one kind share: their axes, stiffness, damping, loss
+ * and travel.  The parse keeps one copy of each distinct set in the model
+ * (mrb_model.mprop), so that a million mounts of a few kinds and
+ * orientations hold these 256 bytes a few times, not a million. */
+typedef struct mrb_mount_props {
     double T[9];             /* mount axes P, Q, R in global (columns) */
     double k[3], c[3];       /* translational stiffness N/m, damping N*s/m */
     double kr[3], cr[3];     /* rotational stiffness N*m/rad, damping N*m*s/rad */
     double loss;             /* loss factor eta: stiffness k (1 + i eta) */
-    mrb_loc loc;
-    double centre[3];        /* elastic centre, global at rest: the spring acts
-                                there, joined to each body by a rigid arm */
     double lossv[3], lossr[3]; /* loss factor of each axis: of k and of kr
                                 (loss above is the largest of them) */
+    double travel[3];        /* m: the deflection along P, Q, R it allows before
+                                it bottoms out (0: not given) */
     mrb_ftable *table;       /* NULL when every property is constant, else four
                                 tables (MRB_FT_*: k, kr, loss, rotational loss
                                 against frequency; n = 0 when constant): read
                                 them with mrb_mount_table */
-    double travel[3];        /* m: the deflection along P, Q, R it allows before
-                                it bottoms out (0: not given) */
+} mrb_mount_props;
+
+typedef struct mrb_mount {
+    char *name;
+    int body[2];             /* end i, end j; MRB_GROUND for ground */
+    double p[2][3];          /* attachment points at rest, global */
+    double centre[3];        /* elastic centre, global at rest: the spring acts
+                                there, joined to each body by a rigid arm */
+    const mrb_mount_props *pr; /* its kind: one of the model's mprop */
+    mrb_loc loc;
 } mrb_mount;
 /* Table `which` (MRB_FT_*) of mount mt: n = 0 when that property is a
  * constant. */
@@ -379,6 +387,9 @@ typedef struct mrb_model {
     int nbody, nmount, nload, nanalysis;
     mrb_body *body;
     mrb_mount *mount;
+    int nmprop;
+    mrb_mount_props **mprop; /* the mounts' kinds, each once (mrb_model_mount_props) */
+    struct mrb_mprop_index *mprop_index; /* libmrb's own: finds a kind by its numbers */
     mrb_load *load;
     mrb_analysis *analysis;
     double gravity[3];       /* m/s^2, zero without a gravity statement */
@@ -440,6 +451,10 @@ MRB_API mrb_model *mrb_parse_string(const char *name, const char *text,
 MRB_API mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t len,
                             mrb_define *defs, int ndefs, mrb_diag *d);
 MRB_API void mrb_model_free(mrb_model **m);
+/* The copy of *pr that m keeps, for a mount of m to point to: the same one
+ * for equal properties (a table makes a kind of its own, and m takes it
+ * over).  NULL when out of memory. */
+MRB_API const mrb_mount_props *mrb_model_mount_props(mrb_model *m, const mrb_mount_props *pr);
 /* m read again from the text it was read from, with its overrides and then
  * defs[0 .. ndefs) (which win over them): the same model at other values of
  * its lets, such as {.name = "kz", .si = 1, .x = 6e5}.  NULL after an error

@@ -45,8 +45,8 @@ static void reference(const mrb_model *m, int damping, double *K, long n)
             lm = m->mount[s];
             memcpy(lm.p[0], lm.centre, sizeof lm.p[0]);
             memcpy(lm.p[1], lm.centre, sizeof lm.p[1]);
-            mrb_axes_matrix(mt->T, damping ? mt->c : mt->k, k);
-            mrb_axes_matrix(mt->T, damping ? mt->cr : mt->kr, kr);
+            mrb_axes_matrix(mt->pr->T, damping ? mt->pr->c : mt->pr->k, k);
+            mrb_axes_matrix(mt->pr->T, damping ? mt->pr->cr : mt->pr->kr, kr);
         } else {
             const mrb_link *lk = &m->link[s - m->nmount];
             memset(&lm, 0, sizeof lm);

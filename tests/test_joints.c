@@ -542,7 +542,7 @@ static void test_reaction_balance(void)
             if (end < 0)
                 continue;
             double fg[3];
-            mrb_m3_vec(mt->T, r.force + 3 * k, fg);
+            mrb_m3_vec(mt->pr->T, r.force + 3 * k, fg);
             double s = end ? 1 : -1;
             for (int i = 0; i < 3; i++)
                 fg[i] *= s;
@@ -551,10 +551,10 @@ static void test_reaction_balance(void)
             for (int i = 0; i < 3; i++)
                 th[i] = r.q[6 * mt->body[1] + 3 + i] - (mt->body[0] >= 0 ? r.q[6 * mt->body[0] + 3 + i] : 0);
             for (int i = 0; i < 3; i++)
-                tl[i] = mt->T[i] * th[0] + mt->T[3 + i] * th[1] + mt->T[6 + i] * th[2];
+                tl[i] = mt->pr->T[i] * th[0] + mt->pr->T[3 + i] * th[1] + mt->pr->T[6 + i] * th[2];
             for (int i = 0; i < 3; i++)
-                ml[i] = -mt->kr[i] * tl[i];
-            mrb_m3_vec(mt->T, ml, mg);
+                ml[i] = -mt->pr->kr[i] * tl[i];
+            mrb_m3_vec(mt->pr->T, ml, mg);
             for (int i = 0; i < 3; i++)
                 Mo[i] += s * mg[i];
         }

@@ -9,6 +9,7 @@
 #include "base/util.h"
 
 #include <dirent.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -76,15 +77,15 @@ static int query(const mrb_model *m, char *q, double *out)
             const char *f = w[2];
             if (!strcmp(f, "i")) return *out = t->body[0], 1;
             if (!strcmp(f, "j")) return *out = t->body[1], 1;
-            if (f[0] == 'k' && f[1] == 'r' && axis(f + 2) >= 0) return *out = t->kr[axis(f + 2)], 1;
-            if (f[0] == 'c' && f[1] == 'r' && axis(f + 2) >= 0) return *out = t->cr[axis(f + 2)], 1;
-            if (f[0] == 'k' && axis(f + 1) >= 0) return *out = t->k[axis(f + 1)], 1;
-            if (f[0] == 'c' && axis(f + 1) >= 0) return *out = t->c[axis(f + 1)], 1;
+            if (f[0] == 'k' && f[1] == 'r' && axis(f + 2) >= 0) return *out = t->pr->kr[axis(f + 2)], 1;
+            if (f[0] == 'c' && f[1] == 'r' && axis(f + 2) >= 0) return *out = t->pr->cr[axis(f + 2)], 1;
+            if (f[0] == 'k' && axis(f + 1) >= 0) return *out = t->pr->k[axis(f + 1)], 1;
+            if (f[0] == 'c' && axis(f + 1) >= 0) return *out = t->pr->c[axis(f + 1)], 1;
             if (f[0] == 'p' && axis(f + 1) >= 0) return *out = t->p[0][axis(f + 1)], 1;
             if (f[0] == 'q' && axis(f + 1) >= 0) return *out = t->p[1][axis(f + 1)], 1;
             if (f[0] == 'C' && axis(f + 1) >= 0) return *out = t->centre[axis(f + 1)], 1;
             if (f[0] == 'T' && f[1] >= '1' && f[1] <= '3' && f[2] >= '1' && f[2] <= '3')
-                return *out = t->T[3 * (f[1] - '1') + f[2] - '1'], 1;
+                return *out = t->pr->T[3 * (f[1] - '1') + f[2] - '1'], 1;
         }
         return 0;
     }
@@ -340,6 +341,58 @@ static void test_stiffness_span(void)
     }
 }
 
+/* Mounts of one kind share one copy of their axes and properties
+ * (mrb_model.mprop): a loop of 50 bodies with three mounts each, two of
+ * one type in two orientations and one whose stiffness depends on i, makes
+ * 2 + 50 kinds; each mount still reads its own numbers through it; a mount
+ * with a table of frequency is a kind of its own even when its numbers
+ * equal another's. */
+static void test_mount_kinds(void)
+{
+    const char *src =
+        "body type blk { mass 1 kg; inertia (1, 1, 1) kg*m^2 }\n"
+        "mount type foot { stiffness (1e5, 1e5, 2e5) N/m; damping 100 N*s/m }\n"
+        "for i in 1..50 {\n"
+        "    body b[i] : blk { at (i, 0, 0) m }\n"
+        "    mount f[i] : foot { connect ground to b[i] at (i, 0, 0) m; orient xyz(0, 15 deg, 0) }\n"
+        "    mount g[i] : foot { connect ground to b[i] at (i, 1, 0) m }\n"
+        "    mount s[i] : foot { connect ground to b[i] at (i, 0, 1) m; stiffness (i * 1e5, 1e5, 1e5) N/m }\n"
+        "}\n"
+        "mount t1 { connect ground to b[1] at (1, 1, 1) m; stiffness table((2 Hz, 1e5 N/m), (10 Hz, 2e5 N/m)) }\n"
+        "mount t2 { connect ground to b[2] at (2, 1, 1) m; stiffness table((2 Hz, 1e5 N/m), (10 Hz, 2e5 N/m)) }\n";
+    mrb_diag *d = mrb_diag_new(NULL);
+    mrb_model *m = mrb_parse_string("kinds.mrb", src, NULL, 0, d);
+    TRUE("mount kinds: the model reads", m != NULL);
+    if (!m) {
+        puts(mrb_diag_text(d));
+        mrb_diag_free(&d);
+        return;
+    }
+    TRUE("mount kinds: 150 + 2 mounts", m->nmount == 152);
+    TRUE("mount kinds: 2 shared, 50 by i, 2 tables", m->nmprop == 54);
+    const mrb_mount *f1 = &m->mount[0], *g1 = &m->mount[1], *s3 = &m->mount[3 * 2 + 2];
+    const mrb_mount *f50 = &m->mount[3 * 49], *g50 = &m->mount[3 * 49 + 1];
+    TRUE("mount kinds: f[1] and f[50] share", f1->pr == f50->pr && g1->pr == g50->pr);
+    TRUE("mount kinds: two orientations, two kinds", f1->pr != g1->pr);
+    CLOSE("mount kinds: f's axis P, z component", f1->pr->T[6], -sin(15 * M_PI / 180), 1e-15, 0);
+    CLOSE("mount kinds: g's axes are global", g1->pr->T[0] + g1->pr->T[4] + g1->pr->T[8], 3, 0, 0);
+    CLOSE("mount kinds: s[3] keeps its own stiffness", s3->pr->k[0], 3e5, 1e-15, 0);
+    CLOSE("mount kinds: and the type's damping", s3->pr->c[2], 100, 0, 0);
+    CLOSE("mount kinds: each its own point", s3->p[1][0], 3, 0, 0);
+    const mrb_mount *t1 = &m->mount[150], *t2 = &m->mount[151];
+    TRUE("mount kinds: a table is a kind of its own",
+         t1->pr != t2->pr && t1->pr->table && t2->pr->table && t1->pr->table != t2->pr->table);
+    /* from C: equal numbers give the same copy, changed ones a new kind */
+    mrb_mount_props pr = *g1->pr;
+    TRUE("mount kinds: equal numbers, the same kind", mrb_model_mount_props(m, &pr) == g1->pr);
+    pr.travel[0] = 5e-3;
+    const mrb_mount_props *q = mrb_model_mount_props(m, &pr);
+    check_true("mount kinds: a new travel, a new kind", q && q != g1->pr && q->travel[0] == 5e-3 && m->nmprop == 55,
+               __FILE__, __LINE__);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
 int main(int argc, char **argv)
 {
     const char *dir = getenv("top_srcdir");
@@ -372,5 +425,6 @@ int main(int argc, char **argv)
         free(names[i]);
     }
     test_stiffness_span();
+    test_mount_kinds();
     return check_done("test_lang");
 }

@@ -325,7 +325,7 @@ static void test_overrides(void)
     mrb_model *m2 = mrb_model_reread(m, def, 2, d);
     TRUE("read again in SI", m2 != NULL);
     if (m2) {
-        CLOSE("kz", m2->mount[0].k[2], 6e5, 1e-15, 0);
+        CLOSE("kz", m2->mount[0].pr->k[2], 6e5, 1e-15, 0);
         CLOSE("the force of kz * 2 mm * plain", m2->load[0].term[0].amp[2], 6e5 * 2e-3 * 3, 1e-15, 0);
         TRUE("the analysis read again", m2->nanalysis == 1 && !strcmp(m2->analysis[0].params, "kz plain"));
     }
@@ -348,10 +348,10 @@ static void test_overrides(void)
     TRUE("with -D", m && m->let[0].value == 7e5);
     if (m) {
         m2 = mrb_model_reread(m, NULL, 0, d);
-        TRUE("read again with its -D", m2 && m2->mount[0].k[0] == 7e5);
+        TRUE("read again with its -D", m2 && m2->mount[0].pr->k[0] == 7e5);
         mrb_model_free(&m2);
         m2 = mrb_model_reread(m, def, 1, d);
-        TRUE("the SI override wins", m2 && m2->mount[0].k[0] == 6e5);
+        TRUE("the SI override wins", m2 && m2->mount[0].pr->k[0] == 6e5);
         mrb_model_free(&m2);
     }
     mrb_model_free(&m);

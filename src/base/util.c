@@ -10,7 +10,7 @@
 
 /* Out of memory where no caller could recover: say so, remove the
  * temporary files of the results being written, and end with status 5. */
-static void oom(void)
+_Noreturn void mrb_oom(void)
 {
     fputs("mrb: out of memory (the model or its results need more memory than this process may have)\n", stderr);
     mrb_tmp_cleanup();
@@ -21,7 +21,7 @@ void *mrb_xmalloc(size_t n)
 {
     void *p = malloc(n ? n : 1);
     if (!p)
-        oom();
+        mrb_oom();
     return p;
 }
 
@@ -29,7 +29,7 @@ void *mrb_xcalloc(size_t n, size_t size)
 {
     void *p = calloc(n ? n : 1, size ? size : 1);
     if (!p)
-        oom();
+        mrb_oom();
     return p;
 }
 
@@ -37,7 +37,7 @@ void *mrb_xrealloc(void *p, size_t n)
 {
     p = realloc(p, n ? n : 1);
     if (!p)
-        oom();
+        mrb_oom();
     return p;
 }
 
@@ -227,7 +227,7 @@ void mrb_tab_put(mrb_tab *t, const char *key, int val)
         size_t bytes = t->cap * sizeof *t->slot;
         t->slot = mrb_big_zalloc(bytes);      /* one slot a probe: key, hash and value together */
         if (!t->slot)
-            oom();
+            mrb_oom();
         t->n = 0;
         for (size_t i = 0; i < old.cap; i++)
             if (old.slot[i].key)

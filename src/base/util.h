@@ -23,6 +23,10 @@ void *mrb_big_alloc(size_t bytes);
  * whole 2 MiB pages inside the block. */
 void *mrb_big_zalloc(size_t bytes);
 
+/* Out of memory where no caller could recover: say so, remove the
+ * temporary result files and exit with MRB_EXIT_NOMEM. */
+_Noreturn void mrb_oom(void);
+
 /* Growing, always NUL-terminated string. */
 typedef struct mrb_buf {
     char *s;

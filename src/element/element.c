@@ -36,7 +36,7 @@ int mrb_element_has_moment(const mrb_model *m, int k)
         return 0;
     const mrb_mount *mt = &m->mount[i];
     for (int j = 0; j < 3; j++)
-        if (mt->kr[j] != 0 || mt->cr[j] != 0 || mrb_mount_table(mt, MRB_FT_KR)->n)
+        if (mt->pr->kr[j] != 0 || mt->pr->cr[j] != 0 || mrb_mount_table(mt, MRB_FT_KR)->n)
             return 1;
     return 0;
 }

@@ -33,9 +33,9 @@ static void principal(const mrb_mount *mt, int what, double d[3], double dr[3])
 {
     for (int i = 0; i < 3; i++) {
         switch (what) {
-        case MRB_STAMP_K: d[i] = mt->k[i]; dr[i] = mt->kr[i]; break;
-        case MRB_STAMP_C: d[i] = mt->c[i]; dr[i] = mt->cr[i]; break;
-        default: d[i] = mt->lossv[i] * mt->k[i]; dr[i] = mt->lossr[i] * mt->kr[i]; break;
+        case MRB_STAMP_K: d[i] = mt->pr->k[i]; dr[i] = mt->pr->kr[i]; break;
+        case MRB_STAMP_C: d[i] = mt->pr->c[i]; dr[i] = mt->pr->cr[i]; break;
+        default: d[i] = mt->pr->lossv[i] * mt->pr->k[i]; dr[i] = mt->pr->lossr[i] * mt->pr->kr[i]; break;
         }
     }
 }
@@ -58,8 +58,8 @@ static int mount_block(const mrb_model *m, int i, int what, double B[144], int b
     if (!mount_stamps(m, i, what))
         return 0;
     double k3[9], kr3[9];
-    mrb_axes_matrix(mt->T, d, k3);
-    mrb_axes_matrix(mt->T, dr, kr3);
+    mrb_axes_matrix(mt->pr->T, d, k3);
+    mrb_axes_matrix(mt->pr->T, dr, kr3);
     const double *pt[2] = {mt->centre, mt->centre};
     return mrb_pair_block(m, mt->body, pt, k3, kr3, B, body);
 }
@@ -72,13 +72,13 @@ static void mount_response(const mrb_model *m, int i, const double *q, const dou
     const double *pt[2] = {mt->centre, mt->centre};
     mrb_end_motion(m, mt->body, pt, q, v, dd, dv);
     for (int j = 0; j < 3; j++) {                /* T^T d: the mount's axes */
-        double dl = mt->T[j] * dd[0] + mt->T[3 + j] * dd[1] + mt->T[6 + j] * dd[2];
-        double vl = mt->T[j] * dv[0] + mt->T[3 + j] * dv[1] + mt->T[6 + j] * dv[2];
-        double cj = mt->c[j];
-        if (mt->lossv[j] > 0 && loss_freq > 0)   /* the viscous form of the loss factor */
-            cj += mt->lossv[j] * mt->k[j] / (2 * M_PI * loss_freq);
+        double dl = mt->pr->T[j] * dd[0] + mt->pr->T[3 + j] * dd[1] + mt->pr->T[6 + j] * dd[2];
+        double vl = mt->pr->T[j] * dv[0] + mt->pr->T[3 + j] * dv[1] + mt->pr->T[6 + j] * dv[2];
+        double cj = mt->pr->c[j];
+        if (mt->pr->lossv[j] > 0 && loss_freq > 0)   /* the viscous form of the loss factor */
+            cj += mt->pr->lossv[j] * mt->pr->k[j] / (2 * M_PI * loss_freq);
         defl[j] = dl;
-        force[j] = -(mt->k[j] * dl + cj * vl);  /* on end j */
+        force[j] = -(mt->pr->k[j] * dl + cj * vl);  /* on end j */
     }
 }
 
@@ -105,7 +105,7 @@ void mrb_ftable_eval(const mrb_ftable *t, double hz, double out[3])
 const mrb_ftable *mrb_mount_table(const mrb_mount *mt, int which)
 {
     static const mrb_ftable constant;
-    return mt->table && which >= 0 && which < MRB_FT_N ? &mt->table[which] : &constant;
+    return mt->pr->table && which >= 0 && which < MRB_FT_N ? &mt->pr->table[which] : &constant;
 }
 
 int mrb_mount_varies(const mrb_mount *mt)
@@ -126,12 +126,12 @@ void mrb_mount_axis_at(const mrb_mount *mt, int axis, double hz, double *k, doub
         mrb_ftable_eval(tk, hz, v);
         *k = v[a];
     } else
-        *k = rot ? mt->kr[a] : mt->k[a];
+        *k = rot ? mt->pr->kr[a] : mt->pr->k[a];
     if (tl->n) {
         mrb_ftable_eval(tl, hz, v);
         *eta = v[a];
     } else
-        *eta = rot ? mt->lossr[a] : mt->lossv[a];
+        *eta = rot ? mt->pr->lossr[a] : mt->pr->lossv[a];
 }
 
 int mrb_mount_axis_block(const mrb_model *m, int i, int axis, double B[144], int body[2])
@@ -139,8 +139,8 @@ int mrb_mount_axis_block(const mrb_model *m, int i, int axis, double B[144], int
     const mrb_mount *mt = &m->mount[i];
     double d[3] = {0, 0, 0}, z[3] = {0, 0, 0}, k3[9], kr3[9];
     d[axis % 3] = 1;
-    mrb_axes_matrix(mt->T, axis < 3 ? d : z, k3);
-    mrb_axes_matrix(mt->T, axis < 3 ? z : d, kr3);
+    mrb_axes_matrix(mt->pr->T, axis < 3 ? d : z, k3);
+    mrb_axes_matrix(mt->pr->T, axis < 3 ? z : d, kr3);
     const double *pt[2] = {mt->centre, mt->centre};
     return mrb_pair_block(m, mt->body, pt, k3, kr3, B, body);
 }
@@ -170,11 +170,11 @@ static void mount_harmonic(const mrb_model *m, int i, double hz, const double *X
         int rot = a >= 3, j = a % 3;
         double k, eta;
         mrb_mount_axis_at(mt, a, hz, &k, &eta);
-        double zr = k, zi = eta * k + w * (rot ? mt->cr[j] : mt->c[j]);     /* k (1 + i eta) + i w c */
+        double zr = k, zi = eta * k + w * (rot ? mt->pr->cr[j] : mt->pr->c[j]);     /* k (1 + i eta) + i w c */
         double (*x)[3] = rot ? th : d, lr = 0, li = 0;
         for (int r = 0; r < 3; r++) {                                      /* T^T x: its own axes */
-            lr += mt->T[3 * r + j] * x[0][r];
-            li += mt->T[3 * r + j] * x[1][r];
+            lr += mt->pr->T[3 * r + j] * x[0][r];
+            li += mt->pr->T[3 * r + j] * x[1][r];
         }
         double (*out)[3] = rot ? M : F;
         out[0][j] = -(zr * lr - zi * li);
@@ -185,7 +185,7 @@ static void mount_harmonic(const mrb_model *m, int i, double hz, const double *X
 static void mount_axes(const mrb_model *m, int i, double T[9])
 {
     for (int k = 0; k < 9; k++)
-        T[k] = m->mount[i].T[k];
+        T[k] = m->mount[i].pr->T[k];
 }
 
 const mrb_element_ops mrb_mount_ops = {

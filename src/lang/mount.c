@@ -232,7 +232,7 @@ static int read_table(ev *e, const mrb_node *call, mrb_dim d, const char *what, 
  * (the same in each table that gives one), else the first point of the
  * stiffness table, else of the first table; the mount's constant values are
  * the tables' values there.  Returns 0 after an error. */
-static int one_reference(ev *e, const mrb_node *blk, mrb_mount *mt, mrb_ftable tab[MRB_FT_N])
+static int one_reference(ev *e, const mrb_node *blk, mrb_mount_props *mt, mrb_ftable tab[MRB_FT_N])
 {
     double ref = 0;
     int first = -1;
@@ -291,11 +291,13 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
     if (!new_element_name(e, blk, "mount"))
         bad = 1;
     mrb_mount mt;
+    mrb_mount_props pr;              /* its kind: the model keeps each once */
     memset(&mt, 0, sizeof mt);
+    memset(&pr, 0, sizeof pr);
     mrb_ftable tab[MRB_FT_N];        /* against frequency: kept only when one is given */
     memset(tab, 0, sizeof tab);
     mt.loc = blk->loc;
-    mrb_m3_eye(mt.T);
+    mrb_m3_eye(pr.T);
     const mrb_node *it;
     if (!mrbl_read_connect(e, blk, "mount", mt.body, mt.p, NULL))
         bad = 1;
@@ -304,18 +306,18 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
         mt.centre[k] = 0.5 * (mt.p[0][k] + mt.p[1][k]);
     if ((it = mrbl_find_item(blk, K_CENTRE)) && !mrbl_want_point(e, it->a, mt.centre))
         bad = 1;
-    if ((it = mrbl_find_item(blk, K_ORIENT)) && !mrbl_orientation(e, it->a, mt.T))
+    if ((it = mrbl_find_item(blk, K_ORIENT)) && !mrbl_orientation(e, it->a, pr.T))
         bad = 1;
     static const struct { int kw; size_t off; const char *what; } props[] = {
-        {K_STIFFNESS, offsetof(mrb_mount, k), "stiffness"},
-        {K_DAMPING, offsetof(mrb_mount, c), "damping"},
-        {K_RSTIFFNESS, offsetof(mrb_mount, kr), "rotational stiffness"},
-        {K_RDAMPING, offsetof(mrb_mount, cr), "rotational damping"},
+        {K_STIFFNESS, offsetof(mrb_mount_props, k), "stiffness"},
+        {K_DAMPING, offsetof(mrb_mount_props, c), "damping"},
+        {K_RSTIFFNESS, offsetof(mrb_mount_props, kr), "rotational stiffness"},
+        {K_RDAMPING, offsetof(mrb_mount_props, cr), "rotational damping"},
     };
     const mrb_dim dims[4] = {mrb_dim_stiffness, mrb_dim_damping, mrb_dim_rstiff, mrb_dim_rdamp};
     int given[4];
     for (int k = 0; k < 4; k++) {
-        double *dst = (double *)((char *)&mt + props[k].off);
+        double *dst = (double *)((char *)&pr + props[k].off);
         it = mrbl_find_item(blk, props[k].kw);
         if (is_table(it) && (k == 0 || k == 2))      /* stiffness against frequency */
             given[k] = read_table(e, it->a, dims[k], props[k].what, 0, &tab[k ? MRB_FT_KR : MRB_FT_K], dst);
@@ -339,7 +341,7 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
     const mrb_node *ln = mrbl_find_item(blk, K_LOSS), *rn = mrbl_find_item(blk, K_RLOSS);
     for (int r = 0; r < 2; r++) {
         const mrb_node *x = r ? rn : ln;
-        double *dst = r ? mt.lossr : mt.lossv;
+        double *dst = r ? pr.lossr : pr.lossv;
         if (!x)
             continue;
         if (is_table(x)) {
@@ -350,7 +352,7 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
             bad = 1;
     }
     if (ln && !rn && !bad) {
-        memcpy(mt.lossr, mt.lossv, sizeof mt.lossr);
+        memcpy(pr.lossr, pr.lossv, sizeof pr.lossr);
         const mrb_ftable *t = &tab[MRB_FT_LOSS];
         if (t->n) {
             mrb_ftable *u = &tab[MRB_FT_RLOSS];
@@ -361,19 +363,19 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
             memcpy(u->v, t->v, 3 * (size_t)t->n * sizeof *u->v);
         }
     }
-    if (!bad && !one_reference(e, blk, &mt, tab))
+    if (!bad && !one_reference(e, blk, &pr, tab))
         bad = 1;
     /* the travel: how far each axis deflects before the mount bottoms out */
-    int tg = read_values(e, blk, K_TRAVEL, 3, mrb_dim_length, "travel", mt.travel);
+    int tg = read_values(e, blk, K_TRAVEL, 3, mrb_dim_length, "travel", pr.travel);
     if (!tg)
         bad = 1;
-    else if (tg > 0 && !(mt.travel[0] > 0 && mt.travel[1] > 0 && mt.travel[2] > 0)) {
+    else if (tg > 0 && !(pr.travel[0] > 0 && pr.travel[1] > 0 && pr.travel[2] > 0)) {
         mrb_error(e->d, mrbl_find_item(blk, K_TRAVEL)->a->loc, "a mount's travel is a clearance above 0 on each "
-                  "axis, got (%g, %g, %g) m", mt.travel[0], mt.travel[1], mt.travel[2]);
+                  "axis, got (%g, %g, %g) m", pr.travel[0], pr.travel[1], pr.travel[2]);
         bad = 1;
     }
     for (int i = 0; i < 3; i++)
-        mt.loss = fmax(mt.loss, fmax(mt.lossv[i], mt.lossr[i]));
+        pr.loss = fmax(pr.loss, fmax(pr.lossv[i], pr.lossr[i]));
     if (bad) {
         for (int w = 0; w < MRB_FT_N; w++) {
             free(tab[w].f);
@@ -381,11 +383,13 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
         }
         return;
     }
-    for (int w = 0; w < MRB_FT_N && !mt.table; w++)
+    for (int w = 0; w < MRB_FT_N && !pr.table; w++)
         if (tab[w].n) {
-            mt.table = mrb_xmalloc(sizeof tab);
-            memcpy(mt.table, tab, sizeof tab);
+            pr.table = mrb_xmalloc(sizeof tab);
+            memcpy(pr.table, tab, sizeof tab);
         }
+    if (!(mt.pr = mrb_model_mount_props(m, &pr)))
+        mrb_oom();
     mrbl_ground_first(mt.body, mt.p);
     m->mount = mrbl_grow(m->mount, m->nmount, &e->capmount, sizeof *m->mount);
     mt.name = mrb_xstrdup(blk->s);
@@ -468,7 +472,7 @@ void mrbl_stiffness_span(ev *e)
             if (b == MRB_GROUND || (end == 1 && b == m->mount[i].body[0]))
                 continue;
             for (int a = 0; a < 3; a++) {
-                double k = m->mount[i].k[a];
+                double k = m->mount[i].pr->k[a];
                 if (!(k > 0))
                     continue;
                 if (k > hi[b].k)

@@ -5,6 +5,7 @@
 #include "base/util.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -59,6 +60,68 @@ void mrb_analysis_clear(mrb_analysis *a)
     a->npoint = a->nic = 0;
 }
 
+/* The kinds of mounts by their numbers: an open-addressed table of
+ * indices + 1 into mprop (0: empty), at most half full. */
+struct mrb_mprop_index {
+    size_t cap;
+    int *slot;
+};
+
+static uint64_t props_hash(const mrb_mount_props *pr)
+{
+    uint64_t w[sizeof *pr / 8], h = 0x9e3779b97f4a7c15u;
+    memcpy(w, pr, sizeof w);
+    for (size_t i = 0; i < sizeof w / sizeof *w; i++) {
+        h ^= w[i];
+        h *= 0xff51afd7ed558ccdu;
+        h ^= h >> 32;
+    }
+    return h;
+}
+
+static int *props_slot(struct mrb_mprop_index *x, mrb_mount_props *const *mprop, const mrb_mount_props *pr)
+{
+    for (size_t i = props_hash(pr) & (x->cap - 1);; i = (i + 1) & (x->cap - 1))
+        if (!x->slot[i] || !memcmp(mprop[x->slot[i] - 1], pr, sizeof *pr))
+            return &x->slot[i];
+}
+
+const mrb_mount_props *mrb_model_mount_props(mrb_model *m, const mrb_mount_props *pr)
+{
+    struct mrb_mprop_index *x = m->mprop_index;
+    if (!x && !(x = m->mprop_index = calloc(1, sizeof *x)))
+        return NULL;
+    if (2 * ((size_t)m->nmprop + 1) > x->cap) {        /* grow, and index them all again */
+        size_t cap = x->cap ? 2 * x->cap : 64;
+        int *slot = calloc(cap, sizeof *slot);
+        if (!slot)
+            return NULL;
+        free(x->slot);
+        x->slot = slot;
+        x->cap = cap;
+        for (int i = 0; i < m->nmprop; i++)
+            if (!m->mprop[i]->table)
+                *props_slot(x, m->mprop, m->mprop[i]) = i + 1;
+    }
+    int *slot = pr->table ? NULL : props_slot(x, m->mprop, pr);
+    if (slot && *slot)
+        return m->mprop[*slot - 1];
+    if ((m->nmprop & (m->nmprop - 1)) == 0) {          /* 0, 1, 2, 4, ...: double the array */
+        mrb_mount_props **a = realloc(m->mprop, (size_t)(m->nmprop ? 2 * m->nmprop : 1) * sizeof *a);
+        if (!a)
+            return NULL;
+        m->mprop = a;
+    }
+    mrb_mount_props *c = malloc(sizeof *c);
+    if (!c)
+        return NULL;
+    *c = *pr;
+    m->mprop[m->nmprop++] = c;
+    if (slot)
+        *slot = m->nmprop;
+    return c;
+}
+
 void mrb_model_free(mrb_model **mp)
 {
     mrb_model *m = *mp;
@@ -73,14 +136,21 @@ void mrb_model_free(mrb_model **mp)
             free(m->body[i].part[j].name);
         free(m->body[i].part);
     }
-    for (int i = 0; i < m->nmount; i++) {
+    for (int i = 0; i < m->nmount; i++)
         free(m->mount[i].name);
-        for (int w = 0; m->mount[i].table && w < MRB_FT_N; w++) {
-            free(m->mount[i].table[w].f);
-            free(m->mount[i].table[w].v);
+    for (int i = 0; i < m->nmprop; i++) {
+        mrb_ftable *t = m->mprop[i]->table;
+        for (int w = 0; t && w < MRB_FT_N; w++) {
+            free(t[w].f);
+            free(t[w].v);
         }
-        free(m->mount[i].table);
+        free(t);
+        free(m->mprop[i]);
     }
+    free(m->mprop);
+    if (m->mprop_index)
+        free(m->mprop_index->slot);
+    free(m->mprop_index);
     for (int i = 0; i < m->nlink; i++)
         free(m->link[i].name);
     for (int i = 0; i < m->njoint; i++)

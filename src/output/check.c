@@ -73,7 +73,7 @@ int mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
     for (int i = 0; detail && i < m->nmount; i++) {
         const mrb_mount *mt = &m->mount[i];
         double k[9];
-        mrb_axes_matrix(mt->T, mt->k, k);
+        mrb_axes_matrix(mt->pr->T, mt->pr->k, k);
         fprintf(f, "\nmount %s: %s to %s\n", mt->name, end_name(m, mt->body[0]), end_name(m, mt->body[1]));
         if (!memcmp(mt->p[0], mt->p[1], sizeof mt->p[0]))
             fprintf(f, "  at           (%.6g, %.6g, %.6g) m\n", mt->p[1][0], mt->p[1][1], mt->p[1][2]);
@@ -85,21 +85,21 @@ int mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
                     mt->centre[0], mt->centre[1], mt->centre[2]);
         static const char *const ax[3] = {"P", "Q", "R"};
         for (int a = 0; a < 3; a++)
-            fprintf(f, "  axis %s       (%9.6f, %9.6f, %9.6f)  k %.6g N/m  c %.6g N*s/m\n", ax[a], mt->T[a],
-                    mt->T[3 + a], mt->T[6 + a], mt->k[a], mt->c[a]);
-        if (mt->kr[0] || mt->kr[1] || mt->kr[2])
-            fprintf(f, "  rotational   k %.6g, %.6g, %.6g N*m/rad\n", mt->kr[0], mt->kr[1], mt->kr[2]);
+            fprintf(f, "  axis %s       (%9.6f, %9.6f, %9.6f)  k %.6g N/m  c %.6g N*s/m\n", ax[a], mt->pr->T[a],
+                    mt->pr->T[3 + a], mt->pr->T[6 + a], mt->pr->k[a], mt->pr->c[a]);
+        if (mt->pr->kr[0] || mt->pr->kr[1] || mt->pr->kr[2])
+            fprintf(f, "  rotational   k %.6g, %.6g, %.6g N*m/rad\n", mt->pr->kr[0], mt->pr->kr[1], mt->pr->kr[2]);
         int uniform = 1;
         for (int a = 0; a < 3; a++)
-            uniform &= mt->lossv[a] == mt->loss && mt->lossr[a] == mt->loss;
-        if (mt->loss > 0 && uniform)
-            fprintf(f, "  loss factor  %.6g (stiffness k (1 + i %.6g))\n", mt->loss, mt->loss);
-        else if (mt->loss > 0)
-            fprintf(f, "  loss factor  P, Q, R %.6g, %.6g, %.6g; rotational %.6g, %.6g, %.6g\n", mt->lossv[0],
-                    mt->lossv[1], mt->lossv[2], mt->lossr[0], mt->lossr[1], mt->lossr[2]);
-        if (mt->travel[0] > 0)
-            fprintf(f, "  travel       %.6g, %.6g, %.6g mm along P, Q, R\n", 1e3 * mt->travel[0], 1e3 * mt->travel[1],
-                    1e3 * mt->travel[2]);
+            uniform &= mt->pr->lossv[a] == mt->pr->loss && mt->pr->lossr[a] == mt->pr->loss;
+        if (mt->pr->loss > 0 && uniform)
+            fprintf(f, "  loss factor  %.6g (stiffness k (1 + i %.6g))\n", mt->pr->loss, mt->pr->loss);
+        else if (mt->pr->loss > 0)
+            fprintf(f, "  loss factor  P, Q, R %.6g, %.6g, %.6g; rotational %.6g, %.6g, %.6g\n", mt->pr->lossv[0],
+                    mt->pr->lossv[1], mt->pr->lossv[2], mt->pr->lossr[0], mt->pr->lossr[1], mt->pr->lossr[2]);
+        if (mt->pr->travel[0] > 0)
+            fprintf(f, "  travel       %.6g, %.6g, %.6g mm along P, Q, R\n", 1e3 * mt->pr->travel[0], 1e3 * mt->pr->travel[1],
+                    1e3 * mt->pr->travel[2]);
         static const char *const tname[4] = {"stiffness", "rotational stiffness", "loss", "rotational loss"};
         for (int w = 0; w < MRB_FT_N; w++) {
             const mrb_ftable *t = mrb_mount_table(mt, w);

@@ -179,13 +179,13 @@ static void write_triads(FILE *f, const mrb_model *m, double len, double us, bou
     double kmax = 0;
     for (int i = 0; i < m->nmount; i++)
         for (int j = 0; j < 3; j++)
-            if (m->mount[i].k[j] > kmax)
-                kmax = m->mount[i].k[j];
+            if (m->mount[i].pr->k[j] > kmax)
+                kmax = m->mount[i].pr->k[j];
     for (int i = 0; i < m->nmount; i++) {
         const mrb_mount *mt = &m->mount[i];
-        double share = kmax > 0 ? mt->k[axis] / kmax : 1, l = len * (share > 0.25 ? share : 0.25), tip[3], d[3];
+        double share = kmax > 0 ? mt->pr->k[axis] / kmax : 1, l = len * (share > 0.25 ? share : 0.25), tip[3], d[3];
         for (int j = 0; j < 3; j++) {
-            d[j] = l * mt->T[3 * j + axis];
+            d[j] = l * mt->pr->T[3 * j + axis];
             tip[j] = mt->centre[j] + d[j];
         }
         bounds_add(bb, tip);

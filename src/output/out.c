@@ -417,7 +417,7 @@ void mrb_travel_check(mrb_travel *tr, const mrb_model *m, double t, const double
         tr->listed = 1;
         tr->with = mrb_xmalloc((size_t)m->nmount * sizeof *tr->with + 1);
         for (int i = 0; i < m->nmount; i++)
-            if (m->mount[i].travel[0] > 0)
+            if (m->mount[i].pr->travel[0] > 0)
                 tr->with[tr->nwith++] = i;
     }
     for (int w = 0; w < tr->nwith; w++) {
@@ -440,7 +440,7 @@ void mrb_travel_check(mrb_travel *tr, const mrb_model *m, double t, const double
         if (tr->beyond && tr->beyond[i])
             continue;
         for (int a = 0; a < 3; a++)
-            if (fabs(defl[a]) > mt->travel[a]) {
+            if (fabs(defl[a]) > mt->pr->travel[a]) {
                 if (!tr->beyond)
                     tr->beyond = mrb_xcalloc((size_t)m->nmount, 1);
                 tr->beyond[i] = 1;
@@ -465,12 +465,12 @@ void mrb_travel_report(FILE *f, const mrb_travel *tr, const mrb_model *m)
     fprintf(f, "  %-20s %4s %12s %12s %8s %12s\n", "mount", "axis", "|d| [mm]", "travel [mm]", "use [%]", at);
     for (int i = 0; i < m->nmount; i++) {
         const mrb_mount *mt = &m->mount[i];
-        if (!(mt->travel[0] > 0))
+        if (!(mt->pr->travel[0] > 0))
             continue;
         for (int a = 0; a < 3; a++) {
-            double p = tr->peak[6L * i + 2 * a], use = 100 * p / mt->travel[a];
+            double p = tr->peak[6L * i + 2 * a], use = 100 * p / mt->pr->travel[a];
             fprintf(f, "  %-20s %4c %12.6g %12.6g %8.1f %12.6g%s\n", a ? "" : mt->name, "PQR"[a], 1e3 * p,
-                    1e3 * mt->travel[a], use, tr->peak[6L * i + 2 * a + 1], use > 100 ? "  OVER" : "");
+                    1e3 * mt->pr->travel[a], use, tr->peak[6L * i + 2 * a + 1], use > 100 ? "  OVER" : "");
         }
     }
 }
@@ -486,11 +486,11 @@ void mrb_travel_warn(mrb_travel *tr, const mrb_model *m, const char *what, mrb_l
             mrb_warning(d, loc, "%s: mount '%s'%s deflects with an amplitude of %.4g mm along %c at f = %.6g Hz, beyond "
                         "its travel of %.4g mm: it would bottom out on its stops, which this linear model does not "
                         "represent", what, mt->name, others, 1e3 * tr->defl, "PQR"[tr->axis], tr->t,
-                        1e3 * mt->travel[tr->axis]);
+                        1e3 * mt->pr->travel[tr->axis]);
         else
             mrb_warning(d, loc, "%s: mount '%s'%s deflects %.4g mm along %c at t = %.6g s, beyond its travel of %.4g mm: "
                         "it would bottom out on its stops, which this linear model does not represent", what, mt->name,
-                        others, 1e3 * tr->defl, "PQR"[tr->axis], tr->t, 1e3 * mt->travel[tr->axis]);
+                        others, 1e3 * tr->defl, "PQR"[tr->axis], tr->t, 1e3 * mt->pr->travel[tr->axis]);
     }
     free(tr->beyond);
     free(tr->peak);

@@ -376,7 +376,7 @@ int mrb_run_random(FILE *out, const mrb_model *m, const mrb_system *sys, const m
         }
         /* a mount's 3 sigma deflection against its travel */
         if (r.kind[i] == MRB_RO_DEFL && r.mount[i] >= 0) {
-            double t = m->mount[r.mount[i]].travel[r.axis[i]];
+            double t = m->mount[r.mount[i]].pr->travel[r.axis[i]];
             if (t > 0 && 3 * r.rms[i] / t > over) {
                 over = 3 * r.rms[i] / t;
                 worst = i;
@@ -389,7 +389,7 @@ int mrb_run_random(FILE *out, const mrb_model *m, const mrb_system *sys, const m
         mrb_warning(d, a->loc, "analysis random: mount '%s' deflects %.4g mm along %c at 3 sigma, beyond its travel "
                     "of %.4g mm: it would strike its stops (a Gaussian response passes 3 sigma 0.27 %% of the "
                     "time), which this linear model does not represent", mt->name, 3 * r.rms[worst] * 1e3,
-                    ax[r.axis[worst]], mt->travel[r.axis[worst]] * 1e3);
+                    ax[r.axis[worst]], mt->pr->travel[r.axis[worst]] * 1e3);
     }
     if (file && !frc)
         frc = mrb_out_commit(&o, d);

@@ -266,7 +266,7 @@ int mrb_run_spectrum(FILE *f, const mrb_model *m, const mrb_system *sys, const m
         else
             fprintf(f, "  %-28s %14.6g  %s\n", r.label[i], r.peak[i], r.unit[i]);
         if (r.kind[i] == 3 && r.mount[i] >= 0) {
-            double tr = m->mount[r.mount[i]].travel[r.axis[i]];
+            double tr = m->mount[r.mount[i]].pr->travel[r.axis[i]];
             if (tr > 0 && r.peak[i] / tr > over) {
                 over = r.peak[i] / tr;
                 worst = i;
@@ -278,7 +278,7 @@ int mrb_run_spectrum(FILE *f, const mrb_model *m, const mrb_system *sys, const m
         const mrb_mount *mt = &m->mount[r.mount[worst]];
         mrb_warning(d, a->loc, "analysis spectrum: mount '%s' deflects %.4g mm along %c at the combined peak, beyond its "
                     "travel of %.4g mm: it would bottom out on its stops, which this linear model does not represent",
-                    mt->name, 1e3 * r.peak[worst], pqr[r.axis[worst]], 1e3 * mt->travel[r.axis[worst]]);
+                    mt->name, 1e3 * r.peak[worst], pqr[r.axis[worst]], 1e3 * mt->pr->travel[r.axis[worst]]);
     }
     int rc = 0;
     if (dir) {

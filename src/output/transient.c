@@ -635,7 +635,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         if (c.njoint || c.vtk)               /* a reaction or the ParaView series reads every body */
             memset(need, 1, (size_t)sys->nfull);
         for (int i = 0; i < m->nmount; i++)  /* and a travel both ends of its mount */
-            for (int e = 0; e < 2 && m->mount[i].travel[0] > 0; e++)
+            for (int e = 0; e < 2 && m->mount[i].pr->travel[0] > 0; e++)
                 if (m->mount[i].body[e] != MRB_GROUND)
                     memset(need + 6L * m->mount[i].body[e], 1, 6);
         for (int k = 0; k < c.nmount; k++) {
