@@ -393,6 +393,61 @@ static void test_mount_kinds(void)
     mrb_diag_free(&d);
 }
 
+/* The name table (mrb_tab): names BASE[I] in their family's array and the
+ * rest hashed must behave as one table: every name found with its last
+ * value, "p[01]" another name than "p[1]", an I far beyond its family or a
+ * family past the 64th in the hash table, and nothing found after free. */
+static void test_name_table(void)
+{
+    mrb_tab t = {0};
+    static char names[20000][16];
+    for (int i = 0; i < 20000; i++) {
+        snprintf(names[i], sizeof names[i], "p[%d]", i + 1);
+        mrb_tab_put(&t, names[i], i);
+    }
+    int ok = 1;
+    for (int i = 0; i < 20000; i++)
+        ok &= mrb_tab_get(&t, names[i]) == i;
+    TRUE("name table: 20000 indexed names found", ok);
+    TRUE("name table: p[20001] absent", mrb_tab_get(&t, "p[20001]") == -1 && mrb_tab_get(&t, "p[0]") == -1);
+    TRUE("name table: p[01] is not p[1]", mrb_tab_get(&t, "p[01]") == -1);
+    mrb_tab_put(&t, "p[01]", 7);
+    TRUE("name table: p[01] and p[1] apart", mrb_tab_get(&t, "p[01]") == 7 && mrb_tab_get(&t, "p[1]") == 0);
+    mrb_tab_put(&t, "p[3]", 99);
+    TRUE("name table: a new value", mrb_tab_get(&t, "p[3]") == 99);
+    /* q[5000] before its family is: hashed; then q[1..5000] in the family */
+    mrb_tab_put(&t, "q[5000]", 1);
+    static char qn[5000][16];
+    for (int i = 0; i < 4999; i++) {
+        snprintf(qn[i], sizeof qn[i], "q[%d]", i + 1);
+        mrb_tab_put(&t, qn[i], 100 + i);
+    }
+    TRUE("name table: q[5000], hashed first, found", mrb_tab_get(&t, "q[5000]") == 1);
+    mrb_tab_put(&t, "q[5000]", 2);
+    TRUE("name table: and given a new value", mrb_tab_get(&t, "q[5000]") == 2 && mrb_tab_get(&t, "q[4999]") == 5098);
+    mrb_tab_put(&t, "p[999999999]", 5);
+    TRUE("name table: far beyond its family",
+         mrb_tab_get(&t, "p[999999999]") == 5 && mrb_tab_get(&t, "p[99999999]") == -1);
+    static char fam[80][16];
+    for (int f = 0; f < 80; f++) {
+        snprintf(fam[f], sizeof fam[f], "f%d[1]", f);
+        mrb_tab_put(&t, fam[f], 1000 + f);
+    }
+    ok = 1;
+    for (int f = 0; f < 80; f++)
+        ok &= mrb_tab_get(&t, fam[f]) == 1000 + f;
+    TRUE("name table: 80 families, 64 of them arrays", ok && t.nfam == MRB_TAB_FAMILIES);
+    const char *odd[] = {"a[1][2]", "x[]", "[3]", "p[-1]", "p[1", "p[1]x", "p[1234567890]"};
+    for (int i = 0; i < 7; i++)
+        mrb_tab_put(&t, odd[i], 2000 + i);
+    ok = 1;
+    for (int i = 0; i < 7; i++)
+        ok &= mrb_tab_get(&t, odd[i]) == 2000 + i;
+    TRUE("name table: names that only look indexed", ok && mrb_tab_get(&t, "a[1]") == -1);
+    mrb_tab_free(&t);
+    TRUE("name table: empty after free", mrb_tab_get(&t, "p[1]") == -1 && mrb_tab_get(&t, "q[5000]") == -1);
+}
+
 int main(int argc, char **argv)
 {
     const char *dir = getenv("top_srcdir");
@@ -426,5 +481,6 @@ int main(int argc, char **argv)
     }
     test_stiffness_span();
     test_mount_kinds();
+    test_name_table();
     return check_done("test_lang");
 }

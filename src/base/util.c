@@ -2,6 +2,7 @@
 #include "config.h"
 #include "base/util.h"
 
+#include <limits.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -192,7 +193,58 @@ static uint64_t hash(const char *s)
     return h;
 }
 
-int mrb_tab_get(const mrb_tab *t, const char *key)
+#define MRB_TAB_NONE INT_MIN
+
+/* Is key BASE[I], I a plain decimal below 10^9 (no sign, no leading
+ * zero)?  Then *len is the length of BASE and *idx is I. */
+static int indexed(const char *key, size_t *len, int *idx)
+{
+    size_t n = strlen(key);
+    if (n < 4 || key[n - 1] != ']')
+        return 0;
+    size_t d = n - 1;                          /* one past the last digit */
+    while (d > 0 && key[d - 1] >= '0' && key[d - 1] <= '9')
+        d--;
+    size_t nd = n - 1 - d;
+    if (d < 2 || key[d - 1] != '[' || nd == 0 || nd > 9 || (nd > 1 && key[d] == '0'))
+        return 0;
+    int v = 0;
+    for (size_t k = d; k < n - 1; k++)
+        v = 10 * v + (key[k] - '0');
+    *len = d - 1;
+    *idx = v;
+    return 1;
+}
+
+static unsigned hash_n(const char *s, size_t n)
+{
+    uint64_t h = 1469598103934665603ULL;
+    for (size_t k = 0; k < n; k++)
+        h = (h ^ (unsigned char)s[k]) * 1099511628211ULL;
+    return (unsigned)h;
+}
+
+static mrb_tab_family *family(const mrb_tab *t, const char *key, size_t len)
+{
+    unsigned h = hash_n(key, len);
+    for (int f = 0; f < t->nfam; f++)
+        if (t->fam[f].hash == h && t->fam[f].len == len && !memcmp(t->fam[f].base, key, len))
+            return &t->fam[f];
+    return NULL;
+}
+
+/* The family's value of I, or NULL when I is beyond its array. */
+static int *family_val(const mrb_tab *t, const char *key, int *has)
+{
+    size_t len;
+    int idx;
+    if (!(*has = indexed(key, &len, &idx)))
+        return NULL;
+    mrb_tab_family *f = family(t, key, len);
+    return f && (size_t)idx < f->cap ? &f->val[idx] : NULL;
+}
+
+static int hash_get(const mrb_tab *t, const char *key)
 {
     if (!t->cap)
         return -1;
@@ -204,6 +256,14 @@ int mrb_tab_get(const mrb_tab *t, const char *key)
         if (s->hash == h && !strcmp(s->key, key))
             return s->val;
     }
+}
+
+int mrb_tab_get(const mrb_tab *t, const char *key)
+{
+    int has, *v = family_val(t, key, &has);
+    if (v && *v != MRB_TAB_NONE)
+        return *v;
+    return hash_get(t, key);                  /* not indexed, or placed there (see mrb_tab_put) */
 }
 
 static void tab_insert(mrb_tab *t, const char *key, int val, unsigned h)
@@ -219,7 +279,7 @@ static void tab_insert(mrb_tab *t, const char *key, int val, unsigned h)
     s->hash = h;
 }
 
-void mrb_tab_put(mrb_tab *t, const char *key, int val)
+static void hash_put(mrb_tab *t, const char *key, int val)
 {
     if (2 * (t->n + 1) > t->cap) {
         mrb_tab old = *t;
@@ -237,11 +297,68 @@ void mrb_tab_put(mrb_tab *t, const char *key, int val)
     tab_insert(t, key, val, (unsigned)hash(key));
 }
 
+/* Put a new BASE[I] in its family when I is within twice the family's
+ * size and 4096 (a new family: I below 4096, at most MRB_TAB_FAMILIES of
+ * them); 0 when it belongs in the hash table. */
+static int family_put(mrb_tab *t, const char *key, int val)
+{
+    size_t len;
+    int idx;
+    if (!indexed(key, &len, &idx))
+        return 0;
+    mrb_tab_family *f = family(t, key, len);
+    if (!f) {
+        if (t->nfam == MRB_TAB_FAMILIES || idx >= 4096)
+            return 0;
+        if (!t->fam)
+            t->fam = mrb_xcalloc(MRB_TAB_FAMILIES, sizeof *t->fam);
+        f = &t->fam[t->nfam++];
+        f->base = mrb_xmalloc(len + 1);
+        memcpy(f->base, key, len);
+        f->base[len] = 0;
+        f->len = len;
+        f->hash = hash_n(key, len);
+    }
+    if ((size_t)idx >= f->cap) {
+        if ((size_t)idx >= 2 * f->n + 4096)
+            return 0;
+        size_t cap = f->cap ? 2 * f->cap : 1024;
+        while (cap <= (size_t)idx)
+            cap *= 2;
+        f->val = mrb_xrealloc(f->val, cap * sizeof *f->val);
+        for (size_t k = f->cap; k < cap; k++)
+            f->val[k] = MRB_TAB_NONE;
+        f->cap = cap;
+    }
+    f->val[idx] = val;
+    f->n++;
+    return 1;
+}
+
+void mrb_tab_put(mrb_tab *t, const char *key, int val)
+{
+    int has, *v = family_val(t, key, &has);
+    if (v && *v != MRB_TAB_NONE) {            /* there already: a new value */
+        *v = val;
+        return;
+    }
+    if (has && hash_get(t, key) < 0 && family_put(t, key, val))
+        return;
+    hash_put(t, key, val);
+}
+
 void mrb_tab_free(mrb_tab *t)
 {
     free(t->slot);
     t->slot = NULL;
     t->cap = t->n = 0;
+    for (int f = 0; f < t->nfam; f++) {
+        free(t->fam[f].base);
+        free(t->fam[f].val);
+    }
+    free(t->fam);
+    t->fam = NULL;
+    t->nfam = 0;
 }
 
 /* Optimal string alignment distance, capped for long names. */

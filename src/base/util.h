@@ -61,15 +61,30 @@ typedef struct { struct arena_block *block; size_t used; } mrb_arena_mark;
 mrb_arena_mark mrb_arena_here(const mrb_arena *a);
 void mrb_arena_release(mrb_arena *a, mrb_arena_mark m);
 
-/* Open-addressing table from string to int (the index of a named thing). */
+/* Table from string to int (the index of a named thing, >= 0).  Names a
+ * loop makes, BASE[I] with I a plain decimal number, go to a dense array
+ * of their base (a family) indexed by I, found without a hash: ten million
+ * of them cost 4 bytes each, and a loop's lookups walk memory in order.
+ * Every other name, and an I far beyond its family's size, goes to an
+ * open-addressing hash table. */
 typedef struct mrb_tab_slot {
     const char *key;         /* not owned; NULL: an empty slot */
     unsigned hash;           /* of the key: most probes that miss skip strcmp */
     int val;
 } mrb_tab_slot;
+typedef struct mrb_tab_family {
+    char *base;              /* owned */
+    size_t len;
+    unsigned hash;
+    int *val;                /* cap; MRB_TAB_NONE where no BASE[I] */
+    size_t cap, n;
+} mrb_tab_family;
+#define MRB_TAB_FAMILIES 64
 typedef struct mrb_tab {
     mrb_tab_slot *slot;      /* cap, a power of two; open addressing */
     size_t cap, n;
+    int nfam;
+    mrb_tab_family *fam;     /* at most MRB_TAB_FAMILIES */
 } mrb_tab;
 int mrb_tab_get(const mrb_tab *t, const char *key);   /* -1 when absent */
 void mrb_tab_put(mrb_tab *t, const char *key, int val);
