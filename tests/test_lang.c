@@ -448,6 +448,29 @@ static void test_name_table(void)
     TRUE("name table: empty after free", mrb_tab_get(&t, "p[1]") == -1 && mrb_tab_get(&t, "q[5000]") == -1);
 }
 
+/* Name patterns (mrb_name_match): blanks and commas between patterns;
+ * inside [ ] they belong to the name, and a blank there matches nothing,
+ * as names have none: "b[3, 2]" is the body b[3,2] that the loop made. */
+static void test_name_patterns(void)
+{
+    static const struct {
+        const char *list, *name;
+        int match;
+    } c[] = {
+        {"b[3, 2]", "b[3,2]", 1},     {"b[3,2]", "b[3,2]", 1},      {"b[3, 2]", "b[3,3]", 0},
+        {"b[ 1 ]", "b[1]", 1},        {"x b[3, 2]", "x", 1},        {"b[3, 2] x", "x", 1},
+        {"a, b", "b", 1},             {"a,b", "ab", 0},             {"car[1] car[5?]", "car[52]", 1},
+        {"car[1] car[5?]", "car[5]", 0}, {"car*", "car[7,1]", 1},   {"b[*, 2]", "b[10,2]", 1},
+        {"b[*, 2]", "b[10,3]", 0},
+    };
+    for (size_t i = 0; i < sizeof c / sizeof *c; i++) {
+        char label[160];
+        snprintf(label, sizeof label, "name patterns: \"%s\" %s %s", c[i].list,
+                 c[i].match ? "matches" : "does not match", c[i].name);
+        TRUE(label, mrb_name_match(c[i].list, c[i].name) == c[i].match);
+    }
+}
+
 int main(int argc, char **argv)
 {
     const char *dir = getenv("top_srcdir");
@@ -482,5 +505,6 @@ int main(int argc, char **argv)
     test_stiffness_span();
     test_mount_kinds();
     test_name_table();
+    test_name_patterns();
     return check_done("test_lang");
 }

@@ -405,10 +405,14 @@ const char *mrb_suggest(const char *name, const char *const *cand, size_t n)
     return pick;
 }
 
+/* Does pattern [p, pe) match s?  Names have no blanks: one in the
+ * pattern (inside [ ], see mrb_name_match) matches nothing. */
 static int glob(const char *p, const char *pe, const char *s)
 {
     const char *star = NULL, *back = NULL;
     while (*s) {
+        while (p < pe && (*p == ' ' || *p == '\t'))
+            p++;
         if (p < pe && (*p == '?' || *p == *s)) {
             p++;
             s++;
@@ -421,7 +425,7 @@ static int glob(const char *p, const char *pe, const char *s)
         } else
             return 0;
     }
-    while (p < pe && *p == '*')
+    while (p < pe && (*p == '*' || *p == ' ' || *p == '\t'))
         p++;
     return p == pe;
 }
@@ -446,8 +450,8 @@ int mrb_name_match(const char *list, const char *name)
         if (!*p)
             return 0;
         const char *e = p;
-        int depth = 0;              /* a comma inside [ ] is part of the name: c[3,4] */
-        while (*e && *e != ' ' && *e != '\t' && (*e != ',' || depth > 0)) {
+        int depth = 0;              /* a comma or blank inside [ ] is part of the name: c[3, 4] */
+        while (*e && ((*e != ' ' && *e != '\t' && *e != ',') || depth > 0)) {
             depth += *e == '[' ? 1 : *e == ']' ? -1 : 0;
             e++;
         }
