@@ -136,8 +136,10 @@ static int output_units(ev *e, mrb_analysis *a, const mrb_node *s)
     for (int base = MRB_Q_DISP; base <= MRB_Q_ANGLE; base += 3)
         for (int r = 1; r <= 2; r++)
             if (given[base] && !given[base + r]) {
+                char u[sizeof a->uname[0]];   /* a copy: the compiler cannot see the rows differ */
+                memcpy(u, a->uname[base], sizeof u);
                 a->uscale[base + r] = a->uscale[base];
-                snprintf(a->uname[base + r], sizeof a->uname[0], "%.16s/s%s", a->uname[base], r == 2 ? "^2" : "");
+                snprintf(a->uname[base + r], sizeof a->uname[0], "%.16s/s%s", u, r == 2 ? "^2" : "");
             }
     return 1;
 }
