@@ -368,8 +368,9 @@ static void name_case(kase *c)
     mrb_buf b = {0};
     mrb_buf_add(&b, c->path);
     for (int i = 0; i < c->ndef; i++) {
-        char *o = mrb_xmalloc(strlen(c->def[i].name) + strlen(c->def[i].value) + 2);
-        sprintf(o, "%s=%s", c->def[i].name, c->def[i].value);
+        size_t n = strlen(c->def[i].name) + strlen(c->def[i].value) + 2;
+        char *o = mrb_xmalloc(n);
+        snprintf(o, n, "%s=%s", c->def[i].name, c->def[i].value);
         mrb_buf_add(&b, " -D ");
         shell_word(&b, o);
         free(o);

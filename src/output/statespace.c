@@ -82,8 +82,10 @@ static matvar_t *mat_cell(const char *name, const mrb_labels *l)
 int mrb_write_mat(const char *dir, const char *file, const char *header, int nmat, const char *const *names,
                   cholmod_sparse *const *mats, int nlab, const char *const *lnames, const mrb_labels *lab, mrb_diag *d)
 {
-    char *path = mrb_path_join(dir, file), *tmp = mrb_xmalloc(strlen(path) + 40);
-    sprintf(tmp, "%s.tmp.%ld.XXXXXX", path, (long)getpid());
+    char *path = mrb_path_join(dir, file);
+    size_t n = strlen(path) + 40;
+    char *tmp = mrb_xmalloc(n);
+    snprintf(tmp, n, "%s.tmp.%ld.XXXXXX", path, (long)getpid());
     int fd = mkstemp(tmp), rc = -1;
     if (fd >= 0) {
         fchmod(fd, 0644);
