@@ -37,6 +37,11 @@ AS_IF([test "x$enable_asan" = "xyes"],
 AS_IF([test "x$enable_ubsan" = "xyes"],
       [CFLAGS="$CFLAGS -fsanitize=undefined -fno-sanitize-recover=undefined"; LDFLAGS="$LDFLAGS -fsanitize=undefined"])
 
+dnl ---- POSIX threads: the assembly sums its blocks on several (MRB_THREADS) ----
+AC_CHECK_HEADERS([pthread.h], [], [AC_MSG_ERROR([pthread.h missing: install the Debian package 'libc6-dev'])])
+AC_SEARCH_LIBS([pthread_create], [pthread], [],
+  [AC_MSG_ERROR([POSIX threads not found: install the Debian package 'libc6-dev'])])
+
 dnl ---- SuiteSparse: Debian keeps its headers in /usr/include/suitesparse ----
 AC_ARG_WITH([suitesparse-include],
   [AS_HELP_STRING([--with-suitesparse-include=DIR], [SuiteSparse headers @<:@/usr/include/suitesparse@:>@])],

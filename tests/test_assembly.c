@@ -292,10 +292,79 @@ static void test_load_vector(void)
     mrb_diag_free(&d);
 }
 
+/* Are A and B the same matrix, pattern and numbers, bit for bit? */
+static int identical(const cholmod_sparse *A, const cholmod_sparse *B)
+{
+    if (!A || !B || A->ncol != B->ncol)
+        return 0;
+    size_t n = A->ncol;
+    const SuiteSparse_long *Ap = A->p;
+    return !memcmp(A->p, B->p, (n + 1) * sizeof *Ap) && !memcmp(A->i, B->i, (size_t)Ap[n] * sizeof *Ap) &&
+           !memcmp(A->x, B->x, (size_t)Ap[n] * sizeof(double));
+}
+
+/* The assembly sums the blocks of a large model on several threads, each
+ * on its own columns: the matrices are those of one thread bit for bit,
+ * whatever the number of threads, and K still CHOLMOD's sum of the
+ * triplets.  A chain of 12000 bodies (36000 blocks, above the threshold of
+ * 20000), damped and lossy, with links, pairs given both ways round and
+ * mounts that join bodies seven apart, across the ranges' edges. */
+static void test_threads(void)
+{
+    const char *src =
+        "body type blk { mass 2 kg; inertia (0.1, 0.2, 0.3) kg*m^2 }\n"
+        "for i in 1..12000 {\n"
+        "    body b[i] : blk { at (0.5 * i, 0, 0) m }\n"
+        "    mount g[i] { connect ground to b[i] at (0.5 * i, 0.1, 0) m; stiffness (1e5, 2e5, 3e5) N/m;\n"
+        "                 damping 10 N*s/m; loss 0.1; orient xyz(0, 5 deg * sin(i), 0) }\n"
+        "    if i > 1 {\n"
+        "        mount s[i] { connect b[i] at (0.5 * i, 0, 0.1) m to b[i - 1] at (0.5 * i - 0.5, 0, 0.1) m;\n"
+        "                     stiffness 4e5 N/m; rotational stiffness 100 N*m/rad }\n"
+        "        link l[i] { connect b[i - 1] at (0.5 * i - 0.5, 0.2, 0) m to b[i] at (0.5 * i, 0.25, 0) m;\n"
+        "                    stiffness 3e5 N/m }\n"
+        "    }\n"
+        "    if i > 7 { mount w[i] { connect b[i - 7] to b[i] at (0.5 * i - 1, 0, 0) m; stiffness 1e3 N/m } }\n"
+        "}\n";
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = mrb_parse_string("threads.mrb", src, NULL, 0, d);
+    TRUE("threads: the chain parses", m != NULL);
+    if (!m) {
+        mrb_diag_free(&d);
+        return;
+    }
+    const char *was = getenv("MRB_THREADS");
+    char *keep = was ? strdup(was) : NULL;
+    mrb_system one, many;
+    setenv("MRB_THREADS", "1", 1);
+    int ok1 = mrb_assemble(m, &one, d) == 0;
+    static const char *const counts[] = {"2", "3", "8"};
+    for (int c = 0; c < 3; c++) {
+        setenv("MRB_THREADS", counts[c], 1);
+        TRUE("threads: assembles", ok1 && mrb_assemble(m, &many, d) == 0);
+        char msg[120];
+        snprintf(msg, sizeof msg, "threads: %s threads give one thread's K, C, Kl and M bit for bit", counts[c]);
+        TRUE(msg, identical(one.K, many.K) && identical(one.C, many.C) && identical(one.Kl, many.Kl) &&
+                      identical(one.M, many.M));
+        mrb_system_free(&many);
+    }
+    if (keep) {
+        setenv("MRB_THREADS", keep, 1);
+        free(keep);
+    } else
+        unsetenv("MRB_THREADS");
+    cholmod_sparse *R = by_triplets(m, MRB_STAMP_K, one.cc);
+    TRUE("threads: K is CHOLMOD's sum of the triplets, bit for bit", R && same_entries(one.K, R));
+    cholmod_l_free_sparse(&R, one.cc);
+    mrb_system_free(&one);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
 int main(void)
 {
     test_against_reference();
     test_shared_pattern();
+    test_threads();
     test_load_vector();
     return check_done("test_assembly");
 }

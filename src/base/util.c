@@ -7,7 +7,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sched.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 /* Out of memory where no caller could recover: say so, remove the
  * temporary files of the results being written, and end with status 5. */
@@ -475,6 +477,27 @@ void mrb_fputs_printable(FILE *f, const char *s)
 {
     for (; *s; s++)
         fputc(control((unsigned char)*s) ? '?' : *s, f);
+}
+
+int mrb_threads(void)
+{
+    const char *v = getenv("MRB_THREADS");
+    if (v && *v) {
+        char *end;
+        long n = strtol(v, &end, 10);
+        if (*end == 0 && n >= 1)
+            return n > MRB_THREADS_MAX ? MRB_THREADS_MAX : (int)n;
+    }
+    int n = 1;
+#ifdef CPU_COUNT
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) == 0)
+        n = CPU_COUNT(&set);
+#else
+    long c = sysconf(_SC_NPROCESSORS_ONLN);
+    n = c > 0 ? (int)c : 1;
+#endif
+    return n < 1 ? 1 : n > MRB_THREADS_MAX ? MRB_THREADS_MAX : n;
 }
 
 /* Ask for transparent huge pages on the whole 2 MiB pages of [p, p + bytes)

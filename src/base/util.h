@@ -27,6 +27,12 @@ void *mrb_big_zalloc(size_t bytes);
  * temporary result files and exit with MRB_EXIT_NOMEM. */
 _Noreturn void mrb_oom(void);
 
+/* How many threads the assembly may use: MRB_THREADS when it is set (1 to
+ * MRB_THREADS_MAX), else the CPUs this process may run on, at most
+ * MRB_THREADS_MAX. */
+#define MRB_THREADS_MAX 8
+int mrb_threads(void);
+
 /* Growing, always NUL-terminated string. */
 typedef struct mrb_buf {
     char *s;

@@ -458,6 +458,8 @@ int main(int argc, char **argv)
         MPI_Comm_size(MPI_COMM_WORLD, &nranks);
         if (rank)
             quiet = 1;                       /* rank 0 speaks and writes */
+        if (nranks > 1)
+            setenv("MRB_THREADS", "1", 0);   /* a rank a core: one thread each (mrb.1) */
     }
 #endif
 

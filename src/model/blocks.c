@@ -6,6 +6,7 @@
 #include "element/element.h"
 #include "base/util.h"
 
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -68,17 +69,18 @@ static int block_ones(uint64_t mask)
 
 /* Add the upper-triangle entries of block B (the six coordinates of each
  * of body[0 .. nb-1]) that are not zero, as mrb_triplet_add would keep
- * them, into the sums sum (36 a block, entry (r, c) at 6 c + r; indexed by
+ * them, in the column blocks c0 .. c1 - 1, into the sums sum (36 a block, entry (r, c) at 6 c + r; indexed by
  * block, or by body on the diagonal blocks only when diag), and set their
  * bits in the blocks' masks.  Each entry's sum takes its numbers in the
  * elements' order, as adding into a matrix would. */
-static void add_block(mrb_blocks *bl, double *sum, int diag, const int *body, int nb, const double *B)
+static void add_block(mrb_blocks *bl, double *sum, int diag, const int *body, int nb, const double *B, int c0,
+                      int c1)
 {
     int ld = 6 * nb;
     for (int ga = 0; ga < nb; ga++)
         for (int gb = 0; gb < nb; gb++) {
             int rb = body[ga], cb = body[gb];
-            if (rb > cb || (diag && rb != cb))
+            if (rb > cb || (diag && rb != cb) || cb < c0 || cb >= c1)
                 continue;
             SuiteSparse_long t = find(bl, rb, cb);
             if (t < 0)
@@ -165,6 +167,78 @@ static int pair_blocks(mrb_blocks *bl, const mrb_model *m)
 /* n doubles of zeros, on huge pages when large (mrb_big_zalloc). */
 static double *zeros(size_t n) { return mrb_big_zalloc((n + 1) * sizeof(double)); }
 
+/* Work on the column blocks c0 .. c1 - 1 of one matrix: each thread takes
+ * a range, so that no two write one sum, mask or entry, and every entry
+ * takes its numbers in the elements' order whatever the number of
+ * threads. */
+typedef struct span {
+    mrb_blocks *bl;
+    const mrb_model *m;
+    int c0, c1;
+    /* mrb_blocks_matrix: the matrix, its range's first entry, which one */
+    cholmod_sparse *A;
+    SuiteSparse_long k0;
+    int which;
+} span;
+
+/* Below this many blocks one thread does it all. */
+#define MRB_BLOCKS_PARALLEL 20000
+
+/* Split the column blocks into *nt ranges of about equal numbers of
+ * blocks (one when the pattern is small), each sp[k] a copy of proto. */
+static void split(const mrb_blocks *bl, const span *proto, span sp[MRB_THREADS_MAX], int *nt)
+{
+    SuiteSparse_long nblk = bl->bp[bl->nb];
+    *nt = nblk < MRB_BLOCKS_PARALLEL ? 1 : mrb_threads();
+    for (int k = 0, j = 0; k < *nt; k++) {
+        sp[k] = *proto;
+        sp[k].c0 = j;
+        if (k < *nt - 1) {
+            SuiteSparse_long end = nblk * (k + 1) / *nt;
+            while (j < bl->nb && bl->bp[j] < end)
+                j++;
+        } else
+            j = (int)bl->nb;
+        sp[k].c1 = j;
+    }
+}
+
+/* fn on every range, the first here and the others on threads of their
+ * own (here too when a thread cannot be had). */
+static void run(void *(*fn)(void *), span *sp, int nt)
+{
+    pthread_t th[MRB_THREADS_MAX];
+    int started = 1;
+    while (started < nt && !pthread_create(&th[started], NULL, fn, &sp[started]))
+        started++;
+    fn(&sp[0]);
+    for (int k = 1; k < started; k++)
+        pthread_join(th[k], NULL);
+    for (int k = started; k < nt; k++)
+        fn(&sp[k]);
+}
+
+static void *sum_span(void *arg)
+{
+    const span *sp = arg;
+    mrb_blocks *bl = sp->bl;
+    const mrb_model *m = sp->m;
+    double B[144];
+    for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
+        for (int i = 0, ne = (*t)->count(m); i < ne; i++) {
+            int e[2];
+            (*t)->ends(m, i, e);
+            if (!((e[0] >= sp->c0 && e[0] < sp->c1) || (e[1] >= sp->c0 && e[1] < sp->c1)))
+                continue;
+            for (int w = MRB_STAMP_K; w <= MRB_STAMP_KLOSS; w++) {
+                int body[2], nb = (*t)->block(m, i, w, B, body);
+                if (nb)
+                    add_block(bl, bl->sum[MRB_BLOCKS_K + w], 0, body, nb, B, sp->c0, sp->c1);
+            }
+        }
+    return NULL;
+}
+
 int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
 {
     *lossy = 0;
@@ -181,23 +255,24 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
     double B[144];
     for (int b = 0; b < m->nbody; b++) {
         mrb_blocks_mass(&m->body[b], B);
-        add_block(bl, bl->sum[MRB_BLOCKS_M], 1, &b, 1, B);
+        add_block(bl, bl->sum[MRB_BLOCKS_M], 1, &b, 1, B, 0, m->nbody);
     }
-    /* each element's block of each matrix made once, summed on its blocks;
-       the sums of C and the loss stiffness are made at the first element
-       that has one (an undamped model's C is its pattern's zeros) */
-    for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
-        for (int i = 0, ne = (*t)->count(m); i < ne; i++)
-            for (int w = MRB_STAMP_K; w <= MRB_STAMP_KLOSS; w++) {
-                int body[2], nb = (*t)->block(m, i, w, B, body);
-                if (!nb)
-                    continue;
-                int which = MRB_BLOCKS_K + w;
-                if (!bl->sum[which] && !(bl->sum[which] = zeros(36 * (size_t)nblk)))
-                    goto oom;
-                add_block(bl, bl->sum[which], 0, body, nb, B);
-            }
+    /* the sums of C and the loss stiffness only when some element has one
+       (an undamped model's C is its pattern's zeros) */
+    for (int w = MRB_STAMP_C; w <= MRB_STAMP_KLOSS; w++) {
+        int any = 0;
+        for (const mrb_element_ops *const *t = mrb_element_types; *t && !any; t++)
+            for (int i = 0, ne = (*t)->count(m); i < ne && !any; i++)
+                any = (*t)->stamps(m, i, w);
+        if (any && !(bl->sum[MRB_BLOCKS_K + w] = zeros(36 * (size_t)nblk)))
+            goto oom;
+    }
     *lossy = bl->sum[MRB_BLOCKS_KL] != NULL;
+    /* each element's block of each matrix made once, summed on its blocks */
+    span sp[MRB_THREADS_MAX];
+    int nt;
+    split(bl, &(span){.bl = bl, .m = m}, sp, &nt);
+    run(sum_span, sp, nt);
     for (SuiteSparse_long t = 0; t < nblk; t++)
         bl->nnz += block_ones(bl->mask[t]);
     return 0;
@@ -216,23 +291,24 @@ void mrb_blocks_free(mrb_blocks *bl)
     memset(bl, 0, sizeof *bl);
 }
 
-cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc)
+/* The entries of column block j of matrix `which`. */
+static SuiteSparse_long column_ones(const mrb_blocks *bl, int which, long j)
 {
-    size_t n = 6 * (size_t)bl->nb;
-    int diag = which == MRB_BLOCKS_M;
     SuiteSparse_long nz = 0;
-    if (diag)
-        for (long j = 0; j < bl->nb; j++)
-            nz += block_ones(bl->mask[bl->bp[j + 1] - 1]);
-    else
-        nz = bl->nnz;
-    cholmod_sparse *A = cholmod_l_allocate_sparse(n, n, (size_t)nz, 1, 1, 1, CHOLMOD_REAL, cc);
-    if (!A)
-        return NULL;
-    SuiteSparse_long *Ap = A->p, *Ai = A->i, k = 0;
-    double *Ax = A->x;
-    const double *sum = bl->sum[which];
-    for (long j = 0; j < bl->nb; j++)
+    for (SuiteSparse_long t = which == MRB_BLOCKS_M ? bl->bp[j + 1] - 1 : bl->bp[j]; t < bl->bp[j + 1]; t++)
+        nz += block_ones(bl->mask[t]);
+    return nz;
+}
+
+static void *write_span(void *arg)
+{
+    const span *sp = arg;
+    const mrb_blocks *bl = sp->bl;
+    int diag = sp->which == MRB_BLOCKS_M;
+    SuiteSparse_long *Ap = sp->A->p, *Ai = sp->A->i, k = sp->k0;
+    double *Ax = sp->A->x;
+    const double *sum = bl->sum[sp->which];
+    for (long j = sp->c0; j < sp->c1; j++)
         for (int c = 0; c < 6; c++) {
             Ap[6 * j + c] = k;
             for (SuiteSparse_long t = diag ? bl->bp[j + 1] - 1 : bl->bp[j]; t < bl->bp[j + 1]; t++) {
@@ -245,7 +321,28 @@ cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc)
                     }
             }
         }
-    Ap[n] = k;
+    return NULL;
+}
+
+cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc)
+{
+    size_t n = 6 * (size_t)bl->nb;
+    span sp[MRB_THREADS_MAX];
+    int nt;
+    split(bl, &(span){.bl = bl, .which = which}, sp, &nt);
+    SuiteSparse_long nz = 0;
+    for (int k = 0; k < nt; k++) {             /* each range's first entry */
+        sp[k].k0 = nz;
+        for (long j = sp[k].c0; j < sp[k].c1; j++)
+            nz += column_ones(bl, which, j);
+    }
+    cholmod_sparse *A = cholmod_l_allocate_sparse(n, n, (size_t)nz, 1, 1, 1, CHOLMOD_REAL, cc);
+    if (!A)
+        return NULL;
+    for (int k = 0; k < nt; k++)
+        sp[k].A = A;
+    run(write_span, sp, nt);
+    ((SuiteSparse_long *)A->p)[n] = nz;
     free(bl->sum[which]);               /* its numbers are in A now */
     bl->sum[which] = NULL;
     return A;

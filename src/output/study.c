@@ -509,6 +509,8 @@ int mrb_study_run(mrb_study *s, int first, int stride, int jobs, double *rows, i
         }
         pid[w] = fork();
         if (pid[w] == 0) {
+            if (jobs > 1)
+                setenv("MRB_THREADS", "1", 0);   /* a worker a core: one thread each */
             close(p[0]);
             for (int v = 0; v < w; v++)
                 close(fd[v]);
