@@ -86,7 +86,7 @@ static void add_block(mrb_blocks *bl, double *sum, int diag, const int *body, in
             if (t < 0)
                 continue;
             uint64_t bits = 0;
-            double *S = sum + 36 * (diag ? (SuiteSparse_long)cb : t);
+            double *S = sum ? sum + 36 * (diag ? (SuiteSparse_long)cb : t) : NULL;
             const double *Bb = B + 6 * ga * ld + 6 * gb;
             for (int c = 0; c < 6; c++)
                 for (int r = 0; r <= (rb == cb ? c : 5); r++) {
@@ -94,7 +94,8 @@ static void add_block(mrb_blocks *bl, double *sum, int diag, const int *body, in
                     if (v == 0)
                         continue;
                     bits |= (uint64_t)1 << (6 * c + r);
-                    S[6 * c + r] += v;
+                    if (S)
+                        S[6 * c + r] += v;
                 }
             bl->mask[t] |= bits;
         }
@@ -248,14 +249,16 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
         goto oom;
     SuiteSparse_long nblk = bl->bp[bl->nb];
     bl->mask = calloc((size_t)nblk + 1, sizeof *bl->mask);
-    bl->sum[MRB_BLOCKS_M] = zeros(36 * (size_t)bl->nb);
     bl->sum[MRB_BLOCKS_K] = zeros(36 * (size_t)nblk);
-    if (!bl->mask || !bl->sum[MRB_BLOCKS_M] || !bl->sum[MRB_BLOCKS_K])
+    if (!bl->mask || !bl->sum[MRB_BLOCKS_K])
         goto oom;
+    /* M's entries marked; its numbers, one body's each, are written from
+       the bodies themselves (mrb_blocks_matrix) */
+    bl->m = m;
     double B[144];
     for (int b = 0; b < m->nbody; b++) {
         mrb_blocks_mass(&m->body[b], B);
-        add_block(bl, bl->sum[MRB_BLOCKS_M], 1, &b, 1, B, 0, m->nbody);
+        add_block(bl, NULL, 1, &b, 1, B, 0, m->nbody);
     }
     /* the sums of C and the loss stiffness only when some element has one
        (an undamped model's C is its pattern's zeros) */
@@ -308,12 +311,19 @@ static void *write_span(void *arg)
     SuiteSparse_long *Ap = sp->A->p, *Ai = sp->A->i, k = sp->k0;
     double *Ax = sp->A->x;
     const double *sum = bl->sum[sp->which];
-    for (long j = sp->c0; j < sp->c1; j++)
+    double mass[36], sumM[36];                 /* M: body j's block, as the sums hold one */
+    for (long j = sp->c0; j < sp->c1; j++) {
+        if (diag) {
+            mrb_blocks_mass(&bl->m->body[j], mass);
+            for (int c = 0; c < 6; c++)
+                for (int r = 0; r < 6; r++)
+                    sumM[6 * c + r] = mass[6 * r + c];
+        }
         for (int c = 0; c < 6; c++) {
             Ap[6 * j + c] = k;
             for (SuiteSparse_long t = diag ? bl->bp[j + 1] - 1 : bl->bp[j]; t < bl->bp[j + 1]; t++) {
                 unsigned bits = column_bits(bl->mask[t], c);
-                const double *S = sum ? sum + 36 * (diag ? (SuiteSparse_long)j : t) + 6 * c : NULL;
+                const double *S = diag ? sumM + 6 * c : sum ? sum + 36 * t + 6 * c : NULL;
                 for (int r = 0; r < 6; r++)
                     if (bits >> r & 1) {
                         Ai[k] = 6L * bl->row[t] + r;
@@ -321,6 +331,7 @@ static void *write_span(void *arg)
                     }
             }
         }
+    }
     return NULL;
 }
 

@@ -26,10 +26,13 @@ typedef struct mrb_blocks {
     int *row;                   /* the row block (body) of each block */
     uint64_t *mask;             /* the entries each block stores */
     SuiteSparse_long nnz;       /* entries stored in all blocks */
-    double *sum[MRB_BLOCKS_NMAT];   /* MRB_BLOCKS_*: the sums of the elements' blocks, 36 a
-                                   block (entry (r, c) at 6 c + r), M's 36 a body; NULL
+    double *sum[MRB_BLOCKS_NMAT];   /* MRB_BLOCKS_K, _C, _KL: the sums of the elements'
+                                   blocks, 36 a block (entry (r, c) at 6 c + r); NULL
                                    when no element has that matrix (C of an undamped
-                                   model, KL without loss) or once made */
+                                   model, KL without loss) or once made.  M has none:
+                                   a body's block is the only one on its diagonal block,
+                                   written from the body */
+    const mrb_model *m;         /* the model, for M's numbers */
 } mrb_blocks;
 
 /* The pattern of model m and its four matrices' numbers: the blocks from
