@@ -39,6 +39,8 @@ typedef struct mrb_node {
     struct mrb_node *tail;   /* last of list, for appending */
     int n;                   /* list length */
     int broken;              /* N_BLOCK: had a syntax error inside */
+    void *memo;              /* the evaluator's: the value of a pure expression,
+                                kept from its second evaluation (src/lang/expr.c) */
 } mrb_node;
 
 #define MRB_MAX_OPEN 64

@@ -72,6 +72,7 @@ mrb_node *mrbl_copy_tree(ev *e, const mrb_node *n, int depth)
     }
     mrb_node *r = mrb_arena_alloc(&e->perm, sizeof *r);
     *r = *n;
+    r->memo = NULL;
     if (n->s)
         r->s = mrb_arena_strdup(&e->perm, n->s, strlen(n->s));
     r->a = mrbl_copy_tree(e, n->a, depth + 1);

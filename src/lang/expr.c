@@ -282,6 +282,123 @@ const char *mrbl_ident(ev *e, const mrb_node *n)
 
 static value eval_node(ev *e, const mrb_node *n);
 
+/* ---- pure expressions: evaluated once ---------------------------------------------
+ * An expression of numbers, units, arithmetic, comparisons, conditions,
+ * vectors and the mathematical and orientation functions whose names are
+ * all global lets (or pi) has the same value wherever it is evaluated: a
+ * global let is defined once and never changes.  A type's stiffness
+ * (0.4 * kz, 0.4 * kz, kz) or an orient xyz(0, tilt, 0) in a loop is such
+ * an expression, evaluated once a mount.  From its second evaluation on,
+ * the node keeps its value (in e->perm) and the names it reads; a later
+ * evaluation returns it when none of those names is bound in the local
+ * scope there (a type's parameter may hide a global let), and evaluates
+ * it as before otherwise.  Only values are kept: an error is met again
+ * and reported where it is. */
+
+#define MEMO_IDS 8
+typedef struct memo {
+    value v;
+    int nid;
+    const char *id[MEMO_IDS];
+} memo;
+
+static char memo_seen, memo_impure;           /* n->memo: evaluated once; not pure */
+
+/* Is n pure, its names (at most MEMO_IDS) added to id?  Depth-limited; a
+ * left-associative chain is walked in a loop, as eval_node does. */
+static int pure(const mrb_node *n, const char **id, int *nid, int depth)
+{
+    if (!n || depth > 32)
+        return 0;
+    switch (n->kind) {
+    case N_NUM: return 1;
+    case N_ID:
+        if (n->ix)
+            return 0;
+        for (int k = 0; k < *nid; k++)
+            if (!strcmp(id[k], n->s))
+                return 1;
+        if (*nid == MEMO_IDS)
+            return 0;
+        id[(*nid)++] = n->s;
+        return 1;
+    case N_UNIT: case N_NEG: case N_NOT: return pure(n->a, id, nid, depth + 1);
+    case N_COND: return pure(n->a, id, nid, depth + 1) && pure(n->b, id, nid, depth + 1) &&
+                        pure(n->c, id, nid, depth + 1);
+    case N_BIN: {
+        const mrb_node *x = n;
+        for (; x->kind == N_BIN; x = x->a)
+            if (!pure(x->b, id, nid, depth + 1))
+                return 0;
+        return pure(x, id, nid, depth + 1);
+    }
+    case N_TUPLE: case N_CALL:
+        if (n->kind == N_CALL) {
+            int math = 0;
+            for (size_t i = 0; i < 17 && !math; i++)     /* mrbl_functions: the mathematical ones */
+                math = !strcmp(n->s, mrbl_functions[i]);
+            if (!math && !mrb_euler_valid(n->s) && strcmp(n->s, "axes"))
+                return 0;                               /* time functions, unknown names */
+        }
+        for (const mrb_node *x = n->list; x; x = x->next)
+            if (!pure(x->kind == N_ARG ? x->a : x, id, nid, depth + 1))
+                return 0;
+        return 1;
+    default: return 0;
+    }
+}
+
+static int bound_locally(const ev *e, const char *name)
+{
+    for (int i = e->nscope - 1; i >= 0; i--)
+        if (!strcmp(e->scope[i].name, name))
+            return 1;
+    return 0;
+}
+
+/* The kept value of n, when it has one and it holds here. */
+static const value *memo_hit(const ev *e, const mrb_node *n)
+{
+    const memo *mo = n->memo;
+    if (!mo || mo == (void *)&memo_seen || mo == (void *)&memo_impure)
+        return NULL;
+    for (int k = 0; k < mo->nid; k++)
+        if (bound_locally(e, mo->id[k]))
+            return NULL;
+    return &mo->v;
+}
+
+/* After an evaluation of n to v: the first marks it seen, the second keeps
+ * v if n is pure and every name it reads is a global let here. */
+static void memo_keep(ev *e, const mrb_node *n, const value *v)
+{
+    mrb_node *w = (mrb_node *)n;                 /* the memo is a cache: the tree is unchanged */
+    if (n->memo == (void *)&memo_impure || (n->memo && n->memo != (void *)&memo_seen))
+        return;
+    if (!n->memo) {
+        w->memo = &memo_seen;
+        return;
+    }
+    memo mo = {.nid = 0};
+    if (v->k != V_NUM && v->k != V_TUPLE && v->k != V_ROT) {
+        w->memo = &memo_impure;
+        return;
+    }
+    if (!pure(n, mo.id, &mo.nid, 0)) {
+        w->memo = &memo_impure;
+        return;
+    }
+    for (int k = 0; k < mo.nid; k++)
+        if (bound_locally(e, mo.id[k]) || (mrb_tab_get(&e->lets, mo.id[k]) < 0 && strcmp(mo.id[k], "pi"))) {
+            w->memo = &memo_impure;              /* reads a local, or a name that is not a let */
+            return;
+        }
+    memo *keep = mrb_arena_alloc(&e->perm, sizeof *keep);
+    *keep = mo;
+    keep->v = mrbl_copy_value(&e->perm, v);
+    w->memo = keep;
+}
+
 value mrbl_eval(ev *e, const mrb_node *n)
 {
     if (e->depth >= MRB_MAX_DEPTH) {
@@ -297,6 +414,10 @@ value mrbl_eval(ev *e, const mrb_node *n)
         }
         return err_value;
     }
+    int compound = n->kind != N_NUM && n->kind != N_ID && n->kind != N_STRING;
+    const value *kept = compound ? memo_hit(e, n) : NULL;
+    if (kept)
+        return *kept;
     e->depth++;
     value v = eval_node(e, n);
     e->depth--;
@@ -304,6 +425,8 @@ value mrbl_eval(ev *e, const mrb_node *n)
         mrb_error(e->d, n->loc, "the value is not a finite number (it overflows)");
         return err_value;
     }
+    if (compound && v.k != V_ERR)
+        memo_keep(e, n, &v);
     return v;
 }
 
