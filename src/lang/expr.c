@@ -30,6 +30,10 @@ int mrbl_int_args(ev *e, const mrb_node *n, int want, double *out, mrb_dim d)
         return 0;
     }
     for (const mrb_node *a = n->list; a; a = a->next, i++) {
+        if (a->kind == N_NUM && isfinite(a->x)) {  /* a plain number fits any dimension */
+            out[i] = a->x;
+            continue;
+        }
         value v = mrbl_eval(e, a);
         if (!mrbl_want_num(e, a, &v, d, n->s))
             return 0;
