@@ -385,11 +385,60 @@ static void test_refusals(void)
     teardown(&fx);
 }
 
+/* A 2-D deck of cabinets, each on two tilted isolators at opposite corners
+ * and tied to its neighbours by pads at its top corners: a factor dense
+ * enough (flops over 50 times its entries) for the supernodal LL' of K -
+ * sigma M, which then gives the shift, the positive-definite tests and
+ * every solve.  The modes agree with the dense solver's as the chains'
+ * do; so do those of the same deck without its isolators (six rigid-body
+ * modes, the shift's factor then an LDL'). */
+static void test_dense_factor(void)
+{
+    const char *src =
+        "let NX = 16\nlet NY = 12\nlet g = 1\n"
+        "body type cab { shape box(0.6 m, 0.6 m, 1.8 m); mass 180 kg }\n"
+        "mount type iso { stiffness (100, 100, 200) kN/m }\n"
+        "mount type pad { stiffness (25, 25, 12) kN/m; rotational stiffness (2, 2, 2) kN*m/rad }\n"
+        "for i in 1..NX {\n  for j in 1..NY {\n"
+        "    body c[i, j] : cab { place corner(0, 0, 0) at (0.8 m * i, 0.8 m * j, 0) }\n"
+        "    if g == 1 {\n"
+        "      mount f[i, j] : iso { connect ground to c[i, j] at c[i, j].corner(0, 0, 0);\n"
+        "                            orient xyz(0, 12 deg, 0) }\n"
+        "      mount h[i, j] : iso { connect ground to c[i, j] at c[i, j].corner(1, 1, 0);\n"
+        "                            orient xyz(0, -12 deg, 0) }\n"
+        "    }\n"
+        "    if i > 1 { mount px[i, j] : pad { connect c[i-1, j] at c[i-1, j].corner(1, 0, 1) to c[i, j] at "
+        "c[i, j].corner(0, 0, 1) } }\n"
+        "    if j > 1 { mount py[i, j] : pad { connect c[i, j-1] at c[i, j-1].corner(0, 1, 1) to c[i, j] at "
+        "c[i, j].corner(0, 0, 1) } }\n"
+        "  }\n}\n";
+    static const char *const ground[2] = {"1", "0"};
+    static const char *const what[2] = {"deck of 16 x 12 on isolators", "deck of 16 x 12, free-free"};
+    for (int v = 0; v < 2; v++) {
+        mrb_diag *d = mrb_diag_new(stdout);
+        mrb_define def = {.name = "g", .value = ground[v]};
+        mrb_model *m = mrb_parse_string("deck.mrb", src, &def, 1, d);
+        mrb_system sys;
+        if (!TRUE("deck: parses and assembles", m && mrb_assemble(m, &sys, d) == 0)) {
+            mrb_model_free(&m);
+            mrb_diag_free(&d);
+            return;
+        }
+        against_dense(&sys, 20, what[v]);
+        TRUE("deck: the solver took the supernodal factor", mrb_lanczos_supernodal == 1);
+        mrb_system_free(&sys);
+        mrb_model_free(&m);
+        mrb_diag_free(&d);
+    }
+}
+
 int main(void)
 {
     test_refusals();
     test_sym_add();
     test_against_dense();
+    TRUE("a chain's sparse factor stays LDL'", mrb_lanczos_supernodal == 0);
+    test_dense_factor();
     test_missed();
     test_free();
     test_long_chain();

@@ -39,5 +39,8 @@ void mrb_modal_residual(const mrb_modal *r, int k, const double *G, double *R, i
  * ARPACK had missed it; when k < 0, every |k|-th of the first run and
  * every mode of the later ones. */
 extern int mrb_lanczos_drop;
+/* For the tests: set to 1 by each solve whose factor of K - sigma M was a
+ * supernodal LL' (a factor dense enough, SUPER_FILL), to 0 by the others. */
+extern int mrb_lanczos_supernodal;
 
 #endif

@@ -45,8 +45,15 @@ enum {
 #define ARPACK_TOL 1e-13        /* relative accuracy of the Ritz values of OP */
 #define CLUSTER_REL 1e-10       /* eigenvalues closer than this (relative, + tau) are one cluster */
 #define RESID_FAIL 1e-8         /* backward error above which the modes are refused */
+/* The supernodal LL' is used for the tests of positive definiteness and the
+ * shift's factor when the factorisation's flops are above SUPER_FILL times
+ * the factor's entries (about its mean column count).  Measured on 2
+ * cores: a 2-D deck of 12000 cabinets (72000 DOFs, 358) 13.0-14.9 s ->
+ * 8.9 s; the grid of 100 x 100 (176) the same 3.2 s; the chain of 10^5
+ * (3: tiny supernodes) 5.1 s -> 7.1 s, so it stays on LDL'. */
+#define SUPER_FILL 50
 
-int mrb_lanczos_drop;
+int mrb_lanczos_drop, mrb_lanczos_supernodal;
 
 /* The solver's state. */
 typedef struct lz {
@@ -60,7 +67,10 @@ typedef struct lz {
     SuiteSparse_long *mapK, *mapM;  /* where K's and M's entries sit in A */
     SuiteSparse_long *perm;     /* P: row i of A is DOF perm[i] */
     cholmod_factor *Lsym;       /* symbolic LDL' of A in its own (natural) order */
-    cholmod_factor *Ls, *Lc;    /* K - sigma M; K - s M for the Sturm counts */
+    cholmod_factor *Lsup;       /* symbolic supernodal LL' of A, in the same order (postordered);
+                                   NULL when the factor is too sparse for it to pay (SUPER_FILL) */
+    cholmod_factor *Ls, *Lc;    /* K - sigma M (LDL' or supernodal LL'); K - s M for the Sturm counts */
+    cholmod_factor *Lp;         /* K - s M by supernodal LL': is it positive definite? */
     cholmod_dense *B, *X, *Y, *E;
     double *w0;                 /* n: the right-hand side before P */
     double *phi, *lam;          /* the modes found: n x p, M-orthonormal, lam ascending after ritz() */
@@ -70,14 +80,9 @@ typedef struct lz {
     int nfact;
 } lz;
 
-/* Factorise K - s M into *L (LDL', copied from the symbolic analysis on
- * first use); *neg is the number of negative entries of D, which by
- * Sylvester's law of inertia is the number of eigenvalues below s.
- * Returns 0, 1 for a zero pivot (the count is then unreliable), -1 on a
- * CHOLMOD failure. */
-static int factor_at(lz *z, double s, cholmod_factor **L, long *neg)
+/* A = P (K - s M) P'. */
+static void shifted(lz *z, double s)
 {
-    cholmod_common *cc = z->cc;
     const cholmod_sparse *K = z->sys->K, *M = z->sys->M;
     const double *kx = K->x, *mx = M->x;
     double *ax = z->A->x;
@@ -86,8 +91,29 @@ static int factor_at(lz *z, double s, cholmod_factor **L, long *neg)
         ax[z->mapK[k]] += kx[k];
     for (SuiteSparse_long k = 0; k < ((SuiteSparse_long *)M->p)[z->n]; k++)
         ax[z->mapM[k]] -= s * mx[k];
+}
+
+/* *L a fresh copy of symbolic factor S unless it is already of S's kind
+ * (a factor moved between the slots by raise_shift may be of the other). */
+static cholmod_factor *kind_of(lz *z, cholmod_factor **L, const cholmod_factor *S)
+{
+    if (*L && (*L)->is_super != S->is_super)
+        cholmod_l_free_factor(L, z->cc);
     if (!*L)
-        *L = cholmod_l_copy_factor(z->Lsym, cc);
+        *L = cholmod_l_copy_factor((cholmod_factor *)S, z->cc);
+    return *L;
+}
+
+/* Factorise K - s M into *L (LDL', copied from the symbolic analysis on
+ * first use); *neg is the number of negative entries of D, which by
+ * Sylvester's law of inertia is the number of eigenvalues below s.
+ * Returns 0, 1 for a zero pivot (the count is then unreliable), -1 on a
+ * CHOLMOD failure. */
+static int factor_at(lz *z, double s, cholmod_factor **L, long *neg)
+{
+    cholmod_common *cc = z->cc;
+    shifted(z, s);
+    kind_of(z, L, z->Lsym);
     if (!*L || !cholmod_l_factorize(z->A, *L, cc) || cc->status < 0 || (*L)->is_super || (*L)->is_ll)
         return -1;
     z->nfact++;
@@ -102,6 +128,32 @@ static int factor_at(lz *z, double s, cholmod_factor **L, long *neg)
     }
     *neg = c;
     return zero ? 1 : 0;
+}
+
+/* Factorise K - s M by supernodal LL' (BLAS on dense blocks, several times
+ * faster than the LDL' of factor_at once the factor fills in, as on a
+ * lattice) into *L: 0 when it is positive definite, 1 when not (then *L
+ * is unusable), -1 on a CHOLMOD failure.  Only a test of "no eigenvalue
+ * at or below s" and a factor to solve with: no inertia. */
+static int factor_pd(lz *z, double s, cholmod_factor **L)
+{
+    cholmod_common *cc = z->cc;
+    if (!z->Lsup) {                             /* a sparse factor: LDL' as always */
+        long neg;
+        int rc = factor_at(z, s, L, &neg);
+        return rc < 0 ? -1 : rc == 0 && neg == 0 ? 0 : 1;
+    }
+    shifted(z, s);
+    if (!kind_of(z, L, z->Lsup))
+        return -1;
+    int quick = cc->quick_return_if_not_posdef;
+    cc->quick_return_if_not_posdef = 1;
+    int ok = cholmod_l_factorize(z->A, *L, cc);
+    cc->quick_return_if_not_posdef = quick;
+    if (!ok || cc->status < 0 || !(*L)->is_super)
+        return -1;
+    z->nfact++;
+    return cc->status == CHOLMOD_NOT_POSDEF ? 1 : 0;
 }
 
 /* The number of eigenvalues below s (a zero pivot moves s by a hair). */
@@ -478,10 +530,16 @@ static int permuted_pattern(lz *z)
     cc->method[0].ordering = CHOLMOD_NATURAL;
     cc->postorder = 0;
     z->Lsym = cholmod_l_analyze(z->A, cc);
+    int super = cc->supernodal, dense = z->Lsym && cc->fl > SUPER_FILL * cc->lnz;
+    cc->supernodal = CHOLMOD_SUPERNODAL;
+    cc->postorder = 1;                         /* larger supernodes: the factor carries the postorder */
+    z->Lsup = dense ? cholmod_l_analyze(z->A, cc) : NULL;
+    mrb_lanczos_supernodal = dense;
+    cc->supernodal = super;
     cc->nmethods = nmethods;
     cc->method[0].ordering = ordering;
     cc->postorder = postorder;
-    rc = z->Lsym && z->Lsym->ordering == CHOLMOD_NATURAL ? 0 : -1;
+    rc = z->Lsym && z->Lsym->ordering == CHOLMOD_NATURAL && (!dense || (z->Lsup && z->Lsup->is_super)) ? 0 : -1;
 done:
     cholmod_l_free_sparse(&A0, cc);
     cholmod_l_free_sparse(&T, cc);
@@ -523,15 +581,20 @@ static int setup(lz *z, const mrb_system *sys, double shift, mrb_diag *d)
     double tau = MRB_RIGID_TOL_SPARSE * z->scale;
     z->sigma = shift != 0 ? shift : -tau;
     for (int t = 0;; t++) {
-        long neg;
-        int rc = factor_at(z, z->sigma, &z->Ls, &neg);
+        long neg = 0;
+        int rc = factor_pd(z, z->sigma, &z->Ls);
         if (rc < 0) {
             mrb_error(d, mrb_noloc, "modal: CHOLMOD could not factorise K - sigma M (status %d)", cc->status);
             return -1;
         }
-        if (rc == 0 && neg == 0)
+        if (rc == 0)
             return 0;
         if (shift != 0 || t == 3) {
+            rc = factor_at(z, z->sigma, &z->Lc, &neg);      /* how many below it, for the message */
+            if (rc < 0) {
+                mrb_error(d, mrb_noloc, "modal: CHOLMOD could not factorise K - sigma M (status %d)", cc->status);
+                return -1;
+            }
             mrb_error(d, mrb_noloc, "modal: K - sigma M is not positive definite at the shift sigma = %g "
                       "(%ld eigenvalue%s below it%s): the shift must lie below the lowest eigenvalue", z->sigma,
                       neg, neg == 1 ? "" : "s", rc > 0 ? ", or one at it" : "");
@@ -614,6 +677,18 @@ static double inverse_iteration(lz *z, double *x)
     return q;
 }
 
+/* The number of eigenvalues below s where it is most likely none: a
+ * supernodal LL' that succeeds says so at its price, else count_below. */
+static long count_below_maybe_none(lz *z, double s)
+{
+    if (!z->Lsup)
+        return count_below(z, s);
+    int rc = factor_pd(z, s, &z->Lp);
+    if (rc < 0)
+        return -1;
+    return rc == 0 ? 0 : count_below(z, s);
+}
+
 /* Move the default shift up to the lowest elastic eigenvalues, until the
  * want lowest of them are spread out once inverted.  A shift near zero
  * leaves a spectrum whose bottom is a narrow cluster (a chain with a
@@ -653,16 +728,19 @@ static int raise_shift(lz *z, int want)
             break;
         int moved = 0;
         for (int t = 0; t < 3 && !moved; t++) {
-            long neg;
-            int f = factor_at(z, s0 + frac[t] * dist, &z->Lc, &neg);
+            /* no rigid modes: the trial need only be positive definite, and
+               a supernodal LL' is the faster factor to solve with */
+            long neg = 0;
+            cholmod_factor **trial = z->p ? &z->Lc : &z->Lp;
+            int f = z->p ? factor_at(z, s0 + frac[t] * dist, trial, &neg) : factor_pd(z, s0 + frac[t] * dist, trial);
             if (f < 0) {
                 rc = -1;
                 break;
             }
             if (f == 0 && neg == z->p) {
                 cholmod_factor *L = z->Ls;     /* the trial factor becomes the shift's */
-                z->Ls = z->Lc;
-                z->Lc = L;
+                z->Ls = *trial;
+                *trial = L;
                 z->sigma = s0 + frac[t] * dist;
                 moved = 1;
             }
@@ -671,6 +749,7 @@ static int raise_shift(lz *z, int want)
             break;
     }
     free(x);
+    cholmod_l_free_factor(&z->Lp, z->cc);     /* a trial's, or the old shift's */
     return rc;
 }
 
@@ -705,7 +784,8 @@ int mrb_modal_lanczos(const mrb_system *sys, int nmodes, double shift, mrb_modal
         goto done;
     }
     /* the rigid-body modes first, when the model has any */
-    long nrig = count_below(&z, MRB_RIGID_TOL_SPARSE * z.scale);
+    long nrig = count_below_maybe_none(&z, MRB_RIGID_TOL_SPARSE * z.scale);
+    cholmod_l_free_factor(&z.Lp, cc);
     if (nrig > 0 && rigid_block(&z, nrig < want ? (int)nrig : want) < 0) {
         mrb_error(d, mrb_noloc, "modal: out of memory for %ld rigid-body modes of %ld DOFs", nrig, n);
         goto done;
@@ -833,8 +913,10 @@ done:
     free(z.mapM);
     free(z.perm);
     cholmod_l_free_factor(&z.Lsym, cc);
+    cholmod_l_free_factor(&z.Lsup, cc);
     cholmod_l_free_factor(&z.Ls, cc);
     cholmod_l_free_factor(&z.Lc, cc);
+    cholmod_l_free_factor(&z.Lp, cc);
     cholmod_l_free_dense(&z.B, cc);
     cholmod_l_free_dense(&z.X, cc);
     cholmod_l_free_dense(&z.Y, cc);
