@@ -263,6 +263,19 @@ else
     has err "out of memory" "out of memory is said"
 fi
 
+# a vector nested 30 deep, 20000 numbers a level, in a loop: the evaluator keeps
+# the values of pure expressions (src/lang/expr.c), but only small ones and a
+# bounded total, so 1.2 MB of text does not become a copy of each level for the
+# rest of the parse (about 850 MB before that bound; 150 MB now)
+awk 'BEGIN { row = "1"; for (k = 1; k < 20000; k++) row = row ",1"; s = "(" row ")"
+             for (d = 1; d < 30; d++) s = "(" s "," row ")"
+             print "body b { mass 1; inertia (1, 1, 1) }"; print "for i in 1..3 { let x = " s " }" }' > nested.mrb
+if [ -z "${ASAN_OPTIONS:-}" ]; then
+    (ulimit -v 600000; exec "$MRB" check nested.mrb) >out 2>err
+    got=$?
+    [ "$got" -eq 0 ] && ok || { bad "a nested vector in a loop: exit $got, want 0 within 600 MB"; tail -3 err; }
+fi
+
 # ---- 15. evaluation is bounded by the nodes it evaluates ----------------------------
 awk 'BEGIN { s = "1"; for (i = 0; i < 2000; i++) s = s " + 1"; print "for i in 1..50000000 { let x = " s " }" }' > cpu.mrb
 expect 3 "a 2000-term let in a long loop" -- timeout 60 "$MRB" check --max-iterations 100000000 --max-evaluations 20000000 cpu.mrb

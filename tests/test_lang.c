@@ -471,6 +471,24 @@ static void test_name_patterns(void)
     }
 }
 
+/* An expression that warns is evaluated at every use, not kept: axes()
+ * that straightens R warns once a mount, as before the evaluator kept
+ * pure expressions' values. */
+static void test_warning_each_use(void)
+{
+    const char *src = "body b { mass 1; inertia (1, 1, 1) }\n"
+                      "mount type G { stiffness (1, 2, 3) N/m; orient axes(P = (1, 0, 0), R = (0.1, 0, 1)) }\n"
+                      "for i in 1..5 { mount g[i] : G { connect ground to b at (i, 0, 0) } }\n";
+    mrb_diag *d = mrb_diag_new(NULL);
+    mrb_model *m = mrb_parse_string("warn.mrb", src, NULL, 0, d);
+    int n = 0;
+    for (const char *t = mrb_diag_text(d); (t = strstr(t, "degrees apart")); t++)
+        n++;
+    TRUE("an orientation that warns warns at each of its 5 mounts", m && n == 5);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
 int main(int argc, char **argv)
 {
     const char *dir = getenv("top_srcdir");
@@ -506,5 +524,6 @@ int main(int argc, char **argv)
     test_mount_kinds();
     test_name_table();
     test_name_patterns();
+    test_warning_each_use();
     return check_done("test_lang");
 }

@@ -57,6 +57,7 @@ typedef struct ev {
     int nest;                /* statements being run inside for / if */
     long iterations;         /* loop iterations so far */
     long evaluations;        /* expression nodes evaluated so far */
+    size_t memo_bytes;       /* what the kept values of pure expressions hold (expr.c) */
     long included;           /* files included so far */
     mrb_tab types;
     struct tdef { int kw; const char *name; const mrb_node *params, *blk; mrb_loc loc; } *type;

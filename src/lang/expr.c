@@ -297,9 +297,15 @@ static value eval_node(ev *e, const mrb_node *n);
  * evaluation returns it when none of those names is bound in the local
  * scope there (a type's parameter may hide a global let), and evaluates
  * it as before otherwise.  Only values are kept: an error is met again
- * and reported where it is. */
+ * and reported where it is, and axes(), which may warn, is not kept.
+ * What is kept is small and bounded, as a model file is untrusted: a
+ * number, an orientation or a vector of at most MEMO_ITEMS numbers, and
+ * MEMO_MAX_BYTES in all (a nested tuple in a loop would otherwise keep a
+ * copy of each of its levels, for the rest of the parse). */
 
 #define MEMO_IDS 8
+#define MEMO_ITEMS 16
+#define MEMO_MAX_BYTES ((size_t)64 << 20)
 typedef struct memo {
     value v;
     int nid;
@@ -341,8 +347,8 @@ static int pure(const mrb_node *n, const char **id, int *nid, int depth)
             int math = 0;
             for (size_t i = 0; i < 17 && !math; i++)     /* mrbl_functions: the mathematical ones */
                 math = !strcmp(n->s, mrbl_functions[i]);
-            if (!math && !mrb_euler_valid(n->s) && strcmp(n->s, "axes"))
-                return 0;                               /* time functions, unknown names */
+            if (!math && !mrb_euler_valid(n->s))
+                return 0;                               /* time functions, axes() (it may warn), unknown names */
         }
         for (const mrb_node *x = n->list; x; x = x->next)
             if (!pure(x->kind == N_ARG ? x->a : x, id, nid, depth + 1))
@@ -384,7 +390,15 @@ static void memo_keep(ev *e, const mrb_node *n, const value *v)
         return;
     }
     memo mo = {.nid = 0};
-    if (v->k != V_NUM && v->k != V_TUPLE && v->k != V_ROT) {
+    int small = v->k == V_NUM || v->k == V_ROT;
+    if (v->k == V_TUPLE && v->n <= MEMO_ITEMS) {
+        small = 1;
+        for (int i = 0; i < v->n; i++)
+            small &= v->it[i].k == V_NUM;
+    }
+    size_t bytes = sizeof mo + (v->k == V_TUPLE ? (size_t)v->n * sizeof *v->it :
+                                v->k == V_ROT ? 9 * sizeof(double) : 0);
+    if (!small || e->memo_bytes + bytes > MEMO_MAX_BYTES) {
         w->memo = &memo_impure;
         return;
     }
@@ -401,6 +415,7 @@ static void memo_keep(ev *e, const mrb_node *n, const value *v)
     *keep = mo;
     keep->v = mrbl_copy_value(&e->perm, v);
     w->memo = keep;
+    e->memo_bytes += bytes;
 }
 
 value mrbl_eval(ev *e, const mrb_node *n)
