@@ -453,7 +453,7 @@ MRB_API mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t l
 MRB_API void mrb_model_free(mrb_model **m);
 /* The copy of *pr that m keeps, for a mount of m to point to: the same one
  * for equal properties (a table makes a kind of its own, and m takes it
- * over).  NULL when out of memory. */
+ * over and frees it: pass each table once).  NULL when out of memory. */
 MRB_API const mrb_mount_props *mrb_model_mount_props(mrb_model *m, const mrb_mount_props *pr);
 /* m read again from the text it was read from, with its overrides and then
  * defs[0 .. ndefs) (which win over them): the same model at other values of
