@@ -187,70 +187,70 @@ void mrb_arena_free(mrb_arena *a)
     a->head = NULL;
 }
 
-static uint64_t hash(const char *s)
+static uint64_t fnv(const char *s, size_t n)
 {
     uint64_t h = 1469598103934665603ULL;     /* FNV-1a */
-    for (; *s; s++)
-        h = (h ^ (unsigned char)*s) * 1099511628211ULL;
+    for (size_t k = 0; k < n; k++)
+        h = (h ^ (unsigned char)s[k]) * 1099511628211ULL;
     return h;
 }
 
 #define MRB_TAB_NONE INT_MIN
 
-/* Is key BASE[I], I a plain decimal below 10^9 (no sign, no leading
- * zero)?  Then *len is the length of BASE and *idx is I. */
-static int indexed(const char *key, size_t *len, int *idx)
+/* A key, read once for both halves of the table: its length, and whether
+ * it is BASE[I] with I a plain decimal below 10^9 (no sign, no leading
+ * zero), BASE's length and I. */
+typedef struct tkey {
+    const char *s;
+    size_t n;
+    int indexed;
+    size_t len;
+    int idx;
+} tkey;
+
+static tkey read_key(const char *key)
 {
-    size_t n = strlen(key);
+    tkey k = {key, strlen(key), 0, 0, 0};
+    size_t n = k.n;
     if (n < 4 || key[n - 1] != ']')
-        return 0;
+        return k;
     size_t d = n - 1;                          /* one past the last digit */
     while (d > 0 && key[d - 1] >= '0' && key[d - 1] <= '9')
         d--;
     size_t nd = n - 1 - d;
     if (d < 2 || key[d - 1] != '[' || nd == 0 || nd > 9 || (nd > 1 && key[d] == '0'))
-        return 0;
+        return k;
     int v = 0;
-    for (size_t k = d; k < n - 1; k++)
-        v = 10 * v + (key[k] - '0');
-    *len = d - 1;
-    *idx = v;
-    return 1;
+    for (size_t q = d; q < n - 1; q++)
+        v = 10 * v + (key[q] - '0');
+    k.indexed = 1;
+    k.len = d - 1;
+    k.idx = v;
+    return k;
 }
 
-static unsigned hash_n(const char *s, size_t n)
+/* The family of k's base, NULL when none (or k is not indexed). */
+static mrb_tab_family *family(const mrb_tab *t, const tkey *k)
 {
-    uint64_t h = 1469598103934665603ULL;
-    for (size_t k = 0; k < n; k++)
-        h = (h ^ (unsigned char)s[k]) * 1099511628211ULL;
-    return (unsigned)h;
-}
-
-static mrb_tab_family *family(const mrb_tab *t, const char *key, size_t len)
-{
-    unsigned h = hash_n(key, len);
+    if (!k->indexed)
+        return NULL;
+    unsigned h = (unsigned)fnv(k->s, k->len);
     for (int f = 0; f < t->nfam; f++)
-        if (t->fam[f].hash == h && t->fam[f].len == len && !memcmp(t->fam[f].base, key, len))
+        if (t->fam[f].hash == h && t->fam[f].len == k->len && !memcmp(t->fam[f].base, k->s, k->len))
             return &t->fam[f];
     return NULL;
 }
 
-/* The family's value of I, or NULL when I is beyond its array. */
-static int *family_val(const mrb_tab *t, const char *key, int *has)
+/* k's value in family f, NULL when f has none for it. */
+static int *family_val(mrb_tab_family *f, const tkey *k)
 {
-    size_t len;
-    int idx;
-    if (!(*has = indexed(key, &len, &idx)))
-        return NULL;
-    mrb_tab_family *f = family(t, key, len);
-    return f && (size_t)idx < f->cap ? &f->val[idx] : NULL;
+    return f && (size_t)k->idx < f->cap && f->val[k->idx] != MRB_TAB_NONE ? &f->val[k->idx] : NULL;
 }
 
-static int hash_get(const mrb_tab *t, const char *key)
+static int hash_get(const mrb_tab *t, const char *key, unsigned h)
 {
     if (!t->cap)
         return -1;
-    unsigned h = (unsigned)hash(key);         /* the slot from the same bits tab_insert uses */
     for (size_t i = h & (t->cap - 1);; i = (i + 1) & (t->cap - 1)) {
         const mrb_tab_slot *s = &t->slot[i];
         if (!s->key)
@@ -262,10 +262,9 @@ static int hash_get(const mrb_tab *t, const char *key)
 
 int mrb_tab_get(const mrb_tab *t, const char *key)
 {
-    int has, *v = family_val(t, key, &has);
-    if (v && *v != MRB_TAB_NONE)
-        return *v;
-    return hash_get(t, key);                  /* not indexed, or placed there (see mrb_tab_put) */
+    tkey k = read_key(key);
+    const int *v = family_val(family(t, &k), &k);
+    return v ? *v : hash_get(t, key, (unsigned)fnv(key, k.n));  /* not indexed, or placed there (mrb_tab_put) */
 }
 
 static void tab_insert(mrb_tab *t, const char *key, int val, unsigned h)
@@ -281,7 +280,7 @@ static void tab_insert(mrb_tab *t, const char *key, int val, unsigned h)
     s->hash = h;
 }
 
-static void hash_put(mrb_tab *t, const char *key, int val)
+static void hash_put(mrb_tab *t, const char *key, int val, unsigned h)
 {
     if (2 * (t->n + 1) > t->cap) {
         mrb_tab old = *t;
@@ -296,57 +295,55 @@ static void hash_put(mrb_tab *t, const char *key, int val)
                 tab_insert(t, old.slot[i].key, old.slot[i].val, old.slot[i].hash);
         free(old.slot);
     }
-    tab_insert(t, key, val, (unsigned)hash(key));
+    tab_insert(t, key, val, h);
 }
 
-/* Put a new BASE[I] in its family when I is within twice the family's
- * size and 4096 (a new family: I below 4096, at most MRB_TAB_FAMILIES of
- * them); 0 when it belongs in the hash table. */
-static int family_put(mrb_tab *t, const char *key, int val)
+/* Put a new indexed k in its family f (made when NULL) when I is within
+ * twice the family's size and 4096 (a new family: I below 4096, at most
+ * MRB_TAB_FAMILIES of them); 0 when it belongs in the hash table. */
+static int family_put(mrb_tab *t, mrb_tab_family *f, const tkey *k, int val)
 {
-    size_t len;
-    int idx;
-    if (!indexed(key, &len, &idx))
-        return 0;
-    mrb_tab_family *f = family(t, key, len);
     if (!f) {
-        if (t->nfam == MRB_TAB_FAMILIES || idx >= 4096)
+        if (t->nfam == MRB_TAB_FAMILIES || k->idx >= 4096)
             return 0;
         if (!t->fam)
             t->fam = mrb_xcalloc(MRB_TAB_FAMILIES, sizeof *t->fam);
         f = &t->fam[t->nfam++];
-        f->base = mrb_xmalloc(len + 1);
-        memcpy(f->base, key, len);
-        f->base[len] = 0;
-        f->len = len;
-        f->hash = hash_n(key, len);
+        f->base = mrb_xmalloc(k->len + 1);
+        memcpy(f->base, k->s, k->len);
+        f->base[k->len] = 0;
+        f->len = k->len;
+        f->hash = (unsigned)fnv(k->s, k->len);
     }
-    if ((size_t)idx >= f->cap) {
-        if ((size_t)idx >= 2 * f->n + 4096)
+    if ((size_t)k->idx >= f->cap) {
+        if ((size_t)k->idx >= 2 * f->n + 4096)
             return 0;
         size_t cap = f->cap ? 2 * f->cap : 1024;
-        while (cap <= (size_t)idx)
+        while (cap <= (size_t)k->idx)
             cap *= 2;
         f->val = mrb_xrealloc(f->val, cap * sizeof *f->val);
-        for (size_t k = f->cap; k < cap; k++)
-            f->val[k] = MRB_TAB_NONE;
+        for (size_t q = f->cap; q < cap; q++)
+            f->val[q] = MRB_TAB_NONE;
         f->cap = cap;
     }
-    f->val[idx] = val;
+    f->val[k->idx] = val;
     f->n++;
     return 1;
 }
 
 void mrb_tab_put(mrb_tab *t, const char *key, int val)
 {
-    int has, *v = family_val(t, key, &has);
-    if (v && *v != MRB_TAB_NONE) {            /* there already: a new value */
+    tkey k = read_key(key);
+    mrb_tab_family *f = family(t, &k);
+    int *v = family_val(f, &k);
+    if (v) {                                  /* there already: a new value */
         *v = val;
         return;
     }
-    if (has && hash_get(t, key) < 0 && family_put(t, key, val))
+    unsigned h = (unsigned)fnv(key, k.n);
+    if (k.indexed && hash_get(t, key, h) < 0 && family_put(t, f, &k, val))
         return;
-    hash_put(t, key, val);
+    hash_put(t, key, val, h);
 }
 
 void mrb_tab_free(mrb_tab *t)
