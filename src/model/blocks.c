@@ -69,24 +69,23 @@ static int block_ones(uint64_t mask)
 
 /* Add the upper-triangle entries of block B (the six coordinates of each
  * of body[0 .. nb-1]) that are not zero, as mrb_triplet_add would keep
- * them, in the column blocks c0 .. c1 - 1, into the sums sum (36 a block, entry (r, c) at 6 c + r; indexed by
- * block, or by body on the diagonal blocks only when diag), and set their
- * bits in the blocks' masks.  Each entry's sum takes its numbers in the
- * elements' order, as adding into a matrix would. */
-static void add_block(mrb_blocks *bl, double *sum, int diag, const int *body, int nb, const double *B, int c0,
-                      int c1)
+ * them, in the column blocks c0 .. c1 - 1, into the sums sum (36 a block,
+ * entry (r, c) at 6 c + r; NULL: only mark them), and set their bits in
+ * the blocks' masks.  Each entry's sum takes its numbers in the elements'
+ * order, as adding into a matrix would. */
+static void add_block(mrb_blocks *bl, double *sum, const int *body, int nb, const double *B, int c0, int c1)
 {
     int ld = 6 * nb;
     for (int ga = 0; ga < nb; ga++)
         for (int gb = 0; gb < nb; gb++) {
             int rb = body[ga], cb = body[gb];
-            if (rb > cb || (diag && rb != cb) || cb < c0 || cb >= c1)
+            if (rb > cb || cb < c0 || cb >= c1)
                 continue;
             SuiteSparse_long t = find(bl, rb, cb);
             if (t < 0)
                 continue;
             uint64_t bits = 0;
-            double *S = sum ? sum + 36 * (diag ? (SuiteSparse_long)cb : t) : NULL;
+            double *S = sum ? sum + 36 * t : NULL;
             const double *Bb = B + 6 * ga * ld + 6 * gb;
             for (int c = 0; c < 6; c++)
                 for (int r = 0; r <= (rb == cb ? c : 5); r++) {
@@ -234,7 +233,7 @@ static void *sum_span(void *arg)
             for (int w = MRB_STAMP_K; w <= MRB_STAMP_KLOSS; w++) {
                 int body[2], nb = (*t)->block(m, i, w, B, body);
                 if (nb)
-                    add_block(bl, bl->sum[MRB_BLOCKS_K + w], 0, body, nb, B, sp->c0, sp->c1);
+                    add_block(bl, bl->sum[MRB_BLOCKS_K + w], body, nb, B, sp->c0, sp->c1);
             }
         }
     return NULL;
@@ -258,7 +257,7 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
     double B[144];
     for (int b = 0; b < m->nbody; b++) {
         mrb_blocks_mass(&m->body[b], B);
-        add_block(bl, NULL, 1, &b, 1, B, 0, m->nbody);
+        add_block(bl, NULL, &b, 1, B, 0, m->nbody);
     }
     /* the sums of C and the loss stiffness only when some element has one
        (an undamped model's C is its pattern's zeros) */
@@ -276,8 +275,6 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
     int nt;
     split(bl, &(span){.bl = bl, .m = m}, sp, &nt);
     run(sum_span, sp, nt);
-    for (SuiteSparse_long t = 0; t < nblk; t++)
-        bl->nnz += block_ones(bl->mask[t]);
     return 0;
 oom:
     mrb_blocks_free(bl);

@@ -25,7 +25,6 @@ typedef struct mrb_blocks {
     SuiteSparse_long *bp;       /* nb + 1: column block j has blocks bp[j] .. bp[j + 1] - 1 */
     int *row;                   /* the row block (body) of each block */
     uint64_t *mask;             /* the entries each block stores */
-    SuiteSparse_long nnz;       /* entries stored in all blocks */
     double *sum[MRB_BLOCKS_NMAT];   /* MRB_BLOCKS_K, _C, _KL: the sums of the elements'
                                    blocks, 36 a block (entry (r, c) at 6 c + r); NULL
                                    when no element has that matrix (C of an undamped
