@@ -502,9 +502,8 @@ value mrbl_call(ev *e, const mrb_node *n)
         !strcmp(s, "sine") || !strcmp(s, "table") || !strcmp(s, "haversine") || !strcmp(s, "sawtooth") ||
         !strcmp(s, "isawtooth") || !strcmp(s, "trapezoid"))
         return call_tfunc(e, n);
-    for (size_t i = 0; i < 17; i++)
-        if (!strcmp(s, mrbl_functions[i]))
-            return call_math(e, n);
+    if (mrbl_is_math(s))
+        return call_math(e, n);
     if (mrb_euler_valid(s) || !strcmp(s, "axes"))
         return call_orientation(e, n);
     const char *hint = mrb_suggest(s, mrbl_functions, mrbl_nfunctions);

@@ -64,11 +64,11 @@ void mrbl_do_let(ev *e, const mrb_node *n)
         mrb_error(e->d, n->loc, "'%s' is already defined at line %d", n->s, e->letloc[old].line);
         return;
     }
-    for (int i = e->nscope - 1; i >= 0; i--)
-        if (!strcmp(e->scope[i].name, n->s)) {
-            mrb_error(e->d, n->loc, "'%s' is already defined at line %d", n->s, e->scope[i].loc.line);
-            return;
-        }
+    const struct binding *local = mrbl_local(e, n->s);
+    if (local) {
+        mrb_error(e->d, n->loc, "'%s' is already defined at line %d", n->s, local->loc.line);
+        return;
+    }
     if (!strcmp(n->s, "pi") || !strcmp(n->s, "ground")) {
         mrb_error(e->d, n->loc, "'%s' is a reserved name", n->s);
         return;

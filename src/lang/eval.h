@@ -82,6 +82,8 @@ typedef struct param {
 /* The functions of the language, for "did you mean" (value.c). */
 extern const char *const mrbl_functions[];
 extern const size_t mrbl_nfunctions;
+/* Is s one of the mathematical functions (sin .. cross)? */
+int mrbl_is_math(const char *s);
 
 static const value err_value = { V_ERR, 0, {{0, 0, 0}}, 0, 0, NULL, NULL, NULL, NULL, NULL };
 
@@ -96,6 +98,9 @@ value mrbl_signal_of(ev *e, const value *v);
 value mrbl_arith(ev *e, int op, value a, value b, mrb_loc loc);
 int mrbl_find_body(ev *e, const char *name);
 const value *mrbl_lookup(const ev *e, const char *name);
+/* The innermost local binding of name (a loop variable, a local let, a
+ * type's parameter), NULL when it has none. */
+const struct binding *mrbl_local(const ev *e, const char *name);
 void mrbl_bind_local(ev *e, const char *name, value v, mrb_loc loc);
 void mrbl_unknown_name(ev *e, const char *name, mrb_loc loc, const char *what);
 void mrbl_unknown_body(ev *e, const char *name, mrb_loc loc);

@@ -343,27 +343,14 @@ static int pure(const mrb_node *n, const char **id, int *nid, int depth)
         return pure(x, id, nid, depth + 1);
     }
     case N_TUPLE: case N_CALL:
-        if (n->kind == N_CALL) {
-            int math = 0;
-            for (size_t i = 0; i < 17 && !math; i++)     /* mrbl_functions: the mathematical ones */
-                math = !strcmp(n->s, mrbl_functions[i]);
-            if (!math && !mrb_euler_valid(n->s))
-                return 0;                               /* time functions, axes() (it may warn), unknown names */
-        }
+        if (n->kind == N_CALL && !mrbl_is_math(n->s) && !mrb_euler_valid(n->s))
+            return 0;                                   /* time functions, axes() (it may warn), unknown names */
         for (const mrb_node *x = n->list; x; x = x->next)
             if (!pure(x->kind == N_ARG ? x->a : x, id, nid, depth + 1))
                 return 0;
         return 1;
     default: return 0;
     }
-}
-
-static int bound_locally(const ev *e, const char *name)
-{
-    for (int i = e->nscope - 1; i >= 0; i--)
-        if (!strcmp(e->scope[i].name, name))
-            return 1;
-    return 0;
 }
 
 /* The kept value of n, when it has one and it holds here. */
@@ -373,7 +360,7 @@ static const value *memo_hit(const ev *e, const mrb_node *n)
     if (!mo || mo == (void *)&memo_seen || mo == (void *)&memo_impure)
         return NULL;
     for (int k = 0; k < mo->nid; k++)
-        if (bound_locally(e, mo->id[k]))
+        if (mrbl_local(e, mo->id[k]))
             return NULL;
     return &mo->v;
 }
@@ -407,7 +394,7 @@ static void memo_keep(ev *e, const mrb_node *n, const value *v)
         return;
     }
     for (int k = 0; k < mo.nid; k++)
-        if (bound_locally(e, mo.id[k]) || (mrb_tab_get(&e->lets, mo.id[k]) < 0 && strcmp(mo.id[k], "pi"))) {
+        if (mrbl_local(e, mo.id[k]) || (mrb_tab_get(&e->lets, mo.id[k]) < 0 && strcmp(mo.id[k], "pi"))) {
             w->memo = &memo_impure;              /* reads a local, or a name that is not a let */
             return;
         }

@@ -282,6 +282,14 @@ const char *const mrbl_functions[] = {
 };
 const size_t mrbl_nfunctions = sizeof mrbl_functions / sizeof mrbl_functions[0];
 
+int mrbl_is_math(const char *s)
+{
+    for (size_t i = 0; i < 17; i++)            /* the first 17 of mrbl_functions */
+        if (!strcmp(s, mrbl_functions[i]))
+            return 1;
+    return 0;
+}
+
 /* ---- names ---------------------------------------------------------------- */
 
 
@@ -292,11 +300,19 @@ static int failed_body(ev *e, const char *name) { return mrb_tab_get(&e->failed,
 
 /* The value of a name: loop variables, type parameters and local lets
  * (innermost first), then the model's lets. */
-const value *mrbl_lookup(const ev *e, const char *name)
+const struct binding *mrbl_local(const ev *e, const char *name)
 {
     for (int i = e->nscope - 1; i >= 0; i--)
         if (!strcmp(e->scope[i].name, name))
-            return &e->scope[i].v;
+            return &e->scope[i];
+    return NULL;
+}
+
+const value *mrbl_lookup(const ev *e, const char *name)
+{
+    const struct binding *b = mrbl_local(e, name);
+    if (b)
+        return &b->v;
     int i = mrb_tab_get(&e->lets, name);
     return i >= 0 ? &e->letval[i] : NULL;
 }
