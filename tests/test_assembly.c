@@ -5,6 +5,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "check.h"
+#include "fixture.h"
 #include "solve/dense.h"
 #include "element/element.h"
 
@@ -325,26 +326,21 @@ static void test_threads(void)
         "    }\n"
         "    if i > 7 { mount w[i] { connect b[i - 7] to b[i] at (0.5 * i - 1, 0, 0) m; stiffness 1e3 N/m } }\n"
         "}\n";
-    mrb_diag *d = mrb_diag_new(stdout);
-    mrb_model *m = mrb_parse_string("threads.mrb", src, NULL, 0, d);
-    TRUE("threads: the chain parses", m != NULL);
-    if (!m) {
-        mrb_diag_free(&d);
-        return;
-    }
     const char *was = getenv("MRB_THREADS");
     char *keep = was ? strdup(was) : NULL;
-    mrb_system one, many;
     setenv("MRB_THREADS", "1", 1);
-    int ok1 = mrb_assemble(m, &one, d) == 0;
+    fixture one;                                   /* parsed and assembled on one thread */
+    int parsed = setup(&one, src, stdout);
+    int ok1 = parsed && TRUE("threads: one thread assembles", one.sys.K != NULL);
     static const char *const counts[] = {"2", "3", "8"};
-    for (int c = 0; c < 3; c++) {
+    for (int c = 0; ok1 && c < 3; c++) {
+        mrb_system many;
         setenv("MRB_THREADS", counts[c], 1);
-        TRUE("threads: assembles", ok1 && mrb_assemble(m, &many, d) == 0);
+        TRUE("threads: assembles", mrb_assemble(one.m, &many, one.d) == 0);
         char msg[120];
         snprintf(msg, sizeof msg, "threads: %s threads give one thread's K, C, Kl and M bit for bit", counts[c]);
-        TRUE(msg, identical(one.K, many.K) && identical(one.C, many.C) && identical(one.Kl, many.Kl) &&
-                      identical(one.M, many.M));
+        TRUE(msg, identical(one.sys.K, many.K) && identical(one.sys.C, many.C) && identical(one.sys.Kl, many.Kl) &&
+                      identical(one.sys.M, many.M));
         mrb_system_free(&many);
     }
     if (keep) {
@@ -352,12 +348,13 @@ static void test_threads(void)
         free(keep);
     } else
         unsetenv("MRB_THREADS");
-    cholmod_sparse *R = by_triplets(m, MRB_STAMP_K, one.cc);
-    TRUE("threads: K is CHOLMOD's sum of the triplets, bit for bit", R && same_entries(one.K, R));
-    cholmod_l_free_sparse(&R, one.cc);
-    mrb_system_free(&one);
-    mrb_model_free(&m);
-    mrb_diag_free(&d);
+    if (ok1) {
+        cholmod_sparse *R = by_triplets(one.m, MRB_STAMP_K, one.sys.cc);
+        TRUE("threads: K is CHOLMOD's sum of the triplets, bit for bit", R && same_entries(one.sys.K, R));
+        cholmod_l_free_sparse(&R, one.sys.cc);
+    }
+    if (parsed)
+        teardown(&one);
 }
 
 int main(void)

@@ -6,6 +6,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "check.h"
+#include "fixture.h"
 #include "base/util.h"
 
 #include <dirent.h>
@@ -360,11 +361,9 @@ static void test_mount_kinds(void)
         "}\n"
         "mount t1 { connect ground to b[1] at (1, 1, 1) m; stiffness table((2 Hz, 1e5 N/m), (10 Hz, 2e5 N/m)) }\n"
         "mount t2 { connect ground to b[2] at (2, 1, 1) m; stiffness table((2 Hz, 1e5 N/m), (10 Hz, 2e5 N/m)) }\n";
-    mrb_diag *d = mrb_diag_new(NULL);
-    mrb_model *m = mrb_parse_string("kinds.mrb", src, NULL, 0, d);
-    TRUE("mount kinds: the model reads", m != NULL);
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = parse(src, d);
     if (!m) {
-        puts(mrb_diag_text(d));
         mrb_diag_free(&d);
         return;
     }
@@ -480,7 +479,7 @@ static void test_warning_each_use(void)
                       "mount type G { stiffness (1, 2, 3) N/m; orient axes(P = (1, 0, 0), R = (0.1, 0, 1)) }\n"
                       "for i in 1..5 { mount g[i] : G { connect ground to b at (i, 0, 0) } }\n";
     mrb_diag *d = mrb_diag_new(NULL);
-    mrb_model *m = mrb_parse_string("warn.mrb", src, NULL, 0, d);
+    mrb_model *m = parse(src, d);
     int n = 0;
     for (const char *t = mrb_diag_text(d); (t = strstr(t, "degrees apart")); t++)
         n++;
