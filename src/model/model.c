@@ -67,6 +67,12 @@ struct mrb_mprop_index {
     int *slot;
 };
 
+/* The hash reads a kind's bytes as words, and memcmp compares them: no
+ * padding between its doubles and its pointer. */
+_Static_assert(sizeof(mrb_mount_props) == 31 * sizeof(double) + sizeof(mrb_ftable *) &&
+                   sizeof(mrb_mount_props) % 8 == 0,
+               "mrb_mount_props is doubles and a pointer, with no padding");
+
 static uint64_t props_hash(const mrb_mount_props *pr)
 {
     uint64_t w[sizeof *pr / 8], h = 0x9e3779b97f4a7c15u;

@@ -40,8 +40,6 @@ void mrb_tbase_free(mrb_tbase *b);
  * positive definite (reported to d when not NULL). */
 cholmod_factor *mrb_tbase_mass(mrb_tbase *b, mrb_diag *d);
 
-
-
 /* y (2n, zeroed by the caller) = the analysis's initial state (q, v):
  * static under the loads at t = 0 when it asks, plus the initial
  * displacements and velocities projected onto the joints.  0 or -1. */
