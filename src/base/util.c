@@ -497,13 +497,16 @@ int mrb_threads(void)
     return n < 1 ? 1 : n > MRB_THREADS_MAX ? MRB_THREADS_MAX : n;
 }
 
+#define HUGE_PAGE ((size_t)2 << 20)
+#define BIG_BLOCK (4 * HUGE_PAGE)             /* from here on, a block is worth huge pages */
+
 /* Ask for transparent huge pages on the whole 2 MiB pages of [p, p + bytes)
  * (advice only: a refusal is harmless). */
 static void huge_advice(void *p, size_t bytes)
 {
 #ifdef MADV_HUGEPAGE
-    const size_t huge = (size_t)2 << 20;
-    uintptr_t a = ((uintptr_t)p + huge - 1) / huge * huge, e = ((uintptr_t)p + bytes) / huge * huge;
+    uintptr_t a = ((uintptr_t)p + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE,
+              e = ((uintptr_t)p + bytes) / HUGE_PAGE * HUGE_PAGE;
     if (e > a)
         madvise((void *)a, e - a, MADV_HUGEPAGE);
 #else
@@ -513,11 +516,10 @@ static void huge_advice(void *p, size_t bytes)
 
 void *mrb_big_alloc(size_t bytes)
 {
-    const size_t huge = (size_t)2 << 20;
-    if (bytes < 4 * huge)
+    if (bytes < BIG_BLOCK)
         return malloc(bytes);
     void *p = NULL;
-    if (posix_memalign(&p, huge, bytes))
+    if (posix_memalign(&p, HUGE_PAGE, bytes))
         return NULL;
     huge_advice(p, bytes);
     return p;
@@ -526,7 +528,7 @@ void *mrb_big_alloc(size_t bytes)
 void *mrb_big_zalloc(size_t bytes)
 {
     void *p = calloc(1, bytes);
-    if (p && bytes >= (size_t)8 << 20)
+    if (p && bytes >= BIG_BLOCK)
         huge_advice(p, bytes);
     return p;
 }
