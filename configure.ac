@@ -51,6 +51,8 @@ AC_CHECK_HEADERS([cholmod.h umfpack.h klu.h], [],
   [AC_MSG_ERROR([SuiteSparse header $ac_header missing: install the Debian package 'libsuitesparse-dev'])])
 AC_SEARCH_LIBS([cholmod_l_start], [cholmod], [],
   [AC_MSG_ERROR([CHOLMOD library not found: install the Debian package 'libsuitesparse-dev'])])
+AC_SEARCH_LIBS([SuiteSparse_calloc], [suitesparseconfig], [],
+  [AC_MSG_ERROR([SuiteSparse_config library not found: install the Debian package 'libsuitesparse-dev'])])
 AC_SEARCH_LIBS([umfpack_zl_symbolic], [umfpack], [],
   [AC_MSG_ERROR([UMFPACK library not found: install the Debian package 'libsuitesparse-dev'])])
 AC_SEARCH_LIBS([klu_analyze], [klu], [],

@@ -502,8 +502,10 @@ int mrb_threads(void)
 
 /* Ask for transparent huge pages on the whole 2 MiB pages of [p, p + bytes)
  * (advice only: a refusal is harmless). */
-static void huge_advice(void *p, size_t bytes)
+void mrb_huge_advice(void *p, size_t bytes)
 {
+    if (bytes < BIG_BLOCK)
+        return;
 #ifdef MADV_HUGEPAGE
     uintptr_t a = ((uintptr_t)p + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE,
               e = ((uintptr_t)p + bytes) / HUGE_PAGE * HUGE_PAGE;
@@ -521,14 +523,14 @@ void *mrb_big_alloc(size_t bytes)
     void *p = NULL;
     if (posix_memalign(&p, HUGE_PAGE, bytes))
         return NULL;
-    huge_advice(p, bytes);
+    mrb_huge_advice(p, bytes);
     return p;
 }
 
 void *mrb_big_zalloc(size_t bytes)
 {
     void *p = calloc(1, bytes);
-    if (p && bytes >= BIG_BLOCK)
-        huge_advice(p, bytes);
+    if (p)
+        mrb_huge_advice(p, bytes);
     return p;
 }

@@ -22,6 +22,9 @@ void *mrb_big_alloc(size_t bytes);
  * (the kernel gives them cleared), with the same huge-page advice on the
  * whole 2 MiB pages inside the block. */
 void *mrb_big_zalloc(size_t bytes);
+/* The same advice on a block another allocator gave (CHOLMOD's arrays of
+ * a matrix), before anything is written in it; nothing below 8 MiB. */
+void mrb_huge_advice(void *p, size_t bytes);
 
 /* Out of memory where no caller could recover: say so, remove the
  * temporary result files and exit with MRB_EXIT_NOMEM. */

@@ -67,12 +67,25 @@ static int block_ones(uint64_t mask)
     return k;
 }
 
+/* Where the sums keep entry (r, c) of block t of column block j: the
+ * column block's 36 (bp[j + 1] - bp[j]) numbers start at 36 bp[j] and run
+ * in the order of the matrix's columns, column c of every block of j
+ * (rows increasing) before column c + 1, so that removing the entries the
+ * masks leave out gives the matrix's numbers in their order
+ * (mrb_blocks_matrix makes them so in place). */
+static double *sum_at(const mrb_blocks *bl, double *sum, SuiteSparse_long t, int j)
+{
+    return sum + 36 * bl->bp[j] + 6 * (t - bl->bp[j]);
+}
+
+static SuiteSparse_long sum_stride(const mrb_blocks *bl, int j) { return 6 * (bl->bp[j + 1] - bl->bp[j]); }
+
 /* Add the upper-triangle entries of block B (the six coordinates of each
  * of body[0 .. nb-1]) that are not zero, as mrb_triplet_add would keep
- * them, in the column blocks c0 .. c1 - 1, into the sums sum (36 a block,
- * entry (r, c) at 6 c + r; NULL: only mark them), and set their bits in
- * the blocks' masks.  Each entry's sum takes its numbers in the elements'
- * order, as adding into a matrix would. */
+ * them, in the column blocks c0 .. c1 - 1, into the sums sum (sum_at;
+ * NULL: only mark them), and set their bits in the blocks' masks.  Each
+ * entry's sum takes its numbers in the elements' order, as adding into a
+ * matrix would. */
 static void add_block(mrb_blocks *bl, double *sum, const int *body, int nb, const double *B, int c0, int c1)
 {
     int ld = 6 * nb;
@@ -85,7 +98,8 @@ static void add_block(mrb_blocks *bl, double *sum, const int *body, int nb, cons
             if (t < 0)
                 continue;
             uint64_t bits = 0;
-            double *S = sum ? sum + 36 * t : NULL;
+            double *S = sum ? sum_at(bl, sum, t, cb) : NULL;
+            SuiteSparse_long ls = sum_stride(bl, cb);
             const double *Bb = B + 6 * ga * ld + 6 * gb;
             for (int c = 0; c < 6; c++)
                 for (int r = 0; r <= (rb == cb ? c : 5); r++) {
@@ -94,7 +108,7 @@ static void add_block(mrb_blocks *bl, double *sum, const int *body, int nb, cons
                         continue;
                     bits |= (uint64_t)1 << (6 * c + r);
                     if (S)
-                        S[6 * c + r] += v;
+                        S[c * ls + r] += v;
                 }
             bl->mask[t] |= bits;
         }
@@ -164,8 +178,15 @@ static int pair_blocks(mrb_blocks *bl, const mrb_model *m)
     return 0;
 }
 
-/* n doubles of zeros, on huge pages when large (mrb_big_zalloc). */
-static double *zeros(size_t n) { return mrb_big_zalloc((n + 1) * sizeof(double)); }
+/* n doubles of zeros from SuiteSparse's allocator, since they become a
+ * CHOLMOD matrix's numbers (mrb_blocks_matrix), on huge pages when large. */
+static double *zeros(size_t n)
+{
+    double *p = SuiteSparse_calloc(n + 1, sizeof *p);
+    if (p)
+        mrb_huge_advice(p, (n + 1) * sizeof *p);
+    return p;
+}
 
 /* Work on the column blocks c0 .. c1 - 1 of one matrix: each thread takes
  * a range, so that no two write one sum, mask or entry, and every entry
@@ -287,7 +308,7 @@ void mrb_blocks_free(mrb_blocks *bl)
     free(bl->row);
     free(bl->mask);
     for (int w = 0; w < MRB_BLOCKS_NMAT; w++)
-        free(bl->sum[w]);
+        SuiteSparse_free(bl->sum[w]);
     memset(bl, 0, sizeof *bl);
 }
 
@@ -306,25 +327,24 @@ static void *write_span(void *arg)
     const mrb_blocks *bl = sp->bl;
     int diag = sp->which == MRB_BLOCKS_M;
     SuiteSparse_long *Ap = sp->A->p, *Ai = sp->A->i, k = sp->k0;
-    double *Ax = sp->A->x;
-    const double *sum = bl->sum[sp->which];
-    double mass[36], sumM[36];                 /* M: body j's block, as the sums hold one */
+    double *sum = bl->sum[sp->which];
+    /* the numbers: into the sums themselves, from the start of this
+       range's (each is written at or before where it is read; the ranges
+       are moved down to their first entries after), or into A's */
+    double *w = sum ? sum + 36 * bl->bp[sp->c0] : (double *)sp->A->x + sp->k0;
+    double mass[36];                           /* M: body j's block */
     for (long j = sp->c0; j < sp->c1; j++) {
-        if (diag) {
+        if (diag)
             mrb_blocks_mass(&bl->m->body[j], mass);
-            for (int c = 0; c < 6; c++)
-                for (int r = 0; r < 6; r++)
-                    sumM[6 * c + r] = mass[6 * r + c];
-        }
         for (int c = 0; c < 6; c++) {
             Ap[6 * j + c] = k;
             for (SuiteSparse_long t = diag ? bl->bp[j + 1] - 1 : bl->bp[j]; t < bl->bp[j + 1]; t++) {
                 unsigned bits = column_bits(bl->mask[t], c);
-                const double *S = diag ? sumM + 6 * c : sum ? sum + 36 * t + 6 * c : NULL;
+                const double *S = sum ? sum_at(bl, sum, t, (int)j) + c * sum_stride(bl, (int)j) : NULL;
                 for (int r = 0; r < 6; r++)
                     if (bits >> r & 1) {
-                        Ai[k] = 6L * bl->row[t] + r;
-                        Ax[k++] = S ? S[r] : 0;
+                        Ai[k++] = 6L * bl->row[t] + r;
+                        *w++ = diag ? mass[6 * r + c] : S ? S[r] : 0;
                     }
             }
         }
@@ -347,11 +367,23 @@ cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc)
     cholmod_sparse *A = cholmod_l_allocate_sparse(n, n, (size_t)nz, 1, 1, 1, CHOLMOD_REAL, cc);
     if (!A)
         return NULL;
+    mrb_huge_advice(A->p, (n + 1) * sizeof(SuiteSparse_long));
+    mrb_huge_advice(A->i, (size_t)nz * sizeof(SuiteSparse_long));
+    mrb_huge_advice(A->x, (size_t)nz * sizeof(double));
     for (int k = 0; k < nt; k++)
         sp[k].A = A;
     run(write_span, sp, nt);
     ((SuiteSparse_long *)A->p)[n] = nz;
-    free(bl->sum[which]);               /* its numbers are in A now */
-    bl->sum[which] = NULL;
+    double *sum = bl->sum[which];
+    if (sum) {                          /* the sums are A's numbers now */
+        for (int k = 1; k < nt; k++)    /* each range down to its first entry, in order */
+            memmove(sum + sp[k].k0, sum + 36 * bl->bp[sp[k].c0],
+                    (size_t)((k + 1 < nt ? sp[k + 1].k0 : nz) - sp[k].k0) * sizeof *sum);
+        int ok;
+        double *x = SuiteSparse_realloc((size_t)nz, 36 * (size_t)bl->bp[bl->nb] + 1, sizeof *sum, sum, &ok);
+        SuiteSparse_free(A->x);         /* CHOLMOD's, never written */
+        A->x = x;                       /* the sums' block itself when it could not shrink */
+        bl->sum[which] = NULL;
+    }
     return A;
 }

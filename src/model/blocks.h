@@ -26,9 +26,12 @@ typedef struct mrb_blocks {
     int *row;                   /* the row block (body) of each block */
     uint64_t *mask;             /* the entries each block stores */
     double *sum[MRB_BLOCKS_NMAT];   /* MRB_BLOCKS_K, _C, _KL: the sums of the elements'
-                                   blocks, 36 a block (entry (r, c) at 6 c + r); NULL
-                                   when no element has that matrix (C of an undamped
-                                   model, KL without loss) or once made.  M has none:
+                                   blocks, 36 a block, each column block's in the
+                                   order of its columns (blocks.c, sum_at), from
+                                   SuiteSparse's allocator: they become the matrix's
+                                   numbers.  NULL when no element has that matrix
+                                   (C of an undamped model, KL without loss) or once
+                                   made.  M has none:
                                    a body's block is the only one on its diagonal block,
                                    written from the body */
     const mrb_model *m;         /* the model, for M's numbers */
@@ -44,8 +47,9 @@ void mrb_blocks_free(mrb_blocks *bl);
 
 /* Matrix `which` (MRB_BLOCKS_*) as a symmetric (upper) CHOLMOD matrix on
  * the pattern (M on its diagonal blocks), with the sums' numbers and zeros
- * where only another matrix has an entry; its sums are freed.  NULL out of
- * memory. */
+ * where only another matrix has an entry.  Its sums' block becomes the
+ * matrix's numbers, compacted in place, so no fresh memory is written for
+ * them.  NULL out of memory. */
 cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc);
 
 /* A body's block of M: its mass on the translations, its inertia J
