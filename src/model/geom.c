@@ -90,21 +90,29 @@ double mrb_cylinder(double r, double len, double rho, double *mass, double c[3],
 
 /* The seed's two operations on a 3 x 3 k for a point r of a body:
  *   OP1: k -> Lk = -k [r]x        OP2: k -> kk = [r]x k
- * and OP1 applied to kk with the other end's r: Lkk = -[ri]x k [rj]x. */
+ * and OP1 applied to kk with the other end's r: Lkk = -[ri]x k [rj]x.
+ * Written as cross products, which is what the products with the skew
+ * matrix [r]x come to: row i of -k [r]x is r x (row i of k), column j of
+ * [r]x k is r x (column j of k).  Each entry is the two products of the
+ * matrix product that are not zero, in its order, so the numbers are those
+ * of the product. */
 static void op1(const double k[9], const double r[3], double out[9])
 {
-    double S[9];
-    mrb_skew(r, S);
-    mrb_m3_mul(k, S, out);
-    for (int i = 0; i < 9; i++)
-        out[i] = -out[i];
+    for (int i = 0; i < 3; i++) {
+        const double *ki = k + 3 * i;
+        out[3 * i] = r[1] * ki[2] - r[2] * ki[1];
+        out[3 * i + 1] = r[2] * ki[0] - r[0] * ki[2];
+        out[3 * i + 2] = r[0] * ki[1] - r[1] * ki[0];
+    }
 }
 
 static void op2(const double k[9], const double r[3], double out[9])
 {
-    double S[9];
-    mrb_skew(r, S);
-    mrb_m3_mul(S, k, out);
+    for (int j = 0; j < 3; j++) {
+        out[j] = r[1] * k[6 + j] - r[2] * k[3 + j];
+        out[3 + j] = r[2] * k[j] - r[0] * k[6 + j];
+        out[6 + j] = r[0] * k[3 + j] - r[1] * k[j];
+    }
 }
 
 static void put(double *out, int nb, int r0, int c0, const double B[9], double sign)
