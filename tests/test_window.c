@@ -5,9 +5,10 @@
  * tolerance: a chain of box prisms under a local pulse (the window must
  * stay smaller than the model; again with ball joints, which reduce the
  * system to q = T u; and the writer's range, outside which every row is
- * exactly zero), a base shock on a long chain (the window is
- * the whole model, and the answers are the same), and a stiff oscillator
- * (1e9 N/m on 1 kg) against its closed form. */
+ * exactly zero), the same under gravity from the static state (the window
+ * integrates the motion from it and stays as small), a base shock on a
+ * long chain (the window is the whole model, and the answers are the
+ * same), and a stiff oscillator (1e9 N/m on 1 kg) against its closed form. */
 #include "config.h"
 #include "mrb.h"
 #include "mrb_transient.h"
@@ -26,12 +27,14 @@
 
 /* ---- what a transient keeps of its rows --------------------------------- */
 
-/* The history of the first nhist DOFs and the peak |q| of every DOF. */
+/* The history of the first nhist DOFs, the peak |q| of every DOF and its
+ * largest motion from the first row, |q(t) - q(0)|. */
 typedef struct hist {
     long nfull, nhist, k, cap;
-    double *t, *h, *peak;
+    double *t, *h, *peak, *q0, *dev;
     long lo, hi;             /* the range the integrator last gave (mrb_tdirect) */
-    long ranges, outside;    /* how many it gave; non-zero coordinates outside it */
+    long ranges, outside;    /* how many it gave; coordinates outside it that moved */
+    double *v0;              /* the first row's velocities */
 } hist;
 
 static void on_range(void *user, long lo, long hi)
@@ -54,10 +57,15 @@ static int on_row(void *user, double t, const double *q, const double *v, const 
     r->t[r->k] = t;
     memcpy(r->h + r->k * r->nhist, q, (size_t)r->nhist * sizeof *q);
     r->k++;
+    if (r->k == 1) {
+        memcpy(r->q0, q, (size_t)r->nfull * sizeof *q);
+        memcpy(r->v0, v, (size_t)r->nfull * sizeof *v);
+    }
     for (long i = 0; i < r->nfull; i++) {
         if (fabs(q[i]) > r->peak[i])
             r->peak[i] = fabs(q[i]);
-        r->outside += (i < r->lo || i >= r->hi) && (q[i] != 0 || v[i] != 0);
+        r->dev[i] = fmax(r->dev[i], fabs(q[i] - r->q0[i]));
+        r->outside += (i < r->lo || i >= r->hi) && (q[i] != r->q0[i] || v[i] != r->v0[i]);
     }
     return 0;
 }
@@ -67,6 +75,9 @@ static void hist_free(hist *r)
     free(r->t);
     free(r->h);
     free(r->peak);
+    free(r->q0);
+    free(r->v0);
+    free(r->dev);
 }
 
 /* Run the model's last analysis, with "%s" in src replaced by extra (its
@@ -85,15 +96,18 @@ static int run(const char *src, const char *extra, long nhist, hist *r, mrb_tran
     r->nfull = f.sys.nfull;
     r->nhist = nhist;
     r->peak = calloc((size_t)r->nfull, sizeof *r->peak);
+    r->q0 = calloc((size_t)r->nfull, sizeof *r->q0);
+    r->v0 = calloc((size_t)r->nfull, sizeof *r->v0);
+    r->dev = calloc((size_t)r->nfull, sizeof *r->dev);
     *ndof = f.sys.n;
     r->hi = r->nfull;
-    mrb_tdirect opt = {NULL, on_range, r};
+    mrb_tdirect opt = {.range = on_range, .range_user = r};
     ok = TRUE("transient runs", mrb_transient_direct_with(f.m, &f.sys, &f.m->analysis[f.m->nanalysis - 1], on_row,
                                                           r, st, f.d, &opt) == 0);
-    /* the writer visits only the range it is given: every coordinate
-       outside it must be exactly zero at every row */
+    /* after the first row the writer visits only the range it is given:
+       every coordinate outside it must be exactly as in the first row */
     TRUE("the integrator gives the range of the coordinates it moves", r->ranges >= 1);
-    TRUE("every row is exactly zero outside the range given", r->outside == 0);
+    TRUE("every row is exactly the first outside the range given", r->outside == 0);
     teardown(&f);
     return ok;
 }
@@ -108,6 +122,20 @@ static double hist_diff(const hist *a, const hist *b, double *peakdiff)
     for (long i = 0; i < a->nfull; i++)
         *peakdiff = fmax(*peakdiff, fabs(a->peak[i] - b->peak[i]));
     return a->k == b->k ? d : INFINITY;
+}
+
+/* How many of the n coordinates have w[i] == 0 (a run's peak or motion:
+ * never moved), and in *outside the largest ref[i] among them. */
+static long still(const double *w, const double *ref, long n, double *outside)
+{
+    long k = 0;
+    *outside = 0;
+    for (long i = 0; i < n; i++)
+        if (w[i] == 0) {
+            k++;
+            *outside = fmax(*outside, ref[i]);
+        }
+    return k;
 }
 
 static double hist_peak(const hist *a)
@@ -204,13 +232,8 @@ static void test_chain(const char *src, const char *what)
         CLOSE(L("whole model against IDA at rtol 1e-11 (history)"), dwhole / pk, 0, 0, meth[k].whole);
         d = hist_diff(&w, &off, &dp);
         CLOSE(L("window against window off"), d / pk, 0, 0, meth[k].between);
-        double outside = 0;
-        long atrest = 0;
-        for (long i = 0; i < w.nfull; i++)
-            if (w.peak[i] == 0) {
-                atrest++;
-                outside = fmax(outside, ref.peak[i]);
-            }
+        double outside;
+        long atrest = still(w.peak, ref.peak, w.nfull, &outside);
         TRUE(L("bodies' coordinates outside the window are at rest"), atrest > 0 && atrest <= w.nfull - sw.window);
         CLOSE(L("what the reference moves them by (m or rad)"), outside, 0, 0, 1e-11);
 #undef L
@@ -219,6 +242,74 @@ static void test_chain(const char *src, const char *what)
                dwhole / pk, outside);
         hist_free(&w);
         hist_free(&off);
+    }
+    hist_free(&ref);
+}
+
+/* Gravity and 'initial static': every DOF sags, but the window integrates
+ * the motion from the static state (window.h), so the pulse's response is
+ * as local as without gravity, and the DOFs it has not reached stay exactly
+ * at their static deflection.  The reference is IDA at rtol 1e-11 on the
+ * whole model from the same static state ('window off' integrates q
+ * itself, sag included: an independent formulation).  Bounds as in
+ * test_chain, relative to the largest motion from the static state (a
+ * sag of 2.4 mm, a motion of 4.2 mm or mrad). */
+static void test_preloaded(const char *src, const char *what)
+{
+    static const struct {
+        const char *setting;
+        int method;
+        double tol;
+    } meth[] = {
+        {"initial static; method direct; rtol 1e-6; atol 1e-9", MRB_TR_DIRECT, 1e-4},
+        {"initial static; method exponential; rtol 1e-6; atol 1e-9", MRB_TR_EXPONENTIAL, 1e-7},
+    };
+    hist ref;
+    mrb_transient_stats sref;
+    long n = 0;
+    if (!run(src, "initial static; method direct; rtol 1e-11; atol 1e-15; window off", 12, &ref, &sref, &n)) {
+        hist_free(&ref);
+        return;
+    }
+    double pk = 0, sag = 0;
+    for (long k = 0; k < ref.k; k++)
+        for (long i = 0; i < ref.nhist; i++) {
+            pk = fmax(pk, fabs(ref.h[k * ref.nhist + i] - ref.h[i]));
+            sag = fmax(sag, fabs(ref.h[i]));
+        }
+    char label[200];
+    snprintf(label, sizeof label, "%s: the static sag is of the order of the pulse's motion", what);
+    TRUE(label, sag > 1e-3 && pk > 1e-4);
+    for (size_t k = 0; k < sizeof meth / sizeof *meth; k++) {
+        hist w = {0};
+        mrb_transient_stats sw;
+        if (!run(src, meth[k].setting, 12, &w, &sw, &n)) {
+            hist_free(&w);
+            continue;
+        }
+#define L(s) (snprintf(label, sizeof label, "%s, %s: %s", what, meth[k].setting, s), label)
+        TRUE(L("the method asked for ran"), sw.method == meth[k].method);
+        TRUE(L("the window is smaller than the model"), sw.window > 0 && sw.window < n / 4);
+        TRUE(L("the window grew"), sw.growths >= 1);
+        double dp, d = hist_diff(&w, &ref, &dp);
+        CLOSE(L("window against IDA at rtol 1e-11 (history)"), d / pk, 0, 0, meth[k].tol);
+        CLOSE(L("window against IDA at rtol 1e-11 (every DOF's peak)"), dp / pk, 0, 0, meth[k].tol);
+        /* every DOF outside the window is exactly at its static deflection
+           at every row (so are a few inside, whose motion is below half an
+           ulp of their sag), and the reference leaves them within 1e-11 m
+           of it */
+        double outside;
+        long atrest = still(w.dev, ref.dev, w.nfull, &outside);
+        /* outside: n - window DOFs, in the bodies' coordinates as many
+           without joints and at least half as many with ball joints (each
+           holds one body's three of its six) */
+        TRUE(L("bodies' coordinates outside the window stay at the static state"),
+             atrest >= (w.nfull == n ? 1 : 0.5) * (n - sw.window) && w.dev[2] > 0);
+        CLOSE(L("what the reference moves them by (m or rad)"), outside, 0, 0, 1e-11);
+        printf("%s, %s: window %ld of %ld DOFs after %d growths; error %.2g, sag %.3g m, motion %.3g m\n",
+               what, meth[k].setting, sw.window, n, sw.growths, d / pk, sag, pk);
+#undef L
+        hist_free(&w);
     }
     hist_free(&ref);
 }
@@ -346,7 +437,7 @@ static void test_loads(void)
     mrb_window w;
     TRUE("loads: the system has joints", f.sys.T != NULL);
     for (int enabled = 0; enabled < 2; enabled++) {
-        TRUE("loads: window set up", mrb_window_init(&w, f.m, &f.sys, km, 2, y0, enabled) == 0);
+        TRUE("loads: window set up", mrb_window_init(&w, f.m, &f.sys, km, 2, y0, NULL, enabled) == 0);
         TRUE("loads: a base and gravity make the window whole", w.whole && w.n == n);
         double worst = 0, big = 0;
         for (int k = 0; k < 40; k++) {
@@ -426,7 +517,7 @@ static void test_pieces(void)
     double *y0 = calloc(2 * (size_t)n, sizeof *y0), *fq = malloc((size_t)n * sizeof *fq),
            *fw = malloc((size_t)n * sizeof *fw), *work = malloc((size_t)f.sys.nfull * sizeof *work);
     mrb_window w;
-    TRUE("pieces: window set up", mrb_window_init(&w, f.m, &f.sys, (const cholmod_sparse *[]){f.sys.K}, 1, y0, 1) == 0);
+    TRUE("pieces: window set up", mrb_window_init(&w, f.m, &f.sys, (const cholmod_sparse *[]){f.sys.K}, 1, y0, NULL, 1) == 0);
     TRUE("pieces: a local load gives a window smaller than the model", !w.whole && w.n < n);
     int has = 1;
     for (int k = 0; k < 6; k++)
@@ -536,7 +627,7 @@ static void test_pieces_joints(void)
     const cholmod_sparse *mat[3] = {f.sys.K, f.sys.C, f.sys.M};
     TRUE("pieces with joints: the system is reduced by the joints", f.sys.T != NULL && n < f.sys.nfull);
     mrb_window w;
-    TRUE("pieces with joints: window set up", mrb_window_init(&w, f.m, &f.sys, mat, 3, y0, 1) == 0);
+    TRUE("pieces with joints: window set up", mrb_window_init(&w, f.m, &f.sys, mat, 3, y0, NULL, 1) == 0);
     TRUE("pieces with joints: a local load gives a window smaller than the model", !w.whole && w.n < n);
     double *kcm = NULL;
     cholmod_sparse *U = mrb_pattern_union(mat, 3, &kcm, f.sys.cc);
@@ -568,5 +659,7 @@ int main(void)
     test_chain(PRISMS(300, SHOCK, "0.3 s"), "chain of 300");
     test_chain(PRISMS(300, BALLS SHOCK, "0.3 s"), "chain of 300 with ball joints");
     test_base_shock();
+    test_preloaded(PRISMS(300, "gravity 9.81 m/s^2\n" SHOCK, "0.3 s"), "chain of 300 under gravity");
+    test_preloaded(PRISMS(300, "gravity 9.81 m/s^2\n" BALLS SHOCK, "0.3 s"), "the same with ball joints");
     return check_done("test_window");
 }

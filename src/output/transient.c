@@ -42,8 +42,10 @@ typedef struct tctx {
     mrb_travel travel;       /* the first mount beyond its travel */
     double *bpeak;           /* per body and DOF: peak |q| and its time, all bodies */
     int bpeak_given;         /* the modal method computes bpeak itself */
-    long blo, bhi;           /* the coordinates q can hold non-zero (the direct method's
-                                window, mrb_tdirect): bpeak visits only those */
+    long blo, bhi;           /* the coordinates q can move in (the direct method's
+                                window, mrb_tdirect): after the first row bpeak
+                                visits only those */
+    int brow;                /* the first row has been seen */
     int ncol;
     mrb_column *col;
     int *fcol[3], *pcol[2], *mcol;   /* the figures' columns (mrb_tplot), counted from 1 with the time */
@@ -405,7 +407,8 @@ static int reactions_at(tctx *c, double t, const double *q, const double *v, con
 }
 
 /* The direct method's window changed: the coordinates outside [lo, hi)
- * stay at zero until it changes again. */
+ * stay as in the first row (zero, or the static state) until it changes
+ * again. */
 static void moved_range(void *user, long lo, long hi)
 {
     tctx *c = user;
@@ -462,11 +465,12 @@ static int on_output(void *user, double t, const double *q, const double *v, con
             c->row[k++] = c->react[6L * c->joint[e] + j];
     mrb_travel_check(&c->travel, m, t, q, NULL);
     srs_record(c, t, q, v, acc);
-    for (long i = c->blo; !c->bpeak_given && i < c->bhi; i++)
+    for (long i = c->brow ? c->blo : 0, hi = c->brow ? c->bhi : 6L * m->nbody; !c->bpeak_given && i < hi; i++)
         if (fabs(q[i]) > c->bpeak[2 * i]) {
             c->bpeak[2 * i] = fabs(q[i]);
             c->bpeak[2 * i + 1] = t;
         }
+    c->brow = 1;
     for (int i = 0; i < c->ncol; i++) {
         double x = c->row[i] /= c->scale[i];
         if (fabs(x) > c->peak[i]) {
@@ -649,7 +653,7 @@ static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, con
         trc = mrb_transient_modal(m, sys, a, need, on_output, &c, c.bpeak, &mi, &st, d);
         free(need);
     } else {
-        mrb_tdirect opt = {NULL, moved_range, &c};
+        mrb_tdirect opt = {.range = moved_range, .range_user = &c};
         trc = mrb_transient_direct_with(m, sys, a, on_output, &c, &st, d, &opt);
     }
     if (c.tty)

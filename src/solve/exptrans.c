@@ -129,8 +129,7 @@ static int xwin_open(xwin *x, const mrb_analysis *an)
                          .tol = fmax(an->rtol / 100, 0x1p-53)};
     if (!(x->e = mrb_expint_new(&es)))
         return -1;
-    mrb_window_gather(&x->w, x->y, x->keep);
-    mrb_window_gather(&x->w, x->y + x->w.nsys, x->keep + n);
+    mrb_window_gather_state(&x->w, x->y, x->keep);
     return 0;
 }
 
@@ -176,7 +175,7 @@ static int xsetup_init(xsetup *s, const mrb_model *m, const mrb_system *sys, con
     }
     if (mrb_tbase_initial(&s->b, an, x->y, d))
         return -1;
-    if (mrb_window_init(&x->w, m, sys, x->mat, 3, x->y, !an->no_window)) {
+    if (mrb_window_init(&x->w, m, sys, x->mat, 3, x->y, s->b.qs, !an->no_window)) {
         mrb_error(d, mrb_noloc, "transient: out of memory for the window of %ld DOFs", sys->n);
         return -1;
     }
@@ -225,14 +224,13 @@ static int xwin_out(void *user, long k, double t, const double *xw)
     (void)k;
     xwin *x = user;
     xsetup *s = x->s;
-    long n = x->w.n, nsys = x->w.nsys;
+    long n = x->w.n;
     if (mrb_window_edge_moves(&x->w, xw, x->qtol, x->vtol))
         return 2;
     memcpy(x->keep, xw, 2 * (size_t)n * sizeof *xw);
     x->tkeep = t;
     x->kkeep++;
-    mrb_window_scatter(&x->w, xw, x->y);
-    mrb_window_scatter(&x->w, xw + n, x->y + nsys);
+    mrb_window_scatter_state(&x->w, xw, x->y);
     if (xwin_emit(x, t, xw))
         return -1;
     s->st->t_reached = t;
@@ -273,8 +271,7 @@ static int run(xsetup *s, const mrb_analysis *an, mrb_output_fn out, void *user,
         if (rc == 2) {
             /* the response reached the edge: a larger window from the last
                output's state */
-            mrb_window_scatter(&x->w, x->keep, x->y);
-            mrb_window_scatter(&x->w, x->keep + x->w.n, x->y + x->w.nsys);
+            mrb_window_scatter_state(&x->w, x->keep, x->y);
             if (mrb_window_grow(&x->w) || xwin_open(x, an)) {
                 mrb_error(d, mrb_noloc, "transient: out of memory for the exponential integrator's window of %ld "
                           "DOFs", x->w.n);
@@ -322,8 +319,9 @@ int mrb_transient_exponential_with(const mrb_model *m, const mrb_system *sys, co
 /* The frequency the analysis sets moving (rad/s): the largest of the
  * Rayleigh frequencies of the impulse shapes M^-1 g of the loads' fixed
  * shapes g on the first window (each load term's, gravity's, each base
- * axis's: the load is a sum of them times functions of time, window.c),
- * and of the initial displacements and velocities.  One product a shape,
+ * axis's: the load is a sum of them times functions of time, window.c;
+ * not those the static state balances), and of the initial displacements
+ * and velocities.  One product a shape,
  * whatever the number of output times. */
 static double excited(xsetup *s)
 {
@@ -334,6 +332,8 @@ static double excited(xsetup *s)
         return 0;
     for (int k = 0; k < x->w.nshape; k++) {
         const mrb_wshape *sh = &x->w.shape[k];
+        if (sh->steady)
+            continue;                /* balanced by the static state: it sets nothing moving */
         memset(f, 0, (size_t)n * sizeof *f);
         for (long e = 0; e < sh->wnnz; e++)
             f[sh->wi[e]] = sh->wx[e];
@@ -413,12 +413,13 @@ int mrb_transient_direct_with(const mrb_model *m, const mrb_system *sys, const m
         rc = run(&s, an, out, user, st, d);
         xsetup_free(&s);
     } else {
-        double *y0 = s.w.y;          /* the initial state, made and warned about once */
-        s.w.y = NULL;
+        double *y0 = s.w.y, *qs = s.b.qs;   /* the initial state, made and warned about once */
+        s.w.y = s.b.qs = NULL;
         xsetup_free(&s);             /* IDA sets up its own window */
-        mrb_tdirect ida = {y0, opt ? opt->range : NULL, opt ? opt->range_user : NULL};
+        mrb_tdirect ida = {y0, qs, opt ? opt->range : NULL, opt ? opt->range_user : NULL};
         rc = mrb_transient_ida(m, sys, an, out, user, st, d, &ida);
         free(y0);
+        free(qs);
         st->method = MRB_TR_DIRECT;
     }
     st->chosen = 1;

@@ -32,6 +32,7 @@ void mrb_tbase_free(mrb_tbase *b)
     cholmod_l_free_dense(&b->Y, b->cc);
     cholmod_l_free_dense(&b->E, b->cc);
     free(b->ffull);
+    free(b->qs);
     free(b->ufull);
     memset(b, 0, sizeof *b);
 }
@@ -176,6 +177,12 @@ int mrb_tbase_initial(mrb_tbase *b, const mrb_analysis *an, double *y, mrb_diag 
         mrb_load_vector_q(b->m, b->sys, 0, 1, 1, y, b->ffull);
         if (mrb_static_solve(b->m, b->sys, y, 1, d))
             return -1;
+        free(b->qs);
+        if (!(b->qs = malloc((size_t)(b->n ? b->n : 1) * sizeof *b->qs))) {
+            mrb_error(d, mrb_noloc, "transient: out of memory for %ld DOFs", b->n);
+            return -1;
+        }
+        memcpy(b->qs, y, (size_t)b->n * sizeof *y);
     }
     return initial_conditions(b, an, y, d);
 }

@@ -28,6 +28,7 @@ typedef struct mrb_tbase {
     cholmod_dense *B, *X, *Y, *E;    /* workspaces of cholmod_l_solve2; B->x holds n */
     double *ffull;                   /* nfull: the loads in the bodies' coordinates */
     double *ufull;                   /* 3 nfull: the outputs in the bodies' coordinates */
+    double *qs;                      /* n: the static state of 'initial static', else NULL */
 } mrb_tbase;
 
 /* Set up b for sys; loss_freq is the analysis's loss_frequency (the
@@ -41,19 +42,23 @@ void mrb_tbase_free(mrb_tbase *b);
 cholmod_factor *mrb_tbase_mass(mrb_tbase *b, mrb_diag *d);
 
 /* y (2n, zeroed by the caller) = the analysis's initial state (q, v):
- * static under the loads at t = 0 when it asks, plus the initial
- * displacements and velocities projected onto the joints.  0 or -1. */
+ * static under the loads at t = 0 when it asks (kept in b->qs, for the
+ * window to measure the motion from), plus the initial displacements and
+ * velocities projected onto the joints.  0 or -1. */
 int mrb_tbase_initial(mrb_tbase *b, const mrb_analysis *an, double *y, mrb_diag *d);
 
 /* What an internal caller adds to a direct transient (all may be NULL):
  * the initial state y0 (2n, the system's q and v) that mrb_tbase_initial
- * gave an earlier set-up, so that the automatic choice, which made it,
+ * gave an earlier set-up, and its static state qs (n, NULL when it did not
+ * start from one), so that the automatic choice, which made them,
  * neither solves it again nor warns twice; and range, told whenever the
  * DOFs integrated change the range [lo, hi) of the bodies' coordinates
- * (nfull) outside which the state handed to out stays exactly zero, so
- * that a writer's per-row work need not visit them all. */
+ * (nfull) outside which the state handed to out stays exactly as in its
+ * first row (at rest: zero, or the static state the window measures the
+ * motion from), so that a writer's per-row work need not visit them all
+ * after the first. */
 typedef struct mrb_tdirect {
-    const double *y0;
+    const double *y0, *qs;
     void (*range)(void *user, long lo, long hi);
     void *range_user;
 } mrb_tdirect;

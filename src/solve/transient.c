@@ -260,7 +260,7 @@ static int init_solver(tsolver *s, const mrb_model *m, const mrb_system *sys, do
 static int open_window(tsolver *s, const mrb_analysis *an, double t, double tstop, mrb_diag *d)
 {
     cholmod_common *cc = s->b.cc;
-    long nsys = s->b.n, n = s->w.n;
+    long n = s->w.n;
     close_window(s);
     s->n = n;
     mrb_tbase_range(&s->b, &s->w);
@@ -290,8 +290,7 @@ static int open_window(tsolver *s, const mrb_analysis *an, double t, double tsto
         return -1;
     }
     double *y = N_VGetArrayPointer(s->yy), *p = N_VGetArrayPointer(s->yp), *atol = N_VGetArrayPointer(s->av);
-    mrb_window_gather(&s->w, s->yfull, y);
-    mrb_window_gather(&s->w, s->yfull + nsys, y + n);
+    mrb_window_gather_state(&s->w, s->yfull, y);
     memcpy(p, y + n, (size_t)n * sizeof *p);          /* consistent y'(t) = (v, a) */
     if (mrb_wsys_accel(&s->ws, &s->w, t, y, y + n, p + n))
         return -1;
@@ -320,8 +319,7 @@ static int open_window(tsolver *s, const mrb_analysis *an, double t, double tsto
 static int to_system(tsolver *s, double t, double *a)
 {
     const double *y = N_VGetArrayPointer(s->yy);
-    mrb_window_scatter(&s->w, y, s->yfull);
-    mrb_window_scatter(&s->w, y + s->n, s->yfull + s->b.n);
+    mrb_window_scatter_state(&s->w, y, s->yfull);
     if (!a)
         return 0;
     if (mrb_wsys_accel(&s->ws, &s->w, t, y, y + s->n, s->f))
@@ -444,7 +442,7 @@ int mrb_transient_ida(const mrb_model *m, const mrb_system *sys, const mrb_analy
         memcpy(s.yfull, y0, 2 * (size_t)sys->n * sizeof *y0);
     else if (mrb_tbase_initial(&s.b, an, s.yfull, d))
         goto done;
-    if (mrb_window_init(&s.w, m, sys, s.mat, 3, s.yfull, !an->no_window)) {
+    if (mrb_window_init(&s.w, m, sys, s.mat, 3, s.yfull, y0 ? opt->qs : s.b.qs, !an->no_window)) {
         mrb_error(d, mrb_noloc, "transient: out of memory for the window of %ld DOFs", sys->n);
         goto done;
     }
@@ -475,8 +473,7 @@ int mrb_transient_ida(const mrb_model *m, const mrb_system *sys, const mrb_analy
                 break;
             /* the response reached the edge: a larger window from the state
                kept at the start of the interval, which is redone */
-            mrb_window_scatter(&s.w, s.ykeep, s.yfull);
-            mrb_window_scatter(&s.w, s.ykeep + s.n, s.yfull + sys->n);
+            mrb_window_scatter_state(&s.w, s.ykeep, s.yfull);
             t = tkeep;
             ib = ibkeep;
             while (ib < nb && breaks[ib] <= t + 1e-12 * (fabs(t) + 1))

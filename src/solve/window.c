@@ -27,6 +27,7 @@ void mrb_window_free(mrb_window *w)
     free(w->idx);
     free(w->pos);
     free(w->level);
+    free(w->qref);
     memset(w, 0, sizeof *w);
 }
 
@@ -204,8 +205,34 @@ static void set_window(mrb_window *w)
     }
 }
 
+/* The static state qs that the window's motion is measured from: a copy,
+ * and each shape's scalar at t = 0 (the loads mrb_tbase_initial's static
+ * solve balanced, from the right of 0 with gravity), and which shapes
+ * never change.  0 or -1. */
+static int set_reference(mrb_window *w, const double *qs)
+{
+    w->qref = malloc((size_t)(w->nsys ? w->nsys : 1) * sizeof *w->qref);
+    if (!w->qref)
+        return -1;
+    memcpy(w->qref, qs, (size_t)w->nsys * sizeof *qs);
+    double ag[3];
+    int base = mrb_base_accel(w->m, 0, 1, ag);
+    for (int k = 0; k < w->nshape; k++) {
+        mrb_wshape *sh = &w->shape[k];
+        if (sh->tm) {
+            sh->sref = mrb_tfunc_eval(&sh->tm->f, 0);
+            sh->steady = sh->tm->f.kind == MRB_TF_CONST;
+        } else if (sh->axis < 0) {
+            sh->sref = 1;
+            sh->steady = 1;
+        } else
+            sh->sref = base ? ag[sh->axis] : 0;
+    }
+    return 0;
+}
+
 int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, const cholmod_sparse *const *A,
-                    int na, const double *y0, int enabled)
+                    int na, const double *y0, const double *qs, int enabled)
 {
     memset(w, 0, sizeof *w);
     long n = sys->n;
@@ -216,13 +243,14 @@ int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, co
     w->level = malloc((size_t)(n ? n : 1) * sizeof *w->level);
     double *fq = calloc((size_t)(n ? n : 1), sizeof *fq), *ffull = malloc((size_t)sys->nfull * sizeof *ffull);
     int rc = -1;
-    if (!w->idx || !w->pos || !w->level || !fq || !ffull || build_shapes(w, m, sys, fq, ffull))
+    if (!w->idx || !w->pos || !w->level || !fq || !ffull || build_shapes(w, m, sys, fq, ffull) ||
+        (enabled && qs && set_reference(w, qs)))
         goto done;
     long nseed = 0;
     for (long j = 0; j < n; j++)
-        w->level[j] = y0[j] != 0 || y0[n + j] != 0 ? 0 : INT_MAX;
+        w->level[j] = y0[j] != (w->qref ? w->qref[j] : 0) || y0[n + j] != 0 ? 0 : INT_MAX;
     for (int k = 0; k < w->nshape; k++)
-        for (long e = 0; e < w->shape[k].nnz; e++)
+        for (long e = 0; e < w->shape[k].nnz && !w->shape[k].steady; e++)
             w->level[w->shape[k].i[e]] = 0;
     for (long j = 0; j < n; j++)
         nseed += w->level[j] == 0;
@@ -280,6 +308,21 @@ void mrb_window_scatter(const mrb_window *w, const double *sub, double *full)
         full[w->idx[i]] = sub[i];
 }
 
+void mrb_window_gather_state(const mrb_window *w, const double *y, double *sub)
+{
+    mrb_window_gather(w, y, sub);
+    mrb_window_gather(w, y + w->nsys, sub + w->n);
+    for (long i = 0; w->qref && i < w->n; i++)
+        sub[i] -= w->qref[w->idx[i]];
+}
+
+void mrb_window_scatter_state(const mrb_window *w, const double *sub, double *y)
+{
+    for (long i = 0; i < w->n; i++)
+        y[w->idx[i]] = w->qref ? w->qref[w->idx[i]] + sub[i] : sub[i];
+    mrb_window_scatter(w, sub + w->n, y + w->nsys);
+}
+
 void mrb_window_loads(const mrb_window *w, double t, int side, int with_gravity, double *f)
 {
     memset(f, 0, (size_t)w->n * sizeof *f);
@@ -288,12 +331,15 @@ void mrb_window_loads(const mrb_window *w, double t, int side, int with_gravity,
     for (int k = 0; k < w->nshape; k++) {
         const mrb_wshape *sh = &w->shape[k];
         double s;
+        if (sh->steady)
+            continue;
         if (sh->tm)
             s = side < 0 ? mrb_tfunc_eval_left(&sh->tm->f, t) : mrb_tfunc_eval(&sh->tm->f, t);
         else if (sh->axis < 0)
             s = with_gravity;
         else
             s = base ? ag[sh->axis] : 0;
+        s -= sh->sref;
         if (s == 0)
             continue;
         for (long e = 0; e < sh->wnnz; e++)

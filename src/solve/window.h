@@ -12,10 +12,16 @@
 
 /* The loads as a sum of fixed shapes in the solver's coordinates times
  * scalars of time, f(t) = sum_k s_k(t) g_k: one shape per load term, one
- * for gravity, one per axis of a base acceleration. */
+ * for gravity, one per axis of a base acceleration.  From a static state
+ * q_s = K^-1 f(0) (a transient's 'initial static') the window integrates
+ * the motion u = q - q_s, whose loads are f(t) - f(0) = sum_k (s_k(t) -
+ * s_k(0)) g_k: gravity and the constant loads drop out, so a preloaded
+ * model's response to a local load stays local too. */
 typedef struct mrb_wshape {
     const mrb_term *tm;              /* a load term, or NULL */
     int axis;                        /* -1 gravity, 0..2 a base axis (tm NULL) */
+    double sref;                     /* s_k(0) of the static state, 0 without one */
+    int steady;                      /* s_k(t) = sref at every t: loads nothing, seeds nothing */
     long nnz, *i;                    /* the shape: system DOFs and values */
     double *x;
     long wnnz, *wi;                  /* restricted to the window: window positions */
@@ -34,17 +40,24 @@ typedef struct mrb_window {
     const mrb_model *m;
     int nshape;
     mrb_wshape *shape;
+    double *qref;                    /* nsys: the static state q_s the window's q is
+                                        measured from, NULL none (then q_s = 0) */
 } mrb_window;
 
 /* Set up w for the system sys whose matrices are A[0..na) (K, C, M; each
  * one triangle, na <= MRB_WINDOW_MAX), through whose patterns the window
  * grows: the load shapes, and the seeds -- the DOFs the loads touch and
- * those where y0 = (q0, v0) (2 nsys) is not zero.  With enabled 0, with no
- * seed, or when the first window would hold more than half the DOFs, the
- * window is the whole system.  0, or -1 out of memory. */
+ * those where y0 = (q0, v0) (2 nsys) is not zero.  qs (nsys, or NULL) is
+ * the static state under the loads at t = 0 that y0 starts from, when it
+ * does: the window then integrates the motion from it (q - qs), its seeds
+ * are the DOFs where q0 differs from qs or v0 is not zero and those the
+ * loads that change in time touch, and gravity and constant loads seed
+ * nothing.  With enabled 0, with no seed, or when the first window would
+ * hold more than half the DOFs, the window is the whole system; with
+ * enabled 0 qs is not used.  0, or -1 out of memory. */
 #define MRB_WINDOW_MAX 4
 int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, const cholmod_sparse *const *A,
-                    int na, const double *y0, int enabled);
+                    int na, const double *y0, const double *qs, int enabled);
 void mrb_window_free(mrb_window *w);
 
 
@@ -102,8 +115,14 @@ int mrb_wsys_accel(mrb_wsys *ws, const mrb_window *w, double t, const double *q,
 void mrb_window_gather(const mrb_window *w, const double *full, double *sub);
 void mrb_window_scatter(const mrb_window *w, const double *sub, double *full);
 
-/* f = the load vector at t on the window (n values): time functions from
- * the left when side < 0; gravity when with_gravity. */
+/* The same for a state: y = (q, v) of the system (2 nsys) and the window's
+ * (q - qref, v) (2 n), what its integrator runs on. */
+void mrb_window_gather_state(const mrb_window *w, const double *y, double *sub);
+void mrb_window_scatter_state(const mrb_window *w, const double *sub, double *y);
+
+/* f = the load vector at t on the window (n values), less the one the
+ * static state qref balances (f(0), when there is one): time functions
+ * from the left when side < 0; gravity when with_gravity. */
 void mrb_window_loads(const mrb_window *w, double t, int side, int with_gravity, double *f);
 
 #endif
