@@ -67,22 +67,28 @@ static int block_ones(uint64_t mask)
     return k;
 }
 
-/* Where the sums keep entry (r, c) of block t of column block j: the
- * column block's 36 (bp[j + 1] - bp[j]) numbers start at 36 bp[j] and run
- * in the order of the matrix's columns, column c of every block of j
- * (rows increasing) before column c + 1, so that removing the entries the
- * masks leave out gives the matrix's numbers in their order
- * (mrb_blocks_matrix makes them so in place). */
-static double *sum_at(const mrb_blocks *bl, double *sum, SuiteSparse_long t, int j)
-{
-    return sum + 36 * bl->bp[j] + 6 * (t - bl->bp[j]);
-}
+/* Where the sums keep the blocks of column block j: in the order of the
+ * matrix's columns, column c of every block of j (rows increasing, the
+ * diagonal block last) before column c + 1, so that removing the entries
+ * the masks leave out gives the matrix's numbers in their order
+ * (mrb_blocks_matrix makes them so in place).  A column c holds 6 numbers
+ * of each of the o = bp[j + 1] - bp[j] - 1 blocks off the diagonal and the
+ * c + 1 of the diagonal block's upper triangle, so column block j holds
+ * 36 o + 21 and starts at 36 bp[j] - 15 j. */
+static SuiteSparse_long sum_base(const mrb_blocks *bl, long j) { return 36 * bl->bp[j] - 15 * j; }
 
-static SuiteSparse_long sum_stride(const mrb_blocks *bl, int j) { return 6 * (bl->bp[j + 1] - bl->bp[j]); }
+static size_t sum_size(const mrb_blocks *bl) { return (size_t)sum_base(bl, bl->nb); }
+
+/* Row 0 of column c of block t of column block j in the sums. */
+static double *sum_col(const mrb_blocks *bl, double *sum, SuiteSparse_long t, long j, int c)
+{
+    SuiteSparse_long o = 6 * (bl->bp[j + 1] - bl->bp[j] - 1);
+    return sum + sum_base(bl, j) + c * o + c * (c + 1) / 2 + (t == bl->bp[j + 1] - 1 ? o : 6 * (t - bl->bp[j]));
+}
 
 /* Add the upper-triangle entries of block B (the six coordinates of each
  * of body[0 .. nb-1]) that are not zero, as mrb_triplet_add would keep
- * them, in the column blocks c0 .. c1 - 1, into the sums sum (sum_at;
+ * them, in the column blocks c0 .. c1 - 1, into the sums sum (sum_col;
  * NULL: only mark them), and set their bits in the blocks' masks.  Each
  * entry's sum takes its numbers in the elements' order, as adding into a
  * matrix would. */
@@ -98,18 +104,18 @@ static void add_block(mrb_blocks *bl, double *sum, const int *body, int nb, cons
             if (t < 0)
                 continue;
             uint64_t bits = 0;
-            double *S = sum ? sum_at(bl, sum, t, cb) : NULL;
-            SuiteSparse_long ls = sum_stride(bl, cb);
             const double *Bb = B + 6 * ga * ld + 6 * gb;
-            for (int c = 0; c < 6; c++)
+            for (int c = 0; c < 6; c++) {
+                double *S = sum ? sum_col(bl, sum, t, cb, c) : NULL;
                 for (int r = 0; r <= (rb == cb ? c : 5); r++) {
                     double v = Bb[r * ld + c];
                     if (v == 0)
                         continue;
                     bits |= (uint64_t)1 << (6 * c + r);
                     if (S)
-                        S[c * ls + r] += v;
+                        S[r] += v;
                 }
+            }
             bl->mask[t] |= bits;
         }
 }
@@ -269,7 +275,7 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
         goto oom;
     SuiteSparse_long nblk = bl->bp[bl->nb];
     bl->mask = calloc((size_t)nblk + 1, sizeof *bl->mask);
-    bl->sum[MRB_BLOCKS_K] = zeros(36 * (size_t)nblk);
+    bl->sum[MRB_BLOCKS_K] = zeros(sum_size(bl));
     if (!bl->mask || !bl->sum[MRB_BLOCKS_K])
         goto oom;
     /* M's entries marked; its numbers, one body's each, are written from
@@ -287,7 +293,7 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
         for (const mrb_element_ops *const *t = mrb_element_types; *t && !any; t++)
             for (int i = 0, ne = (*t)->count(m); i < ne && !any; i++)
                 any = (*t)->stamps(m, i, w);
-        if (any && !(bl->sum[MRB_BLOCKS_K + w] = zeros(36 * (size_t)nblk)))
+        if (any && !(bl->sum[MRB_BLOCKS_K + w] = zeros(sum_size(bl))))
             goto oom;
     }
     *lossy = bl->sum[MRB_BLOCKS_KL] != NULL;
@@ -331,7 +337,7 @@ static void *write_span(void *arg)
     /* the numbers: into the sums themselves, from the start of this
        range's (each is written at or before where it is read; the ranges
        are moved down to their first entries after), or into A's */
-    double *w = sum ? sum + 36 * bl->bp[sp->c0] : (double *)sp->A->x + sp->k0;
+    double *w = sum ? sum + sum_base(bl, sp->c0) : (double *)sp->A->x + sp->k0;
     double mass[36];                           /* M: body j's block */
     for (long j = sp->c0; j < sp->c1; j++) {
         if (diag)
@@ -340,7 +346,7 @@ static void *write_span(void *arg)
             Ap[6 * j + c] = k;
             for (SuiteSparse_long t = diag ? bl->bp[j + 1] - 1 : bl->bp[j]; t < bl->bp[j + 1]; t++) {
                 unsigned bits = column_bits(bl->mask[t], c);
-                const double *S = sum ? sum_at(bl, sum, t, (int)j) + c * sum_stride(bl, (int)j) : NULL;
+                const double *S = sum ? sum_col(bl, sum, t, j, c) : NULL;
                 for (int r = 0; r < 6; r++)
                     if (bits >> r & 1) {
                         Ai[k++] = 6L * bl->row[t] + r;
@@ -377,10 +383,10 @@ cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc)
     double *sum = bl->sum[which];
     if (sum) {                          /* the sums are A's numbers now */
         for (int k = 1; k < nt; k++)    /* each range down to its first entry, in order */
-            memmove(sum + sp[k].k0, sum + 36 * bl->bp[sp[k].c0],
+            memmove(sum + sp[k].k0, sum + sum_base(bl, sp[k].c0),
                     (size_t)((k + 1 < nt ? sp[k + 1].k0 : nz) - sp[k].k0) * sizeof *sum);
         int ok;
-        double *x = SuiteSparse_realloc((size_t)nz, 36 * (size_t)bl->bp[bl->nb] + 1, sizeof *sum, sum, &ok);
+        double *x = SuiteSparse_realloc((size_t)nz, sum_size(bl) + 1, sizeof *sum, sum, &ok);
         SuiteSparse_free(A->x);         /* CHOLMOD's, never written */
         A->x = x;                       /* the sums' block itself when it could not shrink */
         bl->sum[which] = NULL;

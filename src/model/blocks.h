@@ -26,8 +26,9 @@ typedef struct mrb_blocks {
     int *row;                   /* the row block (body) of each block */
     uint64_t *mask;             /* the entries each block stores */
     double *sum[MRB_BLOCKS_NMAT];   /* MRB_BLOCKS_K, _C, _KL: the sums of the elements'
-                                   blocks, 36 a block, each column block's in the
-                                   order of its columns (blocks.c, sum_at), from
+                                   blocks, 36 a block (21 on the diagonal), each
+                                   column block's in the order of its columns
+                                   (blocks.c, sum_col), from
                                    SuiteSparse's allocator: they become the matrix's
                                    numbers.  NULL when no element has that matrix
                                    (C of an undamped model, KL without loss) or once
