@@ -9,13 +9,10 @@
 #include "model/model.h"
 #include "model/blocks.h"
 #include "base/sparse.h"
-#include "base/util.h"
 
 #include <math.h>
 
 #include <cholmod.h>
-#include <pthread.h>
-#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -185,49 +182,6 @@ static void rayleigh(mrb_system *sys, double alpha, double beta)
     }
 }
 
-/* SuiteSparse's allocations through the C library's, with huge-page advice
- * on the big ones (mrb_huge_advice): the factors, permuted copies and
- * workspaces of a large model are written once from fresh memory, and a
- * page fault for 2 MiB instead of 4 KiB makes the static solve of the
- * 10^5-prism chain under gravity a fifth faster (the 12 modes of the 10^5
- * chain take the same time either way).  Set once, and only while
- * SuiteSparse still has the C library's functions, so a program that gave
- * it its own keeps them; every block is still the C library's, freed by
- * free(). */
-static void *ss_malloc(size_t n)
-{
-    void *p = malloc(n);
-    if (p)
-        mrb_huge_advice(p, n);
-    return p;
-}
-
-static void *ss_calloc(size_t n, size_t size)
-{
-    void *p = calloc(n, size);
-    if (p && size && n <= SIZE_MAX / size)
-        mrb_huge_advice(p, n * size);
-    return p;
-}
-
-static void *ss_realloc(void *q, size_t n)
-{
-    void *p = realloc(q, n);
-    if (p)
-        mrb_huge_advice(p, n);
-    return p;
-}
-
-static void ss_hooks(void)
-{
-    if (SuiteSparse_config.malloc_func == malloc && SuiteSparse_config.calloc_func == calloc &&
-        SuiteSparse_config.realloc_func == realloc && SuiteSparse_config.free_func == free) {
-        SuiteSparse_config.malloc_func = ss_malloc;
-        SuiteSparse_config.calloc_func = ss_calloc;
-        SuiteSparse_config.realloc_func = ss_realloc;
-    }
-}
-
 int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
 {
     memset(sys, 0, sizeof *sys);
@@ -239,8 +193,6 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
         return -1;
     }
     cholmod_common *cc = sys->cc;
-    static pthread_once_t once = PTHREAD_ONCE_INIT;
-    pthread_once(&once, ss_hooks);
     cholmod_l_start(cc);
     cc->print = 0;
     /* one pattern for all four, each element block made once and summed on it */
