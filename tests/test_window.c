@@ -661,5 +661,10 @@ int main(void)
     test_base_shock();
     test_preloaded(PRISMS(300, "gravity 9.81 m/s^2\n" SHOCK, "0.3 s"), "chain of 300 under gravity");
     test_preloaded(PRISMS(300, "gravity 9.81 m/s^2\n" BALLS SHOCK, "0.3 s"), "the same with ball joints");
+    /* a constant base acceleration and a step at 0 on a far prism are
+       balanced by the static state too: they seed nothing */
+    test_preloaded(PRISMS(300, "gravity 9.81 m/s^2\nbase { acceleration (0, 0.5 gn, 0) }\n"
+                               "load pre { on p[150]; force (0, 0, -1 kN) * step(start = 0) }\n" SHOCK, "0.3 s"),
+                   "under gravity, a constant base acceleration and a step at 0");
     return check_done("test_window");
 }

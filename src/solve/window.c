@@ -205,6 +205,12 @@ static void set_window(mrb_window *w)
     }
 }
 
+/* Does f keep its value at t = 0 (from the right) for every t > 0? */
+static int tfunc_steady(const mrb_tfunc *f)
+{
+    return f->kind == MRB_TF_CONST || (f->kind == MRB_TF_STEP && f->start <= 0);
+}
+
 /* The static state qs that the window's motion is measured from: a copy,
  * and each shape's scalar at t = 0 (the loads mrb_tbase_initial's static
  * solve balanced, from the right of 0 with gravity), and which shapes
@@ -216,17 +222,21 @@ static int set_reference(mrb_window *w, const double *qs)
         return -1;
     memcpy(w->qref, qs, (size_t)w->nsys * sizeof *qs);
     double ag[3];
-    int base = mrb_base_accel(w->m, 0, 1, ag);
+    int base = mrb_base_accel(w->m, 0, 1, ag), base_steady = 1;
+    for (int k = 0; k < w->m->nbase; k++)
+        base_steady &= tfunc_steady(&w->m->base_term[k].f);
     for (int k = 0; k < w->nshape; k++) {
         mrb_wshape *sh = &w->shape[k];
         if (sh->tm) {
             sh->sref = mrb_tfunc_eval(&sh->tm->f, 0);
-            sh->steady = sh->tm->f.kind == MRB_TF_CONST;
+            sh->steady = tfunc_steady(&sh->tm->f);
         } else if (sh->axis < 0) {
             sh->sref = 1;
             sh->steady = 1;
-        } else
+        } else {
             sh->sref = base ? ag[sh->axis] : 0;
+            sh->steady = base_steady;
+        }
     }
     return 0;
 }

@@ -21,7 +21,9 @@ typedef struct mrb_wshape {
     const mrb_term *tm;              /* a load term, or NULL */
     int axis;                        /* -1 gravity, 0..2 a base axis (tm NULL) */
     double sref;                     /* s_k(0) of the static state, 0 without one */
-    int steady;                      /* s_k(t) = sref at every t: loads nothing, seeds nothing */
+    int steady;                      /* s_k(t) = sref at every t > 0 (gravity, a constant or a
+                                        step at 0, from a static state): loads nothing,
+                                        seeds nothing */
     long nnz, *i;                    /* the shape: system DOFs and values */
     double *x;
     long wnnz, *wi;                  /* restricted to the window: window positions */
