@@ -6,6 +6,10 @@
 # failed before its fix.
 set -u
 MRB=${MRB:-./mrb}
+# AddressSanitizer maps terabytes of shadow memory: no ulimit -v test can
+# pass under it ('configure --enable-asan' exports MRB_ASAN=yes to the tests)
+asan=no
+if [ "${MRB_ASAN:-no}" = yes ] || [ -n "${ASAN_OPTIONS:-}" ]; then asan=yes; fi
 top_srcdir=${top_srcdir:-.}
 . "$top_srcdir/tests/lib.sh"
 cd "$tmp" || exit 1
@@ -220,7 +224,7 @@ mount m { connect ground to a at a.center; stiffness (1e4, 2e4, 3e4) N/m; rotati
 load f { on a; force (1 N, 0, 0) * step(0) }
 analysis transient { end 300 s; step 1 ms; method modal; modes 6 }
 EOM
-if [ -z "${ASAN_OPTIONS:-}" ]; then
+if [ "$asan" = no ]; then
     (ulimit -v 2000000; exec "$MRB" -q --no-plot run longmodal.mrb -o longm) >out 2>err
     got=$?
     [ "$got" -eq 0 ] && ok || { bad "a 6-DOF modal transient of 3e5 rows in 2 GB: exit $got"; tail -3 err; }
@@ -254,7 +258,7 @@ expect 3 "/dev/zero as -P" -- timeout 10 "$MRB" check -P /dev/zero m.mrb
 cat > huge.mrb <<'EOM'
 for i in 1..1000000 { body car[i] { mass 1 kg; inertia (1, 1, 1) kg*m^2; at (i, 0, 0) } }
 EOM
-if [ -n "${ASAN_OPTIONS:-}" ]; then
+if [ "$asan" = yes ]; then
     echo "security.sh: under AddressSanitizer, which maps terabytes of shadow memory, the memory limits are not tested"
 else
     (ulimit -v 400000; exec "$MRB" check huge.mrb) >out 2>err
@@ -270,7 +274,7 @@ fi
 awk 'BEGIN { row = "1"; for (k = 1; k < 20000; k++) row = row ",1"; s = "(" row ")"
              for (d = 1; d < 30; d++) s = "(" s "," row ")"
              print "body b { mass 1; inertia (1, 1, 1) }"; print "for i in 1..3 { let x = " s " }" }' > nested.mrb
-if [ -z "${ASAN_OPTIONS:-}" ]; then
+if [ "$asan" = no ]; then
     (ulimit -v 600000; exec "$MRB" check nested.mrb) >out 2>err
     got=$?
     [ "$got" -eq 0 ] && ok || { bad "a nested vector in a loop: exit $got, want 0 within 600 MB"; tail -3 err; }
