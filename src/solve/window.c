@@ -120,8 +120,11 @@ static int bfs_levels(mrb_window *w, const cholmod_sparse *const *A, int na)
         use[k] = k == 0 || !mrb_pattern_holds(A[0], A[k]);
         nz += use[k] ? 2 * (size_t)((const SuiteSparse_long *)A[k]->p)[A[k]->ncol] : 0;
     }
-    long *start = calloc((size_t)n + 1, sizeof *start), *adj = malloc((nz ? nz : 1) * sizeof *adj),
-         *queue = malloc((size_t)(n ? n : 1) * sizeof *queue);
+    /* the neighbours as 4-byte DOF numbers (mrb_window_init makes a window
+       of more than INT_MAX DOFs whole), half the memory of a million
+       bodies' 4 x 10^7 entries */
+    long *start = calloc((size_t)n + 1, sizeof *start);
+    int *adj = malloc((nz ? nz : 1) * sizeof *adj), *queue = malloc((size_t)(n ? n : 1) * sizeof *queue);
     int rc = -1;
     if (!start || !adj || !queue)
         goto done;
@@ -137,8 +140,8 @@ static int bfs_levels(mrb_window *w, const cholmod_sparse *const *A, int na)
                         start[r + 1]++;
                         start[j + 1]++;
                     } else {
-                        adj[start[r]++] = j;
-                        adj[start[j]++] = r;
+                        adj[start[r]++] = (int)j;
+                        adj[start[j]++] = (int)r;
                     }
                 }
         }
@@ -154,7 +157,7 @@ static int bfs_levels(mrb_window *w, const cholmod_sparse *const *A, int na)
     long head = 0, tail = 0;
     for (long j = 0; j < n; j++)
         if (w->level[j] == 0)
-            queue[tail++] = j;
+            queue[tail++] = (int)j;
     w->maxlevel = 0;
     while (head < tail) {
         long j = queue[head++];
@@ -163,7 +166,7 @@ static int bfs_levels(mrb_window *w, const cholmod_sparse *const *A, int na)
             if (w->level[r] == INT_MAX) {
                 w->level[r] = w->level[j] + 1;
                 w->maxlevel = w->level[r];
-                queue[tail++] = r;
+                queue[tail++] = (int)r;
             }
         }
     }
@@ -264,7 +267,7 @@ int mrb_window_init(mrb_window *w, const mrb_model *m, const mrb_system *sys, co
             w->level[w->shape[k].i[e]] = 0;
     for (long j = 0; j < n; j++)
         nseed += w->level[j] == 0;
-    w->whole = !enabled || nseed == 0 || 2 * nseed > n;    /* a load on most DOFs: no BFS */
+    w->whole = !enabled || nseed == 0 || 2 * nseed > n || n > INT_MAX;   /* a load on most DOFs: no BFS */
     w->depth = FIRST_DEPTH;
     if (!w->whole && (na > MRB_WINDOW_MAX || bfs_levels(w, A, na)))
         goto done;
