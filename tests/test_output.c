@@ -4,7 +4,8 @@
  * characters on a terminal (issue 17, item 1); the torque-roll report's
  * choice of the mode most like a roll about the TRA; and the flat API of
  * flat.c, its handle, matrices, modes, rows and messages (under ASan, with
- * no leak); and mrb_fmt_g against glibc's printf, which rounds exactly. */
+ * no leak); mrb_fmt_g against glibc's printf, which rounds exactly; and
+ * mrb_csv_rows, whose rows formatted on threads must be one thread's text. */
 #include "config.h"
 #include "mrb.h"
 #include "mrb_handle.h"
@@ -212,9 +213,52 @@ static void test_fmt_g(void)
     TRUE("mrb_fmt_g writes what printf's %.*g writes", bad == 0);
 }
 
+/* mrb_csv_rows: a table's rows formatted in chunks on threads and written
+ * in order must be the text one thread writes, whatever the number of
+ * threads and wherever the last chunk ends. */
+static void csv_row(FILE *f, long i, void *user)
+{
+    const double *scale = user;
+    fprintf(f, "r%ld", i);
+    mrb_csv_g(f, *scale * (double)i * (double)i, 12);
+    fputc('\n', f);
+}
+
+static char *rows_text(long n, const char *threads)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    double scale = 0.37;
+    setenv("MRB_THREADS", threads, 1);
+    FILE *f = open_memstream(&buf, &len);
+    int rc = mrb_csv_rows(f, n, csv_row, &scale);
+    fclose(f);
+    unsetenv("MRB_THREADS");
+    TRUE("csv rows: written", rc == 0);
+    return buf;
+}
+
+static void test_csv_rows(void)
+{
+    static const long sizes[] = {0, 1, 5000, 32768, 100003, 262144};
+    for (size_t k = 0; k < sizeof sizes / sizeof *sizes; k++) {
+        char *one = rows_text(sizes[k], "1");
+        for (int t = 2; t <= 5; t += 3) {
+            char th[4];
+            snprintf(th, sizeof th, "%d", t);
+            char *many = rows_text(sizes[k], th), label[120];
+            snprintf(label, sizeof label, "csv rows: %ld rows on %d threads are those of one", sizes[k], t);
+            TRUE(label, !strcmp(one, many));
+            free(many);
+        }
+        free(one);
+    }
+}
+
 int main(void)
 {
     test_fmt_g();
+    test_csv_rows();
     test_tra_choice();
     test_flat();
     /* CSV (RFC 4180; OWASP's advice on formula injection) */

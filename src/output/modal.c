@@ -74,6 +74,46 @@ static int report_torque_roll(FILE *f, const mrb_model *m, const mrb_analysis *a
     return rc;
 }
 
+/* A row of modal_strain.csv: element e's share of each mode's strain
+ * energy, se (ne x nm, a mode a column). */
+typedef struct strain_rows {
+    const mrb_model *m;
+    const double *se;
+    int ne, nm;
+} strain_rows;
+
+static void strain_row(FILE *f, long e, void *user)
+{
+    const strain_rows *s = user;
+    int i;
+    const mrb_element_ops *op = mrb_element_at(s->m, (int)e, &i);
+    mrb_csv_field(f, op->name(s->m, i));
+    fprintf(f, ",%s", op->kind);
+    for (int k = 0; k < s->nm; k++)
+        mrb_csv_g(f, s->se[(size_t)k * (size_t)s->ne + (size_t)e], 10);
+    fputc('\n', f);
+}
+
+/* A row of modal_shapes.csv or modal_energy.csv: DOF i's label, unit and
+ * value in each mode, src (n x nmodes, a mode a column). */
+typedef struct mode_rows {
+    const mrb_model *m;
+    const double *src;
+    long n;
+    int nmodes, shapes;
+} mode_rows;
+
+static void mode_row(FILE *f, long i, void *user)
+{
+    const mode_rows *r = user;
+    char lab[300];
+    mrb_csv_field(f, mrb_dof_label(r->m, i, lab, sizeof lab));
+    fprintf(f, ",%s", r->shapes ? unit_of[i % 6] : "%");
+    for (int k = 0; k < r->nmodes; k++)
+        mrb_csv_g(f, r->src[(size_t)k * (size_t)r->n + (size_t)i], 12);
+    fputc('\n', f);
+}
+
 /* The strain energy of every element in every mode: a table (up to 40
  * elements) and modal_strain.csv. */
 static int strain_energy(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,
@@ -118,16 +158,7 @@ static int strain_energy(FILE *f, const mrb_model *m, const mrb_system *sys, con
             for (int k = 0; k < nm; k++)
                 fprintf(o.f, ",mode %d [%%]", k + 1);
             fprintf(o.f, "\n");
-            for (int e = 0; e < ne; e++) {
-                int i;
-                const mrb_element_ops *op = mrb_element_at(m, e, &i);
-                mrb_csv_field(o.f, op->name(m, i));
-                fprintf(o.f, ",%s", op->kind);
-                for (int k = 0; k < nm; k++)
-                    mrb_csv_g(o.f, se[(size_t)k * (size_t)ne + e], 10);
-                fprintf(o.f, "\n");
-            }
-            rc = mrb_out_commit(&o, d);
+            rc = mrb_out_rows(&o, path, ne, strain_row, &(strain_rows){m, se, ne, nm}, d);
         }
         free(path);
     }
@@ -224,21 +255,15 @@ int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mr
                     for (int k = 0; k < r.nmodes; k++)
                         fprintf(o.f, "%d,%.12g,%.12g,%d\n", k + 1, r.freq[k], 2 * M_PI * r.freq[k],
                                 r.lambda[k] == 0);
+                    rc = mrb_out_commit(&o, d);
                 } else {
-                    const double *src = w == 1 ? r.phi : r.energy;
                     fprintf(o.f, "dof,unit");
                     for (int k = 0; k < r.nmodes; k++)
                         fprintf(o.f, ",mode %d", k + 1);
                     fprintf(o.f, "\n");
-                    for (long i = 0; i < n; i++) {
-                        mrb_csv_field(o.f, mrb_dof_label(m, i, lab, sizeof lab));
-                        fprintf(o.f, ",%s", w == 1 ? unit_of[i % 6] : "%");
-                        for (int k = 0; k < r.nmodes; k++)
-                            mrb_csv_g(o.f, src[(size_t)k * (size_t)n + i], 12);
-                        fprintf(o.f, "\n");
-                    }
+                    rc = mrb_out_rows(&o, path, n, mode_row, &(mode_rows){m, w == 1 ? r.phi : r.energy, n,
+                                                                           r.nmodes, w == 1}, d);
                 }
-                rc = mrb_out_commit(&o, d);
             }
             free(path);
         }

@@ -15,6 +15,7 @@
 #include <sys/stat.h>
 #include <ctype.h>
 #include <dirent.h>
+#include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -153,6 +154,82 @@ void mrb_csv_g(FILE *f, double x, int prec)
     buf[0] = ',';
     int n = mrb_fmt_g(buf + 1, x, prec);
     fwrite(buf, 1, (size_t)n + 1, f);
+}
+
+/* Rows a chunk, and the rows from which a table is worth threads. */
+#define ROWS_CHUNK 8192
+#define ROWS_PARALLEL (4 * ROWS_CHUNK)
+
+typedef struct rows_job {
+    long i0, i1;
+    void (*row)(FILE *, long, void *);
+    void *user;
+    char *buf;
+    size_t len;
+    int failed;
+} rows_job;
+
+static void *rows_chunk(void *arg)
+{
+    rows_job *j = arg;
+    FILE *m = open_memstream(&j->buf, &j->len);
+    if (!m) {
+        j->failed = 1;
+        return NULL;
+    }
+    for (long i = j->i0; i < j->i1; i++)
+        j->row(m, i, j->user);
+    j->failed = ferror(m) != 0;
+    if (fclose(m))
+        j->failed = 1;
+    return NULL;
+}
+
+int mrb_csv_rows(FILE *f, long n, void (*row)(FILE *out, long i, void *user), void *user)
+{
+    int nt = n < ROWS_PARALLEL ? 1 : mrb_threads();
+    if (nt == 1) {
+        for (long i = 0; i < n; i++)
+            row(f, i, user);
+        return 0;
+    }
+    rows_job job[MRB_THREADS_MAX];
+    pthread_t th[MRB_THREADS_MAX];
+    int rc = 0;
+    for (long i0 = 0; i0 < n && !rc; i0 += (long)nt * ROWS_CHUNK) {
+        int started = 1, k;
+        for (k = 0; k < nt; k++) {
+            long a = i0 + (long)k * ROWS_CHUNK;
+            job[k] = (rows_job){.i0 = a < n ? a : n, .i1 = a + ROWS_CHUNK < n ? a + ROWS_CHUNK : n, .row = row,
+                                .user = user};
+        }
+        while (started < nt && !pthread_create(&th[started], NULL, rows_chunk, &job[started]))
+            started++;
+        rows_chunk(&job[0]);
+        for (k = 1; k < started; k++)
+            pthread_join(th[k], NULL);
+        for (k = started; k < nt; k++)   /* the threads that could not be had */
+            rows_chunk(&job[k]);
+        for (k = 0; k < nt; k++) {       /* in order */
+            if (job[k].failed)
+                rc = -1;
+            else if (!rc && job[k].len)
+                fwrite(job[k].buf, 1, job[k].len, f);
+            free(job[k].buf);
+        }
+    }
+    return rc;
+}
+
+int mrb_out_rows(mrb_out *o, const char *path, long n, void (*row)(FILE *out, long i, void *user), void *user,
+                 mrb_diag *d)
+{
+    if (mrb_csv_rows(o->f, n, row, user)) {
+        mrb_out_abort(o);
+        mrb_error(d, mrb_noloc, "out of memory writing %s", path);
+        return -1;
+    }
+    return mrb_out_commit(o, d);
 }
 
 char *mrb_path_join(const char *dir, const char *name)

@@ -19,6 +19,16 @@ int mrb_out_open(mrb_out *o, const char *path, mrb_diag *d);
 void mrb_csv_field(FILE *f, const char *s);
 /* ",x" with x as "%.*g" writes it (mrb_fmt_g: the same text, faster). */
 void mrb_csv_g(FILE *f, double x, int prec);
+/* Rows 0 .. n-1 of a table, each written by row(out, i, user) to the
+ * stream it is given, to f in order.  A long table's rows are formatted
+ * in chunks on MRB_THREADS threads (mrb_threads), each into memory, so row
+ * must only read what it shares.  0, or -1 out of memory (reported by the
+ * caller). */
+int mrb_csv_rows(FILE *f, long n, void (*row)(FILE *out, long i, void *user), void *user);
+/* The rows of mrb_csv_rows into the open o, then o committed: 0, or -1
+ * with o aborted and the failure reported (path names the file). */
+int mrb_out_rows(mrb_out *o, const char *path, long n, void (*row)(FILE *out, long i, void *user), void *user,
+                 mrb_diag *d);
 
 /* The same for dir/name. */
 int mrb_out_open_in(mrb_out *o, const char *dir, const char *name, mrb_diag *d);

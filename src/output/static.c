@@ -10,6 +10,35 @@
 
 /* What each joint passes to its second body (force, and moment about its
  * point, global axes) and each constraint's multiplier. */
+/* A row of static.csv (body b's six coordinates) and of static_mounts.csv
+ * (element k's deflection along its axes and its force), for
+ * mrb_csv_rows: the same text as "%.12g" (mrb_csv_g). */
+typedef struct static_rows {
+    const mrb_model *m;
+    const mrb_static_result *r;
+} static_rows;
+
+static void body_row(FILE *f, long b, void *user)
+{
+    const static_rows *s = user;
+    mrb_csv_field(f, s->m->body[b].name);
+    for (int j = 0; j < 6; j++)
+        mrb_csv_g(f, s->r->q[6 * b + j], 12);
+    fputc('\n', f);
+}
+
+static void mount_row(FILE *f, long k, void *user)
+{
+    const static_rows *s = user;
+    int i;
+    mrb_csv_field(f, mrb_element_at(s->m, (int)k, &i)->name(s->m, i));
+    for (int j = 0; j < 3; j++)
+        mrb_csv_g(f, s->r->defl[3 * k + j], 12);
+    for (int j = 0; j < 3; j++)
+        mrb_csv_g(f, s->r->force[3 * k + j], 12);
+    fputc('\n', f);
+}
+
 static int write_reactions(FILE *f, const mrb_model *m, const mrb_static_result *r, const mrb_analysis *a, int show,
                            const char *dir, mrb_diag *d)
 {
@@ -67,13 +96,7 @@ int mrb_write_static(FILE *f, const mrb_model *m, const mrb_static_result *r, co
         mrb_out o;
         if (!(rc = mrb_out_open(&o, path, d))) {
             fprintf(o.f, "body,x [m],y [m],z [m],alpha [rad],beta [rad],gamma [rad]\n");
-            for (int b = 0; b < m->nbody; b++) {
-                const double *v = q + 6L * b;
-                mrb_csv_field(o.f, m->body[b].name);
-                fprintf(o.f, ",%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", v[0], v[1], v[2], v[3],
-                        v[4], v[5]);
-            }
-            rc = mrb_out_commit(&o, d);
+            rc = mrb_out_rows(&o, path, m->nbody, body_row, &(static_rows){m, r}, d);
         }
         free(path);
     }
@@ -85,20 +108,15 @@ int mrb_write_static(FILE *f, const mrb_model *m, const mrb_static_result *r, co
     if (show && r->nmount)
         fprintf(f, "\n  %-16s %12s %12s %12s %12s %12s %12s\n", "mount", "dP [mm]", "dQ [mm]", "dR [mm]", "FP [N]",
                 "FQ [N]", "FR [N]");
-    for (int k = 0; k < r->nmount; k++) {
+    for (int k = 0; show && k < r->nmount; k++) {
         const double *loc = r->defl + 3 * k, *F = r->force + 3 * k;
         int i;
         const char *name = mrb_element_at(m, k, &i)->name(m, i);
-        if (show)
-            fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", name, mrb_nz(1e3 * loc[0]),
-                    mrb_nz(1e3 * loc[1]), mrb_nz(1e3 * loc[2]), mrb_nz(F[0]), mrb_nz(F[1]), mrb_nz(F[2]));
-        if (!rc && path) {
-            mrb_csv_field(o.f, name);
-            fprintf(o.f, ",%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", loc[0], loc[1], loc[2], F[0], F[1], F[2]);
-        }
+        fprintf(f, "  %-16s %12.6g %12.6g %12.6g %12.6g %12.6g %12.6g\n", name, mrb_nz(1e3 * loc[0]),
+                mrb_nz(1e3 * loc[1]), mrb_nz(1e3 * loc[2]), mrb_nz(F[0]), mrb_nz(F[1]), mrb_nz(F[2]));
     }
     if (!rc && path)
-        rc = mrb_out_commit(&o, d);
+        rc = mrb_out_rows(&o, path, r->nmount, mount_row, &(static_rows){m, r}, d);
     free(path);
     if (!rc && r->nconstraint)
         rc = write_reactions(f, m, r, a, show, dir, d);
