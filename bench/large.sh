@@ -7,7 +7,8 @@
 #      by load-dependent Ritz vectors (method ritz);
 #   3. the same row by modal superposition of the 40 lowest modes (method
 #      modal), which are all rocking and miss the vertical shock: mrb warns;
-#   4. the chain's buff at its first car by direct integration (IDA), 0.3 s.
+#   4. the chain's buff at its first car by the direct method (IDA or the
+#      exponential integrator, whichever the automatic choice takes), 0.3 s.
 #
 #   bench/large.sh            N = 100000
 #   BENCH_N=10000 bench/large.sh
@@ -54,4 +55,4 @@ run() {  # run LABEL GREP ARGS...
 run "modal, chain.mrb, 24 lowest modes" "Lanczos" modal -D N="$N" "$here/../models/chain.mrb"
 run "floor shock on the row, method ritz" "superposition" transient -D N="$N" "$tmp/row.mrb"
 run "floor shock on the row, method modal, 40 modes" "warning|superposition" transient -D N="$N" -D how=1 "$tmp/row.mrb"
-run "buff on chain.mrb, method direct, 0.3 s" "IDA" transient -D N="$N" "$tmp/chain.mrb"
+run "buff on chain.mrb, direct method, 0.3 s" "^  (IDA|exponential)" transient -D N="$N" "$tmp/chain.mrb"
