@@ -66,6 +66,21 @@ static int digits(double ax, int prec, int *e, uint64_t *q)
     return 0;
 }
 
+/* digits() rounds by adding 2^63, which works only where long double has
+ * exactly 64 bits of significand (x87) and the arithmetic really has them:
+ * not on the 106- or 113-bit long doubles of other machines, nor under
+ * valgrind, which computes x87 arithmetic in double.  Elsewhere printf
+ * writes the digits. */
+static int x87_extended(void)
+{
+#if LDBL_MANT_DIG == 64
+    volatile long double one = 1;
+    return one + 0x1p-63L != one;
+#else
+    return 0;
+#endif
+}
+
 int mrb_fmt_g(char *buf, double x, int prec)
 {
     if (prec < 1)
@@ -73,7 +88,7 @@ int mrb_fmt_g(char *buf, double x, int prec)
     double ax = fabs(x);
     if (x == 0)
         return (int)(stpcpy(buf, signbit(x) ? "-0" : "0") - buf);
-    if (prec > 17 || LDBL_MANT_DIG < 64 || !(ax >= 1e-290 && ax <= 1e290))
+    if (prec > 17 || !x87_extended() || !(ax >= 1e-290 && ax <= 1e290))
         return snprintf(buf, MRB_FMT_G_SIZE, "%.*g", prec, x);
     int e = (int)floor((ilogb(ax) + 1) * 0.30102999566398120);  /* floor(log10 ax) or one above; digits() steps */
     uint64_t q;

@@ -156,8 +156,11 @@ void mrb_csv_g(FILE *f, double x, int prec)
     fwrite(buf, 1, (size_t)n + 1, f);
 }
 
-/* Rows a chunk, and the rows from which a table is worth threads. */
+/* Rows a chunk: about ROWS_BYTES of text (the first row's length tells),
+ * at most ROWS_CHUNK; and the rows from which a table is worth threads. */
 #define ROWS_CHUNK 8192
+#define ROWS_MIN 64
+#define ROWS_BYTES ((size_t)1 << 20)
 #define ROWS_PARALLEL (4 * ROWS_CHUNK)
 
 typedef struct rows_job {
@@ -195,13 +198,24 @@ int mrb_csv_rows(FILE *f, long n, void (*row)(FILE *out, long i, void *user), vo
     }
     rows_job job[MRB_THREADS_MAX];
     pthread_t th[MRB_THREADS_MAX];
+    /* the chunk's rows from the first row's text, so that a wide table
+       (hundreds of modes) holds a few MB at a time, not 8192 rows a thread */
+    rows_job first = {.i0 = 0, .i1 = 1, .row = row, .user = user};
+    rows_chunk(&first);
+    if (first.failed) {
+        free(first.buf);
+        return -1;
+    }
+    long chunk = (long)(ROWS_BYTES / (first.len + 1));
+    chunk = chunk < ROWS_MIN ? ROWS_MIN : chunk > ROWS_CHUNK ? ROWS_CHUNK : chunk;
+    fwrite(first.buf, 1, first.len, f);
+    free(first.buf);
     int rc = 0;
-    for (long i0 = 0; i0 < n && !rc; i0 += (long)nt * ROWS_CHUNK) {
+    for (long i0 = 1; i0 < n && !rc; i0 += (long)nt * chunk) {
         int started = 1, k;
         for (k = 0; k < nt; k++) {
-            long a = i0 + (long)k * ROWS_CHUNK;
-            job[k] = (rows_job){.i0 = a < n ? a : n, .i1 = a + ROWS_CHUNK < n ? a + ROWS_CHUNK : n, .row = row,
-                                .user = user};
+            long a = i0 + (long)k * chunk;
+            job[k] = (rows_job){.i0 = a < n ? a : n, .i1 = a + chunk < n ? a + chunk : n, .row = row, .user = user};
         }
         while (started < nt && !pthread_create(&th[started], NULL, rows_chunk, &job[started]))
             started++;
