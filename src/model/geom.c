@@ -98,12 +98,8 @@ double mrb_cylinder(double r, double len, double rho, double *mass, double c[3],
  * of the product. */
 static void op1(const double k[9], const double r[3], double out[9])
 {
-    for (int i = 0; i < 3; i++) {
-        const double *ki = k + 3 * i;
-        out[3 * i] = r[1] * ki[2] - r[2] * ki[1];
-        out[3 * i + 1] = r[2] * ki[0] - r[0] * ki[2];
-        out[3 * i + 2] = r[0] * ki[1] - r[1] * ki[0];
-    }
+    for (int i = 0; i < 3; i++)
+        mrb_cross(r, k + 3 * i, out + 3 * i);
 }
 
 static void op2(const double k[9], const double r[3], double out[9])
