@@ -156,6 +156,12 @@ void mrb_csv_g(FILE *f, double x, int prec)
     fwrite(buf, 1, (size_t)n + 1, f);
 }
 
+void mrb_csv_gs(FILE *f, const double *x, int n, int prec)
+{
+    for (int k = 0; k < n; k++)
+        mrb_csv_g(f, x[k], prec);
+}
+
 /* Rows a chunk: about ROWS_BYTES of text (the first row's length tells),
  * at most ROWS_CHUNK; and the rows from which a table is worth threads. */
 #define ROWS_CHUNK 8192

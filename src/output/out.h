@@ -19,6 +19,8 @@ int mrb_out_open(mrb_out *o, const char *path, mrb_diag *d);
 void mrb_csv_field(FILE *f, const char *s);
 /* ",x" with x as "%.*g" writes it (mrb_fmt_g: the same text, faster). */
 void mrb_csv_g(FILE *f, double x, int prec);
+/* The same for x[0 .. n-1]. */
+void mrb_csv_gs(FILE *f, const double *x, int n, int prec);
 /* Rows 0 .. n-1 of a table, each written by row(out, i, user) to the
  * stream it is given, to f in order.  A long table's rows are formatted
  * in chunks on MRB_THREADS threads (mrb_threads), each into memory, so row

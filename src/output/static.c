@@ -8,8 +8,6 @@
 
 #include <stdlib.h>
 
-/* What each joint passes to its second body (force, and moment about its
- * point, global axes) and each constraint's multiplier. */
 /* A row of static.csv (body b's six coordinates) and of static_mounts.csv
  * (element k's deflection along its axes and its force), for
  * mrb_csv_rows: the same text as "%.12g" (mrb_csv_g). */
@@ -22,8 +20,7 @@ static void body_row(FILE *f, long b, void *user)
 {
     const static_rows *s = user;
     mrb_csv_field(f, s->m->body[b].name);
-    for (int j = 0; j < 6; j++)
-        mrb_csv_g(f, s->r->q[6 * b + j], 12);
+    mrb_csv_gs(f, s->r->q + 6 * b, 6, 12);
     fputc('\n', f);
 }
 
@@ -32,13 +29,13 @@ static void mount_row(FILE *f, long k, void *user)
     const static_rows *s = user;
     int i;
     mrb_csv_field(f, mrb_element_at(s->m, (int)k, &i)->name(s->m, i));
-    for (int j = 0; j < 3; j++)
-        mrb_csv_g(f, s->r->defl[3 * k + j], 12);
-    for (int j = 0; j < 3; j++)
-        mrb_csv_g(f, s->r->force[3 * k + j], 12);
+    mrb_csv_gs(f, s->r->defl + 3 * k, 3, 12);
+    mrb_csv_gs(f, s->r->force + 3 * k, 3, 12);
     fputc('\n', f);
 }
 
+/* What each joint passes to its second body (force, and moment about its
+ * point, global axes) and each constraint's multiplier. */
 static int write_reactions(FILE *f, const mrb_model *m, const mrb_static_result *r, const mrb_analysis *a, int show,
                            const char *dir, mrb_diag *d)
 {

@@ -502,8 +502,7 @@ static void peak_row(FILE *f, long b, void *user)
 {
     const peak_rows *p = user;
     mrb_csv_field(f, p->m->body[b].name);
-    for (int k = 0; k < 12; k++)
-        mrb_csv_g(f, p->bp[12 * b + k], 10);
+    mrb_csv_gs(f, p->bp + 12 * b, 12, 10);
     fputc('\n', f);
 }
 
