@@ -375,7 +375,8 @@ cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc)
         return NULL;
     mrb_huge_advice(A->p, (n + 1) * sizeof(SuiteSparse_long));
     mrb_huge_advice(A->i, (size_t)nz * sizeof(SuiteSparse_long));
-    mrb_huge_advice(A->x, (size_t)nz * sizeof(double));
+    if (!bl->sum[which])                /* else its numbers are the sums' block (below) */
+        mrb_huge_advice(A->x, (size_t)nz * sizeof(double));
     for (int k = 0; k < nt; k++)
         sp[k].A = A;
     run(write_span, sp, nt);
