@@ -7,6 +7,7 @@
 #include "check.h"
 #include "fixture.h"
 #include "solve/dense.h"
+#include "base/sparse.h"
 #include "element/element.h"
 
 #include <cholmod.h>
@@ -258,6 +259,18 @@ static void test_shared_pattern(void)
         TRUE(msg, R && same_entries(got[w], R));
         cholmod_l_free_sparse(&R, sys.cc);
     }
+    /* one copy of the pattern: C and Kl hold K's arrays, and freeing one
+       of them gives back only its numbers and header (CHOLMOD's counts) */
+    TRUE("C and Kl hold K's arrays themselves, not copies",
+         sys.C->p == sys.K->p && sys.C->i == sys.K->i && sys.Kl->p == sys.K->p && sys.Kl->i == sys.K->i);
+    size_t count = sys.cc->malloc_count, inuse = sys.cc->memory_inuse, nzmax = sys.C->nzmax;
+    mrb_sparse_free_sharing(&sys.C, sys.K, sys.cc);
+    TRUE("freeing C gives back its numbers and header only",
+         !sys.C && sys.cc->malloc_count == count - 2 &&
+             sys.cc->memory_inuse == inuse - nzmax * sizeof(double) - sizeof(cholmod_sparse));
+    cholmod_sparse *R = by_triplets(m, MRB_STAMP_K, sys.cc);
+    TRUE("K is whole after C is freed", R && same_entries(sys.K, R));
+    cholmod_l_free_sparse(&R, sys.cc);
     mrb_system_free(&sys);
     mrb_model_free(&m);
     mrb_diag_free(&d);

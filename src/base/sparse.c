@@ -297,6 +297,15 @@ int mrb_sparse_finite(const cholmod_sparse *A)
     return 1;
 }
 
+void mrb_sparse_free_sharing(cholmod_sparse **A, const cholmod_sparse *owner, cholmod_common *cc)
+{
+    if (*A && owner && *A != owner && (*A)->p == owner->p) {
+        (*A)->p = NULL;
+        (*A)->i = NULL;
+    }
+    cholmod_l_free_sparse(A, cc);
+}
+
 cholmod_sparse *mrb_sparse_export(const cholmod_sparse *A, int both, cholmod_common *cc)
 {
     cholmod_sparse *B = both && A->stype ? cholmod_l_copy((cholmod_sparse *)A, 0, 1, cc)

@@ -50,5 +50,10 @@ int mrb_sparse_finite(const cholmod_sparse *A);
  * has a value), and with both triangles of a symmetric A when both; NULL
  * out of memory. */
 cholmod_sparse *mrb_sparse_export(const cholmod_sparse *A, int both, cholmod_common *cc);
+/* Free *A, which may hold owner's column pointers and row indices (the
+ * damping and loss stiffness of mrb_assemble are on K's pattern): then
+ * only its numbers and header, and owner keeps its pattern.  Call it
+ * before owner is freed. */
+void mrb_sparse_free_sharing(cholmod_sparse **A, const cholmod_sparse *owner, cholmod_common *cc);
 
 #endif

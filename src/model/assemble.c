@@ -70,7 +70,7 @@ static int modal_damping(mrb_system *sys, double zeta, mrb_diag *d)
     cholmod_sparse *C = Cm ? cholmod_l_add(*Cf, Cm, one, one, 1, 1, sys->cc) : NULL;
     cholmod_l_free_sparse(&Cm, sys->cc);
     if (C) {
-        cholmod_l_free_sparse(Cf, sys->cc);
+        mrb_sparse_free_sharing(Cf, sys->T ? sys->Kf : sys->K, sys->cc);
         *Cf = C;
     }
     if (!C || mrb_constraints_update_c(sys)) {
@@ -205,9 +205,11 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
     }
     sys->M = mrb_blocks_matrix(&bl, MRB_BLOCKS_M, cc);
     sys->K = mrb_blocks_matrix(&bl, MRB_BLOCKS_K, cc);
-    sys->C = mrb_blocks_matrix(&bl, MRB_BLOCKS_C, cc);
-    if (lossy)
-        sys->Kl = mrb_blocks_matrix(&bl, MRB_BLOCKS_KL, cc);
+    if (sys->K) {                    /* C and the loss stiffness on K's pattern: see mrb_system_free */
+        sys->C = mrb_blocks_matrix_on(&bl, MRB_BLOCKS_C, sys->K, cc);
+        if (lossy)
+            sys->Kl = mrb_blocks_matrix_on(&bl, MRB_BLOCKS_KL, sys->K, cc);
+    }
     if (!sys->M || !sys->K || !sys->C || (lossy && !sys->Kl)) {
         mrb_blocks_free(&bl);
         mrb_error(d, mrb_noloc, "out of memory assembling %ld DOFs", n);
@@ -234,15 +236,17 @@ int mrb_assemble(const mrb_model *m, mrb_system *sys, mrb_diag *d)
 void mrb_system_free(mrb_system *sys)
 {
     if (sys->cc) {
+        /* C and Kl as assembled hold K's pattern (Cf and Klf Kf's after an
+           elimination): freed first, without it */
         cholmod_l_free_sparse(&sys->M, sys->cc);
-        cholmod_l_free_sparse(&sys->C, sys->cc);
+        mrb_sparse_free_sharing(&sys->C, sys->K, sys->cc);
+        mrb_sparse_free_sharing(&sys->Kl, sys->K, sys->cc);
         cholmod_l_free_sparse(&sys->K, sys->cc);
-        cholmod_l_free_sparse(&sys->Kl, sys->cc);
         cholmod_l_free_sparse(&sys->T, sys->cc);
         cholmod_l_free_sparse(&sys->Mf, sys->cc);
-        cholmod_l_free_sparse(&sys->Cf, sys->cc);
+        mrb_sparse_free_sharing(&sys->Cf, sys->Kf, sys->cc);
+        mrb_sparse_free_sharing(&sys->Klf, sys->Kf, sys->cc);
         cholmod_l_free_sparse(&sys->Kf, sys->cc);
-        cholmod_l_free_sparse(&sys->Klf, sys->cc);
         for (int k = 0; sys->S && k < sys->nvar; k++)
             cholmod_l_free_sparse(&sys->S[k], sys->cc);
         cholmod_l_finish(sys->cc);

@@ -206,6 +206,7 @@ typedef struct span {
     cholmod_sparse *A;
     SuiteSparse_long k0;
     int which;
+    int pattern;             /* write A's p and i too (not when they are K's) */
 } span;
 
 /* Below this many blocks one thread does it all. */
@@ -332,7 +333,7 @@ static void *write_span(void *arg)
     const span *sp = arg;
     const mrb_blocks *bl = sp->bl;
     int diag = sp->which == MRB_BLOCKS_M;
-    SuiteSparse_long *Ap = sp->A->p, *Ai = sp->A->i, k = sp->k0;
+    SuiteSparse_long *Ap = sp->pattern ? sp->A->p : NULL, *Ai = sp->pattern ? sp->A->i : NULL, k = sp->k0;
     double *sum = bl->sum[sp->which];
     /* the numbers: into the sums themselves, from the start of this
        range's (each is written at or before where it is read; the ranges
@@ -343,13 +344,16 @@ static void *write_span(void *arg)
         if (diag)
             mrb_blocks_mass(&bl->m->body[j], mass);
         for (int c = 0; c < 6; c++) {
-            Ap[6 * j + c] = k;
+            if (Ap)
+                Ap[6 * j + c] = k;
             for (SuiteSparse_long t = diag ? bl->bp[j + 1] - 1 : bl->bp[j]; t < bl->bp[j + 1]; t++) {
                 unsigned bits = column_bits(bl->mask[t], c);
                 const double *S = sum ? sum_col(bl, sum, t, j, c) : NULL;
                 for (int r = 0; r < 6; r++)
                     if (bits >> r & 1) {
-                        Ai[k++] = 6L * bl->row[t] + r;
+                        if (Ai)
+                            Ai[k] = 6L * bl->row[t] + r;
+                        k++;
                         *w++ = diag ? mass[6 * r + c] : S ? S[r] : 0;
                     }
             }
@@ -358,29 +362,52 @@ static void *write_span(void *arg)
     return NULL;
 }
 
-cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc)
+/* A matrix on K's p and i, with numbers of its own for nz entries: a
+ * header and x from CHOLMOD, as cholmod_l_allocate_sparse makes them. */
+static cholmod_sparse *on_pattern(const cholmod_sparse *K, size_t nz, cholmod_common *cc)
+{
+    cholmod_sparse *A = cholmod_l_malloc(1, sizeof *A, cc);
+    if (!A)
+        return NULL;
+    *A = *K;
+    A->nz = A->z = NULL;
+    A->x = cholmod_l_malloc(nz > 0 ? nz : 1, sizeof(double), cc);
+    if (!A->x) {
+        cholmod_l_free(1, sizeof *A, A, cc);
+        return NULL;
+    }
+    return A;
+}
+
+static cholmod_sparse *blocks_matrix(mrb_blocks *bl, int which, const cholmod_sparse *K, cholmod_common *cc)
 {
     size_t n = 6 * (size_t)bl->nb;
     span sp[MRB_THREADS_MAX];
     int nt;
-    split(bl, &(span){.bl = bl, .which = which}, sp, &nt);
+    split(bl, &(span){.bl = bl, .which = which, .pattern = !K}, sp, &nt);
     SuiteSparse_long nz = 0;
     for (int k = 0; k < nt; k++) {             /* each range's first entry */
         sp[k].k0 = nz;
         for (long j = sp[k].c0; j < sp[k].c1; j++)
             nz += column_ones(bl, which, j);
     }
-    cholmod_sparse *A = cholmod_l_allocate_sparse(n, n, (size_t)nz, 1, 1, 1, CHOLMOD_REAL, cc);
+    if (K && (K->ncol != n || ((const SuiteSparse_long *)K->p)[n] != nz))
+        return NULL;                    /* not K's pattern: never so (M is not on it) */
+    cholmod_sparse *A = K ? on_pattern(K, (size_t)nz, cc)
+                          : cholmod_l_allocate_sparse(n, n, (size_t)nz, 1, 1, 1, CHOLMOD_REAL, cc);
     if (!A)
         return NULL;
-    mrb_huge_advice(A->p, (n + 1) * sizeof(SuiteSparse_long));
-    mrb_huge_advice(A->i, (size_t)nz * sizeof(SuiteSparse_long));
+    if (!K) {
+        mrb_huge_advice(A->p, (n + 1) * sizeof(SuiteSparse_long));
+        mrb_huge_advice(A->i, (size_t)nz * sizeof(SuiteSparse_long));
+    }
     if (!bl->sum[which])                /* else its numbers are the sums' block (below) */
         mrb_huge_advice(A->x, (size_t)nz * sizeof(double));
     for (int k = 0; k < nt; k++)
         sp[k].A = A;
     run(write_span, sp, nt);
-    ((SuiteSparse_long *)A->p)[n] = nz;
+    if (!K)
+        ((SuiteSparse_long *)A->p)[n] = nz;
     double *sum = bl->sum[which];
     if (sum) {                          /* the sums are A's numbers now */
         for (int k = 1; k < nt; k++)    /* each range down to its first entry, in order */
@@ -393,4 +420,14 @@ cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc)
         bl->sum[which] = NULL;
     }
     return A;
+}
+
+cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc)
+{
+    return blocks_matrix(bl, which, NULL, cc);
+}
+
+cholmod_sparse *mrb_blocks_matrix_on(mrb_blocks *bl, int which, const cholmod_sparse *K, cholmod_common *cc)
+{
+    return blocks_matrix(bl, which, K, cc);
 }

@@ -52,6 +52,10 @@ void mrb_blocks_free(mrb_blocks *bl);
  * matrix's numbers, compacted in place, so no fresh memory is written for
  * them.  NULL out of memory. */
 cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc);
+/* The same for C or the loss stiffness on K's pattern: only the numbers
+ * are its own, its column pointers and row indices are K's (p and i), so
+ * that it is freed by mrb_sparse_free_sharing(&A, K, cc) before K. */
+cholmod_sparse *mrb_blocks_matrix_on(mrb_blocks *bl, int which, const cholmod_sparse *K, cholmod_common *cc);
 
 /* A body's block of M: its mass on the translations, its inertia J
  * (upper triangle) on the rotations. */

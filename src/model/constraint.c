@@ -16,6 +16,7 @@
 #include "config.h"
 #include "mrb.h"
 #include "base/util.h"
+#include "base/sparse.h"
 #include "element/element.h"
 #include "model/model.h"
 
@@ -465,7 +466,7 @@ int mrb_constraints_update_c(mrb_system *sys)
     cholmod_l_free_sparse(&Tt, cc);
     if (!C)
         return -1;
-    cholmod_l_free_sparse(&sys->C, cc);
+    mrb_sparse_free_sharing(&sys->C, sys->K, cc);
     sys->C = C;
     return 0;
 }
