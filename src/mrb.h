@@ -389,7 +389,8 @@ typedef struct mrb_model {
     mrb_mount *mount;
     int nmprop;
     mrb_mount_props **mprop; /* the mounts' kinds, each once (mrb_model_mount_props) */
-    struct mrb_mprop_index *mprop_index; /* libmrb's own: finds a kind by its numbers */
+    struct mrb_model_own *own; /* libmrb's own: finds a kind by its numbers, holds the
+                                  names of the bodies, mounts, links and joints */
     mrb_load *load;
     mrb_analysis *analysis;
     double gravity[3];       /* m/s^2, zero without a gravity statement */
@@ -450,6 +451,9 @@ MRB_API mrb_model *mrb_parse_string(const char *name, const char *text,
 /* The same for len bytes that need not end in NUL (a NUL inside is an error). */
 MRB_API mrb_model *mrb_parse_buffer(const char *name, const char *text, size_t len,
                             mrb_define *defs, int ndefs, mrb_diag *d);
+/* Frees m and all it holds.  The names of its bodies, mounts, links and
+ * joints are in a pool of the model's own and go with it (a caller that
+ * renames one keeps its own string). */
 MRB_API void mrb_model_free(mrb_model **m);
 /* The copy of *pr that m keeps, for a mount of m to point to: the same one
  * for equal properties (a table makes a kind of its own, and m takes it

@@ -407,7 +407,7 @@ void mrbl_do_body(ev *e, const mrb_node *blk)
     m->body = mrbl_grow(m->body, m->nbody, &e->capbody, sizeof *m->body);
     nb = &m->body[m->nbody];
     *nb = b;
-    nb->name = mrb_xstrdup(blk->s);
+    nb->name = mrbl_name(e, blk->s);
     mrb_tab_put(&e->bodies, nb->name, m->nbody);
     for (int k = 0; k < nb->npart; k++)            /* each part now belongs to this body */
         e->partused[mrb_tab_get(&e->partnames, nb->part[k].name)] = m->nbody;

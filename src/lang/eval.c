@@ -203,6 +203,14 @@ void *mrbl_grow(void *p, int n, int *cap, size_t size)
     return q;
 }
 
+char *mrbl_name(ev *e, const char *s)
+{
+    char *r = mrb_model_name(e->m, s);
+    if (!r)
+        mrb_oom();
+    return r;
+}
+
 /* Is name new in table t?  locs/stride find the earlier definition. */
 int mrbl_new_name(ev *e, mrb_tab *t, const char *name, mrb_loc loc, const char *kind, const void *items,
                     size_t stride, size_t locoff)

@@ -134,6 +134,9 @@ void mrbl_do_let(ev *e, const mrb_node *n);
 const mrb_node *mrbl_find_item(const mrb_node *blk, int kw);
 int mrbl_check_items(ev *e, const mrb_node *blk, const int *allowed, int na, const char *kind);
 void *mrbl_grow(void *p, int n, int *cap, size_t size);
+/* The name of a new body, mount, link or joint, in the model's pool
+ * (mrb_model_name); out of memory is fatal, as for mrb_xstrdup. */
+char *mrbl_name(ev *e, const char *s);
 /* Warn when two translational stiffnesses of the mounts on one body are
  * more than MRB_SPAN_MAX apart: double precision loses the smaller. */
 #define MRB_SPAN_MAX 1e12

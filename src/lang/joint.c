@@ -76,7 +76,7 @@ void mrbl_do_joint(ev *e, const mrb_node *blk)
         jt.body[0] = MRB_GROUND;
     }
     m->joint = mrbl_grow(m->joint, m->njoint, &e->capjoint, sizeof *m->joint);
-    jt.name = mrb_xstrdup(blk->s);
+    jt.name = mrbl_name(e, blk->s);
     m->joint[m->njoint] = jt;
     mrb_tab_put(&e->joints, m->joint[m->njoint].name, m->njoint);
     m->njoint++;

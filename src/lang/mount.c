@@ -392,7 +392,7 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
         mrb_oom();
     mrbl_ground_first(mt.body, mt.p);
     m->mount = mrbl_grow(m->mount, m->nmount, &e->capmount, sizeof *m->mount);
-    mt.name = mrb_xstrdup(blk->s);
+    mt.name = mrbl_name(e, blk->s);
     m->mount[m->nmount] = mt;
     mrb_tab_put(&e->mounts, m->mount[m->nmount].name, m->nmount);
     m->nmount++;
@@ -449,7 +449,7 @@ void mrbl_do_link(ev *e, const mrb_node *blk)
             lk.e[k] = -lk.e[k];
     }
     m->link = mrbl_grow(m->link, m->nlink, &e->caplink, sizeof *m->link);
-    lk.name = mrb_xstrdup(blk->s);
+    lk.name = mrbl_name(e, blk->s);
     m->link[m->nlink] = lk;
     mrb_tab_put(&e->links, m->link[m->nlink].name, m->nlink);
     m->nlink++;

@@ -3,6 +3,7 @@
 #include "mrb.h"
 #include "mrb_design.h"
 #include "base/util.h"
+#include "model/model.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -60,12 +61,56 @@ void mrb_analysis_clear(mrb_analysis *a)
     a->npoint = a->nic = 0;
 }
 
-/* The kinds of mounts by their numbers: an open-addressed table of
- * indices + 1 into mprop (0: empty), at most half full. */
-struct mrb_mprop_index {
+/* What libmrb keeps beside a model: the kinds of mounts by their numbers
+ * (an open-addressed table of indices + 1 into mprop, 0: empty, at most
+ * half full), and the pool of the elements' names.  A million mounts are
+ * a million names of about ten bytes: packed end to end in blocks that
+ * double up to NAME_BLOCK_MAX, they take a third of what as many
+ * malloc'd strings do. */
+struct name_block {
+    struct name_block *next;
+    size_t used, cap;
+    char data[];
+};
+struct mrb_model_own {
     size_t cap;
     int *slot;
+    struct name_block *names;
 };
+#define NAME_BLOCK_MIN ((size_t)4 << 10)
+#define NAME_BLOCK_MAX ((size_t)8 << 20)
+
+static struct mrb_model_own *own(mrb_model *m)
+{
+    return m->own ? m->own : (m->own = calloc(1, sizeof *m->own));
+}
+
+char *mrb_model_name(mrb_model *m, const char *s)
+{
+    struct mrb_model_own *x = own(m);
+    if (!x)
+        return NULL;
+    size_t n = strlen(s) + 1;
+    struct name_block *b = x->names;
+    if (!b || b->cap - b->used < n) {
+        size_t cap = b ? 2 * b->cap : NAME_BLOCK_MIN;
+        if (cap > NAME_BLOCK_MAX)
+            cap = NAME_BLOCK_MAX;
+        if (cap < n)
+            cap = n;
+        struct name_block *nb = mrb_big_alloc(sizeof *nb + cap);
+        if (!nb)
+            return NULL;
+        nb->next = b;
+        nb->used = 0;
+        nb->cap = cap;
+        x->names = b = nb;
+    }
+    char *r = b->data + b->used;
+    memcpy(r, s, n);
+    b->used += n;
+    return r;
+}
 
 /* The hash reads a kind's bytes as words, and memcmp compares them: no
  * padding between its doubles and its pointer. */
@@ -85,7 +130,7 @@ static uint64_t props_hash(const mrb_mount_props *pr)
     return h;
 }
 
-static int *props_slot(struct mrb_mprop_index *x, mrb_mount_props *const *mprop, const mrb_mount_props *pr)
+static int *props_slot(struct mrb_model_own *x, mrb_mount_props *const *mprop, const mrb_mount_props *pr)
 {
     for (size_t i = props_hash(pr) & (x->cap - 1);; i = (i + 1) & (x->cap - 1))
         if (!x->slot[i] || !memcmp(mprop[x->slot[i] - 1], pr, sizeof *pr))
@@ -94,8 +139,8 @@ static int *props_slot(struct mrb_mprop_index *x, mrb_mount_props *const *mprop,
 
 const mrb_mount_props *mrb_model_mount_props(mrb_model *m, const mrb_mount_props *pr)
 {
-    struct mrb_mprop_index *x = m->mprop_index;
-    if (!x && !(x = m->mprop_index = calloc(1, sizeof *x)))
+    struct mrb_model_own *x = own(m);
+    if (!x)
         return NULL;
     if (2 * ((size_t)m->nmprop + 1) > x->cap) {        /* grow, and index them all again */
         size_t cap = x->cap ? 2 * x->cap : 64;
@@ -137,13 +182,10 @@ void mrb_model_free(mrb_model **mp)
         for (int j = 0; j < m->body[i].npoint; j++)
             free(m->body[i].point[j].name);
         free(m->body[i].point);
-        free(m->body[i].name);
         for (int j = 0; j < m->body[i].npart; j++)
             free(m->body[i].part[j].name);
         free(m->body[i].part);
     }
-    for (int i = 0; i < m->nmount; i++)
-        free(m->mount[i].name);
     for (int i = 0; i < m->nmprop; i++) {
         mrb_ftable *t = m->mprop[i]->table;
         for (int w = 0; t && w < MRB_FT_N; w++) {
@@ -154,13 +196,14 @@ void mrb_model_free(mrb_model **mp)
         free(m->mprop[i]);
     }
     free(m->mprop);
-    if (m->mprop_index)
-        free(m->mprop_index->slot);
-    free(m->mprop_index);
-    for (int i = 0; i < m->nlink; i++)
-        free(m->link[i].name);
-    for (int i = 0; i < m->njoint; i++)
-        free(m->joint[i].name);
+    if (m->own) {
+        free(m->own->slot);
+        for (struct name_block *b = m->own->names, *nb; b; b = nb) {
+            nb = b->next;
+            free(b);
+        }
+    }
+    free(m->own);
     free(m->joint);
     for (int i = 0; i < m->nmpc; i++) {
         free(m->mpc[i].name);
