@@ -158,7 +158,7 @@ static int strain_energy(FILE *f, const mrb_model *m, const mrb_system *sys, con
             for (int k = 0; k < nm; k++)
                 fprintf(o.f, ",mode %d [%%]", k + 1);
             fprintf(o.f, "\n");
-            rc = mrb_out_rows(&o, path, ne, strain_row, &(strain_rows){m, se, ne, nm}, d);
+            rc = mrb_out_rows(&o, ne, strain_row, &(strain_rows){m, se, ne, nm}, d);
         }
         free(path);
     }
@@ -261,7 +261,7 @@ int mrb_write_modal(FILE *f, const mrb_model *m, const mrb_system *sys, const mr
                     for (int k = 0; k < r.nmodes; k++)
                         fprintf(o.f, ",mode %d", k + 1);
                     fprintf(o.f, "\n");
-                    rc = mrb_out_rows(&o, path, n, mode_row, &(mode_rows){m, w == 1 ? r.phi : r.energy, n,
+                    rc = mrb_out_rows(&o, n, mode_row, &(mode_rows){m, w == 1 ? r.phi : r.energy, n,
                                                                            r.nmodes, w == 1}, d);
                 }
             }

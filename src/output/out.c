@@ -241,13 +241,11 @@ int mrb_csv_rows(FILE *f, long n, void (*row)(FILE *out, long i, void *user), vo
     return rc;
 }
 
-int mrb_out_rows(mrb_out *o, const char *path, long n, void (*row)(FILE *out, long i, void *user), void *user,
-                 mrb_diag *d)
+int mrb_out_rows(mrb_out *o, long n, void (*row)(FILE *out, long i, void *user), void *user, mrb_diag *d)
 {
-    if (mrb_csv_rows(o->f, n, row, user)) {
+    if (mrb_csv_rows(o->f, n, row, user)) {   /* a chunk's memory refused: as any other (status 5) */
         mrb_out_abort(o);
-        mrb_error(d, mrb_noloc, "out of memory writing %s", path);
-        return -1;
+        mrb_oom();
     }
     return mrb_out_commit(o, d);
 }

@@ -28,9 +28,10 @@ void mrb_csv_gs(FILE *f, const double *x, int n, int prec);
  * caller). */
 int mrb_csv_rows(FILE *f, long n, void (*row)(FILE *out, long i, void *user), void *user);
 /* The rows of mrb_csv_rows into the open o, then o committed: 0, or -1
- * with o aborted and the failure reported (path names the file). */
-int mrb_out_rows(mrb_out *o, const char *path, long n, void (*row)(FILE *out, long i, void *user), void *user,
-                 mrb_diag *d);
+ * with o aborted and the failure reported.  Memory refused while the rows
+ * are formatted ends the run as any other (mrb_oom: status 5, the
+ * temporary files removed). */
+int mrb_out_rows(mrb_out *o, long n, void (*row)(FILE *out, long i, void *user), void *user, mrb_diag *d);
 
 /* The same for dir/name. */
 int mrb_out_open_in(mrb_out *o, const char *dir, const char *name, mrb_diag *d);

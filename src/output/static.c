@@ -93,7 +93,7 @@ int mrb_write_static(FILE *f, const mrb_model *m, const mrb_static_result *r, co
         mrb_out o;
         if (!(rc = mrb_out_open(&o, path, d))) {
             fprintf(o.f, "body,x [m],y [m],z [m],alpha [rad],beta [rad],gamma [rad]\n");
-            rc = mrb_out_rows(&o, path, m->nbody, body_row, &(static_rows){m, r}, d);
+            rc = mrb_out_rows(&o, m->nbody, body_row, &(static_rows){m, r}, d);
         }
         free(path);
     }
@@ -113,7 +113,7 @@ int mrb_write_static(FILE *f, const mrb_model *m, const mrb_static_result *r, co
                 mrb_nz(1e3 * loc[1]), mrb_nz(1e3 * loc[2]), mrb_nz(F[0]), mrb_nz(F[1]), mrb_nz(F[2]));
     }
     if (!rc && path)
-        rc = mrb_out_rows(&o, path, r->nmount, mount_row, &(static_rows){m, r}, d);
+        rc = mrb_out_rows(&o, r->nmount, mount_row, &(static_rows){m, r}, d);
     free(path);
     if (!rc && r->nconstraint)
         rc = write_reactions(f, m, r, a, show, dir, d);

@@ -536,7 +536,7 @@ static int write_peaks(FILE *f, const mrb_model *m, const mrb_analysis *a, const
     for (int k = 0; k < 6; k++)
         fprintf(o.f, ",|%s| [%s],t(%s) [s]", dof[k], unit[k], dof[k]);
     fputc('\n', o.f);
-    if (mrb_out_rows(&o, path, m->nbody, peak_row, &(peak_rows){m, bp}, d))
+    if (mrb_out_rows(&o, m->nbody, peak_row, &(peak_rows){m, bp}, d))
         rc = MRB_EOUTPUT;
     else
         fprintf(f, "  peaks of every body: %s\n", path);
