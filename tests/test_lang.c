@@ -436,6 +436,24 @@ static void test_name_table(void)
     for (int f = 0; f < 80; f++)
         ok &= mrb_tab_get(&t, fam[f]) == 1000 + f;
     TRUE("name table: 80 families, 64 of them arrays", ok && t.nfam == MRB_TAB_FAMILIES);
+    /* by index, without the name (mrb_tab_get_index): what the family's
+       array holds, the same as by name; anything else asked by name */
+    ok = 1;
+    int asked = 0;
+    char key[32];
+    for (long long i = -2; i <= 25000; i++) {
+        snprintf(key, sizeof key, "p[%lld]", i);
+        int v = mrb_tab_get_index(&t, "p", i);
+        if (v == MRB_TAB_ASK)
+            asked++;
+        else
+            ok &= v == mrb_tab_get(&t, key);
+    }
+    TRUE("name table: by index, as by name", ok && mrb_tab_get_index(&t, "p", 3) == 99);
+    TRUE("name table: the 20000 of the family found by index", asked == 25003 - 20000);
+    TRUE("name table: a name kept in the hash is asked by name",
+         mrb_tab_get_index(&t, "q", 5000) == MRB_TAB_ASK && mrb_tab_get(&t, "q[5000]") == 2 &&
+             mrb_tab_get_index(&t, "p", 999999999) == MRB_TAB_ASK && mrb_tab_get_index(&t, "nofamily", 1) == MRB_TAB_ASK);
     const char *odd[] = {"a[1][2]", "x[]", "[3]", "p[-1]", "p[1", "p[1]x", "p[1234567890]"};
     for (int i = 0; i < 7; i++)
         mrb_tab_put(&t, odd[i], 2000 + i);

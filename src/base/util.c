@@ -267,6 +267,15 @@ int mrb_tab_get(const mrb_tab *t, const char *key)
     return v ? *v : hash_get(t, key, (unsigned)fnv(key, k.n));  /* not indexed, or placed there (mrb_tab_put) */
 }
 
+int mrb_tab_get_index(const mrb_tab *t, const char *base, long long i)
+{
+    if (i < 0 || i >= 1000000000)               /* not a key read_key reads as indexed */
+        return MRB_TAB_ASK;
+    tkey k = {base, 0, 1, strlen(base), (int)i};
+    const int *v = family_val(family(t, &k), &k);
+    return v ? *v : MRB_TAB_ASK;
+}
+
 static void tab_insert(mrb_tab *t, const char *key, int val, unsigned h)
 {
     size_t i = h & (t->cap - 1);

@@ -96,6 +96,11 @@ typedef struct mrb_tab {
     mrb_tab_family *fam;     /* at most MRB_TAB_FAMILIES */
 } mrb_tab;
 int mrb_tab_get(const mrb_tab *t, const char *key);   /* -1 when absent */
+/* The value of BASE[I] when I's family holds it, without the name being
+ * written out; MRB_TAB_ASK otherwise (then mrb_tab_get on "BASE[I]"
+ * answers: it may be in the hash table, or absent). */
+#define MRB_TAB_ASK (-3)
+int mrb_tab_get_index(const mrb_tab *t, const char *base, long long i);
 void mrb_tab_put(mrb_tab *t, const char *key, int val);
 void mrb_tab_free(mrb_tab *t);
 

@@ -445,9 +445,11 @@ void mrbl_do_body(ev *e, const mrb_node *blk)
 
 /* The name an end of a mount refers to: 'if C then A else B' chosen, the
  * indices evaluated.  Returns 0 after an error. */
-int mrbl_resolve_end(ev *e, const mrb_node *end, mrb_node *out)
+int mrbl_resolve_end(ev *e, const mrb_node *end, mrb_node *out, int *body)
 {
     *out = *end;
+    if (body)
+        *body = -1;
     const mrb_node *r = end->b;
     while (r && r->kind == N_COND) {
         value c = mrbl_eval(e, r->a);
@@ -458,10 +460,21 @@ int mrbl_resolve_end(ev *e, const mrb_node *end, mrb_node *out)
     }
     if (!r)
         return 1;                    /* already resolved */
-    out->s = mrbl_ident(e, r);
     out->loc = r->loc;
+    if (body && (*body = mrbl_find_body_ix(e, r)) != -1) {
+        out->s = NULL;               /* found by its index (-2: an error); the name when wanted */
+        out->b = (mrb_node *)r;      /* the node itself: out is a copy to read */
+        return *body >= 0;
+    }
+    out->s = mrbl_ident(e, r);
     out->b = NULL;
     return out->s != NULL;
+}
+
+const char *mrbl_end_name(ev *e, const mrb_node *end)
+{
+    const char *s = end->s ? end->s : mrbl_ident(e, end->b);
+    return s ? s : "?";
 }
 
 int mrbl_end_body(ev *e, const mrb_node *end)

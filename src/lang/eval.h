@@ -97,6 +97,11 @@ value mrbl_copy_value(mrb_arena *a, const value *v);
 value mrbl_signal_of(ev *e, const value *v);
 value mrbl_arith(ev *e, int op, value a, value b, mrb_loc loc);
 int mrbl_find_body(ev *e, const char *name);
+/* The body that identifier id with one index (p[i + 1]) names, found
+ * without writing its name out: its index; -1 when it is to be found by
+ * its name (mrbl_ident, mrbl_find_body: another kind of name, or one the
+ * table keeps apart); -2 after an error in the index. */
+int mrbl_find_body_ix(ev *e, const mrb_node *id);
 const value *mrbl_lookup(const ev *e, const char *name);
 /* The innermost local binding of name (a loop variable, a local let, a
  * type's parameter), NULL when it has none. */
@@ -152,7 +157,12 @@ value mrbl_table_file(ev *e, const mrb_node *n);
 
 /* body.c */
 void mrbl_do_body(ev *e, const mrb_node *blk);
-int mrbl_resolve_end(ev *e, const mrb_node *end, mrb_node *out);
+/* End `end` of a connect resolved into out: its name in out->s; or, when
+ * body is given and the end is found by its index, *body its body and
+ * out->s NULL (mrbl_end_name writes the name when a message needs it).
+ * Returns 0 after an error. */
+int mrbl_resolve_end(ev *e, const mrb_node *end, mrb_node *out, int *body);
+const char *mrbl_end_name(ev *e, const mrb_node *end);
 int mrbl_end_body(ev *e, const mrb_node *end);
 
 /* mount.c */

@@ -127,21 +127,27 @@ static value member(ev *e, const mrb_node *n)
 {
     const mrb_node *base = n->a;
     if (base->kind == N_ID && (base->ix || !mrbl_lookup(e, base->s))) {
-        const char *bname = mrbl_ident(e, base);
-        if (!bname)
+        int bi = mrbl_find_body_ix(e, base);
+        if (bi == -2)
             return err_value;
-        if (!base->ix && !strcmp(bname, "self")) {
-            if (!e->self) {
-                mrb_error(e->d, base->loc, "'self' is the body being defined: it is used inside a body block");
+        const mrb_body *b = bi >= 0 ? &e->m->body[bi] : NULL;
+        if (!b) {
+            const char *bname = mrbl_ident(e, base);
+            if (!bname)
+                return err_value;
+            if (!base->ix && !strcmp(bname, "self")) {
+                if (!e->self) {
+                    mrb_error(e->d, base->loc, "'self' is the body being defined: it is used inside a body block");
+                    return err_value;
+                }
+                bname = e->self;
+            }
+            bi = mrbl_find_body(e, bname);
+            b = bi >= 0 ? &e->m->body[bi] : mrbl_find_part(e, bname);   /* or a part's point */
+            if (!b) {
+                mrbl_unknown_body(e, bname, base->loc);
                 return err_value;
             }
-            bname = e->self;
-        }
-        int bi = mrbl_find_body(e, bname);
-        const mrb_body *b = bi >= 0 ? &e->m->body[bi] : mrbl_find_part(e, bname);   /* or a part's point */
-        if (!b) {
-            mrbl_unknown_body(e, bname, base->loc);
-            return err_value;
         }
         double p[3];
         if (!n->op) {

@@ -35,13 +35,14 @@ int mrbl_read_connect(ev *e, const mrb_node *blk, const char *kind, int body[2],
     mrb_node endv[2];
     const mrb_node *ends[2] = {&endv[0], &endv[1]};
     for (int k = 0; k < 2; k++) {
-        if (!mrbl_resolve_end(e, k ? cn->b : cn->a, &endv[k])) {
+        int found;
+        if (!mrbl_resolve_end(e, k ? cn->b : cn->a, &endv[k], &found)) {
             endv[k].s = "ground";
             body[k] = -2;
             bad = 1;
             continue;
         }
-        body[k] = mrbl_end_body(e, ends[k]);
+        body[k] = found >= 0 ? found : mrbl_end_body(e, ends[k]);
         if (body[k] == -2)
             bad = 1;
     }
@@ -49,12 +50,12 @@ int mrbl_read_connect(ev *e, const mrb_node *blk, const char *kind, int body[2],
         mrb_error(e->d, cn->loc, "%s '%s' joins ground to ground", kind, blk->s);
         bad = 1;
     } else if (!bad && body[0] == body[1]) {
-        mrb_error(e->d, cn->loc, "%s '%s' joins body '%s' to itself", kind, blk->s, ends[0]->s);
+        mrb_error(e->d, cn->loc, "%s '%s' joins body '%s' to itself", kind, blk->s, mrbl_end_name(e, ends[0]));
         bad = 1;
     }
     if (!ends[0]->a && !ends[1]->a) {
-        mrb_error(e->d, cn->loc, "%s '%s' needs a point: 'connect %s to %s at P'", kind, blk->s, ends[0]->s,
-                  ends[1]->s);
+        mrb_error(e->d, cn->loc, "%s '%s' needs a point: 'connect %s to %s at P'", kind, blk->s,
+                  mrbl_end_name(e, ends[0]), mrbl_end_name(e, ends[1]));
         bad = 1;
     }
     for (int k = 0; k < 2; k++)
