@@ -88,8 +88,23 @@ int mrbl_is_math(const char *s);
 static const value err_value = { V_ERR, 0, {{0, 0, 0}}, 0, 0, NULL, NULL, NULL, NULL, NULL };
 
 /* value.c */
-value mrbl_num(double x, mrb_dim d);
-value mrbl_numw(double x);
+/* A number of dimension d; a plain number, in SI, that takes whatever
+ * dimension its use needs (inline: every literal and every coordinate of
+ * a point is one). */
+static inline value mrbl_num(double x, mrb_dim d)
+{
+    value v = err_value;
+    v.k = V_NUM;
+    v.x = x;
+    v.d = d;
+    return v;
+}
+static inline value mrbl_numw(double x)
+{
+    value v = mrbl_num(x, mrb_dim_none);
+    v.free = 1;
+    return v;
+}
 int mrbl_dim_ok(const value *v, mrb_dim d);
 const char *mrbl_kind_name(const value *v);
 const char *mrbl_dstr(mrb_dim d, char *buf);

@@ -19,23 +19,6 @@ static value *vnew(ev *e, int k)
     return v;
 }
 
-value mrbl_num(double x, mrb_dim d)
-{
-    value v = err_value;
-    v.k = V_NUM;
-    v.x = x;
-    v.d = d;
-    return v;
-}
-
-/* A plain number, in SI: it takes whatever dimension its use needs. */
-value mrbl_numw(double x)
-{
-    value v = mrbl_num(x, mrb_dim_none);
-    v.free = 1;
-    return v;
-}
-
 int mrbl_dim_ok(const value *v, mrb_dim d)
 {
     return v->free || mrb_dim_eq(v->d, d);
