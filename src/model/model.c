@@ -72,9 +72,12 @@ struct name_block {
     size_t used, cap;
     char data[];
 };
+#define RECENT_KINDS 4
 struct mrb_model_own {
     size_t cap;
     int *slot;
+    int recent[RECENT_KINDS];  /* the kinds found last (index + 1): a loop's few, without the hash */
+    unsigned next_recent;
     struct name_block *names;
 };
 #define NAME_BLOCK_MIN ((size_t)4 << 10)
@@ -154,9 +157,15 @@ const mrb_mount_props *mrb_model_mount_props(mrb_model *m, const mrb_mount_props
             if (!m->mprop[i]->table)
                 *props_slot(x, m->mprop, m->mprop[i]) = i + 1;
     }
+    if (!pr->table)
+        for (int r = 0; r < RECENT_KINDS; r++)
+            if (x->recent[r] && !memcmp(m->mprop[x->recent[r] - 1], pr, sizeof *pr))
+                return m->mprop[x->recent[r] - 1];
     int *slot = pr->table ? NULL : props_slot(x, m->mprop, pr);
-    if (slot && *slot)
+    if (slot && *slot) {
+        x->recent[x->next_recent++ % RECENT_KINDS] = *slot;
         return m->mprop[*slot - 1];
+    }
     if ((m->nmprop & (m->nmprop - 1)) == 0) {          /* 0, 1, 2, 4, ...: double the array */
         mrb_mount_props **a = realloc(m->mprop, (size_t)(m->nmprop ? 2 * m->nmprop : 1) * sizeof *a);
         if (!a)
@@ -168,8 +177,10 @@ const mrb_mount_props *mrb_model_mount_props(mrb_model *m, const mrb_mount_props
         return NULL;
     *c = *pr;
     m->mprop[m->nmprop++] = c;
-    if (slot)
+    if (slot) {
         *slot = m->nmprop;
+        x->recent[x->next_recent++ % RECENT_KINDS] = m->nmprop;
+    }
     return c;
 }
 
