@@ -123,47 +123,61 @@ void mrbl_to_global(const mrb_body *b, const double local[3], double g[3])
         g[i] += b->origin[i];
 }
 
-static value member(ev *e, const mrb_node *n)
+/* A point of a body, B.NAME or B.corner(...) (n a member whose base names
+ * a body or a part), into p: 1, or 0 after an error; -1 when the base is
+ * no body but a value (v.x of a vector). */
+static int body_point(ev *e, const mrb_node *n, double p[3])
 {
     const mrb_node *base = n->a;
-    if (base->kind == N_ID && (base->ix || !mrbl_lookup(e, base->s))) {
-        int bi = mrbl_find_body_ix(e, base);
-        if (bi == -2)
-            return err_value;
-        const mrb_body *b = bi >= 0 ? &e->m->body[bi] : NULL;
+    if (!(base->kind == N_ID && (base->ix || !mrbl_lookup(e, base->s))))
+        return -1;
+    int bi = mrbl_find_body_ix(e, base);
+    if (bi == -2)
+        return 0;
+    const mrb_body *b = bi >= 0 ? &e->m->body[bi] : NULL;
+    if (!b) {
+        const char *bname = mrbl_ident(e, base);
+        if (!bname)
+            return 0;
+        if (!base->ix && !strcmp(bname, "self")) {
+            if (!e->self) {
+                mrb_error(e->d, base->loc, "'self' is the body being defined: it is used inside a body block");
+                return 0;
+            }
+            bname = e->self;
+        }
+        bi = mrbl_find_body(e, bname);
+        b = bi >= 0 ? &e->m->body[bi] : mrbl_find_part(e, bname);   /* or a part's point */
         if (!b) {
-            const char *bname = mrbl_ident(e, base);
-            if (!bname)
-                return err_value;
-            if (!base->ix && !strcmp(bname, "self")) {
-                if (!e->self) {
-                    mrb_error(e->d, base->loc, "'self' is the body being defined: it is used inside a body block");
-                    return err_value;
-                }
-                bname = e->self;
-            }
-            bi = mrbl_find_body(e, bname);
-            b = bi >= 0 ? &e->m->body[bi] : mrbl_find_part(e, bname);   /* or a part's point */
-            if (!b) {
-                mrbl_unknown_body(e, bname, base->loc);
-                return err_value;
-            }
+            mrbl_unknown_body(e, bname, base->loc);
+            return 0;
         }
-        double p[3];
-        if (!n->op) {
-            if (!strcmp(n->s, "cg"))
-                return vec3(e, b->c, mrb_dim_length);
-            for (int i = 0; i < b->npoint; i++)
-                if (!strcmp(b->point[i].name, n->s))
-                    return vec3(e, b->point[i].p, mrb_dim_length);
-        }
-        double local[3];
-        if (!mrbl_shape_point(e, b, n, n->op, local))
-            return err_value;
-        mrbl_to_global(b, local, p);
-        return vec3(e, p, mrb_dim_length);
     }
-    value v = mrbl_eval(e, base);
+    if (!n->op) {
+        if (!strcmp(n->s, "cg")) {
+            memcpy(p, b->c, 3 * sizeof *p);
+            return 1;
+        }
+        for (int i = 0; i < b->npoint; i++)
+            if (!strcmp(b->point[i].name, n->s)) {
+                memcpy(p, b->point[i].p, 3 * sizeof *p);
+                return 1;
+            }
+    }
+    double local[3];
+    if (!mrbl_shape_point(e, b, n, n->op, local))
+        return 0;
+    mrbl_to_global(b, local, p);
+    return 1;
+}
+
+static value member(ev *e, const mrb_node *n)
+{
+    double p[3];
+    int r = body_point(e, n, p);
+    if (r >= 0)
+        return r ? vec3(e, p, mrb_dim_length) : err_value;
+    value v = mrbl_eval(e, n->a);
     if (v.k == V_ERR)
         return err_value;
     if (v.k == V_TUPLE && !n->op && strlen(n->s) == 1 && n->s[0] >= 'x' && n->s[0] <= 'z' &&
@@ -411,12 +425,14 @@ static void memo_keep(ev *e, const mrb_node *n, const value *v)
     e->memo_bytes += bytes;
 }
 
-value mrbl_eval(ev *e, const mrb_node *n)
+/* May n be evaluated: not too deep, and within the model's count of
+ * evaluations (each counted here)?  0 after the error. */
+static int may_evaluate(ev *e, const mrb_node *n)
 {
     if (e->depth >= MRB_MAX_DEPTH) {
         if (!e->too_deep++)
             mrb_error(e->d, n->loc, "expression nested deeper than %d levels", MRB_MAX_DEPTH);
-        return err_value;
+        return 0;
     }
     if (++e->evaluations > mrb_diag_limit(e->d, MRB_LIMIT_EVALUATIONS)) {
         if (!e->over_limit) {
@@ -424,8 +440,15 @@ value mrbl_eval(ev *e, const mrb_node *n)
                       "with --max-evaluations)", mrb_diag_limit(e->d, MRB_LIMIT_EVALUATIONS));
             e->over_limit = 1;
         }
-        return err_value;
+        return 0;
     }
+    return 1;
+}
+
+value mrbl_eval(ev *e, const mrb_node *n)
+{
+    if (!may_evaluate(e, n))
+        return err_value;
     int compound = n->kind != N_NUM && n->kind != N_ID && n->kind != N_STRING;
     const value *kept = compound ? memo_hit(e, n) : NULL;
     if (kept)
@@ -636,6 +659,20 @@ int mrbl_want_vec(ev *e, const mrb_node *n, const value *v, int k, mrb_dim d, co
 
 int mrbl_want_point(ev *e, const mrb_node *n, double p[3])
 {
+    if (n->kind == N_MEMBER) {       /* a body's point, straight into p: counted as mrbl_eval counts it */
+        if (!may_evaluate(e, n))
+            return 0;
+        e->depth++;
+        int r = body_point(e, n, p);
+        e->depth--;
+        if (r == 1 && !(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) {
+            mrb_error(e->d, n->loc, "the value is not a finite number (it overflows)");
+            return 0;
+        }
+        if (r >= 0)
+            return r;
+        e->evaluations--;            /* v.x of a vector: evaluated, and counted, below */
+    }
     value v = mrbl_eval(e, n);
     return mrbl_want_vec(e, n, &v, 3, mrb_dim_length, "a point", 0, p);
 }
