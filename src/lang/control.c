@@ -4,6 +4,7 @@
 #include "lang/eval.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -23,6 +24,37 @@ static void run_block(ev *e, const mrb_node *blk)
     e->nest--;
     e->nscope = scope;
     mrb_arena_release(&e->tmp, mark);
+}
+
+/* A loop's second pass shows what each pass adds to the model's arrays of
+ * elements; the arrays are then given room for all the passes left, so
+ * that a loop of 10^6 bodies fills them in place instead of copying them
+ * as they grow.  A guess: a pass that adds more than it showed still
+ * grows the arrays as before, and room never used costs no memory. */
+typedef struct counts { int body, mount, link, joint; } counts;
+
+static counts count_elements(const ev *e)
+{
+    const mrb_model *m = e->m;
+    return (counts){m->nbody, m->nmount, m->nlink, m->njoint};
+}
+
+static void reserve_passes(ev *e, counts before, long long left)
+{
+    mrb_model *m = e->m;
+    counts now = count_elements(e);
+    long long limit = INT_MAX / 2;
+#define RESERVE(arr, f, cap)                                                                          \
+    do {                                                                                              \
+        long long per = (long long)now.f - before.f;                                                  \
+        if (per > 0 && left <= (limit - now.f) / per)                                                 \
+            m->arr = mrbl_reserve(m->arr, now.f, &e->cap, sizeof *m->arr, (long)(now.f + per * left)); \
+    } while (0)
+    RESERVE(body, body, capbody);
+    RESERVE(mount, mount, capmount);
+    RESERVE(link, link, caplink);
+    RESERVE(joint, joint, capjoint);
+#undef RESERVE
 }
 
 static void do_for(ev *e, const mrb_node *n)
@@ -47,7 +79,10 @@ static void do_for(ev *e, const mrb_node *n)
     for (long long i = from; i <= to && !e->over_limit; i++) {
         int before = mrb_diag_errors(e->d);
         mrbl_bind_local(e, n->s, mrbl_numw((double)i), n->loc);
+        counts had = count_elements(e);
         run_block(e, n->c);
+        if (i == from + 1 && i < to)
+            reserve_passes(e, had, to - i);
         e->nscope--;
         if (mrb_diag_errors(e->d) != before) {
             /* an error in one pass is most likely in all: say which, then stop */

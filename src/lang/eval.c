@@ -211,6 +211,26 @@ char *mrbl_name(ev *e, const char *s)
     return r;
 }
 
+/* Room for want items in p (n used, *cap allocated), when it is short of
+   it: one move instead of the copies of growing step by step.  Only a
+   hint: when the memory is refused, p stays as it is (mrbl_grow then
+   grows it as it fills). */
+void *mrbl_reserve(void *p, int n, int *cap, size_t size, long want)
+{
+    if (want <= *cap || want > INT_MAX / 2)
+        return p;
+    size_t bytes = (size_t)want * size;
+    void *q = bytes < ((size_t)8 << 20) ? realloc(p, bytes) : mrb_big_alloc(bytes);
+    if (!q)
+        return p;
+    if (q != p && bytes >= ((size_t)8 << 20)) {
+        memcpy(q, p, (size_t)n * size);
+        free(p);
+    }
+    *cap = (int)want;
+    return q;
+}
+
 /* Is name new in table t?  locs/stride find the earlier definition. */
 int mrbl_new_name(ev *e, mrb_tab *t, const char *name, mrb_loc loc, const char *kind, const void *items,
                     size_t stride, size_t locoff)
