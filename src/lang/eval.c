@@ -8,6 +8,7 @@
 #include <limits.h>
 #include <math.h>
 #include <stdlib.h>
+#include <stdint.h>
 #include <string.h>
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -141,13 +142,18 @@ const mrb_node *mrbl_find_item(const mrb_node *blk, int kw)
     return found;
 }
 
+/* An item's keyword (-2: connect), and its bit in the mask of those seen. */
+static int item_keyword(const mrb_node *it) { return it->kind == N_CONNECT ? -2 : it->op; }
+static int item_slot(int kw) { return kw == -2 ? 31 : kw; }
+_Static_assert(K_PHASE < 31, "an item's keyword is a bit of a 32-bit mask, 31 is connect's");
+
 /* Each block kind allows some items; report the others and duplicates. */
 int mrbl_check_items(ev *e, const mrb_node *blk, const int *allowed, int na, const char *kind)
 {
     int ok = 1;
-    const mrb_node *seen[32] = {0};
+    uint32_t seen = 0;                          /* the items given so far, by slot */
     for (const mrb_node *it = blk->list; it; it = it->next) {
-        int kw = it->kind == N_CONNECT ? -2 : it->op, good = 0;
+        int kw = item_keyword(it), good = 0;
         for (int i = 0; i < na; i++)
             if (allowed[i] == kw)
                 good = 1;
@@ -163,15 +169,18 @@ int mrbl_check_items(ev *e, const mrb_node *blk, const int *allowed, int na, con
             ok = 0;
             continue;
         }
-        int slot = kw == -2 ? 31 : kw;
+        int slot = item_slot(kw);
         if (kw == K_FORCE || kw == K_MOMENT || kw == K_POINT || kw == K_PART)
             continue;                       /* these may repeat */
-        if (seen[slot]) {
+        if (seen >> slot & 1) {
+            const mrb_node *first = blk->list;
+            while (item_slot(item_keyword(first)) != slot)
+                first = first->next;
             mrb_error(e->d, it->loc, "'%s' is given twice in this %s (first at line %d)", word, kind,
-                      seen[slot]->loc.line);
+                      first->loc.line);
             ok = 0;
         }
-        seen[slot] = it;
+        seen |= (uint32_t)1 << slot;
     }
     return ok;
 }
