@@ -264,7 +264,11 @@ int mrb_tab_get(const mrb_tab *t, const char *key)
 {
     tkey k = read_key(key);
     const int *v = family_val(family(t, &k), &k);
-    return v ? *v : hash_get(t, key, (unsigned)fnv(key, k.n));  /* not indexed, or placed there (mrb_tab_put) */
+    if (v)
+        return *v;
+    if (k.indexed && !t->nfar)
+        return -1;
+    return hash_get(t, key, (unsigned)fnv(key, k.n));  /* not indexed, or placed there (mrb_tab_put) */
 }
 
 int mrb_tab_get_index(const mrb_tab *t, const char *base, long long i)
@@ -350,9 +354,12 @@ void mrb_tab_put(mrb_tab *t, const char *key, int val)
         return;
     }
     unsigned h = (unsigned)fnv(key, k.n);
-    if (k.indexed && hash_get(t, key, h) < 0 && family_put(t, f, &k, val))
+    int far = k.indexed && t->nfar && hash_get(t, key, h) >= 0;   /* there already, beyond its family */
+    if (k.indexed && !far && family_put(t, f, &k, val))
         return;
     hash_put(t, key, val, h);
+    if (k.indexed && !far)
+        t->nfar++;
 }
 
 void mrb_tab_free(mrb_tab *t)
@@ -367,6 +374,7 @@ void mrb_tab_free(mrb_tab *t)
     free(t->fam);
     t->fam = NULL;
     t->nfam = 0;
+    t->nfar = 0;
 }
 
 /* Optimal string alignment distance, capped for long names. */

@@ -94,6 +94,8 @@ typedef struct mrb_tab {
     size_t cap, n;
     int nfam;
     mrb_tab_family *fam;     /* at most MRB_TAB_FAMILIES */
+    size_t nfar;             /* names BASE[I] in the hash table: while 0, one not
+                                in its family is nowhere */
 } mrb_tab;
 int mrb_tab_get(const mrb_tab *t, const char *key);   /* -1 when absent */
 /* The value of BASE[I] when I's family holds it, without the name being
