@@ -30,7 +30,8 @@ static void run_block(ev *e, const mrb_node *blk)
  * elements; the arrays are then given room for all the passes left, so
  * that a loop of 10^6 bodies fills them in place instead of copying them
  * as they grow.  A guess: a pass that adds more than it showed still
- * grows the arrays as before, and room never used costs no memory. */
+ * grows the arrays as before, and room never used costs no memory
+ * (mrbl_reserve adds a quarter, for the statements after the loop). */
 typedef struct counts { int body, mount, link, joint; } counts;
 
 static counts count_elements(const ev *e)
@@ -43,7 +44,7 @@ static void reserve_passes(ev *e, counts before, long long left)
 {
     mrb_model *m = e->m;
     counts now = count_elements(e);
-    long long limit = INT_MAX / 2;
+    long long limit = INT_MAX / 4;
 #define RESERVE(arr, f, cap)                                                                          \
     do {                                                                                              \
         long long per = (long long)now.f - before.f;                                                  \

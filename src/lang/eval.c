@@ -220,14 +220,17 @@ char *mrbl_name(ev *e, const char *s)
     return r;
 }
 
-/* Room for want items in p (n used, *cap allocated), when it is short of
-   it: one move instead of the copies of growing step by step.  Only a
-   hint: when the memory is refused, p stays as it is (mrbl_grow then
-   grows it as it fills). */
-void *mrbl_reserve(void *p, int n, int *cap, size_t size, long want)
+/* Room for need items in p (n used, *cap allocated), when it is short of
+   it: one move instead of the copies of growing step by step, to a quarter
+   more than need, so that the few elements a model adds after its loops
+   (another loop's guess among them) find room too.  Only a hint: when the
+   memory is refused, p stays as it is (mrbl_grow then grows it as it
+   fills). */
+void *mrbl_reserve(void *p, int n, int *cap, size_t size, long need)
 {
-    if (want <= *cap || want > INT_MAX / 2)
+    if (need <= *cap || need > INT_MAX / 4)
         return p;
+    long want = need + need / 4;
     size_t bytes = (size_t)want * size;
     void *q = bytes < ((size_t)8 << 20) ? realloc(p, bytes) : mrb_big_alloc(bytes);
     if (!q)

@@ -154,7 +154,7 @@ void mrbl_do_let(ev *e, const mrb_node *n);
 const mrb_node *mrbl_find_item(const mrb_node *blk, int kw);
 int mrbl_check_items(ev *e, const mrb_node *blk, const int *allowed, int na, const char *kind);
 void *mrbl_grow(void *p, int n, int *cap, size_t size);
-void *mrbl_reserve(void *p, int n, int *cap, size_t size, long want);
+void *mrbl_reserve(void *p, int n, int *cap, size_t size, long need);
 /* The name of a new body, mount, link or joint, in the model's pool
  * (mrb_model_name); out of memory is fatal, as for mrb_xstrdup. */
 char *mrbl_name(ev *e, const char *s);
