@@ -46,6 +46,8 @@ typedef struct mrb_transient_stats {
     int mmax;                /* exponential: the most terms of one sub-step */
     int degmax;              /* exponential: the highest degree of a load's polynomial */
     double anorm;            /* exponential: ||A||_1 of the scaled first-order A (1/s) */
+    int from_static;         /* direct: 1 when the window measured the motion from the static
+                                state ('initial static'), the DOFs outside it at their sag */
 } mrb_transient_stats;
 
 /* Rotations beyond this (rad) draw a warning from mrb_run_transient: the

@@ -291,6 +291,7 @@ static void test_preloaded(const char *src, const char *what)
         TRUE(L("the method asked for ran"), sw.method == meth[k].method);
         TRUE(L("the window is smaller than the model"), sw.window > 0 && sw.window < n / 4);
         TRUE(L("the window grew"), sw.growths >= 1);
+        TRUE(L("the stats say the motion is measured from the static state"), sw.from_static == 1);
         double dp, d = hist_diff(&w, &ref, &dp);
         CLOSE(L("window against IDA at rtol 1e-11 (history)"), d / pk, 0, 0, meth[k].tol);
         CLOSE(L("window against IDA at rtol 1e-11 (every DOF's peak)"), dp / pk, 0, 0, meth[k].tol);
@@ -328,6 +329,7 @@ static void test_base_shock(void)
         !run(src, "method direct; rtol 1e-6; atol 1e-9; window off", 12, &off, &soff, &n))
         return;
     TRUE("base shock: the window is the whole model", sw.window == n && sw.growths == 0);
+    TRUE("base shock: from rest, not from a static state", sw.from_static == 0);
     double dp, d = hist_diff(&w, &off, &dp), pk = hist_peak(&off);
     CLOSE("base shock: window against window off (history)", d / pk, 0, 0, 1e-12);
     CLOSE("base shock: window against window off (every DOF's peak)", dp / pk, 0, 0, 1e-12);

@@ -574,10 +574,12 @@ static void say_direct(FILE *f, const mrb_transient_stats *st, long n)
         fprintf(f, "  chosen because its estimated work is the smaller, with the response up to about %.3g Hz: "
                    "%.3g products with A by the exponential against %.3g by IDA ('method direct' or 'method "
                    "exponential' picks one)\n", st->f_excited, st->cost_exp, st->cost_ida);
+    const char *from = st->from_static ? ", the motion measured from the static state" : "";
     if (st->window < n)
-        fprintf(f, "  moving window: %ld of %ld DOFs integrated, grown %d times\n", st->window, n, st->growths);
+        fprintf(f, "  moving window: %ld of %ld DOFs integrated, grown %d times%s%s\n", st->window, n, st->growths,
+                from, st->from_static ? " (the others at their static deflection)" : "");
     else if (st->growths)
-        fprintf(f, "  moving window: grown %d times, then every DOF\n", st->growths);
+        fprintf(f, "  moving window: grown %d times, then every DOF%s\n", st->growths, from);
 }
 
 static int run_transient(FILE *f, const mrb_model *m, const mrb_system *sys, const mrb_analysis *a,

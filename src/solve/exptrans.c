@@ -295,6 +295,7 @@ done:
     take_stats(&x->sum, st);
     st->window = x->w.n;
     st->growths = x->w.growths;
+    st->from_static = x->w.qref != NULL;
     st->wall = mrb_tbase_clock() - t0;
     return rc;
 }

@@ -504,6 +504,7 @@ int mrb_transient_ida(const mrb_model *m, const mrb_system *sys, const mrb_analy
     st->nsolve = s.nsolve;
     st->window = s.w.n;
     st->growths = s.w.growths;
+    st->from_static = s.w.qref != NULL;
     st->wall = mrb_tbase_clock() - t0;
     status = failed ? -1 : 0;
 done:
