@@ -10,7 +10,9 @@
 #
 # BUILD_DIR is the build tree holding bench/bench_assemble (default: the
 # parent of this script's folder).  Each size runs in a process of its own
-# so that the peak memory is that size's.  Prints a Markdown table.
+# so that the peak memory is that size's.  Prints a Markdown table: the
+# best of 3 parses and assemblies in one process, and the first run's total
+# in a fresh process (as mrb runs: every page of it new to the process).
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 build=${BUILD_DIR:-$(cd "$here/.." && pwd)}
@@ -21,15 +23,16 @@ chains="1000 10000 100000"
 prisms="1000 10000 100000"
 grids="100 300"
 if [ "${BENCH_BIG:-0}" = 1 ]; then chains="$chains 1000000"; prisms="$prisms 1000000"; grids="$grids 1000"; fi
-echo "mrb loop-generated models, $(date -u '+%Y-%m-%d %H:%M UTC'), $(uname -m), $(nproc 2>/dev/null || echo '?') CPUs, best of 3"
+echo "mrb loop-generated models, $(date -u '+%Y-%m-%d %H:%M UTC'), $(uname -m), $(nproc 2>/dev/null || echo '?') CPUs, best of 3 in one process; first run: one run in a fresh process"
 echo
-echo "| model | bodies | mounts | DOFs | nnz(K) | parse + evaluate s | assemble s | total s | peak MiB | us/body | CPU s |"
-echo "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
+echo "| model | bodies | mounts | DOFs | nnz(K) | parse + evaluate s | assemble s | total s | first run s | peak MiB | us/body | CPU s |"
+echo "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
 row() {  # row LABEL MOUNTS ARGS...
     label=$1; mounts=$2; shift 2
+    first=$("$bin" -r 1 "$@" | awk '{ printf "%.3f", $4 + $5 }')
     set -- $("$bin" -r 3 "$@")
-    awk -v l="$label" -v mt="$mounts" -v b="$1" -v n="$2" -v z="$3" -v p="$4" -v a="$5" -v m="$6" -v c="$7" -v d="$8" \
-        'BEGIN { printf "| %s | %d | %d | %d | %d | %.3f | %.3f | %.3f | %.0f | %.2f | %.3f |\n", l, b, mt, n, z, p, a, p + a, m, 1e6 * (p + a) / b, c + d }'
+    awk -v l="$label" -v mt="$mounts" -v b="$1" -v n="$2" -v z="$3" -v p="$4" -v a="$5" -v m="$6" -v c="$7" -v d="$8" -v f="$first" \
+        'BEGIN { printf "| %s | %d | %d | %d | %d | %.3f | %.3f | %.3f | %s | %.0f | %.2f | %.3f |\n", l, b, mt, n, z, p, a, p + a, f, m, 1e6 * (p + a) / b, c + d }'
 }
 for n in $chains; do
     row "chain N = $n" $((2 * n + 1)) -D N="$n" "$models/chain.mrb"
