@@ -267,6 +267,31 @@ else
     has err "out of memory" "out of memory is said"
 fi
 
+# a loop whose second pass adds a body and the others nothing: the room a
+# loop's passes foresee for the arrays of elements (src/lang/control.c) is
+# taken only when two passes agree and is given back at the loop's end, so
+# that it does not hold the address space the rest of the run needs (this
+# hung in the check's eigensolver under the limit before)
+cat > onepass.mrb <<'EOM'
+for i in 1..3300000 {
+  if i == 2 {
+    body b { mass 1; inertia (1, 1, 1) }
+    mount g { connect ground to b at b.center; stiffness 1e3; rotational stiffness 10 }
+  }
+}
+for i in 1..3300000 {
+  if i >= 2 and i <= 3 {
+    body c[i] { mass 1; inertia (1, 1, 1); at (i, 0, 0) }
+    mount h[i] { connect ground to c[i] at c[i].center; stiffness 1e3; rotational stiffness 10 }
+  }
+}
+EOM
+if [ "$asan" = no ]; then
+    (ulimit -v 2000000; exec timeout 60 "$MRB" -q check onepass.mrb) >out 2>err
+    got=$?
+    [ "$got" -eq 0 ] && ok || { bad "a loop that adds in two passes only: exit $got, want 0 within 2 GB"; tail -3 err; }
+fi
+
 # a vector nested 30 deep, 20000 numbers a level, in a loop: the evaluator keeps
 # the values of pure expressions (src/lang/expr.c), but only small ones and a
 # bounded total, so 1.2 MB of text does not become a copy of each level for the

@@ -26,36 +26,76 @@ static void run_block(ev *e, const mrb_node *blk)
     mrb_arena_release(&e->tmp, mark);
 }
 
-/* A loop's second pass shows what each pass adds to the model's arrays of
- * elements; the arrays are then given room for all the passes left, so
- * that a loop of 10^6 bodies fills them in place instead of copying them
- * as they grow.  A guess: a pass that adds more than it showed still
- * grows the arrays as before, and room never used costs no memory
- * (mrbl_reserve adds a quarter, for the statements after the loop). */
-typedef struct counts { int body, mount, link, joint; } counts;
+/* A loop's passes show what each adds to the model's arrays of elements:
+ * when its second and third passes add the same to an array, that array
+ * is given room for all the passes left (and a quarter more, mrbl_reserve),
+ * so that a loop of 10^6 bodies fills it in place instead of copying it as
+ * it grows.  A guess, checked: a pass that adds more grows the array as
+ * before; the bodies' room is bounded by --max-bodies; and at the loop's
+ * end room far beyond its use is given back (shrink_room), so that a loop
+ * that stops adding (if i <= 3) holds no address space for nothing. */
+typedef struct counts { int n[4]; } counts;
+enum { RES_BODY, RES_MOUNT, RES_LINK, RES_JOINT };
 
 static counts count_elements(const ev *e)
 {
     const mrb_model *m = e->m;
-    return (counts){m->nbody, m->nmount, m->nlink, m->njoint};
+    return (counts){{m->nbody, m->nmount, m->nlink, m->njoint}};
 }
 
-static void reserve_passes(ev *e, counts before, long long left)
+/* The arrays, their capacities and item sizes, by RES_*. */
+static void **room_array(ev *e, int k, int **cap, size_t *size)
 {
     mrb_model *m = e->m;
-    counts now = count_elements(e);
+    switch (k) {
+    case RES_BODY: *cap = &e->capbody; *size = sizeof *m->body; return (void **)&m->body;
+    case RES_MOUNT: *cap = &e->capmount; *size = sizeof *m->mount; return (void **)&m->mount;
+    case RES_LINK: *cap = &e->caplink; *size = sizeof *m->link; return (void **)&m->link;
+    default: *cap = &e->capjoint; *size = sizeof *m->joint; return (void **)&m->joint;
+    }
+}
+
+/* After the third pass (c1, c2, c3: the counts before the second, the
+ * third and after it), with left passes to go; the arrays given room are
+ * marked in *reserved. */
+static void reserve_passes(ev *e, counts c1, counts c2, counts c3, long long left, int *reserved)
+{
     long long limit = INT_MAX / 4;
-#define RESERVE(arr, f, cap)                                                                          \
-    do {                                                                                              \
-        long long per = (long long)now.f - before.f;                                                  \
-        if (per > 0 && left <= (limit - now.f) / per)                                                 \
-            m->arr = mrbl_reserve(m->arr, now.f, &e->cap, sizeof *m->arr, (long)(now.f + per * left)); \
-    } while (0)
-    RESERVE(body, body, capbody);
-    RESERVE(mount, mount, capmount);
-    RESERVE(link, link, caplink);
-    RESERVE(joint, joint, capjoint);
-#undef RESERVE
+    for (int k = 0; k < 4; k++) {
+        long long per = (long long)c3.n[k] - c2.n[k];
+        if (per <= 0 || per != (long long)c2.n[k] - c1.n[k] || left > (limit - c3.n[k]) / per)
+            continue;
+        long long need = c3.n[k] + per * left;
+        if (k == RES_BODY && need > mrb_diag_limit(e->d, MRB_LIMIT_BODIES))
+            need = mrb_diag_limit(e->d, MRB_LIMIT_BODIES) + 1;
+        int *cap;
+        size_t size;
+        void **arr = room_array(e, k, &cap, &size);
+        int was = *cap;
+        *arr = mrbl_reserve(*arr, c3.n[k], cap, size, (long)need);
+        if (*cap != was)
+            *reserved |= 1 << k;
+    }
+}
+
+/* At a loop's end: the arrays it gave room to keep a quarter beyond what
+ * they hold, and no more than 8 MiB of room unused. */
+static void shrink_room(ev *e, int reserved)
+{
+    counts now = count_elements(e);
+    for (int k = 0; k < 4; k++) {
+        int *cap;
+        size_t size;
+        void **arr = room_array(e, k, &cap, &size);
+        long keep = now.n[k] + now.n[k] / 4 + 16;
+        if (!(reserved >> k & 1) || *cap <= keep || (size_t)(*cap - keep) * size < ((size_t)8 << 20))
+            continue;
+        void *q = realloc(*arr, (size_t)keep * size);
+        if (q) {
+            *arr = q;
+            *cap = (int)keep;
+        }
+    }
 }
 
 static void do_for(ev *e, const mrb_node *n)
@@ -77,21 +117,28 @@ static void do_for(ev *e, const mrb_node *n)
         return;
     }
     e->iterations += (long)count;
+    counts c[3];
+    int reserved = 0;
     for (long long i = from; i <= to && !e->over_limit; i++) {
         int before = mrb_diag_errors(e->d);
         mrbl_bind_local(e, n->s, mrbl_numw((double)i), n->loc);
-        counts had = count_elements(e);
+        if (i == from + 1 || i == from + 2)
+            c[i - from - 1] = count_elements(e);
         run_block(e, n->c);
-        if (i == from + 1 && i < to)
-            reserve_passes(e, had, to - i);
+        if (i == from + 2 && i < to) {
+            c[2] = count_elements(e);
+            reserve_passes(e, c[0], c[1], c[2], to - i, &reserved);
+        }
         e->nscope--;
         if (mrb_diag_errors(e->d) != before) {
             /* an error in one pass is most likely in all: say which, then stop */
             mrb_note(e->d, n->loc, "in the pass with %s = %lld of this loop (the passes after it are not run)",
                      n->s, i);
-            return;
+            break;
         }
     }
+    if (reserved)
+        shrink_room(e, reserved);
 }
 
 
