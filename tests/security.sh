@@ -292,6 +292,14 @@ if [ "$asan" = no ]; then
     [ "$got" -eq 0 ] && ok || { bad "a loop that adds in two passes only: exit $got, want 0 within 2 GB"; tail -3 err; }
 fi
 
+# the items of one block checked in time linear in their number, whatever
+# repeats: 40000 forces and 40001 'on' items of one load (1.3 MB)
+awk 'BEGIN { print "body r { mass 1; inertia (1, 1, 1) }"; print "load l {"
+             for (k = 0; k < 40000; k++) print "  force (0, 0, 1)"
+             for (k = 0; k <= 40000; k++) print "  on r at r.center"
+             print "}" }' > items.mrb
+expect 3 "a block of 80001 items, 40000 of them given again" -- timeout 20 "$MRB" check items.mrb
+
 # a vector nested 30 deep, 20000 numbers a level, in a loop: the evaluator keeps
 # the values of pure expressions (src/lang/expr.c), but only small ones and a
 # bounded total, so 1.2 MB of text does not become a copy of each level for the

@@ -151,7 +151,8 @@ _Static_assert(K_PHASE < 31, "an item's keyword is a bit of a 32-bit mask, 31 is
 int mrbl_check_items(ev *e, const mrb_node *blk, const int *allowed, int na, const char *kind)
 {
     int ok = 1;
-    uint32_t seen = 0;                          /* the items given so far, by slot */
+    uint32_t seen = 0;                          /* the slots given so far: last[slot] is set */
+    const mrb_node *last[32];                   /* the item of each slot met last */
     for (const mrb_node *it = blk->list; it; it = it->next) {
         int kw = item_keyword(it), good = 0;
         for (int i = 0; i < na; i++)
@@ -173,14 +174,12 @@ int mrbl_check_items(ev *e, const mrb_node *blk, const int *allowed, int na, con
         if (kw == K_FORCE || kw == K_MOMENT || kw == K_POINT || kw == K_PART)
             continue;                       /* these may repeat */
         if (seen >> slot & 1) {
-            const mrb_node *first = blk->list;
-            while (item_slot(item_keyword(first)) != slot)
-                first = first->next;
             mrb_error(e->d, it->loc, "'%s' is given twice in this %s (first at line %d)", word, kind,
-                      first->loc.line);
+                      last[slot]->loc.line);
             ok = 0;
         }
         seen |= (uint32_t)1 << slot;
+        last[slot] = it;
     }
     return ok;
 }
