@@ -396,6 +396,43 @@ static void test_mount_kinds(void)
  * rest hashed must behave as one table: every name found with its last
  * value, "p[01]" another name than "p[1]", an I far beyond its family or a
  * family past the 64th in the hash table, and nothing found after free. */
+/* The fewest evaluations model src parses within (--max-evaluations). */
+static long evaluations_needed(const char *src)
+{
+    long lo = 1, hi = 100000;                 /* hi passes, lo - 1 fails */
+    while (lo < hi) {
+        long mid = (lo + hi) / 2;
+        FILE *null = fopen("/dev/null", "w");
+        mrb_diag *d = mrb_diag_new(null);
+        mrb_diag_set_limit(d, MRB_LIMIT_EVALUATIONS, mid);
+        mrb_model *m = mrb_parse_string("eval.mrb", src, NULL, 0, d);
+        if (m)
+            hi = mid;
+        else
+            lo = mid + 1;
+        mrb_model_free(&m);
+        mrb_diag_free(&d);
+        fclose(null);
+    }
+    return lo;
+}
+
+/* A body named by its index counts its index once however it is found: in
+ * its family's array (q[5]) or by its name, kept apart in the hash (q[5000]
+ * without q[1..4999]), as an end and as a point's body. */
+static void test_index_evaluations(void)
+{
+    char a[4096], b[4096];
+    const char *fmt = "body q[%d] { mass 1; inertia (1, 1, 1) }\n"
+                      "for k in 1..100 { mount m[k] { connect ground to q[%d] at q[%d].center; stiffness 1e3 } }\n";
+    snprintf(a, sizeof a, fmt, 5, 5, 5);
+    snprintf(b, sizeof b, fmt, 5000, 5000, 5000);
+    long na = evaluations_needed(a), nb = evaluations_needed(b);
+    check_true("an index counts once, in its family or kept apart", na == nb && na > 100, __FILE__, __LINE__);
+    if (na != nb)
+        printf("  evaluations: q[5] %ld, q[5000] %ld\n", na, nb);
+}
+
 static void test_name_table(void)
 {
     mrb_tab t = {0};
@@ -540,6 +577,7 @@ int main(int argc, char **argv)
     test_stiffness_span();
     test_mount_kinds();
     test_name_table();
+    test_index_evaluations();
     test_name_patterns();
     test_warning_each_use();
     return check_done("test_lang");

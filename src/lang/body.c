@@ -461,12 +461,13 @@ int mrbl_resolve_end(ev *e, const mrb_node *end, mrb_node *out, int *body)
     if (!r)
         return 1;                    /* already resolved */
     out->loc = r->loc;
-    if (body && (*body = mrbl_find_body_ix(e, r)) != -1) {
+    const char *name = NULL;
+    if (body && (*body = mrbl_find_body_ix(e, r, &name)) != -1) {
         out->s = NULL;               /* found by its index (-2: an error); the name when wanted */
         out->b = (mrb_node *)r;      /* the node itself: out is a copy to read */
         return *body >= 0;
     }
-    out->s = mrbl_ident(e, r);
+    out->s = name ? name : mrbl_ident(e, r);
     out->b = NULL;
     return out->s != NULL;
 }

@@ -114,9 +114,11 @@ value mrbl_arith(ev *e, int op, value a, value b, mrb_loc loc);
 int mrbl_find_body(ev *e, const char *name);
 /* The body that identifier id with one index (p[i + 1]) names, found
  * without writing its name out: its index; -1 when it is to be found by
- * its name (mrbl_ident, mrbl_find_body: another kind of name, or one the
- * table keeps apart); -2 after an error in the index. */
-int mrbl_find_body_ix(ev *e, const mrb_node *id);
+ * its name (mrbl_find_body), which is then *name when the index was
+ * evaluated (one the table keeps apart, or no body) and NULL for another
+ * kind of name (mrbl_ident); -2 after an error in the index.  The index
+ * is evaluated once either way, as --max-evaluations counts it. */
+int mrbl_find_body_ix(ev *e, const mrb_node *id, const char **name);
 const value *mrbl_lookup(const ev *e, const char *name);
 /* The innermost local binding of name (a loop variable, a local let, a
  * type's parameter), NULL when it has none. */

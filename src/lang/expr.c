@@ -131,12 +131,14 @@ static int body_point(ev *e, const mrb_node *n, double p[3])
     const mrb_node *base = n->a;
     if (!(base->kind == N_ID && (base->ix || !mrbl_lookup(e, base->s))))
         return -1;
-    int bi = mrbl_find_body_ix(e, base);
+    const char *bname;
+    int bi = mrbl_find_body_ix(e, base, &bname);
     if (bi == -2)
         return 0;
     const mrb_body *b = bi >= 0 ? &e->m->body[bi] : NULL;
     if (!b) {
-        const char *bname = mrbl_ident(e, base);
+        if (!bname)
+            bname = mrbl_ident(e, base);
         if (!bname)
             return 0;
         if (!base->ix && !strcmp(bname, "self")) {
@@ -277,6 +279,20 @@ static char *digits(char *end, long long i)
 /* The name a body, mount or load reference gives: NAME or NAME[i, j]
  * with its indices evaluated (NAME[i,j] without blanks, as printf's %lld
  * writes them).  NULL after an error. */
+/* NAME[i] for identifier n with the one index i already evaluated. */
+static const char *ident_index(ev *e, const mrb_node *n, long long i)
+{
+    size_t len = strlen(n->s);
+    char num[24], *d = digits(num + sizeof num, i), *r = mrb_arena_alloc(&e->tmp, len + 3 + sizeof num);
+    size_t nd = (size_t)(num + sizeof num - d);
+    memcpy(r, n->s, len);
+    r[len] = '[';
+    memcpy(r + len + 1, d, nd);
+    r[len + 1 + nd] = ']';
+    r[len + 2 + nd] = '\0';
+    return r;
+}
+
 const char *mrbl_ident(ev *e, const mrb_node *n)
 {
     if (!n->ix)
@@ -301,6 +317,20 @@ const char *mrbl_ident(ev *e, const mrb_node *n)
     *w++ = ']';
     *w = '\0';
     return r;
+}
+
+int mrbl_find_body_ix(ev *e, const mrb_node *id, const char **name)
+{
+    *name = NULL;
+    if (id->kind != N_ID || !id->ix || !id->ix->list || id->ix->list->next)
+        return -1;
+    long long i;
+    if (!mrbl_whole(e, id->ix->list, "an index", &i))
+        return -2;
+    int b = mrb_tab_get_index(&e->bodies, id->s, i);
+    if (b < 0)
+        *name = ident_index(e, id, i);   /* not evaluated twice */
+    return b >= 0 ? b : -1;
 }
 
 

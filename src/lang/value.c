@@ -278,16 +278,6 @@ int mrbl_is_math(const char *s)
 
 int mrbl_find_body(ev *e, const char *name) { return mrb_tab_get(&e->bodies, name); }
 
-int mrbl_find_body_ix(ev *e, const mrb_node *id)
-{
-    if (id->kind != N_ID || !id->ix || !id->ix->list || id->ix->list->next)
-        return -1;
-    long long i;
-    if (!mrbl_whole(e, id->ix->list, "an index", &i))
-        return -2;
-    int b = mrb_tab_get_index(&e->bodies, id->s, i);
-    return b >= 0 ? b : -1;
-}
 
 /* A body whose definition failed: later uses are errors already reported. */
 static int failed_body(ev *e, const char *name) { return mrb_tab_get(&e->failed, name) >= 0; }
