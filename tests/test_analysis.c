@@ -258,6 +258,30 @@ static void test_unrestrained(void)
     if (check_fail)
         printf("%s", t);
     teardown(&fx);
+    /* forty bodies each free to turn about the line through its two point
+       mounts: six named, the rest counted */
+    const char *many =
+        "for i in 1..40 {\n"
+        " body b[i] { shape box(0.4, 0.2, 0.1); density 1000; place corner(0, 0, 0) at (i, 0, 0) }\n"
+        " mount u[i] { connect ground to b[i] at b[i].corner(0, 0, 0); stiffness 1e5 }\n"
+        " mount v[i] { connect ground to b[i] at b[i].corner(1, 1, 0); stiffness 1e5 }\n"
+        "}\n";
+    if (!setup(&fx, many, NULL))
+        return;
+    char *desc = NULL;
+    TRUE("forty free rotations", mrb_rigid_modes(fx.m, &fx.sys, &desc) == 40 && desc);
+    if (desc) {
+        int named = 0;
+        for (const char *p = desc; (p = strstr(p, "is free to rotate")); p++)
+            named++;
+        TRUE("six of them named", named == 6 && strstr(desc, "b[6] is free") && !strstr(desc, "b[7] is free"));
+        TRUE("the others counted", strstr(desc, "and 34 more, on 34 bodies not named here") != NULL);
+        TRUE("an oblique axis without -0.000", !strstr(desc, "-0.000"));
+        if (check_fail)
+            printf("%s\n", desc);
+    }
+    free(desc);
+    teardown(&fx);
 }
 
 static void test_above_dense_limit(void)

@@ -18,7 +18,10 @@ static const char *axis_name(const double u[3], char *buf, size_t len)
     for (int k = 0; k < 3; k++)
         if (fabs(u[k]) > 0.9999)
             return xyz[k];
-    snprintf(buf, len, "the axis (%.3f, %.3f, %.3f)", u[0], u[1], u[2]);
+    double v[3];
+    for (int k = 0; k < 3; k++)             /* no "-0.000" for roundoff */
+        v[k] = fabs(u[k]) < 5e-4 ? 0 : u[k];
+    snprintf(buf, len, "the axis (%.3f, %.3f, %.3f)", v[0], v[1], v[2]);
     return buf;
 }
 
@@ -43,10 +46,14 @@ static int directions(const double S[9], double thr, double w[3], double V[9])
     return k;
 }
 
-/* Describe the null space N (n x r, column-major) body by body. */
+/* Describe the null space N (n x r, column-major) body by body: the first
+ * RIGID_LISTED freedoms, then how many more on how many bodies (a rack of
+ * 200 servers each on two point isolators would fill a screen). */
+#define RIGID_LISTED 6
 static void describe(const mrb_model *m, const double *N, long n, int r, mrb_buf *out)
 {
     const double thr = 1e-6;
+    int listed = 0, more = 0, more_bodies = 0;
     for (int b = 0; b < m->nbody; b++) {
         const mrb_body *bd = &m->body[b];
         double st = sqrt(bd->mass), sr = sqrt((bd->J[0] + bd->J[4] + bd->J[8]) / 3);
@@ -80,8 +87,9 @@ static void describe(const mrb_model *m, const double *N, long n, int r, mrb_buf
                 if (fabs(p[i]) < 1e-9 * scale)
                     p[i] = 0;           /* roundoff, not a position */
             }
-            mrb_buf_printf(out, "%sbody %s is free to rotate about %s through (%.4g, %.4g, %.4g) m",
-                           out->len ? "; " : "", bd->name, axis_name(u, name, sizeof name), p[0], p[1], p[2]);
+            if (listed++ < RIGID_LISTED)
+                mrb_buf_printf(out, "%sbody %s is free to rotate about %s through (%.4g, %.4g, %.4g) m",
+                               out->len ? "; " : "", bd->name, axis_name(u, name, sizeof name), p[0], p[1], p[2]);
         }
         /* translations that need no rotation of this body:
            T P0 T^T = TT - TR (RR)^+ TR^T over the free rotation directions */
@@ -97,10 +105,18 @@ static void describe(const mrb_model *m, const double *N, long n, int r, mrb_buf
         int nt = directions(P, thr, w, buf);
         for (int k = 0; k < nt; k++) {
             double u[3] = {buf[k], buf[3 + k], buf[6 + k]};
-            mrb_buf_printf(out, "%sbody %s is free to translate along %s", out->len ? "; " : "", bd->name,
-                           axis_name(u, name, sizeof name));
+            if (listed++ < RIGID_LISTED)
+                mrb_buf_printf(out, "%sbody %s is free to translate along %s", out->len ? "; " : "", bd->name,
+                               axis_name(u, name, sizeof name));
         }
+        int before = listed - nr - nt;               /* freedoms met before this body's */
+        int shown = before >= RIGID_LISTED ? 0 : RIGID_LISTED - before < nr + nt ? RIGID_LISTED - before : nr + nt;
+        more += nr + nt - shown;
+        more_bodies += nr + nt > 0 && shown == 0;
     }
+    if (more)
+        mrb_buf_printf(out, "; and %d more, on %d bod%s not named here", more, more_bodies,
+                       more_bodies == 1 ? "y" : "ies");
 }
 
 int mrb_rigid_modes(const mrb_model *m, const mrb_system *sys, char **desc)
