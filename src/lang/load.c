@@ -9,6 +9,24 @@
 #include <string.h>
 #include <sys/stat.h>
 
+/* Room for k more terms after the nterm of *terms, which hold the next
+ * power of two at or above their count (every term is added here): a load
+ * of 40000 forces is not copied at each one. */
+static size_t term_room(int n)
+{
+    size_t r = 1;
+    while (r < (size_t)n)
+        r <<= 1;
+    return r;
+}
+
+static mrb_term *more_terms(mrb_term **terms, int nterm, int k)
+{
+    if (!*terms || term_room(nterm + k) > term_room(nterm))
+        *terms = mrb_xrealloc(*terms, term_room(nterm + k) * sizeof **terms);
+    return *terms + nterm;
+}
+
 /* A history: a vector of dimension d, optionally times time functions,
  * appended as terms to *terms. */
 static int signal_terms(ev *e, const mrb_node *n, int what, mrb_dim d, const char *name, const char *unit,
@@ -26,8 +44,7 @@ static int signal_terms(ev *e, const mrb_node *n, int what, mrb_dim d, const cha
         double amp[3];
         if (!mrbl_want_vec(e, n, s.t[i].amp, 3, d, name, 0, amp))
             return 0;
-        *terms = mrb_xrealloc(*terms, (size_t)(*nterm + 1) * sizeof **terms);
-        mrb_term *t = &(*terms)[(*nterm)++];
+        mrb_term *t = more_terms(terms, (*nterm)++, 1);
         memset(t, 0, sizeof *t);
         t->what = what;
         memcpy(t->amp, amp, sizeof amp);
@@ -285,7 +302,7 @@ static int unbalance_items(ev *e, const mrb_node *blk, mrb_load *ld)
         ld->speed = 2 * M_PI * w.x;
         /* m e W^2 (u cos W t + v sin W t): cos is sine with phase pi/2 */
         double f = ld->unbalance * ld->speed * ld->speed;
-        ld->term = mrb_xrealloc(ld->term, (size_t)(ld->nterm + 2) * sizeof *ld->term);
+        more_terms(&ld->term, ld->nterm, 2);
         for (int k = 0; k < 2; k++) {
             mrb_term *t = &ld->term[ld->nterm++];
             memset(t, 0, sizeof *t);
