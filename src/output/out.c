@@ -250,6 +250,14 @@ int mrb_out_rows(mrb_out *o, long n, void (*row)(FILE *out, long i, void *user),
     return mrb_out_commit(o, d);
 }
 
+void mrb_body_row(FILE *f, long b, void *user)
+{
+    const mrb_body_rows *r = user;
+    mrb_csv_field(f, r->m->body[b].name);
+    mrb_csv_gs(f, r->x + (size_t)r->per * (size_t)b, r->per, r->digits);
+    fputc('\n', f);
+}
+
 char *mrb_path_join(const char *dir, const char *name)
 {
     char *p = mrb_xmalloc(strlen(dir) + strlen(name) + 2);

@@ -32,6 +32,15 @@ int mrb_csv_rows(FILE *f, long n, void (*row)(FILE *out, long i, void *user), vo
  * are formatted ends the run as any other (mrb_oom: status 5, the
  * temporary files removed). */
 int mrb_out_rows(mrb_out *o, long n, void (*row)(FILE *out, long i, void *user), void *user, mrb_diag *d);
+/* A row for mrb_csv_rows of one body's numbers: body b's name, then
+ * x[per b .. per b + per - 1] as "%.*g" with digits (static.csv, the
+ * transient's peaks). */
+typedef struct mrb_body_rows {
+    const mrb_model *m;
+    const double *x;
+    int per, digits;
+} mrb_body_rows;
+void mrb_body_row(FILE *f, long b, void *user);
 
 /* The same for dir/name. */
 int mrb_out_open_in(mrb_out *o, const char *dir, const char *name, mrb_diag *d);

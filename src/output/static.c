@@ -8,21 +8,13 @@
 
 #include <stdlib.h>
 
-/* A row of static.csv (body b's six coordinates) and of static_mounts.csv
- * (element k's deflection along its axes and its force), for
- * mrb_csv_rows: the same text as "%.12g" (mrb_csv_g). */
+/* A row of static_mounts.csv (element k's deflection along its axes and
+ * its force), for mrb_csv_rows: the same text as "%.12g" (mrb_csv_g);
+ * static.csv's rows are mrb_body_row's. */
 typedef struct static_rows {
     const mrb_model *m;
     const mrb_static_result *r;
 } static_rows;
-
-static void body_row(FILE *f, long b, void *user)
-{
-    const static_rows *s = user;
-    mrb_csv_field(f, s->m->body[b].name);
-    mrb_csv_gs(f, s->r->q + 6 * b, 6, 12);
-    fputc('\n', f);
-}
 
 static void mount_row(FILE *f, long k, void *user)
 {
@@ -93,7 +85,7 @@ int mrb_write_static(FILE *f, const mrb_model *m, const mrb_static_result *r, co
         mrb_out o;
         if (!(rc = mrb_out_open(&o, path, d))) {
             fprintf(o.f, "body,x [m],y [m],z [m],alpha [rad],beta [rad],gamma [rad]\n");
-            rc = mrb_out_rows(&o, m->nbody, body_row, &(static_rows){m, r}, d);
+            rc = mrb_out_rows(&o, m->nbody, mrb_body_row, &(mrb_body_rows){m, r->q, 6, 12}, d);
         }
         free(path);
     }

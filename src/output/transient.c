@@ -492,20 +492,6 @@ static int on_output(void *user, double t, const double *q, const double *v, con
     return rc;
 }
 
-/* A row of NAME_peaks.csv: body b's peak |q| and its time, each DOF. */
-typedef struct peak_rows {
-    const mrb_model *m;
-    const double *bp;
-} peak_rows;
-
-static void peak_row(FILE *f, long b, void *user)
-{
-    const peak_rows *p = user;
-    mrb_csv_field(f, p->m->body[b].name);
-    mrb_csv_gs(f, p->bp + 12 * b, 12, 10);
-    fputc('\n', f);
-}
-
 /* NAME_peaks.csv: the peak of every DOF of every body, one row a body, and
  * the largest translation and rotation of the model. */
 static int write_peaks(FILE *f, const mrb_model *m, const mrb_analysis *a, const char *dir, const double *bp,
@@ -536,7 +522,7 @@ static int write_peaks(FILE *f, const mrb_model *m, const mrb_analysis *a, const
     for (int k = 0; k < 6; k++)
         fprintf(o.f, ",|%s| [%s],t(%s) [s]", dof[k], unit[k], dof[k]);
     fputc('\n', o.f);
-    if (mrb_out_rows(&o, m->nbody, peak_row, &(peak_rows){m, bp}, d))
+    if (mrb_out_rows(&o, m->nbody, mrb_body_row, &(mrb_body_rows){m, bp, 12, 10}, d))
         rc = MRB_EOUTPUT;
     else
         fprintf(f, "  peaks of every body: %s\n", path);
