@@ -117,20 +117,31 @@ struct arena_block {
     max_align_t data[];
 };
 
-void *mrb_arena_alloc(mrb_arena *a, size_t n)
+#define ALIGN_UP(x) (((x) + sizeof(max_align_t) - 1) / sizeof(max_align_t) * sizeof(max_align_t))
+
+/* n bytes from a's newest block (a new one when they do not fit), at an
+ * offset rounded up to align. */
+static char *arena_take(mrb_arena *a, size_t n, size_t align)
 {
-    n = (n + sizeof(max_align_t) - 1) / sizeof(max_align_t) * sizeof(max_align_t);
     struct arena_block *b = a->head;
-    if (!b || b->used + n > b->cap) {
-        size_t cap = n > 65536 ? n : 65536;
+    size_t at = b ? (b->used + align - 1) / align * align : 0;
+    if (!b || at > b->cap || b->cap - at < n) {
+        size_t cap = n > 65536 ? ALIGN_UP(n) : 65536;
         b = mrb_xmalloc(sizeof *b + cap);
         b->next = a->head;
         b->used = 0;
         b->cap = cap;
         a->head = b;
+        at = 0;
     }
-    void *p = (char *)b->data + b->used;
-    b->used += n;
+    b->used = at + n;
+    return (char *)b->data + at;
+}
+
+void *mrb_arena_alloc(mrb_arena *a, size_t n)
+{
+    n = ALIGN_UP(n);
+    void *p = arena_take(a, n, sizeof(max_align_t));
     memset(p, 0, n);
     return p;
 }
@@ -141,6 +152,12 @@ char *mrb_arena_strdup(mrb_arena *a, const char *s, size_t n)
     memcpy(p, s, n);
     p[n] = '\0';
     return p;
+}
+
+char *mrb_arena_pack(mrb_arena *a, const char *s)
+{
+    size_t n = strlen(s) + 1;
+    return memcpy(arena_take(a, n, 1), s, n);
 }
 
 void mrb_arena_reset(mrb_arena *a)

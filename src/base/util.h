@@ -53,6 +53,9 @@ typedef struct mrb_arena {
 } mrb_arena;
 void *mrb_arena_alloc(mrb_arena *a, size_t n);
 char *mrb_arena_strdup(mrb_arena *a, const char *s, size_t n);
+/* A copy of string s packed byte to byte after the last allocation, not
+ * aligned and not cleared: many short names at their own length. */
+char *mrb_arena_pack(mrb_arena *a, const char *s);
 void mrb_arena_free(mrb_arena *a);
 /* Release everything but keep one block for reuse. */
 void mrb_arena_reset(mrb_arena *a);

@@ -63,25 +63,17 @@ void mrb_analysis_clear(mrb_analysis *a)
 
 /* What libmrb keeps beside a model: the kinds of mounts by their numbers
  * (an open-addressed table of indices + 1 into mprop, 0: empty, at most
- * half full), and the pool of the elements' names.  A million mounts are
- * a million names of about ten bytes: packed end to end in blocks that
- * double up to NAME_BLOCK_MAX, they take a third of what as many
- * malloc'd strings do. */
-struct name_block {
-    struct name_block *next;
-    size_t used, cap;
-    char data[];
-};
+ * half full), and the elements' names.  A million mounts are a million
+ * names of about ten bytes: packed end to end in an arena
+ * (mrb_arena_pack), they take a third of what as many malloc'd strings do. */
 #define RECENT_KINDS 4
 struct mrb_model_own {
     size_t cap;
     int *slot;
     int recent[RECENT_KINDS];  /* the kinds found last (index + 1): a loop's few, without the hash */
     unsigned next_recent;
-    struct name_block *names;
+    mrb_arena names;
 };
-#define NAME_BLOCK_MIN ((size_t)4 << 10)
-#define NAME_BLOCK_MAX ((size_t)8 << 20)
 
 static struct mrb_model_own *own(mrb_model *m)
 {
@@ -91,28 +83,7 @@ static struct mrb_model_own *own(mrb_model *m)
 char *mrb_model_name(mrb_model *m, const char *s)
 {
     struct mrb_model_own *x = own(m);
-    if (!x)
-        return NULL;
-    size_t n = strlen(s) + 1;
-    struct name_block *b = x->names;
-    if (!b || b->cap - b->used < n) {
-        size_t cap = b ? 2 * b->cap : NAME_BLOCK_MIN;
-        if (cap > NAME_BLOCK_MAX)
-            cap = NAME_BLOCK_MAX;
-        if (cap < n)
-            cap = n;
-        struct name_block *nb = mrb_big_alloc(sizeof *nb + cap);
-        if (!nb)
-            return NULL;
-        nb->next = b;
-        nb->used = 0;
-        nb->cap = cap;
-        x->names = b = nb;
-    }
-    char *r = b->data + b->used;
-    memcpy(r, s, n);
-    b->used += n;
-    return r;
+    return x ? mrb_arena_pack(&x->names, s) : NULL;
 }
 
 /* The hash reads a kind's bytes as words, and memcmp compares them: no
@@ -209,10 +180,7 @@ void mrb_model_free(mrb_model **mp)
     free(m->mprop);
     if (m->own) {
         free(m->own->slot);
-        for (struct name_block *b = m->own->names, *nb; b; b = nb) {
-            nb = b->next;
-            free(b);
-        }
+        mrb_arena_free(&m->own->names);
     }
     free(m->own);
     free(m->joint);

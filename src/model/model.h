@@ -73,9 +73,10 @@ double mrb_loglog(const double *f, const double *v, int n, double x);
 
 /* Free what an analysis owns (its points, initial conditions, patterns). */
 void mrb_analysis_clear(mrb_analysis *a);
-/* A copy of name s that m keeps for the life of the model, in a pool of
- * its own (a name of a body, mount, link or joint: mrb_model_free frees
- * them all at once, not one by one).  NULL when out of memory. */
+/* A copy of name s that m keeps for the life of the model, packed in an
+ * arena of its own (a name of a body, mount, link or joint: mrb_model_free
+ * frees them all at once, not one by one).  NULL when the model's own
+ * structure cannot be had; a refused block ends the run as mrb_xmalloc. */
 char *mrb_model_name(mrb_model *m, const char *s);
 
 #endif
