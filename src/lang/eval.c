@@ -184,30 +184,45 @@ int mrbl_check_items(ev *e, const mrb_node *blk, const int *allowed, int na, con
     return ok;
 }
 
+/* From here on an array of elements lives on huge pages (mrb_big_alloc). */
+#define BIG_ARRAY ((size_t)8 << 20)
+
+/* p (used bytes of it in use) moved to a block of bytes: realloc below
+ * BIG_ARRAY, else a block on huge pages, which a few page faults fill and
+ * the assembly's passes read with few TLB misses (realloc's mremap would
+ * split its huge pages).  NULL when refused, p as it was. */
+static void *move_array(void *p, size_t used, size_t bytes)
+{
+    if (bytes < BIG_ARRAY)
+        return realloc(p, bytes);
+    void *q = mrb_big_alloc(bytes);
+    if (!q)
+        return NULL;
+    memcpy(q, p, used);
+    free(p);
+    return q;
+}
+
 void *mrbl_grow(void *p, int n, int *cap, size_t size)
 {
     if (n < *cap)
         return p;
-    size_t old = (size_t)*cap * size, big = (size_t)8 << 20;
+    size_t old = (size_t)*cap * size;
     int was = *cap;
-    if (*cap && old >= big / 2 && *cap <= INT_MAX / 8)
+    /* a large array (10^5 mounts) grows eightfold, so that the copies
+       touch a seventh of it: the pages beyond its end are never touched
+       and cost nothing */
+    if (*cap && old >= BIG_ARRAY / 2 && *cap <= INT_MAX / 8)
         *cap *= 8;
     else
         *cap = *cap ? 2 * *cap : 16;
-    if ((size_t)*cap * size < big)
-        return mrb_xrealloc(p, (size_t)*cap * size);
-    /* a large array (10^5 mounts): moved to a block on huge pages, which a
-       few page faults fill and the assembly's passes read with few TLB
-       misses (realloc's mremap would split its huge pages).  It grows
-       eightfold, so that the copies touch a seventh of it: the pages
-       beyond its end are never touched and cost nothing. */
-    void *q = mrb_big_alloc((size_t)*cap * size);
-    if (!q) {                            /* no room for eight times: twice, as before */
+    void *q = move_array(p, old, (size_t)*cap * size);
+    if (!q && (size_t)*cap * size >= BIG_ARRAY) {   /* no room for eight times: twice, as before */
         *cap = was ? 2 * was : 16;
-        return mrb_xrealloc(p, (size_t)*cap * size);
+        q = realloc(p, (size_t)*cap * size);
     }
-    memcpy(q, p, old);
-    free(p);
+    if (!q)
+        mrb_oom();
     return q;
 }
 
@@ -230,14 +245,9 @@ void *mrbl_reserve(void *p, int n, int *cap, size_t size, long need)
     if (need <= *cap || need > INT_MAX / 4)
         return p;
     long want = need + need / 4;
-    size_t bytes = (size_t)want * size;
-    void *q = bytes < ((size_t)8 << 20) ? realloc(p, bytes) : mrb_big_alloc(bytes);
+    void *q = move_array(p, (size_t)n * size, (size_t)want * size);
     if (!q)
         return p;
-    if (q != p && bytes >= ((size_t)8 << 20)) {
-        memcpy(q, p, (size_t)n * size);
-        free(p);
-    }
     *cap = (int)want;
     return q;
 }

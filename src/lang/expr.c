@@ -278,22 +278,9 @@ static char *digits(char *end, long long i)
 
 /* The name a body, mount or load reference gives: NAME or NAME[i, j]
  * with its indices evaluated (NAME[i,j] without blanks, as printf's %lld
- * writes them).  NULL after an error. */
-/* NAME[i] for identifier n with the one index i already evaluated. */
-static const char *ident_index(ev *e, const mrb_node *n, long long i)
-{
-    size_t len = strlen(n->s);
-    char num[24], *d = digits(num + sizeof num, i), *r = mrb_arena_alloc(&e->tmp, len + 3 + sizeof num);
-    size_t nd = (size_t)(num + sizeof num - d);
-    memcpy(r, n->s, len);
-    r[len] = '[';
-    memcpy(r + len + 1, d, nd);
-    r[len + 1 + nd] = ']';
-    r[len + 2 + nd] = '\0';
-    return r;
-}
-
-const char *mrbl_ident(ev *e, const mrb_node *n)
+ * writes them); with first, the first index is *first, evaluated already.
+ * NULL after an error. */
+static const char *ident_from(ev *e, const mrb_node *n, const long long *first)
 {
     if (!n->ix)
         return n->s;
@@ -306,7 +293,9 @@ const char *mrbl_ident(ev *e, const mrb_node *n)
     *w++ = '[';
     for (const mrb_node *x = n->ix->list; x; x = x->next) {
         long long i;
-        if (!mrbl_whole(e, x, "an index", &i))
+        if (x == n->ix->list && first)
+            i = *first;
+        else if (!mrbl_whole(e, x, "an index", &i))
             return NULL;
         if (x != n->ix->list)
             *w++ = ',';
@@ -319,6 +308,11 @@ const char *mrbl_ident(ev *e, const mrb_node *n)
     return r;
 }
 
+const char *mrbl_ident(ev *e, const mrb_node *n)
+{
+    return ident_from(e, n, NULL);
+}
+
 int mrbl_find_body_ix(ev *e, const mrb_node *id, const char **name)
 {
     *name = NULL;
@@ -329,7 +323,7 @@ int mrbl_find_body_ix(ev *e, const mrb_node *id, const char **name)
         return -2;
     int b = mrb_tab_get_index(&e->bodies, id->s, i);
     if (b < 0)
-        *name = ident_index(e, id, i);   /* not evaluated twice */
+        *name = ident_from(e, id, &i);   /* not evaluated twice */
     return b >= 0 ? b : -1;
 }
 
