@@ -33,14 +33,6 @@ void mrb_m3_Tmul(const double A[9], const double B[9], double C[9])
     memcpy(C, t, sizeof t);
 }
 
-void mrb_m3_vec(const double A[9], const double x[3], double y[3])
-{
-    double t[3];
-    for (int i = 0; i < 3; i++)
-        t[i] = A[3 * i] * x[0] + A[3 * i + 1] * x[1] + A[3 * i + 2] * x[2];
-    memcpy(y, t, sizeof t);
-}
-
 void mrb_m3_eye(double A[9])
 {
     static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
@@ -58,12 +50,6 @@ void mrb_m3_rotate(const double A[9], const double J[9], double out[9])
     double t[9];
     mrb_m3_mul(A, J, t);
     mrb_m3_mulT(t, A, out);
-}
-
-void mrb_cross(const double a[3], const double b[3], double c[3])
-{
-    double t[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-    memcpy(c, t, sizeof t);
 }
 
 /* Cyclic Jacobi: exact enough for 3 x 3 and has no failure mode. */

@@ -540,7 +540,7 @@ static int check_line(const lctx *x)
     char **w = x->w;
     const char *k = w[0];
     int nw = x->nw;
-    double v[4];
+    double v[4] = {0, 0, 0, 0};      /* set by num() for the words of each kind */
     int known = (!strcmp(k, "mode") && nw == 3 && num(w[1], v) && num(w[2], v + 1)) ||
                 (!strcmp(k, "zero") && nw == 2 && num(w[1], v)) ||
                 (!strcmp(k, "energy") && nw >= 4 && num(w[1], v) && num(w[2], v + 1)) ||
