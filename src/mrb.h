@@ -143,10 +143,13 @@ typedef struct mrb_mount {
     char *name;
     int body[2];             /* end i, end j; MRB_GROUND for ground */
     double p[2][3];          /* attachment points at rest, global */
-    double centre[3];        /* elastic centre, global at rest: the spring acts
-                                there, joined to each body by a rigid arm */
     const mrb_mount_props *pr; /* its kind: one of the model's mprop */
-    mrb_loc loc;
+    int centre;              /* its elastic centre, where the spring acts, joined
+                                to each body by a rigid arm: -1 halfway between
+                                p[0] and p[1] (the point, when they are one), else
+                                one of the model's own (mrb_mount_centre) */
+    int loc;                 /* where it is written: one of the model's locations
+                                (mrb_mount_loc), which a loop's mounts share */
 } mrb_mount;
 /* Table `which` (MRB_FT_*) of mount mt: n = 0 when that property is a
  * constant. */
@@ -418,6 +421,12 @@ typedef struct mrb_model {
     int ndef;
     struct mrb_define *def;  /* copies, owned by the model */
 } mrb_model;
+
+/* Mount mt's elastic centre, global at rest (m: its model), and where it
+ * is written.  An 80-byte mount keeps a million mounts in 80 MB; these give
+ * what it holds as indices. */
+MRB_API void mrb_mount_centre(const mrb_model *m, const mrb_mount *mt, double c[3]);
+MRB_API mrb_loc mrb_mount_loc(const mrb_model *m, const mrb_mount *mt);
 
 /* A parameter: 'let NAME = EXPRESSION' of a number. */
 typedef struct mrb_let {

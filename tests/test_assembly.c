@@ -45,8 +45,8 @@ static void reference(const mrb_model *m, int damping, double *K, long n)
         double k[9], kr[9];
         if (s < m->nmount) {
             lm = m->mount[s];
-            memcpy(lm.p[0], lm.centre, sizeof lm.p[0]);
-            memcpy(lm.p[1], lm.centre, sizeof lm.p[1]);
+            mrb_mount_centre(m, &m->mount[s], lm.p[0]);
+            memcpy(lm.p[1], lm.p[0], sizeof lm.p[1]);
             mrb_axes_matrix(mt->pr->T, damping ? mt->pr->c : mt->pr->k, k);
             mrb_axes_matrix(mt->pr->T, damping ? mt->pr->cr : mt->pr->kr, kr);
         } else {
@@ -370,11 +370,70 @@ static void test_threads(void)
         teardown(&one);
 }
 
+/* A mount keeps its elastic centre and its location as indices
+ * (mrb_mount_centre, mrb_mount_loc): a centre given apart from the
+ * points is the one given, bit for bit, one not given is halfway between
+ * them, and each mount of a loop has its statement's place. */
+static void test_mount_centre_and_loc(void)
+{
+    const char *src =
+        "body type blk { mass 2 kg; inertia (0.1, 0.2, 0.3) kg*m^2 }\n"
+        "for i in 1..40 {\n"
+        "    body b[i] : blk { at (0.5 * i, 0, 0) m }\n"
+        "    mount g[i] { connect ground to b[i] at (0.5 * i, 0.1, 0) m; stiffness 1e5 }\n"
+        "    if i > 1 {\n"
+        "        mount s[i] { connect b[i - 1] at (0.5 * i - 0.5, 0, 0.1) m to b[i] at (0.5 * i, 0, 0.1) m;\n"
+        "                     stiffness 4e5; centre (0.5 * i - 0.1, 0.03 * i, 0.2) m }\n"
+        "        mount h[i] { connect b[i - 1] at (0.5 * i - 0.5, 0.1, 0) m to b[i] at (0.5 * i, -0.1, 0.2) m;\n"
+        "                     stiffness 2e5 }\n"
+        "    }\n"
+        "}\n"
+        "mount mid { connect b[1] at (0, 0, 0) m to b[2] at (1, 2, 4) m; stiffness 1e4; centre (0.5, 1, 2) m }\n";
+    mrb_diag *d = mrb_diag_new(stdout);
+    mrb_model *m = mrb_parse_string("centres.mrb", src, NULL, 0, d);
+    if (!TRUE("centres: parses", m != NULL && m->nmount == 40 + 2 * 39 + 1)) {
+        mrb_model_free(&m);
+        mrb_diag_free(&d);
+        return;
+    }
+    TRUE("a mount is at most 80 bytes", sizeof(mrb_mount) <= 80);
+    int bad_given = 0, bad_half = 0, bad_loc = 0, bad_index = 0;
+    for (int k = 0; k < m->nmount; k++) {
+        const mrb_mount *mt = &m->mount[k];
+        double c[3];
+        mrb_mount_centre(m, mt, c);
+        mrb_loc l = mrb_mount_loc(m, mt);
+        int i = 0;
+        char fam = mt->name[0];
+        if (fam != 'm')
+            i = atoi(mt->name + 2);
+        if (fam == 's') {
+            double want[3] = {0.5 * i - 0.1, 0.03 * i, 0.2};
+            bad_given += memcmp(c, want, sizeof c) != 0;
+            bad_index += mt->centre < 0;
+        } else {
+            for (int j = 0; j < 3; j++)
+                bad_half += c[j] != 0.5 * (mt->p[0][j] + mt->p[1][j]);
+            bad_index += mt->centre != -1;      /* mid's centre is its halfway point: none kept */
+        }
+        int line = fam == 'g' ? 4 : fam == 's' ? 6 : fam == 'h' ? 8 : 12;
+        int col = fam == 'm' ? 7 : fam == 'g' ? 11 : 15;       /* its name's */
+        bad_loc += l.line != line || l.col != col || l.src != mrb_mount_loc(m, &m->mount[0]).src;
+    }
+    TRUE("centres: a centre given is the one given, bit for bit", bad_given == 0);
+    TRUE("centres: one not given is halfway between the points", bad_half == 0);
+    TRUE("centres: kept only when not halfway", bad_index == 0);
+    TRUE("locations: each mount at its name in its statement", bad_loc == 0);
+    mrb_model_free(&m);
+    mrb_diag_free(&d);
+}
+
 int main(void)
 {
     test_against_reference();
     test_shared_pattern();
     test_threads();
     test_load_vector();
+    test_mount_centre_and_loc();
     return check_done("test_assembly");
 }

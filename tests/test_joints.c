@@ -546,7 +546,9 @@ static void test_reaction_balance(void)
             double s = end ? 1 : -1;
             for (int i = 0; i < 3; i++)
                 fg[i] *= s;
-            PUSH(fg, mt->centre);
+            double centre[3];
+            mrb_mount_centre(m, mt, centre);
+            PUSH(fg, centre);
             double th[3], tl[3], ml[3], mg[3];
             for (int i = 0; i < 3; i++)
                 th[i] = r.q[6 * mt->body[1] + 3 + i] - (mt->body[0] >= 0 ? r.q[6 * mt->body[0] + 3 + i] : 0);

@@ -84,7 +84,11 @@ static int query(const mrb_model *m, char *q, double *out)
             if (f[0] == 'c' && axis(f + 1) >= 0) return *out = t->pr->c[axis(f + 1)], 1;
             if (f[0] == 'p' && axis(f + 1) >= 0) return *out = t->p[0][axis(f + 1)], 1;
             if (f[0] == 'q' && axis(f + 1) >= 0) return *out = t->p[1][axis(f + 1)], 1;
-            if (f[0] == 'C' && axis(f + 1) >= 0) return *out = t->centre[axis(f + 1)], 1;
+            if (f[0] == 'C' && axis(f + 1) >= 0) {
+                double c[3];
+                mrb_mount_centre(m, t, c);
+                return *out = c[axis(f + 1)], 1;
+            }
             if (f[0] == 'T' && f[1] >= '1' && f[1] <= '3' && f[2] >= '1' && f[2] <= '3')
                 return *out = t->pr->T[3 * (f[1] - '1') + f[2] - '1'], 1;
         }

@@ -14,7 +14,7 @@ static int mount_count(const mrb_model *m) { return m->nmount; }
 
 static const char *mount_name(const mrb_model *m, int i) { return m->mount[i].name; }
 
-static mrb_loc mount_loc(const mrb_model *m, int i) { return m->mount[i].loc; }
+static mrb_loc mount_loc(const mrb_model *m, int i) { return mrb_mount_loc(m, &m->mount[i]); }
 
 static void mount_ends(const mrb_model *m, int i, int body[2])
 {
@@ -60,7 +60,9 @@ static int mount_block(const mrb_model *m, int i, int what, double B[144], int b
     double k3[9], kr3[9];
     mrb_axes_matrix(mt->pr->T, d, k3);
     mrb_axes_matrix(mt->pr->T, dr, kr3);
-    const double *pt[2] = {mt->centre, mt->centre};
+    double centre[3];
+    mrb_mount_centre(m, mt, centre);
+    const double *pt[2] = {centre, centre};
     return mrb_pair_block(m, mt->body, pt, k3, kr3, B, body);
 }
 
@@ -69,7 +71,9 @@ static void mount_response(const mrb_model *m, int i, const double *q, const dou
 {
     const mrb_mount *mt = &m->mount[i];
     double dd[3], dv[3];
-    const double *pt[2] = {mt->centre, mt->centre};
+    double centre[3];
+    mrb_mount_centre(m, mt, centre);
+    const double *pt[2] = {centre, centre};
     mrb_end_motion(m, mt->body, pt, q, v, dd, dv);
     for (int j = 0; j < 3; j++) {                /* T^T d: the mount's axes */
         double dl = mt->pr->T[j] * dd[0] + mt->pr->T[3 + j] * dd[1] + mt->pr->T[6 + j] * dd[2];
@@ -141,7 +145,9 @@ int mrb_mount_axis_block(const mrb_model *m, int i, int axis, double B[144], int
     d[axis % 3] = 1;
     mrb_axes_matrix(mt->pr->T, axis < 3 ? d : z, k3);
     mrb_axes_matrix(mt->pr->T, axis < 3 ? z : d, kr3);
-    const double *pt[2] = {mt->centre, mt->centre};
+    double centre[3];
+    mrb_mount_centre(m, mt, centre);
+    const double *pt[2] = {centre, centre};
     return mrb_pair_block(m, mt->body, pt, k3, kr3, B, body);
 }
 
@@ -160,7 +166,9 @@ static void mount_harmonic(const mrb_model *m, int i, double hz, const double *X
                            double M[2][3])
 {
     const mrb_mount *mt = &m->mount[i];
-    const double *pt[2] = {mt->centre, mt->centre};
+    double centre[3];
+    mrb_mount_centre(m, mt, centre);
+    const double *pt[2] = {centre, centre};
     double d[2][3], th[2][3], dv[3], w = 2 * M_PI * hz;
     mrb_end_motion(m, mt->body, pt, Xr, NULL, d[0], dv);
     mrb_end_motion(m, mt->body, pt, Xi, NULL, d[1], dv);

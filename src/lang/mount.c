@@ -275,7 +275,7 @@ static int new_element_name(ev *e, const mrb_node *blk, const char *kind)
     if (im < 0 && il < 0)
         return 1;
     const char *was = im >= 0 ? "mount" : "link";
-    int line = im >= 0 ? e->m->mount[im].loc.line : e->m->link[il].loc.line;
+    int line = im >= 0 ? mrb_mount_loc(e->m, &e->m->mount[im]).line : e->m->link[il].loc.line;
     if (!strcmp(was, kind))
         mrb_error(e->d, blk->loc, "%s '%s' is already defined at line %d", kind, blk->s, line);
     else
@@ -297,15 +297,14 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
     memset(&pr, 0, sizeof pr);
     mrb_ftable tab[MRB_FT_N];        /* against frequency: kept only when one is given */
     memset(tab, 0, sizeof tab);
-    mt.loc = blk->loc;
     mrb_m3_eye(pr.T);
     const mrb_node *it;
     if (!mrbl_read_connect(e, blk, "mount", mt.body, mt.p, NULL))
         bad = 1;
-    /* the elastic centre: the point, or halfway between the two */
-    for (int k = 0; k < 3; k++)
-        mt.centre[k] = 0.5 * (mt.p[0][k] + mt.p[1][k]);
-    if ((it = mrbl_find_item(blk, K_CENTRE)) && !mrbl_want_point(e, it->a, mt.centre))
+    /* the elastic centre: the point, or halfway between the two, or its own */
+    double centre[3];
+    const mrb_node *given_centre = mrbl_find_item(blk, K_CENTRE);
+    if (given_centre && !mrbl_want_point(e, given_centre->a, centre))
         bad = 1;
     if ((it = mrbl_find_item(blk, K_ORIENT)) && !mrbl_orientation(e, it->a, pr.T))
         bad = 1;
@@ -392,6 +391,15 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
     if (!(mt.pr = mrb_model_mount_props(m, &pr)))
         mrb_oom();
     mrbl_ground_first(mt.body, mt.p);
+    mt.centre = -1;
+    if (given_centre) {          /* kept apart unless it is the halfway point */
+        double half[3];
+        mrb_mount_centre(m, &mt, half);
+        if (memcmp(half, centre, sizeof half) && (mt.centre = mrb_model_mount_centre(m, centre)) < 0)
+            mrb_oom();
+    }
+    if ((mt.loc = mrb_model_mount_loc(m, blk->loc)) < 0)
+        mrb_oom();
     m->mount = mrbl_grow(m->mount, m->nmount, &e->capmount, sizeof *m->mount);
     mt.name = mrbl_name(e, blk->s);
     m->mount[m->nmount] = mt;
@@ -499,7 +507,7 @@ void mrbl_stiffness_span(ev *e)
         char others[64] = "";
         if (count > 1)
             snprintf(others, sizeof others, " (and on %d other bod%s)", count - 1, count == 2 ? "y" : "ies");
-        mrb_warning(e->d, s->loc, "on body '%s'%s, mount '%s' along %c is %.3g times stiffer (%.4g N/m) than mount '%s' "
+        mrb_warning(e->d, mrb_mount_loc(m, s), "on body '%s'%s, mount '%s' along %c is %.3g times stiffer (%.4g N/m) than mount '%s' "
                     "along %c (%.4g N/m): in double precision the softer stiffness is lost to the roundoff of the "
                     "stiffer one where they share coordinates, and the motions it governs are not to be trusted; "
                     "make the stiff mount a joint, or soften it below %.3g N/m",

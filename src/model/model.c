@@ -5,6 +5,7 @@
 #include "base/util.h"
 #include "model/model.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -73,6 +74,15 @@ struct mrb_model_own {
     int recent[RECENT_KINDS];  /* the kinds found last (index + 1): a loop's few, without the hash */
     unsigned next_recent;
     mrb_arena names;
+    /* the mounts' locations, each once (a loop's mounts share their
+       statement's), found by an open-addressed table of indices + 1 */
+    mrb_loc *loc;
+    int nloc, caploc;
+    int *locslot;
+    size_t loccap;
+    /* the elastic centres given apart from a mount's points */
+    double (*centre)[3];
+    int ncentre, capcentre;
 };
 
 static struct mrb_model_own *own(mrb_model *m)
@@ -84,6 +94,93 @@ char *mrb_model_name(mrb_model *m, const char *s)
 {
     struct mrb_model_own *x = own(m);
     return x ? mrb_arena_pack(&x->names, s) : NULL;
+}
+
+static uint64_t loc_hash(const mrb_loc *l)
+{
+    const int v[5] = {l->src, l->line, l->col, l->eline, l->ecol};
+    uint64_t h = 0x9e3779b97f4a7c15u;
+    for (int i = 0; i < 5; i++) {
+        h ^= (uint32_t)v[i];
+        h *= 0xff51afd7ed558ccdu;
+        h ^= h >> 32;
+    }
+    return h;
+}
+
+static int same_loc(const mrb_loc *a, const mrb_loc *b)
+{
+    return a->src == b->src && a->line == b->line && a->col == b->col && a->eline == b->eline && a->ecol == b->ecol;
+}
+
+static int *loc_slot(struct mrb_model_own *x, const mrb_loc *l)
+{
+    for (size_t i = loc_hash(l) & (x->loccap - 1);; i = (i + 1) & (x->loccap - 1))
+        if (!x->locslot[i] || same_loc(&x->loc[x->locslot[i] - 1], l))
+            return &x->locslot[i];
+}
+
+int mrb_model_mount_loc(mrb_model *m, mrb_loc l)
+{
+    struct mrb_model_own *x = own(m);
+    if (!x)
+        return -1;
+    if (2 * ((size_t)x->nloc + 1) > x->loccap) {       /* grow, and index them all again */
+        size_t cap = x->loccap ? 2 * x->loccap : 64;
+        int *slot = calloc(cap, sizeof *slot);
+        if (!slot)
+            return -1;
+        free(x->locslot);
+        x->locslot = slot;
+        x->loccap = cap;
+        for (int i = 0; i < x->nloc; i++)
+            *loc_slot(x, &x->loc[i]) = i + 1;
+    }
+    int *slot = loc_slot(x, &l);
+    if (*slot)
+        return *slot - 1;
+    if (x->nloc == x->caploc) {
+        int cap = x->caploc ? 2 * x->caploc : 16;
+        mrb_loc *a = realloc(x->loc, (size_t)cap * sizeof *a);
+        if (!a)
+            return -1;
+        x->loc = a;
+        x->caploc = cap;
+    }
+    x->loc[x->nloc] = l;
+    *slot = ++x->nloc;
+    return x->nloc - 1;
+}
+
+int mrb_model_mount_centre(mrb_model *m, const double c[3])
+{
+    struct mrb_model_own *x = own(m);
+    if (!x || x->ncentre == INT_MAX)
+        return -1;
+    if (x->ncentre == x->capcentre) {
+        int cap = x->capcentre ? (x->capcentre > INT_MAX / 2 ? INT_MAX : 2 * x->capcentre) : 16;
+        double(*a)[3] = realloc(x->centre, (size_t)cap * sizeof *a);
+        if (!a)
+            return -1;
+        x->centre = a;
+        x->capcentre = cap;
+    }
+    memcpy(x->centre[x->ncentre], c, sizeof x->centre[0]);
+    return x->ncentre++;
+}
+
+void mrb_mount_centre(const mrb_model *m, const mrb_mount *mt, double c[3])
+{
+    if (mt->centre >= 0 && m->own && mt->centre < m->own->ncentre)
+        memcpy(c, m->own->centre[mt->centre], 3 * sizeof *c);
+    else
+        for (int k = 0; k < 3; k++)
+            c[k] = 0.5 * (mt->p[0][k] + mt->p[1][k]);
+}
+
+mrb_loc mrb_mount_loc(const mrb_model *m, const mrb_mount *mt)
+{
+    return m->own && mt->loc >= 0 && mt->loc < m->own->nloc ? m->own->loc[mt->loc] : mrb_noloc;
 }
 
 /* The hash reads a kind's bytes as words, and memcmp compares them: no
@@ -180,6 +277,9 @@ void mrb_model_free(mrb_model **mp)
     free(m->mprop);
     if (m->own) {
         free(m->own->slot);
+        free(m->own->loc);
+        free(m->own->locslot);
+        free(m->own->centre);
         mrb_arena_free(&m->own->names);
     }
     free(m->own);

@@ -78,5 +78,10 @@ void mrb_analysis_clear(mrb_analysis *a);
  * frees them all at once, not one by one).  NULL when the model's own
  * structure cannot be had; a refused block ends the run as mrb_xmalloc. */
 char *mrb_model_name(mrb_model *m, const char *s);
+/* For a mount of m (mrb_mount's loc and centre): the index of location l
+ * among the model's, l added when new, and of centre c, added.  -1 when
+ * the memory cannot be had. */
+int mrb_model_mount_loc(mrb_model *m, mrb_loc l);
+int mrb_model_mount_centre(mrb_model *m, const double c[3]);
 
 #endif

@@ -80,9 +80,11 @@ int mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
         else
             fprintf(f, "  at           (%.6g, %.6g, %.6g) m to (%.6g, %.6g, %.6g) m\n", mt->p[0][0], mt->p[0][1],
                     mt->p[0][2], mt->p[1][0], mt->p[1][1], mt->p[1][2]);
-        if (memcmp(mt->centre, mt->p[0], sizeof mt->centre) || memcmp(mt->centre, mt->p[1], sizeof mt->centre))
+        double centre[3];
+        mrb_mount_centre(m, mt, centre);
+        if (memcmp(centre, mt->p[0], sizeof centre) || memcmp(centre, mt->p[1], sizeof centre))
             fprintf(f, "  centre       (%.6g, %.6g, %.6g) m (the elastic centre, where the spring acts)\n",
-                    mt->centre[0], mt->centre[1], mt->centre[2]);
+                    centre[0], centre[1], centre[2]);
         static const char *const ax[3] = {"P", "Q", "R"};
         for (int a = 0; a < 3; a++)
             fprintf(f, "  axis %s       (%9.6f, %9.6f, %9.6f)  k %.6g N/m  c %.6g N*s/m\n", ax[a], mt->pr->T[a],

@@ -183,14 +183,16 @@ static void write_triads(FILE *f, const mrb_model *m, double len, double us, bou
                 kmax = m->mount[i].pr->k[j];
     for (int i = 0; i < m->nmount; i++) {
         const mrb_mount *mt = &m->mount[i];
-        double share = kmax > 0 ? mt->pr->k[axis] / kmax : 1, l = len * (share > 0.25 ? share : 0.25), tip[3], d[3];
+        double share = kmax > 0 ? mt->pr->k[axis] / kmax : 1, l = len * (share > 0.25 ? share : 0.25), tip[3], d[3],
+               c[3];
+        mrb_mount_centre(m, mt, c);
         for (int j = 0; j < 3; j++) {
             d[j] = l * mt->pr->T[3 * j + axis];
-            tip[j] = mt->centre[j] + d[j];
+            tip[j] = c[j] + d[j];
         }
         bounds_add(bb, tip);
-        fprintf(f, "%.7g %.7g %.7g %.7g %.7g %.7g\n", mrb_nz(us * mt->centre[0]), mrb_nz(us * mt->centre[1]),
-                mrb_nz(us * mt->centre[2]), mrb_nz(us * d[0]), mrb_nz(us * d[1]), mrb_nz(us * d[2]));
+        fprintf(f, "%.7g %.7g %.7g %.7g %.7g %.7g\n", mrb_nz(us * c[0]), mrb_nz(us * c[1]), mrb_nz(us * c[2]),
+                mrb_nz(us * d[0]), mrb_nz(us * d[1]), mrb_nz(us * d[2]));
     }
 }
 
@@ -242,7 +244,7 @@ static void name_labels(FILE *f, const mrb_model *m, int v, double us, double of
             double p[3], uv[2];
             if (i < m->nmount) {
                 name = m->mount[i].name;
-                memcpy(p, m->mount[i].centre, sizeof p);
+                mrb_mount_centre(m, &m->mount[i], p);
             } else if (i < m->nmount + m->nlink) {
                 const mrb_link *lk = &m->link[i - m->nmount];
                 name = lk->name;
