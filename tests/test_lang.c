@@ -435,6 +435,20 @@ static void test_index_evaluations(void)
     check_true("an index counts once, in its family or kept apart", na == nb && na > 100, __FILE__, __LINE__);
     if (na != nb)
         printf("  evaluations: q[5] %ld, q[5000] %ld\n", na, nb);
+    /* q[k - 1] is three nodes, q[5] one: two more a use, four a pass of
+       the hundred, though mrbl_whole's quick path evaluates the index */
+    static char bodies[4096], minus[8192], five[8192];
+    size_t len = 0;
+    for (int i = 0; i < 100; i++)
+        len += (size_t)snprintf(bodies + len, sizeof bodies - len, "body q[%d] { mass 1; inertia (1, 1, 1) }\n", i);
+    snprintf(minus, sizeof minus, "%sfor k in 1..100 { mount m[k] { connect ground to q[k - 1] at q[k - 1].center; "
+             "stiffness 1e3 } }\n", bodies);
+    snprintf(five, sizeof five, "%sfor k in 1..100 { mount m[k] { connect ground to q[5] at q[5].center; "
+             "stiffness 1e3 } }\n", bodies);
+    long nm = evaluations_needed(minus), n5 = evaluations_needed(five);
+    check_true("q[k - 1] counts its three nodes", nm - n5 == 400, __FILE__, __LINE__);
+    if (nm - n5 != 400)
+        printf("  evaluations: q[k - 1] %ld, q[5] %ld\n", nm, n5);
 }
 
 static void test_name_table(void)

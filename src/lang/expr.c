@@ -244,9 +244,13 @@ static value compare(ev *e, int op, value a, value b, mrb_loc loc)
     return mrbl_numw(r);
 }
 
+static int index_quick(ev *e, const mrb_node *n, long long *out);
+
 /* A whole number without units, as loop bounds and indices are. */
 int mrbl_whole(ev *e, const mrb_node *n, const char *what, long long *out)
 {
+    if (index_quick(e, n, out))
+        return 1;
     value v = mrbl_eval(e, n);
     if (v.k == V_ERR)
         return 0;
@@ -466,6 +470,49 @@ static int may_evaluate(ev *e, const mrb_node *n)
         }
         return 0;
     }
+    return 1;
+}
+
+/* The plain number a leaf of an index stands for: a number written, or a
+ * name bound to a plain number (a loop's variable, a parameter, a let).
+ * NULL for anything else. */
+static const double *plain_leaf(const ev *e, const mrb_node *n, const double **x)
+{
+    if (n->kind == N_NUM)
+        return *x = &n->x;
+    if (n->kind != N_ID || n->ix)
+        return NULL;
+    const value *v = mrbl_lookup(e, n->s);
+    return v && v->k == V_NUM && v->free ? (*x = &v->x) : NULL;
+}
+
+/* An index in the forms loops write, i, 3, i - 1, 2 * i, as mrbl_whole
+ * would have it from mrbl_eval, without the general evaluator: a plain
+ * leaf, or two joined by +, - or *.  Its evaluations are counted as
+ * mrbl_eval counts them (three for i - 1).  0 when n has another form, or
+ * its value is not a whole number of at most 10^15, or the count or the
+ * depth would reach its limit: the caller then evaluates it in full, which
+ * reports what is wrong where mrbl_eval does. */
+static int index_quick(ev *e, const mrb_node *n, long long *out)
+{
+    const double *a, *b;
+    double x;
+    long cost = 1;
+    if (n->kind == N_BIN && (n->op == '+' || n->op == '-' || n->op == '*')) {
+        if (!plain_leaf(e, n->a, &a) || !plain_leaf(e, n->b, &b))
+            return 0;
+        x = n->op == '+' ? *a + *b : n->op == '-' ? *a - *b : *a * *b;
+        cost = 3;
+    } else if (plain_leaf(e, n, &a))
+        x = *a;
+    else
+        return 0;
+    if (e->depth + (cost > 1) >= MRB_MAX_DEPTH || e->evaluations + cost > mrb_diag_limit(e->d, MRB_LIMIT_EVALUATIONS))
+        return 0;
+    if (!(x == floor(x) && fabs(x) <= 1e15))
+        return 0;
+    e->evaluations += cost;
+    *out = (long long)x;
     return 1;
 }
 
