@@ -59,11 +59,13 @@ static int mount_block(const mrb_model *m, int i, int what, double B[144], int b
         return 0;
     double k3[9], kr3[9];
     mrb_axes_matrix(mt->pr->T, d, k3);
-    mrb_axes_matrix(mt->pr->T, dr, kr3);
+    int rot = dr[0] != 0 || dr[1] != 0 || dr[2] != 0;   /* else kr3 would add only zeros */
+    if (rot)
+        mrb_axes_matrix(mt->pr->T, dr, kr3);
     double centre[3];
     mrb_mount_centre(m, mt, centre);
     const double *pt[2] = {centre, centre};
-    return mrb_pair_block(m, mt->body, pt, k3, kr3, B, body);
+    return mrb_pair_block(m, mt->body, pt, k3, rot ? kr3 : NULL, B, body);
 }
 
 static void mount_response(const mrb_model *m, int i, const double *q, const double *v, double loss_freq,
