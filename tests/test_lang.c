@@ -13,6 +13,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static const mrb_body *body(const mrb_model *m, const char *name)
 {
@@ -451,6 +452,88 @@ static void test_index_evaluations(void)
         printf("  evaluations: q[k - 1] %ld, q[5] %ld\n", nm, n5);
 }
 
+/* Resident pages of this process (/proc/self/statm), -1 unknown. */
+static long resident_pages(void)
+{
+    long size, res = -1;
+    FILE *f = fopen("/proc/self/statm", "r");
+    if (f) {
+        if (fscanf(f, "%ld %ld", &size, &res) != 2)
+            res = -1;
+        fclose(f);
+    }
+    return res;
+}
+
+/* The room a loop reserves is faulted in on another thread: its pages
+ * resident afterwards, what was written in it unchanged. */
+static void test_prefault(void)
+{
+    size_t bytes = (size_t)64 << 20, half = bytes / 2;
+    unsigned char *p = mrb_big_alloc(bytes);
+    if (!TRUE("prefault: a block", p != NULL))
+        return;
+    for (size_t i = 0; i < half; i++)
+        p[i] = (unsigned char)(i * 2654435761u >> 13);
+    long before = resident_pages(), page = sysconf(_SC_PAGESIZE), after = before;
+    mrb_prefault *pf = mrb_prefault_start(p, bytes);
+    /* it runs on while the caller goes on: wait for it (10 s at most) */
+    for (int k = 0; pf && before >= 0 && k < 1000 && (after - before) * page < (long)(half * 9 / 10); k++) {
+        usleep(10000);
+        after = resident_pages();
+    }
+    mrb_prefault_stop(pf);
+    int same = 1;
+    for (size_t i = 0; i < half; i++)
+        same &= p[i] == (unsigned char)(i * 2654435761u >> 13);
+    for (size_t i = half; i < bytes; i += 4093)
+        same &= p[i] == 0;
+    TRUE("prefault: the contents unchanged", same);
+    if (pf && before >= 0)              /* a kernel with MADV_POPULATE_WRITE, two CPUs */
+        TRUE("prefault: the untouched half resident, on its own thread",
+             (after - before) * page >= (long)(half * 9 / 10));
+    const char *was = getenv("MRB_THREADS");
+    char *keep = was ? strdup(was) : NULL;
+    setenv("MRB_THREADS", "1", 1);
+    TRUE("prefault: none on one thread", mrb_prefault_start(p, bytes) == NULL);
+    if (keep) {
+        setenv("MRB_THREADS", keep, 1);
+        free(keep);
+    } else
+        unsetenv("MRB_THREADS");
+    free(p);
+    /* on a wrong guess the room costs at most 64 MiB beyond what is
+       filled: of 256 MiB untouched, about 64 resident, then 64 beyond
+       each fill said (not on a page's end: the helper must round it) */
+    bytes = (size_t)256 << 20;
+    p = mrb_big_alloc(bytes);
+    if (!TRUE("prefault: a block of 256 MiB", p != NULL))
+        return;
+    before = resident_pages();
+    pf = mrb_prefault_start(p, bytes);
+    static const long fill[3] = {0, 100, 128}; /* MiB, and 1000 bytes */
+    long step[3] = {0, 0, 0};
+    for (int phase = 0; pf && before >= 0 && phase < 3; phase++) {
+        if (phase)
+            mrb_prefault_filled(pf, ((size_t)fill[phase] << 20) + 1000);
+        long want = fill[phase] + 60;                     /* MiB: until there (10 s at most), */
+        for (int k = 0; k < 1000 && ((resident_pages() - before) * page >> 20) < want; k++)
+            usleep(10000);
+        usleep(200000);                                   /* then a while for more, which must not come */
+        step[phase] = (resident_pages() - before) * page >> 20;
+    }
+    mrb_prefault_stop(pf);
+    if (pf && before >= 0) {
+        int ok = 1;
+        for (int phase = 0; phase < 3; phase++)
+            ok &= step[phase] >= fill[phase] + 60 && step[phase] <= fill[phase] + 70;
+        TRUE("prefault: 64 MiB ahead of what is filled, no more", ok);
+        if (!ok)
+            printf("  resident growth: %ld, %ld, %ld MiB\n", step[0], step[1], step[2]);
+    }
+    free(p);
+}
+
 static void test_name_table(void)
 {
     mrb_tab t = {0};
@@ -596,6 +679,7 @@ int main(int argc, char **argv)
     test_mount_kinds();
     test_name_table();
     test_index_evaluations();
+    test_prefault();
     test_name_patterns();
     test_warning_each_use();
     return check_done("test_lang");

@@ -3,6 +3,8 @@
 #include "base/util.h"
 
 #include <limits.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -548,6 +550,79 @@ void mrb_huge_advice(void *p, size_t bytes)
 #else
     (void)p, (void)bytes;
 #endif
+}
+
+/* The helper of mrb_prefault_start: [p, p + bytes) faulted in, 2 MiB at a
+ * time, never more than PREFAULT_AHEAD beyond what the caller has filled,
+ * until done, stopped or refused. */
+#define PREFAULT_AHEAD ((size_t)64 << 20)
+struct mrb_prefault {
+    pthread_t th;
+    char *p;
+    size_t bytes;
+    atomic_size_t filled;
+    atomic_int stop;
+};
+
+static void *prefault_run(void *arg)
+{
+    struct mrb_prefault *pf = arg;
+#ifdef MADV_POPULATE_WRITE
+    size_t done = 0;
+    while (done < pf->bytes && !atomic_load_explicit(&pf->stop, memory_order_relaxed)) {
+        size_t lim = atomic_load_explicit(&pf->filled, memory_order_relaxed);
+        lim = lim > pf->bytes - PREFAULT_AHEAD || pf->bytes < PREFAULT_AHEAD ? pf->bytes
+                                                                             : (lim + PREFAULT_AHEAD) / 4096 * 4096;
+        if (done >= lim) {          /* far enough ahead: let the writer come closer */
+            usleep(500);
+            continue;
+        }
+        size_t n = lim - done < HUGE_PAGE ? lim - done : HUGE_PAGE;
+        if (madvise(pf->p + done, n, MADV_POPULATE_WRITE))
+            break;                  /* an old kernel, or memory refused: the writer's own faults then */
+        done += n;
+    }
+#endif
+    return NULL;
+}
+
+mrb_prefault *mrb_prefault_start(void *p, size_t bytes)
+{
+#ifdef MADV_POPULATE_WRITE
+    if (bytes < BIG_BLOCK || mrb_threads() < 2)
+        return NULL;
+    uintptr_t a = ((uintptr_t)p + 4095) / 4096 * 4096, e = ((uintptr_t)p + bytes) / 4096 * 4096;
+    struct mrb_prefault *pf = e > a ? calloc(1, sizeof *pf) : NULL;
+    if (!pf)
+        return NULL;
+    pf->p = (char *)a;
+    pf->bytes = e - a;
+    atomic_init(&pf->filled, 0);
+    atomic_init(&pf->stop, 0);
+    if (pthread_create(&pf->th, NULL, prefault_run, pf)) {
+        free(pf);
+        return NULL;
+    }
+    return pf;
+#else
+    (void)p, (void)bytes;
+    return NULL;
+#endif
+}
+
+void mrb_prefault_filled(mrb_prefault *pf, size_t bytes)
+{
+    if (pf)
+        atomic_store_explicit(&pf->filled, bytes, memory_order_relaxed);
+}
+
+void mrb_prefault_stop(mrb_prefault *pf)
+{
+    if (!pf)
+        return;
+    atomic_store(&pf->stop, 1);
+    pthread_join(pf->th, NULL);
+    free(pf);
 }
 
 void *mrb_big_alloc(size_t bytes)

@@ -58,7 +58,8 @@ static void **room_array(ev *e, int k, int **cap, size_t *size)
 /* After the third pass (c1, c2, c3: the counts before the second, the
  * third and after it), with left passes to go; the arrays given room are
  * marked in *reserved. */
-static void reserve_passes(ev *e, counts c1, counts c2, counts c3, long long left, int *reserved)
+static void reserve_passes(ev *e, counts c1, counts c2, counts c3, long long left, int *reserved,
+                           mrb_prefault *pf[4])
 {
     long long limit = INT_MAX / 4;
     for (int k = 0; k < 4; k++) {
@@ -73,9 +74,25 @@ static void reserve_passes(ev *e, counts c1, counts c2, counts c3, long long lef
         void **arr = room_array(e, k, &cap, &size);
         int was = *cap;
         *arr = mrbl_reserve(*arr, c3.n[k], cap, size, (long)need);
-        if (*cap != was)
+        if (*cap != was) {
             *reserved |= 1 << k;
+            /* the room the passes left will fill, faulted in on the idle core */
+            pf[k] = mrb_prefault_start((char *)*arr + (size_t)c3.n[k] * size, (size_t)(need - c3.n[k]) * size);
+        }
     }
+}
+
+/* Each helper of the room told how far its array is filled beyond c3. */
+static void prefault_progress(ev *e, counts c3, mrb_prefault *pf[4])
+{
+    counts now = count_elements(e);
+    for (int k = 0; k < 4; k++)
+        if (pf[k] && now.n[k] > c3.n[k]) {
+            int *cap;
+            size_t size;
+            room_array(e, k, &cap, &size);
+            mrb_prefault_filled(pf[k], (size_t)(now.n[k] - c3.n[k]) * size);
+        }
 }
 
 /* At a loop's end: the arrays it gave room to keep a quarter beyond what
@@ -119,6 +136,7 @@ static void do_for(ev *e, const mrb_node *n)
     e->iterations += (long)count;
     counts c[3];
     int reserved = 0;
+    mrb_prefault *pf[4] = {NULL, NULL, NULL, NULL};
     for (long long i = from; i <= to && !e->over_limit; i++) {
         int before = mrb_diag_errors(e->d);
         mrbl_bind_local(e, n->s, mrbl_numw((double)i), n->loc);
@@ -127,8 +145,9 @@ static void do_for(ev *e, const mrb_node *n)
         run_block(e, n->c);
         if (i == from + 2 && i < to) {
             c[2] = count_elements(e);
-            reserve_passes(e, c[0], c[1], c[2], to - i, &reserved);
-        }
+            reserve_passes(e, c[0], c[1], c[2], to - i, &reserved, pf);
+        } else if (reserved)
+            prefault_progress(e, c[2], pf);
         e->nscope--;
         if (mrb_diag_errors(e->d) != before) {
             /* an error in one pass is most likely in all: say which, then stop */
@@ -137,6 +156,8 @@ static void do_for(ev *e, const mrb_node *n)
             break;
         }
     }
+    for (int k = 0; k < 4; k++)
+        mrb_prefault_stop(pf[k]);
     if (reserved)
         shrink_room(e, reserved);
 }
