@@ -13,6 +13,10 @@
 # so that the peak memory is that size's.  Prints a Markdown table: the
 # best of 3 parses and assemblies in one process, and the first run's total
 # in a fresh process (as mrb runs: every page of it new to the process).
+# BENCH_PAUSE=S waits S seconds before each first run: on a virtual machine
+# that gives its free pages back to the host (virtio-balloon free page
+# reporting), the first run then pays the host's first touch of every page,
+# as a run started after a while does (30 is enough on the 2-core VM).
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 build=${BUILD_DIR:-$(cd "$here/.." && pwd)}
@@ -23,12 +27,16 @@ chains="1000 10000 100000"
 prisms="1000 10000 100000"
 grids="100 300"
 if [ "${BENCH_BIG:-0}" = 1 ]; then chains="$chains 1000000"; prisms="$prisms 1000000"; grids="$grids 1000"; fi
-echo "mrb loop-generated models, $(date -u '+%Y-%m-%d %H:%M UTC'), $(uname -m), $(nproc 2>/dev/null || echo '?') CPUs, best of 3 in one process; first run: one run in a fresh process"
+pause=${BENCH_PAUSE:-0}
+after=""
+[ "$pause" -gt 0 ] && after=" after $pause s idle"
+echo "mrb loop-generated models, $(date -u '+%Y-%m-%d %H:%M UTC'), $(uname -m), $(nproc 2>/dev/null || echo '?') CPUs, best of 3 in one process; first run: one run in a fresh process$after"
 echo
 echo "| model | bodies | mounts | DOFs | nnz(K) | parse + evaluate s | assemble s | total s | first run s | peak MiB | us/body | CPU s |"
 echo "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
 row() {  # row LABEL MOUNTS ARGS...
     label=$1; mounts=$2; shift 2
+    [ "$pause" -gt 0 ] && sleep "$pause"
     first=$("$bin" -r 1 "$@" | awk '{ printf "%.3f", $4 + $5 }')
     set -- $("$bin" -r 3 "$@")
     awk -v l="$label" -v mt="$mounts" -v b="$1" -v n="$2" -v z="$3" -v p="$4" -v a="$5" -v m="$6" -v c="$7" -v d="$8" -v f="$first" \
