@@ -79,20 +79,22 @@ static SuiteSparse_long sum_base(const mrb_blocks *bl, long j) { return 36 * bl-
 
 static size_t sum_size(const mrb_blocks *bl) { return (size_t)sum_base(bl, bl->nb); }
 
-/* Row 0 of column c of block t of column block j in the sums. */
-static double *sum_col(const mrb_blocks *bl, double *sum, SuiteSparse_long t, long j, int c)
+/* Where row 0 of column c of block t of column block j is in the sums. */
+static SuiteSparse_long sum_col(const mrb_blocks *bl, SuiteSparse_long t, long j, int c)
 {
     SuiteSparse_long o = 6 * (bl->bp[j + 1] - bl->bp[j] - 1);
-    return sum + sum_base(bl, j) + c * o + c * (c + 1) / 2 + (t == bl->bp[j + 1] - 1 ? o : 6 * (t - bl->bp[j]));
+    return sum_base(bl, j) + c * o + c * (c + 1) / 2 + (t == bl->bp[j + 1] - 1 ? o : 6 * (t - bl->bp[j]));
 }
 
-/* Add the upper-triangle entries of block B (the six coordinates of each
- * of body[0 .. nb-1]) that are not zero, as mrb_triplet_add would keep
- * them, in the column blocks c0 .. c1 - 1, into the sums sum (sum_col;
- * NULL: only mark them), and set their bits in the blocks' masks.  Each
- * entry's sum takes its numbers in the elements' order, as adding into a
- * matrix would. */
-static void add_block(mrb_blocks *bl, double *sum, const int *body, int nb, const double *B, int c0, int c1)
+/* Add the upper-triangle entries of the nw blocks B[w] of one element
+ * (over the six coordinates of each of body[0 .. nb-1]) that are not zero,
+ * as mrb_triplet_add would keep them, in the column blocks c0 .. c1 - 1,
+ * into the sums sum[w] (sum_col; NULL: only mark them), and set their bits
+ * in the blocks' masks.  Each entry's sum takes its numbers in the
+ * elements' order, as adding into a matrix would; one search finds the
+ * block of all nw. */
+static void add_block(mrb_blocks *bl, double *const *sum, const int *body, int nb, const double *const *B, int nw,
+                      int c0, int c1)
 {
     int ld = 6 * nb;
     for (int ga = 0; ga < nb; ga++)
@@ -104,16 +106,19 @@ static void add_block(mrb_blocks *bl, double *sum, const int *body, int nb, cons
             if (t < 0)
                 continue;
             uint64_t bits = 0;
-            const double *Bb = B + 6 * ga * ld + 6 * gb;
             for (int c = 0; c < 6; c++) {
-                double *S = sum ? sum_col(bl, sum, t, cb, c) : NULL;
-                for (int r = 0; r <= (rb == cb ? c : 5); r++) {
-                    double v = Bb[r * ld + c];
-                    if (v == 0)
-                        continue;
-                    bits |= (uint64_t)1 << (6 * c + r);
-                    if (S)
-                        S[r] += v;
+                SuiteSparse_long at = sum_col(bl, t, cb, c);
+                for (int w = 0; w < nw; w++) {
+                    const double *Bb = B[w] + 6 * ga * ld + 6 * gb;
+                    double *S = sum[w] ? sum[w] + at : NULL;
+                    for (int r = 0; r <= (rb == cb ? c : 5); r++) {
+                        double v = Bb[r * ld + c];
+                        if (v == 0)
+                            continue;
+                        bits |= (uint64_t)1 << (6 * c + r);
+                        if (S)
+                            S[r] += v;
+                    }
                 }
             }
             bl->mask[t] |= bits;
@@ -251,18 +256,36 @@ static void *sum_span(void *arg)
     const span *sp = arg;
     mrb_blocks *bl = sp->bl;
     const mrb_model *m = sp->m;
-    double B[144];
+    double B[3][144];
     for (const mrb_element_ops *const *t = mrb_element_types; *t; t++)
         for (int i = 0, ne = (*t)->count(m); i < ne; i++) {
             int e[2];
             (*t)->ends(m, i, e);
             if (!((e[0] >= sp->c0 && e[0] < sp->c1) || (e[1] >= sp->c0 && e[1] < sp->c1)))
                 continue;
+            /* its blocks of K, C and the loss stiffness, added in one pass
+               over their entries (they share the element's ends) */
+            const double *blk[3];
+            double *sums[3];
+            int nw = 0, nb0 = 0, body0[2] = {0, 0};
             for (int w = MRB_STAMP_K; w <= MRB_STAMP_KLOSS; w++) {
-                int body[2], nb = (*t)->block(m, i, w, B, body);
-                if (nb)
-                    add_block(bl, bl->sum[MRB_BLOCKS_K + w], body, nb, B, sp->c0, sp->c1);
+                int body[2], nb = (*t)->block(m, i, w, B[w - MRB_STAMP_K], body);
+                if (!nb)
+                    continue;
+                if (nw && (nb != nb0 || body[0] != body0[0] || (nb > 1 && body[1] != body0[1]))) {
+                    add_block(bl, sums, body0, nb0, blk, nw, sp->c0, sp->c1);
+                    nw = 0;
+                }
+                if (!nw) {
+                    nb0 = nb;
+                    body0[0] = body[0];
+                    body0[1] = body[1];
+                }
+                blk[nw] = B[w - MRB_STAMP_K];
+                sums[nw++] = bl->sum[MRB_BLOCKS_K + w];
             }
+            if (nw)
+                add_block(bl, sums, body0, nb0, blk, nw, sp->c0, sp->c1);
         }
     return NULL;
 }
@@ -285,7 +308,7 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
     double B[144];
     for (int b = 0; b < m->nbody; b++) {
         mrb_blocks_mass(&m->body[b], B);
-        add_block(bl, NULL, &b, 1, B, 0, m->nbody);
+        add_block(bl, (double *[]){NULL}, &b, 1, (const double *[]){B}, 1, 0, m->nbody);
     }
     /* the sums of C and the loss stiffness only when some element has one
        (an undamped model's C is its pattern's zeros) */
@@ -348,7 +371,7 @@ static void *write_span(void *arg)
                 Ap[6 * j + c] = k;
             for (SuiteSparse_long t = diag ? bl->bp[j + 1] - 1 : bl->bp[j]; t < bl->bp[j + 1]; t++) {
                 unsigned bits = column_bits(bl->mask[t], c);
-                const double *S = sum ? sum_col(bl, sum, t, j, c) : NULL;
+                const double *S = sum ? sum + sum_col(bl, t, j, c) : NULL;
                 for (int r = 0; r < 6; r++)
                     if (bits >> r & 1) {
                         if (Ai)
