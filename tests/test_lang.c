@@ -450,6 +450,23 @@ static void test_index_evaluations(void)
     check_true("q[k - 1] counts its three nodes", nm - n5 == 400, __FILE__, __LINE__);
     if (nm - n5 != 400)
         printf("  evaluations: q[k - 1] %ld, q[5] %ld\n", nm, n5);
+    /* against the general evaluator: x * 1 takes the quick path, x / 1 does
+       not, and both are three nodes; of a let n both are kept from their
+       second time on and count one after, of the loop's k never */
+    static const char *const forms[2][2] = {{"n * 1", "n / 1"}, {"k * 1", "k / 1"}};
+    for (int f = 0; f < 2; f++) {
+        long got[2];
+        for (int g = 0; g < 2; g++) {
+            snprintf(minus, sizeof minus, "let n = 7\n%sfor k in 1..99 { mount m[k] { connect ground to q[%s] at "
+                     "q[%s].center; stiffness 1e3 } }\n", bodies, forms[f][g], forms[f][g]);
+            got[g] = evaluations_needed(minus);
+        }
+        char what[80];
+        snprintf(what, sizeof what, "q[%s] counts as the general evaluator counts q[%s]", forms[f][0], forms[f][1]);
+        check_true(what, got[0] == got[1], __FILE__, __LINE__);
+        if (got[0] != got[1])
+            printf("  evaluations: %ld and %ld\n", got[0], got[1]);
+    }
 }
 
 /* Resident pages of this process (/proc/self/statm), -1 unknown. */

@@ -244,14 +244,14 @@ static value compare(ev *e, int op, value a, value b, mrb_loc loc)
     return mrbl_numw(r);
 }
 
-static int index_quick(ev *e, const mrb_node *n, long long *out);
+static int index_quick(ev *e, const mrb_node *n, value *out);
 
 /* A whole number without units, as loop bounds and indices are. */
 int mrbl_whole(ev *e, const mrb_node *n, const char *what, long long *out)
 {
-    if (index_quick(e, n, out))
-        return 1;
-    value v = mrbl_eval(e, n);
+    value v;
+    if (!index_quick(e, n, &v))
+        v = mrbl_eval(e, n);
     if (v.k == V_ERR)
         return 0;
     if (v.k != V_NUM || !(v.free || mrb_dim_eq(v.d, mrb_dim_none))) {
@@ -474,45 +474,55 @@ static int may_evaluate(ev *e, const mrb_node *n)
 }
 
 /* The plain number a leaf of an index stands for: a number written, or a
- * name bound to a plain number (a loop's variable, a parameter, a let).
- * NULL for anything else. */
-static const double *plain_leaf(const ev *e, const mrb_node *n, const double **x)
+ * name bound to a plain number without a dimension (a loop's variable, a
+ * parameter, a let), finite.  NULL for anything else. */
+static const double *plain_leaf(const ev *e, const mrb_node *n)
 {
+    const double *x = NULL;
     if (n->kind == N_NUM)
-        return *x = &n->x;
-    if (n->kind != N_ID || n->ix)
-        return NULL;
-    const value *v = mrbl_lookup(e, n->s);
-    return v && v->k == V_NUM && v->free ? (*x = &v->x) : NULL;
+        x = &n->x;
+    else if (n->kind == N_ID && !n->ix) {
+        const value *v = mrbl_lookup(e, n->s);
+        if (v && v->k == V_NUM && v->free && mrb_dim_eq(v->d, mrb_dim_none))
+            x = &v->x;
+    }
+    return x && isfinite(*x) ? x : NULL;
 }
 
-/* An index in the forms loops write, i, 3, i - 1, 2 * i, as mrbl_whole
- * would have it from mrbl_eval, without the general evaluator: a plain
- * leaf, or two joined by +, - or *.  Its evaluations are counted as
- * mrbl_eval counts them (three for i - 1).  0 when n has another form, or
- * its value is not a whole number of at most 10^15, or the count or the
- * depth would reach its limit: the caller then evaluates it in full, which
- * reports what is wrong where mrbl_eval does. */
-static int index_quick(ev *e, const mrb_node *n, long long *out)
+/* The value mrbl_eval gives an index in the forms loops write, i, 3,
+ * i - 1, 2 * i, without the general evaluator: a plain leaf, or two joined
+ * by +, - or *.  Everything mrbl_eval does on the way is done as it does
+ * it: each node counted (three for i - 1), the kept value of a pure
+ * expression used and kept (n - 1 of a let n counts one from its third
+ * time on).  0 with nothing done when n has another form, its value is
+ * not finite, or the count or the depth would reach its limit: the caller
+ * then evaluates it in full, which reports what is wrong where it does. */
+static int index_quick(ev *e, const mrb_node *n, value *out)
 {
     const double *a, *b;
     double x;
-    long cost = 1;
-    if (n->kind == N_BIN && (n->op == '+' || n->op == '-' || n->op == '*')) {
-        if (!plain_leaf(e, n->a, &a) || !plain_leaf(e, n->b, &b))
+    int bin = n->kind == N_BIN && (n->op == '+' || n->op == '-' || n->op == '*');
+    if (bin) {
+        if (!(a = plain_leaf(e, n->a)) || !(b = plain_leaf(e, n->b)))
             return 0;
         x = n->op == '+' ? *a + *b : n->op == '-' ? *a - *b : *a * *b;
-        cost = 3;
-    } else if (plain_leaf(e, n, &a))
+    } else if ((n->kind == N_NUM || n->kind == N_ID) && (a = plain_leaf(e, n)))
         x = *a;
     else
         return 0;
-    if (e->depth + (cost > 1) >= MRB_MAX_DEPTH || e->evaluations + cost > mrb_diag_limit(e->d, MRB_LIMIT_EVALUATIONS))
+    if (!isfinite(x) || e->depth + bin >= MRB_MAX_DEPTH ||
+        e->evaluations + (bin ? 3 : 1) > mrb_diag_limit(e->d, MRB_LIMIT_EVALUATIONS))
         return 0;
-    if (!(x == floor(x) && fabs(x) <= 1e15))
-        return 0;
-    e->evaluations += cost;
-    *out = (long long)x;
+    e->evaluations++;                           /* n, as may_evaluate counts it */
+    const value *kept = bin ? memo_hit(e, n) : NULL;
+    if (kept) {
+        *out = *kept;
+        return 1;
+    }
+    e->evaluations += bin ? 2 : 0;              /* its two leaves */
+    *out = mrbl_numw(x);                        /* mrbl_arith's sum, difference or product of plain numbers */
+    if (bin)
+        memo_keep(e, n, out);
     return 1;
 }
 
