@@ -13,6 +13,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 static const mrb_body *body(const mrb_model *m, const char *name)
@@ -482,73 +483,71 @@ static long resident_pages(void)
     return res;
 }
 
+/* MiB resident beyond base, waiting (10 s at most) until want is reached,
+ * then a while more for what must not come. */
+static long resident_after(long base, long want)
+{
+    long page = sysconf(_SC_PAGESIZE);
+    for (int k = 0; k < 1000 && ((resident_pages() - base) * page >> 20) < want; k++)
+        usleep(10000);
+    usleep(200000);
+    return (resident_pages() - base) * page >> 20;
+}
+
 /* The room a loop reserves is faulted in on another thread: its pages
- * resident afterwards, what was written in it unchanged. */
+ * resident afterwards, what was written in it unchanged, at most 64 MiB
+ * in all beyond what is filled, and nothing more once released. */
 static void test_prefault(void)
 {
-    size_t bytes = (size_t)64 << 20, half = bytes / 2;
-    unsigned char *p = mrb_big_alloc(bytes);
-    if (!TRUE("prefault: a block", p != NULL))
+    size_t mib = (size_t)1 << 20, bytes = 256 * mib;
+    unsigned char *p = mmap(NULL, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (!TRUE("prefault: a block", p != MAP_FAILED))
         return;
-    for (size_t i = 0; i < half; i++)
+    for (size_t i = 0; i < 32 * mib; i++)              /* the first 32 MiB written */
         p[i] = (unsigned char)(i * 2654435761u >> 13);
-    long before = resident_pages(), page = sysconf(_SC_PAGESIZE), after = before;
-    mrb_prefault *pf = mrb_prefault_start(p, bytes);
-    /* it runs on while the caller goes on: wait for it (10 s at most) */
-    for (int k = 0; pf && before >= 0 && k < 1000 && (after - before) * page < (long)(half * 9 / 10); k++) {
-        usleep(10000);
-        after = resident_pages();
-    }
+    long base = resident_pages();
+    void *room[1] = {p};
+    size_t size[1] = {64 * mib};
+    mrb_prefault *pf = mrb_prefault_start(1, room, size);
+    long grew = pf ? resident_after(base, 30) : 0;
     mrb_prefault_stop(pf);
     int same = 1;
-    for (size_t i = 0; i < half; i++)
+    for (size_t i = 0; i < 32 * mib; i++)
         same &= p[i] == (unsigned char)(i * 2654435761u >> 13);
-    for (size_t i = half; i < bytes; i += 4093)
+    for (size_t i = 32 * mib; i < 64 * mib; i += 4093)
         same &= p[i] == 0;
     TRUE("prefault: the contents unchanged", same);
-    if (pf && before >= 0)              /* a kernel with MADV_POPULATE_WRITE, two CPUs */
-        TRUE("prefault: the untouched half resident, on its own thread",
-             (after - before) * page >= (long)(half * 9 / 10));
+    if (pf) {                                           /* two CPUs, a kernel that has it */
+        TRUE("prefault: the untouched 32 MiB resident, on a thread of its own", grew >= 30 && grew <= 34);
+        /* two regions of 96 MiB: 32 MiB ahead of each, then of a fill
+           that does not end on a page */
+        base = resident_pages();
+        void *two[2] = {p + 64 * mib, p + 160 * mib};
+        size_t sz[2] = {96 * mib, 96 * mib};
+        pf = mrb_prefault_start(2, two, sz);
+        long g0 = resident_after(base, 62);
+        mrb_prefault_filled(pf, 0, 40 * mib + 1000);
+        long g1 = resident_after(base, 102);
+        mrb_prefault_release(p + 100 * mib, mib);       /* a block in region 0: the helper stops */
+        mrb_prefault_filled(pf, 1, 60 * mib);
+        long g2 = resident_after(base, 102);
+        mrb_prefault_stop(pf);
+        TRUE("prefault: 64 MiB in all ahead of nothing filled", g0 >= 62 && g0 <= 68);
+        TRUE("prefault: its share ahead of a fill", g1 >= 102 && g1 <= 108);
+        TRUE("prefault: nothing once released", g2 <= g1 + 2);
+        if (!(g0 >= 62 && g0 <= 68 && g1 >= 102 && g1 <= 108 && g2 <= g1 + 2))
+            printf("  resident growth: %ld, %ld, %ld MiB\n", g0, g1, g2);
+    }
     const char *was = getenv("MRB_THREADS");
     char *keep = was ? strdup(was) : NULL;
     setenv("MRB_THREADS", "1", 1);
-    TRUE("prefault: none on one thread", mrb_prefault_start(p, bytes) == NULL);
+    TRUE("prefault: none on one thread", mrb_prefault_start(1, room, size) == NULL);
     if (keep) {
         setenv("MRB_THREADS", keep, 1);
         free(keep);
     } else
         unsetenv("MRB_THREADS");
-    free(p);
-    /* on a wrong guess the room costs at most 64 MiB beyond what is
-       filled: of 256 MiB untouched, about 64 resident, then 64 beyond
-       each fill said (not on a page's end: the helper must round it) */
-    bytes = (size_t)256 << 20;
-    p = mrb_big_alloc(bytes);
-    if (!TRUE("prefault: a block of 256 MiB", p != NULL))
-        return;
-    before = resident_pages();
-    pf = mrb_prefault_start(p, bytes);
-    static const long fill[3] = {0, 100, 128}; /* MiB, and 1000 bytes */
-    long step[3] = {0, 0, 0};
-    for (int phase = 0; pf && before >= 0 && phase < 3; phase++) {
-        if (phase)
-            mrb_prefault_filled(pf, ((size_t)fill[phase] << 20) + 1000);
-        long want = fill[phase] + 60;                     /* MiB: until there (10 s at most), */
-        for (int k = 0; k < 1000 && ((resident_pages() - before) * page >> 20) < want; k++)
-            usleep(10000);
-        usleep(200000);                                   /* then a while for more, which must not come */
-        step[phase] = (resident_pages() - before) * page >> 20;
-    }
-    mrb_prefault_stop(pf);
-    if (pf && before >= 0) {
-        int ok = 1;
-        for (int phase = 0; phase < 3; phase++)
-            ok &= step[phase] >= fill[phase] + 60 && step[phase] <= fill[phase] + 70;
-        TRUE("prefault: 64 MiB ahead of what is filled, no more", ok);
-        if (!ok)
-            printf("  resident growth: %ld, %ld, %ld MiB\n", step[0], step[1], step[2]);
-    }
-    free(p);
+    munmap(p, bytes);
 }
 
 static void test_name_table(void)

@@ -552,76 +552,129 @@ void mrb_huge_advice(void *p, size_t bytes)
 #endif
 }
 
-/* The helper of mrb_prefault_start: [p, p + bytes) faulted in, 2 MiB at a
- * time, never more than PREFAULT_AHEAD beyond what the caller has filled,
- * until done, stopped or refused. */
+/* The helper of mrb_prefault_start: its regions faulted in, 2 MiB at a
+ * time, each never more than its share of PREFAULT_AHEAD beyond what the
+ * caller has filled of it, until done, stopped or refused.  The helpers a
+ * thread has started are on its list `live`, so that mrb_prefault_release
+ * can stop them before a block they work in is moved. */
 #define PREFAULT_AHEAD ((size_t)64 << 20)
 struct mrb_prefault {
     pthread_t th;
-    char *p;
-    size_t bytes;
-    atomic_size_t filled;
+    int n;
+    char *p[MRB_PREFAULT_MAX];
+    size_t bytes[MRB_PREFAULT_MAX];
+    atomic_size_t filled[MRB_PREFAULT_MAX];
     atomic_int stop;
+    int joined;
+    struct mrb_prefault *next;
 };
+
+static _Thread_local struct mrb_prefault *live;
 
 static void *prefault_run(void *arg)
 {
     struct mrb_prefault *pf = arg;
 #ifdef MADV_POPULATE_WRITE
-    size_t done = 0;
-    while (done < pf->bytes && !atomic_load_explicit(&pf->stop, memory_order_relaxed)) {
-        size_t lim = atomic_load_explicit(&pf->filled, memory_order_relaxed);
-        lim = lim > pf->bytes - PREFAULT_AHEAD || pf->bytes < PREFAULT_AHEAD ? pf->bytes
-                                                                             : (lim + PREFAULT_AHEAD) / 4096 * 4096;
-        if (done >= lim) {          /* far enough ahead: let the writer come closer */
-            usleep(500);
-            continue;
+    size_t done[MRB_PREFAULT_MAX] = {0}, ahead = PREFAULT_AHEAD / (size_t)pf->n / 4096 * 4096;
+    while (!atomic_load_explicit(&pf->stop, memory_order_relaxed)) {
+        int work = 0, left = 0;
+        for (int k = 0; k < pf->n; k++) {
+            if (done[k] >= pf->bytes[k])
+                continue;
+            left = 1;
+            size_t lim = atomic_load_explicit(&pf->filled[k], memory_order_relaxed) / 4096 * 4096;
+            lim = lim >= pf->bytes[k] || pf->bytes[k] - lim <= ahead ? pf->bytes[k] : lim + ahead;
+            if (done[k] >= lim)
+                continue;       /* far enough ahead of this one */
+            size_t n = lim - done[k] < HUGE_PAGE ? lim - done[k] : HUGE_PAGE;
+            if (madvise(pf->p[k] + done[k], n, MADV_POPULATE_WRITE))
+                done[k] = pf->bytes[k];  /* refused: the writer's own faults then */
+            else
+                done[k] += n;
+            work = 1;
         }
-        size_t n = lim - done < HUGE_PAGE ? lim - done : HUGE_PAGE;
-        if (madvise(pf->p + done, n, MADV_POPULATE_WRITE))
-            break;                  /* an old kernel, or memory refused: the writer's own faults then */
-        done += n;
+        if (!left)
+            break;
+        if (!work)
+            usleep(2000);       /* let the writer come closer */
     }
 #endif
     return NULL;
 }
 
-mrb_prefault *mrb_prefault_start(void *p, size_t bytes)
+mrb_prefault *mrb_prefault_start(int n, void *const p[], const size_t bytes[])
 {
 #ifdef MADV_POPULATE_WRITE
-    if (bytes < BIG_BLOCK || mrb_threads() < 2)
+    if (n < 1 || n > MRB_PREFAULT_MAX || mrb_threads() < 2)
         return NULL;
-    uintptr_t a = ((uintptr_t)p + 4095) / 4096 * 4096, e = ((uintptr_t)p + bytes) / 4096 * 4096;
-    struct mrb_prefault *pf = e > a ? calloc(1, sizeof *pf) : NULL;
+    struct mrb_prefault *pf = calloc(1, sizeof *pf);
     if (!pf)
         return NULL;
-    pf->p = (char *)a;
-    pf->bytes = e - a;
-    atomic_init(&pf->filled, 0);
+    pf->n = n;
+    int any = 0;
+    for (int k = 0; k < n; k++) {
+        uintptr_t a = ((uintptr_t)p[k] + 4095) / 4096 * 4096, e = ((uintptr_t)p[k] + bytes[k]) / 4096 * 4096;
+        if (p[k] && bytes[k] >= BIG_BLOCK && e > a) {
+            pf->p[k] = (char *)a;
+            pf->bytes[k] = e - a;
+            any = 1;
+        }
+        atomic_init(&pf->filled[k], 0);
+    }
+    /* a kernel before 5.14 refuses it: then nothing at all */
+    for (int k = 0; k < n && any; k++)
+        if (pf->bytes[k]) {
+            any = madvise(pf->p[k], 4096, MADV_POPULATE_WRITE) == 0;
+            break;
+        }
     atomic_init(&pf->stop, 0);
-    if (pthread_create(&pf->th, NULL, prefault_run, pf)) {
+    if (!any || pthread_create(&pf->th, NULL, prefault_run, pf)) {
         free(pf);
         return NULL;
     }
+    pf->next = live;
+    live = pf;
     return pf;
 #else
-    (void)p, (void)bytes;
+    (void)n, (void)p, (void)bytes;
     return NULL;
 #endif
 }
 
-void mrb_prefault_filled(mrb_prefault *pf, size_t bytes)
+void mrb_prefault_filled(mrb_prefault *pf, int k, size_t bytes)
 {
-    if (pf)
-        atomic_store_explicit(&pf->filled, bytes, memory_order_relaxed);
+    if (pf && k >= 0 && k < pf->n)
+        atomic_store_explicit(&pf->filled[k], bytes, memory_order_relaxed);
+}
+
+static void prefault_join(struct mrb_prefault *pf)
+{
+    if (pf->joined)
+        return;
+    atomic_store(&pf->stop, 1);
+    pthread_join(pf->th, NULL);
+    pf->joined = 1;
+}
+
+void mrb_prefault_release(const void *block, size_t bytes)
+{
+    uintptr_t a = (uintptr_t)block, e = a + bytes;
+    for (struct mrb_prefault *pf = live; pf; pf = pf->next)
+        for (int k = 0; k < pf->n && !pf->joined; k++)
+            if (pf->bytes[k] && (uintptr_t)pf->p[k] < e && (uintptr_t)pf->p[k] + pf->bytes[k] > a)
+                prefault_join(pf);
 }
 
 void mrb_prefault_stop(mrb_prefault *pf)
 {
     if (!pf)
         return;
-    atomic_store(&pf->stop, 1);
-    pthread_join(pf->th, NULL);
+    prefault_join(pf);
+    for (struct mrb_prefault **q = &live; *q; q = &(*q)->next)
+        if (*q == pf) {
+            *q = pf->next;
+            break;
+        }
     free(pf);
 }
 

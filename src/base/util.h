@@ -26,20 +26,26 @@ void *mrb_big_zalloc(size_t bytes);
  * a matrix), before anything is written in it; nothing below 8 MiB. */
 void mrb_huge_advice(void *p, size_t bytes);
 
-/* Fault in the pages of [p, p + bytes) on a thread of its own, ahead of
- * the one that fills them (a loop's room for its elements): fresh memory
+/* Fault in the pages of the n regions [p[k], p[k] + bytes[k]) (n at most
+ * MRB_PREFAULT_MAX, bytes 0 for none) on one thread of its own, ahead of
+ * the one that fills them: a loop's room for its elements.  Fresh memory
  * costs its first touch, 1.5 s a GB on a virtual machine whose host backs
  * the guest's pages only then, and two cores pay it twice as fast as one.
  * The contents are not changed (madvise MADV_POPULATE_WRITE), and the
- * helper keeps at most 64 MiB ahead of what mrb_prefault_filled last said
- * is filled (from p), so that room reserved on a wrong guess costs no more
- * than that.  The block must stay mapped until mrb_prefault_stop, which
- * stops and joins the helper.  NULL (nothing done) below 8 MiB, on one CPU
- * (MRB_THREADS=1), on a kernel without it, or when no thread can be had;
- * the other two take NULL. */
+ * helper keeps no more than 64 MiB in all (its share for each) beyond what
+ * mrb_prefault_filled last said is filled of each (from its p[k]), so
+ * that room reserved on a wrong guess costs no more than that.
+ * mrb_prefault_release(block, bytes) stops (and joins) every helper the
+ * calling thread has started that works in [block, block + bytes): call it
+ * before such a block is moved or freed.  mrb_prefault_stop stops it and
+ * frees it.  NULL (nothing done) when no region reaches 8 MiB, on one CPU
+ * (MRB_THREADS=1), on a kernel without MADV_POPULATE_WRITE (before Linux
+ * 5.14), or when no thread can be had; the others take NULL. */
+#define MRB_PREFAULT_MAX 4
 typedef struct mrb_prefault mrb_prefault;
-mrb_prefault *mrb_prefault_start(void *p, size_t bytes);
-void mrb_prefault_filled(mrb_prefault *pf, size_t bytes);
+mrb_prefault *mrb_prefault_start(int n, void *const p[], const size_t bytes[]);
+void mrb_prefault_filled(mrb_prefault *pf, int k, size_t bytes);
+void mrb_prefault_release(const void *block, size_t bytes);
 void mrb_prefault_stop(mrb_prefault *pf);
 
 /* Out of memory where no caller could recover: say so, remove the

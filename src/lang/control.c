@@ -59,9 +59,11 @@ static void **room_array(ev *e, int k, int **cap, size_t *size)
  * third and after it), with left passes to go; the arrays given room are
  * marked in *reserved. */
 static void reserve_passes(ev *e, counts c1, counts c2, counts c3, long long left, int *reserved,
-                           mrb_prefault *pf[4])
+                           mrb_prefault **pf)
 {
     long long limit = INT_MAX / 4;
+    void *room[4] = {NULL, NULL, NULL, NULL};
+    size_t bytes[4] = {0, 0, 0, 0};
     for (int k = 0; k < 4; k++) {
         long long per = (long long)c3.n[k] - c2.n[k];
         if (per <= 0 || per != (long long)c2.n[k] - c1.n[k] || left > (limit - c3.n[k]) / per)
@@ -76,22 +78,24 @@ static void reserve_passes(ev *e, counts c1, counts c2, counts c3, long long lef
         *arr = mrbl_reserve(*arr, c3.n[k], cap, size, (long)need);
         if (*cap != was) {
             *reserved |= 1 << k;
-            /* the room the passes left will fill, faulted in on the idle core */
-            pf[k] = mrb_prefault_start((char *)*arr + (size_t)c3.n[k] * size, (size_t)(need - c3.n[k]) * size);
+            room[k] = (char *)*arr + (size_t)c3.n[k] * size;
+            bytes[k] = (size_t)(need - c3.n[k]) * size;
         }
     }
+    /* the room the passes left will fill, faulted in on the idle core */
+    *pf = mrb_prefault_start(4, room, bytes);
 }
 
 /* Each helper of the room told how far its array is filled beyond c3. */
-static void prefault_progress(ev *e, counts c3, mrb_prefault *pf[4])
+static void prefault_progress(ev *e, counts c3, mrb_prefault *pf)
 {
     counts now = count_elements(e);
     for (int k = 0; k < 4; k++)
-        if (pf[k] && now.n[k] > c3.n[k]) {
+        if (now.n[k] > c3.n[k]) {
             int *cap;
             size_t size;
             room_array(e, k, &cap, &size);
-            mrb_prefault_filled(pf[k], (size_t)(now.n[k] - c3.n[k]) * size);
+            mrb_prefault_filled(pf, k, (size_t)(now.n[k] - c3.n[k]) * size);
         }
 }
 
@@ -136,7 +140,7 @@ static void do_for(ev *e, const mrb_node *n)
     e->iterations += (long)count;
     counts c[3];
     int reserved = 0;
-    mrb_prefault *pf[4] = {NULL, NULL, NULL, NULL};
+    mrb_prefault *pf = NULL;
     for (long long i = from; i <= to && !e->over_limit; i++) {
         int before = mrb_diag_errors(e->d);
         mrbl_bind_local(e, n->s, mrbl_numw((double)i), n->loc);
@@ -145,8 +149,8 @@ static void do_for(ev *e, const mrb_node *n)
         run_block(e, n->c);
         if (i == from + 2 && i < to) {
             c[2] = count_elements(e);
-            reserve_passes(e, c[0], c[1], c[2], to - i, &reserved, pf);
-        } else if (reserved)
+            reserve_passes(e, c[0], c[1], c[2], to - i, &reserved, &pf);
+        } else if (pf)
             prefault_progress(e, c[2], pf);
         e->nscope--;
         if (mrb_diag_errors(e->d) != before) {
@@ -156,8 +160,7 @@ static void do_for(ev *e, const mrb_node *n)
             break;
         }
     }
-    for (int k = 0; k < 4; k++)
-        mrb_prefault_stop(pf[k]);
+    mrb_prefault_stop(pf);
     if (reserved)
         shrink_room(e, reserved);
 }

@@ -187,12 +187,14 @@ int mrbl_check_items(ev *e, const mrb_node *blk, const int *allowed, int na, con
 /* From here on an array of elements lives on huge pages (mrb_big_alloc). */
 #define BIG_ARRAY ((size_t)8 << 20)
 
-/* p (used bytes of it in use) moved to a block of bytes: realloc below
- * BIG_ARRAY, else a block on huge pages, which a few page faults fill and
- * the assembly's passes read with few TLB misses (realloc's mremap would
- * split its huge pages).  NULL when refused, p as it was. */
-static void *move_array(void *p, size_t used, size_t bytes)
+/* p (a block of had bytes, used of them in use) moved to a block of
+ * bytes: realloc below BIG_ARRAY, else a block on huge pages, which a few
+ * page faults fill and the assembly's passes read with few TLB misses
+ * (realloc's mremap would split its huge pages).  A loop's helper faulting
+ * in room in p is stopped first.  NULL when refused, p as it was. */
+static void *move_array(void *p, size_t had, size_t used, size_t bytes)
 {
+    mrb_prefault_release(p, had);
     if (bytes < BIG_ARRAY)
         return realloc(p, bytes);
     void *q = mrb_big_alloc(bytes);
@@ -216,7 +218,7 @@ void *mrbl_grow(void *p, int n, int *cap, size_t size)
         *cap *= 8;
     else
         *cap = *cap ? 2 * *cap : 16;
-    void *q = move_array(p, old, (size_t)*cap * size);
+    void *q = move_array(p, old, old, (size_t)*cap * size);
     if (!q && (size_t)*cap * size >= BIG_ARRAY) {   /* no room for eight times: twice, as before */
         *cap = was ? 2 * was : 16;
         q = realloc(p, (size_t)*cap * size);
@@ -245,7 +247,7 @@ void *mrbl_reserve(void *p, int n, int *cap, size_t size, long need)
     if (need <= *cap || need > INT_MAX / 4)
         return p;
     long want = need + need / 4;
-    void *q = move_array(p, (size_t)n * size, (size_t)want * size);
+    void *q = move_array(p, (size_t)*cap * size, (size_t)n * size, (size_t)want * size);
     if (!q)
         return p;
     *cap = (int)want;
