@@ -140,6 +140,8 @@ int mrb_model_mount_loc(mrb_model *m, mrb_loc l)
     if (*slot)
         return *slot - 1;
     if (x->nloc == x->caploc) {
+        if (x->caploc > INT_MAX / 2)
+            return -1;
         int cap = x->caploc ? 2 * x->caploc : 16;
         mrb_loc *a = realloc(x->loc, (size_t)cap * sizeof *a);
         if (!a)
