@@ -73,6 +73,14 @@ expect 0 "draw a hostile title" -- "$MRB" -q draw --modes=2 "$tmp/hostile.mrb" -
 ls "$tmp/h"/PWNED* "$tmp"/PWNED* >/dev/null 2>&1 && bad "the title ran a command" || ok
 [ -s "$tmp/h/model.png" ] && [ -s "$tmp/h/mode_2.gif" ] && ok || bad "the hostile model's figures"
 
+# bodies that a view shows at one place are named one under another: the
+# knob stands over the frame's middle, so from the top their centres meet
+same=$(awk '/^unset label/ { v++ }
+            /^set label .*#222222/ { s = $0; sub(/^.* at /, "", s); sub(/ font.*/, "", s); print v ": " s }' \
+       "$tmp/rot/draw.gp" | sort | uniq -d)
+[ -z "$same" ] && grep -q "'knob' at .* offset 0.8, -0.4 " "$tmp/rot/draw.gp" && ok ||
+    bad "two bodies' names drawn at one place: $same"
+
 if [ "$havepy" = 1 ]; then "$PY" - "$tmp" <<'EOP' && ok || bad "the pictures' and the ParaView files' contents"; fi
 import sys, re, math, csv, glob, os
 import xml.etree.ElementTree as ET

@@ -229,15 +229,25 @@ static void name_labels(FILE *f, const mrb_model *m, int v, double us, double of
 {
     fprintf(f, "unset label\n");
     int id = 1;
-    if (m->nbody <= LABEL_BODIES)
+    if (m->nbody <= LABEL_BODIES) {
+        /* the names of bodies whose centres this view shows at one place
+           (within 2 % of the centres' spread) one under another */
+        double uv[LABEL_BODIES][2], spread = 0;
         for (int b = 0; b < m->nbody; b++) {
-            double uv[2];
-            project(v, m->body[b].c, uv);
+            project(v, m->body[b].c, uv[b]);
+            for (int a = 0; a < b; a++)
+                spread = fmax(spread, fmax(fabs(uv[a][0] - uv[b][0]), fabs(uv[a][1] - uv[b][1])));
+        }
+        for (int b = 0; b < m->nbody; b++) {
+            int under = 0;
+            for (int a = 0; a < b; a++)
+                under += fabs(uv[a][0] - uv[b][0]) <= 0.02 * spread && fabs(uv[a][1] - uv[b][1]) <= 0.02 * spread;
             fprintf(f, "set label %d ", id++);
             mrb_gp_string(f, m->body[b].name);
-            fprintf(f, " at %.7g, %.7g offset 0.8, 0.8 font ',10' textcolor rgb '#222222' front\n", us * uv[0],
-                    us * uv[1]);
+            fprintf(f, " at %.7g, %.7g offset 0.8, %.1f font ',10' textcolor rgb '#222222' front\n", us * uv[b][0],
+                    us * uv[b][1], 0.8 - 1.2 * under);
         }
+    }
     if (m->nmount + m->nlink + m->njoint <= LABEL_MOUNTS) {
         for (int i = 0; i < m->nmount + m->nlink + m->njoint; i++) {
             const char *name;
