@@ -389,11 +389,12 @@ static void test_mount_centre_and_loc(void)
         "    }\n"
         "}\n"
         "mount mid { connect b[1] at (0, 0, 0) m to b[2] at (1, 2, 4) m; stiffness 1e4; centre (0.5, 1, 2) m }\n";
-    mrb_diag *d = mrb_diag_new(stdout);
-    mrb_model *m = mrb_parse_string("centres.mrb", src, NULL, 0, d);
-    if (!TRUE("centres: parses", m != NULL && m->nmount == 40 + 2 * 39 + 1)) {
-        mrb_model_free(&m);
-        mrb_diag_free(&d);
+    fixture fx;                                    /* parsed and assembled */
+    if (!setup(&fx, src, stdout))
+        return;
+    const mrb_model *m = fx.m;
+    if (!TRUE("centres: every mount", m->nmount == 40 + 2 * 39 + 1)) {
+        teardown(&fx);
         return;
     }
     TRUE("a mount is at most 80 bytes", sizeof(mrb_mount) <= 80);
@@ -424,8 +425,7 @@ static void test_mount_centre_and_loc(void)
     TRUE("centres: one not given is halfway between the points", bad_half == 0);
     TRUE("centres: kept only when not halfway", bad_index == 0);
     TRUE("locations: each mount at its name in its statement", bad_loc == 0);
-    mrb_model_free(&m);
-    mrb_diag_free(&d);
+    teardown(&fx);
 }
 
 int main(void)
