@@ -9,9 +9,8 @@
 #include <string.h>
 #include <sys/stat.h>
 
-/* Room for k more terms after the nterm of *terms, which hold the next
- * power of two at or above their count (every term is added here): a load
- * of 40000 forces is not copied at each one. */
+/* The room an array of n terms has: the next power of two at or above n
+ * (every term is added through more_terms). */
 static size_t term_room(int n)
 {
     size_t r = 1;
@@ -20,6 +19,8 @@ static size_t term_room(int n)
     return r;
 }
 
+/* Room for k more terms after the nterm of *terms, and where they go: the
+ * array doubles, so that a load of 40000 forces is not copied at each. */
 static mrb_term *more_terms(mrb_term **terms, int nterm, int k)
 {
     if (!*terms || term_room(nterm + k) > term_room(nterm))
