@@ -212,6 +212,7 @@ typedef struct span {
     SuiteSparse_long k0;
     int which;
     int pattern;             /* write A's p and i too (not when they are K's) */
+    int values;              /* write the numbers (not when the sums are packed already) */
 } span;
 
 /* Below this many blocks one thread does it all. */
@@ -290,6 +291,8 @@ static void *sum_span(void *arg)
     return NULL;
 }
 
+static void pack(mrb_blocks *bl, int which);
+
 int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
 {
     *lossy = 0;
@@ -326,6 +329,8 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
     int nt;
     split(bl, &(span){.bl = bl, .m = m}, sp, &nt);
     run(sum_span, sp, nt);
+    for (int w = MRB_BLOCKS_K; w < MRB_BLOCKS_NMAT; w++)
+        pack(bl, w);
     return 0;
 oom:
     mrb_blocks_free(bl);
@@ -361,23 +366,24 @@ static void *write_span(void *arg)
     /* the numbers: into the sums themselves, from the start of this
        range's (each is written at or before where it is read; the ranges
        are moved down to their first entries after), or into A's */
-    double *w = sum ? sum + sum_base(bl, sp->c0) : (double *)sp->A->x + sp->k0;
+    double *w = !sp->values ? NULL : sum ? sum + sum_base(bl, sp->c0) : (double *)sp->A->x + sp->k0;
     double mass[36];                           /* M: body j's block */
     for (long j = sp->c0; j < sp->c1; j++) {
-        if (diag)
+        if (diag && sp->values)
             mrb_blocks_mass(&bl->m->body[j], mass);
         for (int c = 0; c < 6; c++) {
             if (Ap)
                 Ap[6 * j + c] = k;
             for (SuiteSparse_long t = diag ? bl->bp[j + 1] - 1 : bl->bp[j]; t < bl->bp[j + 1]; t++) {
                 unsigned bits = column_bits(bl->mask[t], c);
-                const double *S = sum ? sum + sum_col(bl, t, j, c) : NULL;
+                const double *S = sum && sp->values ? sum + sum_col(bl, t, j, c) : NULL;
                 for (int r = 0; r < 6; r++)
                     if (bits >> r & 1) {
                         if (Ai)
                             Ai[k] = 6L * bl->row[t] + r;
                         k++;
-                        *w++ = diag ? mass[6 * r + c] : S ? S[r] : 0;
+                        if (sp->values)
+                            *w++ = diag ? mass[6 * r + c] : S ? S[r] : 0;
                     }
             }
         }
@@ -386,14 +392,19 @@ static void *write_span(void *arg)
 }
 
 /* A matrix on K's p and i, with numbers of its own for nz entries: a
- * header and x from CHOLMOD, as cholmod_l_allocate_sparse makes them. */
-static cholmod_sparse *on_pattern(const cholmod_sparse *K, size_t nz, cholmod_common *cc)
+ * header and (with numbers) x from CHOLMOD, as cholmod_l_allocate_sparse
+ * makes them. */
+static cholmod_sparse *on_pattern(const cholmod_sparse *K, size_t nz, int numbers, cholmod_common *cc)
 {
     cholmod_sparse *A = cholmod_l_malloc(1, sizeof *A, cc);
     if (!A)
         return NULL;
     *A = *K;
     A->nz = A->z = NULL;
+    if (!numbers) {                     /* they are given (packed sums) */
+        A->x = NULL;
+        return A;
+    }
     A->x = cholmod_l_malloc(nz > 0 ? nz : 1, sizeof(double), cc);
     if (!A->x) {
         cholmod_l_free(1, sizeof *A, A, cc);
@@ -402,21 +413,54 @@ static cholmod_sparse *on_pattern(const cholmod_sparse *K, size_t nz, cholmod_co
     return A;
 }
 
+/* The column-block ranges of matrix `which` for the threads, each with
+ * its first entry, in sp[0 .. *nt - 1]; the entries in all. */
+static SuiteSparse_long ranges(mrb_blocks *bl, int which, span sp[MRB_THREADS_MAX], int *nt)
+{
+    split(bl, &(span){.bl = bl, .which = which}, sp, nt);
+    SuiteSparse_long nz = 0;
+    for (int k = 0; k < *nt; k++) {             /* each range's first entry */
+        sp[k].k0 = nz;
+        for (long j = sp[k].c0; j < sp[k].c1; j++)
+            nz += column_ones(bl, which, j);
+    }
+    return nz;
+}
+
+/* The sums of matrix `which` made its numbers in place: the entries the
+ * masks leave out removed, each range moved down to its first entry, and
+ * the block shrunk to them (bl->packed).  Done for every matrix before
+ * any of them is made, so that the numbers of K and C take their final
+ * size before K's row indices take theirs. */
+static void pack(mrb_blocks *bl, int which)
+{
+    double *sum = bl->sum[which];
+    if (!sum)
+        return;
+    span sp[MRB_THREADS_MAX];
+    int nt;
+    SuiteSparse_long nz = ranges(bl, which, sp, &nt);
+    for (int k = 0; k < nt; k++)
+        sp[k].values = 1;
+    run(write_span, sp, nt);
+    for (int k = 1; k < nt; k++)                /* each range down to its first entry, in order */
+        memmove(sum + sp[k].k0, sum + sum_base(bl, sp[k].c0),
+                (size_t)((k + 1 < nt ? sp[k + 1].k0 : nz) - sp[k].k0) * sizeof *sum);
+    int ok;
+    bl->sum[which] = SuiteSparse_realloc((size_t)nz, sum_size(bl) + 1, sizeof *sum, sum, &ok);
+    bl->packed[which] = 1;                      /* the block itself when it could not shrink */
+}
+
 static cholmod_sparse *blocks_matrix(mrb_blocks *bl, int which, const cholmod_sparse *K, cholmod_common *cc)
 {
     size_t n = 6 * (size_t)bl->nb;
     span sp[MRB_THREADS_MAX];
     int nt;
-    split(bl, &(span){.bl = bl, .which = which, .pattern = !K}, sp, &nt);
-    SuiteSparse_long nz = 0;
-    for (int k = 0; k < nt; k++) {             /* each range's first entry */
-        sp[k].k0 = nz;
-        for (long j = sp[k].c0; j < sp[k].c1; j++)
-            nz += column_ones(bl, which, j);
-    }
+    SuiteSparse_long nz = ranges(bl, which, sp, &nt);
     if (K && (K->ncol != n || ((const SuiteSparse_long *)K->p)[n] != nz))
         return NULL;                    /* not K's pattern: never so (M is not on it) */
-    cholmod_sparse *A = K ? on_pattern(K, (size_t)nz, cc)
+    double *packed = bl->packed[which] ? bl->sum[which] : NULL;
+    cholmod_sparse *A = K ? on_pattern(K, (size_t)nz, !packed, cc)
                           : cholmod_l_allocate_sparse(n, n, (size_t)nz, 1, 1, 1, CHOLMOD_REAL, cc);
     if (!A)
         return NULL;
@@ -424,23 +468,22 @@ static cholmod_sparse *blocks_matrix(mrb_blocks *bl, int which, const cholmod_sp
         mrb_huge_advice(A->p, (n + 1) * sizeof(SuiteSparse_long));
         mrb_huge_advice(A->i, (size_t)nz * sizeof(SuiteSparse_long));
     }
-    if (!bl->sum[which])                /* else its numbers are the sums' block (below) */
+    if (!packed)                        /* else its numbers are the packed sums */
         mrb_huge_advice(A->x, (size_t)nz * sizeof(double));
-    for (int k = 0; k < nt; k++)
+    for (int k = 0; k < nt; k++) {
         sp[k].A = A;
-    run(write_span, sp, nt);
+        sp[k].pattern = !K;
+        sp[k].values = !packed;
+    }
+    if (!K || !packed)
+        run(write_span, sp, nt);
     if (!K)
         ((SuiteSparse_long *)A->p)[n] = nz;
-    double *sum = bl->sum[which];
-    if (sum) {                          /* the sums are A's numbers now */
-        for (int k = 1; k < nt; k++)    /* each range down to its first entry, in order */
-            memmove(sum + sp[k].k0, sum + sum_base(bl, sp[k].c0),
-                    (size_t)((k + 1 < nt ? sp[k + 1].k0 : nz) - sp[k].k0) * sizeof *sum);
-        int ok;
-        double *x = SuiteSparse_realloc((size_t)nz, sum_size(bl) + 1, sizeof *sum, sum, &ok);
-        SuiteSparse_free(A->x);         /* CHOLMOD's, never written */
-        A->x = x;                       /* the sums' block itself when it could not shrink */
+    if (packed) {                       /* the sums are A's numbers now */
+        SuiteSparse_free(A->x);         /* CHOLMOD's, never written (NULL on K's pattern) */
+        A->x = packed;
         bl->sum[which] = NULL;
+        bl->packed[which] = 0;
     }
     return A;
 }

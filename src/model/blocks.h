@@ -35,22 +35,26 @@ typedef struct mrb_blocks {
                                    made.  M has none:
                                    a body's block is the only one on its diagonal block,
                                    written from the body */
+    int packed[MRB_BLOCKS_NMAT];    /* sum[w] holds its matrix's numbers already,
+                                   compacted (mrb_blocks_build does so for all) */
     const mrb_model *m;         /* the model, for M's numbers */
 } mrb_blocks;
 
 /* The pattern of model m and its four matrices' numbers: the blocks from
  * the elements' ends, then every element's block of K, C and the loss
  * stiffness made once and summed on its blocks (and the masses on the
- * diagonal ones), the entries they fill marked.  *lossy tells whether any
+ * diagonal ones), the entries they fill marked; then each matrix's sums
+ * compacted in place to its entries, before any matrix is made, so that
+ * the sums at their full size never meet K's row indices in memory.  *lossy tells whether any
  * element has a loss stiffness.  Returns 0, or -1 out of memory. */
 int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy);
 void mrb_blocks_free(mrb_blocks *bl);
 
 /* Matrix `which` (MRB_BLOCKS_*) as a symmetric (upper) CHOLMOD matrix on
  * the pattern (M on its diagonal blocks), with the sums' numbers and zeros
- * where only another matrix has an entry.  Its sums' block becomes the
- * matrix's numbers, compacted in place, so no fresh memory is written for
- * them.  NULL out of memory. */
+ * where only another matrix has an entry.  Its compacted sums' block
+ * becomes the matrix's numbers, so no fresh memory is written for them.
+ * NULL out of memory. */
 cholmod_sparse *mrb_blocks_matrix(mrb_blocks *bl, int which, cholmod_common *cc);
 /* The same for C or the loss stiffness on K's pattern: only the numbers
  * are its own, its column pointers and row indices are K's (p and i), so
