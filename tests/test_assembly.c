@@ -11,6 +11,7 @@
 #include "element/element.h"
 
 #include <cholmod.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -206,8 +207,8 @@ static int same_entries(const cholmod_sparse *A, const cholmod_sparse *R)
 }
 
 /* K, C and the loss stiffness on one pattern (identical p and i, rows
- * sorted, upper triangle), M on its diagonal blocks as the last entries of
- * every column, each with the values CHOLMOD sums from the triplets of the
+ * sorted, upper triangle), M on its own non-zeros, some of the last
+ * entries of every column, each with the values CHOLMOD sums from the triplets of the
  * same stamps, bit for bit (the same sums in the same order).  The model
  * joins bodies both ways round, twice over one pair, and to the ground at
  * either end. */
@@ -242,13 +243,19 @@ static void test_shared_pattern(void)
             sorted &= k == Kp[j] || Ki[k - 1] < Ki[k];
             upper &= Ki[k] <= j;
         }
-        SuiteSparse_long nm = Mp[j + 1] - Mp[j], off = Kp[j + 1] - nm;
-        tail &= nm >= 1 && nm <= Kp[j + 1] - Kp[j] && !memcmp(Mi + Mp[j], Ki + off, (size_t)nm * sizeof *Mi) &&
-                Mi[Mp[j + 1] - 1] == j && Mi[Mp[j]] >= j - j % 6;
+        /* M's rows: some of K's in the diagonal block, in order, the
+           diagonal last, each a non-zero of the body's block */
+        SuiteSparse_long q = Mp[j], nm = Mp[j + 1] - Mp[j];
+        for (SuiteSparse_long k = Kp[j]; k < Kp[j + 1] && q < Mp[j + 1]; k++)
+            if (Ki[k] == Mi[q])
+                q++;
+        tail &= nm >= 1 && q == Mp[j + 1] && Mi[Mp[j + 1] - 1] == j && Mi[Mp[j]] >= j - j % 6;
+        for (q = Mp[j]; q < Mp[j + 1]; q++)
+            tail &= ((const double *)sys.M->x)[q] != 0;
     }
     TRUE("rows sorted in each column", sorted);
     TRUE("upper triangle only", upper);
-    TRUE("M's entries: the last of K's column, in the diagonal block", tail);
+    TRUE("M's entries: its non-zeros, some of the last of K's column, in the diagonal block", tail);
     static const int what[4] = {MRB_STAMP_K, MRB_STAMP_C, MRB_STAMP_KLOSS, 'M'};
     const cholmod_sparse *got[4] = {sys.K, sys.C, sys.Kl, sys.M};
     static const char *const name[4] = {"K", "C", "Kl", "M"};
@@ -274,6 +281,54 @@ static void test_shared_pattern(void)
     mrb_system_free(&sys);
     mrb_model_free(&m);
     mrb_diag_free(&d);
+}
+
+/* Proportional damping adds alpha M + beta K to C in place, on the
+ * pattern C and K share, where M holds only its non-zeros: body e's
+ * inertia has one product of inertia, so its column of M skips rows of
+ * the diagonal block.  The reference is the model without it, entry by
+ * entry: C0 + alpha M + beta K, to 1e-15 of each entry's size. */
+static void test_rayleigh(void)
+{
+    static const char *extra = "body e {\n mass 5 kg\n inertia (0.2, 0.25, 0.3, 0, 0, 0.01)\n at (2.4, 0.3, 0.2)\n}\n"
+                               "mount ea {\n connect e at e.center to a at a.corner(1,1,1)\n stiffness (1e4, 2e4, 3e4)\n"
+                               " damping 4\n orient xyz(10 deg, 0, 0)\n}\n";
+    size_t len = strlen(model3) + strlen(extra) + 64;
+    char *src0 = malloc(len), *src1 = malloc(len);
+    snprintf(src0, len, "%s%s", model3, extra);
+    snprintf(src1, len, "%s%sdamping rayleigh(alpha = 2, beta = 1e-4 s)\n", model3, extra);
+    fixture f0, f1;
+    int ok0 = setup(&f0, src0, stdout), ok1 = setup(&f1, src1, stdout);
+    free(src0);
+    free(src1);
+    if (!ok0 || !ok1) {
+        if (ok0)
+            teardown(&f0);
+        if (ok1)
+            teardown(&f1);
+        return;
+    }
+    const cholmod_sparse *K = f1.sys.K, *M = f1.sys.M, *C0 = f0.sys.C, *C = f1.sys.C;
+    const SuiteSparse_long *Kp = K->p, *Ki = K->i, *Mp = M->p, *Mi = M->i;
+    const double *kx = K->x, *mx = M->x, *c0 = C0->x, *cx = C->x;
+    long n = f1.sys.n, skipped = 0;
+    double worst = 0;
+    for (long j = 0; j < n; j++) {
+        SuiteSparse_long nm = Mp[j + 1] - Mp[j];         /* not K's last nm rows: a row skipped */
+        skipped += memcmp(Mi + Mp[j], Ki + Kp[j + 1] - nm, (size_t)nm * sizeof *Mi) != 0;
+        for (SuiteSparse_long k = Kp[j]; k < Kp[j + 1]; k++) {
+            double mv = 0;
+            for (SuiteSparse_long q = Mp[j]; q < Mp[j + 1]; q++)
+                if (Mi[q] == Ki[k])
+                    mv = mx[q];
+            double want = c0[k] + 2 * mv + 1e-4 * kx[k];
+            worst = fmax(worst, fabs(cx[k] - want) / fmax(fabs(want), 1e-300));
+        }
+    }
+    TRUE("some column of M skips a row of K's in its diagonal block", skipped > 0);
+    CLOSE("C = C0 + 2 M + 1e-4 K on the shared pattern (relative)", worst, 0, 0, 1e-15);
+    teardown(&f0);
+    teardown(&f1);
 }
 
 static void test_load_vector(void)
@@ -432,6 +487,7 @@ int main(void)
 {
     test_against_reference();
     test_shared_pattern();
+    test_rayleigh();
     test_threads();
     test_load_vector();
     test_mount_centre_and_loc();

@@ -163,20 +163,20 @@ static int variable_mounts(const mrb_model *m, mrb_system *sys)
 }
 
 /* Proportional damping of the whole model, C += alpha M + beta K, in
- * place: C and K share the pattern, and M's entries are the last ones of
- * each column (blocks.h).  The same sums, in the same order, as
- * cholmod_l_add(cholmod_l_add(C, M, 1, alpha), K, 1, beta). */
+ * place: C and K share the pattern, and M's rows in each column are some
+ * of the last ones of K's (blocks.h).  The same sums, in the same order,
+ * as cholmod_l_add(cholmod_l_add(C, M, 1, alpha), K, 1, beta). */
 static void rayleigh(mrb_system *sys, double alpha, double beta)
 {
-    const SuiteSparse_long *Kp = sys->K->p, *Mp = sys->M->p;
+    const SuiteSparse_long *Kp = sys->K->p, *Ki = sys->K->i, *Mp = sys->M->p, *Mi = sys->M->i;
     const double *kx = sys->K->x, *mx = sys->M->x;
     double *cx = sys->C->x;
     for (long j = 0; j < sys->n; j++) {
-        SuiteSparse_long first_m = Kp[j + 1] - (Mp[j + 1] - Mp[j]);
+        SuiteSparse_long q = Mp[j];
         for (SuiteSparse_long k = Kp[j]; k < Kp[j + 1]; k++) {
             double c = cx[k];
-            if (k >= first_m)
-                c += alpha * mx[Mp[j] + (k - first_m)];
+            if (q < Mp[j + 1] && Mi[q] == Ki[k])
+                c += alpha * mx[q++];
             cx[k] = c + beta * kx[k];
         }
     }

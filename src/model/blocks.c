@@ -135,6 +135,17 @@ void mrb_blocks_mass(const mrb_body *bd, double B[36])
             B[6 * (3 + i) + 3 + j] = bd->J[3 * i + j];
 }
 
+/* The mask of the non-zeros of a body's block of M (upper triangle). */
+static uint64_t mass_mask(const double B[36])
+{
+    uint64_t bits = 0;
+    for (int c = 0; c < 6; c++)
+        for (int r = 0; r <= c; r++)
+            if (B[6 * r + c] != 0)
+                bits |= (uint64_t)1 << (6 * c + r);
+    return bits;
+}
+
 /* The body-pair blocks: each body's diagonal block and one for every pair
  * an element joins, sorted and without repeats. */
 static int pair_blocks(mrb_blocks *bl, const mrb_model *m)
@@ -302,8 +313,9 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
         goto oom;
     SuiteSparse_long nblk = bl->bp[bl->nb];
     bl->mask = calloc((size_t)nblk + 1, sizeof *bl->mask);
+    bl->mmask = malloc(((size_t)bl->nb + 1) * sizeof *bl->mmask);
     bl->sum[MRB_BLOCKS_K] = zeros(sum_size(bl));
-    if (!bl->mask || !bl->sum[MRB_BLOCKS_K])
+    if (!bl->mask || !bl->mmask || !bl->sum[MRB_BLOCKS_K])
         goto oom;
     /* M's entries marked; its numbers, one body's each, are written from
        the bodies themselves (mrb_blocks_matrix) */
@@ -311,6 +323,7 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
     double B[144];
     for (int b = 0; b < m->nbody; b++) {
         mrb_blocks_mass(&m->body[b], B);
+        bl->mmask[b] = mass_mask(B);
         add_block(bl, (double *[]){NULL}, &b, 1, (const double *[]){B}, 1, 0, m->nbody);
     }
     /* the sums of C and the loss stiffness only when some element has one
@@ -342,16 +355,20 @@ void mrb_blocks_free(mrb_blocks *bl)
     free(bl->bp);
     free(bl->row);
     free(bl->mask);
+    free(bl->mmask);
     for (int w = 0; w < MRB_BLOCKS_NMAT; w++)
         SuiteSparse_free(bl->sum[w]);
     memset(bl, 0, sizeof *bl);
 }
 
-/* The entries of column block j of matrix `which`. */
+/* The entries of column block j of matrix `which`: M's are its body's
+ * block's non-zeros, the others' every entry of the pattern. */
 static SuiteSparse_long column_ones(const mrb_blocks *bl, int which, long j)
 {
+    if (which == MRB_BLOCKS_M)
+        return block_ones(bl->mmask[j]);
     SuiteSparse_long nz = 0;
-    for (SuiteSparse_long t = which == MRB_BLOCKS_M ? bl->bp[j + 1] - 1 : bl->bp[j]; t < bl->bp[j + 1]; t++)
+    for (SuiteSparse_long t = bl->bp[j]; t < bl->bp[j + 1]; t++)
         nz += block_ones(bl->mask[t]);
     return nz;
 }
@@ -375,7 +392,7 @@ static void *write_span(void *arg)
             if (Ap)
                 Ap[6 * j + c] = k;
             for (SuiteSparse_long t = diag ? bl->bp[j + 1] - 1 : bl->bp[j]; t < bl->bp[j + 1]; t++) {
-                unsigned bits = column_bits(bl->mask[t], c);
+                unsigned bits = column_bits(diag ? bl->mmask[j] : bl->mask[t], c);
                 const double *S = sum && sp->values ? sum + sum_col(bl, t, j, c) : NULL;
                 for (int r = 0; r < 6; r++)
                     if (bits >> r & 1) {

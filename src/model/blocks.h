@@ -8,9 +8,10 @@
  * is stored (on the diagonal only r <= c: the upper triangle, CHOLMOD's
  * stype = 1).  An entry is stored when some element's block of K, C or the
  * loss stiffness, or a body's mass, is non-zero there, so the matrices on
- * the pattern hold the sums of those numbers and zeros elsewhere.  M uses
- * the diagonal blocks only: in every column its entries are the last ones
- * of K's column. */
+ * the pattern hold the sums of those numbers and zeros elsewhere.  M holds
+ * only the non-zeros of each body's block (its masses and the upper
+ * triangle of its inertia that is not zero): in every column its rows are
+ * some of those of the diagonal block, the last ones of K's column. */
 #ifndef MRB_MODEL_BLOCKS_H
 #define MRB_MODEL_BLOCKS_H
 
@@ -25,6 +26,7 @@ typedef struct mrb_blocks {
     SuiteSparse_long *bp;       /* nb + 1: column block j has blocks bp[j] .. bp[j + 1] - 1 */
     int *row;                   /* the row block (body) of each block */
     uint64_t *mask;             /* the entries each block stores */
+    uint64_t *mmask;            /* nb: those M stores of each body's diagonal block */
     double *sum[MRB_BLOCKS_NMAT];   /* MRB_BLOCKS_K, _C, _KL: the sums of the elements'
                                    blocks, 36 a block (21 on the diagonal), each
                                    column block's in the order of its columns
@@ -51,7 +53,7 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy);
 void mrb_blocks_free(mrb_blocks *bl);
 
 /* Matrix `which` (MRB_BLOCKS_*) as a symmetric (upper) CHOLMOD matrix on
- * the pattern (M on its diagonal blocks), with the sums' numbers and zeros
+ * the pattern (M on its own entries, above), with the sums' numbers and zeros
  * where only another matrix has an entry.  Its compacted sums' block
  * becomes the matrix's numbers, so no fresh memory is written for them.
  * NULL out of memory. */
