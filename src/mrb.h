@@ -85,17 +85,22 @@ typedef struct mrb_point {   /* a named point, global position at rest */
     double p[3];
 } mrb_point;
 
+/* A body's inertia, axes and shape: the model keeps each distinct set once
+ * (mrb_model.bprop), shared by the bodies that have it, so never written. */
+typedef struct mrb_body_props {
+    double J[9];             /* inertia about c in global axes, row-major */
+    double Jbody[9];         /* the same in body axes */
+    double T[9];             /* body axes in global (columns), row-major */
+    double E[9];             /* box edges in body axes (columns); cylinder: E[0] radius, E[1] length */
+    int shape, pad;          /* MRB_SHAPE_*; pad 0: sets are compared byte for byte */
+} mrb_body_props;
+
 typedef struct mrb_body {
     char *name;
     double mass;
     double c[3];             /* centre of mass at rest, global */
-    double J[9];             /* inertia about c in global axes, row-major */
-    double Jbody[9];         /* the same in body axes */
-    double T[9];             /* body axes in global (columns), row-major */
     double origin[3];        /* global position of the body frame origin */
-    int shape;               /* MRB_SHAPE_* */
-    double E[9];             /* parallelepiped/box edges in body axes (columns);
-                                cylinder: E[0] radius, E[1] length */
+    const mrb_body_props *pr; /* inertia, axes and shape: one of the model's bprop */
     int npoint;
     mrb_point *point;        /* user points ('point NAME at ...') */
     mrb_loc loc;
@@ -392,6 +397,8 @@ typedef struct mrb_model {
     mrb_mount *mount;
     int nmprop;
     mrb_mount_props **mprop; /* the mounts' kinds, each once (mrb_model_mount_props) */
+    int nbprop;
+    mrb_body_props **bprop;  /* the bodies' kinds, each once (mrb_model_body_props) */
     struct mrb_model_own *own; /* libmrb's own: finds a kind by its numbers, holds the
                                   names of the bodies, mounts, links and joints */
     mrb_load *load;
@@ -468,6 +475,9 @@ MRB_API void mrb_model_free(mrb_model **m);
  * for equal properties (a table makes a kind of its own, and m takes it
  * over and frees it: pass each table once).  NULL when out of memory. */
 MRB_API const mrb_mount_props *mrb_model_mount_props(mrb_model *m, const mrb_mount_props *pr);
+/* The copy of *pr that m keeps, for a body or part of m to point to: the
+ * same one for equal properties (pad zero).  NULL when out of memory. */
+MRB_API const mrb_body_props *mrb_model_body_props(mrb_model *m, const mrb_body_props *pr);
 /* m read again from the text it was read from, with its overrides and then
  * defs[0 .. ndefs) (which win over them): the same model at other values of
  * its lets, such as {.name = "kz", .si = 1, .x = 6e5}.  NULL after an error
@@ -784,7 +794,6 @@ MRB_API int mrb_statespace_build(const mrb_model *m, const mrb_system *sys, mrb_
 MRB_API void mrb_statespace_free(mrb_statespace *ss);
 
 /* ---- results written (src/output/) ------------------------------------ */
-
 
 MRB_API int mrb_mkdir_p(const char *dir, mrb_diag *d);
 

@@ -30,7 +30,7 @@ $CC -std=c11 -Wall -Wextra -Werror ${CFLAGS:-} "$top_srcdir/tests/installed_exam
 libdir=${libs#-L}
 libdir=${libdir%% *}
 soname=$(objdump -p "$libdir/libmrb.so" 2>/dev/null | sed -n 's/^ *SONAME *//p')
-[ "$soname" = libmrb.so.10 ] || fail "SONAME is '$soname', expected libmrb.so.10"
+[ "$soname" = libmrb.so.11 ] || fail "SONAME is '$soname', expected libmrb.so.11"
 # only the stable API is exported
 other=$(nm -D --defined-only "$libdir/libmrb.so" | awk '$2 ~ /[TDBR]/ && $3 !~ /^mrb_/ && $3 !~ /^_/ {print $3}')
 [ -z "$other" ] || fail "libmrb.so exports names outside the API: $other"

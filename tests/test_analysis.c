@@ -28,7 +28,7 @@ static void check_energy(const mrb_model *m, const mrb_modal *r)
             const double *p = phi + 6 * b;
             for (int i = 0; i < 6; i++) {
                 double Mp = i < 3 ? bd->mass * p[i]
-                                  : bd->J[3 * (i - 3)] * p[3] + bd->J[3 * (i - 3) + 1] * p[4] + bd->J[3 * (i - 3) + 2] * p[5];
+                                  : bd->pr->J[3 * (i - 3)] * p[3] + bd->pr->J[3 * (i - 3) + 1] * p[4] + bd->pr->J[3 * (i - 3) + 2] * p[5];
                 CLOSE("energy = 100 phi (M phi)", en[6 * b + i], 100 * p[i] * Mp, 1e-9, 1e-9);
             }
         }
@@ -71,7 +71,7 @@ static void test_box_vertical(void)
         double s = 0;
         for (int i = 0; i < 3; i++)
             s += mass * phi[i] * phi[i];
-        const double *J = m->body[0].J;
+        const double *J = m->body[0].pr->J;
         for (int i = 0; i < 3; i++)
             for (int j = 0; j < 3; j++)
                 s += phi[3 + i] * J[3 * i + j] * phi[3 + j];
@@ -333,10 +333,10 @@ static void test_prism(void)
     double mass = rho * a * b * sin(phi) * h;
     const mrb_body *bd = &m->body[0];
     CLOSE("prism mass", bd->mass, mass, 1e-12, 0);
-    CLOSE("prism Jxx", bd->J[0], mass / 12 * (b * b * sin(phi) * sin(phi) + h * h), 1e-12, 0);
-    CLOSE("prism Jyy", bd->J[4], mass / 12 * (a * a + b * b * cos(phi) * cos(phi) + h * h), 1e-12, 0);
-    CLOSE("prism Jzz", bd->J[8], mass / 12 * (a * a + b * b), 1e-12, 0);
-    CLOSE("prism Jxy", bd->J[1], -mass / 12 * b * b * sin(phi) * cos(phi), 1e-12, 0);
+    CLOSE("prism Jxx", bd->pr->J[0], mass / 12 * (b * b * sin(phi) * sin(phi) + h * h), 1e-12, 0);
+    CLOSE("prism Jyy", bd->pr->J[4], mass / 12 * (a * a + b * b * cos(phi) * cos(phi) + h * h), 1e-12, 0);
+    CLOSE("prism Jzz", bd->pr->J[8], mass / 12 * (a * a + b * b), 1e-12, 0);
+    CLOSE("prism Jxy", bd->pr->J[1], -mass / 12 * b * b * sin(phi) * cos(phi), 1e-12, 0);
     mrb_system sysv, *sys = &sysv;
     mrb_assemble(m, sys, d);
     double kzz = 4 * (P * sin(beta) * sin(beta) + R * cos(beta) * cos(beta));
@@ -355,7 +355,7 @@ static void test_prism(void)
         }
         if (r.energy[(size_t)k * r.n + 5] > 99.999) {
             fg++;
-            CLOSE("prism yaw mode", r.freq[k], sqrt(kgam / bd->J[8]) / (2 * M_PI), 1e-10, 0);
+            CLOSE("prism yaw mode", r.freq[k], sqrt(kgam / bd->pr->J[8]) / (2 * M_PI), 1e-10, 0);
         }
     }
     TRUE("one vertical and one yaw mode", fz == 1 && fg == 1);

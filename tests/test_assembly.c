@@ -144,10 +144,10 @@ static void test_against_reference(void)
         for (int i = 0; i < 3; i++) {
             CLOSE("M mass", M[(6 * b + i) * n + 6 * b + i], bd->mass, 1e-15, 0);
             for (int j = 0; j < 3; j++)
-                CLOSE("M inertia", M[(6 * b + 3 + i) * n + 6 * b + 3 + j], bd->J[3 * i + j], 1e-15, 1e-15);
+                CLOSE("M inertia", M[(6 * b + 3 + i) * n + 6 * b + 3 + j], bd->pr->J[3 * i + j], 1e-15, 1e-15);
         }
     }
-    CLOSE("body c given Jxy", m->body[2].J[1], 0.05, 1e-15, 0);
+    CLOSE("body c given Jxy", m->body[2].pr->J[1], 0.05, 1e-15, 0);
     CLOSE("body b mass from 'mass'", m->body[1].mass, 40, 1e-15, 0);
     free(K);
     free(C);
@@ -172,7 +172,7 @@ static cholmod_sparse *by_triplets(const mrb_model *m, int what, cholmod_common 
                 mrb_triplet_add(T, 6L * b + i, 6L * b + i, m->body[b].mass);
             for (int i = 0; i < 3; i++)
                 for (int j = i; j < 3; j++)
-                    mrb_triplet_add(T, 6L * b + 3 + i, 6L * b + 3 + j, m->body[b].J[3 * i + j]);
+                    mrb_triplet_add(T, 6L * b + 3 + i, 6L * b + 3 + j, m->body[b].pr->J[3 * i + j]);
         }
     else
         for (int k = 0, ne = mrb_element_total(m); k < ne; k++) {

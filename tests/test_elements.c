@@ -305,7 +305,7 @@ static void momentum(const mrb_model *m, const double *v, double P[3], double H[
         double p[3] = {bd->mass * vb[0], bd->mass * vb[1], bd->mass * vb[2]};
         for (int j = 0; j < 3; j++) {
             P[j] += p[j];
-            H[j] += bd->J[3 * j] * vb[3] + bd->J[3 * j + 1] * vb[4] + bd->J[3 * j + 2] * vb[5];
+            H[j] += bd->pr->J[3 * j] * vb[3] + bd->pr->J[3 * j + 1] * vb[4] + bd->pr->J[3 * j + 2] * vb[5];
         }
         H[0] += bd->c[1] * p[2] - bd->c[2] * p[1];
         H[1] += bd->c[2] * p[0] - bd->c[0] * p[2];

@@ -171,7 +171,7 @@ static void test_parts(void)
     for (int i = 0; i < 3; i++)
         c[i] = (b1->mass * b1->c[i] + b2->mass * b2->c[i] + m3 * c3[i]) / M;
     const double *cs[3] = {b1->c, b2->c, c3}, ms[3] = {b1->mass, b2->mass, m3};
-    const double *Js[3] = {b1->J, b2->J, NULL};
+    const double *Js[3] = {b1->pr->J, b2->pr->J, NULL};
     for (int k = 0; k < 3; k++) {
         double d[3] = {cs[k][0] - c[0], cs[k][1] - c[1], cs[k][2] - c[2]}, dd = mrb_v3_dot(d, d);
         for (int i = 0; i < 3; i++)
@@ -184,8 +184,8 @@ static void test_parts(void)
     for (int i = 0; i < 3; i++)
         CLOSE("parts: centre", s->c[i], c[i], 0, 1e-14);
     for (int i = 0; i < 9; i++) {
-        CLOSE("parts: inertia tensor", s->J[i], J[i], 0, 1e-13 * J[0]);
-        worst = fmax(worst, fabs(s->J[i] - J[i]) / J[0]);
+        CLOSE("parts: inertia tensor", s->pr->J[i], J[i], 0, 1e-13 * J[0]);
+        worst = fmax(worst, fabs(s->pr->J[i] - J[i]) / J[0]);
     }
     mrb_modal r2, rw;
     if (TRUE("parts: modes", mrb_modal_solve(&f2.sys, 0, &r2, f2.d) == 0 && mrb_modal_solve(&fw.sys, 0, &rw, fw.d) == 0)) {
@@ -604,7 +604,7 @@ static void test_redundant_door(void)
     TRUE("door: 1 DOF left", fx.sys.n == 1);
     TRUE("door: the dependent equations are reported", strstr(mrb_diag_text(fx.d), "already held by joint 'top'") != NULL);
     const mrb_body *b = &fx.m->body[0];
-    double dx = b->c[0] - 0, dy = b->c[1] - 0.02, Jz = b->J[8] + b->mass * (dx * dx + dy * dy);
+    double dx = b->c[0] - 0, dy = b->c[1] - 0.02, Jz = b->pr->J[8] + b->mass * (dx * dx + dy * dy);
     mrb_modal r;
     if (TRUE("door: modes", mrb_modal_solve(&fx.sys, 0, &r, fx.d) == 0))
         CLOSE("door: swing frequency", r.lambda[0], 300 / Jz, 1e-10, 0);

@@ -61,9 +61,9 @@ static int query(const mrb_model *m, char *q, double *out)
         if (!strcmp(w[2], "parts")) return *out = b->npart, 1;
         if (w[2][0] == 'c' && axis(w[2] + 1) >= 0) return *out = b->c[axis(w[2] + 1)], 1;
         if (w[2][0] == 'J' && axis(w[2] + 1) >= 0 && axis(w[2] + 2) >= 0)
-            return *out = b->J[3 * axis(w[2] + 1) + axis(w[2] + 2)], 1;
+            return *out = b->pr->J[3 * axis(w[2] + 1) + axis(w[2] + 2)], 1;
         if (w[2][0] == 'T' && w[2][1] >= '1' && w[2][1] <= '3' && w[2][2] >= '1' && w[2][2] <= '3')
-            return *out = b->T[3 * (w[2][1] - '1') + w[2][2] - '1'], 1;
+            return *out = b->pr->T[3 * (w[2][1] - '1') + w[2][2] - '1'], 1;
     }
     if (n == 4 && !strcmp(w[0], "point")) {
         const mrb_body *b = body(m, w[1]);
@@ -398,6 +398,54 @@ static void test_mount_kinds(void)
     mrb_diag_free(&d);
 }
 
+/* Bodies of one shape, inertia and orientation share one copy of them
+ * (mrb_model.bprop): a loop of 50 boxes placed without turning them
+ * shares one, 50 boxes turned by i degrees about z make 50, and the two
+ * parts and their body one each.  Each body still reads its own numbers
+ * through it: the turned box's axes and inertia J = T Jbody T^T (the
+ * product Jxy = sin cos (Jxx - Jyy) of the box's axes), and a part's. */
+static void test_body_kinds(void)
+{
+    const char *src =
+        "body type blk { shape box(0.6 m, 0.4 m, 0.25 m); density 7850 kg/m^3 }\n"
+        "for i in 1..50 {\n"
+        "    body a[i] : blk { place corner(0, 0, 0) at (i, 0, 0) m }\n"
+        "    body r[i] : blk { at (i, 2, 0) m; orient xyz(0, 0, i * 1 deg) }\n"
+        "}\n"
+        "part p1 { mass 2 kg; at (0, 5, 0) m }\n"
+        "part p2 { mass 3 kg; inertia (1, 1, 1) kg*m^2; at (1, 5, 0) m }\n"
+        "body c { part p1; part p2 }\n";
+    fixture f;
+    if (!setup(&f, src, stdout))
+        return;
+    mrb_model *m = f.m;
+    TRUE("body kinds: 101 bodies", m->nbody == 101);
+    TRUE("body kinds: 1 shared, 50 by i, 2 parts and their body", m->nbprop == 54);
+    const mrb_body *a1 = &m->body[0], *a50 = &m->body[98], *r3 = &m->body[5], *c = &m->body[100];
+    TRUE("body kinds: a[1] and a[50] share", a1->pr == a50->pr && a1->pr != r3->pr);
+    double mass = 7850 * 0.6 * 0.4 * 0.25, Jxx = mass * (0.4 * 0.4 + 0.25 * 0.25) / 12,
+           Jyy = mass * (0.6 * 0.6 + 0.25 * 0.25) / 12, t = 3 * M_PI / 180;
+    CLOSE("body kinds: a[50]'s Jxx, box", a50->pr->J[0], Jxx, 1e-14, 0);
+    CLOSE("body kinds: a[50]'s own centre", a50->c[0], 50.3, 1e-15, 0);
+    CLOSE("body kinds: r[3]'s axis x turned 3 deg", r3->pr->T[3], sin(t), 1e-15, 0);
+    CLOSE("body kinds: r[3]'s Jxy", r3->pr->J[1], sin(t) * cos(t) * (Jxx - Jyy), 1e-12, 0);
+    CLOSE("body kinds: r[3]'s Jbody is the box's", r3->pr->Jbody[4], Jyy, 1e-14, 0);
+    TRUE("body kinds: r[3] keeps its shape", r3->pr->shape == MRB_SHAPE_BOX && r3->pr->E[4] == 0.4);
+    TRUE("body kinds: c's parts each a kind", c->npart == 2 && c->part[0].pr != c->part[1].pr &&
+                                                  c->part[0].pr != c->pr && c->part[1].pr->J[8] == 1);
+    /* Jzz of c about its centre (0.6, 5, 0): the part's own 1 and the
+       parallel axes of 2 kg at 0.6 m and 3 kg at 0.4 m */
+    CLOSE("body kinds: c's Jzz", c->pr->J[8], 1 + 2 * 0.36 + 3 * 0.16, 1e-14, 0);
+    /* from C: equal numbers give the same copy, changed ones a new kind */
+    mrb_body_props pr = *a1->pr;
+    TRUE("body kinds: equal numbers, the same kind", mrb_model_body_props(m, &pr) == a1->pr);
+    pr.J[0] *= 2;
+    const mrb_body_props *q = mrb_model_body_props(m, &pr);
+    check_true("body kinds: a new inertia, a new kind", q && q != a1->pr && q->J[0] == 2 * a1->pr->J[0] &&
+                   m->nbprop == 55, __FILE__, __LINE__);
+    teardown(&f);
+}
+
 /* The name table (mrb_tab): names BASE[I] in their family's array and the
  * rest hashed must behave as one table: every name found with its last
  * value, "p[01]" another name than "p[1]", an I far beyond its family or a
@@ -693,6 +741,7 @@ int main(int argc, char **argv)
     }
     test_stiffness_span();
     test_mount_kinds();
+    test_body_kinds();
     test_name_table();
     test_index_evaluations();
     test_prefault();

@@ -34,6 +34,15 @@ static int free_name(ev *e, const mrb_node *blk, const char *kind)
     return ok;
 }
 
+/* The model's copy of a body's or part's inertia, axes and shape. */
+static const mrb_body_props *kept_props(ev *e, const mrb_body_props *P)
+{
+    const mrb_body_props *k = mrb_model_body_props(e->m, P);
+    if (!k)
+        mrb_oom();
+    return k;
+}
+
 /* A solid's mass properties, frame and shape from the items of a body or
  * part block into b (its name not set); a part may be a point mass (a
  * mass without inertia).  Returns 0 after an error. */
@@ -42,12 +51,15 @@ static int solid(ev *e, const mrb_node *blk, const char *kind, mrb_body *out)
     int point_mass = !strcmp(kind, "part");
     int bad = 0;
     mrb_body b;
+    mrb_body_props bp;                    /* kept in the model at the end (kept_props) */
     memset(&b, 0, sizeof b);
+    memset(&bp, 0, sizeof bp);
+    b.pr = &bp;
     b.loc = blk->loc;
-    mrb_m3_eye(b.T);
+    mrb_m3_eye(bp.T);
     const mrb_node *it;
     double clocal[3] = {0, 0, 0}, Jl[9] = {0}, rho = 0, mass = 0, vol = 0;
-    if ((it = mrbl_find_item(blk, K_ORIENT)) && !mrbl_orientation(e, it->a, b.T))
+    if ((it = mrbl_find_item(blk, K_ORIENT)) && !mrbl_orientation(e, it->a, bp.T))
         bad = 1;
     if ((it = mrbl_find_item(blk, K_SHAPE))) {
         const mrb_node *s = it->a;
@@ -76,16 +88,16 @@ static int solid(ev *e, const mrb_node *blk, const char *kind, mrb_body *out)
                     okk = 0;
                 else
                     for (int r = 0; r < 3; r++)
-                        b.E[3 * r + i] = ed[r];
+                        bp.E[3 * r + i] = ed[r];
             }
-            b.shape = MRB_SHAPE_PARALLELEPIPED;
+            bp.shape = MRB_SHAPE_PARALLELEPIPED;
             if (!okk)
                 bad = 1;
             else {
                 double n0 = 1;
                 for (int c = 0; c < 3; c++)
-                    n0 *= sqrt(b.E[c] * b.E[c] + b.E[3 + c] * b.E[3 + c] + b.E[6 + c] * b.E[6 + c]);
-                if (!(fabs(mrb_m3_det(b.E)) > 1e-9 * n0)) {
+                    n0 *= sqrt(bp.E[c] * bp.E[c] + bp.E[3 + c] * bp.E[3 + c] + bp.E[6 + c] * bp.E[6 + c]);
+                if (!(fabs(mrb_m3_det(bp.E)) > 1e-9 * n0)) {
                     mrb_error(e->d, s->loc, "the edges of the parallelepiped are coplanar: it has no volume");
                     bad = 1;
                 }
@@ -102,14 +114,14 @@ static int solid(ev *e, const mrb_node *blk, const char *kind, mrb_body *out)
                         break;
                     }
                 if (cyl) {
-                    b.shape = MRB_SHAPE_CYLINDER;
-                    b.E[0] = a[0];
-                    b.E[1] = a[1];
+                    bp.shape = MRB_SHAPE_CYLINDER;
+                    bp.E[0] = a[0];
+                    bp.E[1] = a[1];
                 } else {
-                    b.shape = MRB_SHAPE_BOX;
-                    b.E[0] = a[0];
-                    b.E[4] = a[1];
-                    b.E[8] = a[2];
+                    bp.shape = MRB_SHAPE_BOX;
+                    bp.E[0] = a[0];
+                    bp.E[4] = a[1];
+                    bp.E[8] = a[2];
                 }
             }
         }
@@ -125,7 +137,7 @@ static int solid(ev *e, const mrb_node *blk, const char *kind, mrb_body *out)
             bad = 1;
         } else
             rho = v.x;
-        if (!b.shape && !mrbl_find_item(blk, K_SHAPE)) {
+        if (!bp.shape && !mrbl_find_item(blk, K_SHAPE)) {
             mrb_error(e->d, dn->loc, "density needs a shape to give a mass");
             bad = 1;
         }
@@ -148,12 +160,12 @@ static int solid(ev *e, const mrb_node *blk, const char *kind, mrb_body *out)
         mrb_error(e->d, blk->loc, "%s '%s' has no mass: give 'mass' (kg), or a 'shape' with 'density'", kind, blk->s);
         bad = 1;
     }
-    if (!bad && b.shape) {
+    if (!bad && bp.shape) {
         double unit_m;
-        if (b.shape == MRB_SHAPE_CYLINDER)
-            vol = mrb_cylinder(b.E[0], b.E[1], 1, &unit_m, clocal, Jl);
+        if (bp.shape == MRB_SHAPE_CYLINDER)
+            vol = mrb_cylinder(bp.E[0], bp.E[1], 1, &unit_m, clocal, Jl);
         else
-            vol = mrb_parallelepiped(b.E, 1, &unit_m, clocal, Jl);
+            vol = mrb_parallelepiped(bp.E, 1, &unit_m, clocal, Jl);
         if (!rho)
             rho = mass / vol;
         for (int i = 0; i < 9; i++)
@@ -186,7 +198,7 @@ static int solid(ev *e, const mrb_node *blk, const char *kind, mrb_body *out)
                 bad = 1;
             memcpy(Jl, J, sizeof J);
         }
-    } else if (!b.shape && !bad && !blk->broken && !point_mass) {
+    } else if (!bp.shape && !bad && !blk->broken && !point_mass) {
         mrb_error(e->d, blk->loc, "body '%s' has no inertia: give 'inertia (Jxx, Jyy, Jzz)' or a 'shape'", blk->s);
         bad = 1;
     }
@@ -201,7 +213,7 @@ static int solid(ev *e, const mrb_node *blk, const char *kind, mrb_body *out)
         double P[3], tc[3];
         if (!mrbl_want_point(e, an->a, P))
             bad = 1;
-        mrb_m3_vec(b.T, clocal, tc);
+        mrb_m3_vec(bp.T, clocal, tc);
         for (int i = 0; i < 3; i++)
             org[i] = P[i] - tc[i];
     } else if (pn) {
@@ -218,20 +230,21 @@ static int solid(ev *e, const mrb_node *blk, const char *kind, mrb_body *out)
         if (!okp)
             bad = 1;
         else {
-            mrb_m3_vec(b.T, local, tl);
+            mrb_m3_vec(bp.T, local, tl);
             for (int i = 0; i < 3; i++)
                 org[i] = P[i] - tl[i];
         }
-    } else if (!b.shape) {
+    } else if (!bp.shape) {
         /* a body given by mass: its frame origin is the centre of mass */
     }
     if (bad)
         return 0;
     b.mass = mass;
     memcpy(b.origin, org, sizeof org);
-    memcpy(b.Jbody, Jl, sizeof Jl);
-    mrb_m3_rotate(b.T, Jl, b.J);
+    memcpy(bp.Jbody, Jl, sizeof Jl);
+    mrb_m3_rotate(bp.T, Jl, bp.J);
     mrbl_to_global(&b, clocal, b.c);
+    b.pr = kept_props(e, &bp);
     *out = b;
     return 1;
 }
@@ -250,9 +263,11 @@ static int composite(ev *e, const mrb_node *blk, mrb_body *out)
             bad = 1;
         }
     mrb_body b;
+    mrb_body_props bp;
     memset(&b, 0, sizeof b);
+    memset(&bp, 0, sizeof bp);
     b.loc = blk->loc;
-    mrb_m3_eye(b.T);
+    mrb_m3_eye(bp.T);
     for (const mrb_node *it = blk->list; it; it = it->next) {
         if (it->kind != N_ITEM || it->op != K_PART)
             continue;
@@ -311,7 +326,7 @@ static int composite(ev *e, const mrb_node *blk, mrb_body *out)
         double d[3] = {p->c[0] - c[0], p->c[1] - c[1], p->c[2] - c[2]}, dd = mrb_v3_dot(d, d);
         for (int i = 0; i < 3; i++)
             for (int j = 0; j < 3; j++)
-                J[3 * i + j] += p->J[3 * i + j] + p->mass * ((i == j) * dd - d[i] * d[j]);
+                J[3 * i + j] += p->pr->J[3 * i + j] + p->mass * ((i == j) * dd - d[i] * d[j]);
     }
     if (!bad) {
         double w[3], V[9];
@@ -332,8 +347,9 @@ static int composite(ev *e, const mrb_node *blk, mrb_body *out)
     b.mass = mass;
     memcpy(b.c, c, sizeof c);
     memcpy(b.origin, c, sizeof c);
-    memcpy(b.J, J, sizeof J);
-    memcpy(b.Jbody, J, sizeof J);
+    memcpy(bp.J, J, sizeof J);
+    memcpy(bp.Jbody, J, sizeof J);
+    b.pr = kept_props(e, &bp);
     *out = b;
     return 1;
 }

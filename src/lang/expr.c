@@ -48,14 +48,14 @@ int mrbl_shape_point(ev *e, const mrb_body *b, const mrb_node *n, int has_args, 
 {
     const char *s = n->s;
     double a[3];
-    int box = b->shape == MRB_SHAPE_BOX || b->shape == MRB_SHAPE_PARALLELEPIPED;
-    int cyl = b->shape == MRB_SHAPE_CYLINDER;
+    int box = b->pr->shape == MRB_SHAPE_BOX || b->pr->shape == MRB_SHAPE_PARALLELEPIPED;
+    int cyl = b->pr->shape == MRB_SHAPE_CYLINDER;
     double u[3] = {0.5, 0.5, 0.5};
     int ok = 0;
     if (!strcmp(s, "center") && !has_args) {
         if (cyl) {
             out[0] = out[1] = 0;
-            out[2] = b->E[1] / 2;
+            out[2] = b->pr->E[1] / 2;
             return 1;
         }
         if (!box) {
@@ -66,7 +66,7 @@ int mrbl_shape_point(ev *e, const mrb_body *b, const mrb_node *n, int has_args, 
     } else if ((!strcmp(s, "top") || !strcmp(s, "bottom")) && !has_args && (box || cyl)) {
         if (cyl) {
             out[0] = out[1] = 0;
-            out[2] = s[0] == 't' ? b->E[1] : 0;
+            out[2] = s[0] == 't' ? b->pr->E[1] : 0;
             return 1;
         }
         u[2] = s[0] == 't' ? 1 : 0;
@@ -97,14 +97,14 @@ int mrbl_shape_point(ev *e, const mrb_body *b, const mrb_node *n, int has_args, 
     } else if (!strcmp(s, "rim") && has_args && cyl) {
         if (!mrbl_int_args(e, n, 2, a, mrb_dim_none))
             return 0;
-        out[0] = b->E[0] * cos(a[0]);
-        out[1] = b->E[0] * sin(a[0]);
-        out[2] = a[1] * b->E[1];
+        out[0] = b->pr->E[0] * cos(a[0]);
+        out[1] = b->pr->E[0] * sin(a[0]);
+        out[2] = a[1] * b->pr->E[1];
         return 1;
     }
     if (ok) {
         for (int i = 0; i < 3; i++)
-            out[i] = b->E[3 * i] * u[0] + b->E[3 * i + 1] * u[1] + b->E[3 * i + 2] * u[2];
+            out[i] = b->pr->E[3 * i] * u[0] + b->pr->E[3 * i + 1] * u[1] + b->pr->E[3 * i + 2] * u[2];
         return 1;
     }
     const char *shape = box ? "a box or parallelepiped" : cyl ? "a cylinder" : "a body without a shape";
@@ -118,7 +118,7 @@ int mrbl_shape_point(ev *e, const mrb_body *b, const mrb_node *n, int has_args, 
 
 void mrbl_to_global(const mrb_body *b, const double local[3], double g[3])
 {
-    mrb_m3_vec(b->T, local, g);
+    mrb_m3_vec(b->pr->T, local, g);
     for (int i = 0; i < 3; i++)
         g[i] += b->origin[i];
 }

@@ -359,22 +359,22 @@ void mrbl_do_load(ev *e, const mrb_node *blk)
                 /* a load acts on its body: a point far outside the shape is a slip */
                 const mrb_body *b = &m->body[ld.body];
                 double R = 0, dist = 0;
-                if (b->shape == MRB_SHAPE_CYLINDER)
-                    R = hypot(b->E[0], b->E[1] / 2);
-                if (b->shape && b->shape != MRB_SHAPE_CYLINDER) {
+                if (b->pr->shape == MRB_SHAPE_CYLINDER)
+                    R = hypot(b->pr->E[0], b->pr->E[1] / 2);
+                if (b->pr->shape && b->pr->shape != MRB_SHAPE_CYLINDER) {
                     /* half the longest diagonal of the parallelepiped */
                     for (int sx = -1; sx <= 1; sx += 2)
                         for (int sy = -1; sy <= 1; sy += 2) {
                             double dgl[3];
                             for (int i = 0; i < 3; i++)
-                                dgl[i] = b->E[3 * i] + sx * b->E[3 * i + 1] + sy * b->E[3 * i + 2];
+                                dgl[i] = b->pr->E[3 * i] + sx * b->pr->E[3 * i + 1] + sy * b->pr->E[3 * i + 2];
                             R = fmax(R, 0.5 * sqrt(dgl[0] * dgl[0] + dgl[1] * dgl[1] + dgl[2] * dgl[2]));
                         }
                 }
                 for (int i = 0; i < 3; i++)
                     dist += (ld.p[i] - b->c[i]) * (ld.p[i] - b->c[i]);
                 dist = sqrt(dist);
-                if (b->shape && dist > 2 * R + 1e-12) {
+                if (b->pr->shape && dist > 2 * R + 1e-12) {
                     mrb_error(e->d, on->a->loc, "the point is %.4g m from the centre of body '%s', whose shape "
                               "reaches %.4g m from it: a load acts on a point of its body", dist, b->name, R);
                     bad = 1;

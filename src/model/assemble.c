@@ -98,7 +98,7 @@ static int finite_system(const mrb_model *m, const mrb_system *sys, mrb_diag *d)
         const mrb_body *bd = &m->body[b];
         int ok = isfinite(bd->mass);
         for (int i = 0; i < 9; i++)
-            ok &= isfinite(bd->J[i]) && isfinite(bd->c[i % 3]);
+            ok &= isfinite(bd->pr->J[i]) && isfinite(bd->c[i % 3]);
         if (!ok) {
             mrb_error(d, bd->loc, "the mass properties of body '%s' overflow (they are not finite numbers)", bd->name);
             return 0;

@@ -132,7 +132,7 @@ void mrb_blocks_mass(const mrb_body *bd, double B[36])
         B[7 * i] = bd->mass;
     for (int i = 0; i < 3; i++)
         for (int j = i; j < 3; j++)
-            B[6 * (3 + i) + 3 + j] = bd->J[3 * i + j];
+            B[6 * (3 + i) + 3 + j] = bd->pr->J[3 * i + j];
 }
 
 /* The mask of the non-zeros of a body's block of M (upper triangle). */

@@ -62,24 +62,28 @@ void mrb_analysis_clear(mrb_analysis *a)
     a->npoint = a->nic = 0;
 }
 
-/* What libmrb keeps beside a model: the kinds of mounts by their numbers
- * (an open-addressed table of indices + 1 into mprop, 0: empty, at most
- * half full), and the elements' names.  A million mounts are a million
- * names of about ten bytes: packed end to end in an arena
- * (mrb_arena_pack), they take a third of what as many malloc'd strings do. */
+/* Records of one size, each kept once, found by their bytes: an
+ * open-addressed table of indices + 1 into rec (0: empty, at most half
+ * full), and the few found last. */
 #define RECENT_KINDS 4
-struct mrb_model_own {
+struct kinds {
     size_t cap;
     int *slot;
+    void **rec;              /* the records, each malloc'd, k's own */
+    int n, caprec;
     int recent[RECENT_KINDS];  /* the kinds found last (index + 1): a loop's few, without the hash */
     unsigned next_recent;
+};
+
+/* What libmrb keeps beside a model: the kinds of mounts and of bodies by
+ * their numbers, and the elements' names.  A million mounts are a million
+ * names of about ten bytes: packed end to end in an arena
+ * (mrb_arena_pack), they take a third of what as many malloc'd strings do. */
+struct mrb_model_own {
+    struct kinds mkinds, bkinds;   /* indices into mprop, bprop */
+    struct kinds lkinds;           /* the mounts' locations, each once (a loop's mounts
+                                      share their statement's): its own copies */
     mrb_arena names;
-    /* the mounts' locations, each once (a loop's mounts share their
-       statement's), found by an open-addressed table of indices + 1 */
-    mrb_loc *loc;
-    int nloc, caploc;
-    int *locslot;
-    size_t loccap;
     /* the elastic centres given apart from a mount's points */
     double (*centre)[3];
     int ncentre, capcentre;
@@ -94,64 +98,6 @@ char *mrb_model_name(mrb_model *m, const char *s)
 {
     struct mrb_model_own *x = own(m);
     return x ? mrb_arena_pack(&x->names, s) : NULL;
-}
-
-static uint64_t loc_hash(const mrb_loc *l)
-{
-    const int v[5] = {l->src, l->line, l->col, l->eline, l->ecol};
-    uint64_t h = 0x9e3779b97f4a7c15u;
-    for (int i = 0; i < 5; i++) {
-        h ^= (uint32_t)v[i];
-        h *= 0xff51afd7ed558ccdu;
-        h ^= h >> 32;
-    }
-    return h;
-}
-
-static int same_loc(const mrb_loc *a, const mrb_loc *b)
-{
-    return a->src == b->src && a->line == b->line && a->col == b->col && a->eline == b->eline && a->ecol == b->ecol;
-}
-
-static int *loc_slot(struct mrb_model_own *x, const mrb_loc *l)
-{
-    for (size_t i = loc_hash(l) & (x->loccap - 1);; i = (i + 1) & (x->loccap - 1))
-        if (!x->locslot[i] || same_loc(&x->loc[x->locslot[i] - 1], l))
-            return &x->locslot[i];
-}
-
-int mrb_model_mount_loc(mrb_model *m, mrb_loc l)
-{
-    struct mrb_model_own *x = own(m);
-    if (!x)
-        return -1;
-    if (2 * ((size_t)x->nloc + 1) > x->loccap) {       /* grow, and index them all again */
-        size_t cap = x->loccap ? 2 * x->loccap : 64;
-        int *slot = calloc(cap, sizeof *slot);
-        if (!slot)
-            return -1;
-        free(x->locslot);
-        x->locslot = slot;
-        x->loccap = cap;
-        for (int i = 0; i < x->nloc; i++)
-            *loc_slot(x, &x->loc[i]) = i + 1;
-    }
-    int *slot = loc_slot(x, &l);
-    if (*slot)
-        return *slot - 1;
-    if (x->nloc == x->caploc) {
-        if (x->caploc > INT_MAX / 2)
-            return -1;
-        int cap = x->caploc ? 2 * x->caploc : 16;
-        mrb_loc *a = realloc(x->loc, (size_t)cap * sizeof *a);
-        if (!a)
-            return -1;
-        x->loc = a;
-        x->caploc = cap;
-    }
-    x->loc[x->nloc] = l;
-    *slot = ++x->nloc;
-    return x->nloc - 1;
 }
 
 int mrb_model_mount_centre(mrb_model *m, const double c[3])
@@ -180,78 +126,140 @@ void mrb_mount_centre(const mrb_model *m, const mrb_mount *mt, double c[3])
             c[k] = 0.5 * (mt->p[0][k] + mt->p[1][k]);
 }
 
-mrb_loc mrb_mount_loc(const mrb_model *m, const mrb_mount *mt)
-{
-    return m->own && mt->loc >= 0 && mt->loc < m->own->nloc ? m->own->loc[mt->loc] : mrb_noloc;
-}
 
 /* The hash reads a kind's bytes as words, and memcmp compares them: no
- * padding between its doubles and its pointer. */
+ * padding in either kind. */
 _Static_assert(sizeof(mrb_mount_props) == 31 * sizeof(double) + sizeof(mrb_ftable *) &&
                    sizeof(mrb_mount_props) % 8 == 0,
                "mrb_mount_props is doubles and a pointer, with no padding");
+_Static_assert(sizeof(mrb_body_props) == 36 * sizeof(double) + 2 * sizeof(int),
+               "mrb_body_props is doubles and two ints, with no padding");
+_Static_assert(sizeof(mrb_loc) == 5 * sizeof(int), "mrb_loc is five ints, with no padding");
 
-static uint64_t props_hash(const mrb_mount_props *pr)
+static uint64_t kind_hash(const void *rec, size_t size)
 {
-    uint64_t w[sizeof *pr / 8], h = 0x9e3779b97f4a7c15u;
-    memcpy(w, pr, sizeof w);
-    for (size_t i = 0; i < sizeof w / sizeof *w; i++) {
-        h ^= w[i];
+    uint64_t h = 0x9e3779b97f4a7c15u;
+    for (size_t i = 0; i < size; i += 8) {
+        uint64_t w = 0;                        /* the last word may be short (a location's five ints) */
+        memcpy(&w, (const char *)rec + i, size - i < 8 ? size - i : 8);
+        h ^= w;
         h *= 0xff51afd7ed558ccdu;
         h ^= h >> 32;
     }
     return h;
 }
 
-static int *props_slot(struct mrb_model_own *x, mrb_mount_props *const *mprop, const mrb_mount_props *pr)
+/* Where rec goes in the table slot (cap entries) of k's records: its
+ * equal's slot, or the empty one its probe ends at. */
+static int *kind_slot(const struct kinds *k, int *slot, size_t cap, const void *rec, size_t size)
 {
-    for (size_t i = props_hash(pr) & (x->cap - 1);; i = (i + 1) & (x->cap - 1))
-        if (!x->slot[i] || !memcmp(mprop[x->slot[i] - 1], pr, sizeof *pr))
-            return &x->slot[i];
+    for (size_t i = kind_hash(rec, size) & (cap - 1);; i = (i + 1) & (cap - 1))
+        if (!slot[i] || !memcmp(k->rec[slot[i] - 1], rec, size))
+            return &slot[i];
+}
+
+/* The next size of k's array of records: 0 when it cannot grow. */
+static int next_cap(const struct kinds *k)
+{
+    return k->caprec > INT_MAX / 2 ? 0 : k->caprec ? 2 * k->caprec : 16;
+}
+
+/* The index in k of the kept copy of rec (size bytes): an equal one's, or
+ * a new copy's (*isnew), which k owns; with unique it is new and never
+ * matched (a mount kind with a table).  -1 out of memory. */
+static int keep(struct kinds *k, const void *rec, size_t size, int unique, int *isnew)
+{
+    *isnew = 0;
+    int *slot = NULL;
+    if (!unique) {
+        if (2 * ((size_t)k->n + 1) > k->cap) {         /* grow, and index again what the table holds */
+            size_t cap = k->cap ? 2 * k->cap : 64;
+            int *sl = calloc(cap, sizeof *sl);
+            if (!sl)
+                return -1;
+            for (size_t i = 0; i < k->cap; i++)
+                if (k->slot[i])
+                    *kind_slot(k, sl, cap, k->rec[k->slot[i] - 1], size) = k->slot[i];
+            free(k->slot);
+            k->slot = sl;
+            k->cap = cap;
+        }
+        for (int r = 0; r < RECENT_KINDS; r++)
+            if (k->recent[r] && !memcmp(k->rec[k->recent[r] - 1], rec, size))
+                return k->recent[r] - 1;
+        slot = kind_slot(k, k->slot, k->cap, rec, size);
+        if (*slot) {
+            k->recent[k->next_recent++ % RECENT_KINDS] = *slot;
+            return *slot - 1;
+        }
+    }
+    if (k->n == k->caprec) {
+        int cap = next_cap(k);
+        void **a = cap ? realloc(k->rec, (size_t)cap * sizeof *a) : NULL;
+        if (!a)
+            return -1;
+        k->rec = a;
+        k->caprec = cap;
+    }
+    void *c = malloc(size);
+    if (!c)
+        return -1;
+    memcpy(c, rec, size);
+    k->rec[k->n++] = c;
+    if (slot) {
+        *slot = k->n;
+        k->recent[k->next_recent++ % RECENT_KINDS] = k->n;
+    }
+    *isnew = 1;
+    return k->n - 1;
+}
+
+/* arr, the model's array of k's records (as many as k has room for),
+ * with room for the one keep may add: grown when k's own array grows.
+ * NULL out of memory (arr kept). */
+static void *room(const struct kinds *k, void *arr, size_t elsize)
+{
+    int cap = k->n < k->caprec ? 0 : next_cap(k);
+    return k->n < k->caprec ? arr : cap ? realloc(arr, (size_t)cap * elsize) : NULL;
 }
 
 const mrb_mount_props *mrb_model_mount_props(mrb_model *m, const mrb_mount_props *pr)
 {
     struct mrb_model_own *x = own(m);
-    if (!x)
+    mrb_mount_props **a = x ? room(&x->mkinds, m->mprop, sizeof *a) : NULL;
+    if (!a)
         return NULL;
-    if (2 * ((size_t)m->nmprop + 1) > x->cap) {        /* grow, and index them all again */
-        size_t cap = x->cap ? 2 * x->cap : 64;
-        int *slot = calloc(cap, sizeof *slot);
-        if (!slot)
-            return NULL;
-        free(x->slot);
-        x->slot = slot;
-        x->cap = cap;
-        for (int i = 0; i < m->nmprop; i++)
-            if (!m->mprop[i]->table)
-                *props_slot(x, m->mprop, m->mprop[i]) = i + 1;
-    }
-    if (!pr->table)
-        for (int r = 0; r < RECENT_KINDS; r++)
-            if (x->recent[r] && !memcmp(m->mprop[x->recent[r] - 1], pr, sizeof *pr))
-                return m->mprop[x->recent[r] - 1];
-    int *slot = pr->table ? NULL : props_slot(x, m->mprop, pr);
-    if (slot && *slot) {
-        x->recent[x->next_recent++ % RECENT_KINDS] = *slot;
-        return m->mprop[*slot - 1];
-    }
-    if ((m->nmprop & (m->nmprop - 1)) == 0) {          /* 0, 1, 2, 4, ...: double the array */
-        mrb_mount_props **a = realloc(m->mprop, (size_t)(m->nmprop ? 2 * m->nmprop : 1) * sizeof *a);
-        if (!a)
-            return NULL;
-        m->mprop = a;
-    }
-    mrb_mount_props *c = malloc(sizeof *c);
-    if (!c)
+    m->mprop = a;
+    int isnew, i = keep(&x->mkinds, pr, sizeof *pr, pr->table != NULL, &isnew);
+    if (i >= 0 && isnew)
+        m->mprop[m->nmprop++] = x->mkinds.rec[i];
+    return i >= 0 ? m->mprop[i] : NULL;
+}
+
+const mrb_body_props *mrb_model_body_props(mrb_model *m, const mrb_body_props *pr)
+{
+    struct mrb_model_own *x = own(m);
+    mrb_body_props **a = x ? room(&x->bkinds, m->bprop, sizeof *a) : NULL;
+    if (!a)
         return NULL;
-    *c = *pr;
-    m->mprop[m->nmprop++] = c;
-    if (slot) {
-        *slot = m->nmprop;
-        x->recent[x->next_recent++ % RECENT_KINDS] = m->nmprop;
-    }
-    return c;
+    m->bprop = a;
+    int isnew, i = keep(&x->bkinds, pr, sizeof *pr, 0, &isnew);
+    if (i >= 0 && isnew)
+        m->bprop[m->nbprop++] = x->bkinds.rec[i];
+    return i >= 0 ? m->bprop[i] : NULL;
+}
+
+int mrb_model_mount_loc(mrb_model *m, mrb_loc l)
+{
+    struct mrb_model_own *x = own(m);
+    int isnew;
+    return x ? keep(&x->lkinds, &l, sizeof l, 0, &isnew) : -1;
+}
+
+mrb_loc mrb_mount_loc(const mrb_model *m, const mrb_mount *mt)
+{
+    return m->own && mt->loc >= 0 && mt->loc < m->own->lkinds.n ? *(const mrb_loc *)m->own->lkinds.rec[mt->loc]
+                                                                 : mrb_noloc;
 }
 
 void mrb_model_free(mrb_model **mp)
@@ -274,13 +282,17 @@ void mrb_model_free(mrb_model **mp)
             free(t[w].v);
         }
         free(t);
-        free(m->mprop[i]);
     }
-    free(m->mprop);
+    free(m->mprop);                     /* the kinds themselves are the model's own's */
+    free(m->bprop);
     if (m->own) {
-        free(m->own->slot);
-        free(m->own->loc);
-        free(m->own->locslot);
+        struct kinds *ks[3] = {&m->own->mkinds, &m->own->bkinds, &m->own->lkinds};
+        for (int k = 0; k < 3; k++) {
+            for (int i = 0; i < ks[k]->n; i++)
+                free(ks[k]->rec[i]);
+            free(ks[k]->rec);
+            free(ks[k]->slot);
+        }
         free(m->own->centre);
         mrb_arena_free(&m->own->names);
     }

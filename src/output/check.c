@@ -50,11 +50,11 @@ int mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
     for (int b = 0; detail && b < m->nbody; b++) {
         const mrb_body *bd = &m->body[b];
         double w[3], V[9];
-        mrb_sym3_eig(bd->J, w, V);
+        mrb_sym3_eig(bd->pr->J, w, V);
         fprintf(f, "\nbody %s\n", bd->name);
         fprintf(f, "  mass         %.6g kg\n", bd->mass);
         fprintf(f, "  centre       (%.6g, %.6g, %.6g) m\n", bd->c[0], bd->c[1], bd->c[2]);
-        m3_print(f, "  ", "inertia", bd->J, "kg*m^2 about the centre, global axes");
+        m3_print(f, "  ", "inertia", bd->pr->J, "kg*m^2 about the centre, global axes");
         fprintf(f, "  principal    %.6g, %.6g, %.6g kg*m^2\n", w[0], w[1], w[2]);
         if (!bd->npart)
             continue;
@@ -65,7 +65,7 @@ int mrb_report_check(FILE *f, const mrb_model *m, const mrb_system *sys)
                 bd->npart == 1 ? "" : "s");
         for (int k = 0; k < bd->npart; k++) {
             const mrb_body *p = &bd->part[k];
-            int point = !p->shape && p->J[0] == 0 && p->J[4] == 0 && p->J[8] == 0;
+            int point = !p->pr->shape && p->pr->J[0] == 0 && p->pr->J[4] == 0 && p->pr->J[8] == 0;
             fprintf(f, "    %-14s %10.6g kg at (%.6g, %.6g, %.6g) m%s\n", p->name, p->mass, p->c[0], p->c[1], p->c[2],
                     point ? ", a point mass" : "");
         }

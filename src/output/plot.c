@@ -249,7 +249,8 @@ int mrb_plot_transient(const char *dir, const char *csv, const char *script, con
            rotations times the body's radius of gyration) is roundoff, as a
            symmetric model's rotations are: drawn on a fixed scale and said
            so, not blown up into waves of 1e-13 */
-        double rg = bd->mass > 0 ? sqrt((bd->J[0] + bd->J[4] + bd->J[8]) / bd->mass) : 1, big[3] = {0, 0, 0};
+        double rg = bd->mass > 0 ? sqrt((bd->pr->J[0] + bd->pr->J[4] + bd->pr->J[8]) / bd->mass) : 1,
+               big[3] = {0, 0, 0};
         for (int g = 0; t->peak && g < 3; g++)
             for (int k = 0; k < 6 && t->col[g][i]; k++)
                 big[g] = fmax(big[g], t->peak[t->col[g][i] + k - 2] * (k >= 3 ? rg : 1));

@@ -149,15 +149,15 @@ void mrb_scene_build(const mrb_model *m, mrb_scene *s)
         if (bd->npart) {
             for (int k = 0; k < bd->npart; k++) {
                 const mrb_body *pt = &bd->part[k];
-                if (pt->shape != MRB_SHAPE_NONE)
-                    shape_solid(s, b, pt->shape, pt->E, pt->T, pt->origin);
+                if (pt->pr->shape != MRB_SHAPE_NONE)
+                    shape_solid(s, b, pt->pr->shape, pt->pr->E, pt->pr->T, pt->origin);
                 else
-                    inertia_box(s, b, pt->mass, pt->J, pt->c, floor);
+                    inertia_box(s, b, pt->mass, pt->pr->J, pt->c, floor);
             }
-        } else if (bd->shape != MRB_SHAPE_NONE)
-            shape_solid(s, b, bd->shape, bd->E, bd->T, bd->origin);
+        } else if (bd->pr->shape != MRB_SHAPE_NONE)
+            shape_solid(s, b, bd->pr->shape, bd->pr->E, bd->pr->T, bd->origin);
         else
-            inertia_box(s, b, bd->mass, bd->J, bd->c, floor);
+            inertia_box(s, b, bd->mass, bd->pr->J, bd->c, floor);
     }
     for (int b = 0; b < m->nbody; b++) {      /* the centres of mass, as points of their own */
         long first = s->np;

@@ -70,7 +70,7 @@ void mrb_summary_open(const mrb_model *m, const mrb_system *sys, int rigid)
         json_object_set_new(bo, "centre", vec(m->body[b].c, 3));
         json_t *J = json_array();
         for (int i = 0; i < 3; i++)
-            json_array_append_new(J, vec(m->body[b].J + 3 * i, 3));
+            json_array_append_new(J, vec(m->body[b].pr->J + 3 * i, 3));
         json_object_set_new(bo, "inertia", J);
         json_array_append_new(bl, bo);
     }

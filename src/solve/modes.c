@@ -98,7 +98,7 @@ int mrb_modal_expand(const mrb_system *sys, mrb_modal *r)
 void mrb_torque_roll_axis(const mrb_body *b, const double e[3], double tra[3])
 {
     double w[3], V[9], y[3] = {0, 0, 0}, len = 0;
-    mrb_sym3_eig(b->J, w, V);                /* J^-1 e = V diag(1/w) V^T e */
+    mrb_sym3_eig(b->pr->J, w, V);                /* J^-1 e = V diag(1/w) V^T e */
     for (int i = 0; i < 3; i++) {
         double c = (V[i] * e[0] + V[3 + i] * e[1] + V[6 + i] * e[2]) / w[i];
         for (int j = 0; j < 3; j++)

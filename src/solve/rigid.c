@@ -56,7 +56,7 @@ static void describe(const mrb_model *m, const double *N, long n, int r, mrb_buf
     int listed = 0, more = 0, more_bodies = 0;
     for (int b = 0; b < m->nbody; b++) {
         const mrb_body *bd = &m->body[b];
-        double st = sqrt(bd->mass), sr = sqrt((bd->J[0] + bd->J[4] + bd->J[8]) / 3);
+        double st = sqrt(bd->mass), sr = sqrt((bd->pr->J[0] + bd->pr->J[4] + bd->pr->J[8]) / 3);
         /* scaled translation and rotation rows of this body, 3 x r each */
         double RR[9] = {0}, TR[9] = {0}, TT[9] = {0};
         for (int c = 0; c < r; c++) {

@@ -35,7 +35,7 @@ static void block_inverse(const mrb_body *b, double Mi[36])
     for (int i = 0; i < 3; i++)
         Mi[7 * i] = 1 / b->mass;
     double w[3], V[9];
-    mrb_sym3_eig(b->J, w, V);
+    mrb_sym3_eig(b->pr->J, w, V);
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) {
             double s = 0;

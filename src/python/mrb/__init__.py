@@ -53,7 +53,7 @@ def _library_paths():
         paths.append(_paths.LIBRARY)
     except ImportError:                      # the source tree: no make install
         pass
-    paths.append("libmrb.so.10")
+    paths.append("libmrb.so.11")
     return paths
 
 
