@@ -278,6 +278,12 @@ static void test_shared_pattern(void)
     cholmod_sparse *R = by_triplets(m, MRB_STAMP_K, sys.cc);
     TRUE("K is whole after C is freed", R && same_entries(sys.K, R));
     cholmod_l_free_sparse(&R, sys.cc);
+    /* the numbers adopted from the sums are counted as CHOLMOD's own */
+    mrb_sparse_free_sharing(&sys.Kl, sys.K, sys.cc);
+    cholmod_l_free_sparse(&sys.M, sys.cc);
+    cholmod_l_free_sparse(&sys.K, sys.cc);
+    cholmod_l_free_work(sys.cc);       /* and CHOLMOD's own workspace */
+    TRUE("CHOLMOD's counts of its memory back to zero", sys.cc->malloc_count == 0 && sys.cc->memory_inuse == 0);
     mrb_system_free(&sys);
     mrb_model_free(&m);
     mrb_diag_free(&d);

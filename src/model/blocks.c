@@ -70,8 +70,8 @@ static int block_ones(uint64_t mask)
 /* Where the sums keep the blocks of column block j: in the order of the
  * matrix's columns, column c of every block of j (rows increasing, the
  * diagonal block last) before column c + 1, so that removing the entries
- * the masks leave out gives the matrix's numbers in their order
- * (mrb_blocks_matrix makes them so in place).  A column c holds 6 numbers
+ * the masks leave out gives the matrix's numbers in their order (pack
+ * makes them so in place).  A column c holds 6 numbers
  * of each of the o = bp[j + 1] - bp[j] - 1 blocks off the diagonal and the
  * c + 1 of the diagonal block's upper triangle, so column block j holds
  * 36 o + 21 and starts at 36 bp[j] - 15 j. */
@@ -218,7 +218,7 @@ typedef struct span {
     mrb_blocks *bl;
     const mrb_model *m;
     int c0, c1;
-    /* mrb_blocks_matrix: the matrix, its range's first entry, which one */
+    /* pack and blocks_matrix: the matrix, its range's first entry, which one */
     cholmod_sparse *A;
     SuiteSparse_long k0;
     int which;
@@ -409,19 +409,14 @@ static void *write_span(void *arg)
 }
 
 /* A matrix on K's p and i, with numbers of its own for nz entries: a
- * header and (with numbers) x from CHOLMOD, as cholmod_l_allocate_sparse
- * makes them. */
-static cholmod_sparse *on_pattern(const cholmod_sparse *K, size_t nz, int numbers, cholmod_common *cc)
+ * header and x from CHOLMOD, as cholmod_l_allocate_sparse makes them. */
+static cholmod_sparse *on_pattern(const cholmod_sparse *K, size_t nz, cholmod_common *cc)
 {
     cholmod_sparse *A = cholmod_l_malloc(1, sizeof *A, cc);
     if (!A)
         return NULL;
     *A = *K;
     A->nz = A->z = NULL;
-    if (!numbers) {                     /* they are given (packed sums) */
-        A->x = NULL;
-        return A;
-    }
     A->x = cholmod_l_malloc(nz > 0 ? nz : 1, sizeof(double), cc);
     if (!A->x) {
         cholmod_l_free(1, sizeof *A, A, cc);
@@ -446,7 +441,7 @@ static SuiteSparse_long ranges(mrb_blocks *bl, int which, span sp[MRB_THREADS_MA
 
 /* The sums of matrix `which` made its numbers in place: the entries the
  * masks leave out removed, each range moved down to its first entry, and
- * the block shrunk to them (bl->packed).  Done for every matrix before
+ * the block shrunk to them.  Done for every matrix before
  * any of them is made, so that the numbers of K and C take their final
  * size before K's row indices take theirs. */
 static void pack(mrb_blocks *bl, int which)
@@ -465,7 +460,7 @@ static void pack(mrb_blocks *bl, int which)
                 (size_t)((k + 1 < nt ? sp[k + 1].k0 : nz) - sp[k].k0) * sizeof *sum);
     int ok;
     bl->sum[which] = SuiteSparse_realloc((size_t)nz, sum_size(bl) + 1, sizeof *sum, sum, &ok);
-    bl->packed[which] = 1;                      /* the block itself when it could not shrink */
+    (void)ok;                                   /* it is the block itself when it could not shrink */
 }
 
 static cholmod_sparse *blocks_matrix(mrb_blocks *bl, int which, const cholmod_sparse *K, cholmod_common *cc)
@@ -476,8 +471,8 @@ static cholmod_sparse *blocks_matrix(mrb_blocks *bl, int which, const cholmod_sp
     SuiteSparse_long nz = ranges(bl, which, sp, &nt);
     if (K && (K->ncol != n || ((const SuiteSparse_long *)K->p)[n] != nz))
         return NULL;                    /* not K's pattern: never so (M is not on it) */
-    double *packed = bl->packed[which] ? bl->sum[which] : NULL;
-    cholmod_sparse *A = K ? on_pattern(K, (size_t)nz, !packed, cc)
+    double *packed = bl->sum[which];   /* K's, C's, KL's: compacted by mrb_blocks_build */
+    cholmod_sparse *A = K ? on_pattern(K, (size_t)nz, cc)
                           : cholmod_l_allocate_sparse(n, n, (size_t)nz, 1, 1, 1, CHOLMOD_REAL, cc);
     if (!A)
         return NULL;
@@ -496,11 +491,10 @@ static cholmod_sparse *blocks_matrix(mrb_blocks *bl, int which, const cholmod_sp
         run(write_span, sp, nt);
     if (!K)
         ((SuiteSparse_long *)A->p)[n] = nz;
-    if (packed) {                       /* the sums are A's numbers now */
-        SuiteSparse_free(A->x);         /* CHOLMOD's, never written (NULL on K's pattern) */
-        A->x = packed;
+    if (packed) {                       /* the sums are A's numbers now, in the place of */
+        SuiteSparse_free(A->x);         /* CHOLMOD's, never written, so that CHOLMOD's */
+        A->x = packed;                  /* counts of its memory stay as they were */
         bl->sum[which] = NULL;
-        bl->packed[which] = 0;
     }
     return A;
 }

@@ -27,18 +27,16 @@ typedef struct mrb_blocks {
     int *row;                   /* the row block (body) of each block */
     uint64_t *mask;             /* the entries each block stores */
     uint64_t *mmask;            /* nb: those M stores of each body's diagonal block */
-    double *sum[MRB_BLOCKS_NMAT];   /* MRB_BLOCKS_K, _C, _KL: the sums of the elements'
-                                   blocks, 36 a block (21 on the diagonal), each
-                                   column block's in the order of its columns
-                                   (blocks.c, sum_col), from
-                                   SuiteSparse's allocator: they become the matrix's
-                                   numbers.  NULL when no element has that matrix
-                                   (C of an undamped model, KL without loss) or once
-                                   made.  M has none:
-                                   a body's block is the only one on its diagonal block,
-                                   written from the body */
-    int packed[MRB_BLOCKS_NMAT];    /* sum[w] holds its matrix's numbers already,
-                                   compacted (mrb_blocks_build does so for all) */
+    double *sum[MRB_BLOCKS_NMAT];   /* MRB_BLOCKS_K, _C, _KL: the matrix's numbers, from
+                                   SuiteSparse's allocator: summed from the elements'
+                                   blocks, 36 a block (21 on the diagonal), in the
+                                   order of the columns (blocks.c, sum_col), then
+                                   compacted in place to the matrix's entries before
+                                   mrb_blocks_build returns.  NULL when no element has
+                                   that matrix (C of an undamped model, KL without
+                                   loss) or once made.  M has none: a body's block is
+                                   the only one on its diagonal block, written from
+                                   the body */
     const mrb_model *m;         /* the model, for M's numbers */
 } mrb_blocks;
 

@@ -71,6 +71,7 @@ struct kinds {
     int *slot;
     void **rec;              /* the records, each malloc'd, k's own */
     int n, caprec;
+    int capout;              /* the room in the model's own array of them (room) */
     int recent[RECENT_KINDS];  /* the kinds found last (index + 1): a loop's few, without the hash */
     unsigned next_recent;
 };
@@ -127,8 +128,9 @@ void mrb_mount_centre(const mrb_model *m, const mrb_mount *mt, double c[3])
 }
 
 
-/* The hash reads a kind's bytes as words, and memcmp compares them: no
- * padding in either kind. */
+/* The hash reads a record's bytes as words, and memcmp compares them: no
+ * padding in any of the three kinds of record.  So -0.0 and 0.0 make two
+ * kinds, which costs only their memory. */
 _Static_assert(sizeof(mrb_mount_props) == 31 * sizeof(double) + sizeof(mrb_ftable *) &&
                    sizeof(mrb_mount_props) % 8 == 0,
                "mrb_mount_props is doubles and a pointer, with no padding");
@@ -214,13 +216,17 @@ static int keep(struct kinds *k, const void *rec, size_t size, int unique, int *
     return k->n - 1;
 }
 
-/* arr, the model's array of k's records (as many as k has room for),
- * with room for the one keep may add: grown when k's own array grows.
- * NULL out of memory (arr kept). */
-static void *room(const struct kinds *k, void *arr, size_t elsize)
+/* arr, the model's array of k's records, with room for the one keep may
+ * add: grown only when full.  NULL out of memory (arr kept). */
+static void *room(struct kinds *k, void *arr, size_t elsize)
 {
-    int cap = k->n < k->caprec ? 0 : next_cap(k);
-    return k->n < k->caprec ? arr : cap ? realloc(arr, (size_t)cap * elsize) : NULL;
+    if (k->n < k->capout)
+        return arr;
+    int cap = k->capout > INT_MAX / 2 ? 0 : k->capout ? 2 * k->capout : 16;
+    void *a = cap ? realloc(arr, (size_t)cap * elsize) : NULL;
+    if (a)
+        k->capout = cap;
+    return a;
 }
 
 const mrb_mount_props *mrb_model_mount_props(mrb_model *m, const mrb_mount_props *pr)
