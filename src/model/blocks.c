@@ -320,11 +320,10 @@ int mrb_blocks_build(mrb_blocks *bl, const mrb_model *m, int *lossy)
     /* M's entries marked; its numbers, one body's each, are written from
        the bodies themselves (mrb_blocks_matrix) */
     bl->m = m;
-    double B[144];
-    for (int b = 0; b < m->nbody; b++) {
+    double B[36];
+    for (int b = 0; b < m->nbody; b++) {                /* in its diagonal block, the last of its column */
         mrb_blocks_mass(&m->body[b], B);
-        bl->mmask[b] = mass_mask(B);
-        add_block(bl, (double *[]){NULL}, &b, 1, (const double *[]){B}, 1, 0, m->nbody);
+        bl->mask[bl->bp[b + 1] - 1] |= bl->mmask[b] = mass_mask(B);
     }
     /* the sums of C and the loss stiffness only when some element has one
        (an undamped model's C is its pattern's zeros) */

@@ -160,10 +160,10 @@ static int *kind_slot(const struct kinds *k, int *slot, size_t cap, const void *
             return &slot[i];
 }
 
-/* The next size of k's array of records: 0 when it cannot grow. */
-static int next_cap(const struct kinds *k)
+/* The next size of an array of cap records: 0 when it cannot grow. */
+static int next_cap(int cap)
 {
-    return k->caprec > INT_MAX / 2 ? 0 : k->caprec ? 2 * k->caprec : 16;
+    return cap > INT_MAX / 2 ? 0 : cap ? 2 * cap : 16;
 }
 
 /* The index in k of the kept copy of rec (size bytes): an equal one's, or
@@ -196,7 +196,7 @@ static int keep(struct kinds *k, const void *rec, size_t size, int unique, int *
         }
     }
     if (k->n == k->caprec) {
-        int cap = next_cap(k);
+        int cap = next_cap(k->caprec);
         void **a = cap ? realloc(k->rec, (size_t)cap * sizeof *a) : NULL;
         if (!a)
             return -1;
@@ -222,7 +222,7 @@ static void *room(struct kinds *k, void *arr, size_t elsize)
 {
     if (k->n < k->capout)
         return arr;
-    int cap = k->capout > INT_MAX / 2 ? 0 : k->capout ? 2 * k->capout : 16;
+    int cap = next_cap(k->capout);
     void *a = cap ? realloc(arr, (size_t)cap * elsize) : NULL;
     if (a)
         k->capout = cap;
