@@ -16,7 +16,7 @@ base_sources = src/base/util.h src/base/util.c src/base/diag.c src/base/linalg.h
 	src/base/sparse.h src/base/sparse.c src/base/interrupt.c src/base/fmt.c
 lang_sources = grammar/ast.h grammar/parser.y grammar/lexer.l \
 	src/lang/units.h src/lang/units.c src/lang/eval.h src/lang/eval.c src/lang/value.c \
-	src/lang/call.c src/lang/expr.c src/lang/body.c src/lang/mount.c src/lang/joint.c src/lang/load.c \
+	src/lang/call.c src/lang/expr.c src/lang/body.c src/lang/mount.c src/lang/plan.c src/lang/joint.c src/lang/load.c \
 	src/lang/analysis.c src/lang/optimize.c src/lang/inputs.c src/lang/control.c src/lang/csvtable.c
 model_sources = src/model/model.c src/model/geom.c src/model/assemble.c src/model/blocks.c src/model/constraint.c src/model/model.h \
 	src/model/blocks.h

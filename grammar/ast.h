@@ -41,6 +41,8 @@ typedef struct mrb_node {
     int broken;              /* N_BLOCK: had a syntax error inside */
     void *memo;              /* the evaluator's: the value of a pure expression,
                                 kept from its second evaluation (src/lang/expr.c) */
+    void *plan;              /* the evaluator's, N_BLOCK: what a statement run again
+                                and again keeps of its items (src/lang/mount.c) */
 } mrb_node;
 
 #define MRB_MAX_OPEN 64

@@ -471,6 +471,65 @@ static long evaluations_needed(const char *src)
     return lo;
 }
 
+/* A body or mount statement run again and again keeps, from its third
+ * pass, what its steady items made (src/lang/plan.c).  It must count the
+ * evaluations that reading them would count, and keep nothing for items
+ * that read the loop's variable or a type's parameter. */
+static void test_statement_plans(void)
+{
+    /* Each pass of the two loops counts 13 evaluations, as the items are
+       read one by one: the body's name index k (1), its shape's a, a (2;
+       the written 2 is taken as it is), its density (1), its place's
+       (k, 0, 0) (4: the tuple and its three items; corner(0, 0, 0) none);
+       the mount's name index (1), its end q[k] (1), its point (0, 0, 0)
+       (1: a kept value), its stiffness and damping (1 each).  Kept plans
+       that forgot to count their items would count 5 less a pass. */
+    static const char *const fmt =
+        "let kz = 1e3\nlet a = 1 m\n"
+        "body type blk { shape box(a, a, 2); density 7850 }\n"
+        "mount type foot { stiffness (kz, kz, 2 * kz); damping (1, 1, 1) }\n"
+        "for k in 1..%d { body q[k] : blk { place corner(0, 0, 0) at (k, 0, 0) } }\n"
+        "for k in 1..%d { mount m[k] : foot { connect ground to q[k] at (0, 0, 0) } }\n";
+    char a[1024], b[1024];
+    snprintf(a, sizeof a, fmt, 10, 10);
+    snprintf(b, sizeof b, fmt, 30, 30);
+    long na = evaluations_needed(a), nb = evaluations_needed(b);
+    check_true("plans: each pass counts its items' 13 evaluations", nb - na == 20 * 13, __FILE__, __LINE__);
+    if (nb - na != 20 * 13)
+        printf("  evaluations: N = 10 %ld, N = 30 %ld\n", na, nb);
+    /* items that read the loop's variable through a type's parameter are
+       read in every pass; the same types without them share one kind */
+    const char *src =
+        "let kz = 1e3 N/m\n"
+        "mount type foot(s = 1) { stiffness (kz * s, kz, 2 * kz); orient xyz(0, 10 deg, 0) }\n"
+        "body type blk(r = 7850) { shape box(1 m, 2 m, 3 m); density r * 1 kg/m^3 }\n"
+        "for k in 1..6 {\n"
+        "    body q[k] : blk(r = 1000 * k) { place corner(0, 0, 0) at (k, 0, 0) m }\n"
+        "    body p[k] : blk { at (k, 5, 0) m }\n"
+        "    mount m[k] : foot(s = 7 - k) { connect ground to q[k] at q[k].corner(1, 0, 0) }\n"
+        "    mount n[k] : foot { connect ground to p[k] at p[k].cg }\n"
+        "}\n";
+    fixture f;
+    if (!setup(&f, src, stdout))
+        return;
+    const mrb_model *m = f.m;
+    int masses = 1, stiff = 1, shared = 1, placed = 1;
+    for (int k = 1; k <= 6; k++) {
+        const mrb_body *q = &m->body[2 * (k - 1)], *p = &m->body[2 * k - 1];
+        const mrb_mount *mk = &m->mount[2 * (k - 1)], *nk = &m->mount[2 * k - 1];
+        masses &= fabs(q->mass - 6000.0 * k) < 1e-9 * q->mass && fabs(p->mass - 6 * 7850.0) < 1e-9 * p->mass;
+        stiff &= fabs(mk->pr->k[0] - 1e3 * (7 - k)) < 1e-9 && nk->pr->k[0] == 1e3 && mk->pr->k[2] == 2e3;
+        shared &= p->pr == m->body[1].pr && nk->pr == m->mount[1].pr && (k == 1 || q->pr != m->body[0].pr);
+        placed &= fabs(q->c[0] - (k + 0.5)) < 1e-12 && fabs(p->c[0] - k) < 1e-12 && fabs(p->c[1] - 5) < 1e-12;
+    }
+    TRUE("plans: each q[k] has its density's mass", masses);
+    TRUE("plans: each m[k] its own stiffness, n[k] the type's", stiff);
+    TRUE("plans: the p[k] share one body kind and the n[k] one mount kind", shared);
+    TRUE("plans: every body in its own place", placed);
+    CLOSE("plans: m[6]'s axis z leans 10 deg", m->mount[10].pr->T[2], sin(10 * M_PI / 180), 1e-15, 0);
+    teardown(&f);
+}
+
 /* A body named by its index counts its index once however it is found: in
  * its family's array (q[5]) or by its name, kept apart in the hash (q[5000]
  * without q[1..4999]), as an end and as a point's body. */
@@ -744,6 +803,7 @@ int main(int argc, char **argv)
     test_body_kinds();
     test_name_table();
     test_index_evaluations();
+    test_statement_plans();
     test_prefault();
     test_name_patterns();
     test_warning_each_use();

@@ -43,22 +43,22 @@ static const mrb_body_props *kept_props(ev *e, const mrb_body_props *P)
     return k;
 }
 
-/* A solid's mass properties, frame and shape from the items of a body or
- * part block into b (its name not set); a part may be a point mass (a
- * mass without inertia).  Returns 0 after an error. */
-static int solid(ev *e, const mrb_node *blk, const char *kind, mrb_body *out)
+/* A solid's mass properties from the items of a body or part block (orient,
+ * shape, density, mass, inertia): its axes, shape and inertia about its
+ * centre of mass in its own axes into bp, its mass, and the centre in its
+ * own frame; a part may be a point mass (a mass without inertia).  Returns
+ * 0 after an error, with what was read so far given all the same. */
+static int mass_props(ev *e, const mrb_node *blk, const char *kind, mrb_body_props *P, double *mass_out,
+                      double clocal[3])
 {
     int point_mass = !strcmp(kind, "part");
     int bad = 0;
-    mrb_body b;
-    mrb_body_props bp;                    /* kept in the model at the end (kept_props) */
-    memset(&b, 0, sizeof b);
+    mrb_body_props bp;
     memset(&bp, 0, sizeof bp);
-    b.pr = &bp;
-    b.loc = blk->loc;
     mrb_m3_eye(bp.T);
     const mrb_node *it;
-    double clocal[3] = {0, 0, 0}, Jl[9] = {0}, rho = 0, mass = 0, vol = 0;
+    double Jl[9] = {0}, rho = 0, mass = 0, vol = 0;
+    clocal[0] = clocal[1] = clocal[2] = 0;
     if ((it = mrbl_find_item(blk, K_ORIENT)) && !mrbl_orientation(e, it->a, bp.T))
         bad = 1;
     if ((it = mrbl_find_item(blk, K_SHAPE))) {
@@ -202,6 +202,70 @@ static int solid(ev *e, const mrb_node *blk, const char *kind, mrb_body *out)
         mrb_error(e->d, blk->loc, "body '%s' has no inertia: give 'inertia (Jxx, Jyy, Jzz)' or a 'shape'", blk->s);
         bad = 1;
     }
+    memcpy(bp.Jbody, Jl, sizeof Jl);
+    mrb_m3_rotate(bp.T, Jl, bp.J);
+    *P = bp;                          /* after an error too: the place is still read, for its errors */
+    *mass_out = mass;
+    return !bad;
+}
+
+/* A body's plan (plan.c): what mass_props made of its items, kept. */
+typedef struct body_plan {
+    mrbl_plan p;
+    const mrb_body_props *pr;
+    double mass, clocal[3];
+} body_plan;
+
+static int body_reads(const ev *e, const mrb_node *it)
+{
+    if (it->kind != N_ITEM || it->op == K_PART)
+        return -1;
+    if (it->op == K_AT || it->op == K_PLACE || it->op == K_POINT)
+        return 0;                                  /* read in each pass */
+    const mrb_node *s = it->a;
+    if (!s || it->b)
+        return -1;
+    if (it->op != K_SHAPE)
+        return mrbl_steady(e, s) ? 1 : -1;
+    if (s->kind != N_CALL)
+        return -1;
+    int n = 0, edges = !strcmp(s->s, "parallelepiped");
+    for (const mrb_node *x = s->list; x; x = x->next) {
+        if (!edges && x->kind == N_NUM && isfinite(x->x))
+            continue;                              /* mrbl_int_args takes it as written */
+        if (!mrbl_steady(e, x))
+            return -1;
+        n++;
+    }
+    return n;
+}
+
+/* A solid's mass properties, frame and shape from the items of a body or
+ * part block into b (its name not set), the mass properties taken from
+ * the plan of stmt where one holds (NULL: none).  Returns 0 after an
+ * error. */
+static int solid(ev *e, const mrb_node *blk, const char *kind, const mrb_node *stmt, mrb_body *out)
+{
+    int bad = 0;
+    mrb_body b;
+    mrb_body_props bp;                    /* kept in the model at the end (kept_props) */
+    memset(&b, 0, sizeof b);
+    b.loc = blk->loc;
+    double clocal[3], mass;
+    const body_plan *plan = (const body_plan *)mrbl_plan_for(e, stmt, blk, body_reads);
+    mrbl_plan_mark mk = {-1, 0, 0, 0};
+    if (plan && mrbl_plan_count(e, &plan->p)) {
+        b.pr = plan->pr;
+        mass = plan->mass;
+        memcpy(clocal, plan->clocal, sizeof clocal);
+    } else {
+        plan = NULL;
+        mk = mrbl_plan_start(e, blk, body_reads);
+        if (!mass_props(e, blk, kind, &bp, &mass, clocal))
+            bad = 1;
+        mrbl_plan_read(e, &mk);
+        b.pr = &bp;
+    }
     const mrb_node *an = mrbl_find_item(blk, K_AT), *pn = mrbl_find_item(blk, K_PLACE);
     if (an && pn) {
         mrb_error(e->d, pn->loc, "give either 'at' (the centre of mass) or 'place', not both");
@@ -213,7 +277,7 @@ static int solid(ev *e, const mrb_node *blk, const char *kind, mrb_body *out)
         double P[3], tc[3];
         if (!mrbl_want_point(e, an->a, P))
             bad = 1;
-        mrb_m3_vec(bp.T, clocal, tc);
+        mrb_m3_vec(b.pr->T, clocal, tc);
         for (int i = 0; i < 3; i++)
             org[i] = P[i] - tc[i];
     } else if (pn) {
@@ -230,24 +294,29 @@ static int solid(ev *e, const mrb_node *blk, const char *kind, mrb_body *out)
         if (!okp)
             bad = 1;
         else {
-            mrb_m3_vec(bp.T, local, tl);
+            mrb_m3_vec(b.pr->T, local, tl);
             for (int i = 0; i < 3; i++)
                 org[i] = P[i] - tl[i];
         }
-    } else if (!bp.shape) {
-        /* a body given by mass: its frame origin is the centre of mass */
-    }
+    }                                /* else a body given by mass: its frame origin is the centre of mass */
     if (bad)
         return 0;
     b.mass = mass;
     memcpy(b.origin, org, sizeof org);
-    memcpy(bp.Jbody, Jl, sizeof Jl);
-    mrb_m3_rotate(bp.T, Jl, bp.J);
+    if (!plan) {
+        b.pr = kept_props(e, &bp);
+        body_plan *kept = mrbl_plan_keep(e, stmt, blk, mk, sizeof *kept);
+        if (kept) {
+            kept->pr = b.pr;
+            kept->mass = mass;
+            memcpy(kept->clocal, clocal, sizeof clocal);
+        }
+    }
     mrbl_to_global(&b, clocal, b.c);
-    b.pr = kept_props(e, &bp);
     *out = b;
     return 1;
 }
+
 
 /* A body made of parts: their mass, their centre of mass and the tensor
  * about it, J = sum of J_i + m_i (|d_i|^2 I - d_i d_i^T), d_i = c_i - c, in
@@ -370,7 +439,7 @@ void mrbl_do_part(ev *e, const mrb_node *blk)
     if (!free_name(e, blk, "part"))
         bad = 1;
     mrb_body b;
-    if (!solid(e, blk, "part", &b) || bad) {
+    if (!solid(e, blk, "part", NULL, &b) || bad) {
         mrb_tab_put(&e->failed, mrb_arena_strdup(&e->perm, blk->s, strlen(blk->s)), 1);
         return;
     }
@@ -383,7 +452,7 @@ void mrbl_do_part(ev *e, const mrb_node *blk)
     e->npart++;
 }
 
-void mrbl_do_body(ev *e, const mrb_node *blk)
+void mrbl_do_body(ev *e, const mrb_node *blk, const mrb_node *stmt)
 {
     mrb_model *m = e->m;
     int made = mrbl_find_item(blk, K_PART) != NULL, bad = 0;
@@ -397,7 +466,7 @@ void mrbl_do_body(ev *e, const mrb_node *blk)
         bad = 1;
     mrb_body b;
     const mrb_node *it;
-    if (!(made ? composite(e, blk, &b) : solid(e, blk, "body", &b)))
+    if (!(made ? composite(e, blk, &b) : solid(e, blk, "body", stmt, &b)))
         bad = 1;
     else if (bad) {
         for (int k = 0; k < b.npart; k++)

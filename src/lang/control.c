@@ -179,7 +179,7 @@ mrb_node *mrbl_copy_tree(ev *e, const mrb_node *n, int depth)
     }
     mrb_node *r = mrb_arena_alloc(&e->perm, sizeof *r);
     *r = *n;
-    r->memo = NULL;
+    r->memo = r->plan = NULL;
     if (n->s)
         r->s = mrb_arena_strdup(&e->perm, n->s, strlen(n->s));
     r->a = mrbl_copy_tree(e, n->a, depth + 1);
@@ -372,10 +372,10 @@ static void named_block(ev *e, const mrb_node *n)
     switch (n->op) {
     case K_BODY:
         e->self = blk.s;
-        mrbl_do_body(e, &blk);
+        mrbl_do_body(e, &blk, n);
         e->self = NULL;
         break;
-    case K_MOUNT: mrbl_do_mount(e, &blk); break;
+    case K_MOUNT: mrbl_do_mount(e, &blk, n); break;
     case K_LINK: mrbl_do_link(e, &blk); break;
     case K_JOINT: mrbl_do_joint(e, &blk); break;
     case K_PART: mrbl_do_part(e, &blk); break;

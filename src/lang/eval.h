@@ -150,6 +150,16 @@ value mrbl_eval(ev *e, const mrb_node *n);
 int mrbl_want_vec(ev *e, const mrb_node *n, const value *v, int k, mrb_dim d, const char *what, int scalar_ok, double *out);
 int mrbl_want_point(ev *e, const mrb_node *n, double p[3]);
 int mrbl_orientation(ev *e, const mrb_node *n, double T[9]);
+/* Would mrbl_eval(e, n) give the value it gave before, counting one
+ * evaluation and reporting nothing?  So it does for a number or a string
+ * written, the name of a global let (none hides it here), and an
+ * expression whose kept value holds here (a pure one, from its third
+ * evaluation on).  Statements run in a loop use it to keep what their
+ * items made (mount.c). */
+int mrbl_steady(const ev *e, const mrb_node *n);
+/* bytes in e->perm, counted with the kept values and within their bound;
+ * NULL when that is reached. */
+void *mrbl_keep(ev *e, size_t bytes);
 
 /* eval.c */
 void mrbl_do_let(ev *e, const mrb_node *n);
@@ -173,8 +183,41 @@ int mrbl_read_file(const char *path, mrb_buf *b, mrb_diag *d, mrb_loc loc, const
 value mrbl_tfunc_value(ev *e, mrb_tfunc f);
 value mrbl_table_file(ev *e, const mrb_node *n);
 
+/* plan.c: what a statement run again and again keeps of its items (see
+ * there).  A plan begins with mrbl_plan; the caller's own follow. */
+#define MRBL_PLAN_ITEMS 12
+#define MRBL_PLAN_SCOPE 8
+typedef struct mrbl_plan {
+    int n;                           /* items of the block, a type's included */
+    struct { int kind, op; const mrb_node *a, *b; } item[MRBL_PLAN_ITEMS];
+    int nread;                       /* the evaluations reading them counts */
+    int nscope;                      /* the local names bound when it was made, -1 too many */
+    const char *scope[MRBL_PLAN_SCOPE];
+} mrbl_plan;
+/* What reading item it counts when it is steady here (mrbl_steady: 1 for
+ * an item whose value is read with mrbl_eval); 0 for an item read in each
+ * pass all the same (a mount's ends); -1 when it is not steady. */
+typedef int (*mrbl_plan_reads)(const ev *e, const mrb_node *it);
+/* The plan of statement stmt (NULL: none) that holds for its block blk
+ * here, NULL when none does. */
+const mrbl_plan *mrbl_plan_for(const ev *e, const mrb_node *stmt, const mrb_node *blk, mrbl_plan_reads reads);
+/* Count the plan's evaluations, as reading its items would; 0, with
+ * nothing counted, when that would reach a limit (then read them). */
+int mrbl_plan_count(ev *e, const mrbl_plan *plan);
+/* Before the items are read in full: whether they are steady, and the
+ * counts to compare after (mrbl_plan_read, right after they are read). */
+typedef struct mrbl_plan_mark { int nread, errors; long evaluations; int clean; } mrbl_plan_mark;
+mrbl_plan_mark mrbl_plan_start(const ev *e, const mrb_node *blk, mrbl_plan_reads reads);
+void mrbl_plan_read(const ev *e, mrbl_plan_mark *mk);
+/* After the statement was read without an error: a new plan of size
+ * bytes (a caller's structure that begins with mrbl_plan) for the caller
+ * to fill, or NULL when stmt is to keep none (its first pass, a plan
+ * already, items not steady, or read with an error or another count than
+ * planned, or the bound reached). */
+void *mrbl_plan_keep(ev *e, const mrb_node *stmt, const mrb_node *blk, mrbl_plan_mark mk, size_t size);
+
 /* body.c */
-void mrbl_do_body(ev *e, const mrb_node *blk);
+void mrbl_do_body(ev *e, const mrb_node *blk, const mrb_node *stmt);
 /* End `end` of a connect resolved into out: its name in out->s; or, when
  * body is given and the end is found by its index, *body its body and
  * out->s NULL (mrbl_end_name writes the name when a message needs it).
@@ -184,7 +227,9 @@ const char *mrbl_end_name(ev *e, const mrb_node *end);
 int mrbl_end_body(ev *e, const mrb_node *end);
 
 /* mount.c */
-void mrbl_do_mount(ev *e, const mrb_node *blk);
+/* stmt: the statement blk is read from (its items and a type's), where
+ * what its runs share is kept */
+void mrbl_do_mount(ev *e, const mrb_node *blk, const mrb_node *stmt);
 void mrbl_do_link(ev *e, const mrb_node *blk);
 void mrbl_do_joint(ev *e, const mrb_node *blk);
 void mrbl_do_part(ev *e, const mrb_node *blk);

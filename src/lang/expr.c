@@ -453,6 +453,23 @@ static void memo_keep(ev *e, const mrb_node *n, const value *v)
     e->memo_bytes += bytes;
 }
 
+int mrbl_steady(const ev *e, const mrb_node *n)
+{
+    switch (n->kind) {
+    case N_NUM: case N_STRING: return 1;
+    case N_ID: return !n->ix && !mrbl_local(e, n->s) && mrb_tab_get(&e->lets, n->s) >= 0;
+    default: return memo_hit(e, n) != NULL;
+    }
+}
+
+void *mrbl_keep(ev *e, size_t bytes)
+{
+    if (e->memo_bytes + bytes > MEMO_MAX_BYTES)
+        return NULL;
+    e->memo_bytes += bytes;
+    return mrb_arena_alloc(&e->perm, bytes);
+}
+
 /* May n be evaluated: not too deep, and within the model's count of
  * evaluations (each counted here)?  0 after the error. */
 static int may_evaluate(ev *e, const mrb_node *n)

@@ -283,29 +283,32 @@ static int new_element_name(ev *e, const mrb_node *blk, const char *kind)
     return 0;
 }
 
-void mrbl_do_mount(ev *e, const mrb_node *blk)
+/* A mount's plan (plan.c): its kind and location, read from every item
+ * but its ends and its centre. */
+typedef struct mount_plan {
+    mrbl_plan p;
+    const mrb_mount_props *pr;
+    int loc;
+} mount_plan;
+
+static int mount_reads(const ev *e, const mrb_node *it)
 {
-    static const int allowed[] = {-2, K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_LOSS, K_RLOSS, K_ORIENT,
-                                  K_CENTRE, K_TRAVEL};
-    mrb_model *m = e->m;
-    int bad = !mrbl_check_items(e, blk, allowed, 10, "mount");
-    if (!new_element_name(e, blk, "mount"))
-        bad = 1;
-    mrb_mount mt;
+    if (it->kind == N_CONNECT || (it->kind == N_ITEM && it->op == K_CENTRE))
+        return 0;
+    return it->kind == N_ITEM && it->a && !it->b && mrbl_steady(e, it->a) ? 1 : -1;
+}
+
+/* The mount's kind from its items (orient .. travel), kept in the model;
+ * NULL after an error, or when bad is set (an error before: the items are
+ * still read, for their errors, but nothing is kept). */
+static const mrb_mount_props *mount_kind(ev *e, const mrb_node *blk, int bad)
+{
     mrb_mount_props pr;              /* its kind: the model keeps each once */
-    memset(&mt, 0, sizeof mt);
     memset(&pr, 0, sizeof pr);
     mrb_ftable tab[MRB_FT_N];        /* against frequency: kept only when one is given */
     memset(tab, 0, sizeof tab);
     mrb_m3_eye(pr.T);
     const mrb_node *it;
-    if (!mrbl_read_connect(e, blk, "mount", mt.body, mt.p, NULL))
-        bad = 1;
-    /* the elastic centre: the point, or halfway between the two, or its own */
-    double centre[3];
-    const mrb_node *given_centre = mrbl_find_item(blk, K_CENTRE);
-    if (given_centre && !mrbl_want_point(e, given_centre->a, centre))
-        bad = 1;
     if ((it = mrbl_find_item(blk, K_ORIENT)) && !mrbl_orientation(e, it->a, pr.T))
         bad = 1;
     static const struct { int kw; size_t off; const char *what; } props[] = {
@@ -381,15 +384,56 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
             free(tab[w].f);
             free(tab[w].v);
         }
-        return;
+        return NULL;
     }
     for (int w = 0; w < MRB_FT_N && !pr.table; w++)
         if (tab[w].n) {
             pr.table = mrb_xmalloc(sizeof tab);
             memcpy(pr.table, tab, sizeof tab);
         }
-    if (!(mt.pr = mrb_model_mount_props(m, &pr)))
+    const mrb_mount_props *kept = mrb_model_mount_props(e->m, &pr);
+    if (!kept)
         mrb_oom();
+    return kept;
+}
+
+void mrbl_do_mount(ev *e, const mrb_node *blk, const mrb_node *stmt)
+{
+    static const int allowed[] = {-2, K_STIFFNESS, K_DAMPING, K_RSTIFFNESS, K_RDAMPING, K_LOSS, K_RLOSS, K_ORIENT,
+                                  K_CENTRE, K_TRAVEL};
+    mrb_model *m = e->m;
+    const mount_plan *plan = (const mount_plan *)mrbl_plan_for(e, stmt, blk, mount_reads);
+    int bad = !plan && !mrbl_check_items(e, blk, allowed, 10, "mount");   /* checked when it was made */
+    if (!new_element_name(e, blk, "mount"))
+        bad = 1;
+    mrb_mount mt;
+    memset(&mt, 0, sizeof mt);
+    if (!mrbl_read_connect(e, blk, "mount", mt.body, mt.p, NULL))
+        bad = 1;
+    /* the elastic centre: the point, or halfway between the two, or its own */
+    double centre[3];
+    const mrb_node *given_centre = mrbl_find_item(blk, K_CENTRE);
+    if (given_centre && !mrbl_want_point(e, given_centre->a, centre))
+        bad = 1;
+    if (plan && mrbl_plan_count(e, &plan->p)) {
+        if (bad)
+            return;
+        mt.pr = plan->pr;
+        mt.loc = plan->loc;
+    } else {
+        mrbl_plan_mark mk = mrbl_plan_start(e, blk, mount_reads);
+        mt.pr = mount_kind(e, blk, bad);
+        mrbl_plan_read(e, &mk);
+        if (!mt.pr)
+            return;
+        if ((mt.loc = mrb_model_mount_loc(m, blk->loc)) < 0)
+            mrb_oom();
+        mount_plan *kept = mrbl_plan_keep(e, stmt, blk, mk, sizeof *kept);
+        if (kept) {
+            kept->pr = mt.pr;
+            kept->loc = mt.loc;
+        }
+    }
     mrbl_ground_first(mt.body, mt.p);
     mt.centre = -1;
     if (given_centre) {          /* kept apart unless it is the halfway point */
@@ -398,8 +442,6 @@ void mrbl_do_mount(ev *e, const mrb_node *blk)
         if (memcmp(half, centre, sizeof half) && (mt.centre = mrb_model_mount_centre(m, centre)) < 0)
             mrb_oom();
     }
-    if ((mt.loc = mrb_model_mount_loc(m, blk->loc)) < 0)
-        mrb_oom();
     m->mount = mrbl_grow(m->mount, m->nmount, &e->capmount, sizeof *m->mount);
     mt.name = mrbl_name(e, blk->s);
     m->mount[m->nmount] = mt;

@@ -1,0 +1,121 @@
+/* plan.c -- what a body or mount statement run again and again keeps of
+ * its items from one pass to the next.
+ *
+ * In a loop, a mount's kind (stiffness, damping, loss, axes, travel) or a
+ * body's mass, inertia and shape is most often the same in every pass,
+ * while its ends or its place change: f[i] : foot { connect ground to p[i]
+ * at ... }.  When every item the kind is read from is steady
+ * (mrbl_steady: a number, a global let, or a pure expression whose value
+ * is kept), a pass reads those items to the values it read before, with
+ * the same evaluations counted and nothing reported.  So the statement
+ * keeps a plan, made in its first pass after the first that begins steady
+ * and reports nothing: its items as they were (the nodes), how many
+ * evaluations they counted, the local names bound then, and what its
+ * caller made of them (mount.c, body.c).  A later pass whose items are the
+ * same nodes and still steady takes that instead of reading them again;
+ * anything else reads them in full.  A statement run once keeps nothing,
+ * and every plan is counted with the kept values, within their bound. */
+#include "config.h"
+#include "lang/eval.h"
+
+#include <string.h>
+
+static char plan_seen;               /* stmt->plan: run once */
+
+/* How many evaluations reading the items that each pass reads anyway
+ * (per_pass) leaves, when all the others are steady here; -1 when one is
+ * not, or blk cannot be kept. */
+static int steady_reads(const ev *e, const mrb_node *blk, mrbl_plan_reads reads)
+{
+    int k = 0, n = 0;
+    if (blk->broken)
+        return -1;
+    for (const mrb_node *it = blk->list; it; it = it->next, k++) {
+        int r = k == MRBL_PLAN_ITEMS ? -1 : reads(e, it);
+        if (r < 0)
+            return -1;
+        n += r;
+    }
+    return n;
+}
+
+/* Does blk hold the items plan was made from? */
+static int same_items(const mrbl_plan *plan, const mrb_node *blk)
+{
+    int k = 0;
+    for (const mrb_node *it = blk->list; it; it = it->next, k++)
+        if (k == plan->n || it->kind != plan->item[k].kind || it->op != plan->item[k].op ||
+            it->a != plan->item[k].a || it->b != plan->item[k].b)
+            return 0;
+    return k == plan->n;
+}
+
+/* Are the local names bound here those bound when plan was made?  Then
+ * what was steady then is steady now: a kept value is never dropped, and
+ * a let stays a let.  The names are compared as pointers: a loop's
+ * variable and a type's parameters are the same strings in each pass. */
+static int same_scope(const ev *e, const mrbl_plan *plan)
+{
+    if (plan->nscope != e->nscope)
+        return 0;
+    for (int k = 0; k < plan->nscope; k++)
+        if (plan->scope[k] != e->scope[k].name)
+            return 0;
+    return 1;
+}
+
+const mrbl_plan *mrbl_plan_for(const ev *e, const mrb_node *stmt, const mrb_node *blk, mrbl_plan_reads reads)
+{
+    const mrbl_plan *plan = stmt ? stmt->plan : NULL;
+    if (!plan || plan == (void *)&plan_seen || !same_items(plan, blk))
+        return NULL;
+    return same_scope(e, plan) || steady_reads(e, blk, reads) == plan->nread ? plan : NULL;
+}
+
+int mrbl_plan_count(ev *e, const mrbl_plan *plan)
+{
+    if (e->depth >= MRB_MAX_DEPTH || e->evaluations + plan->nread > mrb_diag_limit(e->d, MRB_LIMIT_EVALUATIONS))
+        return 0;
+    e->evaluations += plan->nread;
+    return 1;
+}
+
+mrbl_plan_mark mrbl_plan_start(const ev *e, const mrb_node *blk, mrbl_plan_reads reads)
+{
+    mrbl_plan_mark mk = {steady_reads(e, blk, reads), mrb_diag_errors(e->d), e->evaluations, 0};
+    return mk;
+}
+
+void mrbl_plan_read(const ev *e, mrbl_plan_mark *mk)
+{
+    mk->clean = mk->nread >= 0 && mrb_diag_errors(e->d) == mk->errors && e->evaluations - mk->evaluations == mk->nread;
+}
+
+void *mrbl_plan_keep(ev *e, const mrb_node *stmt, const mrb_node *blk, mrbl_plan_mark mk, size_t size)
+{
+    mrb_node *w = (mrb_node *)stmt;          /* a cache: the tree is unchanged */
+    if (!w)
+        return NULL;
+    if (!w->plan) {
+        w->plan = &plan_seen;
+        return NULL;
+    }
+    if (w->plan != (void *)&plan_seen || !mk.clean)
+        return NULL;
+    mrbl_plan *plan = mrbl_keep(e, size);
+    if (!plan)
+        return NULL;
+    memset(plan, 0, size);
+    for (const mrb_node *it = blk->list; it; it = it->next, plan->n++) {
+        plan->item[plan->n].kind = it->kind;
+        plan->item[plan->n].op = it->op;
+        plan->item[plan->n].a = it->a;
+        plan->item[plan->n].b = it->b;
+    }
+    plan->nread = mk.nread;
+    plan->nscope = e->nscope <= MRBL_PLAN_SCOPE ? e->nscope : -1;
+    for (int k = 0; k < e->nscope && k < MRBL_PLAN_SCOPE; k++)
+        plan->scope[k] = e->scope[k].name;
+    w->plan = plan;
+    return plan;
+}
