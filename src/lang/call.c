@@ -84,9 +84,7 @@ value mrbl_tfunc_value(ev *e, mrb_tfunc f)
 {
     mrb_tfunc *p = mrb_arena_alloc(&e->perm, sizeof *p);
     *p = f;
-    value v = err_value;
-    v.k = V_TFUNC;
-    v.f = p;
+    value v = {.k = V_TFUNC, .f = p};
     return v;
 }
 
@@ -325,10 +323,7 @@ static value call_math(ev *e, const mrb_node *n)
         }
         double c[3];
         mrb_cross(a, b, c);
-        value r = err_value;
-        r.k = V_TUPLE;
-        r.n = 3;
-        r.it = mrb_arena_alloc(&e->tmp, 3 * sizeof *r.it);
+        value r = {.k = V_TUPLE, .n = 3, .it = mrb_arena_alloc(&e->tmp, 3 * sizeof *r.it)};
         for (int j = 0; j < 3; j++) {
             r.it[j] = mrbl_num(c[j], d);
             r.it[j].free = allfree;
@@ -408,9 +403,7 @@ static value rot_value(ev *e, const double T[9])
 {
     double *p = mrb_arena_alloc(&e->tmp, 9 * sizeof *p);
     memcpy(p, T, 9 * sizeof *p);
-    value v = err_value;
-    v.k = V_ROT;
-    v.rot = p;
+    value v = {.k = V_ROT, .rot = p};
     return v;
 }
 

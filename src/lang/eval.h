@@ -93,16 +93,12 @@ static const value err_value = { V_ERR, 0, {{0, 0, 0}}, 0, 0, NULL, NULL, NULL, 
  * a point is one). */
 static inline value mrbl_num(double x, mrb_dim d)
 {
-    value v = err_value;
-    v.k = V_NUM;
-    v.x = x;
-    v.d = d;
+    value v = {.k = V_NUM, .x = x, .d = d};      /* the rest as in err_value: none */
     return v;
 }
 static inline value mrbl_numw(double x)
 {
-    value v = mrbl_num(x, mrb_dim_none);
-    v.free = 1;
+    value v = {.k = V_NUM, .x = x, .d = mrb_dim_none, .free = 1};
     return v;
 }
 int mrbl_dim_ok(const value *v, mrb_dim d);

@@ -13,10 +13,7 @@
 
 static value vec3(ev *e, const double p[3], mrb_dim d)
 {
-    value r = err_value;
-    r.k = V_TUPLE;
-    r.n = 3;
-    r.it = mrb_arena_alloc(&e->tmp, 3 * sizeof *r.it);
+    value r = {.k = V_TUPLE, .n = 3, .it = mrb_arena_alloc(&e->tmp, 3 * sizeof *r.it)};
     for (int i = 0; i < 3; i++)
         r.it[i] = mrbl_num(p[i], d);
     return r;
@@ -569,9 +566,7 @@ static value eval_node(ev *e, const mrb_node *n)
     case N_NUM:
         return mrbl_numw(n->x);
     case N_STRING: {
-        value v = err_value;
-        v.k = V_STRING;
-        v.s = n->s;
+        value v = {.k = V_STRING, .s = n->s};
         return v;
     }
     case N_ID: {
@@ -651,10 +646,7 @@ static value eval_node(ev *e, const mrb_node *n)
         return acc;
     }
     case N_TUPLE: {
-        value r = err_value;
-        r.k = V_TUPLE;
-        r.n = n->n;
-        r.it = mrb_arena_alloc(&e->tmp, (size_t)n->n * sizeof *r.it);
+        value r = {.k = V_TUPLE, .n = n->n, .it = mrb_arena_alloc(&e->tmp, (size_t)n->n * sizeof *r.it)};
         int i = 0, bad = 0;
         for (const mrb_node *x = n->list; x; x = x->next, i++) {
             r.it[i] = mrbl_eval(e, x);

@@ -97,10 +97,7 @@ static value map2(ev *e, int op, const value *a, const value *b, mrb_loc loc)
         mrb_error(e->d, loc, "vectors of different lengths (%d and %d)", a->n, b->n);
         return err_value;
     }
-    value r = err_value;
-    r.k = V_TUPLE;
-    r.n = n;
-    r.it = mrb_arena_alloc(&e->tmp, (size_t)n * sizeof *r.it);
+    value r = {.k = V_TUPLE, .n = n, .it = mrb_arena_alloc(&e->tmp, (size_t)n * sizeof *r.it)};
     for (int i = 0; i < n; i++) {
         r.it[i] = mrbl_arith(e, op, a->k == V_TUPLE ? a->it[i] : *a, b->k == V_TUPLE ? b->it[i] : *b, loc);
         if (r.it[i].k == V_ERR)
