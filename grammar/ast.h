@@ -42,7 +42,9 @@ typedef struct mrb_node {
     void *memo;              /* the evaluator's: the value of a pure expression,
                                 kept from its second evaluation (src/lang/expr.c) */
     void *plan;              /* the evaluator's, N_BLOCK: what a statement run again
-                                and again keeps of its items (src/lang/mount.c) */
+                                and again keeps of its items (src/lang/plan.c) */
+    void *merged;            /* the evaluator's, N_BLOCK of a type: its items and the
+                                type's, listed once (src/lang/control.c) */
 } mrb_node;
 
 #define MRB_MAX_OPEN 64

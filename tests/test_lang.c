@@ -497,8 +497,9 @@ static void test_statement_plans(void)
     check_true("plans: each pass counts its items' 13 evaluations", nb - na == 20 * 13, __FILE__, __LINE__);
     if (nb - na != 20 * 13)
         printf("  evaluations: N = 10 %ld, N = 30 %ld\n", na, nb);
-    /* items that read the loop's variable through a type's parameter are
-       read in every pass; the same types without them share one kind */
+    /* items that read the loop's variable through a type's parameter, or
+       that replace a type's item, are read in every pass; the same types
+       without them share one kind */
     const char *src =
         "let kz = 1e3 N/m\n"
         "mount type foot(s = 1) { stiffness (kz * s, kz, 2 * kz); orient xyz(0, 10 deg, 0) }\n"
@@ -508,6 +509,7 @@ static void test_statement_plans(void)
         "    body p[k] : blk { at (k, 5, 0) m }\n"
         "    mount m[k] : foot(s = 7 - k) { connect ground to q[k] at q[k].corner(1, 0, 0) }\n"
         "    mount n[k] : foot { connect ground to p[k] at p[k].cg }\n"
+        "    mount o[k] : foot { connect ground to p[k] at p[k].cg; stiffness (k, k, k) * 1 N/m }\n"
         "}\n";
     fixture f;
     if (!setup(&f, src, stdout))
@@ -516,17 +518,18 @@ static void test_statement_plans(void)
     int masses = 1, stiff = 1, shared = 1, placed = 1;
     for (int k = 1; k <= 6; k++) {
         const mrb_body *q = &m->body[2 * (k - 1)], *p = &m->body[2 * k - 1];
-        const mrb_mount *mk = &m->mount[2 * (k - 1)], *nk = &m->mount[2 * k - 1];
+        const mrb_mount *mk = &m->mount[3 * (k - 1)], *nk = &m->mount[3 * k - 2], *ok = &m->mount[3 * k - 1];
         masses &= fabs(q->mass - 6000.0 * k) < 1e-9 * q->mass && fabs(p->mass - 6 * 7850.0) < 1e-9 * p->mass;
         stiff &= fabs(mk->pr->k[0] - 1e3 * (7 - k)) < 1e-9 && nk->pr->k[0] == 1e3 && mk->pr->k[2] == 2e3;
+        stiff &= ok->pr->k[0] == k && ok->pr->k[2] == k && ok->pr->T[2] == nk->pr->T[2];
         shared &= p->pr == m->body[1].pr && nk->pr == m->mount[1].pr && (k == 1 || q->pr != m->body[0].pr);
         placed &= fabs(q->c[0] - (k + 0.5)) < 1e-12 && fabs(p->c[0] - k) < 1e-12 && fabs(p->c[1] - 5) < 1e-12;
     }
     TRUE("plans: each q[k] has its density's mass", masses);
-    TRUE("plans: each m[k] its own stiffness, n[k] the type's", stiff);
+    TRUE("plans: each m[k] and o[k] its own stiffness, n[k] the type's", stiff);
     TRUE("plans: the p[k] share one body kind and the n[k] one mount kind", shared);
     TRUE("plans: every body in its own place", placed);
-    CLOSE("plans: m[6]'s axis z leans 10 deg", m->mount[10].pr->T[2], sin(10 * M_PI / 180), 1e-15, 0);
+    CLOSE("plans: m[6]'s axis z leans 10 deg", m->mount[15].pr->T[2], sin(10 * M_PI / 180), 1e-15, 0);
     teardown(&f);
 }
 

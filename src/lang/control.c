@@ -179,7 +179,7 @@ mrb_node *mrbl_copy_tree(ev *e, const mrb_node *n, int depth)
     }
     mrb_node *r = mrb_arena_alloc(&e->perm, sizeof *r);
     *r = *n;
-    r->memo = r->plan = NULL;
+    r->memo = r->plan = r->merged = NULL;
     if (n->s)
         r->s = mrb_arena_strdup(&e->perm, n->s, strlen(n->s));
     r->a = mrbl_copy_tree(e, n->a, depth + 1);
@@ -318,6 +318,56 @@ static int overridden(const mrb_node *x, const mrb_node *blk)
     return 0;
 }
 
+/* The items of statement n of type t into blk: the type's that n does not
+ * override, then n's own, as a list of copies.  A statement run again and
+ * again lists them once, from its second pass (n->merged, in e->perm and
+ * counted with the kept values): its type's items and its own are the
+ * same nodes in each pass, and nothing changes them. */
+typedef struct merged {
+    const mrb_node *tblk;            /* the type's block they were listed from */
+    mrb_node head;                   /* list, tail and n of the items */
+    mrb_node item[];
+} merged;
+
+static char merged_seen;             /* n->merged: listed once */
+
+static void merge_items(ev *e, const struct tdef *t, const mrb_node *n, mrb_node *blk)
+{
+    mrb_node *w = (mrb_node *)n;     /* a cache: the tree is unchanged */
+    const merged *mg = n->merged;
+    if (mg && mg != (void *)&merged_seen && mg->tblk == t->blk) {
+        blk->list = mg->head.list;
+        blk->tail = mg->head.tail;
+        blk->n = mg->head.n;
+        return;
+    }
+    size_t count = 0;
+    for (const mrb_node *x = t->blk->list; x; x = x->next)
+        count += !overridden(x, n);
+    for (const mrb_node *x = n->list; x; x = x->next)
+        count++;
+    merged *keep = mg == (void *)&merged_seen ? mrbl_keep(e, sizeof *keep + count * sizeof *keep->item) : NULL;
+    if (!mg)
+        w->merged = &merged_seen;
+    blk->list = blk->tail = NULL;
+    blk->n = 0;
+    size_t k = 0;
+    for (int own = 0; own < 2; own++)
+        for (const mrb_node *x = own ? n->list : t->blk->list; x; x = x->next) {
+            if (!own && overridden(x, n))
+                continue;
+            mrb_node *c = keep ? &keep->item[k++] : mrb_arena_alloc(&e->tmp, sizeof *c);
+            *c = *x;
+            c->next = NULL;
+            mrb_node_append(blk, c);
+        }
+    if (keep) {
+        keep->tblk = t->blk;
+        keep->head = *blk;
+        w->merged = keep;
+    }
+}
+
 static void named_block(ev *e, const mrb_node *n)
 {
     mrb_node blk = *n;
@@ -355,19 +405,7 @@ static void named_block(ev *e, const mrb_node *n)
             e->nscope = scope;
             return;
         }
-        blk.list = blk.tail = NULL;
-        blk.n = 0;
-        for (const mrb_node *x = t->blk->list; x; x = x->next)
-            if (!overridden(x, n)) {
-                mrb_node *c = mrb_arena_alloc(&e->tmp, sizeof *c);
-                *c = *x;
-                mrb_node_append(&blk, c);
-            }
-        for (const mrb_node *x = n->list; x; x = x->next) {
-            mrb_node *c = mrb_arena_alloc(&e->tmp, sizeof *c);
-            *c = *x;
-            mrb_node_append(&blk, c);
-        }
+        merge_items(e, t, n, &blk);
     }
     switch (n->op) {
     case K_BODY:
