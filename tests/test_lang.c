@@ -725,6 +725,27 @@ static void test_name_table(void)
     for (int i = 0; i < 7; i++)
         ok &= mrb_tab_get(&t, odd[i]) == 2000 + i;
     TRUE("name table: names that only look indexed", ok && mrb_tab_get(&t, "a[1]") == -1);
+    /* a key read once (mrb_tab_key_of) finds and adds as its text does, in
+       any table, and a hashed name keeps the copy the key points to */
+    mrb_tab u = {0};
+    ok = 1;
+    static const char *const keys[] = {"p[3]", "q[5000]", "p[999999999]", "f70[1]", "p[1", "p[01]", "x", "r[7]"};
+    char *copy[8];
+    for (int i = 0; i < 8; i++) {
+        mrb_tab_key k = mrb_tab_key_of(keys[i]);
+        ok &= mrb_tab_find(&t, &k) == mrb_tab_get(&t, keys[i]) && mrb_tab_find(&u, &k) == -1;
+        k.s = copy[i] = strdup(keys[i]);
+        mrb_tab_add(&u, &k, 10 + i);
+    }
+    for (int i = 0; i < 8; i++)
+        ok &= mrb_tab_get(&u, keys[i]) == 10 + i;
+    int kept = 0;
+    for (size_t q = 0; q < u.cap; q++)
+        kept += u.slot[q].key == copy[4] || u.slot[q].key == copy[6];
+    TRUE("name table: a key read once, as its text", ok && kept == 2);
+    for (int i = 0; i < 8; i++)
+        free(copy[i]);
+    mrb_tab_free(&u);
     mrb_tab_free(&t);
     TRUE("name table: empty after free", mrb_tab_get(&t, "p[1]") == -1 && mrb_tab_get(&t, "q[5000]") == -1);
 }

@@ -216,21 +216,11 @@ static uint64_t fnv(const char *s, size_t n)
 
 #define MRB_TAB_NONE INT_MIN
 
-/* A key, read once for both halves of the table: its length, and whether
- * it is BASE[I] with I a plain decimal below 10^9 (no sign, no leading
- * zero), BASE's length and I. */
-typedef struct tkey {
-    const char *s;
-    size_t n;
-    int indexed;
-    size_t len;
-    int idx;
-} tkey;
-
-static tkey read_key(const char *key)
+mrb_tab_key mrb_tab_key_of(const char *key)
 {
-    tkey k = {key, strlen(key), 0, 0, 0};
+    mrb_tab_key k = {key, strlen(key), 0, 0, 0, 0, 0};
     size_t n = k.n;
+    k.hash = (unsigned)fnv(key, n);
     if (n < 4 || key[n - 1] != ']')
         return k;
     size_t d = n - 1;                          /* one past the last digit */
@@ -245,15 +235,16 @@ static tkey read_key(const char *key)
     k.indexed = 1;
     k.len = d - 1;
     k.idx = v;
+    k.bhash = (unsigned)fnv(key, k.len);
     return k;
 }
 
 /* The family of k's base, NULL when none (or k is not indexed). */
-static mrb_tab_family *family(const mrb_tab *t, const tkey *k)
+static mrb_tab_family *family(const mrb_tab *t, const mrb_tab_key *k)
 {
     if (!k->indexed)
         return NULL;
-    unsigned h = (unsigned)fnv(k->s, k->len);
+    unsigned h = k->bhash;
     for (int f = 0; f < t->nfam; f++)
         if (t->fam[f].hash == h && t->fam[f].len == k->len && !memcmp(t->fam[f].base, k->s, k->len))
             return &t->fam[f];
@@ -261,7 +252,7 @@ static mrb_tab_family *family(const mrb_tab *t, const tkey *k)
 }
 
 /* k's value in family f, NULL when f has none for it. */
-static int *family_val(mrb_tab_family *f, const tkey *k)
+static int *family_val(mrb_tab_family *f, const mrb_tab_key *k)
 {
     return f && (size_t)k->idx < f->cap && f->val[k->idx] != MRB_TAB_NONE ? &f->val[k->idx] : NULL;
 }
@@ -279,22 +270,28 @@ static int hash_get(const mrb_tab *t, const char *key, unsigned h)
     }
 }
 
-int mrb_tab_get(const mrb_tab *t, const char *key)
+int mrb_tab_find(const mrb_tab *t, const mrb_tab_key *k)
 {
-    tkey k = read_key(key);
-    const int *v = family_val(family(t, &k), &k);
+    const int *v = family_val(family(t, k), k);
     if (v)
         return *v;
-    if (k.indexed && !t->nfar)
+    if (k->indexed && !t->nfar)
         return -1;
-    return hash_get(t, key, (unsigned)fnv(key, k.n));  /* not indexed, or placed there (mrb_tab_put) */
+    return hash_get(t, k->s, k->hash);        /* not indexed, or placed there (mrb_tab_add) */
+}
+
+int mrb_tab_get(const mrb_tab *t, const char *key)
+{
+    mrb_tab_key k = mrb_tab_key_of(key);
+    return mrb_tab_find(t, &k);
 }
 
 int mrb_tab_get_index(const mrb_tab *t, const char *base, long long i)
 {
-    if (i < 0 || i >= 1000000000)               /* not a key read_key reads as indexed */
+    if (i < 0 || i >= 1000000000)               /* not a key mrb_tab_key_of reads as indexed */
         return MRB_TAB_ASK;
-    tkey k = {base, 0, 1, strlen(base), (int)i};
+    size_t len = strlen(base);
+    mrb_tab_key k = {base, 0, 1, len, (int)i, (unsigned)fnv(base, len), 0};
     const int *v = family_val(family(t, &k), &k);
     return v ? *v : MRB_TAB_ASK;
 }
@@ -333,7 +330,7 @@ static void hash_put(mrb_tab *t, const char *key, int val, unsigned h)
 /* Put a new indexed k in its family f (made when NULL) when I is within
  * twice the family's size and 4096 (a new family: I below 4096, at most
  * MRB_TAB_FAMILIES of them); 0 when it belongs in the hash table. */
-static int family_put(mrb_tab *t, mrb_tab_family *f, const tkey *k, int val)
+static int family_put(mrb_tab *t, mrb_tab_family *f, const mrb_tab_key *k, int val)
 {
     if (!f) {
         if (t->nfam == MRB_TAB_FAMILIES || k->idx >= 4096)
@@ -345,7 +342,7 @@ static int family_put(mrb_tab *t, mrb_tab_family *f, const tkey *k, int val)
         memcpy(f->base, k->s, k->len);
         f->base[k->len] = 0;
         f->len = k->len;
-        f->hash = (unsigned)fnv(k->s, k->len);
+        f->hash = k->bhash;
     }
     if ((size_t)k->idx >= f->cap) {
         if ((size_t)k->idx >= 2 * f->n + 4096)
@@ -363,22 +360,26 @@ static int family_put(mrb_tab *t, mrb_tab_family *f, const tkey *k, int val)
     return 1;
 }
 
-void mrb_tab_put(mrb_tab *t, const char *key, int val)
+void mrb_tab_add(mrb_tab *t, const mrb_tab_key *k, int val)
 {
-    tkey k = read_key(key);
-    mrb_tab_family *f = family(t, &k);
-    int *v = family_val(f, &k);
+    mrb_tab_family *f = family(t, k);
+    int *v = family_val(f, k);
     if (v) {                                  /* there already: a new value */
         *v = val;
         return;
     }
-    unsigned h = (unsigned)fnv(key, k.n);
-    int far = k.indexed && t->nfar && hash_get(t, key, h) >= 0;   /* there already, beyond its family */
-    if (k.indexed && !far && family_put(t, f, &k, val))
+    int far = k->indexed && t->nfar && hash_get(t, k->s, k->hash) >= 0;   /* there already, beyond its family */
+    if (k->indexed && !far && family_put(t, f, k, val))
         return;
-    hash_put(t, key, val, h);
-    if (k.indexed && !far)
+    hash_put(t, k->s, val, k->hash);
+    if (k->indexed && !far)
         t->nfar++;
+}
+
+void mrb_tab_put(mrb_tab *t, const char *key, int val)
+{
+    mrb_tab_key k = mrb_tab_key_of(key);
+    mrb_tab_add(t, &k, val);
 }
 
 void mrb_tab_free(mrb_tab *t)

@@ -129,6 +129,22 @@ int mrb_tab_get(const mrb_tab *t, const char *key);   /* -1 when absent */
 #define MRB_TAB_ASK (-3)
 int mrb_tab_get_index(const mrb_tab *t, const char *base, long long i);
 void mrb_tab_put(mrb_tab *t, const char *key, int val);
+/* A key read once for any number of lookups, in any tables: its length,
+ * whether it is BASE[I] (I a plain decimal below 10^9, no sign, no leading
+ * zero), BASE's length and I, and the hashes of BASE and of the whole.  Its
+ * s may be replaced by another copy of the same text, as mrb_tab_add keeps
+ * s: the key's own for the table to point to. */
+typedef struct mrb_tab_key {
+    const char *s;
+    size_t n;
+    int indexed;
+    size_t len;
+    int idx;
+    unsigned bhash, hash;
+} mrb_tab_key;
+mrb_tab_key mrb_tab_key_of(const char *key);
+int mrb_tab_find(const mrb_tab *t, const mrb_tab_key *k);      /* mrb_tab_get */
+void mrb_tab_add(mrb_tab *t, const mrb_tab_key *k, int val);   /* mrb_tab_put */
 void mrb_tab_free(mrb_tab *t);
 
 /* Write s to a terminal or log: control characters (ESC, BEL, line

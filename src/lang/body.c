@@ -9,26 +9,28 @@
 #include <string.h>
 #include <sys/stat.h>
 
-/* The names a body or a part may not take; 0 after an error. */
-static int free_name(ev *e, const mrb_node *blk, const char *kind)
+/* The names a body or a part (key: read from blk->s) may not take; 0
+ * after an error. */
+static int free_name(ev *e, const mrb_node *blk, const mrb_tab_key *key, const char *kind)
 {
     int ok = 1;
     if (!strcmp(blk->s, "ground")) {
         mrb_error(e->d, blk->loc, "'ground' is reserved for the fixed frame and cannot name a %s", kind);
         ok = 0;
     }
-    int li = mrb_tab_get(&e->lets, blk->s);
+    int li = mrb_tab_find(&e->lets, key);
     if (li >= 0) {
         mrb_error(e->d, blk->loc, "'%s' is already the name of a parameter (let at line %d)", blk->s,
                   e->letloc[li].line);
         ok = 0;
     }
-    int bi = mrb_tab_get(&e->bodies, blk->s), pi = mrb_tab_get(&e->partnames, blk->s);
-    if (!strcmp(kind, "part") && bi >= 0) {
-        mrb_error(e->d, blk->loc, "'%s' is already a body (line %d)", blk->s, e->m->body[bi].loc.line);
+    int part = !strcmp(kind, "part");
+    int other = mrb_tab_find(part ? &e->bodies : &e->partnames, key);     /* a part's name, a body's */
+    if (part && other >= 0) {
+        mrb_error(e->d, blk->loc, "'%s' is already a body (line %d)", blk->s, e->m->body[other].loc.line);
         ok = 0;
-    } else if (!strcmp(kind, "body") && pi >= 0) {
-        mrb_error(e->d, blk->loc, "'%s' is already a part (line %d)", blk->s, e->parts[pi].loc.line);
+    } else if (!part && other >= 0) {
+        mrb_error(e->d, blk->loc, "'%s' is already a part (line %d)", blk->s, e->parts[other].loc.line);
         ok = 0;
     }
     return ok;
@@ -433,10 +435,11 @@ void mrbl_do_part(ev *e, const mrb_node *blk)
 {
     static const int allowed[] = {K_SHAPE, K_DENSITY, K_MASS, K_INERTIA, K_AT, K_PLACE, K_ORIENT};
     int bad = !mrbl_check_items(e, blk, allowed, 7, "part");
-    if (!mrbl_new_name(e, &e->partnames, blk->s, blk->loc, "part", e->parts, sizeof *e->parts,
-                       offsetof(mrb_body, loc)))
+    mrb_tab_key key = mrb_tab_key_of(blk->s);        /* read once for the tables */
+    if (!mrbl_new_key(e, &e->partnames, &key, blk->loc, "part", e->parts, sizeof *e->parts,
+                      offsetof(mrb_body, loc)))
         bad = 1;
-    if (!free_name(e, blk, "part"))
+    if (!free_name(e, blk, &key, "part"))
         bad = 1;
     mrb_body b;
     if (!solid(e, blk, "part", NULL, &b) || bad) {
@@ -448,7 +451,8 @@ void mrbl_do_part(ev *e, const mrb_node *blk)
     b.name = mrb_xstrdup(blk->s);
     e->parts[e->npart] = b;
     e->partused[e->npart] = -1;
-    mrb_tab_put(&e->partnames, e->parts[e->npart].name, e->npart);
+    key.s = e->parts[e->npart].name;
+    mrb_tab_add(&e->partnames, &key, e->npart);
     e->npart++;
 }
 
@@ -460,9 +464,10 @@ void mrbl_do_body(ev *e, const mrb_node *blk, const mrb_node *stmt)
         static const int allowed[] = {K_SHAPE, K_DENSITY, K_MASS, K_INERTIA, K_AT, K_PLACE, K_ORIENT, K_POINT, K_PART};
         bad = !mrbl_check_items(e, blk, allowed, 9, "body");
     }
-    if (!mrbl_new_name(e, &e->bodies, blk->s, blk->loc, "body", m->body, sizeof *m->body, offsetof(mrb_body, loc)))
+    mrb_tab_key key = mrb_tab_key_of(blk->s);        /* read once for the tables */
+    if (!mrbl_new_key(e, &e->bodies, &key, blk->loc, "body", m->body, sizeof *m->body, offsetof(mrb_body, loc)))
         bad = 1;
-    if (!free_name(e, blk, "body"))
+    if (!free_name(e, blk, &key, "body"))
         bad = 1;
     mrb_body b;
     const mrb_node *it;
@@ -493,7 +498,8 @@ void mrbl_do_body(ev *e, const mrb_node *blk, const mrb_node *stmt)
     nb = &m->body[m->nbody];
     *nb = b;
     nb->name = mrbl_name(e, blk->s);
-    mrb_tab_put(&e->bodies, nb->name, m->nbody);
+    key.s = nb->name;                                /* the model's copy, for the table to keep */
+    mrb_tab_add(&e->bodies, &key, m->nbody);
     for (int k = 0; k < nb->npart; k++)            /* each part now belongs to this body */
         e->partused[mrb_tab_get(&e->partnames, nb->part[k].name)] = m->nbody;
     m->nbody++;

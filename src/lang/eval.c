@@ -258,7 +258,15 @@ void *mrbl_reserve(void *p, int n, int *cap, size_t size, long need)
 int mrbl_new_name(ev *e, mrb_tab *t, const char *name, mrb_loc loc, const char *kind, const void *items,
                     size_t stride, size_t locoff)
 {
-    int i = mrb_tab_get(t, name);
+    mrb_tab_key k = mrb_tab_key_of(name);
+    return mrbl_new_key(e, t, &k, loc, kind, items, stride, locoff);
+}
+
+int mrbl_new_key(ev *e, mrb_tab *t, const mrb_tab_key *key, mrb_loc loc, const char *kind, const void *items,
+                 size_t stride, size_t locoff)
+{
+    const char *name = key->s;
+    int i = mrb_tab_find(t, key);
     if (i >= 0) {
         const mrb_loc *prev = (const mrb_loc *)((const char *)items + (size_t)i * stride + locoff);
         mrb_error(e->d, loc, "%s '%s' is already defined at line %d", kind, name, prev->line);

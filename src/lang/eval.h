@@ -171,6 +171,9 @@ char *mrbl_name(ev *e, const char *s);
 #define MRB_SPAN_MAX 1e12
 void mrbl_stiffness_span(ev *e);
 int mrbl_new_name(ev *e, mrb_tab *t, const char *name, mrb_loc loc, const char *kind, const void *items, size_t stride, size_t locoff);
+/* The same for a name read already (mrb_tab_key_of). */
+int mrbl_new_key(ev *e, mrb_tab *t, const mrb_tab_key *key, mrb_loc loc, const char *kind, const void *items,
+                 size_t stride, size_t locoff);
 int mrbl_valid_inertia(ev *e, const mrb_node *n, const double J[9]);
 void mrbl_on_statement(void *user, const mrb_node *n);
 int mrbl_read_file(const char *path, mrb_buf *b, mrb_diag *d, mrb_loc loc, const char *shown);

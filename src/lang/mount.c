@@ -269,9 +269,10 @@ static int one_reference(ev *e, const mrb_node *blk, mrb_mount_props *mt, mrb_ft
 static int is_table(const mrb_node *it) { return it && it->a && it->a->kind == N_CALL && !strcmp(it->a->s, "table"); }
 
 /* Mounts and links share one name space: is blk's name new in it? */
-static int new_element_name(ev *e, const mrb_node *blk, const char *kind)
+/* Is the name of a new mount or link (key: read from blk->s) free? */
+static int new_element_name(ev *e, const mrb_node *blk, const mrb_tab_key *key, const char *kind)
 {
-    int im = mrb_tab_get(&e->mounts, blk->s), il = mrb_tab_get(&e->links, blk->s);
+    int im = mrb_tab_find(&e->mounts, key), il = mrb_tab_find(&e->links, key);
     if (im < 0 && il < 0)
         return 1;
     const char *was = im >= 0 ? "mount" : "link";
@@ -404,7 +405,8 @@ void mrbl_do_mount(ev *e, const mrb_node *blk, const mrb_node *stmt)
     mrb_model *m = e->m;
     const mount_plan *plan = (const mount_plan *)mrbl_plan_for(e, stmt, blk, mount_reads);
     int bad = !plan && !mrbl_check_items(e, blk, allowed, 10, "mount");   /* checked when it was made */
-    if (!new_element_name(e, blk, "mount"))
+    mrb_tab_key key = mrb_tab_key_of(blk->s);        /* read once for the tables */
+    if (!new_element_name(e, blk, &key, "mount"))
         bad = 1;
     mrb_mount mt;
     memset(&mt, 0, sizeof mt);
@@ -445,7 +447,8 @@ void mrbl_do_mount(ev *e, const mrb_node *blk, const mrb_node *stmt)
     m->mount = mrbl_grow(m->mount, m->nmount, &e->capmount, sizeof *m->mount);
     mt.name = mrbl_name(e, blk->s);
     m->mount[m->nmount] = mt;
-    mrb_tab_put(&e->mounts, m->mount[m->nmount].name, m->nmount);
+    key.s = mt.name;                                 /* the model's copy, for the table to keep */
+    mrb_tab_add(&e->mounts, &key, m->nmount);
     m->nmount++;
 }
 
@@ -460,7 +463,8 @@ void mrbl_do_link(ev *e, const mrb_node *blk)
                   "second (a mount with 'orient' has three axes)");
         bad = 1;
     }
-    if (!new_element_name(e, blk, "link"))
+    mrb_tab_key key = mrb_tab_key_of(blk->s);
+    if (!new_element_name(e, blk, &key, "link"))
         bad = 1;
     mrb_link lk;
     memset(&lk, 0, sizeof lk);
@@ -502,7 +506,8 @@ void mrbl_do_link(ev *e, const mrb_node *blk)
     m->link = mrbl_grow(m->link, m->nlink, &e->caplink, sizeof *m->link);
     lk.name = mrbl_name(e, blk->s);
     m->link[m->nlink] = lk;
-    mrb_tab_put(&e->links, m->link[m->nlink].name, m->nlink);
+    key.s = m->link[m->nlink].name;
+    mrb_tab_add(&e->links, &key, m->nlink);
     m->nlink++;
 }
 
