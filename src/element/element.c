@@ -49,7 +49,7 @@ int mrb_pair_block(const mrb_model *m, const int body[2], const double *pt[2], c
     for (int e = gi; e < 2; e++)
         for (int k = 0; k < 3; k++)
             r[e][k] = pt[e][k] - m->body[body[e]].c[k];
-    mrb_mount_block(k3, kr3, gi, r[0], r[1], B, &nb);
+    mrb_mount_block_upper(k3, kr3, gi, r[0], r[1], !gi && body[1] < body[0], B, &nb);
     out[0] = body[gi];
     out[1] = body[1];
     return nb / 6;

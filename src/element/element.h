@@ -28,7 +28,9 @@ typedef struct mrb_element_ops {
     /* its contribution to matrix `what` (MRB_STAMP_*): the symmetric block B,
      * (6 nb) x (6 nb) row-major, over the six coordinates of each of
      * body[0 .. nb-1] (nb = 1 to the ground, 2 between two bodies); returns
-     * nb, or 0 when it adds nothing to `what` */
+     * nb, or 0 when it adds nothing to `what`.  Only the upper triangle of
+     * the matrix is read of it: the block off the diagonal that falls below
+     * it (rows of the higher-numbered body) may be left zero */
     int (*block)(const mrb_model *m, int i, int what, double B[144], int body[2]);
     /* does it stamp anything into `what`? */
     int (*stamps)(const mrb_model *m, int i, int what);
@@ -65,7 +67,8 @@ int mrb_element_has_moment(const mrb_model *m, int k);
 
 /* The pair block (the `block` operation's B, nb and bodies out[]) of a
  * spring k3 (3 x 3, global; kr3 rotational, may be NULL) acting between the
- * points pt[0] of body[0] and pt[1] of body[1] (body[0] may be MRB_GROUND). */
+ * points pt[0] of body[0] and pt[1] of body[1] (body[0] may be MRB_GROUND),
+ * its block below the matrix's diagonal left zero. */
 int mrb_pair_block(const mrb_model *m, const int body[2], const double *pt[2], const double k3[9],
                    const double kr3[9], double B[144], int out[2]);
 /* Add element i's block of `what` to the upper-triangle triplets T. */
@@ -111,6 +114,12 @@ void mrb_mount_axis_at(const mrb_mount *mt, int axis, double hz, double *k, doub
 /* The block (as the `block` operation's) of mount i with a unit stiffness
  * on that axis alone. */
 int mrb_mount_axis_block(const mrb_model *m, int i, int axis, double B[144], int body[2]);
+
+/* mrb_mount_block without the block off the diagonal that falls below the
+ * matrix's diagonal: rows of body j and columns of body i when body i comes
+ * first (j_first 0), else rows of i and columns of j (model/geom.c). */
+void mrb_mount_block_upper(const double k3[9], const double kr3[9], int ground_i, const double ri[3],
+                           const double rj[3], int j_first, double *out, int *nbp);
 
 /* Add x at (i, j) of an upper-triangle triplet matrix (i <= j; zeros and the
  * lower triangle are skipped). */

@@ -40,14 +40,20 @@ static void principal(const mrb_mount *mt, int what, double d[3], double dr[3])
     }
 }
 
-static int mount_stamps(const mrb_model *m, int i, int what)
+/* Has a mount of principal values d, dr anything to add? */
+static int any_value(const double d[3], const double dr[3])
 {
-    double d[3], dr[3];
-    principal(&m->mount[i], what, d, dr);
     for (int k = 0; k < 3; k++)
         if (d[k] != 0 || dr[k] != 0)
             return 1;
     return 0;
+}
+
+static int mount_stamps(const mrb_model *m, int i, int what)
+{
+    double d[3], dr[3];
+    principal(&m->mount[i], what, d, dr);
+    return any_value(d, dr);
 }
 
 static int mount_block(const mrb_model *m, int i, int what, double B[144], int body[2])
@@ -55,7 +61,7 @@ static int mount_block(const mrb_model *m, int i, int what, double B[144], int b
     const mrb_mount *mt = &m->mount[i];
     double d[3], dr[3];
     principal(mt, what, d, dr);
-    if (!mount_stamps(m, i, what))
+    if (!any_value(d, dr))
         return 0;
     double k3[9], kr3[9];
     mrb_axes_matrix(mt->pr->T, d, k3);

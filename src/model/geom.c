@@ -2,6 +2,7 @@
  * blocks of a mount (doc/theory.md, "Mounts" and "Bodies"). */
 #include "config.h"
 #include "mrb.h"
+#include "element/element.h"
 #include "base/linalg.h"
 
 #include <math.h>
@@ -134,8 +135,11 @@ static void pair(const double k[9], const double ra[3], const double rb[3], doub
     put(out, nb, r0 + 3, c0 + 3, Lkk, s);
 }
 
-void mrb_mount_block(const double k3[9], const double kr3[9], int ground_i, const double ri[3],
-                     const double rj[3], double *out, int *nbp)
+/* mrb_mount_block, with the block off the diagonal of rows j and columns
+ * i (lower 1) or of rows i and columns j (lower 0) left zero, or neither
+ * (lower -1). */
+static void mount_block(const double k3[9], const double kr3[9], int ground_i, const double ri[3],
+                        const double rj[3], int lower, double *out, int *nbp)
 {
     int nb = ground_i ? 6 : 12;
     memset(out, 0, (size_t)(nb * nb) * sizeof *out);
@@ -146,14 +150,30 @@ void mrb_mount_block(const double k3[9], const double kr3[9], int ground_i, cons
     } else {
         pair(k3, ri, ri, out, nb, 0, 0, 1);
         pair(k3, rj, rj, out, nb, 6, 6, 1);
-        pair(k3, ri, rj, out, nb, 0, 6, -1);
-        pair(k3, rj, ri, out, nb, 6, 0, -1);
+        if (lower != 0)
+            pair(k3, ri, rj, out, nb, 0, 6, -1);
+        if (lower != 1)
+            pair(k3, rj, ri, out, nb, 6, 0, -1);
         if (kr3) {
             put(out, nb, 3, 3, kr3, 1);
             put(out, nb, 9, 9, kr3, 1);
-            put(out, nb, 3, 9, kr3, -1);
-            put(out, nb, 9, 3, kr3, -1);
+            if (lower != 0)
+                put(out, nb, 3, 9, kr3, -1);
+            if (lower != 1)
+                put(out, nb, 9, 3, kr3, -1);
         }
     }
     *nbp = nb;
+}
+
+void mrb_mount_block(const double k3[9], const double kr3[9], int ground_i, const double ri[3],
+                     const double rj[3], double *out, int *nbp)
+{
+    mount_block(k3, kr3, ground_i, ri, rj, -1, out, nbp);
+}
+
+void mrb_mount_block_upper(const double k3[9], const double kr3[9], int ground_i, const double ri[3],
+                           const double rj[3], int j_first, double *out, int *nbp)
+{
+    mount_block(k3, kr3, ground_i, ri, rj, !j_first, out, nbp);
 }
