@@ -119,9 +119,19 @@ static void put(double *out, int nb, int r0, int c0, const double B[9], double s
             out[(r0 + i) * nb + c0 + j] += sign * B[3 * i + j];
 }
 
+/* put into a part of out not written before: 0.0 + x, as adding to a zero
+ * gives (+0 for a -0), so that out need not be zeroed first. */
+static void set(double *out, int nb, int r0, int c0, const double B[9], double sign)
+{
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            out[(r0 + i) * nb + c0 + j] = 0.0 + sign * B[3 * i + j];
+}
+
 /* Body block (rows of body a, columns of body b) of D^T k D: with
  * sign s = +1 on the diagonal and -1 off it,
- *   s [ k, Lk_b ; kk_a, Lkk_ab ]. */
+ *   s [ k, Lk_b ; kk_a, Lkk_ab ],
+ * written over the 6 x 6 of out at (r0, c0). */
 static void pair(const double k[9], const double ra[3], const double rb[3], double *out,
                  int nb, int r0, int c0, double s)
 {
@@ -129,10 +139,10 @@ static void pair(const double k[9], const double ra[3], const double rb[3], doub
     op1(k, rb, Lk);
     op2(k, ra, kk);
     op1(kk, rb, Lkk);
-    put(out, nb, r0, c0, k, s);
-    put(out, nb, r0, c0 + 3, Lk, s);
-    put(out, nb, r0 + 3, c0, kk, s);
-    put(out, nb, r0 + 3, c0 + 3, Lkk, s);
+    set(out, nb, r0, c0, k, s);
+    set(out, nb, r0, c0 + 3, Lk, s);
+    set(out, nb, r0 + 3, c0, kk, s);
+    set(out, nb, r0 + 3, c0 + 3, Lkk, s);
 }
 
 /* mrb_mount_block, with the block off the diagonal of rows j and columns
@@ -141,8 +151,7 @@ static void pair(const double k[9], const double ra[3], const double rb[3], doub
 static void mount_block(const double k3[9], const double kr3[9], int ground_i, const double ri[3],
                         const double rj[3], int lower, double *out, int *nbp)
 {
-    int nb = ground_i ? 6 : 12;
-    memset(out, 0, (size_t)(nb * nb) * sizeof *out);
+    int nb = ground_i ? 6 : 12;      /* every part of out written once below, or zeroed */
     if (ground_i) {
         pair(k3, rj, rj, out, nb, 0, 0, 1);
         if (kr3)
@@ -150,10 +159,14 @@ static void mount_block(const double k3[9], const double kr3[9], int ground_i, c
     } else {
         pair(k3, ri, ri, out, nb, 0, 0, 1);
         pair(k3, rj, rj, out, nb, 6, 6, 1);
-        if (lower != 0)
-            pair(k3, ri, rj, out, nb, 0, 6, -1);
-        if (lower != 1)
-            pair(k3, rj, ri, out, nb, 6, 0, -1);
+        for (int part = 0; part < 2; part++) {          /* (i, j), then (j, i) */
+            int r0 = 6 * part, c0 = 6 - r0;
+            if (lower == part)                          /* left out: zero */
+                for (int r = r0; r < r0 + 6; r++)
+                    memset(out + r * nb + c0, 0, 6 * sizeof *out);
+            else
+                pair(k3, part ? rj : ri, part ? ri : rj, out, nb, r0, c0, -1);
+        }
         if (kr3) {
             put(out, nb, 3, 3, kr3, 1);
             put(out, nb, 9, 9, kr3, 1);
