@@ -49,7 +49,7 @@ int mrbl_shape_point(ev *e, const mrb_body *b, const mrb_node *n, int has_args, 
     int cyl = b->pr->shape == MRB_SHAPE_CYLINDER;
     double u[3] = {0.5, 0.5, 0.5};
     int ok = 0;
-    if (!strcmp(s, "center") && !has_args) {
+    if (!has_args && !strcmp(s, "center")) {     /* has_args first: a corner(...) meets one strcmp */
         if (cyl) {
             out[0] = out[1] = 0;
             out[2] = b->pr->E[1] / 2;
@@ -60,7 +60,7 @@ int mrbl_shape_point(ev *e, const mrb_body *b, const mrb_node *n, int has_args, 
             return 1;
         }
         ok = 1;
-    } else if ((!strcmp(s, "top") || !strcmp(s, "bottom")) && !has_args && (box || cyl)) {
+    } else if (!has_args && (box || cyl) && (!strcmp(s, "top") || !strcmp(s, "bottom"))) {
         if (cyl) {
             out[0] = out[1] = 0;
             out[2] = s[0] == 't' ? b->pr->E[1] : 0;
