@@ -471,10 +471,12 @@ static long evaluations_needed(const char *src)
     return lo;
 }
 
-/* A body or mount statement run again and again keeps, from its third
- * pass, what its steady items made (src/lang/plan.c).  It must count the
+/* A body or mount statement run again and again keeps, after its first
+ * passes, what its steady items made (src/lang/plan.c).  It must count the
  * evaluations that reading them would count, and keep nothing for items
- * that read the loop's variable or a type's parameter. */
+ * that read the loop's variable or a type's parameter (the kinds checked
+ * below are shared with or without plans: only the count tells a plan that
+ * counts wrong). */
 static void test_statement_plans(void)
 {
     /* Each pass of the two loops counts 13 evaluations, as the items are
@@ -739,10 +741,11 @@ static void test_name_table(void)
     }
     for (int i = 0; i < 8; i++)
         ok &= mrb_tab_get(&u, keys[i]) == 10 + i;
-    int kept = 0;
+    int kept = 0;                                       /* q[5000] and p[999999999] beyond a family */
     for (size_t q = 0; q < u.cap; q++)
-        kept += u.slot[q].key == copy[4] || u.slot[q].key == copy[6];
-    TRUE("name table: a key read once, as its text", ok && kept == 2);
+        for (int i = 1; i <= 6; i++)
+            kept += i != 3 && u.slot[q].key == copy[i];
+    TRUE("name table: a key read once, as its text", ok && kept == 5);
     for (int i = 0; i < 8; i++)
         free(copy[i]);
     mrb_tab_free(&u);

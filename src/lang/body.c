@@ -319,7 +319,6 @@ static int solid(ev *e, const mrb_node *blk, const char *kind, const mrb_node *s
     return 1;
 }
 
-
 /* A body made of parts: their mass, their centre of mass and the tensor
  * about it, J = sum of J_i + m_i (|d_i|^2 I - d_i d_i^T), d_i = c_i - c, in
  * global axes (the body's axes). */

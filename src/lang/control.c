@@ -320,9 +320,9 @@ static int overridden(const mrb_node *x, const mrb_node *blk)
 
 /* The items of statement n of type t into blk: the type's that n does not
  * override, then n's own, as a list of copies.  A statement run again and
- * again lists them once, from its second pass (n->merged, in e->perm and
- * counted with the kept values): its type's items and its own are the
- * same nodes in each pass, and nothing changes them. */
+ * again lists them once, from its second pass (n->merged, in e->perm,
+ * within the plans' bound: mrbl_keep): its type's items and its own are
+ * the same nodes in each pass, and nothing changes them. */
 typedef struct merged {
     const mrb_node *tblk;            /* the type's block they were listed from */
     mrb_node head;                   /* list, tail and n of the items */

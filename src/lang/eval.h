@@ -58,6 +58,7 @@ typedef struct ev {
     long iterations;         /* loop iterations so far */
     long evaluations;        /* expression nodes evaluated so far */
     size_t memo_bytes;       /* what the kept values of pure expressions hold (expr.c) */
+    size_t plan_bytes;       /* what statements' plans and item lists hold (plan.c) */
     long included;           /* files included so far */
     mrb_tab types;
     struct tdef { int kw; const char *name; const mrb_node *params, *blk; mrb_loc loc; } *type;
@@ -153,9 +154,6 @@ int mrbl_orientation(ev *e, const mrb_node *n, double T[9]);
  * evaluation on).  Statements run in a loop use it to keep what their
  * items made (mount.c). */
 int mrbl_steady(const ev *e, const mrb_node *n);
-/* bytes in e->perm, counted with the kept values and within their bound;
- * NULL when that is reached. */
-void *mrbl_keep(ev *e, size_t bytes);
 
 /* eval.c */
 void mrbl_do_let(ev *e, const mrb_node *n);
@@ -184,6 +182,10 @@ value mrbl_table_file(ev *e, const mrb_node *n);
 
 /* plan.c: what a statement run again and again keeps of its items (see
  * there).  A plan begins with mrbl_plan; the caller's own follow. */
+/* bytes in e->perm for a statement to keep, within the plans' own bound
+ * (apart from the kept values', which decide what is evaluated and so what
+ * is counted); NULL when that is reached. */
+void *mrbl_keep(ev *e, size_t bytes);
 #define MRBL_PLAN_ITEMS 12
 #define MRBL_PLAN_SCOPE 8
 typedef struct mrbl_plan {

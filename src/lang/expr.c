@@ -459,13 +459,6 @@ int mrbl_steady(const ev *e, const mrb_node *n)
     }
 }
 
-void *mrbl_keep(ev *e, size_t bytes)
-{
-    if (e->memo_bytes + bytes > MEMO_MAX_BYTES)
-        return NULL;
-    e->memo_bytes += bytes;
-    return mrb_arena_alloc(&e->perm, bytes);
-}
 
 /* May n be evaluated: not too deep, and within the model's count of
  * evaluations (each counted here)?  0 after the error. */

@@ -268,8 +268,8 @@ static int one_reference(ev *e, const mrb_node *blk, mrb_mount_props *mt, mrb_ft
 
 static int is_table(const mrb_node *it) { return it && it->a && it->a->kind == N_CALL && !strcmp(it->a->s, "table"); }
 
-/* Mounts and links share one name space: is blk's name new in it? */
-/* Is the name of a new mount or link (key: read from blk->s) free? */
+/* Mounts and links share one name space: is blk's name (key: read from
+ * blk->s) new in it? */
 static int new_element_name(ev *e, const mrb_node *blk, const mrb_tab_key *key, const char *kind)
 {
     int im = mrb_tab_find(&e->mounts, key), il = mrb_tab_find(&e->links, key);

@@ -8,19 +8,35 @@
  * (mrbl_steady: a number, a global let, or a pure expression whose value
  * is kept), a pass reads those items to the values it read before, with
  * the same evaluations counted and nothing reported.  So the statement
- * keeps a plan, made in its first pass after the first that begins steady
- * and reports nothing: its items as they were (the nodes), how many
- * evaluations they counted, the local names bound then, and what its
- * caller made of them (mount.c, body.c).  A later pass whose items are the
- * same nodes and still steady takes that instead of reading them again;
- * anything else reads them in full.  A statement run once keeps nothing,
- * and every plan is counted with the kept values, within their bound. */
+ * keeps a plan, made in a pass after its first one (which only marks it
+ * seen) that begins steady, reports nothing and counts what it planned:
+ * from the second pass for items that are numbers or lets, from the third
+ * for expressions, whose values are kept from their second evaluation.
+ * The plan holds its items as they were (the nodes), how many evaluations
+ * they counted, the local names bound then, and what its caller made of
+ * them (mount.c, body.c).  A later pass whose items are the same nodes and
+ * still steady takes that instead of reading them again; anything else
+ * reads them in full.  A statement run once keeps nothing.  Plans (and the
+ * item lists of typed statements, control.c) have a bound of their own,
+ * PLAN_MAX_BYTES, apart from the kept values': were they counted with
+ * those, a model of many plans could leave a value unkept that would have
+ * been kept, and count more evaluations than it did. */
 #include "config.h"
 #include "lang/eval.h"
 
 #include <string.h>
 
 static char plan_seen;               /* stmt->plan: run once */
+
+#define PLAN_MAX_BYTES ((size_t)64 << 20)
+
+void *mrbl_keep(ev *e, size_t bytes)
+{
+    if (e->plan_bytes + bytes > PLAN_MAX_BYTES)
+        return NULL;
+    e->plan_bytes += bytes;
+    return mrb_arena_alloc(&e->perm, bytes);
+}
 
 /* How many evaluations reading the items that each pass reads anyway
  * (per_pass) leaves, when all the others are steady here; -1 when one is
@@ -39,7 +55,9 @@ static int steady_reads(const ev *e, const mrb_node *blk, mrbl_plan_reads reads)
     return n;
 }
 
-/* Does blk hold the items plan was made from? */
+/* Does blk hold the items plan was made from?  A statement's items are the
+ * same nodes in each pass (a type cannot be defined again), so this holds
+ * whenever a plan is found: checked all the same, as it costs little. */
 static int same_items(const mrbl_plan *plan, const mrb_node *blk)
 {
     int k = 0;
@@ -74,6 +92,7 @@ const mrbl_plan *mrbl_plan_for(const ev *e, const mrb_node *stmt, const mrb_node
 
 int mrbl_plan_count(ev *e, const mrbl_plan *plan)
 {
+    /* the depth as may_evaluate checks it (0 where statements run) */
     if (e->depth >= MRB_MAX_DEPTH || e->evaluations + plan->nread > mrb_diag_limit(e->d, MRB_LIMIT_EVALUATIONS))
         return 0;
     e->evaluations += plan->nread;
