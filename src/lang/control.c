@@ -329,13 +329,11 @@ typedef struct merged {
     mrb_node item[];
 } merged;
 
-static char merged_seen;             /* n->merged: listed once */
-
 static void merge_items(ev *e, const struct tdef *t, const mrb_node *n, mrb_node *blk)
 {
     mrb_node *w = (mrb_node *)n;     /* a cache: the tree is unchanged */
-    const merged *mg = n->merged;
-    if (mg && mg != (void *)&merged_seen && mg->tblk == t->blk) {
+    const merged *mg = mrbl_kept(n->merged);
+    if (mg && mg->tblk == t->blk) {
         blk->list = mg->head.list;
         blk->tail = mg->head.tail;
         blk->n = mg->head.n;
@@ -346,9 +344,7 @@ static void merge_items(ev *e, const struct tdef *t, const mrb_node *n, mrb_node
         count += !overridden(x, n);
     for (const mrb_node *x = n->list; x; x = x->next)
         count++;
-    merged *keep = mg == (void *)&merged_seen ? mrbl_keep(e, sizeof *keep + count * sizeof *keep->item) : NULL;
-    if (!mg)
-        w->merged = &merged_seen;
+    merged *keep = mrbl_keep(e, &w->merged, sizeof *keep + count * sizeof *keep->item);
     blk->list = blk->tail = NULL;
     blk->n = 0;
     size_t k = 0;
@@ -364,7 +360,6 @@ static void merge_items(ev *e, const struct tdef *t, const mrb_node *n, mrb_node
     if (keep) {
         keep->tblk = t->blk;
         keep->head = *blk;
-        w->merged = keep;
     }
 }
 

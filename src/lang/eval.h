@@ -182,10 +182,15 @@ value mrbl_table_file(ev *e, const mrb_node *n);
 
 /* plan.c: what a statement run again and again keeps of its items (see
  * there).  A plan begins with mrbl_plan; the caller's own follow. */
-/* bytes in e->perm for a statement to keep, within the plans' own bound
- * (apart from the kept values', which decide what is evaluated and so what
- * is counted); NULL when that is reached. */
-void *mrbl_keep(ev *e, size_t bytes);
+/* What a statement keeps in *slot (its node's plan or merged): kept from
+ * its second pass.  The first call marks the slot and returns NULL; the
+ * second gives bytes in e->perm, zeroed, for the caller to fill, and
+ * points the slot to them; later calls, or a call past the plans' own
+ * bound (apart from the kept values', which decide what is evaluated and
+ * so what is counted), return NULL.  mrbl_kept reads a slot: what it
+ * keeps, NULL while it keeps nothing. */
+void *mrbl_keep(ev *e, void **slot, size_t bytes);
+const void *mrbl_kept(const void *slot);
 #define MRBL_PLAN_ITEMS 12
 #define MRBL_PLAN_SCOPE 8
 typedef struct mrbl_plan {

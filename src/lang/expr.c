@@ -459,7 +459,6 @@ int mrbl_steady(const ev *e, const mrb_node *n)
     }
 }
 
-
 /* May n be evaluated: not too deep, and within the model's count of
  * evaluations (each counted here)?  0 after the error. */
 static int may_evaluate(ev *e, const mrb_node *n)

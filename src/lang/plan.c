@@ -26,21 +26,30 @@
 
 #include <string.h>
 
-static char plan_seen;               /* stmt->plan: run once */
+static char seen;                    /* a slot's statement has run once */
 
 #define PLAN_MAX_BYTES ((size_t)64 << 20)
 
-void *mrbl_keep(ev *e, size_t bytes)
+void *mrbl_keep(ev *e, void **slot, size_t bytes)
 {
-    if (e->plan_bytes + bytes > PLAN_MAX_BYTES)
+    if (!*slot) {
+        *slot = &seen;
+        return NULL;
+    }
+    if (*slot != &seen || e->plan_bytes + bytes > PLAN_MAX_BYTES)
         return NULL;
     e->plan_bytes += bytes;
-    return mrb_arena_alloc(&e->perm, bytes);
+    return *slot = mrb_arena_alloc(&e->perm, bytes);
 }
 
-/* How many evaluations reading the items that each pass reads anyway
- * (per_pass) leaves, when all the others are steady here; -1 when one is
- * not, or blk cannot be kept. */
+const void *mrbl_kept(const void *slot)
+{
+    return slot == &seen ? NULL : slot;
+}
+
+/* The evaluations that reading blk's items counts, all but those it reads
+ * in each pass anyway (reads gives 0 for them), when all are steady here;
+ * -1 when one is not, or blk cannot be kept. */
 static int steady_reads(const ev *e, const mrb_node *blk, mrbl_plan_reads reads)
 {
     int k = 0, n = 0;
@@ -84,8 +93,8 @@ static int same_scope(const ev *e, const mrbl_plan *plan)
 
 const mrbl_plan *mrbl_plan_for(const ev *e, const mrb_node *stmt, const mrb_node *blk, mrbl_plan_reads reads)
 {
-    const mrbl_plan *plan = stmt ? stmt->plan : NULL;
-    if (!plan || plan == (void *)&plan_seen || !same_items(plan, blk))
+    const mrbl_plan *plan = stmt ? mrbl_kept(stmt->plan) : NULL;
+    if (!plan || !same_items(plan, blk))
         return NULL;
     return same_scope(e, plan) || steady_reads(e, blk, reads) == plan->nread ? plan : NULL;
 }
@@ -113,18 +122,11 @@ void mrbl_plan_read(const ev *e, mrbl_plan_mark *mk)
 void *mrbl_plan_keep(ev *e, const mrb_node *stmt, const mrb_node *blk, mrbl_plan_mark mk, size_t size)
 {
     mrb_node *w = (mrb_node *)stmt;          /* a cache: the tree is unchanged */
-    if (!w)
+    if (!w || (w->plan && !mk.clean))
         return NULL;
-    if (!w->plan) {
-        w->plan = &plan_seen;
-        return NULL;
-    }
-    if (w->plan != (void *)&plan_seen || !mk.clean)
-        return NULL;
-    mrbl_plan *plan = mrbl_keep(e, size);
+    mrbl_plan *plan = mrbl_keep(e, &w->plan, size);       /* zeroed; NULL in the first pass */
     if (!plan)
         return NULL;
-    memset(plan, 0, size);
     for (const mrb_node *it = blk->list; it; it = it->next, plan->n++) {
         plan->item[plan->n].kind = it->kind;
         plan->item[plan->n].op = it->op;
@@ -135,6 +137,5 @@ void *mrbl_plan_keep(ev *e, const mrb_node *stmt, const mrb_node *blk, mrbl_plan
     plan->nscope = e->nscope <= MRBL_PLAN_SCOPE ? e->nscope : -1;
     for (int k = 0; k < e->nscope && k < MRBL_PLAN_SCOPE; k++)
         plan->scope[k] = e->scope[k].name;
-    w->plan = plan;
     return plan;
 }
