@@ -368,7 +368,7 @@ static void print_static(FILE *f, const mrb_model *m, const mrb_sensitivity_resu
 static int write_csv(const mrb_model *m, const mrb_analysis *a, const mrb_sensitivity_result *r, const char *dir,
                      mrb_diag *d)
 {
-    char *path = mrb_result_path(dir, "sensitivity", a, ".csv"), u[80], lab[300];
+    char *path = mrb_result_path(dir, "sensitivity", a, ".csv"), u[400], lab[300];
     mrb_out o;
     int rc = mrb_out_open(&o, path, d), nm = r->nmodes;
     free(path);
@@ -413,7 +413,7 @@ static int write_table(const mrb_model *m, const mrb_analysis *a, const mrb_sens
                        const char *dir, mrb_diag *d)
 {
     char *path = mrb_result_path(dir, stat ? "sensitivity_static" : "sensitivity_energy", a, ".csv");
-    char u[80], lab[300];
+    char u[400], lab[300];
     mrb_out o;
     int rc = mrb_out_open(&o, path, d), nm = r->nmodes;
     free(path);
@@ -486,7 +486,7 @@ int mrb_run_sensitivity(FILE *f, const mrb_model *m, const mrb_system *sys, cons
     void *so = mrb_summary_analysis("sensitivity", a);
     for (int j = 0; so && j < r.nparam; j++) {
         const mrb_let *l = &m->let[r.param[j]];
-        char u[80];
+        char u[400];
         per_unit("Hz", l->unit, u, sizeof u);
         for (int k = 0; k < r.nmodes; k++) {
             static const char *const key[4] = {"mode", "f", "df", "relative"};
