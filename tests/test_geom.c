@@ -261,6 +261,20 @@ static void test_mount_block(void)
     CLOSE("axes matrix xx", kk[0], 2, 0, 1e-15);
     CLOSE("axes matrix yy", kk[4], 1, 0, 1e-15);
     CLOSE("axes matrix zz", kk[8], 3, 0, 1e-15);
+    /* and exactly symmetric in any axes, as the mount blocks take it (they
+       use the transpose of [r]x k for -k [r]x) */
+    int symmetric = 1;
+    for (int trial = 0; trial < 200; trial++) {
+        double ang2[3], d2[3];
+        for (int i = 0; i < 3; i++) {
+            ang2[i] = 6 * (rand() / (double)RAND_MAX - 0.5);
+            d2[i] = 1e6 * rand() / (double)RAND_MAX;
+        }
+        mrb_euler("zyx", ang2, T);
+        mrb_axes_matrix(T, d2, kk);
+        symmetric &= kk[1] == kk[3] && kk[2] == kk[6] && kk[5] == kk[7];
+    }
+    TRUE("axes matrix exactly symmetric (200 random axes)", symmetric);
 }
 
 int main(void)

@@ -43,8 +43,8 @@ static int link_block(const mrb_model *m, int i, int what, double B[144], int bo
         return 0;
     double k3[9];
     for (int a = 0; a < 3; a++)
-        for (int b = 0; b < 3; b++)
-            k3[3 * a + b] = s * lk->e[a] * lk->e[b];      /* s e e^T */
+        for (int b = a; b < 3; b++)
+            k3[3 * a + b] = k3[3 * b + a] = s * lk->e[a] * lk->e[b];      /* s e e^T, exactly symmetric */
     const double *pt[2] = {lk->p[0], lk->p[1]};
     return mrb_pair_block(m, lk->body, pt, k3, NULL, B, body);
 }

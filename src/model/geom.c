@@ -50,12 +50,14 @@ void mrb_skew(const double r[3], double S[9])
     S[6] = -r[1]; S[7] = r[0];  S[8] = 0;
 }
 
+/* The upper triangle, mirrored: exactly symmetric, as the blocks of
+ * mrb_mount_block take it to be. */
 void mrb_axes_matrix(const double T[9], const double d[3], double out[9])
 {
     for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            out[3 * i + j] = T[3 * i] * d[0] * T[3 * j] + T[3 * i + 1] * d[1] * T[3 * j + 1] +
-                             T[3 * i + 2] * d[2] * T[3 * j + 2];
+        for (int j = i; j < 3; j++)
+            out[3 * i + j] = out[3 * j + i] = T[3 * i] * d[0] * T[3 * j] + T[3 * i + 1] * d[1] * T[3 * j + 1] +
+                                              T[3 * i + 2] * d[2] * T[3 * j + 2];
 }
 
 double mrb_parallelepiped(const double E[9], double rho, double *mass, double c[3], double J[9])
@@ -96,7 +98,9 @@ double mrb_cylinder(double r, double len, double rho, double *mass, double c[3],
  * matrix [r]x come to: row i of -k [r]x is r x (row i of k), column j of
  * [r]x k is r x (column j of k).  Each entry is the two products of the
  * matrix product that are not zero, in its order, so the numbers are those
- * of the product. */
+ * of the product.  Since k is symmetric (exactly: mrb_axes_matrix), Lk is
+ * the transpose of kk = OP2(k) at the same point, so a mount's blocks need
+ * OP2 once at each end and OP1 once for each block. */
 static void op1(const double k[9], const double r[3], double out[9])
 {
     for (int i = 0; i < 3; i++)
@@ -120,29 +124,28 @@ static void put(double *out, int nb, int r0, int c0, const double B[9], double s
 }
 
 /* put into a part of out not written before: 0.0 + x, as adding to a zero
- * gives (+0 for a -0), so that out need not be zeroed first. */
-static void set(double *out, int nb, int r0, int c0, const double B[9], double sign)
+ * gives (+0 for a -0), so that out need not be zeroed first; B transposed
+ * when tr. */
+static void set(double *out, int nb, int r0, int c0, const double B[9], double sign, int tr)
 {
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
-            out[(r0 + i) * nb + c0 + j] = 0.0 + sign * B[3 * i + j];
+            out[(r0 + i) * nb + c0 + j] = 0.0 + sign * B[tr ? 3 * j + i : 3 * i + j];
 }
 
 /* Body block (rows of body a, columns of body b) of D^T k D: with
  * sign s = +1 on the diagonal and -1 off it,
- *   s [ k, Lk_b ; kk_a, Lkk_ab ],
- * written over the 6 x 6 of out at (r0, c0). */
-static void pair(const double k[9], const double ra[3], const double rb[3], double *out,
+ *   s [ k, Lk_b ; kk_a, Lkk_ab ]   (Lk_b = kk_b^T, Lkk_ab = OP1(kk_a, r_b)),
+ * written over the 6 x 6 of out at (r0, c0), from kk_a and kk_b. */
+static void pair(const double k[9], const double kka[9], const double kkb[9], const double rb[3], double *out,
                  int nb, int r0, int c0, double s)
 {
-    double Lk[9], kk[9], Lkk[9];
-    op1(k, rb, Lk);
-    op2(k, ra, kk);
-    op1(kk, rb, Lkk);
-    set(out, nb, r0, c0, k, s);
-    set(out, nb, r0, c0 + 3, Lk, s);
-    set(out, nb, r0 + 3, c0, kk, s);
-    set(out, nb, r0 + 3, c0 + 3, Lkk, s);
+    double Lkk[9];
+    op1(kka, rb, Lkk);
+    set(out, nb, r0, c0, k, s, 0);
+    set(out, nb, r0, c0 + 3, kkb, s, 1);
+    set(out, nb, r0 + 3, c0, kka, s, 0);
+    set(out, nb, r0 + 3, c0 + 3, Lkk, s, 0);
 }
 
 /* mrb_mount_block, with the block off the diagonal of rows j and columns
@@ -152,20 +155,23 @@ static void mount_block(const double k3[9], const double kr3[9], int ground_i, c
                         const double rj[3], int lower, double *out, int *nbp)
 {
     int nb = ground_i ? 6 : 12;      /* every part of out written once below, or zeroed */
+    double kki[9], kkj[9];
+    op2(k3, rj, kkj);
     if (ground_i) {
-        pair(k3, rj, rj, out, nb, 0, 0, 1);
+        pair(k3, kkj, kkj, rj, out, nb, 0, 0, 1);
         if (kr3)
             put(out, nb, 3, 3, kr3, 1);
     } else {
-        pair(k3, ri, ri, out, nb, 0, 0, 1);
-        pair(k3, rj, rj, out, nb, 6, 6, 1);
+        op2(k3, ri, kki);
+        pair(k3, kki, kki, ri, out, nb, 0, 0, 1);
+        pair(k3, kkj, kkj, rj, out, nb, 6, 6, 1);
         for (int part = 0; part < 2; part++) {          /* (i, j), then (j, i) */
             int r0 = 6 * part, c0 = 6 - r0;
             if (lower == part)                          /* left out: zero */
                 for (int r = r0; r < r0 + 6; r++)
                     memset(out + r * nb + c0, 0, 6 * sizeof *out);
             else
-                pair(k3, part ? rj : ri, part ? ri : rj, out, nb, r0, c0, -1);
+                pair(k3, part ? kkj : kki, part ? kki : kkj, part ? ri : rj, out, nb, r0, c0, -1);
         }
         if (kr3) {
             put(out, nb, 3, 3, kr3, 1);
