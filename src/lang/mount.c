@@ -522,21 +522,35 @@ void mrbl_stiffness_span(ev *e)
 {
     const mrb_model *m = e->m;
     span *hi = mrb_xcalloc((size_t)m->nbody + 1, sizeof *hi), *lo = mrb_xcalloc((size_t)m->nbody + 1, sizeof *lo);
-    for (int i = 0; i < m->nmount; i++)
+    const mrb_mount_props *kind = NULL;    /* the kind of the mount before, and of it: */
+    span top = {0, 0, 0}, low = {0, 0, 0};   /* its largest stiffness and its smallest above zero */
+    for (int i = 0; i < m->nmount; i++) {
+        if (m->mount[i].pr != kind) {     /* a loop's mounts come in runs of one kind */
+            kind = m->mount[i].pr;
+            top = low = (span){0, 0, 0};
+            for (int a = 0; a < 3; a++) {     /* the first axis of each, as below */
+                double k = kind->k[a];
+                if (!(k > 0))
+                    continue;
+                if (k > top.k)
+                    top = (span){k, 0, a};
+                if (!(low.k > 0) || k < low.k)
+                    low = (span){k, 0, a};
+            }
+        }
+        if (!(top.k > 0))
+            continue;
         for (int end = 0; end < 2; end++) {
             int b = m->mount[i].body[end];
             if (b == MRB_GROUND || (end == 1 && b == m->mount[i].body[0]))
                 continue;
-            for (int a = 0; a < 3; a++) {
-                double k = m->mount[i].pr->k[a];
-                if (!(k > 0))
-                    continue;
-                if (k > hi[b].k)
-                    hi[b] = (span){k, i, a};
-                if (!(lo[b].k > 0) || k < lo[b].k)
-                    lo[b] = (span){k, i, a};
-            }
+            /* as the axes one by one would leave them */
+            if (top.k > hi[b].k)
+                hi[b] = (span){top.k, i, top.axis};
+            if (!(lo[b].k > 0) || low.k < lo[b].k)
+                lo[b] = (span){low.k, i, low.axis};
         }
+    }
     int worst = -1, count = 0;
     double ratio = 0;
     for (int b = 0; b < m->nbody; b++) {
