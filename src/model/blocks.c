@@ -93,8 +93,8 @@ static SuiteSparse_long sum_col(const mrb_blocks *bl, SuiteSparse_long t, long j
  * in the blocks' masks.  Each entry's sum takes its numbers in the
  * elements' order, as adding into a matrix would; one search finds the
  * block of all nw. */
-static void add_block(mrb_blocks *bl, double *const *sum, const int *body, int nb, const double *const *B, int nw,
-                      int c0, int c1)
+static inline __attribute__((always_inline)) void add_block_n(mrb_blocks *bl, double *const *sum, const int *body,
+                                                              int nb, const double *const *B, int nw, int c0, int c1)
 {
     int ld = 6 * nb;
     for (int ga = 0; ga < nb; ga++)
@@ -123,6 +123,23 @@ static void add_block(mrb_blocks *bl, double *const *sum, const int *body, int n
             }
             bl->mask[t] |= bits;
         }
+}
+
+/* add_block_n made for the common shapes (one body or two, K alone or K
+ * and C), so that its loops have constant bounds. */
+static void add_block(mrb_blocks *bl, double *const *sum, const int *body, int nb, const double *const *B, int nw,
+                      int c0, int c1)
+{
+    if (nb == 2 && nw == 2)
+        add_block_n(bl, sum, body, 2, B, 2, c0, c1);
+    else if (nb == 1 && nw == 2)
+        add_block_n(bl, sum, body, 1, B, 2, c0, c1);
+    else if (nb == 2 && nw == 1)
+        add_block_n(bl, sum, body, 2, B, 1, c0, c1);
+    else if (nb == 1 && nw == 1)
+        add_block_n(bl, sum, body, 1, B, 1, c0, c1);
+    else
+        add_block_n(bl, sum, body, nb, B, nw, c0, c1);
 }
 
 void mrb_blocks_mass(const mrb_body *bd, double B[36])
@@ -372,38 +389,54 @@ static SuiteSparse_long column_ones(const mrb_blocks *bl, int which, long j)
     return nz;
 }
 
-static void *write_span(void *arg)
+/* write_span for M or not (diag), with or without the pattern, with or
+ * without the numbers, from the sums or not (has_sum): constants where it
+ * is called, so that its loops test none of them. */
+static inline __attribute__((always_inline)) void write_span_n(const span *sp, int diag, int pattern, int values,
+                                                               int has_sum)
 {
-    const span *sp = arg;
     const mrb_blocks *bl = sp->bl;
-    int diag = sp->which == MRB_BLOCKS_M;
-    SuiteSparse_long *Ap = sp->pattern ? sp->A->p : NULL, *Ai = sp->pattern ? sp->A->i : NULL, k = sp->k0;
-    double *sum = bl->sum[sp->which];
+    SuiteSparse_long *Ap = pattern ? sp->A->p : NULL, *Ai = pattern ? sp->A->i : NULL, k = sp->k0;
+    double *sum = has_sum ? bl->sum[sp->which] : NULL;
     /* the numbers: into the sums themselves, from the start of this
        range's (each is written at or before where it is read; the ranges
        are moved down to their first entries after), or into A's */
-    double *w = !sp->values ? NULL : sum ? sum + sum_base(bl, sp->c0) : (double *)sp->A->x + sp->k0;
+    double *w = !values ? NULL : sum ? sum + sum_base(bl, sp->c0) : (double *)sp->A->x + sp->k0;
     double mass[36];                           /* M: body j's block */
     for (long j = sp->c0; j < sp->c1; j++) {
-        if (diag && sp->values)
+        if (diag && values)
             mrb_blocks_mass(&bl->m->body[j], mass);
         for (int c = 0; c < 6; c++) {
             if (Ap)
                 Ap[6 * j + c] = k;
             for (SuiteSparse_long t = diag ? bl->bp[j + 1] - 1 : bl->bp[j]; t < bl->bp[j + 1]; t++) {
                 unsigned bits = column_bits(diag ? bl->mmask[j] : bl->mask[t], c);
-                const double *S = sum && sp->values ? sum + sum_col(bl, t, j, c) : NULL;
+                const double *S = sum && values ? sum + sum_col(bl, t, j, c) : NULL;
                 for (int r = 0; r < 6; r++)
                     if (bits >> r & 1) {
                         if (Ai)
                             Ai[k] = 6L * bl->row[t] + r;
                         k++;
-                        if (sp->values)
+                        if (values)
                             *w++ = diag ? mass[6 * r + c] : S ? S[r] : 0;
                     }
             }
         }
     }
+}
+
+static void *write_span(void *arg)
+{
+    const span *sp = arg;
+    int diag = sp->which == MRB_BLOCKS_M, has_sum = sp->bl->sum[sp->which] != NULL;
+    if (!diag && !sp->pattern && sp->values && has_sum)          /* pack */
+        write_span_n(sp, 0, 0, 1, 1);
+    else if (!diag && sp->pattern && !sp->values)                /* K's pattern */
+        write_span_n(sp, 0, 1, 0, has_sum);
+    else if (diag && sp->pattern && sp->values && !has_sum)      /* M */
+        write_span_n(sp, 1, 1, 1, 0);
+    else
+        write_span_n(sp, diag, sp->pattern, sp->values, has_sum);
     return NULL;
 }
 
