@@ -511,11 +511,11 @@ MRB_API double mrb_parallelepiped(const double E[9], double rho, double *mass,
 MRB_API double mrb_cylinder(double radius, double length, double rho, double *mass,
                     double c[3], double J[9]);
 
-/* Pair contribution of one mount: the 12 x 12 (6 x 6 to ground) block of
- * D^T k D in the order (q_i, q_j), built with the OP1/OP2 blocks of the
- * formulation.  k3 is the 3x3 global stiffness (or damping), kr3 the
- * rotational one (may be NULL).  ri, rj: attachment point minus the body's
- * centre.  Returns the block size (6 or 12) in *nb; out is nb x nb row-major. */
+/* Pair contribution of one mount: the 12 x 12 (6 x 6 to ground) block of D^T k D
+ * in the order (q_i, q_j), from the OP1/OP2 blocks.  k3: the 3x3 global stiffness
+ * (or damping), kr3 the rotational one (may be NULL), both exactly symmetric, as
+ * mrb_axes_matrix's are (-k [r]x is taken as ([r]x k)^T).  ri, rj: point minus
+ * centre.  The block size (6 or 12) in *nb; out is nb x nb row-major. */
 MRB_API void mrb_mount_block(const double k3[9], const double kr3[9], int ground_i,
                      const double ri[3], const double rj[3], double *out, int *nb);
 /* Global k = T diag(d) T^T. */

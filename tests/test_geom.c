@@ -201,12 +201,14 @@ static void test_mount_block(void)
         }
         for (int i = 0; i < 9; i++)
             A[i] = rand() / (double)RAND_MAX - 0.5;
-        for (int i = 0; i < 3; i++)           /* k = A A^T + I: SPD */
-            for (int j = 0; j < 3; j++) {
+        for (int i = 0; i < 3; i++)           /* k = A A^T + I: SPD, exactly symmetric as mrb.h asks */
+            for (int j = i; j < 3; j++) {
                 for (int l = 0; l < 3; l++)
                     k[3 * i + j] += 1e5 * A[3 * i + l] * A[3 * j + l];
-                kr[3 * i + j] = k[3 * i + j] * 0.01;
+                k[3 * j + i] = k[3 * i + j];
             }
+        for (int i = 0; i < 9; i++)
+            kr[i] = k[i] * 0.01;
         for (int i = 0; i < 3; i++)
             k[4 * i] += 1e5;
         int ground = trial % 2;
