@@ -122,10 +122,9 @@ const mrb_ftable *mrb_mount_table(const mrb_mount *mt, int which)
 
 int mrb_mount_varies(const mrb_mount *mt)
 {
-    if (!mt->pr->table)                 /* every property constant: the common case, met once a mount */
-        return 0;
-    for (int w = 0; w < MRB_FT_N; w++)
-        if (mrb_mount_table(mt, w)->n)
+    const mrb_ftable *t = mt->pr->table;   /* NULL: every property constant, the common case */
+    for (int w = 0; t && w < MRB_FT_N; w++)
+        if (t[w].n)
             return 1;
     return 0;
 }
